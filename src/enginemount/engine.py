@@ -1,0 +1,190 @@
+"""Description of an engine on mounts: frozen dataclasses, SI units.
+
+Leaves are numbers, or CasADi symbols after :func:`enginemount.params.rebuild`;
+the model code in :mod:`enginemount.models` works on either.
+
+Axes: e1 along the crankshaft, e3 vertical (up), e2 completing the right-handed
+set; origin at the frame's mass centre A. Generalised co-ordinates
+``q = [u1, u2, u3, phi1, phi2, phi3]`` (m, m, m, rad, rad, rad).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from .params import quantity
+
+__all__ = ["Vector3", "Inertia", "Frame", "Crankshaft", "Cylinder", "Engine", "Mount",
+           "SymmetricMounts", "Plant", "DOF_NAMES", "DOF_UNITS", "table1_plant"]
+
+DOF_NAMES = ("u1", "u2", "u3", "phi1", "phi2", "phi3")
+DOF_UNITS = ("m", "m", "m", "rad", "rad", "rad")
+
+
+@dataclass(frozen=True)
+class Vector3:
+    """Components along e1, e2, e3."""
+
+    x: object = quantity("m")
+    y: object = quantity("m")
+    z: object = quantity("m")
+
+    def as_list(self):
+        return [self.x, self.y, self.z]
+
+
+def _vector(unit: str):
+    @dataclass(frozen=True)
+    class V(Vector3):
+        x: object = quantity(unit)
+        y: object = quantity(unit)
+        z: object = quantity(unit)
+
+    V.__name__ = V.__qualname__ = f"Vector3_{unit}"
+    return V
+
+
+#: Per-axis stiffness (N/m) and damping (N s/m) of a mount.
+Stiffness3 = _vector("N/m")
+Damping3 = _vector("N*s/m")
+
+
+@dataclass(frozen=True)
+class Inertia:
+    """Symmetric inertia tensor, kg m^2 (``xx`` is the paper's J11, ``yz`` its J23...)."""
+
+    xx: object = quantity("kg*m^2")
+    yy: object = quantity("kg*m^2")
+    zz: object = quantity("kg*m^2")
+    xy: object = quantity("kg*m^2")
+    xz: object = quantity("kg*m^2")
+    yz: object = quantity("kg*m^2")
+
+    @classmethod
+    def from_matrix(cls, J) -> Inertia:
+        J = np.asarray(J, dtype=float)
+        return cls(J[0, 0], J[1, 1], J[2, 2], J[0, 1], J[0, 2], J[1, 2])
+
+    def matrix(self) -> np.ndarray:
+        return np.array([[self.xx, self.xy, self.xz],
+                         [self.xy, self.yy, self.yz],
+                         [self.xz, self.yz, self.zz]], dtype=object)
+
+
+@dataclass(frozen=True)
+class Frame:
+    """Body A: everything that does not move relative to the block."""
+
+    mass: object = quantity("kg", "mA")
+    inertia: Inertia
+
+
+@dataclass(frozen=True)
+class Crankshaft:
+    """Body B, spinning at the engine speed about an axis parallel to e1."""
+
+    mass: object = quantity("kg", "mB")
+    inertia: Inertia            # JB0, crank-fixed axes
+    axis_offset: Vector3        # s = A -> D
+    unbalance_radius: object = quantity("m", "r")
+    initial_angle_deg: object = quantity("deg", "phi0")
+
+
+@dataclass(frozen=True)
+class Cylinder:
+    """One cylinder: piston (with its share of the con-rod) on a vertical axis."""
+
+    piston_mass: object = quantity("kg", "mp_i")
+    offset: object = quantity("m", "f_i")
+    phase_deg: object = quantity("deg", "gamma_p0_i")
+
+
+@dataclass(frozen=True)
+class Engine:
+    frame: Frame
+    crankshaft: Crankshaft
+    crank_radius: object = quantity("m", "l")
+    conrod_length: object = quantity("m", "l2")
+    cylinders: tuple[Cylinder, ...]
+
+
+@dataclass(frozen=True)
+class Mount:
+    """A point of the frame (relative to A) with springs and dashpots along e1, e2, e3."""
+
+    position: Vector3
+    stiffness: Vector3
+    damping: Vector3
+
+
+@dataclass(frozen=True)
+class SymmetricMounts:
+    """The paper's four mounts at ``(+-A2, +-A1, -H)``, all with the same properties."""
+
+    path_prefix = "symmetric"
+    half_length: object = quantity("m", "A2")
+    half_width: object = quantity("m", "A1")
+    height: object = quantity("m", "H")
+    stiffness: Vector3          # x: k3, y: k2, z: k1
+    damping: Vector3
+
+    def expand(self) -> tuple[Mount, ...]:
+        """The four :class:`Mount` elements (leaves may be symbols)."""
+        out = []
+        for sx in (1, -1):
+            for sy in (1, -1):
+                pos = Vector3(sx * self.half_length, sy * self.half_width, -self.height)
+                out.append(Mount(pos, self.stiffness, self.damping))
+        return tuple(out)
+
+
+@dataclass(frozen=True)
+class Plant:
+    """Engine, mounts and operating point: everything a model needs."""
+
+    engine: Engine
+    mounts: object              # SymmetricMounts or tuple[Mount, ...]
+    speed_hz: object = quantity("Hz", "omega / 2 pi")
+    gravity: object = quantity("m/s^2", "g")
+
+    def mount_list(self) -> tuple[Mount, ...]:
+        if isinstance(self.mounts, SymmetricMounts):
+            return self.mounts.expand()
+        return tuple(self.mounts)
+
+
+def crank_angle(plant: Plant, t):
+    """``gamma = omega t + phi0``, rad."""
+    omega = 2 * np.pi * plant.speed_hz
+    return omega * t + plant.engine.crankshaft.initial_angle_deg * (np.pi / 180)
+
+
+def table1_plant(jb33: float = 8500.0, speed_hz: float = 5.5) -> Plant:
+    """The paper's Table 1 engine on its four symmetric mounts (no damping).
+
+    Examples
+    --------
+    >>> p = table1_plant()
+    >>> len(p.engine.cylinders), p.engine.crankshaft.inertia.zz
+    (6, 8500.0)
+    """
+    offsets = (1.6, 0.96, 0.32, -0.32, -0.96, -1.6)
+    phases = (0.0, -120.0, -240.0, -240.0, -120.0, 0.0)
+    engine = Engine(
+        frame=Frame(12200.0, Inertia(12000.0, 17100.0, 17100.0, 0.0, 0.0, 0.0)),
+        crankshaft=Crankshaft(4100.0, Inertia(300.0, 8500.0, jb33, 0.0, 0.0, 0.0),
+                              Vector3(0.0, 0.0, 0.0), 0.0, 0.0),
+        crank_radius=0.2286, conrod_length=1.162,
+        cylinders=tuple(Cylinder(81.0, f, g) for f, g in zip(offsets, phases, strict=True)))
+    k = 0.206e7
+    mounts = SymmetricMounts(1.8, 0.72, 1.2, Stiffness3(k, k, k), Damping3(0.0, 0.0, 0.0))
+    return Plant(engine, mounts, speed_hz, 9.81)
+
+
+def skew(r):
+    """Cross-product matrix: ``skew(r) @ v = r x v`` (CasADi or numpy leaves)."""
+    x, y, z = r
+    return ca.vertcat(ca.horzcat(0, -z, y), ca.horzcat(z, 0, -x), ca.horzcat(-y, x, 0))

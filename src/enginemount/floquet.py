@@ -1,0 +1,214 @@
+"""Floquet multipliers of a :class:`~enginemount.system.PeriodicSystem`.
+
+The monodromy matrix ``X(T)`` is integrated by classical RK4 (:mod:`enginemount.rk4`).
+The number of steps is chosen for a requested accuracy on the multipliers by step
+doubling: the multipliers at ``N/2``, ``N`` and ``2N`` steps are matched one to one,
+the observed convergence ratio ``r = |b_N - b_N/2| / |b_2N - b_N|`` (16 for RK4 in the
+asymptotic range, 4 near a double multiplier) gives the Richardson estimate
+``|b_2N - b_N| / (r - 1)`` of the error of the reported ``b_2N``.
+
+Every result also carries the Liouville residual
+``|det X(T) - exp(integral of tr P over [0, T])|``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+from .rk4 import monodromy_rk4
+from .system import PeriodicSystem
+
+__all__ = ["FloquetResult", "floquet", "initial_steps", "sort_multipliers",
+           "match_multipliers", "MAX_STEPS"]
+
+#: Upper limit of RK4 steps per period in the automatic selection.
+MAX_STEPS = 2**21
+
+
+@dataclass(frozen=True)
+class FloquetResult:
+    """Floquet analysis of one periodic system.
+
+    Attributes
+    ----------
+    multipliers : ndarray, shape (2n,), complex
+        Eigenvalues ``b_i`` of the monodromy matrix, by decreasing modulus.
+    monodromy : ndarray, shape (2n, 2n)
+        ``X(T)`` from ``X(0) = I``, state ``[q; q']``.
+    period : float
+        ``T``, s.
+    steps : int
+        RK4 steps over one period used for ``monodromy``.
+    error_estimate : float
+        Estimated absolute error of the multipliers (step doubling).
+    liouville_residual : float
+        ``|det X(T) - exp(integral of tr P dt)|``.
+    trace_integral : float
+        Integral of ``tr P`` over one period (Simpson, same nodes as RK4).
+    accuracy : float or None
+        Requested accuracy, None when the steps were fixed.
+    converged : bool
+        False when the automatic selection stopped at :data:`MAX_STEPS` before
+        reaching ``accuracy``.
+    """
+
+    multipliers: np.ndarray
+    monodromy: np.ndarray
+    period: float
+    steps: int
+    error_estimate: float
+    liouville_residual: float
+    trace_integral: float
+    accuracy: float | None
+    converged: bool
+
+    @property
+    def instability_factor(self) -> float:
+        """``j = max |b_i|``, dimensionless."""
+        return float(np.abs(self.multipliers).max())
+
+    @property
+    def exponents(self) -> np.ndarray:
+        """Characteristic exponents ``a_i = log(b_i) / T`` (principal log), 1/s."""
+        return np.log(self.multipliers.astype(complex)) / self.period
+
+    @property
+    def tolerance(self) -> float:
+        """Margin on ``j - 1`` below which the verdict is 'marginal'."""
+        return max(self.error_estimate, 1e-10)
+
+    @property
+    def stability(self) -> str:
+        """``"unstable"`` if ``j > 1 + tolerance``, ``"asymptotically stable"`` if
+        ``j < 1 - tolerance``, else ``"marginally stable"`` (on the unit circle within the
+        error estimate)."""
+        j = self.instability_factor
+        if j > 1 + self.tolerance:
+            return "unstable"
+        if j < 1 - self.tolerance:
+            return "asymptotically stable"
+        return "marginally stable"
+
+    @property
+    def stable(self) -> bool:
+        """True unless a multiplier lies outside the unit circle by more than the error."""
+        return self.stability != "unstable"
+
+    def plot(self, ax=None):
+        """Multipliers on the unit circle; see :func:`enginemount.plotting.plot_multipliers`."""
+        from .plotting import plot_multipliers
+
+        return plot_multipliers(self, ax=ax)
+
+
+def sort_multipliers(b: np.ndarray) -> np.ndarray:
+    """Sort by decreasing modulus, then by decreasing real part, then imaginary part."""
+    b = np.asarray(b, dtype=complex)
+    order = np.lexsort((-b.imag, -b.real, -np.round(np.abs(b), 12)))
+    return b[order]
+
+
+def match_multipliers(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Reorder ``b`` to pair each entry with the nearest entry of ``a`` (one to one)."""
+    cost = np.abs(a[:, None] - b[None, :])
+    rows, cols = linear_sum_assignment(cost)
+    out = np.empty_like(b)
+    out[rows] = b[cols]
+    return out
+
+
+def initial_steps(system: PeriodicSystem, accuracy: float, samples: int = 32) -> int:
+    """First guess of the RK4 steps per period for an accuracy on the multipliers.
+
+    From the largest eigenvalue modulus ``rho`` of ``P(t)`` over the period, the
+    RK4 phase error over one period is about ``rho T (h rho)^4 / 120``.
+    """
+    t = np.linspace(0.0, system.period, samples, endpoint=False)
+    P = system.state_matrix(t)
+    rho = float(np.abs(np.linalg.eigvals(P)).max())
+    rho = max(rho, 1e-12 / system.period)
+    rhoT = rho * system.period
+    hrho = min(1.0, (120.0 * accuracy / max(rhoT, 1e-300)) ** 0.25)
+    return int(min(MAX_STEPS, max(8, math.ceil(rhoT / hrho))))
+
+
+def _eig(X: np.ndarray) -> np.ndarray:
+    return np.linalg.eigvals(X)
+
+
+def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = None,
+            kernel: str = "numpy", max_steps: int = MAX_STEPS) -> FloquetResult:
+    """Floquet multipliers of ``system`` by RK4 monodromy.
+
+    Parameters
+    ----------
+    system : PeriodicSystem
+    accuracy : float
+        Requested absolute accuracy of the multipliers (ignored if ``steps`` given).
+    steps : int, optional
+        Fix the RK4 steps per period. The error is still estimated, from a second
+        integration with ``2 * steps``.
+    kernel : {"numpy", "casadi"}
+        Step-matrix kernel, see :func:`enginemount.rk4.monodromy_rk4`.
+    max_steps : int
+        Limit of the automatic selection.
+
+    Returns
+    -------
+    FloquetResult
+
+    Examples
+    --------
+    Undamped oscillator ``q'' + q = 0`` over ``T = 1``: multipliers ``exp(+-i)``.
+
+    >>> import numpy as np
+    >>> from enginemount import PeriodicSystem, floquet
+    >>> r = floquet(PeriodicSystem(M=1.0, D=0.0, K=1.0, period=1.0))
+    >>> np.allclose(sorted(r.multipliers, key=np.imag), [np.exp(-1j), np.exp(1j)])
+    True
+    >>> r.stability
+    'marginally stable'
+    """
+    if not (np.isfinite(accuracy) and accuracy > 0):
+        raise ValueError(f"`accuracy` must be > 0, got {accuracy}")
+
+    def level(N):
+        X, tr = monodromy_rk4(system, N, kernel=kernel)
+        return X, tr, _eig(X)
+
+    if steps is not None:
+        steps = int(steps)
+        if steps < 1:
+            raise ValueError(f"`steps` must be >= 1, got {steps}")
+        X, tr, b = level(steps)
+        _, _, b2 = level(2 * steps)
+        err = float(np.abs(match_multipliers(b, b2) - b).max()) * 16.0 / 15.0
+        return _result(system, X, tr, b, steps, err, None, True)
+
+    N = max(2, initial_steps(system, accuracy) // 2)
+    # Three levels give the observed convergence ratio.
+    _, _, b_c = level(N // 2 if N >= 4 else N)
+    X_m, tr_m, b_m = level(N)
+    d_prev = float(np.abs(match_multipliers(b_m, b_c) - b_m).max())
+    while True:
+        X_f, tr_f, b_f = level(2 * N)
+        d = float(np.abs(match_multipliers(b_m, b_f) - b_m).max())
+        ratio = d_prev / d if d > 0 else 16.0
+        err = d / (min(max(ratio, 2.0), 16.0) - 1.0)
+        N *= 2
+        if err <= accuracy or 2 * N > max_steps:
+            return _result(system, X_f, tr_f, b_f, N, err, accuracy, err <= accuracy)
+        X_m, tr_m, b_m, d_prev = X_f, tr_f, b_f, d
+
+
+def _result(system, X, tr, b, steps, err, accuracy, converged) -> FloquetResult:
+    det = float(np.linalg.det(X))
+    liouville = abs(det - math.exp(tr)) if tr < 700 else math.inf
+    return FloquetResult(multipliers=sort_multipliers(b), monodromy=X, period=system.period,
+                         steps=int(steps), error_estimate=float(err),
+                         liouville_residual=float(liouville), trace_integral=float(tr),
+                         accuracy=accuracy, converged=bool(converged))

@@ -1,0 +1,168 @@
+"""Classical RK4 for the linear matrix ODE ``X' = P(t) X``.
+
+For a linear ODE one RK4 step is a matrix ``Phi_k`` that depends only on ``P`` at
+``t_k``, ``t_k + h/2`` and ``t_k + h``::
+
+    K1 = P1
+    K2 = P2 (I + h/2 K1)
+    K3 = P2 (I + h/2 K2)
+    K4 = P4 (I + h K3)
+    Phi = I + h/6 (K1 + 2 K2 + 2 K3 + K4)
+
+so ``X(T) = Phi_{N-1} ... Phi_0``. Two kernels produce the ``Phi_k``:
+
+* :func:`rk4_step_function`, a CasADi Function ``rk4_step(t, h, p) -> Phi`` built
+  once per model and evaluated with ``map`` (also differentiable, for the optimiser);
+* :func:`step_matrices`, numpy on sampled ``P`` stacks (any backend).
+
+The product is formed by pairwise (tree) reduction of batched matrix products.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from .system import PeriodicSystem, check_mass, state_matrices
+
+__all__ = ["rk4_step_function", "step_matrices", "monodromy_rk4", "ordered_product",
+           "CHUNK"]
+
+#: Steps handled per vectorised chunk (bounds memory for very long periods).
+CHUNK = 4096
+
+
+def step_matrices(P1: np.ndarray, P2: np.ndarray, P4: np.ndarray, h: float) -> np.ndarray:
+    """RK4 step matrices from ``P`` at the start, middle and end of each step.
+
+    Parameters
+    ----------
+    P1, P2, P4 : ndarray, shape (N, m, m)
+        ``P(t_k)``, ``P(t_k + h/2)``, ``P(t_k + h)``.
+    h : float
+        Step, s.
+
+    Returns
+    -------
+    ndarray, shape (N, m, m)
+    """
+    m = P1.shape[-1]
+    eye = np.eye(m)
+    K2 = P2 + 0.5 * h * (P2 @ P1)
+    K3 = P2 + 0.5 * h * (P2 @ K2)
+    K4 = P4 + h * (P4 @ K3)
+    return eye + (h / 6.0) * (P1 + 2.0 * K2 + 2.0 * K3 + K4)
+
+
+def ordered_product(Phi: np.ndarray) -> np.ndarray:
+    """``Phi[N-1] @ ... @ Phi[0]`` by pairwise reduction (log2 N batched products)."""
+    A = Phi
+    while A.shape[0] > 1:
+        if A.shape[0] % 2:
+            last = A[-1:]
+            A = A[:-1]
+        else:
+            last = None
+        A = A[1::2] @ A[0::2]
+        if last is not None:
+            A = np.concatenate([A, last], axis=0)
+    return A[0]
+
+
+_STEP_CACHE: dict[int, tuple[ca.Function, ca.Function]] = {}
+
+
+def rk4_step_function(coefficients: ca.Function) -> ca.Function:
+    """CasADi Function ``rk4_step(t, h, p) -> (Phi, trace_integral)``.
+
+    ``trace_integral`` is Simpson's rule for the integral of ``tr P`` over the step
+    (the same three nodes as RK4), used for Liouville's formula. Built once per
+    coefficient Function and cached.
+    """
+    key = id(coefficients)
+    cached = _STEP_CACHE.get(key)
+    if cached is not None and cached[0] is coefficients:
+        return cached[1]
+    np_ = coefficients.size1_in(1) * coefficients.size2_in(1)
+    n = coefficients.size1_out(0)
+    sym = ca.SX if coefficients.is_a("SXFunction") else ca.MX
+    t = sym.sym("t")
+    h = sym.sym("h")
+    p = sym.sym("p", np_)
+
+    def P(tt):
+        M, D, K, _ = coefficients(tt, p)
+        sol = ca.solve(M, ca.horzcat(K, D))
+        top = ca.horzcat(sym.zeros(n, n), sym.eye(n))
+        return ca.vertcat(top, -sol)
+
+    P1, P2, P4 = P(t), P(t + h / 2), P(t + h)
+    eye = sym.eye(2 * n)
+    K1 = P1
+    K2 = P2 + 0.5 * h * ca.mtimes(P2, K1)
+    K3 = P2 + 0.5 * h * ca.mtimes(P2, K2)
+    K4 = P4 + h * ca.mtimes(P4, K3)
+    Phi = eye + (h / 6) * (K1 + 2 * K2 + 2 * K3 + K4)
+    tr = (h / 6) * (ca.trace(P1) + 4 * ca.trace(P2) + ca.trace(P4))
+    fun = ca.Function("rk4_step", [t, h, p], [Phi, tr], ["t", "h", "p"], ["Phi", "trace_integral"])
+    _STEP_CACHE[key] = (coefficients, fun)
+    return fun
+
+
+def _chunk_numpy(system: PeriodicSystem, t0: np.ndarray, h: float):
+    nodes = np.empty(2 * t0.size + 1)
+    nodes[0::2] = np.append(t0, t0[-1] + h)
+    nodes[1::2] = t0 + 0.5 * h
+    c = system.evaluate(nodes)
+    check_mass(c)
+    P = state_matrices(c)
+    P1, P2, P4 = P[0:-1:2], P[1::2], P[2::2]
+    tr = np.trace(P, axis1=1, axis2=2)
+    trace_int = (h / 6.0) * float(np.sum(tr[0:-1:2] + 4.0 * tr[1::2] + tr[2::2]))
+    return step_matrices(P1, P2, P4, h), trace_int
+
+
+def _chunk_casadi(system: PeriodicSystem, t0: np.ndarray, h: float):
+    step = rk4_step_function(system.coefficients).map(t0.size)
+    nodes = np.concatenate([t0, [t0[-1] + h], t0 + 0.5 * h])
+    check_mass(system.evaluate(nodes))
+    m = 2 * system.n
+    Phi, tr = step(t0.reshape(1, -1), h,
+                   np.tile(system.parameter_values.reshape(-1, 1), t0.size))
+    Phi = np.asarray(Phi).reshape(m, t0.size, m).transpose(1, 0, 2)
+    return Phi, float(np.asarray(tr).sum())
+
+
+def monodromy_rk4(system: PeriodicSystem, steps: int, kernel: str = "numpy"):
+    """Monodromy matrix ``X(T)`` from ``X(0) = I`` with ``steps`` RK4 steps.
+
+    Parameters
+    ----------
+    system : PeriodicSystem
+    steps : int
+        Number of equal steps over one period.
+    kernel : {"numpy", "casadi"}
+        ``"numpy"`` samples ``P(t)`` and forms the step matrices with batched numpy;
+        ``"casadi"`` evaluates the model's ``rk4_step`` Function with ``map``.
+
+    Returns
+    -------
+    X : ndarray, shape (2n, 2n)
+    trace_integral : float
+        Simpson approximation of the integral of ``tr P`` over the period.
+    """
+    steps = int(steps)
+    if steps < 1:
+        raise ValueError(f"`steps` must be >= 1, got {steps}")
+    if kernel == "casadi" and system.backend != "casadi":
+        raise ValueError("kernel 'casadi' needs a CasADi-backed system")
+    chunk = _chunk_casadi if kernel == "casadi" else _chunk_numpy
+    h = system.period / steps
+    X = np.eye(2 * system.n)
+    trace_int = 0.0
+    for start in range(0, steps, CHUNK):
+        k = np.arange(start, min(start + CHUNK, steps))
+        Phi, tr = chunk(system, k * h, h)
+        X = ordered_product(Phi) @ X
+        trace_int += tr
+    return X, trace_int

@@ -1,0 +1,299 @@
+"""Linear second-order systems with time-periodic coefficients.
+
+``M(t) q'' + D(t) q' + K(t) q = F(t)``, all coefficients of period ``T``.
+
+A :class:`PeriodicSystem` is the one object every analysis consumes. It has two
+backends:
+
+* ``casadi``: the coefficients are CasADi expressions or Functions of ``t`` and,
+  optionally, of a parameter vector ``p``. They are frozen once into a single
+  Function ``coefficients(t, p) -> (M, D, K, F)``, which the Floquet engine turns into
+  an RK4 step map and the optimiser can differentiate.
+* ``numpy``: any of the coefficients is a plain Python callable of ``t``; evaluation
+  is numeric.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from .errors import ModelError
+
+__all__ = ["PeriodicSystem", "Coefficients"]
+
+
+@dataclass(frozen=True)
+class Coefficients:
+    """Coefficients sampled at a set of times.
+
+    Attributes
+    ----------
+    t : ndarray, shape (m,)
+        Times, s.
+    M, D, K : ndarray, shape (m, n, n)
+        Mass, velocity and stiffness matrices at each time.
+    F : ndarray, shape (m, n)
+        Forcing at each time.
+    """
+
+    t: np.ndarray
+    M: np.ndarray
+    D: np.ndarray
+    K: np.ndarray
+    F: np.ndarray
+
+
+def _is_casadi_expr(obj) -> bool:
+    return isinstance(obj, (ca.SX, ca.MX, ca.DM))
+
+
+def _to_function(name: str, obj, time, params, n_params: int) -> ca.Function | None:
+    """Return ``obj`` as a Function ``(t, p) -> value``, or None if it is a callable."""
+    if isinstance(obj, ca.Function):
+        if obj.n_in() == 1:
+            t = ca.MX.sym("t")
+            p = ca.MX.sym("p", n_params)
+            return ca.Function(name, [t, p], [obj(t)])
+        if obj.n_in() == 2:
+            return obj
+        raise ValueError(f"`{name}`: a CasADi Function must take (t) or (t, p), "
+                         f"got {obj.n_in()} inputs")
+    if _is_casadi_expr(obj) and not isinstance(obj, ca.DM):
+        symbols = ca.symvar(obj)
+        psyms = [] if params is None else ca.symvar(params)
+        free = [s for s in symbols if not any(ca.is_equal(s, q) for q in psyms)]
+        if time is None:
+            if len(free) > 1:
+                raise ValueError(f"`{name}` depends on several symbols; pass `time=` "
+                                 f"to say which one is t")
+            time_sym = free[0] if free else type(obj).sym("t")
+        else:
+            time_sym = time
+            extra = [s for s in free if not ca.is_equal(s, time_sym)]
+            if extra:
+                raise ValueError(f"`{name}` depends on symbols other than `time` and "
+                                 f"`parameters`: {[str(s) for s in extra]}")
+        p_sym = params if params is not None else type(obj).sym("p", n_params)
+        return ca.Function(name, [time_sym, p_sym], [obj])
+    if callable(obj):
+        return None
+    value = np.asarray(obj, dtype=float)
+    t = ca.SX.sym("t")
+    p = ca.SX.sym("p", n_params)
+    return ca.Function(name, [t, p], [ca.DM(np.atleast_1d(value) if value.ndim == 0
+                                             else value)])
+
+
+class PeriodicSystem:
+    """``M(t) q'' + D(t) q' + K(t) q = F(t)`` with coefficients of period ``period``.
+
+    Parameters
+    ----------
+    M, D, K : callable, array_like, CasADi expression or casadi.Function
+        Coefficient matrices, each (n, n). A callable takes ``t`` (s) and returns an
+        array; a CasADi expression depends on the symbol ``time`` (and on
+        ``parameters``); a Function takes ``(t)`` or ``(t, p)``; an array is constant.
+    period : float
+        Period ``T`` of the coefficients, s. Must be > 0.
+    F : same kinds as above, optional
+        Forcing, shape (n,). Zero when omitted.
+    time : casadi.SX or casadi.MX, optional
+        The time symbol used in expression coefficients. Needed only when an
+        expression has several free symbols.
+    parameters : casadi.SX or casadi.MX, optional
+        Parameter symbol vector ``p`` used by expression or ``(t, p)`` Function
+        coefficients.
+    parameter_values : array_like, optional
+        Numeric value of ``p``; defaults to zeros.
+    name : str, optional
+        Label used in messages and plots.
+
+    Examples
+    --------
+    The Mathieu equation ``x'' + (a - 2 q cos 2t) x = 0`` (period pi):
+
+    >>> import numpy as np, casadi as ca
+    >>> t = ca.SX.sym("t")
+    >>> mathieu = PeriodicSystem(M=1.0, D=0.0, K=2.0 - 2 * 0.5 * ca.cos(2 * t),
+    ...                          period=np.pi, time=t)
+    >>> mathieu.n, mathieu.backend
+    (1, 'casadi')
+    """
+
+    def __init__(self, M, D, K, period: float, F=None, *, time=None, parameters=None,
+                 parameter_values=None, name: str = "system"):
+        period = float(period)
+        if not np.isfinite(period) or period <= 0:
+            raise ValueError(f"`period` must be a finite number > 0, got {period}")
+        self.period = period
+        self.name = name
+        n_params = 0 if parameters is None else int(parameters.numel())
+        for key, fun in (("M", M), ("D", D), ("K", K)):
+            if isinstance(fun, ca.Function) and fun.n_in() == 2:
+                n_params = max(n_params, int(fun.size1_in(1) * fun.size2_in(1)))
+        self._n_params = n_params
+        if parameter_values is None:
+            parameter_values = np.zeros(n_params)
+        self.parameter_values = np.asarray(parameter_values, dtype=float).reshape(-1)
+        if self.parameter_values.size != n_params:
+            raise ValueError(f"`parameter_values` has {self.parameter_values.size} entries, "
+                             f"the parameters have {n_params}")
+        funs = {k: _to_function(k, v, time, parameters, n_params)
+                for k, v in (("M", M), ("D", D), ("K", K))}
+        funs["F"] = None if F is None else _to_function("F", F, time, parameters, n_params)
+        self._raw = {"M": M, "D": D, "K": K, "F": F}
+        if all(f is not None for k, f in funs.items() if not (k == "F" and F is None)):
+            self.backend = "casadi"
+            self._build_casadi(funs)
+        else:
+            self.backend = "numpy"
+            self._funs = funs
+            M0 = np.atleast_2d(np.asarray(self._eval_one("M", 0.0), dtype=float))
+            self.n = M0.shape[0]
+        self._check_shapes()
+
+    # ------------------------------------------------------------------ build
+    def _build_casadi(self, funs):
+        t = ca.MX.sym("t")
+        p = ca.MX.sym("p", self._n_params)
+        Mx = funs["M"](t, p)
+        n = Mx.shape[0]
+        out = [Mx, funs["D"](t, p), funs["K"](t, p)]
+        out = [o * ca.MX.eye(n) if o.shape == (1, 1) and n > 1 else o for o in out]
+        out.append(ca.MX.zeros(n, 1) if funs["F"] is None else ca.reshape(funs["F"](t, p), n, 1))
+        fun = ca.Function("coefficients", [t, p], out, ["t", "p"], ["M", "D", "K", "F"])
+        try:
+            fun = fun.expand()
+        except RuntimeError:
+            pass
+        self.coefficients = fun
+        self.n = n
+
+    @classmethod
+    def from_function(cls, coefficients: ca.Function, period: float, parameter_values,
+                      name: str = "system") -> PeriodicSystem:
+        """Wrap a Function ``(t, p) -> (M, D, K, F)`` without rebuilding it.
+
+        Many systems that differ only in ``p`` (a sweep) share one Function, so the
+        Floquet engine builds their step map once.
+        """
+        self = cls.__new__(cls)
+        self.period = float(period)
+        if not np.isfinite(self.period) or self.period <= 0:
+            raise ValueError(f"`period` must be a finite number > 0, got {period}")
+        self.name = name
+        self.backend = "casadi"
+        self.coefficients = coefficients
+        self.parameter_values = np.asarray(parameter_values, dtype=float).reshape(-1)
+        self._n_params = self.parameter_values.size
+        self.n = coefficients.size1_out(0)
+        self._raw = None
+        self._check_shapes()
+        return self
+
+    def with_parameters(self, parameter_values, period: float | None = None) -> PeriodicSystem:
+        """The same system with other parameter values (and period)."""
+        if self.backend != "casadi":
+            raise ValueError("`with_parameters` needs a CasADi-backed system")
+        return PeriodicSystem.from_function(self.coefficients,
+                                            self.period if period is None else period,
+                                            parameter_values, self.name)
+
+    def _check_shapes(self):
+        n = self.n
+        for i, key in enumerate(("M", "D", "K", "F")):
+            if self.backend == "casadi":
+                shape = tuple(self.coefficients.size_out(i))
+            else:
+                shape = np.shape(self._eval_one(key, 0.0)) if key != "F" or self._raw["F"] \
+                    is not None else (n,)
+            want = (n,) if key == "F" else (n, n)
+            ok = shape == want or (key == "F" and shape in ((n, 1), (1, n)))
+            if not ok:
+                raise ValueError(f"`{key}` must be of shape {want}, got {shape}")
+
+    # ------------------------------------------------------------- evaluation
+    def _eval_one(self, key: str, t: float):
+        obj = self._raw[key]
+        f = self._funs[key]
+        value = obj(t) if f is None else np.asarray(f(t, self.parameter_values))
+        value = np.asarray(value, dtype=float)
+        if key != "F" and value.size == 1 and getattr(self, "n", 1) > 1:
+            value = value.reshape(()) * np.eye(self.n)
+        return value
+
+    def evaluate(self, t) -> Coefficients:
+        """Sample the coefficients.
+
+        Parameters
+        ----------
+        t : array_like, shape (m,)
+            Times, s.
+
+        Returns
+        -------
+        Coefficients
+        """
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        m, n = t.size, self.n
+        if self.backend == "casadi":
+            fm = self.coefficients.map(m)
+            M, D, K, F = fm(t.reshape(1, -1), np.tile(self.parameter_values.reshape(-1, 1), m))
+            blocks = [np.asarray(X).reshape(n, m, n).transpose(1, 0, 2) for X in (M, D, K)]
+            Fv = np.asarray(F).T.reshape(m, n)
+            return Coefficients(t, *blocks, Fv)
+        out = {k: np.empty((m, n, n)) for k in ("M", "D", "K")}
+        Fv = np.zeros((m, n))
+        for i, ti in enumerate(t):
+            for k in ("M", "D", "K"):
+                out[k][i] = np.asarray(self._eval_one(k, ti), dtype=float).reshape(n, n)
+            if self._raw["F"] is not None:
+                Fv[i] = np.asarray(self._eval_one("F", ti), dtype=float).reshape(n)
+        return Coefficients(t, out["M"], out["D"], out["K"], Fv)
+
+    def state_matrix(self, t) -> np.ndarray:
+        """First-order form ``X' = P(t) X`` with ``X = [q; q']``.
+
+        Returns
+        -------
+        ndarray, shape (m, 2n, 2n)
+            ``P = [[0, I], [-M^-1 K, -M^-1 D]]`` at each time.
+        """
+        c = self.evaluate(t)
+        check_mass(c)
+        return state_matrices(c)
+
+    def __repr__(self) -> str:
+        return (f"PeriodicSystem(name={self.name!r}, n={self.n}, period={self.period:.6g} s, "
+                f"backend={self.backend!r})")
+
+
+def state_matrices(c: Coefficients) -> np.ndarray:
+    """``P(t)`` stacks from sampled coefficients (see :meth:`PeriodicSystem.state_matrix`)."""
+    m, n = c.M.shape[0], c.M.shape[1]
+    rhs = np.concatenate([c.K, c.D], axis=2)
+    sol = np.linalg.solve(c.M, rhs)
+    P = np.zeros((m, 2 * n, 2 * n))
+    P[:, :n, n:] = np.eye(n)
+    P[:, n:, :] = -sol
+    return P
+
+
+def check_mass(c: Coefficients, rtol: float = 1e-12) -> None:
+    """Raise :class:`ModelError` if ``M(t)`` is singular or not finite at a sample."""
+    for key in ("M", "D", "K", "F"):
+        arr = getattr(c, key)
+        bad = ~np.isfinite(arr).reshape(arr.shape[0], -1).all(axis=1)
+        if bad.any():
+            raise ModelError(f"{key}(t) is not finite at t = {c.t[np.argmax(bad)]:.6g} s")
+    s = np.linalg.svd(c.M, compute_uv=False)
+    scale = s[:, 0].max()
+    ratio = s[:, -1] / scale if scale > 0 else np.zeros(len(s))
+    if (ratio <= rtol).any():
+        i = int(np.argmin(ratio))
+        raise ModelError(f"mass matrix M(t) is singular at t = {c.t[i]:.6g} s "
+                         f"(smallest/largest singular value {ratio[i]:.3g})")
+

@@ -1,0 +1,172 @@
+"""Floquet engine against independent references: expm, scipy Mathieu, Liouville,
+an adaptive integrator, and the structure of Hamiltonian systems."""
+
+import casadi as ca
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.linalg import expm
+from scipy.special import mathieu_a, mathieu_b
+
+from enginemount import ModelError, PeriodicSystem, floquet
+from enginemount.rk4 import monodromy_rk4
+
+
+def mathieu(a, q):
+    t = ca.SX.sym("t")
+    return PeriodicSystem(M=1.0, D=0.0, K=a - 2 * q * ca.cos(2 * t), period=np.pi, time=t)
+
+
+def random_lti(n, seed):
+    rng = np.random.default_rng(seed)
+    A = rng.normal(size=(n, n))
+    M = A @ A.T + n * np.eye(n)
+    B = rng.normal(size=(n, n))
+    K = B @ B.T + np.eye(n)
+    Cm = rng.normal(size=(n, n))
+    D = 0.1 * (Cm @ Cm.T) + 0.5 * (Cm - Cm.T)   # damping plus a gyroscopic part
+    return M, D, K
+
+
+@pytest.mark.parametrize("n", [1, 3, 6])
+@pytest.mark.parametrize("kernel", ["numpy", "casadi"])
+def test_constant_coefficients_match_expm(n, kernel):
+    M, D, K = random_lti(n, seed=n)
+    T = 0.7
+    r = floquet(PeriodicSystem(M=M, D=D, K=K, period=T), accuracy=1e-9, kernel=kernel)
+    Minv = np.linalg.inv(M)
+    P = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ D]])
+    X = expm(P * T)
+    b_ref = np.linalg.eigvals(X)
+    err = max(np.abs(b_ref - r.multipliers[np.argmin(np.abs(b_ref[:, None] - r.multipliers),
+                                                      axis=1)]))
+    assert err < 1e-9
+    assert err <= 10 * r.error_estimate + 1e-13  # the estimate is not optimistic
+    assert np.allclose(r.monodromy, X, atol=1e-8)
+    # Liouville: det X = exp(-T tr(M^-1 D))
+    assert np.isclose(r.trace_integral, -T * np.trace(Minv @ D), rtol=1e-12)
+    assert r.liouville_residual < 2 * n * 1e-9   # det error from 2n multiplier errors
+
+
+@pytest.mark.parametrize("q", [0.5, 2.0])
+@pytest.mark.parametrize("m", [0, 1, 2, 3])
+def test_mathieu_characteristic_values(m, q):
+    """At a = a_m(q) or b_m(q) the solution has period pi or 2 pi, so the trace of
+    X(pi) is 2 (-1)^m exactly; between b_m and a_m (m >= 1) the equation is unstable."""
+    for a in ([mathieu_a(m, q)] + ([mathieu_b(m, q)] if m >= 1 else [])):
+        r = floquet(mathieu(a, q), steps=4000)
+        assert np.trace(r.monodromy) / 2 == pytest.approx((-1) ** m, abs=1e-10)
+    if m >= 1:
+        mid = 0.5 * (mathieu_a(m, q) + mathieu_b(m, q))
+        assert floquet(mathieu(mid, q)).stability == "unstable"
+        above = mathieu_a(m, q) + 0.05 * (mathieu_b(m + 1, q) - mathieu_a(m, q))
+        inside = floquet(mathieu(above, q))
+        assert inside.stability == "marginally stable"
+        assert inside.stable
+
+
+def test_mathieu_exponent_inside_stable_band():
+    """Between the curves, cos(pi nu) = tr X(pi) / 2 gives |b| = 1 and arg b = pi nu."""
+    r = floquet(mathieu(2.5, 0.6))
+    c = np.trace(r.monodromy) / 2
+    assert abs(c) < 1
+    assert np.allclose(np.abs(r.multipliers), 1, atol=1e-8)
+    assert np.isclose(abs(np.angle(r.multipliers[0])), np.arccos(c), atol=1e-8)
+
+
+def test_hamiltonian_multipliers_in_reciprocal_pairs():
+    """Two coupled Mathieu oscillators (undamped, Lagrangian): the spectrum of X(T)
+    is closed under b -> 1/b, and det X(T) = 1."""
+    t = ca.SX.sym("t")
+    K = ca.vertcat(ca.horzcat(1.2 - 1.6 * ca.cos(2 * t), 0.3),
+                   ca.horzcat(0.3, 4.1 - 0.8 * ca.cos(2 * t)))
+    M = np.array([[1.0, 0.2], [0.2, 1.5]])
+    r = floquet(PeriodicSystem(M=M, D=np.zeros((2, 2)), K=K, period=np.pi, time=t))
+    b = r.multipliers
+    assert r.instability_factor > 1.01   # a point inside a tongue, so pairs are real
+    for bi in b:
+        assert np.min(np.abs(b - 1 / bi)) < 1e-7
+    assert np.isclose(np.linalg.det(r.monodromy), 1.0, atol=1e-9)
+
+
+def test_liouville_time_varying_damping():
+    """q'' + c (1 + 0.5 cos t) q' + (2 + cos t) q = 0: det X(2 pi) = exp(-2 pi c)."""
+    c = 0.3
+    sysm = PeriodicSystem(M=lambda t: np.eye(1), D=lambda t: np.array([[c * (1 + 0.5 * np.cos(t))]]),
+                          K=lambda t: np.array([[2 + np.cos(t)]]), period=2 * np.pi)
+    r = floquet(sysm)
+    assert np.isclose(r.trace_integral, -2 * np.pi * c, rtol=1e-10)
+    assert np.isclose(np.linalg.det(r.monodromy), np.exp(-2 * np.pi * c), rtol=1e-8)
+    assert r.liouville_residual < 1e-8
+    assert r.stability == "asymptotically stable"
+
+
+def _reference_monodromy(system, rtol=1e-12):
+    n = system.n
+
+    def rhs(t, x):
+        P = system.state_matrix([t])[0]
+        return (P @ x.reshape(2 * n, 2 * n)).ravel()
+
+    sol = solve_ivp(rhs, (0, system.period), np.eye(2 * n).ravel(), method="DOP853",
+                    rtol=rtol, atol=1e-13)
+    return sol.y[:, -1].reshape(2 * n, 2 * n)
+
+
+def test_rk4_is_fourth_order():
+    s = mathieu(1.7, 0.9)
+    X_ref = _reference_monodromy(s)
+    errs = [np.abs(monodromy_rk4(s, N)[0] - X_ref).max() for N in (40, 80, 160, 320)]
+    orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
+    assert np.all(np.abs(orders - 4) < 0.15), orders
+
+
+def test_automatic_steps_meet_accuracy_against_adaptive_integrator():
+    s = mathieu(3.3, 1.1)
+    b_ref = np.linalg.eigvals(_reference_monodromy(s))
+    for acc in (1e-6, 1e-9):
+        r = floquet(s, accuracy=acc)
+        assert r.converged and r.error_estimate <= acc
+        err = np.abs(np.sort_complex(b_ref) - np.sort_complex(r.multipliers)).max()
+        assert err < 3 * acc
+
+
+def test_callable_and_casadi_backends_agree():
+    t = ca.SX.sym("t")
+    sym = PeriodicSystem(M=1 + 0.3 * ca.sin(t), D=0.05, K=4 + ca.cos(t), period=2 * np.pi, time=t)
+    num = PeriodicSystem(M=lambda t: [[1 + 0.3 * np.sin(t)]], D=lambda t: [[0.05]],
+                         K=lambda t: [[4 + np.cos(t)]], period=2 * np.pi)
+    assert sym.backend == "casadi" and num.backend == "numpy"
+    a, b = floquet(sym, steps=500), floquet(num, steps=500)
+    assert np.allclose(a.monodromy, b.monodromy, rtol=0, atol=1e-13)
+
+
+def test_casadi_function_input():
+    t = ca.SX.sym("t")
+    Kf = ca.Function("K", [t], [3 - ca.cos(2 * t)])
+    r = floquet(PeriodicSystem(M=1.0, D=0.0, K=Kf, period=np.pi), steps=800)
+    r2 = floquet(mathieu(3.0, 0.5), steps=800)
+    assert np.allclose(r.monodromy, r2.monodromy, atol=1e-14)
+
+
+def test_fixed_steps_reported():
+    r = floquet(mathieu(2.0, 0.3), steps=123)
+    assert r.steps == 123 and r.accuracy is None and r.error_estimate > 0
+
+
+def test_singular_mass_matrix_is_reported():
+    t = ca.SX.sym("t")
+    s = PeriodicSystem(M=ca.cos(t), D=0.0, K=1.0, period=2 * np.pi, time=t)
+    with pytest.raises(ModelError, match="singular"):
+        floquet(s)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"period": 0.0}, "period"),
+    ({"period": float("nan")}, "period"),
+    ({"period": 1.0, "K": np.eye(2)}, "K"),
+])
+def test_bad_system_arguments(kwargs, match):
+    args = {"M": 1.0, "D": 0.0, "K": 1.0, **kwargs}
+    with pytest.raises(ValueError, match=match):
+        PeriodicSystem(**args)

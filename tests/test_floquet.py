@@ -92,7 +92,8 @@ def test_hamiltonian_multipliers_in_reciprocal_pairs():
 def test_liouville_time_varying_damping():
     """q'' + c (1 + 0.5 cos t) q' + (2 + cos t) q = 0: det X(2 pi) = exp(-2 pi c)."""
     c = 0.3
-    sysm = PeriodicSystem(M=lambda t: np.eye(1), D=lambda t: np.array([[c * (1 + 0.5 * np.cos(t))]]),
+    sysm = PeriodicSystem(M=lambda t: np.eye(1),
+                          D=lambda t: np.array([[c * (1 + 0.5 * np.cos(t))]]),
                           K=lambda t: np.array([[2 + np.cos(t)]]), period=2 * np.pi)
     r = floquet(sysm)
     assert np.isclose(r.trace_integral, -2 * np.pi * c, rtol=1e-10)

@@ -6,8 +6,19 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from enginemount import floquet
-from enginemount.engine import (Crankshaft, Damping3, Engine, Frame, Inertia, Mount, Plant,
-                                Stiffness3, SymmetricMounts, Vector3, table1_plant)
+from enginemount.engine import (
+    Crankshaft,
+    Damping3,
+    Engine,
+    Frame,
+    Inertia,
+    Mount,
+    Plant,
+    Stiffness3,
+    SymmetricMounts,
+    Vector3,
+    table1_plant,
+)
 from enginemount.models import PaperFormulation, build_model
 from enginemount.models.paper import piston_kinematics
 from enginemount.models.sdof import sdof_system

@@ -132,7 +132,7 @@ def initial_steps(system: PeriodicSystem, accuracy: float, samples: int = 32) ->
     rho = float(np.abs(np.linalg.eigvals(P)).max())
     rho = max(rho, 1e-12 / system.period)
     rhoT = rho * system.period
-    hrho = min(1.0, (120.0 * accuracy / max(rhoT, 1e-300)) ** 0.25)
+    hrho = min(0.5, (120.0 * accuracy / max(rhoT, 1e-300)) ** 0.25)
     return int(min(MAX_STEPS, max(8, math.ceil(rhoT / hrho))))
 
 
@@ -192,7 +192,7 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
     N = max(2, initial_steps(system, accuracy) // 2)
     # Three levels give the observed convergence ratio.
     _, _, b_c = level(N // 2 if N >= 4 else N)
-    X_m, tr_m, b_m = level(N)
+    _, _, b_m = level(N)
     d_prev = float(np.abs(match_multipliers(b_m, b_c) - b_m).max())
     while True:
         X_f, tr_f, b_f = level(2 * N)
@@ -202,7 +202,7 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
         N *= 2
         if err <= accuracy or 2 * N > max_steps:
             return _result(system, X_f, tr_f, b_f, N, err, accuracy, err <= accuracy)
-        X_m, tr_m, b_m, d_prev = X_f, tr_f, b_f, d
+        b_m, d_prev = b_f, d
 
 
 def _result(system, X, tr, b, steps, err, accuracy, converged) -> FloquetResult:

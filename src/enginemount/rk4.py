@@ -25,11 +25,11 @@ import numpy as np
 
 from .system import PeriodicSystem, check_mass, state_matrices
 
-__all__ = ["rk4_step_function", "step_matrices", "monodromy_rk4", "ordered_product",
-           "CHUNK"]
+__all__ = ["rk4_step_function", "step_matrices", "monodromy_rk4", "period_step_matrices",
+           "ordered_product", "CHUNK"]
 
 #: Steps handled per vectorised chunk (bounds memory for very long periods).
-CHUNK = 4096
+CHUNK = 2048
 
 
 def step_matrices(P1: np.ndarray, P2: np.ndarray, P4: np.ndarray, h: float) -> np.ndarray:
@@ -133,6 +133,31 @@ def _chunk_casadi(system: PeriodicSystem, t0: np.ndarray, h: float):
     return Phi, float(np.asarray(tr).sum())
 
 
+def period_step_matrices(system: PeriodicSystem, steps: int, kernel: str = "numpy"):
+    """All step matrices ``Phi_k`` of one period, shape (steps, 2n, 2n), and the
+    trace integral (see :func:`monodromy_rk4`)."""
+    out, trace_int = [], 0.0
+    for Phi, tr in _chunks(system, steps, kernel):
+        out.append(Phi)
+        trace_int += tr
+    return np.concatenate(out, axis=0), trace_int
+
+
+def _chunks(system: PeriodicSystem, steps: int, kernel: str):
+    steps = int(steps)
+    if steps < 1:
+        raise ValueError(f"`steps` must be >= 1, got {steps}")
+    if kernel not in ("numpy", "casadi"):
+        raise ValueError(f"`kernel` must be 'numpy' or 'casadi', got {kernel!r}")
+    if kernel == "casadi" and system.backend != "casadi":
+        raise ValueError("kernel 'casadi' needs a CasADi-backed system")
+    chunk = _chunk_casadi if kernel == "casadi" else _chunk_numpy
+    h = system.period / steps
+    for start in range(0, steps, CHUNK):
+        k = np.arange(start, min(start + CHUNK, steps))
+        yield chunk(system, k * h, h)
+
+
 def monodromy_rk4(system: PeriodicSystem, steps: int, kernel: str = "numpy"):
     """Monodromy matrix ``X(T)`` from ``X(0) = I`` with ``steps`` RK4 steps.
 
@@ -151,18 +176,9 @@ def monodromy_rk4(system: PeriodicSystem, steps: int, kernel: str = "numpy"):
     trace_integral : float
         Simpson approximation of the integral of ``tr P`` over the period.
     """
-    steps = int(steps)
-    if steps < 1:
-        raise ValueError(f"`steps` must be >= 1, got {steps}")
-    if kernel == "casadi" and system.backend != "casadi":
-        raise ValueError("kernel 'casadi' needs a CasADi-backed system")
-    chunk = _chunk_casadi if kernel == "casadi" else _chunk_numpy
-    h = system.period / steps
     X = np.eye(2 * system.n)
     trace_int = 0.0
-    for start in range(0, steps, CHUNK):
-        k = np.arange(start, min(start + CHUNK, steps))
-        Phi, tr = chunk(system, k * h, h)
+    for Phi, tr in _chunks(system, steps, kernel):
         X = ordered_product(Phi) @ X
         trace_int += tr
     return X, trace_int

@@ -21,6 +21,7 @@ import casadi as ca
 import numpy as np
 
 from .errors import ModelError
+from .evaluator import sampler_for
 
 __all__ = ["PeriodicSystem", "Coefficients"]
 
@@ -131,7 +132,7 @@ class PeriodicSystem:
         self.period = period
         self.name = name
         n_params = 0 if parameters is None else int(parameters.numel())
-        for key, fun in (("M", M), ("D", D), ("K", K)):
+        for fun in (M, D, K):
             if isinstance(fun, ca.Function) and fun.n_in() == 2:
                 n_params = max(n_params, int(fun.size1_in(1) * fun.size2_in(1)))
         self._n_params = n_params
@@ -240,11 +241,10 @@ class PeriodicSystem:
         t = np.atleast_1d(np.asarray(t, dtype=float))
         m, n = t.size, self.n
         if self.backend == "casadi":
-            fm = self.coefficients.map(m)
-            M, D, K, F = fm(t.reshape(1, -1), np.tile(self.parameter_values.reshape(-1, 1), m))
-            blocks = [np.asarray(X).reshape(n, m, n).transpose(1, 0, 2) for X in (M, D, K)]
-            Fv = np.asarray(F).T.reshape(m, n)
-            return Coefficients(t, *blocks, Fv)
+            sampler = sampler_for(self.coefficients)
+            if getattr(self, "_constants", None) is None:
+                self._constants = sampler.constants(self.parameter_values)
+            return Coefficients(t, *sampler.sample(t, self.parameter_values, self._constants))
         out = {k: np.empty((m, n, n)) for k in ("M", "D", "K")}
         Fv = np.zeros((m, n))
         for i, ti in enumerate(t):
@@ -289,6 +289,15 @@ def check_mass(c: Coefficients, rtol: float = 1e-12) -> None:
         bad = ~np.isfinite(arr).reshape(arr.shape[0], -1).all(axis=1)
         if bad.any():
             raise ModelError(f"{key}(t) is not finite at t = {c.t[np.argmax(bad)]:.6g} s")
+    if np.allclose(c.M, c.M.transpose(0, 2, 1), rtol=1e-12, atol=0):
+        # Symmetric: one batched Cholesky factorisation settles positive definiteness.
+        try:
+            L = np.linalg.cholesky(c.M)
+            d = np.abs(np.diagonal(L, axis1=1, axis2=2))
+            if (d.min(axis=1) ** 2 > rtol * d.max() ** 2).all():
+                return
+        except np.linalg.LinAlgError:
+            pass
     s = np.linalg.svd(c.M, compute_uv=False)
     scale = s[:, 0].max()
     ratio = s[:, -1] / scale if scale > 0 else np.zeros(len(s))

@@ -10,4 +10,13 @@ from .paper import PaperFormulation
 
 FORMULATIONS = {"paper": PaperFormulation}
 
-__all__ = ["EngineModel", "build_model", "FORMULATIONS", "PaperFormulation"]
+__all__ = ["EngineModel", "build_model", "FORMULATIONS", "PaperFormulation", "model_for"]
+
+
+def model_for(problem):
+    """The model a validated :class:`~enginemount.problem.Problem` describes."""
+    from .sdof import SdofModel
+
+    if problem.sdof is not None:
+        return SdofModel.build(problem.sdof.delta, problem.sdof.eps, problem.formulation)
+    return build_model(problem.plant, FORMULATIONS[problem.formulation]())

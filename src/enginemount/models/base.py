@@ -54,6 +54,7 @@ class EngineModel:
     functions: dict
     dof_names: tuple = DOF_NAMES
     dof_units: tuple = DOF_UNITS
+    time_unit: str = "s"
 
     def values(self, overrides: dict[str, float] | None = None) -> np.ndarray:
         return self.parameters.values_with(overrides)

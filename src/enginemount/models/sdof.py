@@ -10,14 +10,17 @@ with ``eps = (JB0_22 - JB0_33) / (JA22 + JB0_22)`` and ``delta = lambda^2 / omeg
 
 from __future__ import annotations
 
-from functools import lru_cache
+from dataclasses import dataclass
+from functools import cache
 
 import casadi as ca
 import numpy as np
 
+from ..errors import ProblemError
+from ..params import ParameterVector, quantity
 from ..system import PeriodicSystem
 
-__all__ = ["sdof_coefficients", "sdof_system", "SDOF_PARAMETERS"]
+__all__ = ["sdof_coefficients", "sdof_system", "SDOF_PARAMETERS", "SdofModel", "SdofParameters"]
 
 #: Parameter names (dimensionless) of the SDOF system, in the order of ``p``.
 SDOF_PARAMETERS = ("delta", "eps")
@@ -26,7 +29,7 @@ SDOF_PARAMETERS = ("delta", "eps")
 _VELOCITY = {"paper": 1.5}
 
 
-@lru_cache(maxsize=None)
+@cache
 def sdof_coefficients(formulation: str = "paper") -> ca.Function:
     """Function ``(g, p=[delta, eps]) -> (M, D, K, F)`` of eq 29, built once."""
     if formulation not in _VELOCITY:
@@ -51,3 +54,41 @@ def sdof_system(delta: float, eps: float, formulation: str = "paper") -> Periodi
     """
     return PeriodicSystem.from_function(sdof_coefficients(formulation), np.pi,
                                         [delta, eps], name=f"sdof-{formulation}")
+
+
+@dataclass(frozen=True)
+class SdofParameters:
+    """Parameters of eq 29 (both dimensionless)."""
+
+    delta: object = quantity("1", "lambda^2 / omega^2")
+    eps: object = quantity("1", "(JB0_22 - JB0_33) / (JA22 + JB0_22)")
+
+
+@dataclass(frozen=True)
+class SdofModel:
+    """Eq 29 with the same interface as :class:`~enginemount.models.base.EngineModel`.
+
+    Time is the crank angle ``g`` (rad), so the period is pi.
+    """
+
+    formulation: str
+    parameters: ParameterVector
+    coefficients: ca.Function
+    dof_names: tuple = ("q5",)
+    dof_units: tuple = ("rad",)
+    time_unit: str = "rad"
+
+    @classmethod
+    def build(cls, delta: float, eps: float, formulation: str = "paper") -> SdofModel:
+        return cls(formulation, ParameterVector(SdofParameters(delta, eps)),
+                   sdof_coefficients(formulation))
+
+    def values(self, overrides=None) -> np.ndarray:
+        return self.parameters.values_with(overrides)
+
+    def system(self, values=None, overrides=None) -> PeriodicSystem:
+        v = self.values(overrides) if values is None else np.asarray(values, dtype=float)
+        if not v[1] < 1:
+            raise ProblemError("eps", f"must be < 1, got {v[1]}")
+        return PeriodicSystem.from_function(self.coefficients, np.pi, v,
+                                            name=f"sdof-{self.formulation}")

@@ -1,0 +1,73 @@
+"""Physical checks of a numeric plant description, shared by the YAML reader and by
+parameter overrides (sweep series, chart axes). Each failure names its key path."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .engine import Inertia, Plant, SymmetricMounts
+from .errors import ProblemError
+from .params import flatten
+
+__all__ = ["check_inertia", "check_plant"]
+
+_POSITIVE = ("mass", "piston_mass", "crank_radius", "conrod_length", "half_length",
+             "half_width", "height", "speed_hz")
+_NONNEGATIVE = ("unbalance_radius", "gravity")
+
+
+def check_inertia(path: str, J: Inertia, allow_nonphysical: bool = False) -> None:
+    """Symmetric (by construction) positive definite, principal moments satisfying the
+    triangle inequality ``I1 + I2 >= I3`` (true of every rigid body)."""
+    M = np.array(J.matrix(), dtype=float)
+    w = np.linalg.eigvalsh(M)
+    if w[0] <= 0:
+        raise ProblemError(path, f"must be positive definite, principal moments "
+                                 f"{', '.join(f'{x:.6g}' for x in w)} kg m^2")
+    if not allow_nonphysical and w[0] + w[1] < w[2] * (1 - 1e-12):
+        raise ProblemError(path, f"principal moments {w[0]:.6g}, {w[1]:.6g}, {w[2]:.6g} kg m^2 "
+                                 f"break the triangle inequality ({w[0]:.6g} + {w[1]:.6g} < "
+                                 f"{w[2]:.6g}): no rigid body has them; set "
+                                 f"allow_nonphysical_inertia: true beside it to analyse anyway")
+
+
+def check_plant(plant: Plant, allow_nonphysical: frozenset[str] = frozenset(),
+                prefix: str = "") -> None:
+    """Raise :class:`ProblemError` at the first non-physical input of ``plant``.
+
+    Parameters
+    ----------
+    plant : Plant
+        Numeric description.
+    allow_nonphysical : set of str
+        Body paths (``engine.frame``, ``engine.crankshaft``) whose inertia may break
+        the triangle inequality.
+    prefix : str
+        Prepended to the key path in messages (e.g. the chart axis being checked).
+    """
+    pre = f"{prefix}: " if prefix else ""
+    for name, value, _unit in flatten(plant):
+        v = float(value)
+        leaf = name.rsplit(".", 1)[-1]
+        if not np.isfinite(v):
+            raise ProblemError(pre + name, f"must be finite, got {v}")
+        if leaf in _POSITIVE and v <= 0:
+            raise ProblemError(pre + name, f"must be > 0, got {v:g}")
+        if leaf in _NONNEGATIVE and v < 0:
+            raise ProblemError(pre + name, f"must be >= 0, got {v:g}")
+        if (".stiffness." in name or ".damping." in name) and v < 0:
+            raise ProblemError(pre + name, f"must be >= 0, got {v:g}")
+    e = plant.engine
+    for body in ("frame", "crankshaft"):
+        path = f"engine.{body}"
+        check_inertia(pre + path + ".inertia", getattr(e, body).inertia,
+                      path in allow_nonphysical)
+    if e.crank_radius >= e.conrod_length:
+        raise ProblemError(pre + "engine.crank_radius",
+                           f"must be < engine.conrod_length (l < l2), got {e.crank_radius:g} m "
+                           f">= {e.conrod_length:g} m")
+    if not e.cylinders:
+        raise ProblemError(pre + "engine.cylinders", "must list at least one cylinder")
+    mounts = plant.mounts
+    if not isinstance(mounts, SymmetricMounts) and not mounts:
+        raise ProblemError(pre + "mounts", "must list at least one mount")

@@ -22,7 +22,7 @@ from .rk4 import period_step_matrices
 
 __all__ = ["MultipliersResult", "SweepResult", "ChartResult", "TimeHistoryResult",
            "multipliers_at", "sweep", "chart", "time_history", "evaluate_points",
-           "check_overrides"]
+           "check_overrides", "check_axes"]
 
 
 @dataclass(frozen=True)
@@ -274,13 +274,7 @@ def chart(model, x_name: str, x_values, y_name: str, y_values,
     x = np.asarray(x_values, dtype=float)
     y = np.asarray(y_values, dtype=float)
     base = dict(base or {})
-    for axis, name, vals in (("x", x_name, x), ("y", y_name, y)):
-        try:
-            model.parameters.index(name)
-        except ProblemError as exc:
-            raise ProblemError(f"analysis.{axis}.parameter", f"{name!r}: {exc.message}") from None
-        for value in (vals.min(), vals.max()):
-            check_overrides(model, {**base, name: value}, f"analysis.{axis}", allow_nonphysical)
+    check_axes(model, x_name, x, y_name, y, base, allow_nonphysical)
     ix, iy = model.parameters.index(x_name), model.parameters.index(y_name)
     v0 = model.values(base)
     points = []
@@ -293,6 +287,20 @@ def chart(model, x_name: str, x_values, y_name: str, y_values,
     j, err, _, st, _, unst = _stack(res, (y.size, x.size))
     return ChartResult(x_name, model.parameters.unit(x_name), x, y_name,
                        model.parameters.unit(y_name), y, j, err, st, unst)
+
+
+def check_axes(model, x_name, x, y_name, y, base, allow_nonphysical=frozenset()) -> None:
+    """Chart axes name known parameters, and the extreme values are physical."""
+    if x_name == y_name:
+        raise ProblemError("analysis.y.parameter", f"must differ from analysis.x.parameter "
+                                                   f"({x_name!r})")
+    for axis, name, vals in (("x", x_name, x), ("y", y_name, y)):
+        try:
+            model.parameters.index(name)
+        except ProblemError as exc:
+            raise ProblemError(f"analysis.{axis}.parameter", f"{name!r}: {exc.message}") from None
+        for value in (np.min(vals), np.max(vals)):
+            check_overrides(model, {**base, name: value}, f"analysis.{axis}", allow_nonphysical)
 
 
 def time_history(model, speed_hz: float | None, q0=None, qdot0=None,

@@ -320,7 +320,7 @@ def _loc(prefix: str, loc) -> str:
     for part in loc:
         if isinstance(part, int):
             out += f"[{part}]"
-        elif part in ("list[float]", "RangeSpec", "list[Annotated[float, FieldInfo]]"):
+        elif "[" in part or part.endswith("Spec"):   # pydantic's union-member tags
             continue
         else:
             out += f".{part}" if out else str(part)

@@ -1,0 +1,229 @@
+"""From a validated :class:`~enginemount.problem.Problem` to a :class:`RunOutput`:
+one function per analysis kind, registered in :data:`RUNNERS`."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import __version__
+from .analyses import chart, check_axes, check_overrides, multipliers_at, sweep, time_history
+from .errors import ProblemError
+from .models import model_for
+from .output import RunOutput, Table, unit_suffix
+from .problem import Problem
+
+__all__ = ["run_problem", "check_problem", "RUNNERS"]
+
+
+def _header(problem: Problem, model) -> dict:
+    return {"name": problem.name, "description": problem.description, "kind": problem.kind,
+            "formulation": problem.formulation, "model": "sdof" if problem.sdof else "engine",
+            "enginemount_version": __version__, "n_dof": len(model.dof_names),
+            "dof": [f"{n} ({u})" for n, u in zip(model.dof_names, model.dof_units,
+                                                  strict=True)]}
+
+
+def _floquet_fields(r) -> dict:
+    return {
+        "multipliers": [[float(b.real), float(b.imag)] for b in r.multipliers],
+        "multipliers_abs": [float(abs(b)) for b in r.multipliers],
+        "instability_factor": r.instability_factor,
+        "stable": r.stable,
+        "stability": r.stability,
+        "period_s": r.period,
+        "steps": r.steps,
+        "error_estimate": r.error_estimate,
+        "liouville_residual": r.liouville_residual,
+        "trace_integral": r.trace_integral,
+        "accuracy_requested": r.accuracy,
+        "converged": r.converged,
+    }
+
+
+def _multipliers_table(r, time_unit: str) -> Table:
+    a = r.exponents
+    per = f"per_{time_unit}"
+    cols = ("index", "re_dimless", "im_dimless", "abs_dimless", "angle_deg",
+            f"exponent_re_{per}", f"exponent_im_rad_{per}")
+    rows = [(i + 1, b.real, b.imag, abs(b), np.degrees(np.angle(b)), e.real, e.imag)
+            for i, (b, e) in enumerate(zip(r.multipliers, a, strict=True))]
+    return Table(cols, rows)
+
+
+def _speed(problem):
+    return None if problem.sdof is not None else problem.analysis.speed_hz
+
+
+def run_multipliers(problem: Problem, model, progress=None) -> RunOutput:
+    spec = problem.analysis
+    res = multipliers_at(model, _speed(problem), spec.accuracy, spec.steps)
+    r = res.floquet
+    summary = _header(problem, model) | {"speed_hz": res.speed_hz} | _floquet_fields(r)
+    summary["units"] = {"speed_hz": "Hz", "period_s": "s", "multipliers": "dimensionless [re, im]",
+                        "error_estimate": "dimensionless (absolute error of the multipliers)"}
+    where = f" at {res.speed_hz:g} Hz" if res.speed_hz else ""
+    tu = model.time_unit
+    lines = [f"multipliers{where} (T = {r.period:.6g} {tu}): j = {r.instability_factor:.7f}, "
+             f"{r.stability}",
+             f"  {r.steps} RK4 steps per period, error estimate {r.error_estimate:.2e}, "
+             f"Liouville residual {r.liouville_residual:.2e}"]
+    for b in r.multipliers:
+        lines.append(f"  {b.real:+.7f} {b.imag:+.7f}i   |b| = {abs(b):.7f}")
+    return RunOutput(summary, {"multipliers": _multipliers_table(r, tu)},
+                     {"multipliers": res.plot()}, lines)
+
+
+def run_sweep(problem: Problem, model, progress=None) -> RunOutput:
+    spec = problem.analysis
+    series = [(s.label, dict(s.set)) for s in spec.series] or [("base", {})]
+    res = sweep(model, spec.speeds(), series, spec.accuracy, spec.steps, progress,
+                allow_nonphysical=problem.allow_nonphysical)
+    single = len(series) == 1
+    per_series = []
+    for s, (label, ov) in enumerate(series):
+        pk = res.peaks[s]
+        per_series.append({
+            "label": label, "set": ov,
+            "instability_factor": res.instability_factor[s],
+            "error_estimate": res.error_estimate[s],
+            "steps": res.steps[s],
+            "liouville_residual_max": float(res.liouville_residual[s].max()),
+            "all_converged": bool(res.converged[s].all()),
+            "unstable_intervals_hz": res.intervals(s),
+            "max_instability_factor_on_grid": float(res.instability_factor[s].max()),
+            "speed_of_max_on_grid_hz": float(res.speeds_hz[np.argmax(res.instability_factor[s])]),
+            "peak": None if pk is None else {"speed_hz": pk[0], "instability_factor": pk[1]},
+        })
+    summary = _header(problem, model) | {
+        "speeds_hz": res.speeds_hz,
+        "labels": list(res.labels),
+        "instability_factor": (res.instability_factor[0] if single else res.instability_factor),
+        "accuracy_requested": spec.accuracy,
+        "series": per_series,
+        "units": {"speeds_hz": "Hz", "instability_factor": "dimensionless",
+                  "unstable_intervals_hz": "Hz (first and last unstable grid speed)"},
+    }
+    rows = []
+    for s, label in enumerate(res.labels):
+        for i, f in enumerate(res.speeds_hz):
+            rows.append((label, f, res.instability_factor[s, i], res.error_estimate[s, i],
+                         res.steps[s, i], res.liouville_residual[s, i], not res.unstable[s, i]))
+    table = Table(("series", "speed_hz", "instability_factor_dimless", "error_estimate_dimless",
+                   "steps", "liouville_residual_dimless", "stable"), rows)
+    lines = [f"sweep over {res.speeds_hz.size} speeds, {res.speeds_hz[0]:g} to "
+             f"{res.speeds_hz[-1]:g} Hz"]
+    for s, d in enumerate(per_series):
+        iv = ", ".join(f"[{a:.3f}, {b:.3f}] Hz" for a, b in d["unstable_intervals_hz"]) or "none"
+        pk = d["peak"]
+        pk_txt = (f"; peak j = {pk['instability_factor']:.5f} at {pk['speed_hz']:.4f} Hz"
+                  if pk else "")
+        lines.append(f"  {d['label']}: unstable {iv}{pk_txt}")
+        if not d["all_converged"]:
+            lines.append("    warning: some points did not reach the requested accuracy")
+    return RunOutput(summary, {"sweep": table}, {"sweep": res.plot()}, lines)
+
+
+def run_chart(problem: Problem, model, progress=None) -> RunOutput:
+    spec = problem.analysis
+    base = {} if problem.sdof is not None or spec.speed_hz is None else {"speed_hz": spec.speed_hz}
+    res = chart(model, spec.x.parameter, spec.x.values(), spec.y.parameter, spec.y.values(), base,
+                spec.accuracy, spec.steps, progress, problem.allow_nonphysical)
+    xs, ys = unit_suffix(res.x_unit), unit_suffix(res.y_unit)
+    xc, yc = f"{res.x_name}_{xs}", f"{res.y_name}_{ys}"
+    rows = []
+    for iy, yv in enumerate(res.y):
+        for ix, xv in enumerate(res.x):
+            rows.append((xv, yv, res.instability_factor[iy, ix], res.error_estimate[iy, ix],
+                         res.steps[iy, ix], bool(res.unstable[iy, ix])))
+    table = Table((xc, yc, "instability_factor_dimless", "error_estimate_dimless", "steps",
+                   "unstable"), rows)
+    summary = _header(problem, model) | {
+        "x": {"parameter": res.x_name, "unit": res.x_unit, "values": res.x},
+        "y": {"parameter": res.y_name, "unit": res.y_unit, "values": res.y},
+        "speed_hz": base.get("speed_hz"),
+        "instability_factor": res.instability_factor,
+        "unstable_fraction": float(res.unstable.mean()),
+        "max_instability_factor": float(res.instability_factor.max()),
+        "accuracy_requested": spec.accuracy,
+        "units": {"instability_factor": "dimensionless, rows along y, columns along x"},
+    }
+    lines = [f"chart {res.y.size} x {res.x.size} points over ({res.x_name}, {res.y_name}): "
+             f"{100 * res.unstable.mean():.1f} % unstable, max j = "
+             f"{res.instability_factor.max():.5f}"]
+    return RunOutput(summary, {"chart": table}, {"chart": res.plot()}, lines)
+
+
+def run_time_history(problem: Problem, model, progress=None) -> RunOutput:
+    spec = problem.analysis
+    res = time_history(model, _speed(problem), spec.initial.q, spec.initial.qdot, spec.duration_s,
+                       spec.periods, spec.accuracy, spec.steps)
+    tu = res.time_unit
+    cols = [f"t_{tu}"]
+    cols += [f"{n}_{u}" for n, u in zip(res.dof_names, res.dof_units, strict=True)]
+    cols += [f"{n}dot_{u}_per_{tu}" for n, u in zip(res.dof_names, res.dof_units, strict=True)]
+    rows = np.column_stack([res.t, res.q.T, res.qdot.T]).tolist()
+    fl = res.floquet
+    k = res.q.shape[0] - 1
+    summary = _header(problem, model) | {
+        "speed_hz": res.speed_hz, "duration": float(res.t[-1]), "time_unit": tu,
+        "samples": int(res.t.size), "steps_per_period": fl.steps,
+        "instability_factor": fl.instability_factor, "stability": fl.stability,
+        "max_abs": {n: float(np.abs(res.q[i]).max()) for i, n in enumerate(res.dof_names)},
+        "plotted_dof": res.dof_names[k],
+    }
+    lines = [f"time history over {res.t[-1]:.6g} {tu} ({res.t.size} samples), "
+             f"j = {fl.instability_factor:.5f} ({fl.stability}); max |{res.dof_names[k]}| = "
+             f"{np.abs(res.q[k]).max():.4g} {res.dof_units[k]}"]
+    return RunOutput(summary, {"time_history": Table(tuple(cols), rows)},
+                     {"time_history": res.plot()}, lines)
+
+
+RUNNERS = {"multipliers": run_multipliers, "sweep": run_sweep, "chart": run_chart,
+           "time_history": run_time_history}
+
+
+def run_problem(problem: Problem, progress: bool | None = None) -> RunOutput:
+    """Run the analysis a problem asks for."""
+    model = model_for(problem)
+    return RUNNERS[problem.kind](problem, model, progress)
+
+
+def check_problem(problem: Problem) -> list[str]:
+    """Build the model and sample its mass matrix over a period at the analysis speeds,
+    without running the analysis. Raises on the first problem found."""
+    from .system import check_mass
+
+    model = model_for(problem)
+    speeds = []
+    spec = problem.analysis
+    if problem.kind == "chart":
+        base = {} if problem.sdof is not None or spec.speed_hz is None else \
+            {"speed_hz": spec.speed_hz}
+        check_axes(model, spec.x.parameter, spec.x.values(), spec.y.parameter, spec.y.values(),
+                   base, problem.allow_nonphysical)
+    if problem.kind == "time_history":
+        n = len(model.dof_names)
+        for key in ("q", "qdot"):
+            vec = getattr(spec.initial, key)
+            if vec is not None and len(vec) != n:
+                raise ProblemError(f"analysis.initial.{key}",
+                                   f"must have {n} entries ({', '.join(model.dof_names)}), "
+                                   f"got {len(vec)}")
+    if problem.kind == "sweep":
+        for i, s in enumerate(spec.series):
+            check_overrides(model, dict(s.set), f"analysis.series[{i}].set",
+                            problem.allow_nonphysical)
+    if problem.sdof is None:
+        if problem.kind == "sweep":
+            sp = spec.speeds()
+            speeds = [sp.min(), sp.max()]
+        elif problem.kind == "chart" and "speed_hz" in (spec.x.parameter, spec.y.parameter):
+            ax = spec.x if spec.x.parameter == "speed_hz" else spec.y
+            speeds = [min(ax.start, ax.stop), max(ax.start, ax.stop)]
+        else:
+            speeds = [spec.speed_hz]
+    for f in speeds or [None]:
+        system = model.system(model.values({} if f is None else {"speed_hz": f}))
+        check_mass(system.evaluate(np.linspace(0, system.period, 64, endpoint=False)))
+    return [f"ok: {problem.name} ({problem.kind}, formulation {problem.formulation}, "
+            f"{len(model.parameters)} parameters, {len(model.dof_names)} DOF)"]

@@ -154,7 +154,7 @@ class RangeSpec(Spec):
         if self.stop < self.start:
             raise ValueError("`stop` must be >= `start`")
         n = int(np.floor((self.stop - self.start) / self.step + 1e-9)) + 1
-        return self.start + self.step * np.arange(n)
+        return np.round(self.start + self.step * np.arange(n), 12)
 
 
 class SeriesSpec(Spec):

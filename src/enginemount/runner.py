@@ -112,7 +112,7 @@ def run_sweep(problem: Problem, model, progress=None) -> RunOutput:
                    "steps", "liouville_residual_dimless", "stable"), rows)
     lines = [f"sweep over {res.speeds_hz.size} speeds, {res.speeds_hz[0]:g} to "
              f"{res.speeds_hz[-1]:g} Hz"]
-    for s, d in enumerate(per_series):
+    for d in per_series:
         iv = ", ".join(f"[{a:.3f}, {b:.3f}] Hz" for a, b in d["unstable_intervals_hz"]) or "none"
         pk = d["peak"]
         pk_txt = (f"; peak j = {pk['instability_factor']:.5f} at {pk['speed_hz']:.4f} Hz"

@@ -1,0 +1,76 @@
+"""End to end through the command line on bundled problems."""
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from enginemount.cli import main
+
+PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
+
+
+def test_run_multipliers_writes_results(tmp_path, capsys):
+    out = tmp_path / "t2"
+    assert main(["run", str(PROBLEMS / "table2-example2.yaml"), "--out", str(out)]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    for key in ("multipliers", "instability_factor", "stable", "speed_hz", "steps",
+                "error_estimate", "liouville_residual"):
+        assert key in s
+    assert len(s["multipliers"]) == 12 and all(len(b) == 2 for b in s["multipliers"])
+    assert s["stable"] is False and s["instability_factor"] > 1.1
+    b = np.array([complex(*x) for x in s["multipliers"]])
+    assert s["instability_factor"] == pytest.approx(np.abs(b).max())
+    assert s["error_estimate"] <= 1e-9
+    with open(out / "multipliers.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == 12 and "angle_deg" in rows[0]
+    assert (out / "multipliers.png").stat().st_size > 1000
+    assert "j = " in capsys.readouterr().out
+
+
+def test_run_replaces_previous_results(tmp_path):
+    out = tmp_path / "r"
+    out.mkdir()
+    (out / "stale.txt").write_text("old")
+    assert main(["run", str(PROBLEMS / "table2-example1.yaml"), "--out", str(out)]) == 0
+    assert not (out / "stale.txt").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r"]
+
+
+def test_run_sweep_small(tmp_path):
+    text = (PROBLEMS / "figure7.yaml").read_text().replace(
+        "speeds_hz: {start: 0.025, stop: 10.0, step: 0.025}",
+        "speeds_hz: {start: 5.2, stop: 5.5, step: 0.1}")
+    f = tmp_path / "f7.yaml"
+    f.write_text(text)
+    out = tmp_path / "o"
+    assert main(["run", str(f), "--out", str(out), "--no-progress"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["speeds_hz"] == pytest.approx([5.2, 5.3, 5.4, 5.5])
+    assert len(s["instability_factor"]) == 3 and len(s["instability_factor"][0]) == 4
+    assert s["series"][0]["unstable_intervals_hz"] == []
+    with open(out / "sweep.csv") as fh:
+        header = next(csv.reader(fh))
+    assert "speed_hz" in header and "instability_factor_dimless" in header
+
+
+def test_check_command(capsys):
+    for name in ("table2-example1", "figure6", "figure7", "figure8"):
+        assert main(["check", str(PROBLEMS / f"{name}.yaml")]) == 0
+    assert "ok:" in capsys.readouterr().out
+
+
+def test_console_script_installed():
+    import shutil
+    import subprocess
+    import sys
+
+    beside = Path(sys.executable).parent / "enginemount"
+    exe = str(beside) if beside.exists() else shutil.which("enginemount")
+    assert exe is not None, "the enginemount console script is not installed"
+    r = subprocess.run([exe, "check", str(PROBLEMS / "table2-example1.yaml")],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr

@@ -171,3 +171,25 @@ def test_bad_system_arguments(kwargs, match):
     args = {"M": 1.0, "D": 0.0, "K": 1.0, **kwargs}
     with pytest.raises(ValueError, match=match):
         PeriodicSystem(**args)
+
+
+def test_input_kinds_agree():
+    """Scalar callables, MX expressions, mixed arrays and callables: the same system."""
+    t = ca.MX.sym("t")
+    systems = [
+        PeriodicSystem(M=lambda t: 1.0, D=lambda t: 0.0, K=lambda t: 2 - np.cos(2 * t),
+                       period=np.pi),
+        PeriodicSystem(M=1.0, D=0.0, K=2 - ca.cos(2 * t), period=np.pi, time=t),
+        PeriodicSystem(M=[[1.0]], D=[[0.0]], K=lambda t: [[2 - np.cos(2 * t)]], period=np.pi),
+    ]
+    X = [floquet(s, steps=300).monodromy for s in systems]
+    for Xi in X[1:]:
+        np.testing.assert_allclose(Xi, X[0], atol=1e-13)
+
+
+def test_mathieu_producer_matches_expression():
+    from enginemount.models.mathieu import mathieu_system
+
+    a = floquet(mathieu_system(1.7, 0.9), steps=400).monodromy
+    b = floquet(mathieu(1.7, 0.9), steps=400).monodromy
+    np.testing.assert_allclose(a, b, atol=1e-13)

@@ -2,9 +2,11 @@
 
 from .errors import EngineMountError, ModelError, ProblemError
 from .floquet import FloquetResult, floquet
+from .models.mathieu import mathieu_system
+from .models.sdof import sdof_system
 from .system import PeriodicSystem
 
-__all__ = ["PeriodicSystem", "floquet", "FloquetResult", "EngineMountError", "ModelError",
-           "ProblemError"]
+__all__ = ["PeriodicSystem", "floquet", "FloquetResult", "mathieu_system", "sdof_system",
+           "EngineMountError", "ModelError", "ProblemError"]
 
 __version__ = "0.1.0"

@@ -206,7 +206,8 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
 
 
 def _result(system, X, tr, b, steps, err, accuracy, converged) -> FloquetResult:
-    det = float(np.linalg.det(X))
+    with np.errstate(over="ignore", invalid="ignore"):
+        det = float(np.linalg.det(X))
     liouville = abs(det - math.exp(tr)) if tr < 700 else math.inf
     return FloquetResult(multipliers=sort_multipliers(b), monodromy=X, period=system.period,
                          steps=int(steps), error_estimate=float(err),

@@ -212,7 +212,9 @@ class PeriodicSystem:
                 shape = np.shape(self._eval_one(key, 0.0)) if key != "F" or self._raw["F"] \
                     is not None else (n,)
             want = (n,) if key == "F" else (n, n)
-            ok = shape == want or (key == "F" and shape in ((n, 1), (1, n)))
+            ok = (shape == want or (key == "F" and shape in ((n, 1), (1, n)))
+                  or (self.backend == "numpy" and int(np.prod(shape)) == 1
+                      and (n == 1 or key != "F")))
             if not ok:
                 raise ValueError(f"`{key}` must be of shape {want}, got {shape}")
 

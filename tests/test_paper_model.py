@@ -75,7 +75,8 @@ def general_plant():
     eng = Engine(Frame(900.0, Inertia(80.0, 120.0, 140.0, 3.0, -2.0, 1.5)),
                  Crankshaft(60.0, Inertia(2.0, 9.0, 6.0, 0.4, -0.3, 0.7), Vector3(0.05, 0.02, -0.1),
                             0.01, 15.0),
-                 0.05, 0.16, (Cylinder(1.2, 0.2, 0.0), Cylinder(0.9, -0.2, 180.0)))
+                 (Cylinder(1.2, 0.2, 0.0, 0.05, 0.16, 0.0, 0.0, 0.0),
+                  Cylinder(0.9, -0.2, 180.0, 0.05, 0.16, 0.0, 0.0, 0.0)))
     mounts = tuple(Mount(Vector3(x, y, -0.2), Stiffness3(3e5, 2e5, 4e5), Damping3(300, 200, 400))
                    for x, y in ((0.3, 0.2), (0.3, -0.25), (-0.35, 0.2), (-0.3, -0.2)))
     return Plant(eng, mounts, 25.0, 9.81)
@@ -115,7 +116,7 @@ def test_mass_matrix_symmetric_positive_definite():
 def test_sdof_reduction_is_eq29():
     """With no pistons and A at D, the (5, 5) entries are eq 27 with eps of eq 28."""
     plant = table1_plant(5667.0)
-    plant = Plant(Engine(plant.engine.frame, plant.engine.crankshaft, 0.2, 1.0, ()),
+    plant = Plant(Engine(plant.engine.frame, plant.engine.crankshaft, ()),
                   plant.mounts, 3.0, 9.81)
     model = build_model(plant, PaperFormulation())
     s = model.system()

@@ -13,7 +13,7 @@ __all__ = ["check_inertia", "check_plant"]
 
 _POSITIVE = ("mass", "piston_mass", "crank_radius", "conrod_length", "half_length",
              "half_width", "height", "speed_hz")
-_NONNEGATIVE = ("unbalance_radius", "gravity")
+_NONNEGATIVE = ("unbalance_radius", "gravity", "conrod_mass")
 
 
 def check_inertia(path: str, J: Inertia, allow_nonphysical: bool = False) -> None:
@@ -62,10 +62,19 @@ def check_plant(plant: Plant, allow_nonphysical: frozenset[str] = frozenset(),
         path = f"engine.{body}"
         check_inertia(pre + path + ".inertia", getattr(e, body).inertia,
                       path in allow_nonphysical)
-    if e.crank_radius >= e.conrod_length:
-        raise ProblemError(pre + "engine.crank_radius",
-                           f"must be < engine.conrod_length (l < l2), got {e.crank_radius:g} m "
-                           f">= {e.conrod_length:g} m")
+    for i, c in enumerate(e.cylinders):
+        if c.crank_radius >= c.conrod_length:
+            raise ProblemError(pre + f"engine.cylinders[{i}].crank_radius",
+                               f"must be < conrod_length (l < l2), got {c.crank_radius:g} m "
+                               f">= {c.conrod_length:g} m")
+        if not 0 <= c.conrod_cg <= c.conrod_length:
+            raise ProblemError(pre + f"engine.cylinders[{i}].conrod_cg",
+                               f"must lie between the crank pin (0) and the piston pin "
+                               f"({c.conrod_length:g} m), got {c.conrod_cg:g} m")
+    for i, r in enumerate(e.rotors):
+        check_inertia(pre + f"engine.rotors[{i}].inertia", r.inertia)
+        if np.linalg.norm(r.axis.as_list()) < 1e-12:
+            raise ProblemError(pre + f"engine.rotors[{i}].axis", "must not be the zero vector")
     if not e.cylinders:
         raise ProblemError(pre + "engine.cylinders", "must list at least one cylinder")
     mounts = plant.mounts

@@ -17,7 +17,7 @@ import numpy as np
 
 from .params import quantity
 
-__all__ = ["Vector3", "Inertia", "Frame", "Crankshaft", "Cylinder", "Engine", "Mount",
+__all__ = ["Vector3", "Inertia", "Frame", "Crankshaft", "Cylinder", "Rotor", "Engine", "Mount",
            "SymmetricMounts", "Plant", "DOF_NAMES", "DOF_UNITS", "table1_plant"]
 
 DOF_NAMES = ("u1", "u2", "u3", "phi1", "phi2", "phi3")
@@ -47,9 +47,10 @@ def _vector(unit: str):
     return V
 
 
-#: Per-axis stiffness (N/m) and damping (N s/m) of a mount.
+#: Per-axis stiffness (N/m) and damping (N s/m) of a mount; a direction (dimensionless).
 Stiffness3 = _vector("N/m")
 Damping3 = _vector("N*s/m")
+Direction3 = _vector("1")
 
 
 @dataclass(frozen=True)
@@ -95,20 +96,52 @@ class Crankshaft:
 
 @dataclass(frozen=True)
 class Cylinder:
-    """One cylinder: piston (with its share of the con-rod) on a vertical axis."""
+    """One cylinder: a piston on a straight cylinder axis through the crank axis.
+
+    The axis lies in the plane normal to e1 at ``offset`` from D, inclined by
+    ``bank_deg`` from e3 towards e2 (0: vertical, as in the paper). The con-rod is split
+    into a crank-pin mass ``m1`` and a piston mass ``m2`` with ``m1 L1 = m2 L2``,
+    ``L1 = conrod_cg`` (crank pin to rod c.g.), ``L1 + L2 = conrod_length``.
+    """
 
     piston_mass: object = quantity("kg", "mp_i")
     offset: object = quantity("m", "f_i")
     phase_deg: object = quantity("deg", "gamma_p0_i")
+    crank_radius: object = quantity("m", "l")
+    conrod_length: object = quantity("m", "l2")
+    bank_deg: object = quantity("deg", "cylinder bank angle")
+    conrod_mass: object = quantity("kg", "m_cr")
+    conrod_cg: object = quantity("m", "L1")
+
+    def rod_split(self):
+        """``(m1, m2)``: crank-pin and piston shares of the con-rod mass, kg."""
+        m2 = self.conrod_mass * self.conrod_cg / self.conrod_length
+        return self.conrod_mass - m2, m2
+
+
+@dataclass(frozen=True)
+class Rotor:
+    """A further body spinning relative to the frame (balance shaft, flywheel...).
+
+    Its centre of mass ``position`` (relative to A) lies on its ``axis`` (frame-fixed
+    unit vector); it turns by ``speed_ratio * gamma + phase`` about that axis. ``inertia``
+    is about its centre of mass, in axes that coincide with the frame's at zero angle.
+    """
+
+    mass: object = quantity("kg")
+    inertia: Inertia
+    position: Vector3
+    axis: Vector3
+    speed_ratio: object = quantity("1")
+    phase_deg: object = quantity("deg")
 
 
 @dataclass(frozen=True)
 class Engine:
     frame: Frame
     crankshaft: Crankshaft
-    crank_radius: object = quantity("m", "l")
-    conrod_length: object = quantity("m", "l2")
     cylinders: tuple[Cylinder, ...]
+    rotors: tuple[Rotor, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -177,8 +210,8 @@ def table1_plant(jb33: float = 8500.0, speed_hz: float = 5.5) -> Plant:
         frame=Frame(12200.0, Inertia(12000.0, 17100.0, 17100.0, 0.0, 0.0, 0.0)),
         crankshaft=Crankshaft(4100.0, Inertia(300.0, 8500.0, jb33, 0.0, 0.0, 0.0),
                               Vector3(0.0, 0.0, 0.0), 0.0, 0.0),
-        crank_radius=0.2286, conrod_length=1.162,
-        cylinders=tuple(Cylinder(81.0, f, g) for f, g in zip(offsets, phases, strict=True)))
+        cylinders=tuple(Cylinder(81.0, f, g, 0.2286, 1.162, 0.0, 0.0, 0.0)
+                        for f, g in zip(offsets, phases, strict=True)))
     k = 0.206e7
     mounts = SymmetricMounts(1.8, 0.72, 1.2, Stiffness3(k, k, k), Damping3(0.0, 0.0, 0.0))
     return Plant(engine, mounts, speed_hz, 9.81)

@@ -23,11 +23,13 @@ from .engine import (
     Crankshaft,
     Cylinder,
     Damping3,
+    Direction3,
     Engine,
     Frame,
     Inertia,
     Mount,
     Plant,
+    Rotor,
     Stiffness3,
     SymmetricMounts,
     Vector3,
@@ -89,14 +91,37 @@ class CylinderSpec(Spec):
     piston_mass: float
     offset: float
     phase_deg: float
+    crank_radius: float | None = None
+    conrod_length: float | None = None
+    bank_deg: float = 0.0
+    conrod_mass: float = 0.0
+    conrod_cg: float = 0.0
+
+
+class RotorSpec(Spec):
+    mass: float
+    inertia: Tensor
+    position: list[float]
+    axis: list[float]
+    speed_ratio: float
+    phase_deg: float = 0.0
+    _m = field_validator("inertia")(lambda cls, v: _matrix3(v))
+
+    @field_validator("position", "axis")
+    @classmethod
+    def _three(cls, v):
+        if len(v) != 3:
+            raise ValueError(f"must have 3 entries [x, y, z], got {len(v)}")
+        return v
 
 
 class EngineSpec(Spec):
     frame: FrameSpec
     crankshaft: CrankshaftSpec
-    crank_radius: float
-    conrod_length: float
+    crank_radius: float | None = None
+    conrod_length: float | None = None
     cylinders: list[CylinderSpec]
+    rotors: list[RotorSpec] = []
 
 
 class AxesSpec(Spec):
@@ -386,14 +411,50 @@ def _validate(model, data, prefix: str):
         raise ProblemError(path, msg) from None
 
 
+def _cylinder_length(engine: EngineSpec, i: int, key: str) -> float:
+    value = getattr(engine.cylinders[i], key)
+    if value is None:
+        value = getattr(engine, key)
+    if value is None:
+        raise ProblemError(f"engine.{key}", f"missing required key (or give "
+                                            f"engine.cylinders[{i}].{key})")
+    return value
+
+
+def _check_cylinder_lengths(engine: EngineSpec) -> None:
+    """``l < l2`` with the key path where the offending value was written."""
+    for i, c in enumerate(engine.cylinders):
+        for key in ("crank_radius", "conrod_length"):
+            v = _cylinder_length(engine, i, key)
+            if not v > 0:
+                where = f"engine.cylinders[{i}].{key}" if getattr(c, key) is not None \
+                    else f"engine.{key}"
+                raise ProblemError(where, f"must be > 0, got {v:g}")
+        l, l2 = _cylinder_length(engine, i, "crank_radius"), _cylinder_length(engine, i,
+                                                                            "conrod_length")
+        if l >= l2:
+            where = (f"engine.cylinders[{i}].crank_radius" if c.crank_radius is not None
+                     or c.conrod_length is not None else "engine.crank_radius")
+            other = "conrod_length" if where.startswith("engine.cylinders") else \
+                "engine.conrod_length"
+            raise ProblemError(where, f"must be < {other} (l < l2), got {l:g} m >= {l2:g} m")
+
+
 def _plant(engine: EngineSpec, mounts, speed_hz: float, gravity: float) -> Plant:
     fr, cr = engine.frame, engine.crankshaft
+    _check_cylinder_lengths(engine)
+    cyls = tuple(Cylinder(c.piston_mass, c.offset, c.phase_deg,
+                          _cylinder_length(engine, i, "crank_radius"),
+                          _cylinder_length(engine, i, "conrod_length"),
+                          c.bank_deg, c.conrod_mass, c.conrod_cg)
+                 for i, c in enumerate(engine.cylinders))
+    rotors = tuple(Rotor(r.mass, Inertia.from_matrix(r.inertia), Vector3(*r.position),
+                         Direction3(*r.axis), r.speed_ratio, r.phase_deg) for r in engine.rotors)
     eng = Engine(
         frame=Frame(fr.mass, Inertia.from_matrix(fr.inertia)),
         crankshaft=Crankshaft(cr.mass, Inertia.from_matrix(cr.inertia), Vector3(*cr.axis_offset),
                               cr.unbalance_radius, cr.initial_angle_deg),
-        crank_radius=engine.crank_radius, conrod_length=engine.conrod_length,
-        cylinders=tuple(Cylinder(c.piston_mass, c.offset, c.phase_deg) for c in engine.cylinders))
+        cylinders=cyls, rotors=rotors)
     if isinstance(mounts, SymmetricMountsSpec):
         s = mounts.symmetric
         m = SymmetricMounts(s.half_length, s.half_width, s.height,

@@ -6,11 +6,13 @@ so that every analysis works on any of them. Register new ones in :data:`FORMULA
 """
 
 from .base import EngineModel, build_model
+from .consistent import ConsistentFormulation
 from .paper import PaperFormulation
 
-FORMULATIONS = {"paper": PaperFormulation}
+FORMULATIONS = {"consistent": ConsistentFormulation, "paper": PaperFormulation}
 
-__all__ = ["EngineModel", "build_model", "FORMULATIONS", "PaperFormulation", "model_for"]
+__all__ = ["EngineModel", "build_model", "FORMULATIONS", "PaperFormulation", "ConsistentFormulation",
+           "model_for"]
 
 
 def model_for(problem):

@@ -27,12 +27,12 @@ def piston_kinematics(plant: Plant, t):
     """Per cylinder: height ``h_i`` above A (m), speed ``d_i`` (m/s) and
     acceleration ``dd_i = dv_Gr_i/dt`` (m/s^2), eqs 12-13; and ``a1_i = s1 + f_i``."""
     e = plant.engine
-    l, l2 = e.crank_radius, e.conrod_length
     s1, _, s3 = e.crankshaft.axis_offset.as_list()
     omega = 2 * np.pi * plant.speed_hz
     gamma = crank_angle(plant, t)
     out = []
     for cyl in e.cylinders:
+        l, l2 = cyl.crank_radius, cyl.conrod_length
         gp = gamma + cyl.phase_deg * (np.pi / 180)
         sin_d = (l / l2) * ca.cos(gp)
         cos_d = ca.sqrt(1 - sin_d**2)

@@ -10,12 +10,32 @@ model (without the mounts, which are tested against eq 22 elsewhere) to round-of
 import numpy as np
 import pytest
 import sympy as sp
-from sympy.physics.mechanics import (LagrangesMethod, Lagrangian, Particle, Point, ReferenceFrame,
-                                     RigidBody, dynamicsymbols, inertia)
+from sympy.physics.mechanics import (
+    LagrangesMethod,
+    Lagrangian,
+    Particle,
+    Point,
+    ReferenceFrame,
+    RigidBody,
+    dynamicsymbols,
+    inertia,
+)
 
 from enginemount import PeriodicSystem, floquet
-from enginemount.engine import (Crankshaft, Cylinder, Damping3, Direction3, Engine, Frame,
-                                Inertia, Mount, Plant, Rotor, Stiffness3, Vector3)
+from enginemount.engine import (
+    Crankshaft,
+    Cylinder,
+    Damping3,
+    Direction3,
+    Engine,
+    Frame,
+    Inertia,
+    Mount,
+    Plant,
+    Rotor,
+    Stiffness3,
+    Vector3,
+)
 from enginemount.models import ConsistentFormulation, build_model
 
 SPEED = 7.0   # Hz

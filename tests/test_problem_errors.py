@@ -47,7 +47,12 @@ CASES = [
     ("engine.crank_radius", DELETE, "engine.crank_radius", "missing required key"),
     ("engine.cylinders[1].crank_radius", 2.0, "engine.cylinders[1].crank_radius", "l < l2"),
     ("engine.cylinders[1].conrod_cg", 2.0, "engine.cylinders[1].conrod_cg", "between"),
-    ("engine.cylinders[1].conrod_mass", -2.0, "engine.cylinders[1].conrod_mass", ">= 0"),
+    ("engine.cylinders[1].conrod_mass", 2.0, "engine.cylinders[1].conrod_mass",
+     "formulation paper lumps"),
+    ("engine.cylinders[1].bank_deg", 30.0, "engine.cylinders[1].bank_deg", "vertical"),
+    ("engine.rotors", [{"mass": 1, "inertia": [[1, 0, 0], [0, 1, 0], [0, 0, 1]],
+                        "position": [0, 0, 0], "axis": [1, 0, 0], "speed_ratio": 2}],
+     "engine.rotors", "no further rotors"),
     ("mounts.symmetric.stiffness.z", DELETE, "mounts.symmetric.stiffness.z", "missing"),
     ("analysis", DELETE, "analysis", "missing required key"),
     ("engine.frame.mass", "heavy", "engine.frame.mass", "must be a number, got str"),
@@ -105,6 +110,30 @@ def test_bad_input_names_key_path(base, path, value, where, words):
     assert info.value.path == where
     assert words in info.value.message
     assert "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("path, value, where, words", [
+    ("engine.cylinders[1].conrod_mass", -2.0, "engine.cylinders[1].conrod_mass", ">= 0"),
+    ("engine.rotors", [{"mass": 1, "inertia": [[1, 0, 0], [0, 1, 0], [0, 0, 1]],
+                        "position": [0, 0, 0], "axis": [0, 0, 0], "speed_ratio": 2}],
+     "engine.rotors[0].axis", "zero vector"),
+    ("engine.rotors", [{"mass": 1, "inertia": [[1, 0, 0], [0, 1, 0], [0, 0, 1]],
+                        "position": [0, 0], "axis": [1, 0, 0], "speed_ratio": 2}],
+     "engine.rotors[0].position", "3 entries"),
+    ("analysis.formulations", ["paper", "exact"], "analysis.formulations[1]", "unknown"),
+])
+def test_bad_input_consistent(base, path, value, where, words):
+    base["formulation"] = "consistent"
+    data = mutate(copy.deepcopy(base), path, value)
+    with pytest.raises(ProblemError) as info:
+        parse_problem(data)
+    assert info.value.path == where
+    assert words in info.value.message
+
+
+def test_default_formulation_is_consistent(base):
+    del base["formulation"]
+    assert parse_problem(base).formulation == "consistent"
 
 
 def sweep_problem(base, **analysis):

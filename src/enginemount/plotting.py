@@ -10,7 +10,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.colors import ListedColormap  # noqa: E402
 
-__all__ = ["plot_multipliers", "plot_sweep", "plot_chart", "plot_time_history"]
+__all__ = ["plot_multipliers", "plot_multipliers_compare", "plot_sweep", "plot_chart", "plot_time_history"]
 
 
 def _axes(ax, figsize=(6, 4.5)):
@@ -39,6 +39,28 @@ def plot_multipliers(result, ax=None, title: str | None = None):
     ax.set_xlabel("Re b")
     ax.set_ylabel("Im b")
     ax.set_title(title or f"Floquet multipliers, j = {result.instability_factor:.7f}")
+    ax.legend(loc="lower left", fontsize=8)
+    return fig
+
+
+def plot_multipliers_compare(results: dict, ax=None, title: str | None = None):
+    """Multipliers of several formulations on one unit circle."""
+    fig, ax = _axes(ax, (5, 5))
+    th = np.linspace(0, 2 * np.pi, 400)
+    ax.plot(np.cos(th), np.sin(th), color="0.6", lw=1)
+    markers = ["o", "x", "+", "s"]
+    lim = 1.15
+    for k, (name, r) in enumerate(results.items()):
+        b = r.multipliers
+        ax.plot(b.real, b.imag, markers[k % 4], ms=7, mfc="none",
+                label=f"{name}: j = {r.instability_factor:.5f}")
+        lim = max(lim, float(np.abs(b).max()) * 1.1)
+    ax.set_aspect("equal")
+    ax.set_xlim(-lim, lim)
+    ax.set_ylim(-lim, lim)
+    ax.set_xlabel("Re b")
+    ax.set_ylabel("Im b")
+    ax.set_title(title or "Floquet multipliers by formulation")
     ax.legend(loc="lower left", fontsize=8)
     return fig
 

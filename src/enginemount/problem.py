@@ -38,7 +38,7 @@ from .errors import ProblemError
 
 __all__ = ["Problem", "load_problem", "parse_problem", "ANALYSIS_KINDS", "FORMULATION_NAMES"]
 
-FORMULATION_NAMES = ("paper",)
+FORMULATION_NAMES = ("consistent", "paper")
 
 Positive = Annotated[float, Field(gt=0)]
 
@@ -189,6 +189,7 @@ class SeriesSpec(Spec):
 
 class MultipliersSpec(Spec):
     kind: Literal["multipliers"]
+    formulations: list[str] | None = None
     speed_hz: Positive | None = None
     accuracy: Positive = 1e-8
     steps: Annotated[int, Field(ge=1)] | None = None
@@ -196,6 +197,7 @@ class MultipliersSpec(Spec):
 
 class SweepSpec(Spec):
     kind: Literal["sweep"]
+    formulations: list[str] | None = None
     speeds_hz: RangeSpec | list[Positive]
     series: list[SeriesSpec] = []
     accuracy: Positive = 1e-6
@@ -440,6 +442,22 @@ def _check_cylinder_lengths(engine: EngineSpec) -> None:
             raise ProblemError(where, f"must be < {other} (l < l2), got {l:g} m >= {l2:g} m")
 
 
+def _check_paper_layout(engine: EngineSpec) -> None:
+    """The paper's closed forms cover vertical cylinders with lumped con-rods only."""
+    for i, c in enumerate(engine.cylinders):
+        if c.bank_deg != 0:
+            raise ProblemError(f"engine.cylinders[{i}].bank_deg", "formulation paper has vertical "
+                                                                  "cylinders only; use "
+                                                                  "formulation: consistent")
+        if c.conrod_mass != 0:
+            raise ProblemError(f"engine.cylinders[{i}].conrod_mass", "formulation paper lumps the "
+                               "con-rod into piston_mass and the crankshaft (set 0), or use "
+                               "formulation: consistent")
+    if engine.rotors:
+        raise ProblemError("engine.rotors", "formulation paper has no further rotors; use "
+                                            "formulation: consistent")
+
+
 def _plant(engine: EngineSpec, mounts, speed_hz: float, gravity: float) -> Plant:
     fr, cr = engine.frame, engine.crankshaft
     _check_cylinder_lengths(engine)
@@ -490,7 +508,7 @@ def parse_problem(data) -> Problem:
     description = data.get("description", "")
     if not isinstance(description, str):
         raise ProblemError("description", "must be a string")
-    formulation = data.get("formulation", "paper")
+    formulation = data.get("formulation", "consistent")
     if formulation not in FORMULATION_NAMES:
         raise ProblemError("formulation", f"unknown formulation {formulation!r}; expected one "
                                           f"of {', '.join(FORMULATION_NAMES)}")
@@ -541,6 +559,15 @@ def parse_problem(data) -> Problem:
         raise ProblemError("analysis.speed_hz", "missing required key (neither chart axis "
                                                 "is speed_hz)")
     placeholder = speed if speed is not None else 1.0
+    if formulation == "paper":
+        _check_paper_layout(engine)
+    for i, fname in enumerate(getattr(spec, "formulations", None) or []):
+        if fname not in FORMULATION_NAMES:
+            raise ProblemError(f"analysis.formulations[{i}]", f"unknown formulation {fname!r}; "
+                                                              f"expected one of "
+                                                              f"{', '.join(FORMULATION_NAMES)}")
+        if fname == "paper":
+            _check_paper_layout(engine)
     plant = _plant(engine, mounts, placeholder, gravity)
     allow = frozenset(f"engine.{b}" for b in ("frame", "crankshaft")
                       if getattr(engine, b).allow_nonphysical_inertia)

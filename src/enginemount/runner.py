@@ -54,30 +54,68 @@ def _speed(problem):
     return None if problem.sdof is not None else problem.analysis.speed_hz
 
 
+def _formulations(problem: Problem) -> list[str]:
+    names = getattr(problem.analysis, "formulations", None) or [problem.formulation]
+    return list(dict.fromkeys(names))
+
+
 def run_multipliers(problem: Problem, model, progress=None) -> RunOutput:
     spec = problem.analysis
-    res = multipliers_at(model, _speed(problem), spec.accuracy, spec.steps)
-    r = res.floquet
-    summary = _header(problem, model) | {"speed_hz": res.speed_hz} | _floquet_fields(r)
+    names = _formulations(problem)
+    results = {}
+    for name in names:
+        m = model if name == problem.formulation else model_for(problem, name)
+        results[name] = multipliers_at(m, _speed(problem), spec.accuracy, spec.steps)
+    first = results[names[0]]
+    r = first.floquet
+    summary = _header(problem, model) | {"formulation": names[0], "speed_hz": first.speed_hz}
+    summary |= _floquet_fields(r)
     summary["units"] = {"speed_hz": "Hz", "period_s": "s", "multipliers": "dimensionless [re, im]",
                         "error_estimate": "dimensionless (absolute error of the multipliers)"}
-    where = f" at {res.speed_hz:g} Hz" if res.speed_hz else ""
     tu = model.time_unit
-    lines = [f"multipliers{where} (T = {r.period:.6g} {tu}): j = {r.instability_factor:.7f}, "
-             f"{r.stability}",
-             f"  {r.steps} RK4 steps per period, error estimate {r.error_estimate:.2e}, "
-             f"Liouville residual {r.liouville_residual:.2e}"]
-    for b in r.multipliers:
-        lines.append(f"  {b.real:+.7f} {b.imag:+.7f}i   |b| = {abs(b):.7f}")
-    return RunOutput(summary, {"multipliers": _multipliers_table(r, tu)},
-                     {"multipliers": res.plot()}, lines)
+    where = f" at {first.speed_hz:g} Hz" if first.speed_hz else ""
+    lines = []
+    for name, res in results.items():
+        fr = res.floquet
+        lines += [f"multipliers{where}, formulation {name} (T = {fr.period:.6g} {tu}): "
+                  f"j = {fr.instability_factor:.7f}, {fr.stability}",
+                  f"  {fr.steps} RK4 steps per period, error estimate {fr.error_estimate:.2e}, "
+                  f"Liouville residual {fr.liouville_residual:.2e}"]
+        lines += [f"  {b.real:+.7f} {b.imag:+.7f}i   |b| = {abs(b):.7f}" for b in fr.multipliers]
+    tables = {"multipliers": _multipliers_table(r, tu)}
+    if len(names) == 1:
+        figures = {"multipliers": first.plot()}
+    else:
+        from .plotting import plot_multipliers_compare
+
+        summary["comparison"] = [{"formulation": n} | _floquet_fields(results[n].floquet)
+                                 for n in names]
+        cols = ["index"] + [f"{n}_{c}" for n in names for c in ("re_dimless", "im_dimless",
+                                                                  "abs_dimless")]
+        rows = []
+        for i in range(len(r.multipliers)):
+            row = [i + 1]
+            for n in names:
+                b = results[n].floquet.multipliers[i]
+                row += [b.real, b.imag, abs(b)]
+            rows.append(tuple(row))
+        tables["multipliers_compare"] = Table(tuple(cols), rows)
+        figures = {"multipliers": plot_multipliers_compare({n: results[n].floquet
+                                                            for n in names})}
+    return RunOutput(summary, tables, figures, lines)
 
 
 def run_sweep(problem: Problem, model, progress=None) -> RunOutput:
     spec = problem.analysis
-    series = [(s.label, dict(s.set)) for s in spec.series] or [("base", {})]
-    res = sweep(model, spec.speeds(), series, spec.accuracy, spec.steps, progress,
-                allow_nonphysical=problem.allow_nonphysical)
+    base_series = [(s.label, dict(s.set)) for s in spec.series] or [("base", {})]
+    names = _formulations(problem)
+    parts = []
+    for name in names:
+        m = model if name == problem.formulation else model_for(problem, name)
+        parts.append(sweep(m, spec.speeds(), base_series, spec.accuracy, spec.steps, progress,
+                           allow_nonphysical=problem.allow_nonphysical))
+    res = parts[0] if len(parts) == 1 else _join_sweeps(parts, names)
+    series = [(label, ov) for _ in names for label, ov in base_series]
     single = len(series) == 1
     per_series = []
     for s, (label, ov) in enumerate(series):
@@ -121,6 +159,19 @@ def run_sweep(problem: Problem, model, progress=None) -> RunOutput:
         if not d["all_converged"]:
             lines.append("    warning: some points did not reach the requested accuracy")
     return RunOutput(summary, {"sweep": table}, {"sweep": res.plot()}, lines)
+
+
+def _join_sweeps(parts, names):
+    """One SweepResult with the series of each formulation, labelled by formulation."""
+    from dataclasses import replace
+
+    cat = {f: np.concatenate([getattr(p, f) for p in parts], axis=0)
+           for f in ("instability_factor", "error_estimate", "liouville_residual", "steps",
+                     "converged", "unstable")}
+    labels = tuple(f"{label} ({n})" for p, n in zip(parts, names, strict=True)
+                   for label in p.labels)
+    peaks = tuple(pk for p in parts for pk in p.peaks)
+    return replace(parts[0], labels=labels, peaks=peaks, **cat)
 
 
 def run_chart(problem: Problem, model, progress=None) -> RunOutput:

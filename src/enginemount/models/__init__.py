@@ -15,10 +15,12 @@ __all__ = ["EngineModel", "build_model", "FORMULATIONS", "PaperFormulation", "Co
            "model_for"]
 
 
-def model_for(problem):
-    """The model a validated :class:`~enginemount.problem.Problem` describes."""
+def model_for(problem, formulation: str | None = None):
+    """The model a validated :class:`~enginemount.problem.Problem` describes (in its own
+    formulation, or in ``formulation``)."""
     from .sdof import SdofModel
 
+    name = formulation or problem.formulation
     if problem.sdof is not None:
-        return SdofModel.build(problem.sdof.delta, problem.sdof.eps, problem.formulation)
-    return build_model(problem.plant, FORMULATIONS[problem.formulation]())
+        return SdofModel.build(problem.sdof.delta, problem.sdof.eps, name)
+    return build_model(problem.plant, FORMULATIONS[name]())

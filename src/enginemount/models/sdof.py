@@ -6,6 +6,9 @@ Only the pitch ``q5`` is free, no pistons, A at D. In the crank angle ``g = omeg
     (1 - eps sin^2 g) q'' - 3/2 eps sin(2g) q' + delta q = 0,     period pi
 
 with ``eps = (JB0_22 - JB0_33) / (JA22 + JB0_22)`` and ``delta = lambda^2 / omega^2``.
+
+The consistent formulation reduces to ``d/dt[(JA22 + JB22(t)) q5'] + K55 q5 = 0``, i.e.
+the same equation with ``eps sin(2g)`` (coefficient 1) in place of ``3/2 eps sin(2g)``.
 """
 
 from __future__ import annotations
@@ -26,7 +29,7 @@ __all__ = ["sdof_coefficients", "sdof_system", "SDOF_PARAMETERS", "SdofModel", "
 SDOF_PARAMETERS = ("delta", "eps")
 
 #: Velocity coefficient of eq 29 per formulation.
-_VELOCITY = {"paper": 1.5}
+_VELOCITY = {"paper": 1.5, "consistent": 1.0}
 
 
 @cache

@@ -113,3 +113,17 @@ def test_product_of_inertia_gives_forcing():
     w = 2 * np.pi * 5.0
     amp = np.abs(np.fft.rfft(F[:, 4]))[1] * 2 / t.size
     assert amp == pytest.approx(40.0 * w**2, rel=1e-9)
+
+
+def test_mount_preload_geometric_stiffness_is_minus_mgH():
+    """Mounts a height H below the centre of mass carry the weight m g; tilting the frame
+    moves their (vertical) preload forces sideways by H phi: rocking stiffness -m g H in
+    roll and pitch, nothing else (the classic inverted-pendulum reduction)."""
+    plant = crank_only(8500.0, 5.0)
+    a = build_model(plant, ConsistentFormulation(geometric_stiffness=True)).system()
+    b = build_model(plant, CONSISTENT).system()
+    dK = a.evaluate([0.013]).K[0] - b.evaluate([0.013]).K[0]
+    m = plant.engine.frame.mass + plant.engine.crankshaft.mass
+    H = plant.mounts.height
+    expected = np.diag([0, 0, 0, -m * 9.81 * H, -m * 9.81 * H, 0])
+    np.testing.assert_allclose(dK, expected, atol=1e-9 * m * 9.81 * H)

@@ -10,7 +10,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.colors import ListedColormap  # noqa: E402
 
-__all__ = ["plot_multipliers", "plot_multipliers_compare", "plot_sweep", "plot_chart", "plot_time_history"]
+__all__ = ["plot_multipliers", "plot_multipliers_compare", "plot_sweep", "plot_chart",
+           "plot_time_history"]
 
 
 def _axes(ax, figsize=(6, 4.5)):

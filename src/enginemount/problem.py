@@ -247,7 +247,7 @@ ANALYSIS_KINDS = {"multipliers": MultipliersSpec, "sweep": SweepSpec, "chart": C
                   "time_history": TimeHistorySpec}
 
 TOP_KEYS = ("name", "description", "formulation", "engine", "mounts", "sdof", "gravity",
-            "analysis")
+            "geometric_stiffness", "analysis")
 
 
 @dataclass(frozen=True)
@@ -281,6 +281,7 @@ class Problem:
     allow_nonphysical: frozenset
     description: str
     source: dict
+    geometric_stiffness: bool = False
 
     @property
     def kind(self) -> str:
@@ -533,6 +534,12 @@ def parse_problem(data) -> Problem:
             or not np.isfinite(gravity) or gravity < 0:
         raise ProblemError("gravity", f"must be a finite number >= 0, got {gravity!r}")
 
+    geometric = data.get("geometric_stiffness", False)
+    if not isinstance(geometric, bool):
+        raise ProblemError("geometric_stiffness", f"must be true or false, got {geometric!r}")
+    if geometric and (formulation != "consistent" or "sdof" in data):
+        raise ProblemError("geometric_stiffness", "needs formulation: consistent and an engine")
+
     if "sdof" in data:
         for key in ("engine", "mounts"):
             if key in data:
@@ -572,4 +579,4 @@ def parse_problem(data) -> Problem:
     allow = frozenset(f"engine.{b}" for b in ("frame", "crankshaft")
                       if getattr(engine, b).allow_nonphysical_inertia)
     check_plant(plant, allow)
-    return Problem(name, formulation, spec, plant, None, allow, description, data)
+    return Problem(name, formulation, spec, plant, None, allow, description, data, geometric)

@@ -118,10 +118,10 @@ def run_sweep(problem: Problem, model, progress=None) -> RunOutput:
     series = [(label, ov) for _ in names for label, ov in base_series]
     single = len(series) == 1
     per_series = []
-    for s, (label, ov) in enumerate(series):
+    for s, (_label, ov) in enumerate(series):
         pk = res.peaks[s]
         per_series.append({
-            "label": label, "set": ov,
+            "label": res.labels[s], "formulation": names[s // len(base_series)], "set": ov,
             "instability_factor": res.instability_factor[s],
             "error_estimate": res.error_estimate[s],
             "steps": res.steps[s],

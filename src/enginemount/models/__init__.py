@@ -11,8 +11,8 @@ from .paper import PaperFormulation
 
 FORMULATIONS = {"consistent": ConsistentFormulation, "paper": PaperFormulation}
 
-__all__ = ["EngineModel", "build_model", "FORMULATIONS", "PaperFormulation", "ConsistentFormulation",
-           "model_for"]
+__all__ = ["EngineModel", "build_model", "FORMULATIONS", "PaperFormulation",
+           "ConsistentFormulation", "model_for"]
 
 
 def model_for(problem, formulation: str | None = None):
@@ -23,4 +23,6 @@ def model_for(problem, formulation: str | None = None):
     name = formulation or problem.formulation
     if problem.sdof is not None:
         return SdofModel.build(problem.sdof.delta, problem.sdof.eps, name)
+    if name == "consistent":
+        return build_model(problem.plant, ConsistentFormulation(problem.geometric_stiffness))
     return build_model(problem.plant, FORMULATIONS[name]())

@@ -158,6 +158,12 @@ def kinetic_energy(plant: Plant, q, qd, t):
     return T
 
 
+def mount_point_displacement(position, q):
+    """Exact displacement ``u + (R(phi) - I) r`` of the frame point ``r``."""
+    r = _vec(position)
+    return q[0:3] + ca.mtimes(frame_rotation(q[3:6]) - ca.SX.eye(3), r)
+
+
 def potential_energy_gravity(plant: Plant, q, t):
     """Gravity potential ``sum m g z`` of all bodies (SX)."""
     e = plant.engine
@@ -186,15 +192,16 @@ class ConsistentFormulation:
 
     Parameters
     ----------
-    gravity_stiffness : bool
-        Add the second-order gravity potential of the moving frame (the geometric
-        stiffness of the weight about A). Off by default.
+    geometric_stiffness : bool
+        Add the second-order terms of the gravity potential of every body and of the
+        mounts' preload (the static mount forces acting through the second-order
+        displacement of the mount points). Off by default.
     """
 
     name = "consistent"
 
-    def __init__(self, gravity_stiffness: bool = False):
-        self.gravity_stiffness = gravity_stiffness
+    def __init__(self, geometric_stiffness: bool = False):
+        self.geometric_stiffness = geometric_stiffness
 
     def inertial_terms(self, plant: Plant, t):
         q = ca.SX.sym("q", 6)
@@ -226,7 +233,24 @@ class ConsistentFormulation:
         gV0 = at0(gV)
         F_static = -sum(ca.substitute(gV0, t, k * period / samples)
                         for k in range(samples)) / samples
-        if self.gravity_stiffness:
-            K = K + at0(HV)
+        if self.geometric_stiffness:
+            K = K + at0(HV) + self._preload_stiffness(plant, q, F_static)
         return {"M": M, "D_inertial": D, "K_inertial": K, "F": F, "F_static": F_static,
                 "N": N, "Kc": Kc}
+
+    @staticmethod
+    def _preload_stiffness(plant: Plant, q, F_static):
+        """Hessian of ``sum f0_m . Delta_m(q)``: the static mount forces ``f0 = k T q_s``
+        (``K_mounts q_s = F_static``) through the exact mount-point displacements."""
+        from ..mounts import assemble, displacement_map
+
+        mounts = plant.mount_list()
+        K_m, _ = assemble(mounts)
+        q_s = ca.solve(K_m, F_static)
+        V = 0
+        for m in mounts:
+            f0 = ca.mtimes([ca.diag(ca.vertcat(*m.stiffness.as_list())),
+                            displacement_map(m.position), q_s])
+            V += ca.dot(f0, mount_point_displacement(m.position, q))
+        H, _ = ca.hessian(V, q)
+        return ca.substitute(H, q, ca.SX.zeros(6))

@@ -18,6 +18,8 @@ import numpy as np
 from .params import quantity
 
 __all__ = ["Vector3", "Inertia", "Frame", "Crankshaft", "Cylinder", "Rotor", "Engine", "Mount",
+           "ForceLoad", "MomentLoad",
+           "ForceLoad", "MomentLoad",
            "SymmetricMounts", "Plant", "DOF_NAMES", "DOF_UNITS", "table1_plant"]
 
 DOF_NAMES = ("u1", "u2", "u3", "phi1", "phi2", "phi3")
@@ -175,6 +177,29 @@ class SymmetricMounts:
 
 
 @dataclass(frozen=True)
+class ForceLoad:
+    """A force on the frame at ``point``: ``amplitude cos(order gamma + phase)`` along
+    ``direction`` (normalised), N."""
+
+    amplitude: object = quantity("N")
+    order: object = quantity("1")
+    phase_deg: object = quantity("deg")
+    direction: Vector3 = None
+    point: Vector3 = None
+
+
+@dataclass(frozen=True)
+class MomentLoad:
+    """A moment on the frame: ``amplitude cos(order gamma + phase)`` about ``direction``,
+    N m (the roll torque of the gas forces, for instance)."""
+
+    amplitude: object = quantity("N*m")
+    order: object = quantity("1")
+    phase_deg: object = quantity("deg")
+    direction: Vector3 = None
+
+
+@dataclass(frozen=True)
 class Plant:
     """Engine, mounts and operating point: everything a model needs."""
 
@@ -182,6 +207,7 @@ class Plant:
     mounts: object              # SymmetricMounts or tuple[Mount, ...]
     speed_hz: object = quantity("Hz", "omega / 2 pi")
     gravity: object = quantity("m/s^2", "g")
+    loads: tuple = ()           # ForceLoad / MomentLoad
 
     def mount_list(self) -> tuple[Mount, ...]:
         if isinstance(self.mounts, SymmetricMounts):

@@ -11,7 +11,7 @@ import numpy as np  # noqa: E402
 from matplotlib.colors import ListedColormap  # noqa: E402
 
 __all__ = ["plot_multipliers", "plot_multipliers_compare", "plot_sweep", "plot_chart",
-           "plot_time_history"]
+           "plot_time_history", "plot_forces", "plot_orders", "plot_compare_speed"]
 
 
 def _axes(ax, figsize=(6, 4.5)):
@@ -107,4 +107,66 @@ def plot_time_history(result, dof: int | None = None, ax=None, title: str | None
     ax.set_ylabel(f"{result.dof_names[k]} ({result.dof_units[k]})")
     j = result.floquet.instability_factor
     ax.set_title(title or f"Homogeneous response, j = {j:.4f}")
+    return fig
+
+
+AXES = ("x", "y", "z")
+
+
+def plot_forces(results: dict, axis: int = 2, title: str | None = None):
+    """Mount forces along one axis and the total force, over one period, for one or more
+    labelled :class:`~enginemount.forced.ResponseResult`."""
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 6), layout="constrained", sharex=True)
+    styles = ["-", "--", ":", "-."]
+    for k, (label, r) in enumerate(results.items()):
+        f = r.forces
+        for m in range(f.mount_force.shape[0]):
+            a1.plot(f.t, f.mount_force[m, axis], styles[k % 4], color=f"C{m}", lw=1,
+                    label=f"mount {m + 1} ({label})")
+        for ax3 in range(3):
+            a2.plot(f.t, f.total_force[ax3], styles[k % 4], color=f"C{ax3}", lw=1,
+                    label=f"total {AXES[ax3]} ({label})")
+    a1.set_ylabel(f"mount force {AXES[axis]} (N)")
+    a2.set_ylabel("total force on ground (N)")
+    a2.set_xlabel("t (s)")
+    a1.legend(fontsize=7, ncol=2)
+    a2.legend(fontsize=7, ncol=2)
+    a1.set_title(title or "Transmitted forces over one period")
+    return fig
+
+
+def plot_orders(results: dict, title: str | None = None):
+    """Amplitudes of the total force and moment by engine order."""
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.8), layout="constrained")
+    width = 0.8 / max(len(results), 1)
+    for k, (label, r) in enumerate(results.items()):
+        fo, mo = r.forces.total_orders
+        orders = np.arange(fo.shape[1])
+        a1.bar(orders + k * width, np.linalg.norm(fo, axis=0), width, label=label)
+        a2.bar(orders + k * width, np.linalg.norm(mo, axis=0), width, label=label)
+    a1.set_xlabel("engine order")
+    a2.set_xlabel("engine order")
+    a1.set_ylabel("|total force| amplitude (N)")
+    a2.set_ylabel("|total moment| amplitude (N m)")
+    a1.set_yscale("symlog", linthresh=1e-3)
+    a2.set_yscale("symlog", linthresh=1e-3)
+    a1.legend(fontsize=8)
+    fig.suptitle(title or "Transmitted force and moment by engine order")
+    return fig
+
+
+def plot_compare_speed(result, title: str | None = None):
+    """Relative difference (time-varying vs constant model) against speed."""
+    fig, ax = plt.subplots(figsize=(7, 4), layout="constrained")
+    for m in range(result.mount_difference.shape[1]):
+        ax.plot(result.speeds_hz, result.mount_difference[:, m], "-", lw=1,
+                label=f"mount {m + 1} force")
+    ax.plot(result.speeds_hz, result.total_force_difference, "k-", lw=1.8, label="total force")
+    ax.plot(result.speeds_hz, result.total_moment_difference, "k--", lw=1.8,
+            label="total moment")
+    ax.set_xlabel("speed (Hz)")
+    ax.set_ylabel("relative RMS difference")
+    ax.set_yscale("log")
+    ax.set_title(title or "Time-varying against constant model")
+    ax.legend(fontsize=7)
     return fig

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import difflib
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Annotated, Literal
 
@@ -25,8 +25,10 @@ from .engine import (
     Damping3,
     Direction3,
     Engine,
+    ForceLoad,
     Frame,
     Inertia,
+    MomentLoad,
     Mount,
     Plant,
     Rotor,
@@ -243,11 +245,55 @@ class TimeHistorySpec(Spec):
     steps: Annotated[int, Field(ge=1)] | None = None
 
 
+class ResponseOptions(Spec):
+    speed_hz: Positive | None = None
+    method: Literal["collocation", "shooting"] = "collocation"
+    intervals: Annotated[int, Field(ge=2, le=4096)] = 64
+    degree: Annotated[int, Field(ge=1, le=9)] = 4
+    scheme: Literal["legendre", "radau"] = "legendre"
+    steps: Annotated[int, Field(ge=4)] | None = None
+    samples: Annotated[int, Field(ge=16, le=65536)] = 256
+    orders: Annotated[int, Field(ge=1, le=100)] = 12
+
+
+class ResponseSpec(ResponseOptions):
+    kind: Literal["response"]
+
+
+class CompareSpec(ResponseOptions):
+    kind: Literal["compare"]
+    speeds_hz: RangeSpec | list[Positive] | None = None
+
+    def speeds(self) -> np.ndarray:
+        if isinstance(self.speeds_hz, RangeSpec):
+            return self.speeds_hz.values()
+        if self.speeds_hz is not None:
+            return np.array(self.speeds_hz, dtype=float)
+        return np.array([self.speed_hz], dtype=float)
+
+
+class LoadSpec(Spec):
+    type: Literal["force", "moment"]
+    amplitude: float
+    order: Positive
+    phase_deg: float = 0.0
+    direction: list[float]
+    point: list[float] | None = None
+
+    @field_validator("direction", "point")
+    @classmethod
+    def _three(cls, v):
+        if v is not None and len(v) != 3:
+            raise ValueError(f"must have 3 entries [x, y, z], got {len(v)}")
+        return v
+
+
 ANALYSIS_KINDS = {"multipliers": MultipliersSpec, "sweep": SweepSpec, "chart": ChartSpec,
-                  "time_history": TimeHistorySpec}
+                  "time_history": TimeHistorySpec, "response": ResponseSpec,
+                  "compare": CompareSpec}
 
 TOP_KEYS = ("name", "description", "formulation", "engine", "mounts", "sdof", "gravity",
-            "geometric_stiffness", "analysis")
+            "geometric_stiffness", "loads", "analysis")
 
 
 @dataclass(frozen=True)
@@ -545,9 +591,9 @@ def parse_problem(data) -> Problem:
             if key in data:
                 raise ProblemError(key, "give either `sdof` or `engine` with `mounts`, not both")
         sdof = _validate(SdofSpec, data["sdof"] if data["sdof"] is not None else {}, "sdof")
-        if kind == "sweep":
-            raise ProblemError("analysis.kind", "a speed sweep needs an engine; chart the "
-                                                "sdof system in (delta, eps) instead")
+        if kind in ("sweep", "response", "compare"):
+            raise ProblemError("analysis.kind", f"analysis {kind!r} needs an engine (the sdof "
+                                                f"system has no speed and no forcing)")
         return Problem(name, formulation, spec, None, sdof, frozenset(), description, data)
 
     engine = _validate(EngineSpec, _require(data, "engine"), "engine")
@@ -559,8 +605,34 @@ def parse_problem(data) -> Problem:
     else:
         raise ProblemError("mounts", "must be {symmetric: {...}} or a list of mounts")
     speed = getattr(spec, "speed_hz", None)
-    if kind in ("multipliers", "time_history") and speed is None:
+    if kind in ("multipliers", "time_history", "response") and speed is None:
         raise ProblemError("analysis.speed_hz", "missing required key")
+    if kind == "compare":
+        if speed is None and spec.speeds_hz is None:
+            raise ProblemError("analysis.speeds_hz", "missing required key (or give speed_hz)")
+        try:
+            speed = float(spec.speeds().min())
+        except ValueError as exc:
+            raise ProblemError("analysis.speeds_hz", str(exc).replace("`", "")) from None
+    raw_loads = data.get("loads", [])
+    if not isinstance(raw_loads, list):
+        raise ProblemError("loads", f"must be a list, got {type(raw_loads).__name__}")
+    loads = []
+    for i, raw in enumerate(raw_loads):
+        ld = _validate(LoadSpec, raw, f"loads[{i}]")
+        if np.linalg.norm(ld.direction) == 0:
+            raise ProblemError(f"loads[{i}].direction", "must not be the zero vector")
+        if ld.type == "force":
+            if ld.point is None:
+                raise ProblemError(f"loads[{i}].point", "missing required key (a force needs "
+                                                        "its point of application)")
+            loads.append(ForceLoad(ld.amplitude, ld.order, ld.phase_deg,
+                                   Direction3(*ld.direction), Vector3(*ld.point)))
+        else:
+            if ld.point is not None:
+                raise ProblemError(f"loads[{i}].point", "a moment has no point of application")
+            loads.append(MomentLoad(ld.amplitude, ld.order, ld.phase_deg,
+                                    Direction3(*ld.direction)))
     if kind == "chart" and speed is None and "speed_hz" not in (spec.x.parameter,
                                                                 spec.y.parameter):
         raise ProblemError("analysis.speed_hz", "missing required key (neither chart axis "
@@ -575,7 +647,7 @@ def parse_problem(data) -> Problem:
                                                               f"{', '.join(FORMULATION_NAMES)}")
         if fname == "paper":
             _check_paper_layout(engine)
-    plant = _plant(engine, mounts, placeholder, gravity)
+    plant = replace(_plant(engine, mounts, placeholder, gravity), loads=tuple(loads))
     allow = frozenset(f"engine.{b}" for b in ("frame", "crankshaft")
                       if getattr(engine, b).allow_nonphysical_inertia)
     check_plant(plant, allow)

@@ -229,8 +229,162 @@ def run_time_history(problem: Problem, model, progress=None) -> RunOutput:
                      {"time_history": res.plot()}, lines)
 
 
+def _response_options(spec) -> dict:
+    if spec.method == "collocation":
+        return {"intervals": spec.intervals, "degree": spec.degree, "scheme": spec.scheme,
+                "samples": spec.samples}
+    return {"steps": spec.steps, "samples": spec.samples}
+
+
+def _axes_names(prefix: str, unit: str) -> list[str]:
+    return [f"{prefix}_{a}_{unit}" for a in "xyz"]
+
+
+def _response_fields(r) -> dict:
+    """JSON fields of one ResponseResult (units in the keys)."""
+    f = r.forces
+    fo, mo = f.total_orders
+    rf, rm = f.rms_total()
+    return {
+        "speed_hz": r.speed_hz,
+        "method": r.response.method,
+        "resolution": r.response.resolution,
+        "error_estimate": r.response.error_estimate,
+        "instability_factor": r.floquet.instability_factor,
+        "stable": r.response.stable,
+        "condition_min_abs_1_minus_b": r.response.condition,
+        "warnings": list(r.response.warnings),
+        "response_amplitude": {"q_max_abs": np.abs(r.response.q).max(axis=1),
+                               "qdot_max_abs": np.abs(r.response.qdot).max(axis=1)},
+        "mount_force_rms_N": f.rms,
+        "mount_force_peak_N": f.peak,
+        "mount_force_orders_N": f.mount_orders,
+        "total_force_rms_N": rf,
+        "total_moment_rms_N_m": rm,
+        "total_force_peak_N": np.abs(f.total_force).max(axis=1),
+        "total_moment_peak_N_m": np.abs(f.total_moment).max(axis=1),
+        "total_force_orders_N": fo,
+        "total_moment_orders_N_m": mo,
+        "static_equilibrium_q": r.static_q,
+        "static_mount_deflection_m": r.static_deflection,
+    }
+
+
+def _force_table(r) -> Table:
+    f = r.forces
+    nm = f.mount_force.shape[0]
+    cols = ["t_s"] + [c for m in range(nm) for c in _axes_names(f"mount{m + 1}", "N")]
+    cols += _axes_names("total_force", "N") + _axes_names("total_moment", "N_m")
+    data = np.column_stack([f.t, f.mount_force.reshape(nm * 3, -1).T, f.total_force.T,
+                            f.total_moment.T])
+    return Table(tuple(cols), data.tolist())
+
+
+def _orders_table(r) -> Table:
+    f = r.forces
+    nm = f.mount_force.shape[0]
+    mo = f.mount_orders
+    fo, mm = f.total_orders
+    cols = ["order"] + [c for m in range(nm) for c in _axes_names(f"mount{m + 1}", "N")]
+    cols += _axes_names("total_force", "N") + _axes_names("total_moment", "N_m")
+    data = np.column_stack([np.arange(fo.shape[1]), mo.reshape(nm * 3, -1).T, fo.T, mm.T])
+    return Table(tuple(cols), data.tolist())
+
+
+def _response_table(r, model) -> Table:
+    resp = r.response
+    cols = ["t_s"] + [f"{n}_{u}" for n, u in zip(model.dof_names, model.dof_units, strict=True)]
+    cols += [f"{n}dot_{u}_per_s" for n, u in zip(model.dof_names, model.dof_units, strict=True)]
+    return Table(tuple(cols), np.column_stack([resp.t, resp.q.T, resp.qdot.T]).tolist())
+
+
+def run_response(problem: Problem, model, progress=None) -> RunOutput:
+    from .forced import response_at
+    from .plotting import plot_forces, plot_orders
+
+    spec = problem.analysis
+    r = response_at(model, spec.speed_hz, spec.method, spec.orders, **_response_options(spec))
+    summary = _header(problem, model) | _response_fields(r)
+    summary["units"] = {"forces": "N", "moments": "N m", "static_mount_deflection_m": "m",
+                        "error_estimate": "relative to max |x| (mesh refinement or step "
+                                          "doubling)", "q": "m, m, m, rad, rad, rad"}
+    rf, rm = r.forces.rms_total()
+    lines = [f"periodic response at {r.speed_hz:g} Hz by {r.response.method} "
+             f"({r.response.resolution}), error estimate {r.response.error_estimate:.2e}",
+             f"  total force RMS [x, y, z] = {np.array2string(rf, precision=4)} N, "
+             f"moment RMS = {np.array2string(rm, precision=4)} N m",
+             f"  homogeneous j = {r.floquet.instability_factor:.6f} "
+             f"({'stable' if r.response.stable else 'UNSTABLE'})"]
+    lines += [f"  warning: {w}" for w in r.response.warnings]
+    tables = {"response": _response_table(r, model), "forces": _force_table(r),
+              "orders": _orders_table(r)}
+    figures = {"forces": plot_forces({"time-varying": r}), "orders": plot_orders(
+        {"time-varying": r})}
+    return RunOutput(summary, tables, figures, lines)
+
+
+def run_compare(problem: Problem, model, progress=None) -> RunOutput:
+    from .forced import compare
+    from .plotting import plot_compare_speed, plot_forces, plot_orders
+
+    spec = problem.analysis
+    res = compare(model, spec.speeds(), spec.method, spec.orders, **_response_options(spec))
+    per_speed = []
+    for i, f in enumerate(res.speeds_hz):
+        per_speed.append({
+            "speed_hz": f,
+            "dof_difference": res.dof_difference[i],
+            "mount_force_difference": res.mount_difference[i],
+            "total_force_difference": res.total_force_difference[i],
+            "total_moment_difference": res.total_moment_difference[i],
+            "time_varying": _response_fields(res.varying[i]),
+            "constant": _response_fields(res.constant[i]),
+        })
+    summary = _header(problem, model) | {
+        "speeds_hz": res.speeds_hz,
+        "max_total_force_difference": float(res.total_force_difference.max()),
+        "max_mount_force_difference": float(res.mount_difference.max()),
+        "instability_factor_time_varying": [r.floquet.instability_factor for r in res.varying],
+        "instability_factor_constant": [r.floquet.instability_factor for r in res.constant],
+        "per_speed": per_speed,
+        "units": {"differences": "RMS(varying - constant) / RMS(varying), dimensionless",
+                  "forces": "N", "moments": "N m"},
+    }
+    nm = res.mount_difference.shape[1]
+    cols = (["speed_hz"] + [f"{n}_difference_dimless" for n in model.dof_names]
+            + [f"mount{m + 1}_force_difference_dimless" for m in range(nm)]
+            + ["total_force_difference_dimless", "total_moment_difference_dimless",
+               "j_time_varying_dimless", "j_constant_dimless"]
+            + _axes_names("total_force_rms_time_varying", "N")
+            + _axes_names("total_force_rms_constant", "N"))
+    rows = []
+    for i, f in enumerate(res.speeds_hz):
+        rows.append(tuple([f, *res.dof_difference[i], *res.mount_difference[i],
+                           res.total_force_difference[i], res.total_moment_difference[i],
+                           res.varying[i].floquet.instability_factor,
+                           res.constant[i].floquet.instability_factor,
+                           *res.varying[i].forces.rms_total()[0],
+                           *res.constant[i].forces.rms_total()[0]]))
+    worst = int(np.argmax(res.total_force_difference))
+    pair = {"time-varying": res.varying[worst], "constant": res.constant[worst]}
+    figures = {"forces": plot_forces(pair, title=f"Transmitted forces at "
+                                                 f"{res.speeds_hz[worst]:g} Hz"),
+               "orders": plot_orders(pair, title=f"Orders at {res.speeds_hz[worst]:g} Hz")}
+    if res.speeds_hz.size > 1:
+        figures["difference"] = plot_compare_speed(res)
+    lines = [f"time-varying vs constant model at {res.speeds_hz.size} speed(s), "
+             f"{res.speeds_hz.min():g} to {res.speeds_hz.max():g} Hz",
+             f"  largest relative difference: total force {res.total_force_difference.max():.3e}"
+             f" at {res.speeds_hz[worst]:g} Hz, mount force {res.mount_difference.max():.3e}"]
+    for i, f in enumerate(res.speeds_hz):
+        for w in res.varying[i].response.warnings:
+            lines.append(f"  {f:g} Hz: warning: {w}")
+    return RunOutput(summary, {"compare": Table(tuple(cols), rows), "forces": _force_table(
+        res.varying[worst])}, figures, lines)
+
+
 RUNNERS = {"multipliers": run_multipliers, "sweep": run_sweep, "chart": run_chart,
-           "time_history": run_time_history}
+           "time_history": run_time_history, "response": run_response, "compare": run_compare}
 
 
 def run_problem(problem: Problem, progress: bool | None = None) -> RunOutput:
@@ -271,6 +425,9 @@ def check_problem(problem: Problem) -> list[str]:
         elif problem.kind == "chart" and "speed_hz" in (spec.x.parameter, spec.y.parameter):
             ax = spec.x if spec.x.parameter == "speed_hz" else spec.y
             speeds = [min(ax.start, ax.stop), max(ax.start, ax.stop)]
+        elif problem.kind == "compare":
+            sp = spec.speeds()
+            speeds = [sp.min(), sp.max()]
         else:
             speeds = [spec.speed_hz]
     for f in speeds or [None]:

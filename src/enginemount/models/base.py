@@ -69,6 +69,24 @@ class EngineModel:
                                             name=self.formulation)
 
 
+def user_loads(plant: Plant, t) -> ca.SX:
+    """Generalised force (6,) of the user's Fourier loads on the frame."""
+    from ..engine import ForceLoad, crank_angle
+    from ..mounts import displacement_map
+
+    gamma = crank_angle(plant, t)
+    Q = ca.SX.zeros(6, 1)
+    for load in plant.loads:
+        d = ca.vertcat(*load.direction.as_list())
+        d = d / ca.norm_2(d)
+        value = load.amplitude * ca.cos(load.order * gamma + load.phase_deg * (np.pi / 180))
+        if isinstance(load, ForceLoad):
+            Q += ca.mtimes(displacement_map(load.point).T, value * d)
+        else:
+            Q += ca.vertcat(ca.SX.zeros(3, 1), value * d)
+    return Q
+
+
 def build_model(plant: Plant, formulation) -> EngineModel:
     """Freeze ``formulation`` applied to ``plant``'s structure into Functions.
 
@@ -84,7 +102,7 @@ def build_model(plant: Plant, formulation) -> EngineModel:
     M = terms["M"]
     D = terms["D_inertial"] + C_m
     K = terms["K_inertial"] + K_m
-    F = ca.reshape(terms["F"], 6, 1)
+    F = ca.reshape(terms["F"], 6, 1) + user_loads(sym, t)
     fs = {
         "M": ca.Function("M", [t, p], [M], ["t", "p"], ["M"]),
         "D": ca.Function("D", [t, p], [D], ["t", "p"], ["D"]),

@@ -1,0 +1,141 @@
+"""Forced-response analyses: the periodic steady state with its mount forces, and the
+time-varying model against the constant one (time-averaged M, time-invariant part of
+D and K) on the same forcing."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from .floquet import FloquetResult, floquet
+from .response import PeriodicResponse, periodic_response
+from .system import PeriodicSystem
+from .transmitted import TransmittedForces, static_deflection, transmitted_forces
+
+__all__ = ["ResponseResult", "CompareResult", "constant_system", "response_at", "compare"]
+
+
+@dataclass(frozen=True)
+class ResponseResult:
+    """Periodic forced response at one speed.
+
+    Attributes
+    ----------
+    speed_hz : float
+    response : PeriodicResponse
+    forces : TransmittedForces
+    floquet : FloquetResult
+        Homogeneous system at the same speed.
+    static_q : ndarray, shape (6,)
+        Static equilibrium under gravity (m, rad), from the mount stiffness.
+    static_deflection : ndarray, shape (n_mounts, 3)
+        Static deflection of each mount point, m.
+    """
+
+    speed_hz: float
+    response: PeriodicResponse
+    forces: TransmittedForces
+    floquet: FloquetResult
+    static_q: np.ndarray
+    static_deflection: np.ndarray
+
+
+@dataclass(frozen=True)
+class CompareResult:
+    """Time-varying against constant model over speeds.
+
+    Attributes
+    ----------
+    speeds_hz : ndarray, shape (s,)
+    varying, constant : tuple of ResponseResult, length s
+    dof_difference : ndarray, shape (s, n)
+        RMS of (q_varying - q_constant) / RMS of q_varying, per degree of freedom.
+    mount_difference : ndarray, shape (s, n_mounts)
+        Same for the mount force vectors (all three axes together).
+    total_force_difference, total_moment_difference : ndarray, shape (s,)
+    """
+
+    speeds_hz: np.ndarray
+    varying: tuple
+    constant: tuple
+    dof_difference: np.ndarray
+    mount_difference: np.ndarray
+    total_force_difference: np.ndarray
+    total_moment_difference: np.ndarray
+
+
+def constant_system(system: PeriodicSystem, samples: int = 96) -> PeriodicSystem:
+    """The constant-coefficient model: ``M``, ``D``, ``K`` replaced by their means over
+    the period (the time-invariant parts), the same forcing ``F(t)``."""
+    t = np.arange(samples) * (system.period / samples)
+    c = system.evaluate(t)
+    Mb, Db, Kb = c.M.mean(axis=0), c.D.mean(axis=0), c.K.mean(axis=0)
+    if system.backend == "casadi":
+        ts = ca.SX.sym("t")
+        p = ca.SX.sym("p", system.parameter_values.size)
+        F = system.coefficients(ts, p)[3]
+        fun = ca.Function("coefficients", [ts, p], [ca.DM(Mb), ca.DM(Db), ca.DM(Kb), F],
+                          ["t", "p"], ["M", "D", "K", "F"])
+        return PeriodicSystem.from_function(fun, system.period, system.parameter_values,
+                                            name=f"{system.name}-constant")
+    return PeriodicSystem(M=Mb, D=Db, K=Kb, period=system.period,
+                          F=lambda tt: system.evaluate([tt]).F[0], name=f"{system.name}-constant")
+
+
+def _numeric_mounts(model, values):
+    return model.parameters.describe(values).mount_list()
+
+
+def _response(model, system, values, speed, method, options, orders) -> ResponseResult:
+    fl = floquet(system, accuracy=1e-8)
+    resp = periodic_response(system, method, multipliers=fl.multipliers, **options)
+    mounts = _numeric_mounts(model, values)
+    forces = transmitted_forces(mounts, resp, orders)
+    K = np.array(model.functions["K_mounts"](values))
+    Fs = np.array(model.functions["F_static"](values)).ravel()
+    q_s, dfl = static_deflection(K, Fs, mounts)
+    return ResponseResult(speed, resp, forces, fl, q_s, dfl)
+
+
+def response_at(model, speed_hz: float, method: str = "collocation", orders: int = 12,
+                **options) -> ResponseResult:
+    """Periodic response, mount forces, static deflection and multipliers at one speed."""
+    values = model.values({"speed_hz": speed_hz})
+    return _response(model, model.system(values), values, speed_hz, method, options, orders)
+
+
+def _rel_rms(a: np.ndarray, b: np.ndarray, axis) -> np.ndarray:
+    num = np.sqrt(np.mean((a - b) ** 2, axis=axis))
+    den = np.sqrt(np.mean(a**2, axis=axis))
+    return np.where(den > 0, num / np.where(den > 0, den, 1), 0.0)
+
+
+def compare(model, speeds_hz, method: str = "collocation", orders: int = 12,
+            **options) -> CompareResult:
+    """Time-varying and constant models on the same forcing at each speed."""
+    speeds = np.atleast_1d(np.asarray(speeds_hz, dtype=float))
+    var, con = [], []
+    for f in speeds:
+        values = model.values({"speed_hz": f})
+        s = model.system(values)
+        var.append(_response(model, s, values, f, method, options, orders))
+        con.append(_response(model, constant_system(s), values, f, method, options, orders))
+    dof = np.array([_rel_rms(a.response.q, b.response.q, axis=1) for a, b in zip(var, con,
+                                                                                 strict=True)])
+    mnt = np.array([np.sqrt(np.mean(((a.forces.mount_force - b.forces.mount_force) ** 2)
+                                    .sum(axis=1), axis=-1))
+                    / np.maximum(np.sqrt(np.mean((a.forces.mount_force ** 2).sum(axis=1),
+                                                 axis=-1)), 1e-300)
+                    for a, b in zip(var, con, strict=True)])
+
+    def tot(attr):
+        return np.array([float(np.sqrt(np.mean(((getattr(a.forces, attr)
+                                                 - getattr(b.forces, attr)) ** 2).sum(0)))
+                               / max(np.sqrt(np.mean((getattr(a.forces, attr) ** 2).sum(0))),
+                                     1e-300))
+                         for a, b in zip(var, con, strict=True)])
+
+    return CompareResult(speeds, tuple(var), tuple(con), dof, mnt, tot("total_force"),
+                         tot("total_moment"))

@@ -1,0 +1,288 @@
+"""Forced periodic steady state of ``M(t) q'' + D(t) q' + K(t) q = F(t)``.
+
+In first-order form ``x' = P(t) x + g(t)``, ``x = [q; q']``, ``g = [0; M^-1 F]``, the
+``T``-periodic solution solves a linear problem. Two methods, behind one name each:
+
+* ``"collocation"``: orthogonal collocation (Gauss-Legendre or Radau IIA points of a
+  given degree, from ``casadi.collocation_points``) on equal intervals, with continuity
+  between intervals and ``x(0) = x(T)``; the coefficients come from the model's CasADi
+  Functions, and the whole problem is one sparse linear solve (scipy's SuperLU). The
+  error is estimated by solving again on twice as many intervals.
+* ``"shooting"``: the RK4 affine step maps ``x_{k+1} = Phi_k x_k + psi_k`` over a period
+  give ``x(T) = X x(0) + x_p(T)``; periodicity gives ``x0 = (I - X)^-1 x_p(T)``. The
+  error is estimated by step doubling.
+
+Where the homogeneous system has a multiplier at or near 1, ``I - X`` is (nearly)
+singular and the periodic solution is not unique or ill-conditioned: the result says so.
+Where it is unstable, the periodic solution still exists but is not reached in practice:
+the result says that too.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+import scipy.sparse as sps
+from scipy.sparse.linalg import splu
+
+from .errors import ModelError
+from .floquet import floquet, initial_steps
+from .rk4 import step_matrices
+from .system import PeriodicSystem, check_mass, state_matrices
+
+__all__ = ["PeriodicResponse", "periodic_response", "METHODS"]
+
+#: |1 - b| below this for some multiplier b: the periodic problem is called singular.
+NEAR_ONE = 1e-6
+
+
+@dataclass(frozen=True)
+class PeriodicResponse:
+    """A periodic solution over one period, on a uniform grid.
+
+    Attributes
+    ----------
+    t : ndarray, shape (m,)
+        Times ``k T / m``, s (the model's time unit).
+    q, qdot : ndarray, shape (n, m)
+    method : str
+    error_estimate : float
+        Estimated error, relative to ``max |x|`` (mesh refinement or step doubling).
+    period : float
+    resolution : dict
+        ``{"intervals", "degree", "scheme"}`` or ``{"steps"}`` of the reported solution.
+    multipliers : ndarray
+        Floquet multipliers of the homogeneous system (for the verdicts below).
+    stable : bool
+        False if the homogeneous system is unstable: the periodic solution exists but
+        is not what the system settles to.
+    condition : float
+        ``min_i |1 - b_i|``; near 0 means not unique or ill-conditioned.
+    warnings : tuple of str
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qdot: np.ndarray
+    method: str
+    error_estimate: float
+    period: float
+    resolution: dict
+    multipliers: np.ndarray
+    stable: bool
+    condition: float
+    warnings: tuple
+
+
+def _uniform(period: float, samples: int) -> np.ndarray:
+    return np.arange(samples) * (period / samples)
+
+
+# ------------------------------------------------------------------ collocation
+def _lagrange(tau: np.ndarray):
+    """Derivative matrix ``C[r, j] = l_r'(tau_j)`` and end values ``l_r(1)``."""
+    d = tau.size
+    C = np.zeros((d, d))
+    end = np.zeros(d)
+    polys = []
+    for r in range(d):
+        p = np.poly1d([1.0])
+        for s in range(d):
+            if s != r:
+                p *= np.poly1d([1.0, -tau[s]]) / (tau[r] - tau[s])
+        polys.append(p)
+        end[r] = p(1.0)
+        C[r] = np.polyder(p)(tau)
+    return C, end, polys
+
+
+def _forcing_rhs(c):
+    """``g = [0; M^-1 F]`` at each sample, shape (m, 2n)."""
+    n = c.M.shape[1]
+    g = np.zeros((c.M.shape[0], 2 * n))
+    g[:, n:] = np.linalg.solve(c.M, c.F[..., None])[..., 0]
+    return g
+
+
+def _collocate(system: PeriodicSystem, intervals: int, degree: int, scheme: str,
+               samples: int):
+    tau = np.array([0.0] + list(ca.collocation_points(degree, scheme)))
+    C, end, polys = _lagrange(tau)
+    N, d1, n2 = intervals, degree + 1, 2 * system.n
+    h = system.period / N
+    tk = (np.arange(N)[:, None] + tau[None, 1:]) * h          # (N, d) collocation times
+    c = system.evaluate(tk.ravel())
+    check_mass(c)
+    P = state_matrices(c).reshape(N, degree, n2, n2)
+    g = _forcing_rhs(c).reshape(N, degree, n2)
+    nblk = N * d1
+    diag = np.arange(n2)
+    rows, cols, vals = [], [], []
+
+    def ident(eq, blk, coef):
+        rows.append(eq * n2 + diag)
+        cols.append(blk * n2 + diag)
+        vals.append(np.full(n2, coef))
+
+    ii, jj = np.meshgrid(np.arange(n2), np.arange(n2), indexing="ij")
+    b = np.zeros(nblk * n2)
+    for k in range(N):
+        for j in range(1, d1):
+            eq = k * d1 + j - 1
+            for r in range(d1):
+                ident(eq, k * d1 + r, C[r, j])
+            rows.append((eq * n2 + ii).ravel())
+            cols.append(((k * d1 + j) * n2 + jj).ravel())
+            vals.append((-h * P[k, j - 1]).ravel())
+            b[eq * n2:(eq + 1) * n2] = h * g[k, j - 1]
+        eq = k * d1 + degree
+        for r in range(d1):
+            ident(eq, k * d1 + r, end[r])
+        ident(eq, ((k + 1) % N) * d1, -1.0)
+    A = sps.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                       shape=(nblk * n2, nblk * n2))
+    try:
+        w = splu(A).solve(b)
+    except RuntimeError as exc:
+        raise ModelError(f"collocation system is singular ({exc}): the homogeneous system "
+                         f"has a multiplier at 1, so the periodic solution is not unique") \
+            from None
+    X = w.reshape(N, d1, n2)
+    t = _uniform(system.period, samples)
+    k = np.minimum((t / h).astype(int), N - 1)
+    s = t / h - k
+    basis = np.array([p(s) for p in polys])                     # (d1, m)
+    x = np.einsum("rm,mrn->mn", basis, X[k])
+    return t, x
+
+
+# ------------------------------------------------------------------ shooting
+def _affine_steps(system: PeriodicSystem, steps: int):
+    h = system.period / steps
+    nodes = np.arange(2 * steps + 1) * (h / 2)
+    c = system.evaluate(nodes)
+    check_mass(c)
+    P = state_matrices(c)
+    g = _forcing_rhs(c)
+    P1, P2, P4 = P[0:-1:2], P[1::2], P[2::2]
+    g1, g2, g4 = g[0:-1:2], g[1::2], g[2::2]
+    Phi = step_matrices(P1, P2, P4, h)
+    k1 = g1
+    k2 = np.einsum("kij,kj->ki", P2, 0.5 * h * k1) + g2
+    k3 = np.einsum("kij,kj->ki", P2, 0.5 * h * k2) + g2
+    k4 = np.einsum("kij,kj->ki", P4, h * k3) + g4
+    psi = (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+    return Phi, psi
+
+
+def _shoot(system: PeriodicSystem, steps: int, samples: int):
+    Phi, psi = _affine_steps(system, steps)
+    n2 = 2 * system.n
+    X = np.eye(n2)
+    xp = np.zeros(n2)
+    for k in range(steps):
+        X = Phi[k] @ X
+        xp = Phi[k] @ xp + psi[k]
+    A = np.eye(n2) - X
+    x0 = np.linalg.solve(A, xp)
+    xs = np.empty((steps + 1, n2))
+    xs[0] = x0
+    for k in range(steps):
+        xs[k + 1] = Phi[k] @ xs[k] + psi[k]
+    t = _uniform(system.period, samples)
+    tn = np.arange(steps + 1) * (system.period / steps)
+    # RK4 nodes -> uniform grid by cubic Hermite interpolation with x' = P x + g.
+    from scipy.interpolate import CubicHermiteSpline
+
+    c = system.evaluate(tn)
+    dx = np.einsum("kij,kj->ki", state_matrices(c), xs) + _forcing_rhs(c)
+    x = CubicHermiteSpline(tn, xs, dx, axis=0)(t)
+    return t, x
+
+
+def _rel_diff(a: np.ndarray, b: np.ndarray) -> float:
+    scale = max(np.abs(b).max(), 1e-300)
+    return float(np.abs(a - b).max() / scale)
+
+
+def periodic_response(system: PeriodicSystem, method: str = "collocation", *,
+                      intervals: int = 64, degree: int = 4, scheme: str = "legendre",
+                      steps: int | None = None, samples: int = 256,
+                      multipliers: np.ndarray | None = None) -> PeriodicResponse:
+    """The ``T``-periodic forced response of ``system``.
+
+    Parameters
+    ----------
+    system : PeriodicSystem
+        With forcing ``F``.
+    method : {"collocation", "shooting"}
+    intervals, degree, scheme
+        Collocation mesh: equal intervals, polynomial degree, ``"legendre"`` or
+        ``"radau"`` points.
+    steps : int, optional
+        RK4 steps per period for shooting (default: from :func:`initial_steps` at 1e-10).
+    samples : int
+        Points of the uniform output grid over one period.
+    multipliers : array, optional
+        Floquet multipliers if already known (else computed, for the verdicts).
+
+    Returns
+    -------
+    PeriodicResponse
+
+    Examples
+    --------
+    A damped oscillator under ``cos t``: amplitude ``1 / |k - 1 + i c|``.
+
+    >>> import numpy as np, casadi as ca
+    >>> from enginemount import PeriodicSystem
+    >>> t = ca.SX.sym("t")
+    >>> s = PeriodicSystem(M=1.0, D=0.1, K=4.0, F=ca.cos(t), period=2 * np.pi, time=t)
+    >>> r = periodic_response(s)
+    >>> amplitude = 2 * abs(np.fft.rfft(r.q[0])[1]) / r.t.size
+    >>> round(float(amplitude), 8), round(1 / abs(4 - 1 + 0.1j), 8)
+    (0.3331483, 0.3331483)
+    """
+    if method not in METHODS:
+        raise ValueError(f"`method` must be one of {sorted(METHODS)}, got {method!r}")
+    if multipliers is None:
+        multipliers = floquet(system, accuracy=1e-8).multipliers
+    multipliers = np.asarray(multipliers)
+    cond = float(np.min(np.abs(1 - multipliers)))
+    warnings = []
+    if cond < NEAR_ONE:
+        raise ModelError(f"the homogeneous system has a Floquet multiplier at 1 "
+                         f"(|1 - b| = {cond:.2e}): the periodic response is not unique "
+                         f"(a free rigid-body mode, or a resonance of an undamped system)")
+    if cond < 1e-3:
+        warnings.append(f"a Floquet multiplier is near 1 (|1 - b| = {cond:.2e}): the periodic "
+                        f"response is ill-conditioned (near resonance, little damping)")
+    stable = bool(np.abs(multipliers).max() <= 1 + 1e-9)
+    if not stable:
+        warnings.append(f"the homogeneous system is unstable (j = "
+                        f"{np.abs(multipliers).max():.6g}): this periodic solution exists but "
+                        f"is not reached in practice; free vibrations grow instead")
+    if method == "collocation":
+        if scheme not in ("legendre", "radau"):
+            raise ValueError(f"`scheme` must be 'legendre' or 'radau', got {scheme!r}")
+        t, x = _collocate(system, intervals, degree, scheme, samples)
+        _, x2 = _collocate(system, 2 * intervals, degree, scheme, samples)
+        err = _rel_diff(x, x2)
+        t, x = t, x2
+        resolution = {"intervals": 2 * intervals, "degree": degree, "scheme": scheme}
+    else:
+        if steps is None:
+            steps = initial_steps(system, 1e-10)
+        t, x = _shoot(system, steps, samples)
+        _, x2 = _shoot(system, 2 * steps, samples)
+        err = _rel_diff(x, x2) / 15.0
+        x = x2
+        resolution = {"steps": 2 * steps}
+    n = system.n
+    return PeriodicResponse(t, x[:, :n].T.copy(), x[:, n:].T.copy(), method, err, system.period,
+                            resolution, multipliers, stable, cond, tuple(warnings))
+
+
+METHODS = ("collocation", "shooting")

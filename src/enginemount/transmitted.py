@@ -1,0 +1,102 @@
+"""Forces the mounts transmit to the ground, from a periodic response.
+
+Mount ``m`` at frame point ``r_m`` moves by ``u_m = T(r_m) q``; it pushes on the ground
+with ``f_m = k_m u_m + c_m u_m'`` (N, along e1, e2, e3). The total force on the ground
+is ``sum f_m`` and the total moment about A's rest position ``sum r_m x f_m`` (N m).
+Amplitudes by engine order come from the FFT of one period (one crank revolution).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .engine import Mount
+from .response import PeriodicResponse
+
+__all__ = ["TransmittedForces", "transmitted_forces", "order_amplitudes", "static_deflection"]
+
+
+def _T(position) -> np.ndarray:
+    x, y, z = (float(v) for v in position.as_list())
+    return np.array([[1, 0, 0, 0, z, -y], [0, 1, 0, -z, 0, x], [0, 0, 1, y, -x, 0]], float)
+
+
+def order_amplitudes(x: np.ndarray, orders: int) -> np.ndarray:
+    """Amplitudes of engine orders 0..orders of uniform samples over one revolution
+    (last axis): order 0 is the mean, order k the amplitude of ``cos(k gamma + .)``."""
+    X = np.fft.rfft(x, axis=-1) / x.shape[-1]
+    amp = 2 * np.abs(X)
+    amp[..., 0] = np.abs(X[..., 0])
+    k = min(orders + 1, amp.shape[-1])
+    return amp[..., :k]
+
+
+@dataclass(frozen=True)
+class TransmittedForces:
+    """Mount forces over one period.
+
+    Attributes
+    ----------
+    t : ndarray, shape (m,)
+        s.
+    mount_force : ndarray, shape (n_mounts, 3, m)
+        Force of each mount on the ground, N.
+    total_force, total_moment : ndarray, shape (3, m)
+        N and N m (about A's rest position).
+    orders : int
+    """
+
+    t: np.ndarray
+    mount_force: np.ndarray
+    total_force: np.ndarray
+    total_moment: np.ndarray
+    orders: int = 12
+
+    @property
+    def rms(self) -> np.ndarray:
+        """RMS per mount and axis, N, shape (n_mounts, 3)."""
+        return np.sqrt(np.mean(self.mount_force**2, axis=-1))
+
+    @property
+    def peak(self) -> np.ndarray:
+        """Peak |force| per mount and axis, N, shape (n_mounts, 3)."""
+        return np.abs(self.mount_force).max(axis=-1)
+
+    @property
+    def mount_orders(self) -> np.ndarray:
+        """Amplitude per mount, axis and order 0..orders, N."""
+        return order_amplitudes(self.mount_force, self.orders)
+
+    @property
+    def total_orders(self) -> tuple[np.ndarray, np.ndarray]:
+        return (order_amplitudes(self.total_force, self.orders),
+                order_amplitudes(self.total_moment, self.orders))
+
+    def rms_total(self) -> tuple[np.ndarray, np.ndarray]:
+        return (np.sqrt(np.mean(self.total_force**2, axis=-1)),
+                np.sqrt(np.mean(self.total_moment**2, axis=-1)))
+
+
+def transmitted_forces(mounts: tuple[Mount, ...], response: PeriodicResponse,
+                       orders: int = 12) -> TransmittedForces:
+    """Mount forces from a periodic response (numeric mounts)."""
+    f = []
+    moment = np.zeros((3, response.t.size))
+    for m in mounts:
+        T = _T(m.position)
+        k = np.array([float(v) for v in m.stiffness.as_list()])
+        c = np.array([float(v) for v in m.damping.as_list()])
+        fm = k[:, None] * (T @ response.q) + c[:, None] * (T @ response.qdot)
+        f.append(fm)
+        r = np.array([float(v) for v in m.position.as_list()])
+        moment += np.cross(r[:, None], fm, axis=0)
+    f = np.array(f)
+    return TransmittedForces(response.t, f, f.sum(axis=0), moment, orders)
+
+
+def static_deflection(K: np.ndarray, F_static: np.ndarray, mounts: tuple[Mount, ...]):
+    """Static equilibrium ``q_s = K^-1 F_static`` and each mount point's deflection (m)."""
+    q_s = np.linalg.solve(K, F_static)
+    return q_s, np.array([_T(m.position) @ q_s for m in mounts])

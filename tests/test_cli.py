@@ -74,3 +74,26 @@ def test_console_script_installed():
     r = subprocess.run([exe, "check", str(PROBLEMS / "table2-example1.yaml")],
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
+
+
+def test_run_response_and_compare(tmp_path):
+    out = tmp_path / "resp"
+    assert main(["run", str(PROBLEMS / "paper-engine-response.yaml"), "--out", str(out)]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    for key in ("mount_force_rms_N", "total_force_rms_N", "total_force_orders_N",
+                "static_mount_deflection_m", "error_estimate", "method"):
+        assert key in s
+    assert s["error_estimate"] < 1e-6 and s["stable"] is True
+    with open(out / "forces.csv") as fh:
+        header = next(csv.reader(fh))
+    assert header[0] == "t_s" and "mount1_z_N" in header and "total_moment_x_N_m" in header
+    text = (PROBLEMS / "single-cylinder-compare.yaml").read_text().replace(
+        "speeds_hz: {start: 5.0, stop: 60.0, step: 1.0}", "speeds_hz: [6.0, 20.0]")
+    f = tmp_path / "c.yaml"
+    f.write_text(text)
+    out = tmp_path / "cmp"
+    assert main(["run", str(f), "--out", str(out)]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["speeds_hz"] == [6.0, 20.0] and len(s["per_speed"]) == 2
+    assert all(j < 1 for j in s["instability_factor_constant"])
+    assert (out / "difference.png").exists() and (out / "orders.png").exists()

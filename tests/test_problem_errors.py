@@ -131,6 +131,41 @@ def test_bad_input_consistent(base, path, value, where, words):
     assert words in info.value.message
 
 
+@pytest.mark.parametrize("loads, where, words", [
+    ([{"type": "force", "amplitude": 10, "order": 2, "direction": [0, 0, 1]}], "loads[0].point",
+     "point of application"),
+    ([{"type": "moment", "amplitude": 10, "order": 2, "direction": [0, 0, 0]}],
+     "loads[0].direction", "zero vector"),
+    ([{"type": "torque", "amplitude": 10, "order": 2, "direction": [1, 0, 0]}], "loads[0].type",
+     "must be"),
+    ([{"type": "moment", "amplitude": 10, "order": 0, "direction": [1, 0, 0]}], "loads[0].order",
+     "> 0"),
+    ({"type": "moment"}, "loads", "must be a list"),
+])
+def test_bad_loads(base, loads, where, words):
+    base["formulation"] = "consistent"
+    base["loads"] = loads
+    with pytest.raises(ProblemError) as info:
+        parse_problem(base)
+    assert info.value.path == where
+    assert words in info.value.message
+
+
+@pytest.mark.parametrize("analysis, where, words", [
+    ({"kind": "response"}, "analysis.speed_hz", "missing"),
+    ({"kind": "response", "speed_hz": 5, "method": "euler"}, "analysis.method", "must be"),
+    ({"kind": "response", "speed_hz": 5, "degree": 0}, "analysis.degree", ">= 1"),
+    ({"kind": "compare"}, "analysis.speeds_hz", "missing"),
+    ({"kind": "compare", "speeds_hz": [5, 0]}, "analysis.speeds_hz[1]", "> 0"),
+])
+def test_bad_response_input(base, analysis, where, words):
+    base["analysis"] = analysis
+    with pytest.raises(ProblemError) as info:
+        parse_problem(base)
+    assert info.value.path == where
+    assert words in info.value.message
+
+
 def test_default_formulation_is_consistent(base):
     del base["formulation"]
     assert parse_problem(base).formulation == "consistent"

@@ -53,14 +53,14 @@ def main():
                                                            degree=4, multipliers=mult))
         e = err(r, ref)
         if e <= TARGET:
-            rows.append(("collocation (degree 4, %d -> %d intervals)" % (intervals, 2 * intervals),
+            rows.append((f"collocation (degree 4, {intervals} -> {2 * intervals} intervals)",
                          t, e))
             break
     for steps in (100, 200, 400, 800, 1600):
         t, r = timed(lambda n=steps: periodic_response(s, "shooting", steps=n, multipliers=mult))
         e = err(r, ref)
         if e <= TARGET:
-            rows.append(("shooting (RK4, %d -> %d steps)" % (steps, 2 * steps), t, e))
+            rows.append((f"shooting (RK4, {steps} -> {2 * steps} steps)", t, e))
             break
 
     T = s.period

@@ -40,7 +40,8 @@ def test_constant_system_matches_frequency_response(method, opts):
     q_ref = np.real(Z[:, None] * np.exp(1j * w * r.t[None, :]))
     scale = np.abs(q_ref).max()
     assert np.abs(r.q - q_ref).max() < 1e-8 * scale
-    assert np.abs(r.qdot - np.real(1j * w * Z[:, None] * np.exp(1j * w * r.t))).max() < 1e-7 * w * scale
+    qdot_ref = np.real(1j * w * Z[:, None] * np.exp(1j * w * r.t))
+    assert np.abs(r.qdot - qdot_ref).max() < 1e-7 * w * scale
     assert r.error_estimate < 1e-7
     assert r.stable and not r.warnings
 

@@ -251,6 +251,7 @@ def _response_fields(r) -> dict:
         "resolution": r.response.resolution,
         "error_estimate": r.response.error_estimate,
         "instability_factor": r.floquet.instability_factor,
+        "multipliers": [[float(b.real), float(b.imag)] for b in r.floquet.multipliers],
         "stable": r.response.stable,
         "condition_min_abs_1_minus_b": r.response.condition,
         "warnings": list(r.response.warnings),

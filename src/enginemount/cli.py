@@ -16,6 +16,8 @@ __all__ = ["main"]
 
 EXIT_USER_ERROR = 2
 EXIT_INTERNAL_ERROR = 1
+#: An optimisation that did not converge or whose optimum failed verification.
+EXIT_NOT_CONVERGED = 3
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -51,7 +53,10 @@ def _run(args) -> int:
     for line in out.lines:
         print(line)
     print(f"wrote {len(files)} files to {target}/")
-    return 0
+    if out.exit_code:
+        print(f"error: {args.problem}: {out.lines[0] if out.lines else 'run failed'}",
+              file=sys.stderr)
+    return out.exit_code
 
 
 def main(argv: list[str] | None = None) -> int:

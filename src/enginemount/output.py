@@ -43,6 +43,8 @@ class RunOutput:
     tables: dict = field(default_factory=dict)    # file stem -> Table
     figures: dict = field(default_factory=dict)   # file stem -> matplotlib Figure
     lines: list = field(default_factory=list)     # what the CLI prints
+    extra_files: dict = field(default_factory=dict)  # file name -> text
+    exit_code: int = 0                            # non-zero: results written, run failed
 
 
 def jsonable(obj):
@@ -87,6 +89,8 @@ def write_outputs(out: RunOutput, target: Path, problem_text: str | None = None)
             plt.close(fig)
         if problem_text is not None:
             (stage / "problem.yaml").write_text(problem_text)
+        for fname, text in out.extra_files.items():
+            (stage / fname).write_text(text)
         written = sorted(p.name for p in stage.iterdir())
         if target.exists():
             old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old-", dir=target.parent))

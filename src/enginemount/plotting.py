@@ -11,7 +11,8 @@ import numpy as np  # noqa: E402
 from matplotlib.colors import ListedColormap  # noqa: E402
 
 __all__ = ["plot_multipliers", "plot_multipliers_compare", "plot_sweep", "plot_chart",
-           "plot_time_history", "plot_forces", "plot_orders", "plot_compare_speed"]
+           "plot_time_history", "plot_forces", "plot_orders", "plot_compare_speed",
+           "plot_convergence", "plot_design_stability", "plot_design_forces"]
 
 
 def _axes(ax, figsize=(6, 4.5)):
@@ -169,4 +170,42 @@ def plot_compare_speed(result, title: str | None = None):
     ax.set_yscale("log")
     ax.set_title(title or "Time-varying against constant model")
     ax.legend(fontsize=7)
+    return fig
+
+
+def plot_convergence(history, title: str | None = None):
+    """Objective against Ipopt iteration."""
+    fig, ax = plt.subplots(figsize=(6, 4), layout="constrained")
+    ax.semilogy(np.arange(len(history)), history, "o-", ms=3)
+    ax.set_xlabel("Ipopt iteration")
+    ax.set_ylabel("objective")
+    ax.set_title(title or "Convergence")
+    return fig
+
+
+def plot_design_stability(speeds, j_before, j_after, rho_max, title: str | None = None):
+    """Instability factor over the verification grid, before and after optimisation."""
+    fig, ax = plt.subplots(figsize=(7, 4), layout="constrained")
+    ax.plot(speeds, j_before, "o-", ms=3, label="initial design")
+    ax.plot(speeds, j_after, "s-", ms=3, label="optimised design")
+    ax.axhline(rho_max, color="C3", ls="--", lw=1, label=f"rho_max = {rho_max}")
+    ax.axhline(1.0, color="0.6", lw=0.8)
+    ax.set_xlabel("speed (Hz)")
+    ax.set_ylabel("max |multiplier|")
+    ax.set_title(title or "Stability on the verification grid (4x denser)")
+    ax.legend(fontsize=8)
+    return fig
+
+
+def plot_design_forces(speeds, rms_before, rms_after, title: str | None = None):
+    """Total transmitted force RMS per axis, before and after optimisation."""
+    fig, ax = plt.subplots(figsize=(7, 4), layout="constrained")
+    for a in range(3):
+        ax.plot(speeds, rms_before[:, a], "o--", color=f"C{a}", ms=3,
+                label=f"{AXES[a]} initial")
+        ax.plot(speeds, rms_after[:, a], "s-", color=f"C{a}", ms=3, label=f"{AXES[a]} optimised")
+    ax.set_xlabel("speed (Hz)")
+    ax.set_ylabel("total force RMS (N)")
+    ax.set_title(title or "Transmitted force before and after")
+    ax.legend(fontsize=7, ncol=2)
     return fig

@@ -272,6 +272,33 @@ class CompareSpec(ResponseOptions):
         return np.array([self.speed_hz], dtype=float)
 
 
+class DesignSpec(Spec):
+    parameter: str
+    lower: float
+    upper: float
+    start: float
+
+
+class OptimizeSpec(Spec):
+    kind: Literal["optimize"]
+    design: Annotated[list[DesignSpec], Field(min_length=1)]
+    speeds_hz: RangeSpec | list[Positive]
+    weights: list[Positive] | None = None
+    objective: Literal["total_mean_square", "mount_rms_sum"] = "total_mean_square"
+    moment_length: Positive = 1.0
+    rho_max: Positive = 0.999
+    max_static_deflection: Positive | None = None
+    intervals: Annotated[int, Field(ge=2, le=512)] = 16
+    degree: Annotated[int, Field(ge=1, le=9)] = 4
+    steps: list[Annotated[int, Field(ge=4)]] | None = None
+    max_iter: Annotated[int, Field(ge=1, le=10000)] = 100
+
+    def speeds(self) -> np.ndarray:
+        if isinstance(self.speeds_hz, RangeSpec):
+            return self.speeds_hz.values()
+        return np.array(self.speeds_hz, dtype=float)
+
+
 class LoadSpec(Spec):
     type: Literal["force", "moment"]
     amplitude: float
@@ -290,7 +317,7 @@ class LoadSpec(Spec):
 
 ANALYSIS_KINDS = {"multipliers": MultipliersSpec, "sweep": SweepSpec, "chart": ChartSpec,
                   "time_history": TimeHistorySpec, "response": ResponseSpec,
-                  "compare": CompareSpec}
+                  "compare": CompareSpec, "optimize": OptimizeSpec}
 
 TOP_KEYS = ("name", "description", "formulation", "engine", "mounts", "sdof", "gravity",
             "geometric_stiffness", "loads", "analysis")
@@ -591,7 +618,7 @@ def parse_problem(data) -> Problem:
             if key in data:
                 raise ProblemError(key, "give either `sdof` or `engine` with `mounts`, not both")
         sdof = _validate(SdofSpec, data["sdof"] if data["sdof"] is not None else {}, "sdof")
-        if kind in ("sweep", "response", "compare"):
+        if kind in ("sweep", "response", "compare", "optimize"):
             raise ProblemError("analysis.kind", f"analysis {kind!r} needs an engine (the sdof "
                                                 f"system has no speed and no forcing)")
         return Problem(name, formulation, spec, None, sdof, frozenset(), description, data)
@@ -607,6 +634,28 @@ def parse_problem(data) -> Problem:
     speed = getattr(spec, "speed_hz", None)
     if kind in ("multipliers", "time_history", "response") and speed is None:
         raise ProblemError("analysis.speed_hz", "missing required key")
+    if kind == "optimize":
+        try:
+            sp = spec.speeds()
+        except ValueError as exc:
+            raise ProblemError("analysis.speeds_hz", str(exc).replace("`", "")) from None
+        if spec.weights is not None and len(spec.weights) != sp.size:
+            raise ProblemError("analysis.weights", f"must have one weight per speed "
+                                                   f"({sp.size}), got {len(spec.weights)}")
+        if spec.steps is not None and len(spec.steps) != sp.size:
+            raise ProblemError("analysis.steps", f"must have one step count per speed "
+                                                 f"({sp.size}), got {len(spec.steps)}")
+        for i, d in enumerate(spec.design):
+            if not d.lower < d.upper:
+                raise ProblemError(f"analysis.design[{i}].upper",
+                                   f"must be > lower ({d.lower:g}), got {d.upper:g}")
+            if not d.lower <= d.start <= d.upper:
+                raise ProblemError(f"analysis.design[{i}].start",
+                                   f"must lie in [{d.lower:g}, {d.upper:g}], got {d.start:g}")
+            if d.parameter == "speed_hz":
+                raise ProblemError(f"analysis.design[{i}].parameter",
+                                   "speed_hz is the operating grid, not a design variable")
+        speed = float(sp.min())
     if kind == "compare":
         if speed is None and spec.speeds_hz is None:
             raise ProblemError("analysis.speeds_hz", "missing required key (or give speed_hz)")

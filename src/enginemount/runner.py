@@ -8,6 +8,7 @@ import numpy as np
 from . import __version__
 from .analyses import chart, check_axes, check_overrides, multipliers_at, sweep, time_history
 from .errors import ProblemError
+from .floquet import floquet
 from .models import model_for
 from .output import RunOutput, Table, unit_suffix
 from .problem import Problem
@@ -384,8 +385,110 @@ def run_compare(problem: Problem, model, progress=None) -> RunOutput:
         res.varying[worst])}, figures, lines)
 
 
+def run_optimize(problem: Problem, model, progress=None) -> RunOutput:
+    from .optimize import DesignProblem, DesignVariable, optimize_mounts
+    from .plotting import plot_convergence, plot_design_forces, plot_design_stability
+    from .yamlio import dump_problem, set_parameter
+
+    spec = problem.analysis
+    design = tuple(DesignVariable(d.parameter, d.lower, d.upper, d.start) for d in spec.design)
+    dp = DesignProblem(design, tuple(float(f) for f in spec.speeds()),
+                       None if spec.weights is None else tuple(spec.weights), spec.objective,
+                       spec.moment_length, spec.rho_max, spec.max_static_deflection,
+                       spec.intervals, spec.degree,
+                       None if spec.steps is None else tuple(spec.steps), spec.max_iter)
+    res = optimize_mounts(model, dp)
+    pv = model.parameters
+    idx = [pv.index(d.parameter) for d in design]
+    before, after = pv.values.copy(), pv.values.copy()
+    before[idx], after[idx] = res.start, res.optimum
+    ver = res.verification
+    dense = np.asarray(ver["speeds_hz"])
+    j_before = []
+    for f in dense:
+        v = before.copy()
+        v[pv.index("speed_hz")] = f
+        j_before.append(floquet(model.system(v), accuracy=1e-9).instability_factor)
+    j_before = np.array(j_before)
+    rms_before, rms_after = _force_rms_by_speed(model, dp.speeds_hz, before, after)
+    summary = _header(problem, model) | {
+        "success": res.success,
+        "message": res.message,
+        "solver_status": res.solver_status,
+        "iterations": res.iterations,
+        "solver_wall_time_s": res.wall_time_s,
+        "objective": spec.objective,
+        "objective_initial": res.objective_initial,
+        "objective_final": res.objective_final,
+        "objective_reduction": 1 - res.objective_final / res.objective_initial,
+        "rho_max": spec.rho_max,
+        "speeds_hz": list(dp.speeds_hz),
+        "design": [{"parameter": n, "unit": pv.unit(n), "lower": d.lower, "upper": d.upper,
+                    "initial": float(a), "final": float(b)}
+                   for n, d, a, b in zip(res.names, design, res.start, res.optimum,
+                                         strict=True)],
+        "stability_margin_initial": float(spec.rho_max - res.j_initial.max()),
+        "stability_margin_final": float(spec.rho_max - res.j_final.max()),
+        "instability_factor_initial": res.j_initial,
+        "instability_factor_final": res.j_final,
+        "history": list(res.history),
+        "verification": ver | {"instability_factor_initial_design": j_before},
+        "total_force_rms_N_initial": rms_before,
+        "total_force_rms_N_final": rms_after,
+        "units": {"objective": "N^2" if spec.objective == "total_mean_square" else "N",
+                  "speeds_hz": "Hz", "rho_max": "dimensionless"},
+    }
+    data = __import__("copy").deepcopy(problem.source)
+    for n, value, d in zip(res.names, res.optimum, data["analysis"]["design"], strict=True):
+        set_parameter(data, n, float(value))
+        d["start"] = float(value)
+    header = (f"# Optimised by enginemount from problem {problem.name!r}: {res.message}\n"
+              f"# Re-run with: enginemount run optimized.yaml\n")
+    data["name"] = f"{problem.name}-optimized"
+    lines = [f"optimisation {'succeeded' if res.success else 'FAILED'}: {res.message}",
+             f"  objective {res.objective_initial:.6g} -> {res.objective_final:.6g} "
+             f"({100 * (1 - res.objective_final / res.objective_initial):.1f} % lower), "
+             f"{res.iterations} Ipopt iterations, {res.wall_time_s:.1f} s",
+             f"  max |multiplier|: {res.j_initial.max():.6f} -> {res.j_final.max():.6f} "
+             f"(rho_max {spec.rho_max}); verified on {dense.size} speeds: "
+             f"{ver['max_instability_factor']:.6f}"]
+    for d in summary["design"]:
+        lines.append(f"  {d['parameter']}: {d['initial']:.6g} -> {d['final']:.6g} {d['unit']}")
+    rows = [(d["parameter"], d["unit"], d["lower"], d["upper"], d["initial"], d["final"])
+            for d in summary["design"]]
+    tables = {"design": Table(("parameter", "unit", "lower", "upper", "initial", "final"), rows),
+              "verification": Table(("speed_hz", "instability_factor_initial_dimless",
+                                     "instability_factor_final_dimless",
+                                     "error_estimate_dimless"),
+                                    list(zip(dense, j_before, ver["instability_factor"],
+                                             ver["error_estimate"], strict=True)))}
+    figures = {"convergence": plot_convergence(res.history),
+               "stability": plot_design_stability(dense, j_before, ver["instability_factor"],
+                                                  spec.rho_max),
+               "forces": plot_design_forces(dp.speeds_hz, rms_before, rms_after)}
+    return RunOutput(summary, tables, figures, lines,
+                     {"optimized.yaml": dump_problem(data, header)},
+                     0 if res.success else 3)
+
+
+def _force_rms_by_speed(model, speeds, before, after):
+    from .forced import _response
+
+    out = []
+    for values in (before, after):
+        rms = []
+        for f in speeds:
+            v = values.copy()
+            v[model.parameters.index("speed_hz")] = f
+            r = _response(model, model.system(v), v, f, "collocation", {}, 12)
+            rms.append(r.forces.rms_total()[0])
+        out.append(np.array(rms))
+    return out
+
+
 RUNNERS = {"multipliers": run_multipliers, "sweep": run_sweep, "chart": run_chart,
-           "time_history": run_time_history, "response": run_response, "compare": run_compare}
+           "time_history": run_time_history, "response": run_response, "compare": run_compare,
+           "optimize": run_optimize}
 
 
 def run_problem(problem: Problem, progress: bool | None = None) -> RunOutput:
@@ -415,6 +518,16 @@ def check_problem(problem: Problem) -> list[str]:
                 raise ProblemError(f"analysis.initial.{key}",
                                    f"must have {n} entries ({', '.join(model.dof_names)}), "
                                    f"got {len(vec)}")
+    if problem.kind == "optimize":
+        for i, d in enumerate(spec.design):
+            try:
+                model.parameters.index(d.parameter)
+            except ProblemError as exc:
+                raise ProblemError(f"analysis.design[{i}].parameter",
+                                   f"{d.parameter!r}: {exc.message}") from None
+            for key in ("lower", "upper"):
+                check_overrides(model, {d.parameter: getattr(d, key)},
+                                f"analysis.design[{i}].{key}", problem.allow_nonphysical)
     if problem.kind == "sweep":
         for i, s in enumerate(spec.series):
             check_overrides(model, dict(s.set), f"analysis.series[{i}].set",
@@ -426,7 +539,7 @@ def check_problem(problem: Problem) -> list[str]:
         elif problem.kind == "chart" and "speed_hz" in (spec.x.parameter, spec.y.parameter):
             ax = spec.x if spec.x.parameter == "speed_hz" else spec.y
             speeds = [min(ax.start, ax.stop), max(ax.start, ax.stop)]
-        elif problem.kind == "compare":
+        elif problem.kind in ("compare", "optimize"):
             sp = spec.speeds()
             speeds = [sp.min(), sp.max()]
         else:

@@ -154,6 +154,8 @@ def symbolic_collocation(coefficients: ca.Function, p: ca.MX, period: float, int
     h = period / N
     times = ((np.arange(N)[:, None] + tau[None, 1:]) * h).ravel()
     nd = times.size
+    p_actual = p
+    p = ca.MX.sym("p", p_actual.shape[0])       # the rootfinder needs a pure symbol
     Mv, Dv, Kv, Fv = coefficients.map(nd)(ca.DM(times).T, ca.repmat(p, 1, nd))
     W = ca.MX.sym("w", 2 * n * N * d1)
     X = ca.reshape(W, 2 * n, N * d1)          # column k*d1 + r: state at node (k, r)
@@ -177,7 +179,7 @@ def symbolic_collocation(coefficients: ca.Function, p: ca.MX, period: float, int
     rf = ca.rootfinder("collocation", "newton", {"x": W, "p": p, "g": G},
                        {"linear_solver": "csparse", "abstol": 1e-9, "max_iter": 3,
                         "error_on_fail": False})
-    Wsol = rf(ca.DM.zeros(W.shape[0]), p)
+    Wsol = rf(ca.DM.zeros(W.shape[0]), p_actual)
     Xs = ca.reshape(Wsol, 2 * n, N * d1)
     cols = [k * d1 + j for k in range(N) for j in range(1, d1)]
     q = ca.horzcat(*[Xs[:n, c] for c in cols])

@@ -1,0 +1,52 @@
+"""Writing parameter values back into a problem mapping (for ``optimized.yaml``)."""
+
+from __future__ import annotations
+
+import copy
+import re
+
+import yaml
+
+__all__ = ["set_parameter", "dump_problem"]
+
+_AXIS = {"x": 0, "y": 1, "z": 2}
+_INERTIA = {"xx": (0, 0), "yy": (1, 1), "zz": (2, 2), "xy": (0, 1), "xz": (0, 2), "yz": (1, 2)}
+
+
+def _segments(name: str):
+    out = []
+    for part in name.split("."):
+        m = re.fullmatch(r"([A-Za-z_0-9]+)((?:\[\d+\])*)", part)
+        out.append(m.group(1))
+        out.extend(int(i) for i in re.findall(r"\[(\d+)\]", m.group(2)))
+    return out
+
+
+def set_parameter(data: dict, name: str, value: float) -> None:
+    """Set the entry of the problem mapping that parameter ``name`` comes from."""
+    seg = _segments(name)
+    if len(seg) >= 2 and seg[-2] == "inertia" and seg[-1] in _INERTIA:
+        d = data
+        for s in seg[:-1]:
+            d = d[s]
+        i, j = _INERTIA[seg[-1]]
+        d[i][j] = d[j][i] = value
+        return
+    if len(seg) >= 2 and seg[-2] in ("position", "axis", "axis_offset", "direction", "point") \
+            and seg[-1] in _AXIS:
+        d = data
+        for s in seg[:-1]:
+            d = d[s]
+        d[_AXIS[seg[-1]]] = value
+        return
+    d = data
+    for s in seg[:-1]:
+        d = d[s]
+    d[seg[-1]] = value
+
+
+def dump_problem(data: dict, header: str = "") -> str:
+    """YAML text of a problem mapping (plain floats, keys in order)."""
+    clean = copy.deepcopy(data)
+    text = yaml.safe_dump(clean, sort_keys=False, default_flow_style=None, width=100)
+    return header + text

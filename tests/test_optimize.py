@@ -1,0 +1,142 @@
+"""Mount optimisation: gradients against finite differences, an optimum that leaves
+parametric resonance and is verified independently, and an infeasible problem."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from enginemount.cli import main
+from enginemount.models import model_for
+from enginemount.optimize import DesignProblem, DesignVariable, design_functions
+from enginemount.problem import load_problem, parse_problem
+from enginemount.sensitivity import moduli_jacobian
+
+PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
+
+
+def small_problem(n_design=2, formulation="paper", **analysis):
+    """The paper engine (eps = 1/3), lightly damped, on a small grid and mesh."""
+    data = yaml.safe_load((PROBLEMS / "optimize-paper-engine.yaml").read_text()
+                          .replace("e6", "e+6").replace("e5", "e+5").replace("e4", "e+4"))
+    data["formulation"] = formulation
+    data["analysis"].update({"speeds_hz": [5.35, 5.45], "intervals": 8, "degree": 3,
+                             "max_iter": 40, **analysis})
+    data["analysis"]["design"] = data["analysis"]["design"][:n_design]
+    return data
+
+
+def test_moduli_jacobian_against_finite_differences():
+    rng = np.random.default_rng(3)
+    X = rng.normal(size=(6, 6))
+    J = moduli_jacobian(X)
+    h = 1e-7
+    for k in range(0, 36, 5):
+        E = np.zeros(36)
+        E[k] = h
+        dX = E.reshape(6, 6, order="F")
+        fd = (np.sort(np.abs(np.linalg.eigvals(X + dX)))[::-1]
+              - np.sort(np.abs(np.linalg.eigvals(X - dX)))[::-1]) / (2 * h)
+        np.testing.assert_allclose(J[:, k], fd, atol=1e-6)
+
+
+def test_every_gradient_against_finite_differences():
+    problem = parse_problem(small_problem())
+    model = model_for(problem)
+    spec = problem.analysis
+    dp = DesignProblem(tuple(DesignVariable(d.parameter, d.lower, d.upper, d.start)
+                             for d in spec.design), tuple(spec.speeds()), intervals=8, degree=3,
+                       max_static_deflection=0.1)
+    f, g, grad, jac, _nlp = design_functions(model, dp)
+    d0 = np.array([2.3e6, 1.7e6])
+    G = np.array(grad(d0)).ravel()
+    J = np.array(jac(d0))
+    for i in range(d0.size):
+        h = 1e-5 * d0[i]
+        e = np.zeros_like(d0)
+        e[i] = h
+        fd_f = (float(f(d0 + e)) - float(f(d0 - e))) / (2 * h)
+        fd_g = (np.array(g(d0 + e)) - np.array(g(d0 - e))).ravel() / (2 * h)
+        assert G[i] == pytest.approx(fd_f, rel=1e-5)
+        np.testing.assert_allclose(J[:, i], fd_g, rtol=1e-4, atol=1e-6 * np.abs(fd_g).max())
+
+
+def test_coarse_grid_optimum_is_caught_by_verification(tmp_path, capsys):
+    """Two grid speeds 0.1 Hz apart: Ipopt converges to a design that is stable at both,
+    but the 4x denser verification finds the instability between them."""
+    f = tmp_path / "opt.yaml"
+    f.write_text(yaml.safe_dump(small_problem()))
+    out = tmp_path / "out"
+    code = main(["run", str(f), "--out", str(out)])
+    s = json.loads((out / "summary.json").read_text())
+    assert code == 3 and s["success"] is False
+    assert s["solver_status"] == "Solve_Succeeded"
+    assert max(s["instability_factor_final"]) <= s["rho_max"] + 1e-6    # on the NLP grid
+    assert s["verification"]["max_instability_factor"] > s["rho_max"]  # but not between
+    assert "verification FAILED" in s["message"]
+    assert "verification FAILED" in capsys.readouterr().err
+
+
+def test_optimum_leaves_parametric_resonance_and_is_verified(tmp_path):
+    f = tmp_path / "opt.yaml"
+    f.write_text(yaml.safe_dump(small_problem(4, "consistent", speeds_hz={
+        "start": 5.55, "stop": 5.7, "step": 0.05})))
+    out = tmp_path / "out"
+    code = main(["run", str(f), "--out", str(out)])
+    s = json.loads((out / "summary.json").read_text())
+    assert code == 0 and s["success"] is True
+    assert max(s["instability_factor_initial"]) > 1.0          # starts unstable
+    assert s["verification"]["max_instability_factor"] <= s["rho_max"] + 1e-9
+    assert len(s["verification"]["speeds_hz"]) == 13           # 4x denser grid
+    assert s["objective_final"] < s["objective_initial"]
+    # shooting against the NLP's coarse collocation mesh (8 intervals, degree 3)
+    assert s["verification"]["objective_relative_difference"] < 1e-4
+    for name in ("optimized.yaml", "convergence.png", "stability.png", "forces.png",
+                 "design.csv"):
+        assert (out / name).exists()
+    # the optimised problem re-runs and starts at the optimum
+    re = load_problem(out / "optimized.yaml")
+    starts = [d.start for d in re.analysis.design]
+    assert starts == pytest.approx([d["final"] for d in s["design"]])
+    assert re.plant.mounts.stiffness.z == pytest.approx(s["design"][0]["final"])
+
+
+def test_infeasible_problem_is_reported_with_nonzero_exit(tmp_path):
+    """No mount design makes an undamped... here: rho_max far below what damping allows."""
+    data = small_problem(rho_max=0.3, max_iter=15)
+    f = tmp_path / "inf.yaml"
+    f.write_text(yaml.safe_dump(data))
+    out = tmp_path / "out"
+    code = main(["run", str(f), "--out", str(out)])
+    s = json.loads((out / "summary.json").read_text())
+    assert code == 3
+    assert s["success"] is False
+    assert "Solve_Succeeded" not in s["solver_status"] or "FAILED" in s["message"]
+    assert (out / "optimized.yaml").exists()      # the best point found is still written
+
+
+@pytest.mark.parametrize("change, where, words", [
+    ({"design": [{"parameter": "mounts.symmetric.stiffnes.z", "lower": 1, "upper": 2,
+                  "start": 1.5}]}, "analysis.design[0].parameter", "did you mean"),
+    ({"design": [{"parameter": "mounts.symmetric.stiffness.z", "lower": 2, "upper": 1,
+                  "start": 1.5}]}, "analysis.design[0].upper", "must be > lower"),
+    ({"design": [{"parameter": "mounts.symmetric.stiffness.z", "lower": 1, "upper": 2,
+                  "start": 3}]}, "analysis.design[0].start", "must lie in"),
+    ({"design": [{"parameter": "mounts.symmetric.stiffness.z", "lower": -1, "upper": 2,
+                  "start": 1}]}, "analysis.design[0].lower: mounts.symmetric.stiffness.z",
+     ">= 0"),
+    ({"weights": [1.0]}, "analysis.weights", "one weight per speed"),
+    ({"design": []}, "analysis.design", "at least 1"),
+])
+def test_bad_optimize_input(change, where, words):
+    from enginemount import ProblemError
+    from enginemount.runner import check_problem
+
+    data = small_problem()
+    data["analysis"].update(change)
+    with pytest.raises(ProblemError) as info:
+        check_problem(parse_problem(data))
+    assert info.value.path == where
+    assert words in info.value.message

@@ -42,6 +42,34 @@ def test_moduli_jacobian_against_finite_differences():
         np.testing.assert_allclose(J[:, k], fd, atol=1e-6)
 
 
+def test_generalized_eigenvalue_callback():
+    import casadi as ca
+    import scipy.linalg as sl
+
+    from enginemount.sensitivity import GeneralizedEigenvalues
+
+    rng = np.random.default_rng(5)
+    A, B = rng.normal(size=(4, 4)), rng.normal(size=(4, 4))
+    K, M = A @ A.T + np.eye(4), B @ B.T + 4 * np.eye(4)
+    ge = GeneralizedEigenvalues("ge", 4)
+    k, m = ca.MX.sym("k", 16), ca.MX.sym("m", 16)
+    f = ca.Function("f", [k, m], [ge(k, m)])
+    jf = ca.Function("jf", [k, m], [ca.jacobian(ge(k, m), k), ca.jacobian(ge(k, m), m)])
+    np.testing.assert_allclose(np.array(f(K.ravel("F"), M.ravel("F"))).ravel(),
+                               sl.eigh(K, M, eigvals_only=True), rtol=1e-12)
+    Jk, Jm = (np.array(x) for x in jf(K.ravel("F"), M.ravel("F")))
+    h = 1e-6
+    for idx in (0, 5, 7):                     # symmetric perturbations of K and M
+        E = np.zeros((4, 4))
+        i, j = divmod(idx, 4)
+        E[i, j] = E[j, i] = h
+        fdk = (sl.eigh(K + E, M, eigvals_only=True) - sl.eigh(K - E, M, eigvals_only=True)) / 2
+        fdm = (sl.eigh(K, M + E, eigvals_only=True) - sl.eigh(K, M - E, eigvals_only=True)) / 2
+        ek = E.ravel("F")
+        np.testing.assert_allclose(Jk @ ek, fdk, rtol=1e-5, atol=1e-12)
+        np.testing.assert_allclose(Jm @ ek, fdm, rtol=1e-5, atol=1e-12)
+
+
 def test_every_gradient_against_finite_differences():
     problem = parse_problem(small_problem())
     model = model_for(problem)

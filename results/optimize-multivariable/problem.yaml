@@ -1,6 +1,7 @@
 # A multi-variable mount design for the same engine and inputs as optimize-paper-engine.yaml
 # (ILLUSTRATIVE unbalance 1 mm and damping 1000 N s/m): stiffness per axis plus the mount
-# positions (A2, A1, H of the symmetric layout), with a bound on the static deflection.
+# positions (A2, A1, H of the symmetric layout), with a bound on the static deflection and
+# all natural frequencies of the time-averaged system below the lowest speed / sqrt(2).
 name: optimize-multivariable
 description: Paper engine (eps = 1/3), stiffness per axis and mount positions
 formulation: consistent
@@ -44,6 +45,7 @@ analysis:
   objective: total_mean_square
   rho_max: 0.999
   max_static_deflection: 0.06      # m, every mount, under gravity
+  natural_frequencies_hz: {max: 3.82}   # isolation: all below 5.4 Hz / sqrt(2)
   intervals: 16
   degree: 4
   max_iter: 60

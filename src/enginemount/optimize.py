@@ -63,6 +63,9 @@ class DesignProblem:
         Bound on every multiplier modulus at every speed.
     max_static_deflection : float or None
         Bound on every mount's static deflection under gravity, m.
+    natural_frequency_bounds_hz : (float or None, float or None) or None
+        Bounds on every undamped natural frequency of the time-averaged system (mean M
+        and K over a revolution at the lowest grid speed), Hz.
     intervals, degree : int
         Collocation mesh inside the NLP.
     steps : tuple of int or None
@@ -78,6 +81,7 @@ class DesignProblem:
     moment_length: float = 1.0
     rho_max: float = 0.999
     max_static_deflection: float | None = None
+    natural_frequency_bounds_hz: tuple | None = None   # (min or None, max or None)
     intervals: int = 24
     degree: int = 4
     steps: tuple | None = None
@@ -165,8 +169,9 @@ class _NLP:
     objective: ca.MX
     moduli: list
     static: list
+    natural: object       # MX eigenvalues (rad^2/s^2) or None
     steps: tuple
-    callback: object      # the MultiplierModuli instance must outlive the graph
+    callback: object      # the Callback instances must outlive the graph
 
 
 def _build(model, problem: DesignProblem) -> _NLP:
@@ -212,7 +217,23 @@ def _build(model, problem: DesignProblem) -> _NLP:
         qs = ca.solve(model.functions["K_mounts"](p), model.functions["F_static"](p))
         for k in range(len(pv.symbolic.mount_list())):
             static.append(ca.mtimes(_T_fun(pv, k)(p), qs))
-    return _NLP(names, idx, start, lower, upper, scale, x, obj, g, static, steps, moduli)
+    natural, geig = None, None
+    if problem.natural_frequency_bounds_hz is not None:
+        from .sensitivity import GeneralizedEigenvalues
+
+        f_low = min(problem.speeds_hz)
+        ts = np.arange(24) / (24 * f_low)
+        e = np.zeros(pv.values.size)
+        e[i_speed] = 1.0
+        pf = p + ca.DM(e) * (f_low - base[i_speed])
+        Mv, _, Kv, _ = model.coefficients.map(24)(ca.DM(ts).T, ca.repmat(pf, 1, 24))
+        n = len(model.dof_names)
+        Mbar = sum(Mv[:, k * n:(k + 1) * n] for k in range(24)) / 24
+        Kbar = sum(Kv[:, k * n:(k + 1) * n] for k in range(24)) / 24
+        geig = GeneralizedEigenvalues("natural", n)
+        natural = geig(ca.vec(Kbar), ca.vec(Mbar))
+    return _NLP(names, idx, start, lower, upper, scale, x, obj, g, static, natural, steps,
+                (moduli, geig))
 
 
 def design_functions(model, problem: DesignProblem):
@@ -223,7 +244,8 @@ def design_functions(model, problem: DesignProblem):
     d = ca.MX.sym("d", len(nlp.names))
     subs = lambda e: ca.substitute(e, nlp.x, d / ca.DM(nlp.scale))  # noqa: E731
     f = subs(nlp.objective)
-    g = subs(ca.vertcat(*nlp.moduli, *nlp.static))
+    extra = [] if nlp.natural is None else [nlp.natural]
+    g = subs(ca.vertcat(*nlp.moduli, *nlp.static, *extra))
     funcs = (ca.Function("objective", [d], [f]), ca.Function("constraints", [d], [g]),
              ca.Function("objective_gradient", [d], [ca.gradient(f, d)]),
              ca.Function("constraints_jacobian", [d], [ca.jacobian(g, d)]))
@@ -238,7 +260,8 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True) -> Optim
     f0 = float(fobj(start / scale))
     if not np.isfinite(f0) or f0 <= 0:
         f0 = 1.0
-    G = ca.vertcat(*nlp.moduli, *nlp.static)
+    extra = [] if nlp.natural is None else [nlp.natural]
+    G = ca.vertcat(*nlp.moduli, *nlp.static, *extra)
     opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
             "ipopt.hessian_approximation": "limited-memory", "ipopt.max_iter": problem.max_iter,
             "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-6}
@@ -247,6 +270,11 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True) -> Optim
     dmax = problem.max_static_deflection or 0.0
     lbg = np.r_[np.zeros(ng_mod), -np.full(3 * len(nlp.static), dmax)]
     ubg = np.r_[np.full(ng_mod, problem.rho_max), np.full(3 * len(nlp.static), dmax)]
+    if nlp.natural is not None:
+        lo, hi = problem.natural_frequency_bounds_hz
+        n_nat = int(nlp.natural.shape[0])
+        lbg = np.r_[lbg, np.full(n_nat, 0.0 if lo is None else (2 * np.pi * lo) ** 2)]
+        ubg = np.r_[ubg, np.full(n_nat, np.inf if hi is None else (2 * np.pi * hi) ** 2)]
     jfun = ca.Function("j", [nlp.x], [ca.vertcat(*[m[0] for m in nlp.moduli])])
     j0 = np.array(jfun(start / scale)).ravel()
     t0 = time.perf_counter()
@@ -296,13 +324,33 @@ def _verify(model, problem, result, idx) -> OptimizationResult:
     j, err = np.array(j), np.array(err)
     stable_ok = bool(np.all(j <= problem.rho_max + err + 1e-9))
     obj_shoot = objective_value(model, values, problem, method="shooting")
+    natural = None
+    if problem.natural_frequency_bounds_hz is not None:
+        import scipy.linalg as sl
+
+        v = values.copy()
+        v[pv.index("speed_hz")] = min(problem.speeds_hz)
+        s = model.system(v)
+        c = s.evaluate(np.arange(256) * (s.period / 256))
+        lam = sl.eigh(c.K.mean(0), c.M.mean(0), eigvals_only=True)
+        natural = np.sqrt(np.maximum(lam, 0)) / (2 * np.pi)
+        lo, hi = problem.natural_frequency_bounds_hz
+        tol = 1e-6
+        nat_ok = bool((lo is None or natural.min() >= lo * (1 - tol))
+                      and (hi is None or natural.max() <= hi * (1 + tol)))
+        if not nat_ok:
+            stable_ok = False
     rel = abs(obj_shoot - result.objective_final) / max(abs(obj_shoot), 1e-300)
     ver = {"speeds_hz": dense, "instability_factor": j, "error_estimate": err,
            "max_instability_factor": float(j.max()), "rho_max_satisfied": stable_ok,
+           "natural_frequencies_hz": natural,
            "objective_by_shooting": obj_shoot, "objective_relative_difference": rel}
     success = result.success and stable_ok
     message = result.message
-    if not stable_ok:
+    if not stable_ok and j.max() <= problem.rho_max + err.max() + 1e-9:
+        message += (f"; verification FAILED: natural frequencies "
+                    f"{np.round(natural, 4).tolist()} Hz outside the bounds")
+    elif not stable_ok:
         k = int(np.argmax(j - problem.rho_max))
         message += (f"; verification FAILED: max |multiplier| = {j[k]:.6f} > rho_max = "
                     f"{problem.rho_max} at {dense[k]:.4f} Hz on the 4x denser grid")

@@ -279,6 +279,11 @@ class DesignSpec(Spec):
     start: float
 
 
+class FrequencyBoundsSpec(Spec):
+    min: Positive | None = None
+    max: Positive | None = None
+
+
 class OptimizeSpec(Spec):
     kind: Literal["optimize"]
     design: Annotated[list[DesignSpec], Field(min_length=1)]
@@ -288,6 +293,7 @@ class OptimizeSpec(Spec):
     moment_length: Positive = 1.0
     rho_max: Positive = 0.999
     max_static_deflection: Positive | None = None
+    natural_frequencies_hz: FrequencyBoundsSpec | None = None
     intervals: Annotated[int, Field(ge=2, le=512)] = 16
     degree: Annotated[int, Field(ge=1, le=9)] = 4
     steps: list[Annotated[int, Field(ge=4)]] | None = None

@@ -395,6 +395,8 @@ def run_optimize(problem: Problem, model, progress=None) -> RunOutput:
     dp = DesignProblem(design, tuple(float(f) for f in spec.speeds()),
                        None if spec.weights is None else tuple(spec.weights), spec.objective,
                        spec.moment_length, spec.rho_max, spec.max_static_deflection,
+                       None if spec.natural_frequencies_hz is None else
+                       (spec.natural_frequencies_hz.min, spec.natural_frequencies_hz.max),
                        spec.intervals, spec.degree,
                        None if spec.steps is None else tuple(spec.steps), spec.max_iter)
     res = optimize_mounts(model, dp)

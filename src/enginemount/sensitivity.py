@@ -23,8 +23,8 @@ import scipy.linalg as sl
 
 from .rk4 import rk4_step_function
 
-__all__ = ["MultiplierModuli", "symbolic_monodromy", "symbolic_collocation",
-           "collocation_weights"]
+__all__ = ["MultiplierModuli", "GeneralizedEigenvalues", "symbolic_monodromy",
+           "symbolic_collocation", "collocation_weights"]
 
 
 class _ModuliJacobian(ca.Callback):
@@ -105,6 +105,75 @@ class MultiplierModuli(ca.Callback):
 
     def get_jacobian(self, name, inames, onames, opts):
         self._jac = _ModuliJacobian(name, self.n, opts)
+        return self._jac
+
+
+class _NaturalJacobian(ca.Callback):
+    def __init__(self, name: str, n: int, opts=None):
+        ca.Callback.__init__(self)
+        self.n = n
+        self.construct(name, opts or {})
+
+    def get_n_in(self):
+        return 3
+
+    def get_n_out(self):
+        return 2
+
+    def get_sparsity_in(self, i):
+        return ca.Sparsity.dense(self.n, 1) if i == 2 else ca.Sparsity.dense(self.n**2, 1)
+
+    def get_sparsity_out(self, i):
+        return ca.Sparsity.dense(self.n, self.n**2)
+
+    def eval(self, arg):
+        n = self.n
+        K = np.array(arg[0]).reshape(n, n, order="F")
+        M = np.array(arg[1]).reshape(n, n, order="F")
+        lam, V = sl.eigh(0.5 * (K + K.T), 0.5 * (M + M.T))     # V^T M V = I
+        JK = np.zeros((n, n * n))
+        JM = np.zeros((n, n * n))
+        for i in range(n):
+            vv = np.outer(V[:, i], V[:, i]).ravel(order="F")
+            JK[i] = vv
+            JM[i] = -lam[i] * vv
+        return [ca.DM(JK), ca.DM(JM)]
+
+
+class GeneralizedEigenvalues(ca.Callback):
+    """``(vec K, vec M) -> eigenvalues of K v = lambda M v`` (symmetric, M positive
+    definite), ascending, with the exact Jacobian ``d lambda = v^T (dK - lambda dM) v``
+    for ``v^T M v = 1``."""
+
+    def __init__(self, name: str, n: int, opts=None):
+        ca.Callback.__init__(self)
+        self.n = n
+        self._jac = None
+        self.construct(name, opts or {})
+
+    def get_n_in(self):
+        return 2
+
+    def get_n_out(self):
+        return 1
+
+    def get_sparsity_in(self, i):
+        return ca.Sparsity.dense(self.n**2, 1)
+
+    def get_sparsity_out(self, i):
+        return ca.Sparsity.dense(self.n, 1)
+
+    def eval(self, arg):
+        n = self.n
+        K = np.array(arg[0]).reshape(n, n, order="F")
+        M = np.array(arg[1]).reshape(n, n, order="F")
+        return [ca.DM(sl.eigh(0.5 * (K + K.T), 0.5 * (M + M.T), eigvals_only=True))]
+
+    def has_jacobian(self):
+        return True
+
+    def get_jacobian(self, name, inames, onames, opts):
+        self._jac = _NaturalJacobian(name, self.n, opts)
         return self._jac
 
 

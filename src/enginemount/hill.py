@@ -10,7 +10,8 @@ whose eigenvalues are every exponent ``mu_j`` shifted by all ``i k W``. Shifting
 exponent by ``i W`` shifts its eigenvector by one harmonic, so the right copy of each is
 the one whose eigenvector is centred on the zeroth harmonic: we take the ``2n``
 eigenvalues whose mean harmonic index ``sum n |c_n|^2 / sum |c_n|^2`` is closest to 0 (the
-eigenvector-based selection of Lazarus and Thomas, 2010), and ``b = exp(mu T)``. The error is estimated by repeating with ``N + N/2`` harmonics.
+eigenvector-based selection of Lazarus and Thomas, 2010), and ``b = exp(mu T)``.
+The error is estimated by repeating with ``N + N/2`` harmonics.
 
 Cheap where the coefficients are smooth and need few harmonics (the SDOF chart, Mathieu);
 for the 6-DOF engine the step-doubling RK4 path is the reference.

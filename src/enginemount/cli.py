@@ -29,6 +29,10 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--out", type=Path, default=None,
                      help="output folder (default: results/<name>/)")
     run.add_argument("--no-progress", action="store_true", help="never show a progress bar")
+    run.add_argument("--workers", type=int, default=None,
+                     help="local processes for sweeps and charts (default: all cores)")
+    run.add_argument("--scheduler", default=None,
+                     help="Dask scheduler address (tcp://host:8786) for sweeps and charts")
     run.add_argument("--debug", action="store_true", help="show tracebacks")
     chk = sub.add_parser("check", help="validate a problem file without running it")
     chk.add_argument("problem", type=Path, help="problem YAML file")
@@ -47,6 +51,13 @@ def _run(args) -> int:
             print(line)
         return 0
     check_problem(problem)
+    from . import runner
+
+    if args.workers is not None and args.workers < 1:
+        from .errors import ProblemError
+
+        raise ProblemError("--workers", f"must be >= 1, got {args.workers}")
+    runner.EXECUTION.update(workers=args.workers, scheduler=args.scheduler)
     out = run_problem(problem, progress=False if args.no_progress else None)
     target = args.out if args.out is not None else Path("results") / problem.name
     files = write_outputs(out, target, args.problem.read_text())

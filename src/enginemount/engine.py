@@ -38,21 +38,31 @@ class Vector3:
         return [self.x, self.y, self.z]
 
 
-def _vector(unit: str):
-    @dataclass(frozen=True)
-    class V(Vector3):
-        x: object = quantity(unit)
-        y: object = quantity(unit)
-        z: object = quantity(unit)
+@dataclass(frozen=True)
+class Stiffness3(Vector3):
+    """Per-axis spring rates of a mount along e1, e2, e3, N/m."""
 
-    V.__name__ = V.__qualname__ = f"Vector3_{unit}"
-    return V
+    x: object = quantity("N/m")
+    y: object = quantity("N/m")
+    z: object = quantity("N/m")
 
 
-#: Per-axis stiffness (N/m) and damping (N s/m) of a mount; a direction (dimensionless).
-Stiffness3 = _vector("N/m")
-Damping3 = _vector("N*s/m")
-Direction3 = _vector("1")
+@dataclass(frozen=True)
+class Damping3(Vector3):
+    """Per-axis dashpot coefficients of a mount along e1, e2, e3, N s/m."""
+
+    x: object = quantity("N*s/m")
+    y: object = quantity("N*s/m")
+    z: object = quantity("N*s/m")
+
+
+@dataclass(frozen=True)
+class Direction3(Vector3):
+    """A direction (dimensionless components; normalised where used)."""
+
+    x: object = quantity("1")
+    y: object = quantity("1")
+    z: object = quantity("1")
 
 
 @dataclass(frozen=True)

@@ -102,6 +102,18 @@ class ParameterVector:
     def __len__(self) -> int:
         return len(self.names)
 
+    def __getstate__(self):
+        # SX symbols do not pickle on their own; they are rebuilt (fresh) on load.
+        state = self.__dict__.copy()
+        state.pop("symbols")
+        state.pop("symbolic")
+        return state
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        self.symbols = ca.SX.sym("p", len(self.names))
+        self.symbolic = rebuild(self.template, iter(ca.vertsplit(self.symbols)))
+
     def index(self, name: str) -> int:
         """Position of ``name``; :class:`ProblemError` naming the closest keys if unknown."""
         try:

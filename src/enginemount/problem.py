@@ -204,6 +204,8 @@ class SweepSpec(Spec):
     series: list[SeriesSpec] = []
     accuracy: Positive = 1e-6
     steps: Annotated[int, Field(ge=1)] | None = None
+    workers: Annotated[int, Field(ge=1)] | None = None
+    scheduler: str | None = None
 
     def speeds(self) -> np.ndarray:
         if isinstance(self.speeds_hz, RangeSpec):
@@ -228,6 +230,8 @@ class ChartSpec(Spec):
     speed_hz: Positive | None = None
     accuracy: Positive = 1e-6
     steps: Annotated[int, Field(ge=1)] | None = None
+    workers: Annotated[int, Field(ge=1)] | None = None
+    scheduler: str | None = None
 
 
 class InitialSpec(Spec):

@@ -51,6 +51,18 @@ def _multipliers_table(r, time_unit: str) -> Table:
     return Table(cols, rows)
 
 
+#: Set by the command line (--workers, --scheduler); override the problem file.
+EXECUTION = {"workers": None, "scheduler": None}
+
+
+def _workers(spec):
+    return EXECUTION["workers"] if EXECUTION["workers"] is not None else spec.workers
+
+
+def _scheduler(spec):
+    return EXECUTION["scheduler"] if EXECUTION["scheduler"] is not None else spec.scheduler
+
+
 def _speed(problem):
     return None if problem.sdof is not None else problem.analysis.speed_hz
 
@@ -114,7 +126,8 @@ def run_sweep(problem: Problem, model, progress=None) -> RunOutput:
     for name in names:
         m = model if name == problem.formulation else model_for(problem, name)
         parts.append(sweep(m, spec.speeds(), base_series, spec.accuracy, spec.steps, progress,
-                           allow_nonphysical=problem.allow_nonphysical))
+                           allow_nonphysical=problem.allow_nonphysical,
+                           workers=_workers(spec), scheduler=_scheduler(spec)))
     res = parts[0] if len(parts) == 1 else _join_sweeps(parts, names)
     series = [(label, ov) for _ in names for label, ov in base_series]
     single = len(series) == 1
@@ -179,7 +192,8 @@ def run_chart(problem: Problem, model, progress=None) -> RunOutput:
     spec = problem.analysis
     base = {} if problem.sdof is not None or spec.speed_hz is None else {"speed_hz": spec.speed_hz}
     res = chart(model, spec.x.parameter, spec.x.values(), spec.y.parameter, spec.y.values(), base,
-                spec.accuracy, spec.steps, progress, problem.allow_nonphysical)
+                spec.accuracy, spec.steps, progress, problem.allow_nonphysical,
+                workers=_workers(spec), scheduler=_scheduler(spec))
     xs, ys = unit_suffix(res.x_unit), unit_suffix(res.y_unit)
     xc, yc = f"{res.x_name}_{xs}", f"{res.y_name}_{ys}"
     rows = []

@@ -47,3 +47,23 @@ def test_dask_local_cluster_matches_local_run(model):
         np.testing.assert_array_equal(fields(c1), fields(c2))
     finally:
         cluster.close()
+
+
+def test_interrupted_run_resumes_from_checkpoint(model, tmp_path):
+    """Blocks saved by a first run are loaded, missing ones computed: same results."""
+    from enginemount.analyses import evaluate_points
+
+    speeds = np.linspace(3.0, 8.0, 130)
+    pts = [model.values({"speed_hz": f}) for f in speeds]
+    ref = evaluate_points(model, pts, 1e-6, progress=False, workers=1)
+    ck = tmp_path / "ck"
+    first = evaluate_points(model, pts, 1e-6, progress=False, workers=1, checkpoint=ck)
+    files = sorted(ck.glob("*.npz"))
+    assert len(files) == 2
+    files[1].unlink()                      # as if interrupted during the second block
+    again = evaluate_points(model, pts, 1e-6, progress=False, workers=1, checkpoint=ck)
+    for a, b, c in zip(ref, first, again, strict=True):
+        np.testing.assert_array_equal(a.multipliers, b.multipliers)
+        np.testing.assert_array_equal(a.multipliers, c.multipliers)
+        assert a.steps == c.steps and a.error_estimate == c.error_estimate
+    assert len(list(ck.glob("*.npz"))) == 2

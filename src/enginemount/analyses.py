@@ -176,18 +176,20 @@ def check_overrides(model, overrides: dict[str, float], where: str,
 def evaluate_points(model, values: Sequence[np.ndarray], accuracy: float,
                     steps: int | None = None, progress: bool | None = None,
                     desc: str = "points", workers: int | None = None,
-                    scheduler: str | None = None) -> list[FloquetResult]:
+                    scheduler: str | None = None, checkpoint=None) -> list[FloquetResult]:
     """Floquet analysis of ``model`` at each parameter vector in ``values``.
 
     ``workers`` local processes (default: all cores), or a Dask ``scheduler`` address;
     results do not depend on either. ``progress=None`` shows a bar only on a terminal.
+    With ``checkpoint`` (a folder), finished blocks of points are saved there and found
+    again by a later call with the same inputs: an interrupted run resumes.
     """
     from .executors import run_points
 
     bar = tqdm(total=len(values), desc=desc, unit="pt",
                disable=None if progress is None else not progress, leave=False)
     try:
-        return run_points(model, values, accuracy, steps, workers, scheduler, bar)
+        return run_points(model, values, accuracy, steps, workers, scheduler, bar, checkpoint)
     finally:
         bar.close()
 
@@ -214,7 +216,8 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
           accuracy: float = 1e-6, steps: int | None = None, progress: bool | None = None,
           refine_peaks: bool = True, allow_nonphysical: frozenset = frozenset(),
           where: Callable[[int], str] = lambda i: f"analysis.series[{i}].set",
-          workers: int | None = None, scheduler: str | None = None) -> SweepResult:
+          workers: int | None = None, scheduler: str | None = None,
+          checkpoint=None) -> SweepResult:
     """Instability factor ``j`` over ``speeds_hz`` for each series of overrides.
 
     Parameters
@@ -243,7 +246,7 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
             v[idx] = f
             points.append(v)
     res = evaluate_points(model, points, accuracy, steps, progress, desc="sweep",
-                          workers=workers, scheduler=scheduler)
+                          workers=workers, scheduler=scheduler, checkpoint=checkpoint)
     j, err, liou, st, conv, unst = _stack(res, (len(bases), speeds.size))
     peaks = []
     for s, base in enumerate(bases):
@@ -276,7 +279,7 @@ def chart(model, x_name: str, x_values, y_name: str, y_values,
           base: dict[str, float] | None = None, accuracy: float = 1e-6,
           steps: int | None = None, progress: bool | None = None,
           allow_nonphysical: frozenset = frozenset(), workers: int | None = None,
-          scheduler: str | None = None) -> ChartResult:
+          scheduler: str | None = None, checkpoint=None) -> ChartResult:
     """Instability factor over the grid ``x_values`` x ``y_values`` of two parameters."""
     x = np.asarray(x_values, dtype=float)
     y = np.asarray(y_values, dtype=float)
@@ -291,7 +294,7 @@ def chart(model, x_name: str, x_values, y_name: str, y_values,
             v[ix], v[iy] = xv, yv
             points.append(v)
     res = evaluate_points(model, points, accuracy, steps, progress, desc="chart",
-                          workers=workers, scheduler=scheduler)
+                          workers=workers, scheduler=scheduler, checkpoint=checkpoint)
     j, err, _, st, _, unst = _stack(res, (y.size, x.size))
     return ChartResult(x_name, model.parameters.unit(x_name), x, y_name,
                        model.parameters.unit(y_name), y, j, err, st, unst)

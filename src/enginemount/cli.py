@@ -57,10 +57,25 @@ def _run(args) -> int:
         from .errors import ProblemError
 
         raise ProblemError("--workers", f"must be >= 1, got {args.workers}")
-    runner.EXECUTION.update(workers=args.workers, scheduler=args.scheduler)
-    out = run_problem(problem, progress=False if args.no_progress else None)
     target = args.out if args.out is not None else Path("results") / problem.name
+    checkpoint = target.parent / f".{target.name}.checkpoint"
+    runner.EXECUTION.update(workers=args.workers, scheduler=args.scheduler,
+                            checkpoint=checkpoint)
+    try:
+        out = run_problem(problem, progress=False if args.no_progress else None)
+    except KeyboardInterrupt:
+        print(f"interrupted; finished blocks of points are kept in {checkpoint}/, run the "
+              f"same command again to resume", file=sys.stderr)
+        return 130
+    except EngineMountError:
+        import shutil
+
+        shutil.rmtree(checkpoint, ignore_errors=True)
+        raise
     files = write_outputs(out, target, args.problem.read_text())
+    import shutil
+
+    shutil.rmtree(checkpoint, ignore_errors=True)
     for line in out.lines:
         print(line)
     print(f"wrote {len(files)} files to {target}/")

@@ -47,8 +47,44 @@ def _split(n: int, parts: int) -> list[slice]:
     return [slice(a, b) for a, b in zip(edges[:-1], edges[1:], strict=True) if b > a]
 
 
+def _key(values, accuracy, steps, coefficients) -> str:
+    import hashlib
+
+    h = hashlib.sha256()
+    h.update(np.ascontiguousarray(np.array(values)).tobytes())
+    h.update(repr((accuracy, steps, coefficients.n_instructions(), coefficients.name())).encode())
+    return h.hexdigest()[:20]
+
+
+def _save(path, results) -> None:
+    from pathlib import Path
+
+    arrays = {f: np.array([getattr(r, f) for r in results]) for f in _FIELDS}
+    arrays["accuracy"] = np.array([np.nan if r.accuracy is None else r.accuracy
+                                   for r in results])
+    tmp = Path(str(path) + ".tmp.npz")
+    np.savez(tmp, **arrays)
+    tmp.rename(path)
+
+
+def _load(path):
+    from .floquet import FloquetResult
+
+    with np.load(path) as z:
+        n = z["steps"].size
+        return [FloquetResult(**{f: (z[f][i].item() if z[f][i].ndim == 0 else z[f][i])
+                                 for f in _FIELDS},
+                              accuracy=None if np.isnan(z["accuracy"][i]) else
+                              float(z["accuracy"][i])) for i in range(n)]
+
+
+_FIELDS = ("multipliers", "monodromy", "period", "steps", "error_estimate",
+           "liouville_residual", "trace_integral", "converged")
+
+
 def run_points(model, values: Sequence[np.ndarray], accuracy: float, steps: int | None,
-               workers: int | None = None, scheduler: str | None = None, bar=None):
+               workers: int | None = None, scheduler: str | None = None, bar=None,
+               checkpoint=None):
     """Floquet results for every parameter vector in ``values``, in order.
 
     Parameters
@@ -62,6 +98,9 @@ def run_points(model, values: Sequence[np.ndarray], accuracy: float, steps: int 
     """
     values = [np.asarray(v, dtype=float) for v in values]
     n = len(values)
+    if checkpoint is not None:
+        return _run_resumable(model, values, accuracy, steps, workers, scheduler, bar,
+                              checkpoint)
     if scheduler is not None:
         return _run_dask(model, values, accuracy, steps, scheduler, bar)
     workers = default_workers() if workers is None else int(workers)
@@ -116,3 +155,26 @@ def _run_dask(model, values, accuracy, steps, scheduler, bar):
         if not hasattr(scheduler, "submit"):
             client.close()
     return [r for part in results for r in part]
+
+
+def _run_resumable(model, values, accuracy, steps, workers, scheduler, bar, checkpoint):
+    """Blocks of points saved to ``checkpoint`` (a folder) as they finish; blocks already
+    there (same inputs, same model) are loaded instead of computed."""
+    from pathlib import Path
+
+    folder = Path(checkpoint)
+    folder.mkdir(parents=True, exist_ok=True)
+    blocks = _split(len(values), max(1, len(values) // 64))
+    out = []
+    for s in blocks:
+        block = values[s]
+        path = folder / f"{_key(block, accuracy, steps, model.coefficients)}.npz"
+        if path.exists():
+            res = _load(path)
+            if bar is not None:
+                bar.update(len(res))
+        else:
+            res = run_points(model, block, accuracy, steps, workers, scheduler, bar)
+            _save(path, res)
+        out.extend(res)
+    return out

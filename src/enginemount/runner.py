@@ -52,7 +52,7 @@ def _multipliers_table(r, time_unit: str) -> Table:
 
 
 #: Set by the command line (--workers, --scheduler); override the problem file.
-EXECUTION = {"workers": None, "scheduler": None}
+EXECUTION = {"workers": None, "scheduler": None, "checkpoint": None}
 
 
 def _workers(spec):
@@ -127,7 +127,8 @@ def run_sweep(problem: Problem, model, progress=None) -> RunOutput:
         m = model if name == problem.formulation else model_for(problem, name)
         parts.append(sweep(m, spec.speeds(), base_series, spec.accuracy, spec.steps, progress,
                            allow_nonphysical=problem.allow_nonphysical,
-                           workers=_workers(spec), scheduler=_scheduler(spec)))
+                           workers=_workers(spec), scheduler=_scheduler(spec),
+                           checkpoint=EXECUTION["checkpoint"]))
     res = parts[0] if len(parts) == 1 else _join_sweeps(parts, names)
     series = [(label, ov) for _ in names for label, ov in base_series]
     single = len(series) == 1
@@ -193,7 +194,8 @@ def run_chart(problem: Problem, model, progress=None) -> RunOutput:
     base = {} if problem.sdof is not None or spec.speed_hz is None else {"speed_hz": spec.speed_hz}
     res = chart(model, spec.x.parameter, spec.x.values(), spec.y.parameter, spec.y.values(), base,
                 spec.accuracy, spec.steps, progress, problem.allow_nonphysical,
-                workers=_workers(spec), scheduler=_scheduler(spec))
+                workers=_workers(spec), scheduler=_scheduler(spec),
+                checkpoint=EXECUTION["checkpoint"])
     xs, ys = unit_suffix(res.x_unit), unit_suffix(res.y_unit)
     xc, yc = f"{res.x_name}_{xs}", f"{res.y_name}_{ys}"
     rows = []

@@ -193,3 +193,19 @@ def test_mathieu_producer_matches_expression():
     a = floquet(mathieu_system(1.7, 0.9), steps=400).monodromy
     b = floquet(mathieu(1.7, 0.9), steps=400).monodromy
     np.testing.assert_allclose(a, b, atol=1e-13)
+
+
+@pytest.mark.parametrize("n", [1, 4])
+def test_richardson_extrapolation_error_estimate_holds(n):
+    M, D, K = random_lti(n, seed=10 + n)
+    T = 3.0
+    r = floquet(PeriodicSystem(M=M, D=D, K=K, period=T), accuracy=1e-9, extrapolate=True)
+    Minv = np.linalg.inv(M)
+    P = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ D]])
+    b_ref = np.linalg.eigvals(expm(P * T))
+    from enginemount.floquet import match_multipliers
+
+    err = np.abs(match_multipliers(b_ref, r.multipliers) - b_ref).max()
+    assert r.converged and err <= max(r.error_estimate, 1e-13)
+    plain = floquet(PeriodicSystem(M=M, D=D, K=K, period=T), accuracy=1e-9)
+    assert r.steps <= plain.steps

@@ -141,7 +141,8 @@ def _eig(X: np.ndarray) -> np.ndarray:
 
 
 def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = None,
-            kernel: str = "numpy", max_steps: int = MAX_STEPS) -> FloquetResult:
+            kernel: str = "numpy", max_steps: int = MAX_STEPS,
+            extrapolate: bool = False) -> FloquetResult:
     """Floquet multipliers of ``system`` by RK4 monodromy.
 
     Parameters
@@ -156,6 +157,12 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
         Step-matrix kernel, see :func:`enginemount.rk4.monodromy_rk4`.
     max_steps : int
         Limit of the automatic selection.
+    extrapolate : bool
+        Report the multipliers of the Richardson-extrapolated monodromy
+        ``(16 X_2N - X_N) / 15`` (error O(h^5) instead of O(h^4); 2 to 4 times fewer
+        steps at 1e-8 on the engine model). The error estimate is then the full difference
+        between two successive extrapolations (no division), and ``monodromy`` is the
+        extrapolated matrix. Automatic step selection only.
 
     Returns
     -------
@@ -189,6 +196,8 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
         err = float(np.abs(match_multipliers(b, b2) - b).max()) * 16.0 / 15.0
         return _result(system, X, tr, b, steps, err, None, True)
 
+    if extrapolate:
+        return _extrapolated(system, accuracy, level, max_steps)
     N = max(2, initial_steps(system, accuracy) // 2)
     # Three levels give the observed convergence ratio.
     _, _, b_c = level(N // 2 if N >= 4 else N)
@@ -203,6 +212,25 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
         if err <= accuracy or 2 * N > max_steps:
             return _result(system, X_f, tr_f, b_f, N, err, accuracy, err <= accuracy)
         b_m, d_prev = b_f, d
+
+
+def _extrapolated(system, accuracy, level, max_steps) -> FloquetResult:
+    """Richardson extrapolation of successive RK4 monodromy matrices (see ``floquet``)."""
+    N = max(4, initial_steps(system, accuracy ** 0.8) // 4)
+    X_c, _, _ = level(N)
+    X_m, _, _ = level(2 * N)
+    E_prev = (16 * X_m - X_c) / 15
+    b_prev = _eig(E_prev)
+    N *= 2
+    while True:
+        X_f, tr_f, _ = level(2 * N)
+        E = (16 * X_f - X_m) / 15
+        b = _eig(E)
+        err = float(np.abs(match_multipliers(b_prev, b) - b_prev).max())
+        N *= 2
+        if err <= accuracy or 2 * N > max_steps:
+            return _result(system, E, tr_f, b, N, err, accuracy, err <= accuracy)
+        X_m, b_prev = X_f, b
 
 
 def _result(system, X, tr, b, steps, err, accuracy, converged) -> FloquetResult:

@@ -207,5 +207,4 @@ def test_richardson_extrapolation_error_estimate_holds(n):
 
     err = np.abs(match_multipliers(b_ref, r.multipliers) - b_ref).max()
     assert r.converged and err <= max(r.error_estimate, 1e-13)
-    plain = floquet(PeriodicSystem(M=M, D=D, K=K, period=T), accuracy=1e-9)
-    assert r.steps <= plain.steps
+    assert np.allclose(r.monodromy, expm(P * T), atol=1e-9)

@@ -16,7 +16,7 @@ from typing import Annotated, Literal
 
 import numpy as np
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from .checks import check_plant
 from .engine import (
@@ -65,6 +65,16 @@ def _matrix3(v):
 Tensor = Annotated[list[list[float]], Field()]
 
 
+def _three(v):
+    if len(v) != 3:
+        raise ValueError(f"must have 3 entries [x, y, z], got {len(v)}")
+    return v
+
+
+#: A vector of three components (position, direction, offset).
+Vec3 = Annotated[list[float], AfterValidator(_three)]
+
+
 class FrameSpec(Spec):
     mass: float
     inertia: Tensor
@@ -75,18 +85,12 @@ class FrameSpec(Spec):
 class CrankshaftSpec(Spec):
     mass: float
     inertia: Tensor
-    axis_offset: list[float] = [0.0, 0.0, 0.0]
+    axis_offset: Vec3 = [0.0, 0.0, 0.0]
     unbalance_radius: float = 0.0
     initial_angle_deg: float = 0.0
     allow_nonphysical_inertia: bool = False
     _m = field_validator("inertia")(lambda cls, v: _matrix3(v))
 
-    @field_validator("axis_offset")
-    @classmethod
-    def _three(cls, v):
-        if len(v) != 3:
-            raise ValueError(f"must have 3 entries [s1, s2, s3], got {len(v)}")
-        return v
 
 
 class CylinderSpec(Spec):
@@ -103,18 +107,12 @@ class CylinderSpec(Spec):
 class RotorSpec(Spec):
     mass: float
     inertia: Tensor
-    position: list[float]
-    axis: list[float]
+    position: Vec3
+    axis: Vec3
     speed_ratio: float
     phase_deg: float = 0.0
     _m = field_validator("inertia")(lambda cls, v: _matrix3(v))
 
-    @field_validator("position", "axis")
-    @classmethod
-    def _three(cls, v):
-        if len(v) != 3:
-            raise ValueError(f"must have 3 entries [x, y, z], got {len(v)}")
-        return v
 
 
 class EngineSpec(Spec):
@@ -148,16 +146,10 @@ class SymmetricMountsSpec(Spec):
 
 
 class MountSpec(Spec):
-    position: list[float]
+    position: Vec3
     stiffness: AxesSpec
     damping: AxesSpec = ZERO_AXES
 
-    @field_validator("position")
-    @classmethod
-    def _three(cls, v):
-        if len(v) != 3:
-            raise ValueError(f"must have 3 entries [x, y, z], got {len(v)}")
-        return v
 
 
 class SdofSpec(Spec):
@@ -314,15 +306,9 @@ class LoadSpec(Spec):
     amplitude: float
     order: Positive
     phase_deg: float = 0.0
-    direction: list[float]
-    point: list[float] | None = None
+    direction: Vec3
+    point: Vec3 | None = None
 
-    @field_validator("direction", "point")
-    @classmethod
-    def _three(cls, v):
-        if v is not None and len(v) != 3:
-            raise ValueError(f"must have 3 entries [x, y, z], got {len(v)}")
-        return v
 
 
 ANALYSIS_KINDS = {"multipliers": MultipliersSpec, "sweep": SweepSpec, "chart": ChartSpec,

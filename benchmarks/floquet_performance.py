@@ -65,6 +65,14 @@ def figure7(quick: bool):
     t_ours_sample_serial = time.perf_counter() - t0
     diff = max(float(np.abs(match_multipliers(b, ours[k].multipliers) - b).max())
                for b, k in zip(base, sample, strict=True))
+    t0 = time.perf_counter()
+    g6 = evaluate_points(model, points, 1e-8, progress=False, method="gauss6")
+    t_g6 = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    _ = [floquet(model.system(points[k]), accuracy=1e-8, method="gauss6") for k in sample]
+    t_g6_sample = time.perf_counter() - t0
+    diff_g6 = max(float(np.abs(match_multipliers(b, g6[k].multipliers) - b).max())
+                  for b, k in zip(base, sample, strict=True))
     est = ours[0].error_estimate
     t_base_all = t_base_sample * len(points) / len(sample)
     print(f"1. Figure 7 set: {len(points)} points ({speeds.size} speeds x 3), accuracy 1e-8")
@@ -79,6 +87,10 @@ def figure7(quick: bool):
           f" <= {max(r.error_estimate for r in ours):.1e} (first point {est:.1e})")
     worst = max(r.steps for r in ours)
     print(f"   RK4 steps per point: {min(r.steps for r in ours)} to {worst}")
+    print(f"   Gauss-Legendre 6 (method='gauss6'): {t_g6:.1f} s for all points, all cores;"
+          f" sample {t_g6_sample:.2f} s on 1 core: {t_base_sample / t_g6_sample:.2f}x vs DOP853,"
+          f" {t_ours_sample_serial / t_g6_sample:.2f}x vs RK4; agreement with DOP853 {diff_g6:.1e};"
+          f" steps {min(r.steps for r in g6)} to {max(r.steps for r in g6)}")
 
 
 def chart_bench(quick: bool):

@@ -208,3 +208,31 @@ def test_richardson_extrapolation_error_estimate_holds(n):
     err = np.abs(match_multipliers(b_ref, r.multipliers) - b_ref).max()
     assert r.converged and err <= max(r.error_estimate, 1e-13)
     assert np.allclose(r.monodromy, expm(P * T), atol=1e-9)
+
+
+def test_gauss6_matches_expm_and_is_sixth_order():
+    M, D, K = random_lti(3, seed=21)
+    T = 1.3
+    Minv = np.linalg.inv(M)
+    P = np.block([[np.zeros((3, 3)), np.eye(3)], [-Minv @ K, -Minv @ D]])
+    X = expm(P * T)
+    s = PeriodicSystem(M=M, D=D, K=K, period=T)
+    r = floquet(s, accuracy=1e-10, method="gauss6")
+    assert np.allclose(r.monodromy, X, atol=1e-10)
+    from enginemount.rk4 import monodromy_gauss6
+
+    m = mathieu(1.7, 0.9)
+    X_ref = _reference_monodromy(m)
+    errs = [np.abs(monodromy_gauss6(m, N)[0] - X_ref).max() for N in (10, 20, 40)]
+    orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
+    assert np.all(np.abs(orders - 6) < 0.3), orders
+
+
+def test_gauss6_keeps_undamped_multipliers_on_the_circle():
+    """Symplectic: a stable undamped Mathieu system keeps |b| = 1 to round-off, where
+    RK4 pulls the multipliers inside by its truncation error."""
+    s = mathieu(2.5, 0.6)
+    g = floquet(s, steps=40, method="gauss6")
+    r = floquet(s, steps=40)
+    assert abs(np.abs(g.multipliers).max() - 1) < 1e-13
+    assert 1 - np.abs(r.multipliers).max() > 1e-9

@@ -176,7 +176,8 @@ def check_overrides(model, overrides: dict[str, float], where: str,
 def evaluate_points(model, values: Sequence[np.ndarray], accuracy: float,
                     steps: int | None = None, progress: bool | None = None,
                     desc: str = "points", workers: int | None = None,
-                    scheduler: str | None = None, checkpoint=None) -> list[FloquetResult]:
+                    scheduler: str | None = None, checkpoint=None,
+                    method: str = "rk4") -> list[FloquetResult]:
     """Floquet analysis of ``model`` at each parameter vector in ``values``.
 
     ``workers`` local processes (default: all cores), or a Dask ``scheduler`` address;
@@ -189,7 +190,8 @@ def evaluate_points(model, values: Sequence[np.ndarray], accuracy: float,
     bar = tqdm(total=len(values), desc=desc, unit="pt",
                disable=None if progress is None else not progress, leave=False)
     try:
-        return run_points(model, values, accuracy, steps, workers, scheduler, bar, checkpoint)
+        return run_points(model, values, accuracy, steps, workers, scheduler, bar, checkpoint,
+                          method)
     finally:
         bar.close()
 
@@ -217,7 +219,7 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
           refine_peaks: bool = True, allow_nonphysical: frozenset = frozenset(),
           where: Callable[[int], str] = lambda i: f"analysis.series[{i}].set",
           workers: int | None = None, scheduler: str | None = None,
-          checkpoint=None) -> SweepResult:
+          checkpoint=None, method: str = "rk4") -> SweepResult:
     """Instability factor ``j`` over ``speeds_hz`` for each series of overrides.
 
     Parameters
@@ -246,7 +248,8 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
             v[idx] = f
             points.append(v)
     res = evaluate_points(model, points, accuracy, steps, progress, desc="sweep",
-                          workers=workers, scheduler=scheduler, checkpoint=checkpoint)
+                          workers=workers, scheduler=scheduler, checkpoint=checkpoint,
+                          method=method)
     j, err, liou, st, conv, unst = _stack(res, (len(bases), speeds.size))
     peaks = []
     for s, base in enumerate(bases):
@@ -260,7 +263,8 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
         def neg_j(f, base=base):
             v = base.copy()
             v[idx] = f
-            return -floquet(model.system(v), accuracy=accuracy, steps=steps).instability_factor
+            return -floquet(model.system(v), accuracy=accuracy, steps=steps,
+                            method=method).instability_factor
 
         if hi > lo:
             opt = minimize_scalar(neg_j, bounds=(lo, hi), method="bounded",
@@ -279,7 +283,8 @@ def chart(model, x_name: str, x_values, y_name: str, y_values,
           base: dict[str, float] | None = None, accuracy: float = 1e-6,
           steps: int | None = None, progress: bool | None = None,
           allow_nonphysical: frozenset = frozenset(), workers: int | None = None,
-          scheduler: str | None = None, checkpoint=None) -> ChartResult:
+          scheduler: str | None = None, checkpoint=None,
+          method: str = "rk4") -> ChartResult:
     """Instability factor over the grid ``x_values`` x ``y_values`` of two parameters."""
     x = np.asarray(x_values, dtype=float)
     y = np.asarray(y_values, dtype=float)
@@ -294,7 +299,8 @@ def chart(model, x_name: str, x_values, y_name: str, y_values,
             v[ix], v[iy] = xv, yv
             points.append(v)
     res = evaluate_points(model, points, accuracy, steps, progress, desc="chart",
-                          workers=workers, scheduler=scheduler, checkpoint=checkpoint)
+                          workers=workers, scheduler=scheduler, checkpoint=checkpoint,
+                          method=method)
     j, err, _, st, _, unst = _stack(res, (y.size, x.size))
     return ChartResult(x_name, model.parameters.unit(x_name), x, y_name,
                        model.parameters.unit(y_name), y, j, err, st, unst)

@@ -34,12 +34,13 @@ def _init(model):
     _WORKER_MODEL = model
 
 
-def _chunk(model, values, accuracy, steps):
-    return [floquet(model.system(v), accuracy=accuracy, steps=steps) for v in values]
+def _chunk(model, values, accuracy, steps, method="rk4"):
+    return [floquet(model.system(v), accuracy=accuracy, steps=steps, method=method)
+            for v in values]
 
 
-def _chunk_in_worker(values, accuracy, steps):
-    return _chunk(_WORKER_MODEL, values, accuracy, steps)
+def _chunk_in_worker(values, accuracy, steps, method="rk4"):
+    return _chunk(_WORKER_MODEL, values, accuracy, steps, method)
 
 
 def _split(n: int, parts: int) -> list[slice]:
@@ -47,12 +48,13 @@ def _split(n: int, parts: int) -> list[slice]:
     return [slice(a, b) for a, b in zip(edges[:-1], edges[1:], strict=True) if b > a]
 
 
-def _key(values, accuracy, steps, coefficients) -> str:
+def _key(values, accuracy, steps, coefficients, method="rk4") -> str:
     import hashlib
 
     h = hashlib.sha256()
     h.update(np.ascontiguousarray(np.array(values)).tobytes())
-    h.update(repr((accuracy, steps, coefficients.n_instructions(), coefficients.name())).encode())
+    h.update(repr((accuracy, steps, method, coefficients.n_instructions(),
+                   coefficients.name())).encode())
     return h.hexdigest()[:20]
 
 
@@ -84,7 +86,7 @@ _FIELDS = ("multipliers", "monodromy", "period", "steps", "error_estimate",
 
 def run_points(model, values: Sequence[np.ndarray], accuracy: float, steps: int | None,
                workers: int | None = None, scheduler: str | None = None, bar=None,
-               checkpoint=None):
+               checkpoint=None, method: str = "rk4"):
     """Floquet results for every parameter vector in ``values``, in order.
 
     Parameters
@@ -100,14 +102,14 @@ def run_points(model, values: Sequence[np.ndarray], accuracy: float, steps: int 
     n = len(values)
     if checkpoint is not None:
         return _run_resumable(model, values, accuracy, steps, workers, scheduler, bar,
-                              checkpoint)
+                              checkpoint, method)
     if scheduler is not None:
-        return _run_dask(model, values, accuracy, steps, scheduler, bar)
+        return _run_dask(model, values, accuracy, steps, scheduler, bar, method)
     workers = default_workers() if workers is None else int(workers)
     if workers <= 1 or n < 4:
         out = []
         for v in values:
-            out.append(floquet(model.system(v), accuracy=accuracy, steps=steps))
+            out.append(floquet(model.system(v), accuracy=accuracy, steps=steps, method=method))
             if bar is not None:
                 bar.update(1)
         return out
@@ -118,7 +120,7 @@ def run_points(model, values: Sequence[np.ndarray], accuracy: float, steps: int 
     ctx = mp.get_context("spawn")
     with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init,
                              initargs=(model,)) as pool:
-        futures = {pool.submit(_chunk_in_worker, values[s], accuracy, steps): k
+        futures = {pool.submit(_chunk_in_worker, values[s], accuracy, steps, method): k
                    for k, s in enumerate(chunks)}
         for fut in as_completed(futures):
             k = futures[fut]
@@ -128,7 +130,7 @@ def run_points(model, values: Sequence[np.ndarray], accuracy: float, steps: int 
     return [r for part in results for r in part]
 
 
-def _run_dask(model, values, accuracy, steps, scheduler, bar):
+def _run_dask(model, values, accuracy, steps, scheduler, bar, method="rk4"):
     try:
         from dask.distributed import Client
         from dask.distributed import as_completed as dask_completed
@@ -142,7 +144,8 @@ def _run_dask(model, values, accuracy, steps, scheduler, bar):
         n_workers = max(1, len(client.scheduler_info().get("workers", {})))
         chunks = _split(len(values), min(len(values), 8 * n_workers))
         remote = client.scatter(model, broadcast=True)
-        futures = [client.submit(_chunk, remote, values[s], accuracy, steps, pure=False)
+        futures = [client.submit(_chunk, remote, values[s], accuracy, steps, method,
+                                 pure=False)
                    for s in chunks]
         index = {f.key: k for k, f in enumerate(futures)}
         results: list = [None] * len(chunks)
@@ -157,7 +160,8 @@ def _run_dask(model, values, accuracy, steps, scheduler, bar):
     return [r for part in results for r in part]
 
 
-def _run_resumable(model, values, accuracy, steps, workers, scheduler, bar, checkpoint):
+def _run_resumable(model, values, accuracy, steps, workers, scheduler, bar, checkpoint,
+                   method="rk4"):
     """Blocks of points saved to ``checkpoint`` (a folder) as they finish; blocks already
     there (same inputs, same model) are loaded instead of computed."""
     from pathlib import Path
@@ -168,13 +172,14 @@ def _run_resumable(model, values, accuracy, steps, workers, scheduler, bar, chec
     out = []
     for s in blocks:
         block = values[s]
-        path = folder / f"{_key(block, accuracy, steps, model.coefficients)}.npz"
+        path = folder / f"{_key(block, accuracy, steps, model.coefficients, method)}.npz"
         if path.exists():
             res = _load(path)
             if bar is not None:
                 bar.update(len(res))
         else:
-            res = run_points(model, block, accuracy, steps, workers, scheduler, bar)
+            res = run_points(model, block, accuracy, steps, workers, scheduler, bar,
+                             method=method)
             _save(path, res)
         out.extend(res)
     return out

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from .rk4 import monodromy_rk4
+from .rk4 import monodromy_gauss6, monodromy_rk4
 from .system import PeriodicSystem
 
 __all__ = ["FloquetResult", "floquet", "initial_steps", "sort_multipliers",
@@ -142,7 +142,7 @@ def _eig(X: np.ndarray) -> np.ndarray:
 
 def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = None,
             kernel: str = "numpy", max_steps: int = MAX_STEPS,
-            extrapolate: bool = False) -> FloquetResult:
+            extrapolate: bool = False, method: str = "rk4") -> FloquetResult:
     """Floquet multipliers of ``system`` by RK4 monodromy.
 
     Parameters
@@ -157,6 +157,10 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
         Step-matrix kernel, see :func:`enginemount.rk4.monodromy_rk4`.
     max_steps : int
         Limit of the automatic selection.
+    method : {"rk4", "gauss6"}
+        ``"rk4"``: classical RK4 (the reference). ``"gauss6"``: 3-stage Gauss-Legendre,
+        order 6 and symplectic (undamped Lagrangian systems keep their multipliers on the
+        circle), about 3 times the work per step for far fewer steps at tight accuracy.
     extrapolate : bool
         Report the multipliers of the Richardson-extrapolated monodromy
         ``(16 X_2N - X_N) / 15`` (error O(h^5) instead of O(h^4); 2 to 4 times fewer
@@ -183,8 +187,15 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
     if not (np.isfinite(accuracy) and accuracy > 0):
         raise ValueError(f"`accuracy` must be > 0, got {accuracy}")
 
+    if method not in ("rk4", "gauss6"):
+        raise ValueError(f"`method` must be 'rk4' or 'gauss6', got {method!r}")
+    order = 4 if method == "rk4" else 6
+
     def level(N):
-        X, tr = monodromy_rk4(system, N, kernel=kernel)
+        if method == "gauss6":
+            X, tr = monodromy_gauss6(system, N)
+        else:
+            X, tr = monodromy_rk4(system, N, kernel=kernel)
         return X, tr, _eig(X)
 
     if steps is not None:
@@ -193,12 +204,16 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
             raise ValueError(f"`steps` must be >= 1, got {steps}")
         X, tr, b = level(steps)
         _, _, b2 = level(2 * steps)
-        err = float(np.abs(match_multipliers(b, b2) - b).max()) * 16.0 / 15.0
+        r = 2.0 ** order
+        err = float(np.abs(match_multipliers(b, b2) - b).max()) * r / (r - 1)
         return _result(system, X, tr, b, steps, err, None, True)
 
     if extrapolate:
         return _extrapolated(system, accuracy, level, max_steps)
     N = max(2, initial_steps(system, accuracy) // 2)
+    if method == "gauss6":
+        N = max(4, N // 8)
+    top = 2.0 ** order
     # Three levels give the observed convergence ratio.
     _, _, b_c = level(N // 2 if N >= 4 else N)
     _, _, b_m = level(N)
@@ -206,8 +221,8 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
     while True:
         X_f, tr_f, b_f = level(2 * N)
         d = float(np.abs(match_multipliers(b_m, b_f) - b_m).max())
-        ratio = d_prev / d if d > 0 else 16.0
-        err = d / (min(max(ratio, 2.0), 16.0) - 1.0)
+        ratio = d_prev / d if d > 0 else top
+        err = d / (min(max(ratio, 2.0), top) - 1.0)
         N *= 2
         if err <= accuracy or 2 * N > max_steps:
             return _result(system, X_f, tr_f, b_f, N, err, accuracy, err <= accuracy)

@@ -198,6 +198,7 @@ class SweepSpec(Spec):
     steps: Annotated[int, Field(ge=1)] | None = None
     workers: Annotated[int, Field(ge=1)] | None = None
     scheduler: str | None = None
+    integrator: Literal["rk4", "gauss6"] = "rk4"
 
     def speeds(self) -> np.ndarray:
         if isinstance(self.speeds_hz, RangeSpec):
@@ -224,6 +225,7 @@ class ChartSpec(Spec):
     steps: Annotated[int, Field(ge=1)] | None = None
     workers: Annotated[int, Field(ge=1)] | None = None
     scheduler: str | None = None
+    integrator: Literal["rk4", "gauss6"] = "rk4"
 
 
 class InitialSpec(Spec):

@@ -128,7 +128,7 @@ def run_sweep(problem: Problem, model, progress=None) -> RunOutput:
         parts.append(sweep(m, spec.speeds(), base_series, spec.accuracy, spec.steps, progress,
                            allow_nonphysical=problem.allow_nonphysical,
                            workers=_workers(spec), scheduler=_scheduler(spec),
-                           checkpoint=EXECUTION["checkpoint"]))
+                           checkpoint=EXECUTION["checkpoint"], method=spec.integrator))
     res = parts[0] if len(parts) == 1 else _join_sweeps(parts, names)
     series = [(label, ov) for _ in names for label, ov in base_series]
     single = len(series) == 1
@@ -195,7 +195,7 @@ def run_chart(problem: Problem, model, progress=None) -> RunOutput:
     res = chart(model, spec.x.parameter, spec.x.values(), spec.y.parameter, spec.y.values(), base,
                 spec.accuracy, spec.steps, progress, problem.allow_nonphysical,
                 workers=_workers(spec), scheduler=_scheduler(spec),
-                checkpoint=EXECUTION["checkpoint"])
+                checkpoint=EXECUTION["checkpoint"], method=spec.integrator)
     xs, ys = unit_suffix(res.x_unit), unit_suffix(res.y_unit)
     xc, yc = f"{res.x_name}_{xs}", f"{res.y_name}_{ys}"
     rows = []

@@ -3,6 +3,8 @@ one function per analysis kind, registered in :data:`RUNNERS`."""
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 
 from . import __version__
@@ -456,7 +458,7 @@ def run_optimize(problem: Problem, model, progress=None) -> RunOutput:
         "units": {"objective": "N^2" if spec.objective == "total_mean_square" else "N",
                   "speeds_hz": "Hz", "rho_max": "dimensionless"},
     }
-    data = __import__("copy").deepcopy(problem.source)
+    data = copy.deepcopy(problem.source)
     for n, value, d in zip(res.names, res.optimum, data["analysis"]["design"], strict=True):
         set_parameter(data, n, float(value))
         d["start"] = float(value)

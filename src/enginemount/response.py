@@ -22,7 +22,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import casadi as ca
 import numpy as np
 import scipy.sparse as sps
 from scipy.sparse.linalg import splu
@@ -30,6 +29,7 @@ from scipy.sparse.linalg import splu
 from .errors import ModelError
 from .floquet import floquet, initial_steps
 from .rk4 import step_matrices
+from .sensitivity import collocation_weights, lagrange_basis
 from .system import PeriodicSystem, check_mass, state_matrices
 
 __all__ = ["PeriodicResponse", "periodic_response", "METHODS"]
@@ -81,23 +81,6 @@ def _uniform(period: float, samples: int) -> np.ndarray:
 
 
 # ------------------------------------------------------------------ collocation
-def _lagrange(tau: np.ndarray):
-    """Derivative matrix ``C[r, j] = l_r'(tau_j)`` and end values ``l_r(1)``."""
-    d = tau.size
-    C = np.zeros((d, d))
-    end = np.zeros(d)
-    polys = []
-    for r in range(d):
-        p = np.poly1d([1.0])
-        for s in range(d):
-            if s != r:
-                p *= np.poly1d([1.0, -tau[s]]) / (tau[r] - tau[s])
-        polys.append(p)
-        end[r] = p(1.0)
-        C[r] = np.polyder(p)(tau)
-    return C, end, polys
-
-
 def _forcing_rhs(c):
     """``g = [0; M^-1 F]`` at each sample, shape (m, 2n)."""
     n = c.M.shape[1]
@@ -108,8 +91,9 @@ def _forcing_rhs(c):
 
 def _collocate(system: PeriodicSystem, intervals: int, degree: int, scheme: str,
                samples: int):
-    tau = np.array([0.0] + list(ca.collocation_points(degree, scheme)))
-    C, end, polys = _lagrange(tau)
+    tau, C, _ = collocation_weights(degree, scheme)
+    polys = [np.poly1d(lagrange_basis(tau, r)) for r in range(tau.size)]
+    end = np.array([p(1.0) for p in polys])
     N, d1, n2 = intervals, degree + 1, 2 * system.n
     h = system.period / N
     tk = (np.arange(N)[:, None] + tau[None, 1:]) * h          # (N, d) collocation times

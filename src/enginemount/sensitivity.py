@@ -23,7 +23,7 @@ import scipy.linalg as sl
 
 from .rk4 import rk4_step_function
 
-__all__ = ["MultiplierModuli", "GeneralizedEigenvalues", "symbolic_monodromy",
+__all__ = ["MultiplierModuli", "GeneralizedEigenvalues", "symbolic_monodromy", "lagrange_basis",
            "symbolic_collocation", "collocation_weights"]
 
 
@@ -196,11 +196,11 @@ def collocation_weights(degree: int, scheme: str):
     d1 = tau.size
     C = np.zeros((d1, d1))
     for r in range(d1):
-        C[r] = np.polyder(np.poly1d(_lagrange_poly(tau, r)))(tau)
+        C[r] = np.polyder(np.poly1d(lagrange_basis(tau, r)))(tau)
     # Gauss (or Radau) quadrature: the interpolant on the collocation points alone.
     B = np.zeros(d1)
     for j in range(1, d1):
-        B[j] = np.polyint(np.poly1d(_lagrange_poly(tau[1:], j - 1)))(1.0)
+        B[j] = np.polyint(np.poly1d(lagrange_basis(tau[1:], j - 1)))(1.0)
     return tau, C, B
 
 
@@ -241,7 +241,7 @@ def symbolic_collocation(coefficients: ca.Function, p: ca.MX, period: float, int
             res.append(dx[:n] - h * vj)
             res.append(ca.mtimes(M, dx[n:]) - h * (Fv[:, idx] - ca.mtimes(D, vj)
                                                    - ca.mtimes(K, qj)))
-        end = sum(float(np.polyval(_lagrange_poly(tau, r), 1.0)) * X[:, k * d1 + r]
+        end = sum(float(np.polyval(lagrange_basis(tau, r), 1.0)) * X[:, k * d1 + r]
                   for r in range(d1))
         res.append(end - X[:, ((k + 1) % N) * d1])
     G = ca.vertcat(*res)
@@ -257,7 +257,8 @@ def symbolic_collocation(coefficients: ca.Function, p: ca.MX, period: float, int
     return q, v, times, weights
 
 
-def _lagrange_poly(tau, r):
+def lagrange_basis(tau, r):
+    """Coefficients of the Lagrange polynomial that is 1 at ``tau[r]``, 0 at the others."""
     p = np.poly1d([1.0])
     for s in range(tau.size):
         if s != r:

@@ -10,17 +10,19 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import casadi as ca
 import numpy as np
 
 from .engine import Mount
+from .mounts import displacement_map
 from .response import PeriodicResponse
 
 __all__ = ["TransmittedForces", "transmitted_forces", "order_amplitudes", "static_deflection"]
 
 
 def _T(position) -> np.ndarray:
-    x, y, z = (float(v) for v in position.as_list())
-    return np.array([[1, 0, 0, 0, z, -y], [0, 1, 0, -z, 0, x], [0, 0, 1, y, -x, 0]], float)
+    """Numeric ``T(r)`` (3 x 6) of :func:`enginemount.mounts.displacement_map`."""
+    return np.array(ca.DM(displacement_map(position)), dtype=float)
 
 
 def order_amplitudes(x: np.ndarray, orders: int) -> np.ndarray:

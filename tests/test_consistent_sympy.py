@@ -121,6 +121,11 @@ def sympy_linearisation(plant):
     return out
 
 
+def mount_matrices(model):
+    p = model.parameters.values
+    return (np.array(model.functions["K_mounts"](p)), np.array(model.functions["C_mounts"](p)))
+
+
 @pytest.fixture(scope="module")
 def both():
     plant = small_engine()
@@ -130,9 +135,7 @@ def both():
 def test_matrices_match_sympy_mechanics(both):
     plant, model, ref = both
     s = model.system()
-    p = model.parameters.values
-    Km = np.array(model.functions["K_mounts"](p))
-    Cm = np.array(model.functions["C_mounts"](p))
+    Km, Cm = mount_matrices(model)
     for tt in np.linspace(0, s.period, 5, endpoint=False) + 0.0037:
         c = s.evaluate([tt])
         M, D, K, F = (np.array(ref[k](tt), dtype=float) for k in ("M", "D", "K", "F"))
@@ -146,9 +149,7 @@ def test_matrices_match_sympy_mechanics(both):
 def test_multipliers_match_sympy_mechanics(both):
     plant, model, ref = both
     s = model.system()
-    p = model.parameters.values
-    Km = np.array(model.functions["K_mounts"](p))
-    Cm = np.array(model.functions["C_mounts"](p))
+    Km, Cm = mount_matrices(model)
     ref_sys = PeriodicSystem(M=lambda t: ref["M"](t), D=lambda t: np.array(ref["D"](t)) + Cm,
                              K=lambda t: np.array(ref["K"](t)) + Km, period=s.period)
     a = floquet(s, steps=400)

@@ -27,23 +27,40 @@ __all__ = ["MultiplierModuli", "GeneralizedEigenvalues", "symbolic_monodromy", "
            "symbolic_collocation", "collocation_weights"]
 
 
-class _ModuliJacobian(ca.Callback):
+class _DenseCallback(ca.Callback):
+    """A Callback with dense inputs and outputs whose shapes are functions of ``n``:
+    subclasses set ``ins`` and ``outs`` to lists of ``lambda n: (rows, cols)``."""
+
+    ins: list = []
+    outs: list = []
+
     def __init__(self, name: str, n: int, opts=None):
         ca.Callback.__init__(self)
         self.n = n
+        self._jac = None
         self.construct(name, opts or {})
 
     def get_n_in(self):
-        return 2
+        return len(self.ins)
 
     def get_n_out(self):
-        return 1
+        return len(self.outs)
 
     def get_sparsity_in(self, i):
-        return ca.Sparsity.dense(self.n * self.n, 1) if i == 0 else ca.Sparsity.dense(self.n, 1)
+        return ca.Sparsity.dense(*self.ins[i](self.n))
 
     def get_sparsity_out(self, i):
-        return ca.Sparsity.dense(self.n, self.n * self.n)
+        return ca.Sparsity.dense(*self.outs[i](self.n))
+
+
+_VEC = lambda n: (n * n, 1)  # noqa: E731  a vectorised n x n matrix
+_COL = lambda n: (n, 1)  # noqa: E731
+_JAC = lambda n: (n, n * n)  # noqa: E731
+
+
+class _ModuliJacobian(_DenseCallback):
+    ins = [_VEC, _COL]
+    outs = [_JAC]
 
     def eval(self, arg):
         n = self.n
@@ -73,26 +90,11 @@ def moduli_jacobian(X: np.ndarray) -> np.ndarray:
     return J
 
 
-class MultiplierModuli(ca.Callback):
+class MultiplierModuli(_DenseCallback):
     """``vec(X) -> sorted |eig(X)|`` with an exact Jacobian (see module docstring)."""
 
-    def __init__(self, name: str, n: int, opts=None):
-        ca.Callback.__init__(self)
-        self.n = n
-        self._jac = None
-        self.construct(name, opts or {})
-
-    def get_n_in(self):
-        return 1
-
-    def get_n_out(self):
-        return 1
-
-    def get_sparsity_in(self, i):
-        return ca.Sparsity.dense(self.n * self.n, 1)
-
-    def get_sparsity_out(self, i):
-        return ca.Sparsity.dense(self.n, 1)
+    ins = [_VEC]
+    outs = [_COL]
 
     def eval(self, arg):
         n = self.n
@@ -108,23 +110,9 @@ class MultiplierModuli(ca.Callback):
         return self._jac
 
 
-class _NaturalJacobian(ca.Callback):
-    def __init__(self, name: str, n: int, opts=None):
-        ca.Callback.__init__(self)
-        self.n = n
-        self.construct(name, opts or {})
-
-    def get_n_in(self):
-        return 3
-
-    def get_n_out(self):
-        return 2
-
-    def get_sparsity_in(self, i):
-        return ca.Sparsity.dense(self.n, 1) if i == 2 else ca.Sparsity.dense(self.n**2, 1)
-
-    def get_sparsity_out(self, i):
-        return ca.Sparsity.dense(self.n, self.n**2)
+class _NaturalJacobian(_DenseCallback):
+    ins = [_VEC, _VEC, _COL]
+    outs = [_JAC, _JAC]
 
     def eval(self, arg):
         n = self.n
@@ -140,28 +128,13 @@ class _NaturalJacobian(ca.Callback):
         return [ca.DM(JK), ca.DM(JM)]
 
 
-class GeneralizedEigenvalues(ca.Callback):
+class GeneralizedEigenvalues(_DenseCallback):
     """``(vec K, vec M) -> eigenvalues of K v = lambda M v`` (symmetric, M positive
     definite), ascending, with the exact Jacobian ``d lambda = v^T (dK - lambda dM) v``
     for ``v^T M v = 1``."""
 
-    def __init__(self, name: str, n: int, opts=None):
-        ca.Callback.__init__(self)
-        self.n = n
-        self._jac = None
-        self.construct(name, opts or {})
-
-    def get_n_in(self):
-        return 2
-
-    def get_n_out(self):
-        return 1
-
-    def get_sparsity_in(self, i):
-        return ca.Sparsity.dense(self.n**2, 1)
-
-    def get_sparsity_out(self, i):
-        return ca.Sparsity.dense(self.n, 1)
+    ins = [_VEC, _VEC]
+    outs = [_COL]
 
     def eval(self, arg):
         n = self.n

@@ -33,7 +33,8 @@ def random_lti(n, seed):
 def test_constant_coefficients_match_expm(n, kernel):
     M, D, K = random_lti(n, seed=n)
     T = 0.7
-    r = floquet(PeriodicSystem(M=M, D=D, K=K, period=T), accuracy=1e-9, kernel=kernel)
+    r = floquet(PeriodicSystem(M=M, D=D, K=K, period=T), accuracy=1e-9, kernel=kernel,
+                method="rk4")
     Minv = np.linalg.inv(M)
     P = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ D]])
     X = expm(P * T)
@@ -199,7 +200,8 @@ def test_mathieu_producer_matches_expression():
 def test_richardson_extrapolation_error_estimate_holds(n):
     M, D, K = random_lti(n, seed=10 + n)
     T = 3.0
-    r = floquet(PeriodicSystem(M=M, D=D, K=K, period=T), accuracy=1e-9, extrapolate=True)
+    r = floquet(PeriodicSystem(M=M, D=D, K=K, period=T), accuracy=1e-9, extrapolate=True,
+                method="rk4")
     Minv = np.linalg.inv(M)
     P = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ D]])
     b_ref = np.linalg.eigvals(expm(P * T))
@@ -210,22 +212,69 @@ def test_richardson_extrapolation_error_estimate_holds(n):
     assert np.allclose(r.monodromy, expm(P * T), atol=1e-9)
 
 
-def test_gauss6_matches_expm_and_is_sixth_order():
+@pytest.mark.parametrize("stages", [1, 2, 3, 5, 8, 12])
+def test_gauss_tableau_is_the_collocation_method_of_order_2s(stages):
+    """B(2s) and C(s): b integrates t^k exactly up to k = 2s - 1, and A integrates the
+    polynomials of degree < s from 0 to each node; c are the Legendre roots."""
+    from enginemount.gauss import gauss_tableau
+
+    A, b, c = gauss_tableau(stages)
+    k = np.arange(2 * stages)
+    np.testing.assert_allclose(b @ c[:, None] ** k, 1.0 / (k + 1), rtol=0, atol=1e-14)
+    j = np.arange(stages)
+    np.testing.assert_allclose(A @ c[:, None] ** j, c[:, None] ** (j + 1) / (j + 1),
+                               rtol=0, atol=1e-14)
+    if stages == 3:   # the classical 3-stage coefficients
+        r15 = np.sqrt(15.0)
+        np.testing.assert_allclose(A[0], [5 / 36, 2 / 9 - r15 / 15, 5 / 36 - r15 / 30],
+                                   atol=1e-15)
+
+
+@pytest.mark.parametrize("method, stages", [("gauss6", 3), ("gauss10", 5), ("gauss16", 8)])
+def test_gauss_matches_expm_and_has_order_2s(method, stages):
     M, D, K = random_lti(3, seed=21)
     T = 1.3
     Minv = np.linalg.inv(M)
     P = np.block([[np.zeros((3, 3)), np.eye(3)], [-Minv @ K, -Minv @ D]])
     X = expm(P * T)
     s = PeriodicSystem(M=M, D=D, K=K, period=T)
-    r = floquet(s, accuracy=1e-10, method="gauss6")
+    r = floquet(s, accuracy=1e-10, method=method)
+    assert r.method == method
     assert np.allclose(r.monodromy, X, atol=1e-10)
-    from enginemount.rk4 import monodromy_gauss6
+    assert np.isclose(r.trace_integral, -T * np.trace(Minv @ D), rtol=1e-12)
+    from enginemount.gauss import monodromy_gauss
 
-    m = mathieu(1.7, 0.9)
-    X_ref = _reference_monodromy(m)
-    errs = [np.abs(monodromy_gauss6(m, N)[0] - X_ref).max() for N in (10, 20, 40)]
-    orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
-    assert np.all(np.abs(orders - 6) < 0.3), orders
+    # Order from a log-log fit; the reference is 12-stage Gauss (order 24) with
+    # many steps, checked against DOP853 below.
+    m = mathieu(20.0, 0.9)
+    X_ref = monodromy_gauss(m, 64, 12)[0]
+    assert np.abs(X_ref - _reference_monodromy(m)).max() < 1e-10
+    Ns = {3: (10, 20, 40), 5: (6, 8, 10, 12, 14), 8: (3, 4, 5, 6, 7)}[stages]
+    errs = [np.abs(monodromy_gauss(m, N, stages)[0] - X_ref).max() for N in Ns]
+    order = -np.polyfit(np.log(Ns), np.log(errs), 1)[0]
+    assert abs(order - 2 * stages) < 0.3, order
+
+
+def test_reduced_gauss_step_equals_first_order_collocation():
+    """The stage system on the second-order form (no M^-1) is the same step as the
+    first-order Gauss collocation of X' = P(t) X."""
+    from enginemount.gauss import gauss_tableau, monodromy_gauss
+
+    t = ca.SX.sym("t")
+    M = ca.DM([[2.0, 0.3], [0.3, 1.0]]) + 0.4 * ca.sin(t) * ca.DM([[1, 0.2], [0.2, 0.5]])
+    D = ca.DM([[0.1, 0.5], [-0.5, 0.2]]) * (1 + 0.3 * ca.cos(2 * t))
+    K = ca.DM([[5.0, -1.0], [-1.0, 3.0]]) + ca.cos(t) * ca.DM([[1.0, 0], [0, 0.5]])
+    s = PeriodicSystem(M=M, D=D, K=K, period=2 * np.pi, time=t)
+    A, b, c = gauss_tableau(4)
+    N, m = 7, 4
+    h = s.period / N
+    X = np.eye(m)
+    for k in range(N):
+        P = s.state_matrix((k + c) * h)
+        G = np.eye(4 * m) - h * np.block([[A[i, j] * P[i] for j in range(4)] for i in range(4)])
+        Ks = np.linalg.solve(G, np.concatenate(P, axis=0)).reshape(4, m, m)
+        X = (np.eye(m) + h * np.tensordot(b, Ks, axes=1)) @ X
+    np.testing.assert_allclose(monodromy_gauss(s, N, 4)[0], X, rtol=0, atol=1e-12)
 
 
 def test_gauss6_keeps_undamped_multipliers_on_the_circle():
@@ -233,6 +282,8 @@ def test_gauss6_keeps_undamped_multipliers_on_the_circle():
     RK4 pulls the multipliers inside by its truncation error."""
     s = mathieu(2.5, 0.6)
     g = floquet(s, steps=40, method="gauss6")
-    r = floquet(s, steps=40)
+    g16 = floquet(s, steps=10, method="gauss16")
+    r = floquet(s, steps=40, method="rk4")
+    assert abs(np.abs(g16.multipliers).max() - 1) < 1e-13
     assert abs(np.abs(g.multipliers).max() - 1) < 1e-13
     assert 1 - np.abs(r.multipliers).max() > 1e-9

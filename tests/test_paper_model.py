@@ -159,8 +159,8 @@ def test_rk4_monodromy_matches_adaptive_integrator():
 
 def test_kernels_agree_on_engine():
     s = build_model(general_plant(), PaperFormulation()).system()
-    a = floquet(s, steps=300, kernel="numpy")
-    b = floquet(s, steps=300, kernel="casadi")
+    a = floquet(s, steps=300, kernel="numpy", method="rk4")
+    b = floquet(s, steps=300, kernel="casadi", method="rk4")
     assert np.allclose(a.monodromy, b.monodromy, atol=1e-12)
 
 

@@ -17,7 +17,7 @@ from tqdm import tqdm
 
 from .checks import check_plant
 from .errors import ProblemError
-from .floquet import FloquetResult, floquet
+from .floquet import DEFAULT_METHOD, FloquetResult, floquet
 from .rk4 import period_step_matrices
 
 __all__ = ["MultipliersResult", "SweepResult", "ChartResult", "TimeHistoryResult",
@@ -177,7 +177,7 @@ def evaluate_points(model, values: Sequence[np.ndarray], accuracy: float,
                     steps: int | None = None, progress: bool | None = None,
                     desc: str = "points", workers: int | None = None,
                     scheduler: str | None = None, checkpoint=None,
-                    method: str = "rk4") -> list[FloquetResult]:
+                    method: str = DEFAULT_METHOD) -> list[FloquetResult]:
     """Floquet analysis of ``model`` at each parameter vector in ``values``.
 
     ``workers`` local processes (default: all cores), or a Dask ``scheduler`` address;
@@ -207,10 +207,11 @@ def _stack(results: list[FloquetResult], shape):
 
 # ---------------------------------------------------------------- analyses
 def multipliers_at(model, speed_hz: float | None, accuracy: float = 1e-8,
-                   steps: int | None = None) -> MultipliersResult:
+                   steps: int | None = None, method: str = DEFAULT_METHOD) -> MultipliersResult:
     """Floquet multipliers at one speed (``None`` for the SDOF system)."""
     overrides = {} if speed_hz is None else {"speed_hz": speed_hz}
-    r = floquet(model.system(model.values(overrides)), accuracy=accuracy, steps=steps)
+    r = floquet(model.system(model.values(overrides)), accuracy=accuracy, steps=steps,
+                method=method)
     return MultipliersResult(speed_hz, r)
 
 
@@ -219,7 +220,7 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
           refine_peaks: bool = True, allow_nonphysical: frozenset = frozenset(),
           where: Callable[[int], str] = lambda i: f"analysis.series[{i}].set",
           workers: int | None = None, scheduler: str | None = None,
-          checkpoint=None, method: str = "rk4") -> SweepResult:
+          checkpoint=None, method: str = DEFAULT_METHOD) -> SweepResult:
     """Instability factor ``j`` over ``speeds_hz`` for each series of overrides.
 
     Parameters
@@ -284,7 +285,7 @@ def chart(model, x_name: str, x_values, y_name: str, y_values,
           steps: int | None = None, progress: bool | None = None,
           allow_nonphysical: frozenset = frozenset(), workers: int | None = None,
           scheduler: str | None = None, checkpoint=None,
-          method: str = "rk4") -> ChartResult:
+          method: str = DEFAULT_METHOD) -> ChartResult:
     """Instability factor over the grid ``x_values`` x ``y_values`` of two parameters."""
     x = np.asarray(x_values, dtype=float)
     y = np.asarray(y_values, dtype=float)
@@ -341,7 +342,7 @@ def time_history(model, speed_hz: float | None, q0=None, qdot0=None,
                                    f"must have {n} entries ({', '.join(model.dof_names)}), "
                                    f"got {vec.size}")
             x0[off:off + n] = vec
-    fl = floquet(system, accuracy=accuracy, steps=steps)
+    fl = floquet(system, accuracy=accuracy, steps=steps, method="rk4")
     Phi, _ = period_step_matrices(system, fl.steps)
     h = system.period / fl.steps
     total = int(np.ceil(duration / h - 1e-9)) if duration is not None else \

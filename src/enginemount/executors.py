@@ -14,7 +14,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 
 import numpy as np
 
-from .floquet import floquet
+from .floquet import DEFAULT_METHOD, floquet
 
 __all__ = ["run_points", "default_workers"]
 
@@ -34,12 +34,12 @@ def _init(model):
     _WORKER_MODEL = model
 
 
-def _chunk(model, values, accuracy, steps, method="rk4"):
+def _chunk(model, values, accuracy, steps, method=DEFAULT_METHOD):
     return [floquet(model.system(v), accuracy=accuracy, steps=steps, method=method)
             for v in values]
 
 
-def _chunk_in_worker(values, accuracy, steps, method="rk4"):
+def _chunk_in_worker(values, accuracy, steps, method=DEFAULT_METHOD):
     return _chunk(_WORKER_MODEL, values, accuracy, steps, method)
 
 
@@ -48,7 +48,7 @@ def _split(n: int, parts: int) -> list[slice]:
     return [slice(a, b) for a, b in zip(edges[:-1], edges[1:], strict=True) if b > a]
 
 
-def _key(values, accuracy, steps, coefficients, method="rk4") -> str:
+def _key(values, accuracy, steps, coefficients, method=DEFAULT_METHOD) -> str:
     import hashlib
 
     h = hashlib.sha256()
@@ -81,12 +81,12 @@ def _load(path):
 
 
 _FIELDS = ("multipliers", "monodromy", "period", "steps", "error_estimate",
-           "liouville_residual", "trace_integral", "converged")
+           "liouville_residual", "trace_integral", "converged", "method")
 
 
 def run_points(model, values: Sequence[np.ndarray], accuracy: float, steps: int | None,
                workers: int | None = None, scheduler: str | None = None, bar=None,
-               checkpoint=None, method: str = "rk4"):
+               checkpoint=None, method: str = DEFAULT_METHOD):
     """Floquet results for every parameter vector in ``values``, in order.
 
     Parameters
@@ -130,7 +130,7 @@ def run_points(model, values: Sequence[np.ndarray], accuracy: float, steps: int 
     return [r for part in results for r in part]
 
 
-def _run_dask(model, values, accuracy, steps, scheduler, bar, method="rk4"):
+def _run_dask(model, values, accuracy, steps, scheduler, bar, method=DEFAULT_METHOD):
     try:
         from dask.distributed import Client
         from dask.distributed import as_completed as dask_completed
@@ -161,7 +161,7 @@ def _run_dask(model, values, accuracy, steps, scheduler, bar, method="rk4"):
 
 
 def _run_resumable(model, values, accuracy, steps, workers, scheduler, bar, checkpoint,
-                   method="rk4"):
+                   method=DEFAULT_METHOD):
     """Blocks of points saved to ``checkpoint`` (a folder) as they finish; blocks already
     there (same inputs, same model) are loaded instead of computed."""
     from pathlib import Path

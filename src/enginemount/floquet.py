@@ -19,11 +19,15 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from .rk4 import monodromy_gauss6, monodromy_rk4
+from .gauss import monodromy_gauss, pade_error_constant
+from .rk4 import monodromy_rk4
 from .system import PeriodicSystem
 
 __all__ = ["FloquetResult", "floquet", "initial_steps", "sort_multipliers",
-           "match_multipliers", "MAX_STEPS"]
+           "match_multipliers", "MAX_STEPS", "parse_method", "DEFAULT_METHOD"]
+
+#: Integrator of :func:`floquet` unless told otherwise: Gauss-Legendre, order 16.
+DEFAULT_METHOD = "gauss16"
 
 #: Upper limit of RK4 steps per period in the automatic selection.
 MAX_STEPS = 2**21
@@ -42,18 +46,21 @@ class FloquetResult:
     period : float
         ``T``, s.
     steps : int
-        RK4 steps over one period used for ``monodromy``.
+        Integrator steps over one period used for ``monodromy``.
     error_estimate : float
         Estimated absolute error of the multipliers (step doubling).
     liouville_residual : float
         ``|det X(T) - exp(integral of tr P dt)|``.
     trace_integral : float
-        Integral of ``tr P`` over one period (Simpson, same nodes as RK4).
+        Integral of ``tr P`` over one period by the quadrature of the integrator's own
+        nodes (Simpson for RK4, Gauss for Gauss-Legendre).
     accuracy : float or None
         Requested accuracy, None when the steps were fixed.
     converged : bool
         False when the automatic selection stopped at :data:`MAX_STEPS` before
         reaching ``accuracy``.
+    method : str
+        Integrator: ``"rk4"`` or ``"gauss<order>"``.
     """
 
     multipliers: np.ndarray
@@ -65,6 +72,7 @@ class FloquetResult:
     trace_integral: float
     accuracy: float | None
     converged: bool
+    method: str = "rk4"
 
     @property
     def instability_factor(self) -> float:
@@ -121,19 +129,53 @@ def match_multipliers(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return out
 
 
-def initial_steps(system: PeriodicSystem, accuracy: float, samples: int = 32) -> int:
-    """First guess of the RK4 steps per period for an accuracy on the multipliers.
+def parse_method(method: str) -> int:
+    """Stages of a method name: 0 for ``"rk4"``, ``s`` for ``"gauss<2s>"``.
 
-    From the largest eigenvalue modulus ``rho`` of ``P(t)`` over the period, the
-    RK4 phase error over one period is about ``rho T (h rho)^4 / 120``.
+    >>> parse_method("rk4"), parse_method("gauss16")
+    (0, 8)
     """
+    if method == "rk4":
+        return 0
+    if isinstance(method, str) and method.startswith("gauss") and method[5:].isdigit():
+        order = int(method[5:])
+        if order % 2 == 0 and 2 <= order <= 40:
+            return order // 2
+    raise ValueError(f"`method` must be 'rk4' or 'gauss<order>' with an even order from 2 "
+                     f"to 40 (e.g. 'gauss16'), got {method!r}")
+
+
+def _spectral_radius(system: PeriodicSystem, samples: int) -> float:
     t = np.linspace(0.0, system.period, samples, endpoint=False)
-    P = system.state_matrix(t)
-    rho = float(np.abs(np.linalg.eigvals(P)).max())
-    rho = max(rho, 1e-12 / system.period)
-    rhoT = rho * system.period
-    hrho = min(0.5, (120.0 * accuracy / max(rhoT, 1e-300)) ** 0.25)
-    return int(min(MAX_STEPS, max(8, math.ceil(rhoT / hrho))))
+    rho = float(np.abs(np.linalg.eigvals(system.state_matrix(t))).max())
+    return max(rho, 1e-12 / system.period)
+
+
+def initial_steps(system: PeriodicSystem, accuracy: float, samples: int = 32,
+                  method: str = "rk4") -> int:
+    """First guess of the steps per period for an accuracy on the multipliers.
+
+    From the largest eigenvalue modulus ``rho`` of ``P(t)`` over the period: the RK4
+    phase error over one period is about ``rho T (h rho)^4 / 120``; that of ``s``-stage
+    Gauss-Legendre ``rho T c_s (h rho)^(2s)`` with ``c_s`` the Pade error constant.
+    The step doubling that follows corrects the guess (the time variation of the
+    coefficients, which this ignores, can need more steps at high speeds).
+    """
+    stages = parse_method(method)
+    rhoT = _spectral_radius(system, samples if stages == 0 else min(samples, 4)) \
+        * system.period
+    if stages == 0:
+        hrho = min(0.5, (120.0 * accuracy / max(rhoT, 1e-300)) ** 0.25)
+    else:
+        c = pade_error_constant(stages)
+        hrho = min(3.0, (0.25 * accuracy / (c * max(rhoT, 1e-300))) ** (1.0 / (2 * stages)))
+    return int(min(MAX_STEPS, max(8 if stages == 0 else 3, math.ceil(rhoT / hrho))))
+
+
+def _ladder_factor(order: int) -> float:
+    """Ratio of successive step counts: 2, or less for high orders so that the
+    coarsest of three levels stays in the asymptotic range (``r^(2p) <= 1e6``)."""
+    return min(2.0, 10.0 ** (3.0 / order))
 
 
 def _eig(X: np.ndarray) -> np.ndarray:
@@ -142,8 +184,8 @@ def _eig(X: np.ndarray) -> np.ndarray:
 
 def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = None,
             kernel: str = "numpy", max_steps: int = MAX_STEPS,
-            extrapolate: bool = False, method: str = "rk4") -> FloquetResult:
-    """Floquet multipliers of ``system`` by RK4 monodromy.
+            extrapolate: bool = False, method: str = DEFAULT_METHOD) -> FloquetResult:
+    """Floquet multipliers of ``system`` from its monodromy matrix.
 
     Parameters
     ----------
@@ -151,16 +193,20 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
     accuracy : float
         Requested absolute accuracy of the multipliers (ignored if ``steps`` given).
     steps : int, optional
-        Fix the RK4 steps per period. The error is still estimated, from a second
+        Fix the steps per period. The error is still estimated, from a second
         integration with ``2 * steps``.
     kernel : {"numpy", "casadi"}
-        Step-matrix kernel, see :func:`enginemount.rk4.monodromy_rk4`.
+        RK4 step-matrix kernel, see :func:`enginemount.rk4.monodromy_rk4` (method
+        ``"rk4"`` only).
     max_steps : int
         Limit of the automatic selection.
-    method : {"rk4", "gauss6"}
-        ``"rk4"``: classical RK4 (the reference). ``"gauss6"``: 3-stage Gauss-Legendre,
-        order 6 and symplectic (undamped Lagrangian systems keep their multipliers on the
-        circle), about 3 times the work per step for far fewer steps at tight accuracy.
+    method : str
+        ``"rk4"``: classical RK4 (the paper's method and the reference).
+        ``"gauss<2s>"``: ``s``-stage Gauss-Legendre of order ``2s``, A-stable and
+        symplectic (undamped Lagrangian systems keep their multipliers on the circle),
+        see :mod:`enginemount.gauss`; ``"gauss16"`` needs about 300 times fewer steps
+        than RK4 at 1e-8 on the engine at low speed. Successive step counts grow by
+        ``min(2, 10^(3/order))`` for high orders.
     extrapolate : bool
         Report the multipliers of the Richardson-extrapolated monodromy
         ``(16 X_2N - X_N) / 15`` (error O(h^5) instead of O(h^4); 2 to 4 times fewer
@@ -187,13 +233,16 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
     if not (np.isfinite(accuracy) and accuracy > 0):
         raise ValueError(f"`accuracy` must be > 0, got {accuracy}")
 
-    if method not in ("rk4", "gauss6"):
-        raise ValueError(f"`method` must be 'rk4' or 'gauss6', got {method!r}")
-    order = 4 if method == "rk4" else 6
+    stages = parse_method(method)
+    order = 4 if stages == 0 else 2 * stages
+    if extrapolate and stages:
+        raise ValueError("`extrapolate` applies to method 'rk4' only")
+    if kernel != "numpy" and stages:
+        raise ValueError(f"`kernel` {kernel!r} applies to method 'rk4' only")
 
     def level(N):
-        if method == "gauss6":
-            X, tr = monodromy_gauss6(system, N)
+        if stages:
+            X, tr = monodromy_gauss(system, N, stages)
         else:
             X, tr = monodromy_rk4(system, N, kernel=kernel)
         return X, tr, _eig(X)
@@ -206,27 +255,39 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
         _, _, b2 = level(2 * steps)
         r = 2.0 ** order
         err = float(np.abs(match_multipliers(b, b2) - b).max()) * r / (r - 1)
-        return _result(system, X, tr, b, steps, err, None, True)
+        return _result(system, X, tr, b, steps, err, None, True, method)
 
     if extrapolate:
         return _extrapolated(system, accuracy, level, max_steps)
-    N = max(2, initial_steps(system, accuracy) // 2)
-    if method == "gauss6":
-        N = max(4, N // 8)
-    top = 2.0 ** order
+    if stages == 0:
+        mid = max(2, initial_steps(system, accuracy) // 2)
+        coarse = mid // 2 if mid >= 4 else mid
+
+        def grow(k):
+            return 2 * k
+    else:
+        r = _ladder_factor(order)
+        fine = initial_steps(system, accuracy, method=method)
+        mid = max(2, round(fine / r))
+        coarse = max(1, min(mid - 1, round(fine / r**2)))
+
+        def grow(k):
+            return max(k + 1, math.ceil(r * k))
     # Three levels give the observed convergence ratio.
-    _, _, b_c = level(N // 2 if N >= 4 else N)
-    _, _, b_m = level(N)
+    _, _, b_c = level(coarse)
+    _, _, b_m = level(mid)
     d_prev = float(np.abs(match_multipliers(b_m, b_c) - b_m).max())
     while True:
-        X_f, tr_f, b_f = level(2 * N)
+        N = grow(mid)
+        X_f, tr_f, b_f = level(N)
         d = float(np.abs(match_multipliers(b_m, b_f) - b_m).max())
+        top = (N / mid) ** order
         ratio = d_prev / d if d > 0 else top
         err = d / (min(max(ratio, 2.0), top) - 1.0)
-        N *= 2
-        if err <= accuracy or 2 * N > max_steps:
-            return _result(system, X_f, tr_f, b_f, N, err, accuracy, err <= accuracy)
-        b_m, d_prev = b_f, d
+        if err <= accuracy or grow(N) > max_steps:
+            return _result(system, X_f, tr_f, b_f, N, err, accuracy, err <= accuracy,
+                           method)
+        mid, b_m, d_prev = N, b_f, d
 
 
 def _extrapolated(system, accuracy, level, max_steps) -> FloquetResult:
@@ -248,11 +309,12 @@ def _extrapolated(system, accuracy, level, max_steps) -> FloquetResult:
         X_m, b_prev = X_f, b
 
 
-def _result(system, X, tr, b, steps, err, accuracy, converged) -> FloquetResult:
+def _result(system, X, tr, b, steps, err, accuracy, converged,
+            method="rk4") -> FloquetResult:
     with np.errstate(over="ignore", invalid="ignore"):
         det = float(np.linalg.det(X))
     liouville = abs(det - math.exp(tr)) if tr < 700 else math.inf
     return FloquetResult(multipliers=sort_multipliers(b), monodromy=X, period=system.period,
                          steps=int(steps), error_estimate=float(err),
                          liouville_residual=float(liouville), trace_integral=float(tr),
-                         accuracy=accuracy, converged=bool(converged))
+                         accuracy=accuracy, converged=bool(converged), method=method)

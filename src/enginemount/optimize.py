@@ -192,7 +192,8 @@ def _build(model, problem: DesignProblem) -> _NLP:
         for f in problem.speeds_hz:
             v = p0.copy()
             v[i_speed] = f
-            steps.append(int(1.5 * floquet(model.system(v), accuracy=1e-7).steps))
+            steps.append(int(1.5 * floquet(model.system(v), accuracy=1e-7,
+                                           method="rk4").steps))
     steps = tuple(int(s) for s in steps)
     x = ca.MX.sym("x", len(names))
     E = np.zeros((pv.values.size, len(names)))

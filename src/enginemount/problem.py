@@ -75,6 +75,17 @@ def _three(v):
 Vec3 = Annotated[list[float], AfterValidator(_three)]
 
 
+def _integrator(v):
+    from .floquet import parse_method
+
+    parse_method(v)
+    return v
+
+
+#: Floquet integrator name: ``rk4`` or ``gauss<order>``.
+Integrator = Annotated[str, AfterValidator(_integrator)]
+
+
 class FrameSpec(Spec):
     mass: float
     inertia: Tensor
@@ -187,6 +198,7 @@ class MultipliersSpec(Spec):
     speed_hz: Positive | None = None
     accuracy: Positive = 1e-8
     steps: Annotated[int, Field(ge=1)] | None = None
+    integrator: Integrator = "gauss16"
 
 
 class SweepSpec(Spec):
@@ -198,7 +210,7 @@ class SweepSpec(Spec):
     steps: Annotated[int, Field(ge=1)] | None = None
     workers: Annotated[int, Field(ge=1)] | None = None
     scheduler: str | None = None
-    integrator: Literal["rk4", "gauss6"] = "rk4"
+    integrator: Integrator = "gauss16"
 
     def speeds(self) -> np.ndarray:
         if isinstance(self.speeds_hz, RangeSpec):
@@ -225,7 +237,7 @@ class ChartSpec(Spec):
     steps: Annotated[int, Field(ge=1)] | None = None
     workers: Annotated[int, Field(ge=1)] | None = None
     scheduler: str | None = None
-    integrator: Literal["rk4", "gauss6"] = "rk4"
+    integrator: Integrator = "gauss16"
 
 
 class InitialSpec(Spec):

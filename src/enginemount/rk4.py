@@ -32,7 +32,7 @@ from .errors import ModelError
 from .system import PeriodicSystem, check_mass, state_matrices
 
 __all__ = ["rk4_step_function", "step_matrices", "monodromy_rk4", "period_step_matrices",
-           "ordered_product", "monodromy_gauss6", "CHUNK"]
+           "ordered_product", "CHUNK"]
 
 #: Steps handled per vectorised chunk (bounds memory for very long periods).
 CHUNK = 2048
@@ -224,46 +224,4 @@ def monodromy_rk4(system: PeriodicSystem, steps: int, kernel: str = "numpy"):
     for Phi, tr in _chunks(system, steps, kernel):
         X = ordered_product(Phi) @ X
         trace_int += tr
-    return X, trace_int
-
-
-# ---------------------------------------------------------------- Gauss-Legendre, order 6
-_R15 = np.sqrt(15.0)
-GL_C = np.array([0.5 - _R15 / 10, 0.5, 0.5 + _R15 / 10])
-GL_A = np.array([[5 / 36, 2 / 9 - _R15 / 15, 5 / 36 - _R15 / 30],
-                 [5 / 36 + _R15 / 24, 2 / 9, 5 / 36 - _R15 / 24],
-                 [5 / 36 + _R15 / 30, 2 / 9 + _R15 / 15, 5 / 36]])
-GL_B = np.array([5 / 18, 4 / 9, 5 / 18])
-
-
-def monodromy_gauss6(system: PeriodicSystem, steps: int):
-    """``X(T)`` by the 3-stage Gauss-Legendre method (order 6, A-stable, symplectic).
-
-    For ``x' = P(t) x`` the stages solve ``(I - h [a_ij P_i]) K = [P_i]``, one batched
-    36 x 36 solve per step for the 6-DOF model; ``Phi = I + h sum_i b_i K_i``.
-    Returns ``(X, trace_integral)`` like :func:`monodromy_rk4` (the trace integral by
-    the Gauss rule on the same nodes).
-    """
-    steps = int(steps)
-    if steps < 1:
-        raise ValueError(f"`steps` must be >= 1, got {steps}")
-    h = system.period / steps
-    m = 2 * system.n
-    X = np.eye(m)
-    trace_int = 0.0
-    for start in range(0, steps, CHUNK):
-        k = np.arange(start, min(start + CHUNK, steps))
-        nodes = (k[:, None] * h + GL_C[None, :] * h).ravel()
-        c = system.evaluate(nodes)
-        check_mass(c)
-        P = state_matrices(c).reshape(k.size, 3, m, m)
-        G = np.tile(np.eye(3 * m), (k.size, 1, 1))
-        for i in range(3):
-            for j in range(3):
-                G[:, i * m:(i + 1) * m, j * m:(j + 1) * m] -= h * GL_A[i, j] * P[:, i]
-        K = np.linalg.solve(G, P.reshape(k.size, 3 * m, m))
-        Phi = np.eye(m) + h * sum(GL_B[i] * K[:, i * m:(i + 1) * m] for i in range(3))
-        X = ordered_product(Phi) @ X
-        tr = np.trace(P, axis1=2, axis2=3)
-        trace_int += h * float((tr * GL_B[None, :]).sum())
     return X, trace_int

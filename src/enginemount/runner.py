@@ -26,8 +26,14 @@ def _header(problem: Problem, model) -> dict:
                                                   strict=True)]}
 
 
+def _integrator_name(method: str) -> str:
+    """``rk4`` -> ``RK4``, ``gauss16`` -> ``Gauss-Legendre order-16``."""
+    return "RK4" if method == "rk4" else f"Gauss-Legendre order-{method[5:]}"
+
+
 def _floquet_fields(r) -> dict:
     return {
+        "integrator": r.method,
         "multipliers": [[float(b.real), float(b.imag)] for b in r.multipliers],
         "multipliers_abs": [float(abs(b)) for b in r.multipliers],
         "instability_factor": r.instability_factor,
@@ -80,7 +86,8 @@ def run_multipliers(problem: Problem, model, progress=None) -> RunOutput:
     results = {}
     for name in names:
         m = model if name == problem.formulation else model_for(problem, name)
-        results[name] = multipliers_at(m, _speed(problem), spec.accuracy, spec.steps)
+        results[name] = multipliers_at(m, _speed(problem), spec.accuracy, spec.steps,
+                                       spec.integrator)
     first = results[names[0]]
     r = first.floquet
     summary = _header(problem, model) | {"formulation": names[0], "speed_hz": first.speed_hz}
@@ -94,7 +101,8 @@ def run_multipliers(problem: Problem, model, progress=None) -> RunOutput:
         fr = res.floquet
         lines += [f"multipliers{where}, formulation {name} (T = {fr.period:.6g} {tu}): "
                   f"j = {fr.instability_factor:.7f}, {fr.stability}",
-                  f"  {fr.steps} RK4 steps per period, error estimate {fr.error_estimate:.2e}, "
+                  f"  {fr.steps} {_integrator_name(fr.method)} steps per period, "
+                  f"error estimate {fr.error_estimate:.2e}, "
                   f"Liouville residual {fr.liouville_residual:.2e}"]
         lines += [f"  {b.real:+.7f} {b.imag:+.7f}i   |b| = {abs(b):.7f}" for b in fr.multipliers]
     tables = {"multipliers": _multipliers_table(r, tu)}
@@ -154,6 +162,7 @@ def run_sweep(problem: Problem, model, progress=None) -> RunOutput:
         "labels": list(res.labels),
         "instability_factor": (res.instability_factor[0] if single else res.instability_factor),
         "accuracy_requested": spec.accuracy,
+        "integrator": spec.integrator,
         "series": per_series,
         "units": {"speeds_hz": "Hz", "instability_factor": "dimensionless",
                   "unstable_intervals_hz": "Hz (first and last unstable grid speed)"},
@@ -215,6 +224,7 @@ def run_chart(problem: Problem, model, progress=None) -> RunOutput:
         "unstable_fraction": float(res.unstable.mean()),
         "max_instability_factor": float(res.instability_factor.max()),
         "accuracy_requested": spec.accuracy,
+        "integrator": spec.integrator,
         "units": {"instability_factor": "dimensionless, rows along y, columns along x"},
     }
     lines = [f"chart {res.y.size} x {res.x.size} points over ({res.x_name}, {res.y_name}): "

@@ -12,7 +12,13 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-__all__ = ["CoefficientSampler", "sampler_for"]
+from .compiled import compiled
+
+__all__ = ["CoefficientSampler", "sampler_for", "COMPILE_MIN_INSTRUCTIONS"]
+
+#: Packed Functions with at least this many instructions are evaluated by a compiled twin
+#: (:mod:`enginemount.compiled`) when one can be built; smaller ones stay in the VM.
+COMPILE_MIN_INSTRUCTIONS = 200
 
 _KEYS = ("M", "D", "K", "F")
 
@@ -52,12 +58,32 @@ class CoefficientSampler:
         self.constant_keys = tuple(k for k, _ in constant)
         self.constant = ca.Function("constant", [p], [o for _, o in constant])
         self._maps: dict[int, tuple] = {}
+        self._fun: ca.Function | None = None
+
+    @property
+    def function(self) -> ca.Function:
+        """The packed Function as evaluated: its compiled twin when there is one."""
+        if self._fun is None:
+            fast = (compiled(self.packed)
+                    if self.packed.n_instructions() >= COMPILE_MIN_INSTRUCTIONS else None)
+            self._fun = self.packed if fast is None else fast
+        return self._fun
+
+    @staticmethod
+    def bucket(m: int) -> int:
+        """Size of the mapped Function used for ``m`` samples: a power of two from 64 to
+        1024, then a multiple of 1024. Padding wastes at most half of a small call but
+        keeps the number of mapped Functions (each costs milliseconds to build) small:
+        a sweep visits many step counts."""
+        if m <= 1024:
+            return max(64, 1 << (m - 1).bit_length())
+        return -(-m // 1024) * 1024
 
     def _evaluator(self, m: int):
         """Mapped Function of size ``m`` with numpy buffers bound to it (zero copy)."""
         entry = self._maps.get(m)
         if entry is None:
-            f = self.packed.map(m, [False, True], [False])
+            f = self.function.map(m, [False, True], [False])
             buf, run = f.buffer()
             t = np.zeros(m)
             p = np.zeros(self.packed.size1_in(1))
@@ -65,7 +91,7 @@ class CoefficientSampler:
             buf.set_arg(0, memoryview(t))
             buf.set_arg(1, memoryview(p))
             buf.set_res(0, memoryview(out))
-            if len(self._maps) > 16:
+            if len(self._maps) > 32:
                 self._maps.clear()
             entry = (f, buf, run, t, p, out)
             self._maps[m] = entry
@@ -88,11 +114,13 @@ class CoefficientSampler:
                for key, value in const.items()}
         out["F"] = out["F"].reshape(m, n)
         if self.varying:
-            _, _, run, tb, pb, ob = self._evaluator(m)
-            tb[:] = t
+            size = self.bucket(m)
+            _, _, run, tb, pb, ob = self._evaluator(size)
+            tb[:m] = t
+            tb[m:] = t[-1]
             pb[:] = p
             run()
-            V = ob.reshape(m, self.n_packed)
+            V = ob.reshape(size, self.n_packed)[:m]
             for key, rows, cols, off, k in self.varying:
                 if key == "F":
                     out[key][:, rows] += V[:, off:off + k]

@@ -275,6 +275,7 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
             return max(k + 1, math.ceil(r * k))
     # Three levels give the observed convergence ratio.
     _, _, b_c = level(coarse)
+    c_steps = coarse
     _, _, b_m = level(mid)
     d_prev = float(np.abs(match_multipliers(b_m, b_c) - b_m).max())
     while True:
@@ -283,11 +284,23 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
         d = float(np.abs(match_multipliers(b_m, b_f) - b_m).max())
         top = (N / mid) ** order
         ratio = d_prev / d if d > 0 else top
+        if stages and not _asymptotic(ratio, d_prev, (mid / c_steps) ** order, b_f):
+            ratio = 2.0      # no extrapolation: the error is bounded by the difference
         err = d / (min(max(ratio, 2.0), top) - 1.0)
         if err <= accuracy or grow(N) > max_steps:
             return _result(system, X_f, tr_f, b_f, N, err, accuracy, err <= accuracy,
                            method)
-        mid, b_m, d_prev = N, b_f, d
+        c_steps, mid, b_m, d_prev = mid, N, b_f, d
+
+
+def _asymptotic(ratio: float, d_prev: float, expected: float, b: np.ndarray) -> bool:
+    """Trust an observed convergence ratio of a high-order method only in its asymptotic
+    range: the coarser difference small against the multipliers (a saturated coarse level
+    bounds the ratio from above by chance), and the ratio at least ``expected^0.4`` (order
+    2s with some margin; a double multiplier converges at half the order, ``expected^0.5``).
+    Odd and even step counts can differ in error by a factor of 50 on strongly modulated
+    coefficients (the SDOF equation at eps = 0.93), which this guards against."""
+    return d_prev <= 1e-2 * (1.0 + float(np.abs(b).max())) and ratio >= expected ** 0.4
 
 
 def _extrapolated(system, accuracy, level, max_steps) -> FloquetResult:

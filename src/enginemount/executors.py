@@ -1,6 +1,8 @@
 """Running many independent Floquet points: serially, on all local cores, or on a Dask
 cluster. Points are grouped into chunks; each chunk is computed by the same function,
-so results are identical whatever the executor (tested).
+so results are identical whatever the executor (tested). One pool of processes (or one
+Dask client) serves a whole run, checkpointed or not: starting a spawned worker costs
+about a second (importing CasADi), so a pool per block of points would dominate.
 
 The model travels to the workers once (process initialiser, or scattered on Dask);
 chunks finish in any order and are put back in order.
@@ -97,40 +99,76 @@ def run_points(model, values: Sequence[np.ndarray], accuracy: float, steps: int 
         Address of a Dask scheduler (``tcp://host:8786``); overrides ``workers``.
     bar : tqdm bar, optional
         Updated by the number of points as chunks finish.
+    checkpoint : path, optional
+        Folder where finished blocks of points are saved, and found again by a later
+        call with the same inputs (resume). One pool of workers serves all blocks.
     """
     values = [np.asarray(v, dtype=float) for v in values]
     n = len(values)
-    if checkpoint is not None:
-        return _run_resumable(model, values, accuracy, steps, workers, scheduler, bar,
-                              checkpoint, method)
-    if scheduler is not None:
-        return _run_dask(model, values, accuracy, steps, scheduler, bar, method)
-    workers = default_workers() if workers is None else int(workers)
-    if workers <= 1 or n < 4:
-        out = []
-        for v in values:
-            out.append(floquet(model.system(v), accuracy=accuracy, steps=steps, method=method))
-            if bar is not None:
-                bar.update(1)
-        return out
-    chunks = _split(n, min(n, 8 * workers))
-    results: list = [None] * len(chunks)
+    if n == 0:
+        return []
+    if scheduler is None:
+        workers = default_workers() if workers is None else int(workers)
+        lanes = 1 if (workers <= 1 or n < 4) else workers
+    else:
+        lanes = None
+    if checkpoint is None:
+        # serial: one point per chunk (progress per point); processes: 8 chunks each;
+        # Dask: up to 256 tasks, which its scheduler balances over any cluster size
+        chunks = _split(n, n if lanes == 1 else min(n, 8 * lanes if lanes else 256))
+        done: dict[int, list] = {}
+        paths = None
+    else:
+        from pathlib import Path
+
+        folder = Path(checkpoint)
+        folder.mkdir(parents=True, exist_ok=True)
+        chunks = _split(n, max(1, n // 64))
+        paths = [folder / f"{_key(values[c], accuracy, steps, model.coefficients, method)}.npz"
+                 for c in chunks]
+        done = {k: _load(p) for k, p in enumerate(paths) if p.exists()}
+        if bar is not None:
+            bar.update(sum(len(r) for r in done.values()))
+    todo = [k for k in range(len(chunks)) if k not in done]
+
+    def finished(k, res):
+        done[k] = res
+        if paths is not None:
+            _save(paths[k], res)
+        if bar is not None:
+            bar.update(len(res))
+
+    if todo:
+        tasks = [(k, values[chunks[k]]) for k in todo]
+        if scheduler is not None:
+            _run_dask(model, tasks, accuracy, steps, scheduler, finished, method)
+        elif lanes == 1:
+            for k, vals in tasks:
+                finished(k, _chunk(model, vals, accuracy, steps, method))
+        else:
+            _run_pool(model, tasks, accuracy, steps, lanes, finished, method)
+    return [r for k in range(len(chunks)) for r in done[k]]
+
+
+def _run_pool(model, tasks, accuracy, steps, workers, finished, method):
     import multiprocessing as mp
 
     ctx = mp.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init,
-                             initargs=(model,)) as pool:
-        futures = {pool.submit(_chunk_in_worker, values[s], accuracy, steps, method): k
-                   for k, s in enumerate(chunks)}
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init,
+                               initargs=(model,))
+    try:
+        futures = {pool.submit(_chunk_in_worker, vals, accuracy, steps, method): k
+                   for k, vals in tasks}
         for fut in as_completed(futures):
-            k = futures[fut]
-            results[k] = fut.result()
-            if bar is not None:
-                bar.update(chunks[k].stop - chunks[k].start)
-    return [r for part in results for r in part]
+            finished(futures[fut], fut.result())
+    except BaseException:
+        # interrupted or failed: do not wait for the queued chunks (saved blocks stay)
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown()
 
 
-def _run_dask(model, values, accuracy, steps, scheduler, bar, method=DEFAULT_METHOD):
+def _run_dask(model, tasks, accuracy, steps, scheduler, finished, method):
     try:
         from dask.distributed import Client
         from dask.distributed import as_completed as dask_completed
@@ -141,45 +179,12 @@ def _run_dask(model, values, accuracy, steps, scheduler, bar, method=DEFAULT_MET
                                "installed (pip install 'enginemount[dask]')") from exc
     client = scheduler if hasattr(scheduler, "submit") else Client(scheduler)
     try:
-        n_workers = max(1, len(client.scheduler_info().get("workers", {})))
-        chunks = _split(len(values), min(len(values), 8 * n_workers))
         remote = client.scatter(model, broadcast=True)
-        futures = [client.submit(_chunk, remote, values[s], accuracy, steps, method,
-                                 pure=False)
-                   for s in chunks]
-        index = {f.key: k for k, f in enumerate(futures)}
-        results: list = [None] * len(chunks)
+        futures = [client.submit(_chunk, remote, vals, accuracy, steps, method, pure=False)
+                   for _, vals in tasks]
+        index = {f.key: k for (k, _), f in zip(tasks, futures, strict=True)}
         for fut in dask_completed(futures):
-            k = index[fut.key]
-            results[k] = fut.result()
-            if bar is not None:
-                bar.update(chunks[k].stop - chunks[k].start)
+            finished(index[fut.key], fut.result())
     finally:
         if not hasattr(scheduler, "submit"):
             client.close()
-    return [r for part in results for r in part]
-
-
-def _run_resumable(model, values, accuracy, steps, workers, scheduler, bar, checkpoint,
-                   method=DEFAULT_METHOD):
-    """Blocks of points saved to ``checkpoint`` (a folder) as they finish; blocks already
-    there (same inputs, same model) are loaded instead of computed."""
-    from pathlib import Path
-
-    folder = Path(checkpoint)
-    folder.mkdir(parents=True, exist_ok=True)
-    blocks = _split(len(values), max(1, len(values) // 64))
-    out = []
-    for s in blocks:
-        block = values[s]
-        path = folder / f"{_key(block, accuracy, steps, model.coefficients, method)}.npz"
-        if path.exists():
-            res = _load(path)
-            if bar is not None:
-                bar.update(len(res))
-        else:
-            res = run_points(model, block, accuracy, steps, workers, scheduler, bar,
-                             method=method)
-            _save(path, res)
-        out.extend(res)
-    return out

@@ -1,11 +1,15 @@
 """Floquet multipliers of a :class:`~enginemount.system.PeriodicSystem`.
 
-The monodromy matrix ``X(T)`` is integrated by classical RK4 (:mod:`enginemount.rk4`).
-The number of steps is chosen for a requested accuracy on the multipliers by step
-doubling: the multipliers at ``N/2``, ``N`` and ``2N`` steps are matched one to one,
-the observed convergence ratio ``r = |b_N - b_N/2| / |b_2N - b_N|`` (16 for RK4 in the
-asymptotic range, 4 near a double multiplier) gives the Richardson estimate
-``|b_2N - b_N| / (r - 1)`` of the error of the reported ``b_2N``.
+The monodromy matrix ``X(T)`` is integrated by ``s``-stage Gauss-Legendre collocation
+(order ``2s``, :mod:`enginemount.gauss`; ``"gauss16"`` is the default) or by classical
+RK4 (:mod:`enginemount.rk4`, the paper's method and the reference). The number of steps
+is chosen for a requested accuracy on the multipliers by step doubling: the multipliers
+at three step counts ``N_c < N_m < N_f`` (ratio 2 for RK4, ``10^(3/order)`` for high
+orders) are matched one to one, and the observed convergence ratio
+``r = |b_m - b_c| / |b_f - b_m|`` (16 for RK4 in the asymptotic range, 4 near a double
+multiplier) gives the Richardson estimate ``|b_f - b_m| / (r - 1)`` of the error of the
+reported ``b_f``. For Gauss the ratio is trusted only in the asymptotic range
+(:func:`_asymptotic`), else the estimate is the plain difference.
 
 Every result also carries the Liouville residual
 ``|det X(T) - exp(integral of tr P over [0, T])|``.

@@ -165,7 +165,16 @@ def test_kernels_agree_on_engine():
 
 
 def test_sdof_chart_structure():
-    """eps = 0 is a constant oscillator; inside the first tongue (delta near 1) it is
-    unstable for eps > 0."""
+    """eps = 0 is a constant oscillator; inside the first tongue (delta just below 1) it
+    is unstable for eps > 0. delta = 1 itself is the tongue's edge: X(T) is a Jordan
+    block at -1, whose computed multipliers split by round-off alone (about 1e-8, the
+    square root of the error in X) - the conditioning part of the error estimate covers
+    that, so it is not called unstable (RK4 without it once said 'unstable', j - 1 = 6e-8)."""
     assert floquet(sdof_system(1.0, 0.0)).stable
-    assert floquet(sdof_system(1.0, 0.5)).stability == "unstable"
+    assert floquet(sdof_system(0.99, 0.5)).stability == "unstable"
+    assert floquet(sdof_system(0.99, 0.5)).instability_factor > 1.1
+    for method in ("gauss16", "rk4"):
+        edge = floquet(sdof_system(1.0, 0.5), method=method)
+        assert edge.stability == "marginally stable"
+        assert np.allclose(edge.multipliers, -1, atol=edge.error_estimate)
+        assert 1e-9 < edge.error_estimate < 1e-6

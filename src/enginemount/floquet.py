@@ -21,13 +21,14 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg
 from scipy.optimize import linear_sum_assignment
 
 from .gauss import monodromy_gauss, pade_error_constant
 from .rk4 import monodromy_rk4
 from .system import PeriodicSystem
 
-__all__ = ["FloquetResult", "floquet", "initial_steps", "sort_multipliers",
+__all__ = ["FloquetResult", "floquet", "initial_steps", "sort_multipliers", "conditioning_error",
            "match_multipliers", "MAX_STEPS", "parse_method", "DEFAULT_METHOD"]
 
 #: Integrator of :func:`floquet` unless told otherwise: Gauss-Legendre, order 16.
@@ -52,7 +53,9 @@ class FloquetResult:
     steps : int
         Integrator steps over one period used for ``monodromy``.
     error_estimate : float
-        Estimated absolute error of the multipliers (step doubling).
+        Estimated absolute error of the multipliers: the larger of the step-doubling
+        (truncation) estimate and :func:`conditioning_error` (round-off amplified by
+        the eigenvalue condition, which dominates next to a double multiplier).
     liouville_residual : float
         ``|det X(T) - exp(integral of tr P dt)|``.
     trace_integral : float
@@ -61,8 +64,9 @@ class FloquetResult:
     accuracy : float or None
         Requested accuracy, None when the steps were fixed.
     converged : bool
-        False when the automatic selection stopped at :data:`MAX_STEPS` before
-        reaching ``accuracy``.
+        False when the automatic selection stopped at :data:`MAX_STEPS` before its
+        truncation estimate reached ``accuracy`` (the conditioning part of
+        ``error_estimate`` does not fall with more steps and is not part of this test).
     method : str
         Integrator: ``"rk4"`` or ``"gauss<order>"``.
     """
@@ -300,11 +304,13 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
 def _asymptotic(ratio: float, d_prev: float, expected: float, b: np.ndarray) -> bool:
     """Trust an observed convergence ratio of a high-order method only in its asymptotic
     range: the coarser difference small against the multipliers (a saturated coarse level
-    bounds the ratio from above by chance), and the ratio at least ``expected^0.4`` (order
-    2s with some margin; a double multiplier converges at half the order, ``expected^0.5``).
-    Odd and even step counts can differ in error by a factor of 50 on strongly modulated
-    coefficients (the SDOF equation at eps = 0.93), which this guards against."""
-    return d_prev <= 1e-2 * (1.0 + float(np.abs(b).max())) and ratio >= expected ** 0.4
+    bounds the ratio from above by chance), and the ratio at least ``expected^0.7``
+    (order 2s with some margin; a double multiplier, which converges at half the order,
+    gets the plain difference). Odd and even step counts can differ in error by a factor
+    of 50 on strongly modulated coefficients (the SDOF equation at eps = 0.93 and 0.95),
+    which this guards against: with ``expected^0.4`` a ratio of 91 between 2, 4 and 7
+    steps passed and claimed 1e-7 for a true error of 4.6e-6."""
+    return d_prev <= 1e-2 * (1.0 + float(np.abs(b).max())) and ratio >= expected ** 0.7
 
 
 def _extrapolated(system, accuracy, level, max_steps) -> FloquetResult:
@@ -326,11 +332,32 @@ def _extrapolated(system, accuracy, level, max_steps) -> FloquetResult:
         X_m, b_prev = X_f, b
 
 
+def conditioning_error(X: np.ndarray, steps: int) -> float:
+    """Error of the multipliers that round-off alone leaves: ``max_i kappa_i ||E||``.
+
+    ``kappa_i = ||y_i|| ||x_i|| / |y_i^H x_i|`` is the condition number of eigenvalue
+    ``i`` (left and right eigenvectors) and ``||E|| = 4 u sqrt(steps) ||X||_F`` the
+    round-off accumulated in ``X`` over the step products (``u`` the unit round-off).
+    Near a double multiplier (a transition curve, a Jordan block) ``kappa`` grows like
+    ``||E||^(-1/2)`` and this tends to ``sqrt(||E||)``, about 1e-8 for ``||X|| ~ 1``: no
+    step count does better, and a step-doubling estimate does not see it.
+    """
+    if not np.isfinite(X).all():
+        return math.inf
+    w, vl, vr = scipy.linalg.eig(X, left=True, right=True)
+    num = np.linalg.norm(vl, axis=0) * np.linalg.norm(vr, axis=0)
+    den = np.abs(np.sum(vl.conj() * vr, axis=0))
+    kappa = np.where(den > 0, num / np.maximum(den, 1e-300), np.inf)
+    E = 4 * np.finfo(float).eps * math.sqrt(max(steps, 1)) * np.linalg.norm(X)
+    return float(min(np.max(kappa) * E, math.sqrt(E * max(1.0, np.abs(w).max()))))
+
+
 def _result(system, X, tr, b, steps, err, accuracy, converged,
             method="rk4") -> FloquetResult:
     with np.errstate(over="ignore", invalid="ignore"):
         det = float(np.linalg.det(X))
     liouville = abs(det - math.exp(tr)) if tr < 700 else math.inf
+    err = max(float(err), conditioning_error(X, steps))
     return FloquetResult(multipliers=sort_multipliers(b), monodromy=X, period=system.period,
                          steps=int(steps), error_estimate=float(err),
                          liouville_residual=float(liouville), trace_integral=float(tr),

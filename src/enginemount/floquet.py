@@ -65,8 +65,10 @@ class FloquetResult:
         Requested accuracy, None when the steps were fixed.
     converged : bool
         False when the automatic selection stopped at :data:`MAX_STEPS` before its
-        truncation estimate reached ``accuracy`` (the conditioning part of
-        ``error_estimate`` does not fall with more steps and is not part of this test).
+        truncation estimate reached ``accuracy``. Also True when the differences
+        between step counts fell to the round-off floor (:func:`conditioning_error`),
+        where more steps cannot help: ``error_estimate`` then exceeds ``accuracy`` and
+        says what is reachable.
     method : str
         Integrator: ``"rk4"`` or ``"gauss<order>"``.
     """
@@ -292,16 +294,21 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
         d = float(np.abs(match_multipliers(b_m, b_f) - b_m).max())
         top = (N / mid) ** order
         ratio = d_prev / d if d > 0 else top
-        if stages and not _asymptotic(ratio, d_prev, (mid / c_steps) ** order, b_f):
+        if stages and not _asymptotic(ratio, d_prev, (mid / c_steps) ** order, b_f,
+                                      c_steps):
             ratio = 2.0      # no extrapolation: the error is bounded by the difference
         err = d / (min(max(ratio, 2.0), top) - 1.0)
-        if err <= accuracy or grow(N) > max_steps:
-            return _result(system, X_f, tr_f, b_f, N, err, accuracy, err <= accuracy,
-                           method)
+        if err <= accuracy:
+            return _result(system, X_f, tr_f, b_f, N, err, accuracy, True, method)
+        # Differences down at the round-off floor: more steps cannot help.
+        floor = d <= 4.0 * conditioning_error(X_f, N)
+        if floor or grow(N) > max_steps:
+            return _result(system, X_f, tr_f, b_f, N, err, accuracy, floor, method)
         c_steps, mid, b_m, d_prev = mid, N, b_f, d
 
 
-def _asymptotic(ratio: float, d_prev: float, expected: float, b: np.ndarray) -> bool:
+def _asymptotic(ratio: float, d_prev: float, expected: float, b: np.ndarray,
+                coarse_steps: int) -> bool:
     """Trust an observed convergence ratio of a high-order method only in its asymptotic
     range: the coarser difference small against the multipliers (a saturated coarse level
     bounds the ratio from above by chance), and the ratio at least ``expected^0.7``
@@ -309,8 +316,11 @@ def _asymptotic(ratio: float, d_prev: float, expected: float, b: np.ndarray) -> 
     gets the plain difference). Odd and even step counts can differ in error by a factor
     of 50 on strongly modulated coefficients (the SDOF equation at eps = 0.93 and 0.95),
     which this guards against: with ``expected^0.4`` a ratio of 91 between 2, 4 and 7
-    steps passed and claimed 1e-7 for a true error of 4.6e-6."""
-    return d_prev <= 1e-2 * (1.0 + float(np.abs(b).max())) and ratio >= expected ** 0.7
+    steps passed and claimed 1e-7 for a true error of 4.6e-6. And the coarsest level has
+    at least 32 steps: below that even ratios near theory mislead (order 24 at 1, 2, 3
+    steps: ratio 2.9e5, claimed 1e-12, true 1e-8), while another level costs little."""
+    return (coarse_steps >= 32 and d_prev <= 1e-2 * (1.0 + float(np.abs(b).max()))
+            and ratio >= expected ** 0.7)
 
 
 def _extrapolated(system, accuracy, level, max_steps) -> FloquetResult:

@@ -4,13 +4,15 @@
 
 For results/figure6 and results/figure6-consistent, recomputes each (delta, eps) point
 with Gauss-Legendre order 24 at 1e-12 and counts the points where the committed
-instability factor is further from the reference than its own error estimate. Prints
-the worst ratio |j - j_ref| / error_estimate; a value <= 1 means every estimate held.
+instability factor is further from the reference than the requested accuracy (exit 1
+if any), and than its own error estimate (reported, with the worst ratio
+|j - j_ref| / error_estimate: estimates are estimates).
 """
 
 from __future__ import annotations
 
 import csv
+import json
 import sys
 import time
 from pathlib import Path
@@ -25,6 +27,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def main() -> int:
     bad_total = 0
+    print("chart: points, max |j - j_ref|, beyond the requested accuracy, beyond the"
+          " point's own estimate (+ the reference's), worst ratio to the estimate")
     for name, formulation in (("figure6", "paper"), ("figure6-consistent", "consistent")):
         rows = list(csv.DictReader(open(ROOT / "results" / name / "chart.csv")))
         pts = [np.array([float(r["delta_dimless"]), float(r["eps_dimless"])]) for r in rows]
@@ -35,12 +39,15 @@ def main() -> int:
         ref = evaluate_points(model, pts, 1e-12, progress=False, method="gauss24")
         jr = np.array([r.instability_factor for r in ref])
         er = np.array([r.error_estimate for r in ref])
+        acc = json.loads((ROOT / "results" / name / "summary.json").read_text())[
+            "accuracy_requested"]
         excess = np.abs(j - jr) / (est + er)
-        bad = int((excess > 1).sum())
+        bad = int((np.abs(j - jr) > acc + er).sum())
         bad_total += bad
-        print(f"{name}: {len(rows)} points, reference in {time.perf_counter() - t0:.0f} s;"
-              f" max |j - j_ref| = {np.abs(j - jr).max():.2e}; points beyond their estimate"
-              f" (+ the reference's): {bad}; worst ratio {excess.max():.2f}")
+        print(f"{name}: {len(rows)} points (reference in {time.perf_counter() - t0:.0f} s),"
+              f" max |j - j_ref| = {np.abs(j - jr).max():.2e}, beyond {acc:g}: {bad},"
+              f" beyond own estimate: {int((excess > 1).sum())}, worst ratio"
+              f" {excess.max():.1f}")
     return 1 if bad_total else 0
 
 

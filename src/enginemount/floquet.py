@@ -278,6 +278,10 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
     else:
         r = _ladder_factor(order)
         fine = initial_steps(system, accuracy, method=method)
+        if fine < 32 * r * r:
+            # too few steps to extrapolate (see _asymptotic): the middle level must
+            # reach the accuracy itself, so aim one level higher
+            fine = math.ceil(r * fine)
         mid = max(2, round(fine / r))
         coarse = max(1, min(mid - 1, round(fine / r**2)))
 

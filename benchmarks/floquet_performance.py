@@ -9,10 +9,10 @@
    and 2 cores and the speed-up (``--quick``: 40 x 40).
 3. Figure 7 set: 400 speeds x 3 asymmetries (paper formulation), multipliers to 1e-8,
    against the baseline a user would write: scipy solve_ivp (DOP853, rtol 1e-10,
-   atol 1e-12) on the 144-dimensional matrix ODE X' = P(t) X, one speed at a time.
-   Ours runs on the whole set (all cores). Both run on every 25th point (48 points,
-   one core each) for the like-for-like ratio, and there both are compared with a
-   reference (Gauss-Legendre order 24 at 1e-12) for their true errors.
+   atol 1e-12) on the 144-dimensional matrix ODE X' = P(t) X, one speed at a time, on
+   one core. Ours on the whole set on one core and on all cores; all three compared
+   with a reference (Gauss-Legendre order 24 at 1e-12) for their true errors. RK4, the
+   reference path, on every 25th point.
 """
 
 from __future__ import annotations
@@ -58,33 +58,42 @@ def figure7(quick: bool):
     zz = [8500.0, 6800.0, 5666.667]
     points = [model.values({"speed_hz": f, "engine.crankshaft.inertia.zz": z})
               for z in zz for f in speeds]
+    systems = [model.system(v) for v in points]
+    floquet(systems[1], 1e-8)                                  # warm caches
+    times, mult = {}, {}
     t0 = time.perf_counter()
     ours = evaluate_points(model, points, 1e-8, progress=False)
-    t_all = time.perf_counter() - t0
+    times["ours, all cores"] = time.perf_counter() - t0
+    mult["ours, all cores"] = [r.multipliers for r in ours]
+    per_point = {}
+    for label, fn in (("ours, 1 core", lambda s: floquet(s, 1e-8).multipliers),
+                      ("DOP853, 1 core", baseline)):
+        mult[label], per_point[label] = [], []
+        for s in systems:
+            t0 = time.perf_counter()
+            mult[label].append(fn(s))
+            per_point[label].append(time.perf_counter() - t0)
+        times[label] = float(np.sum(per_point[label]))
+    # the reference path, RK4, on every 25th point (it is as slow as DOP853)
     sample = list(range(0, len(points), 25))
-    systems = [model.system(points[k]) for k in sample]
-    floquet(systems[1], 1e-8)                                  # warm caches
-    timed = {}
-    for label, fn in (("DOP853", baseline),
-                      ("gauss16", lambda s: floquet(s, 1e-8).multipliers),
-                      ("rk4", lambda s: floquet(s, 1e-8, method="rk4").multipliers)):
-        t0 = time.perf_counter()
-        timed[label] = [fn(s) for s in systems]
-        timed[label + "_t"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    rk4 = [floquet(systems[k], 1e-8, method="rk4").multipliers for k in sample]
+    t_rk4 = time.perf_counter() - t0
+    t_dop_sample = float(sum(per_point["DOP853, 1 core"][k] for k in sample))
+    t0 = time.perf_counter()
     ref = [floquet(s, 1e-12, method="gauss24").multipliers for s in systems]
-    err = {k: max(_err(r, b) for r, b in zip(ref, timed[k], strict=True))
-           for k in ("DOP853", "gauss16", "rk4")}
-    tb = timed["DOP853_t"]
-    print(f"3. Figure 7 set: {len(points)} points ({speeds.size} speeds x 3), accuracy 1e-8")
-    print(f"   ours (Gauss-Legendre 16), all {os.cpu_count()} cores: {t_all:8.2f} s for all"
-          f" points ({len(points) / t_all:.0f} points/s)")
-    print(f"   sample of {len(sample)} points, one core each (includes the three 0.025 Hz"
-          f" points, the costliest for every method):")
-    for k in ("DOP853", "gauss16", "rk4"):
-        print(f"     {k:8s} {timed[k + '_t']:8.3f} s   speed-up vs DOP853 "
-              f"{tb / timed[k + '_t']:7.1f}x   true error {err[k]:.1e}")
-    print(f"   all cores against the one-speed-at-a-time baseline, per point: "
-          f"{(tb / len(sample)) / (t_all / len(points)):.0f}x (target 100x)")
+    t_ref = time.perf_counter() - t0
+    tb = times["DOP853, 1 core"]
+    print(f"3. Figure 7 set: {len(points)} points ({speeds.size} speeds x 3), accuracy 1e-8;"
+          f" true errors against Gauss-Legendre order 24 at 1e-12 ({t_ref:.0f} s)")
+    for label in ("DOP853, 1 core", "ours, 1 core", "ours, all cores"):
+        e = max(_err(r, b) for r, b in zip(ref, mult[label], strict=True))
+        print(f"   {label:16s} {times[label]:8.2f} s   speed-up vs DOP853 {tb / times[label]:7.1f}x"
+              f" (target 100x)   largest true error {e:.1e}")
+    e4 = max(_err(ref[k], b) for k, b in zip(sample, rk4, strict=True))
+    print(f"   RK4 (the reference path) on every 25th point, 1 core: {t_rk4:.2f} s against"
+          f" DOP853's {t_dop_sample:.2f} s on the same points ({t_dop_sample / t_rk4:.1f}x),"
+          f" largest true error {e4:.1e}")
     print(f"   our error estimates <= {max(r.error_estimate for r in ours):.1e};"
           f" steps per point {min(r.steps for r in ours)} to {max(r.steps for r in ours)}")
 

@@ -60,7 +60,8 @@ class FloquetResult:
         ``|det X(T) - exp(integral of tr P dt)|``.
     trace_integral : float
         Integral of ``tr P`` over one period by the quadrature of the integrator's own
-        nodes (Simpson for RK4, Gauss for Gauss-Legendre).
+        nodes (Simpson for RK4, Gauss for Gauss-Legendre; when the coarsest Gauss level
+        has at least 32 steps, on its nodes).
     accuracy : float or None
         Requested accuracy, None when the steps were fixed.
     converged : bool
@@ -250,9 +251,9 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
     if kernel != "numpy" and stages:
         raise ValueError(f"`kernel` {kernel!r} applies to method 'rk4' only")
 
-    def level(N):
+    def level(N, trace=True):
         if stages:
-            X, tr = monodromy_gauss(system, N, stages)
+            X, tr = monodromy_gauss(system, N, stages, trace=trace)
         else:
             X, tr = monodromy_rk4(system, N, kernel=kernel)
         return X, tr, _eig(X)
@@ -287,14 +288,17 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
 
         def grow(k):
             return max(k + 1, math.ceil(r * k))
-    # Three levels give the observed convergence ratio.
-    _, _, b_c = level(coarse)
+    # Three levels give the observed convergence ratio. With >= 32 Gauss steps (256
+    # nodes) on the coarsest level, its quadrature of the smooth tr P serves them all.
+    once = bool(stages) and coarse >= 32
+    _, tr_c, b_c = level(coarse)
     c_steps = coarse
-    _, _, b_m = level(mid)
+    _, _, b_m = level(mid, trace=not once)
     d_prev = float(np.abs(match_multipliers(b_m, b_c) - b_m).max())
     while True:
         N = grow(mid)
-        X_f, tr_f, b_f = level(N)
+        X_f, tr_f, b_f = level(N, trace=not once)
+        tr_f = tr_c if once else tr_f
         d = float(np.abs(match_multipliers(b_m, b_f) - b_m).max())
         top = (N / mid) ** order
         ratio = d_prev / d if d > 0 else top

@@ -92,7 +92,8 @@ def _check_mass(coef) -> None:
     check_mass(coef)
 
 
-def monodromy_gauss(system: PeriodicSystem, steps: int, stages: int = 8):
+def monodromy_gauss(system: PeriodicSystem, steps: int, stages: int = 8,
+                    trace: bool = True):
     """Monodromy ``X(T)`` (state ``[q; q']``) by ``stages``-stage Gauss-Legendre.
 
     Parameters
@@ -102,11 +103,14 @@ def monodromy_gauss(system: PeriodicSystem, steps: int, stages: int = 8):
         Equal steps over one period.
     stages : int
         Stages ``s``; the order is ``2s``.
+    trace : bool
+        Integrate ``tr P`` too (an ``M^-1`` per node, about 15 % of the work);
+        otherwise ``trace_integral`` is None.
 
     Returns
     -------
     X : ndarray, shape (2n, 2n)
-    trace_integral : float
+    trace_integral : float or None
         Gauss quadrature (same nodes) of ``tr P = -tr(M^-1 D)`` over the period, for
         Liouville's formula.
     """
@@ -150,6 +154,7 @@ def monodromy_gauss(system: PeriodicSystem, steps: int, stages: int = 8):
             check_mass(coef)   # names a non-finite coefficient, if that is the cause
             raise ModelError("Gauss-Legendre step matrices are not finite")
         X = ordered_product(Phi) @ X
-        trZ = np.einsum("kij,kji->k", np.linalg.inv(coef.M), coef.D).reshape(B, s)
-        trace_int -= h * float((trZ * b[None, :]).sum())
-    return X, trace_int
+        if trace:
+            trZ = np.einsum("kij,kji->k", np.linalg.inv(coef.M), coef.D).reshape(B, s)
+            trace_int -= h * float((trZ * b[None, :]).sum())
+    return X, (trace_int if trace else None)

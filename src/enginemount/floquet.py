@@ -291,10 +291,15 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
     # Three levels give the observed convergence ratio. With >= 32 Gauss steps (256
     # nodes) on the coarsest level, its quadrature of the smooth tr P serves them all.
     once = bool(stages) and coarse >= 32
-    _, tr_c, b_c = level(coarse)
     c_steps = coarse
-    _, _, b_m = level(mid, trace=not once)
-    d_prev = float(np.abs(match_multipliers(b_m, b_c) - b_m).max())
+    if stages and coarse < 32:
+        # The ratio would not be trusted (see _asymptotic): skip the coarsest level.
+        tr_c, d_prev = None, math.inf
+        _, _, b_m = level(mid)
+    else:
+        _, tr_c, b_c = level(coarse)
+        _, _, b_m = level(mid, trace=not once)
+        d_prev = float(np.abs(match_multipliers(b_m, b_c) - b_m).max())
     while True:
         N = grow(mid)
         X_f, tr_f, b_f = level(N, trace=not once)

@@ -75,23 +75,6 @@ def pade_error_constant(stages: int) -> float:
     return math.factorial(s) ** 2 / (math.factorial(2 * s) * math.factorial(2 * s + 1))
 
 
-def _check_mass(coef) -> None:
-    """Cheap certificate that every sampled ``M`` is symmetric positive definite (one
-    batched Cholesky); anything else goes to :func:`check_mass` for its verdict."""
-    M = coef.M
-    scale = np.abs(M).max()
-    if np.isfinite(scale) and np.abs(M - M.swapaxes(1, 2)).max() <= 1e-12 * scale:
-        try:
-            L = np.linalg.cholesky(M)
-        except np.linalg.LinAlgError:
-            L = None
-        if L is not None:
-            d = np.abs(np.diagonal(L, axis1=1, axis2=2))
-            if np.isfinite(d).all() and d.min() ** 2 > 1e-12 * d.max() ** 2:
-                return
-    check_mass(coef)
-
-
 def monodromy_gauss(system: PeriodicSystem, steps: int, stages: int = 8,
                     trace: bool = True):
     """Monodromy ``X(T)`` (state ``[q; q']``) by ``stages``-stage Gauss-Legendre.
@@ -132,7 +115,7 @@ def monodromy_gauss(system: PeriodicSystem, steps: int, stages: int = 8,
         k = np.arange(start, min(start + chunk, steps))
         B = k.size
         coef = system.evaluate(((k[:, None] + c[None, :]) * h).ravel())
-        _check_mass(coef)
+        check_mass(coef)
         M, D, K = (a.reshape(B, s, n, n) for a in (coef.M, coef.D, coef.K))
         # G[b, i, p, k, q] = h A_ik D_i[p, q] + h^2 (A^2)_ik K_i[p, q] (+ M_i on i = k)
         G = np.matmul(CC, np.stack([D, K], axis=-2))

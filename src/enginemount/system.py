@@ -288,10 +288,12 @@ def check_mass(c: Coefficients, rtol: float = 1e-12) -> None:
     """Raise :class:`ModelError` if ``M(t)`` is singular or not finite at a sample."""
     for key in ("M", "D", "K", "F"):
         arr = getattr(c, key)
-        bad = ~np.isfinite(arr).reshape(arr.shape[0], -1).all(axis=1)
-        if bad.any():
+        if not np.isfinite(arr).all():     # locate only on failure: this runs per chunk
+            bad = ~np.isfinite(arr).reshape(arr.shape[0], -1).all(axis=1)
             raise ModelError(f"{key}(t) is not finite at t = {c.t[np.argmax(bad)]:.6g} s")
-    if np.allclose(c.M, c.M.transpose(0, 2, 1), rtol=1e-12, atol=0):
+    Mt = c.M.transpose(0, 2, 1)
+    # np.allclose(M, Mt, rtol=1e-12, atol=0) for finite arrays, without its overhead
+    if (np.abs(c.M - Mt) <= 1e-12 * np.abs(Mt)).all():
         # Symmetric: one batched Cholesky factorisation settles positive definiteness.
         try:
             L = np.linalg.cholesky(c.M)

@@ -22,9 +22,9 @@ import sys
 import time
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from enginemount import floquet
+from enginemount.adaptive import monodromy_adaptive
 from enginemount.analyses import chart, evaluate_points
 from enginemount.engine import table1_plant
 from enginemount.floquet import match_multipliers
@@ -36,14 +36,8 @@ ALLOW = frozenset({"engine.crankshaft"})
 
 
 def baseline(system):
-    n2 = 2 * system.n
-
-    def rhs(t, x):
-        return (system.state_matrix([t])[0] @ x.reshape(n2, n2)).ravel()
-
-    sol = solve_ivp(rhs, (0, system.period), np.eye(n2).ravel(), method="DOP853",
-                    rtol=1e-10, atol=1e-12)
-    return np.linalg.eigvals(sol.y[:, -1].reshape(n2, n2))
+    """The user's baseline: DOP853 at rtol 1e-10, atol 1e-12, multipliers."""
+    return np.linalg.eigvals(monodromy_adaptive(system, rtol=1e-10, atol=1e-12))
 
 
 def _err(ref, b):

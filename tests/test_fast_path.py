@@ -3,23 +3,16 @@ path and against high-accuracy adaptive integration of the matrix ODE."""
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
 from enginemount import floquet
+from enginemount.adaptive import monodromy_adaptive
 from enginemount.engine import table1_plant
 from enginemount.floquet import DEFAULT_METHOD, match_multipliers
 from enginemount.models import ConsistentFormulation, PaperFormulation, build_model
 
 
 def _dop853(system, rtol=1e-12):
-    n2 = 2 * system.n
-
-    def rhs(t, x):
-        return (system.state_matrix([t])[0] @ x.reshape(n2, n2)).ravel()
-
-    sol = solve_ivp(rhs, (0, system.period), np.eye(n2).ravel(), method="DOP853",
-                    rtol=rtol, atol=1e-14)
-    return np.linalg.eigvals(sol.y[:, -1].reshape(n2, n2))
+    return np.linalg.eigvals(monodromy_adaptive(system, rtol=rtol, atol=1e-14))
 
 
 def _err(ref, b):

@@ -4,11 +4,11 @@ an adaptive integrator, and the structure of Hamiltonian systems."""
 import casadi as ca
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 from scipy.special import mathieu_a, mathieu_b
 
 from enginemount import ModelError, PeriodicSystem, floquet
+from enginemount.adaptive import monodromy_adaptive
 from enginemount.rk4 import monodromy_rk4
 
 
@@ -104,15 +104,7 @@ def test_liouville_time_varying_damping():
 
 
 def _reference_monodromy(system, rtol=1e-12):
-    n = system.n
-
-    def rhs(t, x):
-        P = system.state_matrix([t])[0]
-        return (P @ x.reshape(2 * n, 2 * n)).ravel()
-
-    sol = solve_ivp(rhs, (0, system.period), np.eye(2 * n).ravel(), method="DOP853",
-                    rtol=rtol, atol=1e-13)
-    return sol.y[:, -1].reshape(2 * n, 2 * n)
+    return monodromy_adaptive(system, rtol=rtol, atol=1e-13)
 
 
 def test_rk4_is_fourth_order():

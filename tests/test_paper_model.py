@@ -3,9 +3,9 @@
 import casadi as ca
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
 from enginemount import floquet
+from enginemount.adaptive import monodromy_adaptive
 from enginemount.engine import (
     Crankshaft,
     Damping3,
@@ -146,13 +146,7 @@ def test_rk4_monodromy_matches_adaptive_integrator():
     s = model.system()
     r = floquet(s, accuracy=1e-9)
 
-    def rhs(t, x):
-        return (s.state_matrix([t])[0] @ x.reshape(12, 12)).ravel()
-
-    sol = solve_ivp(rhs, (0, s.period), np.eye(12).ravel(), method="DOP853", rtol=1e-12,
-                    atol=1e-14)
-    X = sol.y[:, -1].reshape(12, 12)
-    b = np.linalg.eigvals(X)
+    b = np.linalg.eigvals(monodromy_adaptive(s, rtol=1e-12, atol=1e-14))
     err = max(np.min(np.abs(r.multipliers - bi)) for bi in b)
     assert err < 1e-8
 

@@ -314,9 +314,10 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
         if err <= accuracy:
             return _result(system, X_f, tr_f, b_f, N, err, accuracy, True, method)
         # Differences down at the round-off floor: more steps cannot help.
-        floor = d <= 4.0 * conditioning_error(X_f, N)
+        cond = conditioning_error(X_f, N)
+        floor = d <= 4.0 * cond
         if floor or grow(N) > max_steps:
-            return _result(system, X_f, tr_f, b_f, N, err, accuracy, floor, method)
+            return _result(system, X_f, tr_f, b_f, N, err, accuracy, floor, method, cond)
         c_steps, mid, b_m, d_prev = mid, N, b_f, d
 
 
@@ -376,11 +377,11 @@ def conditioning_error(X: np.ndarray, steps: int) -> float:
 
 
 def _result(system, X, tr, b, steps, err, accuracy, converged,
-            method="rk4") -> FloquetResult:
+            method="rk4", cond=None) -> FloquetResult:
     with np.errstate(over="ignore", invalid="ignore"):
         det = float(np.linalg.det(X))
     liouville = abs(det - math.exp(tr)) if tr < 700 else math.inf
-    err = max(float(err), conditioning_error(X, steps))
+    err = max(float(err), conditioning_error(X, steps) if cond is None else cond)
     return FloquetResult(multipliers=sort_multipliers(b), monodromy=X, period=system.period,
                          steps=int(steps), error_estimate=float(err),
                          liouville_residual=float(liouville), trace_integral=float(tr),

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import casadi as ca
 
-__all__ = ["compiled", "cache_dir"]
+__all__ = ["compiled", "cache_dir", "build_library"]
 
 _LOG = logging.getLogger(__name__)
 # No FMA contraction: the compiled twin rounds like the virtual machine (results do not
@@ -39,12 +39,55 @@ def cache_dir() -> Path:
     return Path(env) if env else Path.home() / ".cache" / "enginemount"
 
 
-def compiled(fun: ca.Function) -> ca.Function | None:
-    """A compiled twin of ``fun``, or None (see the module docstring)."""
+def _machine() -> str:
+    """CPU identification for the cache key of ``-march=native`` builds."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith(("flags", "Features")):
+                return platform.machine() + hashlib.sha256(line.encode()).hexdigest()[:12]
+    except OSError:
+        pass
+    return platform.machine() + platform.processor()
+
+
+def build_library(name: str, source: str, flags: tuple[str, ...] = _FLAGS) -> Path | None:
+    """Compile C ``source`` into a shared library in :func:`cache_dir`, once.
+
+    The file name is keyed by the source, compiler, flags and machine (CPU features when
+    the flags say ``-march=native``). Returns its path, or None when compiling is
+    switched off (``ENGINEMOUNT_COMPILE=0``), there is no compiler, or it fails.
+    """
     if os.environ.get("ENGINEMOUNT_COMPILE", "1") == "0":
         return None
     cc = os.environ.get("CC", "gcc")
     if shutil.which(cc) is None:
+        return None
+    machine = _machine() if "-march=native" in flags else platform.machine()
+    key = hashlib.sha256("\0".join((source, cc, *flags, machine,
+                                    ca.__version__)).encode()).hexdigest()[:20]
+    folder = cache_dir()
+    lib = folder / f"{name}_{key}.so"
+    if lib.exists():
+        return lib
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(dir=folder) as tmp:
+            src = Path(tmp) / f"{name}.c"
+            src.write_text(source)
+            out = Path(tmp) / lib.name
+            subprocess.run([cc, *flags, str(src), "-o", str(out)], check=True,
+                           capture_output=True, timeout=300)
+            os.replace(out, lib)          # atomic: concurrent workers are safe
+    except (OSError, subprocess.SubprocessError) as exc:
+        _LOG.debug("compiling %s failed: %s", name, exc)
+        return None
+    return lib
+
+
+def compiled(fun: ca.Function) -> ca.Function | None:
+    """A compiled twin of ``fun``, or None (see the module docstring)."""
+    if os.environ.get("ENGINEMOUNT_COMPILE", "1") == "0" or \
+            shutil.which(os.environ.get("CC", "gcc")) is None:
         return None
     name = fun.name()
     try:
@@ -54,25 +97,15 @@ def compiled(fun: ca.Function) -> ca.Function | None:
     except RuntimeError as exc:       # a Function CasADi cannot generate code for
         _LOG.debug("no code generation for %s: %s", name, exc)
         return None
-    key = hashlib.sha256("\0".join((source, cc, *_FLAGS, platform.machine(),
-                                    ca.__version__)).encode()).hexdigest()[:20]
-    if key in _LOADED:
-        return _LOADED[key]
-    folder = cache_dir()
-    lib = folder / f"{name}_{key}.so"
-    try:
-        if not lib.exists():
-            folder.mkdir(parents=True, exist_ok=True)
-            with tempfile.TemporaryDirectory(dir=folder) as tmp:
-                src = Path(tmp) / f"{name}.c"
-                src.write_text(source)
-                out = Path(tmp) / lib.name
-                subprocess.run([cc, *_FLAGS, str(src), "-o", str(out)], check=True,
-                               capture_output=True, timeout=300)
-                os.replace(out, lib)          # atomic: concurrent workers are safe
-        twin = ca.external(name, str(lib))
-    except (OSError, subprocess.SubprocessError, RuntimeError) as exc:
-        _LOG.debug("compiling %s failed: %s", name, exc)
+    if source in _LOADED:
+        return _LOADED[source]
+    lib = build_library(name, source)
+    if lib is None:
         return None
-    _LOADED[key] = twin
+    try:
+        twin = ca.external(name, str(lib))
+    except RuntimeError as exc:
+        _LOG.debug("loading %s failed: %s", lib, exc)
+        return None
+    _LOADED[source] = twin
     return twin

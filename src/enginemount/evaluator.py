@@ -56,7 +56,10 @@ class CoefficientSampler:
         self.packed = ca.Function("packed", [t, p], [ca.vertcat(*packed) if packed
                                                      else sym(0, 1)])
         self.constant_keys = tuple(k for k, _ in constant)
-        self.constant = ca.Function("constant", [p], [o for _, o in constant])
+        # one flat row [M, D, K, F] (row-major matrices: vec of the transpose)
+        self.constant = ca.Function("constant", [p], [ca.vertcat(*(ca.vec(o.T)
+                                                                  for _, o in constant))])
+        self._constant_maps: dict[int, ca.Function] = {}
         self._maps: dict[int, tuple] = {}
         self._fun: ca.Function | None = None
 
@@ -71,12 +74,12 @@ class CoefficientSampler:
 
     @staticmethod
     def bucket(m: int) -> int:
-        """Size of the mapped Function used for ``m`` samples: a power of two from 64 to
+        """Size of the mapped Function used for ``m`` samples: a power of two from 16 to
         1024, then a multiple of 1024. Padding wastes at most half of a small call but
         keeps the number of mapped Functions (each costs milliseconds to build) small:
         a sweep visits many step counts."""
         if m <= 1024:
-            return max(64, 1 << (m - 1).bit_length())
+            return max(16, 1 << (m - 1).bit_length())
         return -(-m // 1024) * 1024
 
     def _evaluator(self, m: int):
@@ -97,22 +100,103 @@ class CoefficientSampler:
             self._maps[m] = entry
         return entry
 
-    def constants(self, p: np.ndarray) -> dict[str, np.ndarray]:
-        """Time-independent outputs at ``p``."""
-        if not self.constant_keys:
-            return {}
-        vals = self.constant(p)
-        vals = vals if isinstance(vals, (list, tuple)) else [vals]
-        return {k: np.asarray(v, dtype=float) for k, v in zip(self.constant_keys, vals,
-                                                              strict=True)}
+    def _evaluator_many(self, m: int):
+        """Mapped Function of size ``m`` with a parameter vector per sample."""
+        key = -m
+        entry = self._maps.get(key)
+        if entry is None:
+            f = self.function.map(m, [False, False], [False])
+            buf, run = f.buffer()
+            t = np.zeros(m)
+            p = np.zeros(m * self.packed.size1_in(1))
+            out = np.zeros(self.n_packed * m)
+            buf.set_arg(0, memoryview(t))
+            buf.set_arg(1, memoryview(p))
+            buf.set_res(0, memoryview(out))
+            if len(self._maps) > 32:
+                self._maps.clear()
+            entry = (f, buf, run, t, p, out)
+            self._maps[key] = entry
+        return entry
 
-    def sample(self, t: np.ndarray, p: np.ndarray, constants: dict | None = None):
-        """``M, D, K`` (m, n, n) and ``F`` (m, n) at the times ``t``."""
-        m, n = t.size, self.n
+    def sample_flat_many(self, t: np.ndarray, P: np.ndarray,
+                         constants: np.ndarray) -> np.ndarray:
+        """Like :meth:`sample_flat` with a parameter vector per sample.
+
+        ``t`` (m,), ``P`` (m, n_p) and ``constants`` (m, 3 n^2 + n): the rows of
+        :meth:`constants` for each sample's parameters, which are overwritten and
+        returned (pass a fresh array). Sample by sample the same arithmetic as
+        :meth:`sample_flat` (the same compiled or VM Function).
+        """
+        m = t.size
+        out = np.ascontiguousarray(constants, dtype=float)
+        if self.varying and m:
+            n_p = self.packed.size1_in(1)
+            for lo in range(0, m, 1024):
+                hi = min(m, lo + 1024)
+                size = self.bucket(hi - lo)
+                _, _, run, tb, pb, ob = self._evaluator_many(size)
+                tb[:hi - lo] = t[lo:hi]
+                tb[hi - lo:] = t[hi - 1]
+                pv = pb.reshape(size, n_p)
+                pv[:hi - lo] = P[lo:hi]
+                pv[hi - lo:] = P[hi - 1]
+                run()
+                out[lo:hi, self.positions] = ob.reshape(size, self.n_packed)[:hi - lo]
+        return out
+
+    def constants(self, p: np.ndarray) -> np.ndarray:
+        """Time-independent parts at ``p``: one flat row ``[M, D, K, F]`` of width
+        ``3 n^2 + n`` (zero where an entry moves with ``t``)."""
+        return np.asarray(self.constant(p), dtype=float).ravel()
+
+    def constants_many(self, P: np.ndarray) -> np.ndarray:
+        """:meth:`constants` for each row of ``P`` (G, n_p): shape (G, 3 n^2 + n), one
+        mapped call (the same arithmetic per row)."""
+        P = np.atleast_2d(np.asarray(P, dtype=float))
+        G = P.shape[0]
+        size = self.bucket(G)
+        f = self._constant_maps.get(size)
+        if f is None:
+            f = self._constant_maps[size] = self.constant.map(size)
+        Pp = np.empty((size, P.shape[1]))
+        Pp[:G] = P
+        Pp[G:] = P[-1]
+        return np.asarray(f(Pp.T), dtype=float).T[:G].copy()
+
+    @property
+    def positions(self) -> np.ndarray:
+        """Flat positions of the packed entries in the ``[M, D, K, F]`` row."""
+        pos = getattr(self, "_positions", None)
+        if pos is None:
+            n, parts = self.n, []
+            for key, rows, cols, _, _ in self.varying:
+                off = _KEYS.index(key) * n * n
+                parts.append(off + (rows if key == "F" else rows * n + cols))
+            pos = np.concatenate(parts) if parts else np.zeros(0, dtype=int)
+            self._positions = pos
+        return pos
+
+    def sample(self, t: np.ndarray, p: np.ndarray, constants: np.ndarray | None = None):
+        """``M, D, K`` (m, n, n) and ``F`` (m, n) at the times ``t``: views of one
+        C-contiguous buffer of shape ``(m, 3 n^2 + n)``, rows ``[M, D, K, F]``
+        flattened (:meth:`split` makes the views)."""
+        return self.split(self.sample_flat(t, p, constants))
+
+    def split(self, out: np.ndarray):
+        """Views ``M, D, K, F`` of a buffer from :meth:`sample_flat`."""
+        m, n = out.shape[0], self.n
+        nn = n * n
+        return (out[:, :nn].reshape(m, n, n), out[:, nn:2 * nn].reshape(m, n, n),
+                out[:, 2 * nn:3 * nn].reshape(m, n, n), out[:, 3 * nn:])
+
+    def sample_flat(self, t: np.ndarray, p: np.ndarray,
+                    constants: np.ndarray | None = None) -> np.ndarray:
+        """The buffer of :meth:`sample`, shape ``(m, 3 n^2 + n)``."""
+        m = t.size
         const = self.constants(p) if constants is None else constants
-        out = {key: np.repeat(value.reshape((1,) + value.shape), m, axis=0)
-               for key, value in const.items()}
-        out["F"] = out["F"].reshape(m, n)
+        out = np.empty((m, const.size))
+        out[:] = const
         if self.varying:
             size = self.bucket(m)
             _, _, run, tb, pb, ob = self._evaluator(size)
@@ -120,13 +204,8 @@ class CoefficientSampler:
             tb[m:] = t[-1]
             pb[:] = p
             run()
-            V = ob.reshape(size, self.n_packed)[:m]
-            for key, rows, cols, off, k in self.varying:
-                if key == "F":
-                    out[key][:, rows] += V[:, off:off + k]
-                else:
-                    out[key][:, rows, cols] += V[:, off:off + k]
-        return out["M"], out["D"], out["K"], out["F"]
+            out[:, self.positions] = ob.reshape(size, self.n_packed)[:m]
+        return out
 
 
 _CACHE: dict[int, CoefficientSampler] = {}

@@ -1,8 +1,10 @@
 """Running many independent Floquet points: serially, on all local cores, or on a Dask
-cluster. Points are grouped into chunks; each chunk is computed by the same function,
-so results are identical whatever the executor (tested). One pool of processes (or one
-Dask client) serves a whole run, checkpointed or not: starting a spawned worker costs
-about a second (importing CasADi), so a pool per block of points would dominate.
+cluster. Points are grouped into chunks; each chunk is computed by the same function
+(:func:`~enginemount.floquet.floquet_many`, batched), and a point's result does not
+depend on the chunk it is in, so results are identical whatever the executor (tested).
+One pool of processes (or one Dask client) serves a whole run, checkpointed or not:
+starting a spawned worker costs about a second (importing CasADi), so a pool per block
+of points would dominate.
 
 The model travels to the workers once (process initialiser, or scattered on Dask);
 chunks finish in any order and are put back in order.
@@ -16,7 +18,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 
 import numpy as np
 
-from .floquet import DEFAULT_METHOD, floquet
+from .floquet import DEFAULT_METHOD, floquet, floquet_many
 
 __all__ = ["run_points", "default_workers"]
 
@@ -37,8 +39,11 @@ def _init(model):
 
 
 def _chunk(model, values, accuracy, steps, method=DEFAULT_METHOD):
-    return [floquet(model.system(v), accuracy=accuracy, steps=steps, method=method)
-            for v in values]
+    systems = [model.system(v) for v in values]
+    if steps is None:
+        # batched: a point's result does not depend on the others in its chunk
+        return floquet_many(systems, accuracy, method=method)
+    return [floquet(s, accuracy=accuracy, steps=steps, method=method) for s in systems]
 
 
 def _chunk_in_worker(values, accuracy, steps, method=DEFAULT_METHOD):
@@ -113,9 +118,10 @@ def run_points(model, values: Sequence[np.ndarray], accuracy: float, steps: int 
     else:
         lanes = None
     if checkpoint is None:
-        # serial: one point per chunk (progress per point); processes: 8 chunks each;
-        # Dask: up to 256 tasks, which its scheduler balances over any cluster size
-        chunks = _split(n, n if lanes == 1 else min(n, 8 * lanes if lanes else 256))
+        # serial: chunks of about 16 points (batched, progress per chunk); processes: 8
+        # chunks each; Dask: up to 256 tasks, which its scheduler balances over any
+        # cluster size
+        chunks = _split(n, -(-n // 16) if lanes == 1 else min(n, 8 * lanes if lanes else 256))
         done: dict[int, list] = {}
         paths = None
     else:

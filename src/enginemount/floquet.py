@@ -21,15 +21,18 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 from scipy.optimize import linear_sum_assignment
 
-from .gauss import monodromy_gauss, pade_error_constant
+from .errors import ModelError
+from .gauss import monodromy_gauss_many, pade_error_constant
+from .gauss_native import trace_kernel
 from .rk4 import monodromy_rk4
-from .system import PeriodicSystem
+from .system import PeriodicSystem, check_mass, sample_many, split_flat, state_matrices
 
 __all__ = ["FloquetResult", "floquet", "initial_steps", "sort_multipliers", "conditioning_error",
-           "match_multipliers", "MAX_STEPS", "parse_method", "DEFAULT_METHOD"]
+           "match_multipliers", "MAX_STEPS", "parse_method", "DEFAULT_METHOD",
+           "periodic_trace_integral", "periodic_trace_integrals", "floquet_many",
+           "initial_steps_many"]
 
 #: Integrator of :func:`floquet` unless told otherwise: Gauss-Legendre, order 16.
 DEFAULT_METHOD = "gauss16"
@@ -59,9 +62,9 @@ class FloquetResult:
     liouville_residual : float
         ``|det X(T) - exp(integral of tr P dt)|``.
     trace_integral : float
-        Integral of ``tr P`` over one period by the quadrature of the integrator's own
-        nodes (Simpson for RK4, Gauss for Gauss-Legendre; when the coarsest Gauss level
-        has at least 32 steps, on its nodes).
+        Integral of ``tr P`` over one period: Simpson's rule on the RK4 nodes, or for
+        Gauss-Legendre the converged periodic trapezoidal rule
+        (:func:`periodic_trace_integral`).
     accuracy : float or None
         Requested accuracy, None when the steps were fixed.
     converged : bool
@@ -156,10 +159,18 @@ def parse_method(method: str) -> int:
                      f"to 40 (e.g. 'gauss16'), got {method!r}")
 
 
-def _spectral_radius(system: PeriodicSystem, samples: int) -> float:
-    t = np.linspace(0.0, system.period, samples, endpoint=False)
-    rho = float(np.abs(np.linalg.eigvals(system.state_matrix(t))).max())
-    return max(rho, 1e-12 / system.period)
+def _spectral_radii(systems, samples: int) -> np.ndarray:
+    """Largest ``|eigenvalue|`` of ``P(t)`` over ``samples`` equispaced times, per system."""
+    systems = list(systems)
+    n = systems[0].n
+    t = [np.linspace(0.0, sy.period, samples, endpoint=False) for sy in systems]
+    flat, which = sample_many(systems, t)
+    c = split_flat(flat, n, np.concatenate(t))
+    check_mass(c)            # these samples too: equispaced times may hit a singular M
+    P = state_matrices(c)
+    rho = np.abs(np.linalg.eigvals(P)).max(axis=1)
+    rho = np.maximum.reduceat(rho, np.searchsorted(which, np.arange(len(systems))))
+    return np.maximum(rho, 1e-12 / np.array([sy.period for sy in systems]))
 
 
 def initial_steps(system: PeriodicSystem, accuracy: float, samples: int = 32,
@@ -172,15 +183,26 @@ def initial_steps(system: PeriodicSystem, accuracy: float, samples: int = 32,
     The step doubling that follows corrects the guess (the time variation of the
     coefficients, which this ignores, can need more steps at high speeds).
     """
+    return int(initial_steps_many([system], accuracy, samples, method)[0])
+
+
+def initial_steps_many(systems, accuracy: float, samples: int = 32,
+                       method: str = "rk4") -> np.ndarray:
+    """:func:`initial_steps` of several systems (batched sampling and eigenvalues);
+    Gauss-Legendre samples ``P`` at 4 times, RK4 at ``samples``."""
     stages = parse_method(method)
-    rhoT = _spectral_radius(system, samples if stages == 0 else min(samples, 4)) \
-        * system.period
-    if stages == 0:
-        hrho = min(0.5, (120.0 * accuracy / max(rhoT, 1e-300)) ** 0.25)
-    else:
-        c = pade_error_constant(stages)
-        hrho = min(3.0, (0.25 * accuracy / (c * max(rhoT, 1e-300))) ** (1.0 / (2 * stages)))
-    return int(min(MAX_STEPS, max(8 if stages == 0 else 3, math.ceil(rhoT / hrho))))
+    systems = list(systems)
+    rhoT = _spectral_radii(systems, samples if stages == 0 else min(samples, 4)) \
+        * np.array([sy.period for sy in systems])
+    out = []
+    for x in rhoT:
+        if stages == 0:
+            hrho = min(0.5, (120.0 * accuracy / max(x, 1e-300)) ** 0.25)
+        else:
+            c = pade_error_constant(stages)
+            hrho = min(3.0, (0.25 * accuracy / (c * max(x, 1e-300))) ** (1.0 / (2 * stages)))
+        out.append(int(min(MAX_STEPS, max(8 if stages == 0 else 3, math.ceil(x / hrho)))))
+    return np.array(out, dtype=int)
 
 
 def _ladder_factor(order: int) -> float:
@@ -251,9 +273,10 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
     if kernel != "numpy" and stages:
         raise ValueError(f"`kernel` {kernel!r} applies to method 'rk4' only")
 
-    def level(N, trace=True):
+    def level(N):
         if stages:
-            X, tr = monodromy_gauss(system, N, stages, trace=trace)
+            # the trace integral comes from periodic_trace_integral
+            X, tr = monodromy_gauss_many([system], [N], stages)[0], None
         else:
             X, tr = monodromy_rk4(system, N, kernel=kernel)
         return X, tr, _eig(X)
@@ -266,59 +289,186 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
         _, _, b2 = level(2 * steps)
         r = 2.0 ** order
         err = float(np.abs(match_multipliers(b, b2) - b).max()) * r / (r - 1)
+        if stages:
+            tr = periodic_trace_integral(system)
         return _result(system, X, tr, b, steps, err, None, True, method)
 
     if extrapolate:
         return _extrapolated(system, accuracy, level, max_steps)
+    if stages:
+        return floquet_many([system], accuracy, method=method, max_steps=max_steps)[0]
+    mid = max(2, initial_steps(system, accuracy) // 2)
+    coarse = mid // 2 if mid >= 4 else mid
+    _, _, b_c = level(coarse)
+    _, _, b_m = level(mid)
+    d_prev = float(np.abs(match_multipliers(b_m, b_c) - b_m).max())
+    while True:
+        N = 2 * mid
+        X_f, tr_f, b_f = level(N)
+        d = float(np.abs(match_multipliers(b_m, b_f) - b_m).max())
+        top = 2.0 ** order
+        ratio = d_prev / d if d > 0 else top
+        err = d / (min(max(ratio, 2.0), top) - 1.0)
+        cond = conditioning_error(X_f, N)
+        # Differences down at the round-off floor: more steps cannot help.
+        floor = err > accuracy and d <= 4.0 * cond
+        if err <= accuracy or floor or 2 * N > max_steps:
+            return _result(system, X_f, tr_f, b_f, N, err, accuracy,
+                           err <= accuracy or floor, method, cond)
+        mid, b_m, d_prev = N, b_f, d
+
+
+def floquet_many(systems, accuracy: float = 1e-8, method: str = DEFAULT_METHOD,
+                 max_steps: int = MAX_STEPS) -> list[FloquetResult]:
+    """:func:`floquet` (automatic steps) for many systems at once.
+
+    For Gauss-Legendre, every point runs its own step ladder (:func:`_gauss_ladder`),
+    and the levels that all points need next are integrated together
+    (:func:`~enginemount.gauss.monodromy_gauss_many`) and their eigenvalues computed
+    in one batched call: the per-call overhead that dominates a fast point is paid once
+    per round instead of once per point. Each point's result does not depend on the
+    other points (tested), and ``floquet(s)`` is ``floquet_many([s])[0]``. RK4: one
+    :func:`floquet` call per system.
+    """
+    systems = list(systems)
+    if not (np.isfinite(accuracy) and accuracy > 0):
+        raise ValueError(f"`accuracy` must be > 0, got {accuracy}")
+    stages = parse_method(method)
     if stages == 0:
-        mid = max(2, initial_steps(system, accuracy) // 2)
-        coarse = mid // 2 if mid >= 4 else mid
+        return [floquet(sy, accuracy, method=method, max_steps=max_steps) for sy in systems]
+    if len(systems) > 1:
+        try:
+            return _many(systems, accuracy, stages, method, max_steps)
+        except ModelError:
+            pass       # find the failing point and raise its own message, below
+        return [_many([sy], accuracy, stages, method, max_steps)[0] for sy in systems]
+    return _many(systems, accuracy, stages, method, max_steps)
 
-        def grow(k):
-            return 2 * k
-    else:
-        r = _ladder_factor(order)
-        fine = initial_steps(system, accuracy, method=method)
-        if fine < 32 * r * r:
-            # too few steps to extrapolate (see _asymptotic): the middle level must
-            # reach the accuracy itself, so aim one level higher
-            fine = math.ceil(r * fine)
-        mid = max(2, round(fine / r))
-        coarse = max(1, min(mid - 1, round(fine / r**2)))
 
-        def grow(k):
-            return max(k + 1, math.ceil(r * k))
-    # Three levels give the observed convergence ratio. With >= 32 Gauss steps (256
-    # nodes) on the coarsest level, its quadrature of the smooth tr P serves them all.
-    once = bool(stages) and coarse >= 32
+def _many(systems, accuracy, stages, method, max_steps):
+    fine = initial_steps_many(systems, accuracy, method=method)
+    ladders = [_gauss_ladder(sy, accuracy, stages, method, max_steps, int(f))
+               for sy, f in zip(systems, fine, strict=True)]
+    done: list[tuple | None] = [None] * len(systems)
+    pending = {g: next(lad) for g, lad in enumerate(ladders)}
+    first = True
+    while pending:
+        idx = list(pending)
+        counts = np.array([pending[g][0] for g in idx])
+        Xs = np.stack(monodromy_gauss_many([systems[g] for g in idx], counts, stages,
+                                           check=first))
+        first = False
+        want = np.array([pending[g][1] for g in idx], dtype=bool)
+        b = np.empty((len(idx), Xs.shape[1]), dtype=complex)
+        cond = np.full(len(idx), np.nan)
+        if (~want).any():
+            b[~want] = np.linalg.eigvals(Xs[~want])
+        if want.any():
+            b[want], cond[want] = _eig_cond_many(Xs[want], counts[want])
+        for k, g in enumerate(idx):
+            try:
+                pending[g] = ladders[g].send((Xs[k], b[k], float(cond[k])))
+            except StopIteration as stop:
+                done[g] = stop.value
+                del pending[g]
+    traces = periodic_trace_integrals(systems)
+    return [_result(sy, X, tr, b, N, err, accuracy, conv, method, cond)
+            for sy, tr, (X, b, N, err, conv, cond) in zip(systems, traces, done, strict=True)]
+
+
+def _gauss_ladder(system, accuracy, stages, method, max_steps, fine):
+    """The step ladder of one point, as a generator: yields ``(steps, want_cond)``,
+    receives ``(X, multipliers, conditioning_error or nan)``, returns
+    ``(X, multipliers, steps, error_estimate, converged, conditioning_error)``.
+
+    ``fine`` is the initial count (:func:`initial_steps`); levels grow by
+    :func:`_ladder_factor`. Three levels give the observed convergence ratio, which
+    is trusted only in the asymptotic range (:func:`_asymptotic`); when the coarsest
+    level would be too small for that (< 32 steps) or the guess was raised one level
+    so that the middle level reaches the accuracy itself, the coarsest is skipped and
+    the estimate is the plain difference of the last two levels.
+    """
+    order = 2 * stages
+    r = _ladder_factor(order)
+    aimed_up = fine < 32 * r * r
+    if aimed_up:
+        fine = math.ceil(r * fine)
+    mid = max(2, round(fine / r))
+    coarse = max(1, min(mid - 1, round(fine / r**2)))
+
+    def grow(k):
+        return max(k + 1, math.ceil(r * k))
+
     c_steps = coarse
-    if stages and coarse < 32:
-        # The ratio would not be trusted (see _asymptotic): skip the coarsest level.
-        tr_c, d_prev = None, math.inf
-        _, _, b_m = level(mid)
+    if coarse < 32 or aimed_up:
+        d_prev = math.inf
+        _, b_m, _ = yield mid, False
     else:
-        _, tr_c, b_c = level(coarse)
-        _, _, b_m = level(mid, trace=not once)
+        _, b_c, _ = yield coarse, False
+        _, b_m, _ = yield mid, False
         d_prev = float(np.abs(match_multipliers(b_m, b_c) - b_m).max())
     while True:
         N = grow(mid)
-        X_f, tr_f, b_f = level(N, trace=not once)
-        tr_f = tr_c if once else tr_f
+        X_f, b_f, cond = yield N, True
         d = float(np.abs(match_multipliers(b_m, b_f) - b_m).max())
         top = (N / mid) ** order
         ratio = d_prev / d if d > 0 else top
-        if stages and not _asymptotic(ratio, d_prev, (mid / c_steps) ** order, b_f,
-                                      c_steps):
+        if not _asymptotic(ratio, d_prev, (mid / c_steps) ** order, b_f, c_steps):
             ratio = 2.0      # no extrapolation: the error is bounded by the difference
         err = d / (min(max(ratio, 2.0), top) - 1.0)
-        if err <= accuracy:
-            return _result(system, X_f, tr_f, b_f, N, err, accuracy, True, method)
         # Differences down at the round-off floor: more steps cannot help.
-        cond = conditioning_error(X_f, N)
-        floor = d <= 4.0 * cond
-        if floor or grow(N) > max_steps:
-            return _result(system, X_f, tr_f, b_f, N, err, accuracy, floor, method, cond)
+        floor = err > accuracy and d <= 4.0 * cond
+        if err <= accuracy or floor or grow(N) > max_steps:
+            return X_f, b_f, N, err, err <= accuracy or floor, cond
         c_steps, mid, b_m, d_prev = mid, N, b_f, d
+
+
+def periodic_trace_integral(system: PeriodicSystem, points: int = 32,
+                            max_points: int = 4096) -> float:
+    """Integral of ``tr P = -tr(M^-1 D)`` over one period, for Liouville's formula.
+
+    The trapezoidal rule on equispaced points, which converges geometrically for a
+    smooth periodic integrand; the number of points doubles from ``points`` until two
+    successive values agree to ``1e-14 (1 + |value|)`` (or ``max_points``). The nodes of
+    the coarser rule are reused. It depends only on the crank-angle content of the
+    coefficients, not on the speed: 64 points for the engine models.
+    """
+    return float(periodic_trace_integrals([system], points, max_points)[0])
+
+
+def periodic_trace_integrals(systems, points: int = 32, max_points: int = 4096) -> np.ndarray:
+    """:func:`periodic_trace_integral` of several systems, sampled together."""
+    systems = list(systems)
+    if not systems:
+        return np.zeros(0)
+    n = systems[0].n
+    fast = trace_kernel()
+    T = np.array([sy.period for sy in systems])
+
+    def totals(active, N, offset):
+        t = [(np.arange(N) + offset) * (T[g] / N) for g in active]
+        flat, which = sample_many([systems[g] for g in active], t)
+        if fast is not None:
+            tr, bad = fast(flat, n)
+        if fast is None or bad:
+            c = split_flat(flat, n, np.concatenate(t))
+            tr = np.einsum("kij,kji->k", np.linalg.inv(c.M), c.D)
+        return -np.bincount(which, weights=tr, minlength=len(active))
+
+    N = int(points)
+    active = list(range(len(systems)))
+    s = totals(active, N, 0.0)
+    value = s * T / N
+    while active and N < max_points:
+        s_new = s + totals(active, N, 0.5)
+        N *= 2
+        new = s_new * T[active] / N
+        settled = np.abs(new - value[active]) <= 1e-14 * (1.0 + np.abs(new))
+        value[active] = new
+        keep = ~settled
+        active = [g for g, k in zip(active, keep, strict=True) if k]
+        s = s_new[keep]
+    return value
 
 
 def _asymptotic(ratio: float, d_prev: float, expected: float, b: np.ndarray,
@@ -366,14 +516,35 @@ def conditioning_error(X: np.ndarray, steps: int) -> float:
     ``||E||^(-1/2)`` and this tends to ``sqrt(||E||)``, about 1e-8 for ``||X|| ~ 1``: no
     step count does better, and a step-doubling estimate does not see it.
     """
+    X = np.asarray(X, dtype=float)
     if not np.isfinite(X).all():
         return math.inf
-    w, vl, vr = scipy.linalg.eig(X, left=True, right=True)
-    num = np.linalg.norm(vl, axis=0) * np.linalg.norm(vr, axis=0)
-    den = np.abs(np.sum(vl.conj() * vr, axis=0))
-    kappa = np.where(den > 0, num / np.maximum(den, 1e-300), np.inf)
-    E = 4 * np.finfo(float).eps * math.sqrt(max(steps, 1)) * np.linalg.norm(X)
-    return float(min(np.max(kappa) * E, math.sqrt(E * max(1.0, np.abs(w).max()))))
+    return float(_eig_cond_many(X[None], [steps])[1][0])
+
+
+def _eig_cond_many(Xs: np.ndarray, steps) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues and :func:`conditioning_error` of a stack of finite matrices.
+
+    With right eigenvectors ``V`` (columns) the left ones are the rows of ``V^-1``
+    (``y_i^H x_i = 1``), so ``kappa_i = ||x_i|| ||(V^-1)_i||``; batched numpy calls.
+    """
+    w, V = np.linalg.eig(Xs)
+    E = (4 * np.finfo(float).eps * np.sqrt(np.maximum(np.asarray(steps, dtype=float), 1.0))
+         * np.linalg.norm(Xs, axis=(1, 2)))
+    cap = np.sqrt(E * np.maximum(1.0, np.abs(w).max(axis=1)))
+    kappa = np.full(len(Xs), np.inf)
+    try:
+        W = np.linalg.inv(V)
+        kappa = (np.linalg.norm(V, axis=1) * np.linalg.norm(W, axis=2)).max(axis=1)
+    except np.linalg.LinAlgError:      # an exactly defective matrix: kappa infinite
+        for k in range(len(Xs)):
+            try:
+                Wk = np.linalg.inv(V[k])
+                kappa[k] = (np.linalg.norm(V[k], axis=0) * np.linalg.norm(Wk, axis=1)).max()
+            except np.linalg.LinAlgError:
+                pass
+    kappa = np.where(np.isfinite(kappa), kappa, np.inf)
+    return w, np.minimum(kappa * E, cap)
 
 
 def _result(system, X, tr, b, steps, err, accuracy, converged,

@@ -29,10 +29,12 @@ import numpy as np
 from numpy.polynomial import legendre
 
 from .errors import ModelError
+from .gauss_native import segments_kernel
 from .rk4 import CHUNK, ordered_product
-from .system import PeriodicSystem, check_mass
+from .system import PeriodicSystem, check_mass, sample_many, split_flat
 
-__all__ = ["gauss_tableau", "monodromy_gauss", "pade_error_constant"]
+__all__ = ["gauss_tableau", "monodromy_gauss", "monodromy_gauss_many", "pade_error_constant",
+           "BATCH_STEPS"]
 
 def _chunk(stages: int) -> int:
     """Steps per vectorised chunk for ``stages`` stages (about :data:`CHUNK` nodes)."""
@@ -76,7 +78,7 @@ def pade_error_constant(stages: int) -> float:
 
 
 def monodromy_gauss(system: PeriodicSystem, steps: int, stages: int = 8,
-                    trace: bool = True):
+                    trace: bool = True, check: bool = True, native: bool = True):
     """Monodromy ``X(T)`` (state ``[q; q']``) by ``stages``-stage Gauss-Legendre.
 
     Parameters
@@ -89,6 +91,12 @@ def monodromy_gauss(system: PeriodicSystem, steps: int, stages: int = 8,
     trace : bool
         Integrate ``tr P`` too (an ``M^-1`` per node, about 15 % of the work);
         otherwise ``trace_integral`` is None.
+    check : bool
+        Check the sampled mass matrices (:func:`~enginemount.system.check_mass`); a
+        caller that already checked the same system on other nodes may skip it.
+    native : bool
+        Use the compiled step (:mod:`enginemount.gauss_native`) when it can be built
+        (default); False: the numpy step.
 
     Returns
     -------
@@ -103,7 +111,18 @@ def monodromy_gauss(system: PeriodicSystem, steps: int, stages: int = 8,
     A, b, c = gauss_tableau(stages)
     s, n = len(c), system.n
     h = system.period / steps
-    CC = np.stack([h * A, h * h * (A @ A)], axis=-1)[None, :, None, :, :]  # (1,s,1,s,2)
+    if native and _batchable(system):
+        X = monodromy_gauss_many([system], [steps], stages, check=check)[0]
+        if not trace:
+            return X, None
+        trace_int = 0.0
+        for start in range(0, steps, _chunk(s)):
+            k = np.arange(start, min(start + _chunk(s), steps))
+            coef = system.evaluate(((k[:, None] + c[None, :]) * h).ravel())
+            trZ = np.einsum("kij,kji->k", np.linalg.inv(coef.M), coef.D).reshape(k.size, s)
+            trace_int -= h * float((trZ * b[None, :]).sum())
+        return X, trace_int
+    CC = np.stack([h * A, h * h * (A @ A)], axis=-1)[None, :, None, :, :]
     hc = (h * c)[None, :, None, None]
     wq, wv = h * h * (b @ A), h * b
     E = np.eye(2 * n)
@@ -115,24 +134,10 @@ def monodromy_gauss(system: PeriodicSystem, steps: int, stages: int = 8,
         k = np.arange(start, min(start + chunk, steps))
         B = k.size
         coef = system.evaluate(((k[:, None] + c[None, :]) * h).ravel())
-        check_mass(coef)
+        if check:
+            check_mass(coef)
         M, D, K = (a.reshape(B, s, n, n) for a in (coef.M, coef.D, coef.K))
-        # G[b, i, p, k, q] = h A_ik D_i[p, q] + h^2 (A^2)_ik K_i[p, q] (+ M_i on i = k)
-        G = np.matmul(CC, np.stack([D, K], axis=-2))
-        for i in range(s):
-            G[:, i, :, i, :] += M[:, i]
-        R = np.empty((B, s, n, 2 * n))
-        np.negative(K, out=R[..., :n])
-        np.negative(D + hc * K, out=R[..., n:])
-        try:
-            acc = np.linalg.solve(G.reshape(B, s * n, s * n), R.reshape(B, s * n, 2 * n))
-        except np.linalg.LinAlgError as exc:
-            raise ModelError(f"Gauss-Legendre stage system is singular ({exc})") from None
-        acc = acc.reshape(B, s, n, 2 * n)
-        Phi = np.empty((B, 2 * n, 2 * n))
-        Phi[:] = E
-        Phi[:, :n] += np.einsum("i,kipq->kpq", wq, acc)
-        Phi[:, n:] += np.einsum("i,kipq->kpq", wv, acc)
+        Phi = _numpy_steps(M, D, K, CC, hc, wq, wv, E)
         if not np.isfinite(Phi).all():
             check_mass(coef)   # names a non-finite coefficient, if that is the cause
             raise ModelError("Gauss-Legendre step matrices are not finite")
@@ -141,3 +146,116 @@ def monodromy_gauss(system: PeriodicSystem, steps: int, stages: int = 8,
             trZ = np.einsum("kij,kji->k", np.linalg.inv(coef.M), coef.D).reshape(B, s)
             trace_int -= h * float((trZ * b[None, :]).sum())
     return X, (trace_int if trace else None)
+
+
+#: Steps per batched call of :func:`monodromy_gauss_many` (its sample buffer is then
+#: 2048 x 8 nodes x 114 doubles = 15 MB for the 6-DOF model at 8 stages).
+BATCH_STEPS = 2048
+
+
+def _batchable(system: PeriodicSystem) -> bool:
+    return system.backend == "casadi" and segments_kernel() is not None
+
+
+def monodromy_gauss_many(systems, steps, stages: int = 8, check: bool = True):
+    """Monodromies of several systems, ``steps[g]`` Gauss-Legendre steps for system ``g``.
+
+    Systems that share a coefficient Function (the points of a sweep or chart) are
+    sampled and stepped together, :data:`BATCH_STEPS` steps per call of the compiled
+    kernel (:func:`~enginemount.gauss_native.segments_kernel`). Each system's matrix is
+    computed from its own samples by the same per-step arithmetic whatever else is in
+    the batch, so it does not depend on the batch (tested). Without the kernel, or for
+    numpy-backed systems, one :func:`monodromy_gauss` call per system.
+
+    Returns
+    -------
+    list of ndarray, shape (2n, 2n)
+    """
+    systems, steps = list(systems), [int(N) for N in steps]
+    if any(N < 1 for N in steps):
+        raise ValueError(f"`steps` must be >= 1, got {min(steps)}")
+    out: list[np.ndarray | None] = [None] * len(systems)
+    groups: dict[int, list[int]] = {}
+    for g, sy in enumerate(systems):
+        if _batchable(sy):
+            groups.setdefault(id(sy.coefficients), []).append(g)
+        else:
+            out[g] = monodromy_gauss(sy, steps[g], stages, trace=False, check=check,
+                                     native=False)[0]
+    A, b, c = gauss_tableau(stages)
+    s = len(c)
+    seg = segments_kernel()
+    for members in groups.values():
+        n = systems[members[0]].n
+        X = {g: np.eye(2 * n) for g in members}
+        for batch in _batches([(g, steps[g]) for g in members]):
+            group = [systems[g] for g, _, _ in batch]
+            hs = [systems[g].period / steps[g] for g, _, _ in batch]
+            t = [(((k0 + np.arange(cnt))[:, None] + c[None, :]) * h).ravel()
+                 for (_, k0, cnt), h in zip(batch, hs, strict=True)]
+            flat, which = sample_many(group, t)
+            if check:
+                _check_batch(flat, n, np.concatenate(t), which)
+            Xb = np.stack([X[g] for g, _, _ in batch])
+            bad = seg(flat, s, n, [cnt for _, _, cnt in batch], hs, Xb)
+            if bad:
+                raise ModelError(f"Gauss-Legendre stage system is singular (step {bad - 1} "
+                                 f"of a batch of {sum(cnt for _, _, cnt in batch)})")
+            if not np.isfinite(Xb).all():
+                _check_batch(flat, n, np.concatenate(t), which)   # a non-finite coefficient?
+                raise ModelError("Gauss-Legendre step matrices (or their product) are "
+                                 "not finite")
+            for (g, _, _), Xg in zip(batch, Xb, strict=True):
+                X[g] = Xg
+        for g in members:
+            out[g] = X[g]
+    return out
+
+
+def _batches(items):
+    """Split ``(g, N)`` into pieces ``(g, first_step, count)`` grouped into batches of at
+    most :data:`BATCH_STEPS` steps, each system at most once per batch, in order."""
+    batch, total = [], 0
+    for g, N in items:
+        for k0 in range(0, N, BATCH_STEPS):
+            cnt = min(BATCH_STEPS, N - k0)
+            if batch and (total + cnt > BATCH_STEPS or any(x[0] == g for x in batch)):
+                yield batch
+                batch, total = [], 0
+            batch.append((g, k0, cnt))
+            total += cnt
+    if batch:
+        yield batch
+
+
+def _check_batch(flat, n, t, which):
+    """:func:`check_mass` on a batch, naming the first failing system's sample."""
+    try:
+        check_mass(split_flat(flat, n, t))
+    except ModelError:
+        for part in np.unique(which):
+            rows = which == part
+            check_mass(split_flat(np.ascontiguousarray(flat[rows]), n, t[rows]))
+        raise
+
+
+def _numpy_steps(M, D, K, CC, hc, wq, wv, E):
+    """Step matrices of a chunk of steps in numpy (the fallback of the C kernel)."""
+    B, s, n, _ = M.shape
+    # G[b, i, p, k, q] = h A_ik D_i[p, q] + h^2 (A^2)_ik K_i[p, q] (+ M_i on i = k)
+    G = np.matmul(CC, np.stack([D, K], axis=-2))
+    for i in range(s):
+        G[:, i, :, i, :] += M[:, i]
+    R = np.empty((B, s, n, 2 * n))
+    np.negative(K, out=R[..., :n])
+    np.negative(D + hc * K, out=R[..., n:])
+    try:
+        acc = np.linalg.solve(G.reshape(B, s * n, s * n), R.reshape(B, s * n, 2 * n))
+    except np.linalg.LinAlgError as exc:
+        raise ModelError(f"Gauss-Legendre stage system is singular ({exc})") from None
+    acc = acc.reshape(B, s, n, 2 * n)
+    Phi = np.empty((B, 2 * n, 2 * n))
+    Phi[:] = E
+    Phi[:, :n] += np.einsum("i,kipq->kpq", wq, acc)
+    Phi[:, n:] += np.einsum("i,kipq->kpq", wv, acc)
+    return Phi

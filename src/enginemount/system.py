@@ -15,7 +15,7 @@ backends:
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
@@ -38,6 +38,9 @@ class Coefficients:
         Mass, velocity and stiffness matrices at each time.
     F : ndarray, shape (m, n)
         Forcing at each time.
+    flat : ndarray, shape (m, 3 n^2 + n), optional
+        The buffer that ``M, D, K, F`` are views of (rows ``[M, D, K, F]`` flattened),
+        when the sampler made one (CasADi backend).
     """
 
     t: np.ndarray
@@ -45,6 +48,7 @@ class Coefficients:
     D: np.ndarray
     K: np.ndarray
     F: np.ndarray
+    flat: np.ndarray | None = field(default=None, repr=False, compare=False)
 
 
 def _is_casadi_expr(obj) -> bool:
@@ -244,9 +248,8 @@ class PeriodicSystem:
         m, n = t.size, self.n
         if self.backend == "casadi":
             sampler = sampler_for(self.coefficients)
-            if getattr(self, "_constants", None) is None:
-                self._constants = sampler.constants(self.parameter_values)
-            return Coefficients(t, *sampler.sample(t, self.parameter_values, self._constants))
+            flat = sampler.sample_flat(t, self.parameter_values, self.constant_row())
+            return Coefficients(t, *sampler.split(flat), flat=flat)
         out = {k: np.empty((m, n, n)) for k in ("M", "D", "K")}
         Fv = np.zeros((m, n))
         for i, ti in enumerate(t):
@@ -255,6 +258,16 @@ class PeriodicSystem:
             if self._raw["F"] is not None:
                 Fv[i] = np.asarray(self._eval_one("F", ti), dtype=float).reshape(n)
         return Coefficients(t, out["M"], out["D"], out["K"], Fv)
+
+    def constant_row(self) -> np.ndarray:
+        """The time-independent coefficient entries at this system's parameters, one flat
+        row ``[M, D, K, F]`` (see :meth:`CoefficientSampler.constants
+        <enginemount.evaluator.CoefficientSampler.constants>`); CasADi backend, cached."""
+        row = getattr(self, "_constants", None)
+        if row is None:
+            row = sampler_for(self.coefficients).constants(self.parameter_values)
+            self._constants = row
+        return row
 
     def state_matrix(self, t) -> np.ndarray:
         """First-order form ``X' = P(t) X`` with ``X = [q; q']``.
@@ -310,3 +323,56 @@ def check_mass(c: Coefficients, rtol: float = 1e-12) -> None:
         raise ModelError(f"mass matrix M(t) is singular at t = {c.t[i]:.6g} s "
                          f"(smallest/largest singular value {ratio[i]:.3g})")
 
+
+
+def sample_many(systems, times) -> tuple[np.ndarray, np.ndarray]:
+    """Coefficients of several systems at their own times, in one buffer.
+
+    Parameters
+    ----------
+    systems : sequence of PeriodicSystem
+    times : sequence of array_like
+        ``times[g]``, s, for system ``g``.
+
+    Returns
+    -------
+    flat : ndarray, shape (m, 3 n^2 + n)
+        Rows ``[M, D, K, F]`` flattened (row-major), the samples of system 0 first.
+    which : ndarray of int, shape (m,)
+        The system of each row.
+
+    Systems that share one CasADi coefficient Function are sampled in one mapped call
+    (:meth:`~enginemount.evaluator.CoefficientSampler.sample_flat_many`), with the same
+    arithmetic per sample as :meth:`PeriodicSystem.evaluate`; others one by one.
+    """
+    systems = list(systems)
+    times = [np.atleast_1d(np.asarray(t, dtype=float)) for t in times]
+    which = np.repeat(np.arange(len(systems)), [t.size for t in times])
+    t = np.concatenate(times) if times else np.zeros(0)
+    first = systems[0] if systems else None
+    if first is not None and all(s.backend == "casadi" and s.coefficients is first.coefficients
+                                 for s in systems):
+        sampler = sampler_for(first.coefficients)
+        missing = [s for s in systems if getattr(s, "_constants", None) is None]
+        if missing:
+            rows = sampler.constants_many(np.stack([s.parameter_values for s in missing]))
+            for s, row in zip(missing, rows, strict=True):
+                s._constants = row
+        P = np.stack([s.parameter_values for s in systems])[which]
+        const = np.stack([s._constants for s in systems])[which]
+        return sampler.sample_flat_many(t, P, const), which
+    parts = []
+    for s, tg in zip(systems, times, strict=True):
+        c = s.evaluate(tg)
+        parts.append(c.flat if c.flat is not None else np.concatenate(
+            [c.M.reshape(tg.size, -1), c.D.reshape(tg.size, -1), c.K.reshape(tg.size, -1),
+             c.F.reshape(tg.size, -1)], axis=1))
+    n = first.n if first is not None else 0
+    return (np.concatenate(parts) if parts else np.zeros((0, 3 * n * n + n))), which
+
+
+def split_flat(flat: np.ndarray, n: int, t: np.ndarray) -> Coefficients:
+    """:class:`Coefficients` viewing a buffer from :func:`sample_many`."""
+    m, nn = flat.shape[0], n * n
+    return Coefficients(t, flat[:, :nn].reshape(m, n, n), flat[:, nn:2 * nn].reshape(m, n, n),
+                        flat[:, 2 * nn:3 * nn].reshape(m, n, n), flat[:, 3 * nn:], flat=flat)

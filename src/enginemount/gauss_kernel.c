@@ -1,0 +1,183 @@
+/* Step matrices of s-stage Gauss-Legendre collocation on M q'' + D q' + K q = 0.
+ *
+ * The C twin of the numpy step in enginemount/gauss.py (same equations, same partial
+ * pivoting as LAPACK's dgesv, fused so that each step's 48 x 60 working matrix stays in
+ * L1 cache). Built and loaded by enginemount.gauss_native; see that module.
+ *
+ * The coefficients of node i = 0..s-1 of step b are row b*s + i of C (row length ld):
+ * M, D, K row-major at offsets 0, n*n, 2*n*n. For each step b:
+ *   G[(i,p),(k,q)] = [i==k] M_i[p,q] + h A[i,k] D_i[p,q] + h^2 (A^2)[i,k] K_i[p,q]
+ *   R[(i,p), 0:n]  = -K_i[p,:]
+ *   R[(i,p), n:2n] = -(D_i[p,:] + h c[i] K_i[p,:])
+ *   acc = G^-1 R                          (s*n x 2n)
+ *   Phi = E + [h^2 sum_i (bA)[i] acc_i ; h sum_i b[i] acc_i],  E = [[I, h I], [0, I]]
+ * The tableau T holds A (s*s), A^2 (s*s), c (s), bA (s), b (s), row-major.
+ *
+ * and X <- Phi X (m x m, row-major), so that after the call X = Phi_{B-1} ... Phi_0 X.
+ * W is workspace of N x (N + m) + 2 m^2 doubles.
+ *
+ * Returns 0, or b + 1 for the first step whose stage matrix has an exactly zero pivot.
+ */
+#include <math.h>
+#include <string.h>
+
+int gauss_steps(int B, int s, int n, const double *restrict C, int ld,
+                const double *restrict T, double h, double *restrict X,
+                double *restrict W)
+{
+    const int N = s * n, m = 2 * n, L = N + m, nn = n * n;
+    const double *A = T, *A2 = T + s * s, *cn = T + 2 * s * s, *bA = cn + s, *bw = bA + s;
+    for (int b = 0; b < B; ++b) {
+        /* assemble W = [G | R] */
+        for (int i = 0; i < s; ++i) {
+            const double *Mi = C + ((long)b * s + i) * ld, *Di = Mi + nn, *Ki = Mi + 2 * nn;
+            for (int p = 0; p < n; ++p) {
+                double *row = W + (long)(i * n + p) * L;
+                for (int k = 0; k < s; ++k) {
+                    const double a = h * A[i * s + k], a2 = h * h * A2[i * s + k];
+                    double *dst = row + k * n;
+                    for (int q = 0; q < n; ++q)
+                        dst[q] = a * Di[p * n + q] + a2 * Ki[p * n + q];
+                }
+                for (int q = 0; q < n; ++q) {
+                    row[i * n + q] += Mi[p * n + q];
+                    row[N + q] = -Ki[p * n + q];
+                    row[N + n + q] = -(Di[p * n + q] + h * cn[i] * Ki[p * n + q]);
+                }
+            }
+        }
+        /* Gaussian elimination with partial pivoting on [G | R] */
+        for (int k = 0; k < N; ++k) {
+            int piv = k;
+            double best = fabs(W[(long)k * L + k]);
+            for (int i = k + 1; i < N; ++i) {
+                const double v = fabs(W[(long)i * L + k]);
+                if (v > best) { best = v; piv = i; }
+            }
+            if (best == 0.0) return b + 1;
+            double *restrict rk = W + (long)k * L;
+            if (piv != k) {
+                double *restrict rp = W + (long)piv * L;
+                for (int j = k; j < L; ++j) { const double t = rk[j]; rk[j] = rp[j]; rp[j] = t; }
+            }
+            const double inv = 1.0 / rk[k];
+            for (int i = k + 1; i < N; ++i) {
+                double *restrict ri = W + (long)i * L;
+                const double l = ri[k] * inv;
+                if (l == 0.0) continue;
+                for (int j = k + 1; j < L; ++j) ri[j] -= l * rk[j];
+            }
+        }
+        /* back substitution: the solution overwrites the R block */
+        for (int i = N - 1; i >= 0; --i) {
+            double *restrict ri = W + (long)i * L;
+            double *restrict xi = ri + N;
+            for (int j = i + 1; j < N; ++j) {
+                const double a = ri[j];
+                const double *restrict xj = W + (long)j * L + N;
+                for (int c = 0; c < m; ++c) xi[c] -= a * xj[c];
+            }
+            const double inv = 1.0 / ri[i];
+            for (int c = 0; c < m; ++c) xi[c] *= inv;
+        }
+        /* Phi = E + weighted sums of the stage accelerations */
+        double *restrict P = W + (long)N * L, *restrict Y = P + m * m;
+        memset(P, 0, sizeof(double) * m * m);
+        for (int p = 0; p < n; ++p) {
+            P[p * m + p] = 1.0;
+            P[p * m + n + p] = h;
+            P[(n + p) * m + n + p] = 1.0;
+        }
+        for (int i = 0; i < s; ++i) {
+            const double wq = h * h * bA[i], wv = h * bw[i];
+            for (int p = 0; p < n; ++p) {
+                const double *restrict x = W + (long)(i * n + p) * L + N;
+                double *restrict top = P + p * m, *restrict bot = P + (n + p) * m;
+                for (int c = 0; c < m; ++c) {
+                    top[c] += wq * x[c];
+                    bot[c] += wv * x[c];
+                }
+            }
+        }
+        /* X <- Phi X */
+        for (int r = 0; r < m; ++r) {
+            double *restrict y = Y + r * m;
+            for (int c = 0; c < m; ++c) y[c] = 0.0;
+            for (int k = 0; k < m; ++k) {
+                const double a = P[r * m + k];
+                const double *restrict x = X + k * m;
+                for (int c = 0; c < m; ++c) y[c] += a * x[c];
+            }
+        }
+        memcpy(X, Y, sizeof(double) * m * m);
+    }
+    return 0;
+}
+
+/* out[r] = tr(M_r^-1 D_r) for each row r of C, by Gaussian elimination with partial
+ * pivoting on [M_r | D_r] (n x 2n, workspace W of 2 n^2 doubles).
+ * Returns 0, or r + 1 for the first row whose M has an exactly zero pivot. */
+int trace_md(int rows, int n, const double *restrict C, int ld, double *restrict out,
+             double *restrict W)
+{
+    const int L = 2 * n, nn = n * n;
+    for (int r = 0; r < rows; ++r) {
+        const double *Mr = C + (long)r * ld, *Dr = Mr + nn;
+        for (int i = 0; i < n; ++i) {
+            memcpy(W + i * L, Mr + i * n, sizeof(double) * n);
+            memcpy(W + i * L + n, Dr + i * n, sizeof(double) * n);
+        }
+        for (int k = 0; k < n; ++k) {
+            int piv = k;
+            double best = fabs(W[k * L + k]);
+            for (int i = k + 1; i < n; ++i) {
+                const double v = fabs(W[i * L + k]);
+                if (v > best) { best = v; piv = i; }
+            }
+            if (best == 0.0) return r + 1;
+            double *restrict rk = W + k * L;
+            if (piv != k) {
+                double *restrict rp = W + piv * L;
+                for (int j = k; j < L; ++j) { const double t = rk[j]; rk[j] = rp[j]; rp[j] = t; }
+            }
+            const double inv = 1.0 / rk[k];
+            for (int i = k + 1; i < n; ++i) {
+                double *restrict ri = W + i * L;
+                const double l = ri[k] * inv;
+                for (int j = k + 1; j < L; ++j) ri[j] -= l * rk[j];
+            }
+        }
+        /* back substitution; only the diagonal of M^-1 D is needed: column i, row i */
+        for (int i = n - 1; i >= 0; --i) {
+            double *restrict ri = W + i * L;
+            for (int c = 0; c < n; ++c) {
+                double v = ri[n + c];
+                for (int j = i + 1; j < n; ++j) v -= ri[j] * W[j * L + n + c];
+                ri[n + c] = v / ri[i];
+            }
+        }
+        double tr = 0.0;
+        for (int i = 0; i < n; ++i) tr += W[i * L + n + i];
+        out[r] = tr;
+    }
+    return 0;
+}
+
+/* Several monodromies at once: segment g has steps[g] steps of length h[g], its nodes the
+ * next steps[g] * s rows of C, and its running product X + g * m * m (in/out). Returns 0,
+ * or the 1-based global step index of the first zero pivot. */
+int gauss_segments(int nseg, const int *restrict steps, const double *restrict h, int s,
+                   int n, const double *restrict C, int ld, const double *restrict T,
+                   double *restrict X, double *restrict W)
+{
+    const int m = 2 * n;
+    long row = 0, done = 0;
+    for (int g = 0; g < nseg; ++g) {
+        const int bad = gauss_steps(steps[g], s, n, C + row * ld, ld, T, h[g],
+                                    X + (long)g * m * m, W);
+        if (bad) return (int)(done + bad);
+        row += (long)steps[g] * s;
+        done += steps[g];
+    }
+    return 0;
+}

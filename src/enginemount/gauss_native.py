@@ -1,0 +1,120 @@
+"""The compiled Gauss-Legendre step (``gauss_kernel.c``), loaded through ctypes.
+
+A Gauss step of the 6-DOF model is one 48 x 48 stage solve with 12 right-hand sides,
+and numpy spends more on calling LAPACK for such small matrices (and on the assembly
+around it) than on the arithmetic. The C twin assembles the stage matrix, eliminates
+with partial pivoting (as LAPACK's ``dgesv``) and forms the step matrix in one pass per
+step, compiled once with ``-O3 -march=native`` into the cache of
+:mod:`enginemount.compiled`. Without a compiler (or with ``ENGINEMOUNT_COMPILE=0``),
+:func:`segments_kernel` returns None and :mod:`enginemount.gauss` keeps its numpy step; the two
+agree to round-off (tested), not bit for bit (different summation order, FMA). On one
+machine every executor runs the same binary, so results do not depend on the executor.
+"""
+
+from __future__ import annotations
+
+import ctypes
+from functools import cache
+from importlib import resources
+
+import numpy as np
+
+from .compiled import build_library
+
+__all__ = ["segments_kernel", "trace_kernel", "FLAGS"]
+
+#: Compiler flags of the kernel (the cache key includes the CPU's features).
+FLAGS = ("-O3", "-march=native", "-shared", "-fPIC")
+
+@cache
+def _library():
+    source = resources.files("enginemount").joinpath("gauss_kernel.c").read_text()
+    path = build_library("gauss_kernel", source, FLAGS)
+    if path is None:
+        return None
+    try:
+        lib = ctypes.CDLL(str(path))
+    except OSError:
+        return None
+    P, I = ctypes.c_void_p, ctypes.c_int
+    lib.gauss_steps.restype = I
+    lib.gauss_steps.argtypes = [I, I, I, P, I, P, ctypes.c_double, P, P]
+    lib.gauss_segments.restype = I
+    lib.gauss_segments.argtypes = [I, P, P, I, I, P, I, P, P, P]
+    lib.trace_md.restype = I
+    lib.trace_md.argtypes = [I, I, P, I, P, P]
+    return lib
+
+
+def _address(a: np.ndarray) -> int:
+    return a.__array_interface__["data"][0]
+
+
+@cache
+def _tableau(stages: int) -> np.ndarray:
+    """``[A, A^2, c, bA, b]`` of ``stages``-stage Gauss-Legendre, packed for the kernel."""
+    from .gauss import gauss_tableau
+
+    A, b, c = gauss_tableau(stages)
+    T = np.concatenate([A.ravel(), (A @ A).ravel(), c, b @ A, b])
+    T.setflags(write=False)
+    return T
+
+
+def _check(C: np.ndarray, n: int, s: int = 1) -> None:
+    if not (C.flags.c_contiguous and C.dtype == np.float64 and C.ndim == 2
+            and C.shape[1] >= 3 * n * n and C.shape[0] % s == 0):
+        raise ValueError("the coefficient buffer must be C-contiguous float64 of "
+                         "shape (B * s, >= 3 n^2)")
+
+
+@cache
+def segments_kernel():
+    """``segments(C, s, n, steps, h, X) -> bad``, or None without a compiler.
+
+    Several monodromies in one call: segment ``g`` has ``steps[g]`` steps of length
+    ``h[g]`` on the next ``steps[g] * s`` rows of ``C`` (row ``b s + i`` the flattened
+    ``[M, D, K, ...]`` at node ``i`` of step ``b``; C-contiguous float64), and its
+    product ``X[g]`` (``X`` C-contiguous of shape ``(G, 2n, 2n)``) is updated in place.
+    Returns 0, or the 1-based index (over all segments) of the first step with an
+    exactly zero pivot.
+    """
+    lib = _library()
+    if lib is None:
+        return None
+
+    def segments(C, s, n, steps, h, X):
+        steps = np.ascontiguousarray(steps, dtype=np.intc)
+        h = np.ascontiguousarray(h, dtype=float)
+        _check(C, n, s)
+        if C.shape[0] != int(steps.sum()) * s or X.shape != (steps.size, 2 * n, 2 * n) \
+                or not X.flags.c_contiguous or h.shape != steps.shape:
+            raise ValueError("inconsistent segment arrays")
+        N, m = s * n, 2 * n
+        work = np.empty(N * (N + m) + 2 * m * m)
+        return int(lib.gauss_segments(steps.size, _address(steps), _address(h), s, n,
+                                      _address(C), C.shape[1], _address(_tableau(s)),
+                                      _address(X), _address(work)))
+
+    return segments
+
+
+@cache
+def trace_kernel():
+    """``trace(C, n) -> (tr(M^-1 D) per row of C, bad)``, or None without a compiler.
+
+    ``bad`` is 0, or ``r + 1`` for the first row whose ``M`` met an exactly zero pivot.
+    """
+    lib = _library()
+    if lib is None:
+        return None
+
+    def trace(C, n):
+        _check(C, n)
+        out = np.zeros(C.shape[0])
+        work = np.empty(2 * n * n)
+        bad = lib.trace_md(C.shape[0], n, _address(C), C.shape[1], _address(out),
+                           _address(work))
+        return out, int(bad)
+
+    return trace

@@ -1,0 +1,100 @@
+"""The batched Gauss-Legendre path: the compiled kernel against the numpy step, batch
+independence (bit for bit), the fallback without a compiler, and the trace quadrature."""
+
+import importlib
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from enginemount import PeriodicSystem, floquet
+from enginemount.engine import table1_plant
+from enginemount.errors import ModelError
+from enginemount.floquet import floquet_many, match_multipliers, periodic_trace_integral
+from enginemount.gauss import monodromy_gauss, monodromy_gauss_many
+from enginemount.gauss_native import segments_kernel
+from enginemount.models import ConsistentFormulation, PaperFormulation, build_model
+
+# the modules (the package exports functions of the same names)
+fl = importlib.import_module("enginemount.floquet")
+gauss = importlib.import_module("enginemount.gauss")
+needs_kernel = pytest.mark.skipif(segments_kernel() is None, reason="no C compiler")
+
+
+def _systems(formulation=None, pairs=((0.05, 8500.0), (0.7, 6800.0), (5.5, 5666.667),
+                                       (9.0, 8500.0), (2.0, 5666.667))):
+    model = build_model(table1_plant(8500.0), formulation or PaperFormulation())
+    return [model.system(model.values({"speed_hz": f, "engine.crankshaft.inertia.zz": z}))
+            for f, z in pairs]
+
+
+@needs_kernel
+@pytest.mark.parametrize("formulation", [PaperFormulation(), ConsistentFormulation()])
+def test_compiled_step_matches_numpy_step(formulation):
+    for system in _systems(formulation, ((0.4, 8500.0), (5.5, 5666.667))):
+        for steps in (3, 40):
+            X_c = monodromy_gauss(system, steps, trace=False)[0]
+            X_n = monodromy_gauss(system, steps, trace=False, native=False)[0]
+            # the same step in another summation order: round-off of the 48 x 48 solve,
+            # amplified by the product over the steps
+            np.testing.assert_allclose(X_c, X_n, rtol=0, atol=1e-11 * np.abs(X_n).max())
+
+
+@needs_kernel
+def test_batched_results_do_not_depend_on_the_batch():
+    systems = _systems()
+    alone = [floquet(s, accuracy=1e-8) for s in systems]
+    together = floquet_many(systems, accuracy=1e-8)
+    reordered = floquet_many(systems[::-1], accuracy=1e-8)[::-1]
+    for a, b, c in zip(alone, together, reordered, strict=True):
+        for r in (b, c):
+            assert np.array_equal(a.multipliers, r.multipliers)
+            assert np.array_equal(a.monodromy, r.monodromy)
+            assert (a.steps, a.error_estimate, a.trace_integral) == \
+                (r.steps, r.error_estimate, r.trace_integral)
+
+
+@needs_kernel
+def test_levels_split_across_batches_are_the_same(monkeypatch):
+    """A level longer than BATCH_STEPS is cut into pieces; the kernel carries the
+    product, so the result is the same to the bit."""
+    system = _systems(pairs=((0.05, 8500.0),))[0]
+    whole = monodromy_gauss_many([system, system], [301, 17])
+    monkeypatch.setattr(gauss, "BATCH_STEPS", 64)
+    pieces = monodromy_gauss_many([system, system], [301, 17])
+    for a, b in zip(whole, pieces, strict=True):
+        assert np.array_equal(a, b)
+
+
+def test_fallback_without_compiler_agrees(monkeypatch):
+    systems = _systems(pairs=((0.7, 6800.0), (5.5, 5666.667)))
+    native = floquet_many(systems, accuracy=1e-9)
+    monkeypatch.setattr(gauss, "segments_kernel", lambda: None)
+    monkeypatch.setattr(fl, "trace_kernel", lambda: None)
+    fallback = floquet_many(systems, accuracy=1e-9)
+    for a, b in zip(native, fallback, strict=True):
+        err = np.abs(match_multipliers(a.multipliers, b.multipliers) - a.multipliers).max()
+        assert err <= a.error_estimate + b.error_estimate
+        assert a.stability == b.stability
+        assert abs(a.trace_integral - b.trace_integral) < 1e-13
+
+
+def test_a_bad_point_in_a_batch_names_its_own_problem():
+    t = ca.SX.sym("t")
+    good = PeriodicSystem(M=1.0, D=0.0, K=1.0, period=1.0)
+    bad = PeriodicSystem(M=ca.cos(t), D=0.0, K=1.0, period=2 * np.pi, time=t)
+    with pytest.raises(ModelError, match="singular"):
+        floquet_many([good, bad, good])
+
+
+def test_periodic_trace_integral_closed_form():
+    """int_0^1 d / (1 + a cos 2 pi t) dt = d / sqrt(1 - a^2): a strongly modulated mass
+    (a = 0.9) needs a few doublings of the trapezoidal rule."""
+    t = ca.SX.sym("t")
+    a, d = 0.9, 0.3
+    s = PeriodicSystem(M=1 + a * ca.cos(2 * np.pi * t), D=d, K=1.0, period=1.0, time=t)
+    assert periodic_trace_integral(s) == pytest.approx(-d / np.sqrt(1 - a * a),
+                                                       rel=0, abs=1e-13)
+    r = floquet(s, accuracy=1e-9)
+    # Liouville: det X(T) = exp(-d / sqrt(1 - a^2))
+    assert r.liouville_residual < 1e-9

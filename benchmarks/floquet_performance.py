@@ -3,20 +3,22 @@
     python benchmarks/floquet_performance.py [--quick]
 
 1. Kernel efficiency: floating-point operations of the Gauss-Legendre (order 16, the
-   default) and RK4 steps per second, against the dense matrix-multiply rate numpy
-   reaches on this machine in the same run.
+   default; compiled kernel and numpy step) and RK4 steps per second, against the dense
+   matrix-multiply rate numpy reaches on this machine in the same run.
 2. Chart: 200 x 200 points (speed x JB0_33) of the 6-DOF model, points per second on 1
    and 2 cores and the speed-up (``--quick``: 40 x 40).
 3. Figure 7 set: 400 speeds x 3 asymmetries (paper formulation), multipliers to 1e-8,
    against the baseline a user would write: scipy solve_ivp (DOP853, rtol 1e-10,
    atol 1e-12) on the 144-dimensional matrix ODE X' = P(t) X, one speed at a time, on
-   one core. Ours on the whole set on one core and on all cores; all three compared
-   with a reference (Gauss-Legendre order 24 at 1e-12) for their true errors. RK4, the
-   reference path, on every 25th point.
+   one core. Ours as the tool runs it (evaluate_points: batched chunks) on one core and
+   on all cores, and one floquet() call per point; all compared with a reference
+   (Gauss-Legendre order 24 at 1e-12) for their true errors. RK4, the reference path,
+   on every 25th point.
 """
 
 from __future__ import annotations
 
+import math
 import os
 import sys
 import time
@@ -55,12 +57,13 @@ def figure7(quick: bool):
     systems = [model.system(v) for v in points]
     floquet(systems[1], 1e-8)                                  # warm caches
     times, mult = {}, {}
-    t0 = time.perf_counter()
-    ours = evaluate_points(model, points, 1e-8, progress=False)
-    times["ours, all cores"] = time.perf_counter() - t0
-    mult["ours, all cores"] = [r.multipliers for r in ours]
+    for label, w in (("ours, 1 core", 1), ("ours, all cores", None)):
+        t0 = time.perf_counter()
+        ours = evaluate_points(model, points, 1e-8, progress=False, workers=w)
+        times[label] = time.perf_counter() - t0
+        mult[label] = [r.multipliers for r in ours]
     per_point = {}
-    for label, fn in (("ours, 1 core", lambda s: floquet(s, 1e-8).multipliers),
+    for label, fn in (("ours, per point", lambda s: floquet(s, 1e-8).multipliers),
                       ("DOP853, 1 core", baseline)):
         mult[label], per_point[label] = [], []
         for s in systems:
@@ -80,7 +83,7 @@ def figure7(quick: bool):
     tb = times["DOP853, 1 core"]
     print(f"3. Figure 7 set: {len(points)} points ({speeds.size} speeds x 3), accuracy 1e-8;"
           f" true errors against Gauss-Legendre order 24 at 1e-12 ({t_ref:.0f} s)")
-    for label in ("DOP853, 1 core", "ours, 1 core", "ours, all cores"):
+    for label in ("DOP853, 1 core", "ours, 1 core", "ours, all cores", "ours, per point"):
         e = max(_err(r, b) for r, b in zip(ref, mult[label], strict=True))
         print(f"   {label:16s} {times[label]:8.2f} s   speed-up vs DOP853 {tb / times[label]:7.1f}x"
               f" (target 100x)   largest true error {e:.1e}")
@@ -113,10 +116,10 @@ def chart_bench(quick: bool):
 
 def _gauss_flops(s: int, n: int) -> int:
     """Flops of one Gauss step beyond the coefficient samples: assembly, LU and solve of
-    the sn x sn stage system with 2n columns, step matrix, product, trace."""
+    the sn x sn stage system with 2n columns, step matrix, product."""
     sn, m = s * n, 2 * n
     return (4 * s * s * n * n + 2 * sn**3 // 3 + 2 * sn * sn * m + 4 * s * n * m
-            + 2 * m**3 + s * (2 * n**3 + 2 * n * n))
+            + 2 * m**3)
 
 
 def kernel(quick: bool):
@@ -134,13 +137,19 @@ def kernel(quick: bool):
     print("1. Kernel efficiency (6-DOF paper model; coefficient evaluation not counted)")
     print(f"   numpy dense 1500 x 1500 matmul: {rate_mm / 1e9:.1f} GFLOP/s")
     for label, fn, fl in (
-            ("Gauss-Legendre 16", lambda N: monodromy_gauss(s, N, 8), _gauss_flops(8, 6)),
+            ("Gauss-Legendre 16", lambda N: monodromy_gauss(s, N, 8, trace=False),
+             _gauss_flops(8, 6)),
+            ("Gauss, numpy step", lambda N: monodromy_gauss(s, N, 8, trace=False,
+                                                            native=False),
+             _gauss_flops(8, 6)),
             ("RK4", lambda N: monodromy_rk4(s, N), rk4_flops)):
         N = steps // 8 if label.startswith("Gauss") else steps
         fn(64)
-        t0 = time.perf_counter()
-        fn(N)
-        t = time.perf_counter() - t0
+        t = math.inf
+        for _ in range(3):                 # best of three: the machine's timing is noisy
+            t0 = time.perf_counter()
+            fn(N)
+            t = min(t, time.perf_counter() - t0)
         rate = fl * N / t
         print(f"   {label:18s} {t / N * 1e6:6.1f} us per step, {fl:7.0f} flop per step:"
               f" {rate / 1e9:5.2f} GFLOP/s = {100 * rate / rate_mm:4.1f} % of the matmul rate")

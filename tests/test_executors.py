@@ -29,6 +29,19 @@ def test_local_processes_match_serial(model):
     np.testing.assert_array_equal(fields(a), fields(b))
 
 
+def test_spawned_workers_alone_match_serial(model, monkeypatch):
+    """With this process kept out of the work, the spawned workers compute every chunk."""
+    from enginemount import executors
+
+    monkeypatch.setattr(executors, "PARENT_LANE", False)
+    speeds = np.linspace(4.0, 8.0, 70)        # two chunks
+    kw = dict(progress=False, refine_peaks=False,
+              allow_nonphysical=frozenset({"engine.crankshaft"}))
+    a = sweep(model, speeds, workers=1, **kw)
+    b = sweep(model, speeds, workers=3, **kw)
+    np.testing.assert_array_equal(fields(a), fields(b))
+
+
 def test_dask_local_cluster_matches_local_run(model):
     distributed = pytest.importorskip("dask.distributed")
     cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,

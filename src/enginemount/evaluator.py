@@ -191,20 +191,25 @@ class CoefficientSampler:
                 out[:, 2 * nn:3 * nn].reshape(m, n, n), out[:, 3 * nn:])
 
     def sample_flat(self, t: np.ndarray, p: np.ndarray,
-                    constants: np.ndarray | None = None) -> np.ndarray:
-        """The buffer of :meth:`sample`, shape ``(m, 3 n^2 + n)``."""
+                    constants: np.ndarray | None = None,
+                    out: np.ndarray | None = None) -> np.ndarray:
+        """The buffer of :meth:`sample`, shape ``(m, 3 n^2 + n)`` (written into ``out``
+        when given)."""
         m = t.size
         const = self.constants(p) if constants is None else constants
-        out = np.empty((m, const.size))
+        if out is None:
+            out = np.empty((m, const.size))
         out[:] = const
         if self.varying:
-            size = self.bucket(m)
-            _, _, run, tb, pb, ob = self._evaluator(size)
-            tb[:m] = t
-            tb[m:] = t[-1]
-            pb[:] = p
-            run()
-            out[:, self.positions] = ob.reshape(size, self.n_packed)[:m]
+            for lo in range(0, m, 1024):
+                hi = min(m, lo + 1024)
+                size = self.bucket(hi - lo)
+                _, _, run, tb, pb, ob = self._evaluator(size)
+                tb[:hi - lo] = t[lo:hi]
+                tb[hi - lo:] = t[hi - 1]
+                pb[:] = p
+                run()
+                out[lo:hi, self.positions] = ob.reshape(size, self.n_packed)[:hi - lo]
         return out
 
 

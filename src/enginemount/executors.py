@@ -6,15 +6,16 @@ One pool of processes (or one Dask client) serves a whole run, checkpointed or n
 starting a spawned worker costs about a second (importing CasADi), so a pool per block
 of points would dominate.
 
-The model travels to the workers once (process initialiser, or scattered on Dask);
-chunks finish in any order and are put back in order.
+The model travels to the workers once (a pickle file read by the process initialiser,
+or scattered on Dask); chunks finish in any order and are put back in order. Local runs
+use this process as one of the lanes (see :func:`_run_pool`).
 """
 
 from __future__ import annotations
 
 import os
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
@@ -23,6 +24,10 @@ from .floquet import DEFAULT_METHOD, floquet, floquet_many
 __all__ = ["run_points", "default_workers"]
 
 _WORKER_MODEL = None
+
+#: Whether this process computes chunks too in a local pool run (tests switch it off to
+#: make the spawned workers compute everything).
+PARENT_LANE = True
 
 
 def default_workers() -> int:
@@ -33,17 +38,41 @@ def default_workers() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def _init(model):
-    global _WORKER_MODEL
-    _WORKER_MODEL = model
-
-
 def _chunk(model, values, accuracy, steps, method=DEFAULT_METHOD):
     systems = [model.system(v) for v in values]
     if steps is None:
         # batched: a point's result does not depend on the others in its chunk
         return floquet_many(systems, accuracy, method=method)
     return [floquet(s, accuracy=accuracy, steps=steps, method=method) for s in systems]
+
+
+def _ready():
+    return True
+
+
+def _init_from_file(path):
+    """Worker initialiser: the model from its pickle (see :func:`_run_pool`). A worker
+    that starts after the run has ended (and the file is gone) stays empty; it is
+    never given work."""
+    import pickle
+
+    global _WORKER_MODEL
+    try:
+        with open(path, "rb") as f:
+            _WORKER_MODEL = pickle.load(f)
+    except OSError:
+        _WORKER_MODEL = None
+
+#: Whether this process computes chunks too in a local pool run (tests switch it off to
+#: make the spawned workers compute everything).
+PARENT_LANE = True
+
+
+def _remove(path):
+    try:
+        os.remove(path)
+    except OSError:
+        pass
 
 
 def _chunk_in_worker(values, accuracy, steps, method=DEFAULT_METHOD):
@@ -118,10 +147,11 @@ def run_points(model, values: Sequence[np.ndarray], accuracy: float, steps: int 
     else:
         lanes = None
     if checkpoint is None:
-        # serial: chunks of about 16 points (batched, progress per chunk); processes: 8
-        # chunks each; Dask: up to 256 tasks, which its scheduler balances over any
-        # cluster size
-        chunks = _split(n, -(-n // 16) if lanes == 1 else min(n, 8 * lanes if lanes else 256))
+        # serial: chunks of about 64 points (batched, progress per chunk); processes: 32
+        # chunks per lane (balance at the end of the run) of at least 32 points; Dask:
+        # up to 256 tasks, which its scheduler balances over any cluster size
+        chunks = _split(n, -(-n // 64) if lanes == 1 else
+                        min(max(1, n // 32), 32 * lanes) if lanes else min(n, 256))
         done: dict[int, list] = {}
         paths = None
     else:
@@ -156,22 +186,59 @@ def run_points(model, values: Sequence[np.ndarray], accuracy: float, steps: int 
     return [r for k in range(len(chunks)) for r in done[k]]
 
 
-def _run_pool(model, tasks, accuracy, steps, workers, finished, method):
-    import multiprocessing as mp
+def _run_pool(model, tasks, accuracy, steps, lanes, finished, method):
+    """``lanes - 1`` spawned processes and this process itself take chunks in order.
 
-    ctx = mp.get_context("spawn")
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init,
-                               initargs=(model,))
+    Starting a spawned worker costs about a second (Python, NumPy, SciPy, CasADi, the
+    model); meanwhile this process computes chunks, and a worker is given chunks only
+    once it has answered a first empty task, so a run shorter than the start-up does
+    not wait for its workers. Which lane computes a chunk does not change its results.
+    """
+    import atexit
+    import multiprocessing as mp
+    import pickle
+    import tempfile
+    from collections import deque
+    from concurrent.futures import FIRST_COMPLETED, wait
+
+    # The model travels in a file: passed as an initialiser argument, its pickle would
+    # fill the pipe to the new process and block here until that process has imported
+    # CasADi (half a second).
+    fd, path = tempfile.mkstemp(prefix="enginemount-model-", suffix=".pkl")
+    with os.fdopen(fd, "wb") as f:
+        pickle.dump(model, f)
+    atexit.register(_remove, path)
+    pool = ProcessPoolExecutor(max_workers=lanes - 1, mp_context=mp.get_context("spawn"),
+                               initializer=_init_from_file, initargs=(path,))
+    queue, inflight = deque(tasks), {}
+    probes = [pool.submit(_ready) for _ in range(lanes - 1)]
+
+    def collect():
+        for fut in [f for f in inflight if f.done()]:
+            finished(inflight.pop(fut), fut.result())
+
+    def fill():
+        # two chunks queued per started worker, so that this process finds work too
+        ready = sum(f.done() for f in probes) if PARENT_LANE else lanes - 1
+        while queue and len(inflight) < 2 * ready:
+            k, vals = queue.popleft()
+            inflight[pool.submit(_chunk_in_worker, vals, accuracy, steps, method)] = k
+
     try:
-        futures = {pool.submit(_chunk_in_worker, vals, accuracy, steps, method): k
-                   for k, vals in tasks}
-        for fut in as_completed(futures):
-            finished(futures[fut], fut.result())
+        while queue or inflight:
+            collect()
+            fill()
+            if queue and PARENT_LANE:
+                k, vals = queue.popleft()
+                finished(k, _chunk(model, vals, accuracy, steps, method))
+            elif inflight:
+                wait(list(inflight), return_when=FIRST_COMPLETED)
     except BaseException:
         # interrupted or failed: do not wait for the queued chunks (saved blocks stay)
         pool.shutdown(wait=False, cancel_futures=True)
         raise
-    pool.shutdown()
+    # workers still starting (a run shorter than their start-up) are not waited for
+    pool.shutdown(wait=False)
 
 
 def _run_dask(model, tasks, accuracy, steps, scheduler, finished, method):

@@ -27,7 +27,14 @@ from .errors import ModelError
 from .gauss import monodromy_gauss_many, pade_error_constant
 from .gauss_native import trace_kernel
 from .rk4 import monodromy_rk4
-from .system import PeriodicSystem, check_mass, sample_many, split_flat, state_matrices
+from .system import (
+    PeriodicSystem,
+    check_mass,
+    check_mass_sign,
+    sample_many,
+    split_flat,
+    state_matrices,
+)
 
 __all__ = ["FloquetResult", "floquet", "initial_steps", "sort_multipliers", "conditioning_error",
            "match_multipliers", "MAX_STEPS", "parse_method", "DEFAULT_METHOD",
@@ -167,6 +174,7 @@ def _spectral_radii(systems, samples: int) -> np.ndarray:
     flat, which = sample_many(systems, t)
     c = split_flat(flat, n, np.concatenate(t))
     check_mass(c)            # these samples too: equispaced times may hit a singular M
+    check_mass_sign(c, which)
     P = state_matrices(c)
     rho = np.abs(np.linalg.eigvals(P)).max(axis=1)
     rho = np.maximum.reduceat(rho, np.searchsorted(which, np.arange(len(systems))))
@@ -189,10 +197,11 @@ def initial_steps(system: PeriodicSystem, accuracy: float, samples: int = 32,
 def initial_steps_many(systems, accuracy: float, samples: int = 32,
                        method: str = "rk4") -> np.ndarray:
     """:func:`initial_steps` of several systems (batched sampling and eigenvalues);
-    Gauss-Legendre samples ``P`` at 4 times, RK4 at ``samples``."""
+    Gauss-Legendre samples ``P`` at 3 times (an odd number: coefficients of period
+    ``T/2`` are not seen twice at the same phase), RK4 at ``samples``."""
     stages = parse_method(method)
     systems = list(systems)
-    rhoT = _spectral_radii(systems, samples if stages == 0 else min(samples, 4)) \
+    rhoT = _spectral_radii(systems, samples if stages == 0 else min(samples, 3)) \
         * np.array([sy.period for sy in systems])
     out = []
     for x in rhoT:
@@ -423,7 +432,7 @@ def _gauss_ladder(system, accuracy, stages, method, max_steps, fine):
         c_steps, mid, b_m, d_prev = mid, N, b_f, d
 
 
-def periodic_trace_integral(system: PeriodicSystem, points: int = 32,
+def periodic_trace_integral(system: PeriodicSystem, points: int = 16,
                             max_points: int = 4096) -> float:
     """Integral of ``tr P = -tr(M^-1 D)`` over one period, for Liouville's formula.
 
@@ -431,12 +440,12 @@ def periodic_trace_integral(system: PeriodicSystem, points: int = 32,
     smooth periodic integrand; the number of points doubles from ``points`` until two
     successive values agree to ``1e-14 (1 + |value|)`` (or ``max_points``). The nodes of
     the coarser rule are reused. It depends only on the crank-angle content of the
-    coefficients, not on the speed: 64 points for the engine models.
+    coefficients, not on the speed: 32 points for the engine models.
     """
     return float(periodic_trace_integrals([system], points, max_points)[0])
 
 
-def periodic_trace_integrals(systems, points: int = 32, max_points: int = 4096) -> np.ndarray:
+def periodic_trace_integrals(systems, points: int = 16, max_points: int = 4096) -> np.ndarray:
     """:func:`periodic_trace_integral` of several systems, sampled together."""
     systems = list(systems)
     if not systems:

@@ -29,9 +29,9 @@ import numpy as np
 from numpy.polynomial import legendre
 
 from .errors import ModelError
-from .gauss_native import segments_kernel
+from .gauss_native import mass_screen_kernel, segments_kernel
 from .rk4 import CHUNK, ordered_product
-from .system import PeriodicSystem, check_mass, sample_many, split_flat
+from .system import PeriodicSystem, check_mass, check_mass_sign, sample_many, split_flat
 
 __all__ = ["gauss_tableau", "monodromy_gauss", "monodromy_gauss_many", "pade_error_constant",
            "BATCH_STEPS"]
@@ -149,8 +149,9 @@ def monodromy_gauss(system: PeriodicSystem, steps: int, stages: int = 8,
 
 
 #: Steps per batched call of :func:`monodromy_gauss_many` (its sample buffer is then
-#: 2048 x 8 nodes x 114 doubles = 15 MB for the 6-DOF model at 8 stages).
-BATCH_STEPS = 2048
+#: 256 x 8 nodes x 114 doubles = 1.9 MB for the 6-DOF model at 8 stages: it stays in
+#: cache; larger batches were 10 % slower per step).
+BATCH_STEPS = 256
 
 
 def _batchable(system: PeriodicSystem) -> bool:
@@ -229,9 +230,15 @@ def _batches(items):
 
 
 def _check_batch(flat, n, t, which):
-    """:func:`check_mass` on a batch, naming the first failing system's sample."""
+    """:func:`check_mass` on a batch, naming the first failing system's sample (screened
+    by the compiled twin of its test first, when there is one)."""
+    screen = mass_screen_kernel()
+    if screen is not None and screen(flat, n):
+        return
     try:
-        check_mass(split_flat(flat, n, t))
+        c = split_flat(flat, n, t)
+        check_mass(c)
+        check_mass_sign(c, which)
     except ModelError:
         for part in np.unique(which):
             rows = which == part

@@ -21,6 +21,21 @@
 #include <math.h>
 #include <string.h>
 
+static inline void back_substitute(double *restrict W, const int N, const int L, const int m)
+{
+    for (int i = N - 1; i >= 0; --i) {
+        double *restrict ri = W + (long)i * L;
+        double *restrict xi = ri + N;
+        for (int j = i + 1; j < N; ++j) {
+            const double a = ri[j];
+            const double *restrict xj = W + (long)j * L + N;
+            for (int c = 0; c < m; ++c) xi[c] -= a * xj[c];
+        }
+        const double inv = 1.0 / ri[i];
+        for (int c = 0; c < m; ++c) xi[c] *= inv;
+    }
+}
+
 int gauss_steps(int B, int s, int n, const double *restrict C, int ld,
                 const double *restrict T, double h, double *restrict X,
                 double *restrict W)
@@ -61,25 +76,20 @@ int gauss_steps(int B, int s, int n, const double *restrict C, int ld,
                 for (int j = k; j < L; ++j) { const double t = rk[j]; rk[j] = rp[j]; rp[j] = t; }
             }
             const double inv = 1.0 / rk[k];
+            /* from a multiple of 4: the columns <= k of these rows are not read again */
+            const int j0 = (k + 1) & ~3;
             for (int i = k + 1; i < N; ++i) {
                 double *restrict ri = W + (long)i * L;
                 const double l = ri[k] * inv;
                 if (l == 0.0) continue;
-                for (int j = k + 1; j < L; ++j) ri[j] -= l * rk[j];
+                for (int j = j0; j < L; ++j) ri[j] -= l * rk[j];
             }
         }
-        /* back substitution: the solution overwrites the R block */
-        for (int i = N - 1; i >= 0; --i) {
-            double *restrict ri = W + (long)i * L;
-            double *restrict xi = ri + N;
-            for (int j = i + 1; j < N; ++j) {
-                const double a = ri[j];
-                const double *restrict xj = W + (long)j * L + N;
-                for (int c = 0; c < m; ++c) xi[c] -= a * xj[c];
-            }
-            const double inv = 1.0 / ri[i];
-            for (int c = 0; c < m; ++c) xi[c] *= inv;
-        }
+        /* back substitution: the solution overwrites the R block (constant widths for
+         * the common sizes let the compiler keep a row of the solution in registers) */
+        if (m == 12) back_substitute(W, N, L, 12);
+        else if (m == 6) back_substitute(W, N, L, 6);
+        else back_substitute(W, N, L, m);
         /* Phi = E + weighted sums of the stage accelerations */
         double *restrict P = W + (long)N * L, *restrict Y = P + m * m;
         memset(P, 0, sizeof(double) * m * m);
@@ -180,4 +190,48 @@ int gauss_segments(int nseg, const int *restrict steps, const double *restrict h
         done += steps[g];
     }
     return 0;
+}
+
+/* The screening half of enginemount.system.check_mass, per row r of C: dmin[r], dmax[r]
+ * the smallest and largest diagonal entry of the Cholesky factor of M_r, or dmin[r] = -1
+ * when an entry of [M, D, K, F] (the first 3 n^2 + n of the row) is not finite, M_r is
+ * not symmetric to 1e-12 (relative to both entries) or not positive definite. The
+ * caller compares dmin^2 with rtol * max(dmax)^2 and leaves anything else to the full
+ * check (which names the problem). W: workspace of n^2 doubles. */
+void mass_screen(int rows, int n, const double *restrict C, int ld, double *restrict dmin,
+                 double *restrict dmax, double *restrict W)
+{
+    const int nn = n * n, width = 3 * nn + n;
+    for (int r = 0; r < rows; ++r) {
+        const double *row = C + (long)r * ld;
+        int ok = 1;
+        for (int j = 0; j < width; ++j) ok &= isfinite(row[j]) != 0;
+        for (int p = 0; p < n && ok; ++p)
+            for (int q = p + 1; q < n; ++q)
+                if (fabs(row[p * n + q] - row[q * n + p]) >
+                    1e-12 * fmin(fabs(row[p * n + q]), fabs(row[q * n + p]))) {
+                    ok = 0;
+                    break;
+                }
+        double lo = INFINITY, hi = 0.0;
+        if (ok) {
+            memcpy(W, row, sizeof(double) * nn);
+            for (int j = 0; j < n && ok; ++j) {
+                double d = W[j * n + j];
+                for (int k = 0; k < j; ++k) d -= W[j * n + k] * W[j * n + k];
+                if (!(d > 0.0)) { ok = 0; break; }
+                d = sqrt(d);
+                W[j * n + j] = d;
+                if (d < lo) lo = d;
+                if (d > hi) hi = d;
+                for (int i = j + 1; i < n; ++i) {
+                    double v = W[i * n + j];
+                    for (int k = 0; k < j; ++k) v -= W[i * n + k] * W[j * n + k];
+                    W[i * n + j] = v / d;
+                }
+            }
+        }
+        dmin[r] = ok ? lo : -1.0;
+        dmax[r] = ok ? hi : 0.0;
+    }
 }

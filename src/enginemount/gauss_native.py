@@ -21,7 +21,7 @@ import numpy as np
 
 from .compiled import build_library
 
-__all__ = ["segments_kernel", "trace_kernel", "FLAGS"]
+__all__ = ["segments_kernel", "trace_kernel", "mass_screen_kernel", "FLAGS"]
 
 #: Compiler flags of the kernel (the cache key includes the CPU's features).
 FLAGS = ("-O3", "-march=native", "-shared", "-fPIC")
@@ -41,6 +41,8 @@ def _library():
     lib.gauss_steps.argtypes = [I, I, I, P, I, P, ctypes.c_double, P, P]
     lib.gauss_segments.restype = I
     lib.gauss_segments.argtypes = [I, P, P, I, I, P, I, P, P, P]
+    lib.mass_screen.restype = None
+    lib.mass_screen.argtypes = [I, I, P, I, P, P, P]
     lib.trace_md.restype = I
     lib.trace_md.argtypes = [I, I, P, I, P, P]
     return lib
@@ -97,6 +99,29 @@ def segments_kernel():
                                       _address(X), _address(work)))
 
     return segments
+
+
+@cache
+def mass_screen_kernel():
+    """``screen(C, n, rtol) -> bool``, or None without a compiler: True when every row's
+    ``M`` passes the test of :func:`enginemount.system.check_mass` (finite ``[M, D, K,
+    F]``, symmetric, Cholesky diagonal ratio above ``rtol``). False means: run the full
+    check, which names the problem (or accepts a non-symmetric but regular ``M``)."""
+    lib = _library()
+    if lib is None:
+        return None
+
+    def screen(C, n, rtol=1e-12):
+        _check(C, n)
+        rows = C.shape[0]
+        dmin, dmax = np.empty(rows), np.empty(rows)
+        lib.mass_screen(rows, n, _address(C), C.shape[1], _address(dmin), _address(dmax),
+                        _address(np.empty(n * n)))
+        if rows == 0:
+            return True
+        return bool((dmin >= 0).all() and (dmin**2 > rtol * dmax.max() ** 2).all())
+
+    return screen
 
 
 @cache

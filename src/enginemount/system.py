@@ -358,9 +358,24 @@ def sample_many(systems, times) -> tuple[np.ndarray, np.ndarray]:
             rows = sampler.constants_many(np.stack([s.parameter_values for s in missing]))
             for s, row in zip(missing, rows, strict=True):
                 s._constants = row
-        P = np.stack([s.parameter_values for s in systems])[which]
-        const = np.stack([s._constants for s in systems])[which]
-        return sampler.sample_flat_many(t, P, const), which
+        # long runs of one system: its parameters once per call (the same arithmetic per
+        # sample as a parameter vector per sample, and cheaper); short ones together
+        out = np.empty((t.size, systems[0]._constants.size))
+        ends = np.cumsum([tg.size for tg in times])
+        short = []
+        for g, (s, tg) in enumerate(zip(systems, times, strict=True)):
+            lo = ends[g] - tg.size
+            if tg.size >= 64:
+                sampler.sample_flat(tg, s.parameter_values, s._constants, out=out[lo:ends[g]])
+            elif tg.size:
+                short.append(g)
+        if short:
+            rows = np.concatenate([np.arange(ends[g] - times[g].size, ends[g]) for g in short])
+            sub = which[rows]
+            P = np.stack([s.parameter_values for s in systems])[sub]
+            const = np.stack([s._constants for s in systems])[sub]
+            out[rows] = sampler.sample_flat_many(t[rows], P, const)
+        return out, which
     parts = []
     for s, tg in zip(systems, times, strict=True):
         c = s.evaluate(tg)
@@ -376,3 +391,19 @@ def split_flat(flat: np.ndarray, n: int, t: np.ndarray) -> Coefficients:
     m, nn = flat.shape[0], n * n
     return Coefficients(t, flat[:, :nn].reshape(m, n, n), flat[:, nn:2 * nn].reshape(m, n, n),
                         flat[:, 2 * nn:3 * nn].reshape(m, n, n), flat[:, 3 * nn:], flat=flat)
+
+
+def check_mass_sign(c: Coefficients, which: np.ndarray | None = None) -> None:
+    """Raise :class:`ModelError` if ``det M(t)`` changes sign between samples of one
+    system (``which`` labels the system of each sample): a continuous ``M(t)`` is then
+    singular in between, although no sample need be. Samples of one system in time
+    order."""
+    sign = np.sign(np.linalg.det(c.M))
+    which = np.zeros(len(sign), dtype=int) if which is None else np.asarray(which)
+    for g in np.unique(which):
+        idx = np.flatnonzero(which == g)
+        s = sign[idx]
+        if (s > 0).any() and (s < 0).any():
+            k = int(np.flatnonzero(s != s[0])[0])
+            raise ModelError(f"mass matrix M(t) is singular between t = {c.t[idx[k - 1]]:.6g} s "
+                             f"and t = {c.t[idx[k]]:.6g} s (det M changes sign)")

@@ -98,3 +98,41 @@ def test_periodic_trace_integral_closed_form():
     r = floquet(s, accuracy=1e-9)
     # Liouville: det X(T) = exp(-d / sqrt(1 - a^2))
     assert r.liouville_residual < 1e-9
+
+
+def test_uncoupled_dof_groups_of_the_engine():
+    """The Table 1 engine's equations split into {q1, q5, q6}, {q2, q4}, {q3}; entries of
+    round-off size (1e-18 relative, from cancelling terms) do not couple, 1e-12 does."""
+    from enginemount.gauss import dof_groups
+    from enginemount.system import sample_many
+
+    for formulation in (PaperFormulation(), ConsistentFormulation()):
+        system = _systems(formulation, ((3.0, 8500.0),))[0]
+        rows, _ = sample_many([system], [np.linspace(0.0, system.period, 40)])
+        assert dof_groups(rows, 6) == ((0, 4, 5), (1, 3), (2,))
+        for size, expected in ((1e-18, 3), (1e-12, 2)):
+            r = rows.copy()
+            r[:, 2 * 6 + 4] = size * np.abs(r[:, :36]).max()      # M[2, 4]
+            assert len(dof_groups(r, 6)) == expected
+
+
+@needs_kernel
+def test_split_and_coupled_steps_agree(monkeypatch):
+    for system in _systems(pairs=((0.3, 8500.0), (5.5, 5666.667))):
+        split = monodromy_gauss_many([system], [40])[0]
+        monkeypatch.setattr(gauss, "SPLIT_DOFS", False)
+        whole = monodromy_gauss_many([system], [40])[0]
+        monkeypatch.setattr(gauss, "SPLIT_DOFS", True)
+        np.testing.assert_allclose(split, whole, rtol=0, atol=1e-11 * np.abs(whole).max())
+        # the blocks are exactly uncoupled in the split product
+        assert split[np.ix_([2, 8], [0, 1, 3, 4, 5, 6, 7, 9, 10, 11])].max() == 0.0
+
+
+def test_fully_coupled_system_is_one_group():
+    from enginemount.gauss import dof_groups
+
+    rng = np.random.default_rng(0)
+    a = rng.normal(size=(4, 4))
+    M, K = a @ a.T + 4 * np.eye(4), np.eye(4) + 0.1
+    rows = np.concatenate([M.ravel(), np.zeros(16), K.ravel(), np.zeros(4)])[None]
+    assert dof_groups(rows, 4) == ((0, 1, 2, 3),)

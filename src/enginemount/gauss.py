@@ -34,7 +34,7 @@ from .rk4 import CHUNK, ordered_product
 from .system import PeriodicSystem, check_mass, check_mass_sign, sample_many, split_flat
 
 __all__ = ["gauss_tableau", "monodromy_gauss", "monodromy_gauss_many", "pade_error_constant",
-           "BATCH_STEPS"]
+           "BATCH_STEPS", "SPLIT_DOFS", "dof_groups"]
 
 def _chunk(stages: int) -> int:
     """Steps per vectorised chunk for ``stages`` stages (about :data:`CHUNK` nodes)."""
@@ -154,6 +154,59 @@ def monodromy_gauss(system: PeriodicSystem, steps: int, stages: int = 8,
 BATCH_STEPS = 256
 
 
+#: Step uncoupled groups of DOFs separately (see :func:`dof_groups`); False couples all
+#: (benchmarks measure both).
+SPLIT_DOFS = True
+
+
+def dof_groups(rows: np.ndarray, n: int) -> tuple[tuple[int, ...], ...]:
+    """Groups of DOFs whose equations do not involve each other on these samples.
+
+    ``rows``: samples ``[M, D, K, ...]`` (flattened, row-major) of one system. Two DOFs
+    are coupled when an entry of ``M``, ``D`` or ``K`` joining them exceeds, at any of
+    the samples, the machine epsilon times the largest entry of that matrix there; the
+    groups are the connected components. Entries below that are round-off (the model's
+    formulas give 1e-18 relative where terms cancel, e.g. M[2, 4] of the paper model):
+    setting them to zero perturbs the coefficients less than evaluating them did. At
+    these nodes the stage system of the whole is then the groups' stage systems side by
+    side, and stepping each group alone is the same Gauss-Legendre step at a fraction of
+    the cost: the 6-DOF engine of Table 1 splits into {q1, q5, q6}, {q2, q4} and {q3},
+    so its 48 x 48 stage solve becomes 24, 16 and 8 wide, a sixth of the flops. A model
+    with every DOF coupled gets one group (all of them).
+    """
+    return _groups_of_peaks(np.abs(rows[:, :3 * n * n]).max(axis=0), n)
+
+
+_GROUPS: dict[bytes, tuple] = {}
+
+
+def _groups_of_peaks(peaks: np.ndarray, n: int) -> tuple[tuple[int, ...], ...]:
+    """:func:`dof_groups` from the largest ``|entry|`` of ``M, D, K`` over the samples."""
+    a = peaks.reshape(3, n * n)
+    nz = (a > np.finfo(float).eps * a.max(axis=1, keepdims=True)).reshape(3, n, n).any(axis=0)
+    nz |= nz.T
+    key = nz.tobytes()
+    groups = _GROUPS.get(key)
+    if groups is None:
+        label = list(range(n))
+
+        def root(i):
+            while label[i] != i:
+                label[i] = label[label[i]]
+                i = label[i]
+            return i
+
+        for p, q in zip(*np.nonzero(nz), strict=True):
+            ra, rb = root(int(p)), root(int(q))
+            if ra != rb:
+                label[max(ra, rb)] = min(ra, rb)
+        found: dict[int, list[int]] = {}
+        for i in range(n):
+            found.setdefault(root(i), []).append(i)
+        groups = _GROUPS[key] = tuple(tuple(g) for g in found.values())
+    return groups
+
+
 def _batchable(system: PeriodicSystem) -> bool:
     return system.backend == "casadi" and segments_kernel() is not None
 
@@ -198,10 +251,28 @@ def monodromy_gauss_many(systems, steps, stages: int = 8, check: bool = True):
             if check:
                 _check_batch(flat, n, np.concatenate(t), which)
             Xb = np.stack([X[g] for g, _, _ in batch])
-            bad = seg(flat, s, n, [cnt for _, _, cnt in batch], hs, Xb)
-            if bad:
-                raise ModelError(f"Gauss-Legendre stage system is singular (step {bad - 1} "
-                                 f"of a batch of {sum(cnt for _, _, cnt in batch)})")
+            counts = np.array([cnt for _, _, cnt in batch])
+            ends = np.cumsum(counts * s)
+            pieces: dict[tuple, list[int]] = {}
+            if SPLIT_DOFS:
+                peaks = np.maximum.reduceat(np.abs(flat[:, :3 * n * n]), ends - counts * s,
+                                            axis=0)
+                for j in range(len(batch)):
+                    pieces.setdefault(_groups_of_peaks(peaks[j], n), []).append(j)
+            else:
+                pieces[(tuple(range(n)),)] = list(range(len(batch)))
+            for groups_, js in pieces.items():
+                whole = len(js) == len(batch)
+                sub = flat if whole else np.concatenate(
+                    [flat[ends[j] - counts[j] * s:ends[j]] for j in js])
+                Xs = Xb if whole else np.ascontiguousarray(Xb[js])
+                for dofs in groups_:
+                    bad = seg(sub, s, n, counts[js], np.asarray(hs)[js], Xs, dofs)
+                    if bad:
+                        raise ModelError(f"Gauss-Legendre stage system is singular (step "
+                                         f"{bad - 1} of a batch of {counts.sum()})")
+                if not whole:
+                    Xb[js] = Xs
             if not np.isfinite(Xb).all():
                 _check_batch(flat, n, np.concatenate(t), which)   # a non-finite coefficient?
                 raise ModelError("Gauss-Legendre step matrices (or their product) are "

@@ -5,7 +5,9 @@
  * L1 cache). Built and loaded by enginemount.gauss_native; see that module.
  *
  * The coefficients of node i = 0..s-1 of step b are row b*s + i of C (row length ld):
- * M, D, K row-major at offsets 0, n*n, 2*n*n. For each step b:
+ * M, D, K row-major at offsets 0, n*n, 2*n*n. The step is taken for the DOFs idx[0..nb)
+ * (all n, or a group whose equations do not involve the others: the stage system is
+ * then the group's own). With M, D, K standing for their idx x idx parts, for each b:
  *   G[(i,p),(k,q)] = [i==k] M_i[p,q] + h A[i,k] D_i[p,q] + h^2 (A^2)[i,k] K_i[p,q]
  *   R[(i,p), 0:n]  = -K_i[p,:]
  *   R[(i,p), n:2n] = -(D_i[p,:] + h c[i] K_i[p,:])
@@ -13,8 +15,9 @@
  *   Phi = E + [h^2 sum_i (bA)[i] acc_i ; h sum_i b[i] acc_i],  E = [[I, h I], [0, I]]
  * The tableau T holds A (s*s), A^2 (s*s), c (s), bA (s), b (s), row-major.
  *
- * and X <- Phi X (m x m, row-major), so that after the call X = Phi_{B-1} ... Phi_0 X.
- * W is workspace of N x (N + m) + 2 m^2 doubles.
+ * and X[I, :] <- Phi X[I, :] for the rows I = [idx, n + idx] of the m x m (m = 2n,
+ * row-major) product X, so that after the call those rows are those of
+ * Phi_{B-1} ... Phi_0 X. W is workspace of N x (N + 2nb) + (2nb)^2 + 2nb m doubles.
  *
  * Returns 0, or b + 1 for the first step whose stage matrix has an exactly zero pivot.
  */
@@ -36,28 +39,31 @@ static inline void back_substitute(double *restrict W, const int N, const int L,
     }
 }
 
-int gauss_steps(int B, int s, int n, const double *restrict C, int ld,
-                const double *restrict T, double h, double *restrict X,
-                double *restrict W)
+int gauss_steps(int B, int s, int n, int nb, const int *restrict idx,
+                const double *restrict C, int ld, const double *restrict T, double h,
+                double *restrict X, double *restrict W)
 {
-    const int N = s * n, m = 2 * n, L = N + m, nn = n * n;
+    /* the DOFs idx[0..nb) of the n: their equations do not involve the other DOFs */
+    const int N = s * nb, mb = 2 * nb, L = N + mb, nn = n * n, m = 2 * n;
     const double *A = T, *A2 = T + s * s, *cn = T + 2 * s * s, *bA = cn + s, *bw = bA + s;
+    double *restrict P = W + (long)N * L, *restrict Y = P + mb * mb;
     for (int b = 0; b < B; ++b) {
         /* assemble W = [G | R] */
         for (int i = 0; i < s; ++i) {
             const double *Mi = C + ((long)b * s + i) * ld, *Di = Mi + nn, *Ki = Mi + 2 * nn;
-            for (int p = 0; p < n; ++p) {
-                double *row = W + (long)(i * n + p) * L;
+            for (int p = 0; p < nb; ++p) {
+                const int pr = idx[p] * n;
+                double *row = W + (long)(i * nb + p) * L;
                 for (int k = 0; k < s; ++k) {
                     const double a = h * A[i * s + k], a2 = h * h * A2[i * s + k];
-                    double *dst = row + k * n;
-                    for (int q = 0; q < n; ++q)
-                        dst[q] = a * Di[p * n + q] + a2 * Ki[p * n + q];
+                    double *dst = row + k * nb;
+                    for (int q = 0; q < nb; ++q)
+                        dst[q] = a * Di[pr + idx[q]] + a2 * Ki[pr + idx[q]];
                 }
-                for (int q = 0; q < n; ++q) {
-                    row[i * n + q] += Mi[p * n + q];
-                    row[N + q] = -Ki[p * n + q];
-                    row[N + n + q] = -(Di[p * n + q] + h * cn[i] * Ki[p * n + q]);
+                for (int q = 0; q < nb; ++q) {
+                    row[i * nb + q] += Mi[pr + idx[q]];
+                    row[N + q] = -Ki[pr + idx[q]];
+                    row[N + nb + q] = -(Di[pr + idx[q]] + h * cn[i] * Ki[pr + idx[q]]);
                 }
             }
         }
@@ -87,39 +93,46 @@ int gauss_steps(int B, int s, int n, const double *restrict C, int ld,
         }
         /* back substitution: the solution overwrites the R block (constant widths for
          * the common sizes let the compiler keep a row of the solution in registers) */
-        if (m == 12) back_substitute(W, N, L, 12);
-        else if (m == 6) back_substitute(W, N, L, 6);
-        else back_substitute(W, N, L, m);
-        /* Phi = E + weighted sums of the stage accelerations */
-        double *restrict P = W + (long)N * L, *restrict Y = P + m * m;
-        memset(P, 0, sizeof(double) * m * m);
-        for (int p = 0; p < n; ++p) {
-            P[p * m + p] = 1.0;
-            P[p * m + n + p] = h;
-            P[(n + p) * m + n + p] = 1.0;
+        switch (mb) {
+        case 12: back_substitute(W, N, L, 12); break;
+        case 6: back_substitute(W, N, L, 6); break;
+        case 4: back_substitute(W, N, L, 4); break;
+        case 2: back_substitute(W, N, L, 2); break;
+        default: back_substitute(W, N, L, mb);
+        }
+        /* Phi = E + weighted sums of the stage accelerations (mb x mb) */
+        memset(P, 0, sizeof(double) * mb * mb);
+        for (int p = 0; p < nb; ++p) {
+            P[p * mb + p] = 1.0;
+            P[p * mb + nb + p] = h;
+            P[(nb + p) * mb + nb + p] = 1.0;
         }
         for (int i = 0; i < s; ++i) {
             const double wq = h * h * bA[i], wv = h * bw[i];
-            for (int p = 0; p < n; ++p) {
-                const double *restrict x = W + (long)(i * n + p) * L + N;
-                double *restrict top = P + p * m, *restrict bot = P + (n + p) * m;
-                for (int c = 0; c < m; ++c) {
+            for (int p = 0; p < nb; ++p) {
+                const double *restrict x = W + (long)(i * nb + p) * L + N;
+                double *restrict top = P + p * mb, *restrict bot = P + (nb + p) * mb;
+                for (int c = 0; c < mb; ++c) {
                     top[c] += wq * x[c];
                     bot[c] += wv * x[c];
                 }
             }
         }
-        /* X <- Phi X */
-        for (int r = 0; r < m; ++r) {
+        /* rows I = [idx, n + idx] of X: X[I, :] <- Phi X[I, :] */
+        for (int r = 0; r < mb; ++r) {
             double *restrict y = Y + r * m;
             for (int c = 0; c < m; ++c) y[c] = 0.0;
-            for (int k = 0; k < m; ++k) {
-                const double a = P[r * m + k];
-                const double *restrict x = X + k * m;
+            for (int k = 0; k < mb; ++k) {
+                const double a = P[r * mb + k];
+                const int xr = k < nb ? idx[k] : n + idx[k - nb];
+                const double *restrict x = X + xr * m;
                 for (int c = 0; c < m; ++c) y[c] += a * x[c];
             }
         }
-        memcpy(X, Y, sizeof(double) * m * m);
+        for (int r = 0; r < mb; ++r) {
+            const int xr = r < nb ? idx[r] : n + idx[r - nb];
+            memcpy(X + xr * m, Y + r * m, sizeof(double) * m);
+        }
     }
     return 0;
 }
@@ -177,13 +190,13 @@ int trace_md(int rows, int n, const double *restrict C, int ld, double *restrict
  * next steps[g] * s rows of C, and its running product X + g * m * m (in/out). Returns 0,
  * or the 1-based global step index of the first zero pivot. */
 int gauss_segments(int nseg, const int *restrict steps, const double *restrict h, int s,
-                   int n, const double *restrict C, int ld, const double *restrict T,
-                   double *restrict X, double *restrict W)
+                   int n, int nb, const int *restrict idx, const double *restrict C, int ld,
+                   const double *restrict T, double *restrict X, double *restrict W)
 {
     const int m = 2 * n;
     long row = 0, done = 0;
     for (int g = 0; g < nseg; ++g) {
-        const int bad = gauss_steps(steps[g], s, n, C + row * ld, ld, T, h[g],
+        const int bad = gauss_steps(steps[g], s, n, nb, idx, C + row * ld, ld, T, h[g],
                                     X + (long)g * m * m, W);
         if (bad) return (int)(done + bad);
         row += (long)steps[g] * s;

@@ -40,7 +40,7 @@ def _library():
     lib.gauss_steps.restype = I
     lib.gauss_steps.argtypes = [I, I, I, P, I, P, ctypes.c_double, P, P]
     lib.gauss_segments.restype = I
-    lib.gauss_segments.argtypes = [I, P, P, I, I, P, I, P, P, P]
+    lib.gauss_segments.argtypes = [I, P, P, I, I, I, P, P, I, P, P, P]
     lib.mass_screen.restype = None
     lib.mass_screen.argtypes = [I, I, P, I, P, P, P]
     lib.trace_md.restype = I
@@ -72,12 +72,14 @@ def _check(C: np.ndarray, n: int, s: int = 1) -> None:
 
 @cache
 def segments_kernel():
-    """``segments(C, s, n, steps, h, X) -> bad``, or None without a compiler.
+    """``segments(C, s, n, steps, h, X, dofs=None) -> bad``, or None without a compiler.
 
     Several monodromies in one call: segment ``g`` has ``steps[g]`` steps of length
     ``h[g]`` on the next ``steps[g] * s`` rows of ``C`` (row ``b s + i`` the flattened
     ``[M, D, K, ...]`` at node ``i`` of step ``b``; C-contiguous float64), and its
     product ``X[g]`` (``X`` C-contiguous of shape ``(G, 2n, 2n)``) is updated in place.
+    ``dofs``: take the steps for these DOFs only (a group whose equations do not
+    involve the other DOFs), updating the rows ``[dofs, n + dofs]`` of each ``X[g]``.
     Returns 0, or the 1-based index (over all segments) of the first step with an
     exactly zero pivot.
     """
@@ -85,18 +87,21 @@ def segments_kernel():
     if lib is None:
         return None
 
-    def segments(C, s, n, steps, h, X):
+    def segments(C, s, n, steps, h, X, dofs=None):
         steps = np.ascontiguousarray(steps, dtype=np.intc)
         h = np.ascontiguousarray(h, dtype=float)
+        idx = np.ascontiguousarray(np.arange(n) if dofs is None else dofs, dtype=np.intc)
         _check(C, n, s)
         if C.shape[0] != int(steps.sum()) * s or X.shape != (steps.size, 2 * n, 2 * n) \
-                or not X.flags.c_contiguous or h.shape != steps.shape:
+                or not X.flags.c_contiguous or h.shape != steps.shape \
+                or not (idx.size and idx.min() >= 0 and idx.max() < n):
             raise ValueError("inconsistent segment arrays")
-        N, m = s * n, 2 * n
-        work = np.empty(N * (N + m) + 2 * m * m)
-        return int(lib.gauss_segments(steps.size, _address(steps), _address(h), s, n,
-                                      _address(C), C.shape[1], _address(_tableau(s)),
-                                      _address(X), _address(work)))
+        nb = idx.size
+        N, mb = s * nb, 2 * nb
+        work = np.empty(N * (N + mb) + mb * mb + mb * 2 * n)
+        return int(lib.gauss_segments(steps.size, _address(steps), _address(h), s, n, nb,
+                                      _address(idx), _address(C), C.shape[1],
+                                      _address(_tableau(s)), _address(X), _address(work)))
 
     return segments
 

@@ -399,11 +399,16 @@ def check_mass_sign(c: Coefficients, which: np.ndarray | None = None) -> None:
     singular in between, although no sample need be. Samples of one system in time
     order."""
     sign = np.sign(np.linalg.det(c.M))
+    if sign.size == 0:
+        return
     which = np.zeros(len(sign), dtype=int) if which is None else np.asarray(which)
-    for g in np.unique(which):
-        idx = np.flatnonzero(which == g)
+    order = np.argsort(which, kind="stable")
+    w, sg = which[order], sign[order]
+    starts = np.flatnonzero(np.r_[True, w[1:] != w[:-1]])
+    mixed = (np.maximum.reduceat(sg, starts) > 0) & (np.minimum.reduceat(sg, starts) < 0)
+    if mixed.any():
+        idx = order[w == w[starts[np.argmax(mixed)]]]
         s = sign[idx]
-        if (s > 0).any() and (s < 0).any():
-            k = int(np.flatnonzero(s != s[0])[0])
-            raise ModelError(f"mass matrix M(t) is singular between t = {c.t[idx[k - 1]]:.6g} s "
-                             f"and t = {c.t[idx[k]]:.6g} s (det M changes sign)")
+        k = int(np.flatnonzero(s != s[0])[0])
+        raise ModelError(f"mass matrix M(t) is singular between t = {c.t[idx[k - 1]]:.6g} s "
+                         f"and t = {c.t[idx[k]]:.6g} s (det M changes sign)")

@@ -3,21 +3,25 @@
     python benchmarks/floquet_performance.py [--quick]
 
 1. Kernel efficiency: floating-point operations of the Gauss-Legendre (order 16, the
-   default; compiled kernel and numpy step) and RK4 steps per second, against the dense
-   matrix-multiply rate numpy reaches on this machine in the same run.
+   default; compiled kernel with the DOF groups split and coupled, numpy step) and RK4
+   steps per second, against the dense matrix-multiply rate numpy reaches on this
+   machine in the same run.
 2. Chart: 200 x 200 points (speed x JB0_33) of the 6-DOF model, points per second on 1
    and 2 cores and the speed-up (``--quick``: 40 x 40).
 3. Figure 7 set: 400 speeds x 3 asymmetries (paper formulation), multipliers to 1e-8,
    against the baseline a user would write: scipy solve_ivp (DOP853, rtol 1e-10,
    atol 1e-12) on the 144-dimensional matrix ODE X' = P(t) X, one speed at a time, on
    one core. Ours as the tool runs it (evaluate_points: batched chunks) on one core and
-   on all cores, and one floquet() call per point; all compared with a reference
+   on all cores, on one core with the uncoupled DOF groups stepped together
+   (gauss.SPLIT_DOFS = False: what a fully coupled 6-DOF model costs), and one
+   floquet() call per point; all compared with a reference
    (Gauss-Legendre order 24 at 1e-12) for their true errors. RK4, the reference path,
    on every 25th point.
 """
 
 from __future__ import annotations
 
+import importlib
 import math
 import os
 import sys
@@ -57,11 +61,17 @@ def figure7(quick: bool):
     systems = [model.system(v) for v in points]
     floquet(systems[1], 1e-8)                                  # warm caches
     times, mult = {}, {}
-    for label, w in (("ours, 1 core", 1), ("ours, all cores", None)):
+    gauss = importlib.import_module("enginemount.gauss")
+    for label, w, split in (("ours, 1 core", 1, True), ("ours, all cores", None, True),
+                            ("ours, 1 core, coupled", 1, False)):
+        gauss.SPLIT_DOFS = split
         t0 = time.perf_counter()
-        ours = evaluate_points(model, points, 1e-8, progress=False, workers=w)
+        res = evaluate_points(model, points, 1e-8, progress=False, workers=w)
         times[label] = time.perf_counter() - t0
-        mult[label] = [r.multipliers for r in ours]
+        gauss.SPLIT_DOFS = True
+        mult[label] = [r.multipliers for r in res]
+        if label == "ours, 1 core":
+            ours = res
     per_point = {}
     for label, fn in (("ours, per point", lambda s: floquet(s, 1e-8).multipliers),
                       ("DOP853, 1 core", baseline)):
@@ -83,9 +93,10 @@ def figure7(quick: bool):
     tb = times["DOP853, 1 core"]
     print(f"3. Figure 7 set: {len(points)} points ({speeds.size} speeds x 3), accuracy 1e-8;"
           f" true errors against Gauss-Legendre order 24 at 1e-12 ({t_ref:.0f} s)")
-    for label in ("DOP853, 1 core", "ours, 1 core", "ours, all cores", "ours, per point"):
+    for label in ("DOP853, 1 core", "ours, 1 core", "ours, all cores",
+                  "ours, 1 core, coupled", "ours, per point"):
         e = max(_err(r, b) for r, b in zip(ref, mult[label], strict=True))
-        print(f"   {label:16s} {times[label]:8.2f} s   speed-up vs DOP853 {tb / times[label]:7.1f}x"
+        print(f"   {label:22s} {times[label]:8.2f} s   speed-up vs DOP853 {tb / times[label]:7.1f}x"
               f" (target 100x)   largest true error {e:.1e}")
     e4 = max(_err(ref[k], b) for k, b in zip(sample, rk4, strict=True))
     print(f"   RK4 (the reference path) on every 25th point, 1 core: {t_rk4:.2f} s against"
@@ -114,12 +125,16 @@ def chart_bench(quick: bool):
           f" {times[1] / times[2]:.2f} (target 1.8); identical results: {same}")
 
 
-def _gauss_flops(s: int, n: int) -> int:
+def _gauss_flops(s: int, n: int, groups=None) -> int:
     """Flops of one Gauss step beyond the coefficient samples: assembly, LU and solve of
-    the sn x sn stage system with 2n columns, step matrix, product."""
-    sn, m = s * n, 2 * n
-    return (4 * s * s * n * n + 2 * sn**3 // 3 + 2 * sn * sn * m + 4 * s * n * m
-            + 2 * m**3)
+    the s nb x s nb stage system with 2 nb columns for each group of nb DOFs (one group
+    of n when coupled), step matrix, and the group's rows of the product."""
+    total = 0
+    for nb in (groups or [n]):
+        sn, mb = s * nb, 2 * nb
+        total += (4 * s * s * nb * nb + 2 * sn**3 // 3 + 2 * sn * sn * mb + 4 * s * nb * mb
+                  + 2 * mb * mb * 2 * n)
+    return total
 
 
 def kernel(quick: bool):
@@ -136,11 +151,21 @@ def kernel(quick: bool):
     rk4_flops = 4 * 2 * m**3 + 2 * (2 * n**3 / 3 + 2 * n * n * 2 * n) + 6 * m * m
     print("1. Kernel efficiency (6-DOF paper model; coefficient evaluation not counted)")
     print(f"   numpy dense 1500 x 1500 matmul: {rate_mm / 1e9:.1f} GFLOP/s")
+    gauss = importlib.import_module("enginemount.gauss")
+
+    def coupled(N):
+        gauss.SPLIT_DOFS = False
+        try:
+            return monodromy_gauss(s, N, 8, trace=False)
+        finally:
+            gauss.SPLIT_DOFS = True
+
     for label, fn, fl in (
-            ("Gauss-Legendre 16", lambda N: monodromy_gauss(s, N, 8, trace=False),
-             _gauss_flops(8, 6)),
-            ("Gauss, numpy step", lambda N: monodromy_gauss(s, N, 8, trace=False,
-                                                            native=False),
+            ("Gauss 16, DOF groups", lambda N: monodromy_gauss(s, N, 8, trace=False),
+             _gauss_flops(8, 6, [3, 2, 1])),
+            ("Gauss 16, coupled", coupled, _gauss_flops(8, 6)),
+            ("Gauss 16, numpy step", lambda N: monodromy_gauss(s, N, 8, trace=False,
+                                                               native=False),
              _gauss_flops(8, 6)),
             ("RK4", lambda N: monodromy_rk4(s, N), rk4_flops)):
         N = steps // 8 if label.startswith("Gauss") else steps
@@ -151,7 +176,7 @@ def kernel(quick: bool):
             fn(N)
             t = min(t, time.perf_counter() - t0)
         rate = fl * N / t
-        print(f"   {label:18s} {t / N * 1e6:6.1f} us per step, {fl:7.0f} flop per step:"
+        print(f"   {label:20s} {t / N * 1e6:6.1f} us per step, {fl:7.0f} flop per step:"
               f" {rate / 1e9:5.2f} GFLOP/s = {100 * rate / rate_mm:4.1f} % of the matmul rate")
 
 

@@ -34,7 +34,7 @@ def test_spawned_workers_alone_match_serial(model, monkeypatch):
     from enginemount import executors
 
     monkeypatch.setattr(executors, "PARENT_LANE", False)
-    speeds = np.linspace(4.0, 8.0, 70)        # two chunks
+    speeds = np.linspace(4.0, 8.0, 130)       # two chunks
     kw = dict(progress=False, refine_peaks=False,
               allow_nonphysical=frozenset({"engine.crankshaft"}))
     a = sweep(model, speeds, workers=1, **kw)

@@ -148,10 +148,10 @@ def run_points(model, values: Sequence[np.ndarray], accuracy: float, steps: int 
         lanes = None
     if checkpoint is None:
         # serial: chunks of about 64 points (batched, progress per chunk); processes: 32
-        # chunks per lane (balance at the end of the run) of at least 32 points; Dask:
+        # chunks per lane (balance at the end of the run) of at least 64 points; Dask:
         # up to 256 tasks, which its scheduler balances over any cluster size
         chunks = _split(n, -(-n // 64) if lanes == 1 else
-                        min(max(1, n // 32), 32 * lanes) if lanes else min(n, 256))
+                        min(max(1, n // 64), 32 * lanes) if lanes else min(n, 256))
         done: dict[int, list] = {}
         paths = None
     else:

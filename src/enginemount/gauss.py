@@ -29,7 +29,7 @@ import numpy as np
 from numpy.polynomial import legendre
 
 from .errors import ModelError
-from .gauss_native import mass_screen_kernel, segments_kernel
+from .gauss_native import mass_screen_kernel, peaks_kernel, segments_kernel
 from .rk4 import CHUNK, ordered_product
 from .system import PeriodicSystem, check_mass, check_mass_sign, sample_many, split_flat
 
@@ -183,7 +183,9 @@ _GROUPS: dict[bytes, tuple] = {}
 def _groups_of_peaks(peaks: np.ndarray, n: int) -> tuple[tuple[int, ...], ...]:
     """:func:`dof_groups` from the largest ``|entry|`` of ``M, D, K`` over the samples."""
     a = peaks.reshape(3, n * n)
-    nz = (a > np.finfo(float).eps * a.max(axis=1, keepdims=True)).reshape(3, n, n).any(axis=0)
+    # not (a <= threshold): a NaN couples everything (and the step then reports it)
+    nz = ~(a <= np.finfo(float).eps * a.max(axis=1, keepdims=True))
+    nz = nz.reshape(3, n, n).any(axis=0)
     nz |= nz.T
     key = nz.tobytes()
     groups = _GROUPS.get(key)
@@ -245,7 +247,7 @@ def monodromy_gauss_many(systems, steps, stages: int = 8, check: bool = True):
         for batch in _batches([(g, steps[g]) for g in members]):
             group = [systems[g] for g, _, _ in batch]
             hs = [systems[g].period / steps[g] for g, _, _ in batch]
-            t = [(((k0 + np.arange(cnt))[:, None] + c[None, :]) * h).ravel()
+            t = [((np.arange(k0, k0 + cnt)[:, None] + c) * h).ravel()
                  for (_, k0, cnt), h in zip(batch, hs, strict=True)]
             flat, which = sample_many(group, t)
             if check:
@@ -255,8 +257,7 @@ def monodromy_gauss_many(systems, steps, stages: int = 8, check: bool = True):
             ends = np.cumsum(counts * s)
             pieces: dict[tuple, list[int]] = {}
             if SPLIT_DOFS:
-                peaks = np.maximum.reduceat(np.abs(flat[:, :3 * n * n]), ends - counts * s,
-                                            axis=0)
+                peaks = peaks_kernel()(flat, counts * s, 3 * n * n)
                 for j in range(len(batch)):
                     pieces.setdefault(_groups_of_peaks(peaks[j], n), []).append(j)
             else:
@@ -287,14 +288,15 @@ def monodromy_gauss_many(systems, steps, stages: int = 8, check: bool = True):
 def _batches(items):
     """Split ``(g, N)`` into pieces ``(g, first_step, count)`` grouped into batches of at
     most :data:`BATCH_STEPS` steps, each system at most once per batch, in order."""
-    batch, total = [], 0
+    batch, total, members = [], 0, set()
     for g, N in items:
         for k0 in range(0, N, BATCH_STEPS):
             cnt = min(BATCH_STEPS, N - k0)
-            if batch and (total + cnt > BATCH_STEPS or any(x[0] == g for x in batch)):
+            if batch and (total + cnt > BATCH_STEPS or g in members):
                 yield batch
-                batch, total = [], 0
+                batch, total, members = [], 0, set()
             batch.append((g, k0, cnt))
+            members.add(g)
             total += cnt
     if batch:
         yield batch

@@ -248,3 +248,26 @@ void mass_screen(int rows, int n, const double *restrict C, int ld, double *rest
         dmax[r] = ok ? hi : 0.0;
     }
 }
+
+/* out[g * width + j] = max |C[r, j]| over the rows r of segment g (segment g has
+ * rows[g] consecutive rows), j < width; NaN where an entry is not finite. W: workspace
+ * of width doubles. */
+void segment_peaks(int nseg, const int *restrict rows, int width, const double *restrict C,
+                   int ld, double *restrict out, double *restrict W)
+{
+    long r = 0;
+    for (int g = 0; g < nseg; ++g) {
+        double *restrict o = out + (long)g * width, *restrict nf = W;
+        for (int j = 0; j < width; ++j) { o[j] = 0.0; nf[j] = 0.0; }
+        for (int k = 0; k < rows[g]; ++k, ++r) {
+            const double *restrict x = C + r * ld;
+            for (int j = 0; j < width; ++j) {
+                const double v = fabs(x[j]);
+                o[j] = v > o[j] ? v : o[j];
+                nf[j] += 0.0 * x[j];          /* NaN once an entry is NaN or infinite */
+            }
+        }
+        for (int j = 0; j < width; ++j)
+            if (nf[j] != 0.0) o[j] = NAN;
+    }
+}

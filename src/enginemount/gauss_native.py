@@ -21,7 +21,7 @@ import numpy as np
 
 from .compiled import build_library
 
-__all__ = ["segments_kernel", "trace_kernel", "mass_screen_kernel", "FLAGS"]
+__all__ = ["segments_kernel", "trace_kernel", "mass_screen_kernel", "peaks_kernel", "FLAGS"]
 
 #: Compiler flags of the kernel (the cache key includes the CPU's features).
 FLAGS = ("-O3", "-march=native", "-shared", "-fPIC")
@@ -41,6 +41,8 @@ def _library():
     lib.gauss_steps.argtypes = [I, I, I, P, I, P, ctypes.c_double, P, P]
     lib.gauss_segments.restype = I
     lib.gauss_segments.argtypes = [I, P, P, I, I, I, P, P, I, P, P, P]
+    lib.segment_peaks.restype = None
+    lib.segment_peaks.argtypes = [I, P, I, P, I, P, P]
     lib.mass_screen.restype = None
     lib.mass_screen.argtypes = [I, I, P, I, P, P, P]
     lib.trace_md.restype = I
@@ -104,6 +106,28 @@ def segments_kernel():
                                       _address(_tableau(s)), _address(X), _address(work)))
 
     return segments
+
+
+@cache
+def peaks_kernel():
+    """``peaks(C, rows, width) -> (G, width)`` array of ``max |C|`` over each segment's
+    rows (``rows[g]`` consecutive rows per segment; NaN where an entry is not finite),
+    or None without a compiler."""
+    lib = _library()
+    if lib is None:
+        return None
+
+    def peaks(C, rows, width):
+        rows = np.ascontiguousarray(rows, dtype=np.intc)
+        if not (C.flags.c_contiguous and C.dtype == np.float64 and C.ndim == 2
+                and width <= C.shape[1] and int(rows.sum()) == C.shape[0]):
+            raise ValueError("inconsistent peak arrays")
+        out = np.empty((rows.size, width))
+        lib.segment_peaks(rows.size, _address(rows), width, _address(C), C.shape[1],
+                          _address(out), _address(np.empty(width)))
+        return out
+
+    return peaks
 
 
 @cache

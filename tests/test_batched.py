@@ -136,3 +136,20 @@ def test_fully_coupled_system_is_one_group():
     M, K = a @ a.T + 4 * np.eye(4), np.eye(4) + 0.1
     rows = np.concatenate([M.ravel(), np.zeros(16), K.ravel(), np.zeros(4)])[None]
     assert dof_groups(rows, 4) == ((0, 1, 2, 3),)
+
+
+def test_block_spectra_equal_full_spectra():
+    """Eigenvalues and conditioning block by block (exactly block-diagonal monodromy of
+    split DOF groups) against the whole matrix."""
+    from enginemount.floquet import _block_spectra, sort_multipliers
+
+    system = _systems(pairs=((5.5, 5666.667),))[0]
+    X = monodromy_gauss_many([system], [30])[0]
+    w, cond = _block_spectra(X[None], [30])
+    full = np.linalg.eigvals(X)
+    np.testing.assert_allclose(sort_multipliers(w[0]), sort_multipliers(full), rtol=0,
+                               atol=1e-12)
+    dense = X + 1e-30 * np.ones_like(X)          # not block-diagonal: one block
+    w2, cond2 = _block_spectra(dense[None], [30])
+    np.testing.assert_allclose(sort_multipliers(w2[0]), sort_multipliers(full), atol=1e-12)
+    assert 0 < cond[0] <= 10 * cond2[0] and cond2[0] <= 10 * cond[0]

@@ -24,7 +24,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from .errors import ModelError
-from .gauss import monodromy_gauss_many, pade_error_constant
+from .gauss import components, monodromy_gauss_many, pade_error_constant
 from .gauss_native import trace_kernel
 from .rk4 import monodromy_rk4
 from .system import (
@@ -371,9 +371,9 @@ def _many(systems, accuracy, stages, method, max_steps):
         b = np.empty((len(idx), Xs.shape[1]), dtype=complex)
         cond = np.full(len(idx), np.nan)
         if (~want).any():
-            b[~want] = np.linalg.eigvals(Xs[~want])
+            b[~want] = _block_spectra(Xs[~want])[0]
         if want.any():
-            b[want], cond[want] = _eig_cond_many(Xs[want], counts[want])
+            b[want], cond[want] = _block_spectra(Xs[want], counts[want])
         for k, g in enumerate(idx):
             try:
                 pending[g] = ladders[g].send((Xs[k], b[k], float(cond[k])))
@@ -528,32 +528,64 @@ def conditioning_error(X: np.ndarray, steps: int) -> float:
     X = np.asarray(X, dtype=float)
     if not np.isfinite(X).all():
         return math.inf
-    return float(_eig_cond_many(X[None], [steps])[1][0])
+    return float(_block_spectra(X[None], [steps])[1][0])
 
 
-def _eig_cond_many(Xs: np.ndarray, steps) -> tuple[np.ndarray, np.ndarray]:
-    """Eigenvalues and :func:`conditioning_error` of a stack of finite matrices.
+def _block_spectra(Xs: np.ndarray, steps=None) -> tuple[np.ndarray, np.ndarray | None]:
+    """Eigenvalues (and, with ``steps``, :func:`conditioning_error`) of a stack of finite
+    matrices, block by block where a matrix is exactly block-diagonal after a
+    permutation (both off-diagonal parts exactly zero: the monodromy of uncoupled DOF
+    groups, :func:`~enginemount.gauss.dof_groups`). The spectrum is then exactly the
+    union of the blocks' spectra, and each eigenvalue's condition number is its
+    block's; ``||E||`` keeps the whole matrix's norm. Batched per block pattern."""
+    m = Xs.shape[1]
+    w = np.empty((len(Xs), m), dtype=complex)
+    cond = None if steps is None else np.empty(len(Xs))
+    patterns: dict[tuple, list[int]] = {}
+    for k, X in enumerate(Xs):
+        nz = X != 0
+        patterns.setdefault(components(nz | nz.T), []).append(k)
+    for blocks, sel in patterns.items():
+        sub = Xs[sel]
+        parts, kappa = [], np.zeros(len(sel))
+        for blk in blocks:
+            B = sub[:, blk][:, :, blk] if len(blocks) > 1 else sub
+            if steps is None:
+                parts.append(np.linalg.eigvals(B))
+            else:
+                wb, kb = _eig_kappa(B)
+                parts.append(wb)
+                kappa = np.maximum(kappa, kb)
+        w[sel] = np.concatenate(parts, axis=1)
+        if steps is not None:
+            st = np.asarray(steps, dtype=float)[sel]
+            E = (4 * np.finfo(float).eps * np.sqrt(np.maximum(st, 1.0))
+                 * np.linalg.norm(sub, axis=(1, 2)))
+            cap = np.sqrt(E * np.maximum(1.0, np.abs(w[sel]).max(axis=1)))
+            cond[sel] = np.minimum(kappa * E, cap)
+    return w, cond
+
+
+def _eig_kappa(Xs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues and the largest eigenvalue condition number of each matrix.
 
     With right eigenvectors ``V`` (columns) the left ones are the rows of ``V^-1``
-    (``y_i^H x_i = 1``), so ``kappa_i = ||x_i|| ||(V^-1)_i||``; batched numpy calls.
+    (``y_i^H x_i = 1``), so ``kappa_i = ||x_i|| ||(V^-1)_i||``; infinite for an exactly
+    defective matrix. Batched numpy calls.
     """
     w, V = np.linalg.eig(Xs)
-    E = (4 * np.finfo(float).eps * np.sqrt(np.maximum(np.asarray(steps, dtype=float), 1.0))
-         * np.linalg.norm(Xs, axis=(1, 2)))
-    cap = np.sqrt(E * np.maximum(1.0, np.abs(w).max(axis=1)))
     kappa = np.full(len(Xs), np.inf)
     try:
         W = np.linalg.inv(V)
         kappa = (np.linalg.norm(V, axis=1) * np.linalg.norm(W, axis=2)).max(axis=1)
-    except np.linalg.LinAlgError:      # an exactly defective matrix: kappa infinite
+    except np.linalg.LinAlgError:
         for k in range(len(Xs)):
             try:
                 Wk = np.linalg.inv(V[k])
                 kappa[k] = (np.linalg.norm(V[k], axis=0) * np.linalg.norm(Wk, axis=1)).max()
             except np.linalg.LinAlgError:
                 pass
-    kappa = np.where(np.isfinite(kappa), kappa, np.inf)
-    return w, np.minimum(kappa * E, cap)
+    return w, np.where(np.isfinite(kappa), kappa, np.inf)
 
 
 def _result(system, X, tr, b, steps, err, accuracy, converged,

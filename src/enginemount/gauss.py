@@ -187,9 +187,16 @@ def _groups_of_peaks(peaks: np.ndarray, n: int) -> tuple[tuple[int, ...], ...]:
     nz = ~(a <= np.finfo(float).eps * a.max(axis=1, keepdims=True))
     nz = nz.reshape(3, n, n).any(axis=0)
     nz |= nz.T
+    return components(nz)
+
+
+def components(nz: np.ndarray) -> tuple[tuple[int, ...], ...]:
+    """Connected components of the graph with symmetric boolean adjacency ``nz``, each
+    sorted, in order of their smallest index (cached by pattern)."""
     key = nz.tobytes()
     groups = _GROUPS.get(key)
     if groups is None:
+        n = nz.shape[0]
         label = list(range(n))
 
         def root(i):

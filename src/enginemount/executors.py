@@ -189,15 +189,19 @@ def run_points(model, values: Sequence[np.ndarray], accuracy: float, steps: int 
 def _run_pool(model, tasks, accuracy, steps, lanes, finished, method):
     """``lanes - 1`` spawned processes and this process itself take chunks in order.
 
-    Starting a spawned worker costs about a second (Python, NumPy, SciPy, CasADi, the
-    model); meanwhile this process computes chunks, and a worker is given chunks only
-    once it has answered a first empty task, so a run shorter than the start-up does
-    not wait for its workers. Which lane computes a chunk does not change its results.
+    Starting a spawned worker costs about half a second (Python, NumPy, SciPy, CasADi,
+    the model); meanwhile this process computes chunks. A worker is given its first
+    chunk when it has answered an empty task, and its next one the moment it finishes
+    (a completion callback), one at a time, so neither lane waits for the other by more
+    than one chunk at the end, and a run shorter than the start-up does not wait for its
+    workers at all. Which lane computes a chunk does not change its results.
     """
     import atexit
     import multiprocessing as mp
     import pickle
     import tempfile
+    import threading
+    import time
     from collections import deque
     from concurrent.futures import FIRST_COMPLETED, wait
 
@@ -210,31 +214,54 @@ def _run_pool(model, tasks, accuracy, steps, lanes, finished, method):
     atexit.register(_remove, path)
     pool = ProcessPoolExecutor(max_workers=lanes - 1, mp_context=mp.get_context("spawn"),
                                initializer=_init_from_file, initargs=(path,))
-    queue, inflight = deque(tasks), {}
-    probes = [pool.submit(_ready) for _ in range(lanes - 1)]
+    queue, inflight, lock = deque(tasks), {}, threading.Lock()
+
+    def feed(_=None):
+        # runs in the pool's thread when a worker is ready or has finished a chunk
+        with lock:
+            if not queue:
+                return
+            k, vals = queue.popleft()
+            try:
+                fut = pool.submit(_chunk_in_worker, vals, accuracy, steps, method)
+            except RuntimeError:          # the pool is shutting down: this run failed
+                queue.appendleft((k, vals))
+                return
+            inflight[fut] = k
+        fut.add_done_callback(feed)
+
+    def take():
+        with lock:
+            return queue.popleft() if queue else None
 
     def collect():
-        for fut in [f for f in inflight if f.done()]:
-            finished(inflight.pop(fut), fut.result())
-
-    def fill():
-        # two chunks queued per started worker, so that this process finds work too
-        ready = sum(f.done() for f in probes) if PARENT_LANE else lanes - 1
-        while queue and len(inflight) < 2 * ready:
-            k, vals = queue.popleft()
-            inflight[pool.submit(_chunk_in_worker, vals, accuracy, steps, method)] = k
+        with lock:
+            done = [f for f in inflight if f.done()]
+            keys = [inflight.pop(f) for f in done]
+        for fut, k in zip(done, keys, strict=True):
+            finished(k, fut.result())
 
     try:
-        while queue or inflight:
+        for _ in range(lanes - 1):
+            pool.submit(_ready).add_done_callback(feed)
+        while True:
             collect()
-            fill()
-            if queue and PARENT_LANE:
-                k, vals = queue.popleft()
-                finished(k, _chunk(model, vals, accuracy, steps, method))
-            elif inflight:
-                wait(list(inflight), return_when=FIRST_COMPLETED)
+            item = take() if PARENT_LANE else None
+            if item is not None:
+                finished(item[0], _chunk(model, item[1], accuracy, steps, method))
+                continue
+            with lock:
+                pending, left = list(inflight), bool(queue)
+            if not pending and not left:
+                break
+            if pending:
+                wait(pending, return_when=FIRST_COMPLETED)
+            else:
+                time.sleep(0.01)          # chunks left, no worker ready yet
     except BaseException:
         # interrupted or failed: do not wait for the queued chunks (saved blocks stay)
+        with lock:
+            queue.clear()
         pool.shutdown(wait=False, cancel_futures=True)
         raise
     # workers still starting (a run shorter than their start-up) are not waited for

@@ -7,7 +7,8 @@
    steps per second, against the dense matrix-multiply rate numpy reaches on this
    machine in the same run.
 2. Chart: 200 x 200 points (speed x JB0_33) of the 6-DOF model, points per second on 1
-   and 2 cores and the speed-up (``--quick``: 40 x 40).
+   and 2 cores and the speed-up (``--quick``: 40 x 40); each configuration run twice,
+   alternating, the faster kept.
 3. Figure 7 set: 400 speeds x 3 asymmetries (paper formulation), multipliers to 1e-8,
    against the baseline a user would write: scipy solve_ivp (DOP853, rtol 1e-10,
    atol 1e-12) on the 144-dimensional matrix ODE X' = P(t) X, one speed at a time, on
@@ -111,12 +112,16 @@ def chart_bench(quick: bool):
     nx = ny = 40 if quick else 200
     x = np.linspace(3.0, 8.0, nx)
     y = np.linspace(5500.0, 8500.0, ny)
-    times, results = {}, {}
-    for w in (1, 2):
-        t0 = time.perf_counter()
-        results[w] = chart(model, "speed_hz", x, "engine.crankshaft.inertia.zz", y,
-                           accuracy=1e-8, progress=False, allow_nonphysical=ALLOW, workers=w)
-        times[w] = time.perf_counter() - t0
+    times, results = {1: math.inf, 2: math.inf}, {}
+    # each configuration twice, alternating, the faster kept (this VM's timings vary by
+    # 10-20 % between runs; both configurations are treated alike)
+    for _ in range(2):
+        for w in (1, 2):
+            t0 = time.perf_counter()
+            results[w] = chart(model, "speed_hz", x, "engine.crankshaft.inertia.zz", y,
+                               accuracy=1e-8, progress=False, allow_nonphysical=ALLOW,
+                               workers=w)
+            times[w] = min(times[w], time.perf_counter() - t0)
     n = nx * ny
     same = np.array_equal(results[1].instability_factor, results[2].instability_factor)
     print(f"2. Chart {ny} x {nx} (speed 3-8 Hz x JB0_33), accuracy 1e-8, Gauss-Legendre 16")

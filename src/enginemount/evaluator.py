@@ -82,33 +82,16 @@ class CoefficientSampler:
             return max(16, 1 << (m - 1).bit_length())
         return -(-m // 1024) * 1024
 
-    def _evaluator(self, m: int):
-        """Mapped Function of size ``m`` with numpy buffers bound to it (zero copy)."""
-        entry = self._maps.get(m)
-        if entry is None:
-            f = self.function.map(m, [False, True], [False])
-            buf, run = f.buffer()
-            t = np.zeros(m)
-            p = np.zeros(self.packed.size1_in(1))
-            out = np.zeros(self.n_packed * m)
-            buf.set_arg(0, memoryview(t))
-            buf.set_arg(1, memoryview(p))
-            buf.set_res(0, memoryview(out))
-            if len(self._maps) > 32:
-                self._maps.clear()
-            entry = (f, buf, run, t, p, out)
-            self._maps[m] = entry
-        return entry
-
-    def _evaluator_many(self, m: int):
-        """Mapped Function of size ``m`` with a parameter vector per sample."""
-        key = -m
+    def _evaluator(self, m: int, per_sample: bool = False):
+        """Mapped Function of size ``m`` with numpy buffers bound to it (zero copy); the
+        parameter vector shared by the samples, or one per sample."""
+        key = -m if per_sample else m
         entry = self._maps.get(key)
         if entry is None:
-            f = self.function.map(m, [False, False], [False])
+            f = self.function.map(m, [False, not per_sample], [False])
             buf, run = f.buffer()
             t = np.zeros(m)
-            p = np.zeros(m * self.packed.size1_in(1))
+            p = np.zeros((m if per_sample else 1) * self.packed.size1_in(1))
             out = np.zeros(self.n_packed * m)
             buf.set_arg(0, memoryview(t))
             buf.set_arg(1, memoryview(p))
@@ -135,7 +118,7 @@ class CoefficientSampler:
             for lo in range(0, m, 1024):
                 hi = min(m, lo + 1024)
                 size = self.bucket(hi - lo)
-                _, _, run, tb, pb, ob = self._evaluator_many(size)
+                _, _, run, tb, pb, ob = self._evaluator(size, per_sample=True)
                 tb[:hi - lo] = t[lo:hi]
                 tb[hi - lo:] = t[hi - 1]
                 pv = pb.reshape(size, n_p)

@@ -24,8 +24,8 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from .errors import ModelError
-from .gauss import components, monodromy_gauss_many, pade_error_constant
-from .gauss_native import trace_kernel
+from .gauss import components, groups_of_peaks_many, monodromy_gauss_many, pade_error_constant
+from .gauss_native import peaks_kernel, trace_kernel
 from .rk4 import monodromy_rk4
 from .system import (
     PeriodicSystem,
@@ -176,9 +176,33 @@ def _spectral_radii(systems, samples: int) -> np.ndarray:
     check_mass(c)            # these samples too: equispaced times may hit a singular M
     check_mass_sign(c, which)
     P = state_matrices(c)
-    rho = np.abs(np.linalg.eigvals(P)).max(axis=1)
-    rho = np.maximum.reduceat(rho, np.searchsorted(which, np.arange(len(systems))))
+    # Group by group where a system's DOFs split (its own samples, as the stepping
+    # does): each group's state matrix has the group's eigenvalues.
+    G = len(systems)
+    rows = np.arange(G * samples).reshape(G, samples)
+    patterns: dict[tuple, list[int]] = {}
+    for g, groups in enumerate(_dof_groups_of_samples(flat, n, samples, G)):
+        patterns.setdefault(groups, []).append(g)
+    rho = np.empty(G)
+    for groups, members in patterns.items():
+        sub = P[rows[members].ravel()]
+        r = np.zeros(len(sub))
+        for grp in groups:
+            idx = list(grp) + [n + i for i in grp]
+            block = sub if len(groups) == 1 else sub[:, idx][:, :, idx]
+            r = np.maximum(r, np.abs(np.linalg.eigvals(block)).max(axis=1))
+        rho[members] = r.reshape(len(members), samples).max(axis=1)
     return np.maximum(rho, 1e-12 / np.array([sy.period for sy in systems]))
+
+
+def _dof_groups_of_samples(flat, n, samples, G):
+    """:func:`~enginemount.gauss.dof_groups` of each system's ``samples`` rows."""
+    fast = peaks_kernel()
+    if fast is not None:
+        peaks = fast(flat, np.full(G, samples), 3 * n * n)
+    else:
+        peaks = np.abs(flat[:, :3 * n * n]).reshape(G, samples, -1).max(axis=1)
+    return groups_of_peaks_many(peaks, n)
 
 
 def initial_steps(system: PeriodicSystem, accuracy: float, samples: int = 32,

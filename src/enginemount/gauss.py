@@ -180,6 +180,23 @@ def dof_groups(rows: np.ndarray, n: int) -> tuple[tuple[int, ...], ...]:
 _GROUPS: dict[bytes, tuple] = {}
 
 
+def groups_of_peaks_many(peaks: np.ndarray, n: int) -> list[tuple[tuple[int, ...], ...]]:
+    """:func:`_groups_of_peaks` for each row of ``peaks`` (pieces, 3 n^2), vectorised."""
+    a = peaks.reshape(len(peaks), 3, n * n)
+    nz = ~(a <= np.finfo(float).eps * a.max(axis=2, keepdims=True))
+    nz = nz.reshape(len(peaks), 3, n, n).any(axis=1)
+    nz |= nz.transpose(0, 2, 1)
+    keys = np.packbits(nz.reshape(len(peaks), -1), axis=1)
+    out, seen = [], {}
+    for k, key in enumerate(keys):
+        kb = key.tobytes()
+        groups = seen.get(kb)
+        if groups is None:
+            groups = seen[kb] = components(nz[k])
+        out.append(groups)
+    return out
+
+
 def _groups_of_peaks(peaks: np.ndarray, n: int) -> tuple[tuple[int, ...], ...]:
     """:func:`dof_groups` from the largest ``|entry|`` of ``M, D, K`` over the samples."""
     a = peaks.reshape(3, n * n)
@@ -265,8 +282,8 @@ def monodromy_gauss_many(systems, steps, stages: int = 8, check: bool = True):
             pieces: dict[tuple, list[int]] = {}
             if SPLIT_DOFS:
                 peaks = peaks_kernel()(flat, counts * s, 3 * n * n)
-                for j in range(len(batch)):
-                    pieces.setdefault(_groups_of_peaks(peaks[j], n), []).append(j)
+                for j, groups_ in enumerate(groups_of_peaks_many(peaks, n)):
+                    pieces.setdefault(groups_, []).append(j)
             else:
                 pieces[(tuple(range(n)),)] = list(range(len(batch)))
             for groups_, js in pieces.items():

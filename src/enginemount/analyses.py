@@ -200,9 +200,14 @@ def _stack(results: list[FloquetResult], shape):
     def arr(f, dtype=float):
         return np.array([f(r) for r in results], dtype=dtype).reshape(shape)
 
-    return (arr(lambda r: r.instability_factor), arr(lambda r: r.error_estimate),
-            arr(lambda r: r.liouville_residual), arr(lambda r: r.steps, int),
-            arr(lambda r: r.converged, bool), arr(lambda r: not r.stable, bool))
+    # j from the stacked multiplier moduli, and FloquetResult.stable's test (j > 1 + its
+    # tolerance) on the arrays: one pass instead of a property call per point and field
+    j = np.abs(np.stack([r.multipliers for r in results])).max(axis=1).reshape(shape) \
+        if results else np.zeros(shape)
+    err = arr(lambda r: r.error_estimate)
+    unstable = j > 1 + np.maximum(err, 1e-10)
+    return (j, err, arr(lambda r: r.liouville_residual), arr(lambda r: r.steps, int),
+            arr(lambda r: r.converged, bool), unstable)
 
 
 # ---------------------------------------------------------------- analyses

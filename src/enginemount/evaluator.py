@@ -160,24 +160,12 @@ class CoefficientSampler:
             self._positions = pos
         return pos
 
-    def sample(self, t: np.ndarray, p: np.ndarray, constants: np.ndarray | None = None):
-        """``M, D, K`` (m, n, n) and ``F`` (m, n) at the times ``t``: views of one
-        C-contiguous buffer of shape ``(m, 3 n^2 + n)``, rows ``[M, D, K, F]``
-        flattened (:meth:`split` makes the views)."""
-        return self.split(self.sample_flat(t, p, constants))
-
-    def split(self, out: np.ndarray):
-        """Views ``M, D, K, F`` of a buffer from :meth:`sample_flat`."""
-        m, n = out.shape[0], self.n
-        nn = n * n
-        return (out[:, :nn].reshape(m, n, n), out[:, nn:2 * nn].reshape(m, n, n),
-                out[:, 2 * nn:3 * nn].reshape(m, n, n), out[:, 3 * nn:])
-
     def sample_flat(self, t: np.ndarray, p: np.ndarray,
                     constants: np.ndarray | None = None,
                     out: np.ndarray | None = None) -> np.ndarray:
-        """The buffer of :meth:`sample`, shape ``(m, 3 n^2 + n)`` (written into ``out``
-        when given)."""
+        """Coefficients at the times ``t``: one C-contiguous buffer of shape
+        ``(m, 3 n^2 + n)``, rows ``[M, D, K, F]`` flattened (row-major; viewed as matrices
+        by :func:`enginemount.system.split_flat`), written into ``out`` when given."""
         m = t.size
         const = self.constants(p) if constants is None else constants
         if out is None:

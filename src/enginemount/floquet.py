@@ -24,8 +24,8 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from .errors import ModelError
-from .gauss import components, groups_of_peaks_many, monodromy_gauss_many, pade_error_constant
-from .gauss_native import peaks_kernel, trace_kernel
+from .gauss import components, monodromy_gauss_many, pade_error_constant, segment_groups
+from .gauss_native import trace_kernel
 from .rk4 import monodromy_rk4
 from .system import (
     PeriodicSystem,
@@ -181,7 +181,7 @@ def _spectral_radii(systems, samples: int) -> np.ndarray:
     G = len(systems)
     rows = np.arange(G * samples).reshape(G, samples)
     patterns: dict[tuple, list[int]] = {}
-    for g, groups in enumerate(_dof_groups_of_samples(flat, n, samples, G)):
+    for g, groups in enumerate(segment_groups(flat, np.full(G, samples), n)):
         patterns.setdefault(groups, []).append(g)
     rho = np.empty(G)
     for groups, members in patterns.items():
@@ -193,16 +193,6 @@ def _spectral_radii(systems, samples: int) -> np.ndarray:
             r = np.maximum(r, np.abs(np.linalg.eigvals(block)).max(axis=1))
         rho[members] = r.reshape(len(members), samples).max(axis=1)
     return np.maximum(rho, 1e-12 / np.array([sy.period for sy in systems]))
-
-
-def _dof_groups_of_samples(flat, n, samples, G):
-    """:func:`~enginemount.gauss.dof_groups` of each system's ``samples`` rows."""
-    fast = peaks_kernel()
-    if fast is not None:
-        peaks = fast(flat, np.full(G, samples), 3 * n * n)
-    else:
-        peaks = np.abs(flat[:, :3 * n * n]).reshape(G, samples, -1).max(axis=1)
-    return groups_of_peaks_many(peaks, n)
 
 
 def initial_steps(system: PeriodicSystem, accuracy: float, samples: int = 32,
@@ -380,8 +370,7 @@ def floquet_many(systems, accuracy: float = 1e-8, method: str = DEFAULT_METHOD,
 
 def _many(systems, accuracy, stages, method, max_steps):
     fine = initial_steps_many(systems, accuracy, method=method)
-    ladders = [_gauss_ladder(sy, accuracy, stages, method, max_steps, int(f))
-               for sy, f in zip(systems, fine, strict=True)]
+    ladders = [_gauss_ladder(accuracy, stages, max_steps, int(f)) for f in fine]
     done: list[tuple | None] = [None] * len(systems)
     pending = {g: next(lad) for g, lad in enumerate(ladders)}
     first = True
@@ -409,7 +398,7 @@ def _many(systems, accuracy, stages, method, max_steps):
             for sy, tr, (X, b, N, err, conv, cond) in zip(systems, traces, done, strict=True)]
 
 
-def _gauss_ladder(system, accuracy, stages, method, max_steps, fine):
+def _gauss_ladder(accuracy, stages, max_steps, fine):
     """The step ladder of one point, as a generator: yields ``(steps, want_cond)``,
     receives ``(X, multipliers, conditioning_error or nan)``, returns
     ``(X, multipliers, steps, error_estimate, converged, conditioning_error)``.

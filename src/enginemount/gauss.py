@@ -118,9 +118,7 @@ def monodromy_gauss(system: PeriodicSystem, steps: int, stages: int = 8,
         trace_int = 0.0
         for start in range(0, steps, _chunk(s)):
             k = np.arange(start, min(start + _chunk(s), steps))
-            coef = system.evaluate(((k[:, None] + c[None, :]) * h).ravel())
-            trZ = np.einsum("kij,kji->k", np.linalg.inv(coef.M), coef.D).reshape(k.size, s)
-            trace_int -= h * float((trZ * b[None, :]).sum())
+            trace_int += _trace_part(system.evaluate(((k[:, None] + c) * h).ravel()), h, b)
         return X, trace_int
     CC = np.stack([h * A, h * h * (A @ A)], axis=-1)[None, :, None, :, :]
     hc = (h * c)[None, :, None, None]
@@ -143,9 +141,15 @@ def monodromy_gauss(system: PeriodicSystem, steps: int, stages: int = 8,
             raise ModelError("Gauss-Legendre step matrices are not finite")
         X = ordered_product(Phi) @ X
         if trace:
-            trZ = np.einsum("kij,kji->k", np.linalg.inv(coef.M), coef.D).reshape(B, s)
-            trace_int -= h * float((trZ * b[None, :]).sum())
+            trace_int += _trace_part(coef, h, b)
     return X, (trace_int if trace else None)
+
+
+def _trace_part(coef, h, b) -> float:
+    """Gauss quadrature of ``tr P = -tr(M^-1 D)`` over the steps whose nodes ``coef``
+    holds (``len(b)`` per step, in order)."""
+    trZ = np.einsum("kij,kji->k", np.linalg.inv(coef.M), coef.D).reshape(-1, len(b))
+    return -h * float((trZ * b[None, :]).sum())
 
 
 #: Steps per batched call of :func:`monodromy_gauss_many` (its sample buffer is then
@@ -174,15 +178,24 @@ def dof_groups(rows: np.ndarray, n: int) -> tuple[tuple[int, ...], ...]:
     so its 48 x 48 stage solve becomes 24, 16 and 8 wide, a sixth of the flops. A model
     with every DOF coupled gets one group (all of them).
     """
-    return _groups_of_peaks(np.abs(rows[:, :3 * n * n]).max(axis=0), n)
+    return segment_groups(rows, [len(rows)], n)[0]
 
 
 _GROUPS: dict[bytes, tuple] = {}
 
 
-def groups_of_peaks_many(peaks: np.ndarray, n: int) -> list[tuple[tuple[int, ...], ...]]:
-    """:func:`_groups_of_peaks` for each row of ``peaks`` (pieces, 3 n^2), vectorised."""
+def segment_groups(flat: np.ndarray, rows, n: int) -> list[tuple[tuple[int, ...], ...]]:
+    """:func:`dof_groups` of each segment of ``flat`` (``rows[g]`` consecutive samples of
+    segment ``g``), in one pass (the compiled peaks when there is a compiler)."""
+    rows = np.asarray(rows, dtype=int)
+    fast = peaks_kernel()
+    if fast is not None:
+        peaks = fast(np.ascontiguousarray(flat), rows, 3 * n * n)
+    else:
+        peaks = np.maximum.reduceat(np.abs(flat[:, :3 * n * n]),
+                                    np.r_[0, np.cumsum(rows)[:-1]], axis=0)
     a = peaks.reshape(len(peaks), 3, n * n)
+    # not (a <= threshold): a NaN couples everything (and the step then reports it)
     nz = ~(a <= np.finfo(float).eps * a.max(axis=2, keepdims=True))
     nz = nz.reshape(len(peaks), 3, n, n).any(axis=1)
     nz |= nz.transpose(0, 2, 1)
@@ -195,16 +208,6 @@ def groups_of_peaks_many(peaks: np.ndarray, n: int) -> list[tuple[tuple[int, ...
             groups = seen[kb] = components(nz[k])
         out.append(groups)
     return out
-
-
-def _groups_of_peaks(peaks: np.ndarray, n: int) -> tuple[tuple[int, ...], ...]:
-    """:func:`dof_groups` from the largest ``|entry|`` of ``M, D, K`` over the samples."""
-    a = peaks.reshape(3, n * n)
-    # not (a <= threshold): a NaN couples everything (and the step then reports it)
-    nz = ~(a <= np.finfo(float).eps * a.max(axis=1, keepdims=True))
-    nz = nz.reshape(3, n, n).any(axis=0)
-    nz |= nz.T
-    return components(nz)
 
 
 def components(nz: np.ndarray) -> tuple[tuple[int, ...], ...]:
@@ -262,7 +265,7 @@ def monodromy_gauss_many(systems, steps, stages: int = 8, check: bool = True):
         else:
             out[g] = monodromy_gauss(sy, steps[g], stages, trace=False, check=check,
                                      native=False)[0]
-    A, b, c = gauss_tableau(stages)
+    c = gauss_tableau(stages)[2]
     s = len(c)
     seg = segments_kernel()
     for members in groups.values():
@@ -274,15 +277,15 @@ def monodromy_gauss_many(systems, steps, stages: int = 8, check: bool = True):
             t = [((np.arange(k0, k0 + cnt)[:, None] + c) * h).ravel()
                  for (_, k0, cnt), h in zip(batch, hs, strict=True)]
             flat, which = sample_many(group, t)
+            t = np.concatenate(t)
             if check:
-                _check_batch(flat, n, np.concatenate(t), which)
+                _check_batch(flat, n, t, which)
             Xb = np.stack([X[g] for g, _, _ in batch])
             counts = np.array([cnt for _, _, cnt in batch])
             ends = np.cumsum(counts * s)
             pieces: dict[tuple, list[int]] = {}
             if SPLIT_DOFS:
-                peaks = peaks_kernel()(flat, counts * s, 3 * n * n)
-                for j, groups_ in enumerate(groups_of_peaks_many(peaks, n)):
+                for j, groups_ in enumerate(segment_groups(flat, counts * s, n)):
                     pieces.setdefault(groups_, []).append(j)
             else:
                 pieces[(tuple(range(n)),)] = list(range(len(batch)))
@@ -299,7 +302,7 @@ def monodromy_gauss_many(systems, steps, stages: int = 8, check: bool = True):
                 if not whole:
                     Xb[js] = Xs
             if not np.isfinite(Xb).all():
-                _check_batch(flat, n, np.concatenate(t), which)   # a non-finite coefficient?
+                _check_batch(flat, n, t, which)   # a non-finite coefficient?
                 raise ModelError("Gauss-Legendre step matrices (or their product) are "
                                  "not finite")
             for (g, _, _), Xg in zip(batch, Xb, strict=True):

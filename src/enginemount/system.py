@@ -248,8 +248,8 @@ class PeriodicSystem:
         m, n = t.size, self.n
         if self.backend == "casadi":
             sampler = sampler_for(self.coefficients)
-            flat = sampler.sample_flat(t, self.parameter_values, self.constant_row())
-            return Coefficients(t, *sampler.split(flat), flat=flat)
+            return split_flat(sampler.sample_flat(t, self.parameter_values,
+                                                  self.constant_row()), n, t)
         out = {k: np.empty((m, n, n)) for k in ("M", "D", "K")}
         Fv = np.zeros((m, n))
         for i, ti in enumerate(t):

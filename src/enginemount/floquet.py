@@ -320,32 +320,24 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
         return _extrapolated(system, accuracy, level, max_steps)
     if stages:
         return floquet_many([system], accuracy, method=method, max_steps=max_steps)[0]
-    mid = max(2, initial_steps(system, accuracy) // 2)
-    coarse = mid // 2 if mid >= 4 else mid
-    _, _, b_c = level(coarse)
-    _, _, b_m = level(mid)
-    d_prev = float(np.abs(match_multipliers(b_m, b_c) - b_m).max())
+    # RK4: the same ladder, one level at a time (each level's trace from its own nodes)
+    ladder = _ladder(accuracy, 0, max_steps, initial_steps(system, accuracy))
+    request = next(ladder)
     while True:
-        N = 2 * mid
-        X_f, tr_f, b_f = level(N)
-        d = float(np.abs(match_multipliers(b_m, b_f) - b_m).max())
-        top = 2.0 ** order
-        ratio = d_prev / d if d > 0 else top
-        err = d / (min(max(ratio, 2.0), top) - 1.0)
-        cond = conditioning_error(X_f, N)
-        # Differences down at the round-off floor: more steps cannot help.
-        floor = err > accuracy and d <= 4.0 * cond
-        if err <= accuracy or floor or 2 * N > max_steps:
-            return _result(system, X_f, tr_f, b_f, N, err, accuracy,
-                           err <= accuracy or floor, method, cond)
-        mid, b_m, d_prev = N, b_f, d
+        N, want_cond = request
+        X, tr, b = level(N)
+        try:
+            request = ladder.send((X, b, conditioning_error(X, N) if want_cond else math.nan))
+        except StopIteration as stop:
+            X_f, b_f, N, err, converged, cond = stop.value
+            return _result(system, X_f, tr, b_f, N, err, accuracy, converged, method, cond)
 
 
 def floquet_many(systems, accuracy: float = 1e-8, method: str = DEFAULT_METHOD,
                  max_steps: int = MAX_STEPS) -> list[FloquetResult]:
     """:func:`floquet` (automatic steps) for many systems at once.
 
-    For Gauss-Legendre, every point runs its own step ladder (:func:`_gauss_ladder`),
+    For Gauss-Legendre, every point runs its own step ladder (:func:`_ladder`),
     and the levels that all points need next are integrated together
     (:func:`~enginemount.gauss.monodromy_gauss_many`) and their eigenvalues computed
     in one batched call: the per-call overhead that dominates a fast point is paid once
@@ -370,7 +362,7 @@ def floquet_many(systems, accuracy: float = 1e-8, method: str = DEFAULT_METHOD,
 
 def _many(systems, accuracy, stages, method, max_steps):
     fine = initial_steps_many(systems, accuracy, method=method)
-    ladders = [_gauss_ladder(accuracy, stages, max_steps, int(f)) for f in fine]
+    ladders = [_ladder(accuracy, stages, max_steps, int(f)) for f in fine]
     done: list[tuple | None] = [None] * len(systems)
     pending = {g: next(lad) for g, lad in enumerate(ladders)}
     first = True
@@ -398,31 +390,42 @@ def _many(systems, accuracy, stages, method, max_steps):
             for sy, tr, (X, b, N, err, conv, cond) in zip(systems, traces, done, strict=True)]
 
 
-def _gauss_ladder(accuracy, stages, max_steps, fine):
+def _ladder(accuracy, stages, max_steps, fine):
     """The step ladder of one point, as a generator: yields ``(steps, want_cond)``,
     receives ``(X, multipliers, conditioning_error or nan)``, returns
     ``(X, multipliers, steps, error_estimate, converged, conditioning_error)``.
 
-    ``fine`` is the initial count (:func:`initial_steps`); levels grow by
-    :func:`_ladder_factor`. Three levels give the observed convergence ratio, which
-    is trusted only in the asymptotic range (:func:`_asymptotic`); when the coarsest
-    level would be too small for that (< 32 steps) or the guess was raised one level
-    so that the middle level reaches the accuracy itself, the coarsest is skipped and
-    the estimate is the plain difference of the last two levels.
+    ``fine`` is the initial count (:func:`initial_steps`). RK4 (``stages == 0``):
+    levels ``fine/4, fine/2, fine, ...`` doubling, the observed ratio always used
+    (capped at 16). Gauss-Legendre: levels grow by :func:`_ladder_factor`; three levels
+    give the observed convergence ratio, which is trusted only in the asymptotic range
+    (:func:`_asymptotic`); when the coarsest level would be too small for that (< 32
+    steps) or the guess was raised one level so that the middle level reaches the
+    accuracy itself, the coarsest is skipped and the estimate is the plain difference of
+    the last two levels.
     """
-    order = 2 * stages
-    r = _ladder_factor(order)
-    aimed_up = fine < 32 * r * r
-    if aimed_up:
-        fine = math.ceil(r * fine)
-    mid = max(2, round(fine / r))
-    coarse = max(1, min(mid - 1, round(fine / r**2)))
+    order = 4 if stages == 0 else 2 * stages
+    if stages == 0:
+        mid = max(2, fine // 2)
+        coarse = mid // 2 if mid >= 4 else mid
+        skip_coarse = False
 
-    def grow(k):
-        return max(k + 1, math.ceil(r * k))
+        def grow(k):
+            return 2 * k
+    else:
+        r = _ladder_factor(order)
+        aimed_up = fine < 32 * r * r
+        if aimed_up:
+            fine = math.ceil(r * fine)
+        mid = max(2, round(fine / r))
+        coarse = max(1, min(mid - 1, round(fine / r**2)))
+        skip_coarse = coarse < 32 or aimed_up
+
+        def grow(k):
+            return max(k + 1, math.ceil(r * k))
 
     c_steps = coarse
-    if coarse < 32 or aimed_up:
+    if skip_coarse:
         d_prev = math.inf
         _, b_m, _ = yield mid, False
     else:
@@ -435,7 +438,8 @@ def _gauss_ladder(accuracy, stages, max_steps, fine):
         d = float(np.abs(match_multipliers(b_m, b_f) - b_m).max())
         top = (N / mid) ** order
         ratio = d_prev / d if d > 0 else top
-        if not _asymptotic(ratio, d_prev, (mid / c_steps) ** order, b_f, c_steps):
+        if stages and not _asymptotic(ratio, d_prev, (mid / c_steps) ** order, b_f,
+                                      c_steps):
             ratio = 2.0      # no extrapolation: the error is bounded by the difference
         err = d / (min(max(ratio, 2.0), top) - 1.0)
         # Differences down at the round-off floor: more steps cannot help.

@@ -29,17 +29,31 @@ def test_local_processes_match_serial(model):
     np.testing.assert_array_equal(fields(a), fields(b))
 
 
-def test_spawned_workers_alone_match_serial(model, monkeypatch):
-    """With this process kept out of the work, the spawned workers compute every chunk."""
+@pytest.mark.parametrize("start", ["fork", "spawn"])
+def test_workers_alone_match_serial(model, monkeypatch, start):
+    """With this process kept out of the work, the workers compute every chunk: forked
+    (the Linux default, model inherited) or spawned (model read from its pickle)."""
     from enginemount import executors
 
+    if start not in __import__("multiprocessing").get_all_start_methods():
+        pytest.skip(f"no {start} here")
     monkeypatch.setattr(executors, "PARENT_LANE", False)
+    monkeypatch.setattr(executors, "START_METHOD", start)
     speeds = np.linspace(4.0, 8.0, 130)       # two chunks
     kw = dict(progress=False, refine_peaks=False,
               allow_nonphysical=frozenset({"engine.crankshaft"}))
     a = sweep(model, speeds, workers=1, **kw)
     b = sweep(model, speeds, workers=3, **kw)
     np.testing.assert_array_equal(fields(a), fields(b))
+
+
+def test_start_method_named_wrongly(monkeypatch):
+    from enginemount import executors
+
+    monkeypatch.setenv("ENGINEMOUNT_START_METHOD", "teleport")
+    with pytest.raises(executors.EngineMountError,
+                       match="ENGINEMOUNT_START_METHOD: start method 'teleport' is not"):
+        executors.start_method()
 
 
 def test_dask_local_cluster_matches_local_run(model):

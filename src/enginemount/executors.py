@@ -19,6 +19,7 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
+from .errors import EngineMountError
 from .floquet import DEFAULT_METHOD, floquet, floquet_many
 
 __all__ = ["run_points", "default_workers"]
@@ -28,6 +29,27 @@ _WORKER_MODEL = None
 #: Whether this process computes chunks too in a local pool run (tests switch it off to
 #: make the spawned workers compute everything).
 PARENT_LANE = True
+
+
+#: Start method of local worker processes: None picks :func:`start_method`'s default.
+START_METHOD: str | None = None
+
+
+def start_method() -> str:
+    """``fork`` on Linux (a worker is ready in milliseconds instead of the half second a
+    spawned one spends importing NumPy, SciPy and CasADi), ``spawn`` elsewhere (macOS
+    frameworks are not fork-safe), unless :data:`START_METHOD` or the environment
+    variable ``ENGINEMOUNT_START_METHOD`` says otherwise."""
+    import multiprocessing as mp
+    import sys
+
+    chosen = START_METHOD or os.environ.get("ENGINEMOUNT_START_METHOD")
+    if chosen is None:
+        chosen = "fork" if sys.platform.startswith("linux") else "spawn"
+    if chosen not in mp.get_all_start_methods():
+        raise EngineMountError(f"ENGINEMOUNT_START_METHOD: start method {chosen!r} is not "
+                               f"available here ({', '.join(mp.get_all_start_methods())})")
+    return chosen
 
 
 def default_workers() -> int:
@@ -50,6 +72,12 @@ def _ready():
     return True
 
 
+def _init_with(model):
+    """Worker initialiser of a forked pool: the model is inherited, not pickled."""
+    global _WORKER_MODEL
+    _WORKER_MODEL = model
+
+
 def _init_from_file(path):
     """Worker initialiser: the model from its pickle (see :func:`_run_pool`). A worker
     that starts after the run has ended (and the file is gone) stays empty; it is
@@ -62,11 +90,6 @@ def _init_from_file(path):
             _WORKER_MODEL = pickle.load(f)
     except OSError:
         _WORKER_MODEL = None
-
-#: Whether this process computes chunks too in a local pool run (tests switch it off to
-#: make the spawned workers compute everything).
-PARENT_LANE = True
-
 
 def _remove(path):
     try:
@@ -205,15 +228,22 @@ def _run_pool(model, tasks, accuracy, steps, lanes, finished, method):
     from collections import deque
     from concurrent.futures import FIRST_COMPLETED, wait
 
-    # The model travels in a file: passed as an initialiser argument, its pickle would
-    # fill the pipe to the new process and block here until that process has imported
-    # CasADi (half a second).
-    fd, path = tempfile.mkstemp(prefix="enginemount-model-", suffix=".pkl")
-    with os.fdopen(fd, "wb") as f:
-        pickle.dump(model, f)
-    atexit.register(_remove, path)
-    pool = ProcessPoolExecutor(max_workers=lanes - 1, mp_context=mp.get_context("spawn"),
-                               initializer=_init_from_file, initargs=(path,))
+    method_ = start_method()
+    if method_ == "fork":
+        # the worker is a copy of this process: modules, compiled kernels and the model
+        # are there already (no import, no pickle)
+        init, initargs = _init_with, (model,)
+    else:
+        # The model travels in a file: passed as an initialiser argument, its pickle
+        # would fill the pipe to the new process and block here until that process has
+        # imported CasADi (half a second).
+        fd, path = tempfile.mkstemp(prefix="enginemount-model-", suffix=".pkl")
+        with os.fdopen(fd, "wb") as f:
+            pickle.dump(model, f)
+        atexit.register(_remove, path)
+        init, initargs = _init_from_file, (path,)
+    pool = ProcessPoolExecutor(max_workers=lanes - 1, mp_context=mp.get_context(method_),
+                               initializer=init, initargs=initargs)
     queue, inflight, lock = deque(tasks), {}, threading.Lock()
 
     def feed(_=None):
@@ -273,8 +303,6 @@ def _run_dask(model, tasks, accuracy, steps, scheduler, finished, method):
         from dask.distributed import Client
         from dask.distributed import as_completed as dask_completed
     except ImportError as exc:   # pragma: no cover - optional dependency
-        from .errors import EngineMountError
-
         raise EngineMountError("a Dask scheduler was given but dask.distributed is not "
                                "installed (pip install 'enginemount[dask]')") from exc
     client = scheduler if hasattr(scheduler, "submit") else Client(scheduler)

@@ -24,13 +24,14 @@ from pathlib import Path
 
 import casadi as ca
 
-__all__ = ["compiled", "cache_dir", "build_library"]
+__all__ = ["compiled", "cache_dir", "build_library", "library_of"]
 
 _LOG = logging.getLogger(__name__)
 # No FMA contraction: the compiled twin rounds like the virtual machine (results do not
 # depend on whether a process compiled or not).
 _FLAGS = ("-O2", "-ffp-contract=off", "-shared", "-fPIC")
 _LOADED: dict[str, ca.Function] = {}
+_LIBRARIES: dict[int, tuple[ca.Function, Path, str]] = {}
 
 
 def cache_dir() -> Path:
@@ -108,4 +109,14 @@ def compiled(fun: ca.Function) -> ca.Function | None:
         _LOG.debug("loading %s failed: %s", lib, exc)
         return None
     _LOADED[source] = twin
+    _LIBRARIES[id(twin)] = (twin, lib, name)
     return twin
+
+
+def library_of(twin: ca.Function) -> tuple[Path, str] | None:
+    """The shared library and C entry point (``name``, with ``name_work`` for its work
+    sizes) of a twin returned by :func:`compiled`; None for any other Function."""
+    entry = _LIBRARIES.get(id(twin))
+    if entry is None or entry[0] is not twin:
+        return None
+    return entry[1], entry[2]

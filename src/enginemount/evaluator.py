@@ -13,6 +13,7 @@ import casadi as ca
 import numpy as np
 
 from .compiled import compiled
+from .sample_native import row_sampler
 
 __all__ = ["CoefficientSampler", "sampler_for", "COMPILE_MIN_INSTRUCTIONS"]
 
@@ -62,6 +63,7 @@ class CoefficientSampler:
         self._constant_maps: dict[int, ca.Function] = {}
         self._maps: dict[int, tuple] = {}
         self._fun: ca.Function | None = None
+        self._rows = False             # not looked for yet (None: there is none)
 
     @property
     def function(self) -> ca.Function:
@@ -71,6 +73,53 @@ class CoefficientSampler:
                     if self.packed.n_instructions() >= COMPILE_MIN_INSTRUCTIONS else None)
             self._fun = self.packed if fast is None else fast
         return self._fun
+
+    @property
+    def rows(self):
+        """The in-place row sampler of the compiled twin
+        (:func:`enginemount.sample_native.row_sampler`), or None (no twin, no compiler):
+        then CasADi's mapped call is used."""
+        if self._rows is False:
+            fun = self.function
+            self._rows = None if fun is self.packed or not self.varying else row_sampler(
+                fun, self.positions, self.n_packed, self.packed.size1_in(1))
+        return self._rows
+
+    def sample_rows(self, t: np.ndarray, which: np.ndarray, P: np.ndarray,
+                    C: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """Coefficient rows of several parameter vectors: row ``i`` at time ``t[i]`` for
+        the parameters ``P[which[i]]``, whose constant row (:meth:`constants`) is
+        ``C[which[i]]``. Shape ``(m, 3 n^2 + n)``, written into ``out`` when given.
+
+        The compiled twin's entry point in a C loop when there is one (:attr:`rows`);
+        otherwise CasADi's mapped calls, a run of 64 or more samples of one system with
+        its parameters passed once (:meth:`sample_flat`), shorter ones together with a
+        parameter vector per sample (:meth:`sample_flat_many`). The same arithmetic per
+        sample either way.
+        """
+        t = np.ascontiguousarray(t, dtype=float)
+        which = np.asarray(which, dtype=np.int64)
+        P = np.atleast_2d(np.asarray(P, dtype=float))
+        C = np.atleast_2d(np.asarray(C, dtype=float))
+        if out is None:
+            out = np.empty((t.size, C.shape[1]))
+        fast = self.rows
+        if fast is not None:
+            return fast(t, which, P, C, out)
+        starts = np.flatnonzero(np.r_[True, which[1:] != which[:-1]]) if t.size else \
+            np.zeros(0, dtype=int)
+        ends = np.r_[starts[1:], t.size]
+        short = []
+        for lo, hi in zip(starts, ends, strict=True):
+            g = which[lo]
+            if hi - lo >= 64:
+                self.sample_flat(t[lo:hi], P[g], C[g], out=out[lo:hi])
+            else:
+                short.append(np.arange(lo, hi))
+        if short:
+            idx = np.concatenate(short)
+            out[idx] = self.sample_flat_many(t[idx], P[which[idx]], C[which[idx]])
+        return out
 
     @staticmethod
     def bucket(m: int) -> int:
@@ -170,6 +219,10 @@ class CoefficientSampler:
         const = self.constants(p) if constants is None else constants
         if out is None:
             out = np.empty((m, const.size))
+        fast = self.rows
+        if fast is not None and out.flags.c_contiguous:
+            return fast(t, np.zeros(m, dtype=np.int64), np.asarray(p, dtype=float)[None],
+                        np.asarray(const, dtype=float)[None], out)
         out[:] = const
         if self.varying:
             for lo in range(0, m, 1024):

@@ -341,8 +341,8 @@ def sample_many(systems, times) -> tuple[np.ndarray, np.ndarray]:
     which : ndarray of int, shape (m,)
         The system of each row.
 
-    Systems that share one CasADi coefficient Function are sampled in one mapped call
-    (:meth:`~enginemount.evaluator.CoefficientSampler.sample_flat_many`), with the same
+    Systems that share one CasADi coefficient Function are sampled together
+    (:meth:`~enginemount.evaluator.CoefficientSampler.sample_rows`), with the same
     arithmetic per sample as :meth:`PeriodicSystem.evaluate`; others one by one.
     """
     systems = list(systems)
@@ -358,23 +358,8 @@ def sample_many(systems, times) -> tuple[np.ndarray, np.ndarray]:
             rows = sampler.constants_many(np.stack([s.parameter_values for s in missing]))
             for s, row in zip(missing, rows, strict=True):
                 s._constants = row
-        # long runs of one system: its parameters once per call (the same arithmetic per
-        # sample as a parameter vector per sample, and cheaper); short ones together
-        out = np.empty((t.size, systems[0]._constants.size))
-        ends = np.cumsum([tg.size for tg in times])
-        short = []
-        for g, (s, tg) in enumerate(zip(systems, times, strict=True)):
-            lo = ends[g] - tg.size
-            if tg.size >= 64:
-                sampler.sample_flat(tg, s.parameter_values, s._constants, out=out[lo:ends[g]])
-            elif tg.size:
-                short.append(g)
-        if short:
-            rows = np.concatenate([np.arange(ends[g] - times[g].size, ends[g]) for g in short])
-            sub = which[rows]
-            P = np.stack([s.parameter_values for s in systems])[sub]
-            const = np.stack([s._constants for s in systems])[sub]
-            out[rows] = sampler.sample_flat_many(t[rows], P, const)
+        out = sampler.sample_rows(t, which, np.stack([s.parameter_values for s in systems]),
+                                  np.stack([s._constants for s in systems]))
         return out, which
     parts = []
     for s, tg in zip(systems, times, strict=True):

@@ -1,0 +1,78 @@
+"""The in-place row sampler (enginemount.sample_native) against CasADi's mapped calls."""
+
+import os
+import shutil
+
+import numpy as np
+import pytest
+
+from enginemount.engine import table1_plant
+from enginemount.evaluator import CoefficientSampler
+from enginemount.models import ConsistentFormulation, PaperFormulation, build_model
+from enginemount.system import sample_many
+
+pytestmark = pytest.mark.skipif(shutil.which(os.environ.get("CC", "gcc")) is None
+                                or os.environ.get("ENGINEMOUNT_COMPILE") == "0",
+                                reason="no C compiler, or compiling switched off")
+
+
+def _systems(formulation):
+    model = build_model(table1_plant(8500.0), formulation)
+    return [model.system(model.values({"speed_hz": f, "engine.crankshaft.inertia.zz": z}))
+            for f, z in ((0.7, 8500.0), (5.36, 6800.0), (9.1, 5666.667))]
+
+
+@pytest.mark.parametrize("formulation", [PaperFormulation(), ConsistentFormulation()],
+                         ids=["paper", "consistent"])
+def test_rows_match_mapped_calls_bit_for_bit(formulation):
+    systems = _systems(formulation)
+    fresh = CoefficientSampler(systems[0].coefficients)
+    assert fresh.rows is not None
+    P = np.stack([s.parameter_values for s in systems])
+    C = fresh.constants_many(P)
+    rng = np.random.default_rng(3)
+    # interleaved systems, runs long (>= 64, one parameter vector per mapped call) and
+    # short (a parameter vector per sample), as the Gauss batches have them
+    which = np.concatenate([np.full(70, 1), rng.integers(0, 3, 40), np.full(5, 2),
+                            np.full(130, 0)])
+    t = rng.uniform(0.0, 2.0, which.size)
+    native = fresh.sample_rows(t, which, P, C)
+    fresh._rows = None                           # CasADi's mapped calls
+    mapped = fresh.sample_rows(t, which, P, C)
+    assert np.array_equal(native, mapped)
+    # and the rows are the coefficients: each sample against its system's own evaluate
+    for g, s in enumerate(systems):
+        c = s.evaluate(t[which == g])
+        width = 3 * s.n * s.n + s.n
+        ref = np.concatenate([c.M.reshape(-1, s.n * s.n), c.D.reshape(-1, s.n * s.n),
+                              c.K.reshape(-1, s.n * s.n), c.F.reshape(-1, s.n)], axis=1)
+        assert ref.shape[1] == width
+        assert np.array_equal(native[which == g], ref)
+
+
+def test_sample_many_uses_the_same_rows_either_way():
+    systems = _systems(PaperFormulation())
+    times = [np.linspace(0, s.period, k, endpoint=False) for s, k in zip(systems, (3, 200, 17),
+                                                                         strict=True)]
+    fast, which = sample_many(systems, times)
+    from enginemount.evaluator import sampler_for
+
+    sampler = sampler_for(systems[0].coefficients)
+    keep = sampler._rows
+    try:
+        sampler._rows = None
+        slow, which2 = sample_many(systems, times)
+    finally:
+        sampler._rows = keep
+    assert np.array_equal(which, which2) and np.array_equal(fast, slow)
+
+
+def test_row_sampler_rejects_inconsistent_buffers():
+    s = _systems(PaperFormulation())[0]
+    sampler = CoefficientSampler(s.coefficients)
+    P = s.parameter_values[None]
+    C = sampler.constants_many(P)
+    with pytest.raises(ValueError, match="beyond P or C"):
+        sampler.rows(np.zeros(2), np.array([0, 1]), P, C, np.empty((2, C.shape[1])))
+    with pytest.raises(ValueError, match="inconsistent buffer shapes"):
+        sampler.rows(np.zeros(2), np.zeros(2, dtype=int), P, C, np.empty((3, C.shape[1])))

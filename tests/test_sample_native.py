@@ -76,3 +76,20 @@ def test_row_sampler_rejects_inconsistent_buffers():
         sampler.rows(np.zeros(2), np.array([0, 1]), P, C, np.empty((2, C.shape[1])))
     with pytest.raises(ValueError, match="inconsistent buffer shapes"):
         sampler.rows(np.zeros(2), np.zeros(2, dtype=int), P, C, np.empty((3, C.shape[1])))
+
+
+def test_one_system_through_the_staging_buffers_and_beyond():
+    """sample_flat (PeriodicSystem.evaluate): calls up to RowSampler.STAGE samples are
+    staged in fixed buffers, longer ones written in place; both as the mapped call."""
+    s = _systems(ConsistentFormulation())[1]
+    sampler = CoefficientSampler(s.coefficients)
+    p = s.parameter_values
+    c = sampler.constants(p)
+    stage = sampler.rows.STAGE
+    for m in (1, stage, stage + 1, 300):
+        t = np.linspace(0.0, s.period, m, endpoint=False) + 0.01
+        native = sampler.sample_flat(t, p, c)
+        keep, sampler._rows = sampler._rows, None
+        mapped = sampler.sample_flat(t, p, c)
+        sampler._rows = keep
+        assert np.array_equal(native, mapped), m

@@ -82,7 +82,8 @@ class CoefficientSampler:
         if self._rows is False:
             fun = self.function
             self._rows = None if fun is self.packed or not self.varying else row_sampler(
-                fun, self.positions, self.n_packed, self.packed.size1_in(1))
+                fun, self.positions, self.n_packed, self.packed.size1_in(1),
+                3 * self.n * self.n + self.n)
         return self._rows
 
     def sample_rows(self, t: np.ndarray, which: np.ndarray, P: np.ndarray,
@@ -220,9 +221,8 @@ class CoefficientSampler:
         if out is None:
             out = np.empty((m, const.size))
         fast = self.rows
-        if fast is not None and out.flags.c_contiguous:
-            return fast(t, np.zeros(m, dtype=np.int64), np.asarray(p, dtype=float)[None],
-                        np.asarray(const, dtype=float)[None], out)
+        if fast is not None:
+            return fast.single(t, p, const, out)
         out[:] = const
         if self.varying:
             for lo in range(0, m, 1024):

@@ -37,10 +37,9 @@ def _driver():
         lib = ctypes.CDLL(str(path))
     except OSError:
         return None
-    P = ctypes.c_void_p
+    P, I64 = ctypes.c_void_p, ctypes.c_int64
     lib.sample_rows.restype = ctypes.c_int
-    lib.sample_rows.argtypes = [P, ctypes.c_int64, P, P, P, ctypes.c_int64, P,
-                                ctypes.c_int64, P, ctypes.c_int64, P, P, P, P, P, P]
+    lib.sample_rows.argtypes = [P, I64, P, P, P, P, I64, P]
     return lib
 
 
@@ -49,20 +48,34 @@ def _address(a: np.ndarray) -> int:
 
 
 class RowSampler:
-    """Evaluates one compiled twin into coefficient rows (see :func:`row_sampler`)."""
+    """Evaluates one compiled twin into coefficient rows (see :func:`row_sampler`).
+
+    Fetching an array's address costs about 1 us in Python, more than a sample, so the
+    work arrays' addresses are packed once into a context array, and calls of one
+    system with at most :attr:`STAGE` samples (``PeriodicSystem.evaluate`` in an
+    adaptive integrator's right-hand side) go through staging buffers whose addresses
+    are fixed too.
+    """
+
+    #: Largest call (samples of one system) that goes through the staging buffers.
+    STAGE = 64
 
     def __init__(self, driver, fun_address: int, sizes, positions: np.ndarray,
-                 n_packed: int, n_p: int, keep):
-        self._driver, self._fun = driver, fun_address
-        self._keep = keep               # the twin's library stays loaded
+                 n_packed: int, n_p: int, width: int, keep):
+        self._driver, self._keep = driver, keep      # the twin's library stays loaded
         sz_arg, sz_res, sz_iw, sz_w = sizes
-        self._arg = np.zeros(max(2, sz_arg), dtype=np.uintp)
-        self._res = np.zeros(max(1, sz_res), dtype=np.uintp)
-        self._iw = np.zeros(max(1, sz_iw), dtype=np.int64)
-        self._w = np.zeros(max(1, sz_w))
-        self._v = np.zeros(max(1, n_packed))
-        self.positions = np.ascontiguousarray(positions, dtype=np.int64)
-        self.n_packed, self.n_p = n_packed, n_p
+        self._arrays = (
+            np.ascontiguousarray(positions, dtype=np.int64),
+            np.zeros(max(2, sz_arg), dtype=np.uintp), np.zeros(max(1, sz_res), dtype=np.uintp),
+            np.zeros(max(1, sz_iw), dtype=np.int64), np.zeros(max(1, sz_w)),
+            np.zeros(max(1, n_packed)))
+        self._ctx = np.array([fun_address, n_p, n_packed, *map(_address, self._arrays)],
+                             dtype=np.uint64)
+        self.n_packed, self.n_p, self.width = n_packed, n_p, width
+        self._stage = (np.zeros(self.STAGE), np.zeros(self.STAGE, dtype=np.int64),
+                       np.zeros(n_p), np.zeros(width), np.zeros((self.STAGE, width)))
+        self._stage_at = tuple(map(_address, self._stage))
+        self._ctx_at = _address(self._ctx)
 
     def __call__(self, t: np.ndarray, which: np.ndarray, P: np.ndarray, C: np.ndarray,
                  out: np.ndarray) -> np.ndarray:
@@ -73,26 +86,44 @@ class RowSampler:
         which = np.ascontiguousarray(which, dtype=np.int64)
         P = np.ascontiguousarray(P, dtype=float)
         C = np.ascontiguousarray(C, dtype=float)
-        m, width = out.shape
-        if not (out.flags.c_contiguous and out.dtype == np.float64 and t.size == m
-                and which.size == m and C.shape[1] == width and P.shape[1] == self.n_p):
+        m = t.size
+        if not (out.flags.c_contiguous and out.dtype == np.float64
+                and out.shape == (m, self.width) and which.size == m
+                and C.shape[1] == self.width and P.shape[1] == self.n_p):
             raise ValueError("row_sampler: inconsistent buffer shapes")
         if m and not (0 <= which.min() and which.max() < min(len(P), len(C))):
             raise ValueError("row_sampler: `which` names a row beyond P or C")
-        bad = self._driver.sample_rows(
-            self._fun, m, _address(t), _address(which), _address(P), self.n_p,
-            _address(C), width, _address(self.positions), self.n_packed, _address(out),
-            _address(self._arg), _address(self._res), _address(self._iw),
-            _address(self._w), _address(self._v))
-        if bad:
-            raise RuntimeError(f"compiled coefficient function failed at sample {bad - 1}")
+        self._run(m, _address(t), _address(which), _address(P), _address(C), _address(out))
         return out
 
+    def single(self, t: np.ndarray, p: np.ndarray, c: np.ndarray,
+               out: np.ndarray) -> np.ndarray:
+        """The rows of one system: parameters ``p`` (n_p,), constant row ``c``
+        (width,), times ``t`` (m,), into ``out`` (m, width)."""
+        m = t.size
+        if m > self.STAGE or not out.flags.c_contiguous:
+            return self(t, np.zeros(m, dtype=np.int64), np.reshape(p, (1, -1)),
+                        np.reshape(c, (1, -1)), out)
+        ts, _, ps, cs, outs = self._stage
+        ts[:m] = t
+        ps[:] = p
+        cs[:] = c
+        at = self._stage_at
+        self._run(m, at[0], at[1], at[2], at[3], at[4])
+        out[...] = outs[:m]
+        return out
 
-def row_sampler(twin: ca.Function, positions: np.ndarray, n_packed: int,
-                n_p: int) -> RowSampler | None:
+    def _run(self, m, t, which, P, C, out):
+        bad = self._driver.sample_rows(self._ctx_at, m, t, which, P, C, self.width, out)
+        if bad:
+            raise RuntimeError(f"compiled coefficient function failed at sample {bad - 1}")
+
+
+def row_sampler(twin: ca.Function, positions: np.ndarray, n_packed: int, n_p: int,
+                width: int) -> RowSampler | None:
     """A :class:`RowSampler` for a twin from :func:`enginemount.compiled.compiled`
-    (inputs ``t`` and ``p`` of ``n_p``, one output of ``n_packed``), or None."""
+    (inputs ``t`` and ``p`` of ``n_p``, one output of ``n_packed``; rows ``width``
+    wide), or None."""
     found = library_of(twin)
     driver = _driver()
     if found is None or driver is None:
@@ -111,4 +142,4 @@ def row_sampler(twin: ca.Function, positions: np.ndarray, n_packed: int,
         return None
     address = ctypes.cast(entry, ctypes.c_void_p).value
     return RowSampler(driver, address, [int(x.value) for x in sizes], positions,
-                      n_packed, n_p, keep=lib)
+                      n_packed, n_p, width, keep=lib)

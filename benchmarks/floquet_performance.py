@@ -7,8 +7,8 @@
    steps per second, against the dense matrix-multiply rate numpy reaches on this
    machine in the same run.
 2. Chart: 200 x 200 points (speed x JB0_33) of the 6-DOF model, points per second on 1
-   and 2 cores and the speed-up (``--quick``: 40 x 40); each configuration run twice,
-   alternating, the faster kept.
+   and 2 cores and the speed-up (``--quick``: 40 x 40); each configuration run three
+   times, alternating, the fastest kept.
 3. Figure 7 set: 400 speeds x 3 asymmetries (paper formulation), multipliers to 1e-8,
    against the baseline a user would write: scipy solve_ivp (DOP853, rtol 1e-10,
    atol 1e-12) on the 144-dimensional matrix ODE X' = P(t) X, one speed at a time, on
@@ -113,9 +113,9 @@ def chart_bench(quick: bool):
     x = np.linspace(3.0, 8.0, nx)
     y = np.linspace(5500.0, 8500.0, ny)
     times, results = {1: math.inf, 2: math.inf}, {}
-    # each configuration twice, alternating, the faster kept (this VM's timings vary by
-    # 10-20 % between runs; both configurations are treated alike)
-    for _ in range(2):
+    # each configuration three times, alternating, the fastest kept (this VM's timings
+    # vary by 10-40 % between runs; both configurations are treated alike)
+    for _ in range(3):
         for w in (1, 2):
             t0 = time.perf_counter()
             results[w] = chart(model, "speed_hz", x, "engine.crankshaft.inertia.zz", y,

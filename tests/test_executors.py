@@ -94,3 +94,31 @@ def test_interrupted_run_resumes_from_checkpoint(model, tmp_path):
         np.testing.assert_array_equal(a.multipliers, c.multipliers)
         assert a.steps == c.steps and a.error_estimate == c.error_estimate
     assert len(list(ck.glob("*.npz"))) == 2
+
+
+def test_results_travel_packed_bit_for_bit(model):
+    """Workers send a chunk's results as one array per field (executors._pack)."""
+    from enginemount import executors
+    from enginemount.floquet import floquet
+
+    systems = [model.system(model.values({"speed_hz": f})) for f in (4.0, 5.36)]
+    res = [floquet(systems[0], 1e-8), floquet(systems[1], steps=12)]   # accuracy None
+    back = executors._unpack(executors._pack(res))
+    assert [r.accuracy for r in back] == [1e-8, None]
+    for a, b in zip(res, back, strict=True):
+        for f in executors._FIELDS:
+            x, y = getattr(a, f), getattr(b, f)
+            assert type(np.asarray(x).item(0)) is type(np.asarray(y).item(0)), f
+            assert np.array_equal(x, y), f
+
+
+def test_chunk_sizes():
+    """At least 64 points per chunk (batching), at most about 256 once there are enough
+    chunks for the lanes to balance; every point in exactly one."""
+    from enginemount import executors
+
+    for n in (5, 130, 1200, 40_000):
+        count = executors._chunk_count(n, executors.default_workers())
+        sizes = [c.stop - c.start for c in executors._split(n, count)]
+        assert sum(sizes) == n and (n < 64 or min(sizes) >= 64)
+        assert n < 256 * 64 or max(sizes) <= 257

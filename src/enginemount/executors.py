@@ -2,13 +2,13 @@
 cluster. Points are grouped into chunks; each chunk is computed by the same function
 (:func:`~enginemount.floquet.floquet_many`, batched), and a point's result does not
 depend on the chunk it is in, so results are identical whatever the executor (tested).
-One pool of processes (or one Dask client) serves a whole run, checkpointed or not:
-starting a spawned worker costs about a second (importing CasADi), so a pool per block
-of points would dominate.
+One pool of processes (or one Dask client) serves a whole run, checkpointed or not.
 
-The model travels to the workers once (a pickle file read by the process initialiser,
-or scattered on Dask); chunks finish in any order and are put back in order. Local runs
-use this process as one of the lanes (see :func:`_run_pool`).
+Local workers are forked on Linux (they inherit the model and the compiled kernels) and
+spawned elsewhere (the model then travels in a pickle file read by the process
+initialiser); on Dask the model is scattered once. Chunks finish in any order and are
+put back in order. Local runs use this process as one of the lanes (see
+:func:`_run_pool`).
 """
 
 from __future__ import annotations
@@ -30,6 +30,11 @@ _WORKER_MODEL = None
 #: make the spawned workers compute everything).
 PARENT_LANE = True
 
+
+#: Chunks queued per local worker: the next one waits in its pipe while it computes the
+#: current one, so it does not idle while a result travels back and this process (busy
+#: with its own chunk, holding the GIL) hands out the next.
+PREFETCH = 2
 
 #: Start method of local worker processes: None picks :func:`start_method`'s default.
 START_METHOD: str | None = None
@@ -99,7 +104,20 @@ def _remove(path):
 
 
 def _chunk_in_worker(values, accuracy, steps, method=DEFAULT_METHOD):
-    return _chunk(_WORKER_MODEL, values, accuracy, steps, method)
+    return _pack(_chunk(_WORKER_MODEL, values, accuracy, steps, method))
+
+
+def _chunk_packed(model, values, accuracy, steps, method=DEFAULT_METHOD):
+    return _pack(_chunk(model, values, accuracy, steps, method))
+
+
+def _chunk_count(n: int, cores: int) -> int:
+    """Chunks for ``n`` points on a machine with ``cores`` cores: 256 points each where
+    that makes enough of them; otherwise 32 per core (balance at the end of a parallel
+    run) of at least 64 points. A chunk is one batched call
+    (:func:`~enginemount.floquet.floquet_many`): 256 points cost about 6 % less per
+    point than 64 (measured on the 6-DOF chart), more gain nothing."""
+    return max(1, n // 256, min(n // 64, 32 * cores))
 
 
 def _split(n: int, parts: int) -> list[slice]:
@@ -117,30 +135,42 @@ def _key(values, accuracy, steps, coefficients, method=DEFAULT_METHOD) -> str:
     return h.hexdigest()[:20]
 
 
-def _save(path, results) -> None:
-    from pathlib import Path
+_FIELDS = ("multipliers", "monodromy", "period", "steps", "error_estimate",
+           "liouville_residual", "trace_integral", "converged", "method")
 
+
+def _pack(results) -> dict[str, np.ndarray]:
+    """A chunk's results as one array per field: pickled about ten times faster than
+    the list of dataclasses (6 ms for 625 points, which kept a worker idle while its
+    result travelled back), and the format of the checkpoint files."""
     arrays = {f: np.array([getattr(r, f) for r in results]) for f in _FIELDS}
     arrays["accuracy"] = np.array([np.nan if r.accuracy is None else r.accuracy
                                    for r in results])
+    return arrays
+
+
+def _unpack(arrays) -> list:
+    """The results of :func:`_pack` (the same values, bit for bit)."""
+    from .floquet import FloquetResult
+
+    cols = [list(arrays[f]) if arrays[f].ndim > 1 else arrays[f].tolist() for f in _FIELDS]
+    acc = [None if a != a else a for a in np.asarray(arrays["accuracy"]).tolist()]
+    return [FloquetResult(**dict(zip(_FIELDS, row, strict=True)), accuracy=a)
+            for *row, a in zip(*cols, acc, strict=True)]
+
+
+def _save(path, results) -> None:
+    from pathlib import Path
+
     tmp = Path(str(path) + ".tmp.npz")
-    np.savez(tmp, **arrays)
+    np.savez(tmp, **_pack(results))
     tmp.rename(path)
 
 
 def _load(path):
-    from .floquet import FloquetResult
-
     with np.load(path) as z:
-        n = z["steps"].size
-        return [FloquetResult(**{f: (z[f][i].item() if z[f][i].ndim == 0 else z[f][i])
-                                 for f in _FIELDS},
-                              accuracy=None if np.isnan(z["accuracy"][i]) else
-                              float(z["accuracy"][i])) for i in range(n)]
+        return _unpack({k: z[k] for k in z.files})
 
-
-_FIELDS = ("multipliers", "monodromy", "period", "steps", "error_estimate",
-           "liouville_residual", "trace_integral", "converged", "method")
 
 
 def run_points(model, values: Sequence[np.ndarray], accuracy: float, steps: int | None,
@@ -169,12 +199,14 @@ def run_points(model, values: Sequence[np.ndarray], accuracy: float, steps: int 
         lanes = 1 if (workers <= 1 or n < 4) else workers
     else:
         lanes = None
+    if checkpoint is None and scheduler is not None:
+        # Dask: up to 256 tasks, which its scheduler balances over any cluster size
+        chunks = _split(n, min(n, 256))
+    else:
+        # local runs and checkpoint blocks: the same chunks whatever the number of
+        # workers (a run resumes with any), see _chunk_count
+        chunks = _split(n, _chunk_count(n, default_workers()))
     if checkpoint is None:
-        # serial: chunks of about 64 points (batched, progress per chunk); processes: 32
-        # chunks per lane (balance at the end of the run) of at least 64 points; Dask:
-        # up to 256 tasks, which its scheduler balances over any cluster size
-        chunks = _split(n, -(-n // 64) if lanes == 1 else
-                        min(max(1, n // 64), 32 * lanes) if lanes else min(n, 256))
         done: dict[int, list] = {}
         paths = None
     else:
@@ -182,7 +214,6 @@ def run_points(model, values: Sequence[np.ndarray], accuracy: float, steps: int 
 
         folder = Path(checkpoint)
         folder.mkdir(parents=True, exist_ok=True)
-        chunks = _split(n, max(1, n // 64))
         paths = [folder / f"{_key(values[c], accuracy, steps, model.coefficients, method)}.npz"
                  for c in chunks]
         done = {k: _load(p) for k, p in enumerate(paths) if p.exists()}
@@ -198,7 +229,8 @@ def run_points(model, values: Sequence[np.ndarray], accuracy: float, steps: int 
             bar.update(len(res))
 
     if todo:
-        tasks = [(k, values[chunks[k]]) for k in todo]
+        # one 2-D array per chunk: pickled at once, not array by array
+        tasks = [(k, np.stack(values[chunks[k]])) for k in todo]
         if scheduler is not None:
             _run_dask(model, tasks, accuracy, steps, scheduler, finished, method)
         elif lanes == 1:
@@ -210,14 +242,15 @@ def run_points(model, values: Sequence[np.ndarray], accuracy: float, steps: int 
 
 
 def _run_pool(model, tasks, accuracy, steps, lanes, finished, method):
-    """``lanes - 1`` spawned processes and this process itself take chunks in order.
+    """``lanes - 1`` worker processes and this process itself take chunks in order.
 
-    Starting a spawned worker costs about half a second (Python, NumPy, SciPy, CasADi,
-    the model); meanwhile this process computes chunks. A worker is given its first
-    chunk when it has answered an empty task, and its next one the moment it finishes
-    (a completion callback), one at a time, so neither lane waits for the other by more
-    than one chunk at the end, and a run shorter than the start-up does not wait for its
-    workers at all. Which lane computes a chunk does not change its results.
+    A forked worker (Linux) is ready within milliseconds; a spawned one spends about
+    half a second importing Python, NumPy, SciPy, CasADi and reading the model, while
+    this process computes chunks. A worker is given :data:`PREFETCH` chunks when it has
+    answered an empty task and the next one each time it finishes one (a completion
+    callback), so it never waits for this process to hand out work, and neither lane
+    waits for the other by more than a chunk or two at the end. Results come back
+    packed (:func:`_pack`). Which lane computes a chunk does not change its results.
     """
     import atexit
     import multiprocessing as mp
@@ -269,11 +302,15 @@ def _run_pool(model, tasks, accuracy, steps, lanes, finished, method):
             done = [f for f in inflight if f.done()]
             keys = [inflight.pop(f) for f in done]
         for fut, k in zip(done, keys, strict=True):
-            finished(k, fut.result())
+            finished(k, _unpack(fut.result()))
 
     try:
+        def ready(_):
+            for _ in range(PREFETCH):
+                feed()
+
         for _ in range(lanes - 1):
-            pool.submit(_ready).add_done_callback(feed)
+            pool.submit(_ready).add_done_callback(ready)
         while True:
             collect()
             item = take() if PARENT_LANE else None
@@ -308,11 +345,12 @@ def _run_dask(model, tasks, accuracy, steps, scheduler, finished, method):
     client = scheduler if hasattr(scheduler, "submit") else Client(scheduler)
     try:
         remote = client.scatter(model, broadcast=True)
-        futures = [client.submit(_chunk, remote, vals, accuracy, steps, method, pure=False)
+        futures = [client.submit(_chunk_packed, remote, vals, accuracy, steps, method,
+                                 pure=False)
                    for _, vals in tasks]
         index = {f.key: k for (k, _), f in zip(tasks, futures, strict=True)}
         for fut in dask_completed(futures):
-            finished(index[fut.key], fut.result())
+            finished(index[fut.key], _unpack(fut.result()))
     finally:
         if not hasattr(scheduler, "submit"):
             client.close()

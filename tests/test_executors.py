@@ -122,3 +122,26 @@ def test_chunk_sizes():
         sizes = [c.stop - c.start for c in executors._split(n, count)]
         assert sum(sizes) == n and (n < 64 or min(sizes) >= 64)
         assert n < 256 * 64 or max(sizes) <= 257
+
+
+def test_sweeps_keep_no_monodromy_and_lose_nothing_else(model, monkeypatch):
+    """keep_monodromy=False (sweeps, charts): monodromy None, every other field the same,
+    serially and through the workers' packed results (this process kept out)."""
+    from enginemount import executors
+    from enginemount.analyses import evaluate_points
+
+    monkeypatch.setattr(executors, "PARENT_LANE", False)
+    vals = [model.values({"speed_hz": f}) for f in np.linspace(4.0, 8.0, 130)]  # 2 chunks
+    full = evaluate_points(model, vals, 1e-8, progress=False, workers=1)
+    for workers in (1, 2):
+        lean = evaluate_points(model, vals, 1e-8, progress=False, workers=workers,
+                               keep_monodromy=False)
+        assert all(r.monodromy is None for r in lean)
+        for a, b in zip(full, lean, strict=True):
+            for f in executors._FIELDS:
+                if f != "monodromy":
+                    assert np.array_equal(getattr(a, f), getattr(b, f)), f
+    back = executors._unpack(executors._pack(lean))
+    assert all(r.monodromy is None for r in back)
+    assert np.array_equal(np.stack([r.multipliers for r in back]),
+                          np.stack([r.multipliers for r in lean]))

@@ -177,13 +177,15 @@ def evaluate_points(model, values: Sequence[np.ndarray], accuracy: float,
                     steps: int | None = None, progress: bool | None = None,
                     desc: str = "points", workers: int | None = None,
                     scheduler: str | None = None, checkpoint=None,
-                    method: str = DEFAULT_METHOD) -> list[FloquetResult]:
+                    method: str = DEFAULT_METHOD,
+                    keep_monodromy: bool = True) -> list[FloquetResult]:
     """Floquet analysis of ``model`` at each parameter vector in ``values``.
 
     ``workers`` local processes (default: all cores), or a Dask ``scheduler`` address;
     results do not depend on either. ``progress=None`` shows a bar only on a terminal.
     With ``checkpoint`` (a folder), finished blocks of points are saved there and found
     again by a later call with the same inputs: an interrupted run resumes.
+    ``keep_monodromy=False``: the results carry no monodromy matrix (sweeps, charts).
     """
     from .executors import run_points
 
@@ -191,7 +193,7 @@ def evaluate_points(model, values: Sequence[np.ndarray], accuracy: float,
                disable=None if progress is None else not progress, leave=False)
     try:
         return run_points(model, values, accuracy, steps, workers, scheduler, bar, checkpoint,
-                          method)
+                          method, keep_monodromy)
     finally:
         bar.close()
 
@@ -255,7 +257,7 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
             points.append(v)
     res = evaluate_points(model, points, accuracy, steps, progress, desc="sweep",
                           workers=workers, scheduler=scheduler, checkpoint=checkpoint,
-                          method=method)
+                          method=method, keep_monodromy=False)
     j, err, liou, st, conv, unst = _stack(res, (len(bases), speeds.size))
     peaks = []
     for s, base in enumerate(bases):
@@ -306,7 +308,7 @@ def chart(model, x_name: str, x_values, y_name: str, y_values,
             points.append(v)
     res = evaluate_points(model, points, accuracy, steps, progress, desc="chart",
                           workers=workers, scheduler=scheduler, checkpoint=checkpoint,
-                          method=method)
+                          method=method, keep_monodromy=False)
     j, err, _, st, _, unst = _stack(res, (y.size, x.size))
     return ChartResult(x_name, model.parameters.unit(x_name), x, y_name,
                        model.parameters.unit(y_name), y, j, err, st, unst)

@@ -16,6 +16,7 @@ from __future__ import annotations
 import os
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -65,12 +66,25 @@ def default_workers() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def _chunk(model, values, accuracy, steps, method=DEFAULT_METHOD):
+@dataclass(frozen=True)
+class _Task:
+    """What every chunk of a run computes (see :func:`run_points`)."""
+
+    accuracy: float
+    steps: int | None
+    method: str = DEFAULT_METHOD
+    keep_monodromy: bool = True
+
+
+def _chunk(model, values, task: _Task):
     systems = [model.system(v) for v in values]
-    if steps is None:
+    if task.steps is None:
         # batched: a point's result does not depend on the others in its chunk
-        return floquet_many(systems, accuracy, method=method)
-    return [floquet(s, accuracy=accuracy, steps=steps, method=method) for s in systems]
+        return floquet_many(systems, task.accuracy, method=task.method,
+                            keep_monodromy=task.keep_monodromy)
+    out = [floquet(s, accuracy=task.accuracy, steps=task.steps, method=task.method)
+           for s in systems]
+    return out if task.keep_monodromy else [replace(r, monodromy=None) for r in out]
 
 
 def _ready():
@@ -103,12 +117,12 @@ def _remove(path):
         pass
 
 
-def _chunk_in_worker(values, accuracy, steps, method=DEFAULT_METHOD):
-    return _pack(_chunk(_WORKER_MODEL, values, accuracy, steps, method))
+def _chunk_in_worker(values, task):
+    return _pack(_chunk(_WORKER_MODEL, values, task))
 
 
-def _chunk_packed(model, values, accuracy, steps, method=DEFAULT_METHOD):
-    return _pack(_chunk(model, values, accuracy, steps, method))
+def _chunk_packed(model, values, task):
+    return _pack(_chunk(model, values, task))
 
 
 def _chunk_count(n: int, cores: int) -> int:
@@ -125,13 +139,13 @@ def _split(n: int, parts: int) -> list[slice]:
     return [slice(a, b) for a, b in zip(edges[:-1], edges[1:], strict=True) if b > a]
 
 
-def _key(values, accuracy, steps, coefficients, method=DEFAULT_METHOD) -> str:
+def _key(values, task: _Task, coefficients) -> str:
     import hashlib
 
     h = hashlib.sha256()
     h.update(np.ascontiguousarray(np.array(values)).tobytes())
-    h.update(repr((accuracy, steps, method, coefficients.n_instructions(),
-                   coefficients.name())).encode())
+    h.update(repr((task.accuracy, task.steps, task.method, task.keep_monodromy,
+                   coefficients.n_instructions(), coefficients.name())).encode())
     return h.hexdigest()[:20]
 
 
@@ -143,7 +157,10 @@ def _pack(results) -> dict[str, np.ndarray]:
     """A chunk's results as one array per field: pickled about ten times faster than
     the list of dataclasses (6 ms for 625 points, which kept a worker idle while its
     result travelled back), and the format of the checkpoint files."""
-    arrays = {f: np.array([getattr(r, f) for r in results]) for f in _FIELDS}
+    arrays = {f: np.array([getattr(r, f) for r in results]) for f in _FIELDS
+              if f != "monodromy"}
+    if results and results[0].monodromy is not None:
+        arrays["monodromy"] = np.stack([r.monodromy for r in results])
     arrays["accuracy"] = np.array([np.nan if r.accuracy is None else r.accuracy
                                    for r in results])
     return arrays
@@ -153,7 +170,9 @@ def _unpack(arrays) -> list:
     """The results of :func:`_pack` (the same values, bit for bit)."""
     from .floquet import FloquetResult
 
-    cols = [list(arrays[f]) if arrays[f].ndim > 1 else arrays[f].tolist() for f in _FIELDS]
+    n = len(arrays["accuracy"])
+    cols = [[None] * n if f not in arrays else
+            list(arrays[f]) if arrays[f].ndim > 1 else arrays[f].tolist() for f in _FIELDS]
     acc = [None if a != a else a for a in np.asarray(arrays["accuracy"]).tolist()]
     return [FloquetResult(**dict(zip(_FIELDS, row, strict=True)), accuracy=a)
             for *row, a in zip(*cols, acc, strict=True)]
@@ -175,7 +194,7 @@ def _load(path):
 
 def run_points(model, values: Sequence[np.ndarray], accuracy: float, steps: int | None,
                workers: int | None = None, scheduler: str | None = None, bar=None,
-               checkpoint=None, method: str = DEFAULT_METHOD):
+               checkpoint=None, method: str = DEFAULT_METHOD, keep_monodromy: bool = True):
     """Floquet results for every parameter vector in ``values``, in order.
 
     Parameters
@@ -189,8 +208,13 @@ def run_points(model, values: Sequence[np.ndarray], accuracy: float, steps: int 
     checkpoint : path, optional
         Folder where finished blocks of points are saved, and found again by a later
         call with the same inputs (resume). One pool of workers serves all blocks.
+    keep_monodromy : bool
+        False: the results' ``monodromy`` is None (sweeps and charts need only the
+        multipliers; a chart of 40,000 points would otherwise keep 46 MB of matrices
+        and ship them from the workers).
     """
     values = [np.asarray(v, dtype=float) for v in values]
+    task = _Task(accuracy, steps, method, keep_monodromy)
     n = len(values)
     if n == 0:
         return []
@@ -214,8 +238,7 @@ def run_points(model, values: Sequence[np.ndarray], accuracy: float, steps: int 
 
         folder = Path(checkpoint)
         folder.mkdir(parents=True, exist_ok=True)
-        paths = [folder / f"{_key(values[c], accuracy, steps, model.coefficients, method)}.npz"
-                 for c in chunks]
+        paths = [folder / f"{_key(values[c], task, model.coefficients)}.npz" for c in chunks]
         done = {k: _load(p) for k, p in enumerate(paths) if p.exists()}
         if bar is not None:
             bar.update(sum(len(r) for r in done.values()))
@@ -232,16 +255,16 @@ def run_points(model, values: Sequence[np.ndarray], accuracy: float, steps: int 
         # one 2-D array per chunk: pickled at once, not array by array
         tasks = [(k, np.stack(values[chunks[k]])) for k in todo]
         if scheduler is not None:
-            _run_dask(model, tasks, accuracy, steps, scheduler, finished, method)
+            _run_dask(model, tasks, task, scheduler, finished)
         elif lanes == 1:
             for k, vals in tasks:
-                finished(k, _chunk(model, vals, accuracy, steps, method))
+                finished(k, _chunk(model, vals, task))
         else:
-            _run_pool(model, tasks, accuracy, steps, lanes, finished, method)
+            _run_pool(model, tasks, task, lanes, finished)
     return [r for k in range(len(chunks)) for r in done[k]]
 
 
-def _run_pool(model, tasks, accuracy, steps, lanes, finished, method):
+def _run_pool(model, tasks, task, lanes, finished):
     """``lanes - 1`` worker processes and this process itself take chunks in order.
 
     A forked worker (Linux) is ready within milliseconds; a spawned one spends about
@@ -286,7 +309,7 @@ def _run_pool(model, tasks, accuracy, steps, lanes, finished, method):
                 return
             k, vals = queue.popleft()
             try:
-                fut = pool.submit(_chunk_in_worker, vals, accuracy, steps, method)
+                fut = pool.submit(_chunk_in_worker, vals, task)
             except RuntimeError:          # the pool is shutting down: this run failed
                 queue.appendleft((k, vals))
                 return
@@ -315,7 +338,7 @@ def _run_pool(model, tasks, accuracy, steps, lanes, finished, method):
             collect()
             item = take() if PARENT_LANE else None
             if item is not None:
-                finished(item[0], _chunk(model, item[1], accuracy, steps, method))
+                finished(item[0], _chunk(model, item[1], task))
                 continue
             with lock:
                 pending, left = list(inflight), bool(queue)
@@ -335,7 +358,7 @@ def _run_pool(model, tasks, accuracy, steps, lanes, finished, method):
     pool.shutdown(wait=False)
 
 
-def _run_dask(model, tasks, accuracy, steps, scheduler, finished, method):
+def _run_dask(model, tasks, task, scheduler, finished):
     try:
         from dask.distributed import Client
         from dask.distributed import as_completed as dask_completed
@@ -345,8 +368,7 @@ def _run_dask(model, tasks, accuracy, steps, scheduler, finished, method):
     client = scheduler if hasattr(scheduler, "submit") else Client(scheduler)
     try:
         remote = client.scatter(model, broadcast=True)
-        futures = [client.submit(_chunk_packed, remote, vals, accuracy, steps, method,
-                                 pure=False)
+        futures = [client.submit(_chunk_packed, remote, vals, task, pure=False)
                    for _, vals in tasks]
         index = {f.key: k for (k, _), f in zip(tasks, futures, strict=True)}
         for fut in dask_completed(futures):

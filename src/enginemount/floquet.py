@@ -18,7 +18,7 @@ Every result also carries the Liouville residual
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
@@ -56,8 +56,10 @@ class FloquetResult:
     ----------
     multipliers : ndarray, shape (2n,), complex
         Eigenvalues ``b_i`` of the monodromy matrix, by decreasing modulus.
-    monodromy : ndarray, shape (2n, 2n)
-        ``X(T)`` from ``X(0) = I``, state ``[q; q']``.
+    monodromy : ndarray, shape (2n, 2n), or None
+        ``X(T)`` from ``X(0) = I``, state ``[q; q']``. None where the caller asked for
+        the multipliers only (``keep_monodromy=False``: sweeps and charts, which would
+        otherwise hold and ship a 2n x 2n matrix per point for nothing).
     period : float
         ``T``, s.
     steps : int
@@ -85,7 +87,7 @@ class FloquetResult:
     """
 
     multipliers: np.ndarray
-    monodromy: np.ndarray
+    monodromy: np.ndarray | None
     period: float
     steps: int
     error_estimate: float
@@ -334,7 +336,8 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
 
 
 def floquet_many(systems, accuracy: float = 1e-8, method: str = DEFAULT_METHOD,
-                 max_steps: int = MAX_STEPS) -> list[FloquetResult]:
+                 max_steps: int = MAX_STEPS,
+                 keep_monodromy: bool = True) -> list[FloquetResult]:
     """:func:`floquet` (automatic steps) for many systems at once.
 
     For Gauss-Legendre, every point runs its own step ladder (:func:`_ladder`),
@@ -343,24 +346,27 @@ def floquet_many(systems, accuracy: float = 1e-8, method: str = DEFAULT_METHOD,
     in one batched call: the per-call overhead that dominates a fast point is paid once
     per round instead of once per point. Each point's result does not depend on the
     other points (tested), and ``floquet(s)`` is ``floquet_many([s])[0]``. RK4: one
-    :func:`floquet` call per system.
+    :func:`floquet` call per system. ``keep_monodromy=False``: the results' ``monodromy``
+    is None (everything else the same).
     """
     systems = list(systems)
     if not (np.isfinite(accuracy) and accuracy > 0):
         raise ValueError(f"`accuracy` must be > 0, got {accuracy}")
     stages = parse_method(method)
     if stages == 0:
-        return [floquet(sy, accuracy, method=method, max_steps=max_steps) for sy in systems]
+        out = [floquet(sy, accuracy, method=method, max_steps=max_steps) for sy in systems]
+        return out if keep_monodromy else [replace(r, monodromy=None) for r in out]
     if len(systems) > 1:
         try:
-            return _many(systems, accuracy, stages, method, max_steps)
+            return _many(systems, accuracy, stages, method, max_steps, keep_monodromy)
         except ModelError:
             pass       # find the failing point and raise its own message, below
-        return [_many([sy], accuracy, stages, method, max_steps)[0] for sy in systems]
-    return _many(systems, accuracy, stages, method, max_steps)
+        return [_many([sy], accuracy, stages, method, max_steps, keep_monodromy)[0]
+                for sy in systems]
+    return _many(systems, accuracy, stages, method, max_steps, keep_monodromy)
 
 
-def _many(systems, accuracy, stages, method, max_steps):
+def _many(systems, accuracy, stages, method, max_steps, keep_monodromy=True):
     fine = initial_steps_many(systems, accuracy, method=method)
     ladders = [_ladder(accuracy, stages, max_steps, int(f)) for f in fine]
     done: list[tuple | None] = [None] * len(systems)
@@ -386,7 +392,7 @@ def _many(systems, accuracy, stages, method, max_steps):
                 done[g] = stop.value
                 del pending[g]
     traces = periodic_trace_integrals(systems)
-    return [_result(sy, X, tr, b, N, err, accuracy, conv, method, cond)
+    return [_result(sy, X, tr, b, N, err, accuracy, conv, method, cond, keep_monodromy)
             for sy, tr, (X, b, N, err, conv, cond) in zip(systems, traces, done, strict=True)]
 
 
@@ -606,12 +612,13 @@ def _eig_kappa(Xs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _result(system, X, tr, b, steps, err, accuracy, converged,
-            method="rk4", cond=None) -> FloquetResult:
+            method="rk4", cond=None, keep_monodromy=True) -> FloquetResult:
     with np.errstate(over="ignore", invalid="ignore"):
         det = float(np.linalg.det(X))
     liouville = abs(det - math.exp(tr)) if tr < 700 else math.inf
     err = max(float(err), conditioning_error(X, steps) if cond is None else cond)
-    return FloquetResult(multipliers=sort_multipliers(b), monodromy=X, period=system.period,
+    return FloquetResult(multipliers=sort_multipliers(b),
+                         monodromy=X if keep_monodromy else None, period=system.period,
                          steps=int(steps), error_estimate=float(err),
                          liouville_residual=float(liouville), trace_integral=float(tr),
                          accuracy=accuracy, converged=bool(converged), method=method)

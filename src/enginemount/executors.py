@@ -28,7 +28,7 @@ __all__ = ["run_points", "default_workers"]
 _WORKER_MODEL = None
 
 #: Whether this process computes chunks too in a local pool run (tests switch it off to
-#: make the spawned workers compute everything).
+#: make the worker processes compute everything).
 PARENT_LANE = True
 
 

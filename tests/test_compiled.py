@@ -19,6 +19,8 @@ def _fun():
 @pytest.mark.skipif(shutil.which("gcc") is None, reason="no C compiler")
 def test_compiled_twin_rounds_like_the_vm(tmp_path, monkeypatch):
     monkeypatch.setenv("ENGINEMOUNT_CACHE", str(tmp_path))
+    monkeypatch.delenv("ENGINEMOUNT_COMPILE", raising=False)
+    monkeypatch.delenv("CC", raising=False)
     f = _fun()
     g = compiled(f)
     assert g is not None and g.name() == f.name()

@@ -13,6 +13,7 @@ names the cache folder (default ``~/.cache/enginemount``); ``CC`` the compiler.
 
 from __future__ import annotations
 
+import ctypes
 import hashlib
 import logging
 import os
@@ -24,7 +25,8 @@ from pathlib import Path
 
 import casadi as ca
 
-__all__ = ["compiled", "cache_dir", "build_library", "library_of"]
+__all__ = ["compiled", "cache_dir", "build_library", "library_of", "load_package_library",
+           "address"]
 
 _LOG = logging.getLogger(__name__)
 # No FMA contraction: the compiled twin rounds like the virtual machine (results do not
@@ -83,6 +85,27 @@ def build_library(name: str, source: str, flags: tuple[str, ...] = _FLAGS) -> Pa
         _LOG.debug("compiling %s failed: %s", name, exc)
         return None
     return lib
+
+
+def load_package_library(name: str, flags: tuple[str, ...]) -> ctypes.CDLL | None:
+    """The C file ``name.c`` shipped in the package, built by :func:`build_library` and
+    loaded with ctypes; None without a compiler or when it cannot be loaded."""
+    from importlib import resources
+
+    source = resources.files("enginemount").joinpath(f"{name}.c").read_text()
+    path = build_library(name, source, flags)
+    if path is None:
+        return None
+    try:
+        return ctypes.CDLL(str(path))
+    except OSError:
+        return None
+
+
+def address(a) -> int:
+    """Address of a numpy array's data, for ctypes calls (about 1 us: keep it out of
+    per-sample loops)."""
+    return a.__array_interface__["data"][0]
 
 
 def compiled(fun: ca.Function) -> ca.Function | None:

@@ -15,26 +15,22 @@ from __future__ import annotations
 
 import ctypes
 from functools import cache
-from importlib import resources
 
 import numpy as np
 
-from .compiled import build_library
+from .compiled import address as _address
+from .compiled import load_package_library
 
 __all__ = ["segments_kernel", "trace_kernel", "mass_screen_kernel", "peaks_kernel", "FLAGS"]
 
 #: Compiler flags of the kernel (the cache key includes the CPU's features).
 FLAGS = ("-O3", "-march=native", "-shared", "-fPIC")
 
+
 @cache
 def _library():
-    source = resources.files("enginemount").joinpath("gauss_kernel.c").read_text()
-    path = build_library("gauss_kernel", source, FLAGS)
-    if path is None:
-        return None
-    try:
-        lib = ctypes.CDLL(str(path))
-    except OSError:
+    lib = load_package_library("gauss_kernel", FLAGS)
+    if lib is None:
         return None
     P, I = ctypes.c_void_p, ctypes.c_int
     lib.gauss_steps.restype = I
@@ -48,10 +44,6 @@ def _library():
     lib.trace_md.restype = I
     lib.trace_md.argtypes = [I, I, P, I, P, P]
     return lib
-
-
-def _address(a: np.ndarray) -> int:
-    return a.__array_interface__["data"][0]
 
 
 @cache

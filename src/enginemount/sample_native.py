@@ -15,12 +15,12 @@ from __future__ import annotations
 
 import ctypes
 from functools import cache
-from importlib import resources
 
 import casadi as ca
 import numpy as np
 
-from .compiled import build_library, library_of
+from .compiled import address as _address
+from .compiled import library_of, load_package_library
 
 __all__ = ["row_sampler"]
 
@@ -29,22 +29,13 @@ _FLAGS = ("-O2", "-shared", "-fPIC")
 
 @cache
 def _driver():
-    source = resources.files("enginemount").joinpath("sample_kernel.c").read_text()
-    path = build_library("sample_kernel", source, _FLAGS)
-    if path is None:
-        return None
-    try:
-        lib = ctypes.CDLL(str(path))
-    except OSError:
+    lib = load_package_library("sample_kernel", _FLAGS)
+    if lib is None:
         return None
     P, I64 = ctypes.c_void_p, ctypes.c_int64
     lib.sample_rows.restype = ctypes.c_int
     lib.sample_rows.argtypes = [P, I64, P, P, P, P, I64, P]
     return lib
-
-
-def _address(a: np.ndarray) -> int:
-    return a.__array_interface__["data"][0]
 
 
 class RowSampler:

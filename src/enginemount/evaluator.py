@@ -56,7 +56,6 @@ class CoefficientSampler:
         self.n_packed = offset
         self.packed = ca.Function("packed", [t, p], [ca.vertcat(*packed) if packed
                                                      else sym(0, 1)])
-        self.constant_keys = tuple(k for k, _ in constant)
         # one flat row [M, D, K, F] (row-major matrices: vec of the transpose)
         self.constant = ca.Function("constant", [p], [ca.vertcat(*(ca.vec(o.T)
                                                                   for _, o in constant))])
@@ -161,22 +160,34 @@ class CoefficientSampler:
         returned (pass a fresh array). Sample by sample the same arithmetic as
         :meth:`sample_flat` (the same compiled or VM Function).
         """
-        m = t.size
         out = np.ascontiguousarray(constants, dtype=float)
-        if self.varying and m:
-            n_p = self.packed.size1_in(1)
-            for lo in range(0, m, 1024):
-                hi = min(m, lo + 1024)
-                size = self.bucket(hi - lo)
-                _, _, run, tb, pb, ob = self._evaluator(size, per_sample=True)
-                tb[:hi - lo] = t[lo:hi]
-                tb[hi - lo:] = t[hi - 1]
+        self._mapped_into(out, t, np.asarray(P, dtype=float), per_sample=True)
+        return out
+
+    def _mapped_into(self, out: np.ndarray, t: np.ndarray, P: np.ndarray,
+                     per_sample: bool) -> None:
+        """Scatter the packed values at the times ``t`` into the rows of ``out`` by
+        CasADi's mapped calls, in blocks of at most 1024 samples padded to
+        :meth:`bucket` sizes; ``P`` one parameter vector for all samples, or (with
+        ``per_sample``) one row per sample."""
+        m = t.size
+        if not (self.varying and m):
+            return
+        n_p = self.packed.size1_in(1)
+        for lo in range(0, m, 1024):
+            hi = min(m, lo + 1024)
+            size = self.bucket(hi - lo)
+            _, _, run, tb, pb, ob = self._evaluator(size, per_sample=per_sample)
+            tb[:hi - lo] = t[lo:hi]
+            tb[hi - lo:] = t[hi - 1]
+            if per_sample:
                 pv = pb.reshape(size, n_p)
                 pv[:hi - lo] = P[lo:hi]
                 pv[hi - lo:] = P[hi - 1]
-                run()
-                out[lo:hi, self.positions] = ob.reshape(size, self.n_packed)[:hi - lo]
-        return out
+            else:
+                pb[:] = P
+            run()
+            out[lo:hi, self.positions] = ob.reshape(size, self.n_packed)[:hi - lo]
 
     def constants(self, p: np.ndarray) -> np.ndarray:
         """Time-independent parts at ``p``: one flat row ``[M, D, K, F]`` of width
@@ -224,16 +235,7 @@ class CoefficientSampler:
         if fast is not None:
             return fast.single(t, p, const, out)
         out[:] = const
-        if self.varying:
-            for lo in range(0, m, 1024):
-                hi = min(m, lo + 1024)
-                size = self.bucket(hi - lo)
-                _, _, run, tb, pb, ob = self._evaluator(size)
-                tb[:hi - lo] = t[lo:hi]
-                tb[hi - lo:] = t[hi - 1]
-                pb[:] = p
-                run()
-                out[lo:hi, self.positions] = ob.reshape(size, self.n_packed)[:hi - lo]
+        self._mapped_into(out, t, p, per_sample=False)
         return out
 
 

@@ -24,13 +24,17 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from .errors import ModelError
-from .gauss import components, monodromy_gauss_many, pade_error_constant, segment_groups
+from .gauss import (
+    check_samples,
+    components,
+    monodromy_gauss_many,
+    pade_error_constant,
+    segment_groups,
+)
 from .gauss_native import trace_kernel
 from .rk4 import monodromy_rk4
 from .system import (
     PeriodicSystem,
-    check_mass,
-    check_mass_sign,
     sample_many,
     split_flat,
     state_matrices,
@@ -174,10 +178,9 @@ def _spectral_radii(systems, samples: int) -> np.ndarray:
     n = systems[0].n
     t = [np.linspace(0.0, sy.period, samples, endpoint=False) for sy in systems]
     flat, which = sample_many(systems, t)
-    c = split_flat(flat, n, np.concatenate(t))
-    check_mass(c)            # these samples too: equispaced times may hit a singular M
-    check_mass_sign(c, which)
-    P = state_matrices(c)
+    tt = np.concatenate(t)
+    check_samples(flat, n, tt, which)   # these too: equispaced times may hit a singular M
+    P = state_matrices(split_flat(flat, n, tt))
     # Group by group where a system's DOFs split (its own samples, as the stepping
     # does): each group's state matrix has the group's eigenvalues.
     G = len(systems)

@@ -279,7 +279,7 @@ def monodromy_gauss_many(systems, steps, stages: int = 8, check: bool = True):
             flat, which = sample_many(group, t)
             t = np.concatenate(t)
             if check:
-                _check_batch(flat, n, t, which)
+                check_samples(flat, n, t, which)
             Xb = np.stack([X[g] for g, _, _ in batch])
             counts = np.array([cnt for _, _, cnt in batch])
             ends = np.cumsum(counts * s)
@@ -302,7 +302,7 @@ def monodromy_gauss_many(systems, steps, stages: int = 8, check: bool = True):
                 if not whole:
                     Xb[js] = Xs
             if not np.isfinite(Xb).all():
-                _check_batch(flat, n, t, which)   # a non-finite coefficient?
+                check_samples(flat, n, t, which)   # a non-finite coefficient?
                 raise ModelError("Gauss-Legendre step matrices (or their product) are "
                                  "not finite")
             for (g, _, _), Xg in zip(batch, Xb, strict=True):
@@ -329,9 +329,11 @@ def _batches(items):
         yield batch
 
 
-def _check_batch(flat, n, t, which):
-    """:func:`check_mass` on a batch, naming the first failing system's sample (screened
-    by the compiled twin of its test first, when there is one)."""
+def check_samples(flat, n, t, which):
+    """:func:`~enginemount.system.check_mass` and
+    :func:`~enginemount.system.check_mass_sign` on coefficient rows of several systems
+    (``which``: the system of each row), naming the first failing system's sample;
+    screened by the compiled twin of the test first, when there is one."""
     screen = mass_screen_kernel()
     if screen is not None and screen(flat, n):
         return

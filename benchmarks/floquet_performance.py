@@ -31,13 +31,13 @@ import time
 import numpy as np
 
 from enginemount import floquet
-from enginemount.adaptive import monodromy_adaptive
-from enginemount.analyses import chart, evaluate_points
-from enginemount.engine import table1_plant
-from enginemount.floquet import match_multipliers
-from enginemount.gauss import monodromy_gauss
+from reference_adaptive import monodromy_adaptive
+from enginemount.analyses.points import chart, evaluate_points
+from enginemount.plant.engine import table1_plant
+from enginemount.monodromy.driver import match_multipliers
+from enginemount.monodromy.integrators.gauss import monodromy_gauss
 from enginemount.models import PaperFormulation, build_model
-from enginemount.rk4 import monodromy_rk4
+from enginemount.monodromy.integrators.rk4 import monodromy_rk4
 
 ALLOW = frozenset({"engine.crankshaft"})
 
@@ -62,7 +62,7 @@ def figure7(quick: bool):
     systems = [model.system(v) for v in points]
     floquet(systems[1], 1e-8)                                  # warm caches
     times, mult = {}, {}
-    gauss = importlib.import_module("enginemount.gauss")
+    gauss = importlib.import_module("enginemount.monodromy.integrators.gauss")
     for label, w, split in (("ours, 1 core", 1, True), ("ours, all cores", None, True),
                             ("ours, 1 core, coupled", 1, False)):
         gauss.SPLIT_DOFS = split
@@ -156,7 +156,7 @@ def kernel(quick: bool):
     rk4_flops = 4 * 2 * m**3 + 2 * (2 * n**3 / 3 + 2 * n * n * 2 * n) + 6 * m * m
     print("1. Kernel efficiency (6-DOF paper model; coefficient evaluation not counted)")
     print(f"   numpy dense 1500 x 1500 matmul: {rate_mm / 1e9:.1f} GFLOP/s")
-    gauss = importlib.import_module("enginemount.gauss")
+    gauss = importlib.import_module("enginemount.monodromy.integrators.gauss")
 
     def coupled(N):
         gauss.SPLIT_DOFS = False

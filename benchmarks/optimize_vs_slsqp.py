@@ -19,8 +19,8 @@ import yaml
 from scipy.optimize import minimize
 
 from enginemount.models import model_for
-from enginemount.optimize import DesignProblem, DesignVariable, design_functions, optimize_mounts
-from enginemount.problem import parse_problem
+from enginemount.design.optimizer import DesignProblem, DesignVariable, design_functions, optimize_mounts
+from enginemount.problem.build import parse_problem
 
 
 def load():

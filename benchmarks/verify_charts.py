@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from enginemount.analyses import evaluate_points
+from enginemount.analyses.points import evaluate_points
 from enginemount.models.sdof import SdofModel
 
 ROOT = Path(__file__).resolve().parents[1]

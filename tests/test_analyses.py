@@ -5,8 +5,8 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from enginemount import floquet
-from enginemount.analyses import chart, multipliers_at, sweep, time_history
-from enginemount.engine import table1_plant
+from enginemount.analyses.points import chart, multipliers_at, sweep, time_history
+from enginemount.plant.engine import table1_plant
 from enginemount.models import PaperFormulation, build_model
 from enginemount.models.sdof import SdofModel
 

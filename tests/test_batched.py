@@ -8,16 +8,16 @@ import numpy as np
 import pytest
 
 from enginemount import PeriodicSystem, floquet
-from enginemount.engine import table1_plant
+from enginemount.plant.engine import table1_plant
 from enginemount.errors import ModelError
-from enginemount.floquet import floquet_many, match_multipliers, periodic_trace_integral
-from enginemount.gauss import monodromy_gauss, monodromy_gauss_many
-from enginemount.gauss_native import segments_kernel
+from enginemount.monodromy.driver import floquet_many, match_multipliers, periodic_trace_integral
+from enginemount.monodromy.integrators.gauss import monodromy_gauss, monodromy_gauss_many
+from enginemount.native.floquet_kernels import segments_kernel
 from enginemount.models import ConsistentFormulation, PaperFormulation, build_model
 
 # the modules (the package exports functions of the same names)
-fl = importlib.import_module("enginemount.floquet")
-gauss = importlib.import_module("enginemount.gauss")
+fl = importlib.import_module("enginemount.monodromy.driver")
+gauss = importlib.import_module("enginemount.monodromy.integrators.gauss")
 needs_kernel = pytest.mark.skipif(segments_kernel() is None, reason="no C compiler")
 
 
@@ -103,8 +103,8 @@ def test_periodic_trace_integral_closed_form():
 def test_uncoupled_dof_groups_of_the_engine():
     """The Table 1 engine's equations split into {q1, q5, q6}, {q2, q4}, {q3}; entries of
     round-off size (1e-18 relative, from cancelling terms) do not couple, 1e-12 does."""
-    from enginemount.gauss import dof_groups
-    from enginemount.system import sample_many
+    from enginemount.monodromy.integrators.gauss import dof_groups
+    from enginemount.periodic.system import sample_many
 
     for formulation in (PaperFormulation(), ConsistentFormulation()):
         system = _systems(formulation, ((3.0, 8500.0),))[0]
@@ -129,7 +129,7 @@ def test_split_and_coupled_steps_agree(monkeypatch):
 
 
 def test_fully_coupled_system_is_one_group():
-    from enginemount.gauss import dof_groups
+    from enginemount.monodromy.integrators.gauss import dof_groups
 
     rng = np.random.default_rng(0)
     a = rng.normal(size=(4, 4))
@@ -141,7 +141,7 @@ def test_fully_coupled_system_is_one_group():
 def test_block_spectra_equal_full_spectra():
     """Eigenvalues and conditioning block by block (exactly block-diagonal monodromy of
     split DOF groups) against the whole matrix."""
-    from enginemount.floquet import _block_spectra, sort_multipliers
+    from enginemount.monodromy.driver import _block_spectra, sort_multipliers
 
     system = _systems(pairs=((5.5, 5666.667),))[0]
     X = monodromy_gauss_many([system], [30])[0]

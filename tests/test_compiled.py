@@ -6,7 +6,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from enginemount.compiled import compiled
+from enginemount.native.build import compiled
 
 
 def _fun():

@@ -22,7 +22,7 @@ from sympy.physics.mechanics import (
 )
 
 from enginemount import PeriodicSystem, floquet
-from enginemount.engine import (
+from enginemount.plant.engine import (
     Crankshaft,
     Cylinder,
     Damping3,

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from enginemount.analyses import chart, sweep
-from enginemount.engine import table1_plant
+from enginemount.analyses.points import chart, sweep
+from enginemount.plant.engine import table1_plant
 from enginemount.models import PaperFormulation, build_model
 from enginemount.models.sdof import SdofModel
 
@@ -33,7 +33,7 @@ def test_local_processes_match_serial(model):
 def test_workers_alone_match_serial(model, monkeypatch, start):
     """With this process kept out of the work, the workers compute every chunk: forked
     (the Linux default, model inherited) or spawned (model read from its pickle)."""
-    from enginemount import executors
+    from enginemount.analyses import execution as executors
 
     if start not in __import__("multiprocessing").get_all_start_methods():
         pytest.skip(f"no {start} here")
@@ -48,7 +48,7 @@ def test_workers_alone_match_serial(model, monkeypatch, start):
 
 
 def test_start_method_named_wrongly(monkeypatch):
-    from enginemount import executors
+    from enginemount.analyses import execution as executors
 
     monkeypatch.setenv("ENGINEMOUNT_START_METHOD", "teleport")
     with pytest.raises(executors.EngineMountError,
@@ -78,7 +78,7 @@ def test_dask_local_cluster_matches_local_run(model):
 
 def test_interrupted_run_resumes_from_checkpoint(model, tmp_path):
     """Blocks saved by a first run are loaded, missing ones computed: same results."""
-    from enginemount.analyses import evaluate_points
+    from enginemount.analyses.points import evaluate_points
 
     speeds = np.linspace(3.0, 8.0, 130)
     pts = [model.values({"speed_hz": f}) for f in speeds]
@@ -98,8 +98,8 @@ def test_interrupted_run_resumes_from_checkpoint(model, tmp_path):
 
 def test_results_travel_packed_bit_for_bit(model):
     """Workers send a chunk's results as one array per field (executors._pack)."""
-    from enginemount import executors
-    from enginemount.floquet import floquet
+    from enginemount.analyses import execution as executors
+    from enginemount.monodromy.driver import floquet
 
     systems = [model.system(model.values({"speed_hz": f})) for f in (4.0, 5.36)]
     res = [floquet(systems[0], 1e-8), floquet(systems[1], steps=12)]   # accuracy None
@@ -115,7 +115,7 @@ def test_results_travel_packed_bit_for_bit(model):
 def test_chunk_sizes():
     """At least 64 points per chunk (batching), at most about 256 once there are enough
     chunks for the lanes to balance; every point in exactly one."""
-    from enginemount import executors
+    from enginemount.analyses import execution as executors
 
     for n in (5, 130, 1200, 40_000):
         count = executors._chunk_count(n, executors.default_workers())
@@ -127,8 +127,8 @@ def test_chunk_sizes():
 def test_sweeps_keep_no_monodromy_and_lose_nothing_else(model, monkeypatch):
     """keep_monodromy=False (sweeps, charts): monodromy None, every other field the same,
     serially and through the workers' packed results (this process kept out)."""
-    from enginemount import executors
-    from enginemount.analyses import evaluate_points
+    from enginemount.analyses import execution as executors
+    from enginemount.analyses.points import evaluate_points
 
     monkeypatch.setattr(executors, "PARENT_LANE", False)
     vals = [model.values({"speed_hz": f}) for f in np.linspace(4.0, 8.0, 130)]  # 2 chunks

@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 from enginemount import floquet
-from enginemount.adaptive import monodromy_adaptive
-from enginemount.engine import table1_plant
-from enginemount.floquet import DEFAULT_METHOD, match_multipliers
+from reference_adaptive import monodromy_adaptive
+from enginemount.plant.engine import table1_plant
+from enginemount.monodromy.driver import DEFAULT_METHOD, match_multipliers
 from enginemount.models import ConsistentFormulation, PaperFormulation, build_model
 
 

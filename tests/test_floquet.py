@@ -8,8 +8,8 @@ from scipy.linalg import expm
 from scipy.special import mathieu_a, mathieu_b
 
 from enginemount import ModelError, PeriodicSystem, floquet
-from enginemount.adaptive import monodromy_adaptive
-from enginemount.rk4 import monodromy_rk4
+from reference_adaptive import monodromy_adaptive
+from enginemount.monodromy.integrators.rk4 import monodromy_rk4
 
 
 def mathieu(a, q):
@@ -197,7 +197,7 @@ def test_richardson_extrapolation_error_estimate_holds(n):
     Minv = np.linalg.inv(M)
     P = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ D]])
     b_ref = np.linalg.eigvals(expm(P * T))
-    from enginemount.floquet import match_multipliers
+    from enginemount.monodromy.driver import match_multipliers
 
     err = np.abs(match_multipliers(b_ref, r.multipliers) - b_ref).max()
     assert r.converged and err <= max(r.error_estimate, 1e-13)
@@ -208,7 +208,7 @@ def test_richardson_extrapolation_error_estimate_holds(n):
 def test_gauss_tableau_is_the_collocation_method_of_order_2s(stages):
     """B(2s) and C(s): b integrates t^k exactly up to k = 2s - 1, and A integrates the
     polynomials of degree < s from 0 to each node; c are the Legendre roots."""
-    from enginemount.gauss import gauss_tableau
+    from enginemount.monodromy.integrators.gauss import gauss_tableau
 
     A, b, c = gauss_tableau(stages)
     k = np.arange(2 * stages)
@@ -234,7 +234,7 @@ def test_gauss_matches_expm_and_has_order_2s(method, stages):
     assert r.method == method
     assert np.allclose(r.monodromy, X, atol=1e-10)
     assert np.isclose(r.trace_integral, -T * np.trace(Minv @ D), rtol=1e-12)
-    from enginemount.gauss import monodromy_gauss
+    from enginemount.monodromy.integrators.gauss import monodromy_gauss
 
     # Order from a log-log fit; the reference is 12-stage Gauss (order 24) with
     # many steps, checked against DOP853 below.
@@ -250,7 +250,7 @@ def test_gauss_matches_expm_and_has_order_2s(method, stages):
 def test_reduced_gauss_step_equals_first_order_collocation():
     """The stage system on the second-order form (no M^-1) is the same step as the
     first-order Gauss collocation of X' = P(t) X."""
-    from enginemount.gauss import gauss_tableau, monodromy_gauss
+    from enginemount.monodromy.integrators.gauss import gauss_tableau, monodromy_gauss
 
     t = ca.SX.sym("t")
     M = ca.DM([[2.0, 0.3], [0.3, 1.0]]) + 0.4 * ca.sin(t) * ca.DM([[1, 0.2], [0.2, 0.5]])

@@ -5,9 +5,9 @@ import pytest
 from scipy.special import mathieu_a, mathieu_b
 
 from enginemount import floquet, mathieu_system, sdof_system
-from enginemount.engine import table1_plant
-from enginemount.floquet import match_multipliers
-from enginemount.hill import hill
+from enginemount.plant.engine import table1_plant
+from enginemount.monodromy.driver import match_multipliers
+from enginemount.monodromy.integrators.hill import hill
 from enginemount.models import ConsistentFormulation, PaperFormulation, build_model
 
 

@@ -10,9 +10,9 @@ import yaml
 
 from enginemount.cli import main
 from enginemount.models import model_for
-from enginemount.optimize import DesignProblem, DesignVariable, design_functions
-from enginemount.problem import load_problem, parse_problem
-from enginemount.sensitivity import moduli_jacobian
+from enginemount.design.optimizer import DesignProblem, DesignVariable, design_functions
+from enginemount.problem.build import load_problem, parse_problem
+from enginemount.design.symbolic import moduli_jacobian
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 
@@ -46,7 +46,7 @@ def test_generalized_eigenvalue_callback():
     import casadi as ca
     import scipy.linalg as sl
 
-    from enginemount.sensitivity import GeneralizedEigenvalues
+    from enginemount.design.symbolic import GeneralizedEigenvalues
 
     rng = np.random.default_rng(5)
     A, B = rng.normal(size=(4, 4)), rng.normal(size=(4, 4))
@@ -160,7 +160,7 @@ def test_infeasible_problem_is_reported_with_nonzero_exit(tmp_path):
 ])
 def test_bad_optimize_input(change, where, words):
     from enginemount import ProblemError
-    from enginemount.runner import check_problem
+    from enginemount.analyses.runner import check_problem
 
     data = small_problem()
     data["analysis"].update(change)

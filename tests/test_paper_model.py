@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from enginemount import floquet
-from enginemount.adaptive import monodromy_adaptive
-from enginemount.engine import (
+from reference_adaptive import monodromy_adaptive
+from enginemount.plant.engine import (
     Crankshaft,
     Damping3,
     Engine,
@@ -22,7 +22,7 @@ from enginemount.engine import (
 from enginemount.models import PaperFormulation, build_model
 from enginemount.models.paper import piston_kinematics
 from enginemount.models.sdof import sdof_system
-from enginemount.mounts import assemble
+from enginemount.plant.mounts import assemble
 
 
 def eq22(k1, k2, k3, A1, A2, H):
@@ -71,7 +71,7 @@ def test_damping_assembly_uses_dashpots():
 
 def general_plant():
     """Offsets, products of inertia, unequal pistons: exercises every term."""
-    from enginemount.engine import Cylinder
+    from enginemount.plant.engine import Cylinder
     eng = Engine(Frame(900.0, Inertia(80.0, 120.0, 140.0, 3.0, -2.0, 1.5)),
                  Crankshaft(60.0, Inertia(2.0, 9.0, 6.0, 0.4, -0.3, 0.7), Vector3(0.05, 0.02, -0.1),
                             0.01, 15.0),

@@ -8,10 +8,10 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from enginemount import ModelError, PeriodicSystem
-from enginemount.engine import Damping3, Direction3, MomentLoad, table1_plant
-from enginemount.forced import compare, constant_system, response_at
+from enginemount.plant.engine import Damping3, Direction3, MomentLoad, table1_plant
+from enginemount.response.forced import compare, constant_system, response_at
 from enginemount.models import ConsistentFormulation, PaperFormulation, build_model
-from enginemount.response import periodic_response
+from enginemount.response.periodic import periodic_response
 
 
 def damped_mdof(seed=0, n=3):

@@ -6,10 +6,10 @@ import shutil
 import numpy as np
 import pytest
 
-from enginemount.engine import table1_plant
-from enginemount.evaluator import CoefficientSampler
+from enginemount.plant.engine import table1_plant
+from enginemount.periodic.sampling import CoefficientSampler
 from enginemount.models import ConsistentFormulation, PaperFormulation, build_model
-from enginemount.system import sample_many
+from enginemount.periodic.system import sample_many
 
 pytestmark = pytest.mark.skipif(shutil.which(os.environ.get("CC", "gcc")) is None
                                 or os.environ.get("ENGINEMOUNT_COMPILE") == "0",
@@ -55,7 +55,7 @@ def test_sample_many_uses_the_same_rows_either_way():
     times = [np.linspace(0, s.period, k, endpoint=False) for s, k in zip(systems, (3, 200, 17),
                                                                          strict=True)]
     fast, which = sample_many(systems, times)
-    from enginemount.evaluator import sampler_for
+    from enginemount.periodic.sampling import sampler_for
 
     sampler = sampler_for(systems[0].coefficients)
     keep = sampler._rows

@@ -10,7 +10,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .errors import EngineMountError
+from enginemount.errors import EngineMountError
 
 __all__ = ["main"]
 
@@ -41,9 +41,9 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _run(args) -> int:
-    from .output import write_outputs
-    from .problem import load_problem
-    from .runner import check_problem, run_problem
+    from enginemount.report.writing import write_outputs
+    from enginemount.problem.build import load_problem
+    from enginemount.analyses.runner import check_problem, run_problem
 
     problem = load_problem(args.problem)
     if args.command == "check":
@@ -51,10 +51,10 @@ def _run(args) -> int:
             print(line)
         return 0
     check_problem(problem)
-    from . import runner
+    from enginemount.analyses import runner
 
     if args.workers is not None and args.workers < 1:
-        from .errors import ProblemError
+        from enginemount.errors import ProblemError
 
         raise ProblemError("--workers", f"must be >= 1, got {args.workers}")
     target = args.out if args.out is not None else Path("results") / problem.name

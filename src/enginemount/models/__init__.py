@@ -5,9 +5,9 @@ an :class:`~enginemount.models.base.EngineModel` with the same named CasADi Func
 so that every analysis works on any of them. Register new ones in :data:`FORMULATIONS`.
 """
 
-from .base import EngineModel, build_model
-from .consistent import ConsistentFormulation
-from .paper import PaperFormulation
+from enginemount.models.base import EngineModel, build_model
+from enginemount.models.consistent import ConsistentFormulation
+from enginemount.models.paper import PaperFormulation
 
 FORMULATIONS = {"consistent": ConsistentFormulation, "paper": PaperFormulation}
 
@@ -18,7 +18,7 @@ __all__ = ["EngineModel", "build_model", "FORMULATIONS", "PaperFormulation",
 def model_for(problem, formulation: str | None = None):
     """The model a validated :class:`~enginemount.problem.Problem` describes (in its own
     formulation, or in ``formulation``)."""
-    from .sdof import SdofModel
+    from enginemount.models.sdof import SdofModel
 
     name = formulation or problem.formulation
     if problem.sdof is not None:

@@ -8,11 +8,11 @@ from typing import Protocol
 import casadi as ca
 import numpy as np
 
-from ..engine import DOF_NAMES, DOF_UNITS, Plant
-from ..errors import ProblemError
-from ..mounts import assemble
-from ..params import ParameterVector
-from ..system import PeriodicSystem
+from enginemount.plant.engine import DOF_NAMES, DOF_UNITS, Plant
+from enginemount.errors import ProblemError
+from enginemount.plant.mounts import assemble
+from enginemount.plant.parameters import ParameterVector
+from enginemount.periodic.system import PeriodicSystem
 
 __all__ = ["Formulation", "EngineModel", "build_model"]
 
@@ -71,8 +71,8 @@ class EngineModel:
 
 def user_loads(plant: Plant, t) -> ca.SX:
     """Generalised force (6,) of the user's Fourier loads on the frame."""
-    from ..engine import ForceLoad, crank_angle
-    from ..mounts import displacement_map
+    from enginemount.plant.engine import ForceLoad, crank_angle
+    from enginemount.plant.mounts import displacement_map
 
     gamma = crank_angle(plant, t)
     Q = ca.SX.zeros(6, 1)

@@ -7,7 +7,7 @@ from functools import cache
 import casadi as ca
 import numpy as np
 
-from ..system import PeriodicSystem
+from enginemount.periodic.system import PeriodicSystem
 
 __all__ = ["mathieu_system"]
 

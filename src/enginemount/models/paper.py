@@ -18,7 +18,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from ..engine import Plant, crank_angle
+from enginemount.plant.engine import Plant, crank_angle
 
 __all__ = ["PaperFormulation", "piston_kinematics", "crank_inertia_ground"]
 

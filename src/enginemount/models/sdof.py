@@ -19,9 +19,9 @@ from functools import cache
 import casadi as ca
 import numpy as np
 
-from ..errors import ProblemError
-from ..params import ParameterVector, quantity
-from ..system import PeriodicSystem
+from enginemount.errors import ProblemError
+from enginemount.plant.parameters import ParameterVector, quantity
+from enginemount.periodic.system import PeriodicSystem
 
 __all__ = ["sdof_coefficients", "sdof_system", "SDOF_PARAMETERS", "SdofModel", "SdofParameters"]
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .engine import Inertia, Plant, SymmetricMounts
-from .errors import ProblemError
-from .params import flatten
+from enginemount.plant.engine import Inertia, Plant, SymmetricMounts
+from enginemount.errors import ProblemError
+from enginemount.plant.parameters import flatten
 
 __all__ = ["check_inertia", "check_plant"]
 

@@ -18,8 +18,8 @@ import numpy as np
 import yaml
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from .checks import check_plant
-from .engine import (
+from enginemount.plant.checks import check_plant
+from enginemount.plant.engine import (
     Crankshaft,
     Cylinder,
     Damping3,
@@ -36,7 +36,7 @@ from .engine import (
     SymmetricMounts,
     Vector3,
 )
-from .errors import ProblemError
+from enginemount.errors import ProblemError
 
 __all__ = ["Problem", "load_problem", "parse_problem", "ANALYSIS_KINDS", "FORMULATION_NAMES"]
 
@@ -76,7 +76,7 @@ Vec3 = Annotated[list[float], AfterValidator(_three)]
 
 
 def _integrator(v):
-    from .floquet import parse_method
+    from enginemount.monodromy.driver import parse_method
 
     parse_method(v)
     return v

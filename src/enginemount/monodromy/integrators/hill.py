@@ -23,8 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .floquet import match_multipliers, sort_multipliers
-from .system import PeriodicSystem, check_mass, state_matrices
+from enginemount.monodromy.driver import match_multipliers, sort_multipliers
+from enginemount.periodic.system import PeriodicSystem, check_mass, state_matrices
 
 __all__ = ["HillResult", "hill"]
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .system import PeriodicSystem
+from enginemount.periodic.system import PeriodicSystem
 
 __all__ = ["monodromy_adaptive"]
 

@@ -1,4 +1,4 @@
-"""The compiled Gauss-Legendre step (``gauss_kernel.c``), loaded through ctypes.
+"""The compiled Gauss-Legendre step (``floquet_kernels.c``), loaded through ctypes.
 
 A Gauss step of the 6-DOF model is one 48 x 48 stage solve with 12 right-hand sides,
 and numpy spends more on calling LAPACK for such small matrices (and on the assembly
@@ -18,8 +18,8 @@ from functools import cache
 
 import numpy as np
 
-from .compiled import address as _address
-from .compiled import load_package_library
+from enginemount.native.build import address as _address
+from enginemount.native.build import load_package_library
 
 __all__ = ["segments_kernel", "trace_kernel", "mass_screen_kernel", "peaks_kernel", "FLAGS"]
 
@@ -29,7 +29,7 @@ FLAGS = ("-O3", "-march=native", "-shared", "-fPIC")
 
 @cache
 def _library():
-    lib = load_package_library("gauss_kernel", FLAGS)
+    lib = load_package_library("floquet_kernels", FLAGS)
     if lib is None:
         return None
     P, I = ctypes.c_void_p, ctypes.c_int
@@ -49,7 +49,7 @@ def _library():
 @cache
 def _tableau(stages: int) -> np.ndarray:
     """``[A, A^2, c, bA, b]`` of ``stages``-stage Gauss-Legendre, packed for the kernel."""
-    from .gauss import gauss_tableau
+    from enginemount.monodromy.integrators.gauss import gauss_tableau
 
     A, b, c = gauss_tableau(stages)
     T = np.concatenate([A.ravel(), (A @ A).ravel(), c, b @ A, b])

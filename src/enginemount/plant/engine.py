@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from .params import quantity
+from enginemount.plant.parameters import quantity
 
 __all__ = ["Vector3", "Inertia", "Frame", "Crankshaft", "Cylinder", "Rotor", "Engine", "Mount",
            "ForceLoad", "MomentLoad",

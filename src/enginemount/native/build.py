@@ -92,7 +92,7 @@ def load_package_library(name: str, flags: tuple[str, ...]) -> ctypes.CDLL | Non
     loaded with ctypes; None without a compiler or when it cannot be loaded."""
     from importlib import resources
 
-    source = resources.files("enginemount").joinpath(f"{name}.c").read_text()
+    source = resources.files("enginemount.native").joinpath(f"{name}.c").read_text()
     path = build_library(name, source, flags)
     if path is None:
         return None

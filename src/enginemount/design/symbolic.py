@@ -21,7 +21,7 @@ import casadi as ca
 import numpy as np
 import scipy.linalg as sl
 
-from .rk4 import rk4_step_function
+from enginemount.monodromy.integrators.rk4 import rk4_step_function
 
 __all__ = ["MultiplierModuli", "GeneralizedEigenvalues", "symbolic_monodromy", "lagrange_basis",
            "symbolic_collocation", "collocation_weights"]

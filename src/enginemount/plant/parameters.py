@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from .errors import ProblemError
+from enginemount.errors import ProblemError
 
 __all__ = ["quantity", "flatten", "rebuild", "Parameter", "ParameterVector"]
 

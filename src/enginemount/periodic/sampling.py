@@ -12,8 +12,8 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from .compiled import compiled
-from .sample_native import row_sampler
+from enginemount.native.build import compiled
+from enginemount.native.rows import row_sampler
 
 __all__ = ["CoefficientSampler", "sampler_for", "COMPILE_MIN_INSTRUCTIONS"]
 

@@ -9,10 +9,10 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from .floquet import FloquetResult, floquet
-from .response import PeriodicResponse, periodic_response
-from .system import PeriodicSystem
-from .transmitted import TransmittedForces, static_deflection, transmitted_forces
+from enginemount.monodromy.driver import FloquetResult, floquet
+from enginemount.response.periodic import PeriodicResponse, periodic_response
+from enginemount.periodic.system import PeriodicSystem
+from enginemount.response.transmitted import TransmittedForces, static_deflection, transmitted_forces
 
 __all__ = ["ResponseResult", "CompareResult", "constant_system", "response_at", "compare"]
 

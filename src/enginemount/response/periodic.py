@@ -26,11 +26,11 @@ import numpy as np
 import scipy.sparse as sps
 from scipy.sparse.linalg import splu
 
-from .errors import ModelError
-from .floquet import floquet, initial_steps
-from .rk4 import step_matrices
-from .sensitivity import collocation_weights, lagrange_basis
-from .system import PeriodicSystem, check_mass, state_matrices
+from enginemount.errors import ModelError
+from enginemount.monodromy.driver import floquet, initial_steps
+from enginemount.monodromy.integrators.rk4 import step_matrices
+from enginemount.design.symbolic import collocation_weights, lagrange_basis
+from enginemount.periodic.system import PeriodicSystem, check_mass, state_matrices
 
 __all__ = ["PeriodicResponse", "periodic_response", "METHODS"]
 

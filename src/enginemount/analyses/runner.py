@@ -7,13 +7,13 @@ import copy
 
 import numpy as np
 
-from . import __version__
-from .analyses import chart, check_axes, check_overrides, multipliers_at, sweep, time_history
-from .errors import ProblemError
-from .floquet import floquet
-from .models import model_for
-from .output import RunOutput, Table, unit_suffix
-from .problem import Problem
+from enginemount import __version__
+from enginemount.analyses.points import chart, check_axes, check_overrides, multipliers_at, sweep, time_history
+from enginemount.errors import ProblemError
+from enginemount.monodromy.driver import floquet
+from enginemount.models import model_for
+from enginemount.report.writing import RunOutput, Table, unit_suffix
+from enginemount.problem.build import Problem
 
 __all__ = ["run_problem", "check_problem", "RUNNERS"]
 
@@ -109,7 +109,7 @@ def run_multipliers(problem: Problem, model, progress=None) -> RunOutput:
     if len(names) == 1:
         figures = {"multipliers": first.plot()}
     else:
-        from .plotting import plot_multipliers_compare
+        from enginemount.report.plotting import plot_multipliers_compare
 
         summary["comparison"] = [{"formulation": n} | _floquet_fields(results[n].floquet)
                                  for n in names]
@@ -329,8 +329,8 @@ def _response_table(r, model) -> Table:
 
 
 def run_response(problem: Problem, model, progress=None) -> RunOutput:
-    from .forced import response_at
-    from .plotting import plot_forces, plot_orders
+    from enginemount.response.forced import response_at
+    from enginemount.report.plotting import plot_forces, plot_orders
 
     spec = problem.analysis
     r = response_at(model, spec.speed_hz, spec.method, spec.orders, **_response_options(spec))
@@ -354,8 +354,8 @@ def run_response(problem: Problem, model, progress=None) -> RunOutput:
 
 
 def run_compare(problem: Problem, model, progress=None) -> RunOutput:
-    from .forced import compare
-    from .plotting import plot_compare_speed, plot_forces, plot_orders
+    from enginemount.response.forced import compare
+    from enginemount.report.plotting import plot_compare_speed, plot_forces, plot_orders
 
     spec = problem.analysis
     res = compare(model, spec.speeds(), spec.method, spec.orders, **_response_options(spec))
@@ -414,9 +414,9 @@ def run_compare(problem: Problem, model, progress=None) -> RunOutput:
 
 
 def run_optimize(problem: Problem, model, progress=None) -> RunOutput:
-    from .optimize import DesignProblem, DesignVariable, optimize_mounts
-    from .plotting import plot_convergence, plot_design_forces, plot_design_stability
-    from .yamlio import dump_problem, set_parameter
+    from enginemount.design.optimizer import DesignProblem, DesignVariable, optimize_mounts
+    from enginemount.report.plotting import plot_convergence, plot_design_forces, plot_design_stability
+    from enginemount.problem.dump import dump_problem, set_parameter
 
     spec = problem.analysis
     design = tuple(DesignVariable(d.parameter, d.lower, d.upper, d.start) for d in spec.design)
@@ -502,7 +502,7 @@ def run_optimize(problem: Problem, model, progress=None) -> RunOutput:
 
 
 def _force_rms_by_speed(model, speeds, before, after):
-    from .forced import _response
+    from enginemount.response.forced import _response
 
     out = []
     for values in (before, after):
@@ -530,7 +530,7 @@ def run_problem(problem: Problem, progress: bool | None = None) -> RunOutput:
 def check_problem(problem: Problem) -> list[str]:
     """Build the model and sample its mass matrix over a period at the analysis speeds,
     without running the analysis. Raises on the first problem found."""
-    from .system import check_mass
+    from enginemount.periodic.system import check_mass
 
     model = model_for(problem)
     speeds = []

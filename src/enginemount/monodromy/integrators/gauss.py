@@ -28,10 +28,10 @@ from functools import cache
 import numpy as np
 from numpy.polynomial import legendre
 
-from .errors import ModelError
-from .gauss_native import mass_screen_kernel, peaks_kernel, segments_kernel
-from .rk4 import CHUNK, ordered_product
-from .system import PeriodicSystem, check_mass, check_mass_sign, sample_many, split_flat
+from enginemount.errors import ModelError
+from enginemount.native.floquet_kernels import mass_screen_kernel, peaks_kernel, segments_kernel
+from enginemount.monodromy.integrators.rk4 import CHUNK, ordered_product
+from enginemount.periodic.system import PeriodicSystem, check_mass, check_mass_sign, sample_many, split_flat
 
 __all__ = ["gauss_tableau", "monodromy_gauss", "monodromy_gauss_many", "pade_error_constant",
            "BATCH_STEPS", "SPLIT_DOFS", "dof_groups"]

@@ -23,17 +23,17 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from .errors import ModelError
-from .gauss import (
+from enginemount.errors import ModelError
+from enginemount.monodromy.integrators.gauss import (
     check_samples,
     components,
     monodromy_gauss_many,
     pade_error_constant,
     segment_groups,
 )
-from .gauss_native import trace_kernel
-from .rk4 import monodromy_rk4
-from .system import (
+from enginemount.native.floquet_kernels import trace_kernel
+from enginemount.monodromy.integrators.rk4 import monodromy_rk4
+from enginemount.periodic.system import (
     PeriodicSystem,
     sample_many,
     split_flat,
@@ -135,7 +135,7 @@ class FloquetResult:
 
     def plot(self, ax=None):
         """Multipliers on the unit circle; see :func:`enginemount.plotting.plot_multipliers`."""
-        from .plotting import plot_multipliers
+        from enginemount.report.plotting import plot_multipliers
 
         return plot_multipliers(self, ax=ax)
 

@@ -13,9 +13,9 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from .engine import Mount
-from .mounts import displacement_map
-from .response import PeriodicResponse
+from enginemount.plant.engine import Mount
+from enginemount.plant.mounts import displacement_map
+from enginemount.response.periodic import PeriodicResponse
 
 __all__ = ["TransmittedForces", "transmitted_forces", "order_amplitudes", "static_deflection"]
 

@@ -15,10 +15,10 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 from tqdm import tqdm
 
-from .checks import check_plant
-from .errors import ProblemError
-from .floquet import DEFAULT_METHOD, FloquetResult, floquet
-from .rk4 import period_step_matrices
+from enginemount.plant.checks import check_plant
+from enginemount.errors import ProblemError
+from enginemount.monodromy.driver import DEFAULT_METHOD, FloquetResult, floquet
+from enginemount.monodromy.integrators.rk4 import period_step_matrices
 
 __all__ = ["MultipliersResult", "SweepResult", "ChartResult", "TimeHistoryResult",
            "multipliers_at", "sweep", "chart", "time_history", "evaluate_points",
@@ -40,7 +40,7 @@ class MultipliersResult:
     floquet: FloquetResult
 
     def plot(self, ax=None):
-        from .plotting import plot_multipliers
+        from enginemount.report.plotting import plot_multipliers
 
         return plot_multipliers(self.floquet, ax=ax)
 
@@ -84,7 +84,7 @@ class SweepResult:
         return out
 
     def plot(self, ax=None):
-        from .plotting import plot_sweep
+        from enginemount.report.plotting import plot_sweep
 
         return plot_sweep(self, ax=ax)
 
@@ -116,7 +116,7 @@ class ChartResult:
     unstable: np.ndarray
 
     def plot(self, ax=None):
-        from .plotting import plot_chart
+        from enginemount.report.plotting import plot_chart
 
         return plot_chart(self, ax=ax)
 
@@ -147,7 +147,7 @@ class TimeHistoryResult:
     floquet: FloquetResult
 
     def plot(self, dof: int | None = None, ax=None):
-        from .plotting import plot_time_history
+        from enginemount.report.plotting import plot_time_history
 
         return plot_time_history(self, dof=dof, ax=ax)
 
@@ -187,7 +187,7 @@ def evaluate_points(model, values: Sequence[np.ndarray], accuracy: float,
     again by a later call with the same inputs: an interrupted run resumes.
     ``keep_monodromy=False``: the results carry no monodromy matrix (sweeps, charts).
     """
-    from .executors import run_points
+    from enginemount.analyses.execution import run_points
 
     bar = tqdm(total=len(values), desc=desc, unit="pt",
                disable=None if progress is None else not progress, leave=False)

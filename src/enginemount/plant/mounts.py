@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import casadi as ca
 
-from .engine import Mount, skew
+from enginemount.plant.engine import Mount, skew
 
 __all__ = ["displacement_map", "assemble", "mount_forces"]
 

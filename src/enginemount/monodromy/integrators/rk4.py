@@ -28,8 +28,8 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from .errors import ModelError
-from .system import PeriodicSystem, check_mass, state_matrices
+from enginemount.errors import ModelError
+from enginemount.periodic.system import PeriodicSystem, check_mass, state_matrices
 
 __all__ = ["rk4_step_function", "step_matrices", "monodromy_rk4", "period_step_matrices",
            "ordered_product", "CHUNK"]

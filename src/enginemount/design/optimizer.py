@@ -24,9 +24,9 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from .floquet import floquet
-from .mounts import mount_forces
-from .sensitivity import MultiplierModuli, symbolic_collocation, symbolic_monodromy
+from enginemount.monodromy.driver import floquet
+from enginemount.plant.mounts import mount_forces
+from enginemount.design.symbolic import MultiplierModuli, symbolic_collocation, symbolic_monodromy
 
 __all__ = ["DesignVariable", "DesignProblem", "OptimizationResult", "optimize_mounts",
            "objective_value", "design_functions"]
@@ -136,7 +136,7 @@ def _objective_at(loads, q, v, p, weights, kind, L):
 def objective_value(model, values, problem: DesignProblem, method: str = "collocation"):
     """The design objective at parameter values by the analysis path (used to verify the
     optimiser's value with the second periodic method, shooting)."""
-    from .forced import _response
+    from enginemount.response.forced import _response
 
     total = 0.0
     for f, wf in zip(problem.speeds_hz, _weights(problem), strict=True):
@@ -220,7 +220,7 @@ def _build(model, problem: DesignProblem) -> _NLP:
             static.append(ca.mtimes(_T_fun(pv, k)(p), qs))
     natural, geig = None, None
     if problem.natural_frequency_bounds_hz is not None:
-        from .sensitivity import GeneralizedEigenvalues
+        from enginemount.design.symbolic import GeneralizedEigenvalues
 
         f_low = min(problem.speeds_hz)
         ts = np.arange(24) / (24 * f_low)
@@ -300,7 +300,7 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True) -> Optim
 
 
 def _T_fun(pv, k):
-    from .mounts import displacement_map
+    from enginemount.plant.mounts import displacement_map
 
     m = pv.symbolic.mount_list()[k]
     return ca.Function(f"T{k}", [pv.symbols], [displacement_map(m.position)])

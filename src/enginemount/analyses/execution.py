@@ -20,8 +20,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .errors import EngineMountError
-from .floquet import DEFAULT_METHOD, floquet, floquet_many
+from enginemount.errors import EngineMountError
+from enginemount.monodromy.driver import DEFAULT_METHOD, floquet, floquet_many
 
 __all__ = ["run_points", "default_workers"]
 
@@ -168,7 +168,7 @@ def _pack(results) -> dict[str, np.ndarray]:
 
 def _unpack(arrays) -> list:
     """The results of :func:`_pack` (the same values, bit for bit)."""
-    from .floquet import FloquetResult
+    from enginemount.monodromy.driver import FloquetResult
 
     n = len(arrays["accuracy"])
     cols = [[None] * n if f not in arrays else

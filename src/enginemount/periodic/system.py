@@ -20,8 +20,8 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from .errors import ModelError
-from .evaluator import sampler_for
+from enginemount.errors import ModelError
+from enginemount.periodic.sampling import sampler_for
 
 __all__ = ["PeriodicSystem", "Coefficients"]
 

@@ -1,4 +1,4 @@
-"""Coefficient rows straight from a compiled twin's C entry point (``sample_kernel.c``).
+"""Coefficient rows straight from a compiled twin's C entry point (``rows.c``).
 
 CasADi's mapped call of a compiled twin (:mod:`enginemount.compiled`) costs more around
 the evaluation than the evaluation itself for the 6-DOF paper model (0.25 us of
@@ -19,8 +19,8 @@ from functools import cache
 import casadi as ca
 import numpy as np
 
-from .compiled import address as _address
-from .compiled import library_of, load_package_library
+from enginemount.native.build import address as _address
+from enginemount.native.build import library_of, load_package_library
 
 __all__ = ["row_sampler"]
 
@@ -29,7 +29,7 @@ _FLAGS = ("-O2", "-shared", "-fPIC")
 
 @cache
 def _driver():
-    lib = load_package_library("sample_kernel", _FLAGS)
+    lib = load_package_library("rows", _FLAGS)
     if lib is None:
         return None
     P, I64 = ctypes.c_void_p, ctypes.c_int64

@@ -32,7 +32,8 @@ import numpy as np
 
 from enginemount import floquet
 from reference_adaptive import monodromy_adaptive
-from enginemount.analyses.points import chart, evaluate_points
+from enginemount.analyses.chart import chart
+from enginemount.analyses.points import evaluate_points
 from enginemount.plant.engine import table1_plant
 from enginemount.monodromy.driver import match_multipliers
 from enginemount.monodromy.integrators.gauss import monodromy_gauss

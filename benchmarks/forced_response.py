@@ -17,8 +17,8 @@ from pathlib import Path
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from enginemount.models import model_for
-from enginemount.problem.build import load_problem
+from enginemount.analyses.base import model_for
+from enginemount.problem import load_problem
 from enginemount.response.periodic import periodic_response
 
 TARGET = 1e-8

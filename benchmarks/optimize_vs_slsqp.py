@@ -18,9 +18,9 @@ import numpy as np
 import yaml
 from scipy.optimize import minimize
 
-from enginemount.models import model_for
+from enginemount.analyses.base import model_for
 from enginemount.design.optimizer import DesignProblem, DesignVariable, design_functions, optimize_mounts
-from enginemount.problem.build import parse_problem
+from enginemount.problem import parse_problem
 
 
 def load():

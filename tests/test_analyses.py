@@ -5,7 +5,10 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from enginemount import floquet
-from enginemount.analyses.points import chart, multipliers_at, sweep, time_history
+from enginemount.analyses.chart import chart
+from enginemount.analyses.multipliers import multipliers_at
+from enginemount.analyses.sweep import sweep
+from enginemount.analyses.time_history import time_history
 from enginemount.plant.engine import table1_plant
 from enginemount.models import PaperFormulation, build_model
 from enginemount.models.sdof import SdofModel

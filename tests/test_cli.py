@@ -31,13 +31,16 @@ def test_run_multipliers_writes_results(tmp_path, capsys):
     assert "j = " in capsys.readouterr().out
 
 
-def test_run_replaces_previous_results(tmp_path):
+def test_run_replaces_its_own_previous_results(tmp_path):
     out = tmp_path / "r"
-    out.mkdir()
-    (out / "stale.txt").write_text("old")
     assert main(["run", str(PROBLEMS / "table2-example1.yaml"), "--out", str(out)]) == 0
-    assert not (out / "stale.txt").exists()
+    (out / "stale.png").write_text("from an earlier run")       # inside our own folder
+    assert main(["run", str(PROBLEMS / "table2-example1.yaml"), "--out", str(out)]) == 0
+    assert not (out / "stale.png").exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r"]
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["tool"] == "enginemount"
+    assert sorted(manifest["files"]) == sorted(p.name for p in out.iterdir())
 
 
 def test_run_sweep_small(tmp_path):

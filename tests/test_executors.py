@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from enginemount.analyses.points import chart, sweep
+from enginemount.analyses.chart import chart
+from enginemount.analyses.sweep import sweep
 from enginemount.plant.engine import table1_plant
 from enginemount.models import PaperFormulation, build_model
 from enginemount.models.sdof import SdofModel

@@ -9,9 +9,9 @@ import pytest
 import yaml
 
 from enginemount.cli import main
-from enginemount.models import model_for
+from enginemount.analyses.base import model_for
 from enginemount.design.optimizer import DesignProblem, DesignVariable, design_functions
-from enginemount.problem.build import load_problem, parse_problem
+from enginemount.problem import load_problem, parse_problem
 from enginemount.design.symbolic import moduli_jacobian
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"

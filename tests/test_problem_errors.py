@@ -8,7 +8,7 @@ import yaml
 
 from enginemount import ProblemError
 from enginemount.cli import main
-from enginemount.problem.build import load_problem, parse_problem
+from enginemount.problem import load_problem, parse_problem
 from enginemount.analyses.runner import check_problem
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"

@@ -1,14 +1,43 @@
-"""enginemount: engines on elastic mounts with time-periodic mass and velocity matrices."""
+"""enginemount: engines on elastic mounts with time-periodic mass and velocity matrices.
 
-from enginemount.errors import EngineMountError, ModelError, ProblemError
-from enginemount.monodromy.driver import FloquetResult, floquet
-from enginemount.models.mathieu import mathieu_system
-from enginemount.models.sdof import sdof_system
-from enginemount.response.periodic import PeriodicResponse, periodic_response
-from enginemount.periodic.system import PeriodicSystem
+The public names are imported on first use, so that ``import enginemount`` (and the
+command line's start) does not pay for CasADi, SciPy and matplotlib until they are
+needed.
+"""
 
-__all__ = ["PeriodicSystem", "floquet", "FloquetResult", "mathieu_system", "sdof_system",
-           "periodic_response", "PeriodicResponse",
-           "EngineMountError", "ModelError", "ProblemError"]
+from __future__ import annotations
+
+from importlib import import_module
 
 __version__ = "0.1.0"
+
+_PUBLIC = {
+    "load_problem": "enginemount.api",
+    "run": "enginemount.api",
+    "check": "enginemount.api",
+    "write": "enginemount.api",
+    "PeriodicSystem": "enginemount.periodic.system",
+    "floquet": "enginemount.monodromy.driver",
+    "FloquetResult": "enginemount.monodromy.driver",
+    "mathieu_system": "enginemount.models.mathieu",
+    "sdof_system": "enginemount.models.sdof",
+    "periodic_response": "enginemount.response.periodic",
+    "PeriodicResponse": "enginemount.response.periodic",
+    "EngineMountError": "enginemount.errors",
+    "ModelError": "enginemount.errors",
+    "ProblemError": "enginemount.errors",
+}
+
+__all__ = [*_PUBLIC, "__version__"]
+
+
+def __getattr__(name: str):
+    if name in _PUBLIC:
+        value = getattr(import_module(_PUBLIC[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'enginemount' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(__all__)

@@ -1,33 +1,42 @@
 """Command line: ``enginemount run PROBLEM.yaml`` and ``enginemount check PROBLEM.yaml``.
 
-User mistakes (:class:`~enginemount.errors.EngineMountError`) print one line and exit
-with code 2, writing nothing; ``--debug`` shows the traceback instead.
+Exit codes (``docs/cli.md``): 0 done; 2 a user mistake (one line naming the key or the
+option, nothing written); 3 results written but not converged or not verified; 130
+interrupted (nothing written, finished blocks of points kept for a resume); 1 an
+internal error (a bug: please report it, ``--debug`` shows the traceback).
 """
 
 from __future__ import annotations
 
 import argparse
+import shutil
 import sys
 from pathlib import Path
 
-from enginemount.errors import EngineMountError
+from enginemount import __version__
+from enginemount.errors import EngineMountError, ProblemError
 
-__all__ = ["main"]
+__all__ = ["main", "EXIT_OK", "EXIT_USER_ERROR", "EXIT_NOT_CONVERGED", "EXIT_INTERRUPTED",
+           "EXIT_INTERNAL_ERROR"]
 
-EXIT_USER_ERROR = 2
+EXIT_OK = 0
 EXIT_INTERNAL_ERROR = 1
-#: An optimisation that did not converge or whose optimum failed verification.
+EXIT_USER_ERROR = 2
+#: Results written, but the run did not converge or its result failed verification.
 EXIT_NOT_CONVERGED = 3
+EXIT_INTERRUPTED = 130
 
 
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="enginemount", description="Floquet stability of engines "
                                 "on elastic mounts with time-periodic mass and velocity matrices.")
+    p.add_argument("--version", action="version", version=f"enginemount {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run the analysis of a problem file")
     run.add_argument("problem", type=Path, help="problem YAML file")
     run.add_argument("--out", type=Path, default=None,
-                     help="output folder (default: results/<name>/)")
+                     help="output folder: new, empty, or earlier enginemount results "
+                          "(default: results/<name>/)")
     run.add_argument("--no-progress", action="store_true", help="never show a progress bar")
     run.add_argument("--workers", type=int, default=None,
                      help="local processes for sweeps and charts (default: all cores)")
@@ -41,52 +50,57 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _run(args) -> int:
-    from enginemount.report.writing import write_outputs
-    from enginemount.problem.build import load_problem
-    from enginemount.analyses.runner import check_problem, run_problem
+    # imported here, after argument parsing, so that --help and --version stay instant
+    from enginemount.analyses.base import RunContext
+    from enginemount.analyses.runner import check_problem
+    from enginemount.problem.loader import load_problem
 
     problem = load_problem(args.problem)
     if args.command == "check":
-        for line in check_problem(problem):
+        _, lines = check_problem(problem)
+        for line in lines:
             print(line)
-        return 0
-    check_problem(problem)
-    from enginemount.analyses import runner
+        return EXIT_OK
+
+    from enginemount.analyses import analysis
+    from enginemount.report.writing import check_target, write_outputs
 
     if args.workers is not None and args.workers < 1:
-        from enginemount.errors import ProblemError
-
         raise ProblemError("--workers", f"must be >= 1, got {args.workers}")
-    target = args.out if args.out is not None else Path("results") / problem.name
+    option = "--out" if args.out is not None else "results folder"
+    target = check_target(args.out if args.out is not None
+                          else Path("results") / problem.name, option)
+    model, _ = check_problem(problem)
     checkpoint = target.parent / f".{target.name}.checkpoint"
-    runner.EXECUTION.update(workers=args.workers, scheduler=args.scheduler,
-                            checkpoint=checkpoint)
+    context = RunContext(workers=args.workers, scheduler=args.scheduler,
+                         progress=False if args.no_progress else None, checkpoint=checkpoint)
     try:
-        out = run_problem(problem, progress=False if args.no_progress else None)
+        result = analysis(problem.kind).run(problem, model, context)
     except KeyboardInterrupt:
-        print(f"interrupted; finished blocks of points are kept in {checkpoint}/, run the "
-              f"same command again to resume", file=sys.stderr)
-        return 130
+        if checkpoint.is_dir() and any(checkpoint.iterdir()):
+            print(f"interrupted; nothing written. Finished blocks of points are kept in "
+                  f"{checkpoint}/: run the same command again to resume", file=sys.stderr)
+        else:
+            shutil.rmtree(checkpoint, ignore_errors=True)
+            print("interrupted; nothing written", file=sys.stderr)
+        return EXIT_INTERRUPTED
     except EngineMountError:
-        import shutil
-
         shutil.rmtree(checkpoint, ignore_errors=True)
         raise
-    files = write_outputs(out, target, args.problem.read_text())
-    import shutil
-
+    files = write_outputs(result, target, args.problem.read_text(), option)
     shutil.rmtree(checkpoint, ignore_errors=True)
-    for line in out.lines:
+    for line in result.lines():
         print(line)
     print(f"wrote {len(files)} files to {target}/")
-    if out.exit_code:
-        print(f"error: {args.problem}: {out.lines[0] if out.lines else 'run failed'}",
-              file=sys.stderr)
-    return out.exit_code
+    code = result.exit_code
+    if code:
+        lines = result.lines()
+        print(f"error: {args.problem}: {lines[0] if lines else 'run failed'}", file=sys.stderr)
+    return code
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``enginemount`` console script."""
+    """Entry point of the ``enginemount`` console script; returns the exit code."""
     args = _parser().parse_args(argv)
     try:
         return _run(args)
@@ -98,7 +112,7 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_USER_ERROR
     except KeyboardInterrupt:
         print("interrupted; nothing written", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
     except Exception as exc:   # a bug, not a user mistake
         if args.debug:
             raise

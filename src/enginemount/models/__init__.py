@@ -1,28 +1,54 @@
-"""Formulations of the engine-mount equations of motion.
+"""Formulations of the engine-mount equations of motion, and the other models.
 
-Each formulation turns a :class:`~enginemount.engine.Plant` (numeric template) into
-an :class:`~enginemount.models.base.EngineModel` with the same named CasADi Functions,
-so that every analysis works on any of them. Register new ones in :data:`FORMULATIONS`.
+Each formulation turns a :class:`~enginemount.plant.engine.Plant` (numeric template)
+into an :class:`~enginemount.models.base.EngineModel` with the same named CasADi
+Functions, so that every analysis works on any of them.
+
+:data:`FORMULATIONS` is the registry: a name (as written in a problem file's
+``formulation:``) and the class that implements it, as ``"module:Class"``. It is
+resolved on first use, so the problem schema can validate names without importing
+CasADi. Adding a formulation: its module here, and one line in :data:`FORMULATIONS`.
 """
 
-from enginemount.models.base import EngineModel, build_model
-from enginemount.models.consistent import ConsistentFormulation
-from enginemount.models.paper import PaperFormulation
+from __future__ import annotations
 
-FORMULATIONS = {"consistent": ConsistentFormulation, "paper": PaperFormulation}
+from importlib import import_module
 
-__all__ = ["EngineModel", "build_model", "FORMULATIONS", "PaperFormulation",
-           "ConsistentFormulation", "model_for"]
+__all__ = ["FORMULATIONS", "formulation", "EngineModel", "build_model", "PaperFormulation",
+           "ConsistentFormulation"]
+
+#: Formulation name -> ``"module:Class"`` (see the module docstring).
+FORMULATIONS = {
+    "consistent": "enginemount.models.consistent:ConsistentFormulation",
+    "paper": "enginemount.models.paper:PaperFormulation",
+}
+
+_LAZY = {"EngineModel": "enginemount.models.base:EngineModel",
+         "build_model": "enginemount.models.base:build_model",
+         "PaperFormulation": FORMULATIONS["paper"],
+         "ConsistentFormulation": FORMULATIONS["consistent"]}
 
 
-def model_for(problem, formulation: str | None = None):
-    """The model a validated :class:`~enginemount.problem.Problem` describes (in its own
-    formulation, or in ``formulation``)."""
-    from enginemount.models.sdof import SdofModel
+def _resolve(target: str):
+    module, name = target.split(":")
+    return getattr(import_module(module), name)
 
-    name = formulation or problem.formulation
-    if problem.sdof is not None:
-        return SdofModel.build(problem.sdof.delta, problem.sdof.eps, name)
-    if name == "consistent":
-        return build_model(problem.plant, ConsistentFormulation(problem.geometric_stiffness))
-    return build_model(problem.plant, FORMULATIONS[name]())
+
+def formulation(name: str, **options):
+    """The formulation registered as ``name``, built with its ``options`` (e.g.
+    ``geometric_stiffness=True`` for ``consistent``).
+
+    >>> formulation("paper").name
+    'paper'
+    """
+    if name not in FORMULATIONS:
+        raise ValueError(f"unknown formulation {name!r}; expected one of "
+                         f"{', '.join(FORMULATIONS)}")
+    return _resolve(FORMULATIONS[name])(**options)
+
+
+def __getattr__(name: str):
+    # the classes and build_model on first use (importing them imports CasADi)
+    if name in _LAZY:
+        return _resolve(_LAZY[name])
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

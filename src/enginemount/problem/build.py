@@ -1,8 +1,10 @@
-"""Problem files: YAML in, validated frozen specs out.
+"""From a validated mapping to a :class:`Problem`: the analysis spec, the plant (engine,
+mounts, loads at the operating point) and the checks that need more than one key
+(``l < l2``, the paper formulation's layout, physical inertias).
 
-Structure and types are checked by pydantic models that reject unknown keys and
-non-finite numbers; physics (positive masses, inertia tensors, ``l < l2``) by
-:mod:`enginemount.checks`. Every failure is one :class:`ProblemError` naming the
+Structure and types are checked by the pydantic models of
+:mod:`enginemount.problem.schema` and :mod:`enginemount.problem.analysis`; physics by
+:mod:`enginemount.plant.checks`. Every failure is one :class:`ProblemError` naming the
 key path. The format is documented in ``docs/problem-format.md``.
 """
 
@@ -11,13 +13,12 @@ from __future__ import annotations
 import difflib
 import re
 from dataclasses import dataclass, replace
-from pathlib import Path
-from typing import Annotated, Literal
 
 import numpy as np
-import yaml
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel
 
+from enginemount.errors import ProblemError
+from enginemount.models import FORMULATIONS
 from enginemount.plant.checks import check_plant
 from enginemount.plant.engine import (
     Crankshaft,
@@ -36,298 +37,19 @@ from enginemount.plant.engine import (
     SymmetricMounts,
     Vector3,
 )
-from enginemount.errors import ProblemError
-
-__all__ = ["Problem", "load_problem", "parse_problem", "ANALYSIS_KINDS", "FORMULATION_NAMES"]
-
-FORMULATION_NAMES = ("consistent", "paper")
-
-Positive = Annotated[float, Field(gt=0)]
-
-
-class Spec(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False, frozen=True)
-
-
-def _matrix3(v):
-    if (not isinstance(v, list) or len(v) != 3
-            or any(not isinstance(row, list) or len(row) != 3 for row in v)):
-        raise ValueError("must be a 3 x 3 list of lists")
-    M = np.array(v, dtype=float)
-    if not np.isfinite(M).all():
-        raise ValueError("must be finite")
-    scale = max(np.abs(M).max(), 1e-300)
-    if np.abs(M - M.T).max() > 1e-9 * scale:
-        raise ValueError("must be symmetric")
-    return v
-
-
-Tensor = Annotated[list[list[float]], Field()]
-
-
-def _three(v):
-    if len(v) != 3:
-        raise ValueError(f"must have 3 entries [x, y, z], got {len(v)}")
-    return v
-
-
-#: A vector of three components (position, direction, offset).
-Vec3 = Annotated[list[float], AfterValidator(_three)]
-
-
-def _integrator(v):
-    from enginemount.monodromy.driver import parse_method
-
-    parse_method(v)
-    return v
-
-
-#: Floquet integrator name: ``rk4`` or ``gauss<order>``.
-Integrator = Annotated[str, AfterValidator(_integrator)]
-
-
-class FrameSpec(Spec):
-    mass: float
-    inertia: Tensor
-    allow_nonphysical_inertia: bool = False
-    _m = field_validator("inertia")(lambda cls, v: _matrix3(v))
-
-
-class CrankshaftSpec(Spec):
-    mass: float
-    inertia: Tensor
-    axis_offset: Vec3 = [0.0, 0.0, 0.0]
-    unbalance_radius: float = 0.0
-    initial_angle_deg: float = 0.0
-    allow_nonphysical_inertia: bool = False
-    _m = field_validator("inertia")(lambda cls, v: _matrix3(v))
-
-
-
-class CylinderSpec(Spec):
-    piston_mass: float
-    offset: float
-    phase_deg: float
-    crank_radius: float | None = None
-    conrod_length: float | None = None
-    bank_deg: float = 0.0
-    conrod_mass: float = 0.0
-    conrod_cg: float = 0.0
-
-
-class RotorSpec(Spec):
-    mass: float
-    inertia: Tensor
-    position: Vec3
-    axis: Vec3
-    speed_ratio: float
-    phase_deg: float = 0.0
-    _m = field_validator("inertia")(lambda cls, v: _matrix3(v))
-
-
-
-class EngineSpec(Spec):
-    frame: FrameSpec
-    crankshaft: CrankshaftSpec
-    crank_radius: float | None = None
-    conrod_length: float | None = None
-    cylinders: list[CylinderSpec]
-    rotors: list[RotorSpec] = []
-
-
-class AxesSpec(Spec):
-    x: float
-    y: float
-    z: float
-
-
-ZERO_AXES = AxesSpec(x=0.0, y=0.0, z=0.0)
-
-
-class SymmetricSpec(Spec):
-    half_length: float
-    half_width: float
-    height: float
-    stiffness: AxesSpec
-    damping: AxesSpec = ZERO_AXES
-
-
-class SymmetricMountsSpec(Spec):
-    symmetric: SymmetricSpec
-
-
-class MountSpec(Spec):
-    position: Vec3
-    stiffness: AxesSpec
-    damping: AxesSpec = ZERO_AXES
-
-
-
-class SdofSpec(Spec):
-    delta: Positive = 1.0
-    eps: float = 0.0
-
-    @field_validator("eps")
-    @classmethod
-    def _eps(cls, v):
-        if not v < 1:
-            raise ValueError(f"must be < 1 (the mass 1 - eps sin^2 g vanishes), got {v}")
-        return v
-
-
-class RangeSpec(Spec):
-    start: Positive
-    stop: Positive
-    step: Positive
-
-    def values(self) -> np.ndarray:
-        if self.stop < self.start:
-            raise ValueError("`stop` must be >= `start`")
-        n = int(np.floor((self.stop - self.start) / self.step + 1e-9)) + 1
-        return np.round(self.start + self.step * np.arange(n), 12)
-
-
-class SeriesSpec(Spec):
-    label: str
-    set: dict[str, float] = {}
-
-
-class MultipliersSpec(Spec):
-    kind: Literal["multipliers"]
-    formulations: list[str] | None = None
-    speed_hz: Positive | None = None
-    accuracy: Positive = 1e-8
-    steps: Annotated[int, Field(ge=1)] | None = None
-    integrator: Integrator = "gauss16"
-
-
-class SweepSpec(Spec):
-    kind: Literal["sweep"]
-    formulations: list[str] | None = None
-    speeds_hz: RangeSpec | list[Positive]
-    series: list[SeriesSpec] = []
-    accuracy: Positive = 1e-6
-    steps: Annotated[int, Field(ge=1)] | None = None
-    workers: Annotated[int, Field(ge=1)] | None = None
-    scheduler: str | None = None
-    integrator: Integrator = "gauss16"
-
-    def speeds(self) -> np.ndarray:
-        if isinstance(self.speeds_hz, RangeSpec):
-            return self.speeds_hz.values()
-        return np.array(self.speeds_hz, dtype=float)
-
-
-class AxisSpec(Spec):
-    parameter: str
-    start: float
-    stop: float
-    num: Annotated[int, Field(ge=2, le=2000)]
-
-    def values(self) -> np.ndarray:
-        return np.linspace(self.start, self.stop, self.num)
-
-
-class ChartSpec(Spec):
-    kind: Literal["chart"]
-    x: AxisSpec
-    y: AxisSpec
-    speed_hz: Positive | None = None
-    accuracy: Positive = 1e-6
-    steps: Annotated[int, Field(ge=1)] | None = None
-    workers: Annotated[int, Field(ge=1)] | None = None
-    scheduler: str | None = None
-    integrator: Integrator = "gauss16"
-
-
-class InitialSpec(Spec):
-    q: list[float] | None = None
-    qdot: list[float] | None = None
-
-
-class TimeHistorySpec(Spec):
-    kind: Literal["time_history"]
-    speed_hz: Positive | None = None
-    initial: InitialSpec = InitialSpec()
-    duration_s: Positive | None = None
-    periods: Annotated[int, Field(ge=1, le=100000)] | None = None
-    accuracy: Positive = 1e-8
-    steps: Annotated[int, Field(ge=1)] | None = None
-
-
-class ResponseOptions(Spec):
-    speed_hz: Positive | None = None
-    method: Literal["collocation", "shooting"] = "collocation"
-    intervals: Annotated[int, Field(ge=2, le=4096)] = 64
-    degree: Annotated[int, Field(ge=1, le=9)] = 4
-    scheme: Literal["legendre", "radau"] = "legendre"
-    steps: Annotated[int, Field(ge=4)] | None = None
-    samples: Annotated[int, Field(ge=16, le=65536)] = 256
-    orders: Annotated[int, Field(ge=1, le=100)] = 12
-
-
-class ResponseSpec(ResponseOptions):
-    kind: Literal["response"]
-
-
-class CompareSpec(ResponseOptions):
-    kind: Literal["compare"]
-    speeds_hz: RangeSpec | list[Positive] | None = None
-
-    def speeds(self) -> np.ndarray:
-        if isinstance(self.speeds_hz, RangeSpec):
-            return self.speeds_hz.values()
-        if self.speeds_hz is not None:
-            return np.array(self.speeds_hz, dtype=float)
-        return np.array([self.speed_hz], dtype=float)
-
-
-class DesignSpec(Spec):
-    parameter: str
-    lower: float
-    upper: float
-    start: float
-
-
-class FrequencyBoundsSpec(Spec):
-    min: Positive | None = None
-    max: Positive | None = None
-
-
-class OptimizeSpec(Spec):
-    kind: Literal["optimize"]
-    design: Annotated[list[DesignSpec], Field(min_length=1)]
-    speeds_hz: RangeSpec | list[Positive]
-    weights: list[Positive] | None = None
-    objective: Literal["total_mean_square", "mount_rms_sum"] = "total_mean_square"
-    moment_length: Positive = 1.0
-    rho_max: Positive = 0.999
-    max_static_deflection: Positive | None = None
-    natural_frequencies_hz: FrequencyBoundsSpec | None = None
-    intervals: Annotated[int, Field(ge=2, le=512)] = 16
-    degree: Annotated[int, Field(ge=1, le=9)] = 4
-    steps: list[Annotated[int, Field(ge=4)]] | None = None
-    max_iter: Annotated[int, Field(ge=1, le=10000)] = 100
-
-    def speeds(self) -> np.ndarray:
-        if isinstance(self.speeds_hz, RangeSpec):
-            return self.speeds_hz.values()
-        return np.array(self.speeds_hz, dtype=float)
-
-
-class LoadSpec(Spec):
-    type: Literal["force", "moment"]
-    amplitude: float
-    order: Positive
-    phase_deg: float = 0.0
-    direction: Vec3
-    point: Vec3 | None = None
-
-
-
-ANALYSIS_KINDS = {"multipliers": MultipliersSpec, "sweep": SweepSpec, "chart": ChartSpec,
-                  "time_history": TimeHistorySpec, "response": ResponseSpec,
-                  "compare": CompareSpec, "optimize": OptimizeSpec}
+from enginemount.problem.analysis import ANALYSIS_KINDS
+from enginemount.problem.messages import validate as _validate
+from enginemount.problem.schema import (
+    EngineSpec,
+    LoadSpec,
+    MountSpec,
+    SdofSpec,
+    SymmetricMountsSpec,
+)
+
+__all__ = ["Problem", "parse_problem", "TOP_KEYS"]
+
+FORMULATION_NAMES = tuple(FORMULATIONS)
 
 TOP_KEYS = ("name", "description", "formulation", "engine", "mounts", "sdof", "gravity",
             "geometric_stiffness", "loads", "analysis")
@@ -370,131 +92,6 @@ class Problem:
     def kind(self) -> str:
         return self.analysis.kind
 
-
-# ---------------------------------------------------------------- YAML reading
-class _Loader(yaml.SafeLoader):
-    """Safe loader with YAML 1.2 floats (``2.06e6``) and duplicate-key detection."""
-
-
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?(?:[eE][-+]?[0-9]+)?
-                |[-+]?\.[0-9_]+(?:[eE][-+]?[0-9]+)?
-                |[-+]?\.(?:inf|Inf|INF)
-                |\.(?:nan|NaN|NAN))$""", re.X),
-    list("-+0123456789."))
-
-
-def _construct_mapping(loader, node, deep=False):
-    seen = {}
-    for key_node, _ in node.value:
-        key = loader.construct_object(key_node, deep=True)
-        if key in seen:
-            raise ProblemError("", f"duplicate key {key!r} at line {key_node.start_mark.line + 1}")
-        seen[key] = True
-    return yaml.SafeLoader.construct_mapping(loader, node, deep)
-
-
-_Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
-
-
-def _int_or_float(loader, node):
-    value = loader.construct_scalar(node)
-    if re.fullmatch(r"[-+]?[0-9_]+", value):
-        return int(value.replace("_", ""))
-    return float(value.replace("_", ""))
-
-
-_Loader.add_constructor("tag:yaml.org,2002:float", _int_or_float)
-
-
-def load_problem(path: str | Path) -> Problem:
-    """Read and validate a problem file; :class:`ProblemError` on any mistake."""
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise ProblemError("", f"cannot read {path}: {exc.strerror}") from None
-    try:
-        data = yaml.load(text, Loader=_Loader)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}" if mark else ""
-        raise ProblemError("", f"{path} is not valid YAML{where}: "
-                               f"{getattr(exc, 'problem', exc)}") from None
-    return parse_problem(data)
-
-
-# ---------------------------------------------------------------- validation
-def _loc(prefix: str, loc) -> str:
-    out = prefix
-    for part in loc:
-        if isinstance(part, int):
-            out += f"[{part}]"
-        elif "[" in part or part.endswith("Spec"):   # pydantic's union-member tags
-            continue
-        else:
-            out += f".{part}" if out else str(part)
-    return out
-
-
-def _message(err, model) -> str:
-    kind, value = err["type"], err.get("input")
-    ctx = err.get("ctx", {})
-    if kind == "extra_forbidden":
-        return "unknown key"
-    if kind == "missing":
-        return "missing required key"
-    if kind in ("float_type", "int_type", "int_from_float"):
-        want = "an integer" if kind.startswith("int") else "a number"
-        return f"must be {want}, got {type(value).__name__} {value!r}"
-    if kind == "finite_number":
-        return f"must be finite, got {value}"
-    if kind in ("greater_than", "greater_than_equal", "less_than_equal", "less_than"):
-        op = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<",
-              "less_than_equal": "<="}[kind]
-        bound = next(iter(ctx.values()))
-        return f"must be {op} {bound}, got {value!r}"
-    if kind == "literal_error":
-        return f"must be {ctx.get('expected')}, got {value!r}"
-    if kind in ("list_type", "dict_type", "model_type", "model_attributes_type"):
-        want = "a list" if kind == "list_type" else "a mapping"
-        return f"must be {want}, got {type(value).__name__}"
-    if kind == "string_type":
-        return f"must be a string, got {type(value).__name__} {value!r}"
-    if kind == "bool_type":
-        return f"must be true or false, got {value!r}"
-    if kind == "value_error":
-        return str(ctx.get("error", err["msg"]))
-    return err["msg"]
-
-
-def _suggest(path: str, model) -> str:
-    key = path.rsplit(".", 1)[-1]
-    fields = list(getattr(model, "model_fields", {}))
-    close = difflib.get_close_matches(key, fields, n=1)
-    return f"; did you mean {close[0]!r}?" if close else ""
-
-
-def _validate(model, data, prefix: str):
-    try:
-        return model.model_validate(data)
-    except ValidationError as exc:
-        errors = exc.errors()
-        # Prefer the most specific error in a union (the deepest location).
-        err = max(errors, key=lambda e: len(e["loc"]))
-        if any(e["type"] == "extra_forbidden" for e in errors):
-            err = next(e for e in errors if e["type"] == "extra_forbidden")
-        path = _loc(prefix, err["loc"])
-        msg = _message(err, model)
-        if err["type"] == "extra_forbidden":
-            sub = model
-            for part in err["loc"][:-1]:
-                ann = getattr(sub, "model_fields", {}).get(part)
-                sub = getattr(ann, "annotation", None) if ann else sub
-                sub = getattr(sub, "__args__", [sub])[0] if hasattr(sub, "__args__") else sub
-            msg += _suggest(path, sub)
-        raise ProblemError(path, msg) from None
 
 
 def _cylinder_length(engine: EngineSpec, i: int, key: str) -> float:
@@ -711,3 +308,4 @@ def parse_problem(data) -> Problem:
                       if getattr(engine, b).allow_nonphysical_inertia)
     check_plant(plant, allow)
     return Problem(name, formulation, spec, plant, None, allow, description, data, geometric)
+

@@ -1,108 +1,174 @@
-"""Writing results: JSON, CSV with units in column names, PNG; all or nothing.
+"""Writing results: JSON, CSV with units in column names, PNG; all or nothing, and never
+over a user's files.
 
-Files are written into a hidden staging folder beside the target, which replaces
-the target only when every file has been written, so a failed run leaves no half
-results.
+A results folder is marked by :data:`MANIFEST` (the tool, its version and the files it
+wrote). :func:`check_target` accepts only an absent path, an empty folder, or a folder
+with that manifest (this tool's earlier results); anything else is an
+:class:`OutputError` (exit code 2), and nothing is touched. Files are written into a
+hidden staging folder beside the target, which replaces the target only when every
+file has been written (the earlier results are renamed aside, the new ones renamed in,
+the old ones removed), so a failed or interrupted run leaves the earlier results or
+none, never half of them.
 """
 
 from __future__ import annotations
 
 import csv
 import json
+import os
 import shutil
 import tempfile
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["Table", "RunOutput", "unit_suffix", "write_outputs", "jsonable"]
+from enginemount import __version__
+from enginemount.errors import EngineMountError
+from enginemount.report.tables import jsonable
+
+__all__ = ["write_outputs", "check_target", "OutputError", "MANIFEST"]
+
+#: Name of the manifest file that marks a folder as this tool's results.
+MANIFEST = "manifest.json"
 
 
-def unit_suffix(unit: str) -> str:
-    """Column-name form of a unit: ``kg*m^2 -> kg_m2``, ``N/m -> N_per_m``, ``1 -> dimless``."""
-    if unit in ("1", ""):
-        return "dimless"
-    s = unit.replace("^", "").replace("*", "_").replace("/", "_per_")
-    return "hz" if s == "Hz" else s
+class OutputError(EngineMountError):
+    """The output folder cannot be used without harming what is there."""
 
 
-@dataclass(frozen=True)
-class Table:
-    """A CSV table: column names (with units) and rows."""
-
-    columns: tuple
-    rows: list
-
-
-@dataclass
-class RunOutput:
-    """Everything a run produces before it is written."""
-
-    summary: dict
-    tables: dict = field(default_factory=dict)    # file stem -> Table
-    figures: dict = field(default_factory=dict)   # file stem -> matplotlib Figure
-    lines: list = field(default_factory=list)     # what the CLI prints
-    extra_files: dict = field(default_factory=dict)  # file name -> text
-    exit_code: int = 0                            # non-zero: results written, run failed
-
-
-def jsonable(obj):
-    """Convert numpy values (and complex numbers as [re, im]) for json."""
-    if isinstance(obj, dict):
-        return {str(k): jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return jsonable(obj.tolist())
-    if isinstance(obj, (np.bool_, bool)):
-        return bool(obj)
-    if isinstance(obj, (np.integer,)):
-        return int(obj)
-    if isinstance(obj, complex):
-        return [obj.real, obj.imag]
-    if isinstance(obj, (np.floating, float)):
-        v = float(obj)
-        return v if np.isfinite(v) else str(v)
-    return obj
-
-
-def write_outputs(out: RunOutput, target: Path, problem_text: str | None = None) -> list[Path]:
-    """Write ``out`` to the folder ``target`` (replacing it); return the files written."""
-    import matplotlib.pyplot as plt
-
-    target = Path(target)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    stage = Path(tempfile.mkdtemp(prefix=f".{target.name}.tmp-", dir=target.parent))
+def _is_results_folder(path: Path) -> bool:
     try:
-        with open(stage / "summary.json", "w") as fh:
-            json.dump(jsonable(out.summary), fh, indent=2)
-            fh.write("\n")
-        for stem, table in out.tables.items():
-            with open(stage / f"{stem}.csv", "w", newline="") as fh:
-                w = csv.writer(fh)
-                w.writerow(table.columns)
-                for row in table.rows:
-                    w.writerow([_fmt(v) for v in row])
-        for stem, fig in out.figures.items():
-            fig.savefig(stage / f"{stem}.png", dpi=120)
-            plt.close(fig)
-        if problem_text is not None:
-            (stage / "problem.yaml").write_text(problem_text)
-        for fname, text in out.extra_files.items():
-            (stage / fname).write_text(text)
+        data = json.loads((path / MANIFEST).read_text())
+    except (OSError, ValueError):
+        return False
+    return isinstance(data, dict) and data.get("tool") == "enginemount"
+
+
+def check_target(target: str | Path, option: str = "--out") -> Path:
+    """Check that results may be written to ``target``; return it as a Path.
+
+    Accepted: a path that does not exist (its parent is created when writing), an
+    empty folder, or a folder holding :data:`MANIFEST` (earlier results of this tool,
+    which are replaced). Refused with :class:`OutputError`, touching nothing: a file,
+    a folder with other content, the current folder or one of its parents, a path
+    under a file, and a place where no folder can be made.
+
+    Parameters
+    ----------
+    target : str or Path
+    option : str
+        How the user named the folder, for the message.
+    """
+    target = Path(target)
+    shown = f"{option} {target}"
+    resolved = target.resolve()
+    cwd = Path.cwd().resolve()
+    if resolved == cwd or resolved in cwd.parents:
+        raise OutputError(f"{shown}: is the current folder or one of its parents; give a "
+                          f"new folder, e.g. {option} results/run1")
+    if target.is_symlink() or (target.exists() and not target.is_dir()):
+        raise OutputError(f"{shown}: is a file, not a folder; give a folder that does not "
+                          f"exist yet")
+    if target.is_dir():
+        try:
+            entries = [p.name for p in target.iterdir()]
+        except OSError as exc:
+            raise OutputError(f"{shown}: cannot read the folder ({exc.strerror})") from None
+        if entries and not _is_results_folder(target):
+            raise OutputError(f"{shown}: the folder holds files that enginemount did not "
+                              f"write (no {MANIFEST}); give an empty or new folder")
+        _check_writable(target.parent if target.parent != target else target, shown)
+        return target
+    # absent: the nearest existing ancestor must be a folder we can write into
+    probe = target.parent
+    while not probe.exists():
+        if probe.is_symlink():      # a dangling link on the way
+            raise OutputError(f"{shown}: {probe} is a broken link")
+        probe = probe.parent
+    if not probe.is_dir():
+        raise OutputError(f"{shown}: {probe} is a file, so no folder can be made under it")
+    _check_writable(probe, shown)
+    return target
+
+
+def _check_writable(folder: Path, shown: str) -> None:
+    try:
+        fd, name = tempfile.mkstemp(prefix=".enginemount-probe-", dir=folder)
+    except OSError as exc:
+        raise OutputError(f"{shown}: cannot write in {folder} ({exc.strerror})") from None
+    os.close(fd)
+    os.unlink(name)
+
+
+def write_outputs(result, target: Path, problem_text: str | None = None,
+                  option: str = "--out") -> list[Path]:
+    """Write an analysis result to the folder ``target``; return the files written.
+
+    ``result`` gives ``summary()``, ``tables()``, ``figures()`` and ``files()`` (see
+    :class:`enginemount.analyses.base.AnalysisResult`). ``target`` is checked again by
+    :func:`check_target` just before it is replaced.
+    """
+    target = check_target(target, option)
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        stage = Path(tempfile.mkdtemp(prefix=f".{target.name}.tmp-", dir=target.parent))
+    except OSError as exc:
+        raise OutputError(f"{option} {target}: cannot create the folder "
+                          f"({exc.strerror})") from None
+    try:
+        _write_into(stage, result, problem_text)
         written = sorted(p.name for p in stage.iterdir())
-        if target.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old-", dir=target.parent))
-            target.rename(old / target.name)
-            stage.rename(target)
-            shutil.rmtree(old)
-        else:
-            stage.rename(target)
+        _replace(stage, target)
     except BaseException:
         shutil.rmtree(stage, ignore_errors=True)
         raise
     return [target / name for name in written]
+
+
+def _write_into(stage: Path, result, problem_text: str | None) -> None:
+    # matplotlib is imported only when figures are written (0.3 s of start-up otherwise)
+    import matplotlib.pyplot as plt
+
+    with open(stage / "summary.json", "w") as fh:
+        json.dump(jsonable(result.summary()), fh, indent=2)
+        fh.write("\n")
+    for stem, table in result.tables().items():
+        with open(stage / f"{stem}.csv", "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(table.columns)
+            for row in table.rows:
+                w.writerow([_fmt(v) for v in row])
+    for stem, fig in result.figures().items():
+        fig.savefig(stage / f"{stem}.png", dpi=120)
+        plt.close(fig)
+    if problem_text is not None:
+        (stage / "problem.yaml").write_text(problem_text)
+    for fname, text in result.files().items():
+        (stage / fname).write_text(text)
+    files = sorted(p.name for p in stage.iterdir()) + [MANIFEST]
+    (stage / MANIFEST).write_text(json.dumps(
+        {"tool": "enginemount", "version": __version__, "files": sorted(files)}, indent=2) + "\n")
+
+
+def _replace(stage: Path, target: Path) -> None:
+    """Move the staged folder to ``target``: renamed in when ``target`` is absent or an
+    empty folder (removed first), or swapped with this tool's earlier results."""
+    if not target.exists():
+        stage.rename(target)
+        return
+    if not any(target.iterdir()):
+        target.rmdir()
+        stage.rename(target)
+        return
+    old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old-", dir=target.parent))
+    target.rename(old / target.name)
+    try:
+        stage.rename(target)
+    except BaseException:
+        (old / target.name).rename(target)     # put the earlier results back
+        shutil.rmtree(old, ignore_errors=True)
+        raise
+    shutil.rmtree(old, ignore_errors=True)
 
 
 def _fmt(v):

@@ -1,0 +1,143 @@
+"""What every analysis kind shares: the run context, the model a problem describes, and
+the result base class with ``summary()``, ``tables()`` and ``figures()``.
+
+An analysis kind is one module of this package (registered in
+:data:`enginemount.analyses.ANALYSES`) with three names:
+
+1. ``check(problem, model) -> list[str]``: the checks that need the model (parameter
+   names, the size of an initial vector, the physics at the extremes of a grid), raising
+   :class:`~enginemount.errors.ProblemError` naming the key; returns extra lines for
+   ``enginemount check``. It allocates no grid and runs no analysis.
+2. ``run(problem, model, context) -> AnalysisResult``: the analysis, with the run
+   options of ``context`` (:class:`RunContext`).
+3. a frozen result class, a subclass of :class:`AnalysisResult`.
+
+Its spec (what the user may write under ``analysis:``) is in
+:mod:`enginemount.problem.analysis`, so that validating a problem imports no numerics.
+"""
+
+from __future__ import annotations
+
+from concurrent.futures import Executor
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from enginemount import __version__
+from enginemount.models import formulation as make_formulation
+from enginemount.models.base import build_model
+from enginemount.models.sdof import SdofModel
+from enginemount.periodic.system import check_mass
+from enginemount.problem.build import Problem
+from enginemount.report.tables import Table
+
+__all__ = ["RunContext", "AnalysisResult", "model_for", "header", "formulations_of",
+           "check_mass_at", "EXIT_OK", "EXIT_NOT_CONVERGED"]
+
+#: Exit code of a run whose results are trustworthy.
+EXIT_OK = 0
+#: Exit code of a run that wrote its results but did not converge or failed verification.
+EXIT_NOT_CONVERGED = 3
+
+
+@dataclass(frozen=True)
+class RunContext:
+    """Run options that travel from the caller down to the numerics.
+
+    Attributes
+    ----------
+    executor : concurrent.futures.Executor or None
+        Where sweeps and charts evaluate their points: None runs them in this process
+        (or on :attr:`workers` local processes); a process pool or Dask's
+        ``client.get_executor()`` otherwise. Results do not depend on it.
+    workers : int or None
+        Local processes when no ``executor`` is given (default: the problem's
+        ``analysis.workers``, else all cores).
+    scheduler : str or None
+        Address of a Dask scheduler (default: the problem's ``analysis.scheduler``).
+    progress : bool or None
+        Progress bars: None shows them on a terminal only.
+    checkpoint : Path or None
+        Folder where finished blocks of points are kept, so an interrupted run resumes.
+    """
+
+    executor: Executor | None = None
+    workers: int | None = None
+    scheduler: str | None = None
+    progress: bool | None = None
+    checkpoint: Path | None = None
+
+
+def formulations_of(problem: Problem) -> list[str]:
+    """The formulations an analysis runs in: ``analysis.formulations`` or the problem's."""
+    names = getattr(problem.analysis, "formulations", None) or [problem.formulation]
+    return list(dict.fromkeys(names))
+
+
+def model_for(problem: Problem, formulation: str | None = None):
+    """The model a problem describes, in its own formulation or in ``formulation``.
+
+    The SDOF equation (``sdof:``) gives an :class:`~enginemount.models.sdof.SdofModel`;
+    an engine an :class:`~enginemount.models.base.EngineModel` built from the plant.
+    """
+    name = formulation or problem.formulation
+    if problem.sdof is not None:
+        return SdofModel.build(problem.sdof.delta, problem.sdof.eps, name)
+    options = {"geometric_stiffness": True} if problem.geometric_stiffness else {}
+    return build_model(problem.plant, make_formulation(name, **options))
+
+
+def header(problem: Problem, model) -> dict:
+    """The summary fields every analysis starts with."""
+    return {"name": problem.name, "description": problem.description, "kind": problem.kind,
+            "formulation": problem.formulation, "model": "sdof" if problem.sdof else "engine",
+            "enginemount_version": __version__, "n_dof": len(model.dof_names),
+            "dof": [f"{n} ({u})" for n, u in zip(model.dof_names, model.dof_units,
+                                                  strict=True)]}
+
+
+@dataclass(frozen=True)
+class AnalysisResult:
+    """Base of every analysis kind's result.
+
+    Subclasses are frozen dataclasses holding the numerical results and the summary
+    :attr:`head`; they implement :meth:`summary`, :meth:`tables`, :meth:`figures` and
+    :meth:`lines`. Figures are drawn only when asked for.
+    """
+
+    head: dict
+
+    def summary(self) -> dict:
+        """JSON-ready summary (units in the keys or under ``units``)."""
+        raise NotImplementedError
+
+    def tables(self) -> dict[str, Table]:
+        """CSV tables by file stem."""
+        return {}
+
+    def figures(self) -> dict:
+        """Matplotlib figures by file stem (drawn now; the caller closes them)."""
+        return {}
+
+    def lines(self) -> list[str]:
+        """What the command line prints."""
+        return []
+
+    def files(self) -> dict[str, str]:
+        """Further text files by name (``optimized.yaml``)."""
+        return {}
+
+    @property
+    def exit_code(self) -> int:
+        """:data:`EXIT_OK`, or :data:`EXIT_NOT_CONVERGED` for results written but not
+        to be trusted."""
+        return EXIT_OK
+
+
+def check_mass_at(model, speeds) -> None:
+    """Sample ``M(t)`` over one period at each speed (None: the model's own) and raise
+    :class:`~enginemount.errors.ModelError` where it is singular or not finite."""
+    for f in speeds:
+        system = model.system(model.values({} if f is None else {"speed_hz": f}))
+        check_mass(system.evaluate(np.linspace(0, system.period, 64, endpoint=False)))

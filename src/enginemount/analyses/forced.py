@@ -1,0 +1,87 @@
+"""Summary fields and tables of a forced response, shared by the ``response``,
+``compare`` and ``optimize`` kinds."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from enginemount.report.tables import Table
+
+__all__ = ["response_options", "axes_names", "response_fields", "force_table", "orders_table",
+           "response_table"]
+
+
+def response_options(spec) -> dict:
+    """Solver options of a response spec, as keyword arguments."""
+    if spec.method == "collocation":
+        return {"intervals": spec.intervals, "degree": spec.degree, "scheme": spec.scheme,
+                "samples": spec.samples}
+    return {"steps": spec.steps, "samples": spec.samples}
+
+
+def axes_names(prefix: str, unit: str) -> list[str]:
+    """``prefix_x_unit``, ``prefix_y_unit``, ``prefix_z_unit``."""
+    return [f"{prefix}_{a}_{unit}" for a in "xyz"]
+
+
+def response_fields(r) -> dict:
+    """JSON fields of one ResponseResult (units in the keys)."""
+    f = r.forces
+    fo, mo = f.total_orders
+    rf, rm = f.rms_total()
+    return {
+        "speed_hz": r.speed_hz,
+        "method": r.response.method,
+        "resolution": r.response.resolution,
+        "error_estimate": r.response.error_estimate,
+        "instability_factor": r.floquet.instability_factor,
+        "multipliers": [[float(b.real), float(b.imag)] for b in r.floquet.multipliers],
+        "stable": r.response.stable,
+        "condition_min_abs_1_minus_b": r.response.condition,
+        "warnings": list(r.response.warnings),
+        "response_amplitude": {"q_max_abs": np.abs(r.response.q).max(axis=1),
+                               "qdot_max_abs": np.abs(r.response.qdot).max(axis=1)},
+        "mount_force_rms_N": f.rms,
+        "mount_force_peak_N": f.peak,
+        "mount_force_orders_N": f.mount_orders,
+        "total_force_rms_N": rf,
+        "total_moment_rms_N_m": rm,
+        "total_force_peak_N": np.abs(f.total_force).max(axis=1),
+        "total_moment_peak_N_m": np.abs(f.total_moment).max(axis=1),
+        "total_force_orders_N": fo,
+        "total_moment_orders_N_m": mo,
+        "static_equilibrium_q": r.static_q,
+        "static_mount_deflection_m": r.static_deflection,
+    }
+
+
+def force_table(r) -> Table:
+    """Transmitted force of each mount and the totals over one period."""
+    f = r.forces
+    nm = f.mount_force.shape[0]
+    cols = ["t_s"] + [c for m in range(nm) for c in axes_names(f"mount{m + 1}", "N")]
+    cols += axes_names("total_force", "N") + axes_names("total_moment", "N_m")
+    data = np.column_stack([f.t, f.mount_force.reshape(nm * 3, -1).T, f.total_force.T,
+                            f.total_moment.T])
+    return Table(tuple(cols), data.tolist())
+
+
+def orders_table(r) -> Table:
+    """Amplitudes of the transmitted forces by engine order."""
+    f = r.forces
+    nm = f.mount_force.shape[0]
+    mo = f.mount_orders
+    fo, mm = f.total_orders
+    cols = ["order"] + [c for m in range(nm) for c in axes_names(f"mount{m + 1}", "N")]
+    cols += axes_names("total_force", "N") + axes_names("total_moment", "N_m")
+    data = np.column_stack([np.arange(fo.shape[1]), mo.reshape(nm * 3, -1).T, fo.T, mm.T])
+    return Table(tuple(cols), data.tolist())
+
+
+def response_table(r, model) -> Table:
+    """The periodic response q(t), q'(t) over one period (``model`` gives ``dof_names``
+    and ``dof_units``)."""
+    resp = r.response
+    cols = ["t_s"] + [f"{n}_{u}" for n, u in zip(model.dof_names, model.dof_units, strict=True)]
+    cols += [f"{n}dot_{u}_per_s" for n, u in zip(model.dof_names, model.dof_units, strict=True)]
+    return Table(tuple(cols), np.column_stack([resp.t, resp.q.T, resp.qdot.T]).tolist())

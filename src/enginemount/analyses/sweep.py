@@ -1,0 +1,265 @@
+"""``kind: sweep``: the instability factor j over a speed grid, for one or more series
+of parameter changes, in one or more formulations."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+
+from enginemount.analyses.base import AnalysisResult, RunContext, check_mass_at, header, model_for
+from enginemount.analyses.base import formulations_of
+from enginemount.analyses.points import check_overrides, evaluate_points, stack_results
+from enginemount.errors import ProblemError
+from enginemount.monodromy.driver import DEFAULT_METHOD, floquet
+from enginemount.problem.build import Problem
+from enginemount.report.tables import Table
+
+__all__ = ["SweepResult", "SweepAnalysis", "sweep", "join_sweeps", "check", "run"]
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """Instability factor over a speed grid, for one or more series of inputs.
+
+    Attributes
+    ----------
+    speeds_hz : ndarray, shape (m,)
+    labels : tuple of str, length s
+    instability_factor, error_estimate, liouville_residual : ndarray, shape (s, m)
+    steps : ndarray of int, shape (s, m)
+    converged, unstable : ndarray of bool, shape (s, m)
+    peaks : tuple of (speed_hz, j) or None, length s
+        Maximum of ``j`` refined between grid points (None where no point is unstable).
+    """
+
+    speeds_hz: np.ndarray
+    labels: tuple
+    instability_factor: np.ndarray
+    error_estimate: np.ndarray
+    liouville_residual: np.ndarray
+    steps: np.ndarray
+    converged: np.ndarray
+    unstable: np.ndarray
+    peaks: tuple
+
+    def intervals(self, series: int = 0) -> list[tuple[float, float]]:
+        """Runs of consecutive unstable grid speeds, as (first, last) in Hz."""
+        out, start = [], None
+        flags = self.unstable[series]
+        for i, u in enumerate(flags):
+            if u and start is None:
+                start = i
+            if start is not None and (not u or i == len(flags) - 1):
+                stop = i if u else i - 1
+                out.append((float(self.speeds_hz[start]), float(self.speeds_hz[stop])))
+                start = None
+        return out
+
+    def plot(self, ax=None):
+        """j over speed (:func:`~enginemount.report.plotting.plot_sweep`)."""
+        from enginemount.report.plotting import plot_sweep   # matplotlib on demand
+
+        return plot_sweep(self, ax=ax)
+
+
+def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),),
+          accuracy: float = 1e-6, steps: int | None = None, progress: bool | None = None,
+          refine_peaks: bool = True, allow_nonphysical: frozenset = frozenset(),
+          where: Callable[[int], str] = lambda i: f"analysis.series[{i}].set",
+          workers: int | None = None, scheduler: str | None = None,
+          checkpoint=None, method: str = DEFAULT_METHOD) -> SweepResult:
+    """Instability factor ``j`` over ``speeds_hz`` for each series of overrides.
+
+    Parameters
+    ----------
+    model : EngineModel
+    speeds_hz : array_like, shape (m,)
+        Engine speeds, Hz, > 0.
+    series : sequence of (label, overrides)
+        Parameter overrides by name, e.g. ``("eps = 1/3", {"engine.crankshaft.inertia.zz":
+        5667})``.
+    accuracy : float
+        Requested multiplier accuracy at each point.
+    refine_peaks : bool
+        Refine the maximum of ``j`` between grid points (bounded Brent search).
+    """
+    speeds = np.asarray(speeds_hz, dtype=float).reshape(-1)
+    if speeds.size == 0 or not np.all(speeds > 0):
+        raise ProblemError("analysis.speeds_hz", "speeds must be > 0 Hz")
+    bases = [check_overrides(model, dict(ov), where(i), allow_nonphysical)
+             for i, (_, ov) in enumerate(series)]
+    idx = model.parameters.index("speed_hz")
+    points = []
+    for base in bases:
+        for f in speeds:
+            v = base.copy()
+            v[idx] = f
+            points.append(v)
+    res = evaluate_points(model, points, accuracy, steps, progress, desc="sweep",
+                          workers=workers, scheduler=scheduler, checkpoint=checkpoint,
+                          method=method, keep_monodromy=False)
+    j, err, liou, st, conv, unst = stack_results(res, (len(bases), speeds.size))
+    peaks = []
+    for s, base in enumerate(bases):
+        if not unst[s].any() or not refine_peaks:
+            peaks.append(None)
+            continue
+        k = int(np.argmax(j[s]))
+        lo = speeds[max(k - 1, 0)]
+        hi = speeds[min(k + 1, speeds.size - 1)]
+
+        def neg_j(f, base=base):
+            v = base.copy()
+            v[idx] = f
+            return -floquet(model.system(v), accuracy=accuracy, steps=steps,
+                            method=method).instability_factor
+
+        if hi > lo:
+            opt = minimize_scalar(neg_j, bounds=(lo, hi), method="bounded",
+                                  options={"xatol": 1e-5})
+            f_pk, j_pk = float(opt.x), float(-opt.fun)
+            if j_pk < j[s, k]:
+                f_pk, j_pk = float(speeds[k]), float(j[s, k])
+        else:
+            f_pk, j_pk = float(speeds[k]), float(j[s, k])
+        peaks.append((f_pk, j_pk))
+    return SweepResult(speeds, tuple(label for label, _ in series), j, err, liou, st, conv, unst,
+                       tuple(peaks))
+
+
+def join_sweeps(parts: Sequence[SweepResult], names: Sequence[str]) -> SweepResult:
+    """One SweepResult with the series of each part, labelled ``"label (name)"`` by the
+    formulation ``names[k]`` of part ``k`` (same speeds in every part)."""
+    cat = {f: np.concatenate([getattr(p, f) for p in parts], axis=0)
+           for f in ("instability_factor", "error_estimate", "liouville_residual", "steps",
+                     "converged", "unstable")}
+    labels = tuple(f"{label} ({n})" for p, n in zip(parts, names, strict=True)
+                   for label in p.labels)
+    peaks = tuple(pk for p in parts for pk in p.peaks)
+    return replace(parts[0], labels=labels, peaks=peaks, **cat)
+
+
+@dataclass(frozen=True)
+class SweepAnalysis(AnalysisResult):
+    """Result of ``kind: sweep``.
+
+    Attributes
+    ----------
+    sweep : SweepResult
+        All series of all formulations (formulation-major).
+    formulations : tuple of str
+        The formulation of each block of ``len(series)`` series.
+    series : tuple of (label, overrides)
+    accuracy : float
+    integrator : str
+    """
+
+    sweep: SweepResult
+    formulations: tuple
+    series: tuple
+    accuracy: float
+    integrator: str
+
+    def per_series(self) -> list[dict]:
+        res, out = self.sweep, []
+        for s in range(len(res.labels)):
+            pk = res.peaks[s]
+            out.append({
+                "label": res.labels[s],
+                "formulation": self.formulations[s // len(self.series)],
+                "set": self.series[s % len(self.series)][1],
+                "instability_factor": res.instability_factor[s],
+                "error_estimate": res.error_estimate[s],
+                "steps": res.steps[s],
+                "liouville_residual_max": float(res.liouville_residual[s].max()),
+                "all_converged": bool(res.converged[s].all()),
+                "unstable_intervals_hz": res.intervals(s),
+                "max_instability_factor_on_grid": float(res.instability_factor[s].max()),
+                "speed_of_max_on_grid_hz": float(res.speeds_hz[np.argmax(
+                    res.instability_factor[s])]),
+                "peak": None if pk is None else {"speed_hz": pk[0],
+                                                 "instability_factor": pk[1]},
+            })
+        return out
+
+    def summary(self) -> dict:
+        res = self.sweep
+        single = len(res.labels) == 1
+        return self.head | {
+            "speeds_hz": res.speeds_hz,
+            "labels": list(res.labels),
+            "instability_factor": (res.instability_factor[0] if single
+                                   else res.instability_factor),
+            "accuracy_requested": self.accuracy,
+            "integrator": self.integrator,
+            "series": self.per_series(),
+            "units": {"speeds_hz": "Hz", "instability_factor": "dimensionless",
+                      "unstable_intervals_hz": "Hz (first and last unstable grid speed)"},
+        }
+
+    def tables(self) -> dict[str, Table]:
+        res, rows = self.sweep, []
+        for s, label in enumerate(res.labels):
+            for i, f in enumerate(res.speeds_hz):
+                rows.append((label, f, res.instability_factor[s, i], res.error_estimate[s, i],
+                             res.steps[s, i], res.liouville_residual[s, i],
+                             not res.unstable[s, i]))
+        return {"sweep": Table(("series", "speed_hz", "instability_factor_dimless",
+                                "error_estimate_dimless", "steps",
+                                "liouville_residual_dimless", "stable"), rows)}
+
+    def figures(self) -> dict:
+        return {"sweep": self.sweep.plot()}
+
+    def lines(self) -> list[str]:
+        res = self.sweep
+        out = [f"sweep over {res.speeds_hz.size} speeds, {res.speeds_hz[0]:g} to "
+               f"{res.speeds_hz[-1]:g} Hz"]
+        for d in self.per_series():
+            iv = ", ".join(f"[{a:.3f}, {b:.3f}] Hz"
+                           for a, b in d["unstable_intervals_hz"]) or "none"
+            pk = d["peak"]
+            pk_txt = (f"; peak j = {pk['instability_factor']:.5f} at {pk['speed_hz']:.4f} Hz"
+                      if pk else "")
+            out.append(f"  {d['label']}: unstable {iv}{pk_txt}")
+            if not d["all_converged"]:
+                out.append("    warning: some points did not reach the requested accuracy")
+        return out
+
+
+def _series(problem: Problem) -> list[tuple[str, dict]]:
+    return [(s.label, dict(s.set)) for s in problem.analysis.series] or [("base", {})]
+
+
+def check(problem: Problem, model) -> list[str]:
+    """Series overrides name parameters and stay physical; the mass matrix at the ends
+    of the speed grid (which is not allocated: its ends come from the spec)."""
+    spec = problem.analysis
+    for i, s in enumerate(spec.series):
+        check_overrides(model, dict(s.set), f"analysis.series[{i}].set",
+                        problem.allow_nonphysical)
+    check_mass_at(model, spec.speed_bounds())
+    return []
+
+
+def run(problem: Problem, model, context: RunContext) -> SweepAnalysis:
+    """The sweep in each formulation asked for."""
+    spec = problem.analysis
+    series = _series(problem)
+    names = formulations_of(problem)
+    parts = []
+    for name in names:
+        m = model if name == problem.formulation else model_for(problem, name)
+        parts.append(sweep(m, spec.speeds(), series, spec.accuracy, spec.steps,
+                           context.progress, allow_nonphysical=problem.allow_nonphysical,
+                           workers=context.workers if context.workers is not None
+                           else spec.workers,
+                           scheduler=context.scheduler if context.scheduler is not None
+                           else spec.scheduler,
+                           checkpoint=context.checkpoint, method=spec.integrator))
+    res = parts[0] if len(parts) == 1 else join_sweeps(parts, names)
+    return SweepAnalysis(header(problem, model), res, tuple(names), tuple(series),
+                         spec.accuracy, spec.integrator)

@@ -1,0 +1,156 @@
+"""``kind: time_history``: the homogeneous response from initial conditions, by the
+RK4 step map of one period applied period after period."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from enginemount.analyses.base import AnalysisResult, RunContext, check_mass_at, header
+from enginemount.errors import ProblemError
+from enginemount.monodromy.driver import FloquetResult, floquet
+from enginemount.monodromy.integrators.rk4 import period_step_matrices
+from enginemount.problem.build import Problem
+from enginemount.report.tables import Table
+
+__all__ = ["TimeHistoryResult", "TimeHistoryAnalysis", "time_history", "initial_state",
+           "check", "run"]
+
+
+@dataclass(frozen=True)
+class TimeHistoryResult:
+    """Homogeneous response ``q(t)`` from initial conditions, by the RK4 step map.
+
+    Attributes
+    ----------
+    t : ndarray, shape (m,)
+        Time, in ``time_unit``.
+    q, qdot : ndarray, shape (n, m)
+    dof_names, dof_units : tuple of str
+    time_unit : str
+    speed_hz : float or None
+    floquet : FloquetResult
+        Multipliers at the same speed and steps (``q(kT) = X(T)^k q(0)``).
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qdot: np.ndarray
+    dof_names: tuple
+    dof_units: tuple
+    time_unit: str
+    speed_hz: float | None
+    floquet: FloquetResult
+
+    def plot(self, dof: int | None = None, ax=None):
+        """One DOF over time (:func:`~enginemount.report.plotting.plot_time_history`)."""
+        from enginemount.report.plotting import plot_time_history   # matplotlib on demand
+
+        return plot_time_history(self, dof=dof, ax=ax)
+
+
+def initial_state(model, q0=None, qdot0=None) -> np.ndarray:
+    """The state ``[q; q']`` at t = 0 (zeros where not given); :class:`ProblemError` at
+    ``analysis.initial.q`` / ``.qdot`` when a vector has the wrong length."""
+    n = len(model.dof_names)
+    x0 = np.zeros(2 * n)
+    for name, vec, off in (("q", q0, 0), ("qdot", qdot0, n)):
+        if vec is not None:
+            vec = np.asarray(vec, dtype=float).reshape(-1)
+            if vec.size != n:
+                raise ProblemError(f"analysis.initial.{name}",
+                                   f"must have {n} entries ({', '.join(model.dof_names)}), "
+                                   f"got {vec.size}")
+            x0[off:off + n] = vec
+    return x0
+
+
+def time_history(model, speed_hz: float | None, q0=None, qdot0=None,
+                 duration: float | None = None, periods: int | None = None,
+                 accuracy: float = 1e-8, steps: int | None = None) -> TimeHistoryResult:
+    """Homogeneous response from ``q(0) = q0``, ``q'(0) = qdot0``.
+
+    The RK4 step matrices of one period (step count from :func:`floquet` at
+    ``accuracy``) are applied period after period. ``duration`` is in the model's
+    time unit; default 20 periods.
+    """
+    overrides = {} if speed_hz is None else {"speed_hz": speed_hz}
+    system = model.system(model.values(overrides))
+    n = system.n
+    x0 = initial_state(model, q0, qdot0)
+    fl = floquet(system, accuracy=accuracy, steps=steps, method="rk4")
+    Phi, _ = period_step_matrices(system, fl.steps)
+    h = system.period / fl.steps
+    total = int(np.ceil(duration / h - 1e-9)) if duration is not None else \
+        fl.steps * (periods if periods is not None else 20)
+    X = np.empty((total + 1, 2 * n))
+    X[0] = x0
+    x = x0
+    for k in range(total):
+        x = Phi[k % fl.steps] @ x
+        X[k + 1] = x
+    t = h * np.arange(total + 1)
+    return TimeHistoryResult(t, X[:, :n].T.copy(), X[:, n:].T.copy(), tuple(model.dof_names),
+                             tuple(model.dof_units), model.time_unit, speed_hz, fl)
+
+
+@dataclass(frozen=True)
+class TimeHistoryAnalysis(AnalysisResult):
+    """Result of ``kind: time_history``."""
+
+    history: TimeHistoryResult
+
+    @property
+    def plotted(self) -> int:
+        """Index of the DOF drawn (the last one)."""
+        return self.history.q.shape[0] - 1
+
+    def summary(self) -> dict:
+        res, fl = self.history, self.history.floquet
+        return self.head | {
+            "speed_hz": res.speed_hz, "duration": float(res.t[-1]), "time_unit": res.time_unit,
+            "samples": int(res.t.size), "steps_per_period": fl.steps,
+            "instability_factor": fl.instability_factor, "stability": fl.stability,
+            "max_abs": {n: float(np.abs(res.q[i]).max()) for i, n in enumerate(res.dof_names)},
+            "plotted_dof": res.dof_names[self.plotted],
+        }
+
+    def tables(self) -> dict[str, Table]:
+        res = self.history
+        tu = res.time_unit
+        cols = [f"t_{tu}"]
+        cols += [f"{n}_{u}" for n, u in zip(res.dof_names, res.dof_units, strict=True)]
+        cols += [f"{n}dot_{u}_per_{tu}" for n, u in zip(res.dof_names, res.dof_units,
+                                                       strict=True)]
+        rows = np.column_stack([res.t, res.q.T, res.qdot.T]).tolist()
+        return {"time_history": Table(tuple(cols), rows)}
+
+    def figures(self) -> dict:
+        return {"time_history": self.history.plot()}
+
+    def lines(self) -> list[str]:
+        res, fl, k = self.history, self.history.floquet, self.plotted
+        return [f"time history over {res.t[-1]:.6g} {res.time_unit} ({res.t.size} samples), "
+                f"j = {fl.instability_factor:.5f} ({fl.stability}); max |{res.dof_names[k]}| = "
+                f"{np.abs(res.q[k]).max():.4g} {res.dof_units[k]}"]
+
+
+def _speed(problem: Problem):
+    return None if problem.sdof is not None else problem.analysis.speed_hz
+
+
+def check(problem: Problem, model) -> list[str]:
+    """The initial vectors' lengths; the mass matrix at the speed."""
+    spec = problem.analysis
+    initial_state(model, spec.initial.q, spec.initial.qdot)
+    check_mass_at(model, [_speed(problem)])
+    return []
+
+
+def run(problem: Problem, model, context: RunContext) -> TimeHistoryAnalysis:
+    """The time history from ``analysis.initial``."""
+    spec = problem.analysis
+    res = time_history(model, _speed(problem), spec.initial.q, spec.initial.qdot,
+                       spec.duration_s, spec.periods, spec.accuracy, spec.steps)
+    return TimeHistoryAnalysis(header(problem, model), res)

@@ -1,0 +1,201 @@
+"""The problem file's ``analysis`` part: one pydantic spec per analysis kind, chosen by
+``analysis.kind`` (:data:`ANALYSIS_KINDS`). The numerics that run a kind live in
+:mod:`enginemount.analyses`; a spec only says what the user may write.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+import numpy as np
+from pydantic import AfterValidator, Field
+
+from enginemount.monodromy.driver import parse_method
+from enginemount.problem.schema import Positive, Spec
+
+__all__ = ["Integrator", "RangeSpec", "SeriesSpec", "MultipliersSpec", "SweepSpec", "AxisSpec", "ChartSpec",
+           "InitialSpec", "TimeHistorySpec", "ResponseOptions", "ResponseSpec", "CompareSpec",
+           "DesignSpec", "FrequencyBoundsSpec", "OptimizeSpec", "ANALYSIS_KINDS"]
+
+
+def _integrator(v):
+    parse_method(v)
+    return v
+
+
+#: Floquet integrator name: ``rk4`` or ``gauss<order>``.
+Integrator = Annotated[str, AfterValidator(_integrator)]
+
+
+class RangeSpec(Spec):
+    start: Positive
+    stop: Positive
+    step: Positive
+
+    def count(self) -> int:
+        """Number of grid values (the grid itself is not made)."""
+        if self.stop < self.start:
+            raise ValueError("`stop` must be >= `start`")
+        return int(np.floor((self.stop - self.start) / self.step + 1e-9)) + 1
+
+    def values(self) -> np.ndarray:
+        return np.round(self.start + self.step * np.arange(self.count()), 12)
+
+    def bounds(self) -> list[float]:
+        """First and last grid value, without making the grid."""
+        n = self.count()
+        return [float(np.round(self.start, 12)), float(np.round(self.start + self.step * (n - 1),
+                                                                 12))]
+
+
+def _bounds(speeds) -> list[float]:
+    if isinstance(speeds, RangeSpec):
+        return speeds.bounds()
+    return [float(min(speeds)), float(max(speeds))]
+
+
+class SeriesSpec(Spec):
+    label: str
+    set: dict[str, float] = {}
+
+
+class MultipliersSpec(Spec):
+    kind: Literal["multipliers"]
+    formulations: list[str] | None = None
+    speed_hz: Positive | None = None
+    accuracy: Positive = 1e-8
+    steps: Annotated[int, Field(ge=1)] | None = None
+    integrator: Integrator = "gauss16"
+
+
+class SweepSpec(Spec):
+    kind: Literal["sweep"]
+    formulations: list[str] | None = None
+    speeds_hz: RangeSpec | list[Positive]
+    series: list[SeriesSpec] = []
+    accuracy: Positive = 1e-6
+    steps: Annotated[int, Field(ge=1)] | None = None
+    workers: Annotated[int, Field(ge=1)] | None = None
+    scheduler: str | None = None
+    integrator: Integrator = "gauss16"
+
+    def speeds(self) -> np.ndarray:
+        if isinstance(self.speeds_hz, RangeSpec):
+            return self.speeds_hz.values()
+        return np.array(self.speeds_hz, dtype=float)
+
+    def speed_bounds(self) -> list[float]:
+        """Lowest and highest speed, Hz, without making the grid."""
+        return _bounds(self.speeds_hz)
+
+
+class AxisSpec(Spec):
+    parameter: str
+    start: float
+    stop: float
+    num: Annotated[int, Field(ge=2, le=2000)]
+
+    def values(self) -> np.ndarray:
+        return np.linspace(self.start, self.stop, self.num)
+
+
+class ChartSpec(Spec):
+    kind: Literal["chart"]
+    x: AxisSpec
+    y: AxisSpec
+    speed_hz: Positive | None = None
+    accuracy: Positive = 1e-6
+    steps: Annotated[int, Field(ge=1)] | None = None
+    workers: Annotated[int, Field(ge=1)] | None = None
+    scheduler: str | None = None
+    integrator: Integrator = "gauss16"
+
+
+class InitialSpec(Spec):
+    q: list[float] | None = None
+    qdot: list[float] | None = None
+
+
+class TimeHistorySpec(Spec):
+    kind: Literal["time_history"]
+    speed_hz: Positive | None = None
+    initial: InitialSpec = InitialSpec()
+    duration_s: Positive | None = None
+    periods: Annotated[int, Field(ge=1, le=100000)] | None = None
+    accuracy: Positive = 1e-8
+    steps: Annotated[int, Field(ge=1)] | None = None
+
+
+class ResponseOptions(Spec):
+    speed_hz: Positive | None = None
+    method: Literal["collocation", "shooting"] = "collocation"
+    intervals: Annotated[int, Field(ge=2, le=4096)] = 64
+    degree: Annotated[int, Field(ge=1, le=9)] = 4
+    scheme: Literal["legendre", "radau"] = "legendre"
+    steps: Annotated[int, Field(ge=4)] | None = None
+    samples: Annotated[int, Field(ge=16, le=65536)] = 256
+    orders: Annotated[int, Field(ge=1, le=100)] = 12
+
+
+class ResponseSpec(ResponseOptions):
+    kind: Literal["response"]
+
+
+class CompareSpec(ResponseOptions):
+    kind: Literal["compare"]
+    speeds_hz: RangeSpec | list[Positive] | None = None
+
+    def speeds(self) -> np.ndarray:
+        if isinstance(self.speeds_hz, RangeSpec):
+            return self.speeds_hz.values()
+        if self.speeds_hz is not None:
+            return np.array(self.speeds_hz, dtype=float)
+        return np.array([self.speed_hz], dtype=float)
+
+    def speed_bounds(self) -> list[float]:
+        """Lowest and highest speed, Hz, without making the grid."""
+        return _bounds(self.speeds_hz if self.speeds_hz is not None else [self.speed_hz])
+
+
+class DesignSpec(Spec):
+    parameter: str
+    lower: float
+    upper: float
+    start: float
+
+
+class FrequencyBoundsSpec(Spec):
+    min: Positive | None = None
+    max: Positive | None = None
+
+
+class OptimizeSpec(Spec):
+    kind: Literal["optimize"]
+    design: Annotated[list[DesignSpec], Field(min_length=1)]
+    speeds_hz: RangeSpec | list[Positive]
+    weights: list[Positive] | None = None
+    objective: Literal["total_mean_square", "mount_rms_sum"] = "total_mean_square"
+    moment_length: Positive = 1.0
+    rho_max: Positive = 0.999
+    max_static_deflection: Positive | None = None
+    natural_frequencies_hz: FrequencyBoundsSpec | None = None
+    intervals: Annotated[int, Field(ge=2, le=512)] = 16
+    degree: Annotated[int, Field(ge=1, le=9)] = 4
+    steps: list[Annotated[int, Field(ge=4)]] | None = None
+    max_iter: Annotated[int, Field(ge=1, le=10000)] = 100
+
+    def speeds(self) -> np.ndarray:
+        if isinstance(self.speeds_hz, RangeSpec):
+            return self.speeds_hz.values()
+        return np.array(self.speeds_hz, dtype=float)
+
+    def speed_bounds(self) -> list[float]:
+        """Lowest and highest speed, Hz, without making the grid."""
+        return _bounds(self.speeds_hz)
+
+
+
+ANALYSIS_KINDS = {"multipliers": MultipliersSpec, "sweep": SweepSpec, "chart": ChartSpec,
+                  "time_history": TimeHistorySpec, "response": ResponseSpec,
+                  "compare": CompareSpec, "optimize": OptimizeSpec}
+

@@ -62,7 +62,7 @@ def _run(args) -> int:
             print(line)
         return EXIT_OK
 
-    from enginemount.analyses import analysis
+    from enginemount.analyses.runner import run_problem
     from enginemount.report.writing import check_target, write_outputs
 
     if args.workers is not None and args.workers < 1:
@@ -75,7 +75,7 @@ def _run(args) -> int:
     context = RunContext(workers=args.workers, scheduler=args.scheduler,
                          progress=False if args.no_progress else None, checkpoint=checkpoint)
     try:
-        result = analysis(problem.kind).run(problem, model, context)
+        result = run_problem(problem, context, model)
     except KeyboardInterrupt:
         if checkpoint.is_dir() and any(checkpoint.iterdir()):
             print(f"interrupted; nothing written. Finished blocks of points are kept in "
@@ -91,6 +91,8 @@ def _run(args) -> int:
     shutil.rmtree(checkpoint, ignore_errors=True)
     for line in result.lines():
         print(line)
+    for warning in result.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
     print(f"wrote {len(files)} files to {target}/")
     code = result.exit_code
     if code:

@@ -129,6 +129,11 @@ class AnalysisResult:
         return {}
 
     @property
+    def warnings(self) -> list[str]:
+        """Plausibility warnings of the run (see :mod:`enginemount.analyses.plausibility`)."""
+        return list(self.head.get("warnings", []))
+
+    @property
     def exit_code(self) -> int:
         """:data:`EXIT_OK`, or :data:`EXIT_NOT_CONVERGED` for results written but not
         to be trusted."""

@@ -1,27 +1,39 @@
-"""The one loop every run goes through: build the model once, check, run the kind."""
+"""The one loop every run goes through: build the model once, check, warn, run the kind."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from enginemount.analyses import analysis
 from enginemount.analyses.base import AnalysisResult, RunContext, model_for
+from enginemount.analyses.plausibility import warnings_for
 from enginemount.problem.build import Problem
 
 __all__ = ["check_problem", "run_problem"]
 
 
 def check_problem(problem: Problem, model=None) -> tuple[object, list[str]]:
-    """Build the model (unless given) and run the kind's checks without running the
-    analysis; raises on the first problem found. Returns the model and the lines that
-    ``enginemount check`` prints."""
+    """Build the model (unless given) and run the kind's checks and the plausibility
+    warnings without running the analysis; raises on the first mistake found. Returns
+    the model and the lines that ``enginemount check`` prints."""
     model = model_for(problem) if model is None else model
     extra = analysis(problem.kind).check(problem, model)
     lines = [f"ok: {problem.name} ({problem.kind}, formulation {problem.formulation}, "
              f"{len(model.parameters)} parameters, {len(model.dof_names)} DOF)"]
+    lines += [f"warning: {w}" for w in warnings_for(problem, model)]
     return model, lines + list(extra)
 
 
 def run_problem(problem: Problem, context: RunContext | None = None,
                 model=None) -> AnalysisResult:
-    """Check and run the analysis a problem asks for; the model is built once."""
-    model, _ = check_problem(problem, model)
-    return analysis(problem.kind).run(problem, model, context or RunContext())
+    """Run the analysis a problem asks for; the model is built once.
+
+    With ``model`` given, the problem is taken as checked (:func:`check_problem`);
+    otherwise it is checked first. The plausibility warnings are in the result's
+    summary (``warnings``).
+    """
+    if model is None:
+        model, _ = check_problem(problem)
+    found = warnings_for(problem, model)
+    result = analysis(problem.kind).run(problem, model, context or RunContext())
+    return replace(result, head=result.head | {"warnings": found})

@@ -3,19 +3,20 @@ RK4 step map of one period applied period after period."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from enginemount.analyses.base import AnalysisResult, RunContext, check_mass_at, header
 from enginemount.errors import ProblemError
-from enginemount.monodromy.driver import FloquetResult, floquet
+from enginemount.monodromy.driver import FloquetResult, floquet, initial_steps
 from enginemount.monodromy.integrators.rk4 import period_step_matrices
 from enginemount.problem.build import Problem
 from enginemount.report.tables import Table
 
 __all__ = ["TimeHistoryResult", "TimeHistoryAnalysis", "time_history", "initial_state",
-           "check", "run"]
+           "estimated_samples", "check", "run"]
 
 
 @dataclass(frozen=True)
@@ -140,11 +141,30 @@ def _speed(problem: Problem):
     return None if problem.sdof is not None else problem.analysis.speed_hz
 
 
+def estimated_samples(model, spec, speed_hz) -> int:
+    """Samples a time history will have, from the first guess of the RK4 steps per
+    period (the step ladder may add more); nothing is integrated."""
+    system = model.system(model.values({} if speed_hz is None else {"speed_hz": speed_hz}))
+    steps = spec.steps or initial_steps(system, spec.accuracy, method="rk4")
+    if spec.duration_s is not None:
+        return int(math.ceil(spec.duration_s / (system.period / steps))) + 1
+    return steps * (spec.periods if spec.periods is not None else 20) + 1
+
+
 def check(problem: Problem, model) -> list[str]:
-    """The initial vectors' lengths; the mass matrix at the speed."""
+    """The initial vectors' lengths; the mass matrix at the speed; the number of
+    samples against ``limits.max_time_history_samples``."""
     spec = problem.analysis
     initial_state(model, spec.initial.q, spec.initial.qdot)
     check_mass_at(model, [_speed(problem)])
+    n = estimated_samples(model, spec, _speed(problem))
+    cap = problem.limits.max_time_history_samples
+    if n > cap:
+        key = "analysis.duration_s" if spec.duration_s is not None else "analysis.periods"
+        mb = n * 2 * len(model.dof_names) * 8 / 1e6
+        raise ProblemError(key, f"asks for about {n:.4g} time steps (about {mb:.3g} MB), over "
+                                f"the limit of {cap:.4g} (limits.max_time_history_samples); "
+                                f"shorten it, or raise the limit")
     return []
 
 

@@ -48,10 +48,18 @@ class RangeSpec(Spec):
                                                                  12))]
 
 
+#: A list of speeds, Hz: at least one.
+Speeds = Annotated[list[Positive], Field(min_length=1)]
+
+
 def _bounds(speeds) -> list[float]:
     if isinstance(speeds, RangeSpec):
         return speeds.bounds()
     return [float(min(speeds)), float(max(speeds))]
+
+
+def _count(speeds) -> int:
+    return speeds.count() if isinstance(speeds, RangeSpec) else len(speeds)
 
 
 class SeriesSpec(Spec):
@@ -71,7 +79,7 @@ class MultipliersSpec(Spec):
 class SweepSpec(Spec):
     kind: Literal["sweep"]
     formulations: list[str] | None = None
-    speeds_hz: RangeSpec | list[Positive]
+    speeds_hz: RangeSpec | Speeds
     series: list[SeriesSpec] = []
     accuracy: Positive = 1e-6
     steps: Annotated[int, Field(ge=1)] | None = None
@@ -87,6 +95,10 @@ class SweepSpec(Spec):
     def speed_bounds(self) -> list[float]:
         """Lowest and highest speed, Hz, without making the grid."""
         return _bounds(self.speeds_hz)
+
+    def speed_count(self) -> int:
+        """Number of speeds, without making the grid."""
+        return _count(self.speeds_hz)
 
 
 class AxisSpec(Spec):
@@ -143,7 +155,7 @@ class ResponseSpec(ResponseOptions):
 
 class CompareSpec(ResponseOptions):
     kind: Literal["compare"]
-    speeds_hz: RangeSpec | list[Positive] | None = None
+    speeds_hz: RangeSpec | Speeds | None = None
 
     def speeds(self) -> np.ndarray:
         if isinstance(self.speeds_hz, RangeSpec):
@@ -155,6 +167,10 @@ class CompareSpec(ResponseOptions):
     def speed_bounds(self) -> list[float]:
         """Lowest and highest speed, Hz, without making the grid."""
         return _bounds(self.speeds_hz if self.speeds_hz is not None else [self.speed_hz])
+
+    def speed_count(self) -> int:
+        """Number of speeds, without making the grid."""
+        return _count(self.speeds_hz) if self.speeds_hz is not None else 1
 
 
 class DesignSpec(Spec):
@@ -172,7 +188,7 @@ class FrequencyBoundsSpec(Spec):
 class OptimizeSpec(Spec):
     kind: Literal["optimize"]
     design: Annotated[list[DesignSpec], Field(min_length=1)]
-    speeds_hz: RangeSpec | list[Positive]
+    speeds_hz: RangeSpec | Speeds
     weights: list[Positive] | None = None
     objective: Literal["total_mean_square", "mount_rms_sum"] = "total_mean_square"
     moment_length: Positive = 1.0
@@ -192,6 +208,10 @@ class OptimizeSpec(Spec):
     def speed_bounds(self) -> list[float]:
         """Lowest and highest speed, Hz, without making the grid."""
         return _bounds(self.speeds_hz)
+
+    def speed_count(self) -> int:
+        """Number of speeds, without making the grid."""
+        return _count(self.speeds_hz)
 
 
 

@@ -38,6 +38,7 @@ from enginemount.plant.engine import (
     Vector3,
 )
 from enginemount.problem.analysis import ANALYSIS_KINDS
+from enginemount.problem.limits import LimitsSpec, check_points
 from enginemount.problem.messages import validate as _validate
 from enginemount.problem.schema import (
     EngineSpec,
@@ -51,7 +52,7 @@ __all__ = ["Problem", "parse_problem", "TOP_KEYS"]
 
 FORMULATION_NAMES = tuple(FORMULATIONS)
 
-TOP_KEYS = ("name", "description", "formulation", "engine", "mounts", "sdof", "gravity",
+TOP_KEYS = ("name", "description", "formulation", "engine", "mounts", "sdof", "gravity", "limits",
             "geometric_stiffness", "loads", "analysis")
 
 
@@ -76,6 +77,9 @@ class Problem:
     description : str
     source : dict
         The raw mapping read, for echoing in results.
+    geometric_stiffness : bool
+    limits : LimitsSpec
+        Work and memory budgets (``limits:``).
     """
 
     name: str
@@ -87,6 +91,7 @@ class Problem:
     description: str
     source: dict
     geometric_stiffness: bool = False
+    limits: LimitsSpec = LimitsSpec()
 
     @property
     def kind(self) -> str:
@@ -203,11 +208,13 @@ def parse_problem(data) -> Problem:
         raise ProblemError("analysis.kind", f"unknown analysis kind {analysis['kind']!r}; "
                                             f"expected one of {', '.join(ANALYSIS_KINDS)}")
     spec = _validate(ANALYSIS_KINDS[kind], analysis, "analysis")
-    if kind == "sweep":
+    if kind in ("sweep", "optimize") or (kind == "compare" and spec.speeds_hz is not None):
         try:
-            spec.speeds()
+            spec.speed_count()
         except ValueError as exc:
             raise ProblemError("analysis.speeds_hz", str(exc).replace("`", "")) from None
+    limits = _validate(LimitsSpec, data.get("limits", {}), "limits")
+    check_points(spec, len(getattr(spec, "formulations", None) or [formulation]), limits)
 
     gravity = data.get("gravity", 9.81)
     if isinstance(gravity, bool) or not isinstance(gravity, (int, float)) \
@@ -228,7 +235,8 @@ def parse_problem(data) -> Problem:
         if kind in ("sweep", "response", "compare", "optimize"):
             raise ProblemError("analysis.kind", f"analysis {kind!r} needs an engine (the sdof "
                                                 f"system has no speed and no forcing)")
-        return Problem(name, formulation, spec, None, sdof, frozenset(), description, data)
+        return Problem(name, formulation, spec, None, sdof, frozenset(), description, data,
+                       limits=limits)
 
     engine = _validate(EngineSpec, _require(data, "engine"), "engine")
     raw_mounts = _require(data, "mounts")
@@ -242,16 +250,13 @@ def parse_problem(data) -> Problem:
     if kind in ("multipliers", "time_history", "response") and speed is None:
         raise ProblemError("analysis.speed_hz", "missing required key")
     if kind == "optimize":
-        try:
-            sp = spec.speeds()
-        except ValueError as exc:
-            raise ProblemError("analysis.speeds_hz", str(exc).replace("`", "")) from None
-        if spec.weights is not None and len(spec.weights) != sp.size:
+        count = spec.speed_count()
+        if spec.weights is not None and len(spec.weights) != count:
             raise ProblemError("analysis.weights", f"must have one weight per speed "
-                                                   f"({sp.size}), got {len(spec.weights)}")
-        if spec.steps is not None and len(spec.steps) != sp.size:
+                                                   f"({count}), got {len(spec.weights)}")
+        if spec.steps is not None and len(spec.steps) != count:
             raise ProblemError("analysis.steps", f"must have one step count per speed "
-                                                 f"({sp.size}), got {len(spec.steps)}")
+                                                 f"({count}), got {len(spec.steps)}")
         for i, d in enumerate(spec.design):
             if not d.lower < d.upper:
                 raise ProblemError(f"analysis.design[{i}].upper",
@@ -262,14 +267,11 @@ def parse_problem(data) -> Problem:
             if d.parameter == "speed_hz":
                 raise ProblemError(f"analysis.design[{i}].parameter",
                                    "speed_hz is the operating grid, not a design variable")
-        speed = float(sp.min())
+        speed = spec.speed_bounds()[0]
     if kind == "compare":
         if speed is None and spec.speeds_hz is None:
             raise ProblemError("analysis.speeds_hz", "missing required key (or give speed_hz)")
-        try:
-            speed = float(spec.speeds().min())
-        except ValueError as exc:
-            raise ProblemError("analysis.speeds_hz", str(exc).replace("`", "")) from None
+        speed = spec.speed_bounds()[0]
     raw_loads = data.get("loads", [])
     if not isinstance(raw_loads, list):
         raise ProblemError("loads", f"must be a list, got {type(raw_loads).__name__}")
@@ -307,5 +309,6 @@ def parse_problem(data) -> Problem:
     allow = frozenset(f"engine.{b}" for b in ("frame", "crankshaft")
                       if getattr(engine, b).allow_nonphysical_inertia)
     check_plant(plant, allow)
-    return Problem(name, formulation, spec, plant, None, allow, description, data, geometric)
+    return Problem(name, formulation, spec, plant, None, allow, description, data, geometric,
+                   limits)
 

@@ -22,7 +22,7 @@ _Loader.add_implicit_resolver(
     re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?(?:[eE][-+]?[0-9]+)?
                 |[-+]?\.[0-9_]+(?:[eE][-+]?[0-9]+)?
                 |[-+]?\.(?:inf|Inf|INF)
-                |\.(?:nan|NaN|NAN))$""", re.X),
+                |[-+]?\.(?:nan|NaN|NAN))$""", re.X),
     list("-+0123456789."))
 
 
@@ -43,6 +43,11 @@ def _int_or_float(loader, node):
     value = loader.construct_scalar(node)
     if re.fullmatch(r"[-+]?[0-9_]+", value):
         return int(value.replace("_", ""))
+    low = value.lower()
+    if low in (".nan", "+.nan", "-.nan"):
+        return float("nan")        # then refused by the schema, naming the key
+    if low.lstrip("+-") == ".inf":
+        return float("-inf") if low.startswith("-") else float("inf")
     return float(value.replace("_", ""))
 
 
@@ -56,8 +61,12 @@ def load_problem(path: str | Path) -> Problem:
         text = path.read_text()
     except OSError as exc:
         raise ProblemError("", f"cannot read {path}: {exc.strerror}") from None
+    except UnicodeDecodeError:
+        raise ProblemError("", f"{path} is not a text file (not UTF-8)") from None
     try:
         data = yaml.load(text, Loader=_Loader)
+    except RecursionError:
+        raise ProblemError("", f"{path} is nested too deeply") from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}" if mark else ""

@@ -50,6 +50,12 @@ def _message(err, model) -> str:
         return f"must be a string, got {type(value).__name__} {value!r}"
     if kind == "bool_type":
         return f"must be true or false, got {value!r}"
+    if kind in ("too_short", "too_long"):
+        n = ctx.get("min_length" if kind == "too_short" else "max_length")
+        if kind == "too_short" and n == 1:
+            return "must not be empty"
+        word = "at least" if kind == "too_short" else "at most"
+        return f"must have {word} {n} entries, got {ctx.get('actual_length')}"
     if kind == "value_error":
         return str(ctx.get("error", err["msg"]))
     return err["msg"]
@@ -70,7 +76,7 @@ def validate(model, data, prefix: str):
     except ValidationError as exc:
         errors = exc.errors()
         # Prefer the most specific error in a union (the deepest location).
-        err = max(errors, key=lambda e: len(e["loc"]))
+        err = max(errors, key=lambda e: (len(e["loc"]), not e["type"].endswith("_type")))
         if any(e["type"] == "extra_forbidden" for e in errors):
             err = next(e for e in errors if e["type"] == "extra_forbidden")
         path = _loc(prefix, err["loc"])

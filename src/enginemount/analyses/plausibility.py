@@ -1,0 +1,114 @@
+"""Plausibility warnings: inputs that run but are probably a slip (units, a speed in rpm,
+a free-floating engine). The run goes on; each warning is printed and listed under
+``warnings`` in ``summary.json``.
+
+The rigid-body frequencies used here are those of the undamped engine on its mounts
+with the mass matrix averaged over one revolution and no gyroscopic terms: the
+linearisation about q = 0 in the documented Cardan chart.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from enginemount.problem.build import Problem
+
+__all__ = ["rigid_body_frequencies", "mean_matrices", "warnings_for", "MAX_SPEED_HZ",
+           "SAG_RANGE_M", "MIN_MODE_HZ"]
+
+#: Speeds above this (Hz) are probably rpm typed as Hz.
+MAX_SPEED_HZ = 400.0
+#: Static deflection under gravity outside this range (m) is probably a units slip.
+SAG_RANGE_M = (1e-4, 0.05)
+#: A rigid-body mode below this (Hz) means the engine is all but free.
+MIN_MODE_HZ = 0.1
+
+
+def mean_matrices(model, values, samples: int = 64) -> tuple[np.ndarray, np.ndarray]:
+    """``M`` and ``K`` averaged over one period at the parameter ``values``."""
+    system = model.system(values)
+    c = system.evaluate(np.arange(samples) * (system.period / samples))
+    return c.M.mean(axis=0), c.K.mean(axis=0)
+
+
+def rigid_body_frequencies(M: np.ndarray, K: np.ndarray) -> np.ndarray:
+    """Undamped natural frequencies (Hz, ascending) of ``K phi = w^2 M phi``; a negative
+    eigenvalue (an unstable static equilibrium) gives a negative frequency."""
+    L = np.linalg.cholesky(0.5 * (M + M.T))
+    Li = np.linalg.inv(L)
+    lam = np.linalg.eigvalsh(Li @ (0.5 * (K + K.T)) @ Li.T)
+    return np.sign(lam) * np.sqrt(np.abs(lam)) / (2 * np.pi)
+
+
+def _speeds(problem: Problem) -> list[float]:
+    spec = problem.analysis
+    if hasattr(spec, "speed_bounds"):
+        return spec.speed_bounds()
+    if problem.kind == "chart":
+        for ax in (spec.x, spec.y):
+            if ax.parameter == "speed_hz":
+                return [min(ax.start, ax.stop), max(ax.start, ax.stop)]
+    speed = getattr(spec, "speed_hz", None)
+    return [] if speed is None else [speed]
+
+
+def _layout(positions: np.ndarray) -> str | None:
+    extent = np.ptp(positions, axis=0).max() if len(positions) else 0.0
+    if len(positions) < 2 or extent == 0:
+        return "all mounts are at one point"
+    s = np.linalg.svd(positions - positions.mean(axis=0), compute_uv=False)
+    if s[1] <= 1e-9 * s[0]:
+        return "all mounts lie on one line"
+    return None
+
+
+def warnings_for(problem: Problem, model) -> list[str]:
+    """The plausibility warnings of a problem (empty for the SDOF equation)."""
+    if problem.sdof is not None:
+        return []
+    out = []
+    speeds = _speeds(problem)
+    if speeds and max(speeds) > MAX_SPEED_HZ:
+        out.append(f"speed {max(speeds):g} Hz is above {MAX_SPEED_HZ:g} Hz "
+                   f"({60 * max(speeds):g} rpm): was it meant in rpm? "
+                   f"({max(speeds):g} rpm = {max(speeds) / 60:g} Hz)")
+    values = model.values()
+    mounts = model.parameters.describe(values).mount_list()
+    positions = np.array([[float(x) for x in m.position.as_list()] for m in mounts])
+    layout = _layout(positions)
+    if layout:
+        out.append(f"{layout}: the engine is not held against some rotations")
+    K_m = np.array(model.functions["K_mounts"](values), dtype=float)
+    scale = np.abs(K_m).max()
+    if scale == 0 or np.linalg.matrix_rank(K_m, tol=1e-12 * scale) < K_m.shape[0]:
+        out.append("the mount stiffness matrix is singular: the engine floats free in some "
+                   "direction (zero stiffness?)")
+        return out
+    M, K = mean_matrices(model, values)
+    f = rigid_body_frequencies(M, K)
+    if f.min() < MIN_MODE_HZ:
+        out.append(f"the lowest rigid-body mode is at {f.min():.3g} Hz (< {MIN_MODE_HZ} Hz): "
+                   f"the engine is all but free on its mounts")
+    F_s = np.array(model.functions["F_static"](values), dtype=float).ravel()
+    if np.abs(F_s).max() > 0:
+        q_s = np.linalg.solve(K_m, F_s)
+        sag = np.array([np.linalg.norm(_map(p) @ q_s) for p in positions])
+        lo, hi = SAG_RANGE_M
+        if sag.max() > hi:
+            out.append(f"static deflection under gravity is {1e3 * sag.max():.3g} mm at a "
+                       f"mount (> {1e3 * hi:g} mm): stiffness in N/mm instead of N/m?")
+        elif sag.max() < lo:
+            out.append(f"static deflection under gravity is {1e3 * sag.max():.3g} mm at most "
+                       f"(< {1e3 * lo:g} mm): stiffness far too high (units?)")
+    if problem.kind in ("response", "compare", "optimize") and speeds:
+        if f.max() > min(speeds):
+            out.append(f"the highest rigid-body mode ({f.max():.3g} Hz) is above the lowest "
+                       f"operating speed ({min(speeds):g} Hz): no isolation there")
+    return out
+
+
+def _map(position: np.ndarray) -> np.ndarray:
+    """Displacement of a frame point from q (small rotations): ``[I, -skew(r)]``."""
+    x, y, z = position
+    skew = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    return np.hstack([np.eye(3), -skew])

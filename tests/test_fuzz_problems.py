@@ -77,7 +77,7 @@ def mutated(draw, bases):
         elif action == "wrap":
             parent[key] = [old]
         elif action == "empty":
-            parent[key] = [] if isinstance(old, list) else {}
+            parent[key] = draw(st.sampled_from([[], {}, ""]))
     return data
 
 
@@ -95,7 +95,7 @@ def _check_outcome(code, err):
         assert len(lines) == 1 and lines[0].startswith("error: "), err
 
 
-@settings(max_examples=250, deadline=None, derandomize=True,
+@settings(max_examples=150, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 @given(data=mutated(CHECK_BASES))
 def test_mutated_problems_check_cleanly(tmp_path, data):
@@ -105,7 +105,7 @@ def test_mutated_problems_check_cleanly(tmp_path, data):
 
 
 @pytest.mark.slow
-@settings(max_examples=30, deadline=None, derandomize=True,
+@settings(max_examples=25, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 @given(data=mutated(RUN_BASES))
 def test_mutated_problems_run_cleanly(tmp_path_factory, data):

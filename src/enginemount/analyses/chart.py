@@ -45,7 +45,7 @@ class ChartResult:
 
     def plot(self, ax=None):
         """Stable and unstable regions (:func:`~enginemount.report.plotting.plot_chart`)."""
-        from enginemount.report.plotting import plot_chart   # matplotlib on demand
+        from enginemount.report.plotting import plot_chart  # matplotlib on demand
 
         return plot_chart(self, ax=ax)
 

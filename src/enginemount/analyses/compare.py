@@ -8,8 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from enginemount.analyses.base import AnalysisResult, RunContext, check_mass_at, header
-from enginemount.analyses.forced import axes_names, force_table, response_fields
-from enginemount.analyses.forced import response_options
+from enginemount.analyses.forced import axes_names, force_table, response_fields, response_options
 from enginemount.problem.build import Problem
 from enginemount.report.tables import Table
 from enginemount.response.forced import CompareResult, compare
@@ -73,7 +72,7 @@ class CompareAnalysis(AnalysisResult):
                 "forces": force_table(res.varying[self.worst])}
 
     def figures(self) -> dict:
-        from enginemount.report.plotting import (   # matplotlib on demand
+        from enginemount.report.plotting import (  # matplotlib on demand
             plot_compare_speed,
             plot_forces,
             plot_orders,

@@ -36,8 +36,9 @@ class MultipliersResult:
     floquet: FloquetResult
 
     def plot(self, ax=None):
-        """Multipliers on the unit circle (:func:`~enginemount.report.plotting.plot_multipliers`)."""
-        from enginemount.report.plotting import plot_multipliers   # matplotlib on demand
+        """Multipliers on the unit circle
+        (:func:`~enginemount.report.plotting.plot_multipliers`)."""
+        from enginemount.report.plotting import plot_multipliers  # matplotlib on demand
 
         return plot_multipliers(self.floquet, ax=ax)
 

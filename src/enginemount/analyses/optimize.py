@@ -110,7 +110,7 @@ class OptimizeAnalysis(AnalysisResult):
                                                ver["error_estimate"], strict=True)))}
 
     def figures(self) -> dict:
-        from enginemount.report.plotting import (   # matplotlib on demand
+        from enginemount.report.plotting import (  # matplotlib on demand
             plot_convergence,
             plot_design_forces,
             plot_design_stability,

@@ -43,7 +43,7 @@ class ResponseAnalysis(AnalysisResult):
                 "orders": orders_table(r)}
 
     def figures(self) -> dict:
-        from enginemount.report.plotting import plot_forces, plot_orders   # matplotlib
+        from enginemount.report.plotting import plot_forces, plot_orders  # matplotlib
 
         return {"forces": plot_forces({"time-varying": self.response}),
                 "orders": plot_orders({"time-varying": self.response})}

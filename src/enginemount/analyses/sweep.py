@@ -9,8 +9,14 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from enginemount.analyses.base import AnalysisResult, RunContext, check_mass_at, header, model_for
-from enginemount.analyses.base import formulations_of
+from enginemount.analyses.base import (
+    AnalysisResult,
+    RunContext,
+    check_mass_at,
+    formulations_of,
+    header,
+    model_for,
+)
 from enginemount.analyses.points import check_overrides, evaluate_points, stack_results
 from enginemount.errors import ProblemError
 from enginemount.monodromy.driver import DEFAULT_METHOD, floquet
@@ -60,7 +66,7 @@ class SweepResult:
 
     def plot(self, ax=None):
         """j over speed (:func:`~enginemount.report.plotting.plot_sweep`)."""
-        from enginemount.report.plotting import plot_sweep   # matplotlib on demand
+        from enginemount.report.plotting import plot_sweep  # matplotlib on demand
 
         return plot_sweep(self, ax=ax)
 

@@ -46,7 +46,7 @@ class TimeHistoryResult:
 
     def plot(self, dof: int | None = None, ax=None):
         """One DOF over time (:func:`~enginemount.report.plotting.plot_time_history`)."""
-        from enginemount.report.plotting import plot_time_history   # matplotlib on demand
+        from enginemount.report.plotting import plot_time_history  # matplotlib on demand
 
         return plot_time_history(self, dof=dof, ax=ax)
 

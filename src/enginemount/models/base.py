@@ -8,11 +8,11 @@ from typing import Protocol
 import casadi as ca
 import numpy as np
 
-from enginemount.plant.engine import DOF_NAMES, DOF_UNITS, Plant
 from enginemount.errors import ProblemError
+from enginemount.periodic.system import PeriodicSystem
+from enginemount.plant.engine import DOF_NAMES, DOF_UNITS, Plant
 from enginemount.plant.mounts import assemble
 from enginemount.plant.parameters import ParameterVector
-from enginemount.periodic.system import PeriodicSystem
 
 __all__ = ["Formulation", "EngineModel", "build_model"]
 

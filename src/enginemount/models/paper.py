@@ -1,9 +1,10 @@
 """The seed paper's closed forms, eqs 12-24 (``formulation: paper``).
 
-Written entry by entry from the transcription in ``docs/paper-equations.md`` of the
-shared material, with its symbols. Kept for reproduction: the crank's angular
-velocity ignores the tilt of the spin axis and ``G(t)`` keeps half of the Lagrange
-terms, so the equations are not a consistent linearisation (see issue 3).
+Written entry by entry from a clean transcription of the paper's equations (kept with
+the project's shared material, outside this repository), with its symbols. Kept for
+reproduction: the crank's angular velocity ignores the tilt of the spin axis and
+``G(t)`` keeps half of the Lagrange terms, so the equations are not a consistent
+linearisation (``docs/formulations.md`` gives the numbers).
 
 Choices where the transcription is silent:
 

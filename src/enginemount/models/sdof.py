@@ -20,8 +20,8 @@ import casadi as ca
 import numpy as np
 
 from enginemount.errors import ProblemError
-from enginemount.plant.parameters import ParameterVector, quantity
 from enginemount.periodic.system import PeriodicSystem
+from enginemount.plant.parameters import ParameterVector, quantity
 
 __all__ = ["sdof_coefficients", "sdof_system", "SDOF_PARAMETERS", "SdofModel", "SdofParameters"]
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from enginemount.plant.engine import Inertia, Plant, SymmetricMounts
 from enginemount.errors import ProblemError
+from enginemount.plant.engine import Inertia, Plant, SymmetricMounts
 from enginemount.plant.parameters import flatten
 
 __all__ = ["check_inertia", "check_plant"]

@@ -19,7 +19,6 @@ from enginemount.plant.parameters import quantity
 
 __all__ = ["Vector3", "Inertia", "Frame", "Crankshaft", "Cylinder", "Rotor", "Engine", "Mount",
            "ForceLoad", "MomentLoad",
-           "ForceLoad", "MomentLoad",
            "SymmetricMounts", "Plant", "DOF_NAMES", "DOF_UNITS", "table1_plant"]
 
 DOF_NAMES = ("u1", "u2", "u3", "phi1", "phi2", "phi3")

@@ -13,9 +13,9 @@ from pydantic import AfterValidator, Field
 from enginemount.monodromy.driver import parse_method
 from enginemount.problem.schema import Positive, Spec
 
-__all__ = ["Integrator", "RangeSpec", "SeriesSpec", "MultipliersSpec", "SweepSpec", "AxisSpec", "ChartSpec",
-           "InitialSpec", "TimeHistorySpec", "ResponseOptions", "ResponseSpec", "CompareSpec",
-           "DesignSpec", "FrequencyBoundsSpec", "OptimizeSpec", "ANALYSIS_KINDS"]
+__all__ = ["Integrator", "RangeSpec", "SeriesSpec", "MultipliersSpec", "SweepSpec", "AxisSpec",
+           "ChartSpec", "InitialSpec", "TimeHistorySpec", "ResponseOptions", "ResponseSpec",
+           "CompareSpec", "DesignSpec", "FrequencyBoundsSpec", "OptimizeSpec", "ANALYSIS_KINDS"]
 
 
 def _integrator(v):

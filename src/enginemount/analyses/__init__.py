@@ -22,6 +22,8 @@ ANALYSES = {
     "response": "enginemount.analyses.response",
     "compare": "enginemount.analyses.compare",
     "optimize": "enginemount.analyses.optimize",
+    "modes": "enginemount.analyses.modes",
+    "static": "enginemount.analyses.static",
 }
 
 

@@ -11,11 +11,12 @@ import numpy as np
 from pydantic import AfterValidator, Field
 
 from enginemount.monodromy.driver import parse_method
-from enginemount.problem.schema import Positive, Spec
+from enginemount.problem.schema import Positive, Spec, three
 
 __all__ = ["Integrator", "RangeSpec", "SeriesSpec", "MultipliersSpec", "SweepSpec", "AxisSpec",
            "ChartSpec", "InitialSpec", "TimeHistorySpec", "ResponseOptions", "ResponseSpec",
-           "CompareSpec", "DesignSpec", "FrequencyBoundsSpec", "OptimizeSpec", "ANALYSIS_KINDS"]
+           "CompareSpec", "DesignSpec", "FrequencyBoundsSpec", "OptimizeSpec", "ModesSpec",
+           "LoadCaseSpec", "StaticSpec", "ANALYSIS_KINDS"]
 
 
 def _integrator(v):
@@ -215,7 +216,26 @@ class OptimizeSpec(Spec):
 
 
 
+class ModesSpec(Spec):
+    kind: Literal["modes"]
+    speed_hz: Positive | None = None
+    gyroscopic: bool = False
+
+
+class LoadCaseSpec(Spec):
+    name: str
+    gravity: bool = True
+    drive_torque_Nm: float = 0.0
+    acceleration_g: Annotated[list[float], AfterValidator(three)] = [0.0, 0.0, 0.0]
+
+
+class StaticSpec(Spec):
+    kind: Literal["static"]
+    load_cases: Annotated[list[LoadCaseSpec], Field(min_length=1)]
+
+
 ANALYSIS_KINDS = {"multipliers": MultipliersSpec, "sweep": SweepSpec, "chart": ChartSpec,
                   "time_history": TimeHistorySpec, "response": ResponseSpec,
-                  "compare": CompareSpec, "optimize": OptimizeSpec}
+                  "compare": CompareSpec, "optimize": OptimizeSpec, "modes": ModesSpec,
+                  "static": StaticSpec}
 

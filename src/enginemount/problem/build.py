@@ -232,7 +232,7 @@ def parse_problem(data) -> Problem:
             if key in data:
                 raise ProblemError(key, "give either `sdof` or `engine` with `mounts`, not both")
         sdof = _validate(SdofSpec, data["sdof"] if data["sdof"] is not None else {}, "sdof")
-        if kind in ("sweep", "response", "compare", "optimize"):
+        if kind in ("sweep", "response", "compare", "optimize", "modes", "static"):
             raise ProblemError("analysis.kind", f"analysis {kind!r} needs an engine (the sdof "
                                                 f"system has no speed and no forcing)")
         return Problem(name, formulation, spec, None, sdof, frozenset(), description, data,
@@ -249,6 +249,15 @@ def parse_problem(data) -> Problem:
     speed = getattr(spec, "speed_hz", None)
     if kind in ("multipliers", "time_history", "response") and speed is None:
         raise ProblemError("analysis.speed_hz", "missing required key")
+    if kind == "modes" and spec.gyroscopic and speed is None:
+        raise ProblemError("analysis.speed_hz", "missing required key (gyroscopic modes are "
+                                                "at a speed)")
+    if kind == "static":
+        names = [c.name for c in spec.load_cases]
+        for i, name in enumerate(names):
+            if name in names[:i]:
+                raise ProblemError(f"analysis.load_cases[{i}].name",
+                                   f"{name!r} is given twice")
     if kind == "optimize":
         count = spec.speed_count()
         if spec.weights is not None and len(spec.weights) != count:

@@ -11,7 +11,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, field_validator
 
-__all__ = ["Spec", "Positive", "Vec3", "Tensor", "FrameSpec", "CrankshaftSpec", "CylinderSpec",
+__all__ = ["Spec", "Positive", "Vec3", "three", "Tensor", "FrameSpec", "CrankshaftSpec", "CylinderSpec",
            "RotorSpec", "EngineSpec", "AxesSpec", "SymmetricSpec", "SymmetricMountsSpec",
            "MountSpec", "SdofSpec", "LoadSpec"]
 
@@ -38,14 +38,15 @@ def _matrix3(v):
 Tensor = Annotated[list[list[float]], Field()]
 
 
-def _three(v):
+def three(v):
+    """A list of exactly three entries."""
     if len(v) != 3:
         raise ValueError(f"must have 3 entries [x, y, z], got {len(v)}")
     return v
 
 
 #: A vector of three components (position, direction, offset).
-Vec3 = Annotated[list[float], AfterValidator(_three)]
+Vec3 = Annotated[list[float], AfterValidator(three)]
 
 
 

@@ -12,7 +12,8 @@ from matplotlib.colors import ListedColormap  # noqa: E402
 
 __all__ = ["plot_multipliers", "plot_multipliers_compare", "plot_sweep", "plot_chart",
            "plot_time_history", "plot_forces", "plot_orders", "plot_compare_speed",
-           "plot_convergence", "plot_design_stability", "plot_design_forces"]
+           "plot_convergence", "plot_design_stability", "plot_design_forces", "plot_mode_energy",
+           "plot_static"]
 
 
 def _axes(ax, figsize=(6, 4.5)):
@@ -208,4 +209,42 @@ def plot_design_forces(speeds, rms_before, rms_after, title: str | None = None):
     ax.set_ylabel("total force RMS (N)")
     ax.set_title(title or "Transmitted force before and after")
     ax.legend(fontsize=7, ncol=2)
+    return fig
+
+
+def plot_mode_energy(modes, title: str | None = None):
+    """Kinetic-energy fraction of each DOF in each rigid-body mode, stacked bars."""
+    fig, ax = _axes(None, (7, 4.5))
+    energy = np.clip(modes.energy, 0.0, None)
+    x = np.arange(len(modes.frequency_hz))
+    bottom = np.zeros(len(x))
+    for k, name in enumerate(modes.dof_names):
+        ax.bar(x, energy[:, k], bottom=bottom, label=name, color=f"C{k}")
+        bottom += energy[:, k]
+    ax.set_xticks(x, [f"{i + 1}\n{f:.3g} Hz" for i, f in enumerate(modes.frequency_hz)])
+    ax.set_xlabel("mode and frequency")
+    ax.set_ylabel("kinetic-energy fraction (dimensionless)")
+    ax.set_ylim(0, 1.05)
+    ax.legend(ncol=6, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.22))
+    ax.set_title(title or "Rigid-body modes: kinetic energy by DOF")
+    return fig
+
+
+def plot_static(equilibria, title: str | None = None):
+    """Deflection of each mount along x, y, z for each load case, mm."""
+    n_cases = len(equilibria)
+    fig, axes = plt.subplots(1, 3, figsize=(10, 3.8), layout="constrained", sharey=True)
+    n_mounts = equilibria[0].deflection.shape[0]
+    width = 0.8 / max(n_cases, 1)
+    x = np.arange(n_mounts)
+    for a, ax in enumerate(axes):
+        for c, e in enumerate(equilibria):
+            ax.bar(x + (c - (n_cases - 1) / 2) * width, 1e3 * e.deflection[:, a], width,
+                   label=e.case.name, color=f"C{c}")
+        ax.axhline(0, color="0.5", lw=0.8)
+        ax.set_xticks(x, [f"mount {m + 1}" for m in x], fontsize=8)
+        ax.set_title(f"{'xyz'[a]} deflection")
+    axes[0].set_ylabel("deflection (mm)")
+    axes[-1].legend(fontsize=8)
+    fig.suptitle(title or "Static mount deflection")
     return fig

@@ -1,0 +1,82 @@
+"""``kind: static``: static deflection and force of every mount under named load cases
+(gravity, drive torque, vehicle accelerations); the loads are assembled by
+:mod:`enginemount.response.static`."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from enginemount.analyses.base import AnalysisResult, RunContext, check_mass_at, header
+from enginemount.analyses.plausibility import mean_matrices
+from enginemount.problem.build import Problem
+from enginemount.report.tables import Table
+from enginemount.response.static import LoadCase, static_equilibrium
+
+__all__ = ["StaticAnalysis", "load_cases", "check", "run"]
+
+
+@dataclass(frozen=True)
+class StaticAnalysis(AnalysisResult):
+    """Result of ``kind: static``: one equilibrium per load case."""
+
+    equilibria: tuple
+    dof_names: tuple
+
+    def summary(self) -> dict:
+        return self.head | {
+            "load_cases": [{"name": e.case.name, "q": e.q,
+                            "mounts": [{"deflection_m": d, "force_N": f}
+                                       for d, f in zip(e.deflection, e.force, strict=True)]}
+                           for e in self.equilibria],
+            "units": {"q": "m, m, m, rad, rad, rad", "deflection_m": "m",
+                      "force_N": "N, transmitted to the support"},
+        }
+
+    def tables(self) -> dict[str, Table]:
+        rows = []
+        for e in self.equilibria:
+            for m, (d, f) in enumerate(zip(e.deflection, e.force, strict=True)):
+                rows.append((e.case.name, m + 1, *d, *f))
+        cols = ("load_case", "mount", "deflection_x_m", "deflection_y_m", "deflection_z_m",
+                "force_x_N", "force_y_N", "force_z_N")
+        return {"static": Table(cols, rows)}
+
+    def figures(self) -> dict:
+        from enginemount.report.plotting import plot_static   # matplotlib on demand
+
+        return {"static": plot_static(self.equilibria,
+                                      title=f"{self.head['name']}: static mount deflection")}
+
+    def lines(self) -> list[str]:
+        out = []
+        for e in self.equilibria:
+            worst = np.abs(e.deflection).max()
+            out.append(f"load case {e.case.name!r}: largest mount deflection "
+                       f"{1e3 * worst:.3g} mm, largest mount force "
+                       f"{np.abs(e.force).max():.4g} N")
+        return out
+
+
+def load_cases(spec) -> tuple[LoadCase, ...]:
+    """The :class:`LoadCase` objects of a ``static`` spec."""
+    return tuple(LoadCase(c.name, c.gravity, c.drive_torque_Nm, tuple(c.acceleration_g))
+                 for c in spec.load_cases)
+
+
+def check(problem: Problem, model) -> list[str]:
+    """The mass matrix over a revolution."""
+    check_mass_at(model, [None])
+    return []
+
+
+def run(problem: Problem, model, context: RunContext) -> StaticAnalysis:
+    """Every load case's equilibrium on the mounts."""
+    values = model.values()
+    M_bar, _ = mean_matrices(model, values)
+    K = np.array(model.functions["K_mounts"](values), dtype=float)
+    F_s = np.array(model.functions["F_static"](values), dtype=float).ravel()
+    mounts = model.parameters.describe(values).mount_list()
+    eq = tuple(static_equilibrium(c, K, F_s, M_bar, mounts) for c in load_cases(problem.analysis))
+    return StaticAnalysis(header(problem, model), eq, tuple(model.dof_names))

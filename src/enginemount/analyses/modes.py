@@ -165,7 +165,7 @@ class ModesAnalysis(AnalysisResult):
         return {"modes": Table(tuple(cols), rows)}
 
     def figures(self) -> dict:
-        from enginemount.report.plotting import plot_mode_energy   # matplotlib on demand
+        from enginemount.report.plotting import plot_mode_energy  # matplotlib on demand
 
         return {"modes": plot_mode_energy(self.modes, title=f"{self.head['name']}: "
                                                             f"rigid-body modes "

@@ -44,7 +44,7 @@ class StaticAnalysis(AnalysisResult):
         return {"static": Table(cols, rows)}
 
     def figures(self) -> dict:
-        from enginemount.report.plotting import plot_static   # matplotlib on demand
+        from enginemount.report.plotting import plot_static  # matplotlib on demand
 
         return {"static": plot_static(self.equilibria,
                                       title=f"{self.head['name']}: static mount deflection")}

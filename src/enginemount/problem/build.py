@@ -40,6 +40,7 @@ from enginemount.plant.engine import (
 from enginemount.problem.analysis import ANALYSIS_KINDS
 from enginemount.problem.limits import LimitsSpec, check_points
 from enginemount.problem.messages import validate as _validate
+from enginemount.problem.units import to_si
 from enginemount.problem.schema import (
     EngineSpec,
     LoadSpec,
@@ -182,6 +183,7 @@ def parse_problem(data) -> Problem:
     if not isinstance(data, dict):
         raise ProblemError("", f"a problem file must be a mapping of keys, got "
                                f"{type(data).__name__}")
+    source, data = data, to_si(data)
     for key in data:
         if key not in TOP_KEYS:
             close = difflib.get_close_matches(str(key), TOP_KEYS, n=1)
@@ -235,7 +237,7 @@ def parse_problem(data) -> Problem:
         if kind in ("sweep", "response", "compare", "optimize", "modes", "static"):
             raise ProblemError("analysis.kind", f"analysis {kind!r} needs an engine (the sdof "
                                                 f"system has no speed and no forcing)")
-        return Problem(name, formulation, spec, None, sdof, frozenset(), description, data,
+        return Problem(name, formulation, spec, None, sdof, frozenset(), description, source,
                        limits=limits)
 
     engine = _validate(EngineSpec, _require(data, "engine"), "engine")
@@ -318,6 +320,6 @@ def parse_problem(data) -> Problem:
     allow = frozenset(f"engine.{b}" for b in ("frame", "crankshaft")
                       if getattr(engine, b).allow_nonphysical_inertia)
     check_plant(plant, allow)
-    return Problem(name, formulation, spec, plant, None, allow, description, data, geometric,
+    return Problem(name, formulation, spec, plant, None, allow, description, source, geometric,
                    limits)
 

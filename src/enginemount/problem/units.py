@@ -1,0 +1,160 @@
+"""Units at the edges: ``"VALUE UNIT"`` strings in a problem file become SI numbers.
+
+Any quantity may be written as a number in its key's SI unit, or as a string such as
+``"1800 rpm"``, ``"150 N/mm"``, ``"12 mm"``, ``"1.2 t"``, ``"3 kg cm^2"`` or, for an angle
+key (``*_deg``), ``"0.5 rad"``. Strings are parsed by pint (imported only when a file has
+one). Inside, everything is SI, and outputs keep their unit suffixes.
+
+Speeds count revolutions per second: ``"1800 rpm"`` is 30 Hz. pint counts a revolution
+as 2 pi radians and so converts 1 rpm to 0.105 Hz; a speed whose unit involves an angle
+(rpm, rps, revolution, turn, rad/s, deg/s) is therefore converted to revolutions per
+second, and one without (Hz, 1/min) to Hz.
+
+The expected dimension comes from the key (:data:`UNITS`); a parameter named as a value
+(``analysis.design[i].parameter``, ``series[i].set``, chart axes) takes the unit of the
+parameter's own key. A string of the wrong dimension is a :class:`ProblemError` naming
+the key, the expected dimension and the given unit.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import re
+
+from enginemount.errors import ProblemError
+
+__all__ = ["UNITS", "to_si", "unit_of_parameter", "parse_quantity"]
+
+#: Leaf key -> (SI unit for pint, what it is). Vector and matrix entries of a key take
+#: its unit; ``stiffness``/``damping`` are the parents of ``x``, ``y``, ``z``.
+UNITS = {
+    "speed_hz": ("Hz", "speed"), "speeds_hz": ("Hz", "speed"),
+    "frequency_hz": ("Hz", "frequency"),
+    "mass": ("kg", "mass"), "piston_mass": ("kg", "mass"), "conrod_mass": ("kg", "mass"),
+    "inertia": ("kg * m ** 2", "moment of inertia"),
+    "position": ("m", "length"), "axis_offset": ("m", "length"), "offset": ("m", "length"),
+    "crank_radius": ("m", "length"), "conrod_length": ("m", "length"),
+    "conrod_cg": ("m", "length"), "half_length": ("m", "length"),
+    "half_width": ("m", "length"), "height": ("m", "length"),
+    "unbalance_radius": ("m", "length"), "point": ("m", "length"),
+    "max_static_deflection": ("m", "length"), "radius": ("m", "length"),
+    "bore": ("m", "length"),
+    "stiffness": ("N / m", "stiffness"), "damping": ("N * s / m", "damping coefficient"),
+    "phase_deg": ("deg", "angle"), "bank_deg": ("deg", "angle"),
+    "initial_angle_deg": ("deg", "angle"), "firing_tdc_deg": ("deg", "angle"),
+    "duration_s": ("s", "time"), "gravity": ("m / s ** 2", "acceleration"),
+    "drive_torque_Nm": ("N * m", "torque"), "moment_length": ("m", "length"),
+}
+_ANGLE_WORDS = re.compile(r"rpm|rps|rev|turn|rad|deg|°|cycle", re.I)
+_REGISTRY = None
+
+
+def _registry():
+    global _REGISTRY
+    if _REGISTRY is None:
+        import pint   # imported only when a problem file writes a unit (0.2-0.4 s)
+
+        _REGISTRY = pint.UnitRegistry()
+    return _REGISTRY
+
+
+def parse_quantity(text: str, unit: str, what: str, path: str) -> float:
+    """The number of SI ``unit`` that ``text`` (``"VALUE UNIT"``) means, at key ``path``."""
+    ureg = _registry()
+    try:
+        q = ureg.Quantity(text.strip())
+    except Exception:   # pint raises many types (tokenizer, undefined unit, syntax)
+        raise ProblemError(path, f"cannot read {text!r} as 'VALUE UNIT' (e.g. '150 N/mm')"
+                           ) from None
+    if not isinstance(q, ureg.Quantity) or not isinstance(q.magnitude, (int, float)):
+        raise ProblemError(path, f"cannot read {text!r} as 'VALUE UNIT'")
+    target = ureg.Unit(unit)
+    if unit == "Hz" and q.dimensionality == target.dimensionality \
+            and _ANGLE_WORDS.search(str(q.units)):
+        value = q.to_root_units().magnitude / (2 * math.pi)     # rad/s -> rev/s
+    elif unit == "deg" and q.dimensionless:
+        value = q.to("deg").magnitude
+    else:
+        if q.dimensionality != target.dimensionality:
+            got = "dimensionless" if q.dimensionless else str(q.dimensionality)
+            raise ProblemError(path, f"expected a {what} ({unit.replace(' ', '')}), got "
+                                     f"{text!r}, which is {got}")
+        value = q.to(target).magnitude
+    value = float(value)
+    if not math.isfinite(value):
+        raise ProblemError(path, f"must be finite, got {text!r}")
+    return value
+
+
+def unit_of_parameter(name: str) -> tuple[str, str] | None:
+    """The unit of a parameter named by its path (``mounts[0].stiffness.z``,
+    ``engine.crankshaft.inertia.zz``, ``speed_hz``), or None (dimensionless)."""
+    parts = [re.sub(r"\[\d+\]$", "", p) for p in name.split(".")]
+    for key in reversed(parts):
+        if key in UNITS:
+            return UNITS[key]
+    return None
+
+
+def _convert(node, unit, path: str):
+    if isinstance(node, str):
+        return parse_quantity(node, *unit, path)
+    if isinstance(node, list):
+        return [_convert(v, unit, f"{path}[{i}]") for i, v in enumerate(node)]
+    if isinstance(node, dict):
+        return {k: _convert(v, unit, f"{path}.{k}") for k, v in node.items()}
+    return node
+
+
+def _walk(node, path: str):
+    if isinstance(node, dict):
+        out = {}
+        for k, v in node.items():
+            sub = f"{path}.{k}" if path else str(k)
+            key_unit = UNITS.get(k) if isinstance(k, str) else None
+            if key_unit is not None:
+                out[k] = _convert(v, key_unit, sub)
+            elif k == "amplitude" and isinstance(v, str):
+                kind = node.get("type")
+                out[k] = parse_quantity(v, *(("N", "force") if kind == "force"
+                                             else ("N * m", "moment")), sub)
+            elif k in ("lower", "upper", "start", "stop") and isinstance(v, str) \
+                    and isinstance(node.get("parameter"), str):
+                out[k] = _parameter_value(v, node["parameter"], sub)
+            elif k == "set" and isinstance(v, dict):
+                out[k] = {p: _parameter_value(x, p, f"{sub}.{p}") if isinstance(x, str) else x
+                          for p, x in v.items()}
+            else:
+                out[k] = _walk(v, sub)
+        return out
+    if isinstance(node, list):
+        return [_walk(v, f"{path}[{i}]") for i, v in enumerate(node)]
+    return node
+
+
+def _parameter_value(text: str, parameter: str, path: str) -> float:
+    unit = unit_of_parameter(parameter)
+    if unit is None:
+        unit = ("dimensionless", "dimensionless number")
+    return parse_quantity(text, *unit, path)
+
+
+def to_si(data):
+    """A copy of a problem mapping with every ``"VALUE UNIT"`` string in SI; the mapping
+    itself when it has no string at a quantity's key (the common case: no copy, no
+    pint)."""
+    if not _has_strings(data):
+        return data
+    return _walk(copy.deepcopy(data), "")
+
+
+def _has_strings(node) -> bool:
+    if isinstance(node, dict):
+        return any(_has_strings(v) for k, v in node.items()
+                   if k not in ("name", "description", "label", "kind", "formulation",
+                                "parameter", "type", "method", "scheme", "objective",
+                                "integrator", "scheduler", "formulations"))
+    if isinstance(node, list):
+        return any(_has_strings(v) for v in node)
+    return isinstance(node, str)

@@ -1,0 +1,87 @@
+"""Quantities as "VALUE UNIT" strings: SI inside, rpm counted in revolutions."""
+
+import math
+
+import pytest
+
+from enginemount.cli import main
+from enginemount.errors import ProblemError
+from enginemount.problem.units import parse_quantity, to_si, unit_of_parameter
+
+
+@pytest.mark.parametrize("text, unit, want", [
+    ("1800 rpm", "Hz", 30.0),                 # not 188.5: a revolution is not 2 pi Hz
+    ("30 Hz", "Hz", 30.0),
+    ("2 rps", "Hz", 2.0),
+    ("1800 1/min", "Hz", 30.0),
+    ("62.83185307179586 rad/s", "Hz", 10.0),
+    ("150 N/mm", "N / m", 1.5e5),
+    ("12 mm", "m", 0.012),
+    ("1.2 t", "kg", 1200.0),
+    ("3 kg cm^2", "kg * m ** 2", 3e-4),
+    ("0.5 rad", "deg", math.degrees(0.5)),
+    ("90 deg", "deg", 90.0),
+    ("200 N m", "N * m", 200.0),
+    ("0.3 kN s/m", "N * s / m", 300.0),
+])
+def test_quantities_in_si(text, unit, want):
+    assert parse_quantity(text, unit, "x", "k") == pytest.approx(want, rel=1e-12)
+
+
+@pytest.mark.parametrize("text, unit, what, match", [
+    ("12 mm", "Hz", "speed", r"k: expected a speed \(Hz\), got '12 mm', which is \[length\]"),
+    ("150 N", "N / m", "stiffness", r"expected a stiffness \(N/m\)"),
+    ("5 furlongz", "m", "length", r"cannot read '5 furlongz'"),
+    ("", "m", "length", r"cannot read"),
+])
+def test_wrong_units_name_the_key(text, unit, what, match):
+    with pytest.raises(ProblemError, match=match):
+        parse_quantity(text, unit, what, "k")
+
+
+def test_a_problem_with_units_equals_the_si_one():
+    si = {"analysis": {"kind": "sweep", "speeds_hz": {"start": 10.0, "stop": 20.0, "step": 5.0},
+                       "series": [{"label": "a", "set": {"mounts[0].stiffness.z": 1.5e5}}]},
+          "mounts": [{"position": [0.1, 0.0, -0.05], "stiffness": {"x": 1e5, "y": 1e5,
+                                                                    "z": 2e5}}]}
+    units = {"analysis": {"kind": "sweep",
+                          "speeds_hz": {"start": "600 rpm", "stop": "1200 rpm",
+                                        "step": "300 rpm"},
+                          "series": [{"label": "a", "set": {"mounts[0].stiffness.z":
+                                                            "150 N/mm"}}]},
+             "mounts": [{"position": ["100 mm", 0.0, "-5 cm"],
+                         "stiffness": {"x": "100 N/mm", "y": 1e5, "z": "0.2 kN/mm"}}]}
+    out = to_si(units)
+    assert _close(out, si)
+
+
+def _close(a, b):
+    if isinstance(a, dict):
+        assert a.keys() == b.keys()
+        return all(_close(a[k], b[k]) for k in a)
+    if isinstance(a, list):
+        return all(_close(x, y) for x, y in zip(a, b, strict=True))
+    if isinstance(a, float):
+        assert a == pytest.approx(b, rel=1e-12)
+        return True
+    assert a == b
+    return True
+
+
+def test_parameter_units_come_from_their_keys():
+    assert unit_of_parameter("mounts[2].stiffness.z")[0] == "N / m"
+    assert unit_of_parameter("engine.crankshaft.inertia.zz")[0] == "kg * m ** 2"
+    assert unit_of_parameter("speed_hz")[0] == "Hz"
+    assert unit_of_parameter("delta") is None
+
+
+def test_wrong_dimension_through_the_cli(tmp_path, capsys):
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "problems" / "table2-example1.yaml").read_text()
+    f = tmp_path / "p.yaml"
+    f.write_text(text.replace("speed_hz: 5.5", 'speed_hz: "5.5 kg"', 1))
+    assert main(["run", str(f), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "analysis.speed_hz: expected a speed (Hz)" in err[0]
+    assert not (tmp_path / "o").exists()

@@ -40,7 +40,6 @@ from enginemount.plant.engine import (
 from enginemount.problem.analysis import ANALYSIS_KINDS
 from enginemount.problem.limits import LimitsSpec, check_points
 from enginemount.problem.messages import validate as _validate
-from enginemount.problem.units import to_si
 from enginemount.problem.schema import (
     EngineSpec,
     LoadSpec,
@@ -48,6 +47,7 @@ from enginemount.problem.schema import (
     SdofSpec,
     SymmetricMountsSpec,
 )
+from enginemount.problem.units import to_si
 
 __all__ = ["Problem", "parse_problem", "TOP_KEYS"]
 

@@ -53,7 +53,7 @@ _REGISTRY = None
 def _registry():
     global _REGISTRY
     if _REGISTRY is None:
-        import pint   # imported only when a problem file writes a unit (0.2-0.4 s)
+        import pint  # imported only when a problem file writes a unit (0.2-0.4 s)
 
         _REGISTRY = pint.UnitRegistry()
     return _REGISTRY

@@ -12,8 +12,8 @@ import numpy as np
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, field_validator
 
 __all__ = ["Spec", "Positive", "Vec3", "three", "Tensor", "FrameSpec", "CrankshaftSpec",
-           "CylinderSpec", "RotorSpec", "EngineSpec", "AxesSpec", "SymmetricSpec", "SymmetricMountsSpec",
-           "MountSpec", "SdofSpec", "LoadSpec"]
+           "CylinderSpec", "RotorSpec", "EngineSpec", "AxesSpec", "SymmetricSpec",
+           "SymmetricMountsSpec", "MountSpec", "SdofSpec", "LoadSpec"]
 
 Positive = Annotated[float, Field(gt=0)]
 

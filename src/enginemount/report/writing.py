@@ -24,12 +24,15 @@ import numpy as np
 
 from enginemount import __version__
 from enginemount.errors import EngineMountError
+from enginemount.report.html import render_report
 from enginemount.report.tables import jsonable
 
-__all__ = ["write_outputs", "check_target", "OutputError", "MANIFEST"]
+__all__ = ["write_outputs", "check_target", "OutputError", "MANIFEST", "REPORT"]
 
 #: Name of the manifest file that marks a folder as this tool's results.
 MANIFEST = "manifest.json"
+#: The self-contained page of every results folder.
+REPORT = "report.html"
 
 
 class OutputError(EngineMountError):
@@ -112,6 +115,9 @@ def write_outputs(result, target: Path, problem_text: str | None = None,
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
         stage = Path(tempfile.mkdtemp(prefix=f".{target.name}.tmp-", dir=target.parent))
+        mask = os.umask(0)
+        os.umask(mask)
+        os.chmod(stage, 0o777 & ~mask)     # a results folder, not a private temp folder
     except OSError as exc:
         raise OutputError(f"{option} {target}: cannot create the folder "
                           f"({exc.strerror})") from None
@@ -129,22 +135,27 @@ def _write_into(stage: Path, result, problem_text: str | None) -> None:
     # matplotlib is imported only when figures are written (0.3 s of start-up otherwise)
     import matplotlib.pyplot as plt
 
+    summary = result.summary()
     with open(stage / "summary.json", "w") as fh:
-        json.dump(jsonable(result.summary()), fh, indent=2)
+        json.dump(jsonable(summary), fh, indent=2)
         fh.write("\n")
-    for stem, table in result.tables().items():
+    tables = result.tables()
+    for stem, table in tables.items():
         with open(stage / f"{stem}.csv", "w", newline="") as fh:
             w = csv.writer(fh)
             w.writerow(table.columns)
             for row in table.rows:
                 w.writerow([_fmt(v) for v in row])
+    pngs = {}
     for stem, fig in result.figures().items():
         fig.savefig(stage / f"{stem}.png", dpi=120)
         plt.close(fig)
+        pngs[stem] = (stage / f"{stem}.png").read_bytes()
     if problem_text is not None:
         (stage / "problem.yaml").write_text(problem_text)
     for fname, text in result.files().items():
         (stage / fname).write_text(text)
+    (stage / REPORT).write_text(render_report(result, pngs, problem_text, summary, tables))
     files = sorted(p.name for p in stage.iterdir()) + [MANIFEST]
     (stage / MANIFEST).write_text(json.dumps(
         {"tool": "enginemount", "version": __version__, "files": sorted(files)}, indent=2) + "\n")

@@ -22,9 +22,10 @@ import numpy as np
 import scipy.linalg as sl
 
 from enginemount.monodromy.integrators.rk4 import rk4_step_function
+from enginemount.response.collocation import collocation_weights, lagrange_basis
 
-__all__ = ["MultiplierModuli", "GeneralizedEigenvalues", "symbolic_monodromy", "lagrange_basis",
-           "symbolic_collocation", "collocation_weights"]
+__all__ = ["MultiplierModuli", "GeneralizedEigenvalues", "moduli_jacobian", "symbolic_monodromy",
+           "symbolic_collocation"]
 
 
 class _DenseCallback(ca.Callback):
@@ -163,19 +164,6 @@ def symbolic_monodromy(coefficients: ca.Function, p: ca.MX, period: float, steps
     return acc(ca.MX.eye(m), Phi)[:, -m:]
 
 
-def collocation_weights(degree: int, scheme: str):
-    """Nodes ``tau`` (with 0), derivative matrix ``C[r, j]`` and quadrature weights ``B``."""
-    tau = np.array([0.0] + list(ca.collocation_points(degree, scheme)))
-    d1 = tau.size
-    C = np.zeros((d1, d1))
-    for r in range(d1):
-        C[r] = np.polyder(np.poly1d(lagrange_basis(tau, r)))(tau)
-    # Gauss (or Radau) quadrature: the interpolant on the collocation points alone.
-    B = np.zeros(d1)
-    for j in range(1, d1):
-        B[j] = np.polyint(np.poly1d(lagrange_basis(tau[1:], j - 1)))(1.0)
-    return tau, C, B
-
 
 def symbolic_collocation(coefficients: ca.Function, p: ca.MX, period: float, intervals: int,
                          degree: int, scheme: str = "legendre"):
@@ -229,11 +217,3 @@ def symbolic_collocation(coefficients: ca.Function, p: ca.MX, period: float, int
     weights = np.tile(B[1:], N) / N
     return q, v, times, weights
 
-
-def lagrange_basis(tau, r):
-    """Coefficients of the Lagrange polynomial that is 1 at ``tau[r]``, 0 at the others."""
-    p = np.poly1d([1.0])
-    for s in range(tau.size):
-        if s != r:
-            p *= np.poly1d([1.0, -tau[s]]) / (tau[r] - tau[s])
-    return p.coeffs

@@ -29,8 +29,8 @@ from scipy.sparse.linalg import splu
 from enginemount.errors import ModelError
 from enginemount.monodromy.driver import floquet, initial_steps
 from enginemount.monodromy.integrators.rk4 import step_matrices
-from enginemount.design.symbolic import collocation_weights, lagrange_basis
 from enginemount.periodic.system import PeriodicSystem, check_mass, state_matrices
+from enginemount.response.collocation import collocation_weights, lagrange_basis
 
 __all__ = ["PeriodicResponse", "periodic_response", "METHODS"]
 

@@ -2,6 +2,8 @@
 parametric resonance and is verified independently, and an infeasible problem."""
 
 import json
+import os
+import signal
 from pathlib import Path
 
 import numpy as np
@@ -9,10 +11,16 @@ import pytest
 import yaml
 
 from enginemount.cli import main
-from enginemount.models import model_for
-from enginemount.design.optimizer import DesignProblem, DesignVariable, design_functions
-from enginemount.problem.build import load_problem, parse_problem
+from enginemount.design import symbolic
+from enginemount.design.optimizer import (
+    DesignProblem,
+    DesignVariable,
+    design_functions,
+    optimize_mounts,
+)
 from enginemount.design.symbolic import moduli_jacobian
+from enginemount.models import model_for
+from enginemount.problem.build import load_problem, parse_problem
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 
@@ -168,3 +176,50 @@ def test_bad_optimize_input(change, where, words):
         check_problem(parse_problem(data))
     assert info.value.path == where
     assert words in info.value.message
+
+
+def _design_problem(problem, **kw):
+    spec = problem.analysis
+    return DesignProblem(tuple(DesignVariable(d.parameter, d.lower, d.upper, d.start)
+                               for d in spec.design), tuple(spec.speeds()),
+                         intervals=spec.intervals, degree=spec.degree, max_iter=spec.max_iter,
+                         **kw)
+
+
+def _sigint_inside_solve(monkeypatch, evaluations_before):
+    """Send SIGINT to this process from inside a multiplier evaluation of Ipopt's solve
+    (the model's Python callback: where a KeyboardInterrupt used to be swallowed)."""
+    calls = {"n": 0}
+    original = symbolic.MultiplierModuli.eval
+
+    def eval_then_interrupt(self, arg):
+        calls["n"] += 1
+        if calls["n"] == evaluations_before + 1:
+            os.kill(os.getpid(), signal.SIGINT)
+        return original(self, arg)
+
+    monkeypatch.setattr(symbolic.MultiplierModuli, "eval", eval_then_interrupt)
+    return calls
+
+
+def test_ctrl_c_during_solve_raises_instead_of_reporting_an_optimum(monkeypatch):
+    problem = parse_problem(small_problem(1))
+    dp = _design_problem(problem)
+    handler = signal.getsignal(signal.SIGINT)
+    # before the solve, optimize_mounts evaluates the moduli once per speed (j_initial)
+    calls = _sigint_inside_solve(monkeypatch, len(dp.speeds_hz))
+    with pytest.raises(KeyboardInterrupt):
+        optimize_mounts(model_for(problem), dp, verify=False)
+    assert calls["n"] > len(dp.speeds_hz)                  # the signal was sent
+    assert signal.getsignal(signal.SIGINT) is handler       # handler restored
+
+
+def test_ctrl_c_during_optimize_exits_130_and_writes_nothing(tmp_path, monkeypatch, capsys):
+    data = small_problem(1)
+    f = tmp_path / "opt.yaml"
+    f.write_text(yaml.safe_dump(data))
+    out = tmp_path / "out"
+    _sigint_inside_solve(monkeypatch, len(data["analysis"]["speeds_hz"]))
+    assert main(["run", str(f), "--out", str(out), "--no-progress"]) == 130
+    assert not out.exists()
+    assert "interrupted" in capsys.readouterr().err

@@ -8,9 +8,9 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from enginemount import ModelError, PeriodicSystem
-from enginemount.plant.engine import Damping3, Direction3, MomentLoad, table1_plant
-from enginemount.response.forced import compare, constant_system, response_at
 from enginemount.models import ConsistentFormulation, PaperFormulation, build_model
+from enginemount.plant.engine import Damping3, Direction3, MomentLoad, table1_plant
+from enginemount.response.forced import compare, constant_system, forced_response, response_at
 from enginemount.response.periodic import periodic_response
 
 
@@ -177,3 +177,24 @@ def test_near_resonance_and_unstable_are_flagged():
     r = periodic_response(un)
     assert not r.stable and any("not reached" in w for w in r.warnings)
     assert np.isfinite(r.q).all()
+
+
+def test_forced_response_is_response_at_and_honours_accuracy(damped_engine):
+    """The public entry at parameter values equals response_at at the same speed; the
+    accuracy reaches the Floquet engine (multipliers), not the response."""
+    model = build_model(damped_engine, PaperFormulation())
+    a = response_at(model, 6.0, intervals=16, samples=64)
+    b = forced_response(model, model.values({"speed_hz": 6.0}), intervals=16, samples=64)
+    assert b.speed_hz == 6.0 and a.floquet.accuracy == b.floquet.accuracy == 1e-8
+    np.testing.assert_array_equal(a.forces.mount_force, b.forces.mount_force)
+    np.testing.assert_array_equal(a.static_deflection, b.static_deflection)
+    c = forced_response(model, model.values({"speed_hz": 6.0}), accuracy=1e-6, intervals=16,
+                        samples=64)
+    assert c.floquet.accuracy == 1e-6
+    np.testing.assert_array_equal(c.response.q, a.response.q)
+    np.testing.assert_allclose(c.floquet.multipliers, a.floquet.multipliers, atol=1e-5)
+    s = constant_system(model.system(model.values({"speed_hz": 6.0})))
+    d = forced_response(model, model.values({"speed_hz": 6.0}), system=s, intervals=16,
+                        samples=64)
+    assert d.response.period == a.response.period
+    assert not np.array_equal(d.response.q, a.response.q)

@@ -10,11 +10,16 @@ import casadi as ca
 import numpy as np
 
 from enginemount.monodromy.driver import FloquetResult, floquet
-from enginemount.response.periodic import PeriodicResponse, periodic_response
 from enginemount.periodic.system import PeriodicSystem
-from enginemount.response.transmitted import TransmittedForces, static_deflection, transmitted_forces
+from enginemount.response.periodic import PeriodicResponse, periodic_response
+from enginemount.response.transmitted import (
+    TransmittedForces,
+    static_deflection,
+    transmitted_forces,
+)
 
-__all__ = ["ResponseResult", "CompareResult", "constant_system", "response_at", "compare"]
+__all__ = ["ResponseResult", "CompareResult", "constant_system", "forced_response",
+           "response_at", "compare"]
 
 
 @dataclass(frozen=True)
@@ -84,14 +89,50 @@ def constant_system(system: PeriodicSystem, samples: int = 96) -> PeriodicSystem
                           F=lambda tt: system.evaluate([tt]).F[0], name=f"{system.name}-constant")
 
 
-def _numeric_mounts(model, values):
-    return model.parameters.describe(values).mount_list()
+def forced_response(model, values, method: str = "collocation", orders: int = 12,
+                    accuracy: float = 1e-8, *, system: PeriodicSystem | None = None,
+                    **options) -> ResponseResult:
+    """Periodic forced response of an engine model at parameter values, with the mount
+    forces, the static deflection and the Floquet multipliers.
+
+    Parameters
+    ----------
+    model : EngineModel
+        Provides ``system(values)``, ``parameters`` and the Functions ``K_mounts``,
+        ``F_static``.
+    values : ndarray, shape (n_p,)
+        Parameter values (SI); the speed is ``values[model.parameters.index("speed_hz")]``.
+    method : {"collocation", "shooting"}
+        Periodic solver (:func:`~enginemount.response.periodic.periodic_response`).
+    orders : int
+        Highest engine order of the force amplitude tables.
+    accuracy : float
+        Requested accuracy of the adaptive Floquet engine for the multipliers of the
+        homogeneous system (``ResponseResult.floquet``, hence the verdicts ``stable``,
+        ``condition`` and the warnings). It does not change the response or the forces,
+        which are set by the solver ``options``. Default 1e-8.
+    system : PeriodicSystem, optional
+        The system to solve (default ``model.system(values)``); :func:`compare` passes the
+        constant-coefficient one.
+    **options
+        Passed to :func:`~enginemount.response.periodic.periodic_response` (``intervals``,
+        ``degree``, ``scheme``, ``steps``, ``samples``).
+
+    Returns
+    -------
+    ResponseResult
+    """
+    values = np.asarray(values, dtype=float)
+    speed_hz = float(values[model.parameters.index("speed_hz")])
+    if system is None:
+        system = model.system(values)
+    return _solve(model, system, values, speed_hz, method, options, orders, accuracy)
 
 
-def _response(model, system, values, speed, method, options, orders) -> ResponseResult:
-    fl = floquet(system, accuracy=1e-8)
+def _solve(model, system, values, speed, method, options, orders, accuracy) -> ResponseResult:
+    fl = floquet(system, accuracy=accuracy)
     resp = periodic_response(system, method, multipliers=fl.multipliers, **options)
-    mounts = _numeric_mounts(model, values)
+    mounts = model.parameters.describe(values).mount_list()
     forces = transmitted_forces(mounts, resp, orders)
     K = np.array(model.functions["K_mounts"](values))
     Fs = np.array(model.functions["F_static"](values)).ravel()
@@ -99,11 +140,22 @@ def _response(model, system, values, speed, method, options, orders) -> Response
     return ResponseResult(speed, resp, forces, fl, q_s, dfl)
 
 
+def _response(model, system, values, speed, method, options, orders) -> ResponseResult:
+    """Deprecated private seam, kept only while ``analyses/runner.py`` calls it: use
+    :func:`forced_response`."""
+    return _solve(model, system, values, speed, method, options, orders, 1e-8)
+
+
 def response_at(model, speed_hz: float, method: str = "collocation", orders: int = 12,
-                **options) -> ResponseResult:
-    """Periodic response, mount forces, static deflection and multipliers at one speed."""
+                accuracy: float = 1e-8, **options) -> ResponseResult:
+    """:func:`forced_response` at the model's default parameters with ``speed_hz``.
+
+    Parameters are those of :func:`forced_response`; ``ResponseResult.speed_hz`` is
+    ``speed_hz`` as given.
+    """
     values = model.values({"speed_hz": speed_hz})
-    return _response(model, model.system(values), values, speed_hz, method, options, orders)
+    return _solve(model, model.system(values), values, speed_hz, method, options, orders,
+                  accuracy)
 
 
 def _rel_rms(a: np.ndarray, b: np.ndarray, axis) -> np.ndarray:
@@ -113,15 +165,30 @@ def _rel_rms(a: np.ndarray, b: np.ndarray, axis) -> np.ndarray:
 
 
 def compare(model, speeds_hz, method: str = "collocation", orders: int = 12,
-            **options) -> CompareResult:
-    """Time-varying and constant models on the same forcing at each speed."""
+            accuracy: float = 1e-8, **options) -> CompareResult:
+    """Time-varying and constant models on the same forcing at each speed.
+
+    Parameters
+    ----------
+    model : EngineModel
+    speeds_hz : float or array_like
+        Speeds, Hz; the other parameters are the model's defaults.
+    method, orders, accuracy, **options
+        As in :func:`forced_response`, for both models (``accuracy``: the multipliers of
+        the time-varying and of the constant system).
+
+    Returns
+    -------
+    CompareResult
+    """
     speeds = np.atleast_1d(np.asarray(speeds_hz, dtype=float))
     var, con = [], []
     for f in speeds:
         values = model.values({"speed_hz": f})
         s = model.system(values)
-        var.append(_response(model, s, values, f, method, options, orders))
-        con.append(_response(model, constant_system(s), values, f, method, options, orders))
+        var.append(_solve(model, s, values, f, method, options, orders, accuracy))
+        con.append(_solve(model, constant_system(s), values, f, method, options, orders,
+                          accuracy))
     dof = np.array([_rel_rms(a.response.q, b.response.q, axis=1) for a, b in zip(var, con,
                                                                                  strict=True)])
     mnt = np.array([np.sqrt(np.mean(((a.forces.mount_force - b.forces.mount_force) ** 2)

@@ -194,7 +194,8 @@ def _rel_diff(a: np.ndarray, b: np.ndarray) -> float:
 def periodic_response(system: PeriodicSystem, method: str = "collocation", *,
                       intervals: int = 64, degree: int = 4, scheme: str = "legendre",
                       steps: int | None = None, samples: int = 256,
-                      multipliers: np.ndarray | None = None) -> PeriodicResponse:
+                      multipliers: np.ndarray | None = None,
+                      accuracy: float = 1e-8) -> PeriodicResponse:
     """The ``T``-periodic forced response of ``system``.
 
     Parameters
@@ -211,6 +212,10 @@ def periodic_response(system: PeriodicSystem, method: str = "collocation", *,
         Points of the uniform output grid over one period.
     multipliers : array, optional
         Floquet multipliers if already known (else computed, for the verdicts).
+    accuracy : float
+        Requested accuracy of the adaptive Floquet engine when ``multipliers`` is not
+        given (the verdicts ``stable``, ``condition`` and the warnings depend on them;
+        the solution does not). Default 1e-8.
 
     Returns
     -------
@@ -232,7 +237,7 @@ def periodic_response(system: PeriodicSystem, method: str = "collocation", *,
     if method not in METHODS:
         raise ValueError(f"`method` must be one of {sorted(METHODS)}, got {method!r}")
     if multipliers is None:
-        multipliers = floquet(system, accuracy=1e-8).multipliers
+        multipliers = floquet(system, accuracy=accuracy).multipliers
     multipliers = np.asarray(multipliers)
     cond = float(np.min(np.abs(1 - multipliers)))
     warnings = []

@@ -10,19 +10,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import casadi as ca
 import numpy as np
 
-from enginemount.plant.engine import Mount
-from enginemount.plant.mounts import displacement_map
+from enginemount.plant.mounts import mount_element
 from enginemount.response.periodic import PeriodicResponse
 
 __all__ = ["TransmittedForces", "transmitted_forces", "order_amplitudes", "static_deflection"]
-
-
-def _T(position) -> np.ndarray:
-    """Numeric ``T(r)`` (3 x 6) of :func:`enginemount.mounts.displacement_map`."""
-    return np.array(ca.DM(displacement_map(position)), dtype=float)
 
 
 def order_amplitudes(x: np.ndarray, orders: int) -> np.ndarray:
@@ -81,24 +74,37 @@ class TransmittedForces:
                 np.sqrt(np.mean(self.total_moment**2, axis=-1)))
 
 
-def transmitted_forces(mounts: tuple[Mount, ...], response: PeriodicResponse,
-                       orders: int = 12) -> TransmittedForces:
-    """Mount forces from a periodic response (numeric mounts)."""
+def transmitted_forces(mounts, response: PeriodicResponse, orders: int = 12
+                       ) -> TransmittedForces:
+    """Mount forces from a periodic response.
+
+    Parameters
+    ----------
+    mounts : sequence of mount descriptions or :class:`~enginemount.plant.mounts.MountElement`
+        With numeric leaves (``Plant.mount_list()`` of a numeric plant).
+    response : PeriodicResponse
+    orders : int
+        Highest engine order of the amplitude tables.
+
+    Returns
+    -------
+    TransmittedForces
+        Each element's :meth:`~enginemount.plant.mounts.MountElement.force` over the
+        period, their sum and the sum of their moments about A.
+    """
     f = []
     moment = np.zeros((3, response.t.size))
     for m in mounts:
-        T = _T(m.position)
-        k = np.array([float(v) for v in m.stiffness.as_list()])
-        c = np.array([float(v) for v in m.damping.as_list()])
-        fm = k[:, None] * (T @ response.q) + c[:, None] * (T @ response.qdot)
+        el = mount_element(m)
+        fm = el.force(response.q, response.qdot)
         f.append(fm)
-        r = np.array([float(v) for v in m.position.as_list()])
-        moment += np.cross(r[:, None], fm, axis=0)
+        moment += el.moment(fm)
     f = np.array(f)
     return TransmittedForces(response.t, f, f.sum(axis=0), moment, orders)
 
 
-def static_deflection(K: np.ndarray, F_static: np.ndarray, mounts: tuple[Mount, ...]):
-    """Static equilibrium ``q_s = K^-1 F_static`` and each mount point's deflection (m)."""
+def static_deflection(K: np.ndarray, F_static: np.ndarray, mounts):
+    """Static equilibrium ``q_s = K^-1 F_static`` (6,) and each mount point's deflection,
+    m, shape (n_mounts, 3)."""
     q_s = np.linalg.solve(K, F_static)
-    return q_s, np.array([_T(m.position) @ q_s for m in mounts])
+    return q_s, np.array([mount_element(m).displacement(q_s) for m in mounts])

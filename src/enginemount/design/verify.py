@@ -1,0 +1,81 @@
+"""Independent checks of a mount design, without the optimiser's discretisation.
+
+* the multipliers on a speed grid four times denser than the design grid, by the
+  adaptive Floquet engine (its own step count, at a requested accuracy);
+* the objective by the analysis path (:func:`~enginemount.response.forced.
+  forced_response`), with shooting against the NLP's collocation;
+* the natural frequencies of the time-averaged system, if they are bounded;
+* the RMS of the total transmitted force per design speed, before and after.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg as sl
+
+from enginemount.design.nlp import DesignProblem, speed_weights
+from enginemount.monodromy.driver import floquet
+from enginemount.response.forced import forced_response
+
+__all__ = ["objective_value", "verification_speeds", "instability_factors",
+           "force_rms_by_speed", "natural_frequencies"]
+
+
+def _at_speed(model, values, f):
+    v = np.asarray(values, dtype=float).copy()
+    v[model.parameters.index("speed_hz")] = f
+    return v
+
+
+def objective_value(model, values, problem: DesignProblem, method: str = "collocation",
+                    accuracy: float = 1e-8) -> float:
+    """The design objective at parameter values by the analysis path (verifies the
+    optimiser's value with the second periodic method, shooting).
+
+    ``accuracy`` is that of the multipliers computed with each response (verdicts
+    only; the objective does not depend on it).
+    """
+    total = 0.0
+    for f, wf in zip(problem.speeds_hz, speed_weights(problem), strict=True):
+        fr = forced_response(model, _at_speed(model, values, f), method,
+                             accuracy=accuracy).forces
+        if problem.objective == "total_mean_square":
+            total += wf * (np.mean((fr.total_force**2).sum(0))
+                           + np.mean((fr.total_moment**2).sum(0)) / problem.moment_length**2)
+        else:
+            total += wf * float(np.sqrt(np.mean(fr.mount_force**2, axis=-1)).sum())
+    return float(total)
+
+
+def verification_speeds(problem: DesignProblem) -> np.ndarray:
+    """The design grid four times denser (the grid itself if it has one speed), Hz."""
+    sp = np.asarray(problem.speeds_hz, dtype=float)
+    return np.linspace(sp.min(), sp.max(), 4 * (sp.size - 1) + 1) if sp.size > 1 else sp
+
+
+def instability_factors(model, values, speeds_hz, accuracy: float = 1e-9):
+    """``(j, error_estimate)`` per speed, each shape (s,): the largest multiplier modulus
+    by the adaptive Floquet engine at ``accuracy``, and its error estimate."""
+    j, err = [], []
+    for f in speeds_hz:
+        r = floquet(model.system(_at_speed(model, values, f)), accuracy=accuracy)
+        j.append(r.instability_factor)
+        err.append(r.error_estimate)
+    return np.array(j), np.array(err)
+
+
+def force_rms_by_speed(model, values, speeds_hz, accuracy: float = 1e-8) -> np.ndarray:
+    """RMS of the total transmitted force along x, y, z per speed, N, shape (s, 3), by
+    the default collocation response (``accuracy``: its multipliers, verdicts only)."""
+    return np.array([forced_response(model, _at_speed(model, values, f),
+                                     accuracy=accuracy).forces.rms_total()[0]
+                     for f in speeds_hz])
+
+
+def natural_frequencies(model, values, speed_hz: float) -> np.ndarray:
+    """Undamped natural frequencies, Hz, of the time-averaged system (mean M and K over
+    256 samples of a revolution) at ``speed_hz``, ascending."""
+    s = model.system(_at_speed(model, values, speed_hz))
+    c = s.evaluate(np.arange(256) * (s.period / 256))
+    lam = sl.eigh(c.K.mean(0), c.M.mean(0), eigvals_only=True)
+    return np.sqrt(np.maximum(lam, 0)) / (2 * np.pi)

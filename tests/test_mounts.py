@@ -19,7 +19,7 @@ from enginemount.plant.mounts import (
     mount_element,
     register_mount,
 )
-from enginemount.plant.parameters import quantity
+from enginemount.plant.parameters import ParameterVector, quantity
 from enginemount.response.periodic import PeriodicResponse
 from enginemount.response.transmitted import static_deflection, transmitted_forces
 
@@ -157,5 +157,11 @@ def test_registry_and_a_new_mount_type():
         q = np.array([1e-3, 0, 0, 0, 2e-3, 0])
         np.testing.assert_array_equal(mount_element(iso).force(q, 0 * q),
                                       mount_element(lin).force(q, 0 * q))
+        # its fields are named model parameters, and it assembles on symbols
+        pv = ParameterVector((iso,))
+        assert pv.names == ["[0].position.x", "[0].position.y", "[0].position.z", "[0].rate"]
+        Ks, _ = assemble(pv.symbolic)
+        Kf = ca.Function("K", [pv.symbols], [Ks])
+        np.testing.assert_array_equal(np.array(Kf(pv.values)), np.array(ca.DM(K)))
     finally:
         MOUNT_TYPES.pop("isotropic-test")

@@ -60,6 +60,7 @@ NUMPY = SimpleNamespace(
     name="numpy",
     vector=_np_vector,
     displacement_map=_np_displacement_map,
+    matmul=lambda A, x: A @ x,
     scaled=lambda k, T, x: k[:, None] * (T @ x) if np.ndim(x) == 2 else k * (T @ x),
     congruence=lambda T, k: T.T @ (k[:, None] * T),
     cross=lambda r, f: np.cross(r[:, None], f, axis=0) if np.ndim(f) == 2 else np.cross(r, f),
@@ -70,6 +71,7 @@ CASADI = SimpleNamespace(
     name="casadi",
     vector=lambda leaves: ca.vertcat(*leaves),
     displacement_map=displacement_map,
+    matmul=ca.mtimes,
     scaled=lambda k, T, x: ca.mtimes([ca.diag(k), T, x]),
     congruence=lambda T, k: ca.mtimes([T.T, ca.diag(k), T]),
     cross=lambda r, f: ca.cross(r, f),
@@ -131,7 +133,7 @@ class MountElement:
     def displacement(self, q, ops=None):
         """Displacement of the mount point, m, ``T(r) q``."""
         ops = ops or self.ops(q)
-        return self.T(ops) @ q if ops is NUMPY else ca.mtimes(self.T(ops), q)
+        return ops.matmul(self.T(ops), q)
 
     def moment(self, force, ops=None):
         """Moment ``r x force`` of the mount's force about A's rest position, N m."""

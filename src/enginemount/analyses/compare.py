@@ -109,5 +109,6 @@ def check(problem: Problem, model) -> list[str]:
 def run(problem: Problem, model, context: RunContext) -> CompareAnalysis:
     """Both models at every speed of ``analysis.speeds_hz`` (or ``speed_hz``)."""
     spec = problem.analysis
-    res = compare(model, spec.speeds(), spec.method, spec.orders, **response_options(spec))
+    res = compare(model, spec.speeds(), spec.method, spec.orders, spec.accuracy,
+                  **response_options(spec))
     return CompareAnalysis(header(problem, model), res, tuple(model.dof_names))

@@ -20,11 +20,9 @@ from enginemount.analyses.base import (
 from enginemount.analyses.points import check_overrides
 from enginemount.design.optimizer import DesignProblem, DesignVariable, optimize_mounts
 from enginemount.errors import ProblemError
-from enginemount.monodromy.driver import floquet
 from enginemount.problem.build import Problem
 from enginemount.problem.dump import dump_problem, set_parameter
 from enginemount.report.tables import Table
-from enginemount.response.forced import _response
 
 __all__ = ["OptimizeAnalysis", "design_problem", "check", "run"]
 
@@ -88,8 +86,7 @@ class OptimizeAnalysis(AnalysisResult):
             "instability_factor_initial": res.j_initial,
             "instability_factor_final": res.j_final,
             "history": list(res.history),
-            "verification": res.verification | {"instability_factor_initial_design":
-                                                self.j_before},
+            "verification": res.verification,
             "total_force_rms_N_initial": self.rms_before,
             "total_force_rms_N_final": self.rms_after,
             "units": {"objective": "N^2" if self.objective == "total_mean_square" else "N",
@@ -157,19 +154,6 @@ def design_problem(spec) -> DesignProblem:
                          None if spec.steps is None else tuple(spec.steps), spec.max_iter)
 
 
-def _force_rms_by_speed(model, speeds, before, after):
-    out = []
-    for values in (before, after):
-        rms = []
-        for f in speeds:
-            v = values.copy()
-            v[model.parameters.index("speed_hz")] = f
-            r = _response(model, model.system(v), v, f, "collocation", {}, 12)
-            rms.append(r.forces.rms_total()[0])
-        out.append(np.array(rms))
-    return out
-
-
 def _optimized_yaml(problem: Problem, res) -> str:
     data = copy.deepcopy(problem.source)
     for n, value, d in zip(res.names, res.optimum, data["analysis"]["design"], strict=True):
@@ -202,18 +186,10 @@ def run(problem: Problem, model, context: RunContext) -> OptimizeAnalysis:
     """Ipopt on the design problem, then the independent verification."""
     spec = problem.analysis
     dp = design_problem(spec)
-    res = optimize_mounts(model, dp)
+    res = optimize_mounts(model, dp, accuracy=spec.accuracy)
     pv = model.parameters
-    idx = [pv.index(d.parameter) for d in dp.design]
-    before, after = pv.values.copy(), pv.values.copy()
-    before[idx], after[idx] = res.start, res.optimum
-    j_before = []
-    for f in np.asarray(res.verification["speeds_hz"]):
-        v = before.copy()
-        v[pv.index("speed_hz")] = f
-        j_before.append(floquet(model.system(v), accuracy=1e-9).instability_factor)
-    rms_before, rms_after = _force_rms_by_speed(model, dp.speeds_hz, before, after)
     return OptimizeAnalysis(header(problem, model), res, dp.design,
                             tuple(pv.unit(n) for n in res.names), dp.speeds_hz,
-                            np.array(j_before), rms_before, rms_after, spec.objective,
-                            spec.rho_max, _optimized_yaml(problem, res))
+                            res.j_initial_verified, res.total_force_rms_initial,
+                            res.total_force_rms_final, spec.objective, spec.rho_max,
+                            _optimized_yaml(problem, res))

@@ -69,6 +69,7 @@ def check(problem: Problem, model) -> list[str]:
 def run(problem: Problem, model, context: RunContext) -> ResponseAnalysis:
     """The periodic response at ``analysis.speed_hz``."""
     spec = problem.analysis
-    r = response_at(model, spec.speed_hz, spec.method, spec.orders, **response_options(spec))
+    r = response_at(model, spec.speed_hz, spec.method, spec.orders, spec.accuracy,
+                    **response_options(spec))
     return ResponseAnalysis(header(problem, model), r, tuple(model.dof_names),
                             tuple(model.dof_units))

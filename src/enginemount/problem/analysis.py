@@ -148,6 +148,7 @@ class ResponseOptions(Spec):
     steps: Annotated[int, Field(ge=4)] | None = None
     samples: Annotated[int, Field(ge=16, le=65536)] = 256
     orders: Annotated[int, Field(ge=1, le=100)] = 12
+    accuracy: Positive = 1e-8
 
 
 class ResponseSpec(ResponseOptions):
@@ -200,6 +201,7 @@ class OptimizeSpec(Spec):
     degree: Annotated[int, Field(ge=1, le=9)] = 4
     steps: list[Annotated[int, Field(ge=4)]] | None = None
     max_iter: Annotated[int, Field(ge=1, le=10000)] = 100
+    accuracy: Positive = 1e-9
 
     def speeds(self) -> np.ndarray:
         if isinstance(self.speeds_hz, RangeSpec):

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from enginemount.plant.mounts import mount_element
 from enginemount.problem.build import Problem
 
 __all__ = ["rigid_body_frequencies", "mean_matrices", "warnings_for", "MAX_SPEED_HZ",
@@ -92,7 +93,8 @@ def warnings_for(problem: Problem, model) -> list[str]:
     F_s = np.array(model.functions["F_static"](values), dtype=float).ravel()
     if np.abs(F_s).max() > 0:
         q_s = np.linalg.solve(K_m, F_s)
-        sag = np.array([np.linalg.norm(_map(p) @ q_s) for p in positions])
+        sag = np.array([np.linalg.norm(np.asarray(mount_element(m).displacement(q_s),
+                                                  dtype=float)) for m in mounts])
         lo, hi = SAG_RANGE_M
         if sag.max() > hi:
             out.append(f"static deflection under gravity is {1e3 * sag.max():.3g} mm at a "
@@ -106,9 +108,3 @@ def warnings_for(problem: Problem, model) -> list[str]:
                        f"operating speed ({min(speeds):g} Hz): no isolation there")
     return out
 
-
-def _map(position: np.ndarray) -> np.ndarray:
-    """Displacement of a frame point from q (small rotations): ``[I, -skew(r)]``."""
-    x, y, z = position
-    skew = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    return np.hstack([np.eye(3), -skew])

@@ -9,7 +9,8 @@ mass averaged over one revolution: the generalised force ``-M_bar [a; 0]`` with
 ``M_bar`` the mean mass matrix). 1 g is standard gravity, 9.80665 m/s^2.
 
 The mounts are linear here: ``K_mounts q = Q``; each mount's deflection is
-``T(r) q`` and the force it transmits to its support ``k * deflection`` per axis.
+``T(r) q`` and the force it transmits to its support its element's force at rest
+(``k * deflection`` per axis for a linear mount).
 """
 
 from __future__ import annotations
@@ -19,9 +20,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from enginemount.errors import ModelError
+from enginemount.plant.mounts import mount_element
 
 __all__ = ["LoadCase", "StaticEquilibrium", "static_load", "static_equilibrium",
-           "STANDARD_GRAVITY", "point_map"]
+           "STANDARD_GRAVITY"]
 
 #: 1 g, m/s^2.
 STANDARD_GRAVITY = 9.80665
@@ -61,13 +63,6 @@ class StaticEquilibrium:
     force: np.ndarray
 
 
-def point_map(position) -> np.ndarray:
-    """``T(r)`` (3 x 6): displacement of the frame point ``r`` per unit q (small
-    rotations), ``[I, -skew(r)]``."""
-    x, y, z = (float(v) for v in position)
-    return np.hstack([np.eye(3), -np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])])
-
-
 def static_load(case: LoadCase, F_static: np.ndarray, M_bar: np.ndarray) -> np.ndarray:
     """The generalised load (6,) of a load case."""
     Q = np.zeros(6)
@@ -91,8 +86,8 @@ def static_equilibrium(case: LoadCase, K_mounts: np.ndarray, F_static: np.ndarra
         Gravity load averaged over one revolution.
     M_bar : ndarray, shape (6, 6)
         Mass matrix averaged over one revolution.
-    mounts : sequence of Mount
-        Numeric mounts (``position``, ``stiffness``).
+    mounts : sequence of mount descriptions or elements
+        Numeric mounts (see :mod:`enginemount.plant.mounts`).
     """
     Q = static_load(case, F_static, M_bar)
     try:
@@ -100,6 +95,7 @@ def static_equilibrium(case: LoadCase, K_mounts: np.ndarray, F_static: np.ndarra
     except np.linalg.LinAlgError:
         raise ModelError("the mount stiffness matrix is singular: no static equilibrium "
                          "(the engine floats free in some direction)") from None
-    defl = np.array([point_map(m.position.as_list()) @ q for m in mounts])
-    k = np.array([[float(v) for v in m.stiffness.as_list()] for m in mounts])
-    return StaticEquilibrium(case, Q, q, defl, k * defl)
+    elements = [mount_element(m) for m in mounts]
+    defl = np.array([el.displacement(q) for el in elements], dtype=float)
+    force = np.array([el.force(q, np.zeros(6)) for el in elements], dtype=float)
+    return StaticEquilibrium(case, Q, q, defl, force)

@@ -530,7 +530,7 @@ def run_problem(problem: Problem, progress: bool | None = None) -> RunOutput:
 def check_problem(problem: Problem) -> list[str]:
     """Build the model and sample its mass matrix over a period at the analysis speeds,
     without running the analysis. Raises on the first problem found."""
-    from enginemount.periodic.system import check_mass
+    from enginemount.periodic.checks import check_mass
 
     model = model_for(problem)
     speeds = []

@@ -5,10 +5,14 @@ and numpy spends more on calling LAPACK for such small matrices (and on the asse
 around it) than on the arithmetic. The C twin assembles the stage matrix, eliminates
 with partial pivoting (as LAPACK's ``dgesv``) and forms the step matrix in one pass per
 step, compiled once with ``-O3 -march=native`` into the cache of
-:mod:`enginemount.compiled`. Without a compiler (or with ``ENGINEMOUNT_COMPILE=0``),
-:func:`segments_kernel` returns None and :mod:`enginemount.gauss` keeps its numpy step; the two
+:mod:`enginemount.native.build`. Without a compiler (or with ``ENGINEMOUNT_COMPILE=0``),
+:func:`segments_kernel` returns None and :mod:`enginemount.monodromy.integrators.gauss`
+keeps its numpy step; the two
 agree to round-off (tested), not bit for bit (different summation order, FMA). On one
 machine every executor runs the same binary, so results do not depend on the executor.
+
+This is the lowest layer: the method's numbers (the Butcher tableau) come in as an
+argument, packed by the caller, so nothing here imports the integrators.
 """
 
 from __future__ import annotations
@@ -46,17 +50,6 @@ def _library():
     return lib
 
 
-@cache
-def _tableau(stages: int) -> np.ndarray:
-    """``[A, A^2, c, bA, b]`` of ``stages``-stage Gauss-Legendre, packed for the kernel."""
-    from enginemount.monodromy.integrators.gauss import gauss_tableau
-
-    A, b, c = gauss_tableau(stages)
-    T = np.concatenate([A.ravel(), (A @ A).ravel(), c, b @ A, b])
-    T.setflags(write=False)
-    return T
-
-
 def _check(C: np.ndarray, n: int, s: int = 1) -> None:
     if not (C.flags.c_contiguous and C.dtype == np.float64 and C.ndim == 2
             and C.shape[1] >= 3 * n * n and C.shape[0] % s == 0):
@@ -66,12 +59,15 @@ def _check(C: np.ndarray, n: int, s: int = 1) -> None:
 
 @cache
 def segments_kernel():
-    """``segments(C, s, n, steps, h, X, dofs=None) -> bad``, or None without a compiler.
+    """``segments(C, tableau, s, n, steps, h, X, dofs=None) -> bad``, or None without a
+    compiler.
 
-    Several monodromies in one call: segment ``g`` has ``steps[g]`` steps of length
-    ``h[g]`` on the next ``steps[g] * s`` rows of ``C`` (row ``b s + i`` the flattened
-    ``[M, D, K, ...]`` at node ``i`` of step ``b``; C-contiguous float64), and its
-    product ``X[g]`` (``X`` C-contiguous of shape ``(G, 2n, 2n)``) is updated in place.
+    ``tableau``: the ``s``-stage method packed as ``[A, A^2, c, bA, b]`` (float64,
+    ``2 s^2 + 3 s`` entries, C-contiguous). Several monodromies in one call: segment
+    ``g`` has ``steps[g]`` steps of length ``h[g]`` on the next ``steps[g] * s`` rows of
+    ``C`` (row ``b s + i`` the flattened ``[M, D, K, ...]`` at node ``i`` of step
+    ``b``; C-contiguous float64), and its product ``X[g]`` (``X`` C-contiguous of shape
+    ``(G, 2n, 2n)``) is updated in place.
     ``dofs``: take the steps for these DOFs only (a group whose equations do not
     involve the other DOFs), updating the rows ``[dofs, n + dofs]`` of each ``X[g]``.
     Returns 0, or the 1-based index (over all segments) of the first step with an
@@ -81,21 +77,23 @@ def segments_kernel():
     if lib is None:
         return None
 
-    def segments(C, s, n, steps, h, X, dofs=None):
+    def segments(C, tableau, s, n, steps, h, X, dofs=None):
         steps = np.ascontiguousarray(steps, dtype=np.intc)
         h = np.ascontiguousarray(h, dtype=float)
         idx = np.ascontiguousarray(np.arange(n) if dofs is None else dofs, dtype=np.intc)
         _check(C, n, s)
         if C.shape[0] != int(steps.sum()) * s or X.shape != (steps.size, 2 * n, 2 * n) \
                 or not X.flags.c_contiguous or h.shape != steps.shape \
-                or not (idx.size and idx.min() >= 0 and idx.max() < n):
+                or not (idx.size and idx.min() >= 0 and idx.max() < n) \
+                or not (tableau.dtype == np.float64 and tableau.flags.c_contiguous
+                        and tableau.size == 2 * s * s + 3 * s):
             raise ValueError("inconsistent segment arrays")
         nb = idx.size
         N, mb = s * nb, 2 * nb
         work = np.empty(N * (N + mb) + mb * mb + mb * 2 * n)
         return int(lib.gauss_segments(steps.size, _address(steps), _address(h), s, n, nb,
                                       _address(idx), _address(C), C.shape[1],
-                                      _address(_tableau(s)), _address(X), _address(work)))
+                                      _address(tableau), _address(X), _address(work)))
 
     return segments
 
@@ -125,7 +123,7 @@ def peaks_kernel():
 @cache
 def mass_screen_kernel():
     """``screen(C, n, rtol) -> bool``, or None without a compiler: True when every row's
-    ``M`` passes the test of :func:`enginemount.system.check_mass` (finite ``[M, D, K,
+    ``M`` passes the test of :func:`enginemount.periodic.checks.check_mass` (finite ``[M, D, K,
     F]``, symmetric, Cholesky diagonal ratio above ``rtol``). False means: run the full
     check, which names the problem (or accepts a non-symmetric but regular ``M``)."""
     lib = _library()

@@ -1,13 +1,13 @@
 """Coefficient rows straight from a compiled twin's C entry point (``rows.c``).
 
-CasADi's mapped call of a compiled twin (:mod:`enginemount.compiled`) costs more around
+CasADi's mapped call of a compiled twin (:mod:`enginemount.native.build`) costs more around
 the evaluation than the evaluation itself for the 6-DOF paper model (0.25 us of
 0.33 us per sample): padding to bucket sizes, then a numpy fill and scatter into the
 ``[M, D, K, F]`` rows, and a copy of the parameter vector per sample when the samples
 belong to different systems. :func:`row_sampler` calls the same compiled function on
 the same inputs from a small C loop that writes each row in place, so the values are
 bit-identical to the mapped call (tested). None when there is no compiler or the
-Function has no twin: :class:`~enginemount.evaluator.CoefficientSampler` then keeps
+Function has no twin: :class:`~enginemount.periodic.sampling.CoefficientSampler` then keeps
 CasADi's mapped call.
 """
 
@@ -16,13 +16,12 @@ from __future__ import annotations
 import ctypes
 from functools import cache
 
-import casadi as ca
 import numpy as np
 
+from enginemount.native.build import Twin, load_package_library
 from enginemount.native.build import address as _address
-from enginemount.native.build import library_of, load_package_library
 
-__all__ = ["row_sampler"]
+__all__ = ["row_sampler", "RowSampler"]
 
 _FLAGS = ("-O2", "-shared", "-fPIC")
 
@@ -110,16 +109,15 @@ class RowSampler:
             raise RuntimeError(f"compiled coefficient function failed at sample {bad - 1}")
 
 
-def row_sampler(twin: ca.Function, positions: np.ndarray, n_packed: int, n_p: int,
+def row_sampler(twin: Twin, positions: np.ndarray, n_packed: int, n_p: int,
                 width: int) -> RowSampler | None:
-    """A :class:`RowSampler` for a twin from :func:`enginemount.compiled.compiled`
+    """A :class:`RowSampler` for a twin from :func:`enginemount.native.build.compile_twin`
     (inputs ``t`` and ``p`` of ``n_p``, one output of ``n_packed``; rows ``width``
     wide), or None."""
-    found = library_of(twin)
     driver = _driver()
-    if found is None or driver is None:
+    if driver is None:
         return None
-    path, name = found
+    path, name = twin.library, twin.entry
     try:
         lib = ctypes.CDLL(str(path))
         entry = getattr(lib, name)

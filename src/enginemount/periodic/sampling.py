@@ -5,6 +5,15 @@ evaluation itself, so only what changes with time is sampled: the structural
 nonzeros of the outputs that depend on ``t``, packed into one vector. Outputs that
 do not depend on ``t`` (the mount stiffness, say) are evaluated once per parameter
 vector. Mapped Functions are cached by size, and ``p`` is passed once, not tiled.
+
+One :class:`CoefficientSampler` serves every system that shares a coefficient Function
+(the points of a sweep): :func:`sampler_for` keeps it on the Function object itself, so
+it lives and dies with the Function (no table keyed by ``id()``, whose values outlive
+their keys' objects). :func:`function_cache` is that per-Function store, also used for
+other objects derived from the Function (the RK4 step Function).
+
+The compiled twin comes from :func:`~enginemount.native.build.compile_twin`, which
+returns None without a compiler; the sampler then evaluates in CasADi's virtual machine.
 """
 
 from __future__ import annotations
@@ -12,13 +21,13 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from enginemount.native.build import compiled
+from enginemount.native.build import compile_twin
 from enginemount.native.rows import row_sampler
 
-__all__ = ["CoefficientSampler", "sampler_for", "COMPILE_MIN_INSTRUCTIONS"]
+__all__ = ["CoefficientSampler", "sampler_for", "function_cache", "COMPILE_MIN_INSTRUCTIONS"]
 
 #: Packed Functions with at least this many instructions are evaluated by a compiled twin
-#: (:mod:`enginemount.compiled`) when one can be built; smaller ones stay in the VM.
+#: (:mod:`enginemount.native.build`) when one can be built; smaller ones stay in the VM.
 COMPILE_MIN_INSTRUCTIONS = 200
 
 _KEYS = ("M", "D", "K", "F")
@@ -61,27 +70,35 @@ class CoefficientSampler:
                                                                   for _, o in constant))])
         self._constant_maps: dict[int, ca.Function] = {}
         self._maps: dict[int, tuple] = {}
-        self._fun: ca.Function | None = None
+        self._twin = False             # not looked for yet (None: there is none)
         self._rows = False             # not looked for yet (None: there is none)
+
+    @property
+    def twin(self):
+        """The compiled twin of the packed Function
+        (:class:`~enginemount.native.build.Twin`), or None: too small to be worth
+        compiling (:data:`COMPILE_MIN_INSTRUCTIONS`), or no compiler."""
+        if self._twin is False:
+            self._twin = (compile_twin(self.packed)
+                          if self.packed.n_instructions() >= COMPILE_MIN_INSTRUCTIONS
+                          else None)
+        return self._twin
 
     @property
     def function(self) -> ca.Function:
         """The packed Function as evaluated: its compiled twin when there is one."""
-        if self._fun is None:
-            fast = (compiled(self.packed)
-                    if self.packed.n_instructions() >= COMPILE_MIN_INSTRUCTIONS else None)
-            self._fun = self.packed if fast is None else fast
-        return self._fun
+        twin = self.twin
+        return self.packed if twin is None else twin.function
 
     @property
     def rows(self):
         """The in-place row sampler of the compiled twin
-        (:func:`enginemount.sample_native.row_sampler`), or None (no twin, no compiler):
+        (:func:`enginemount.native.rows.row_sampler`), or None (no twin, no compiler):
         then CasADi's mapped call is used."""
         if self._rows is False:
-            fun = self.function
-            self._rows = None if fun is self.packed or not self.varying else row_sampler(
-                fun, self.positions, self.n_packed, self.packed.size1_in(1),
+            twin = self.twin
+            self._rows = None if twin is None or not self.varying else row_sampler(
+                twin, self.positions, self.n_packed, self.packed.size1_in(1),
                 3 * self.n * self.n + self.n)
         return self._rows
 
@@ -226,7 +243,8 @@ class CoefficientSampler:
                     out: np.ndarray | None = None) -> np.ndarray:
         """Coefficients at the times ``t``: one C-contiguous buffer of shape
         ``(m, 3 n^2 + n)``, rows ``[M, D, K, F]`` flattened (row-major; viewed as matrices
-        by :func:`enginemount.system.split_flat`), written into ``out`` when given."""
+        by :func:`enginemount.periodic.coefficients.split_flat`), written into ``out``
+        when given."""
         m = t.size
         const = self.constants(p) if constants is None else constants
         if out is None:
@@ -239,13 +257,26 @@ class CoefficientSampler:
         return out
 
 
-_CACHE: dict[int, CoefficientSampler] = {}
+#: Attribute of a coefficient Function under which :func:`function_cache` keeps its dict.
+_ATTRIBUTE = "_enginemount_cache"
+
+
+def function_cache(fun: ca.Function) -> dict:
+    """The dict of objects derived from ``fun`` (its sampler, its RK4 step Function),
+    kept on the Function object itself: built once per Function, dropped with it, and not
+    pickled (CasADi pickles a Function by its serialisation only)."""
+    store = getattr(fun, _ATTRIBUTE, None)
+    if store is None:
+        store = {}
+        setattr(fun, _ATTRIBUTE, store)
+    return store
 
 
 def sampler_for(coefficients: ca.Function) -> CoefficientSampler:
-    """The cached sampler of ``coefficients`` (one per Function object)."""
-    s = _CACHE.get(id(coefficients))
-    if s is None or s.coefficients is not coefficients:
-        s = CoefficientSampler(coefficients)
-        _CACHE[id(coefficients)] = s
+    """The sampler of ``coefficients``, built on first use and kept on the Function
+    (:func:`function_cache`): every system sharing the Function shares it."""
+    store = function_cache(coefficients)
+    s = store.get("sampler")
+    if s is None:
+        s = store["sampler"] = CoefficientSampler(coefficients)
     return s

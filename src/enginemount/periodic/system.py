@@ -8,47 +8,26 @@ backends:
 * ``casadi``: the coefficients are CasADi expressions or Functions of ``t`` and,
   optionally, of a parameter vector ``p``. They are frozen once into a single
   Function ``coefficients(t, p) -> (M, D, K, F)``, which the Floquet engine turns into
-  an RK4 step map and the optimiser can differentiate.
+  an RK4 step map and the optimiser can differentiate. It is sampled by the Function's
+  :class:`~enginemount.periodic.sampling.CoefficientSampler` (:attr:`PeriodicSystem.sampler`),
+  shared by every system built on the same Function.
 * ``numpy``: any of the coefficients is a plain Python callable of ``t``; evaluation
   is numeric.
+
+Sampled values are :class:`~enginemount.periodic.coefficients.Coefficients`; the checks
+of the samples are in :mod:`enginemount.periodic.checks`.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import casadi as ca
 import numpy as np
 
-from enginemount.errors import ModelError
-from enginemount.periodic.sampling import sampler_for
+from enginemount.periodic.checks import check_mass
+from enginemount.periodic.coefficients import Coefficients, split_flat, state_matrices
+from enginemount.periodic.sampling import CoefficientSampler, sampler_for
 
-__all__ = ["PeriodicSystem", "Coefficients"]
-
-
-@dataclass(frozen=True)
-class Coefficients:
-    """Coefficients sampled at a set of times.
-
-    Attributes
-    ----------
-    t : ndarray, shape (m,)
-        Times, s.
-    M, D, K : ndarray, shape (m, n, n)
-        Mass, velocity and stiffness matrices at each time.
-    F : ndarray, shape (m, n)
-        Forcing at each time.
-    flat : ndarray, shape (m, 3 n^2 + n), optional
-        The buffer that ``M, D, K, F`` are views of (rows ``[M, D, K, F]`` flattened),
-        when the sampler made one (CasADi backend).
-    """
-
-    t: np.ndarray
-    M: np.ndarray
-    D: np.ndarray
-    K: np.ndarray
-    F: np.ndarray
-    flat: np.ndarray | None = field(default=None, repr=False, compare=False)
+__all__ = ["PeriodicSystem", "sample_many"]
 
 
 def _is_casadi_expr(obj) -> bool:
@@ -182,8 +161,8 @@ class PeriodicSystem:
                       name: str = "system") -> PeriodicSystem:
         """Wrap a Function ``(t, p) -> (M, D, K, F)`` without rebuilding it.
 
-        Many systems that differ only in ``p`` (a sweep) share one Function, so the
-        Floquet engine builds their step map once.
+        Many systems that differ only in ``p`` (a sweep) share one Function, so they
+        share its sampler and the Floquet engine builds their step map once.
         """
         self = cls.__new__(cls)
         self.period = float(period)
@@ -198,14 +177,6 @@ class PeriodicSystem:
         self._raw = None
         self._check_shapes()
         return self
-
-    def with_parameters(self, parameter_values, period: float | None = None) -> PeriodicSystem:
-        """The same system with other parameter values (and period)."""
-        if self.backend != "casadi":
-            raise ValueError("`with_parameters` needs a CasADi-backed system")
-        return PeriodicSystem.from_function(self.coefficients,
-                                            self.period if period is None else period,
-                                            parameter_values, self.name)
 
     def _check_shapes(self):
         n = self.n
@@ -247,7 +218,7 @@ class PeriodicSystem:
         t = np.atleast_1d(np.asarray(t, dtype=float))
         m, n = t.size, self.n
         if self.backend == "casadi":
-            sampler = sampler_for(self.coefficients)
+            sampler = self.sampler
             return split_flat(sampler.sample_flat(t, self.parameter_values,
                                                   self.constant_row()), n, t)
         out = {k: np.empty((m, n, n)) for k in ("M", "D", "K")}
@@ -259,13 +230,21 @@ class PeriodicSystem:
                 Fv[i] = np.asarray(self._eval_one("F", ti), dtype=float).reshape(n)
         return Coefficients(t, out["M"], out["D"], out["K"], Fv)
 
+    @property
+    def sampler(self) -> CoefficientSampler:
+        """The sampler of the coefficient Function (CasADi backend), kept on the Function
+        and so shared by all systems built on it
+        (:func:`~enginemount.periodic.sampling.sampler_for`)."""
+        return sampler_for(self.coefficients)
+
     def constant_row(self) -> np.ndarray:
         """The time-independent coefficient entries at this system's parameters, one flat
         row ``[M, D, K, F]`` (see :meth:`CoefficientSampler.constants
-        <enginemount.evaluator.CoefficientSampler.constants>`); CasADi backend, cached."""
+        <enginemount.periodic.sampling.CoefficientSampler.constants>`); CasADi backend,
+        cached on the system."""
         row = getattr(self, "_constants", None)
         if row is None:
-            row = sampler_for(self.coefficients).constants(self.parameter_values)
+            row = self.sampler.constants(self.parameter_values)
             self._constants = row
         return row
 
@@ -286,45 +265,6 @@ class PeriodicSystem:
                 f"backend={self.backend!r})")
 
 
-def state_matrices(c: Coefficients) -> np.ndarray:
-    """``P(t)`` stacks from sampled coefficients (see :meth:`PeriodicSystem.state_matrix`)."""
-    m, n = c.M.shape[0], c.M.shape[1]
-    rhs = np.concatenate([c.K, c.D], axis=2)
-    sol = np.linalg.solve(c.M, rhs)
-    P = np.zeros((m, 2 * n, 2 * n))
-    P[:, :n, n:] = np.eye(n)
-    P[:, n:, :] = -sol
-    return P
-
-
-def check_mass(c: Coefficients, rtol: float = 1e-12) -> None:
-    """Raise :class:`ModelError` if ``M(t)`` is singular or not finite at a sample."""
-    for key in ("M", "D", "K", "F"):
-        arr = getattr(c, key)
-        if not np.isfinite(arr).all():     # locate only on failure: this runs per chunk
-            bad = ~np.isfinite(arr).reshape(arr.shape[0], -1).all(axis=1)
-            raise ModelError(f"{key}(t) is not finite at t = {c.t[np.argmax(bad)]:.6g} s")
-    Mt = c.M.transpose(0, 2, 1)
-    # np.allclose(M, Mt, rtol=1e-12, atol=0) for finite arrays, without its overhead
-    if (np.abs(c.M - Mt) <= 1e-12 * np.abs(Mt)).all():
-        # Symmetric: one batched Cholesky factorisation settles positive definiteness.
-        try:
-            L = np.linalg.cholesky(c.M)
-            d = np.abs(np.diagonal(L, axis1=1, axis2=2))
-            if (d.min(axis=1) ** 2 > rtol * d.max() ** 2).all():
-                return
-        except np.linalg.LinAlgError:
-            pass
-    s = np.linalg.svd(c.M, compute_uv=False)
-    scale = s[:, 0].max()
-    ratio = s[:, -1] / scale if scale > 0 else np.zeros(len(s))
-    if (ratio <= rtol).any():
-        i = int(np.argmin(ratio))
-        raise ModelError(f"mass matrix M(t) is singular at t = {c.t[i]:.6g} s "
-                         f"(smallest/largest singular value {ratio[i]:.3g})")
-
-
-
 def sample_many(systems, times) -> tuple[np.ndarray, np.ndarray]:
     """Coefficients of several systems at their own times, in one buffer.
 
@@ -342,7 +282,7 @@ def sample_many(systems, times) -> tuple[np.ndarray, np.ndarray]:
         The system of each row.
 
     Systems that share one CasADi coefficient Function are sampled together
-    (:meth:`~enginemount.evaluator.CoefficientSampler.sample_rows`), with the same
+    (:meth:`~enginemount.periodic.sampling.CoefficientSampler.sample_rows`), with the same
     arithmetic per sample as :meth:`PeriodicSystem.evaluate`; others one by one.
     """
     systems = list(systems)
@@ -352,7 +292,7 @@ def sample_many(systems, times) -> tuple[np.ndarray, np.ndarray]:
     first = systems[0] if systems else None
     if first is not None and all(s.backend == "casadi" and s.coefficients is first.coefficients
                                  for s in systems):
-        sampler = sampler_for(first.coefficients)
+        sampler = first.sampler
         missing = [s for s in systems if getattr(s, "_constants", None) is None]
         if missing:
             rows = sampler.constants_many(np.stack([s.parameter_values for s in missing]))
@@ -369,31 +309,3 @@ def sample_many(systems, times) -> tuple[np.ndarray, np.ndarray]:
              c.F.reshape(tg.size, -1)], axis=1))
     n = first.n if first is not None else 0
     return (np.concatenate(parts) if parts else np.zeros((0, 3 * n * n + n))), which
-
-
-def split_flat(flat: np.ndarray, n: int, t: np.ndarray) -> Coefficients:
-    """:class:`Coefficients` viewing a buffer from :func:`sample_many`."""
-    m, nn = flat.shape[0], n * n
-    return Coefficients(t, flat[:, :nn].reshape(m, n, n), flat[:, nn:2 * nn].reshape(m, n, n),
-                        flat[:, 2 * nn:3 * nn].reshape(m, n, n), flat[:, 3 * nn:], flat=flat)
-
-
-def check_mass_sign(c: Coefficients, which: np.ndarray | None = None) -> None:
-    """Raise :class:`ModelError` if ``det M(t)`` changes sign between samples of one
-    system (``which`` labels the system of each sample): a continuous ``M(t)`` is then
-    singular in between, although no sample need be. Samples of one system in time
-    order."""
-    sign = np.sign(np.linalg.det(c.M))
-    if sign.size == 0:
-        return
-    which = np.zeros(len(sign), dtype=int) if which is None else np.asarray(which)
-    order = np.argsort(which, kind="stable")
-    w, sg = which[order], sign[order]
-    starts = np.flatnonzero(np.r_[True, w[1:] != w[:-1]])
-    mixed = (np.maximum.reduceat(sg, starts) > 0) & (np.minimum.reduceat(sg, starts) < 0)
-    if mixed.any():
-        idx = order[w == w[starts[np.argmax(mixed)]]]
-        s = sign[idx]
-        k = int(np.flatnonzero(s != s[0])[0])
-        raise ModelError(f"mass matrix M(t) is singular between t = {c.t[idx[k - 1]]:.6g} s "
-                         f"and t = {c.t[idx[k]]:.6g} s (det M changes sign)")

@@ -76,7 +76,7 @@ Vec3 = Annotated[list[float], AfterValidator(_three)]
 
 
 def _integrator(v):
-    from enginemount.monodromy.driver import parse_method
+    from enginemount.monodromy.integrators import check_method as parse_method
 
     parse_method(v)
     return v

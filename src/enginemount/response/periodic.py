@@ -30,7 +30,9 @@ from enginemount.errors import ModelError
 from enginemount.monodromy.driver import floquet, initial_steps
 from enginemount.monodromy.integrators.rk4 import step_matrices
 from enginemount.design.symbolic import collocation_weights, lagrange_basis
-from enginemount.periodic.system import PeriodicSystem, check_mass, state_matrices
+from enginemount.periodic.checks import check_mass
+from enginemount.periodic.coefficients import state_matrices
+from enginemount.periodic.system import PeriodicSystem
 
 __all__ = ["PeriodicResponse", "periodic_response", "METHODS"]
 

@@ -18,23 +18,32 @@ one ``sn x sn`` solve per step with the ``2n`` columns of ``[q0, v0] = I``, and
 
 This is algebraically the same step as the first-order collocation (``2sn`` unknowns)
 at a quarter of its unknowns' cube (tested against it).
+
+:class:`GaussLegendre` is the integrator behind the names ``"gauss<order>"``.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from functools import cache
 
 import numpy as np
 from numpy.polynomial import legendre
 
 from enginemount.errors import ModelError
-from enginemount.native.floquet_kernels import mass_screen_kernel, peaks_kernel, segments_kernel
+from enginemount.monodromy.integrators import MAX_STEPS
+from enginemount.monodromy.integrators.base import Integrator
 from enginemount.monodromy.integrators.rk4 import CHUNK, ordered_product
-from enginemount.periodic.system import PeriodicSystem, check_mass, check_mass_sign, sample_many, split_flat
+from enginemount.monodromy.ladder import asymptotic, ladder_factor
+from enginemount.monodromy.spectra import periodic_trace_integrals
+from enginemount.native.floquet_kernels import segments_kernel
+from enginemount.periodic.checks import check_mass, check_samples
+from enginemount.periodic.structure import segment_groups
+from enginemount.periodic.system import PeriodicSystem, sample_many
 
-__all__ = ["gauss_tableau", "monodromy_gauss", "monodromy_gauss_many", "pade_error_constant",
-           "BATCH_STEPS", "SPLIT_DOFS", "dof_groups"]
+__all__ = ["GaussLegendre", "gauss_tableau", "kernel_tableau", "monodromy_gauss",
+           "monodromy_gauss_many", "pade_error_constant", "BATCH_STEPS"]
 
 def _chunk(stages: int) -> int:
     """Steps per vectorised chunk for ``stages`` stages (about :data:`CHUNK` nodes)."""
@@ -71,6 +80,16 @@ def gauss_tableau(stages: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return A, b, c
 
 
+@cache
+def kernel_tableau(stages: int) -> np.ndarray:
+    """``[A, A^2, c, bA, b]`` of ``stages``-stage Gauss-Legendre, packed for the compiled
+    step (:func:`~enginemount.native.floquet_kernels.segments_kernel`); read-only."""
+    A, b, c = gauss_tableau(stages)
+    T = np.concatenate([A.ravel(), (A @ A).ravel(), c, b @ A, b])
+    T.setflags(write=False)
+    return T
+
+
 def pade_error_constant(stages: int) -> float:
     """``(s!)^2 / ((2s)! (2s+1)!)``: the local error constant of ``s``-stage Gauss."""
     s = int(stages)
@@ -92,11 +111,11 @@ def monodromy_gauss(system: PeriodicSystem, steps: int, stages: int = 8,
         Integrate ``tr P`` too (an ``M^-1`` per node, about 15 % of the work);
         otherwise ``trace_integral`` is None.
     check : bool
-        Check the sampled mass matrices (:func:`~enginemount.system.check_mass`); a
-        caller that already checked the same system on other nodes may skip it.
+        Check the sampled mass matrices (:func:`~enginemount.periodic.checks.check_mass`);
+        a caller that already checked the same system on other nodes may skip it.
     native : bool
-        Use the compiled step (:mod:`enginemount.gauss_native`) when it can be built
-        (default); False: the numpy step.
+        Use the compiled step (:mod:`enginemount.native.floquet_kernels`) when it can be
+        built (default); False: the numpy step.
 
     Returns
     -------
@@ -158,97 +177,24 @@ def _trace_part(coef, h, b) -> float:
 BATCH_STEPS = 256
 
 
-#: Step uncoupled groups of DOFs separately (see :func:`dof_groups`); False couples all
-#: (benchmarks measure both).
-SPLIT_DOFS = True
-
-
-def dof_groups(rows: np.ndarray, n: int) -> tuple[tuple[int, ...], ...]:
-    """Groups of DOFs whose equations do not involve each other on these samples.
-
-    ``rows``: samples ``[M, D, K, ...]`` (flattened, row-major) of one system. Two DOFs
-    are coupled when an entry of ``M``, ``D`` or ``K`` joining them exceeds, at any of
-    the samples, the machine epsilon times the largest entry of that matrix there; the
-    groups are the connected components. Entries below that are round-off (the model's
-    formulas give 1e-18 relative where terms cancel, e.g. M[2, 4] of the paper model):
-    setting them to zero perturbs the coefficients less than evaluating them did. At
-    these nodes the stage system of the whole is then the groups' stage systems side by
-    side, and stepping each group alone is the same Gauss-Legendre step at a fraction of
-    the cost: the 6-DOF engine of Table 1 splits into {q1, q5, q6}, {q2, q4} and {q3},
-    so its 48 x 48 stage solve becomes 24, 16 and 8 wide, a sixth of the flops. A model
-    with every DOF coupled gets one group (all of them).
-    """
-    return segment_groups(rows, [len(rows)], n)[0]
-
-
-_GROUPS: dict[bytes, tuple] = {}
-
-
-def segment_groups(flat: np.ndarray, rows, n: int) -> list[tuple[tuple[int, ...], ...]]:
-    """:func:`dof_groups` of each segment of ``flat`` (``rows[g]`` consecutive samples of
-    segment ``g``), in one pass (the compiled peaks when there is a compiler)."""
-    rows = np.asarray(rows, dtype=int)
-    fast = peaks_kernel()
-    if fast is not None:
-        peaks = fast(np.ascontiguousarray(flat), rows, 3 * n * n)
-    else:
-        peaks = np.maximum.reduceat(np.abs(flat[:, :3 * n * n]),
-                                    np.r_[0, np.cumsum(rows)[:-1]], axis=0)
-    a = peaks.reshape(len(peaks), 3, n * n)
-    # not (a <= threshold): a NaN couples everything (and the step then reports it)
-    nz = ~(a <= np.finfo(float).eps * a.max(axis=2, keepdims=True))
-    nz = nz.reshape(len(peaks), 3, n, n).any(axis=1)
-    nz |= nz.transpose(0, 2, 1)
-    keys = np.packbits(nz.reshape(len(peaks), -1), axis=1)
-    out, seen = [], {}
-    for k, key in enumerate(keys):
-        kb = key.tobytes()
-        groups = seen.get(kb)
-        if groups is None:
-            groups = seen[kb] = components(nz[k])
-        out.append(groups)
-    return out
-
-
-def components(nz: np.ndarray) -> tuple[tuple[int, ...], ...]:
-    """Connected components of the graph with symmetric boolean adjacency ``nz``, each
-    sorted, in order of their smallest index (cached by pattern)."""
-    key = nz.tobytes()
-    groups = _GROUPS.get(key)
-    if groups is None:
-        n = nz.shape[0]
-        label = list(range(n))
-
-        def root(i):
-            while label[i] != i:
-                label[i] = label[label[i]]
-                i = label[i]
-            return i
-
-        for p, q in zip(*np.nonzero(nz), strict=True):
-            ra, rb = root(int(p)), root(int(q))
-            if ra != rb:
-                label[max(ra, rb)] = min(ra, rb)
-        found: dict[int, list[int]] = {}
-        for i in range(n):
-            found.setdefault(root(i), []).append(i)
-        groups = _GROUPS[key] = tuple(tuple(g) for g in found.values())
-    return groups
-
-
 def _batchable(system: PeriodicSystem) -> bool:
     return system.backend == "casadi" and segments_kernel() is not None
 
 
-def monodromy_gauss_many(systems, steps, stages: int = 8, check: bool = True):
+def monodromy_gauss_many(systems, steps, stages: int = 8, check: bool = True,
+                         batch_steps: int = BATCH_STEPS, split_dofs: bool = True,
+                         native: bool = True):
     """Monodromies of several systems, ``steps[g]`` Gauss-Legendre steps for system ``g``.
 
     Systems that share a coefficient Function (the points of a sweep or chart) are
-    sampled and stepped together, :data:`BATCH_STEPS` steps per call of the compiled
-    kernel (:func:`~enginemount.gauss_native.segments_kernel`). Each system's matrix is
-    computed from its own samples by the same per-step arithmetic whatever else is in
-    the batch, so it does not depend on the batch (tested). Without the kernel, or for
-    numpy-backed systems, one :func:`monodromy_gauss` call per system.
+    sampled and stepped together, ``batch_steps`` steps per call of the compiled
+    kernel (:func:`~enginemount.native.floquet_kernels.segments_kernel`). Each system's
+    matrix is computed from its own samples by the same per-step arithmetic whatever
+    else is in the batch, so it does not depend on the batch (tested). Without the
+    kernel (or ``native=False``), or for numpy-backed systems, one
+    :func:`monodromy_gauss` call per system. ``split_dofs``: step uncoupled groups of
+    DOFs separately (:func:`~enginemount.periodic.structure.dof_groups`); False couples
+    all (benchmarks measure both).
 
     Returns
     -------
@@ -260,18 +206,20 @@ def monodromy_gauss_many(systems, steps, stages: int = 8, check: bool = True):
     out: list[np.ndarray | None] = [None] * len(systems)
     groups: dict[int, list[int]] = {}
     for g, sy in enumerate(systems):
-        if _batchable(sy):
+        if native and _batchable(sy):
+            # by identity within this call (the systems are alive while it runs)
             groups.setdefault(id(sy.coefficients), []).append(g)
         else:
             out[g] = monodromy_gauss(sy, steps[g], stages, trace=False, check=check,
                                      native=False)[0]
     c = gauss_tableau(stages)[2]
     s = len(c)
+    tableau = kernel_tableau(stages)
     seg = segments_kernel()
     for members in groups.values():
         n = systems[members[0]].n
         X = {g: np.eye(2 * n) for g in members}
-        for batch in _batches([(g, steps[g]) for g in members]):
+        for batch in _batches([(g, steps[g]) for g in members], batch_steps):
             group = [systems[g] for g, _, _ in batch]
             hs = [systems[g].period / steps[g] for g, _, _ in batch]
             t = [((np.arange(k0, k0 + cnt)[:, None] + c) * h).ravel()
@@ -284,7 +232,7 @@ def monodromy_gauss_many(systems, steps, stages: int = 8, check: bool = True):
             counts = np.array([cnt for _, _, cnt in batch])
             ends = np.cumsum(counts * s)
             pieces: dict[tuple, list[int]] = {}
-            if SPLIT_DOFS:
+            if split_dofs:
                 for j, groups_ in enumerate(segment_groups(flat, counts * s, n)):
                     pieces.setdefault(groups_, []).append(j)
             else:
@@ -295,7 +243,7 @@ def monodromy_gauss_many(systems, steps, stages: int = 8, check: bool = True):
                     [flat[ends[j] - counts[j] * s:ends[j]] for j in js])
                 Xs = Xb if whole else np.ascontiguousarray(Xb[js])
                 for dofs in groups_:
-                    bad = seg(sub, s, n, counts[js], np.asarray(hs)[js], Xs, dofs)
+                    bad = seg(sub, tableau, s, n, counts[js], np.asarray(hs)[js], Xs, dofs)
                     if bad:
                         raise ModelError(f"Gauss-Legendre stage system is singular (step "
                                          f"{bad - 1} of a batch of {counts.sum()})")
@@ -312,14 +260,14 @@ def monodromy_gauss_many(systems, steps, stages: int = 8, check: bool = True):
     return out
 
 
-def _batches(items):
+def _batches(items, batch_steps: int):
     """Split ``(g, N)`` into pieces ``(g, first_step, count)`` grouped into batches of at
-    most :data:`BATCH_STEPS` steps, each system at most once per batch, in order."""
+    most ``batch_steps`` steps, each system at most once per batch, in order."""
     batch, total, members = [], 0, set()
     for g, N in items:
-        for k0 in range(0, N, BATCH_STEPS):
-            cnt = min(BATCH_STEPS, N - k0)
-            if batch and (total + cnt > BATCH_STEPS or g in members):
+        for k0 in range(0, N, batch_steps):
+            cnt = min(batch_steps, N - k0)
+            if batch and (total + cnt > batch_steps or g in members):
                 yield batch
                 batch, total, members = [], 0, set()
             batch.append((g, k0, cnt))
@@ -327,25 +275,6 @@ def _batches(items):
             total += cnt
     if batch:
         yield batch
-
-
-def check_samples(flat, n, t, which):
-    """:func:`~enginemount.system.check_mass` and
-    :func:`~enginemount.system.check_mass_sign` on coefficient rows of several systems
-    (``which``: the system of each row), naming the first failing system's sample;
-    screened by the compiled twin of the test first, when there is one."""
-    screen = mass_screen_kernel()
-    if screen is not None and screen(flat, n):
-        return
-    try:
-        c = split_flat(flat, n, t)
-        check_mass(c)
-        check_mass_sign(c, which)
-    except ModelError:
-        for part in np.unique(which):
-            rows = which == part
-            check_mass(split_flat(np.ascontiguousarray(flat[rows]), n, t[rows]))
-        raise
 
 
 def _numpy_steps(M, D, K, CC, hc, wq, wv, E):
@@ -368,3 +297,79 @@ def _numpy_steps(M, D, K, CC, hc, wq, wv, E):
     Phi[:, :n] += np.einsum("i,kipq->kpq", wq, acc)
     Phi[:, n:] += np.einsum("i,kipq->kpq", wv, acc)
     return Phi
+
+
+@dataclass(frozen=True)
+class GaussLegendre(Integrator):
+    """``s``-stage Gauss-Legendre collocation of order ``2s``: ``"gauss<order>"``.
+
+    Parameters
+    ----------
+    order : int
+        Even, 2 to 40 (``"gauss16"``: 8 stages, the default method).
+    batch_steps : int
+        Steps per call of the compiled kernel (:data:`BATCH_STEPS`).
+    split_dofs : bool
+        Step uncoupled DOF groups separately (False: all coupled, for benchmarks).
+    native : bool
+        Compiled step and trace kernels when they can be built (False: numpy, the
+        fallback without a compiler; the same to round-off).
+
+    Step control: a first guess from the Pade error ``rho T c_s (h rho)^(2s)`` (at least
+    3 steps), levels growing by :func:`~enginemount.monodromy.ladder.ladder_factor`, the
+    observed ratio trusted only in the asymptotic range
+    (:func:`~enginemount.monodromy.ladder.asymptotic`); the levels of many systems are
+    integrated together (:func:`monodromy_gauss_many`).
+    """
+
+    order: int = 16
+    batch_steps: int = BATCH_STEPS
+    split_dofs: bool = True
+    native: bool = True
+
+    def __post_init__(self):
+        if not (isinstance(self.order, int) and self.order % 2 == 0
+                and 2 <= self.order <= 40):
+            raise ValueError(f"`order` must be an even integer from 2 to 40, "
+                             f"got {self.order!r}")
+        object.__setattr__(self, "_factor", ladder_factor(self.order))
+
+    @property
+    def name(self) -> str:
+        return f"gauss{self.order}"
+
+    @property
+    def stages(self) -> int:
+        """``s = order / 2``."""
+        return self.order // 2
+
+    def initial_steps(self, rho_t: float, accuracy: float) -> int:
+        stages = self.stages
+        c = pade_error_constant(stages)
+        hrho = min(3.0, (0.25 * accuracy / (c * max(rho_t, 1e-300))) ** (1.0 / (2 * stages)))
+        return int(min(MAX_STEPS, max(3, math.ceil(rho_t / hrho))))
+
+    def first_levels(self, fine: int) -> tuple[int, int, bool]:
+        r = self._factor
+        aimed_up = fine < 32 * r * r
+        if aimed_up:
+            fine = math.ceil(r * fine)
+        mid = max(2, round(fine / r))
+        coarse = max(1, min(mid - 1, round(fine / r**2)))
+        return coarse, mid, coarse < 32 or aimed_up
+
+    def grow(self, k: int) -> int:
+        return max(k + 1, math.ceil(self._factor * k))
+
+    def trusts(self, ratio, d_prev, expected, b, coarse_steps) -> bool:
+        return asymptotic(ratio, d_prev, expected, b, coarse_steps)
+
+    def monodromies(self, systems, steps, check: bool = True) -> list:
+        """:func:`monodromy_gauss_many`; no trace (see :meth:`trace_integrals`)."""
+        Xs = monodromy_gauss_many(systems, steps, self.stages, check=check,
+                                  batch_steps=self.batch_steps, split_dofs=self.split_dofs,
+                                  native=self.native)
+        return [(X, None) for X in Xs]
+
+    def trace_integrals(self, systems, traces) -> np.ndarray:
+        return periodic_trace_integrals(systems, native=self.native)

@@ -11,47 +11,35 @@ exponent by ``i W`` shifts its eigenvector by one harmonic, so the right copy of
 the one whose eigenvector is centred on the zeroth harmonic: we take the ``2n``
 eigenvalues whose mean harmonic index ``sum n |c_n|^2 / sum |c_n|^2`` is closest to 0 (the
 eigenvector-based selection of Lazarus and Thomas, 2010), and ``b = exp(mu T)``.
-The error is estimated by repeating with ``N + N/2`` harmonics.
 
-Cheap where the coefficients are smooth and need few harmonics (the SDOF chart, Mathieu);
-for the 6-DOF engine the step-doubling RK4 path is the reference.
+:class:`Hill` is the integrator behind the name ``"hill"``: its levels are numbers of
+harmonics ``N``, growing by half (``N + max(N // 2, 2)``), and its error estimate is the
+plain difference of the multipliers at the last two levels (the convergence is
+geometric once ``N`` covers the oscillation frequencies, so the finer level is the better
+one; no extrapolation). The reported ``steps`` are harmonics, there is no monodromy
+matrix (``monodromy`` is None) and the Liouville residual compares the product of the
+multipliers with ``exp(integral of tr P)``.
+
+It is a cross-check, not the production path. It is cheap where the coefficients are
+smooth and the natural frequencies within a few harmonics of the speed (the SDOF chart,
+Mathieu: agrees with ``gauss16`` to its own error estimate, tested). For the 6-DOF engine
+at low speeds the matrix grows with the number of harmonics needed (``(2N+1) 2n``
+square): Gauss-Legendre (the default) or RK4 (the paper's method) are the methods there.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from enginemount.monodromy.driver import match_multipliers, sort_multipliers
-from enginemount.periodic.system import PeriodicSystem, check_mass, state_matrices
+from enginemount.monodromy.integrators.base import Integrator
+from enginemount.periodic.checks import check_mass
+from enginemount.periodic.coefficients import state_matrices
+from enginemount.periodic.system import PeriodicSystem
 
-__all__ = ["HillResult", "hill"]
-
-
-@dataclass(frozen=True)
-class HillResult:
-    """Multipliers by Hill's method.
-
-    Attributes
-    ----------
-    multipliers : ndarray, shape (2n,), complex
-    exponents : ndarray, shape (2n,), complex
-        ``mu`` in ``(-W/2, W/2]`` (imaginary part), 1 per time unit.
-    harmonics : int
-        ``N``, harmonics kept each side.
-    error_estimate : float
-        ``max |b_N - b_{3N/2}|`` after matching.
-    """
-
-    multipliers: np.ndarray
-    exponents: np.ndarray
-    harmonics: int
-    error_estimate: float
-
-    @property
-    def instability_factor(self) -> float:
-        return float(np.abs(self.multipliers).max())
+__all__ = ["Hill", "hill_multipliers"]
 
 
 def _fourier(system: PeriodicSystem, K: int) -> np.ndarray:
@@ -65,7 +53,9 @@ def _fourier(system: PeriodicSystem, K: int) -> np.ndarray:
     return np.concatenate([Pk[-K:], Pk[:K + 1]], axis=0) if K > 0 else Pk[:1]
 
 
-def _hill_once(system: PeriodicSystem, N: int):
+def hill_multipliers(system: PeriodicSystem, N: int):
+    """Multipliers ``exp(mu T)`` and exponents ``mu`` (``2n`` each) of ``system`` by Hill's
+    method with ``N`` harmonics each side (see the module docstring)."""
     n2 = 2 * system.n
     W = 2 * np.pi / system.period
     Pk = _fourier(system, 2 * N)                 # P_{-2N..2N}
@@ -98,23 +88,62 @@ def _hill_once(system: PeriodicSystem, N: int):
     return np.exp(mu_sel * system.period), mu_sel
 
 
-def hill(system: PeriodicSystem, harmonics: int = 12) -> HillResult:
-    """Floquet multipliers of ``system`` by Hill's method with ``harmonics`` each side.
+@dataclass(frozen=True)
+class Hill(Integrator):
+    """Hill's method (harmonic balance): ``"hill"``. See the module docstring.
+
+    Parameters
+    ----------
+    max_harmonics : int
+        Cap of the automatic selection (the eigenproblem is ``(2N+1) 2n`` square);
+        stopping there gives ``converged=False``.
 
     Examples
     --------
     >>> import numpy as np
     >>> from enginemount import floquet, mathieu_system
     >>> s = mathieu_system(2.5, 0.6)
-    >>> a = np.sort_complex(hill(s).multipliers)
-    >>> b = np.sort_complex(floquet(s, accuracy=1e-10).multipliers)
-    >>> bool(np.abs(a - b).max() < 1e-8)
-    True
+    >>> h = floquet(s, accuracy=1e-10, method="hill")
+    >>> g = floquet(s, accuracy=1e-10)
+    >>> bool(np.abs(h.multipliers - g.multipliers).max() < 1e-9), h.monodromy is None
+    (True, True)
     """
-    if harmonics < 1:
-        raise ValueError(f"`harmonics` must be >= 1, got {harmonics}")
-    b1, mu1 = _hill_once(system, harmonics)
-    b2, _ = _hill_once(system, harmonics + max(harmonics // 2, 2))
-    err = float(np.abs(match_multipliers(b1, b2) - b1).max())
-    order = np.argsort(-np.abs(b1))
-    return HillResult(sort_multipliers(b1), mu1[order], harmonics, err)
+
+    max_harmonics: int = 64
+    name = "hill"
+    order = math.inf
+
+    def initial_steps(self, rho_t: float, accuracy: float) -> int:
+        """Harmonics: the fastest exponent ``rho`` is ``rho T / (2 pi)`` harmonics of the
+        speed; a few more, at least 8."""
+        return int(min(self.max_harmonics, max(8, math.ceil(rho_t / (2 * np.pi)) + 4)))
+
+    def first_levels(self, fine: int) -> tuple[int, int, bool]:
+        return fine, fine, True
+
+    def grow(self, k: int) -> int:
+        return k + max(k // 2, 2)
+
+    def trusts(self, ratio, d_prev, expected, b, coarse_steps) -> bool:
+        return False
+
+    def max_level(self, max_steps: int) -> int:
+        return min(max_steps, self.max_harmonics)
+
+    def levels(self, systems, steps, want, check: bool = True):
+        """No monodromy (None) and no round-off floor (0): the multipliers of each
+        system at ``steps[g]`` harmonics."""
+        b = [hill_multipliers(sy, int(N))[0] for sy, N in zip(systems, steps, strict=True)]
+        return [None] * len(b), b, [0.0] * len(b), [None] * len(b)
+
+    def single(self, system, steps: int):
+        return None, None, hill_multipliers(system, int(steps))[0]
+
+    def check_steps(self, steps: int) -> int:
+        return self.grow(steps)
+
+    def fixed_error(self, difference: float) -> float:
+        return difference
+
+    def conditioning(self, X, steps: int) -> float:
+        return 0.0

@@ -21,18 +21,30 @@ The product is formed by pairwise (tree) reduction of batched matrix products.
 step against 41 us for the mapped ``rk4_step`` Function (whose symbolic 6 x 6 solve
 runs in CasADi's virtual machine); both give the same matrices to round-off (tested).
 The CasADi Function stays the differentiable path for the optimiser.
+
+:class:`RK4` is the integrator behind the name ``"rk4"`` (the paper's method): its step
+control doubles the steps and trusts the observed convergence ratio.
 """
 
 from __future__ import annotations
+
+import math
+from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
 
 from enginemount.errors import ModelError
-from enginemount.periodic.system import PeriodicSystem, check_mass, state_matrices
+from enginemount.monodromy.integrators import MAX_STEPS
+from enginemount.monodromy.integrators.base import Integrator
+from enginemount.monodromy.spectra import conditioning_error
+from enginemount.periodic.checks import check_mass
+from enginemount.periodic.coefficients import state_matrices
+from enginemount.periodic.sampling import function_cache
+from enginemount.periodic.system import PeriodicSystem
 
-__all__ = ["rk4_step_function", "step_matrices", "monodromy_rk4", "period_step_matrices",
-           "ordered_product", "CHUNK"]
+__all__ = ["RK4", "rk4_step_function", "step_matrices", "monodromy_rk4",
+           "period_step_matrices", "ordered_product", "CHUNK"]
 
 #: Steps handled per vectorised chunk (bounds memory for very long periods).
 CHUNK = 2048
@@ -75,20 +87,18 @@ def ordered_product(Phi: np.ndarray) -> np.ndarray:
     return A[0]
 
 
-_STEP_CACHE: dict[int, tuple[ca.Function, ca.Function]] = {}
-
-
 def rk4_step_function(coefficients: ca.Function) -> ca.Function:
     """CasADi Function ``rk4_step(t, h, p) -> (Phi, trace_integral)``.
 
     ``trace_integral`` is Simpson's rule for the integral of ``tr P`` over the step
     (the same three nodes as RK4), used for Liouville's formula. Built once per
-    coefficient Function and cached.
+    coefficient Function and kept on it
+    (:func:`~enginemount.periodic.sampling.function_cache`).
     """
-    key = id(coefficients)
-    cached = _STEP_CACHE.get(key)
-    if cached is not None and cached[0] is coefficients:
-        return cached[1]
+    store = function_cache(coefficients)
+    cached = store.get("rk4_step")
+    if cached is not None:
+        return cached
     np_ = coefficients.size1_in(1) * coefficients.size2_in(1)
     n = coefficients.size1_out(0)
     sym = ca.SX if coefficients.is_a("SXFunction") else ca.MX
@@ -111,7 +121,7 @@ def rk4_step_function(coefficients: ca.Function) -> ca.Function:
     Phi = eye + (h / 6) * (K1 + 2 * K2 + 2 * K3 + K4)
     tr = (h / 6) * (ca.trace(P1) + 4 * ca.trace(P2) + ca.trace(P4))
     fun = ca.Function("rk4_step", [t, h, p], [Phi, tr], ["t", "h", "p"], ["Phi", "trace_integral"])
-    _STEP_CACHE[key] = (coefficients, fun)
+    store["rk4_step"] = fun
     return fun
 
 
@@ -156,19 +166,16 @@ class _StepEvaluator:
         return Phi, float(self.tr.sum())
 
 
-_EVALUATORS: dict[tuple[int, int], tuple[ca.Function, _StepEvaluator]] = {}
-
-
 def _chunk_casadi(system: PeriodicSystem, t0: np.ndarray, h: float):
     step = rk4_step_function(system.coefficients)
-    key = (id(step), t0.size)
-    entry = _EVALUATORS.get(key)
-    if entry is None or entry[0] is not step:
-        if len(_EVALUATORS) > 32:
-            _EVALUATORS.clear()
-        entry = (step, _StepEvaluator(step, t0.size))
-        _EVALUATORS[key] = entry
-    Phi, tr = entry[1](t0, h, system.parameter_values)
+    # the step's mapped evaluators by size, kept on the step Function
+    evaluators = function_cache(step).setdefault("evaluators", {})
+    evaluator = evaluators.get(t0.size)
+    if evaluator is None:
+        if len(evaluators) > 32:
+            evaluators.clear()
+        evaluator = evaluators[t0.size] = _StepEvaluator(step, t0.size)
+    Phi, tr = evaluator(t0, h, system.parameter_values)
     if not np.isfinite(Phi).all():
         nodes = np.concatenate([t0, [t0[-1] + h], t0 + 0.5 * h])
         check_mass(system.evaluate(nodes))
@@ -225,3 +232,59 @@ def monodromy_rk4(system: PeriodicSystem, steps: int, kernel: str = "numpy"):
         X = ordered_product(Phi) @ X
         trace_int += tr
     return X, trace_int
+
+
+@dataclass(frozen=True)
+class RK4(Integrator):
+    """Classical RK4 (order 4), the paper's method: ``"rk4"``.
+
+    Parameters
+    ----------
+    kernel : {"numpy", "casadi"}
+        Step-matrix kernel (:func:`monodromy_rk4`).
+
+    Step control: a first guess from the phase error ``rho T (h rho)^4 / 120`` over the
+    period (at least 8 steps), levels ``N/4, N/2, N, 2N, ...``, the observed convergence
+    ratio always used (capped at 16), and ``floquet(..., extrapolate=True)`` allowed.
+    """
+
+    kernel: str = "numpy"
+    name = "rk4"
+    order = 4
+    richardson = True
+
+    def spectral_samples(self, samples: int) -> int:
+        return samples
+
+    def initial_steps(self, rho_t: float, accuracy: float) -> int:
+        hrho = min(0.5, (120.0 * accuracy / max(rho_t, 1e-300)) ** 0.25)
+        return int(min(MAX_STEPS, max(8, math.ceil(rho_t / hrho))))
+
+    def first_levels(self, fine: int) -> tuple[int, int, bool]:
+        mid = max(2, fine // 2)
+        return (mid // 2 if mid >= 4 else mid), mid, False
+
+    def grow(self, k: int) -> int:
+        return 2 * k
+
+    def with_kernel(self, kernel: str) -> RK4:
+        return self if kernel == self.kernel else RK4(kernel)
+
+    def monodromies(self, systems, steps, check: bool = True) -> list:
+        """:func:`monodromy_rk4` of each system (the mass matrix is always checked)."""
+        return [monodromy_rk4(sy, N, kernel=self.kernel)
+                for sy, N in zip(systems, steps, strict=True)]
+
+    def levels(self, systems, steps, want, check: bool = True):
+        """One :func:`monodromy_rk4` per system; the eigenvalues of each whole matrix,
+        and :func:`~enginemount.monodromy.spectra.conditioning_error` where wanted."""
+        out = self.monodromies(systems, steps, check)
+        Xs = [X for X, _ in out]
+        b = [np.linalg.eigvals(X) for X in Xs]
+        cond = [conditioning_error(X, N) if w else math.nan
+                for X, N, w in zip(Xs, steps, want, strict=True)]
+        return Xs, b, cond, [tr for _, tr in out]
+
+    def trace_integrals(self, systems, traces) -> np.ndarray:
+        """Simpson's rule on the last level's RK4 nodes."""
+        return np.asarray(traces, dtype=float)

@@ -1,0 +1,147 @@
+"""Step control of the Floquet driver: the first guess and the step ladder.
+
+The number of steps is chosen for a requested accuracy on the multipliers by step
+doubling: the multipliers at three step counts ``N_c < N_m < N_f`` (ratio 2 for RK4,
+``10^(3/order)`` for high orders) are matched one to one, and the observed convergence
+ratio ``r = |b_m - b_c| / |b_f - b_m|`` (16 for RK4 in the asymptotic range, 4 near a
+double multiplier) gives the Richardson estimate ``|b_f - b_m| / (r - 1)`` of the error
+of the reported ``b_f``. For Gauss-Legendre the ratio is trusted only in the asymptotic
+range (:func:`asymptotic`), else the estimate is the plain difference. What differs
+between integrators (the guess, the levels, whether a ratio is trusted) is asked of the
+integrator (:class:`~enginemount.monodromy.integrators.base.Integrator`); the ladder
+itself is one generator, :func:`step_ladder`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from enginemount.monodromy.integrators import integrator_for
+from enginemount.monodromy.spectra import match_multipliers
+from enginemount.periodic.checks import check_samples
+from enginemount.periodic.coefficients import split_flat, state_matrices
+from enginemount.periodic.structure import segment_groups
+from enginemount.periodic.system import PeriodicSystem, sample_many
+
+__all__ = ["initial_steps", "initial_steps_many", "step_ladder", "ladder_factor",
+           "asymptotic"]
+
+
+def spectral_radii(systems, samples: int) -> np.ndarray:
+    """Largest ``|eigenvalue|`` of ``P(t)`` over ``samples`` equispaced times, per system."""
+    systems = list(systems)
+    n = systems[0].n
+    t = [np.linspace(0.0, sy.period, samples, endpoint=False) for sy in systems]
+    flat, which = sample_many(systems, t)
+    tt = np.concatenate(t)
+    check_samples(flat, n, tt, which)   # these too: equispaced times may hit a singular M
+    P = state_matrices(split_flat(flat, n, tt))
+    # Group by group where a system's DOFs split (its own samples, as the stepping
+    # does): each group's state matrix has the group's eigenvalues.
+    G = len(systems)
+    rows = np.arange(G * samples).reshape(G, samples)
+    patterns: dict[tuple, list[int]] = {}
+    for g, groups in enumerate(segment_groups(flat, np.full(G, samples), n)):
+        patterns.setdefault(groups, []).append(g)
+    rho = np.empty(G)
+    for groups, members in patterns.items():
+        sub = P[rows[members].ravel()]
+        r = np.zeros(len(sub))
+        for grp in groups:
+            idx = list(grp) + [n + i for i in grp]
+            block = sub if len(groups) == 1 else sub[:, idx][:, :, idx]
+            r = np.maximum(r, np.abs(np.linalg.eigvals(block)).max(axis=1))
+        rho[members] = r.reshape(len(members), samples).max(axis=1)
+    return np.maximum(rho, 1e-12 / np.array([sy.period for sy in systems]))
+
+
+def initial_steps(system: PeriodicSystem, accuracy: float, samples: int = 32,
+                  method="rk4") -> int:
+    """First guess of the steps per period for an accuracy on the multipliers.
+
+    From the largest eigenvalue modulus ``rho`` of ``P(t)`` over the period: the RK4
+    phase error over one period is about ``rho T (h rho)^4 / 120``; that of ``s``-stage
+    Gauss-Legendre ``rho T c_s (h rho)^(2s)`` with ``c_s`` the Pade error constant
+    (:meth:`~enginemount.monodromy.integrators.base.Integrator.initial_steps`). The step
+    doubling that follows corrects the guess (the time variation of the coefficients,
+    which this ignores, can need more steps at high speeds).
+    """
+    return int(initial_steps_many([system], accuracy, samples, method)[0])
+
+
+def initial_steps_many(systems, accuracy: float, samples: int = 32,
+                       method="rk4") -> np.ndarray:
+    """:func:`initial_steps` of several systems (batched sampling and eigenvalues);
+    ``P`` is sampled at the integrator's
+    :meth:`~enginemount.monodromy.integrators.base.Integrator.spectral_samples` times
+    (RK4 ``samples``, Gauss-Legendre 3)."""
+    integrator = integrator_for(method)
+    systems = list(systems)
+    rhoT = spectral_radii(systems, integrator.spectral_samples(samples)) \
+        * np.array([sy.period for sy in systems])
+    return np.array([integrator.initial_steps(x, accuracy) for x in rhoT], dtype=int)
+
+
+def ladder_factor(order: int) -> float:
+    """Ratio of successive step counts: 2, or less for high orders so that the
+    coarsest of three levels stays in the asymptotic range (``r^(2p) <= 1e6``)."""
+    return min(2.0, 10.0 ** (3.0 / order))
+
+
+def step_ladder(accuracy: float, integrator, max_steps: int, fine: int):
+    """The step ladder of one point, as a generator: yields ``(steps, want_cond)``,
+    receives ``(X, multipliers, conditioning_error or nan)``, returns
+    ``(X, multipliers, steps, error_estimate, converged, conditioning_error)``.
+
+    ``fine`` is the initial count (:func:`initial_steps`); the integrator gives the
+    first levels and the growth. RK4: levels ``fine/4, fine/2, fine, ...`` doubling, the
+    observed ratio always used (capped at 16). Gauss-Legendre: levels grow by
+    :func:`ladder_factor`; three levels give the observed convergence ratio, which is
+    trusted only in the asymptotic range (:func:`asymptotic`); when the coarsest level
+    would be too small for that (< 32 steps) or the guess was raised one level so that
+    the middle level reaches the accuracy itself, the coarsest is skipped and the
+    estimate is the plain difference of the last two levels.
+    """
+    order = integrator.order
+    grow = integrator.grow
+    coarse, mid, skip_coarse = integrator.first_levels(fine)
+    c_steps = coarse
+    if skip_coarse:
+        d_prev = math.inf
+        _, b_m, _ = yield mid, False
+    else:
+        _, b_c, _ = yield coarse, False
+        _, b_m, _ = yield mid, False
+        d_prev = float(np.abs(match_multipliers(b_m, b_c) - b_m).max())
+    while True:
+        N = grow(mid)
+        X_f, b_f, cond = yield N, True
+        d = float(np.abs(match_multipliers(b_m, b_f) - b_m).max())
+        top = (N / mid) ** order
+        ratio = d_prev / d if d > 0 else top
+        if not integrator.trusts(ratio, d_prev, (mid / c_steps) ** order, b_f, c_steps):
+            ratio = 2.0      # no extrapolation: the error is bounded by the difference
+        err = d / (min(max(ratio, 2.0), top) - 1.0)
+        # Differences down at the round-off floor: more steps cannot help.
+        floor = err > accuracy and d <= 4.0 * cond
+        if err <= accuracy or floor or grow(N) > max_steps:
+            return X_f, b_f, N, err, err <= accuracy or floor, cond
+        c_steps, mid, b_m, d_prev = mid, N, b_f, d
+
+
+def asymptotic(ratio: float, d_prev: float, expected: float, b: np.ndarray,
+                coarse_steps: int) -> bool:
+    """Trust an observed convergence ratio of a high-order method only in its asymptotic
+    range: the coarser difference small against the multipliers (a saturated coarse level
+    bounds the ratio from above by chance), and the ratio at least ``expected^0.7``
+    (order 2s with some margin; a double multiplier, which converges at half the order,
+    gets the plain difference). Odd and even step counts can differ in error by a factor
+    of 50 on strongly modulated coefficients (the SDOF equation at eps = 0.93 and 0.95),
+    which this guards against: with ``expected^0.4`` a ratio of 91 between 2, 4 and 7
+    steps passed and claimed 1e-7 for a true error of 4.6e-6. And the coarsest level has
+    at least 32 steps: below that even ratios near theory mislead (order 24 at 1, 2, 3
+    steps: ratio 2.9e5, claimed 1e-12, true 1e-8), while another level costs little."""
+    return (coarse_steps >= 32 and d_prev <= 1e-2 * (1.0 + float(np.abs(b).max()))
+            and ratio >= expected ** 0.7)

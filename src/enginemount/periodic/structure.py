@@ -1,0 +1,89 @@
+"""Which DOFs of a sampled system are coupled: the groups that can be stepped apart.
+
+Two DOFs are coupled when an entry of ``M``, ``D`` or ``K`` joining them is more than
+round-off at some sample (:func:`dof_groups`); the groups are the connected components of
+that graph (:func:`components`, also used on monodromy matrices to take their spectra
+block by block). The peaks per segment come from the compiled kernel when there is one.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from enginemount.native.floquet_kernels import peaks_kernel
+
+__all__ = ["dof_groups", "segment_groups", "components"]
+
+
+def dof_groups(rows: np.ndarray, n: int) -> tuple[tuple[int, ...], ...]:
+    """Groups of DOFs whose equations do not involve each other on these samples.
+
+    ``rows``: samples ``[M, D, K, ...]`` (flattened, row-major) of one system. Two DOFs
+    are coupled when an entry of ``M``, ``D`` or ``K`` joining them exceeds, at any of
+    the samples, the machine epsilon times the largest entry of that matrix there; the
+    groups are the connected components. Entries below that are round-off (the model's
+    formulas give 1e-18 relative where terms cancel, e.g. M[2, 4] of the paper model):
+    setting them to zero perturbs the coefficients less than evaluating them did. At
+    these nodes the stage system of the whole is then the groups' stage systems side by
+    side, and stepping each group alone is the same Gauss-Legendre step at a fraction of
+    the cost: the 6-DOF engine of Table 1 splits into {q1, q5, q6}, {q2, q4} and {q3},
+    so its 48 x 48 stage solve becomes 24, 16 and 8 wide, a sixth of the flops. A model
+    with every DOF coupled gets one group (all of them).
+    """
+    return segment_groups(rows, [len(rows)], n)[0]
+
+
+#: Components by adjacency pattern (keyed by the pattern's bytes: by content).
+_GROUPS: dict[bytes, tuple] = {}
+
+
+def segment_groups(flat: np.ndarray, rows, n: int) -> list[tuple[tuple[int, ...], ...]]:
+    """:func:`dof_groups` of each segment of ``flat`` (``rows[g]`` consecutive samples of
+    segment ``g``), in one pass (the compiled peaks when there is a compiler)."""
+    rows = np.asarray(rows, dtype=int)
+    fast = peaks_kernel()
+    if fast is not None:
+        peaks = fast(np.ascontiguousarray(flat), rows, 3 * n * n)
+    else:
+        peaks = np.maximum.reduceat(np.abs(flat[:, :3 * n * n]),
+                                    np.r_[0, np.cumsum(rows)[:-1]], axis=0)
+    a = peaks.reshape(len(peaks), 3, n * n)
+    # not (a <= threshold): a NaN couples everything (and the step then reports it)
+    nz = ~(a <= np.finfo(float).eps * a.max(axis=2, keepdims=True))
+    nz = nz.reshape(len(peaks), 3, n, n).any(axis=1)
+    nz |= nz.transpose(0, 2, 1)
+    keys = np.packbits(nz.reshape(len(peaks), -1), axis=1)
+    out, seen = [], {}
+    for k, key in enumerate(keys):
+        kb = key.tobytes()
+        groups = seen.get(kb)
+        if groups is None:
+            groups = seen[kb] = components(nz[k])
+        out.append(groups)
+    return out
+
+
+def components(nz: np.ndarray) -> tuple[tuple[int, ...], ...]:
+    """Connected components of the graph with symmetric boolean adjacency ``nz``, each
+    sorted, in order of their smallest index (cached by pattern)."""
+    key = nz.tobytes()
+    groups = _GROUPS.get(key)
+    if groups is None:
+        n = nz.shape[0]
+        label = list(range(n))
+
+        def root(i):
+            while label[i] != i:
+                label[i] = label[label[i]]
+                i = label[i]
+            return i
+
+        for p, q in zip(*np.nonzero(nz), strict=True):
+            ra, rb = root(int(p)), root(int(q))
+            if ra != rb:
+                label[max(ra, rb)] = min(ra, rb)
+        found: dict[int, list[int]] = {}
+        for i in range(n):
+            found.setdefault(root(i), []).append(i)
+        groups = _GROUPS[key] = tuple(tuple(g) for g in found.values())
+    return groups

@@ -14,15 +14,14 @@
    atol 1e-12) on the 144-dimensional matrix ODE X' = P(t) X, one speed at a time, on
    one core. Ours as the tool runs it (evaluate_points: batched chunks) on one core and
    on all cores, on one core with the uncoupled DOF groups stepped together
-   (gauss.SPLIT_DOFS = False: what a fully coupled 6-DOF model costs), and one
-   floquet() call per point; all compared with a reference
-   (Gauss-Legendre order 24 at 1e-12) for their true errors. RK4, the reference path,
+   (GaussLegendre(16, split_dofs=False): what a fully coupled 6-DOF model costs), and
+   one floquet() call per point; all compared with a reference
+   (Gauss-Legendre order 24 at 1e-12) for their true errors. RK4, the paper's method,
    on every 25th point.
 """
 
 from __future__ import annotations
 
-import importlib
 import math
 import os
 import sys
@@ -31,13 +30,17 @@ import time
 import numpy as np
 
 from enginemount import floquet
-from reference_adaptive import monodromy_adaptive
 from enginemount.analyses.points import chart, evaluate_points
-from enginemount.plant.engine import table1_plant
-from enginemount.monodromy.driver import match_multipliers
-from enginemount.monodromy.integrators.gauss import monodromy_gauss
 from enginemount.models import PaperFormulation, build_model
+from enginemount.monodromy.integrators.gauss import (
+    GaussLegendre,
+    monodromy_gauss,
+    monodromy_gauss_many,
+)
 from enginemount.monodromy.integrators.rk4 import monodromy_rk4
+from enginemount.monodromy.spectra import match_multipliers
+from enginemount.plant.engine import table1_plant
+from reference_adaptive import monodromy_adaptive
 
 ALLOW = frozenset({"engine.crankshaft"})
 
@@ -62,14 +65,12 @@ def figure7(quick: bool):
     systems = [model.system(v) for v in points]
     floquet(systems[1], 1e-8)                                  # warm caches
     times, mult = {}, {}
-    gauss = importlib.import_module("enginemount.monodromy.integrators.gauss")
     for label, w, split in (("ours, 1 core", 1, True), ("ours, all cores", None, True),
                             ("ours, 1 core, coupled", 1, False)):
-        gauss.SPLIT_DOFS = split
+        method = "gauss16" if split else GaussLegendre(16, split_dofs=False)
         t0 = time.perf_counter()
-        res = evaluate_points(model, points, 1e-8, progress=False, workers=w)
+        res = evaluate_points(model, points, 1e-8, progress=False, workers=w, method=method)
         times[label] = time.perf_counter() - t0
-        gauss.SPLIT_DOFS = True
         mult[label] = [r.multipliers for r in res]
         if label == "ours, 1 core":
             ours = res
@@ -82,7 +83,7 @@ def figure7(quick: bool):
             mult[label].append(fn(s))
             per_point[label].append(time.perf_counter() - t0)
         times[label] = float(np.sum(per_point[label]))
-    # the reference path, RK4, on every 25th point (it is as slow as DOP853)
+    # RK4, the paper's method, on every 25th point (it is as slow as DOP853)
     sample = list(range(0, len(points), 25))
     t0 = time.perf_counter()
     rk4 = [floquet(systems[k], 1e-8, method="rk4").multipliers for k in sample]
@@ -100,7 +101,7 @@ def figure7(quick: bool):
         print(f"   {label:22s} {times[label]:8.2f} s   speed-up vs DOP853 {tb / times[label]:7.1f}x"
               f" (target 100x)   largest true error {e:.1e}")
     e4 = max(_err(ref[k], b) for k, b in zip(sample, rk4, strict=True))
-    print(f"   RK4 (the reference path) on every 25th point, 1 core: {t_rk4:.2f} s against"
+    print(f"   RK4 (the paper's method) on every 25th point, 1 core: {t_rk4:.2f} s against"
           f" DOP853's {t_dop_sample:.2f} s on the same points ({t_dop_sample / t_rk4:.1f}x),"
           f" largest true error {e4:.1e}")
     print(f"   our error estimates <= {max(r.error_estimate for r in ours):.1e};"
@@ -156,14 +157,8 @@ def kernel(quick: bool):
     rk4_flops = 4 * 2 * m**3 + 2 * (2 * n**3 / 3 + 2 * n * n * 2 * n) + 6 * m * m
     print("1. Kernel efficiency (6-DOF paper model; coefficient evaluation not counted)")
     print(f"   numpy dense 1500 x 1500 matmul: {rate_mm / 1e9:.1f} GFLOP/s")
-    gauss = importlib.import_module("enginemount.monodromy.integrators.gauss")
-
     def coupled(N):
-        gauss.SPLIT_DOFS = False
-        try:
-            return monodromy_gauss(s, N, 8, trace=False)
-        finally:
-            gauss.SPLIT_DOFS = True
+        return monodromy_gauss_many([s], [N], 8, split_dofs=False)[0]
 
     for label, fn, fl in (
             ("Gauss 16, DOF groups", lambda N: monodromy_gauss(s, N, 8, trace=False),

@@ -1,23 +1,30 @@
 """The batched Gauss-Legendre path: the compiled kernel against the numpy step, batch
 independence (bit for bit), the fallback without a compiler, and the trace quadrature."""
 
-import importlib
-
 import casadi as ca
 import numpy as np
 import pytest
 
 from enginemount import PeriodicSystem, floquet
-from enginemount.plant.engine import table1_plant
 from enginemount.errors import ModelError
-from enginemount.monodromy.driver import floquet_many, match_multipliers, periodic_trace_integral
-from enginemount.monodromy.integrators.gauss import monodromy_gauss, monodromy_gauss_many
-from enginemount.native.floquet_kernels import segments_kernel
 from enginemount.models import ConsistentFormulation, PaperFormulation, build_model
+from enginemount.monodromy.driver import floquet_many
+from enginemount.monodromy.integrators.gauss import (
+    GaussLegendre,
+    monodromy_gauss,
+    monodromy_gauss_many,
+)
+from enginemount.monodromy.result import sort_multipliers
+from enginemount.monodromy.spectra import (
+    block_spectra,
+    match_multipliers,
+    periodic_trace_integral,
+)
+from enginemount.native.floquet_kernels import segments_kernel
+from enginemount.periodic.structure import dof_groups
+from enginemount.periodic.system import sample_many
+from enginemount.plant.engine import table1_plant
 
-# the modules (the package exports functions of the same names)
-fl = importlib.import_module("enginemount.monodromy.driver")
-gauss = importlib.import_module("enginemount.monodromy.integrators.gauss")
 needs_kernel = pytest.mark.skipif(segments_kernel() is None, reason="no C compiler")
 
 
@@ -55,23 +62,20 @@ def test_batched_results_do_not_depend_on_the_batch():
 
 
 @needs_kernel
-def test_levels_split_across_batches_are_the_same(monkeypatch):
-    """A level longer than BATCH_STEPS is cut into pieces; the kernel carries the
+def test_levels_split_across_batches_are_the_same():
+    """A level longer than the batch is cut into pieces; the kernel carries the
     product, so the result is the same to the bit."""
     system = _systems(pairs=((0.05, 8500.0),))[0]
     whole = monodromy_gauss_many([system, system], [301, 17])
-    monkeypatch.setattr(gauss, "BATCH_STEPS", 64)
-    pieces = monodromy_gauss_many([system, system], [301, 17])
+    pieces = monodromy_gauss_many([system, system], [301, 17], batch_steps=64)
     for a, b in zip(whole, pieces, strict=True):
         assert np.array_equal(a, b)
 
 
-def test_fallback_without_compiler_agrees(monkeypatch):
+def test_fallback_without_compiler_agrees():
     systems = _systems(pairs=((0.7, 6800.0), (5.5, 5666.667)))
     native = floquet_many(systems, accuracy=1e-9)
-    monkeypatch.setattr(gauss, "segments_kernel", lambda: None)
-    monkeypatch.setattr(fl, "trace_kernel", lambda: None)
-    fallback = floquet_many(systems, accuracy=1e-9)
+    fallback = floquet_many(systems, accuracy=1e-9, method=GaussLegendre(16, native=False))
     for a, b in zip(native, fallback, strict=True):
         err = np.abs(match_multipliers(a.multipliers, b.multipliers) - a.multipliers).max()
         assert err <= a.error_estimate + b.error_estimate
@@ -103,9 +107,6 @@ def test_periodic_trace_integral_closed_form():
 def test_uncoupled_dof_groups_of_the_engine():
     """The Table 1 engine's equations split into {q1, q5, q6}, {q2, q4}, {q3}; entries of
     round-off size (1e-18 relative, from cancelling terms) do not couple, 1e-12 does."""
-    from enginemount.monodromy.integrators.gauss import dof_groups
-    from enginemount.periodic.system import sample_many
-
     for formulation in (PaperFormulation(), ConsistentFormulation()):
         system = _systems(formulation, ((3.0, 8500.0),))[0]
         rows, _ = sample_many([system], [np.linspace(0.0, system.period, 40)])
@@ -117,20 +118,16 @@ def test_uncoupled_dof_groups_of_the_engine():
 
 
 @needs_kernel
-def test_split_and_coupled_steps_agree(monkeypatch):
+def test_split_and_coupled_steps_agree():
     for system in _systems(pairs=((0.3, 8500.0), (5.5, 5666.667))):
         split = monodromy_gauss_many([system], [40])[0]
-        monkeypatch.setattr(gauss, "SPLIT_DOFS", False)
-        whole = monodromy_gauss_many([system], [40])[0]
-        monkeypatch.setattr(gauss, "SPLIT_DOFS", True)
+        whole = monodromy_gauss_many([system], [40], split_dofs=False)[0]
         np.testing.assert_allclose(split, whole, rtol=0, atol=1e-11 * np.abs(whole).max())
         # the blocks are exactly uncoupled in the split product
         assert split[np.ix_([2, 8], [0, 1, 3, 4, 5, 6, 7, 9, 10, 11])].max() == 0.0
 
 
 def test_fully_coupled_system_is_one_group():
-    from enginemount.monodromy.integrators.gauss import dof_groups
-
     rng = np.random.default_rng(0)
     a = rng.normal(size=(4, 4))
     M, K = a @ a.T + 4 * np.eye(4), np.eye(4) + 0.1
@@ -141,15 +138,13 @@ def test_fully_coupled_system_is_one_group():
 def test_block_spectra_equal_full_spectra():
     """Eigenvalues and conditioning block by block (exactly block-diagonal monodromy of
     split DOF groups) against the whole matrix."""
-    from enginemount.monodromy.driver import _block_spectra, sort_multipliers
-
     system = _systems(pairs=((5.5, 5666.667),))[0]
     X = monodromy_gauss_many([system], [30])[0]
-    w, cond = _block_spectra(X[None], [30])
+    w, cond = block_spectra(X[None], [30])
     full = np.linalg.eigvals(X)
     np.testing.assert_allclose(sort_multipliers(w[0]), sort_multipliers(full), rtol=0,
                                atol=1e-12)
     dense = X + 1e-30 * np.ones_like(X)          # not block-diagonal: one block
-    w2, cond2 = _block_spectra(dense[None], [30])
+    w2, cond2 = block_spectra(dense[None], [30])
     np.testing.assert_allclose(sort_multipliers(w2[0]), sort_multipliers(full), atol=1e-12)
     assert 0 < cond[0] <= 10 * cond2[0] and cond2[0] <= 10 * cond[0]

@@ -5,10 +5,11 @@ import numpy as np
 import pytest
 
 from enginemount import floquet
-from reference_adaptive import monodromy_adaptive
-from enginemount.plant.engine import table1_plant
-from enginemount.monodromy.driver import DEFAULT_METHOD, match_multipliers
 from enginemount.models import ConsistentFormulation, PaperFormulation, build_model
+from enginemount.monodromy.integrators import DEFAULT_METHOD
+from enginemount.monodromy.spectra import match_multipliers
+from enginemount.plant.engine import table1_plant
+from reference_adaptive import monodromy_adaptive
 
 
 def _dop853(system, rtol=1e-12):

@@ -197,7 +197,7 @@ def test_richardson_extrapolation_error_estimate_holds(n):
     Minv = np.linalg.inv(M)
     P = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ K, -Minv @ D]])
     b_ref = np.linalg.eigvals(expm(P * T))
-    from enginemount.monodromy.driver import match_multipliers
+    from enginemount.monodromy.spectra import match_multipliers
 
     err = np.abs(match_multipliers(b_ref, r.multipliers) - b_ref).max()
     assert r.converged and err <= max(r.error_estimate, 1e-13)

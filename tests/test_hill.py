@@ -1,14 +1,19 @@
-"""Hill's method against the RK4 monodromy (two independent Floquet methods)."""
+"""Hill's method against the time-stepping monodromy (Gauss-Legendre, the default):
+two independent Floquet methods."""
 
 import numpy as np
 import pytest
 from scipy.special import mathieu_a, mathieu_b
 
 from enginemount import floquet, mathieu_system, sdof_system
-from enginemount.plant.engine import table1_plant
-from enginemount.monodromy.driver import match_multipliers
-from enginemount.monodromy.integrators.hill import hill
 from enginemount.models import ConsistentFormulation, PaperFormulation, build_model
+from enginemount.monodromy.spectra import match_multipliers
+from enginemount.plant.engine import table1_plant
+
+
+def hill(system, harmonics):
+    """Hill's method with a fixed number of harmonics."""
+    return floquet(system, steps=harmonics, method="hill")
 
 
 def close(a, b):

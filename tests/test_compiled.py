@@ -1,4 +1,4 @@
-"""Compiled twins of CasADi Functions (enginemount.compiled)."""
+"""Compiled twins of CasADi Functions (enginemount.native.build)."""
 
 import shutil
 

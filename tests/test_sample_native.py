@@ -1,4 +1,4 @@
-"""The in-place row sampler (enginemount.sample_native) against CasADi's mapped calls."""
+"""The in-place row sampler (enginemount.native.rows) against CasADi's mapped calls."""
 
 import os
 import shutil
@@ -6,10 +6,10 @@ import shutil
 import numpy as np
 import pytest
 
-from enginemount.plant.engine import table1_plant
-from enginemount.periodic.sampling import CoefficientSampler
 from enginemount.models import ConsistentFormulation, PaperFormulation, build_model
+from enginemount.periodic.sampling import CoefficientSampler
 from enginemount.periodic.system import sample_many
+from enginemount.plant.engine import table1_plant
 
 pytestmark = pytest.mark.skipif(shutil.which(os.environ.get("CC", "gcc")) is None
                                 or os.environ.get("ENGINEMOUNT_COMPILE") == "0",
@@ -37,8 +37,8 @@ def test_rows_match_mapped_calls_bit_for_bit(formulation):
                             np.full(130, 0)])
     t = rng.uniform(0.0, 2.0, which.size)
     native = fresh.sample_rows(t, which, P, C)
-    fresh._rows = None                           # CasADi's mapped calls
-    mapped = fresh.sample_rows(t, which, P, C)
+    mapped = CoefficientSampler(systems[0].coefficients, native_rows=False).sample_rows(
+        t, which, P, C)                          # CasADi's mapped calls
     assert np.array_equal(native, mapped)
     # and the rows are the coefficients: each sample against its system's own evaluate
     for g, s in enumerate(systems):
@@ -55,16 +55,10 @@ def test_sample_many_uses_the_same_rows_either_way():
     times = [np.linspace(0, s.period, k, endpoint=False) for s, k in zip(systems, (3, 200, 17),
                                                                          strict=True)]
     fast, which = sample_many(systems, times)
-    from enginemount.periodic.sampling import sampler_for
-
-    sampler = sampler_for(systems[0].coefficients)
-    keep = sampler._rows
-    try:
-        sampler._rows = None
-        slow, which2 = sample_many(systems, times)
-    finally:
-        sampler._rows = keep
-    assert np.array_equal(which, which2) and np.array_equal(fast, slow)
+    mapped = CoefficientSampler(systems[0].coefficients, native_rows=False)
+    P = np.stack([s.parameter_values for s in systems])
+    slow = mapped.sample_rows(np.concatenate(times), which, P, mapped.constants_many(P))
+    assert np.array_equal(fast, slow)
 
 
 def test_row_sampler_rejects_inconsistent_buffers():
@@ -83,13 +77,12 @@ def test_one_system_through_the_staging_buffers_and_beyond():
     staged in fixed buffers, longer ones written in place; both as the mapped call."""
     s = _systems(ConsistentFormulation())[1]
     sampler = CoefficientSampler(s.coefficients)
+    vm = CoefficientSampler(s.coefficients, native_rows=False)
     p = s.parameter_values
     c = sampler.constants(p)
     stage = sampler.rows.STAGE
     for m in (1, stage, stage + 1, 300):
         t = np.linspace(0.0, s.period, m, endpoint=False) + 0.01
         native = sampler.sample_flat(t, p, c)
-        keep, sampler._rows = sampler._rows, None
-        mapped = sampler.sample_flat(t, p, c)
-        sampler._rows = keep
+        mapped = vm.sample_flat(t, p, c)
         assert np.array_equal(native, mapped), m

@@ -34,9 +34,13 @@ _KEYS = ("M", "D", "K", "F")
 
 
 class CoefficientSampler:
-    """Samples one coefficient Function; built once per Function (see :func:`sampler_for`)."""
+    """Samples one coefficient Function; built once per Function (see :func:`sampler_for`).
 
-    def __init__(self, coefficients: ca.Function):
+    ``native_rows=False``: never the compiled row loop (:attr:`rows` is None), CasADi's
+    mapped calls of the same Function instead (bit-identical; tests compare the two).
+    """
+
+    def __init__(self, coefficients: ca.Function, native_rows: bool = True):
         self.coefficients = coefficients
         sym = ca.SX if coefficients.is_a("SXFunction") else ca.MX
         n_p = coefficients.size1_in(1) * coefficients.size2_in(1)
@@ -71,7 +75,8 @@ class CoefficientSampler:
         self._constant_maps: dict[int, ca.Function] = {}
         self._maps: dict[int, tuple] = {}
         self._twin = False             # not looked for yet (None: there is none)
-        self._rows = False             # not looked for yet (None: there is none)
+        # False: not looked for yet; None: there is none (or not wanted)
+        self._rows = False if native_rows else None
 
     @property
     def twin(self):

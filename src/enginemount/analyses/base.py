@@ -28,7 +28,7 @@ from enginemount import __version__
 from enginemount.models import formulation as make_formulation
 from enginemount.models.base import build_model
 from enginemount.models.sdof import SdofModel
-from enginemount.periodic.system import check_mass
+from enginemount.periodic.checks import check_mass
 from enginemount.problem.build import Problem
 from enginemount.report.tables import Table
 

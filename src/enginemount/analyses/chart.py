@@ -10,7 +10,7 @@ import numpy as np
 from enginemount.analyses.base import AnalysisResult, RunContext, check_mass_at, header
 from enginemount.analyses.points import check_overrides, evaluate_points, stack_results
 from enginemount.errors import ProblemError
-from enginemount.monodromy.driver import DEFAULT_METHOD
+from enginemount.monodromy.integrators import DEFAULT_METHOD
 from enginemount.problem.build import Problem
 from enginemount.report.tables import Table, unit_suffix
 

@@ -14,7 +14,9 @@ from enginemount.analyses.base import (
     model_for,
 )
 from enginemount.analyses.points import floquet_fields, integrator_label, multipliers_table
-from enginemount.monodromy.driver import DEFAULT_METHOD, FloquetResult, floquet
+from enginemount.monodromy.driver import floquet
+from enginemount.monodromy.integrators import DEFAULT_METHOD
+from enginemount.monodromy.result import FloquetResult
 from enginemount.problem.build import Problem
 from enginemount.report.tables import Table
 

@@ -15,7 +15,8 @@ from tqdm import tqdm
 
 from enginemount.analyses.execution import run_points
 from enginemount.errors import ProblemError
-from enginemount.monodromy.driver import DEFAULT_METHOD, FloquetResult
+from enginemount.monodromy.integrators import DEFAULT_METHOD
+from enginemount.monodromy.result import FloquetResult
 from enginemount.plant.checks import check_plant
 from enginemount.report.tables import Table
 
@@ -86,8 +87,13 @@ def stack_results(results: list[FloquetResult], shape):
 
 
 def integrator_label(method: str) -> str:
-    """``rk4`` -> ``RK4``, ``gauss16`` -> ``Gauss-Legendre order-16``."""
-    return "RK4" if method == "rk4" else f"Gauss-Legendre order-{method[5:]}"
+    """``rk4`` -> ``RK4``, ``gauss16`` -> ``Gauss-Legendre order-16``, ``hill`` -> ``Hill``
+    (what the step count of a result counts: steps, or harmonics for Hill)."""
+    if method == "rk4":
+        return "RK4"
+    if method == "hill":
+        return "Hill harmonic"
+    return f"Gauss-Legendre order-{method[5:]}"
 
 
 def floquet_fields(r: FloquetResult) -> dict:

@@ -19,7 +19,8 @@ from enginemount.analyses.base import (
 )
 from enginemount.analyses.points import check_overrides, evaluate_points, stack_results
 from enginemount.errors import ProblemError
-from enginemount.monodromy.driver import DEFAULT_METHOD, floquet
+from enginemount.monodromy.driver import floquet
+from enginemount.monodromy.integrators import DEFAULT_METHOD
 from enginemount.problem.build import Problem
 from enginemount.report.tables import Table
 

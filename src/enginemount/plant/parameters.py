@@ -81,7 +81,7 @@ class ParameterVector:
 
     Examples
     --------
-    >>> from enginemount.engine import Vector3
+    >>> from enginemount.plant.engine import Vector3
     >>> pv = ParameterVector(Vector3(1.0, 2.0, 3.0))
     >>> pv.names
     ['x', 'y', 'z']

@@ -10,7 +10,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import AfterValidator, Field
 
-from enginemount.monodromy.driver import parse_method
+from enginemount.monodromy.integrators import check_method
 from enginemount.problem.schema import Positive, Spec, three
 
 __all__ = ["Integrator", "RangeSpec", "SeriesSpec", "MultipliersSpec", "SweepSpec", "AxisSpec",
@@ -20,11 +20,12 @@ __all__ = ["Integrator", "RangeSpec", "SeriesSpec", "MultipliersSpec", "SweepSpe
 
 
 def _integrator(v):
-    parse_method(v)
+    check_method(v)
     return v
 
 
-#: Floquet integrator name: ``rk4`` or ``gauss<order>``.
+#: Floquet integrator name: ``rk4``, ``gauss<even order>`` or ``hill`` (see
+#: :data:`enginemount.monodromy.integrators.INTEGRATORS`).
 Integrator = Annotated[str, AfterValidator(_integrator)]
 
 

@@ -9,7 +9,8 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from enginemount.monodromy.driver import FloquetResult, floquet
+from enginemount.monodromy.driver import floquet
+from enginemount.monodromy.result import FloquetResult
 from enginemount.periodic.system import PeriodicSystem
 from enginemount.response.periodic import PeriodicResponse, periodic_response
 from enginemount.response.transmitted import (

@@ -27,9 +27,12 @@ import scipy.sparse as sps
 from scipy.sparse.linalg import splu
 
 from enginemount.errors import ModelError
-from enginemount.monodromy.driver import floquet, initial_steps
+from enginemount.monodromy.driver import floquet
+from enginemount.monodromy.ladder import initial_steps
 from enginemount.monodromy.integrators.rk4 import step_matrices
-from enginemount.periodic.system import PeriodicSystem, check_mass, state_matrices
+from enginemount.periodic.checks import check_mass
+from enginemount.periodic.coefficients import state_matrices
+from enginemount.periodic.system import PeriodicSystem
 from enginemount.response.collocation import collocation_weights, lagrange_basis
 
 __all__ = ["PeriodicResponse", "periodic_response", "METHODS"]

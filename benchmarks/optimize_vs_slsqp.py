@@ -19,7 +19,12 @@ import yaml
 from scipy.optimize import minimize
 
 from enginemount.analyses.base import model_for
-from enginemount.design.optimizer import DesignProblem, DesignVariable, design_functions, optimize_mounts
+from enginemount.design.optimizer import (
+    DesignProblem,
+    DesignVariable,
+    design_functions,
+    optimize_mounts,
+)
 from enginemount.problem import parse_problem
 
 

@@ -9,9 +9,9 @@ from enginemount.analyses.chart import chart
 from enginemount.analyses.multipliers import multipliers_at
 from enginemount.analyses.sweep import sweep
 from enginemount.analyses.time_history import time_history
-from enginemount.plant.engine import table1_plant
 from enginemount.models import PaperFormulation, build_model
 from enginemount.models.sdof import SdofModel
+from enginemount.plant.engine import table1_plant
 
 
 @pytest.fixture(scope="module")

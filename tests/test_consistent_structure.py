@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from enginemount import PeriodicSystem, floquet
-from enginemount.plant.engine import Crankshaft, Engine, Inertia, Plant, Vector3, table1_plant
 from enginemount.models import ConsistentFormulation, PaperFormulation, build_model
 from enginemount.models.sdof import sdof_system
+from enginemount.plant.engine import Crankshaft, Engine, Inertia, Plant, Vector3, table1_plant
 
 CONSISTENT = ConsistentFormulation()
 

@@ -22,6 +22,7 @@ from sympy.physics.mechanics import (
 )
 
 from enginemount import PeriodicSystem, floquet
+from enginemount.models import ConsistentFormulation, build_model
 from enginemount.plant.engine import (
     Crankshaft,
     Cylinder,
@@ -36,7 +37,6 @@ from enginemount.plant.engine import (
     Stiffness3,
     Vector3,
 )
-from enginemount.models import ConsistentFormulation, build_model
 
 SPEED = 7.0   # Hz
 

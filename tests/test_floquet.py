@@ -8,8 +8,8 @@ from scipy.linalg import expm
 from scipy.special import mathieu_a, mathieu_b
 
 from enginemount import ModelError, PeriodicSystem, floquet
-from reference_adaptive import monodromy_adaptive
 from enginemount.monodromy.integrators.rk4 import monodromy_rk4
+from reference_adaptive import monodromy_adaptive
 
 
 def mathieu(a, q):

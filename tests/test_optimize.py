@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 import yaml
 
-from enginemount.cli import main
 from enginemount.analyses.base import model_for
+from enginemount.cli import main
 from enginemount.design import symbolic
 from enginemount.design.optimizer import (
     DesignProblem,

@@ -5,7 +5,9 @@ import numpy as np
 import pytest
 
 from enginemount import floquet
-from reference_adaptive import monodromy_adaptive
+from enginemount.models import PaperFormulation, build_model
+from enginemount.models.paper import piston_kinematics
+from enginemount.models.sdof import sdof_system
 from enginemount.plant.engine import (
     Crankshaft,
     Damping3,
@@ -19,10 +21,8 @@ from enginemount.plant.engine import (
     Vector3,
     table1_plant,
 )
-from enginemount.models import PaperFormulation, build_model
-from enginemount.models.paper import piston_kinematics
-from enginemount.models.sdof import sdof_system
 from enginemount.plant.mounts import assemble
+from reference_adaptive import monodromy_adaptive
 
 
 def eq22(k1, k2, k3, A1, A2, H):

@@ -7,9 +7,9 @@ import pytest
 import yaml
 
 from enginemount import ProblemError
+from enginemount.analyses.runner import check_problem
 from enginemount.cli import main
 from enginemount.problem import load_problem, parse_problem
-from enginemount.analyses.runner import check_problem
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 

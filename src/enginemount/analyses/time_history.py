@@ -11,9 +11,9 @@ import numpy as np
 from enginemount.analyses.base import AnalysisResult, RunContext, check_mass_at, header
 from enginemount.errors import ProblemError
 from enginemount.monodromy.driver import floquet
+from enginemount.monodromy.integrators.rk4 import period_step_matrices
 from enginemount.monodromy.ladder import initial_steps
 from enginemount.monodromy.result import FloquetResult
-from enginemount.monodromy.integrators.rk4 import period_step_matrices
 from enginemount.problem.build import Problem
 from enginemount.report.tables import Table
 

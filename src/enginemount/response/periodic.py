@@ -28,8 +28,8 @@ from scipy.sparse.linalg import splu
 
 from enginemount.errors import ModelError
 from enginemount.monodromy.driver import floquet
-from enginemount.monodromy.ladder import initial_steps
 from enginemount.monodromy.integrators.rk4 import step_matrices
+from enginemount.monodromy.ladder import initial_steps
 from enginemount.periodic.checks import check_mass
 from enginemount.periodic.coefficients import state_matrices
 from enginemount.periodic.system import PeriodicSystem

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import casadi as ca
 import numpy as np
 
 from enginemount.plant.parameters import quantity
@@ -250,9 +249,3 @@ def table1_plant(jb33: float = 8500.0, speed_hz: float = 5.5) -> Plant:
     k = 0.206e7
     mounts = SymmetricMounts(1.8, 0.72, 1.2, Stiffness3(k, k, k), Damping3(0.0, 0.0, 0.0))
     return Plant(engine, mounts, speed_hz, 9.81)
-
-
-def skew(r):
-    """Cross-product matrix: ``skew(r) @ v = r x v`` (CasADi or numpy leaves)."""
-    x, y, z = r
-    return ca.vertcat(ca.horzcat(0, -z, y), ca.horzcat(z, 0, -x), ca.horzcat(-y, x, 0))

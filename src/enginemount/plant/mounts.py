@@ -35,10 +35,16 @@ from types import SimpleNamespace
 import casadi as ca
 import numpy as np
 
-from enginemount.plant.engine import Mount, Vector3, skew
+from enginemount.plant.engine import Mount, Vector3
 
 __all__ = ["MountElement", "LinearMount", "MOUNT_TYPES", "register_mount", "mount_element",
            "backend", "NUMPY", "CASADI", "displacement_map", "assemble", "mount_forces"]
+
+
+def skew(r):
+    """Cross-product matrix: ``skew(r) @ v = r x v`` (CasADi or numpy leaves)."""
+    x, y, z = r
+    return ca.vertcat(ca.horzcat(0, -z, y), ca.horzcat(z, 0, -x), ca.horzcat(-y, x, 0))
 
 
 def displacement_map(position) -> ca.SX:

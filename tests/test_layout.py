@@ -1,0 +1,131 @@
+"""The house rules of docs/architecture.md, checked on the code itself."""
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+PKG = SRC / "enginemount"
+
+
+def module_name(path: Path) -> str:
+    rel = path.relative_to(SRC).with_suffix("")
+    parts = list(rel.parts)
+    if parts[-1] == "__init__":
+        parts = parts[:-1]
+    return ".".join(parts)
+
+
+MODULES = {module_name(p): p for p in PKG.rglob("*.py")}
+
+
+def imports_of(path: Path) -> set[str]:
+    """Every enginemount module a file imports, at module level or inside functions."""
+    tree = ast.parse(path.read_text())
+    me = module_name(path)
+    pkg = me if path.name == "__init__.py" else me.rsplit(".", 1)[0]
+    out = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = pkg.split(".")[: len(pkg.split(".")) - node.level + 1]
+                mod = ".".join(base + ([node.module] if node.module else []))
+            else:
+                mod = node.module or ""
+            names = [mod] + [f"{mod}.{a.name}" for a in node.names]
+        else:
+            continue
+        for n in names:
+            while n and n not in MODULES:
+                n = n.rpartition(".")[0]
+            if n and n != me and n.startswith("enginemount"):
+                out.add(n)
+    # a package's __init__ is imported with any of its modules: not a dependency edge
+    return {n for n in out if not me.startswith(n + ".")}
+
+
+GRAPH = {m: imports_of(p) for m, p in MODULES.items()}
+
+
+def test_no_import_cycle():
+    state, stack = {}, []
+
+    def visit(m):
+        state[m] = "open"
+        stack.append(m)
+        for n in sorted(GRAPH[m]):
+            if state.get(n) == "open":
+                cycle = stack[stack.index(n):] + [n]
+                pytest.fail("import cycle: " + " -> ".join(cycle))
+            if n not in state:
+                visit(n)
+        stack.pop()
+        state[m] = "done"
+
+    for m in sorted(GRAPH):
+        if m not in state:
+            visit(m)
+
+
+#: Stage -> the stages it may import (besides itself, errors and the package root).
+#: ``report`` imports no other stage (results are duck-typed), so a result's ``plot()``
+#: may hand off to it.
+ALLOWED = {
+    "native": set(),
+    "plant": set(),
+    "periodic": {"native"},
+    "models": {"plant", "periodic"},
+    "monodromy": {"periodic", "native", "report"},
+    "response": {"periodic", "monodromy", "plant", "report"},
+    "design": {"response", "monodromy", "periodic", "plant"},
+    "problem": {"plant", "models", "monodromy"},
+    "report": set(),
+    "analyses": {"problem", "plant", "models", "periodic", "monodromy", "native", "response",
+                 "design", "report"},
+}
+
+
+def stage(m: str) -> str:
+    parts = m.split(".")
+    return parts[1] if len(parts) > 1 else ""
+
+
+@pytest.mark.parametrize("m", sorted(m for m in MODULES if stage(m) in ALLOWED))
+def test_no_module_imports_a_stage_above_it(m):
+    own = stage(m)
+    bad = [n for n in GRAPH[m] if stage(n) not in ALLOWED[own] | {own, "errors", ""}]
+    assert not bad, f"{m} imports {bad}"
+
+
+def test_problem_imports_only_registries_of_the_numerics():
+    for m in MODULES:
+        if stage(m) == "problem":
+            for n in GRAPH[m]:
+                if stage(n) in ("models", "monodromy"):
+                    assert n in ("enginemount.models", "enginemount.monodromy.integrators"), \
+                        f"{m} imports {n}"
+
+
+def test_modules_are_small():
+    big = {m: len(p.read_text().splitlines()) for m, p in MODULES.items()}
+    assert max(big.values()) <= 400, sorted(big.items(), key=lambda kv: -kv[1])[:3]
+
+
+def test_the_schema_imports_no_numerics():
+    code = ("import sys; import enginemount.problem.schema, enginemount.problem.analysis; "
+            "heavy = [m for m in ('casadi', 'scipy', 'matplotlib', 'pint') if m in sys.modules];"
+            "print(heavy)")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       env={"PYTHONPATH": str(SRC), "PATH": ""})
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == "[]"
+
+
+def test_at_least_five_stage_folders():
+    folders = [p for p in PKG.iterdir() if p.is_dir() and (p / "__init__.py").exists()]
+    assert len(folders) >= 5

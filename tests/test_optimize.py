@@ -164,7 +164,7 @@ def test_infeasible_problem_is_reported_with_nonzero_exit(tmp_path):
                   "start": 1}]}, "analysis.design[0].lower: mounts.symmetric.stiffness.z",
      ">= 0"),
     ({"weights": [1.0]}, "analysis.weights", "one weight per speed"),
-    ({"design": []}, "analysis.design", "at least 1"),
+    ({"design": []}, "analysis.design", "must not be empty"),
 ])
 def test_bad_optimize_input(change, where, words):
     from enginemount import ProblemError

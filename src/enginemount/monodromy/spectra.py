@@ -13,7 +13,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 from enginemount.native.floquet_kernels import trace_kernel
 from enginemount.periodic.coefficients import split_flat
@@ -25,8 +24,21 @@ __all__ = ["block_spectra", "eig_kappa", "conditioning_error", "match_multiplier
 
 
 def match_multipliers(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Reorder ``b`` to pair each entry with the nearest entry of ``a`` (one to one)."""
+    """Reorder ``b`` to pair each entry with the nearest entry of ``a`` (one to one): the
+    assignment of least total distance.
+
+    When every entry of ``a`` has its own nearest entry of ``b`` (the row minima of the
+    distance matrix fall in different columns, the rule between two levels of a step
+    ladder), that pairing reaches the lower bound ``sum of row minima`` and is the
+    optimum. Otherwise SciPy's ``linear_sum_assignment`` solves it; SciPy's optimisation
+    package is imported only then (it costs about half a second of start-up).
+    """
     cost = np.abs(a[:, None] - b[None, :])
+    cols = np.argmin(cost, axis=1)
+    if np.unique(cols).size == cols.size:
+        return b[cols]
+    from scipy.optimize import linear_sum_assignment   # only for a contested pairing
+
     rows, cols = linear_sum_assignment(cost)
     out = np.empty_like(b)
     out[rows] = b[cols]

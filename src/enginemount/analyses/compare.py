@@ -110,5 +110,5 @@ def run(problem: Problem, model, context: RunContext) -> CompareAnalysis:
     """Both models at every speed of ``analysis.speeds_hz`` (or ``speed_hz``)."""
     spec = problem.analysis
     res = compare(model, spec.speeds(), spec.method, spec.orders, spec.accuracy,
-                  **response_options(spec))
+                  problem.revolutions, **response_options(spec))
     return CompareAnalysis(header(problem, model), res, tuple(model.dof_names))

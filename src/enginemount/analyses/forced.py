@@ -74,7 +74,7 @@ def orders_table(r) -> Table:
     fo, mm = f.total_orders
     cols = ["order"] + [c for m in range(nm) for c in axes_names(f"mount{m + 1}", "N")]
     cols += axes_names("total_force", "N") + axes_names("total_moment", "N_m")
-    data = np.column_stack([np.arange(fo.shape[1]), mo.reshape(nm * 3, -1).T, fo.T, mm.T])
+    data = np.column_stack([f.order_values, mo.reshape(nm * 3, -1).T, fo.T, mm.T])
     return Table(tuple(cols), data.tolist())
 
 

@@ -70,6 +70,6 @@ def run(problem: Problem, model, context: RunContext) -> ResponseAnalysis:
     """The periodic response at ``analysis.speed_hz``."""
     spec = problem.analysis
     r = response_at(model, spec.speed_hz, spec.method, spec.orders, spec.accuracy,
-                    **response_options(spec))
+                    problem.revolutions, **response_options(spec))
     return ResponseAnalysis(header(problem, model), r, tuple(model.dof_names),
                             tuple(model.dof_units))

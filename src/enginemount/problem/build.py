@@ -81,6 +81,10 @@ class Problem:
     geometric_stiffness : bool
     limits : LimitsSpec
         Work and memory budgets (``limits:``).
+    revolutions : int
+        Crank revolutions of the engine cycle (``engine.cycle``): 1 for two-stroke, 2 for
+        four-stroke. The forced problems' period; the Floquet problem keeps one
+        revolution.
     """
 
     name: str
@@ -93,6 +97,7 @@ class Problem:
     source: dict
     geometric_stiffness: bool = False
     limits: LimitsSpec = LimitsSpec()
+    revolutions: int = 1
 
     @property
     def kind(self) -> str:
@@ -172,6 +177,21 @@ def _plant(engine: EngineSpec, mounts, speed_hz: float, gravity: float) -> Plant
     return Plant(eng, m, float(speed_hz), float(gravity))
 
 
+#: Revolutions of the crank in one engine cycle.
+REVOLUTIONS = {"two_stroke": 1, "four_stroke": 2}
+
+
+def _check_order(order: float, cycle: str, where: str) -> None:
+    """An engine order must repeat over the cycle: a multiple of 1 per revolution for a
+    two-stroke cycle, of 0.5 for a four-stroke one (two revolutions)."""
+    per = REVOLUTIONS[cycle]
+    if abs(order * per - round(order * per)) > 1e-9 * max(1.0, order):
+        step = "a whole number" if per == 1 else "a multiple of 0.5"
+        hint = "" if per == 2 else " (half orders need engine.cycle: four_stroke)"
+        raise ProblemError(where, f"must be {step} for a {cycle.replace('_', '-')} cycle, "
+                                  f"got {order:g}{hint}")
+
+
 def _require(data: dict, key: str, what: str = "") -> object:
     if key not in data:
         raise ProblemError(key, f"missing required key{what}")
@@ -241,6 +261,10 @@ def parse_problem(data) -> Problem:
                        limits=limits)
 
     engine = _validate(EngineSpec, _require(data, "engine"), "engine")
+    if kind == "optimize" and engine.cycle != "two_stroke":
+        raise ProblemError("engine.cycle", "the mount optimiser's objective covers one "
+                                           "revolution: four_stroke is not supported by "
+                                           "kind: optimize yet")
     raw_mounts = _require(data, "mounts")
     if isinstance(raw_mounts, dict):
         mounts = _validate(SymmetricMountsSpec, raw_mounts, "mounts")
@@ -289,6 +313,7 @@ def parse_problem(data) -> Problem:
     loads = []
     for i, raw in enumerate(raw_loads):
         ld = _validate(LoadSpec, raw, f"loads[{i}]")
+        _check_order(ld.order, engine.cycle, f"loads[{i}].order")
         if np.linalg.norm(ld.direction) == 0:
             raise ProblemError(f"loads[{i}].direction", "must not be the zero vector")
         if ld.type == "force":
@@ -321,5 +346,5 @@ def parse_problem(data) -> Problem:
                       if getattr(engine, b).allow_nonphysical_inertia)
     check_plant(plant, allow)
     return Problem(name, formulation, spec, plant, None, allow, description, source, geometric,
-                   limits)
+                   limits, REVOLUTIONS[engine.cycle])
 

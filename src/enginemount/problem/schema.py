@@ -98,6 +98,7 @@ class EngineSpec(Spec):
     conrod_length: float | None = None
     cylinders: list[CylinderSpec]
     rotors: list[RotorSpec] = []
+    cycle: Literal["two_stroke", "four_stroke"] = "two_stroke"
 
 
 class AxesSpec(Spec):

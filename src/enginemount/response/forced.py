@@ -20,7 +20,7 @@ from enginemount.response.transmitted import (
 )
 
 __all__ = ["ResponseResult", "CompareResult", "constant_system", "forced_response",
-           "response_at", "compare"]
+           "over_revolutions", "response_at", "compare"]
 
 
 @dataclass(frozen=True)
@@ -92,7 +92,7 @@ def constant_system(system: PeriodicSystem, samples: int = 96) -> PeriodicSystem
 
 def forced_response(model, values, method: str = "collocation", orders: int = 12,
                     accuracy: float = 1e-8, *, system: PeriodicSystem | None = None,
-                    **options) -> ResponseResult:
+                    revolutions: int = 1, **options) -> ResponseResult:
     """Periodic forced response of an engine model at parameter values, with the mount
     forces, the static deflection and the Floquet multipliers.
 
@@ -115,6 +115,11 @@ def forced_response(model, values, method: str = "collocation", orders: int = 12
     system : PeriodicSystem, optional
         The system to solve (default ``model.system(values)``); :func:`compare` passes the
         constant-coefficient one.
+    revolutions : int
+        Crank revolutions of the forcing's period: 1, or 2 for a four-stroke cycle
+        (half orders). The response is solved over that period; the multipliers stay
+        those of one revolution (the coefficients' period), and the solver's
+        conditioning uses their powers (``X(2T) = X(T)^2``).
     **options
         Passed to :func:`~enginemount.response.periodic.periodic_response` (``intervals``,
         ``degree``, ``scheme``, ``steps``, ``samples``).
@@ -127,14 +132,28 @@ def forced_response(model, values, method: str = "collocation", orders: int = 12
     speed_hz = float(values[model.parameters.index("speed_hz")])
     if system is None:
         system = model.system(values)
-    return _solve(model, system, values, speed_hz, method, options, orders, accuracy)
+    return _solve(model, system, values, speed_hz, method, options, orders, accuracy,
+                  revolutions)
 
 
-def _solve(model, system, values, speed, method, options, orders, accuracy) -> ResponseResult:
+def over_revolutions(system: PeriodicSystem, revolutions: int) -> PeriodicSystem:
+    """The same system over ``revolutions`` periods (its coefficients' period times
+    ``revolutions``): the period of a forcing with half orders."""
+    if revolutions == 1:
+        return system
+    if system.backend != "casadi":
+        raise ValueError("a cycle of several revolutions needs a CasADi-backed system")
+    return PeriodicSystem.from_function(system.coefficients, revolutions * system.period,
+                                        system.parameter_values, name=system.name)
+
+
+def _solve(model, system, values, speed, method, options, orders, accuracy,
+           revolutions=1) -> ResponseResult:
     fl = floquet(system, accuracy=accuracy)
-    resp = periodic_response(system, method, multipliers=fl.multipliers, **options)
+    resp = periodic_response(over_revolutions(system, revolutions), method,
+                             multipliers=fl.multipliers ** revolutions, **options)
     mounts = model.parameters.describe(values).mount_list()
-    forces = transmitted_forces(mounts, resp, orders)
+    forces = transmitted_forces(mounts, resp, orders, revolutions)
     K = np.array(model.functions["K_mounts"](values))
     Fs = np.array(model.functions["F_static"](values)).ravel()
     q_s, dfl = static_deflection(K, Fs, mounts)
@@ -142,7 +161,7 @@ def _solve(model, system, values, speed, method, options, orders, accuracy) -> R
 
 
 def response_at(model, speed_hz: float, method: str = "collocation", orders: int = 12,
-                accuracy: float = 1e-8, **options) -> ResponseResult:
+                accuracy: float = 1e-8, revolutions: int = 1, **options) -> ResponseResult:
     """:func:`forced_response` at the model's default parameters with ``speed_hz``.
 
     Parameters are those of :func:`forced_response`; ``ResponseResult.speed_hz`` is
@@ -150,7 +169,7 @@ def response_at(model, speed_hz: float, method: str = "collocation", orders: int
     """
     values = model.values({"speed_hz": speed_hz})
     return _solve(model, model.system(values), values, speed_hz, method, options, orders,
-                  accuracy)
+                  accuracy, revolutions)
 
 
 def _rel_rms(a: np.ndarray, b: np.ndarray, axis) -> np.ndarray:
@@ -160,7 +179,7 @@ def _rel_rms(a: np.ndarray, b: np.ndarray, axis) -> np.ndarray:
 
 
 def compare(model, speeds_hz, method: str = "collocation", orders: int = 12,
-            accuracy: float = 1e-8, **options) -> CompareResult:
+            accuracy: float = 1e-8, revolutions: int = 1, **options) -> CompareResult:
     """Time-varying and constant models on the same forcing at each speed.
 
     Parameters
@@ -168,7 +187,7 @@ def compare(model, speeds_hz, method: str = "collocation", orders: int = 12,
     model : EngineModel
     speeds_hz : float or array_like
         Speeds, Hz; the other parameters are the model's defaults.
-    method, orders, accuracy, **options
+    method, orders, accuracy, revolutions, **options
         As in :func:`forced_response`, for both models (``accuracy``: the multipliers of
         the time-varying and of the constant system).
 
@@ -181,9 +200,10 @@ def compare(model, speeds_hz, method: str = "collocation", orders: int = 12,
     for f in speeds:
         values = model.values({"speed_hz": f})
         s = model.system(values)
-        var.append(_solve(model, s, values, f, method, options, orders, accuracy))
+        var.append(_solve(model, s, values, f, method, options, orders, accuracy,
+                          revolutions))
         con.append(_solve(model, constant_system(s), values, f, method, options, orders,
-                          accuracy))
+                          accuracy, revolutions))
     dof = np.array([_rel_rms(a.response.q, b.response.q, axis=1) for a, b in zip(var, con,
                                                                                  strict=True)])
     mnt = np.array([np.sqrt(np.mean(((a.forces.mount_force - b.forces.mount_force) ** 2)

@@ -3,7 +3,8 @@
 Mount ``m`` at frame point ``r_m`` moves by ``u_m = T(r_m) q``; it pushes on the ground
 with ``f_m = k_m u_m + c_m u_m'`` (N, along e1, e2, e3). The total force on the ground
 is ``sum f_m`` and the total moment about A's rest position ``sum r_m x f_m`` (N m).
-Amplitudes by engine order come from the FFT of one period (one crank revolution).
+Amplitudes by engine order come from the FFT of one period: one crank revolution, or the
+two of a four-stroke cycle (then the FFT's bins are the half orders 0, 0.5, 1, ...).
 """
 
 from __future__ import annotations
@@ -15,17 +16,31 @@ import numpy as np
 from enginemount.plant.mounts import mount_element
 from enginemount.response.periodic import PeriodicResponse
 
-__all__ = ["TransmittedForces", "transmitted_forces", "order_amplitudes", "static_deflection"]
+__all__ = ["TransmittedForces", "transmitted_forces", "order_spectrum", "order_amplitudes",
+           "order_phases_deg", "static_deflection"]
 
 
-def order_amplitudes(x: np.ndarray, orders: int) -> np.ndarray:
-    """Amplitudes of engine orders 0..orders of uniform samples over one revolution
-    (last axis): order 0 is the mean, order k the amplitude of ``cos(k gamma + .)``."""
+def order_spectrum(x: np.ndarray, orders: int, revolutions: int = 1) -> np.ndarray:
+    """Complex amplitudes ``A_k`` of engine orders ``0, 1/r, 2/r, ..., orders`` (``r =
+    revolutions``) of uniform samples over ``r`` revolutions (last axis), such that the
+    signal is ``sum_k Re(A_k exp(i k gamma / r))``: order 0 is the mean."""
     X = np.fft.rfft(x, axis=-1) / x.shape[-1]
-    amp = 2 * np.abs(X)
-    amp[..., 0] = np.abs(X[..., 0])
-    k = min(orders + 1, amp.shape[-1])
-    return amp[..., :k]
+    A = 2 * X
+    A[..., 0] = X[..., 0]
+    k = min(orders * revolutions + 1, A.shape[-1])
+    return A[..., :k]
+
+
+def order_amplitudes(x: np.ndarray, orders: int, revolutions: int = 1) -> np.ndarray:
+    """Amplitudes ``|A_k|`` of :func:`order_spectrum`: order 0 the mean, order ``k / r``
+    the amplitude of ``cos(k gamma / r + .)``."""
+    return np.abs(order_spectrum(x, orders, revolutions))
+
+
+def order_phases_deg(x: np.ndarray, orders: int, revolutions: int = 1) -> np.ndarray:
+    """Phases of :func:`order_spectrum`, deg: the signal's order ``k / r`` is
+    ``|A_k| cos(k gamma / r + phase)`` (0 where the amplitude is 0)."""
+    return np.degrees(np.angle(order_spectrum(x, orders, revolutions)))
 
 
 @dataclass(frozen=True)
@@ -41,6 +56,9 @@ class TransmittedForces:
     total_force, total_moment : ndarray, shape (3, m)
         N and N m (about A's rest position).
     orders : int
+        Highest engine order of the tables.
+    revolutions : int
+        Crank revolutions of the period (2 for a four-stroke cycle).
     """
 
     t: np.ndarray
@@ -48,6 +66,12 @@ class TransmittedForces:
     total_force: np.ndarray
     total_moment: np.ndarray
     orders: int = 12
+    revolutions: int = 1
+
+    @property
+    def order_values(self) -> np.ndarray:
+        """The engine orders of the tables: ``0, 1/r, ..., orders``."""
+        return np.arange(self.orders * self.revolutions + 1) / self.revolutions
 
     @property
     def rms(self) -> np.ndarray:
@@ -61,21 +85,27 @@ class TransmittedForces:
 
     @property
     def mount_orders(self) -> np.ndarray:
-        """Amplitude per mount, axis and order 0..orders, N."""
-        return order_amplitudes(self.mount_force, self.orders)
+        """Amplitude per mount, axis and order (:attr:`order_values`), N."""
+        return order_amplitudes(self.mount_force, self.orders, self.revolutions)
+
+    @property
+    def mount_order_phases(self) -> np.ndarray:
+        """Phase per mount, axis and order, deg (see :func:`order_phases_deg`)."""
+        return order_phases_deg(self.mount_force, self.orders, self.revolutions)
 
     @property
     def total_orders(self) -> tuple[np.ndarray, np.ndarray]:
-        return (order_amplitudes(self.total_force, self.orders),
-                order_amplitudes(self.total_moment, self.orders))
+        """Amplitudes by order of the total force (N) and moment (N m)."""
+        return (order_amplitudes(self.total_force, self.orders, self.revolutions),
+                order_amplitudes(self.total_moment, self.orders, self.revolutions))
 
     def rms_total(self) -> tuple[np.ndarray, np.ndarray]:
         return (np.sqrt(np.mean(self.total_force**2, axis=-1)),
                 np.sqrt(np.mean(self.total_moment**2, axis=-1)))
 
 
-def transmitted_forces(mounts, response: PeriodicResponse, orders: int = 12
-                       ) -> TransmittedForces:
+def transmitted_forces(mounts, response: PeriodicResponse, orders: int = 12,
+                       revolutions: int = 1) -> TransmittedForces:
     """Mount forces from a periodic response.
 
     Parameters
@@ -85,6 +115,8 @@ def transmitted_forces(mounts, response: PeriodicResponse, orders: int = 12
     response : PeriodicResponse
     orders : int
         Highest engine order of the amplitude tables.
+    revolutions : int
+        Crank revolutions of the response's period.
 
     Returns
     -------
@@ -100,7 +132,7 @@ def transmitted_forces(mounts, response: PeriodicResponse, orders: int = 12
         f.append(fm)
         moment += el.moment(fm)
     f = np.array(f)
-    return TransmittedForces(response.t, f, f.sum(axis=0), moment, orders)
+    return TransmittedForces(response.t, f, f.sum(axis=0), moment, orders, revolutions)
 
 
 def static_deflection(K: np.ndarray, F_static: np.ndarray, mounts):

@@ -55,7 +55,7 @@ CASES = [
      "engine.rotors", "no further rotors"),
     ("mounts.symmetric.stiffness.z", DELETE, "mounts.symmetric.stiffness.z", "missing"),
     ("analysis", DELETE, "analysis", "missing required key"),
-    ("engine.frame.mass", "heavy", "engine.frame.mass", "must be a number, got str"),
+    ("engine.frame.mass", "heavy", "engine.frame.mass", "must be a number, or 'VALUE UNIT'"),
     ("engine.frame.mass", True, "engine.frame.mass", "must be a number"),
     ("engine.cylinders[3].offset", [1, 2], "engine.cylinders[3].offset", "must be a number"),
     ("engine.frame.mass", 0, "engine.frame.mass", "must be > 0, got 0"),

@@ -65,10 +65,11 @@ def parse_quantity(text: str, unit: str, what: str, path: str) -> float:
     try:
         q = ureg.Quantity(text.strip())
     except Exception:   # pint raises many types (tokenizer, undefined unit, syntax)
-        raise ProblemError(path, f"cannot read {text!r} as 'VALUE UNIT' (e.g. '150 N/mm')"
-                           ) from None
+        raise ProblemError(path, f"must be a number, or 'VALUE UNIT' such as '{_example(unit)}'; "
+                                 f"cannot read {text!r}") from None
     if not isinstance(q, ureg.Quantity) or not isinstance(q.magnitude, (int, float)):
-        raise ProblemError(path, f"cannot read {text!r} as 'VALUE UNIT'")
+        raise ProblemError(path, f"must be a number, or 'VALUE UNIT' such as "
+                                 f"'{_example(unit)}'; cannot read {text!r}")
     target = ureg.Unit(unit)
     if unit == "Hz" and q.dimensionality == target.dimensionality \
             and _ANGLE_WORDS.search(str(q.units)):
@@ -85,6 +86,11 @@ def parse_quantity(text: str, unit: str, what: str, path: str) -> float:
     if not math.isfinite(value):
         raise ProblemError(path, f"must be finite, got {text!r}")
     return value
+
+
+def _example(unit: str) -> str:
+    return {"Hz": "1800 rpm", "kg": "1.2 t", "m": "12 mm", "N / m": "150 N/mm",
+            "deg": "0.5 rad"}.get(unit, f"1 {unit.replace(' ', '')}")
 
 
 def unit_of_parameter(name: str) -> tuple[str, str] | None:

@@ -128,6 +128,12 @@ class AnalysisResult:
         """Further text files by name (``optimized.yaml``)."""
         return {}
 
+    def title(self, what: str, speed_hz: float | None = None,
+              formulation: str | None = None) -> str:
+        """A figure title naming the problem, the formulation and the speed."""
+        at = f" at {speed_hz:g} Hz" if speed_hz else ""
+        return f"{self.head['name']}: {what}{at} ({formulation or self.head['formulation']})"
+
     @property
     def warnings(self) -> list[str]:
         """Plausibility warnings of the run (see :mod:`enginemount.analyses.plausibility`)."""

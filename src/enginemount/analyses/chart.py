@@ -43,11 +43,11 @@ class ChartResult:
     steps: np.ndarray
     unstable: np.ndarray
 
-    def plot(self, ax=None):
-        """Stable and unstable regions (:func:`~enginemount.report.plotting.plot_chart`)."""
+    def plot(self, ax=None, title: str | None = None):
+        """j on a colour scale (:func:`~enginemount.report.plotting.plot_chart`)."""
         from enginemount.report.plotting import plot_chart  # matplotlib on demand
 
-        return plot_chart(self, ax=ax)
+        return plot_chart(self, ax=ax, title=title)
 
 
 def check_axes(model, x_name, x, y_name, y, base, allow_nonphysical=frozenset()) -> None:
@@ -133,7 +133,7 @@ class ChartAnalysis(AnalysisResult):
                                 "steps", "unstable"), rows)}
 
     def figures(self) -> dict:
-        return {"chart": self.chart.plot()}
+        return {"chart": self.chart.plot(title=self.title("stability chart", self.speed_hz))}
 
     def lines(self) -> list[str]:
         res = self.chart

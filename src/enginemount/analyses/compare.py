@@ -8,7 +8,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from enginemount.analyses.base import AnalysisResult, RunContext, check_mass_at, header
-from enginemount.analyses.forced import axes_names, force_table, response_fields, response_options
+from enginemount.analyses.forced import (
+    axes_names,
+    force_table,
+    orders_by_speed_table,
+    response_fields,
+    response_options,
+)
 from enginemount.problem.build import Problem
 from enginemount.report.tables import Table
 from enginemount.response.forced import CompareResult, compare
@@ -69,22 +75,30 @@ class CompareAnalysis(AnalysisResult):
                                *res.varying[i].forces.rms_total()[0],
                                *res.constant[i].forces.rms_total()[0]]))
         return {"compare": Table(tuple(cols), rows),
-                "forces": force_table(res.varying[self.worst])}
+                "forces": force_table(res.varying[self.worst]),
+                "orders_by_speed": orders_by_speed_table(res.speeds_hz, res.varying,
+                                                         res.constant)}
 
     def figures(self) -> dict:
         from enginemount.report.plotting import (  # matplotlib on demand
             plot_compare_speed,
             plot_forces,
             plot_orders,
+            plot_orders_by_speed,
         )
 
         res, w = self.compare, self.worst
+        at = float(res.speeds_hz[w])
         pair = {"time-varying": res.varying[w], "constant": res.constant[w]}
-        figures = {"forces": plot_forces(pair, title=f"Transmitted forces at "
-                                                     f"{res.speeds_hz[w]:g} Hz"),
-                   "orders": plot_orders(pair, title=f"Orders at {res.speeds_hz[w]:g} Hz")}
+        figures = {"forces": plot_forces(pair, title=self.title("transmitted forces", at)),
+                   "orders": plot_orders(pair, title=self.title("force and moment by order",
+                                                                at))}
         if res.speeds_hz.size > 1:
-            figures["difference"] = plot_compare_speed(res)
+            figures["difference"] = plot_compare_speed(
+                res, title=self.title("time-varying against constant model"))
+            figures["orders_by_speed"] = plot_orders_by_speed(
+                res.speeds_hz, res.varying, res.constant,
+                title=self.title("mount force by engine order over speed"))
         return figures
 
     def lines(self) -> list[str]:

@@ -8,7 +8,7 @@ import numpy as np
 from enginemount.report.tables import Table
 
 __all__ = ["response_options", "axes_names", "response_fields", "force_table", "orders_table",
-           "response_table"]
+           "orders_by_speed_table", "response_table"]
 
 
 def response_options(spec) -> dict:
@@ -43,7 +43,9 @@ def response_fields(r) -> dict:
                                "qdot_max_abs": np.abs(r.response.qdot).max(axis=1)},
         "mount_force_rms_N": f.rms,
         "mount_force_peak_N": f.peak,
+        "orders": f.order_values[:f.mount_orders.shape[-1]],
         "mount_force_orders_N": f.mount_orders,
+        "mount_force_order_phases_deg": f.mount_order_phases,
         "total_force_rms_N": rf,
         "total_moment_rms_N_m": rm,
         "total_force_peak_N": np.abs(f.total_force).max(axis=1),
@@ -66,15 +68,41 @@ def force_table(r) -> Table:
     return Table(tuple(cols), data.tolist())
 
 
+def orders_by_speed_table(speeds, varying, constant=None) -> Table:
+    """Amplitude and phase of each mount's force by engine order at every speed, for the
+    time-varying model and (when given) the constant one: one row per speed, model and
+    order."""
+    nm = varying[0].forces.mount_force.shape[0]
+    cols = ["speed_hz", "model", "order"]
+    for m in range(nm):
+        cols += axes_names(f"mount{m + 1}", "N") + axes_names(f"mount{m + 1}_phase", "deg")
+    rows = []
+    for label, series in (("time_varying", varying), ("constant", constant)):
+        if series is None:
+            continue
+        for f, r in zip(speeds, series, strict=True):
+            amp, ph = r.forces.mount_orders, r.forces.mount_order_phases
+            for k, order in enumerate(r.forces.order_values[:amp.shape[-1]]):
+                row = [float(f), label, float(order)]
+                for m in range(nm):
+                    row += [*amp[m, :, k], *ph[m, :, k]]
+                rows.append(tuple(row))
+    return Table(tuple(cols), rows)
+
+
 def orders_table(r) -> Table:
-    """Amplitudes of the transmitted forces by engine order."""
+    """Amplitudes and phases of the transmitted forces by engine order: the force along
+    an axis is ``amplitude * cos(order * gamma + phase)``."""
     f = r.forces
     nm = f.mount_force.shape[0]
     mo = f.mount_orders
     fo, mm = f.total_orders
     cols = ["order"] + [c for m in range(nm) for c in axes_names(f"mount{m + 1}", "N")]
     cols += axes_names("total_force", "N") + axes_names("total_moment", "N_m")
-    data = np.column_stack([f.order_values, mo.reshape(nm * 3, -1).T, fo.T, mm.T])
+    cols += [c for m in range(nm) for c in axes_names(f"mount{m + 1}_phase", "deg")]
+    ph = f.mount_order_phases
+    data = np.column_stack([f.order_values[:fo.shape[1]], mo.reshape(nm * 3, -1).T, fo.T, mm.T,
+                            ph.reshape(nm * 3, -1).T])
     return Table(tuple(cols), data.tolist())
 
 

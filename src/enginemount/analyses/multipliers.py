@@ -37,12 +37,12 @@ class MultipliersResult:
     speed_hz: float | None
     floquet: FloquetResult
 
-    def plot(self, ax=None):
+    def plot(self, ax=None, title: str | None = None):
         """Multipliers on the unit circle
         (:func:`~enginemount.report.plotting.plot_multipliers`)."""
         from enginemount.report.plotting import plot_multipliers  # matplotlib on demand
 
-        return plot_multipliers(self.floquet, ax=ax)
+        return plot_multipliers(self.floquet, ax=ax, title=title)
 
 
 def multipliers_at(model, speed_hz: float | None, accuracy: float = 1e-8,
@@ -96,12 +96,16 @@ class MultipliersAnalysis(AnalysisResult):
         return tables
 
     def figures(self) -> dict:
+        speed = self.first.speed_hz
         if len(self.results) == 1:
-            return {"multipliers": self.first.plot()}
+            j = self.first.floquet.instability_factor
+            return {"multipliers": self.first.plot(
+                title=self.title(f"Floquet multipliers, j = {j:.7f}", speed))}
         from enginemount.report.plotting import plot_multipliers_compare  # matplotlib on demand
 
-        return {"multipliers": plot_multipliers_compare({n: r.floquet for n, r in
-                                                         self.results.items()})}
+        return {"multipliers": plot_multipliers_compare(
+            {n: r.floquet for n, r in self.results.items()},
+            title=self.title("Floquet multipliers", speed, " vs ".join(self.results)))}
 
     def lines(self) -> list[str]:
         tu = self.time_unit

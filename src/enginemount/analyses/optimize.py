@@ -114,11 +114,15 @@ class OptimizeAnalysis(AnalysisResult):
         )
 
         res, ver = self.result, self.result.verification
-        return {"convergence": plot_convergence(res.history),
-                "stability": plot_design_stability(np.asarray(ver["speeds_hz"]), self.j_before,
-                                                   ver["instability_factor"], self.rho_max),
+        unit = "N^2" if self.objective == "total_mean_square" else "N"
+        return {"convergence": plot_convergence(res.history, self.title("Ipopt convergence"),
+                                                unit),
+                "stability": plot_design_stability(
+                    np.asarray(ver["speeds_hz"]), self.j_before, ver["instability_factor"],
+                    self.rho_max, self.title("stability on the verification grid")),
                 "forces": plot_design_forces(self.speeds_hz, self.rms_before,
-                                             self.rms_after)}
+                                             self.rms_after,
+                                             self.title("transmitted force before and after"))}
 
     def lines(self) -> list[str]:
         res, ver = self.result, self.result.verification

@@ -45,8 +45,11 @@ class ResponseAnalysis(AnalysisResult):
     def figures(self) -> dict:
         from enginemount.report.plotting import plot_forces, plot_orders  # matplotlib
 
-        return {"forces": plot_forces({"time-varying": self.response}),
-                "orders": plot_orders({"time-varying": self.response})}
+        r = self.response
+        return {"forces": plot_forces({"time-varying": r}, title=self.title(
+                    "transmitted forces over one period", r.speed_hz)),
+                "orders": plot_orders({"time-varying": r}, title=self.title(
+                    "transmitted force and moment by engine order", r.speed_hz))}
 
     def lines(self) -> list[str]:
         r = self.response

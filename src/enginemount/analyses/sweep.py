@@ -65,11 +65,11 @@ class SweepResult:
                 start = None
         return out
 
-    def plot(self, ax=None):
+    def plot(self, ax=None, title: str | None = None):
         """j over speed (:func:`~enginemount.report.plotting.plot_sweep`)."""
         from enginemount.report.plotting import plot_sweep  # matplotlib on demand
 
-        return plot_sweep(self, ax=ax)
+        return plot_sweep(self, ax=ax, title=title)
 
 
 def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),),
@@ -219,7 +219,8 @@ class SweepAnalysis(AnalysisResult):
                                 "liouville_residual_dimless", "stable"), rows)}
 
     def figures(self) -> dict:
-        return {"sweep": self.sweep.plot()}
+        return {"sweep": self.sweep.plot(title=self.title(
+            "instability factor over speed", formulation=", ".join(self.formulations)))}
 
     def lines(self) -> list[str]:
         res = self.sweep

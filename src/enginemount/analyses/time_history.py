@@ -46,11 +46,12 @@ class TimeHistoryResult:
     speed_hz: float | None
     floquet: FloquetResult
 
-    def plot(self, dof: int | None = None, ax=None):
-        """One DOF over time (:func:`~enginemount.report.plotting.plot_time_history`)."""
+    def plot(self, dofs=None, ax=None, title: str | None = None):
+        """Chosen DOFs (indices; default the last) over time
+        (:func:`~enginemount.report.plotting.plot_time_history`)."""
         from enginemount.report.plotting import plot_time_history  # matplotlib on demand
 
-        return plot_time_history(self, dof=dof, ax=ax)
+        return plot_time_history(self, dofs=dofs, ax=ax, title=title)
 
 
 def initial_state(model, q0=None, qdot0=None) -> np.ndarray:
@@ -103,11 +104,18 @@ class TimeHistoryAnalysis(AnalysisResult):
     """Result of ``kind: time_history``."""
 
     history: TimeHistoryResult
+    dofs: tuple | None = None
+
+    @property
+    def plotted_dofs(self) -> list[int]:
+        """Indices of the DOFs drawn (``analysis.dofs``, default the last one)."""
+        names = self.history.dof_names
+        return [names.index(d) for d in self.dofs] if self.dofs else [len(names) - 1]
 
     @property
     def plotted(self) -> int:
-        """Index of the DOF drawn (the last one)."""
-        return self.history.q.shape[0] - 1
+        """Index of the first DOF drawn."""
+        return self.plotted_dofs[0]
 
     def summary(self) -> dict:
         res, fl = self.history, self.history.floquet
@@ -117,6 +125,7 @@ class TimeHistoryAnalysis(AnalysisResult):
             "instability_factor": fl.instability_factor, "stability": fl.stability,
             "max_abs": {n: float(np.abs(res.q[i]).max()) for i, n in enumerate(res.dof_names)},
             "plotted_dof": res.dof_names[self.plotted],
+            "plotted_dofs": [res.dof_names[k] for k in self.plotted_dofs],
         }
 
     def tables(self) -> dict[str, Table]:
@@ -130,7 +139,10 @@ class TimeHistoryAnalysis(AnalysisResult):
         return {"time_history": Table(tuple(cols), rows)}
 
     def figures(self) -> dict:
-        return {"time_history": self.history.plot()}
+        j = self.history.floquet.instability_factor
+        return {"time_history": self.history.plot(
+            self.plotted_dofs, title=self.title(f"homogeneous response, j = {j:.5f}",
+                                                self.history.speed_hz))}
 
     def lines(self) -> list[str]:
         res, fl, k = self.history, self.history.floquet, self.plotted
@@ -158,6 +170,10 @@ def check(problem: Problem, model) -> list[str]:
     samples against ``limits.max_time_history_samples``."""
     spec = problem.analysis
     initial_state(model, spec.initial.q, spec.initial.qdot)
+    for i, name in enumerate(spec.dofs or []):
+        if name not in model.dof_names:
+            raise ProblemError(f"analysis.dofs[{i}]", f"unknown DOF {name!r}; expected one "
+                                                      f"of {', '.join(model.dof_names)}")
     check_mass_at(model, [_speed(problem)])
     n = estimated_samples(model, spec, _speed(problem))
     cap = problem.limits.max_time_history_samples
@@ -175,4 +191,5 @@ def run(problem: Problem, model, context: RunContext) -> TimeHistoryAnalysis:
     spec = problem.analysis
     res = time_history(model, _speed(problem), spec.initial.q, spec.initial.qdot,
                        spec.duration_s, spec.periods, spec.accuracy, spec.steps)
-    return TimeHistoryAnalysis(header(problem, model), res)
+    return TimeHistoryAnalysis(header(problem, model), res,
+                               None if spec.dofs is None else tuple(spec.dofs))

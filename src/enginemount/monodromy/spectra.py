@@ -37,7 +37,7 @@ def match_multipliers(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     cols = np.argmin(cost, axis=1)
     if np.unique(cols).size == cols.size:
         return b[cols]
-    from scipy.optimize import linear_sum_assignment   # only for a contested pairing
+    from scipy.optimize import linear_sum_assignment  # only for a contested pairing
 
     rows, cols = linear_sum_assignment(cost)
     out = np.empty_like(b)

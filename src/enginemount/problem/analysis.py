@@ -136,6 +136,7 @@ class TimeHistorySpec(Spec):
     initial: InitialSpec = InitialSpec()
     duration_s: Positive | None = None
     periods: Annotated[int, Field(ge=1, le=100000)] | None = None
+    dofs: Annotated[list[str], Field(min_length=1)] | None = None
     accuracy: Positive = 1e-8
     steps: Annotated[int, Field(ge=1)] | None = None
 

@@ -8,12 +8,11 @@ import matplotlib
 matplotlib.use("Agg", force=False)
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.colors import ListedColormap  # noqa: E402
 
 __all__ = ["plot_multipliers", "plot_multipliers_compare", "plot_sweep", "plot_chart",
            "plot_time_history", "plot_forces", "plot_orders", "plot_compare_speed",
            "plot_convergence", "plot_design_stability", "plot_design_forces", "plot_mode_energy",
-           "plot_static"]
+           "plot_static", "plot_orders_by_speed", "parameter_label"]
 
 
 def _axes(ax, figsize=(6, 4.5)):
@@ -39,8 +38,8 @@ def plot_multipliers(result, ax=None, title: str | None = None):
     ax.set_ylim(-lim, lim)
     ax.axhline(0, color="0.85", lw=0.8)
     ax.axvline(0, color="0.85", lw=0.8)
-    ax.set_xlabel("Re b")
-    ax.set_ylabel("Im b")
+    ax.set_xlabel("Re b (dimensionless)")
+    ax.set_ylabel("Im b (dimensionless)")
     ax.set_title(title or f"Floquet multipliers, j = {result.instability_factor:.7f}")
     ax.legend(loc="lower left", fontsize=8)
     return fig
@@ -61,8 +60,8 @@ def plot_multipliers_compare(results: dict, ax=None, title: str | None = None):
     ax.set_aspect("equal")
     ax.set_xlim(-lim, lim)
     ax.set_ylim(-lim, lim)
-    ax.set_xlabel("Re b")
-    ax.set_ylabel("Im b")
+    ax.set_xlabel("Re b (dimensionless)")
+    ax.set_ylabel("Im b (dimensionless)")
     ax.set_title(title or "Floquet multipliers by formulation")
     ax.legend(loc="lower left", fontsize=8)
     return fig
@@ -82,72 +81,114 @@ def plot_sweep(result, ax=None, title: str | None = None):
                         xytext=(5, 3), fontsize=7)
     ax.axhline(1.0, color="0.6", lw=0.8)
     ax.set_xlabel("speed (Hz)")
-    ax.set_ylabel("instability factor j = max |b|")
+    ax.set_ylabel("instability factor j = max |b| (dimensionless)")
     ax.set_title(title or "Instability factor over speed")
     ax.legend(fontsize=8)
     return fig
 
 
+def parameter_label(name: str, unit: str) -> str:
+    """A person's axis label for a parameter path: ``engine.crankshaft.inertia.zz`` ->
+    ``crankshaft inertia zz (kg m^2)``, ``speed_hz`` -> ``speed (Hz)``, ``delta`` ->
+    ``delta (dimensionless)``."""
+    words = {"speed_hz": "speed", "delta": "delta", "eps": "eps"}
+    if name in words:
+        text = words[name]
+    else:
+        parts = [p for p in name.replace("[", " ").replace("]", "").split(".")
+                 if p not in ("engine", "symmetric")]
+        text = " ".join(parts).replace("_", " ")
+    u = {"1": "dimensionless", "": "dimensionless"}.get(unit, unit.replace("*", " "))
+    return f"{text} ({u})"
+
+
 def plot_chart(result, ax=None, title: str | None = None):
-    """Unstable region (dark) in the plane of two parameters."""
-    fig, ax = _axes(ax, (6, 4.8))
-    cmap = ListedColormap(["white", "0.25"])
-    ax.pcolormesh(result.x, result.y, result.unstable.astype(float), cmap=cmap, vmin=0, vmax=1,
-                  shading="nearest", rasterized=True)
-    ax.set_xlabel(f"{result.x_name} ({result.x_unit})")
-    ax.set_ylabel(f"{result.y_name} ({result.y_unit})")
-    ax.set_title(title or "Regions of instability (dark: max |b| > 1)")
+    """Instability factor j over the plane of two parameters, on a colour scale (j <= 1
+    in one colour), the unstable region outlined."""
+    fig, ax = _axes(ax, (6.6, 4.8))
+    j = np.asarray(result.instability_factor, dtype=float)
+    top = max(float(np.nanmax(j)), 1.0 + 1e-6)
+    mesh = ax.pcolormesh(result.x, result.y, np.clip(j, 1.0, None), cmap="magma_r",
+                         vmin=1.0, vmax=top, shading="nearest", rasterized=True)
+    if result.unstable.any() and not result.unstable.all():
+        ax.contour(result.x, result.y, result.unstable.astype(float), levels=[0.5],
+                   colors="C0", linewidths=0.8)
+    fig.colorbar(mesh, ax=ax, label="instability factor j = max |b| (dimensionless)")
+    ax.set_xlabel(parameter_label(result.x_name, result.x_unit))
+    ax.set_ylabel(parameter_label(result.y_name, result.y_unit))
+    ax.set_title(title or "Instability factor (j = 1: stable)")
     return fig
 
 
-def plot_time_history(result, dof: int | None = None, ax=None, title: str | None = None):
-    """One degree of freedom of a homogeneous response against time."""
-    fig, ax = _axes(ax, (7, 4))
-    k = result.q.shape[0] - 1 if dof is None else dof
-    ax.plot(result.t, result.q[k], lw=0.8)
-    ax.set_xlabel(f"t ({result.time_unit})")
-    ax.set_ylabel(f"{result.dof_names[k]} ({result.dof_units[k]})")
+def plot_time_history(result, dofs=None, ax=None, title: str | None = None):
+    """Chosen degrees of freedom of a homogeneous response against time, one panel per
+    unit (m, rad); ``dofs`` are indices (default: the last one)."""
+    dofs = [result.q.shape[0] - 1] if dofs is None else list(np.atleast_1d(dofs))
+    units = list(dict.fromkeys(result.dof_units[k] for k in dofs))
+    if ax is None:
+        fig, axes = plt.subplots(len(units), 1, figsize=(7, 2.2 + 1.8 * len(units)),
+                                 layout="constrained", sharex=True, squeeze=False)
+        axes = axes[:, 0]
+    else:
+        fig, axes = ax.figure, [ax] * len(units)
+    for a, unit in zip(axes, units, strict=True):
+        for k in dofs:
+            if result.dof_units[k] == unit:
+                a.plot(result.t, result.q[k], lw=0.8, label=result.dof_names[k])
+        a.set_ylabel(f"displacement ({unit})")
+        a.legend(fontsize=8, loc="upper left")
+    axes[-1].set_xlabel(f"time ({result.time_unit})")
     j = result.floquet.instability_factor
-    ax.set_title(title or f"Homogeneous response, j = {j:.4f}")
+    axes[0].set_title(title or f"Homogeneous response, j = {j:.4f}")
     return fig
 
 
 AXES = ("x", "y", "z")
 
 
-def plot_forces(results: dict, axis: int = 2, title: str | None = None):
-    """Mount forces along one axis and the total force, over one period, for one or more
-    labelled :class:`~enginemount.forced.ResponseResult`."""
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 6), layout="constrained", sharex=True)
+def plot_forces(results: dict, title: str | None = None):
+    """Force of each mount on the ground (x, y, z) and the total, over one period: one
+    small panel per mount, for one or more labelled
+    :class:`~enginemount.response.forced.ResponseResult`; the legend outside the panels."""
+    first = next(iter(results.values())).forces
+    nm = first.mount_force.shape[0]
+    cols = min(nm + 1, 3)
+    rows = -(-(nm + 1) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(3.6 * cols, 2.6 * rows + 0.8),
+                             layout="constrained", sharex=True, squeeze=False)
     styles = ["-", "--", ":", "-."]
+    panels = axes.ravel()
     for k, (label, r) in enumerate(results.items()):
         f = r.forces
-        for m in range(f.mount_force.shape[0]):
-            a1.plot(f.t, f.mount_force[m, axis], styles[k % 4], color=f"C{m}", lw=1,
-                    label=f"mount {m + 1} ({label})")
-        for ax3 in range(3):
-            a2.plot(f.t, f.total_force[ax3], styles[k % 4], color=f"C{ax3}", lw=1,
-                    label=f"total {AXES[ax3]} ({label})")
-    a1.set_ylabel(f"mount force {AXES[axis]} (N)")
-    a2.set_ylabel("total force on ground (N)")
-    a2.set_xlabel("t (s)")
-    a1.legend(fontsize=7, ncol=2)
-    a2.legend(fontsize=7, ncol=2)
-    a1.set_title(title or "Transmitted forces over one period")
+        for m in range(nm + 1):
+            data = f.mount_force[m] if m < nm else f.total_force
+            for a in range(3):
+                panels[m].plot(f.t, data[a], styles[k % 4], color=f"C{a}", lw=1,
+                               label=f"{AXES[a]} ({label})" if m == 0 else None)
+    for m in range(nm + 1):
+        panels[m].set_title(f"mount {m + 1}" if m < nm else "total on ground", fontsize=9)
+        panels[m].set_ylabel("force (N)")
+    for p in panels[nm + 1:]:
+        p.set_visible(False)
+    for p in axes[-1]:
+        p.set_xlabel("time (s)")
+    fig.legend(loc="outside lower center", ncol=6, fontsize=8)
+    fig.suptitle(title or "Transmitted forces over one period")
     return fig
 
 
 def plot_orders(results: dict, title: str | None = None):
     """Amplitudes of the total force and moment by engine order."""
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.8), layout="constrained")
-    width = 0.8 / max(len(results), 1)
+    step = 1.0 / next(iter(results.values())).forces.revolutions
+    width = 0.8 * step / max(len(results), 1)
     for k, (label, r) in enumerate(results.items()):
         fo, mo = r.forces.total_orders
-        orders = np.arange(fo.shape[1])
+        orders = r.forces.order_values[:fo.shape[1]]
         a1.bar(orders + k * width, np.linalg.norm(fo, axis=0), width, label=label)
         a2.bar(orders + k * width, np.linalg.norm(mo, axis=0), width, label=label)
-    a1.set_xlabel("engine order")
-    a2.set_xlabel("engine order")
+    a1.set_xlabel("engine order (per revolution)")
+    a2.set_xlabel("engine order (per revolution)")
     a1.set_ylabel("|total force| amplitude (N)")
     a2.set_ylabel("|total moment| amplitude (N m)")
     a1.set_yscale("symlog", linthresh=1e-3)
@@ -167,19 +208,19 @@ def plot_compare_speed(result, title: str | None = None):
     ax.plot(result.speeds_hz, result.total_moment_difference, "k--", lw=1.8,
             label="total moment")
     ax.set_xlabel("speed (Hz)")
-    ax.set_ylabel("relative RMS difference")
+    ax.set_ylabel("relative RMS difference (dimensionless)")
     ax.set_yscale("log")
     ax.set_title(title or "Time-varying against constant model")
     ax.legend(fontsize=7)
     return fig
 
 
-def plot_convergence(history, title: str | None = None):
+def plot_convergence(history, title: str | None = None, unit: str = ""):
     """Objective against Ipopt iteration."""
     fig, ax = plt.subplots(figsize=(6, 4), layout="constrained")
     ax.semilogy(np.arange(len(history)), history, "o-", ms=3)
     ax.set_xlabel("Ipopt iteration")
-    ax.set_ylabel("objective")
+    ax.set_ylabel(f"objective ({unit})" if unit else "objective")
     ax.set_title(title or "Convergence")
     return fig
 
@@ -192,7 +233,7 @@ def plot_design_stability(speeds, j_before, j_after, rho_max, title: str | None 
     ax.axhline(rho_max, color="C3", ls="--", lw=1, label=f"rho_max = {rho_max}")
     ax.axhline(1.0, color="0.6", lw=0.8)
     ax.set_xlabel("speed (Hz)")
-    ax.set_ylabel("max |multiplier|")
+    ax.set_ylabel("max |multiplier| (dimensionless)")
     ax.set_title(title or "Stability on the verification grid (4x denser)")
     ax.legend(fontsize=8)
     return fig
@@ -247,4 +288,43 @@ def plot_static(equilibria, title: str | None = None):
     axes[0].set_ylabel("deflection (mm)")
     axes[-1].legend(fontsize=8)
     fig.suptitle(title or "Static mount deflection")
+    return fig
+
+
+def plot_orders_by_speed(speeds, varying, constant=None, orders=(1, 2, 3, 4),
+                         title: str | None = None):
+    """Force amplitude of each mount (norm over x, y, z) at chosen engine orders against
+    speed: one panel per mount; solid the time-varying model, dashed the constant one.
+
+    ``varying`` and ``constant`` are sequences of ResponseResult, one per speed.
+    """
+    nm = varying[0].forces.mount_force.shape[0]
+    cols = min(nm, 2)
+    rows = -(-nm // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 2.8 * rows + 0.8),
+                             layout="constrained", sharex=True, squeeze=False)
+    panels = axes.ravel()
+    for label, series, style in (("time-varying", varying, "-"),
+                                 ("constant", constant, "--")):
+        if series is None:
+            continue
+        values = series[0].forces.order_values
+        for i, order in enumerate(orders):
+            k = int(np.argmin(np.abs(values - order)))
+            if abs(values[k] - order) > 1e-9:
+                continue
+            amp = np.array([np.linalg.norm(r.forces.mount_orders[:, :, k], axis=1)
+                            for r in series])          # (speeds, mounts)
+            for m in range(nm):
+                panels[m].plot(speeds, amp[:, m], style, color=f"C{i}", lw=1.1,
+                               label=f"order {order:g} ({label})" if m == 0 else None)
+    for m in range(nm):
+        panels[m].set_title(f"mount {m + 1}", fontsize=9)
+        panels[m].set_ylabel("force amplitude (N)")
+    for p in panels[nm:]:
+        p.set_visible(False)
+    for p in axes[-1]:
+        p.set_xlabel("speed (Hz)")
+    fig.legend(loc="outside lower center", ncol=4, fontsize=8)
+    fig.suptitle(title or "Transmitted force by engine order over speed")
     return fig

@@ -5,9 +5,9 @@ import pytest
 
 from enginemount.analyses.chart import chart
 from enginemount.analyses.sweep import sweep
-from enginemount.plant.engine import table1_plant
 from enginemount.models import PaperFormulation, build_model
 from enginemount.models.sdof import SdofModel
+from enginemount.plant.engine import table1_plant
 
 SPEEDS = np.array([4.0, 4.8, 5.3, 5.36, 5.45, 6.1, 7.25, 8.0])
 

@@ -92,3 +92,28 @@ def test_two_formulations_keep_their_labels(tmp_path):
     # the two formulations differ here (paper unstable at 5.5 Hz), so a swap is seen
     js = {d["formulation"]: d["instability_factor"] for d in s["series"]}
     assert abs(js["paper"][1] - js["consistent"][1]) > 1e-3
+
+
+def test_floquet_frequencies_unwrap_to_the_natural_frequencies():
+    """Multipliers exp(+-i 2 pi f_n / f) of a constant system: the Campbell diagram's
+    frequencies are f_n at every speed, and the growth rates ln|b| f."""
+    from enginemount.analyses.sweep import SweepResult
+
+    speeds = np.linspace(0.7, 9.0, 40)
+    fn = np.array([1.3, 4.1, 6.6])
+    decay = 0.02
+    b = np.concatenate([np.exp((-decay + 2j * np.pi * fn[None, :]) / speeds[:, None]),
+                        np.exp((-decay - 2j * np.pi * fn[None, :]) / speeds[:, None])], axis=1)
+    z = np.zeros((1, speeds.size))
+    res = SweepResult(speeds, ("a",), z + 1, z, z, z.astype(int), z.astype(bool),
+                      z.astype(bool), (None,), b[None])
+    nu, growth = res.floquet_frequencies(0, fn)
+    np.testing.assert_allclose(np.sort(nu, axis=1), np.tile(fn, (speeds.size, 1)), rtol=1e-10)
+    np.testing.assert_allclose(growth, -decay, rtol=1e-12)
+
+
+def test_sweep_writes_a_campbell_diagram(tmp_path):
+    f = small("figure7", tmp_path, speeds_hz={"start": 5.2, "stop": 5.5, "step": 0.1})
+    out = tmp_path / "o"
+    assert main(["run", str(f), "--out", str(out), "--workers", "1"]) == 0
+    assert (out / "campbell.png").stat().st_size > 1000

@@ -17,6 +17,7 @@ from enginemount.analyses.base import (
     header,
     model_for,
 )
+from enginemount.analyses.plausibility import mean_matrices, rigid_body_frequencies
 from enginemount.analyses.points import check_overrides, evaluate_points, stack_results
 from enginemount.errors import ProblemError
 from enginemount.monodromy.driver import floquet
@@ -40,6 +41,8 @@ class SweepResult:
     converged, unstable : ndarray of bool, shape (s, m)
     peaks : tuple of (speed_hz, j) or None, length s
         Maximum of ``j`` refined between grid points (None where no point is unstable).
+    multipliers : ndarray, shape (s, m, 2n), complex, or None
+        The multipliers at every point (by decreasing modulus).
     """
 
     speeds_hz: np.ndarray
@@ -51,6 +54,46 @@ class SweepResult:
     converged: np.ndarray
     unstable: np.ndarray
     peaks: tuple
+    multipliers: np.ndarray | None = None
+
+    def floquet_frequencies(self, series: int = 0, near=None) -> tuple[np.ndarray, np.ndarray]:
+        """Floquet frequencies (Hz) and growth rates (1/s) of the multipliers in the upper
+        half plane, shape (m, k) each (NaN where a speed has fewer).
+
+        A multiplier ``b`` gives ``arg(b) f / 2 pi`` only up to whole multiples of the
+        speed ``f`` and a sign. With ``near`` (the rigid-body modes, Hz) the multipliers
+        of each speed are assigned one to one to the modes, each taking its branch
+        nearest to its mode (least total distance); without, the values lie in [0, f/2].
+        Growth rates are ``ln|b| f``.
+        """
+        from scipy.optimize import linear_sum_assignment  # plots only
+
+        b = self.multipliers[series]
+        f = self.speeds_hz
+        k_up = int((b.imag >= 0).sum(axis=1).max())
+        nu = np.full((f.size, k_up), np.nan)
+        growth = np.full((f.size, k_up), np.nan)
+        near = None if near is None or not len(near) else np.asarray(near, dtype=float)
+        for i in range(f.size):
+            up = b[i][b[i].imag >= 0]
+            theta = np.abs(np.angle(up)) / (2 * np.pi) * f[i]
+            with np.errstate(divide="ignore"):
+                growth[i, :up.size] = np.log(np.abs(up)) * f[i]
+            if near is None:
+                nu[i, :up.size] = theta
+                continue
+            # candidate branch of each multiplier nearest to each mode
+            k = np.round((near[None, :] - theta[:, None]) / f[i])
+            plus = theta[:, None] + k * f[i]
+            k2 = np.round((near[None, :] + theta[:, None]) / f[i])
+            minus = -theta[:, None] + k2 * f[i]
+            cand = np.where(np.abs(plus - near) <= np.abs(minus - near), plus, minus)
+            cost = np.abs(cand - near[None, :])
+            rows, cols = linear_sum_assignment(cost)
+            val = theta.copy()
+            val[rows] = cand[rows, cols]
+            nu[i, :up.size] = np.abs(val)
+        return nu, growth
 
     def intervals(self, series: int = 0) -> list[tuple[float, float]]:
         """Runs of consecutive unstable grid speeds, as (first, last) in Hz."""
@@ -109,6 +152,7 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
                           workers=workers, scheduler=scheduler, checkpoint=checkpoint,
                           method=method, keep_monodromy=False)
     j, err, liou, st, conv, unst = stack_results(res, (len(bases), speeds.size))
+    mult = np.stack([r.multipliers for r in res]).reshape(len(bases), speeds.size, -1)
     peaks = []
     for s, base in enumerate(bases):
         if not unst[s].any() or not refine_peaks:
@@ -134,7 +178,7 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
             f_pk, j_pk = float(speeds[k]), float(j[s, k])
         peaks.append((f_pk, j_pk))
     return SweepResult(speeds, tuple(label for label, _ in series), j, err, liou, st, conv, unst,
-                       tuple(peaks))
+                       tuple(peaks), mult)
 
 
 def join_sweeps(parts: Sequence[SweepResult], names: Sequence[str]) -> SweepResult:
@@ -142,7 +186,8 @@ def join_sweeps(parts: Sequence[SweepResult], names: Sequence[str]) -> SweepResu
     formulation ``names[k]`` of part ``k`` (same speeds in every part)."""
     cat = {f: np.concatenate([getattr(p, f) for p in parts], axis=0)
            for f in ("instability_factor", "error_estimate", "liouville_residual", "steps",
-                     "converged", "unstable")}
+                     "converged", "unstable", "multipliers")
+           if all(getattr(p, f) is not None for p in parts)}
     labels = tuple(f"{label} ({n})" for p, n in zip(parts, names, strict=True)
                    for label in p.labels)
     peaks = tuple(pk for p in parts for pk in p.peaks)
@@ -169,6 +214,7 @@ class SweepAnalysis(AnalysisResult):
     series: tuple
     accuracy: float
     integrator: str
+    modes_hz: tuple = ()
 
     def per_series(self) -> list[dict]:
         res, out = self.sweep, []
@@ -219,8 +265,14 @@ class SweepAnalysis(AnalysisResult):
                                 "liouville_residual_dimless", "stable"), rows)}
 
     def figures(self) -> dict:
-        return {"sweep": self.sweep.plot(title=self.title(
+        from enginemount.report.plotting import plot_campbell  # matplotlib on demand
+
+        out = {"sweep": self.sweep.plot(title=self.title(
             "instability factor over speed", formulation=", ".join(self.formulations)))}
+        if self.sweep.multipliers is not None:
+            out["campbell"] = plot_campbell(self.sweep, self.modes_hz, title=self.title(
+                "Campbell diagram", formulation=", ".join(self.formulations)))
+        return out
 
     def lines(self) -> list[str]:
         res = self.sweep
@@ -269,5 +321,7 @@ def run(problem: Problem, model, context: RunContext) -> SweepAnalysis:
                            else spec.scheduler,
                            checkpoint=context.checkpoint, method=spec.integrator))
     res = parts[0] if len(parts) == 1 else join_sweeps(parts, names)
+    M, K = mean_matrices(model, model.values())
+    modes = tuple(float(f) for f in rigid_body_frequencies(M, K) if f > 0)
     return SweepAnalysis(header(problem, model), res, tuple(names), tuple(series),
-                         spec.accuracy, spec.integrator)
+                         spec.accuracy, spec.integrator, modes)

@@ -31,7 +31,8 @@ def test_quantities_in_si(text, unit, want):
 @pytest.mark.parametrize("text, unit, what, match", [
     ("12 mm", "Hz", "speed", r"k: expected a speed \(Hz\), got '12 mm', which is \[length\]"),
     ("150 N", "N / m", "stiffness", r"expected a stiffness \(N/m\)"),
-    ("5 furlongz", "m", "length", r"must be a number, or 'VALUE UNIT' such as '12 mm'; cannot read '5 furlongz'"),
+    ("5 furlongz", "m", "length",
+     r"must be a number, or 'VALUE UNIT' such as '12 mm'; cannot read '5 furlongz'"),
     ("", "m", "length", r"cannot read"),
 ])
 def test_wrong_units_name_the_key(text, unit, what, match):

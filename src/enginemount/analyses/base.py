@@ -18,9 +18,9 @@ Its spec (what the user may write under ``analysis:``) is in
 
 from __future__ import annotations
 
-from concurrent.futures import Executor
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -31,6 +31,9 @@ from enginemount.models.sdof import SdofModel
 from enginemount.periodic.checks import check_mass
 from enginemount.problem.build import Problem
 from enginemount.report.tables import Table
+
+if TYPE_CHECKING:     # only for the annotation: concurrent.futures costs start-up
+    from concurrent.futures import Executor
 
 __all__ = ["RunContext", "AnalysisResult", "model_for", "header", "formulations_of",
            "check_mass_at", "EXIT_OK", "EXIT_NOT_CONVERGED"]

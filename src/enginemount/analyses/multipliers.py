@@ -13,7 +13,7 @@ from enginemount.analyses.base import (
     header,
     model_for,
 )
-from enginemount.analyses.points import floquet_fields, integrator_label, multipliers_table
+from enginemount.analyses.fields import floquet_fields, integrator_label, multipliers_table
 from enginemount.monodromy.driver import floquet
 from enginemount.monodromy.integrators import DEFAULT_METHOD
 from enginemount.monodromy.result import FloquetResult

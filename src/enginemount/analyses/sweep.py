@@ -19,6 +19,7 @@ from enginemount.analyses.base import (
 )
 from enginemount.analyses.plausibility import mean_matrices, rigid_body_frequencies
 from enginemount.analyses.points import check_overrides, evaluate_points, stack_results
+from enginemount.analyses.refine import RefinedIntervals, refine_intervals
 from enginemount.errors import ProblemError
 from enginemount.monodromy.driver import floquet
 from enginemount.monodromy.integrators import DEFAULT_METHOD
@@ -43,6 +44,8 @@ class SweepResult:
         Maximum of ``j`` refined between grid points (None where no point is unstable).
     multipliers : ndarray, shape (s, m, 2n), complex, or None
         The multipliers at every point (by decreasing modulus).
+    refined : tuple of RefinedIntervals or None, length s
+        Instability intervals refined between grid speeds (:mod:`.refine`).
     """
 
     speeds_hz: np.ndarray
@@ -55,6 +58,7 @@ class SweepResult:
     unstable: np.ndarray
     peaks: tuple
     multipliers: np.ndarray | None = None
+    refined: tuple | None = None
 
     def floquet_frequencies(self, series: int = 0, near=None) -> tuple[np.ndarray, np.ndarray]:
         """Floquet frequencies (Hz) and growth rates (1/s) of the multipliers in the upper
@@ -96,6 +100,14 @@ class SweepResult:
         return nu, growth
 
     def intervals(self, series: int = 0) -> list[tuple[float, float]]:
+        """Instability intervals, Hz: the refined ones (edges to the edge tolerance, and
+        those found between grid speeds) where the sweep was refined, else the runs of
+        consecutive unstable grid speeds as (first, last)."""
+        if self.refined is not None and self.refined[series] is not None:
+            return [(lo, hi) for lo, hi, _ in self.refined[series].intervals]
+        return self.grid_intervals(series)
+
+    def grid_intervals(self, series: int = 0) -> list[tuple[float, float]]:
         """Runs of consecutive unstable grid speeds, as (first, last) in Hz."""
         out, start = [], None
         flags = self.unstable[series]
@@ -120,7 +132,9 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
           refine_peaks: bool = True, allow_nonphysical: frozenset = frozenset(),
           where: Callable[[int], str] = lambda i: f"analysis.series[{i}].set",
           workers: int | None = None, scheduler: str | None = None,
-          checkpoint=None, method: str = DEFAULT_METHOD) -> SweepResult:
+          checkpoint=None, method: str = DEFAULT_METHOD, refine: bool = False,
+          edge_tolerance_hz: float = 1e-3, refine_budget: int = 2000,
+          min_growth: float = 1e-3) -> SweepResult:
     """Instability factor ``j`` over ``speeds_hz`` for each series of overrides.
 
     Parameters
@@ -135,6 +149,12 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
         Requested multiplier accuracy at each point.
     refine_peaks : bool
         Refine the maximum of ``j`` between grid points (bounded Brent search).
+    refine : bool
+        Refine the instability intervals between grid speeds (edges by bisection, and
+        parametric resonances the grid steps over, :mod:`enginemount.analyses.refine`)
+        with at most ``refine_budget`` extra points per series, edges to
+        ``edge_tolerance_hz``; an interval found between grid speeds is kept when its
+        peak ``j - 1`` exceeds ``min_growth``.
     """
     speeds = np.asarray(speeds_hz, dtype=float).reshape(-1)
     if speeds.size == 0 or not np.all(speeds > 0):
@@ -177,8 +197,28 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
         else:
             f_pk, j_pk = float(speeds[k]), float(j[s, k])
         peaks.append((f_pk, j_pk))
+    refined = None
+    if refine:
+        refined = tuple(_refined(model, base, idx, speeds, j[s], unst[s], mult[s], accuracy,
+                                 steps, method, edge_tolerance_hz, refine_budget, min_growth)
+                        for s, base in enumerate(bases))
     return SweepResult(speeds, tuple(label for label, _ in series), j, err, liou, st, conv, unst,
-                       tuple(peaks), mult)
+                       tuple(peaks), mult, refined)
+
+
+def _refined(model, base, idx, speeds, j, unstable, multipliers, accuracy, steps, method,
+             edge_tolerance_hz, budget, min_growth) -> RefinedIntervals:
+    def evaluate(f):
+        v = base.copy()
+        v[idx] = f
+        r = floquet(model.system(v), accuracy=accuracy, steps=steps, method=method)
+        jf = r.instability_factor
+        return jf, jf > 1 + max(r.error_estimate, 1e-10), r.multipliers
+
+    M, K = mean_matrices(model, base)
+    modes = [float(f) for f in rigid_body_frequencies(M, K) if f > 0]
+    return refine_intervals(evaluate, speeds, j, unstable, multipliers, modes,
+                            edge_tolerance_hz, budget, min_growth)
 
 
 def join_sweeps(parts: Sequence[SweepResult], names: Sequence[str]) -> SweepResult:
@@ -188,6 +228,8 @@ def join_sweeps(parts: Sequence[SweepResult], names: Sequence[str]) -> SweepResu
            for f in ("instability_factor", "error_estimate", "liouville_residual", "steps",
                      "converged", "unstable", "multipliers")
            if all(getattr(p, f) is not None for p in parts)}
+    if all(p.refined is not None for p in parts):
+        cat["refined"] = tuple(r for p in parts for r in p.refined)
     labels = tuple(f"{label} ({n})" for p, n in zip(parts, names, strict=True)
                    for label in p.labels)
     peaks = tuple(pk for p in parts for pk in p.peaks)
@@ -230,6 +272,12 @@ class SweepAnalysis(AnalysisResult):
                 "liouville_residual_max": float(res.liouville_residual[s].max()),
                 "all_converged": bool(res.converged[s].all()),
                 "unstable_intervals_hz": res.intervals(s),
+                "refinement": None if res.refined is None else {
+                    "extra_points": res.refined[s].points,
+                    "collision_candidates_checked": res.refined[s].candidates,
+                    "collision_candidates_skipped": res.refined[s].skipped,
+                    "peak_instability_factor_per_interval": [
+                        pk for _, _, pk in res.refined[s].intervals]},
                 "max_instability_factor_on_grid": float(res.instability_factor[s].max()),
                 "speed_of_max_on_grid_hz": float(res.speeds_hz[np.argmax(
                     res.instability_factor[s])]),
@@ -250,7 +298,8 @@ class SweepAnalysis(AnalysisResult):
             "integrator": self.integrator,
             "series": self.per_series(),
             "units": {"speeds_hz": "Hz", "instability_factor": "dimensionless",
-                      "unstable_intervals_hz": "Hz (first and last unstable grid speed)"},
+                      "unstable_intervals_hz": "Hz (refined edges where refine is on, else "
+                                               "the first and last unstable grid speed)"},
         }
 
     def tables(self) -> dict[str, Table]:
@@ -285,6 +334,15 @@ class SweepAnalysis(AnalysisResult):
             pk_txt = (f"; peak j = {pk['instability_factor']:.5f} at {pk['speed_hz']:.4f} Hz"
                       if pk else "")
             out.append(f"  {d['label']}: unstable {iv}{pk_txt}")
+            ref = d["refinement"]
+            if ref is not None:
+                out.append(f"    refined with {ref['extra_points']} extra points "
+                           f"({ref['collision_candidates_checked']} collision candidates "
+                           f"checked between grid speeds)")
+                if ref["collision_candidates_skipped"]:
+                    out.append(f"    warning: {ref['collision_candidates_skipped']} "
+                               f"higher-order collision candidates not checked (raise "
+                               f"analysis.refine_budget, or use a finer grid)")
             if not d["all_converged"]:
                 out.append("    warning: some points did not reach the requested accuracy")
         return out
@@ -319,7 +377,9 @@ def run(problem: Problem, model, context: RunContext) -> SweepAnalysis:
                            else spec.workers,
                            scheduler=context.scheduler if context.scheduler is not None
                            else spec.scheduler,
-                           checkpoint=context.checkpoint, method=spec.integrator))
+                           checkpoint=context.checkpoint, method=spec.integrator,
+                           refine=spec.refine, edge_tolerance_hz=spec.edge_tolerance_hz,
+                           refine_budget=spec.refine_budget, min_growth=spec.min_growth))
     res = parts[0] if len(parts) == 1 else join_sweeps(parts, names)
     M, K = mean_matrices(model, model.values())
     modes = tuple(float(f) for f in rigid_body_frequencies(M, K) if f > 0)

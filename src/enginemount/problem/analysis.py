@@ -83,6 +83,10 @@ class SweepSpec(Spec):
     formulations: list[str] | None = None
     speeds_hz: RangeSpec | Speeds
     series: list[SeriesSpec] = []
+    refine: bool = True
+    edge_tolerance_hz: Positive = 1e-3
+    refine_budget: Annotated[int, Field(ge=0)] = 2000
+    min_growth: Positive = 1e-3
     accuracy: Positive = 1e-6
     steps: Annotated[int, Field(ge=1)] | None = None
     workers: Annotated[int, Field(ge=1)] | None = None

@@ -1,0 +1,256 @@
+"""Floquet chunks on the processes of this machine, this process computing too.
+
+See :class:`LocalExecutor`; :func:`~enginemount.analyses.execution.run_points` drives it
+with :func:`_run_local`.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+import time
+from collections import deque
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
+
+from enginemount.analyses.checkpoint import _unpack
+from enginemount.analyses.chunks import (
+    _MODELS,
+    _chunk,
+    _compute,
+    _ready,
+    _ref,
+    _result,
+    _worker_init,
+)
+from enginemount.errors import EngineMountError
+
+__all__ = ["LocalExecutor", "PREFETCH", "default_workers"]
+
+#: Chunks queued per local worker by default (see :class:`LocalExecutor`).
+PREFETCH = 2
+
+
+def default_workers() -> int:
+    """All local cores (``os.sched_getaffinity`` where available)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:      # pragma: no cover - not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def _start_method(name: str | None) -> str:
+    import multiprocessing as mp
+    import sys
+
+    where = "`start_method`" if name is not None else "ENGINEMOUNT_START_METHOD"
+    chosen = name if name is not None else os.environ.get("ENGINEMOUNT_START_METHOD")
+    if not chosen:
+        chosen = "fork" if sys.platform.startswith("linux") else "spawn"
+    if chosen not in mp.get_all_start_methods():
+        raise EngineMountError(f"{where}: start method {chosen!r} is not available here "
+                               f"({', '.join(mp.get_all_start_methods())})")
+    return chosen
+
+
+class LocalExecutor(Executor):
+    """Processes on this machine, and this process itself as one more lane.
+
+    :func:`run_points` gives this process chunks too, and each worker :attr:`prefetch`
+    chunks as soon as it has answered an empty task, then the next one each time it
+    finishes one (a completion callback in the pool's thread): a worker never waits for
+    this process (busy with its own chunk, holding the GIL) to hand out work. Other
+    callers use it as any executor (``submit`` runs in the worker processes, or here when
+    there are none). The processes start at the first use and serve every later run
+    until :meth:`shutdown`; a failed or interrupted run ends them at once (they ignore
+    Ctrl-C) and the next use starts new ones.
+
+    Parameters
+    ----------
+    workers : int, optional
+        Lanes computing chunks (default: all cores, :func:`default_workers`): this
+        process and ``workers - 1`` processes, or ``workers`` processes without
+        ``parent_lane``. ``1``: everything in this process.
+    start_method : str, optional
+        ``fork`` (the default on Linux: a worker is a copy of this process, ready in
+        milliseconds, holding the modules, the compiled kernels and the model), or
+        ``spawn`` (elsewhere: macOS frameworks are not fork-safe; a worker spends half a
+        second importing NumPy, SciPy and CasADi); default from the environment variable
+        ``ENGINEMOUNT_START_METHOD`` if set.
+    parent_lane : bool
+        Whether this process computes chunks too.
+    prefetch : int
+        Chunks queued per worker: the next one waits in its pipe while it computes.
+
+    Examples
+    --------
+    >>> from enginemount.analyses.execution import run_points
+    >>> from enginemount.models.sdof import SdofModel
+    >>> m = SdofModel.build(0.3, 0.4)
+    >>> with LocalExecutor(2) as ex:
+    ...     res = run_points(m, [m.values({"delta": d}) for d in (0.3, 0.8)], 1e-8,
+    ...                      executor=ex)
+    >>> [r.stable for r in res]
+    [True, False]
+    """
+
+    def __init__(self, workers: int | None = None, *, start_method: str | None = None,
+                 parent_lane: bool = True, prefetch: int = PREFETCH):
+        workers = default_workers() if workers is None else workers
+        if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+            raise EngineMountError(f"`workers`: must be an integer >= 1, got {workers!r}")
+        if isinstance(prefetch, bool) or not isinstance(prefetch, int) or prefetch < 1:
+            raise EngineMountError(f"`prefetch`: must be an integer >= 1, got {prefetch!r}")
+        self.workers = workers
+        self.start_method = _start_method(start_method)
+        self.parent_lane = bool(parent_lane)
+        self.prefetch = prefetch
+        self._pool = None
+        self._inherited: set[str] = set()       # model keys the workers were forked with
+        self._closed = False
+        self._lock = threading.Lock()
+
+    @property
+    def processes(self) -> int:
+        """Worker processes (besides this one)."""
+        return self.workers - 1 if self.parent_lane else self.workers
+
+    def _ensure_pool(self, model=None):
+        """The worker processes, started now if needed; forked ones inherit ``model``."""
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor
+
+        with self._lock:
+            if self._closed:
+                raise RuntimeError("cannot schedule new futures after shutdown")
+            if self._pool is None:
+                pool = ProcessPoolExecutor(self.processes,
+                                           mp_context=mp.get_context(self.start_method),
+                                           initializer=_worker_init)
+                if self.start_method == "fork" and model is not None:
+                    key = _ref(model, payload=False).key
+                    _MODELS[key] = model
+                    try:
+                        pool.submit(_ready)       # forks every worker now
+                    finally:
+                        _MODELS.pop(key, None)
+                    self._inherited = {key}
+                self._pool = pool
+            return self._pool
+
+    def submit(self, fn, /, *args, **kwargs) -> Future:
+        if self.processes == 0:
+            if self._closed:
+                raise RuntimeError("cannot schedule new futures after shutdown")
+            fut = Future()
+            try:
+                fut.set_result(fn(*args, **kwargs))
+            except Exception as exc:       # noqa: BLE001 - handed to the caller
+                fut.set_exception(exc)
+            return fut
+        return self._ensure_pool().submit(fn, *args, **kwargs)
+
+    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
+        with self._lock:
+            self._closed = True
+            pool, self._pool = self._pool, None
+        if pool is not None:
+            pool.shutdown(wait=wait, cancel_futures=cancel_futures)
+
+    def _terminate(self) -> None:
+        """End the workers now (a failed or interrupted run): queued chunks are
+        cancelled, running ones killed; the next use starts new workers."""
+        with self._lock:
+            pool, self._pool, self._inherited = self._pool, None, set()
+        if pool is None:
+            return
+        processes = list((getattr(pool, "_processes", None) or {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for p in processes:
+            try:
+                p.terminate()
+            except (OSError, ValueError, AttributeError):   # already gone
+                pass
+        for p in processes:
+            p.join(timeout=1.0)
+
+    def __exit__(self, exc_type, exc, tb):
+        if exc_type is not None:
+            self._terminate()
+        self.shutdown(wait=exc_type is None)
+        return False
+
+    def __repr__(self) -> str:
+        return (f"LocalExecutor(workers={self.workers}, start_method={self.start_method!r},"
+                f" parent_lane={self.parent_lane}, prefetch={self.prefetch})")
+
+
+def _run_local(ex: LocalExecutor, model, tasks, task, finished) -> None:
+    """The chunks ``tasks`` (``(index, values)`` pairs, in order) on ``ex``'s workers and,
+    if it has a parent lane, this process; ``finished(index, results)`` as each ends.
+
+    A forked worker (Linux) is ready within milliseconds; a spawned one spends about
+    half a second importing Python, NumPy, SciPy, CasADi, while this process computes
+    chunks. A worker is given ``ex.prefetch`` chunks when it has answered an empty task
+    and the next one each time it finishes one (a completion callback), so it never
+    waits for this process to hand out work, and neither lane waits for the other by
+    more than a chunk or two at the end. Results come back packed. Which lane computes a
+    chunk does not change its results. A failure or an interrupt (Ctrl-C) ends the
+    workers at once (:meth:`LocalExecutor._terminate`); finished chunks stay finished.
+    """
+    pool = ex._ensure_pool(model)
+    ref = _ref(model, payload=_ref(model, payload=False).key not in ex._inherited)
+    queue, inflight, lock = deque(tasks), {}, threading.Lock()
+
+    def feed(_=None):
+        # runs in the pool's thread when a worker is ready or has finished a chunk
+        with lock:
+            if not queue:
+                return
+            k, vals = queue.popleft()
+            try:
+                fut = pool.submit(_compute, ref, vals, task)
+            except RuntimeError:          # the pool is shutting down: this run failed
+                queue.appendleft((k, vals))
+                return
+            inflight[fut] = k
+        fut.add_done_callback(feed)
+
+    def take():
+        with lock:
+            return queue.popleft() if queue else None
+
+    def collect():
+        with lock:
+            done = [f for f in inflight if f.done()]
+            keys = [inflight.pop(f) for f in done]
+        for fut, k in zip(done, keys, strict=True):
+            finished(k, _unpack(_result(fut)))
+
+    def ready(fut):
+        if not fut.cancelled() and fut.exception() is None:
+            for _ in range(ex.prefetch):
+                feed()
+
+    try:
+        for _ in range(ex.processes):
+            pool.submit(_ready).add_done_callback(ready)
+        while True:
+            collect()
+            item = take() if ex.parent_lane else None
+            if item is not None:
+                finished(item[0], _chunk(model, item[1], task))
+                continue
+            with lock:
+                pending, left = list(inflight), bool(queue)
+            if not pending and not left:
+                break
+            if pending:
+                wait(pending, return_when=FIRST_COMPLETED)
+            else:
+                time.sleep(0.01)          # chunks left, no worker ready yet
+    except BaseException:
+        # interrupted or failed: queued chunks dropped, workers ended (saved blocks stay)
+        with lock:
+            queue.clear()
+        ex._terminate()
+        raise

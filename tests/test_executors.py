@@ -3,6 +3,7 @@ lane or not, forked or spawned workers), on a foreign ProcessPoolExecutor and on
 
 import multiprocessing as mp
 import sys
+import threading
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 
 import numpy as np
@@ -96,6 +97,36 @@ def with_bad_speed(model, vals):
     bad = [v.copy() for v in vals]
     bad[-1][model.parameters.index("speed_hz")] = -1.0
     return bad
+
+
+def _fail_to_start():
+    raise RuntimeError("no worker today")
+
+
+@pytest.mark.parametrize("start", STARTS)
+def test_workers_that_cannot_start_fail_the_run(model, monkeypatch, start):
+    """Workers that die at start (here their initialiser raises; spawned ones after
+    this process has queued everything): the run fails with the pool's error instead
+    of waiting for them forever."""
+    from concurrent.futures.process import BrokenProcessPool
+
+    from enginemount.analyses import local_executor
+
+    monkeypatch.setattr(local_executor, "_worker_init", _fail_to_start)
+    outcome = []
+
+    def run():
+        try:
+            with LocalExecutor(2, parent_lane=False, start_method=start) as ex:
+                run_points(model, points(model, SPEEDS), 1e-6, executor=ex)
+        except BaseException as exc:     # noqa: BLE001 - inspected below
+            outcome.append(exc)
+
+    thread = threading.Thread(target=run, daemon=True)
+    thread.start()
+    thread.join(timeout=30)
+    assert not thread.is_alive(), "the run waits for workers that will never start"
+    assert isinstance(outcome[0], BrokenProcessPool)
 
 
 @pytest.mark.parametrize("pool", [ThreadPoolExecutor, ProcessPoolExecutor])

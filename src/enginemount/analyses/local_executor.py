@@ -200,6 +200,7 @@ def _run_local(ex: LocalExecutor, model, tasks, task, finished) -> None:
     pool = ex._ensure_pool(model)
     ref = _ref(model, payload=_ref(model, payload=False).key not in ex._inherited)
     queue, inflight, lock = deque(tasks), {}, threading.Lock()
+    refused: list[BaseException] = []
 
     def feed(_=None):
         # runs in the pool's thread when a worker is ready or has finished a chunk
@@ -209,8 +210,9 @@ def _run_local(ex: LocalExecutor, model, tasks, task, finished) -> None:
             k, vals = queue.popleft()
             try:
                 fut = pool.submit(_compute, ref, vals, task)
-            except RuntimeError:          # the pool is shutting down: this run failed
+            except RuntimeError as exc:   # the pool is broken or shutting down
                 queue.appendleft((k, vals))
+                refused.append(exc)
                 return
             inflight[fut] = k
         fut.add_done_callback(feed)
@@ -232,8 +234,9 @@ def _run_local(ex: LocalExecutor, model, tasks, task, finished) -> None:
                 feed()
 
     try:
-        for _ in range(ex.processes):
-            pool.submit(_ready).add_done_callback(ready)
+        pings = [pool.submit(_ready) for _ in range(ex.processes)]
+        for p in pings:
+            p.add_done_callback(ready)
         while True:
             collect()
             item = take() if ex.parent_lane else None
@@ -246,8 +249,21 @@ def _run_local(ex: LocalExecutor, model, tasks, task, finished) -> None:
                 break
             if pending:
                 wait(pending, return_when=FIRST_COMPLETED)
+                continue
+            # chunks left, none in flight: workers starting (spawn), about to be fed by a
+            # callback, or unable to start (then no chunk would ever be taken)
+            for p in pings:
+                if p.cancelled():
+                    raise RuntimeError("local workers did not start")
+                if p.done() and p.exception() is not None:
+                    raise p.exception()
+            if refused:
+                raise refused[0]
+            starting = [p for p in pings if not p.done()]
+            if starting:
+                wait(starting, timeout=0.05, return_when=FIRST_COMPLETED)
             else:
-                time.sleep(0.01)          # chunks left, no worker ready yet
+                time.sleep(0.005)
     except BaseException:
         # interrupted or failed: queued chunks dropped, workers ended (saved blocks stay)
         with lock:

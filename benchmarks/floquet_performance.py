@@ -12,10 +12,10 @@
 3. Figure 7 set: 400 speeds x 3 asymmetries (paper formulation), multipliers to 1e-8,
    against the baseline a user would write: scipy solve_ivp (DOP853, rtol 1e-10,
    atol 1e-12) on the 144-dimensional matrix ODE X' = P(t) X, one speed at a time, on
-   one core. Ours as the tool runs it (evaluate_points: batched chunks) on one core and
-   on all cores, on one core with the uncoupled DOF groups stepped together
-   (gauss.SPLIT_DOFS = False: what a fully coupled 6-DOF model costs), and one
-   floquet() call per point; all compared with a reference
+   one core. Ours as the tool runs it (run_points, what evaluate_points calls: batched
+   chunks) on one core and on all cores (a LocalExecutor), on one core with the
+   uncoupled DOF groups stepped together (gauss.SPLIT_DOFS = False: what a fully coupled
+   6-DOF model costs), and one floquet() call per point; all compared with a reference
    (Gauss-Legendre order 24 at 1e-12) for their true errors. RK4, the reference path,
    on every 25th point.
 """
@@ -32,7 +32,8 @@ import numpy as np
 
 from enginemount import floquet
 from reference_adaptive import monodromy_adaptive
-from enginemount.analyses.points import chart, evaluate_points
+from enginemount.analyses.execution import LocalExecutor, run_points
+from enginemount.analyses.points import chart
 from enginemount.plant.engine import table1_plant
 from enginemount.monodromy.driver import match_multipliers
 from enginemount.monodromy.integrators.gauss import monodromy_gauss
@@ -51,6 +52,16 @@ def _err(ref, b):
     return float(np.abs(match_multipliers(ref, b) - ref).max())
 
 
+def _points(model, points, workers):
+    """What evaluate_points runs (without its progress bar): in this process, or on
+    ``workers`` local lanes (an executor made and shut down inside the timing, as a
+    command-line run does)."""
+    if workers == 1:
+        return run_points(model, points, 1e-8)
+    with LocalExecutor(workers) as ex:
+        return run_points(model, points, 1e-8, executor=ex)
+
+
 def figure7(quick: bool):
     model = build_model(table1_plant(8500.0), PaperFormulation())
     speeds = np.arange(1, 401) * 0.025
@@ -67,7 +78,7 @@ def figure7(quick: bool):
                             ("ours, 1 core, coupled", 1, False)):
         gauss.SPLIT_DOFS = split
         t0 = time.perf_counter()
-        res = evaluate_points(model, points, 1e-8, progress=False, workers=w)
+        res = _points(model, points, w)
         times[label] = time.perf_counter() - t0
         gauss.SPLIT_DOFS = True
         mult[label] = [r.multipliers for r in res]
@@ -118,6 +129,8 @@ def chart_bench(quick: bool):
     for _ in range(3):
         for w in (1, 2):
             t0 = time.perf_counter()
+            # (chart's workers= makes a LocalExecutor(w) per call; pass executor= here
+            # once analyses/points.py takes it)
             results[w] = chart(model, "speed_hz", x, "engine.crankshaft.inertia.zz", y,
                                accuracy=1e-8, progress=False, allow_nonphysical=ALLOW,
                                workers=w)

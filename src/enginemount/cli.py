@@ -63,6 +63,7 @@ def _run(args) -> int:
             print(line)
         return EXIT_OK
 
+    from enginemount.analyses.checkpoint import Checkpoint
     from enginemount.analyses.runner import run_problem
     from enginemount.report.writing import check_target, write_outputs
 
@@ -78,7 +79,7 @@ def _run(args) -> int:
     try:
         result = run_problem(problem, context, model)
     except KeyboardInterrupt:
-        if checkpoint.is_dir() and any(checkpoint.iterdir()):
+        if Checkpoint(checkpoint).files():
             print(f"interrupted; nothing written. Finished blocks of points are kept in "
                   f"{checkpoint}/: run the same command again to resume", file=sys.stderr)
         else:

@@ -23,6 +23,10 @@ class ProblemError(EngineMountError):
         self.message = message
         super().__init__(f"{path}: {message}" if path else message)
 
+    def __reduce__(self):
+        # pickled with its two arguments, so that it crosses a process boundary intact
+        return (type(self), (self.path, self.message))
+
 
 class ModelError(EngineMountError):
     """A model cannot be analysed, e.g. its mass matrix is singular at some time."""

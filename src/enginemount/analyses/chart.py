@@ -74,8 +74,10 @@ def chart(model, x_name: str, x_values, y_name: str, y_values,
           steps: int | None = None, progress: bool | None = None,
           allow_nonphysical: frozenset = frozenset(), workers: int | None = None,
           scheduler: str | None = None, checkpoint=None,
-          method: str = DEFAULT_METHOD) -> ChartResult:
-    """Instability factor over the grid ``x_values`` x ``y_values`` of two parameters."""
+          method: str = DEFAULT_METHOD, executor=None) -> ChartResult:
+    """Instability factor over the grid ``x_values`` x ``y_values`` of two parameters,
+    the points run on ``executor`` (or ``workers`` / ``scheduler``, see
+    :func:`~enginemount.analyses.points.evaluate_points`)."""
     x = np.asarray(x_values, dtype=float)
     y = np.asarray(y_values, dtype=float)
     base = dict(base or {})
@@ -90,7 +92,7 @@ def chart(model, x_name: str, x_values, y_name: str, y_values,
             points.append(v)
     res = evaluate_points(model, points, accuracy, steps, progress, desc="chart",
                           workers=workers, scheduler=scheduler, checkpoint=checkpoint,
-                          method=method, keep_monodromy=False)
+                          method=method, keep_monodromy=False, executor=executor)
     j, err, _, st, _, unst = stack_results(res, (y.size, x.size))
     return ChartResult(x_name, model.parameters.unit(x_name), x, y_name,
                        model.parameters.unit(y_name), y, j, err, st, unst)
@@ -175,6 +177,7 @@ def run(problem: Problem, model, context: RunContext) -> ChartAnalysis:
                 workers=context.workers if context.workers is not None else spec.workers,
                 scheduler=context.scheduler if context.scheduler is not None
                 else spec.scheduler,
-                checkpoint=context.checkpoint, method=spec.integrator)
+                checkpoint=context.checkpoint, method=spec.integrator,
+                executor=context.executor)
     return ChartAnalysis(header(problem, model), res, base.get("speed_hz"), spec.accuracy,
                          spec.integrator)

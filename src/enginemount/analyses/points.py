@@ -13,7 +13,7 @@ from collections.abc import Sequence
 import numpy as np
 from tqdm import tqdm
 
-from enginemount.analyses.execution import run_points
+from enginemount.analyses.execution import executor_for, run_points
 from enginemount.errors import ProblemError
 from enginemount.monodromy.integrators import DEFAULT_METHOD
 from enginemount.monodromy.result import FloquetResult
@@ -50,21 +50,31 @@ def evaluate_points(model, values: Sequence[np.ndarray], accuracy: float,
                     steps: int | None = None, progress: bool | None = None,
                     desc: str = "points", workers: int | None = None,
                     scheduler: str | None = None, checkpoint=None,
-                    method: str = DEFAULT_METHOD,
-                    keep_monodromy: bool = True) -> list[FloquetResult]:
+                    method: str = DEFAULT_METHOD, keep_monodromy: bool = True,
+                    executor=None) -> list[FloquetResult]:
     """Floquet analysis of ``model`` at each parameter vector in ``values``.
 
-    ``workers`` local processes (default: all cores), or a Dask ``scheduler`` address;
-    results do not depend on either. ``progress=None`` shows a bar only on a terminal.
-    With ``checkpoint`` (a folder), finished blocks of points are saved there and found
-    again by a later call with the same inputs: an interrupted run resumes.
-    ``keep_monodromy=False``: the results carry no monodromy matrix (sweeps, charts).
+    On ``executor`` (a ``concurrent.futures`` executor: a
+    :class:`~enginemount.analyses.execution.LocalExecutor`, a process pool, Dask's
+    ``client.get_executor()``); without one, on ``workers`` local processes (default: all
+    cores) or the Dask ``scheduler`` at that address, made for this call
+    (:func:`~enginemount.analyses.execution.executor_for`). Results do not depend on the
+    executor. ``progress=None`` shows a bar only on a terminal. With ``checkpoint`` (a
+    folder), finished blocks of points are saved there and found again by a later call
+    with the same inputs: an interrupted run resumes. ``keep_monodromy=False``: the
+    results carry no monodromy matrix (sweeps, charts).
     """
     bar = tqdm(total=len(values), desc=desc, unit="pt",
                disable=None if progress is None else not progress, leave=False)
     try:
-        return run_points(model, values, accuracy, steps, workers, scheduler, bar, checkpoint,
-                          method, keep_monodromy)
+        if executor is not None:
+            return run_points(model, values, accuracy, steps, method=method,
+                              keep_monodromy=keep_monodromy, executor=executor, bar=bar,
+                              checkpoint=checkpoint)
+        with executor_for(workers, scheduler) as ex:
+            return run_points(model, values, accuracy, steps, method=method,
+                              keep_monodromy=keep_monodromy, executor=ex, bar=bar,
+                              checkpoint=checkpoint)
     finally:
         bar.close()
 

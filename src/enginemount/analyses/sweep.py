@@ -134,7 +134,7 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
           workers: int | None = None, scheduler: str | None = None,
           checkpoint=None, method: str = DEFAULT_METHOD, refine: bool = False,
           edge_tolerance_hz: float = 1e-3, refine_budget: int = 2000,
-          min_growth: float = 1e-3) -> SweepResult:
+          min_growth: float = 1e-3, executor=None) -> SweepResult:
     """Instability factor ``j`` over ``speeds_hz`` for each series of overrides.
 
     Parameters
@@ -149,6 +149,8 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
         Requested multiplier accuracy at each point.
     refine_peaks : bool
         Refine the maximum of ``j`` between grid points (bounded Brent search).
+    workers, scheduler, executor
+        Where the points run (see :func:`~enginemount.analyses.points.evaluate_points`).
     refine : bool
         Refine the instability intervals between grid speeds (edges by bisection, and
         parametric resonances the grid steps over, :mod:`enginemount.analyses.refine`)
@@ -170,7 +172,7 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
             points.append(v)
     res = evaluate_points(model, points, accuracy, steps, progress, desc="sweep",
                           workers=workers, scheduler=scheduler, checkpoint=checkpoint,
-                          method=method, keep_monodromy=False)
+                          method=method, keep_monodromy=False, executor=executor)
     j, err, liou, st, conv, unst = stack_results(res, (len(bases), speeds.size))
     mult = np.stack([r.multipliers for r in res]).reshape(len(bases), speeds.size, -1)
     peaks = []
@@ -378,6 +380,7 @@ def run(problem: Problem, model, context: RunContext) -> SweepAnalysis:
                            scheduler=context.scheduler if context.scheduler is not None
                            else spec.scheduler,
                            checkpoint=context.checkpoint, method=spec.integrator,
+                           executor=context.executor,
                            refine=spec.refine, edge_tolerance_hz=spec.edge_tolerance_hz,
                            refine_budget=spec.refine_budget, min_growth=spec.min_growth))
     res = parts[0] if len(parts) == 1 else join_sweeps(parts, names)

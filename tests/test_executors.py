@@ -88,7 +88,7 @@ def test_failed_run_ends_workers_and_executor_recovers(model, serial):
     with LocalExecutor(2, parent_lane=False) as ex:
         with pytest.raises(ProblemError, match="speed_hz: must be > 0"):
             run_points(model, with_bad_speed(model, vals), 1e-6, executor=ex)
-        assert ex._pool is None                      # workers ended, not waited for
+        assert not ex.running                        # workers ended, not waited for
         assert_same(serial[130], run_points(model, vals, 1e-6, executor=ex))
 
 

@@ -15,17 +15,16 @@ import sys
 from pathlib import Path
 
 from enginemount import __version__
-from enginemount.errors import EngineMountError, ProblemError
+from enginemount.errors import (
+    EXIT_INTERNAL_ERROR,
+    EXIT_INTERRUPTED,
+    EXIT_OK,
+    EXIT_USER_ERROR,
+    EngineMountError,
+    ProblemError,
+)
 
-__all__ = ["main", "EXIT_OK", "EXIT_USER_ERROR", "EXIT_NOT_CONVERGED", "EXIT_INTERRUPTED",
-           "EXIT_INTERNAL_ERROR"]
-
-EXIT_OK = 0
-EXIT_INTERNAL_ERROR = 1
-EXIT_USER_ERROR = 2
-#: Results written, but the run did not converge or its result failed verification.
-EXIT_NOT_CONVERGED = 3
-EXIT_INTERRUPTED = 130
+__all__ = ["main"]
 
 
 def _parser() -> argparse.ArgumentParser:

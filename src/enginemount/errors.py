@@ -1,6 +1,18 @@
 """Exceptions that the command line turns into one clear line and exit code 2."""
 
-__all__ = ["EngineMountError", "ProblemError", "ModelError"]
+__all__ = ["EngineMountError", "ProblemError", "ModelError", "EXIT_OK", "EXIT_INTERNAL_ERROR",
+           "EXIT_USER_ERROR", "EXIT_NOT_CONVERGED", "EXIT_INTERRUPTED"]
+
+#: Exit codes of the command line (``docs/cli.md``).
+EXIT_OK = 0
+#: A bug, not a user mistake: please report it.
+EXIT_INTERNAL_ERROR = 1
+#: A user mistake: one line naming the key or option, nothing written.
+EXIT_USER_ERROR = 2
+#: Results written, but not converged or not verified.
+EXIT_NOT_CONVERGED = 3
+#: Interrupted (SIGINT): nothing written.
+EXIT_INTERRUPTED = 130
 
 
 class EngineMountError(Exception):

@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from enginemount import __version__
+from enginemount.errors import EXIT_OK
 from enginemount.models import formulation as make_formulation
 from enginemount.models.base import build_model
 from enginemount.models.sdof import SdofModel
@@ -36,12 +37,8 @@ if TYPE_CHECKING:     # only for the annotation: concurrent.futures costs start-
     from concurrent.futures import Executor
 
 __all__ = ["RunContext", "AnalysisResult", "model_for", "header", "formulations_of",
-           "check_mass_at", "EXIT_OK", "EXIT_NOT_CONVERGED"]
+           "check_mass_at"]
 
-#: Exit code of a run whose results are trustworthy.
-EXIT_OK = 0
-#: Exit code of a run that wrote its results but did not converge or failed verification.
-EXIT_NOT_CONVERGED = 3
 
 
 @dataclass(frozen=True)

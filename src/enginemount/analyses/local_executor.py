@@ -114,6 +114,11 @@ class LocalExecutor(Executor):
         """Worker processes (besides this one)."""
         return self.workers - 1 if self.parent_lane else self.workers
 
+    @property
+    def running(self) -> bool:
+        """Whether worker processes are up (they start at the first use)."""
+        return self._pool is not None
+
     def _ensure_pool(self, model=None):
         """The worker processes, started now if needed; forked ones inherit ``model``."""
         import multiprocessing as mp

@@ -10,8 +10,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from enginemount.analyses.base import (
-    EXIT_NOT_CONVERGED,
-    EXIT_OK,
     AnalysisResult,
     RunContext,
     check_mass_at,
@@ -19,7 +17,7 @@ from enginemount.analyses.base import (
 )
 from enginemount.analyses.points import check_overrides
 from enginemount.design.optimizer import DesignProblem, DesignVariable, optimize_mounts
-from enginemount.errors import ProblemError
+from enginemount.errors import EXIT_NOT_CONVERGED, EXIT_OK, ProblemError
 from enginemount.problem.build import Problem
 from enginemount.problem.dump import dump_problem, set_parameter
 from enginemount.report.tables import Table

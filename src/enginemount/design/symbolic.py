@@ -22,6 +22,7 @@ import numpy as np
 import scipy.linalg as sl
 
 from enginemount.monodromy.integrators.rk4 import rk4_step_function
+from enginemount.monodromy.result import multiplier_order
 from enginemount.response.collocation import collocation_weights, lagrange_basis
 
 __all__ = ["MultiplierModuli", "GeneralizedEigenvalues", "moduli_jacobian", "symbolic_monodromy",
@@ -71,7 +72,7 @@ class _ModuliJacobian(_DenseCallback):
 
 def _eig_sorted(X):
     w, vl, vr = sl.eig(X, left=True, right=True)
-    order = np.lexsort((-w.imag, -w.real, -np.round(np.abs(w), 13)))
+    order = multiplier_order(w)
     return w[order], vl[:, order], vr[:, order]
 
 

@@ -64,6 +64,24 @@ def _count(speeds) -> int:
     return speeds.count() if isinstance(speeds, RangeSpec) else len(speeds)
 
 
+class SpeedGrid:
+    """The speed grid ``speeds_hz`` of a spec: a range or a list, in Hz."""
+
+    def speeds(self) -> np.ndarray:
+        """The grid, Hz."""
+        if isinstance(self.speeds_hz, RangeSpec):
+            return self.speeds_hz.values()
+        return np.array(self.speeds_hz, dtype=float)
+
+    def speed_bounds(self) -> list[float]:
+        """Lowest and highest speed, Hz, without making the grid."""
+        return _bounds(self.speeds_hz)
+
+    def speed_count(self) -> int:
+        """Number of speeds, without making the grid."""
+        return _count(self.speeds_hz)
+
+
 class SeriesSpec(Spec):
     label: str
     set: dict[str, float] = {}
@@ -78,7 +96,7 @@ class MultipliersSpec(Spec):
     integrator: Integrator = "gauss16"
 
 
-class SweepSpec(Spec):
+class SweepSpec(SpeedGrid, Spec):
     kind: Literal["sweep"]
     formulations: list[str] | None = None
     speeds_hz: RangeSpec | Speeds
@@ -92,19 +110,6 @@ class SweepSpec(Spec):
     workers: Annotated[int, Field(ge=1)] | None = None
     scheduler: str | None = None
     integrator: Integrator = "gauss16"
-
-    def speeds(self) -> np.ndarray:
-        if isinstance(self.speeds_hz, RangeSpec):
-            return self.speeds_hz.values()
-        return np.array(self.speeds_hz, dtype=float)
-
-    def speed_bounds(self) -> list[float]:
-        """Lowest and highest speed, Hz, without making the grid."""
-        return _bounds(self.speeds_hz)
-
-    def speed_count(self) -> int:
-        """Number of speeds, without making the grid."""
-        return _count(self.speeds_hz)
 
 
 class AxisSpec(Spec):
@@ -193,7 +198,7 @@ class FrequencyBoundsSpec(Spec):
     max: Positive | None = None
 
 
-class OptimizeSpec(Spec):
+class OptimizeSpec(SpeedGrid, Spec):
     kind: Literal["optimize"]
     design: Annotated[list[DesignSpec], Field(min_length=1)]
     speeds_hz: RangeSpec | Speeds
@@ -208,19 +213,6 @@ class OptimizeSpec(Spec):
     steps: list[Annotated[int, Field(ge=4)]] | None = None
     max_iter: Annotated[int, Field(ge=1, le=10000)] = 100
     accuracy: Positive = 1e-9
-
-    def speeds(self) -> np.ndarray:
-        if isinstance(self.speeds_hz, RangeSpec):
-            return self.speeds_hz.values()
-        return np.array(self.speeds_hz, dtype=float)
-
-    def speed_bounds(self) -> list[float]:
-        """Lowest and highest speed, Hz, without making the grid."""
-        return _bounds(self.speeds_hz)
-
-    def speed_count(self) -> int:
-        """Number of speeds, without making the grid."""
-        return _count(self.speeds_hz)
 
 
 

@@ -32,3 +32,4 @@ analysis:
   speeds_hz: {start: 5.0, stop: 40.0, step: 1.0}
   accuracy: 1.0e-8
   min_growth: 1.0e-4             # report tongues with j - 1 above 1e-4 (default 1e-3)
+  refine_budget: 2000            # extra Floquet points for the refinement (default 500)

@@ -133,7 +133,7 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
           where: Callable[[int], str] = lambda i: f"analysis.series[{i}].set",
           workers: int | None = None, scheduler: str | None = None,
           checkpoint=None, method: str = DEFAULT_METHOD, refine: bool = False,
-          edge_tolerance_hz: float = 1e-3, refine_budget: int = 2000,
+          edge_tolerance_hz: float = 1e-3, refine_budget: int = 500,
           min_growth: float = 1e-3, executor=None) -> SweepResult:
     """Instability factor ``j`` over ``speeds_hz`` for each series of overrides.
 

@@ -103,7 +103,7 @@ class SweepSpec(SpeedGrid, Spec):
     series: list[SeriesSpec] = []
     refine: bool = True
     edge_tolerance_hz: Positive = 1e-3
-    refine_budget: Annotated[int, Field(ge=0)] = 2000
+    refine_budget: Annotated[int, Field(ge=0)] = 500
     min_growth: Positive = 1e-3
     accuracy: Positive = 1e-6
     steps: Annotated[int, Field(ge=1)] | None = None

@@ -80,10 +80,17 @@ def plot_sweep(result, ax=None, title: str | None = None):
             ax.plot([f], [j], "k.", ms=5)
             ax.annotate(f"{j:.4f} at {f:.4f} Hz", (f, j), textcoords="offset points",
                         xytext=(5, 3), fontsize=7)
+    refined = getattr(result, "refined", None)
+    if refined is not None:
+        for s_, r in enumerate(refined):
+            for i, (lo, hi, _) in enumerate(r.intervals):
+                ax.axvspan(lo, hi, color=f"C{s_}", alpha=0.18, lw=0,
+                           label=f"{result.labels[s_]}: unstable (refined)" if i == 0 else None)
     ax.axhline(1.0, color="0.6", lw=0.8)
     ax.set_xlabel("speed (Hz)")
     ax.set_ylabel("instability factor j = max |b| (dimensionless)")
-    ax.set_title(title or "Instability factor over speed")
+    ax.set_title(title or "Instability factor over speed (shaded: refined unstable "
+                          "intervals)")
     ax.legend(fontsize=8)
     return fig
 

@@ -20,6 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
+from enginemount.monodromy.result import FloquetResult
+
 __all__ = ["Checkpoint", "block_key", "model_identity", "pack_results", "unpack_results",
            "RESULT_FIELDS"]
 
@@ -46,8 +48,6 @@ def pack_results(results) -> dict[str, np.ndarray]:
 
 def unpack_results(arrays) -> list:
     """The results of :func:`pack_results` (the same values, bit for bit)."""
-    from enginemount.monodromy.driver import FloquetResult
-
     n = len(arrays["accuracy"])
     cols = [[None] * n if f not in arrays else
             list(arrays[f]) if arrays[f].ndim > 1 else arrays[f].tolist() for f in RESULT_FIELDS]

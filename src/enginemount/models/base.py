@@ -10,8 +10,8 @@ import numpy as np
 
 from enginemount.errors import ProblemError
 from enginemount.periodic.system import PeriodicSystem
-from enginemount.plant.engine import DOF_NAMES, DOF_UNITS, Plant
-from enginemount.plant.mounts import assemble
+from enginemount.plant.engine import DOF_NAMES, DOF_UNITS, ForceLoad, Plant, crank_angle
+from enginemount.plant.mounts import assemble, displacement_map
 from enginemount.plant.parameters import ParameterVector
 
 __all__ = ["Formulation", "EngineModel", "build_model"]
@@ -71,9 +71,6 @@ class EngineModel:
 
 def user_loads(plant: Plant, t) -> ca.SX:
     """Generalised force (6,) of the user's Fourier loads on the frame."""
-    from enginemount.plant.engine import ForceLoad, crank_angle
-    from enginemount.plant.mounts import displacement_map
-
     gamma = crank_angle(plant, t)
     Q = ca.SX.zeros(6, 1)
     for load in plant.loads:

@@ -37,6 +37,7 @@ import casadi as ca
 import numpy as np
 
 from enginemount.plant.engine import Plant, crank_angle
+from enginemount.plant.mounts import assemble, displacement_map
 
 __all__ = ["ConsistentFormulation", "kinetic_energy", "rot_x", "rot_axis", "frame_rotation"]
 
@@ -242,8 +243,6 @@ class ConsistentFormulation:
     def _preload_stiffness(plant: Plant, q, F_static):
         """Hessian of ``sum f0_m . Delta_m(q)``: the static mount forces ``f0 = k T q_s``
         (``K_mounts q_s = F_static``) through the exact mount-point displacements."""
-        from enginemount.plant.mounts import assemble, displacement_map
-
         mounts = plant.mount_list()
         K_m, _ = assemble(mounts)
         q_s = ca.solve(K_m, F_static)

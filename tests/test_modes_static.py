@@ -114,6 +114,7 @@ def test_static_through_the_cli(tmp_path):
     out = tmp_path / "s"
     assert main(["run", str(PROBLEMS / "inline4-static.yaml"), "--out", str(out)]) == 0
     s = json.loads((out / "summary.json").read_text())
+    assert s["name"] == "inline4-static"          # not the last load case's name
     assert [c["name"] for c in s["load_cases"]] == ["gravity", "full load", "braking 1 g",
                                                      "cornering 0.8 g"]
     for c in s["load_cases"]:

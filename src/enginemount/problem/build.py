@@ -279,11 +279,11 @@ def parse_problem(data) -> Problem:
         raise ProblemError("analysis.speed_hz", "missing required key (gyroscopic modes are "
                                                 "at a speed)")
     if kind == "static":
-        names = [c.name for c in spec.load_cases]
-        for i, name in enumerate(names):
-            if name in names[:i]:
+        cases = [c.name for c in spec.load_cases]
+        for i, case in enumerate(cases):
+            if case in cases[:i]:
                 raise ProblemError(f"analysis.load_cases[{i}].name",
-                                   f"{name!r} is given twice")
+                                   f"{case!r} is given twice")
     if kind == "optimize":
         count = spec.speed_count()
         if spec.weights is not None and len(spec.weights) != count:

@@ -1,0 +1,83 @@
+"""Compare regenerated results with earlier ones: every CSV column and ``summary.json`` key
+the earlier results had must hold the same value, bit for bit, except the keys changed by
+design (wall times, unit texts, the sweeps' refined intervals). New files and new keys
+are allowed.
+
+Usage::
+
+    mkdir -p /tmp/old && git archive <old-commit> results | tar -x -C /tmp/old
+    python benchmarks/compare_results.py /tmp/old/results results
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import sys
+from pathlib import Path
+
+SKIP = {"solver_wall_time_s", "units", "unstable_intervals_hz"}
+
+
+def compare(a, b, path: str, out: list[str]) -> None:
+    """Append to ``out`` every place where ``b`` lacks or changes a value of ``a``."""
+    if isinstance(a, dict):
+        if not isinstance(b, dict):
+            out.append(path)
+            return
+        for k in a:
+            if k in SKIP:
+                continue
+            if k not in b:
+                out.append(f"{path}.{k} missing")
+            else:
+                compare(a[k], b[k], f"{path}.{k}", out)
+    elif isinstance(a, list):
+        if not isinstance(b, list) or len(a) != len(b):
+            out.append(f"{path}: length")
+            return
+        for i, (x, y) in enumerate(zip(a, b, strict=True)):
+            compare(x, y, f"{path}[{i}]", out)
+    elif a != b and not (a != a and b != b):          # NaN equals NaN here
+        out.append(f"{path}: {a!r} != {b!r}")
+
+
+def compare_csv(f: Path, g: Path, out: list[str]) -> None:
+    with open(f) as fa, open(g) as fb:
+        ra, rb = list(csv.DictReader(fa)), list(csv.DictReader(fb))
+    if len(ra) != len(rb):
+        out.append(f"{f.name}: {len(ra)} rows against {len(rb)}")
+        return
+    for i, (x, y) in enumerate(zip(ra, rb, strict=True)):
+        bad = [c for c in x if x[c] != y.get(c)]
+        if bad:
+            out.append(f"{f.name} row {i} column {bad[0]}: {x[bad[0]]} against {y.get(bad[0])}")
+            return
+
+
+def main() -> int:
+    old, new = Path(sys.argv[1]), Path(sys.argv[2])
+    differ = 0
+    for folder in sorted(p for p in old.iterdir() if p.is_dir()):
+        diffs: list[str] = []
+        other = new / folder.name
+        if not other.exists():
+            print(f"{folder.name}: missing")
+            differ += 1
+            continue
+        for f in sorted(folder.iterdir()):
+            g = other / f.name
+            if f.suffix == ".json":
+                compare(json.loads(f.read_text()), json.loads(g.read_text()), f.name, diffs)
+            elif f.suffix == ".csv":
+                compare_csv(f, g, diffs)
+            elif f.suffix == ".yaml" and f.read_text() != g.read_text():
+                diffs.append(f.name)
+        print(f"{folder.name}: {'identical' if not diffs else '; '.join(diffs[:4])}")
+        differ += bool(diffs)
+    print(f"{differ} folder(s) differ")
+    return 1 if differ else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

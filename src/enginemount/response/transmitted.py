@@ -15,6 +15,7 @@ import numpy as np
 
 from enginemount.plant.mounts import mount_element
 from enginemount.response.periodic import PeriodicResponse
+from enginemount.response.static import LoadCase, static_equilibrium
 
 __all__ = ["TransmittedForces", "transmitted_forces", "order_spectrum", "order_amplitudes",
            "order_phases_deg", "static_deflection"]
@@ -137,6 +138,8 @@ def transmitted_forces(mounts, response: PeriodicResponse, orders: int = 12,
 
 def static_deflection(K: np.ndarray, F_static: np.ndarray, mounts):
     """Static equilibrium ``q_s = K^-1 F_static`` (6,) and each mount point's deflection,
-    m, shape (n_mounts, 3)."""
-    q_s = np.linalg.solve(K, F_static)
-    return q_s, np.array([mount_element(m).displacement(q_s) for m in mounts])
+    m, shape (n_mounts, 3): the gravity load case of :mod:`enginemount.response.static`
+    (the one place where static loads are assembled); a
+    :class:`~enginemount.errors.ModelError` when the mounts leave the engine free."""
+    eq = static_equilibrium(LoadCase("gravity"), K, F_static, np.zeros((6, 6)), mounts)
+    return eq.q, eq.deflection

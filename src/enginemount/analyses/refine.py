@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-__all__ = ["RefinedIntervals", "refine_intervals", "floquet_frequencies_at"]
+__all__ = ["RefinedIntervals", "refine_intervals", "floquet_frequencies_at", "assign_branches"]
 
 
 @dataclass(frozen=True)
@@ -55,20 +55,28 @@ class RefinedIntervals:
     skipped: int
 
 
-def floquet_frequencies_at(b: np.ndarray, f: float, modes: np.ndarray) -> np.ndarray:
-    """Floquet frequency (Hz) of each rigid-body mode at speed ``f``: the upper-half-plane
-    multipliers ``b`` assigned one to one to ``modes`` (least total distance), each
-    unwrapped to its branch nearest its mode; NaN for a mode left without a multiplier."""
-    up = b[b.imag >= 0]
-    theta = np.abs(np.angle(up)) / (2 * np.pi) * f
+def assign_branches(theta: np.ndarray, f: float, modes: np.ndarray):
+    """Pair folded Floquet frequencies ``theta`` (Hz, in [0, f/2]) one to one with
+    ``modes`` (least total distance), each unwrapped by a sign and whole multiples of the
+    speed ``f`` to its branch nearest its mode. Returns ``(rows, cols, values)``:
+    ``theta[rows[i]]`` belongs to ``modes[cols[i]]`` with unwrapped value ``values[i]``."""
     k = np.round((modes[None, :] - theta[:, None]) / f)
     plus = theta[:, None] + k * f
     k2 = np.round((modes[None, :] + theta[:, None]) / f)
     minus = -theta[:, None] + k2 * f
     cand = np.where(np.abs(plus - modes) <= np.abs(minus - modes), plus, minus)
     rows, cols = linear_sum_assignment(np.abs(cand - modes[None, :]))
+    return rows, cols, np.abs(cand[rows, cols])
+
+
+def floquet_frequencies_at(b: np.ndarray, f: float, modes: np.ndarray) -> np.ndarray:
+    """Floquet frequency (Hz) of each rigid-body mode at speed ``f``: the upper-half-plane
+    multipliers ``b`` assigned to ``modes`` by :func:`assign_branches`; NaN for a mode
+    left without a multiplier."""
+    up = b[b.imag >= 0]
+    rows, cols, values = assign_branches(np.abs(np.angle(up)) / (2 * np.pi) * f, f, modes)
     out = np.full(modes.size, np.nan)
-    out[cols] = np.abs(cand[rows, cols])
+    out[cols] = values
     return out
 
 

@@ -19,7 +19,7 @@ from enginemount.analyses.base import (
 )
 from enginemount.analyses.plausibility import mean_matrices, rigid_body_frequencies
 from enginemount.analyses.points import check_overrides, evaluate_points, stack_results
-from enginemount.analyses.refine import RefinedIntervals, refine_intervals
+from enginemount.analyses.refine import RefinedIntervals, assign_branches, refine_intervals
 from enginemount.errors import ProblemError
 from enginemount.monodromy.driver import floquet
 from enginemount.monodromy.integrators import DEFAULT_METHOD
@@ -70,8 +70,6 @@ class SweepResult:
         nearest to its mode (least total distance); without, the values lie in [0, f/2].
         Growth rates are ``ln|b| f``.
         """
-        from scipy.optimize import linear_sum_assignment  # plots only
-
         b = self.multipliers[series]
         f = self.speeds_hz
         k_up = int((b.imag >= 0).sum(axis=1).max())
@@ -86,17 +84,10 @@ class SweepResult:
             if near is None:
                 nu[i, :up.size] = theta
                 continue
-            # candidate branch of each multiplier nearest to each mode
-            k = np.round((near[None, :] - theta[:, None]) / f[i])
-            plus = theta[:, None] + k * f[i]
-            k2 = np.round((near[None, :] + theta[:, None]) / f[i])
-            minus = -theta[:, None] + k2 * f[i]
-            cand = np.where(np.abs(plus - near) <= np.abs(minus - near), plus, minus)
-            cost = np.abs(cand - near[None, :])
-            rows, cols = linear_sum_assignment(cost)
+            rows, _, values = assign_branches(theta, f[i], near)
             val = theta.copy()
-            val[rows] = cand[rows, cols]
-            nu[i, :up.size] = np.abs(val)
+            val[rows] = values
+            nu[i, :up.size] = val
         return nu, growth
 
     def intervals(self, series: int = 0) -> list[tuple[float, float]]:

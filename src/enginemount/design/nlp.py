@@ -1,218 +1,227 @@
-"""The mount design problem and its NLP as CasADi MX graphs of the scaled design.
+"""The mount-design NLP: built once, evaluated for any set of speeds.
 
-For every operating speed of the grid the NLP contains, as graphs of the design:
+Per speed the NLP holds two smooth scalars of the scaled design ``x``
+(:mod:`enginemount.design.terms`): the objective's contribution and the stability
+aggregate. Their gradients come from one reverse (adjoint) evaluation per speed, so a
+gradient costs a fixed multiple of a function value whatever the number of design
+variables (measured in ``benchmarks/optimize_vs_slsqp.py``). The speed is an input of
+one CasADi Function, so adding a speed (the outer loop of
+:mod:`enginemount.design.optimizer`) builds nothing.
 
-* the periodic forced response by collocation
-  (:func:`~enginemount.design.symbolic.symbolic_collocation`), hence the mount forces
-  (:meth:`~enginemount.plant.mounts.MountElement.force` on symbols) at the collocation
-  nodes and, by Gauss quadrature, their mean squares over one period;
-* the monodromy matrix by a fixed number of RK4 steps and the moduli of its eigenvalues
-  (:class:`~enginemount.design.symbolic.MultiplierModuli`), constrained to ``<= rho_max``;
-* optionally the static mount deflections and the natural frequencies of the
-  time-averaged system.
+Ipopt sees the NLP through a ``casadi.Callback`` whose Jacobian callback stacks the
+per-speed gradients; values and gradients at the same ``x`` are computed once.
+
+The stability aggregate is conservative: ``KS(log|b|) >= max log|b|``, so the
+constraint ``KS <= log rho_max`` implies that every multiplier modulus is at most
+``rho_max`` (tested). It overestimates by at most ``log(2n) / r``; the default
+sharpness (:func:`default_sharpness`) makes that a quarter of the margin
+``|log rho_max|``.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import casadi as ca
 import numpy as np
 
-from enginemount.design.symbolic import (
-    GeneralizedEigenvalues,
-    MultiplierModuli,
-    symbolic_collocation,
-    symbolic_monodromy,
+from enginemount.design.problem import DesignProblem, speed_weights
+from enginemount.design.terms import (
+    default_steps,
+    design_map,
+    speed_functions,
+    static_functions,
 )
-from enginemount.monodromy.driver import floquet
-from enginemount.plant.mounts import CASADI, mount_element
 
-__all__ = ["OBJECTIVES", "DesignVariable", "DesignProblem", "design_functions", "speed_weights"]
-
-OBJECTIVES = ("total_mean_square", "mount_rms_sum")
+__all__ = ["DesignNLP", "default_sharpness", "design_functions"]
 
 
-@dataclass(frozen=True)
-class DesignVariable:
-    """A model parameter the optimiser may change, within ``[lower, upper]``."""
-
-    parameter: str
-    lower: float
-    upper: float
-    start: float
+def default_sharpness(rho_max: float, size: int) -> float:
+    """``r = log(size) / (|log rho_max| / 4)``: KS overestimates ``max log|b|`` by at
+    most a quarter of the margin."""
+    return float(np.log(size) / (0.25 * abs(np.log(rho_max))))
 
 
-@dataclass(frozen=True)
-class DesignProblem:
-    """What to optimise.
+class DesignNLP:
+    """The NLP of a :class:`~enginemount.design.problem.DesignProblem` (module
+    docstring). Values are of the scaled design ``x = d / scale``.
 
     Attributes
     ----------
-    design : tuple of DesignVariable
-    speeds_hz : tuple of float
-    weights : tuple of float
-        Weight of each speed in the objective (default: equal, summing to 1).
-    objective : {"total_mean_square", "mount_rms_sum"}
-        ``mean |F_total|^2 + mean |M_total|^2 / L^2`` (N^2) or the sum over mounts and axes
-        of the force RMS (N).
-    moment_length : float
-        ``L`` (m) weighting the moment against the force.
-    rho_max : float
-        Bound on every multiplier modulus at every speed.
-    max_static_deflection : float or None
-        Bound on every mount's static deflection under gravity, m.
-    natural_frequency_bounds_hz : (float or None, float or None) or None
-        Bounds on every undamped natural frequency of the time-averaged system (mean M
-        and K over a revolution at the lowest grid speed), Hz.
-    intervals, degree : int
-        Collocation mesh inside the NLP.
-    steps : tuple of int or None
-        RK4 steps per speed inside the NLP (default: the adaptive Floquet engine's count at
-        the start design for accuracy 1e-7, times 1.5).
-    max_iter : int
+    dmap : DesignMap
+    steps : int
+        Monodromy steps per revolution inside the NLP.
+    sharpness : float
+    bounds : StaticBounds
+        Of the speed-independent constraints.
+    evaluations : dict
+        Counts of ``values`` and ``gradients`` evaluations (per speed).
     """
 
-    design: tuple
-    speeds_hz: tuple
-    weights: tuple | None = None
-    objective: str = "total_mean_square"
-    moment_length: float = 1.0
-    rho_max: float = 0.999
-    max_static_deflection: float | None = None
-    natural_frequency_bounds_hz: tuple | None = None   # (min or None, max or None)
-    intervals: int = 24
-    degree: int = 4
-    steps: tuple | None = None
-    max_iter: int = 100
+    def __init__(self, model, problem: DesignProblem):
+        self.problem = problem
+        self.dmap = design_map(model, problem)
+        n2 = 2 * len(model.dof_names)
+        self.sharpness = problem.sharpness or default_sharpness(problem.rho_max, n2)
+        self.steps = (int(max(problem.steps)) if problem.steps is not None
+                      else default_steps(model, self.dmap, problem, problem.all_speeds()))
+        self.terms, self.reverse, self.monodromy, keep = speed_functions(model, self.dmap, problem,
+                                                         self.steps, self.sharpness)
+        self.static, self.bounds, keep2 = static_functions(model, self.dmap, problem)
+        self._keep = keep + keep2          # Callbacks must outlive the Functions
+        self.evaluations = {"values": 0, "gradients": 0}
+        self._cache = {}
+
+    # -- evaluation ---------------------------------------------------------------------
+    def _key(self, x, speeds):
+        return (np.asarray(x, float).tobytes(), np.asarray(speeds, float).tobytes())
+
+    def speed_values(self, x, speeds, gradients: bool = False):
+        """Per speed: ``obj (s,), stab (s,)`` and, with ``gradients``, their
+        gradients ``(s, n)`` each."""
+        key = self._key(x, speeds) + (gradients,)
+        hit = self._cache.get(key)
+        if hit is None and not gradients:
+            hit = self._cache.get(key[:2] + (True,))
+        if hit is not None:
+            return hit
+        out = []
+        for f in speeds:
+            if gradients:
+                o, s, go, gs = self.reverse(x, f)
+                out.append((float(o), float(s), np.array(go).ravel(), np.array(gs).ravel()))
+                self.evaluations["gradients"] += 1
+            else:
+                o, s = self.terms(x, f)
+                out.append((float(o), float(s)))
+                self.evaluations["values"] += 1
+        res = tuple(np.array(a) for a in zip(*out, strict=True))
+        if len(self._cache) > 8:
+            self._cache.clear()
+        self._cache[key] = res
+        return res
+
+    def instability_factors(self, x, speeds) -> np.ndarray:
+        """Largest multiplier modulus per speed in the NLP's discretisation."""
+        return np.array([np.abs(np.linalg.eigvals(np.array(self.monodromy(x, f)))).max()
+                         for f in speeds])
+
+    def static_values(self, x):
+        """``(g (m,), J (m, n))`` of the speed-independent constraints."""
+        if self.static is None:
+            n = len(self.dmap.names)
+            return np.zeros(0), np.zeros((0, n))
+        g, J = self.static(x)
+        return np.array(g).ravel(), np.array(J)
+
+    def evaluate(self, x, speeds, weights, gradients: bool = False):
+        """``f, g`` (and ``df (n,), dg (m, n)``) of the NLP over ``speeds``; ``weights``
+        weights the objective per speed (0 for constraint-only speeds)."""
+        w = np.asarray(weights, dtype=float)
+        vals = self.speed_values(x, speeds, gradients)
+        gs, Js = self.static_values(x)
+        f = float(w @ vals[0])
+        g = np.r_[vals[1], gs]
+        if not gradients:
+            return f, g
+        return f, g, w @ vals[2], np.vstack([vals[3], Js])
+
+    # -- physical-unit views --------------------------------------------------------------
+    def objective(self, d, speeds=None) -> float:
+        """The design objective at the physical design ``d`` (N^2 or N)."""
+        sp, w = self._grid(speeds)
+        return self.evaluate(np.asarray(d) / self.dmap.scale, sp, w)[0]
+
+    def constraints(self, d, speeds=None) -> np.ndarray:
+        sp, w = self._grid(speeds)
+        return self.evaluate(np.asarray(d) / self.dmap.scale, sp, w)[1]
+
+    def gradient(self, d, speeds=None) -> np.ndarray:
+        sp, w = self._grid(speeds)
+        return self.evaluate(np.asarray(d) / self.dmap.scale, sp, w, True)[2] / self.dmap.scale
+
+    def jacobian(self, d, speeds=None) -> np.ndarray:
+        sp, w = self._grid(speeds)
+        J = self.evaluate(np.asarray(d) / self.dmap.scale, sp, w, True)[3]
+        return J / self.dmap.scale[None, :]
+
+    def _grid(self, speeds):
+        if speeds is None:
+            return np.asarray(self.problem.speeds_hz, float), speed_weights(self.problem)
+        return speeds
+
+    def grid(self, extra=()):
+        """``(speeds, weights)``: the objective's speeds, then ``extra`` with weight 0."""
+        sp = np.r_[np.asarray(self.problem.speeds_hz, float), np.asarray(extra, float)]
+        return sp, np.r_[speed_weights(self.problem), np.zeros(len(extra))]
+
+    def bounds_g(self, count: int):
+        """``(lbg, ubg)`` for ``count`` speeds and the static constraints."""
+        return (np.r_[np.full(count, -np.inf), self.bounds.lower],
+                np.r_[np.zeros(count), self.bounds.upper])
 
 
-def _ground_loads_function(model):
-    """SX Function ``(q, v, p) -> (F_total (3), M_total (3), f_mounts (3 x n_m))``."""
-    pv = model.parameters
-    q = ca.SX.sym("q", 6)
-    v = ca.SX.sym("v", 6)
-    mounts = [mount_element(m) for m in pv.symbolic.mount_list()]
-    f = [m.force(q, v) for m in mounts]
-    F = sum(f[1:], f[0])
-    Mo = sum((m.moment(fm) for m, fm in zip(mounts, f, strict=True)), ca.SX.zeros(3))
-    return ca.Function("ground_loads", [q, v, pv.symbols], [F, Mo, ca.horzcat(*f)])
+class _Jacobian(ca.Callback):
+    def __init__(self, owner, name, opts):
+        ca.Callback.__init__(self)
+        self.owner = owner
+        self.construct(name, opts)
+
+    def get_n_in(self):
+        return 3
+
+    def get_n_out(self):
+        return 2
+
+    def get_sparsity_in(self, i):
+        o = self.owner
+        return ca.Sparsity.dense(*[(o.n, 1), (1, 1), (o.m, 1)][i])
+
+    def get_sparsity_out(self, i):
+        o = self.owner
+        return ca.Sparsity.dense(*[(1, o.n), (o.m, o.n)][i])
+
+    def eval(self, arg):
+        o = self.owner
+        f, g, df, dg = o.nlp.evaluate(np.array(arg[0]).ravel(), o.speeds, o.weights, True)
+        return [ca.DM(df / o.f0).T, ca.DM(dg)]
 
 
-def _objective_at(loads, q, v, p, weights, kind, L):
-    n = q.shape[1]
-    F, Mo, fm = loads.map(n)(q, v, ca.repmat(p, 1, n))
-    w = ca.DM(weights).T
-    if kind == "total_mean_square":
-        return ca.sum2(w * ca.sum1(F**2)) + ca.sum2(w * ca.sum1(Mo**2)) / L**2
-    ms = ca.sum2(ca.repmat(w, fm.shape[0], 1) * fm**2)      # (3, n_mounts) mean squares
-    return ca.sum1(ca.sum2(ca.sqrt(ms + 1e-12)))
+class NLPCallback(ca.Callback):
+    """``x -> (f / f0, g)`` of a :class:`DesignNLP` over fixed speeds, for ``nlpsol``."""
+
+    def __init__(self, nlp: DesignNLP, speeds, weights, f0: float):
+        ca.Callback.__init__(self)
+        self.nlp, self.speeds, self.weights, self.f0 = nlp, speeds, weights, f0
+        self.n = len(nlp.dmap.names)
+        self.m = len(speeds) + nlp.bounds.lower.size
+        self._jac = None
+        self.construct("design_nlp", {})
+
+    def get_n_in(self):
+        return 1
+
+    def get_n_out(self):
+        return 2
+
+    def get_sparsity_in(self, i):
+        return ca.Sparsity.dense(self.n, 1)
+
+    def get_sparsity_out(self, i):
+        return ca.Sparsity.dense(*[(1, 1), (self.m, 1)][i])
+
+    def eval(self, arg):
+        f, g = self.nlp.evaluate(np.array(arg[0]).ravel(), self.speeds, self.weights)
+        return [ca.DM(f / self.f0), ca.DM(g)]
+
+    def has_jacobian(self):
+        return True
+
+    def get_jacobian(self, name, inames, onames, opts):
+        self._jac = _Jacobian(self, name, opts)
+        return self._jac
 
 
-def speed_weights(problem: DesignProblem) -> np.ndarray:
-    """Weight of each grid speed in the objective (default: equal, summing to 1)."""
-    if problem.weights is None:
-        return np.full(len(problem.speeds_hz), 1.0 / len(problem.speeds_hz))
-    return np.asarray(problem.weights, dtype=float)
-
-
-@dataclass(frozen=True)
-class _NLP:
-    names: tuple
-    idx: list
-    start: np.ndarray
-    lower: np.ndarray
-    upper: np.ndarray
-    scale: np.ndarray
-    x: ca.MX
-    objective: ca.MX
-    moduli: list
-    static: list
-    natural: object       # MX eigenvalues (rad^2/s^2) or None
-    steps: tuple
-    callback: object      # the Callback instances must outlive the graph
-
-
-def _build(model, problem: DesignProblem) -> _NLP:
-    pv = model.parameters
-    names = tuple(d.parameter for d in problem.design)
-    idx = [pv.index(n) for n in names]
-    start = np.array([d.start for d in problem.design], dtype=float)
-    lower = np.array([d.lower for d in problem.design], dtype=float)
-    upper = np.array([d.upper for d in problem.design], dtype=float)
-    scale = np.where(np.abs(start) > 0, np.abs(start), np.maximum(np.abs(upper), 1.0))
-    p0 = pv.values.copy()
-    p0[idx] = start
-    i_speed = pv.index("speed_hz")
-    n2 = 2 * len(model.dof_names)
-    steps = problem.steps
-    if steps is None:
-        steps = []
-        for f in problem.speeds_hz:
-            v = p0.copy()
-            v[i_speed] = f
-            steps.append(int(1.5 * floquet(model.system(v), accuracy=1e-7,
-                                           method="rk4").steps))
-    steps = tuple(int(s) for s in steps)
-    x = ca.MX.sym("x", len(names))
-    E = np.zeros((pv.values.size, len(names)))
-    E[idx, np.arange(len(names))] = 1.0
-    base = p0.copy()
-    base[idx] = 0.0
-    p = ca.DM(base) + ca.mtimes(ca.DM(E), x * ca.DM(scale))
-    loads = _ground_loads_function(model)
-    moduli = MultiplierModuli("moduli", n2)
-    obj, g = 0, []
-    for f, wf, ns in zip(problem.speeds_hz, speed_weights(problem), steps, strict=True):
-        e = np.zeros(pv.values.size)
-        e[i_speed] = 1.0
-        pf = p + ca.DM(e) * (f - base[i_speed])
-        q, v, _, wq = symbolic_collocation(model.coefficients, pf, 1.0 / f, problem.intervals,
-                                           problem.degree)
-        obj = obj + wf * _objective_at(loads, q, v, pf, wq, problem.objective,
-                                       problem.moment_length)
-        g.append(moduli(ca.vec(symbolic_monodromy(model.coefficients, pf, 1.0 / f, ns))))
-    static = []
-    if problem.max_static_deflection is not None:
-        qs = ca.solve(model.functions["K_mounts"](p), model.functions["F_static"](p))
-        for k in range(len(pv.symbolic.mount_list())):
-            static.append(ca.mtimes(_T_fun(pv, k)(p), qs))
-    natural, geig = None, None
-    if problem.natural_frequency_bounds_hz is not None:
-        f_low = min(problem.speeds_hz)
-        ts = np.arange(24) / (24 * f_low)
-        e = np.zeros(pv.values.size)
-        e[i_speed] = 1.0
-        pf = p + ca.DM(e) * (f_low - base[i_speed])
-        Mv, _, Kv, _ = model.coefficients.map(24)(ca.DM(ts).T, ca.repmat(pf, 1, 24))
-        n = len(model.dof_names)
-        Mbar = sum(Mv[:, k * n:(k + 1) * n] for k in range(24)) / 24
-        Kbar = sum(Kv[:, k * n:(k + 1) * n] for k in range(24)) / 24
-        geig = GeneralizedEigenvalues("natural", n)
-        natural = geig(ca.vec(Kbar), ca.vec(Mbar))
-    return _NLP(names, idx, start, lower, upper, scale, x, obj, g, static, natural, steps,
-                (moduli, geig))
-
-
-def design_functions(model, problem: DesignProblem):
-    """CasADi Functions of the physical design values: ``objective(d)``,
-    ``constraints(d)`` (all multiplier moduli at every speed, then the static mount
-    deflections) and their gradients/Jacobian, as the optimiser sees them."""
-    nlp = _build(model, problem)
-    d = ca.MX.sym("d", len(nlp.names))
-    subs = lambda e: ca.substitute(e, nlp.x, d / ca.DM(nlp.scale))  # noqa: E731
-    f = subs(nlp.objective)
-    extra = [] if nlp.natural is None else [nlp.natural]
-    g = subs(ca.vertcat(*nlp.moduli, *nlp.static, *extra))
-    funcs = (ca.Function("objective", [d], [f]), ca.Function("constraints", [d], [g]),
-             ca.Function("objective_gradient", [d], [ca.gradient(f, d)]),
-             ca.Function("constraints_jacobian", [d], [ca.jacobian(g, d)]))
-    return funcs + (nlp,)   # nlp last: keep it referenced while using the Functions
-
-
-
-def _T_fun(pv, k):
-    m = mount_element(pv.symbolic.mount_list()[k])
-    return ca.Function(f"T{k}", [pv.symbols], [m.T(CASADI)])
-
-
+def design_functions(model, problem: DesignProblem) -> DesignNLP:
+    """The NLP of ``problem`` with physical-unit views ``objective(d)``,
+    ``constraints(d)`` (the stability aggregate per speed, then the speed-independent
+    constraints), ``gradient(d)`` and ``jacobian(d)``."""
+    return DesignNLP(model, problem)

@@ -21,14 +21,10 @@ import casadi as ca
 import numpy as np
 
 from enginemount.design.interrupt import SolveInterrupt
-from enginemount.design.nlp import (
-    OBJECTIVES,
-    DesignProblem,
-    DesignVariable,
-    _build,
-    design_functions,
-)
+from enginemount.design.nlp import DesignNLP, NLPCallback, design_functions
+from enginemount.design.problem import OBJECTIVES, DesignProblem, DesignVariable
 from enginemount.design.verify import (
+    added_speeds,
     force_rms_by_speed,
     instability_factors,
     natural_frequencies,
@@ -76,6 +72,15 @@ class OptimizationResult:
         collocation response, for the start and the final design.
     accuracy : float
         Requested accuracy of the verification multipliers.
+    rounds : int
+        NLP solves of the outer loop.
+    added_speeds_hz : tuple of float
+        Constraint-only speeds the outer loop added, in the order added.
+    steps : int
+        Monodromy steps per revolution inside the NLP.
+    integrator : str
+    evaluations : dict
+        Per-speed value and gradient evaluations of the NLP terms.
     """
 
     success: bool
@@ -97,10 +102,36 @@ class OptimizationResult:
     total_force_rms_initial: np.ndarray | None = None
     total_force_rms_final: np.ndarray | None = None
     accuracy: float = 1e-9
+    rounds: int = 1
+    added_speeds_hz: tuple = ()
+    steps: int = 0
+    integrator: str = "gauss"
+    evaluations: dict = field(default_factory=dict)
+
+
+def _solve_round(nlp: DesignNLP, speeds, weights, x0, f0, max_iter):
+    cb = NLPCallback(nlp, speeds, weights, f0)
+    x = ca.MX.sym("x", cb.n)
+    fx, gx = cb(x)
+    stop = SolveInterrupt(cb.n, cb.m)
+    opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
+            "ipopt.hessian_approximation": "limited-memory", "ipopt.max_iter": max_iter,
+            "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-6, "iteration_callback": stop}
+    solver = ca.nlpsol("mounts", "ipopt", {"x": x, "f": fx, "g": gx}, opts)
+    lbg, ubg = nlp.bounds_g(len(speeds))
+    dm = nlp.dmap
+    with stop.installed():
+        sol = solver(x0=x0, lbx=dm.lower / dm.scale, ubx=dm.upper / dm.scale, lbg=lbg, ubg=ubg)
+    stats = solver.stats()
+    status = str(stats.get("return_status", "unknown"))
+    if stop.requested or status == "User_Requested_Stop":
+        raise KeyboardInterrupt(f"mount optimisation interrupted after "
+                                f"{int(stats.get('iter_count', 0))} Ipopt iterations")
+    return np.array(sol["x"]).ravel(), stats, status
 
 
 def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
-                    accuracy: float = 1e-9) -> OptimizationResult:
+                    accuracy: float = 1e-9, stability_check=None) -> OptimizationResult:
     """Solve the mount design problem with Ipopt and verify the optimum.
 
     Parameters
@@ -108,15 +139,19 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
     model : EngineModel
     problem : DesignProblem
     verify : bool
-        Run the independent verification (module docstring) and the force RMS per speed
-        before and after; without it ``verification`` is empty and the ``*_verified`` /
-        ``total_force_rms_*`` fields are None.
+        Run the outer loop and the independent verification (module docstring) and the
+        force RMS per speed before and after; without it only one NLP is solved,
+        ``verification`` is empty and the ``*_verified`` / ``total_force_rms_*`` fields
+        are None.
     accuracy : float
         Requested accuracy of the adaptive Floquet engine in the verification (the
         multipliers of the start and of the final design on the dense grid). The NLP's
-        own RK4 step counts are ``problem.steps`` (default: from the Floquet engine at
-        1e-7, times 1.5), and the responses of the verification compute their
-        multipliers at 1e-8 (verdicts only). Default 1e-9.
+        own step count is ``problem.steps`` (default: from the Floquet engine at
+        1e-9, times 1.5). Default 1e-9.
+    stability_check : callable, optional
+        ``stability_check(values) -> (speeds_hz, j, error_estimate)``: the outer loop's
+        and the verification's stability test of parameter values (default: the
+        adaptive Floquet engine on the 4x denser grid).
 
     Returns
     -------
@@ -128,62 +163,65 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
         If SIGINT (Ctrl-C) arrives during the Ipopt solve; Ipopt is stopped at its next
         iteration and no result is returned.
     """
-    nlp = _build(model, problem)
-    start, scale = nlp.start, nlp.scale
-    fobj = ca.Function("objective", [nlp.x], [nlp.objective])
-    f0 = float(fobj(start / scale))
+    nlp = DesignNLP(model, problem)
+    dm = nlp.dmap
+    if stability_check is None:
+        dense = verification_speeds(problem)
+
+        def stability_check(values):
+            j, err = instability_factors(model, values, dense, accuracy)
+            return dense, j, err
+
+    speeds, weights = nlp.grid()
+    x0 = dm.start / dm.scale
+    f0 = nlp.evaluate(x0, speeds, weights)[0]
     if not np.isfinite(f0) or f0 <= 0:
         f0 = 1.0
-    extra = [] if nlp.natural is None else [nlp.natural]
-    G = ca.vertcat(*nlp.moduli, *nlp.static, *extra)
-    stop = SolveInterrupt(int(nlp.x.shape[0]), int(G.shape[0]))
-    opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
-            "ipopt.hessian_approximation": "limited-memory", "ipopt.max_iter": problem.max_iter,
-            "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-6, "iteration_callback": stop}
-    solver = ca.nlpsol("mounts", "ipopt", {"x": nlp.x, "f": nlp.objective / f0, "g": G}, opts)
-    ng_mod = sum(int(gi.shape[0]) for gi in nlp.moduli)
-    dmax = problem.max_static_deflection or 0.0
-    lbg = np.r_[np.zeros(ng_mod), -np.full(3 * len(nlp.static), dmax)]
-    ubg = np.r_[np.full(ng_mod, problem.rho_max), np.full(3 * len(nlp.static), dmax)]
-    if nlp.natural is not None:
-        lo, hi = problem.natural_frequency_bounds_hz
-        n_nat = int(nlp.natural.shape[0])
-        lbg = np.r_[lbg, np.full(n_nat, 0.0 if lo is None else (2 * np.pi * lo) ** 2)]
-        ubg = np.r_[ubg, np.full(n_nat, np.inf if hi is None else (2 * np.pi * hi) ** 2)]
-    jfun = ca.Function("j", [nlp.x], [ca.vertcat(*[m[0] for m in nlp.moduli])])
-    j0 = np.array(jfun(start / scale)).ravel()
-    t0 = time.perf_counter()
-    with stop.installed():
-        sol = solver(x0=start / scale, lbx=nlp.lower / scale, ubx=nlp.upper / scale, lbg=lbg,
-                     ubg=ubg)
-    wall = time.perf_counter() - t0
-    stats = solver.stats()
-    status = str(stats.get("return_status", "unknown"))
-    if stop.requested or status == "User_Requested_Stop":
-        raise KeyboardInterrupt(f"mount optimisation interrupted after "
-                                f"{int(stats.get('iter_count', 0))} Ipopt iterations")
-    # Ipopt may end a hair outside a bound (bound relaxation): clip to the box.
-    xopt = np.clip(np.array(sol["x"]).ravel() * scale, nlp.lower, nlp.upper)
-    fopt = float(sol["f"]) * f0
-    j1 = np.array(jfun(xopt / scale)).ravel()
-    history = tuple(float(v) * f0 for v in stats.get("iterations", {}).get("obj", []))
+    j0 = nlp.instability_factors(x0, problem.speeds_hz)
+    extra: list[float] = []
+    history: list[float] = []
+    iterations, wall, rounds, check = 0, 0.0, 0, None
+    x = x0
+    while True:
+        rounds += 1
+        speeds, weights = nlp.grid(extra)
+        t0 = time.perf_counter()
+        x, stats, status = _solve_round(nlp, speeds, weights, x, f0, problem.max_iter)
+        wall += time.perf_counter() - t0
+        iterations += int(stats.get("iter_count", 0))
+        history += [float(v) * f0 for v in stats.get("iterations", {}).get("obj", [])]
+        if not verify or rounds >= problem.rounds or not stats.get("success", False):
+            break
+        # Ipopt may end a hair outside a bound (bound relaxation): clip to the box.
+        d = np.clip(x * dm.scale, dm.lower, dm.upper)
+        check = stability_check(dm.values(d))
+        new = added_speeds(*check, problem.rho_max, speeds)
+        if not new:
+            break
+        extra += new
+    xopt = np.clip(x * dm.scale, dm.lower, dm.upper)
+    sp0, w0 = nlp.grid()
+    fopt = nlp.evaluate(xopt / dm.scale, sp0, w0)[0]
+    j1 = nlp.instability_factors(xopt / dm.scale, problem.speeds_hz)
     ok = bool(stats.get("success", False))
-    del solver
-    result = OptimizationResult(ok, "Ipopt: " + status, status, int(stats.get("iter_count", 0)),
-                                wall, nlp.names, start, xopt, f0, fopt, history, j0, j1, {},
-                                int(stats.get("n_call_nlp_f", 0)), accuracy=accuracy)
+    result = OptimizationResult(ok, "Ipopt: " + status, status, iterations, wall, dm.names,
+                                dm.start, xopt, f0, fopt, tuple(history), j0, j1, {},
+                                int(nlp.evaluations["values"] + nlp.evaluations["gradients"]),
+                                accuracy=accuracy, rounds=rounds, added_speeds_hz=tuple(extra),
+                                steps=nlp.steps, integrator=problem.integrator,
+                                evaluations=dict(nlp.evaluations))
     if verify:
-        result = _verify(model, problem, result, nlp.idx, accuracy)
+        result = _verify(model, problem, result, nlp, stability_check, check)
     return result
 
 
-def _verify(model, problem, result, idx, accuracy) -> OptimizationResult:
+def _verify(model, problem, result, nlp, stability_check, check) -> OptimizationResult:
     """Independent check of the optimum and of the start (see module docstring)."""
-    pv = model.parameters
-    values = pv.values.copy()
-    values[idx] = result.optimum
-    dense = verification_speeds(problem)
-    j, err = instability_factors(model, values, dense, accuracy)
+    dm = nlp.dmap
+    values = dm.values(result.optimum)
+    if check is None:
+        check = stability_check(values)
+    dense, j, err = check
     stable_ok = bool(np.all(j <= problem.rho_max + err + 1e-9))
     obj_shoot = objective_value(model, values, problem, method="shooting")
     natural = None
@@ -196,9 +234,8 @@ def _verify(model, problem, result, idx, accuracy) -> OptimizationResult:
         if not nat_ok:
             stable_ok = False
     rel = abs(obj_shoot - result.objective_final) / max(abs(obj_shoot), 1e-300)
-    before = pv.values.copy()
-    before[idx] = result.start
-    j_before, _ = instability_factors(model, before, dense, accuracy)
+    before = dm.values(result.start)
+    _, j_before, _ = stability_check(before)
     rms_before = force_rms_by_speed(model, before, problem.speeds_hz)
     rms_after = force_rms_by_speed(model, values, problem.speeds_hz)
     ver = {"speeds_hz": dense, "instability_factor": j, "error_estimate": err,
@@ -218,6 +255,9 @@ def _verify(model, problem, result, idx, accuracy) -> OptimizationResult:
     else:
         message += (f"; verified: max |multiplier| = {j.max():.6f} <= {problem.rho_max} on "
                     f"{dense.size} speeds, objective by shooting within {rel:.1e}")
+    if result.added_speeds_hz:
+        message += (f"; {result.rounds} rounds, speeds added: "
+                    + ", ".join(f"{f:.4f}" for f in result.added_speeds_hz) + " Hz")
     return replace(result, success=success, message=message, verification=ver,
                    j_initial_verified=j_before, total_force_rms_initial=rms_before,
                    total_force_rms_final=rms_after)

@@ -13,11 +13,11 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg as sl
 
-from enginemount.design.nlp import DesignProblem, speed_weights
+from enginemount.design.problem import DesignProblem, speed_weights
 from enginemount.monodromy.driver import floquet
 from enginemount.response.forced import forced_response
 
-__all__ = ["objective_value", "verification_speeds", "instability_factors",
+__all__ = ["added_speeds", "objective_value", "verification_speeds", "instability_factors",
            "force_rms_by_speed", "natural_frequencies"]
 
 
@@ -39,12 +39,48 @@ def objective_value(model, values, problem: DesignProblem, method: str = "colloc
     for f, wf in zip(problem.speeds_hz, speed_weights(problem), strict=True):
         fr = forced_response(model, _at_speed(model, values, f), method,
                              accuracy=accuracy).forces
+        L2 = problem.moment_length**2
         if problem.objective == "total_mean_square":
             total += wf * (np.mean((fr.total_force**2).sum(0))
-                           + np.mean((fr.total_moment**2).sum(0)) / problem.moment_length**2)
+                           + np.mean((fr.total_moment**2).sum(0)) / L2)
+        elif problem.objective == "order_mean_square":
+            total += wf * (_order_mean_square(fr.total_force, problem.orders)
+                           + _order_mean_square(fr.total_moment, problem.orders) / L2)
         else:
             total += wf * float(np.sqrt(np.mean(fr.mount_force**2, axis=-1)).sum())
     return float(total)
+
+
+def _order_mean_square(x: np.ndarray, orders) -> float:
+    """Mean square of the components of ``x`` (3, samples over one revolution, uniform)
+    at the engine ``orders``: ``sum 2 |c_k|^2`` with ``c_k`` the discrete Fourier
+    coefficient."""
+    c = np.fft.rfft(x, axis=-1) / x.shape[-1]
+    return float(sum(2 * (np.abs(c[:, k]) ** 2).sum() for k in orders))
+
+
+def added_speeds(speeds_hz, j, err, rho_max: float, present, most: int = 3) -> list:
+    """The outer loop's new constraint speeds: the local maxima of ``j`` that violate
+    ``rho_max`` (beyond the error estimate), worst first, at most ``most``, skipping
+    speeds already in ``present``."""
+    sp, j, err = (np.asarray(a, dtype=float) for a in (speeds_hz, j, err))
+    bad = j > rho_max + err + 1e-9
+    cand = []
+    for i in np.flatnonzero(bad):
+        left = j[i - 1] if i > 0 else -np.inf
+        right = j[i + 1] if i + 1 < j.size else -np.inf
+        if j[i] >= left and j[i] >= right:
+            cand.append(i)
+    cand.sort(key=lambda i: -j[i])
+    have = np.asarray(present, dtype=float)
+    out = []
+    for i in cand:
+        if have.size and np.min(np.abs(have - sp[i])) < 1e-9 * max(1.0, sp[i]):
+            continue
+        out.append(float(sp[i]))
+        if len(out) == most:
+            break
+    return out
 
 
 def verification_speeds(problem: DesignProblem) -> np.ndarray:

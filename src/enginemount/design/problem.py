@@ -1,0 +1,167 @@
+"""What a mount design optimises: variables, objective, constraints (frozen data only).
+
+A :class:`DesignVariable` sets one or several model parameters: ``parameters[i] =
+factors[i] * value``. One variable for a group of mounts ties their values; a factor
+of -1 mirrors a position (e.g. ``mounts[0].position.y`` and ``mounts[1].position.y``
+with factors ``[1, -1]``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ["OBJECTIVES", "INTEGRATORS", "MODE_DOFS", "DesignVariable", "StaticLimit",
+           "RatioBound", "ModeWindow", "DesignProblem", "speed_weights"]
+
+#: ``total_mean_square``: mean |F_total|^2 + mean |M_total|^2 / L^2 (N^2);
+#: ``mount_rms_sum``: sum over mounts and axes of the force RMS (N);
+#: ``order_mean_square``: the mean square of the total force and moment / L at the
+#: chosen engine orders only (N^2).
+OBJECTIVES = ("total_mean_square", "mount_rms_sum", "order_mean_square")
+
+#: Monodromy inside the NLP: ``rk4`` (the reference) or ``gauss`` (Gauss-Legendre).
+INTEGRATORS = ("gauss", "rk4")
+
+#: Mode names of the rigid-body modes, by the DOF that dominates their kinetic energy.
+MODE_DOFS = {"fore_aft": 0, "lateral": 1, "bounce": 2, "roll": 3, "pitch": 4, "yaw": 5}
+
+
+@dataclass(frozen=True)
+class DesignVariable:
+    """One design variable within ``[lower, upper]``, starting at ``start``.
+
+    ``parameter`` names one model parameter, or a tuple of them set together
+    (``parameters[i] = factors[i] * value``; ``factors`` default to 1).
+    """
+
+    parameter: str | tuple
+    lower: float
+    upper: float
+    start: float
+    factors: tuple | None = None
+
+    @property
+    def parameters(self) -> tuple:
+        return (self.parameter,) if isinstance(self.parameter, str) else tuple(self.parameter)
+
+    @property
+    def weights(self) -> tuple:
+        return self.factors if self.factors is not None else (1.0,) * len(self.parameters)
+
+    @property
+    def label(self) -> str:
+        return self.parameters[0] if len(self.parameters) == 1 else "+".join(self.parameters)
+
+
+@dataclass(frozen=True)
+class StaticLimit:
+    """``|deflection| <= max_m`` per axis (None: free) of the chosen mounts (None: all)
+    under a static load case (:class:`~enginemount.response.static.LoadCase`)."""
+
+    case: object
+    max_m: tuple = (None, None, None)
+    mounts: tuple | None = None
+
+
+@dataclass(frozen=True)
+class RatioBound:
+    """``lower <= value(numerator) / value(denominator) <= upper`` (None: free) for two
+    model parameters, e.g. a stiffness rate ratio ``k_x / k_z``."""
+
+    numerator: str
+    denominator: str
+    lower: float | None = None
+    upper: float | None = None
+
+
+@dataclass(frozen=True)
+class ModeWindow:
+    """The rigid-body mode dominated by ``dof`` (a :data:`MODE_DOFS` name) has its
+    undamped frequency in ``[min_hz, max_hz]`` and, if ``min_fraction`` is set, at
+    least that kinetic-energy fraction in ``dof`` (decoupling)."""
+
+    mode: str
+    min_hz: float | None = None
+    max_hz: float | None = None
+    min_fraction: float | None = None
+
+    @property
+    def dof(self) -> int:
+        return MODE_DOFS[self.mode]
+
+
+@dataclass(frozen=True)
+class DesignProblem:
+    """What to optimise.
+
+    Attributes
+    ----------
+    design : tuple of DesignVariable
+    speeds_hz : tuple of float
+        Operating speeds of the objective (and of the stability constraint).
+    weights : tuple of float or None
+        Weight of each speed in the objective (default: equal, summing to 1).
+    objective : str
+        One of :data:`OBJECTIVES`.
+    orders : tuple of int
+        Engine orders of ``order_mean_square``.
+    moment_length : float
+        ``L`` (m) weighting the moment against the force.
+    rho_max : float
+        Bound on every multiplier modulus at every speed.
+    max_static_deflection : float or None
+        Bound on every mount's static deflection under gravity, every axis, m.
+    static_limits : tuple of StaticLimit
+    ratios : tuple of RatioBound
+    mode_windows : tuple of ModeWindow
+    natural_frequency_bounds_hz : (float or None, float or None) or None
+        Bounds on every undamped natural frequency of the time-averaged system, Hz.
+    intervals, degree : int
+        Collocation mesh inside the NLP.
+    integrator : {"gauss", "rk4"}
+        Monodromy inside the NLP.
+    steps : tuple of int or None
+        Steps per revolution inside the NLP, per speed (default: from the adaptive
+        Floquet engine at the start design, see :mod:`enginemount.design.nlp`).
+    max_iter : int
+        Ipopt iterations per round.
+    rounds : int
+        Most NLP solves of the outer loop (1: no speed is added).
+    sharpness : float or None
+        ``r`` of the stability aggregate (default: from ``rho_max``, see
+        :func:`~enginemount.design.nlp.default_sharpness`).
+    """
+
+    design: tuple
+    speeds_hz: tuple
+    weights: tuple | None = None
+    objective: str = "total_mean_square"
+    orders: tuple = ()
+    moment_length: float = 1.0
+    rho_max: float = 0.999
+    max_static_deflection: float | None = None
+    static_limits: tuple = ()
+    ratios: tuple = ()
+    mode_windows: tuple = ()
+    natural_frequency_bounds_hz: tuple | None = None
+    intervals: int = 24
+    degree: int = 4
+    integrator: str = "gauss"
+    steps: tuple | None = None
+    max_iter: int = 100
+    rounds: int = 4
+    sharpness: float | None = None
+    extra_speeds_hz: tuple = field(default=())
+
+    def all_speeds(self) -> np.ndarray:
+        """The objective's speeds followed by the constraint-only speeds, Hz."""
+        return np.r_[np.asarray(self.speeds_hz, float), np.asarray(self.extra_speeds_hz, float)]
+
+
+def speed_weights(problem: DesignProblem) -> np.ndarray:
+    """Weight of each objective speed (default: equal, summing to 1)."""
+    if problem.weights is None:
+        return np.full(len(problem.speeds_hz), 1.0 / len(problem.speeds_hz))
+    return np.asarray(problem.weights, dtype=float)

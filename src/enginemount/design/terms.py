@@ -1,0 +1,236 @@
+"""The NLP's terms as CasADi Functions of the scaled design ``x``, built once.
+
+* ``speed_terms(x, f) -> (objective_f, stability_f)``: at speed ``f`` (Hz, a symbol:
+  the same Function serves every speed), the objective's contribution (the collocated
+  periodic response, its mount forces and their mean squares) and the stability
+  aggregate ``(KS(log|b|) - log rho_max) / |log rho_max|`` (<= 0 when stable, see
+  :mod:`enginemount.design.blocks`);
+* ``speed_terms_reverse``: their two gradients by one reverse (adjoint) sweep with two
+  seeds, whose cost does not grow with the number of design variables;
+* ``static_terms(x) -> g``: the speed-independent constraints (static deflections per
+  load case, mount and axis; stiffness ratios; natural frequencies of the time-averaged
+  system; identified-mode frequencies and energy fractions), with a dense Jacobian.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from enginemount.design.blocks import StabilityAggregate, collocation_graph, monodromy_graph
+from enginemount.design.modal import ModeCallback
+from enginemount.design.problem import DesignProblem, StaticLimit
+from enginemount.design.symbolic import GeneralizedEigenvalues
+from enginemount.plant.mounts import CASADI, mount_element
+from enginemount.response.static import STANDARD_GRAVITY, LoadCase
+
+__all__ = ["DesignMap", "design_map", "ground_loads_function", "speed_functions",
+           "static_functions", "StaticBounds"]
+
+
+@dataclass(frozen=True)
+class DesignMap:
+    """``p(x) = base + E (x * scale)``: parameters from the scaled design."""
+
+    names: tuple
+    base: np.ndarray
+    E: np.ndarray
+    scale: np.ndarray
+    start: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    i_speed: int
+
+    def values(self, d: np.ndarray) -> np.ndarray:
+        """Parameter values at the physical design ``d``."""
+        return self.base + self.E @ np.asarray(d, dtype=float)
+
+    def symbolic(self, x: ca.MX, f: ca.MX | None = None) -> ca.MX:
+        p = ca.DM(self.base) + ca.mtimes(ca.DM(self.E), x * ca.DM(self.scale))
+        if f is None:
+            return p
+        return ca.vertcat(p[:self.i_speed], f, p[self.i_speed + 1:])
+
+
+def design_map(model, problem: DesignProblem) -> DesignMap:
+    pv = model.parameters
+    n = len(problem.design)
+    E = np.zeros((pv.values.size, n))
+    for j, d in enumerate(problem.design):
+        for name, w in zip(d.parameters, d.weights, strict=True):
+            E[pv.index(name), j] = w
+    base = pv.values.copy()
+    base[np.any(E != 0, axis=1)] = 0.0
+    start = np.array([d.start for d in problem.design], dtype=float)
+    lower = np.array([d.lower for d in problem.design], dtype=float)
+    upper = np.array([d.upper for d in problem.design], dtype=float)
+    scale = np.where(np.abs(start) > 0, np.abs(start), np.maximum(np.abs(upper), 1.0))
+    return DesignMap(tuple(d.label for d in problem.design), base, E, scale, start, lower,
+                     upper, pv.index("speed_hz"))
+
+
+def ground_loads_function(model) -> ca.Function:
+    """SX Function ``(q, v, p) -> (F_total (3), M_total (3), f_mounts (3 x n_m))``."""
+    pv = model.parameters
+    q, v = ca.SX.sym("q", 6), ca.SX.sym("v", 6)
+    mounts = [mount_element(m) for m in pv.symbolic.mount_list()]
+    f = [m.force(q, v) for m in mounts]
+    F = sum(f[1:], f[0])
+    Mo = sum((m.moment(fm) for m, fm in zip(mounts, f, strict=True)), ca.SX.zeros(3))
+    return ca.Function("ground_loads", [q, v, pv.symbols], [F, Mo, ca.horzcat(*f)])
+
+
+def _objective(problem, loads, q, v, p, frac, w):
+    n = q.shape[1]
+    F, Mo, fm = loads.map(n)(q, v, ca.repmat(p, 1, n))
+    wr = ca.DM(w).T
+    L = problem.moment_length
+    if problem.objective == "total_mean_square":
+        return ca.sum2(wr * ca.sum1(F**2)) + ca.sum2(wr * ca.sum1(Mo**2)) / L**2
+    if problem.objective == "mount_rms_sum":
+        ms = ca.sum2(ca.repmat(wr, fm.shape[0], 1) * fm**2)
+        return ca.sum1(ca.sum2(ca.sqrt(ms + 1e-12)))
+    total = 0
+    for k in problem.orders:       # order k: c_k = mean(x e^{-2 pi i k tau}), ms = 2 |c_k|^2
+        c = ca.DM(w * np.cos(2 * np.pi * k * frac)).T
+        s = ca.DM(w * np.sin(2 * np.pi * k * frac)).T
+        for X, scale in ((F, 1.0), (Mo, 1.0 / L**2)):
+            re, im = ca.sum2(ca.repmat(c, 3, 1) * X), ca.sum2(ca.repmat(s, 3, 1) * X)
+            total = total + 2 * scale * ca.sum1(re**2 + im**2)
+    return total
+
+
+def default_steps(model, dmap: DesignMap, problem: DesignProblem, speeds) -> tuple:
+    """Steps per revolution inside the NLP: 1.5 times (rounded up) what the adaptive
+    Floquet engine needs at the start design, accuracy 1e-9, at the fastest-needing
+    speed (Gauss-Legendre of order 16 or RK4)."""
+    from enginemount.monodromy.driver import floquet
+
+    method = "gauss16" if problem.integrator == "gauss" else "rk4"
+    accuracy = 1e-9 if problem.integrator == "gauss" else 1e-7
+    need = 1
+    for f in speeds:
+        v = dmap.values(dmap.start)
+        v[dmap.i_speed] = f
+        need = max(need, floquet(model.system(v), accuracy=accuracy, method=method).steps)
+    return int(np.ceil(1.5 * need))
+
+
+def speed_functions(model, dmap: DesignMap, problem: DesignProblem, steps: int,
+                    sharpness: float):
+    """``(speed_terms, speed_terms_reverse, monodromy, callbacks)`` (module docstring;
+    ``monodromy(x, f)`` is the NLP's ``X(T)``)."""
+    x = ca.MX.sym("x", len(dmap.names))
+    f = ca.MX.sym("f")
+    p = dmap.symbolic(x, f)
+    loads = ground_loads_function(model)
+    q, v, frac, w = collocation_graph(model.coefficients, p, f, problem.intervals,
+                                      problem.degree)
+    obj = _objective(problem, loads, q, v, p, frac, w)
+    n2 = 2 * len(model.dof_names)
+    agg = StabilityAggregate("stability", n2, sharpness)
+    X = monodromy_graph(model.coefficients, p, f, steps, problem.integrator, 8)
+    margin = abs(np.log(problem.rho_max))
+    stab = (agg(ca.vec(X)) - np.log(problem.rho_max)) / margin
+    terms = ca.Function("speed_terms", [x, f], [obj, stab], ["x", "f"], ["obj", "stab"])
+    o, st = terms(x, f)
+    # one reverse (adjoint) evaluation with the two seeds [1, 0] and [0, 1]
+    adj = terms.reverse(2)(x, f, o, st, ca.DM([[1.0, 0.0]]), ca.DM([[0.0, 1.0]]))[0]
+    both = ca.Function("speed_terms_reverse", [x, f], [o, st, adj[:, 0], adj[:, 1]])
+    mono = ca.Function("monodromy", [x, f], [X])
+    return terms, both, mono, (agg,)
+
+
+@dataclass(frozen=True)
+class StaticBounds:
+    lower: np.ndarray
+    upper: np.ndarray
+    labels: tuple
+
+
+def _mean_matrices(model, p, f_low, samples=24):
+    ts = ca.DM(np.arange(samples) / (samples * f_low)).T
+    Mv, _, Kv, _ = model.coefficients.map(samples)(ts, ca.repmat(p, 1, samples))
+    n = len(model.dof_names)
+    Mbar = sum(Mv[:, k * n:(k + 1) * n] for k in range(samples)) / samples
+    Kbar = sum(Kv[:, k * n:(k + 1) * n] for k in range(samples)) / samples
+    return Mbar, Kbar
+
+
+def static_functions(model, dmap: DesignMap, problem: DesignProblem):
+    """``(static_terms or None, StaticBounds, callbacks)`` (module docstring)."""
+    pv = model.parameters
+    x = ca.MX.sym("x", len(dmap.names))
+    f_low = float(min(problem.speeds_hz))
+    p = dmap.symbolic(x, ca.DM(f_low))
+    g, lo, hi, labels, keep = [], [], [], [], []
+    limits = list(problem.static_limits)
+    if problem.max_static_deflection is not None:
+        dm = problem.max_static_deflection
+        limits.insert(0, StaticLimit(LoadCase("gravity"), (dm, dm, dm)))
+    mounts = pv.symbolic.mount_list()
+    need_mean = bool(limits) or problem.natural_frequency_bounds_hz or problem.mode_windows
+    Mbar = Kbar = None
+    if need_mean:
+        Mbar, Kbar = _mean_matrices(model, p, f_low)
+    for lim in limits:
+        case = lim.case
+        Q = model.functions["F_static"](p) if case.gravity else ca.DM.zeros(6)
+        Q = Q - ca.DM(np.r_[0, 0, 0, case.drive_torque_Nm, 0, 0])
+        a = STANDARD_GRAVITY * np.asarray(case.acceleration_g, dtype=float)
+        if np.any(a):
+            Q = Q - ca.mtimes(Mbar, ca.DM(np.r_[a, 0.0, 0.0, 0.0]))
+        qs = ca.solve(model.functions["K_mounts"](p), Q)
+        chosen = range(len(mounts)) if lim.mounts is None else lim.mounts
+        for k in chosen:
+            T = ca.Function(f"T{k}", [pv.symbols], [mount_element(mounts[k]).T(CASADI)])
+            d = ca.mtimes(T(p), qs)
+            for ax, dmax in enumerate(lim.max_m):
+                if dmax is None:
+                    continue
+                g.append(d[ax])
+                lo.append(-dmax)
+                hi.append(dmax)
+                labels.append(f"static {case.name}: mount {k + 1} {'xyz'[ax]} (m)")
+    for r in problem.ratios:
+        num = p[pv.index(r.numerator)]
+        den = p[pv.index(r.denominator)]
+        g.append(num / den)
+        lo.append(-np.inf if r.lower is None else r.lower)
+        hi.append(np.inf if r.upper is None else r.upper)
+        labels.append(f"ratio {r.numerator} / {r.denominator}")
+    if problem.natural_frequency_bounds_hz is not None:
+        n = len(model.dof_names)
+        geig = GeneralizedEigenvalues("natural", n)
+        keep.append(geig)
+        lam = geig(ca.vec(Kbar), ca.vec(Mbar))
+        lo_hz, hi_hz = problem.natural_frequency_bounds_hz
+        for i in range(n):
+            g.append(lam[i])
+            lo.append(0.0 if lo_hz is None else (2 * np.pi * lo_hz) ** 2)
+            hi.append(np.inf if hi_hz is None else (2 * np.pi * hi_hz) ** 2)
+            labels.append(f"natural frequency {i + 1} (rad^2/s^2)")
+    if problem.mode_windows:
+        n = len(model.dof_names)
+        cb = ModeCallback("modes", n, [w.dof for w in problem.mode_windows])
+        keep.append(cb)
+        lam, e = cb(ca.vec(Kbar), ca.vec(Mbar))
+        for i, w in enumerate(problem.mode_windows):
+            if w.min_hz is not None or w.max_hz is not None:
+                g.append(lam[i])
+                lo.append(0.0 if w.min_hz is None else (2 * np.pi * w.min_hz) ** 2)
+                hi.append(np.inf if w.max_hz is None else (2 * np.pi * w.max_hz) ** 2)
+                labels.append(f"{w.mode} mode frequency (rad^2/s^2)")
+            if w.min_fraction is not None:
+                g.append(e[i])
+                lo.append(w.min_fraction)
+                hi.append(1.0 + 1e-12)
+                labels.append(f"{w.mode} mode energy fraction")
+    bounds = StaticBounds(np.array(lo, float), np.array(hi, float), tuple(labels))
+    if not g:
+        return None, bounds, tuple(keep)
+    G = ca.vertcat(*g)
+    fun = ca.Function("static_terms", [x], [G, ca.jacobian(G, x)])
+    return fun, bounds, tuple(keep)

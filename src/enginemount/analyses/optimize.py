@@ -16,7 +16,14 @@ from enginemount.analyses.base import (
     header,
 )
 from enginemount.analyses.points import check_overrides
-from enginemount.design.optimizer import DesignProblem, DesignVariable, optimize_mounts
+from enginemount.design.optimizer import optimize_mounts
+from enginemount.design.problem import (
+    DesignProblem,
+    DesignVariable,
+    ModeWindow,
+    RatioBound,
+    StaticLimit,
+)
 from enginemount.errors import EXIT_NOT_CONVERGED, EXIT_OK, ProblemError
 from enginemount.problem.build import Problem
 from enginemount.problem.dump import dump_problem, set_parameter
@@ -87,7 +94,12 @@ class OptimizeAnalysis(AnalysisResult):
             "verification": res.verification,
             "total_force_rms_N_initial": self.rms_before,
             "total_force_rms_N_final": self.rms_after,
-            "units": {"objective": "N^2" if self.objective == "total_mean_square" else "N",
+            "rounds": res.rounds,
+            "added_speeds_hz": list(res.added_speeds_hz),
+            "integrator": res.integrator,
+            "monodromy_steps_per_revolution": res.steps,
+            "term_evaluations": res.evaluations,
+            "units": {"objective": _objective_unit(self.objective),
                       "speeds_hz": "Hz", "rho_max": "dimensionless"},
         }
 
@@ -112,7 +124,7 @@ class OptimizeAnalysis(AnalysisResult):
         )
 
         res, ver = self.result, self.result.verification
-        unit = "N^2" if self.objective == "total_mean_square" else "N"
+        unit = _objective_unit(self.objective)
         return {"convergence": plot_convergence(res.history, self.title("Ipopt convergence"),
                                                 unit),
                 "stability": plot_design_stability(
@@ -126,8 +138,10 @@ class OptimizeAnalysis(AnalysisResult):
         res, ver = self.result, self.result.verification
         out = [f"optimisation {'succeeded' if res.success else 'FAILED'}: {res.message}",
                f"  objective {res.objective_initial:.6g} -> {res.objective_final:.6g} "
+               f"{_objective_unit(self.objective)} "
                f"({100 * (1 - res.objective_final / res.objective_initial):.1f} % lower), "
-               f"{res.iterations} Ipopt iterations, {res.wall_time_s:.1f} s",
+               f"{res.iterations} Ipopt iterations in {res.rounds} round(s), "
+               f"{res.wall_time_s:.1f} s",
                f"  max |multiplier|: {res.j_initial.max():.6f} -> {res.j_final.max():.6f} "
                f"(rho_max {self.rho_max}); verified on {len(ver['speeds_hz'])} speeds: "
                f"{ver['max_instability_factor']:.6f}"]
@@ -144,22 +158,52 @@ class OptimizeAnalysis(AnalysisResult):
         return EXIT_OK if self.result.success else EXIT_NOT_CONVERGED
 
 
+def _objective_unit(objective: str) -> str:
+    return "N" if objective == "mount_rms_sum" else "N^2"
+
+
+def _load_cases(spec) -> dict:
+    from enginemount.response.static import LoadCase
+
+    cases = {"gravity": LoadCase("gravity")}
+    for c in spec.load_cases:
+        cases[c.name] = LoadCase(c.name, c.gravity, c.drive_torque_Nm, tuple(c.acceleration_g))
+    return cases
+
+
 def design_problem(spec) -> DesignProblem:
     """The :class:`DesignProblem` an ``analysis: {kind: optimize}`` spec describes."""
-    design = tuple(DesignVariable(d.parameter, d.lower, d.upper, d.start) for d in spec.design)
-    return DesignProblem(design, tuple(float(f) for f in spec.speeds()),
-                         None if spec.weights is None else tuple(spec.weights), spec.objective,
-                         spec.moment_length, spec.rho_max, spec.max_static_deflection,
-                         None if spec.natural_frequencies_hz is None else
-                         (spec.natural_frequencies_hz.min, spec.natural_frequencies_hz.max),
-                         spec.intervals, spec.degree,
-                         None if spec.steps is None else tuple(spec.steps), spec.max_iter)
+    design = tuple(DesignVariable(d.parameter if isinstance(d.parameter, str)
+                                  else tuple(d.parameter), d.lower, d.upper, d.start,
+                                  None if d.factors is None else tuple(d.factors))
+                   for d in spec.design)
+    cases = _load_cases(spec)
+    limits = tuple(StaticLimit(cases[s.load_case], (s.max_deflection.x, s.max_deflection.y,
+                                                    s.max_deflection.z),
+                               None if s.mounts is None else tuple(k - 1 for k in s.mounts))
+                   for s in spec.static_limits)
+    return DesignProblem(
+        design, tuple(float(f) for f in spec.speeds()),
+        weights=None if spec.weights is None else tuple(spec.weights),
+        objective=spec.objective, orders=tuple(spec.orders or ()),
+        moment_length=spec.moment_length, rho_max=spec.rho_max,
+        max_static_deflection=spec.max_static_deflection, static_limits=limits,
+        ratios=tuple(RatioBound(r.numerator, r.denominator, r.min, r.max)
+                     for r in spec.ratios),
+        mode_windows=tuple(ModeWindow(m.mode, m.min_hz, m.max_hz, m.min_energy_fraction)
+                           for m in spec.modes),
+        natural_frequency_bounds_hz=None if spec.natural_frequencies_hz is None else
+        (spec.natural_frequencies_hz.min, spec.natural_frequencies_hz.max),
+        intervals=spec.intervals, degree=spec.degree, integrator=spec.integrator,
+        steps=None if spec.steps is None else tuple(spec.steps), max_iter=spec.max_iter,
+        rounds=spec.rounds)
 
 
-def _optimized_yaml(problem: Problem, res) -> str:
+def _optimized_yaml(problem: Problem, res, design) -> str:
     data = copy.deepcopy(problem.source)
-    for n, value, d in zip(res.names, res.optimum, data["analysis"]["design"], strict=True):
-        set_parameter(data, n, float(value))
+    for var, value, d in zip(design, res.optimum, data["analysis"]["design"], strict=True):
+        for name, w in zip(var.parameters, var.weights, strict=True):
+            set_parameter(data, name, float(w * value))
         d["start"] = float(value)
     head = (f"# Optimised by enginemount from problem {problem.name!r}: {res.message}\n"
             f"# Re-run with: enginemount run optimized.yaml\n")
@@ -167,19 +211,62 @@ def _optimized_yaml(problem: Problem, res) -> str:
     return dump_problem(data, head)
 
 
+def _index(model, name, where):
+    try:
+        return model.parameters.index(name)
+    except ProblemError as exc:
+        raise ProblemError(where, f"{name!r}: {exc.message}") from None
+
+
 def check(problem: Problem, model) -> list[str]:
-    """Design variables name parameters, their bounds are physical; the mass matrix at
-    the lowest and highest operating speed."""
+    """Design variables name parameters, their bounds are physical, tied parameters
+    have one factor each, the constraints name known load cases, mounts and
+    parameters; the mass matrix at the lowest and highest operating speed."""
     spec = problem.analysis
+    seen = {}
     for i, d in enumerate(spec.design):
-        try:
-            model.parameters.index(d.parameter)
-        except ProblemError as exc:
-            raise ProblemError(f"analysis.design[{i}].parameter",
-                               f"{d.parameter!r}: {exc.message}") from None
-        for key in ("lower", "upper"):
-            check_overrides(model, {d.parameter: getattr(d, key)},
-                            f"analysis.design[{i}].{key}", problem.allow_nonphysical)
+        names = [d.parameter] if isinstance(d.parameter, str) else list(d.parameter)
+        if d.factors is not None and len(d.factors) != len(names):
+            raise ProblemError(f"analysis.design[{i}].factors",
+                               f"needs one factor per parameter ({len(names)}), got "
+                               f"{len(d.factors)}")
+        factors = d.factors or [1.0] * len(names)
+        for name, w in zip(names, factors, strict=True):
+            _index(model, name, f"analysis.design[{i}].parameter")
+            if name in seen:
+                raise ProblemError(f"analysis.design[{i}].parameter",
+                                   f"{name!r} is already set by analysis.design[{seen[name]}]")
+            seen[name] = i
+            if w == 0:
+                raise ProblemError(f"analysis.design[{i}].factors", "must not be 0")
+            for key in ("lower", "upper"):
+                check_overrides(model, {name: w * getattr(d, key)},
+                                f"analysis.design[{i}].{key}", problem.allow_nonphysical)
+    if spec.objective == "order_mean_square" and not spec.orders:
+        raise ProblemError("analysis.orders",
+                           "objective 'order_mean_square' needs a list of engine orders")
+    names = ["gravity"] + [c.name for c in spec.load_cases]
+    for i, c in enumerate(spec.load_cases):
+        if c.name in names[:i + 1]:
+            raise ProblemError(f"analysis.load_cases[{i}].name",
+                               f"{c.name!r} is defined twice (or is the built-in 'gravity')")
+    n_mounts = len(model.parameters.symbolic.mount_list())
+    for i, lim in enumerate(spec.static_limits):
+        if lim.load_case not in names:
+            raise ProblemError(f"analysis.static_limits[{i}].load_case",
+                               f"unknown load case {lim.load_case!r}; known: {names}")
+        for k in lim.mounts or []:
+            if k > n_mounts:
+                raise ProblemError(f"analysis.static_limits[{i}].mounts",
+                                   f"mount {k} does not exist (mounts 1 to {n_mounts})")
+    for i, r in enumerate(spec.ratios):
+        for key in ("numerator", "denominator"):
+            _index(model, getattr(r, key), f"analysis.ratios[{i}].{key}")
+        if r.min is not None and r.max is not None and r.min > r.max:
+            raise ProblemError(f"analysis.ratios[{i}].max", f"must be >= min ({r.min})")
+    for i, m in enumerate(spec.modes):
+        if m.min_hz is not None and m.max_hz is not None and m.min_hz > m.max_hz:
+            raise ProblemError(f"analysis.modes[{i}].max_hz", f"must be >= min_hz ({m.min_hz})")
     check_mass_at(model, spec.speed_bounds())
     return []
 
@@ -191,7 +278,7 @@ def run(problem: Problem, model, context: RunContext) -> OptimizeAnalysis:
     res = optimize_mounts(model, dp, accuracy=spec.accuracy)
     pv = model.parameters
     return OptimizeAnalysis(header(problem, model), res, dp.design,
-                            tuple(pv.unit(n) for n in res.names), dp.speeds_hz,
+                            tuple(pv.unit(d.parameters[0]) for d in dp.design), dp.speeds_hz,
                             res.j_initial_verified, res.total_force_rms_initial,
                             res.total_force_rms_final, spec.objective, spec.rho_max,
-                            _optimized_yaml(problem, res))
+                            _optimized_yaml(problem, res, dp.design))

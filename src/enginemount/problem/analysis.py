@@ -15,7 +15,8 @@ from enginemount.problem.schema import Positive, Spec, three
 
 __all__ = ["Integrator", "RangeSpec", "SeriesSpec", "MultipliersSpec", "SweepSpec", "AxisSpec",
            "ChartSpec", "InitialSpec", "TimeHistorySpec", "ResponseOptions", "ResponseSpec",
-           "CompareSpec", "DesignSpec", "FrequencyBoundsSpec", "OptimizeSpec", "ModesSpec",
+           "CompareSpec", "DesignSpec", "AxesLimitSpec", "StaticLimitSpec", "RatioSpec",
+           "ModeWindowSpec", "FrequencyBoundsSpec", "OptimizeSpec", "ModesSpec",
            "LoadCaseSpec", "StaticSpec", "ANALYSIS_KINDS"]
 
 
@@ -186,11 +187,45 @@ class CompareSpec(ResponseOptions):
         return _count(self.speeds_hz) if self.speeds_hz is not None else 1
 
 
+class LoadCaseSpec(Spec):
+    name: str
+    gravity: bool = True
+    drive_torque_Nm: float = 0.0
+    acceleration_g: Annotated[list[float], AfterValidator(three)] = [0.0, 0.0, 0.0]
+
+
 class DesignSpec(Spec):
-    parameter: str
+    parameter: str | Annotated[list[str], Field(min_length=1)]
     lower: float
     upper: float
     start: float
+    factors: Annotated[list[float], Field(min_length=1)] | None = None
+
+
+class AxesLimitSpec(Spec):
+    x: Positive | None = None
+    y: Positive | None = None
+    z: Positive | None = None
+
+
+class StaticLimitSpec(Spec):
+    load_case: str
+    max_deflection: AxesLimitSpec
+    mounts: Annotated[list[Annotated[int, Field(ge=1)]], Field(min_length=1)] | None = None
+
+
+class RatioSpec(Spec):
+    numerator: str
+    denominator: str
+    min: Positive | None = None
+    max: Positive | None = None
+
+
+class ModeWindowSpec(Spec):
+    mode: Literal["fore_aft", "lateral", "bounce", "roll", "pitch", "yaw"]
+    min_hz: Positive | None = None
+    max_hz: Positive | None = None
+    min_energy_fraction: Annotated[float, Field(gt=0, le=1)] | None = None
 
 
 class FrequencyBoundsSpec(Spec):
@@ -203,15 +238,23 @@ class OptimizeSpec(SpeedGrid, Spec):
     design: Annotated[list[DesignSpec], Field(min_length=1)]
     speeds_hz: RangeSpec | Speeds
     weights: list[Positive] | None = None
-    objective: Literal["total_mean_square", "mount_rms_sum"] = "total_mean_square"
+    objective: Literal["total_mean_square", "mount_rms_sum",
+                       "order_mean_square"] = "total_mean_square"
+    orders: list[Annotated[int, Field(ge=1, le=200)]] | None = None
     moment_length: Positive = 1.0
     rho_max: Positive = 0.999
     max_static_deflection: Positive | None = None
+    load_cases: list[LoadCaseSpec] = []
+    static_limits: list[StaticLimitSpec] = []
+    ratios: list[RatioSpec] = []
+    modes: list[ModeWindowSpec] = []
     natural_frequencies_hz: FrequencyBoundsSpec | None = None
     intervals: Annotated[int, Field(ge=2, le=512)] = 16
     degree: Annotated[int, Field(ge=1, le=9)] = 4
-    steps: list[Annotated[int, Field(ge=4)]] | None = None
+    integrator: Literal["gauss", "rk4"] = "gauss"
+    steps: list[Annotated[int, Field(ge=2)]] | None = None
     max_iter: Annotated[int, Field(ge=1, le=10000)] = 100
+    rounds: Annotated[int, Field(ge=1, le=20)] = 4
     accuracy: Positive = 1e-9
 
 
@@ -220,13 +263,6 @@ class ModesSpec(Spec):
     kind: Literal["modes"]
     speed_hz: Positive | None = None
     gyroscopic: bool = False
-
-
-class LoadCaseSpec(Spec):
-    name: str
-    gravity: bool = True
-    drive_torque_Nm: float = 0.0
-    acceleration_g: Annotated[list[float], AfterValidator(three)] = [0.0, 0.0, 0.0]
 
 
 class StaticSpec(Spec):

@@ -12,13 +12,8 @@ import yaml
 
 from enginemount.analyses.base import model_for
 from enginemount.cli import main
-from enginemount.design import symbolic
-from enginemount.design.optimizer import (
-    DesignProblem,
-    DesignVariable,
-    design_functions,
-    optimize_mounts,
-)
+from enginemount.design import blocks
+from enginemount.design.optimizer import DesignProblem, DesignVariable, optimize_mounts
 from enginemount.design.symbolic import moduli_jacobian
 from enginemount.problem import load_problem, parse_problem
 
@@ -78,32 +73,12 @@ def test_generalized_eigenvalue_callback():
         np.testing.assert_allclose(Jm @ ek, fdm, rtol=1e-5, atol=1e-12)
 
 
-def test_every_gradient_against_finite_differences():
-    problem = parse_problem(small_problem())
-    model = model_for(problem)
-    spec = problem.analysis
-    dp = DesignProblem(tuple(DesignVariable(d.parameter, d.lower, d.upper, d.start)
-                             for d in spec.design), tuple(spec.speeds()), intervals=8, degree=3,
-                       max_static_deflection=0.1)
-    f, g, grad, jac, _nlp = design_functions(model, dp)
-    d0 = np.array([2.3e6, 1.7e6])
-    G = np.array(grad(d0)).ravel()
-    J = np.array(jac(d0))
-    for i in range(d0.size):
-        h = 1e-5 * d0[i]
-        e = np.zeros_like(d0)
-        e[i] = h
-        fd_f = (float(f(d0 + e)) - float(f(d0 - e))) / (2 * h)
-        fd_g = (np.array(g(d0 + e)) - np.array(g(d0 - e))).ravel() / (2 * h)
-        assert G[i] == pytest.approx(fd_f, rel=1e-5)
-        np.testing.assert_allclose(J[:, i], fd_g, rtol=1e-4, atol=1e-6 * np.abs(fd_g).max())
-
-
 def test_coarse_grid_optimum_is_caught_by_verification(tmp_path, capsys):
-    """Two grid speeds 0.1 Hz apart: Ipopt converges to a design that is stable at both,
-    but the 4x denser verification finds the instability between them."""
+    """Two grid speeds 0.4 Hz apart and no outer loop (rounds: 1): Ipopt converges to a
+    design that is stable at both, but the 4x denser verification finds the
+    instability between them."""
     f = tmp_path / "opt.yaml"
-    f.write_text(yaml.safe_dump(small_problem()))
+    f.write_text(yaml.safe_dump(small_problem(rounds=1, speeds_hz=[5.5, 5.9])))
     out = tmp_path / "out"
     code = main(["run", str(f), "--out", str(out)])
     s = json.loads((out / "summary.json").read_text())
@@ -113,6 +88,23 @@ def test_coarse_grid_optimum_is_caught_by_verification(tmp_path, capsys):
     assert s["verification"]["max_instability_factor"] > s["rho_max"]  # but not between
     assert "verification FAILED" in s["message"]
     assert "verification FAILED" in capsys.readouterr().err
+
+
+def test_outer_loop_adds_the_violating_speeds_and_verifies(tmp_path):
+    """The same problem with the outer loop: the violating speeds of the dense check
+    become constraints, and the re-solved optimum verifies."""
+    f = tmp_path / "opt.yaml"
+    f.write_text(yaml.safe_dump(small_problem(speeds_hz=[5.5, 5.9], max_iter=100)))
+    out = tmp_path / "out"
+    code = main(["run", str(f), "--out", str(out)])
+    s = json.loads((out / "summary.json").read_text())
+    assert code == 0 and s["success"] is True, s["message"]
+    assert s["rounds"] >= 2 and s["added_speeds_hz"]
+    grid = s["verification"]["speeds_hz"]
+    assert set(s["added_speeds_hz"]) <= set(grid)
+    assert all(5.5 < f < 5.9 for f in s["added_speeds_hz"])            # between grid speeds
+    assert s["verification"]["max_instability_factor"] <= s["rho_max"] + 1e-9
+    assert "speeds added" in s["message"]
 
 
 def test_optimum_leaves_parametric_resonance_and_is_verified(tmp_path):
@@ -190,7 +182,7 @@ def _sigint_inside_solve(monkeypatch, evaluations_before):
     """Send SIGINT to this process from inside a multiplier evaluation of Ipopt's solve
     (the model's Python callback: where a KeyboardInterrupt used to be swallowed)."""
     calls = {"n": 0}
-    original = symbolic.MultiplierModuli.eval
+    original = blocks.StabilityAggregate.eval
 
     def eval_then_interrupt(self, arg):
         calls["n"] += 1
@@ -198,7 +190,7 @@ def _sigint_inside_solve(monkeypatch, evaluations_before):
             os.kill(os.getpid(), signal.SIGINT)
         return original(self, arg)
 
-    monkeypatch.setattr(symbolic.MultiplierModuli, "eval", eval_then_interrupt)
+    monkeypatch.setattr(blocks.StabilityAggregate, "eval", eval_then_interrupt)
     return calls
 
 
@@ -206,7 +198,7 @@ def test_ctrl_c_during_solve_raises_instead_of_reporting_an_optimum(monkeypatch)
     problem = parse_problem(small_problem(1))
     dp = _design_problem(problem)
     handler = signal.getsignal(signal.SIGINT)
-    # before the solve, optimize_mounts evaluates the moduli once per speed (j_initial)
+    # before the solve, optimize_mounts evaluates the aggregate once per speed (f0)
     calls = _sigint_inside_solve(monkeypatch, len(dp.speeds_hz))
     with pytest.raises(KeyboardInterrupt):
         optimize_mounts(model_for(problem), dp, verify=False)

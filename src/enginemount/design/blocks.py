@@ -21,7 +21,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from enginemount.design.symbolic import _VEC, _DenseCallback, _eig_sorted
+from enginemount.design.symbolic import VEC, DenseCallback, eig_sorted
 from enginemount.monodromy.integrators.gauss import gauss_tableau
 from enginemount.monodromy.integrators.rk4 import rk4_step_function
 from enginemount.response.collocation import collocation_weights, lagrange_basis
@@ -46,7 +46,7 @@ def ks_overestimate(count: int, sharpness: float) -> float:
 def aggregate_gradient(X: np.ndarray, sharpness: float) -> np.ndarray:
     """``d KS / d X`` (column-major vector, n*n): ``sum_i w_i d log|b_i|`` with the
     softmax weights ``w_i`` of ``r log|b_i|`` and ``d b_i = u_i^H dX v_i / (u_i^H v_i)``."""
-    w, vl, vr = _eig_sorted(X)
+    w, vl, vr = eig_sorted(X)
     mod = np.maximum(np.abs(w), 1e-300)
     lg = np.log(mod)
     wt = np.exp(sharpness * (lg - lg.max()))
@@ -62,13 +62,13 @@ def aggregate_gradient(X: np.ndarray, sharpness: float) -> np.ndarray:
     return G.ravel(order="F")
 
 
-class _AggregateJacobian(_DenseCallback):
-    ins = [_VEC, lambda n: (1, 1)]
+class _AggregateJacobian(DenseCallback):
+    ins = [VEC, lambda n: (1, 1)]
     outs = [lambda n: (1, n * n)]
 
     def __init__(self, name, n, sharpness, opts=None):
         self.sharpness = sharpness
-        _DenseCallback.__init__(self, name, n, opts)
+        DenseCallback.__init__(self, name, n, opts)
 
     def eval(self, arg):
         n = self.n
@@ -76,7 +76,7 @@ class _AggregateJacobian(_DenseCallback):
         return [ca.DM(aggregate_gradient(X, self.sharpness)).T]
 
 
-class StabilityAggregate(_DenseCallback):
+class StabilityAggregate(DenseCallback):
     """``vec(X) -> KS(log |eig X|)`` with its exact first derivative.
 
     Parameters
@@ -90,12 +90,12 @@ class StabilityAggregate(_DenseCallback):
         ``KS <= log(rho_max)`` implies ``|b_i| <= rho_max`` for every multiplier.
     """
 
-    ins = [_VEC]
+    ins = [VEC]
     outs = [lambda n: (1, 1)]
 
     def __init__(self, name: str, n: int, sharpness: float, opts=None):
         self.sharpness = float(sharpness)
-        _DenseCallback.__init__(self, name, n, opts)
+        DenseCallback.__init__(self, name, n, opts)
 
     def eval(self, arg):
         n = self.n

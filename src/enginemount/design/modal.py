@@ -18,7 +18,7 @@ import casadi as ca
 import numpy as np
 import scipy.linalg as sl
 
-from enginemount.design.symbolic import _VEC, _DenseCallback
+from enginemount.design.symbolic import VEC, DenseCallback
 
 __all__ = ["modal_energy", "identified_modes", "identified_modes_jacobian", "ModeCallback"]
 
@@ -75,14 +75,14 @@ def identified_modes_jacobian(K, M, dofs):
     return tuple(np.array(rows[k]) for k in ("lk", "lm", "ek", "em"))
 
 
-class _ModeJacobian(_DenseCallback):
-    ins = [_VEC, _VEC, lambda n: (n, 1), lambda n: (n, 1)]
+class _ModeJacobian(DenseCallback):
+    ins = [VEC, VEC, lambda n: (n, 1), lambda n: (n, 1)]
 
     def __init__(self, name, n, dofs, opts=None):
         self.dofs = tuple(dofs)
         m = len(self.dofs)
         self.outs = [lambda n: (m, n * n)] * 4
-        _DenseCallback.__init__(self, name, n, opts)
+        DenseCallback.__init__(self, name, n, opts)
 
     def get_sparsity_in(self, i):
         m = len(self.dofs)
@@ -96,17 +96,17 @@ class _ModeJacobian(_DenseCallback):
         return [ca.DM(a) for a in identified_modes_jacobian(K, M, self.dofs)]
 
 
-class ModeCallback(_DenseCallback):
+class ModeCallback(DenseCallback):
     """``(vec K, vec M) -> (lambda, e)`` of the modes identified by ``dofs``
     (:func:`identified_modes`), with the exact Jacobian (module docstring)."""
 
-    ins = [_VEC, _VEC]
+    ins = [VEC, VEC]
 
     def __init__(self, name: str, n: int, dofs, opts=None):
         self.dofs = tuple(int(k) for k in dofs)
         m = len(self.dofs)
         self.outs = [lambda n: (m, 1)] * 2
-        _DenseCallback.__init__(self, name, n, opts)
+        DenseCallback.__init__(self, name, n, opts)
 
     def eval(self, arg):
         n = self.n

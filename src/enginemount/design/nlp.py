@@ -182,11 +182,14 @@ class _Jacobian(ca.Callback):
     def eval(self, arg):
         o = self.owner
         f, g, df, dg = o.nlp.evaluate(np.array(arg[0]).ravel(), o.speeds, o.weights, True)
-        return [ca.DM(df / o.f0).T, ca.DM(dg)]
+        return [ca.DM(df / f).T, ca.DM(dg)]
 
 
 class NLPCallback(ca.Callback):
-    """``x -> (f / f0, g)`` of a :class:`DesignNLP` over fixed speeds, for ``nlpsol``."""
+    """``x -> (log(f / f0), g)`` of a :class:`DesignNLP` over fixed speeds, for
+    ``nlpsol``. The logarithm makes the objective's derivatives relative: the transmitted
+    force changes by orders of magnitude near a forced resonance, and a step sized by
+    the raw gradient jumps across resonance ridges to poor local optima."""
 
     def __init__(self, nlp: DesignNLP, speeds, weights, f0: float):
         ca.Callback.__init__(self)
@@ -210,7 +213,7 @@ class NLPCallback(ca.Callback):
 
     def eval(self, arg):
         f, g = self.nlp.evaluate(np.array(arg[0]).ravel(), self.speeds, self.weights)
-        return [ca.DM(f / self.f0), ca.DM(g)]
+        return [ca.DM(np.log(max(f, 1e-300) / self.f0)), ca.DM(g)]
 
     def has_jacobian(self):
         return True

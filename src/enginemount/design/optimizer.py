@@ -186,10 +186,19 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
         rounds += 1
         speeds, weights = nlp.grid(extra)
         t0 = time.perf_counter()
-        x, stats, status = _solve_round(nlp, speeds, weights, x, f0, problem.max_iter)
+        warm = x
+        for x_init in (warm, x0) if rounds > 1 else (x0,):
+            # warm start from the last optimum; if that round fails (the added speeds
+            # may cut it off from every feasible point nearby), once more from the start
+            x, stats, status = _solve_round(nlp, speeds, weights, x_init, f0,
+                                            problem.max_iter)
+            iterations += int(stats.get("iter_count", 0))
+            history += [float(np.exp(v)) * f0
+                        for v in stats.get("iterations", {}).get("obj", [])]
+            if stats.get("success", False):
+                break
+        check = None                     # a check belongs to the design it was made of
         wall += time.perf_counter() - t0
-        iterations += int(stats.get("iter_count", 0))
-        history += [float(v) * f0 for v in stats.get("iterations", {}).get("obj", [])]
         if not verify or rounds >= problem.rounds or not stats.get("success", False):
             break
         # Ipopt may end a hair outside a bound (bound relaxation): clip to the box.

@@ -9,6 +9,7 @@ import casadi as ca
 import numpy as np
 
 from enginemount.errors import ProblemError
+from enginemount.models.gas import gas_force
 from enginemount.periodic.system import PeriodicSystem
 from enginemount.plant.engine import DOF_NAMES, DOF_UNITS, ForceLoad, Plant, crank_angle
 from enginemount.plant.mounts import assemble, displacement_map
@@ -99,7 +100,9 @@ def build_model(plant: Plant, formulation) -> EngineModel:
     M = terms["M"]
     D = terms["D_inertial"] + C_m
     K = terms["K_inertial"] + K_m
-    F = ca.reshape(terms["F"], 6, 1) + user_loads(sym, t)
+    # The forcing of every formulation: its inertial terms, the user's loads and the
+    # reaction of the gas torque (zero without engine.gas).
+    F = ca.reshape(terms["F"], 6, 1) + user_loads(sym, t) + gas_force(sym, t)
     fs = {
         "M": ca.Function("M", [t, p], [M], ["t", "p"], ["M"]),
         "D": ca.Function("D", [t, p], [D], ["t", "p"], ["D"]),

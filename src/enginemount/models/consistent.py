@@ -28,7 +28,10 @@ Kinematics and assumptions:
 * con-rods: split into the crank-pin mass ``m1_i`` (turning with the crank) and the piston
   mass ``m2_i``, with ``m1 L1 = m2 L2``;
 * further rotors: rigid bodies turning at ``speed_ratio * gamma + phase`` about a
-  frame-fixed axis through their centre of mass.
+  frame-fixed axis through ``position``; an ``unbalance`` is a point mass ``radius``
+  from that axis, at ``unbalance.phase_deg`` in the rotor's angle measured from
+  :func:`rotor_reference` (so it is in ``M(t)``, ``D(t)``, ``K`` and ``F``, and in the
+  gravity load).
 """
 
 from __future__ import annotations
@@ -39,7 +42,8 @@ import numpy as np
 from enginemount.plant.engine import Plant, crank_angle
 from enginemount.plant.mounts import assemble, displacement_map
 
-__all__ = ["ConsistentFormulation", "kinetic_energy", "rot_x", "rot_axis", "frame_rotation"]
+__all__ = ["ConsistentFormulation", "kinetic_energy", "rot_x", "rot_axis", "frame_rotation",
+           "rotor_reference", "unbalance_offset"]
 
 DEG = np.pi / 180
 
@@ -128,6 +132,28 @@ def piston_travel(cyl, gamma):
     return pin, x, n
 
 
+def rotor_reference(axis):
+    """Unit vector normal to the unit ``axis`` from which a rotor's angle is measured at
+    zero angle: e2 projected on the rotor's plane, or e3 projected when the axis is within
+    45 deg of e2 (for a rotor along e1 this is the crank's convention: angle 0 along e2,
+    90 deg along e3)."""
+    e2 = ca.vertcat(0, 1, 0) - axis[1] * axis
+    e3 = ca.vertcat(0, 0, 1) - axis[2] * axis
+    ref = ca.if_else(axis[1] ** 2 < 0.5, e2, e3)
+    return ref / ca.norm_2(ref)
+
+
+def unbalance_offset(rot, gamma):
+    """Frame-axes vector from a rotor's axis point to its unbalance mass at crank angle
+    ``gamma``: ``radius`` along :func:`rotor_reference` turned by the rotor's angle plus
+    ``unbalance.phase_deg`` about its axis."""
+    a = _vec(rot.axis)
+    a = a / ca.norm_2(a)
+    ub = rot.unbalance
+    angle = rot.speed_ratio * gamma + (rot.phase_deg + ub.phase_deg) * DEG
+    return ub.radius * ca.mtimes(rot_axis(a, angle), rotor_reference(a))
+
+
 def kinetic_energy(plant: Plant, q, qd, t):
     """Exact kinetic energy of the engine (SX) at configuration ``q``, velocity ``qd``."""
     e = plant.engine
@@ -156,6 +182,9 @@ def kinetic_energy(plant: Plant, q, qd, t):
         Rr = ca.mtimes(R, rot_axis(a, rot.speed_ratio * gamma + rot.phase_deg * DEG))
         T += _rigid_body(rot.mass, _inertia(rot.inertia), Rr, u + ca.mtimes(R, _vec(rot.position)),
                          q, qd, t)
+        if rot.unbalance is not None:
+            r_u = _vec(rot.position) + unbalance_offset(rot, gamma)
+            T += _point(rot.unbalance.mass, u + ca.mtimes(R, r_u), q, qd, t)
     return T
 
 
@@ -185,6 +214,9 @@ def potential_energy_gravity(plant: Plant, q, t):
         V += (cyl.piston_mass + m2) * g * z(u + ca.mtimes(R, s + axial + x * n))
     for rot in e.rotors:
         V += rot.mass * g * z(u + ca.mtimes(R, _vec(rot.position)))
+        if rot.unbalance is not None:
+            r_u = _vec(rot.position) + unbalance_offset(rot, gamma)
+            V += rot.unbalance.mass * g * z(u + ca.mtimes(R, r_u))
     return V
 
 

@@ -12,8 +12,8 @@ from enginemount.plant.parameters import flatten
 __all__ = ["check_inertia", "check_plant"]
 
 _POSITIVE = ("mass", "piston_mass", "crank_radius", "conrod_length", "half_length",
-             "half_width", "height", "speed_hz")
-_NONNEGATIVE = ("unbalance_radius", "gravity", "conrod_mass")
+             "half_width", "height", "speed_hz", "bore")
+_NONNEGATIVE = ("unbalance_radius", "gravity", "conrod_mass", "radius")
 
 
 def check_inertia(path: str, J: Inertia, allow_nonphysical: bool = False) -> None:

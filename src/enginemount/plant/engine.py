@@ -14,9 +14,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from enginemount.plant.parameters import quantity
+from enginemount.plant.parameters import data, quantity
 
-__all__ = ["Vector3", "Inertia", "Frame", "Crankshaft", "Cylinder", "Rotor", "Engine", "Mount",
+__all__ = ["Vector3", "Inertia", "Frame", "Crankshaft", "GasPressure", "Cylinder", "Unbalance",
+           "Rotor", "Engine", "Mount",
            "ForceLoad", "MomentLoad",
            "SymmetricMounts", "Plant", "DOF_NAMES", "DOF_UNITS", "table1_plant"]
 
@@ -105,6 +106,26 @@ class Crankshaft:
 
 
 @dataclass(frozen=True)
+class GasPressure:
+    """Cylinder pressure above the crankcase against the cylinder's own crank angle.
+
+    ``pressure_Pa[k]`` (Pa) at ``crank_angle_deg[k]`` degrees after the cylinder's firing
+    TDC, interpolated linearly and periodically with period ``period_deg`` (720 for a
+    four-stroke cycle, 360 for a two-stroke one). The table is data, not a parameter;
+    the bore is a parameter.
+    """
+
+    bore: object = quantity("m", "cylinder bore")
+    crank_angle_deg: tuple = data(())
+    pressure_Pa: tuple = data(())
+    period_deg: float = data(720.0)
+
+    def area(self):
+        """Piston area ``pi bore^2 / 4``, m^2."""
+        return np.pi * self.bore**2 / 4
+
+
+@dataclass(frozen=True)
 class Cylinder:
     """One cylinder: a piston on a straight cylinder axis through the crank axis.
 
@@ -122,6 +143,8 @@ class Cylinder:
     bank_deg: object = quantity("deg", "cylinder bank angle")
     conrod_mass: object = quantity("kg", "m_cr")
     conrod_cg: object = quantity("m", "L1")
+    gas: GasPressure | None = None
+    firing_tdc_deg: float = data(0.0)
 
     def rod_split(self):
         """``(m1, m2)``: crank-pin and piston shares of the con-rod mass, kg."""
@@ -130,12 +153,23 @@ class Cylinder:
 
 
 @dataclass(frozen=True)
+class Unbalance:
+    """A point mass on a rotor, ``radius`` from its axis at angle ``phase_deg`` in the
+    rotor's own angle (see :func:`enginemount.models.consistent.rotor_reference`)."""
+
+    mass: object = quantity("kg")
+    radius: object = quantity("m")
+    phase_deg: object = quantity("deg")
+
+
+@dataclass(frozen=True)
 class Rotor:
     """A further body spinning relative to the frame (balance shaft, flywheel...).
 
-    Its centre of mass ``position`` (relative to A) lies on its ``axis`` (frame-fixed
-    unit vector); it turns by ``speed_ratio * gamma + phase`` about that axis. ``inertia``
-    is about its centre of mass, in axes that coincide with the frame's at zero angle.
+    Its body's centre of mass ``position`` (relative to A) lies on its ``axis``
+    (frame-fixed unit vector); it turns by ``speed_ratio * gamma + phase`` about that
+    axis. ``inertia`` is about its centre of mass, in axes that coincide with the
+    frame's at zero angle. An ``unbalance`` adds a point mass off the axis.
     """
 
     mass: object = quantity("kg")
@@ -144,6 +178,7 @@ class Rotor:
     axis: Vector3
     speed_ratio: object = quantity("1")
     phase_deg: object = quantity("deg")
+    unbalance: Unbalance | None = None
 
 
 @dataclass(frozen=True)

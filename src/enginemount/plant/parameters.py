@@ -18,12 +18,18 @@ import numpy as np
 
 from enginemount.errors import ProblemError
 
-__all__ = ["quantity", "flatten", "rebuild", "Parameter", "ParameterVector"]
+__all__ = ["quantity", "data", "flatten", "rebuild", "Parameter", "ParameterVector"]
 
 
 def quantity(unit: str, doc: str = ""):
     """A dataclass field holding one number with a unit (``"kg"``, ``"m"``, ``"1"``)."""
     return field(metadata={"unit": unit, "doc": doc})
+
+
+def data(default=None):
+    """A dataclass field holding data that is not a parameter (a pressure table, a
+    firing angle): :func:`flatten` skips it and :func:`rebuild` keeps it as it is."""
+    return field(default=default, metadata={"data": True})
 
 
 def flatten(obj, path: str = "") -> list[tuple[str, object, str]]:
@@ -35,6 +41,8 @@ def flatten(obj, path: str = "") -> list[tuple[str, object, str]]:
         for f in dataclasses.fields(obj):
             value = getattr(obj, f.name)
             sub = f"{base}.{f.name}" if base else f.name
+            if f.metadata.get("data"):
+                continue
             if "unit" in f.metadata:
                 out.append((sub, value, f.metadata["unit"]))
             else:
@@ -55,7 +63,10 @@ def rebuild(obj, leaves):
         kwargs = {}
         for f in dataclasses.fields(obj):
             value = getattr(obj, f.name)
-            kwargs[f.name] = next(leaves) if "unit" in f.metadata else rebuild(value, leaves)
+            if f.metadata.get("data"):
+                kwargs[f.name] = value
+            else:
+                kwargs[f.name] = next(leaves) if "unit" in f.metadata else rebuild(value, leaves)
         return type(obj)(**kwargs)
     if isinstance(obj, tuple):
         return tuple(rebuild(item, leaves) for item in obj)

@@ -38,6 +38,7 @@ from enginemount.plant.engine import (
     Vector3,
 )
 from enginemount.problem.analysis import ANALYSIS_KINDS
+from enginemount.problem.excitation import cylinder_gas, rotor_unbalance
 from enginemount.problem.limits import LimitsSpec, check_points
 from enginemount.problem.messages import validate as _validate
 from enginemount.problem.schema import (
@@ -156,10 +157,12 @@ def _plant(engine: EngineSpec, mounts, speed_hz: float, gravity: float) -> Plant
     cyls = tuple(Cylinder(c.piston_mass, c.offset, c.phase_deg,
                           _cylinder_length(engine, i, "crank_radius"),
                           _cylinder_length(engine, i, "conrod_length"),
-                          c.bank_deg, c.conrod_mass, c.conrod_cg)
+                          c.bank_deg, c.conrod_mass, c.conrod_cg,
+                          *cylinder_gas(engine, i, c, c.bank_deg))
                  for i, c in enumerate(engine.cylinders))
     rotors = tuple(Rotor(r.mass, Inertia.from_matrix(r.inertia), Vector3(*r.position),
-                         Direction3(*r.axis), r.speed_ratio, r.phase_deg) for r in engine.rotors)
+                         Direction3(*r.axis), r.speed_ratio, r.phase_deg,
+                         rotor_unbalance(r, i)) for i, r in enumerate(engine.rotors))
     eng = Engine(
         frame=Frame(fr.mass, Inertia.from_matrix(fr.inertia)),
         crankshaft=Crankshaft(cr.mass, Inertia.from_matrix(cr.inertia), Vector3(*cr.axis_offset),

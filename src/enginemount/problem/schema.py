@@ -12,7 +12,8 @@ import numpy as np
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, field_validator
 
 __all__ = ["Spec", "Positive", "Vec3", "three", "Tensor", "FrameSpec", "CrankshaftSpec",
-           "CylinderSpec", "RotorSpec", "EngineSpec", "AxesSpec", "SymmetricSpec",
+           "PressureSpec", "GasSpec", "CylinderSpec", "UnbalanceSpec", "RotorSpec", "EngineSpec",
+           "AxesSpec", "SymmetricSpec",
            "SymmetricMountsSpec", "MountSpec", "SdofSpec", "LoadSpec"]
 
 Positive = Annotated[float, Field(gt=0)]
@@ -68,6 +69,18 @@ class CrankshaftSpec(Spec):
     _m = field_validator("inertia")(lambda cls, v: _matrix3(v))
 
 
+class PressureSpec(Spec):
+    """A cylinder pressure table; its cross-checks (lengths, order, range) are in
+    :mod:`enginemount.problem.excitation`, which knows the cycle."""
+
+    crank_angle_deg: Annotated[list[float], Field(min_length=2)]
+    pressure_Pa: Annotated[list[float], Field(min_length=2)]
+
+
+class GasSpec(Spec):
+    bore: float
+    pressure: PressureSpec
+
 
 class CylinderSpec(Spec):
     piston_mass: float
@@ -78,6 +91,14 @@ class CylinderSpec(Spec):
     bank_deg: float = 0.0
     conrod_mass: float = 0.0
     conrod_cg: float = 0.0
+    gas: GasSpec | None = None
+    firing_tdc_deg: float | None = None
+
+
+class UnbalanceSpec(Spec):
+    mass: float
+    radius: float
+    phase_deg: float = 0.0
 
 
 class RotorSpec(Spec):
@@ -87,6 +108,7 @@ class RotorSpec(Spec):
     axis: Vec3
     speed_ratio: float
     phase_deg: float = 0.0
+    unbalance: UnbalanceSpec | None = None
     _m = field_validator("inertia")(lambda cls, v: _matrix3(v))
 
 
@@ -99,6 +121,7 @@ class EngineSpec(Spec):
     cylinders: list[CylinderSpec]
     rotors: list[RotorSpec] = []
     cycle: Literal["two_stroke", "four_stroke"] = "two_stroke"
+    gas: GasSpec | None = None
 
 
 class AxesSpec(Spec):

@@ -45,6 +45,7 @@ UNITS = {
     "initial_angle_deg": ("deg", "angle"), "firing_tdc_deg": ("deg", "angle"),
     "duration_s": ("s", "time"), "gravity": ("m / s ** 2", "acceleration"),
     "drive_torque_Nm": ("N * m", "torque"), "moment_length": ("m", "length"),
+    "crank_angle_deg": ("deg", "angle"), "pressure_Pa": ("Pa", "pressure"),
 }
 _ANGLE_WORDS = re.compile(r"rpm|rps|rev|turn|rad|deg|°|cycle", re.I)
 _REGISTRY = None

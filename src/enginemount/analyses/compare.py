@@ -3,7 +3,7 @@ M, D, K) on the same forcing, at one or more speeds."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -11,6 +11,8 @@ from enginemount.analyses.base import AnalysisResult, RunContext, check_mass_at,
 from enginemount.analyses.forced import (
     axes_names,
     force_table,
+    gas_fields,
+    gas_lines,
     orders_by_speed_table,
     response_fields,
     response_options,
@@ -28,6 +30,7 @@ class CompareAnalysis(AnalysisResult):
 
     compare: CompareResult
     dof_names: tuple
+    gas: dict = field(default_factory=dict)
 
     @property
     def worst(self) -> int:
@@ -45,7 +48,7 @@ class CompareAnalysis(AnalysisResult):
             "time_varying": response_fields(res.varying[i]),
             "constant": response_fields(res.constant[i]),
         } for i, f in enumerate(res.speeds_hz)]
-        return self.head | {
+        return self.head | self.gas | {
             "speeds_hz": res.speeds_hz,
             "max_total_force_difference": float(res.total_force_difference.max()),
             "max_mount_force_difference": float(res.mount_difference.max()),
@@ -107,7 +110,7 @@ class CompareAnalysis(AnalysisResult):
                f"{res.speeds_hz.min():g} to {res.speeds_hz.max():g} Hz",
                f"  largest relative difference: total force "
                f"{res.total_force_difference.max():.3e} at {res.speeds_hz[w]:g} Hz, "
-               f"mount force {res.mount_difference.max():.3e}"]
+               f"mount force {res.mount_difference.max():.3e}"] + gas_lines(self.gas)
         for i, f in enumerate(res.speeds_hz):
             for warning in res.varying[i].response.warnings:
                 out.append(f"  {f:g} Hz: warning: {warning}")
@@ -125,4 +128,5 @@ def run(problem: Problem, model, context: RunContext) -> CompareAnalysis:
     spec = problem.analysis
     res = compare(model, spec.speeds(), spec.method, spec.orders, spec.accuracy,
                   problem.revolutions, **response_options(spec))
-    return CompareAnalysis(header(problem, model), res, tuple(model.dof_names))
+    return CompareAnalysis(header(problem, model), res, tuple(model.dof_names),
+                           gas_fields(model))

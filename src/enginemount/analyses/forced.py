@@ -5,10 +5,28 @@ from __future__ import annotations
 
 import numpy as np
 
+from enginemount.models.gas import has_gas, mean_gas_torque
 from enginemount.report.tables import Table
 
 __all__ = ["response_options", "axes_names", "response_fields", "force_table", "orders_table",
-           "orders_by_speed_table", "response_table"]
+           "orders_by_speed_table", "response_table", "gas_fields", "gas_lines"]
+
+
+def gas_fields(model) -> dict:
+    """``{"mean_gas_torque_Nm": T}`` (the mean indicated torque on the crank at the
+    model's parameter values) when the engine has gas forces, else ``{}``."""
+    plant = model.parameters.describe(model.values())
+    if not has_gas(plant):
+        return {}
+    return {"mean_gas_torque_Nm": mean_gas_torque(plant)}
+
+
+def gas_lines(fields: dict) -> list[str]:
+    """The printed line of :func:`gas_fields`' torque, if any."""
+    if "mean_gas_torque_Nm" not in fields:
+        return []
+    return [f"  mean gas (indicated) torque on the crank {fields['mean_gas_torque_Nm']:.6g} N m "
+            f"(the frame receives its reaction about e1)"]
 
 
 def response_options(spec) -> dict:

@@ -3,13 +3,15 @@ mount transmits, and the static deflection under gravity."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from enginemount.analyses.base import AnalysisResult, RunContext, check_mass_at, header
 from enginemount.analyses.forced import (
     force_table,
+    gas_fields,
+    gas_lines,
     orders_table,
     response_fields,
     response_options,
@@ -29,9 +31,10 @@ class ResponseAnalysis(AnalysisResult):
     response: ResponseResult
     dof_names: tuple
     dof_units: tuple
+    gas: dict = field(default_factory=dict)
 
     def summary(self) -> dict:
-        out = self.head | response_fields(self.response)
+        out = self.head | response_fields(self.response) | self.gas
         out["units"] = {"forces": "N", "moments": "N m", "static_mount_deflection_m": "m",
                         "error_estimate": "relative to max |x| (mesh refinement or step "
                                           "doubling)", "q": "m, m, m, rad, rad, rad"}
@@ -59,7 +62,7 @@ class ResponseAnalysis(AnalysisResult):
                f"  total force RMS [x, y, z] = {np.array2string(rf, precision=4)} N, "
                f"moment RMS = {np.array2string(rm, precision=4)} N m",
                f"  homogeneous j = {r.floquet.instability_factor:.6f} "
-               f"({'stable' if r.response.stable else 'UNSTABLE'})"]
+               f"({'stable' if r.response.stable else 'UNSTABLE'})"] + gas_lines(self.gas)
         return out + [f"  warning: {w}" for w in r.response.warnings]
 
 
@@ -75,4 +78,4 @@ def run(problem: Problem, model, context: RunContext) -> ResponseAnalysis:
     r = response_at(model, spec.speed_hz, spec.method, spec.orders, spec.accuracy,
                     problem.revolutions, **response_options(spec))
     return ResponseAnalysis(header(problem, model), r, tuple(model.dof_names),
-                            tuple(model.dof_units))
+                            tuple(model.dof_units), gas_fields(model))

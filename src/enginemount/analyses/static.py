@@ -1,14 +1,16 @@
 """``kind: static``: static deflection and force of every mount under named load cases
 (gravity, drive torque, vehicle accelerations); the loads are assembled by
-:mod:`enginemount.response.static`."""
+:mod:`enginemount.response.static`. A load case without ``drive_torque_Nm`` takes the
+mean gas (indicated) torque when the engine has gas forces, else 0."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from enginemount.analyses.base import AnalysisResult, RunContext, check_mass_at, header
+from enginemount.analyses.forced import gas_fields, gas_lines
 from enginemount.analyses.plausibility import mean_matrices
 from enginemount.problem.build import Problem
 from enginemount.report.tables import Table
@@ -23,12 +25,15 @@ class StaticAnalysis(AnalysisResult):
 
     equilibria: tuple
     dof_names: tuple
+    gas: dict = field(default_factory=dict)
 
     def summary(self) -> dict:
-        return self.head | {
-            "load_cases": [{"name": e.case.name, "q": e.q,
-                            "mounts": [{"deflection_m": d, "force_N": f}
-                                       for d, f in zip(e.deflection, e.force, strict=True)]}
+        torque = {"drive_torque_Nm": None} if self.gas else {}
+        return self.head | self.gas | {
+            "load_cases": [{"name": e.case.name, "q": e.q}
+                           | {k: e.case.drive_torque_Nm for k in torque}
+                           | {"mounts": [{"deflection_m": d, "force_N": f}
+                                         for d, f in zip(e.deflection, e.force, strict=True)]}
                            for e in self.equilibria],
             "units": {"q": "m, m, m, rad, rad, rad", "deflection_m": "m",
                       "force_N": "N, transmitted to the support"},
@@ -55,13 +60,17 @@ class StaticAnalysis(AnalysisResult):
             worst = np.abs(e.deflection).max()
             out.append(f"load case {e.case.name!r}: largest mount deflection "
                        f"{1e3 * worst:.3g} mm, largest mount force "
-                       f"{np.abs(e.force).max():.4g} N")
-        return out
+                       f"{np.abs(e.force).max():.4g} N"
+                       + (f", drive torque {e.case.drive_torque_Nm:.6g} N m" if self.gas else ""))
+        return gas_lines(self.gas) + out
 
 
-def load_cases(spec) -> tuple[LoadCase, ...]:
-    """The :class:`LoadCase` objects of a ``static`` spec."""
-    return tuple(LoadCase(c.name, c.gravity, c.drive_torque_Nm, tuple(c.acceleration_g))
+def load_cases(spec, default_torque_Nm: float = 0.0) -> tuple[LoadCase, ...]:
+    """The :class:`LoadCase` objects of a ``static`` spec; a case without
+    ``drive_torque_Nm`` gets ``default_torque_Nm`` (N m)."""
+    return tuple(LoadCase(c.name, c.gravity,
+                          default_torque_Nm if c.drive_torque_Nm is None else c.drive_torque_Nm,
+                          tuple(c.acceleration_g))
                  for c in spec.load_cases)
 
 
@@ -78,5 +87,7 @@ def run(problem: Problem, model, context: RunContext) -> StaticAnalysis:
     K = np.array(model.functions["K_mounts"](values), dtype=float)
     F_s = np.array(model.functions["F_static"](values), dtype=float).ravel()
     mounts = model.parameters.describe(values).mount_list()
-    eq = tuple(static_equilibrium(c, K, F_s, M_bar, mounts) for c in load_cases(problem.analysis))
-    return StaticAnalysis(header(problem, model), eq, tuple(model.dof_names))
+    gas = gas_fields(model)
+    cases = load_cases(problem.analysis, gas.get("mean_gas_torque_Nm", 0.0))
+    eq = tuple(static_equilibrium(c, K, F_s, M_bar, mounts) for c in cases)
+    return StaticAnalysis(header(problem, model), eq, tuple(model.dof_names), gas)

@@ -225,7 +225,8 @@ class ModesSpec(Spec):
 class LoadCaseSpec(Spec):
     name: str
     gravity: bool = True
-    drive_torque_Nm: float = 0.0
+    #: None: the mean gas torque when the engine has gas forces, else 0.
+    drive_torque_Nm: float | None = None
     acceleration_g: Annotated[list[float], AfterValidator(three)] = [0.0, 0.0, 0.0]
 
 

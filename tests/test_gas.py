@@ -322,3 +322,16 @@ def test_a_bad_gas_input_is_exit_2_with_one_line_and_nothing_written(tmp_path):
     lines = [x for x in err.getvalue().splitlines() if x.strip()]
     assert len(lines) == 1 and "engine.cylinders[1].firing_tdc_deg" in lines[0]
     assert not out.exists()
+
+
+def test_both_formulations_receive_the_same_gas_forcing():
+    """The gas force is assembled once (models/base.py) from the same x(gamma)."""
+    data = inline4_gas()
+    for c in data["engine"]["cylinders"]:
+        c["conrod_mass"] = 0.0
+    t = np.linspace(0.0, 0.1, 97)
+    consistent = gas_only_force(parse_problem(data), t)
+    data["formulation"] = "paper"
+    paper = gas_only_force(parse_problem(data), t)
+    np.testing.assert_allclose(paper, consistent, rtol=1e-12, atol=1e-9)
+    assert np.abs(paper[3]).max() > 100.0

@@ -335,3 +335,20 @@ def test_both_formulations_receive_the_same_gas_forcing():
     paper = gas_only_force(parse_problem(data), t)
     np.testing.assert_allclose(paper, consistent, rtol=1e-12, atol=1e-9)
     assert np.abs(paper[3]).max() > 100.0
+
+
+def test_a_parameter_override_must_keep_the_firing_tdc_a_tdc():
+    """Sweeps and charts change parameters by name and re-check the plant: moving a gassed
+    cylinder's phase away from its firing TDC is refused naming the key."""
+    from dataclasses import replace
+
+    from enginemount.plant.checks import check_plant
+
+    plant = parse_problem(inline4_gas()).plant
+    check_plant(plant)
+    cyls = list(plant.engine.cylinders)
+    cyls[1] = replace(cyls[1], phase_deg=170.0)
+    moved = replace(plant, engine=replace(plant.engine, cylinders=tuple(cyls)))
+    with pytest.raises(ProblemError, match=r"series\[0\]: engine\.cylinders\[1\]\.phase_deg: "
+                                           r"must keep the firing TDC \(630 deg\) a TDC"):
+        check_plant(moved, prefix="series[0]")

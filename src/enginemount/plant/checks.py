@@ -71,8 +71,20 @@ def check_plant(plant: Plant, allow_nonphysical: frozenset[str] = frozenset(),
             raise ProblemError(pre + f"engine.cylinders[{i}].conrod_cg",
                                f"must lie between the crank pin (0) and the piston pin "
                                f"({c.conrod_length:g} m), got {c.conrod_cg:g} m")
+        if c.gas is not None:
+            tdc = (90.0 - c.phase_deg - c.bank_deg) % 360.0
+            off = abs(c.firing_tdc_deg % 360.0 - tdc)
+            if min(off, 360.0 - off) > 1e-6:
+                raise ProblemError(pre + f"engine.cylinders[{i}].phase_deg",
+                                   f"must keep the firing TDC ({c.firing_tdc_deg:g} deg) a TDC "
+                                   f"of the cylinder with gas forces (phase_deg + bank_deg = "
+                                   f"90 - firing_tdc_deg mod 360), got {c.phase_deg:g}")
     for i, r in enumerate(e.rotors):
         check_inertia(pre + f"engine.rotors[{i}].inertia", r.inertia)
+        if r.unbalance is not None and abs(r.speed_ratio - round(r.speed_ratio)) > 1e-9:
+            raise ProblemError(pre + f"engine.rotors[{i}].speed_ratio",
+                               f"must be a whole number for a rotor with an unbalance, got "
+                               f"{r.speed_ratio:g}")
         if np.linalg.norm(r.axis.as_list()) < 1e-12:
             raise ProblemError(pre + f"engine.rotors[{i}].axis", "must not be the zero vector")
     if not e.cylinders:

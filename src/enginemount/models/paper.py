@@ -10,7 +10,9 @@ Choices where the transcription is silent:
 
 * the unbalance force uses the crank angle ``gamma = omega t + phi0`` (it rotates
   with the crank); the paper writes ``omega t`` with ``phi0 = 0``;
-* gas forces are zero (the paper's Remark 1, uniform pressure);
+* the paper's Remark 1 leaves gas forces out; with ``engine.gas`` they are added to F by
+  :func:`enginemount.models.base.build_model` for every formulation alike
+  (:mod:`enginemount.models.gas`);
 * gravity goes to ``F_static`` only, not to the periodic ``F``.
 """
 

@@ -352,3 +352,27 @@ def test_a_parameter_override_must_keep_the_firing_tdc_a_tdc():
     with pytest.raises(ProblemError, match=r"series\[0\]: engine\.cylinders\[1\]\.phase_deg: "
                                            r"must keep the firing TDC \(630 deg\) a TDC"):
         check_plant(moved, prefix="series[0]")
+
+
+def test_a_changed_bore_is_written_back_as_the_cylinder_s_own_table():
+    from enginemount.problem.dump import set_parameter
+
+    data = inline4_gas()
+    set_parameter(data, "engine.cylinders[1].gas.bore", 0.09)
+    assert data["engine"]["cylinders"][1]["gas"]["bore"] == 0.09
+    assert data["engine"]["gas"]["bore"] == "86 mm"
+    cyls = parse_problem(data).plant.engine.cylinders
+    assert [c.gas.bore for c in cyls] == pytest.approx([0.086, 0.09, 0.086, 0.086])
+    assert cyls[1].gas.pressure_Pa == cyls[0].gas.pressure_Pa
+
+
+def test_gas_leaves_the_homogeneous_problem_unchanged():
+    problem = parse_problem(inline4_gas())
+    bare = copy.deepcopy(problem.source)
+    bare["engine"].pop("gas")
+    with_gas, without = model_for(problem), model_for(parse_problem(bare))
+    t = np.linspace(0.0, 0.05, 7)
+    for name in ("M", "D", "K"):
+        a = np.array(with_gas.functions[name].map(t.size)(t, with_gas.values()))
+        b = np.array(without.functions[name].map(t.size)(t, without.values()))
+        np.testing.assert_array_equal(a, b)

@@ -41,6 +41,10 @@ def set_parameter(data: dict, name: str, value: float) -> None:
         return
     d = data
     for s in seg[:-1]:
+        if s == "gas" and "gas" not in d:
+            # engine.cylinders[i].gas.bore of a cylinder using the engine's table: the
+            # changed value becomes this cylinder's own table
+            d["gas"] = copy.deepcopy(data["engine"]["gas"])
         d = d[s]
     d[seg[-1]] = value
 

@@ -376,3 +376,26 @@ def test_gas_leaves_the_homogeneous_problem_unchanged():
         a = np.array(with_gas.functions[name].map(t.size)(t, with_gas.values()))
         b = np.array(without.functions[name].map(t.size)(t, without.values()))
         np.testing.assert_array_equal(a, b)
+
+
+ODD = [None, True, "text", "60 bar", "1 m", [], [[]], {}, 0, -1.0, 1e300, -1e300,
+       float("nan"), float("inf"), [1.0], [0.0, 0.0], [720.0, 0.0], "nan"]
+GAS_PATHS = [(*P, "crank_angle_deg"), (*P, "pressure_Pa"), (*G, "bore"), P, G,
+             (*C0, "firing_tdc_deg"), (*C0, "gas"), ("engine", "cylinders", 3, "firing_tdc_deg"),
+             ("engine", "cycle"), (*P, "crank_angle_deg", 5), (*P, "pressure_Pa", 0)]
+
+
+@pytest.mark.parametrize("path", GAS_PATHS, ids=lambda p: ".".join(map(str, p)))
+def test_odd_values_at_the_gas_keys_are_exit_0_or_2_never_a_traceback(tmp_path, path):
+    for k, value in enumerate(ODD):
+        data = _set(path, value)(inline4_gas())
+        f = tmp_path / f"p{k}.yaml"
+        f.write_text(yaml.safe_dump(data))
+        err = io.StringIO()
+        with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+            code = main(["check", str(f)])
+        assert code in (0, 2), (value, err.getvalue())
+        if code == 2:
+            lines = [x for x in err.getvalue().splitlines() if x.strip()]
+            assert len(lines) == 1 and ".".join(map(str, path[:2])) in lines[0].replace(
+                "[", ".").replace("]", ""), (value, lines)

@@ -156,3 +156,39 @@ def test_the_paper_formulation_refuses_rotors_with_or_without_unbalance():
     with pytest.raises(ProblemError, match=r"engine\.rotors: formulation paper has no further "
                                            r"rotors"):
         parse_problem(data)
+
+
+ODD = [None, True, "text", "2 kg", "1 m", [], {}, 0, -1.0, 1e300, -1e300, float("nan"),
+       float("inf"), 1e-300, 2.5, "nan"]
+
+
+@pytest.mark.parametrize("key", [None, "mass", "radius", "phase_deg", "speed_ratio"])
+def test_odd_values_at_the_unbalance_keys_are_exit_0_or_2_never_a_traceback(tmp_path, key):
+    import contextlib
+    import io
+
+    import yaml
+
+    from enginemount.cli import main
+
+    for k, value in enumerate(ODD):
+        data = _rotor_edit()
+        rotor = data["engine"]["rotors"][0]
+        if key is None:
+            rotor["unbalance"] = value
+        elif key == "speed_ratio":
+            rotor[key] = value
+        else:
+            rotor["unbalance"][key] = value
+        f = tmp_path / f"p{k}.yaml"
+        f.write_text(yaml.safe_dump(data))
+        err = io.StringIO()
+        with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+            code = main(["check", str(f)])
+        assert code in (0, 2), (value, err.getvalue())
+        if code == 2:
+            lines = [x for x in err.getvalue().splitlines() if x.strip()]
+            # a key's error names it; a finite but absurd number (1e300 kg) may pass the
+            # input checks and stop at the model's checks of M(t), F(t), as for every key
+            assert len(lines) == 1, (value, lines)
+            assert "engine.rotors[0]" in lines[0] or "(t)" in lines[0], (value, lines)

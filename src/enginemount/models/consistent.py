@@ -22,7 +22,9 @@ Kinematics and assumptions:
 * crankshaft B: rigid body turning at the prescribed angle ``gamma = omega t + phi0``
   about the frame-fixed shaft axis (through D, along ``R e1``): ``R_B = R Rx(gamma)``, so
   its angular velocity is the frame's plus ``omega R e1``. The speed is prescribed: the
-  torque that keeps it constant is internal (gas and load torques balance it);
+  torque that keeps it constant against the inertia terms is internal; the gas torque is
+  balanced by the load through the driveline, and its reaction on the frame is added to
+  the forcing by :mod:`enginemount.models.gas`;
 * pistons: point masses ``mp_i + m2_i`` on their cylinder axes (inclined by the bank
   angle in the plane normal to e1), at the exact slider-crank position;
 * con-rods: split into the crank-pin mass ``m1_i`` (turning with the crank) and the piston

@@ -55,6 +55,9 @@ def _check_table(gas: GasSpec, path: str, period: float) -> None:
                            f"the same point of the cycle, got {p[-1]:g}")
     if not gas.bore > 0:
         raise ProblemError(f"{path}.bore", f"must be > 0, got {gas.bore:g}")
+    if not math.isfinite(math.pi / 4 * gas.bore * gas.bore * max(abs(x) for x in p)):
+        raise ProblemError(f"{path}.bore", f"is too large: the gas force p A is not a finite "
+                                           f"number, got {gas.bore:g}")
 
 
 def cylinder_gas(engine: EngineSpec, i: int, cyl: CylinderSpec, bank_deg: float

@@ -27,14 +27,17 @@ class StaticAnalysis(AnalysisResult):
     dof_names: tuple
     gas: dict = field(default_factory=dict)
 
+    def _case(self, e) -> dict:
+        out = {"name": e.case.name, "q": e.q}
+        if self.gas:        # the torque may be the gas default: say which was used
+            out["drive_torque_Nm"] = e.case.drive_torque_Nm
+        out["mounts"] = [{"deflection_m": d, "force_N": f}
+                         for d, f in zip(e.deflection, e.force, strict=True)]
+        return out
+
     def summary(self) -> dict:
-        torque = {"drive_torque_Nm": None} if self.gas else {}
         return self.head | self.gas | {
-            "load_cases": [{"name": e.case.name, "q": e.q}
-                           | {k: e.case.drive_torque_Nm for k in torque}
-                           | {"mounts": [{"deflection_m": d, "force_N": f}
-                                         for d, f in zip(e.deflection, e.force, strict=True)]}
-                           for e in self.equilibria],
+            "load_cases": [self._case(e) for e in self.equilibria],
             "units": {"q": "m, m, m, rad, rad, rad", "deflection_m": "m",
                       "force_N": "N, transmitted to the support"},
         }

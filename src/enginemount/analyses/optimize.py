@@ -162,22 +162,23 @@ def _objective_unit(objective: str) -> str:
     return "N" if objective == "mount_rms_sum" else "N^2"
 
 
-def _load_cases(spec) -> dict:
+def _load_cases(spec, default_torque_Nm: float) -> dict:
+    from enginemount.analyses.static import load_cases
     from enginemount.response.static import LoadCase
 
-    cases = {"gravity": LoadCase("gravity")}
-    for c in spec.load_cases:
-        cases[c.name] = LoadCase(c.name, c.gravity, c.drive_torque_Nm, tuple(c.acceleration_g))
-    return cases
+    return {"gravity": LoadCase("gravity")} | {c.name: c for c in load_cases(
+        spec, default_torque_Nm)}
 
 
-def design_problem(spec) -> DesignProblem:
-    """The :class:`DesignProblem` an ``analysis: {kind: optimize}`` spec describes."""
+def design_problem(spec, default_torque_Nm: float = 0.0) -> DesignProblem:
+    """The :class:`DesignProblem` an ``analysis: {kind: optimize}`` spec describes; a
+    load case without ``drive_torque_Nm`` gets ``default_torque_Nm`` (the mean gas
+    torque when the engine has gas forces)."""
     design = tuple(DesignVariable(d.parameter if isinstance(d.parameter, str)
                                   else tuple(d.parameter), d.lower, d.upper, d.start,
                                   None if d.factors is None else tuple(d.factors))
                    for d in spec.design)
-    cases = _load_cases(spec)
+    cases = _load_cases(spec, default_torque_Nm)
     limits = tuple(StaticLimit(cases[s.load_case], (s.max_deflection.x, s.max_deflection.y,
                                                     s.max_deflection.z),
                                None if s.mounts is None else tuple(k - 1 for k in s.mounts))
@@ -274,7 +275,9 @@ def check(problem: Problem, model) -> list[str]:
 def run(problem: Problem, model, context: RunContext) -> OptimizeAnalysis:
     """Ipopt on the design problem, then the independent verification."""
     spec = problem.analysis
-    dp = design_problem(spec)
+    from enginemount.analyses.forced import gas_fields
+
+    dp = design_problem(spec, gas_fields(model).get("mean_gas_torque_Nm", 0.0))
     res = optimize_mounts(model, dp, accuracy=spec.accuracy)
     pv = model.parameters
     return OptimizeAnalysis(header(problem, model), res, dp.design,

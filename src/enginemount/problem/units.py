@@ -47,6 +47,7 @@ UNITS = {
     "drive_torque_Nm": ("N * m", "torque"), "moment_length": ("m", "length"),
     "max_deflection": ("m", "length"), "min_hz": ("Hz", "frequency"),
     "max_hz": ("Hz", "frequency"),
+    "crank_angle_deg": ("deg", "angle"), "pressure_Pa": ("Pa", "pressure"),
 }
 _ANGLE_WORDS = re.compile(r"rpm|rps|rev|turn|rad|deg|°|cycle", re.I)
 _REGISTRY = None

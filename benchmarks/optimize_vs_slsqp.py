@@ -1,17 +1,31 @@
-"""Benchmark: Ipopt with exact CasADi derivatives against the baseline a user would
-otherwise write, scipy.optimize.minimize (SLSQP, finite-difference gradients), on the
-same objective and constraints, in one run. Prints the optimum reached, objective
-evaluations and wall time, with ratios.
+"""Benchmark: Ipopt with exact derivatives (enginemount's NLP: one reverse sweep per
+speed) against the baseline a user would otherwise write, scipy.optimize.minimize
+(SLSQP, finite-difference gradients), on the same NLP (objective, stability aggregate
+per speed, bounds), at 4, 12 and 24 design variables, in one run. Both optima go
+through the same independent verification (adaptive Floquet engine on the 4x denser
+grid, objective by shooting).
 
-    python benchmarks/optimize_vs_slsqp.py
+    python benchmarks/optimize_vs_slsqp.py [--quick]
 
-Problem: problems/optimize-paper-engine.yaml on a reduced grid (speeds 5.55-5.7 Hz in
-0.05 Hz steps, collocation 8 x degree 3) so that the baseline finishes in minutes.
+Problems: problems/optimize-paper-engine.yaml on a reduced grid (speeds 5.55-5.7 Hz in
+0.05 Hz steps, collocation 8 x degree 3) with
+
+* 4 variables: the bundled problem (symmetric k_z, k_y, c_z, c_y);
+* 12 variables: the same mounts made individual, stiffness per mount and axis;
+* 24 variables: stiffness and damping per mount and axis.
+
+Both solvers start from the same design and stop at their own tolerances (Ipopt
+tol 1e-8; SLSQP ftol 1e-10, maxiter 200). Ipopt is run with one round (the outer loop
+off), as SLSQP has none. Printed: wall time, evaluations, the verified optimum, and the
+Jacobian cost in units of one evaluation of the NLP's values, against the number of
+variables.
 """
 
 from __future__ import annotations
 
+import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -19,71 +33,152 @@ import yaml
 from scipy.optimize import minimize
 
 from enginemount.analyses.base import model_for
-from enginemount.design.optimizer import (
-    DesignProblem,
-    DesignVariable,
-    design_functions,
-    optimize_mounts,
-)
+from enginemount.analyses.optimize import design_problem
+from enginemount.design.nlp import DesignNLP
+from enginemount.design.optimizer import OptimizationResult, _verify, optimize_mounts
+from enginemount.design.verify import instability_factors, verification_speeds
 from enginemount.problem import parse_problem
 
+ROOT = Path(__file__).resolve().parents[1]
 
-def load():
-    text = (Path(__file__).resolve().parents[1] / "problems" / "optimize-paper-engine.yaml") \
-        .read_text().replace("e6", "e+6").replace("e5", "e+5").replace("e4", "e+4")
-    data = yaml.safe_load(text)
+
+def problem_data(n_vars: int) -> dict:
+    text = (ROOT / "problems" / "optimize-paper-engine.yaml").read_text()
+    data = yaml.safe_load(text.replace("e6", "e+6").replace("e5", "e+5").replace("e4", "e+4"))
     data["analysis"].update({"speeds_hz": {"start": 5.55, "stop": 5.7, "step": 0.05},
-                             "intervals": 8, "degree": 3})
-    problem = parse_problem(data)
-    spec = problem.analysis
-    dp = DesignProblem(tuple(DesignVariable(d.parameter, d.lower, d.upper, d.start)
-                             for d in spec.design), tuple(float(f) for f in spec.speeds()),
-                       rho_max=spec.rho_max, intervals=8, degree=3, max_iter=100)
-    return model_for(problem), dp
+                             "intervals": 8, "degree": 3, "max_iter": 200, "rounds": 1})
+    if n_vars == 4:
+        return data
+    sym = data["mounts"]["symmetric"]
+    A2, A1, H = sym["half_length"], sym["half_width"], sym["height"]
+    data["mounts"] = [{"position": [sx * A2, sy * A1, -H], "stiffness": dict(sym["stiffness"]),
+                       "damping": dict(sym["damping"])} for sx in (1, -1) for sy in (1, -1)]
+    design = []
+    for i in range(4):
+        design += [{"parameter": f"mounts[{i}].stiffness.{a}", "lower": 5.0e5, "upper": 6.0e6,
+                    "start": 2.06e6} for a in "xyz"]
+        if n_vars == 24:
+            design += [{"parameter": f"mounts[{i}].damping.{a}", "lower": 100.0,
+                        "upper": 2.0e4, "start": 1000.0} for a in "xyz"]
+    data["analysis"]["design"] = design
+    return data
 
 
-def main():
-    model, dp = load()
-    t0 = time.perf_counter()
-    res = optimize_mounts(model, dp, verify=False)
-    t_ipopt = time.perf_counter() - t0     # includes building the NLP
+def jacobian_cost(nlp: DesignNLP, x, speeds, weights, repeat: int = 5) -> tuple:
+    """(values time, gradients time) of one NLP evaluation over ``speeds``, s: best of
+    ``repeat``, caches bypassed."""
+    tv, tg = [], []
+    for k in range(repeat):
+        xk = x * (1 + 1e-9 * (k + 1))
+        nlp._cache.clear()
+        t0 = time.perf_counter()
+        nlp.evaluate(xk, speeds, weights)
+        tv.append(time.perf_counter() - t0)
+        nlp._cache.clear()
+        t0 = time.perf_counter()
+        nlp.evaluate(xk, speeds, weights, gradients=True)
+        tg.append(time.perf_counter() - t0)
+    return min(tv), min(tg)
 
-    f, g, _, _, nlp = design_functions(model, dp)
-    scale = nlp.scale
+
+def slsqp(model, dp, accuracy=1e-9):
+    nlp = DesignNLP(model, dp)
+    dm = nlp.dmap
+    speeds, weights = nlp.grid()
+    x0 = dm.start / dm.scale
+    f0 = nlp.evaluate(x0, speeds, weights)[0]
     count = {"f": 0, "g": 0}
 
     def fun(z):
         count["f"] += 1
-        return float(f(z * scale)) / res.objective_initial
+        return float(np.log(nlp.evaluate(z, speeds, weights)[0] / f0))
 
     def cons(z):
         count["g"] += 1
-        return dp.rho_max - np.array(g(z * scale)).ravel()
+        return -nlp.evaluate(z, speeds, weights)[1]
 
-    z0 = nlp.start / scale
-    bounds = list(zip(nlp.lower / scale, nlp.upper / scale, strict=True))
     t0 = time.perf_counter()
-    base = minimize(fun, z0, method="SLSQP", bounds=bounds,
+    base = minimize(fun, x0, method="SLSQP", bounds=list(zip(dm.lower / dm.scale,
+                                                               dm.upper / dm.scale,
+                                                               strict=True)),
                     constraints=[{"type": "ineq", "fun": cons}],
                     options={"maxiter": 200, "ftol": 1e-10})
-    t_slsqp = time.perf_counter() - t0
-    x_s = base.x * scale
-    j_s = float(np.array(g(x_s)).max())
-    f_s = float(f(x_s))
+    wall = time.perf_counter() - t0
+    d = np.clip(base.x * dm.scale, dm.lower, dm.upper)
+    f = nlp.evaluate(d / dm.scale, speeds, weights)[0]
+    j1 = nlp.instability_factors(d / dm.scale, dp.speeds_hz)
+    res = OptimizationResult(bool(base.success), "SLSQP: " + str(base.message),
+                             str(base.message), int(base.nit), wall, dm.names, dm.start, d,
+                             f0, f, (), j1, j1, {}, count["f"], accuracy=accuracy)
+    dense = verification_speeds(dp)
 
-    print("mount design, 4 variables, 4 speeds (paper engine, eps = 1/3, consistent)")
-    print(f"{'':34s} {'Ipopt + AD':>16s} {'SLSQP + FD':>16s} {'ratio':>8s}")
-    print(f"{'objective at optimum (N^2)':34s} {res.objective_final:16.6g} {f_s:16.6g} "
-          f"{f_s / res.objective_final:8.3f}")
-    print(f"{'max |multiplier| at optimum':34s} {res.j_final.max():16.6f} {j_s:16.6f}")
-    print(f"{'converged':34s} {str(res.success):>16s} {str(base.success):>16s}")
-    print(f"{'objective evaluations':34s} {res.objective_evaluations:16d} {count['f']:16d} "
-          f"{count['f'] / max(res.objective_evaluations, 1):8.1f}")
-    print(f"{'constraint evaluations':34s} {'(with gradients)':>16s} {count['g']:16d}")
-    print(f"{'wall time (s)':34s} {t_ipopt:16.2f} {t_slsqp:16.2f} {t_slsqp / t_ipopt:8.1f}")
-    print("design:", dict(zip(nlp.names, np.round(res.optimum, 1), strict=True)), "vs",
-          dict(zip(nlp.names, np.round(x_s, 1), strict=True)))
+    def check(values):
+        j, err = instability_factors(model, values, dense, accuracy)
+        return dense, j, err
+
+    return _verify(model, dp, res, nlp, check, None), count
+
+
+def main(quick: bool = False):
+    rows = []
+    for n in (4, 12, 24):
+        problem = parse_problem(problem_data(n))
+        model = model_for(problem)
+        dp = design_problem(problem.analysis)
+        t0 = time.perf_counter()
+        res = optimize_mounts(model, dp)
+        t_ipopt = time.perf_counter() - t0            # building the NLP included
+        nlp = DesignNLP(model, dp)
+        sp, w = nlp.grid()
+        tv, tg = jacobian_cost(nlp, nlp.dmap.start / nlp.dmap.scale, sp, w)
+        if quick:
+            base, count, t_slsqp = None, None, float("nan")
+        else:
+            t0 = time.perf_counter()
+            base, count = slsqp(model, dp)
+            t_slsqp = time.perf_counter() - t0
+        rows.append((n, res, t_ipopt, tg / tv, base, count, t_slsqp))
+        print_case(rows[-1])
+    print("\nJacobian cost (one evaluation with all gradients / one evaluation of the values):")
+    print(f"{'variables':>10s} {'exact (reverse)':>16s} {'forward FD':>12s} {'central FD':>12s}")
+    for n, _, _, ratio, *_ in rows:
+        print(f"{n:10d} {ratio:16.2f} {n + 1:12d} {2 * n:12d}")
+
+
+def print_case(row):
+    n, res, t_ipopt, ratio, base, count, t_slsqp = row
+    ver = res.verification
+    print(f"\nmount design, {n} variables, {len(res.j_initial)} speeds (paper engine, eps = 1/3, "
+          f"consistent)")
+    print(f"{'':36s} {'Ipopt + exact':>16s} {'SLSQP + FD':>16s} {'ratio':>8s}")
+
+    def line(label, a, b, fmt, ratio_of=None):
+        rb = "" if b is None else format(b, fmt)
+        rr = "" if ratio_of is None or b is None else f"{ratio_of:8.2f}"
+        print(f"{label:36s} {format(a, fmt):>16s} {rb:>16s} {rr}")
+
+    vb = None if base is None else base.verification
+    line("objective at optimum (N^2)", res.objective_final,
+         None if base is None else base.objective_final, ".6g",
+         None if base is None else base.objective_final / res.objective_final)
+    line("objective by shooting (N^2)", ver["objective_by_shooting"],
+         None if vb is None else vb["objective_by_shooting"], ".6g")
+    line("max |multiplier|, 4x denser grid", ver["max_instability_factor"],
+         None if vb is None else vb["max_instability_factor"], ".6f")
+    print(f"{'verified (<= rho_max)':36s} {str(res.success):>16s} "
+          f"{'' if base is None else str(base.success):>16s}")
+    print(f"{'solver status':36s} {res.solver_status:>16s} "
+          f"{'' if base is None else base.solver_status[:16]:>16s}")
+    print(f"{'iterations':36s} {res.iterations:16d} "
+          f"{'' if base is None else str(base.iterations):>16s}")
+    evals = res.evaluations["values"] + res.evaluations["gradients"]
+    print(f"{'NLP evaluations (per speed)':36s} {evals:16d} "
+          f"{'' if count is None else str((count['f'] + count['g']) * len(res.j_initial)):>16s}")
+    line("wall time (s)", t_ipopt, None if base is None else t_slsqp, ".1f",
+         None if base is None else t_slsqp / t_ipopt)
+    print(f"{'Jacobian cost (values evaluations)':36s} {ratio:16.2f} {n + 1:16d}")
 
 
 if __name__ == "__main__":
-    main()
+    main(quick="--quick" in sys.argv)
+    _ = replace  # noqa: F841

@@ -272,13 +272,68 @@ def check(problem: Problem, model) -> list[str]:
     return []
 
 
+def stability_check(model, dp: DesignProblem, accuracy: float, budget: int = 200):
+    """The outer loop's and the verification's stability test of a design: the adaptive
+    Floquet engine on the 4x denser grid, then the sweep's refinement between those
+    speeds (:mod:`enginemount.analyses.refine`: edges, and the parametric resonances a
+    grid steps over) with "unstable" meaning ``j > rho_max``; the midpoint of every
+    interval found between grid speeds joins the returned speeds with its own ``j``.
+
+    Returns a callable ``values -> (speeds_hz, j, error_estimate)`` (sorted speeds).
+    """
+    from enginemount.analyses.plausibility import mean_matrices, rigid_body_frequencies
+    from enginemount.analyses.refine import refine_intervals
+    from enginemount.design.verify import verification_speeds
+    from enginemount.monodromy.driver import floquet
+
+    dense = verification_speeds(dp)
+    i_speed = model.parameters.index("speed_hz")
+
+    def check(values):
+        def at(f):
+            v = np.asarray(values, dtype=float).copy()
+            v[i_speed] = f
+            r = floquet(model.system(v), accuracy=accuracy)
+            return r.instability_factor, r.error_estimate, r.multipliers
+
+        res = [at(f) for f in dense]
+        j = np.array([r[0] for r in res])
+        err = np.array([r[1] for r in res])
+        if dense.size < 2:
+            return dense, j, err
+        v0 = np.asarray(values, dtype=float).copy()
+        v0[i_speed] = float(dense[0])
+        M, K = mean_matrices(model, v0)
+        modes = [float(f) for f in rigid_body_frequencies(M, K) if f > 0]
+
+        def evaluate(f):
+            jf, ef, b = at(f)
+            return jf, jf > dp.rho_max + ef, b
+
+        refined = refine_intervals(evaluate, dense, j, j > dp.rho_max + err,
+                                   np.array([r[2] for r in res]), modes, budget=budget,
+                                   min_growth=0.0)
+        extra = [0.5 * (lo + hi) for lo, hi, _ in refined.intervals
+                 if not np.any((dense >= lo) & (dense <= hi))]
+        if not extra:
+            return dense, j, err
+        more = [at(f) for f in extra]
+        sp = np.r_[dense, extra]
+        order = np.argsort(sp)
+        return (sp[order], np.r_[j, [m[0] for m in more]][order],
+                np.r_[err, [m[1] for m in more]][order])
+
+    return check
+
+
 def run(problem: Problem, model, context: RunContext) -> OptimizeAnalysis:
     """Ipopt on the design problem, then the independent verification."""
     spec = problem.analysis
     from enginemount.analyses.forced import gas_fields
 
     dp = design_problem(spec, gas_fields(model).get("mean_gas_torque_Nm", 0.0))
-    res = optimize_mounts(model, dp, accuracy=spec.accuracy)
+    res = optimize_mounts(model, dp, accuracy=spec.accuracy,
+                          stability_check=stability_check(model, dp, spec.accuracy))
     pv = model.parameters
     return OptimizeAnalysis(header(problem, model), res, dp.design,
                             tuple(pv.unit(d.parameters[0]) for d in dp.design), dp.speeds_hz,

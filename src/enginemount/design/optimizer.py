@@ -244,7 +244,7 @@ def _verify(model, problem, result, nlp, stability_check, check) -> Optimization
             stable_ok = False
     rel = abs(obj_shoot - result.objective_final) / max(abs(obj_shoot), 1e-300)
     before = dm.values(result.start)
-    _, j_before, _ = stability_check(before)
+    j_before, _ = instability_factors(model, before, dense, result.accuracy)
     rms_before = force_rms_by_speed(model, before, problem.speeds_hz)
     rms_after = force_rms_by_speed(model, values, problem.speeds_hz)
     ver = {"speeds_hz": dense, "instability_factor": j, "error_estimate": err,

@@ -18,7 +18,7 @@ Its spec (what the user may write under ``analysis:``) is in
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -32,12 +32,14 @@ from enginemount.models.sdof import SdofModel
 from enginemount.periodic.checks import check_mass
 from enginemount.problem.build import Problem
 from enginemount.report.tables import Table
+from enginemount.response.operating import needs_preparation, prepare_mounts
+from enginemount.response.static import LoadCase
 
 if TYPE_CHECKING:     # only for the annotation: concurrent.futures costs start-up
     from concurrent.futures import Executor
 
-__all__ = ["RunContext", "AnalysisResult", "model_for", "header", "formulations_of",
-           "check_mass_at"]
+__all__ = ["RunContext", "AnalysisResult", "model_for", "operating_case", "header",
+           "formulations_of", "check_mass_at"]
 
 
 
@@ -85,16 +87,33 @@ def model_for(problem: Problem, formulation: str | None = None):
     if problem.sdof is not None:
         return SdofModel.build(problem.sdof.delta, problem.sdof.eps, name)
     options = {"geometric_stiffness": True} if problem.geometric_stiffness else {}
-    return build_model(problem.plant, make_formulation(name, **options))
+    form = make_formulation(name, **options)
+    model = build_model(problem.plant, form)
+    if not needs_preparation(problem.plant):
+        return model
+    plant, notes, state = prepare_mounts(problem.plant, model, operating_case(problem))
+    return replace(build_model(plant, form), notes=notes, operating_point=state)
+
+
+def operating_case(problem: Problem) -> LoadCase:
+    """The load case the mounts are linearised at: ``operating_point`` among the
+    problem-level ``load_cases``, or gravity alone."""
+    for c in problem.load_cases:
+        if c.name == problem.operating_point:
+            return LoadCase(c.name, c.gravity, c.drive_torque_Nm, tuple(c.acceleration_g))
+    return LoadCase("gravity")
 
 
 def header(problem: Problem, model) -> dict:
     """The summary fields every analysis starts with."""
-    return {"name": problem.name, "description": problem.description, "kind": problem.kind,
+    head = {"name": problem.name, "description": problem.description, "kind": problem.kind,
             "formulation": problem.formulation, "model": "sdof" if problem.sdof else "engine",
             "enginemount_version": __version__, "n_dof": len(model.dof_names),
             "dof": [f"{n} ({u})" for n, u in zip(model.dof_names, model.dof_units,
                                                   strict=True)]}
+    if getattr(model, "operating_point", None):
+        head["mount_operating_point"] = model.operating_point
+    return head
 
 
 @dataclass(frozen=True)

@@ -16,6 +16,8 @@ def response_options(spec) -> dict:
     if spec.method == "collocation":
         return {"intervals": spec.intervals, "degree": spec.degree, "scheme": spec.scheme,
                 "samples": spec.samples}
+    if spec.method == "harmonic_balance":
+        return {"harmonics": spec.harmonics, "samples": spec.samples}
     return {"steps": spec.steps, "samples": spec.samples}
 
 

@@ -67,7 +67,7 @@ def warnings_for(problem: Problem, model) -> list[str]:
     """The plausibility warnings of a problem (empty for the SDOF equation)."""
     if problem.sdof is not None:
         return []
-    out = []
+    out = list(getattr(model, "notes", ()))
     speeds = _speeds(problem)
     if speeds and max(speeds) > MAX_SPEED_HZ:
         out.append(f"speed {max(speeds):g} Hz is above {MAX_SPEED_HZ:g} Hz "

@@ -59,10 +59,12 @@ class StaticAnalysis(AnalysisResult):
         return out
 
 
-def load_cases(spec) -> tuple[LoadCase, ...]:
-    """The :class:`LoadCase` objects of a ``static`` spec."""
+def load_cases(spec, problem_cases=()) -> tuple[LoadCase, ...]:
+    """The :class:`LoadCase` objects of a ``static`` spec: its own ``load_cases``, or
+    the problem-level ones when it has none."""
+    cases = spec.load_cases if spec.load_cases is not None else problem_cases
     return tuple(LoadCase(c.name, c.gravity, c.drive_torque_Nm, tuple(c.acceleration_g))
-                 for c in spec.load_cases)
+                 for c in cases)
 
 
 def check(problem: Problem, model) -> list[str]:
@@ -78,5 +80,6 @@ def run(problem: Problem, model, context: RunContext) -> StaticAnalysis:
     K = np.array(model.functions["K_mounts"](values), dtype=float)
     F_s = np.array(model.functions["F_static"](values), dtype=float).ravel()
     mounts = model.parameters.describe(values).mount_list()
-    eq = tuple(static_equilibrium(c, K, F_s, M_bar, mounts) for c in load_cases(problem.analysis))
+    eq = tuple(static_equilibrium(c, K, F_s, M_bar, mounts) for c in load_cases(problem.analysis,
+                                                                   problem.load_cases))
     return StaticAnalysis(header(problem, model), eq, tuple(model.dof_names))

@@ -46,6 +46,11 @@ class EngineModel:
     functions : dict of str to casadi.Function
         ``M(t, p)``, ``D(t, p)``, ``K(p)``, ``C(p)``, ``F(t, p)``, ``F_static(p)``.
     dof_names, dof_units : tuple of str
+    notes : tuple of str
+        Warnings about how the model represents its inputs (the time-domain stand-in of
+        hysteretic mounts), printed with the run's warnings.
+    operating_point : dict or None
+        Where the mounts were linearised (see :mod:`enginemount.response.operating`).
     """
 
     formulation: str
@@ -55,6 +60,8 @@ class EngineModel:
     dof_names: tuple = DOF_NAMES
     dof_units: tuple = DOF_UNITS
     time_unit: str = "s"
+    notes: tuple = ()
+    operating_point: dict | None = None
 
     def values(self, overrides: dict[str, float] | None = None) -> np.ndarray:
         return self.parameters.values_with(overrides)

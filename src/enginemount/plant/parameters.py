@@ -5,7 +5,9 @@ leaves are numbers. :func:`flatten` lists the leaves with their key paths and
 units; :func:`rebuild` makes the same tree with other leaves, e.g. CasADi symbols,
 so a model written once works on numbers and on symbols alike.
 
-Units are declared per field with :func:`quantity`.
+Units are declared per field with :func:`quantity`. A field declared with :func:`fixed`
+(a mount's test-data table, say) is part of the description but not a parameter: it is
+neither listed nor replaced.
 """
 
 from __future__ import annotations
@@ -18,12 +20,18 @@ import numpy as np
 
 from enginemount.errors import ProblemError
 
-__all__ = ["quantity", "flatten", "rebuild", "Parameter", "ParameterVector"]
+__all__ = ["quantity", "fixed", "flatten", "rebuild", "Parameter", "ParameterVector"]
 
 
 def quantity(unit: str, doc: str = ""):
     """A dataclass field holding one number with a unit (``"kg"``, ``"m"``, ``"1"``)."""
     return field(metadata={"unit": unit, "doc": doc})
+
+
+def fixed(default=None):
+    """A dataclass field that is data, not a parameter (tables): skipped by
+    :func:`flatten` and kept as is by :func:`rebuild`."""
+    return field(default=default, metadata={"fixed": True})
 
 
 def flatten(obj, path: str = "") -> list[tuple[str, object, str]]:
@@ -33,6 +41,8 @@ def flatten(obj, path: str = "") -> list[tuple[str, object, str]]:
         prefix = getattr(obj, "path_prefix", "")
         base = f"{path}.{prefix}" if prefix and path else (prefix or path)
         for f in dataclasses.fields(obj):
+            if f.metadata.get("fixed"):
+                continue
             value = getattr(obj, f.name)
             sub = f"{base}.{f.name}" if base else f.name
             if "unit" in f.metadata:
@@ -55,7 +65,10 @@ def rebuild(obj, leaves):
         kwargs = {}
         for f in dataclasses.fields(obj):
             value = getattr(obj, f.name)
-            kwargs[f.name] = next(leaves) if "unit" in f.metadata else rebuild(value, leaves)
+            if f.metadata.get("fixed"):
+                kwargs[f.name] = value
+            else:
+                kwargs[f.name] = next(leaves) if "unit" in f.metadata else rebuild(value, leaves)
         return type(obj)(**kwargs)
     if isinstance(obj, tuple):
         return tuple(rebuild(item, leaves) for item in obj)

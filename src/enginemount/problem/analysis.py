@@ -152,7 +152,8 @@ class TimeHistorySpec(Spec):
 
 class ResponseOptions(Spec):
     speed_hz: Positive | None = None
-    method: Literal["collocation", "shooting"] = "collocation"
+    method: Literal["collocation", "shooting", "harmonic_balance"] = "collocation"
+    harmonics: Annotated[int, Field(ge=1, le=512)] | None = None
     intervals: Annotated[int, Field(ge=2, le=4096)] = 64
     degree: Annotated[int, Field(ge=1, le=9)] = 4
     scheme: Literal["legendre", "radau"] = "legendre"
@@ -231,7 +232,7 @@ class LoadCaseSpec(Spec):
 
 class StaticSpec(Spec):
     kind: Literal["static"]
-    load_cases: Annotated[list[LoadCaseSpec], Field(min_length=1)]
+    load_cases: Annotated[list[LoadCaseSpec], Field(min_length=1)] | None = None
 
 
 ANALYSIS_KINDS = {"multipliers": MultipliersSpec, "sweep": SweepSpec, "chart": ChartSpec,

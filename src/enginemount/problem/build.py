@@ -23,23 +23,25 @@ from enginemount.plant.checks import check_plant
 from enginemount.plant.engine import (
     Crankshaft,
     Cylinder,
-    Damping3,
     Direction3,
     Engine,
     ForceLoad,
     Frame,
     Inertia,
     MomentLoad,
-    Mount,
     Plant,
     Rotor,
-    Stiffness3,
-    SymmetricMounts,
     Vector3,
 )
-from enginemount.problem.analysis import ANALYSIS_KINDS
+from enginemount.problem.analysis import ANALYSIS_KINDS, LoadCaseSpec
 from enginemount.problem.limits import LimitsSpec, check_points
 from enginemount.problem.messages import validate as _validate
+from enginemount.problem.mounting import (
+    is_hysteretic,
+    load_case_specs,
+    operating_point_name,
+    plant_mounts,
+)
 from enginemount.problem.schema import (
     EngineSpec,
     LoadSpec,
@@ -54,7 +56,7 @@ __all__ = ["Problem", "parse_problem", "TOP_KEYS"]
 FORMULATION_NAMES = tuple(FORMULATIONS)
 
 TOP_KEYS = ("name", "description", "formulation", "engine", "mounts", "sdof", "gravity", "limits",
-            "geometric_stiffness", "loads", "analysis")
+            "geometric_stiffness", "loads", "analysis", "load_cases", "operating_point")
 
 
 @dataclass(frozen=True)
@@ -85,6 +87,12 @@ class Problem:
         Crank revolutions of the engine cycle (``engine.cycle``): 1 for two-stroke, 2 for
         four-stroke. The forced problems' period; the Floquet problem keeps one
         revolution.
+    load_cases : tuple of LoadCaseSpec
+        The problem-level ``load_cases`` (``kind: static`` solves them unless its
+        ``analysis.load_cases`` are given; ``operating_point`` names one).
+    operating_point : str or None
+        The load case whose equilibrium the mounts are linearised at (None: gravity
+        alone).
     """
 
     name: str
@@ -98,6 +106,8 @@ class Problem:
     geometric_stiffness: bool = False
     limits: LimitsSpec = LimitsSpec()
     revolutions: int = 1
+    load_cases: tuple = ()
+    operating_point: str | None = None
 
     @property
     def kind(self) -> str:
@@ -165,16 +175,7 @@ def _plant(engine: EngineSpec, mounts, speed_hz: float, gravity: float) -> Plant
         crankshaft=Crankshaft(cr.mass, Inertia.from_matrix(cr.inertia), Vector3(*cr.axis_offset),
                               cr.unbalance_radius, cr.initial_angle_deg),
         cylinders=cyls, rotors=rotors)
-    if isinstance(mounts, SymmetricMountsSpec):
-        s = mounts.symmetric
-        m = SymmetricMounts(s.half_length, s.half_width, s.height,
-                            Stiffness3(s.stiffness.x, s.stiffness.y, s.stiffness.z),
-                            Damping3(s.damping.x, s.damping.y, s.damping.z))
-    else:
-        m = tuple(Mount(Vector3(*x.position), Stiffness3(x.stiffness.x, x.stiffness.y,
-                                                         x.stiffness.z),
-                        Damping3(x.damping.x, x.damping.y, x.damping.z)) for x in mounts)
-    return Plant(eng, m, float(speed_hz), float(gravity))
+    return Plant(eng, plant_mounts(mounts), float(speed_hz), float(gravity))
 
 
 #: Revolutions of the crank in one engine cycle.
@@ -278,7 +279,12 @@ def parse_problem(data) -> Problem:
     if kind == "modes" and spec.gyroscopic and speed is None:
         raise ProblemError("analysis.speed_hz", "missing required key (gyroscopic modes are "
                                                 "at a speed)")
-    if kind == "static":
+    cases_top = load_case_specs(data, LoadCaseSpec)
+    op_name = operating_point_name(data, cases_top)
+    if kind == "static" and spec.load_cases is None and not cases_top:
+        raise ProblemError("analysis.load_cases", "missing required key (or give load_cases "
+                                                  "at the top level)")
+    if kind == "static" and spec.load_cases is not None:
         cases = [c.name for c in spec.load_cases]
         for i, case in enumerate(cases):
             if case in cases[:i]:
@@ -341,10 +347,30 @@ def parse_problem(data) -> Problem:
                                                               f"{', '.join(FORMULATION_NAMES)}")
         if fname == "paper":
             _check_paper_layout(engine)
+    spec = _response_method(spec, mounts, kind)
     plant = replace(_plant(engine, mounts, placeholder, gravity), loads=tuple(loads))
     allow = frozenset(f"engine.{b}" for b in ("frame", "crankshaft")
                       if getattr(engine, b).allow_nonphysical_inertia)
     check_plant(plant, allow)
     return Problem(name, formulation, spec, plant, None, allow, description, source, geometric,
-                   limits, REVOLUTIONS[engine.cycle])
+                   limits, REVOLUTIONS[engine.cycle], cases_top, op_name)
+
+
+def _response_method(spec, mounts, kind: str):
+    """``harmonic_balance`` when a mount has a loss factor or dynamic tables and the
+    method is not given; exit 2 when another method is asked for."""
+    if kind not in ("response", "compare"):
+        return spec
+    specs = [mounts.symmetric] if isinstance(mounts, SymmetricMountsSpec) else list(mounts)
+    where = ["mounts.symmetric"] if isinstance(mounts, SymmetricMountsSpec) else \
+        [f"mounts[{i}]" for i in range(len(specs))]
+    hyst = [w for w, m in zip(where, specs, strict=True) if is_hysteretic(m)]
+    if not hyst:
+        return spec
+    if "method" in spec.model_fields_set and spec.method != "harmonic_balance":
+        raise ProblemError("analysis.method", f"{spec.method} cannot represent the "
+                                              f"hysteretic mount {hyst[0]} (loss factor or "
+                                              f"dynamic tables); use harmonic_balance or "
+                                              f"leave method out")
+    return spec.model_copy(update={"method": "harmonic_balance"})
 

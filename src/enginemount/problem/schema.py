@@ -9,11 +9,12 @@ from __future__ import annotations
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, field_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationInfo, field_validator
 
 __all__ = ["Spec", "Positive", "Vec3", "three", "Tensor", "FrameSpec", "CrankshaftSpec",
            "CylinderSpec", "RotorSpec", "EngineSpec", "AxesSpec", "SymmetricSpec",
-           "SymmetricMountsSpec", "MountSpec", "SdofSpec", "LoadSpec"]
+           "SymmetricMountsSpec", "MountSpec", "SdofSpec", "LoadSpec", "OptionalAxesSpec",
+           "LossAxesSpec", "CurveSpec", "CurvesSpec", "AxisTablesSpec", "DynamicSpec"]
 
 Positive = Annotated[float, Field(gt=0)]
 
@@ -110,12 +111,126 @@ class AxesSpec(Spec):
 ZERO_AXES = AxesSpec(x=0.0, y=0.0, z=0.0)
 
 
+class OptionalAxesSpec(Spec):
+    """Per-axis stiffness where an axis with a ``curve`` may leave its entry out (the
+    build checks that every axis has exactly one of the two)."""
+
+    x: float | None = None
+    y: float | None = None
+    z: float | None = None
+
+
+NonNegative = Annotated[float, Field(ge=0)]
+
+
+class LossAxesSpec(Spec):
+    x: NonNegative = 0.0
+    y: NonNegative = 0.0
+    z: NonNegative = 0.0
+
+
+def _increasing(v, what: str):
+    d = np.diff(np.asarray(v, dtype=float))
+    if d.size and not (d > 0).all():
+        i = int(np.argmax(~(d > 0)))
+        raise ValueError(f"{what} must be strictly increasing, got {v[i]:g} then {v[i + 1]:g}")
+    return v
+
+
+class CurveSpec(Spec):
+    """A force-deflection curve of one axis: strictly increasing, through (0, 0)."""
+
+    deflection: Annotated[list[float], Field(min_length=2)]
+    force: Annotated[list[float], Field(min_length=2)]
+
+    @field_validator("deflection")
+    @classmethod
+    def _deflection(cls, v):
+        _increasing(v, "the deflections")
+        if 0.0 not in v:
+            raise ValueError("must contain the deflection 0 (the curve passes through "
+                             "(0, 0): the mount at rest)")
+        return v
+
+    @field_validator("force")
+    @classmethod
+    def _force(cls, v, info: ValidationInfo):
+        d = info.data.get("deflection")
+        if d is None:
+            return v
+        if len(v) != len(d):
+            raise ValueError(f"must have one force per deflection ({len(d)}), got {len(v)}")
+        _increasing(v, "the forces")
+        if v[d.index(0.0)] != 0.0:
+            raise ValueError(f"must be 0 at deflection 0 (the curve passes through (0, 0)), "
+                             f"got {v[d.index(0.0)]:g}")
+        return v
+
+
+class CurvesSpec(Spec):
+    x: CurveSpec | None = None
+    y: CurveSpec | None = None
+    z: CurveSpec | None = None
+
+
+class AxisTablesSpec(Spec):
+    x: list[float] | None = None
+    y: list[float] | None = None
+    z: list[float] | None = None
+
+
+def _table(v, info: ValidationInfo, what: str, positive: bool):
+    freq = info.data.get("frequency_hz")
+    if v is None or freq is None:
+        return v
+    tables = {"": v} if isinstance(v, list) else {f".{a}": getattr(v, a) for a in "xyz"}
+    for axis, t in tables.items():
+        if t is None:
+            continue
+        where = f"{axis[1:]}: " if axis else ""
+        if len(t) != len(freq):
+            raise ValueError(f"{where}must have one {what} per frequency ({len(freq)}), "
+                             f"got {len(t)}")
+        bad = [x for x in t if (x <= 0 if positive else x < 0)]
+        if bad:
+            raise ValueError(f"{where}every {what} must be {'> 0' if positive else '>= 0'}, "
+                             f"got {bad[0]:g}")
+    return v
+
+
+class DynamicSpec(Spec):
+    """Mount test data over frequency: storage stiffness and loss factor tables, one
+    list for all axes or one per axis."""
+
+    frequency_hz: Annotated[list[Positive], Field(min_length=1)]
+    stiffness: list[float] | AxisTablesSpec | None = None
+    loss_factor: list[float] | AxisTablesSpec | None = None
+
+    @field_validator("frequency_hz")
+    @classmethod
+    def _frequencies(cls, v):
+        return _increasing(v, "the frequencies")
+
+    @field_validator("stiffness")
+    @classmethod
+    def _stiffness(cls, v, info: ValidationInfo):
+        return _table(v, info, "stiffness", True)
+
+    @field_validator("loss_factor")
+    @classmethod
+    def _loss(cls, v, info: ValidationInfo):
+        return _table(v, info, "loss factor", False)
+
+
 class SymmetricSpec(Spec):
     half_length: float
     half_width: float
     height: float
-    stiffness: AxesSpec
+    stiffness: OptionalAxesSpec | None = None
     damping: AxesSpec = ZERO_AXES
+    loss_factor: LossAxesSpec | None = None
+    dynamic: DynamicSpec | None = None
+    curve: CurvesSpec | None = None
 
 
 class SymmetricMountsSpec(Spec):
@@ -124,8 +239,11 @@ class SymmetricMountsSpec(Spec):
 
 class MountSpec(Spec):
     position: Vec3
-    stiffness: AxesSpec
+    stiffness: OptionalAxesSpec | None = None
     damping: AxesSpec = ZERO_AXES
+    loss_factor: LossAxesSpec | None = None
+    dynamic: DynamicSpec | None = None
+    curve: CurvesSpec | None = None
 
 
 

@@ -12,6 +12,7 @@ import numpy as np
 from enginemount.monodromy.driver import floquet
 from enginemount.monodromy.result import FloquetResult
 from enginemount.periodic.system import PeriodicSystem
+from enginemount.response.harmonic import harmonic_balance
 from enginemount.response.periodic import PeriodicResponse, periodic_response
 from enginemount.response.transmitted import (
     TransmittedForces,
@@ -103,15 +104,18 @@ def forced_response(model, values, method: str = "collocation", orders: int = 12
         ``F_static``.
     values : ndarray, shape (n_p,)
         Parameter values (SI); the speed is ``values[model.parameters.index("speed_hz")]``.
-    method : {"collocation", "shooting"}
-        Periodic solver (:func:`~enginemount.response.periodic.periodic_response`).
+    method : {"collocation", "shooting", "harmonic_balance"}
+        Periodic solver (:func:`~enginemount.response.periodic.periodic_response`, or
+        :func:`~enginemount.response.harmonic.harmonic_balance`, the one that represents
+        hysteretic mounts).
     orders : int
         Highest engine order of the force amplitude tables.
     accuracy : float
         Requested accuracy of the adaptive Floquet engine for the multipliers of the
         homogeneous system (``ResponseResult.floquet``, hence the verdicts ``stable``,
         ``condition`` and the warnings). It does not change the response or the forces,
-        which are set by the solver ``options``. Default 1e-8.
+        which are set by the solver ``options`` (harmonic balance: also the target of its
+        adaptive truncation). Default 1e-8.
     system : PeriodicSystem, optional
         The system to solve (default ``model.system(values)``); :func:`compare` passes the
         constant-coefficient one.
@@ -150,9 +154,14 @@ def over_revolutions(system: PeriodicSystem, revolutions: int) -> PeriodicSystem
 def _solve(model, system, values, speed, method, options, orders, accuracy,
            revolutions=1) -> ResponseResult:
     fl = floquet(system, accuracy=accuracy)
-    resp = periodic_response(over_revolutions(system, revolutions), method,
-                             multipliers=fl.multipliers ** revolutions, **options)
     mounts = model.parameters.describe(values).mount_list()
+    if method == "harmonic_balance":
+        resp = harmonic_balance(over_revolutions(system, revolutions), mounts, revolutions,
+                                multipliers=fl.multipliers ** revolutions, accuracy=accuracy,
+                                **options)
+    else:
+        resp = periodic_response(over_revolutions(system, revolutions), method,
+                                 multipliers=fl.multipliers ** revolutions, **options)
     forces = transmitted_forces(mounts, resp, orders, revolutions)
     K = np.array(model.functions["K_mounts"](values))
     Fs = np.array(model.functions["F_static"](values)).ravel()

@@ -35,7 +35,7 @@ from enginemount.periodic.coefficients import state_matrices
 from enginemount.periodic.system import PeriodicSystem
 from enginemount.response.collocation import collocation_weights, lagrange_basis
 
-__all__ = ["PeriodicResponse", "periodic_response", "METHODS"]
+__all__ = ["PeriodicResponse", "periodic_response", "verdicts", "METHODS"]
 
 #: |1 - b| below this for some multiplier b: the periodic problem is called singular.
 NEAR_ONE = 1e-6
@@ -64,6 +64,10 @@ class PeriodicResponse:
     condition : float
         ``min_i |1 - b_i|``; near 0 means not unique or ill-conditioned.
     warnings : tuple of str
+    harmonics : ndarray, shape (n, 2 N + 1), complex, or None
+        Harmonic balance only: the displacement harmonics ``Q_l``, ``l = -N..N``, of
+        ``q(t) = sum_l Q_l exp(2 pi i l t / period)`` (the transmitted forces of
+        hysteretic mounts are computed from them).
     """
 
     t: np.ndarray
@@ -77,6 +81,7 @@ class PeriodicResponse:
     stable: bool
     condition: float
     warnings: tuple
+    harmonics: np.ndarray | None = None
 
 
 def _uniform(period: float, samples: int) -> np.ndarray:
@@ -194,6 +199,28 @@ def _rel_diff(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.abs(a - b).max() / scale)
 
 
+def verdicts(multipliers) -> tuple[np.ndarray, float, bool, list[str]]:
+    """The multipliers, ``min |1 - b|``, stability and the warnings of a periodic
+    response; a :class:`~enginemount.errors.ModelError` when a multiplier is at 1 (the
+    periodic response is not unique)."""
+    multipliers = np.asarray(multipliers)
+    cond = float(np.min(np.abs(1 - multipliers)))
+    warnings = []
+    if cond < NEAR_ONE:
+        raise ModelError(f"the homogeneous system has a Floquet multiplier at 1 "
+                         f"(|1 - b| = {cond:.2e}): the periodic response is not unique "
+                         f"(a free rigid-body mode, or a resonance of an undamped system)")
+    if cond < 1e-3:
+        warnings.append(f"a Floquet multiplier is near 1 (|1 - b| = {cond:.2e}): the periodic "
+                        f"response is ill-conditioned (near resonance, little damping)")
+    stable = bool(np.abs(multipliers).max() <= 1 + 1e-9)
+    if not stable:
+        warnings.append(f"the homogeneous system is unstable (j = "
+                        f"{np.abs(multipliers).max():.6g}): this periodic solution exists but "
+                        f"is not reached in practice; free vibrations grow instead")
+    return multipliers, cond, stable, warnings
+
+
 def periodic_response(system: PeriodicSystem, method: str = "collocation", *,
                       intervals: int = 64, degree: int = 4, scheme: str = "legendre",
                       steps: int | None = None, samples: int = 256,
@@ -241,21 +268,7 @@ def periodic_response(system: PeriodicSystem, method: str = "collocation", *,
         raise ValueError(f"`method` must be one of {sorted(METHODS)}, got {method!r}")
     if multipliers is None:
         multipliers = floquet(system, accuracy=accuracy).multipliers
-    multipliers = np.asarray(multipliers)
-    cond = float(np.min(np.abs(1 - multipliers)))
-    warnings = []
-    if cond < NEAR_ONE:
-        raise ModelError(f"the homogeneous system has a Floquet multiplier at 1 "
-                         f"(|1 - b| = {cond:.2e}): the periodic response is not unique "
-                         f"(a free rigid-body mode, or a resonance of an undamped system)")
-    if cond < 1e-3:
-        warnings.append(f"a Floquet multiplier is near 1 (|1 - b| = {cond:.2e}): the periodic "
-                        f"response is ill-conditioned (near resonance, little damping)")
-    stable = bool(np.abs(multipliers).max() <= 1 + 1e-9)
-    if not stable:
-        warnings.append(f"the homogeneous system is unstable (j = "
-                        f"{np.abs(multipliers).max():.6g}): this periodic solution exists but "
-                        f"is not reached in practice; free vibrations grow instead")
+    multipliers, cond, stable, warnings = verdicts(multipliers)
     if method == "collocation":
         if scheme not in ("legendre", "radau"):
             raise ValueError(f"`scheme` must be 'legendre' or 'radau', got {scheme!r}")

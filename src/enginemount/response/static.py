@@ -8,9 +8,14 @@ acceleration ``a`` in g along e1, e2, e3 (the engine receives ``-m a`` at its ce
 mass averaged over one revolution: the generalised force ``-M_bar [a; 0]`` with
 ``M_bar`` the mean mass matrix). 1 g is standard gravity, 9.80665 m/s^2.
 
-The mounts are linear here: ``K_mounts q = Q``; each mount's deflection is
+On linear mounts the equilibrium is ``K_mounts q = Q``; each mount's deflection is
 ``T(r) q`` and the force it transmits to its support its element's force at rest
-(``k * deflection`` per axis for a linear mount).
+(``k * deflection`` per axis for a linear mount). When a mount has a force-deflection
+curve on some axis (:class:`~enginemount.plant.elastomer.ElastomerMount`), the
+equilibrium ``sum_m T_m^T f_m(T_m q) = Q`` is solved by Newton's method from the linear
+solution, with the tangent stiffness ``sum_m T_m^T diag(f_m') T_m`` and a backtracking
+line search on the residual; a failure, or an equilibrium outside a curve's table, is a
+:class:`~enginemount.errors.ModelError`.
 """
 
 from __future__ import annotations
@@ -23,10 +28,12 @@ from enginemount.errors import ModelError
 from enginemount.plant.mounts import mount_element
 
 __all__ = ["LoadCase", "StaticEquilibrium", "static_load", "static_equilibrium",
-           "STANDARD_GRAVITY"]
+           "STANDARD_GRAVITY", "NEWTON_MAX_ITER"]
 
 #: 1 g, m/s^2.
 STANDARD_GRAVITY = 9.80665
+#: Newton iterations on the mount curves before giving up.
+NEWTON_MAX_ITER = 100
 
 
 @dataclass(frozen=True)
@@ -76,7 +83,7 @@ def static_load(case: LoadCase, F_static: np.ndarray, M_bar: np.ndarray) -> np.n
 
 def static_equilibrium(case: LoadCase, K_mounts: np.ndarray, F_static: np.ndarray,
                        M_bar: np.ndarray, mounts) -> StaticEquilibrium:
-    """Equilibrium of ``case`` on linear mounts.
+    """Equilibrium of ``case`` on the mounts (linear, or on their curves by Newton).
 
     Parameters
     ----------
@@ -96,6 +103,67 @@ def static_equilibrium(case: LoadCase, K_mounts: np.ndarray, F_static: np.ndarra
         raise ModelError("the mount stiffness matrix is singular: no static equilibrium "
                          "(the engine floats free in some direction)") from None
     elements = [mount_element(m) for m in mounts]
+    if any(getattr(el, "nonlinear", False) for el in elements):
+        return _on_curves(case, Q, q, elements)
     defl = np.array([el.displacement(q) for el in elements], dtype=float)
     force = np.array([el.force(q, np.zeros(6)) for el in elements], dtype=float)
     return StaticEquilibrium(case, Q, q, defl, force)
+
+
+def _residual(q, Q, elements, Ts):
+    """``sum_m T_m^T f_m(T_m q) - Q`` and the mount forces."""
+    f = [np.asarray(el.static_force(T @ q), float) if getattr(el, "nonlinear", False)
+         else np.asarray(el.force(q, np.zeros(6)), float) for el, T in zip(elements, Ts,
+                                                                            strict=True)]
+    return sum(T.T @ fm for T, fm in zip(Ts, f, strict=True)) - Q, np.array(f)
+
+
+def _jacobian(q, elements, Ts):
+    J = np.zeros((6, 6))
+    for el, T in zip(elements, Ts, strict=True):
+        if getattr(el, "nonlinear", False):
+            J += T.T @ (el.tangent(T @ q)[:, None] * T)
+        else:
+            J += np.asarray(el.K(), dtype=float)
+    return J
+
+
+def _on_curves(case: LoadCase, Q, q, elements) -> StaticEquilibrium:
+    """Newton's method with backtracking from the linear solution ``q``."""
+    Ts = [np.asarray(el.T(), dtype=float) for el in elements]
+    r, f = _residual(q, Q, elements, Ts)
+    scale = max(np.abs(Q).max(), np.abs(f).max(), 1e-300)
+    for _ in range(NEWTON_MAX_ITER):
+        if np.abs(r).max() <= 1e-11 * scale:
+            break
+        try:
+            dq = np.linalg.solve(_jacobian(q, elements, Ts), -r)
+        except np.linalg.LinAlgError:
+            raise ModelError(f"load case {case.name!r}: the tangent stiffness of the mounts "
+                             f"is singular on their curves (a flat curve?): no static "
+                             f"equilibrium") from None
+        alpha, norm = 1.0, np.abs(r).max()
+        while alpha > 1e-8:
+            r_new, f_new = _residual(q + alpha * dq, Q, elements, Ts)
+            if np.abs(r_new).max() < (1 - 1e-4 * alpha) * norm:
+                break
+            alpha *= 0.5
+        else:
+            raise ModelError(f"load case {case.name!r}: Newton's method on the mount curves "
+                             f"found no descent (residual {norm:.3e} N): no static "
+                             f"equilibrium found")
+        q, r, f = q + alpha * dq, r_new, f_new
+    else:
+        raise ModelError(f"load case {case.name!r}: Newton's method on the mount curves did "
+                         f"not converge in {NEWTON_MAX_ITER} iterations (residual "
+                         f"{np.abs(r).max():.3e} N)")
+    defl = np.array([T @ q for T in Ts])
+    for i, (el, d) in enumerate(zip(elements, defl, strict=True)):
+        for a, c in enumerate(getattr(el, "curves", (None, None, None))):
+            if c is not None and not c.contains(d[a]):
+                lo, hi = c.span
+                raise ModelError(f"load case {case.name!r}: the deflection of mounts[{i}] "
+                                 f"along {'xyz'[a]} is {1e3 * d[a]:.4g} mm, outside its "
+                                 f"curve's table [{1e3 * lo:.4g}, {1e3 * hi:.4g}] mm: extend "
+                                 f"mounts[{i}].curve.{'xyz'[a]}")
+    return StaticEquilibrium(case, Q, q, defl, f)

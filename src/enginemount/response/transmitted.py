@@ -1,7 +1,11 @@
 """Forces the mounts transmit to the ground, from a periodic response.
 
 Mount ``m`` at frame point ``r_m`` moves by ``u_m = T(r_m) q``; it pushes on the ground
-with ``f_m = k_m u_m + c_m u_m'`` (N, along e1, e2, e3). The total force on the ground
+with ``f_m = k_m u_m + c_m u_m'`` (N, along e1, e2, e3). A hysteretic mount under a
+harmonic-balance response pushes with ``sum_l (k*_m(f_l) + i w_l c_m) T(r_m) Q_l e^{i w_l
+t}`` (its complex stiffness and viscous dashpot per harmonic, see
+:meth:`~enginemount.plant.elastomer.ElastomerMount.harmonic_force`); without harmonics
+(a time-domain response) its time-domain stand-in force. The total force on the ground
 is ``sum f_m`` and the total moment about A's rest position ``sum r_m x f_m`` (N m).
 Amplitudes by engine order come from the FFT of one period: one crank revolution, or the
 two of a four-stroke cycle (then the FFT's bins are the half orders 0, 0.5, 1, ...).
@@ -129,11 +133,23 @@ def transmitted_forces(mounts, response: PeriodicResponse, orders: int = 12,
     moment = np.zeros((3, response.t.size))
     for m in mounts:
         el = mount_element(m)
-        fm = el.force(response.q, response.qdot)
+        if getattr(el, "hysteretic", False) and response.harmonics is not None:
+            fm = _harmonic_force(el, response)
+        else:
+            fm = el.force(response.q, response.qdot)
         f.append(fm)
         moment += el.moment(fm)
     f = np.array(f)
     return TransmittedForces(response.t, f, f.sum(axis=0), moment, orders, revolutions)
+
+
+def _harmonic_force(el, response: PeriodicResponse) -> np.ndarray:
+    """Force (3, m), N, of a hysteretic element from the response's harmonics."""
+    Q = response.harmonics
+    N = (Q.shape[1] - 1) // 2
+    ls = np.arange(-N, N + 1)
+    F = el.harmonic_force(Q, ls / response.period)
+    return (F @ np.exp(2j * np.pi * np.outer(ls, response.t) / response.period)).real
 
 
 def static_deflection(K: np.ndarray, F_static: np.ndarray, mounts):

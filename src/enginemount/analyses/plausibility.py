@@ -67,7 +67,8 @@ def warnings_for(problem: Problem, model) -> list[str]:
     """The plausibility warnings of a problem (empty for the SDOF equation)."""
     if problem.sdof is not None:
         return []
-    out = list(getattr(model, "notes", ()))
+    # The mounts' time-domain stand-in (a note of the model) matters where damping does.
+    out = [] if problem.kind in ("static", "modes") else list(getattr(model, "notes", ()))
     speeds = _speeds(problem)
     if speeds and max(speeds) > MAX_SPEED_HZ:
         out.append(f"speed {max(speeds):g} Hz is above {MAX_SPEED_HZ:g} Hz "

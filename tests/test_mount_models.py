@@ -276,3 +276,23 @@ def test_units_work_for_the_new_keys():
                                            r"a length"):
         mounts[0]["curve"]["z"]["deflection"][0] = "1 N"
         parse_problem(engine(mounts))
+
+
+@pytest.mark.parametrize("mounts, parameter, message", [
+    ("list", "mounts[0].equivalent_damping.z", "time-domain stand-in"),
+    ("list", "mounts[0].stiffness.z", r"mounts\[0\]\.curve\.z sets this stiffness"),
+    ("symmetric", "mounts[0].loss_factor.z", "list the mounts"),
+])
+def test_optimiser_refuses_mount_parameters_it_cannot_write_back(mounts, parameter, message):
+    if mounts == "list":
+        m = mount_list(loss_factor={"z": 0.1})
+        m[0]["stiffness"] = {"x": 1e5, "y": 1e5}
+        m[0]["curve"] = {"z": CURVE}
+    else:
+        m = curved(loss_factor={"z": 0.1})
+    data = engine(m)
+    data["analysis"] = {"kind": "optimize", "speeds_hz": [30.0],
+                        "design": [{"parameter": parameter, "lower": 0.0, "upper": 1e6,
+                                    "start": 1.0}]}
+    with pytest.raises(ProblemError, match=r"analysis\.design\[0\]\.parameter: .*" + message):
+        parse_problem(data)

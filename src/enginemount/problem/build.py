@@ -37,6 +37,7 @@ from enginemount.problem.analysis import ANALYSIS_KINDS, LoadCaseSpec
 from enginemount.problem.limits import LimitsSpec, check_points
 from enginemount.problem.messages import validate as _validate
 from enginemount.problem.mounting import (
+    check_design_parameter,
     is_hysteretic,
     load_case_specs,
     operating_point_name,
@@ -308,6 +309,7 @@ def parse_problem(data) -> Problem:
             if d.parameter == "speed_hz":
                 raise ProblemError(f"analysis.design[{i}].parameter",
                                    "speed_hz is the operating grid, not a design variable")
+            check_design_parameter(d.parameter, mounts, f"analysis.design[{i}].parameter")
         speed = spec.speed_bounds()[0]
     if kind == "compare":
         if speed is None and spec.speeds_hz is None:

@@ -41,7 +41,7 @@ def set_parameter(data: dict, name: str, value: float) -> None:
         return
     d = data
     for s in seg[:-1]:
-        d = d[s]
+        d = d.setdefault(s, {}) if isinstance(d, dict) else d[s]   # a key left at its default
     d[seg[-1]] = value
 
 

@@ -12,6 +12,8 @@ them becomes four such mounts (parameters ``mounts[0..3].*``, in the order of
 
 from __future__ import annotations
 
+import re
+
 from enginemount.errors import ProblemError
 from enginemount.plant.curves import DynamicTable, MountCurve
 from enginemount.plant.elastomer import ElastomerMount, LossFactor3
@@ -19,7 +21,8 @@ from enginemount.plant.engine import Damping3, Mount, Stiffness3, SymmetricMount
 from enginemount.problem.messages import validate
 from enginemount.problem.schema import SymmetricMountsSpec
 
-__all__ = ["plant_mounts", "is_hysteretic", "load_case_specs", "operating_point_name"]
+__all__ = ["plant_mounts", "is_hysteretic", "load_case_specs", "operating_point_name",
+           "check_design_parameter"]
 
 AXES = "xyz"
 
@@ -141,3 +144,26 @@ def operating_point_name(data: dict, cases: tuple) -> str | None:
         raise ProblemError("operating_point", f"unknown load case {name!r}; the problem's "
                                               f"load_cases are {known}")
     return name
+
+
+def check_design_parameter(name: str, mounts, where: str) -> None:
+    """A mount parameter the optimiser may vary must be one it can write back into
+    ``optimized.yaml``: not the stand-in, not the stiffness of an axis set by its curve,
+    and not a mount of a ``symmetric`` block expanded for its elastomer keys."""
+    m = re.fullmatch(r"mounts\[(\d+)\]\.(\w+)\.([xyz])", name)
+    if m is None:
+        return
+    i, field, axis = int(m.group(1)), m.group(2), m.group(3)
+    if field == "equivalent_damping":
+        raise ProblemError(where, "the equivalent damping is the hysteretic mounts' "
+                                  "time-domain stand-in, computed, not a design variable")
+    if isinstance(mounts, SymmetricMountsSpec):
+        if not _extended(mounts.symmetric):
+            return
+        raise ProblemError(where, "the symmetric block with elastomer keys is four mounts "
+                                  "that cannot be written back separately; list the mounts "
+                                  "(mounts: [...]) to design one of them")
+    if i < len(mounts) and field == "stiffness" and mounts[i].curve is not None \
+            and getattr(mounts[i].curve, axis) is not None:
+        raise ProblemError(where, f"mounts[{i}].curve.{axis} sets this stiffness (its tangent "
+                                  f"at the operating point); it is not a design variable")

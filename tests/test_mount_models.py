@@ -136,7 +136,7 @@ def test_static_kind_solves_every_case_on_the_curves_with_newton():
     els = model.parameters.describe(model.values()).mount_list()
     resid = sum(np.asarray(el.T(), float).T @ f for el, f in zip(els, e.force, strict=True))
     np.testing.assert_allclose(resid, e.load, atol=1e-9 * np.abs(e.load).max())
-    for el, d, f in zip(els, e.deflection, e.force, strict=True):
+    for d, f in zip(e.deflection, e.force, strict=True):
         assert f[2] == pytest.approx(float(bilinear(d[2])), rel=1e-6, abs=1e-9)
 
 

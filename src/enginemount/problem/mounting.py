@@ -68,9 +68,9 @@ def _dynamic(spec, where: str):
     if spec.loss_factor is not None:
         for a, t in zip(AXES, loss, strict=True):
             if t is not None and getattr(spec.loss_factor, a) != 0:
-                raise ProblemError(f"{where}.loss_factor.{a}", f"the axis has a loss-factor "
-                                                               f"table in dynamic.loss_factor; "
-                                                               f"give one or the other")
+                raise ProblemError(f"{where}.loss_factor.{a}", "the axis has a loss-factor "
+                                                               "table in dynamic.loss_factor; "
+                                                               "give one or the other")
     return DynamicTable(tuple(d.frequency_hz), _tables(d.stiffness), loss)
 
 

@@ -296,3 +296,13 @@ def test_optimiser_refuses_mount_parameters_it_cannot_write_back(mounts, paramet
                                     "start": 1.0}]}
     with pytest.raises(ProblemError, match=r"analysis\.design\[0\]\.parameter: .*" + message):
         parse_problem(data)
+
+
+def test_harmonics_belong_to_harmonic_balance():
+    data = engine(mount_list())
+    data["analysis"] = {"kind": "response", "speed_hz": 30.0, "harmonics": 16}
+    with pytest.raises(ProblemError, match=r"analysis\.harmonics: is the truncation of method: "
+                                           r"harmonic_balance, not of collocation"):
+        parse_problem(data)
+    data["analysis"]["method"] = "harmonic_balance"
+    assert parse_problem(data).analysis.harmonics == 16

@@ -33,8 +33,9 @@ class ResponseAnalysis(AnalysisResult):
     def summary(self) -> dict:
         out = self.head | response_fields(self.response)
         out["units"] = {"forces": "N", "moments": "N m", "static_mount_deflection_m": "m",
-                        "error_estimate": "relative to max |x| (mesh refinement or step "
-                                          "doubling)", "q": "m, m, m, rad, rad, rad"}
+                        "error_estimate": "relative to max |x| (mesh refinement, step "
+                                          "doubling, or harmonics N against 2N)",
+                        "q": "m, m, m, rad, rad, rad"}
         return out
 
     def tables(self) -> dict[str, Table]:

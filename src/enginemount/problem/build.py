@@ -368,6 +368,9 @@ def _response_method(spec, mounts, kind: str):
         [f"mounts[{i}]" for i in range(len(specs))]
     hyst = [w for w, m in zip(where, specs, strict=True) if is_hysteretic(m)]
     if not hyst:
+        if spec.harmonics is not None and spec.method != "harmonic_balance":
+            raise ProblemError("analysis.harmonics", f"is the truncation of method: "
+                                                     f"harmonic_balance, not of {spec.method}")
         return spec
     if "method" in spec.model_fields_set and spec.method != "harmonic_balance":
         raise ProblemError("analysis.method", f"{spec.method} cannot represent the "

@@ -306,3 +306,20 @@ def test_harmonics_belong_to_harmonic_balance():
         parse_problem(data)
     data["analysis"]["method"] = "harmonic_balance"
     assert parse_problem(data).analysis.harmonics == 16
+
+
+def test_cli_bad_curve_is_exit_2_one_line_and_nothing_written(tmp_path, capsys):
+    import yaml
+
+    from enginemount.cli import main
+
+    mounts = mount_list()
+    mounts[2]["stiffness"] = {"x": 1e5, "y": 1e5}
+    mounts[2]["curve"] = {"z": {"deflection": [-0.001, 0.0, 0.001], "force": [-1.0, 0.0, -2.0]}}
+    f = tmp_path / "bad.yaml"
+    f.write_text(yaml.safe_dump(engine(mounts)))
+    out = tmp_path / "out"
+    assert main(["run", str(f), "--out", str(out)]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert not out.exists() and len(lines) == 1
+    assert "mounts[2].curve.z.force: the forces must be strictly increasing" in lines[0]

@@ -153,7 +153,7 @@ class TimeHistorySpec(Spec):
 class ResponseOptions(Spec):
     speed_hz: Positive | None = None
     method: Literal["collocation", "shooting", "harmonic_balance"] = "collocation"
-    harmonics: Annotated[int, Field(ge=1, le=512)] | None = None
+    harmonics: Annotated[int, Field(ge=1, le=128)] | None = None
     intervals: Annotated[int, Field(ge=2, le=4096)] = 64
     degree: Annotated[int, Field(ge=1, le=9)] = 4
     scheme: Literal["legendre", "radau"] = "legendre"

@@ -70,7 +70,7 @@ def test_dynamic_table_is_linear_in_frequency_flat_beyond_and_static_at_zero():
     from enginemount.plant.engine import Damping3, Stiffness3, Vector3
 
     m = ElastomerMount(Vector3(0.0, 0.0, 0.0), Stiffness3(1e5, 1e5, 1.5e5), Damping3(0, 0, 0),
-                       LossFactor3(0.0, 0.05, 0.0), Damping3(0, 0, 0), table)
+                       LossFactor3(0.0, 0.05, 0.0), table)
     f = np.array([0.0, 5.0, 30.0, -30.0, 80.0])
     k = m.complex_stiffness(f)
     # x: static k, loss from the table (flat below 10 Hz, 0.2 at 30 Hz); none at 0 Hz
@@ -175,12 +175,18 @@ def test_standin_damping_is_k_eta_over_the_mode_frequency_and_is_warned():
     heave = np.sqrt(4 * 2e5 / MASS) / (2 * np.pi)
     assert np.min(np.abs(f - heave)) < 1e-9 * heave
     # z springs store all of the heave mode's strain energy: c = k eta / (2 pi f_heave)
-    for i in range(4):
-        c = v[model.parameters.index(f"mounts[{i}].equivalent_damping.z")]
-        assert c == pytest.approx(2e5 * 0.2 / (2 * np.pi * heave), rel=1e-9)
-        assert v[model.parameters.index(f"mounts[{i}].equivalent_damping.x")] == 0.0
+    for m in model.operating_point["mounts"]:
+        assert m["standin_hz"][2] == pytest.approx(heave, rel=1e-9)
+        c = m["equivalent_damping_N_s_per_m"]
+        assert c[2] == pytest.approx(2e5 * 0.2 / (2 * np.pi * heave), rel=1e-9)
+        assert c[0] == c[1] == 0.0
     C = np.array(model.functions["C_mounts"](v))
     assert C[2, 2] == pytest.approx(4 * (10.0 + 2e5 * 0.2 / (2 * np.pi * heave)), rel=1e-9)
+    # the stand-in follows the loss factor and the stiffness (a chart axis, the optimiser)
+    v2 = model.values({"mounts[0].loss_factor.z": 0.4, "mounts[0].stiffness.z": 3e5})
+    C2 = np.array(model.functions["C_mounts"](v2))
+    assert C2[2, 2] - C[2, 2] == pytest.approx((3e5 * 0.4 - 2e5 * 0.2) / (2 * np.pi * heave),
+                                               rel=1e-9)
     result = run_problem(problem)
     assert any("equivalent viscous dampers" in w for w in result.warnings)
 
@@ -279,7 +285,6 @@ def test_units_work_for_the_new_keys():
 
 
 @pytest.mark.parametrize("mounts, parameter, message", [
-    ("list", "mounts[0].equivalent_damping.z", "time-domain stand-in"),
     ("list", "mounts[0].stiffness.z", r"mounts\[0\]\.curve\.z sets this stiffness"),
     ("symmetric", "mounts[0].loss_factor.z", "list the mounts"),
 ])

@@ -55,8 +55,8 @@ def check_plant(plant: Plant, allow_nonphysical: frozenset[str] = frozenset(),
             raise ProblemError(pre + name, f"must be > 0, got {v:g}")
         if leaf in _NONNEGATIVE and v < 0:
             raise ProblemError(pre + name, f"must be >= 0, got {v:g}")
-        if (".stiffness." in name or ".damping." in name or ".loss_factor." in name
-                or ".equivalent_damping." in name) and v < 0:
+        if (".stiffness." in name or ".damping." in name or ".loss_factor." in name) \
+                and v < 0:
             raise ProblemError(pre + name, f"must be >= 0, got {v:g}")
     e = plant.engine
     for body in ("frame", "crankshaft"):

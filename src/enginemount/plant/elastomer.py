@@ -15,12 +15,16 @@ One element (:class:`ElastomerMount`, mount type ``"elastomer"``) carries all of
   ``k'(f)`` and ``eta`` by ``eta(f)`` on the axes it tabulates, at ``f > 0``;
 * ``curves``: a :class:`~enginemount.plant.curves.MountCurve` or None per axis, for the
   static load cases (``static_force``, ``tangent``);
-* ``equivalent_damping``: the time-domain stand-in of the hysteretic part, N s/m
-  (``k eta / w_r``; set by :mod:`enginemount.response.operating`).
+* ``standin_hz``: per axis the frequency ``f_r`` (Hz, 0: none) of the time-domain
+  stand-in of the hysteretic part, the dashpot ``c_eq = k'(f_r) eta(f_r) / (2 pi f_r)``
+  (:meth:`equivalent_damping`; ``f_r`` is chosen by
+  :mod:`enginemount.response.operating`). ``f_r`` is data; ``c_eq`` follows the
+  parameters ``stiffness`` and ``loss_factor`` (on axes without tables), so a sweep,
+  a chart or the optimiser that changes them changes the stand-in too.
 
 In the time domain (``K``, ``C``, ``force``: the model's matrices, Floquet stability,
 time histories, the optimiser) the element is a linear spring ``stiffness`` with the
-dashpot ``damping + equivalent_damping``. In the frequency domain (``complex_stiffness``,
+dashpot ``damping + c_eq``. In the frequency domain (``complex_stiffness``,
 ``harmonic_force``: harmonic balance and its transmitted forces) it is the complex
 stiffness plus the viscous dashpot alone.
 """
@@ -61,8 +65,7 @@ class ElastomerMount(MountElement):
     >>> import numpy as np
     >>> from enginemount.plant.engine import Vector3
     >>> m = ElastomerMount(Vector3(0.0, 0.0, -0.1), Stiffness3(1e5, 1e5, 2e5),
-    ...                    Damping3(0.0, 0.0, 0.0), LossFactor3(0.1, 0.1, 0.2),
-    ...                    Damping3(0.0, 0.0, 0.0))
+    ...                    Damping3(0.0, 0.0, 0.0), LossFactor3(0.1, 0.1, 0.2))
     >>> m.complex_stiffness(np.array([-10.0, 0.0, 10.0]))[2].tolist()
     [(200000-40000j), (200000+0j), (200000+40000j)]
     """
@@ -73,19 +76,35 @@ class ElastomerMount(MountElement):
     stiffness: Stiffness3
     damping: Damping3
     loss_factor: LossFactor3
-    equivalent_damping: Damping3
     dynamic: object = fixed(None)
     curves: tuple = fixed((None, None, None))
+    standin_hz: tuple = fixed((0.0, 0.0, 0.0))
 
     def leaves(self) -> list:
         return [*self.position.as_list(), *self.stiffness.as_list(), *self.damping.as_list(),
-                *self.loss_factor.as_list(), *self.equivalent_damping.as_list()]
+                *self.loss_factor.as_list()]
 
     # ---------------------------------------------------------------- time domain
+    def equivalent_damping(self) -> list:
+        """The stand-in dashpots ``k'(f_r) eta(f_r) / (2 pi f_r)`` per axis, N s/m
+        (numbers or CasADi expressions of ``stiffness`` and ``loss_factor``)."""
+        out = []
+        for a in range(3):
+            f = float(self.standin_hz[a])
+            if f <= 0:
+                out.append(0.0)
+                continue
+            k, eta = self.stiffness.as_list()[a], self.loss_factor.as_list()[a]
+            if self.dynamic is not None:
+                ks, es = self.dynamic.storage(a, f), self.dynamic.loss(a, f)
+                k = float(ks) if ks is not None else k
+                eta = float(es) if es is not None else eta
+            out.append(k * eta / (2 * np.pi * f))
+        return out
+
     def _c(self, ops):
         return ops.vector([c + e for c, e in zip(self.damping.as_list(),
-                                                 self.equivalent_damping.as_list(),
-                                                 strict=True)])
+                                                 self.equivalent_damping(), strict=True)])
 
     def K(self, ops=None):
         ops = ops or self.ops()

@@ -88,7 +88,7 @@ def _elastomer(spec, position: Vector3, where: str) -> ElastomerMount:
     return ElastomerMount(position, Stiffness3(*_stiffness(spec, where)),
                           Damping3(spec.damping.x, spec.damping.y, spec.damping.z),
                           LossFactor3(*(0.0, 0.0, 0.0) if lf is None else (lf.x, lf.y, lf.z)),
-                          Damping3(0.0, 0.0, 0.0), _dynamic(spec, where), curves)
+                          _dynamic(spec, where), curves)
 
 
 def _extended(spec) -> bool:
@@ -148,15 +148,12 @@ def operating_point_name(data: dict, cases: tuple) -> str | None:
 
 def check_design_parameter(name: str, mounts, where: str) -> None:
     """A mount parameter the optimiser may vary must be one it can write back into
-    ``optimized.yaml``: not the stand-in, not the stiffness of an axis set by its curve,
-    and not a mount of a ``symmetric`` block expanded for its elastomer keys."""
+    ``optimized.yaml``: not the stiffness of an axis set by its curve, and not a mount of
+    a ``symmetric`` block expanded for its elastomer keys."""
     m = re.fullmatch(r"mounts\[(\d+)\]\.(\w+)\.([xyz])", name)
     if m is None:
         return
     i, field, axis = int(m.group(1)), m.group(2), m.group(3)
-    if field == "equivalent_damping":
-        raise ProblemError(where, "the equivalent damping is the hysteretic mounts' "
-                                  "time-domain stand-in, computed, not a design variable")
     if isinstance(mounts, SymmetricMountsSpec):
         if not _extended(mounts.symmetric):
             return

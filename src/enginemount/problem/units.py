@@ -46,7 +46,6 @@ UNITS = {
     "duration_s": ("s", "time"), "gravity": ("m / s ** 2", "acceleration"),
     "drive_torque_Nm": ("N * m", "torque"), "moment_length": ("m", "length"),
     "deflection": ("m", "length"), "force": ("N", "force"),
-    "equivalent_damping": ("N * s / m", "damping coefficient"),
 }
 _ANGLE_WORDS = re.compile(r"rpm|rps|rev|turn|rad|deg|°|cycle", re.I)
 _REGISTRY = None

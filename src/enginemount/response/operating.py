@@ -25,7 +25,7 @@ from dataclasses import replace
 import numpy as np
 
 from enginemount.errors import ModelError
-from enginemount.plant.engine import Damping3, Plant, Stiffness3
+from enginemount.plant.engine import Plant, Stiffness3
 from enginemount.plant.mounts import mount_element
 from enginemount.response.static import LoadCase, static_equilibrium
 
@@ -115,11 +115,8 @@ def prepare_mounts(plant: Plant, model, case: LoadCase | None = None):
         for i, m in enumerate(mounts):
             if not getattr(m, "hysteretic", False):
                 continue
-            c = []
-            for a in range(3):
-                k, eta = m.storage_and_loss(np.array([fr[(i, a)]]))
-                c.append(float(k[a, 0] * eta[a, 0] / (2 * np.pi * fr[(i, a)])))
-            mounts[i] = replace(m, equivalent_damping=Damping3(*c))
+            mounts[i] = replace(m, standin_hz=tuple(fr[(i, a)] for a in range(3)))
+            c = [float(x) for x in mounts[i].equivalent_damping()]
             parts.append(f"mounts[{i}] " + ", ".join(
                 f"{'xyz'[a]} {c[a]:.4g} N s/m at {fr[(i, a)]:.3g} Hz" for a in range(3)
                 if c[a] > 0))
@@ -131,7 +128,8 @@ def prepare_mounts(plant: Plant, model, case: LoadCase | None = None):
                      + " (the forced response by harmonic balance uses k (1 + i eta))")
     state["mounts"] = [{"index": i, "stiffness_N_per_m": [float(x) for x in
                                                          m.stiffness.as_list()],
+                        "standin_hz": list(m.standin_hz),
                         "equivalent_damping_N_s_per_m": [float(x) for x in
-                                                         m.equivalent_damping.as_list()]}
+                                                         m.equivalent_damping()]}
                        for i, m in enumerate(mounts) if hasattr(m, "curves")]
     return replace(plant, mounts=tuple(mounts)), tuple(notes), state

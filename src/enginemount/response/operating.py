@@ -6,8 +6,8 @@ with a time-domain stand-in for their hysteretic damping (``docs/mounts.md``).
    the curves by :func:`~enginemount.response.static.static_equilibrium`: the tangent
    stiffness ``dF/dd`` at each axis's equilibrium deflection replaces its stiffness.
 2. **Stand-in.** Floquet stability, time histories and the optimiser work in the time
-   domain, where a hysteretic spring ``k (1 + i eta)`` has no exact counterpart. Each
-   hysteretic axis gets the equivalent viscous dashpot ``c = k'(f_r) eta(f_r) / (2 pi
+   domain, where a hysteretic spring ``k (1 + i eta)`` has no exact counterpart. When
+   some mount is hysteretic, every axis of every elastomer mount gets the equivalent viscous dashpot ``c = k'(f_r) eta(f_r) / (2 pi
    f_r)``, which dissipates per cycle what the hysteretic spring does at ``f_r``: the
    frequency of the rigid-body mode (undamped, mass matrix averaged over a revolution,
    linearised mounts) in which that spring stores the largest share of the mode's strain
@@ -15,7 +15,9 @@ with a time-domain stand-in for their hysteretic damping (``docs/mounts.md``).
    stiffness stays the static (or tangent) one. The forced response by harmonic balance
    takes the stand-in out again and uses the complex stiffness.
 
-Both are computed once from the nominal parameters, before any analysis.
+Both are made once from the nominal parameters, before any analysis: the tangent
+stiffness and ``f_r`` are data from then on, while ``c_eq`` is an expression of the
+mount's ``stiffness`` and ``loss_factor`` parameters.
 """
 
 from __future__ import annotations
@@ -48,8 +50,9 @@ def _mean(model, values, samples: int = 64):
 
 
 def standin_frequencies(M: np.ndarray, K: np.ndarray, mounts) -> dict:
-    """``{(mount index, axis): f_r}``, Hz, for every hysteretic axis: the rigid-body mode
-    in which that axis's spring stores the largest share of the strain energy."""
+    """``{(mount index, axis): f_r}``, Hz, for every axis of every elastomer mount: the
+    rigid-body mode in which that axis's spring stores the largest share of the strain
+    energy."""
     from scipy.linalg import eigh  # scipy only where hysteretic mounts are
 
     lam, phi = eigh(0.5 * (K + K.T), 0.5 * (M + M.T))
@@ -59,7 +62,7 @@ def standin_frequencies(M: np.ndarray, K: np.ndarray, mounts) -> dict:
     energy = np.einsum("ir,ij,jr->r", phi, K, phi)
     out = {}
     for i, el in enumerate(mounts):
-        if not getattr(el, "hysteretic", False):
+        if not hasattr(el, "standin_hz"):
             continue
         T = np.asarray(el.T(), dtype=float)
         k = np.array([float(x) for x in el.stiffness.as_list()])
@@ -113,13 +116,14 @@ def prepare_mounts(plant: Plant, model, case: LoadCase | None = None):
                 from None
         parts = []
         for i, m in enumerate(mounts):
-            if not getattr(m, "hysteretic", False):
+            if not hasattr(m, "standin_hz"):
                 continue
             mounts[i] = replace(m, standin_hz=tuple(fr[(i, a)] for a in range(3)))
             c = [float(x) for x in mounts[i].equivalent_damping()]
-            parts.append(f"mounts[{i}] " + ", ".join(
-                f"{'xyz'[a]} {c[a]:.4g} N s/m at {fr[(i, a)]:.3g} Hz" for a in range(3)
-                if c[a] > 0))
+            if any(c):
+                parts.append(f"mounts[{i}] " + ", ".join(
+                    f"{'xyz'[a]} {c[a]:.4g} N s/m at {fr[(i, a)]:.3g} Hz" for a in range(3)
+                    if c[a] > 0))
         notes.append("hysteretic mounts (loss factor or dynamic tables) enter the "
                      "time-domain analyses (Floquet stability, time histories, the "
                      "optimiser, and the multipliers of a forced response) as equivalent "

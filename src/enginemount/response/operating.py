@@ -8,8 +8,8 @@ with a time-domain stand-in for their hysteretic damping (``docs/mounts.md``).
 2. **Stand-in.** Floquet stability, time histories and the optimiser work in the time
    domain, where a hysteretic spring ``k (1 + i eta)`` has no exact counterpart. When
    some mount is hysteretic, every axis of every elastomer mount gets the equivalent
-   viscous dashpot ``c = k'(f_r) eta(f_r) / (2 pi f_r)``, which dissipates per cycle what the hysteretic spring does at ``f_r``: the
-   frequency of the rigid-body mode (undamped, mass matrix averaged over a revolution,
+   viscous dashpot ``c = k'(f_r) eta(f_r) / (2 pi f_r)``, which dissipates per cycle
+   what the hysteretic spring does at ``f_r``: the frequency of the rigid-body mode (undamped, mass matrix averaged over a revolution,
    linearised mounts) in which that spring stores the largest share of the mode's strain
    energy. Below ``f_r`` the dashpot under-damps, above it over-damps. The time-domain
    stiffness stays the static (or tangent) one. The forced response by harmonic balance

@@ -9,11 +9,12 @@ with a time-domain stand-in for their hysteretic damping (``docs/mounts.md``).
    domain, where a hysteretic spring ``k (1 + i eta)`` has no exact counterpart. When
    some mount is hysteretic, every axis of every elastomer mount gets the equivalent
    viscous dashpot ``c = k'(f_r) eta(f_r) / (2 pi f_r)``, which dissipates per cycle
-   what the hysteretic spring does at ``f_r``: the frequency of the rigid-body mode (undamped, mass matrix averaged over a revolution,
-   linearised mounts) in which that spring stores the largest share of the mode's strain
-   energy. Below ``f_r`` the dashpot under-damps, above it over-damps. The time-domain
-   stiffness stays the static (or tangent) one. The forced response by harmonic balance
-   takes the stand-in out again and uses the complex stiffness.
+   what the hysteretic spring does at ``f_r``: the frequency of the rigid-body mode
+   (undamped, mass matrix averaged over a revolution, linearised mounts) in which that
+   spring stores the largest share of the mode's strain energy. Below ``f_r`` the
+   dashpot under-damps, above it over-damps. The time-domain stiffness stays the static
+   (or tangent) one. The forced response by harmonic balance takes the stand-in out
+   again and uses the complex stiffness.
 
 Both are made once from the nominal parameters, before any analysis: the tangent
 stiffness and ``f_r`` are data from then on, while ``c_eq`` is an expression of the

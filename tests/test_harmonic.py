@@ -50,6 +50,24 @@ def lossy_mounts():
     return [m | {"loss_factor": dict(zip("xyz", ETA, strict=True))} for m in viscous_mounts()]
 
 
+TABLE_F, TABLE_KZ, TABLE_ETA = [10.0, 40.0, 100.0], [2.2e5, 2.6e5, 3.0e5], [0.05, 0.1, 0.2]
+
+
+def table_mounts():
+    return [m | {"dynamic": {"frequency_hz": TABLE_F, "stiffness": {"z": TABLE_KZ},
+                             "loss_factor": TABLE_ETA}} for m in viscous_mounts()]
+
+
+def loss_stiffness(kind, f):
+    """The complex stiffness per axis at frequency f (Hz), written out."""
+    if kind == "loss":
+        return np.array(K3) * (1 + 1j * np.array(ETA) * np.sign(f))
+    if f == 0:
+        return np.array(K3, dtype=complex)
+    k = np.array([K3[0], K3[1], np.interp(f, TABLE_F, TABLE_KZ)])
+    return k * (1 + 1j * np.interp(f, TABLE_F, TABLE_ETA))
+
+
 def state(r):
     return np.vstack([r.response.q, r.response.qdot])
 
@@ -83,9 +101,11 @@ def test_harmonic_balance_matches_collocation_over_a_four_stroke_cycle():
     assert hb.forces.order_values[1] == 0.5 and hb.forces.mount_orders[0, 2, 1] > 1e-3
 
 
-def test_loss_factor_mounts_match_the_exact_harmonic_solution_per_order():
+@pytest.mark.parametrize("kind", ["loss", "table"])
+def test_hysteretic_mounts_match_the_exact_harmonic_solution_per_order(kind):
     speed = 25.0
-    problem = small_engine(lossy_mounts(), kind="compare", speed=speed)
+    problem = small_engine(lossy_mounts() if kind == "loss" else table_mounts(),
+                           kind="compare", speed=speed)
     model = model_for(problem)
     con = compare(model, [speed], "harmonic_balance", 6, 1e-10, revolutions=2,
                   samples=256).constant[0]
@@ -105,7 +125,7 @@ def test_loss_factor_mounts_match_the_exact_harmonic_solution_per_order():
     for l in range(0, 9):                       # orders 0, 0.5, ..., 4
         w = 2 * np.pi * l / period
         Fl = (F * np.exp(-1j * w * t)[:, None]).mean(axis=0)
-        kc = [np.array(K3) * (1 + 1j * np.array(ETA) * np.sign(l))] * 4
+        kc = [loss_stiffness(kind, l / period)] * 4
         Z = (mean["K"] - Km + sum(T.T @ np.diag(k) @ T for T, k in zip(Ts, kc, strict=True))
              - w**2 * mean["M"]
              + 1j * w * (mean["D"] - Cm + sum(T.T @ np.diag(C3) @ T for T in Ts)))
@@ -115,8 +135,7 @@ def test_loss_factor_mounts_match_the_exact_harmonic_solution_per_order():
         # transmitted force per order: (k (1 + i eta) + i w c) T X, amplitude 2 |.|
         amp = con.forces.mount_orders[:, :, l]
         for m, T in enumerate(Ts):
-            f = (np.array(K3) * (1 + 1j * np.array(ETA) * np.sign(l)) + 1j * w * np.array(C3)) \
-                * (T @ X)
+            f = (loss_stiffness(kind, l / period) + 1j * w * np.array(C3)) * (T @ X)
             ref = np.abs(f) * (1 if l == 0 else 2)
             np.testing.assert_allclose(amp[m], ref, rtol=0, atol=1e-7 * np.abs(
                 con.forces.mount_force).max())
@@ -130,3 +149,13 @@ def test_response_kind_picks_harmonic_balance_for_hysteretic_mounts():
     assert s["method"] == "harmonic_balance" and s["resolution"]["harmonics"] >= 48
     assert s["error_estimate"] <= 1e-8
     assert any("equivalent viscous dampers" in w for w in result.warnings)
+
+
+def test_response_outside_a_dynamic_table_is_warned():
+    mounts = table_mounts()
+    for m in mounts:
+        m["dynamic"]["frequency_hz"] = [5.0, 8.0, 10.0]
+    result = run_problem(small_engine(mounts))
+    warnings = result.summary()["warnings"]
+    assert any("outside the table (5 to 10 Hz)" in w for w in warnings)
+    assert any("equivalent viscous dampers" in w for w in warnings)

@@ -32,6 +32,8 @@ class ResponseAnalysis(AnalysisResult):
 
     def summary(self) -> dict:
         out = self.head | response_fields(self.response)
+        # the run's warnings (plausibility, the mounts' stand-in) and the solver's
+        out["warnings"] = self.warnings + list(self.response.response.warnings)
         out["units"] = {"forces": "N", "moments": "N m", "static_mount_deflection_m": "m",
                         "error_estimate": "relative to max |x| (mesh refinement, step "
                                           "doubling, or harmonics N against 2N)",

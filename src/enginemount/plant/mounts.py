@@ -19,12 +19,13 @@ touches three files:
    that they become named model parameters), decorated with :func:`register_mount`;
    the class is its own plant description (leave ``description`` unset), so
    ``Plant.mounts`` may list it directly;
-2. ``problem/build.py``: the schema spec of the new YAML entry and its construction in
-   ``_plant``;
+2. ``problem/schema.py`` and ``problem/mounting.py``: the schema spec of the new YAML
+   entry and its construction in ``plant_mounts``;
 3. ``docs/problem-format.md``: the keys and their units.
 
 The paper's mount (per-axis springs and dashpots, :class:`~enginemount.plant.engine.Mount`
-described in ``plant/engine.py``) is :class:`LinearMount`.
+described in ``plant/engine.py``) is :class:`LinearMount`. The elastomer mount (loss factor, dynamic
+tables, force-deflection curves) is :class:`~enginemount.plant.elastomer.ElastomerMount`.
 """
 
 from __future__ import annotations

@@ -328,3 +328,9 @@ def test_cli_bad_curve_is_exit_2_one_line_and_nothing_written(tmp_path, capsys):
     lines = capsys.readouterr().err.strip().splitlines()
     assert not out.exists() and len(lines) == 1
     assert "mounts[2].curve.z.force: the forces must be strictly increasing" in lines[0]
+
+
+def test_load_cases_need_an_engine():
+    with pytest.raises(ProblemError, match=r"load_cases: static load cases need an engine"):
+        parse_problem({"name": "s", "sdof": {}, "analysis": {"kind": "multipliers"},
+                       "load_cases": [{"name": "a"}]})

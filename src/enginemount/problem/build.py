@@ -255,6 +255,10 @@ def parse_problem(data) -> Problem:
         for key in ("engine", "mounts"):
             if key in data:
                 raise ProblemError(key, "give either `sdof` or `engine` with `mounts`, not both")
+        for key in ("load_cases", "operating_point"):
+            if key in data:
+                raise ProblemError(key, "static load cases need an engine on mounts (the "
+                                        "sdof system has none)")
         sdof = _validate(SdofSpec, data["sdof"] if data["sdof"] is not None else {}, "sdof")
         if kind in ("sweep", "response", "compare", "optimize", "modes", "static"):
             raise ProblemError("analysis.kind", f"analysis {kind!r} needs an engine (the sdof "

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from enginemount.plant.parameters import data, quantity
+from enginemount.plant.parameters import fixed, quantity
 
 __all__ = ["Vector3", "Inertia", "Frame", "Crankshaft", "GasPressure", "Cylinder", "Unbalance",
            "Rotor", "Engine", "Mount",
@@ -116,9 +116,9 @@ class GasPressure:
     """
 
     bore: object = quantity("m", "cylinder bore")
-    crank_angle_deg: tuple = data(())
-    pressure_Pa: tuple = data(())
-    period_deg: float = data(720.0)
+    crank_angle_deg: tuple = fixed(())
+    pressure_Pa: tuple = fixed(())
+    period_deg: float = fixed(720.0)
 
     def area(self):
         """Piston area ``pi bore^2 / 4``, m^2."""
@@ -144,7 +144,7 @@ class Cylinder:
     conrod_mass: object = quantity("kg", "m_cr")
     conrod_cg: object = quantity("m", "L1")
     gas: GasPressure | None = None
-    firing_tdc_deg: float = data(0.0)
+    firing_tdc_deg: float = fixed(0.0)
 
     def rod_split(self):
         """``(m1, m2)``: crank-pin and piston shares of the con-rod mass, kg."""

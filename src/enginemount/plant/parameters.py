@@ -5,7 +5,9 @@ leaves are numbers. :func:`flatten` lists the leaves with their key paths and
 units; :func:`rebuild` makes the same tree with other leaves, e.g. CasADi symbols,
 so a model written once works on numbers and on symbols alike.
 
-Units are declared per field with :func:`quantity`.
+Units are declared per field with :func:`quantity`. A field declared with :func:`fixed`
+(a mount's test-data table, say) is part of the description but not a parameter: it is
+neither listed nor replaced.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ import numpy as np
 
 from enginemount.errors import ProblemError
 
-__all__ = ["quantity", "data", "flatten", "rebuild", "Parameter", "ParameterVector"]
+__all__ = ["quantity", "fixed", "flatten", "rebuild", "Parameter", "ParameterVector"]
 
 
 def quantity(unit: str, doc: str = ""):
@@ -26,10 +28,10 @@ def quantity(unit: str, doc: str = ""):
     return field(metadata={"unit": unit, "doc": doc})
 
 
-def data(default=None):
-    """A dataclass field holding data that is not a parameter (a pressure table, a
-    firing angle): :func:`flatten` skips it and :func:`rebuild` keeps it as it is."""
-    return field(default=default, metadata={"data": True})
+def fixed(default=None):
+    """A dataclass field that is data, not a parameter (tables): skipped by
+    :func:`flatten` and kept as is by :func:`rebuild`."""
+    return field(default=default, metadata={"fixed": True})
 
 
 def flatten(obj, path: str = "") -> list[tuple[str, object, str]]:
@@ -39,10 +41,10 @@ def flatten(obj, path: str = "") -> list[tuple[str, object, str]]:
         prefix = getattr(obj, "path_prefix", "")
         base = f"{path}.{prefix}" if prefix and path else (prefix or path)
         for f in dataclasses.fields(obj):
+            if f.metadata.get("fixed"):
+                continue
             value = getattr(obj, f.name)
             sub = f"{base}.{f.name}" if base else f.name
-            if f.metadata.get("data"):
-                continue
             if "unit" in f.metadata:
                 out.append((sub, value, f.metadata["unit"]))
             else:
@@ -63,7 +65,7 @@ def rebuild(obj, leaves):
         kwargs = {}
         for f in dataclasses.fields(obj):
             value = getattr(obj, f.name)
-            if f.metadata.get("data"):
+            if f.metadata.get("fixed"):
                 kwargs[f.name] = value
             else:
                 kwargs[f.name] = next(leaves) if "unit" in f.metadata else rebuild(value, leaves)

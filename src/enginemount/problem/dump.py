@@ -41,11 +41,11 @@ def set_parameter(data: dict, name: str, value: float) -> None:
         return
     d = data
     for s in seg[:-1]:
-        if s == "gas" and "gas" not in d:
+        if s == "gas" and isinstance(d, dict) and "gas" not in d:
             # engine.cylinders[i].gas.bore of a cylinder using the engine's table: the
             # changed value becomes this cylinder's own table
             d["gas"] = copy.deepcopy(data["engine"]["gas"])
-        d = d[s]
+        d = d.setdefault(s, {}) if isinstance(d, dict) else d[s]   # a key left at its default
     d[seg[-1]] = value
 
 

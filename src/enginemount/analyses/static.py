@@ -68,13 +68,15 @@ class StaticAnalysis(AnalysisResult):
         return gas_lines(self.gas) + out
 
 
-def load_cases(spec, default_torque_Nm: float = 0.0) -> tuple[LoadCase, ...]:
-    """The :class:`LoadCase` objects of a ``static`` spec; a case without
-    ``drive_torque_Nm`` gets ``default_torque_Nm`` (N m)."""
+def load_cases(spec, default_torque_Nm: float = 0.0, problem_cases=()) -> tuple[LoadCase, ...]:
+    """The :class:`LoadCase` objects of a ``static`` spec: its own ``load_cases``, or
+    the problem-level ones when it has none; a case without ``drive_torque_Nm`` gets
+    ``default_torque_Nm`` (N m: the mean gas torque when the engine has gas forces)."""
+    cases = spec.load_cases if spec.load_cases is not None else problem_cases
     return tuple(LoadCase(c.name, c.gravity,
                           default_torque_Nm if c.drive_torque_Nm is None else c.drive_torque_Nm,
                           tuple(c.acceleration_g))
-                 for c in spec.load_cases)
+                 for c in cases)
 
 
 def check(problem: Problem, model) -> list[str]:
@@ -91,6 +93,6 @@ def run(problem: Problem, model, context: RunContext) -> StaticAnalysis:
     F_s = np.array(model.functions["F_static"](values), dtype=float).ravel()
     mounts = model.parameters.describe(values).mount_list()
     gas = gas_fields(model)
-    cases = load_cases(problem.analysis, gas.get("mean_gas_torque_Nm", 0.0))
+    cases = load_cases(problem.analysis, gas.get("mean_gas_torque_Nm", 0.0), problem.load_cases)
     eq = tuple(static_equilibrium(c, K, F_s, M_bar, mounts) for c in cases)
     return StaticAnalysis(header(problem, model), eq, tuple(model.dof_names), gas)

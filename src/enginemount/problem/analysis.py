@@ -153,7 +153,8 @@ class TimeHistorySpec(Spec):
 
 class ResponseOptions(Spec):
     speed_hz: Positive | None = None
-    method: Literal["collocation", "shooting"] = "collocation"
+    method: Literal["collocation", "shooting", "harmonic_balance"] = "collocation"
+    harmonics: Annotated[int, Field(ge=1, le=128)] | None = None
     intervals: Annotated[int, Field(ge=2, le=4096)] = 64
     degree: Annotated[int, Field(ge=1, le=9)] = 4
     scheme: Literal["legendre", "radau"] = "legendre"
@@ -268,7 +269,7 @@ class ModesSpec(Spec):
 
 class StaticSpec(Spec):
     kind: Literal["static"]
-    load_cases: Annotated[list[LoadCaseSpec], Field(min_length=1)]
+    load_cases: Annotated[list[LoadCaseSpec], Field(min_length=1)] | None = None
 
 
 ANALYSIS_KINDS = {"multipliers": MultipliersSpec, "sweep": SweepSpec, "chart": ChartSpec,

@@ -48,6 +48,7 @@ UNITS = {
     "max_deflection": ("m", "length"), "min_hz": ("Hz", "frequency"),
     "max_hz": ("Hz", "frequency"),
     "crank_angle_deg": ("deg", "angle"), "pressure_Pa": ("Pa", "pressure"),
+    "deflection": ("m", "length"), "force": ("N", "force"),
 }
 _ANGLE_WORDS = re.compile(r"rpm|rps|rev|turn|rad|deg|°|cycle", re.I)
 _REGISTRY = None

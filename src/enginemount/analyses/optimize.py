@@ -162,15 +162,18 @@ def _objective_unit(objective: str) -> str:
     return "N" if objective == "mount_rms_sum" else "N^2"
 
 
-def _load_cases(spec, default_torque_Nm: float) -> dict:
-    from enginemount.analyses.static import load_cases
+def _load_cases(spec, default_torque_Nm: float, problem_cases=()) -> dict:
+    """Name -> LoadCase: the built-in ``gravity``, the problem-level ``load_cases`` and
+    the analysis' own."""
+    from enginemount.analyses.static import load_case
     from enginemount.response.static import LoadCase
 
-    return {"gravity": LoadCase("gravity")} | {c.name: c for c in load_cases(
-        spec, default_torque_Nm)}
+    specs = list(problem_cases) + list(spec.load_cases or [])
+    return {"gravity": LoadCase("gravity")} | {c.name: load_case(c, default_torque_Nm)
+                                              for c in specs}
 
 
-def design_problem(spec, default_torque_Nm: float = 0.0) -> DesignProblem:
+def design_problem(spec, default_torque_Nm: float = 0.0, problem_cases=()) -> DesignProblem:
     """The :class:`DesignProblem` an ``analysis: {kind: optimize}`` spec describes; a
     load case without ``drive_torque_Nm`` gets ``default_torque_Nm`` (the mean gas
     torque when the engine has gas forces)."""
@@ -178,7 +181,7 @@ def design_problem(spec, default_torque_Nm: float = 0.0) -> DesignProblem:
                                   else tuple(d.parameter), d.lower, d.upper, d.start,
                                   None if d.factors is None else tuple(d.factors))
                    for d in spec.design)
-    cases = _load_cases(spec, default_torque_Nm)
+    cases = _load_cases(spec, default_torque_Nm, problem_cases)
     limits = tuple(StaticLimit(cases[s.load_case], (s.max_deflection.x, s.max_deflection.y,
                                                     s.max_deflection.z),
                                None if s.mounts is None else tuple(k - 1 for k in s.mounts))
@@ -246,11 +249,14 @@ def check(problem: Problem, model) -> list[str]:
     if spec.objective == "order_mean_square" and not spec.orders:
         raise ProblemError("analysis.orders",
                            "objective 'order_mean_square' needs a list of engine orders")
-    names = ["gravity"] + [c.name for c in spec.load_cases]
-    for i, c in enumerate(spec.load_cases):
-        if c.name in names[:i + 1]:
+    top = [c.name for c in problem.load_cases]
+    names = ["gravity"] + top
+    for i, c in enumerate(spec.load_cases or []):
+        if c.name in names:
             raise ProblemError(f"analysis.load_cases[{i}].name",
-                               f"{c.name!r} is defined twice (or is the built-in 'gravity')")
+                               f"{c.name!r} is defined twice (problem-level load_cases, or "
+                               f"the built-in 'gravity')")
+        names.append(c.name)
     n_mounts = len(model.parameters.symbolic.mount_list())
     for i, lim in enumerate(spec.static_limits):
         if lim.load_case not in names:
@@ -331,7 +337,8 @@ def run(problem: Problem, model, context: RunContext) -> OptimizeAnalysis:
     spec = problem.analysis
     from enginemount.analyses.forced import gas_fields
 
-    dp = design_problem(spec, gas_fields(model).get("mean_gas_torque_Nm", 0.0))
+    dp = design_problem(spec, gas_fields(model).get("mean_gas_torque_Nm", 0.0),
+                        problem.load_cases)
     res = optimize_mounts(model, dp, accuracy=spec.accuracy,
                           stability_check=stability_check(model, dp, spec.accuracy))
     pv = model.parameters

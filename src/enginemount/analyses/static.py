@@ -68,15 +68,19 @@ class StaticAnalysis(AnalysisResult):
         return gas_lines(self.gas) + out
 
 
+def load_case(c, default_torque_Nm: float = 0.0) -> LoadCase:
+    """The :class:`LoadCase` of a load-case spec; without ``drive_torque_Nm`` it gets
+    ``default_torque_Nm`` (N m: the mean gas torque when the engine has gas forces)."""
+    return LoadCase(c.name, c.gravity,
+                    default_torque_Nm if c.drive_torque_Nm is None else c.drive_torque_Nm,
+                    tuple(c.acceleration_g))
+
+
 def load_cases(spec, default_torque_Nm: float = 0.0, problem_cases=()) -> tuple[LoadCase, ...]:
     """The :class:`LoadCase` objects of a ``static`` spec: its own ``load_cases``, or
-    the problem-level ones when it has none; a case without ``drive_torque_Nm`` gets
-    ``default_torque_Nm`` (N m: the mean gas torque when the engine has gas forces)."""
+    the problem-level ones when it has none (:func:`load_case`)."""
     cases = spec.load_cases if spec.load_cases is not None else problem_cases
-    return tuple(LoadCase(c.name, c.gravity,
-                          default_torque_Nm if c.drive_torque_Nm is None else c.drive_torque_Nm,
-                          tuple(c.acceleration_g))
-                 for c in cases)
+    return tuple(load_case(c, default_torque_Nm) for c in cases)
 
 
 def check(problem: Problem, model) -> list[str]:

@@ -246,7 +246,7 @@ class OptimizeSpec(SpeedGrid, Spec):
     moment_length: Positive = 1.0
     rho_max: Positive = 0.999
     max_static_deflection: Positive | None = None
-    load_cases: list[LoadCaseSpec] = []
+    load_cases: list[LoadCaseSpec] | None = None
     static_limits: list[StaticLimitSpec] = []
     ratios: list[RatioSpec] = []
     modes: list[ModeWindowSpec] = []

@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import sys
 import time
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -85,7 +84,7 @@ def slsqp(model, dp, accuracy=1e-9):
     nlp = DesignNLP(model, dp)
     dm = nlp.dmap
     speeds, weights = nlp.grid()
-    x0 = dm.start / dm.scale
+    x0 = dm.to_x(dm.start)
     f0 = nlp.evaluate(x0, speeds, weights)[0]
     count = {"f": 0, "g": 0}
 
@@ -98,15 +97,15 @@ def slsqp(model, dp, accuracy=1e-9):
         return -nlp.evaluate(z, speeds, weights)[1]
 
     t0 = time.perf_counter()
-    base = minimize(fun, x0, method="SLSQP", bounds=list(zip(dm.lower / dm.scale,
-                                                               dm.upper / dm.scale,
+    base = minimize(fun, x0, method="SLSQP", bounds=list(zip(dm.to_x(dm.lower),
+                                                               dm.to_x(dm.upper),
                                                                strict=True)),
                     constraints=[{"type": "ineq", "fun": cons}],
                     options={"maxiter": 200, "ftol": 1e-10})
     wall = time.perf_counter() - t0
-    d = np.clip(base.x * dm.scale, dm.lower, dm.upper)
-    f = nlp.evaluate(d / dm.scale, speeds, weights)[0]
-    j1 = nlp.instability_factors(d / dm.scale, dp.speeds_hz)
+    d = np.clip(dm.to_d(base.x), dm.lower, dm.upper)
+    f = nlp.evaluate(dm.to_x(d), speeds, weights)[0]
+    j1 = nlp.instability_factors(dm.to_x(d), dp.speeds_hz)
     res = OptimizationResult(bool(base.success), "SLSQP: " + str(base.message),
                              str(base.message), int(base.nit), wall, dm.names, dm.start, d,
                              f0, f, (), j1, j1, {}, count["f"], accuracy=accuracy)
@@ -130,7 +129,7 @@ def main(quick: bool = False):
         t_ipopt = time.perf_counter() - t0            # building the NLP included
         nlp = DesignNLP(model, dp)
         sp, w = nlp.grid()
-        tv, tg = jacobian_cost(nlp, nlp.dmap.start / nlp.dmap.scale, sp, w)
+        tv, tg = jacobian_cost(nlp, nlp.dmap.to_x(nlp.dmap.start), sp, w)
         if quick:
             base, count, t_slsqp = None, None, float("nan")
         else:
@@ -181,4 +180,3 @@ def print_case(row):
 
 if __name__ == "__main__":
     main(quick="--quick" in sys.argv)
-    _ = replace  # noqa: F841

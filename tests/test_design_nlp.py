@@ -203,7 +203,7 @@ def test_static_limit_rows_equal_the_static_load_case(paper_model):
     problem = parse_problem(data)
     model = model_for(problem)
     nlp = DesignNLP(model, design_problem(problem.analysis))
-    g = nlp.static_values(np.array([1.0]))[0]
+    g = nlp.static_values(nlp.dmap.to_x([2.0e6]))[0] * nlp.bounds.scale   # physical, m
     values = nlp.dmap.values(np.array([2.0e6]))
     values[model.parameters.index("speed_hz")] = 5.5
     Mbar, _ = mean_matrices(model, values)
@@ -231,3 +231,35 @@ def test_rk4_and_gauss_nlps_agree(paper_model):
     np.testing.assert_allclose(gauss.constraints(d), rk4.constraints(d), atol=1e-4)
     np.testing.assert_allclose(gauss.jacobian(d), rk4.jacobian(d), rtol=1e-3,
                                atol=1e-3 * np.abs(gauss.jacobian(d)).max())
+
+
+def test_lti_graphs_equal_the_averaged_constant_system(paper_model):
+    """The LTI (constant) monodromy is expm(A_bar T) of the revolution-averaged M, D, K,
+    and its collocation response is the exact harmonic solution of that constant system
+    under the true periodic forcing."""
+    import scipy.linalg as sl
+
+    _, model = paper_model
+    f0 = 5.6
+    p0, p, f, pf = _symbols(model, f0)
+    sys_ = model.system(p0)
+    c = sys_.evaluate(np.arange(24) / 24 * sys_.period)
+    M, D, K = c.M.mean(0), c.D.mean(0), c.K.mean(0)
+    n = M.shape[0]
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, D)]])
+    X = np.array(ca.Function("X", [p, f], [monodromy_graph(model.coefficients, pf, f, 12,
+                                                           "gauss", 8, constant=True)])(p0, f0))
+    np.testing.assert_allclose(X, sl.expm(A / f0), atol=1e-9 * np.abs(X).max())
+    q, _, frac, _ = collocation_graph(model.coefficients, pf, f, 24, 4, constant=True)
+    qn = np.array(ca.Function("q", [p, f], [q])(p0, f0))
+    # exact: per harmonic k of the forcing, (K - (k w)^2 M + i k w D) Q_k = F_k
+    ts = np.arange(256) / 256 / f0
+    F = np.array([np.array(sys_.evaluate(np.array([t])).F).reshape(-1) for t in ts]).T
+    Fk = np.fft.rfft(F, axis=1) / F.shape[1]
+    w = 2 * np.pi * f0
+    qex = np.zeros_like(qn)
+    for k in range(Fk.shape[1] - 1):
+        Qk = np.linalg.solve(K - (k * w) ** 2 * M + 1j * k * w * D, Fk[:, k])
+        term = Qk[:, None] * np.exp(2j * np.pi * k * frac[None, :])
+        qex += np.real(term) if k == 0 else 2 * np.real(term)
+    assert np.abs(qn - qex).max() < 1e-6 * np.abs(qex).max()

@@ -215,3 +215,24 @@ def test_ctrl_c_during_optimize_exits_130_and_writes_nothing(tmp_path, monkeypat
     assert main(["run", str(f), "--out", str(out), "--no-progress"]) == 130
     assert not out.exists()
     assert "interrupted" in capsys.readouterr().err
+
+
+def test_lti_presolve_reports_its_design_under_the_time_varying_model():
+    """The LTI pre-solve's design is re-evaluated under the time-varying model: its
+    reported instability factors equal independent Floquet computations there."""
+    from enginemount.analyses.optimize import design_problem
+    from enginemount.design.verify import instability_factors
+
+    problem = parse_problem(small_problem(2, lti_presolve=True, rounds=1))
+    model = model_for(problem)
+    dp = design_problem(problem.analysis)
+    res = optimize_mounts(model, dp, verify=False)
+    lti = res.lti
+    assert lti["solver_status"] == "Solve_Succeeded"
+    pv = model.parameters
+    values = pv.values.copy()
+    for name, v in zip(res.names, lti["design"], strict=True):
+        values[pv.index(name)] = v
+    j, _ = instability_factors(model, values, dp.speeds_hz, 1e-10)
+    np.testing.assert_allclose(lti["j_nlp"], j, atol=1e-7)
+    assert lti["objective_lti"] > 0 and lti["objective"] > 0

@@ -99,6 +99,7 @@ class OptimizeAnalysis(AnalysisResult):
             "integrator": res.integrator,
             "monodromy_steps_per_revolution": res.steps,
             "term_evaluations": res.evaluations,
+            "lti_presolve": None if res.lti is None else _lti_fields(res),
             "units": {"objective": _objective_unit(self.objective),
                       "speeds_hz": "Hz", "rho_max": "dimensionless"},
         }
@@ -145,6 +146,13 @@ class OptimizeAnalysis(AnalysisResult):
                f"  max |multiplier|: {res.j_initial.max():.6f} -> {res.j_final.max():.6f} "
                f"(rho_max {self.rho_max}); verified on {len(ver['speeds_hz'])} speeds: "
                f"{ver['max_instability_factor']:.6f}"]
+        if res.lti is not None:
+            unit = _objective_unit(self.objective)
+            j = res.lti.get("max_instability_factor", float(np.max(res.lti["j_nlp"])))
+            out.append(f"  LTI pre-solve ({res.lti['solver_status']}): objective "
+                       f"{res.lti['objective_lti']:.6g} {unit} under the LTI model, "
+                       f"{res.lti['objective']:.6g} {unit} and max |multiplier| {j:.6f} "
+                       f"under the time-varying one")
         for d in self.design_rows():
             out.append(f"  {d['parameter']}: {d['initial']:.6g} -> {d['final']:.6g} "
                        f"{d['unit']}")
@@ -156,6 +164,18 @@ class OptimizeAnalysis(AnalysisResult):
     @property
     def exit_code(self) -> int:
         return EXIT_OK if self.result.success else EXIT_NOT_CONVERGED
+
+
+def _lti_fields(res) -> dict:
+    lti = res.lti
+    out = {"design": dict(zip(res.names, map(float, lti["design"]), strict=True)),
+           "solver_status": lti["solver_status"], "iterations": lti["iterations"],
+           "objective_lti_model": float(lti["objective_lti"]),
+           "objective_time_varying_model": float(lti["objective"]),
+           "instability_factor_time_varying_nlp": lti["j_nlp"]}
+    if "max_instability_factor" in lti:
+        out["max_instability_factor_time_varying_verified"] = lti["max_instability_factor"]
+    return out
 
 
 def _objective_unit(objective: str) -> str:
@@ -200,7 +220,7 @@ def design_problem(spec, default_torque_Nm: float = 0.0, problem_cases=()) -> De
         (spec.natural_frequencies_hz.min, spec.natural_frequencies_hz.max),
         intervals=spec.intervals, degree=spec.degree, integrator=spec.integrator,
         steps=None if spec.steps is None else tuple(spec.steps), max_iter=spec.max_iter,
-        rounds=spec.rounds)
+        rounds=spec.rounds, lti_presolve=spec.lti_presolve)
 
 
 def _optimized_yaml(problem: Problem, res, design) -> str:

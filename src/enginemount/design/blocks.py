@@ -27,7 +27,7 @@ from enginemount.monodromy.integrators.rk4 import rk4_step_function
 from enginemount.response.collocation import collocation_weights, lagrange_basis
 
 __all__ = ["StabilityAggregate", "aggregate_gradient", "ks_value", "ks_overestimate", "gauss_step_function",
-           "monodromy_graph", "collocation_graph"]
+           "averaged_matrices", "monodromy_graph", "collocation_graph"]
 
 
 def ks_value(moduli: np.ndarray, sharpness: float) -> float:
@@ -110,22 +110,11 @@ class StabilityAggregate(DenseCallback):
         return self._jac
 
 
-def gauss_step_function(coefficients: ca.Function, stages: int) -> ca.Function:
-    """CasADi Function ``gauss_step(t, h, p) -> Phi`` (2n x 2n): one ``stages``-stage
-    Gauss-Legendre step of ``M q'' + D q' + K q = 0`` in second-order form (module
-    docstring of :mod:`enginemount.monodromy.integrators.gauss`)."""
+def _gauss_step(h, Ms, Ds, Ks, stages: int):
+    """One Gauss-Legendre step matrix from the stage matrices (lists of ``stages``)."""
     A, b, c = gauss_tableau(stages)
     A2, bA = A @ A, b @ A
-    n = coefficients.size1_out(0)
-    np_ = coefficients.size1_in(1)
-    t, h = ca.MX.sym("t"), ca.MX.sym("h")
-    p = ca.MX.sym("p", np_)
-    Ms, Ds, Ks = [], [], []
-    for ci in c:
-        M, D, K, _ = coefficients(t + ci * h, p)
-        Ms.append(M)
-        Ds.append(D)
-        Ks.append(K)
+    n = Ms[0].shape[0]
     rows, rhs = [], []
     for i in range(stages):
         blocks = []
@@ -144,38 +133,78 @@ def gauss_step_function(coefficients: ca.Function, stages: int) -> ca.Function:
         ai = acc[i * n:(i + 1) * n, :]
         top = top + h**2 * bA[i] * ai
         bot = bot + h * b[i] * ai
-    return ca.Function("gauss_step", [t, h, p], [ca.vertcat(top, bot)])
+    return ca.vertcat(top, bot)
+
+
+def gauss_step_function(coefficients: ca.Function, stages: int) -> ca.Function:
+    """CasADi Function ``gauss_step(t, h, p) -> Phi`` (2n x 2n): one ``stages``-stage
+    Gauss-Legendre step of ``M q'' + D q' + K q = 0`` in second-order form (module
+    docstring of :mod:`enginemount.monodromy.integrators.gauss`)."""
+    _, _, c = gauss_tableau(stages)
+    np_ = coefficients.size1_in(1)
+    t, h = ca.MX.sym("t"), ca.MX.sym("h")
+    p = ca.MX.sym("p", np_)
+    Ms, Ds, Ks = [], [], []
+    for ci in c:
+        M, D, K, _ = coefficients(t + ci * h, p)
+        Ms.append(M)
+        Ds.append(D)
+        Ks.append(K)
+    return ca.Function("gauss_step", [t, h, p], [_gauss_step(h, Ms, Ds, Ks, stages)])
+
+
+def averaged_matrices(coefficients: ca.Function, p: ca.MX, f: ca.MX, samples: int = 24):
+    """``(M_bar, D_bar, K_bar)``: the coefficients averaged over ``samples`` uniform
+    points of one revolution at speed ``f``: the constant (LTI) model."""
+    n = coefficients.size1_out(0)
+    t = ca.DM(np.arange(samples) / samples).T / f
+    Mv, Dv, Kv, _ = coefficients.map(samples)(t, ca.repmat(p, 1, samples))
+    return tuple(sum(V[:, k * n:(k + 1) * n] for k in range(samples)) / samples
+                 for V in (Mv, Dv, Kv))
 
 
 def monodromy_graph(coefficients: ca.Function, p: ca.MX, f: ca.MX, steps: int,
-                    method: str = "rk4", stages: int = 4) -> ca.MX:
+                    method: str = "rk4", stages: int = 4, constant: bool = False) -> ca.MX:
     """``X(1 / f)`` (MX, 2n x 2n) at parameters ``p`` and speed ``f`` (symbols).
 
     ``method`` is ``"rk4"`` (``steps`` RK4 steps) or ``"gauss"`` (``steps`` steps of
-    ``stages``-stage Gauss-Legendre, order ``2 stages``).
+    ``stages``-stage Gauss-Legendre, order ``2 stages``). With ``constant`` the
+    coefficients are those of :func:`averaged_matrices` (the LTI model), every step is
+    the same Gauss-Legendre matrix and ``X`` its power.
     """
+    m = 2 * coefficients.size1_out(0)
+    h = 1.0 / (f * steps)
+    Xs, Ps = ca.MX.sym("X", m, m), ca.MX.sym("P", m, m)
+    if constant:
+        Mb, Db, Kb = averaged_matrices(coefficients, p, f)
+        Phi = _gauss_step(h, [Mb] * stages, [Db] * stages, [Kb] * stages, stages)
+        X, power, k = None, Phi, int(steps)          # Phi^steps by repeated squaring
+        while k:
+            if k & 1:
+                X = power if X is None else ca.mtimes(power, X)
+            k >>= 1
+            if k:
+                power = ca.mtimes(power, power)
+        return X
     if method == "rk4":
         step = rk4_step_function(coefficients)
-        out = 0
     elif method == "gauss":
         step = gauss_step_function(coefficients, stages)
-        out = 0
     else:
         raise ValueError(f"`method` must be 'rk4' or 'gauss', got {method!r}")
-    h = 1.0 / (f * steps)
     t = ca.DM(np.arange(steps)).T * h
     Phi = step.map(steps)(t, h, ca.repmat(p, 1, steps))
-    Phi = Phi[out] if isinstance(Phi, (list, tuple)) else Phi
-    m = 2 * coefficients.size1_out(0)
-    Xs, Ps = ca.MX.sym("X", m, m), ca.MX.sym("P", m, m)
+    Phi = Phi[0] if isinstance(Phi, (list, tuple)) else Phi
     acc = ca.Function("acc", [Xs, Ps], [ca.mtimes(Ps, Xs)]).mapaccum(steps)
     return acc(ca.MX.eye(m), Phi)[:, -m:]
 
 
 def collocation_graph(coefficients: ca.Function, p: ca.MX, f: ca.MX, intervals: int,
-                      degree: int, scheme: str = "legendre"):
+                      degree: int, scheme: str = "legendre", constant: bool = False):
     """Periodic response over one revolution at the collocation nodes, by one sparse
-    linear solve, differentiable in ``p`` and ``f``.
+    linear solve, differentiable in ``p`` and ``f``. With ``constant`` the M, D, K of
+    :func:`averaged_matrices` (the LTI model) replace the periodic ones; the forcing
+    stays periodic.
 
     Returns
     -------
@@ -193,6 +222,8 @@ def collocation_graph(coefficients: ca.Function, p: ca.MX, f: ca.MX, intervals: 
     nd = frac.size
     h = 1.0 / (f * N)
     Mv, Dv, Kv, Fv = coefficients.map(nd)(ca.DM(frac).T / f, ca.repmat(p, 1, nd))
+    if constant:
+        Mv, Dv, Kv = (ca.repmat(A, 1, nd) for A in averaged_matrices(coefficients, p, f))
     W = ca.MX.sym("w", 2 * n * N * d1)
     X = ca.reshape(W, 2 * n, N * d1)
     end = [float(np.polyval(lagrange_basis(tau, r), 1.0)) for r in range(d1)]

@@ -2,9 +2,8 @@
 
 Per speed the NLP holds two smooth scalars of the scaled design ``x``
 (:mod:`enginemount.design.terms`): the objective's contribution and the stability
-aggregate. Their gradients come from one reverse (adjoint) evaluation per speed, so a
-gradient costs a fixed multiple of a function value whatever the number of design
-variables (measured in ``benchmarks/optimize_vs_slsqp.py``). The speed is an input of
+aggregate. Their gradients come from one reverse (adjoint) sweep each, so a gradient
+costs a fixed multiple of a function value whatever the number of design variables (measured in ``benchmarks/optimize_vs_slsqp.py``). The speed is an input of
 one CasADi Function, so adding a speed (the outer loop of
 :mod:`enginemount.design.optimizer`) builds nothing.
 
@@ -42,7 +41,8 @@ def default_sharpness(rho_max: float, size: int) -> float:
 
 class DesignNLP:
     """The NLP of a :class:`~enginemount.design.problem.DesignProblem` (module
-    docstring). Values are of the scaled design ``x = d / scale``.
+    docstring). Values are of the scaled design ``x`` (:class:`~enginemount.design.terms.
+    DesignMap`); the physical-unit views take the design ``d``.
 
     Attributes
     ----------
@@ -54,17 +54,21 @@ class DesignNLP:
         Of the speed-independent constraints.
     evaluations : dict
         Counts of ``values`` and ``gradients`` evaluations (per speed).
+    constant : bool
+        The LTI model (coefficients averaged over a revolution) instead of the
+        time-varying one.
     """
 
-    def __init__(self, model, problem: DesignProblem):
+    def __init__(self, model, problem: DesignProblem, constant: bool = False):
         self.problem = problem
         self.dmap = design_map(model, problem)
         n2 = 2 * len(model.dof_names)
         self.sharpness = problem.sharpness or default_sharpness(problem.rho_max, n2)
         self.steps = (int(max(problem.steps)) if problem.steps is not None
                       else default_steps(model, self.dmap, problem, problem.all_speeds()))
-        self.terms, self.reverse, self.monodromy, keep = speed_functions(model, self.dmap, problem,
-                                                         self.steps, self.sharpness)
+        self.constant = constant
+        self.terms, self.reverse, self.monodromy, keep = speed_functions(
+            model, self.dmap, problem, self.steps, self.sharpness, constant)
         self.static, self.bounds, keep2 = static_functions(model, self.dmap, problem)
         self._keep = keep + keep2          # Callbacks must outlive the Functions
         self.evaluations = {"values": 0, "gradients": 0}
@@ -128,20 +132,21 @@ class DesignNLP:
     def objective(self, d, speeds=None) -> float:
         """The design objective at the physical design ``d`` (N^2 or N)."""
         sp, w = self._grid(speeds)
-        return self.evaluate(np.asarray(d) / self.dmap.scale, sp, w)[0]
+        return self.evaluate(self.dmap.to_x(d), sp, w)[0]
 
     def constraints(self, d, speeds=None) -> np.ndarray:
         sp, w = self._grid(speeds)
-        return self.evaluate(np.asarray(d) / self.dmap.scale, sp, w)[1]
+        return self.evaluate(self.dmap.to_x(d), sp, w)[1]
 
     def gradient(self, d, speeds=None) -> np.ndarray:
         sp, w = self._grid(speeds)
-        return self.evaluate(np.asarray(d) / self.dmap.scale, sp, w, True)[2] / self.dmap.scale
+        x = self.dmap.to_x(d)
+        return self.evaluate(x, sp, w, True)[2] / self.dmap.dd_dx(x)
 
     def jacobian(self, d, speeds=None) -> np.ndarray:
         sp, w = self._grid(speeds)
-        J = self.evaluate(np.asarray(d) / self.dmap.scale, sp, w, True)[3]
-        return J / self.dmap.scale[None, :]
+        x = self.dmap.to_x(d)
+        return self.evaluate(x, sp, w, True)[3] / self.dmap.dd_dx(x)[None, :]
 
     def _grid(self, speeds):
         if speeds is None:

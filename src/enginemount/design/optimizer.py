@@ -81,6 +81,12 @@ class OptimizationResult:
     integrator : str
     evaluations : dict
         Per-speed value and gradient evaluations of the NLP terms.
+    lti : dict or None
+        With ``lti_presolve``: the LTI optimum ``design``, its ``solver_status``,
+        ``objective_lti`` (its objective under the LTI model), ``objective`` (under the
+        time-varying model), ``j_nlp`` (per design speed, time-varying, the NLP's
+        discretisation) and, when verified, ``max_instability_factor`` on the
+        verification speeds.
     """
 
     success: bool
@@ -107,6 +113,7 @@ class OptimizationResult:
     steps: int = 0
     integrator: str = "gauss"
     evaluations: dict = field(default_factory=dict)
+    lti: dict | None = None
 
 
 def _solve_round(nlp: DesignNLP, speeds, weights, x0, f0, max_iter):
@@ -117,11 +124,13 @@ def _solve_round(nlp: DesignNLP, speeds, weights, x0, f0, max_iter):
     opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
             "ipopt.hessian_approximation": "limited-memory", "ipopt.max_iter": max_iter,
             "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-6, "iteration_callback": stop}
+    import json, os  # noqa  EXPERIMENT
+    opts.update(json.loads(os.environ.get("EM_IPOPT", "{}")))
     solver = ca.nlpsol("mounts", "ipopt", {"x": x, "f": fx, "g": gx}, opts)
     lbg, ubg = nlp.bounds_g(len(speeds))
     dm = nlp.dmap
     with stop.installed():
-        sol = solver(x0=x0, lbx=dm.lower / dm.scale, ubx=dm.upper / dm.scale, lbg=lbg, ubg=ubg)
+        sol = solver(x0=x0, lbx=dm.to_x(dm.lower), ubx=dm.to_x(dm.upper), lbg=lbg, ubg=ubg)
     stats = solver.stats()
     status = str(stats.get("return_status", "unknown"))
     if stop.requested or status == "User_Requested_Stop":
@@ -173,7 +182,7 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
             return dense, j, err
 
     speeds, weights = nlp.grid()
-    x0 = dm.start / dm.scale
+    x0 = dm.to_x(dm.start)
     f0 = nlp.evaluate(x0, speeds, weights)[0]
     if not np.isfinite(f0) or f0 <= 0:
         f0 = 1.0
@@ -182,12 +191,28 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
     history: list[float] = []
     iterations, wall, rounds, check = 0, 0.0, 0, None
     x = x0
+    lti = None
+    if problem.lti_presolve:
+        t0 = time.perf_counter()
+        lti_nlp = DesignNLP(model, problem, constant=True)
+        xl, st_l, status_l = _solve_round(lti_nlp, speeds, weights, x0, f0, problem.max_iter)
+        wall += time.perf_counter() - t0
+        dl = np.clip(dm.to_d(xl), dm.lower, dm.upper)
+        lti = {"design": dl, "solver_status": status_l,
+               "iterations": int(st_l.get("iter_count", 0)),
+               "objective_lti": lti_nlp.evaluate(dm.to_x(dl), speeds, weights)[0],
+               "objective": nlp.evaluate(dm.to_x(dl), speeds, weights)[0],
+               "j_nlp": nlp.instability_factors(dm.to_x(dl), problem.speeds_hz)}
+        if verify:
+            lti["max_instability_factor"] = float(np.max(stability_check(dm.values(dl))[1]))
+        if st_l.get("success", False):
+            x = dm.to_x(dl)
     while True:
         rounds += 1
         speeds, weights = nlp.grid(extra)
         t0 = time.perf_counter()
         warm = x
-        for x_init in (warm, x0) if rounds > 1 else (x0,):
+        for x_init in (warm, x0) if rounds > 1 or problem.lti_presolve else (x0,):
             # warm start from the last optimum; if that round fails (the added speeds
             # may cut it off from every feasible point nearby), once more from the start
             x, stats, status = _solve_round(nlp, speeds, weights, x_init, f0,
@@ -202,23 +227,23 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
         if not verify or rounds >= problem.rounds or not stats.get("success", False):
             break
         # Ipopt may end a hair outside a bound (bound relaxation): clip to the box.
-        d = np.clip(x * dm.scale, dm.lower, dm.upper)
+        d = np.clip(dm.to_d(x), dm.lower, dm.upper)
         check = stability_check(dm.values(d))
         new = added_speeds(*check, problem.rho_max, speeds)
         if not new:
             break
         extra += new
-    xopt = np.clip(x * dm.scale, dm.lower, dm.upper)
+    xopt = np.clip(dm.to_d(x), dm.lower, dm.upper)
     sp0, w0 = nlp.grid()
-    fopt = nlp.evaluate(xopt / dm.scale, sp0, w0)[0]
-    j1 = nlp.instability_factors(xopt / dm.scale, problem.speeds_hz)
+    fopt = nlp.evaluate(dm.to_x(xopt), sp0, w0)[0]
+    j1 = nlp.instability_factors(dm.to_x(xopt), problem.speeds_hz)
     ok = bool(stats.get("success", False))
     result = OptimizationResult(ok, "Ipopt: " + status, status, iterations, wall, dm.names,
                                 dm.start, xopt, f0, fopt, tuple(history), j0, j1, {},
                                 int(nlp.evaluations["values"] + nlp.evaluations["gradients"]),
                                 accuracy=accuracy, rounds=rounds, added_speeds_hz=tuple(extra),
                                 steps=nlp.steps, integrator=problem.integrator,
-                                evaluations=dict(nlp.evaluations))
+                                evaluations=dict(nlp.evaluations), lti=lti)
     if verify:
         result = _verify(model, problem, result, nlp, stability_check, check)
     return result

@@ -132,6 +132,10 @@ class DesignProblem:
     sharpness : float or None
         ``r`` of the stability aggregate (default: from ``rho_max``, see
         :func:`~enginemount.design.nlp.default_sharpness`).
+    lti_presolve : bool
+        First solve the NLP of the LTI model (M, D, K averaged over a revolution, the
+        forcing periodic) and start the time-varying solve from its optimum; its design
+        and its verified stability under the time-varying model are reported.
     """
 
     design: tuple
@@ -153,6 +157,7 @@ class DesignProblem:
     max_iter: int = 100
     rounds: int = 4
     sharpness: float | None = None
+    lti_presolve: bool = False
     extra_speeds_hz: tuple = field(default=())
 
     def all_speeds(self) -> np.ndarray:

@@ -5,8 +5,9 @@
   periodic response, its mount forces and their mean squares) and the stability
   aggregate ``(KS(log|b|) - log rho_max) / |log rho_max|`` (<= 0 when stable, see
   :mod:`enginemount.design.blocks`);
-* ``speed_terms_reverse``: their two gradients by one reverse (adjoint) sweep with two
-  seeds, whose cost does not grow with the number of design variables;
+* ``speed_terms_reverse``: the values and their two gradients, each by one reverse
+  (adjoint) sweep through its own subgraph, whose cost does not grow with the number of
+  design variables;
 * ``static_terms(x) -> g``: the speed-independent constraints (static deflections per
   load case, mount and axis; stiffness ratios; natural frequencies of the time-averaged
   system; identified-mode frequencies and energy fractions), with a dense Jacobian.
@@ -32,12 +33,19 @@ __all__ = ["DesignMap", "design_map", "ground_loads_function", "speed_functions"
 
 @dataclass(frozen=True)
 class DesignMap:
-    """``p(x) = base + E (x * scale)``: parameters from the scaled design."""
+    """The scaled design ``x`` and the parameters ``p(x) = base + E d(x)``.
+
+    A variable with a positive lower bound (stiffness, damping: quantities that span
+    decades) is scaled logarithmically, ``d = ref exp(x)`` with ``ref`` the geometric
+    mean of its bounds; any other (a position) linearly, ``d = scale x``. Ipopt then sees
+    steps of the same relative size for a stiffness of 1e5 N/m and a damping of 1 N s/m.
+    """
 
     names: tuple
     base: np.ndarray
     E: np.ndarray
     scale: np.ndarray
+    log: np.ndarray          # bool per variable
     start: np.ndarray
     lower: np.ndarray
     upper: np.ndarray
@@ -47,8 +55,24 @@ class DesignMap:
         """Parameter values at the physical design ``d``."""
         return self.base + self.E @ np.asarray(d, dtype=float)
 
+    def to_x(self, d) -> np.ndarray:
+        d = np.asarray(d, dtype=float)
+        return np.where(self.log, np.log(np.where(self.log, d, 1.0) / self.scale),
+                        d / self.scale)
+
+    def to_d(self, x) -> np.ndarray:
+        x = np.asarray(x, dtype=float)
+        return np.where(self.log, self.scale * np.exp(np.where(self.log, x, 0.0)),
+                        self.scale * x)
+
+    def dd_dx(self, x) -> np.ndarray:
+        """``d d / d x`` per variable at ``x``."""
+        return np.where(self.log, self.to_d(x), self.scale)
+
     def symbolic(self, x: ca.MX, f: ca.MX | None = None) -> ca.MX:
-        p = ca.DM(self.base) + ca.mtimes(ca.DM(self.E), x * ca.DM(self.scale))
+        lg = ca.DM(self.log.astype(float))
+        d = ca.DM(self.scale) * (lg * ca.exp(lg * x) + (1 - lg) * x)
+        p = ca.DM(self.base) + ca.mtimes(ca.DM(self.E), d)
         if f is None:
             return p
         return ca.vertcat(p[:self.i_speed], f, p[self.i_speed + 1:])
@@ -66,9 +90,11 @@ def design_map(model, problem: DesignProblem) -> DesignMap:
     start = np.array([d.start for d in problem.design], dtype=float)
     lower = np.array([d.lower for d in problem.design], dtype=float)
     upper = np.array([d.upper for d in problem.design], dtype=float)
-    scale = np.where(np.abs(start) > 0, np.abs(start), np.maximum(np.abs(upper), 1.0))
-    return DesignMap(tuple(d.label for d in problem.design), base, E, scale, start, lower,
-                     upper, pv.index("speed_hz"))
+    log = lower > 0
+    linear = np.where(np.abs(start) > 0, np.abs(start), np.maximum(np.abs(upper), 1.0))
+    scale = np.where(log, np.sqrt(np.where(log, lower * upper, 1.0)), linear)
+    return DesignMap(tuple(d.label for d in problem.design), base, E, scale, log, start,
+                     lower, upper, pv.index("speed_hz"))
 
 
 def ground_loads_function(model) -> ca.Function:
@@ -119,35 +145,42 @@ def default_steps(model, dmap: DesignMap, problem: DesignProblem, speeds) -> tup
 
 
 def speed_functions(model, dmap: DesignMap, problem: DesignProblem, steps: int,
-                    sharpness: float):
+                    sharpness: float, constant: bool = False):
     """``(speed_terms, speed_terms_reverse, monodromy, callbacks)`` (module docstring;
-    ``monodromy(x, f)`` is the NLP's ``X(T)``)."""
+    ``monodromy(x, f)`` is the NLP's ``X(T)``); ``constant``: of the LTI model (the
+    coefficients averaged over a revolution, :func:`~enginemount.design.blocks.
+    averaged_matrices`)."""
     x = ca.MX.sym("x", len(dmap.names))
     f = ca.MX.sym("f")
     p = dmap.symbolic(x, f)
     loads = ground_loads_function(model)
     q, v, frac, w = collocation_graph(model.coefficients, p, f, problem.intervals,
-                                      problem.degree)
+                                      problem.degree, constant=constant)
     obj = _objective(problem, loads, q, v, p, frac, w)
     n2 = 2 * len(model.dof_names)
     agg = StabilityAggregate("stability", n2, sharpness)
-    X = monodromy_graph(model.coefficients, p, f, steps, problem.integrator, 8)
+    X = monodromy_graph(model.coefficients, p, f, steps, problem.integrator, 8,
+                        constant=constant)
     margin = abs(np.log(problem.rho_max))
     stab = (agg(ca.vec(X)) - np.log(problem.rho_max)) / margin
     terms = ca.Function("speed_terms", [x, f], [obj, stab], ["x", "f"], ["obj", "stab"])
-    o, st = terms(x, f)
-    # one reverse (adjoint) evaluation with the two seeds [1, 0] and [0, 1]
-    adj = terms.reverse(2)(x, f, o, st, ca.DM([[1.0, 0.0]]), ca.DM([[0.0, 1.0]]))[0]
-    both = ca.Function("speed_terms_reverse", [x, f], [o, st, adj[:, 0], adj[:, 1]])
+    # one reverse (adjoint) sweep per scalar, each through its own subgraph only: the
+    # objective's through the collocation solve, the aggregate's through the monodromy
+    both = ca.Function("speed_terms_reverse", [x, f],
+                       [obj, stab, ca.gradient(obj, x), ca.gradient(stab, x)])
     mono = ca.Function("monodromy", [x, f], [X])
     return terms, both, mono, (agg,)
 
 
 @dataclass(frozen=True)
 class StaticBounds:
+    """Bounds of the speed-independent constraints, each row divided by ``scale`` (its
+    largest finite bound): ``g_physical = g * scale``."""
+
     lower: np.ndarray
     upper: np.ndarray
     labels: tuple
+    scale: np.ndarray
 
 
 def _mean_matrices(model, p, f_low, samples=24):
@@ -228,9 +261,15 @@ def static_functions(model, dmap: DesignMap, problem: DesignProblem):
                 lo.append(w.min_fraction)
                 hi.append(1.0 + 1e-12)
                 labels.append(f"{w.mode} mode energy fraction")
-    bounds = StaticBounds(np.array(lo, float), np.array(hi, float), tuple(labels))
+    lo, hi = np.array(lo, float), np.array(hi, float)
+    # each row scaled by its largest finite bound, so that Ipopt sees O(1) constraints
+    # (deflections of millimetres and frequencies in rad^2/s^2 alike)
+    both = np.where(np.isfinite(np.c_[lo, hi]), np.abs(np.c_[lo, hi]), 0.0)
+    row_scale = np.where(both.max(axis=1, initial=0.0) > 0, both.max(axis=1, initial=0.0),
+                         1.0) if lo.size else np.ones(0)
+    bounds = StaticBounds(lo / row_scale, hi / row_scale, tuple(labels), row_scale)
     if not g:
         return None, bounds, tuple(keep)
-    G = ca.vertcat(*g)
+    G = ca.vertcat(*g) / ca.DM(row_scale)
     fun = ca.Function("static_terms", [x], [G, ca.jacobian(G, x)])
     return fun, bounds, tuple(keep)

@@ -257,6 +257,7 @@ class OptimizeSpec(SpeedGrid, Spec):
     steps: list[Annotated[int, Field(ge=2)]] | None = None
     max_iter: Annotated[int, Field(ge=1, le=10000)] = 100
     rounds: Annotated[int, Field(ge=1, le=20)] = 4
+    lti_presolve: bool = False
     accuracy: Positive = 1e-9
 
 

@@ -23,7 +23,7 @@ from enginemount.design.blocks import (
     ks_value,
     monodromy_graph,
 )
-from enginemount.design.modal import identified_modes, identified_modes_jacobian
+from enginemount.design.modal import blended_modes, blended_modes_jacobian, identified_modes
 from enginemount.design.nlp import DesignNLP, default_sharpness
 from enginemount.monodromy.driver import floquet
 from enginemount.monodromy.integrators.rk4 import monodromy_rk4
@@ -115,22 +115,36 @@ def test_collocation_graph_matches_the_analysis_path(paper_model):
     assert w.sum() == pytest.approx(1.0)
 
 
-def test_identified_modes_jacobian_against_finite_differences():
+def test_blended_modes_equal_a_decoupled_mode_and_bound_the_fraction_below():
+    rng = np.random.default_rng(3)
+    for scale in (0.0, 0.05, 0.5):
+        A = np.diag([1.0, 2.0, 3.5, 5.0, 7.0, 9.0]) * 1e4
+        B = rng.normal(size=(6, 6)) * scale * 1e4
+        K = A + B @ B.T
+        M = np.diag([100.0, 100, 100, 5, 8, 8])
+        lam_d, e_d = identified_modes(K, M, range(6))
+        lam_b, e_b = blended_modes(K, M, range(6))
+        assert np.all(e_b <= e_d + 1e-12)                 # conservative decoupling
+        if scale == 0.0:                                  # decoupled: the mode itself
+            np.testing.assert_allclose(lam_b, lam_d, rtol=1e-12)
+
+
+def test_blended_modes_jacobian_against_finite_differences():
     rng = np.random.default_rng(11)
     A, B = rng.normal(size=(6, 6)), rng.normal(size=(6, 6))
     K, M = A @ A.T + 6 * np.eye(6), B @ B.T + 6 * np.eye(6)
     dofs = [2, 3, 5]
-    JLK, JLM, JEK, JEM = identified_modes_jacobian(K, M, dofs)
+    JLK, JLM, JEK, JEM = blended_modes_jacobian(K, M, dofs)
     h = 1e-6
     for a, b in ((0, 0), (1, 3), (4, 2)):
         E = np.zeros((6, 6))
-        E[a, b] = E[b, a] = h if a != b else h
+        E[a, b] = E[b, a] = h
         sym = E.ravel(order="F")
         for mat, JL, JE in (("K", JLK, JEK), ("M", JLM, JEM)):
             Kp, Km = (K + E, K - E) if mat == "K" else (K, K)
             Mp, Mm = (M + E, M - E) if mat == "M" else (M, M)
-            lp, ep = identified_modes(Kp, Mp, dofs)
-            lm, em = identified_modes(Km, Mm, dofs)
+            lp, ep = blended_modes(Kp, Mp, dofs)
+            lm, em = blended_modes(Km, Mm, dofs)
             np.testing.assert_allclose(JL @ sym, (lp - lm) / 2, rtol=1e-5, atol=1e-9)
             np.testing.assert_allclose(JE @ sym, (ep - em) / 2, rtol=1e-4, atol=1e-9)
 

@@ -27,6 +27,7 @@ from enginemount.design.verify import (
     added_speeds,
     force_rms_by_speed,
     instability_factors,
+    mode_window_check,
     natural_frequencies,
     objective_value,
     verification_speeds,
@@ -267,6 +268,8 @@ def _verify(model, problem, result, nlp, stability_check, check) -> Optimization
                       and (hi is None or natural.max() <= hi * (1 + tol)))
         if not nat_ok:
             stable_ok = False
+    modes, modes_ok = ([], True) if not problem.mode_windows else \
+        mode_window_check(model, values, problem)
     rel = abs(obj_shoot - result.objective_final) / max(abs(obj_shoot), 1e-300)
     before = dm.values(result.start)
     j_before, _ = instability_factors(model, before, dense, result.accuracy)
@@ -276,8 +279,8 @@ def _verify(model, problem, result, nlp, stability_check, check) -> Optimization
            "max_instability_factor": float(j.max()), "rho_max_satisfied": stable_ok,
            "natural_frequencies_hz": natural,
            "objective_by_shooting": obj_shoot, "objective_relative_difference": rel,
-           "instability_factor_initial_design": j_before}
-    success = result.success and stable_ok
+           "instability_factor_initial_design": j_before, "mode_windows": modes}
+    success = result.success and stable_ok and modes_ok
     message = result.message
     if not stable_ok and j.max() <= problem.rho_max + err.max() + 1e-9:
         message += (f"; verification FAILED: natural frequencies "
@@ -286,6 +289,9 @@ def _verify(model, problem, result, nlp, stability_check, check) -> Optimization
         k = int(np.argmax(j - problem.rho_max))
         message += (f"; verification FAILED: max |multiplier| = {j[k]:.6f} > rho_max = "
                     f"{problem.rho_max} at {dense[k]:.4f} Hz on the 4x denser grid")
+    elif not modes_ok:
+        bad = [m["mode"] for m in modes if not m["ok"]]
+        message += f"; verification FAILED: the dominant {', '.join(bad)} mode outside its window"
     else:
         message += (f"; verified: max |multiplier| = {j.max():.6f} <= {problem.rho_max} on "
                     f"{dense.size} speeds, objective by shooting within {rel:.1e}")

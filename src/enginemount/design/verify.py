@@ -17,7 +17,7 @@ from enginemount.design.problem import DesignProblem, speed_weights
 from enginemount.monodromy.driver import floquet
 from enginemount.response.forced import forced_response
 
-__all__ = ["added_speeds", "objective_value", "verification_speeds", "instability_factors",
+__all__ = ["mode_window_check", "added_speeds", "objective_value", "verification_speeds", "instability_factors",
            "force_rms_by_speed", "natural_frequencies"]
 
 
@@ -115,3 +115,26 @@ def natural_frequencies(model, values, speed_hz: float) -> np.ndarray:
     c = s.evaluate(np.arange(256) * (s.period / 256))
     lam = sl.eigh(c.K.mean(0), c.M.mean(0), eigvals_only=True)
     return np.sqrt(np.maximum(lam, 0)) / (2 * np.pi)
+
+
+def mode_window_check(model, values, problem: DesignProblem) -> tuple[list, bool]:
+    """The dominant mode of each window's DOF (largest kinetic-energy fraction, mean M
+    and K over 256 samples of a revolution at the lowest speed): a list of
+    ``{mode, frequency_hz, energy_fraction, ok}`` and whether all hold (within 1e-6
+    relative on the frequency)."""
+    from enginemount.design.modal import identified_modes
+
+    s = model.system(_at_speed(model, values, min(problem.speeds_hz)))
+    c = s.evaluate(np.arange(256) * (s.period / 256))
+    wins = problem.mode_windows
+    lam, e = identified_modes(c.K.mean(0), c.M.mean(0), [w.dof for w in wins])
+    rows, ok_all = [], True
+    for w, li, ei in zip(wins, lam, e, strict=True):
+        f = float(np.sqrt(max(li, 0.0)) / (2 * np.pi))
+        ok = ((w.min_hz is None or f >= w.min_hz * (1 - 1e-6))
+              and (w.max_hz is None or f <= w.max_hz * (1 + 1e-6))
+              and (w.min_fraction is None or ei >= w.min_fraction - 1e-9))
+        ok_all &= ok
+        rows.append({"mode": w.mode, "frequency_hz": f, "energy_fraction": float(ei),
+                     "ok": bool(ok)})
+    return rows, ok_all

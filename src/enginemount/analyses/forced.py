@@ -71,9 +71,11 @@ def force_table(r) -> Table:
 def orders_by_speed_table(speeds, varying, constant=None) -> Table:
     """Amplitude and phase of each mount's force by engine order at every speed, for the
     time-varying model and (when given) the constant one: one row per speed, model and
-    order."""
+    order (long format). Without ``constant`` (a swept response) there is no ``model``
+    column: one row per speed and order."""
     nm = varying[0].forces.mount_force.shape[0]
-    cols = ["speed_hz", "model", "order"]
+    with_model = constant is not None
+    cols = ["speed_hz"] + (["model"] if with_model else []) + ["order"]
     for m in range(nm):
         cols += axes_names(f"mount{m + 1}", "N") + axes_names(f"mount{m + 1}_phase", "deg")
     rows = []
@@ -83,7 +85,7 @@ def orders_by_speed_table(speeds, varying, constant=None) -> Table:
         for f, r in zip(speeds, series, strict=True):
             amp, ph = r.forces.mount_orders, r.forces.mount_order_phases
             for k, order in enumerate(r.forces.order_values[:amp.shape[-1]]):
-                row = [float(f), label, float(order)]
+                row = [float(f)] + ([label] if with_model else []) + [float(order)]
                 for m in range(nm):
                     row += [*amp[m, :, k], *ph[m, :, k]]
                 rows.append(tuple(row))

@@ -1,5 +1,6 @@
-"""``kind: response``: the forced periodic steady state at one speed, the forces each
-mount transmits, and the static deflection under gravity."""
+"""``kind: response``: the forced periodic steady state at one speed (``speed_hz``) or at
+each speed of a sweep (``speeds_hz``), the forces each mount transmits, and the static
+deflection under gravity."""
 
 from __future__ import annotations
 
@@ -9,7 +10,9 @@ import numpy as np
 
 from enginemount.analyses.base import AnalysisResult, RunContext, check_mass_at, header
 from enginemount.analyses.forced import (
+    axes_names,
     force_table,
+    orders_by_speed_table,
     orders_table,
     response_fields,
     response_options,
@@ -24,34 +27,69 @@ __all__ = ["ResponseAnalysis", "check", "run"]
 
 @dataclass(frozen=True)
 class ResponseAnalysis(AnalysisResult):
-    """Result of ``kind: response``."""
+    """Result of ``kind: response``.
+
+    ``response`` is the response at ``speed_hz``; for a sweep (``speeds_hz``), ``sweep``
+    holds the response at every speed and ``response`` is the one among them with the
+    largest total force RMS (the speed whose time histories are written).
+    """
 
     response: ResponseResult
     dof_names: tuple
     dof_units: tuple
+    sweep: tuple = ()
 
     def summary(self) -> dict:
-        out = self.head | response_fields(self.response)
-        out["units"] = {"forces": "N", "moments": "N m", "static_mount_deflection_m": "m",
-                        "error_estimate": "relative to max |x| (mesh refinement or step "
-                                          "doubling)", "q": "m, m, m, rad, rad, rad"}
-        return out
+        units = {"forces": "N", "moments": "N m", "static_mount_deflection_m": "m",
+                 "error_estimate": "relative to max |x| (mesh refinement or step doubling)",
+                 "q": "m, m, m, rad, rad, rad"}
+        if not self.sweep:
+            return self.head | response_fields(self.response) | {"units": units}
+        speeds = [r.speed_hz for r in self.sweep]
+        return self.head | {
+            "speeds_hz": speeds,
+            "detail_speed_hz": self.response.speed_hz,
+            "error_estimate": max(r.response.error_estimate for r in self.sweep),
+            "instability_factor": [r.floquet.instability_factor for r in self.sweep],
+            "unstable_speeds_hz": [r.speed_hz for r in self.sweep if not r.response.stable],
+            "max_total_force_rms_N": np.max([r.forces.rms_total()[0] for r in self.sweep],
+                                            axis=0),
+            "per_speed": [response_fields(r) for r in self.sweep],
+            "units": units | {"detail_speed_hz": "Hz: the speed of the largest total force "
+                                                 "RMS, written in forces/orders/response.csv"},
+        }
 
     def tables(self) -> dict[str, Table]:
         r = self.response
-        return {"response": response_table(r, self), "forces": force_table(r),
-                "orders": orders_table(r)}
+        out = {"response": response_table(r, self), "forces": force_table(r),
+               "orders": orders_table(r)}
+        if self.sweep:
+            speeds = [x.speed_hz for x in self.sweep]
+            out["orders_by_speed"] = orders_by_speed_table(speeds, self.sweep)
+            out["response_by_speed"] = _by_speed_table(self.sweep)
+        return out
 
     def figures(self) -> dict:
-        from enginemount.report.plotting import plot_forces, plot_orders  # matplotlib
+        from enginemount.report.plotting import (  # matplotlib on demand
+            plot_forces,
+            plot_orders,
+            plot_orders_by_speed,
+        )
 
         r = self.response
-        return {"forces": plot_forces({"time-varying": r}, title=self.title(
-                    "transmitted forces over one period", r.speed_hz)),
-                "orders": plot_orders({"time-varying": r}, title=self.title(
-                    "transmitted force and moment by engine order", r.speed_hz))}
+        out = {"forces": plot_forces({"time-varying": r}, title=self.title(
+                   "transmitted forces over one period", r.speed_hz)),
+               "orders": plot_orders({"time-varying": r}, title=self.title(
+                   "transmitted force and moment by engine order", r.speed_hz))}
+        if self.sweep:
+            out["orders_by_speed"] = plot_orders_by_speed(
+                [x.speed_hz for x in self.sweep], self.sweep,
+                title=self.title("mount force by engine order over speed"))
+        return out
 
     def lines(self) -> list[str]:
+        if self.sweep:
+            return self._sweep_lines()
         r = self.response
         rf, rm = r.forces.rms_total()
         out = [f"periodic response at {r.speed_hz:g} Hz by {r.response.method} "
@@ -62,17 +100,49 @@ class ResponseAnalysis(AnalysisResult):
                f"({'stable' if r.response.stable else 'UNSTABLE'})"]
         return out + [f"  warning: {w}" for w in r.response.warnings]
 
+    def _sweep_lines(self) -> list[str]:
+        sw, r = self.sweep, self.response
+        rf = np.linalg.norm(r.forces.rms_total()[0])
+        unstable = [x.speed_hz for x in sw if not x.response.stable]
+        out = [f"periodic response at {len(sw)} speeds, {sw[0].speed_hz:g} to "
+               f"{sw[-1].speed_hz:g} Hz, by {r.response.method}, largest error estimate "
+               f"{max(x.response.error_estimate for x in sw):.2e}",
+               f"  largest total force RMS |[x, y, z]| = {rf:.4g} N at {r.speed_hz:g} Hz "
+               f"(its time histories in forces.csv)",
+               f"  homogeneous j from {min(x.floquet.instability_factor for x in sw):.6f} to "
+               f"{max(x.floquet.instability_factor for x in sw):.6f}; unstable at "
+               + (", ".join(f"{f:g}" for f in unstable) + " Hz" if unstable else "none")]
+        return out + [f"  {x.speed_hz:g} Hz: warning: {w}" for x in sw
+                      for w in x.response.warnings]
+
+
+def _by_speed_table(sweep) -> Table:
+    """One row per speed: multipliers' j, error estimate, total force and moment RMS."""
+    cols = (["speed_hz", "instability_factor_dimless", "error_estimate_dimless"]
+            + axes_names("total_force_rms", "N") + axes_names("total_moment_rms", "N_m"))
+    rows = [tuple([r.speed_hz, r.floquet.instability_factor, r.response.error_estimate,
+                   *r.forces.rms_total()[0], *r.forces.rms_total()[1]]) for r in sweep]
+    return Table(tuple(cols), rows)
+
 
 def check(problem: Problem, model) -> list[str]:
-    """The mass matrix at the speed."""
-    check_mass_at(model, [problem.analysis.speed_hz])
+    """The mass matrix at the speed (at the lowest and highest speed of a sweep)."""
+    spec = problem.analysis
+    check_mass_at(model, [spec.speed_hz] if spec.speeds_hz is None else spec.speed_bounds())
     return []
 
 
 def run(problem: Problem, model, context: RunContext) -> ResponseAnalysis:
-    """The periodic response at ``analysis.speed_hz``."""
+    """The periodic response at ``analysis.speed_hz``, or at each of ``speeds_hz``."""
     spec = problem.analysis
-    r = response_at(model, spec.speed_hz, spec.method, spec.orders, spec.accuracy,
-                    problem.revolutions, **response_options(spec))
-    return ResponseAnalysis(header(problem, model), r, tuple(model.dof_names),
-                            tuple(model.dof_units))
+
+    def at(speed_hz: float) -> ResponseResult:
+        return response_at(model, speed_hz, spec.method, spec.orders, spec.accuracy,
+                           problem.revolutions, **response_options(spec))
+
+    names, units = tuple(model.dof_names), tuple(model.dof_units)
+    if spec.speeds_hz is None:
+        return ResponseAnalysis(header(problem, model), at(spec.speed_hz), names, units)
+    sweep = tuple(at(float(f)) for f in spec.speeds())
+    detail = int(np.argmax([np.linalg.norm(r.forces.rms_total()[0]) for r in sweep]))
+    return ResponseAnalysis(header(problem, model), sweep[detail], names, units, sweep)

@@ -14,7 +14,8 @@ from enginemount.monodromy.integrators import check_method
 from enginemount.problem.schema import Positive, Spec, three
 
 __all__ = ["Integrator", "RangeSpec", "SeriesSpec", "MultipliersSpec", "SweepSpec", "AxisSpec",
-           "ChartSpec", "InitialSpec", "TimeHistorySpec", "ResponseOptions", "ResponseSpec",
+           "ChartSpec", "InitialSpec", "TimeHistorySpec", "ResponseOptions", "SpeedOrGrid",
+           "ResponseSpec",
            "CompareSpec", "DesignSpec", "FrequencyBoundsSpec", "OptimizeSpec", "ModesSpec",
            "LoadCaseSpec", "StaticSpec", "ANALYSIS_KINDS"]
 
@@ -162,15 +163,11 @@ class ResponseOptions(Spec):
     accuracy: Positive = 1e-8
 
 
-class ResponseSpec(ResponseOptions):
-    kind: Literal["response"]
-
-
-class CompareSpec(ResponseOptions):
-    kind: Literal["compare"]
-    speeds_hz: RangeSpec | Speeds | None = None
+class SpeedOrGrid:
+    """``speeds_hz`` (a range or a list, Hz) when given, else the one ``speed_hz``."""
 
     def speeds(self) -> np.ndarray:
+        """The speeds, Hz."""
         if isinstance(self.speeds_hz, RangeSpec):
             return self.speeds_hz.values()
         if self.speeds_hz is not None:
@@ -184,6 +181,16 @@ class CompareSpec(ResponseOptions):
     def speed_count(self) -> int:
         """Number of speeds, without making the grid."""
         return _count(self.speeds_hz) if self.speeds_hz is not None else 1
+
+
+class ResponseSpec(SpeedOrGrid, ResponseOptions):
+    kind: Literal["response"]
+    speeds_hz: RangeSpec | Speeds | None = None
+
+
+class CompareSpec(SpeedOrGrid, ResponseOptions):
+    kind: Literal["compare"]
+    speeds_hz: RangeSpec | Speeds | None = None
 
 
 class DesignSpec(Spec):

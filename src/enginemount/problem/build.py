@@ -230,7 +230,8 @@ def parse_problem(data) -> Problem:
         raise ProblemError("analysis.kind", f"unknown analysis kind {analysis['kind']!r}; "
                                             f"expected one of {', '.join(ANALYSIS_KINDS)}")
     spec = _validate(ANALYSIS_KINDS[kind], analysis, "analysis")
-    if kind in ("sweep", "optimize") or (kind == "compare" and spec.speeds_hz is not None):
+    if kind in ("sweep", "optimize") or (kind in ("compare", "response")
+                                         and spec.speeds_hz is not None):
         try:
             spec.speed_count()
         except ValueError as exc:
@@ -273,8 +274,16 @@ def parse_problem(data) -> Problem:
     else:
         raise ProblemError("mounts", "must be {symmetric: {...}} or a list of mounts")
     speed = getattr(spec, "speed_hz", None)
-    if kind in ("multipliers", "time_history", "response") and speed is None:
+    if kind in ("multipliers", "time_history") and speed is None:
         raise ProblemError("analysis.speed_hz", "missing required key")
+    if kind == "response":
+        if speed is None and spec.speeds_hz is None:
+            raise ProblemError("analysis.speed_hz", "missing required key (or give speeds_hz "
+                                                    "for a swept response)")
+        if speed is not None and spec.speeds_hz is not None:
+            raise ProblemError("analysis.speeds_hz", "give either speed_hz (one speed) or "
+                                                     "speeds_hz (a sweep), not both")
+        speed = spec.speed_bounds()[0]
     if kind == "modes" and spec.gyroscopic and speed is None:
         raise ProblemError("analysis.speed_hz", "missing required key (gyroscopic modes are "
                                                 "at a speed)")

@@ -47,7 +47,7 @@ def floquet_points(spec, n_formulations: int) -> tuple[int, str]:
             "analysis.speeds_hz"
     if kind == "chart":
         return spec.x.num * spec.y.num, "analysis.x.num"
-    if kind in ("compare", "optimize"):
+    if kind in ("compare", "optimize", "response"):
         return spec.speed_count(), "analysis.speeds_hz"
     return n_formulations, "analysis"
 

@@ -12,7 +12,7 @@ import numpy as np  # noqa: E402
 __all__ = ["plot_multipliers", "plot_multipliers_compare", "plot_sweep", "plot_chart",
            "plot_time_history", "plot_forces", "plot_orders", "plot_compare_speed",
            "plot_convergence", "plot_design_stability", "plot_design_forces", "plot_mode_energy",
-           "plot_static", "plot_orders_by_speed", "parameter_label",
+           "plot_static", "plot_orders_by_speed", "dominant_orders", "parameter_label",
            "plot_campbell"]
 
 
@@ -299,14 +299,34 @@ def plot_static(equilibria, title: str | None = None):
     return fig
 
 
-def plot_orders_by_speed(speeds, varying, constant=None, orders=(1, 2, 3, 4),
+def _mount_order_amplitude(series) -> np.ndarray:
+    """Force amplitude (norm over x, y, z) of each mount by order: (speeds, mounts, orders)."""
+    return np.array([np.linalg.norm(r.forces.mount_orders, axis=1) for r in series])
+
+
+def dominant_orders(series, count: int = 4, share: float = 1e-2) -> list[float]:
+    """The engine orders (> 0) whose largest mount-force amplitude over all speeds and
+    mounts is at least ``share`` of the largest of any order: at most ``count`` of them,
+    the strongest, in ascending order."""
+    amp = _mount_order_amplitude(series).max(axis=(0, 1))
+    values = series[0].forces.order_values[:amp.size]
+    keep = [k for k in np.argsort(-amp, kind="stable") if values[k] > 0]
+    top = amp[keep[0]] if keep else 0.0
+    keep = [k for k in keep[:count] if top > 0 and amp[k] >= share * top]
+    return sorted(float(values[k]) for k in keep)
+
+
+def plot_orders_by_speed(speeds, varying, constant=None, orders=None,
                          title: str | None = None):
-    """Force amplitude of each mount (norm over x, y, z) at chosen engine orders against
-    speed: one panel per mount; solid the time-varying model, dashed the constant one.
+    """Force amplitude of each mount (norm over x, y, z) at the dominant engine orders
+    (:func:`dominant_orders` of ``varying``, or ``orders``) against speed: one panel per
+    mount, one colour per order; solid the time-varying model (or the one model of a
+    swept response), dashed the constant one.
 
     ``varying`` and ``constant`` are sequences of ResponseResult, one per speed.
     """
     nm = varying[0].forces.mount_force.shape[0]
+    orders = dominant_orders(varying) if orders is None else list(orders)
     cols = min(nm, 2)
     rows = -(-nm // cols)
     fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 2.8 * rows + 0.8),
@@ -316,19 +336,19 @@ def plot_orders_by_speed(speeds, varying, constant=None, orders=(1, 2, 3, 4),
                                  ("constant", constant, "--")):
         if series is None:
             continue
+        suffix = f" ({label})" if constant is not None else ""
         values = series[0].forces.order_values
+        amp = _mount_order_amplitude(series)            # (speeds, mounts, orders)
         for i, order in enumerate(orders):
             k = int(np.argmin(np.abs(values - order)))
-            if abs(values[k] - order) > 1e-9:
+            if abs(values[k] - order) > 1e-9 or k >= amp.shape[-1]:
                 continue
-            amp = np.array([np.linalg.norm(r.forces.mount_orders[:, :, k], axis=1)
-                            for r in series])          # (speeds, mounts)
             for m in range(nm):
-                panels[m].plot(speeds, amp[:, m], style, color=f"C{i}", lw=1.1,
-                               label=f"order {order:g} ({label})" if m == 0 else None)
+                panels[m].plot(speeds, amp[:, m, k], style, color=f"C{i}", lw=1.1,
+                               label=f"order {order:g}{suffix}" if m == 0 else None)
     for m in range(nm):
         panels[m].set_title(f"mount {m + 1}", fontsize=9)
-        panels[m].set_ylabel("force amplitude (N)")
+        panels[m].set_ylabel("force amplitude |f| (N)")
     for p in panels[nm:]:
         p.set_visible(False)
     for p in axes[-1]:

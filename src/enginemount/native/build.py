@@ -17,12 +17,8 @@ from __future__ import annotations
 
 import ctypes
 import hashlib
-import logging
 import os
-import platform
 import shutil
-import subprocess
-import tempfile
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -32,7 +28,24 @@ import casadi as ca
 __all__ = ["compiled", "compile_twin", "Twin", "cache_dir", "build_library",
            "load_package_library", "address"]
 
-_LOG = logging.getLogger(__name__)
+
+
+def _debug(message: str, *args) -> None:
+    # logging is imported only here, when something failed (start-up otherwise)
+    import logging
+
+    logging.getLogger(__name__).debug(message, *args)
+
+
+def _arch() -> str:
+    """``platform.machine()`` (the same value on POSIX, where ``platform`` reads
+    ``os.uname()``), without importing ``platform`` at start-up."""
+    if hasattr(os, "uname"):
+        return os.uname().machine
+    import platform  # not POSIX only
+
+    return platform.machine()
+
 # No FMA contraction: the compiled twin rounds like the virtual machine (results do not
 # depend on whether a process compiled or not).
 _FLAGS = ("-O2", "-ffp-contract=off", "-shared", "-fPIC")
@@ -73,9 +86,11 @@ def _machine() -> str:
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
             if line.startswith(("flags", "Features")):
-                return platform.machine() + hashlib.sha256(line.encode()).hexdigest()[:12]
+                return _arch() + hashlib.sha256(line.encode()).hexdigest()[:12]
     except OSError:
         pass
+    import platform  # only without /proc/cpuinfo
+
     return platform.machine() + platform.processor()
 
 
@@ -91,13 +106,17 @@ def build_library(name: str, source: str, flags: tuple[str, ...] = _FLAGS) -> Pa
     cc = os.environ.get("CC", "gcc")
     if shutil.which(cc) is None:
         return None
-    machine = _machine() if "-march=native" in flags else platform.machine()
+    machine = _machine() if "-march=native" in flags else _arch()
     key = hashlib.sha256("\0".join((source, cc, *flags, machine,
                                     ca.__version__)).encode()).hexdigest()[:20]
     folder = cache_dir()
     lib = folder / f"{name}_{key}.so"
     if lib.exists():
         return lib
+    # subprocess and tempfile are imported only to compile (a cache miss), not at start-up
+    import subprocess
+    import tempfile
+
     try:
         folder.mkdir(parents=True, exist_ok=True)
         with tempfile.TemporaryDirectory(dir=folder) as tmp:
@@ -108,7 +127,7 @@ def build_library(name: str, source: str, flags: tuple[str, ...] = _FLAGS) -> Pa
                            capture_output=True, timeout=300)
             os.replace(out, lib)          # atomic: concurrent workers are safe
     except (OSError, subprocess.SubprocessError) as exc:
-        _LOG.debug("compiling %s failed: %s", name, exc)
+        _debug("compiling %s failed: %s", name, exc)
         return None
     return lib
 
@@ -150,7 +169,7 @@ def compile_twin(fun: ca.Function) -> Twin | None:
         cg.add(fun)
         source = cg.dump()
     except RuntimeError as exc:       # a Function CasADi cannot generate code for
-        _LOG.debug("no code generation for %s: %s", name, exc)
+        _debug("no code generation for %s: %s", name, exc)
         return None
     twin = _TWINS.get(source)
     if twin is not None:
@@ -161,7 +180,7 @@ def compile_twin(fun: ca.Function) -> Twin | None:
     try:
         function = ca.external(name, str(lib))
     except RuntimeError as exc:
-        _LOG.debug("loading %s failed: %s", lib, exc)
+        _debug("loading %s failed: %s", lib, exc)
         return None
     twin = _TWINS[source] = Twin(function, lib, name)
     return twin

@@ -3,11 +3,9 @@ the figure; none calls ``show()``."""
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg", force=False)
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from enginemount.report.figure import subplots
 
 __all__ = ["plot_multipliers", "plot_multipliers_compare", "plot_sweep", "plot_chart",
            "plot_time_history", "plot_forces", "plot_orders", "plot_compare_speed",
@@ -18,7 +16,7 @@ __all__ = ["plot_multipliers", "plot_multipliers_compare", "plot_sweep", "plot_c
 
 def _axes(ax, figsize=(6, 4.5)):
     if ax is None:
-        fig, ax = plt.subplots(figsize=figsize, layout="constrained")
+        fig, ax = subplots(figsize=figsize, layout="constrained")
         return fig, ax
     return ax.figure, ax
 
@@ -134,7 +132,7 @@ def plot_time_history(result, dofs=None, ax=None, title: str | None = None):
     dofs = [result.q.shape[0] - 1] if dofs is None else list(np.atleast_1d(dofs))
     units = list(dict.fromkeys(result.dof_units[k] for k in dofs))
     if ax is None:
-        fig, axes = plt.subplots(len(units), 1, figsize=(7, 2.2 + 1.8 * len(units)),
+        fig, axes = subplots(len(units), 1, figsize=(7, 2.2 + 1.8 * len(units)),
                                  layout="constrained", sharex=True, squeeze=False)
         axes = axes[:, 0]
     else:
@@ -162,7 +160,7 @@ def plot_forces(results: dict, title: str | None = None):
     nm = first.mount_force.shape[0]
     cols = min(nm + 1, 3)
     rows = -(-(nm + 1) // cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(3.6 * cols, 2.6 * rows + 0.8),
+    fig, axes = subplots(rows, cols, figsize=(3.6 * cols, 2.6 * rows + 0.8),
                              layout="constrained", sharex=True, squeeze=False)
     styles = ["-", "--", ":", "-."]
     panels = axes.ravel()
@@ -187,7 +185,7 @@ def plot_forces(results: dict, title: str | None = None):
 
 def plot_orders(results: dict, title: str | None = None):
     """Amplitudes of the total force and moment by engine order."""
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.8), layout="constrained")
+    fig, (a1, a2) = subplots(1, 2, figsize=(9, 3.8), layout="constrained")
     step = 1.0 / next(iter(results.values())).forces.revolutions
     width = 0.8 * step / max(len(results), 1)
     for k, (label, r) in enumerate(results.items()):
@@ -208,7 +206,7 @@ def plot_orders(results: dict, title: str | None = None):
 
 def plot_compare_speed(result, title: str | None = None):
     """Relative difference (time-varying vs constant model) against speed."""
-    fig, ax = plt.subplots(figsize=(7, 4), layout="constrained")
+    fig, ax = subplots(figsize=(7, 4), layout="constrained")
     for m in range(result.mount_difference.shape[1]):
         ax.plot(result.speeds_hz, result.mount_difference[:, m], "-", lw=1,
                 label=f"mount {m + 1} force")
@@ -225,7 +223,7 @@ def plot_compare_speed(result, title: str | None = None):
 
 def plot_convergence(history, title: str | None = None, unit: str = ""):
     """Objective against Ipopt iteration."""
-    fig, ax = plt.subplots(figsize=(6, 4), layout="constrained")
+    fig, ax = subplots(figsize=(6, 4), layout="constrained")
     ax.semilogy(np.arange(len(history)), history, "o-", ms=3)
     ax.set_xlabel("Ipopt iteration")
     ax.set_ylabel(f"objective ({unit})" if unit else "objective")
@@ -235,7 +233,7 @@ def plot_convergence(history, title: str | None = None, unit: str = ""):
 
 def plot_design_stability(speeds, j_before, j_after, rho_max, title: str | None = None):
     """Instability factor over the verification grid, before and after optimisation."""
-    fig, ax = plt.subplots(figsize=(7, 4), layout="constrained")
+    fig, ax = subplots(figsize=(7, 4), layout="constrained")
     ax.plot(speeds, j_before, "o-", ms=3, label="initial design")
     ax.plot(speeds, j_after, "s-", ms=3, label="optimised design")
     ax.axhline(rho_max, color="C3", ls="--", lw=1, label=f"rho_max = {rho_max}")
@@ -249,7 +247,7 @@ def plot_design_stability(speeds, j_before, j_after, rho_max, title: str | None 
 
 def plot_design_forces(speeds, rms_before, rms_after, title: str | None = None):
     """Total transmitted force RMS per axis, before and after optimisation."""
-    fig, ax = plt.subplots(figsize=(7, 4), layout="constrained")
+    fig, ax = subplots(figsize=(7, 4), layout="constrained")
     for a in range(3):
         ax.plot(speeds, rms_before[:, a], "o--", color=f"C{a}", ms=3,
                 label=f"{AXES[a]} initial")
@@ -282,7 +280,7 @@ def plot_mode_energy(modes, title: str | None = None):
 def plot_static(equilibria, title: str | None = None):
     """Deflection of each mount along x, y, z for each load case, mm."""
     n_cases = len(equilibria)
-    fig, axes = plt.subplots(1, 3, figsize=(10, 3.8), layout="constrained", sharey=True)
+    fig, axes = subplots(1, 3, figsize=(10, 3.8), layout="constrained", sharey=True)
     n_mounts = equilibria[0].deflection.shape[0]
     width = 0.8 / max(n_cases, 1)
     x = np.arange(n_mounts)
@@ -329,7 +327,7 @@ def plot_orders_by_speed(speeds, varying, constant=None, orders=None,
     orders = dominant_orders(varying) if orders is None else list(orders)
     cols = min(nm, 2)
     rows = -(-nm // cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 2.8 * rows + 0.8),
+    fig, axes = subplots(rows, cols, figsize=(4.6 * cols, 2.8 * rows + 0.8),
                              layout="constrained", sharex=True, squeeze=False)
     panels = axes.ravel()
     for label, series, style in (("time-varying", varying, "-"),
@@ -364,7 +362,7 @@ def plot_campbell(sweep, modes_hz=(), title: str | None = None, max_order: int =
     ``f = k speed / 2`` where a mode meets a principal parametric resonance, the
     rigid-body modes, and the unstable intervals shaded; below, the growth rates
     ``ln|b| f`` (1/s)."""
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(7.5, 6.5), layout="constrained", sharex=True,
+    fig, (a1, a2) = subplots(2, 1, figsize=(7.5, 6.5), layout="constrained", sharex=True,
                                  height_ratios=(2, 1))
     f = sweep.speeds_hz
     for s, label in enumerate(sweep.labels):

@@ -132,9 +132,6 @@ def write_outputs(result, target: Path, problem_text: str | None = None,
 
 
 def _write_into(stage: Path, result, problem_text: str | None) -> None:
-    # matplotlib is imported only when figures are written (0.3 s of start-up otherwise)
-    import matplotlib.pyplot as plt
-
     summary = result.summary()
     with open(stage / "summary.json", "w") as fh:
         json.dump(jsonable(summary), fh, indent=2)
@@ -148,8 +145,7 @@ def _write_into(stage: Path, result, problem_text: str | None) -> None:
                 w.writerow([_fmt(v) for v in row])
     pngs = {}
     for stem, fig in result.figures().items():
-        fig.savefig(stage / f"{stem}.png", dpi=120)
-        plt.close(fig)
+        fig.savefig(stage / f"{stem}.png", dpi=120)   # Agg; not a pyplot figure: no close
         pngs[stem] = (stage / f"{stem}.png").read_bytes()
     if problem_text is not None:
         (stage / "problem.yaml").write_text(problem_text)

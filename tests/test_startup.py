@@ -92,3 +92,9 @@ def test_run_draws_without_pyplot(tmp_path, kind):
     assert "matplotlib.figure" in mods and "matplotlib.backends.backend_agg" in mods
     assert "matplotlib.pyplot" not in mods and "scipy" not in mods
     assert (tmp_path / "o" / "multipliers.png").stat().st_size > 1000
+
+
+def test_check_skips_the_pydantic_plugin_scan_unless_the_user_asks():
+    code = ("import sys; from enginemount.cli import main; assert main(sys.argv[1:]) == 0; "
+            "import pydantic.plugin._loader as p; print(p._plugins is None)")
+    assert _python(code, "check", str(PROBLEM)).splitlines()[-1] == "True"

@@ -105,6 +105,10 @@ def _run(args) -> int:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``enginemount`` console script; returns the exit code."""
     args = _parser().parse_args(argv)
+    # pydantic validates only our own problem files here: no need for its plugins (a
+    # scan of every installed package's entry points at the first validation, 10-25 ms
+    # of every command); a user's own setting wins
+    os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
     try:
         return _run(args)
     except EngineMountError as exc:

@@ -57,8 +57,8 @@ def _import_figure():
     artist.kwdoc = _no_kwdoc
     base._update_set_signature_and_docstring = classmethod(_set_without_docstring)
     try:
-        from matplotlib.figure import Figure
         import matplotlib.backends.backend_agg  # noqa: F401  (the PNG canvas)
+        from matplotlib.figure import Figure
     finally:
         artist.kwdoc = kwdoc
         base._update_set_signature_and_docstring = update

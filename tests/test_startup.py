@@ -7,8 +7,6 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
-
 ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / "src"
 PROBLEM = ROOT / "problems" / "table2-example2.yaml"
@@ -86,8 +84,7 @@ def test_check_imports_no_plotting_no_scipy_and_no_compiler_tools():
         assert heavy not in mods, heavy
 
 
-@pytest.mark.parametrize("kind", ["multipliers"])
-def test_run_draws_without_pyplot(tmp_path, kind):
+def test_run_draws_without_pyplot(tmp_path):
     mods = _modules_after(["run", str(PROBLEM), "--out", str(tmp_path / "o"), "--no-progress"])
     assert "matplotlib.figure" in mods and "matplotlib.backends.backend_agg" in mods
     assert "matplotlib.pyplot" not in mods and "scipy" not in mods

@@ -6,9 +6,9 @@ each matplotlib builds, at import, the signature and the docstring of its ``set(
 method from an inspection of every setter (``Artist._update_set_signature_and_docstring``
 and ``matplotlib.artist.kwdoc``, which also feed the ``%(Line2D:kwdoc)s`` substitutions of
 other docstrings). That text is for ``help()`` and Sphinx; nothing drawn depends on it,
-and it is about half the import: 0.3 s of every run that writes a figure, measured with
-cProfile on matplotlib 3.11. While this module imports matplotlib's figure machinery the
-two are replaced by no-ops, and restored right after:
+and it is half of the figure import in cProfile, 40 % of its wall time (matplotlib 3.11,
+paired measurements in ``docs/performance.md``). While this module imports matplotlib's
+figure machinery the two are replaced by no-ops, and restored right after:
 
 - ``set()`` keeps working with every property (``Artist.set`` takes ``**kwargs`` and
   checks them at call time); only its introspected signature and its property list in

@@ -159,6 +159,28 @@ def report(name: str) -> None:
     print("      pressure_Pa: [" + ", ".join(f"{x:.0f}" for x in pt) + "]")
 
 
+def crank_torque_orders(cases: list[dict], rpm: float, n: int = 7200) -> dict:
+    """Order-2 amplitudes (N m) on the crank of an inline-4 firing 1-3-4-2: the gas torque
+    ``-sum p A dx/dgamma`` of the tables, the inertia torque ``-sum m_rec x'' dx/dgamma`` of
+    the reciprocating masses (piston and the con-rod's share at the pin), their sum, and
+    the angle between the first two (deg)."""
+    gamma = np.arange(n) * 720.0 / n             # after cylinder 1's firing TDC
+    m_rec = 0.38 + 0.52 * 0.038 / CONROD         # kg, as the problems' cylinders
+    w, h = rpm / 60 * 2 * np.pi, 1e-3
+    gas, inertia = np.zeros(n), np.zeros(n)
+    for case, tdc in zip(cases, (0.0, 540.0, 180.0, 360.0), strict=True):
+        a, p = table(case)
+        th = (gamma - tdc) % 720.0
+        x0, xp, xm = piston_x(th), piston_x(th + h), piston_x(th - h)
+        dx = (xp - xm) / (2 * np.radians(h))
+        ddx = (xp - 2 * x0 + xm) / np.radians(h) ** 2 * w**2
+        gas -= np.interp(th, a, p, period=720.0) * AREA * dx
+        inertia -= m_rec * ddx * dx
+    g2, i2 = (2 * np.fft.rfft(v)[4] / n for v in (gas, inertia))     # order 2: index 4
+    return dict(gas=abs(g2), inertia=abs(i2), net=abs(g2 + i2),
+                angle=float(np.degrees(abs(np.angle(g2 / i2)))))
+
+
 def curves() -> None:
     d = np.array(CURVE_DEFLECTION_MM) * 1e-3
     for name, c in CURVES.items():
@@ -184,4 +206,8 @@ if __name__ == "__main__":
                     for c in cases)
             print(f"# {label}: mean indicated torque of the tables, sum oint p dV / (4 pi) "
                   f"{w / (4 * np.pi):.4f} N m")
+            rpm = 800.0 if cases is idle else 3500.0
+            o = crank_torque_orders(cases, rpm)
+            print(f"#   order 2 on the crank at {rpm:g} rpm: gas {o['gas']:.1f} N m, inertia "
+                  f"{o['inertia']:.1f} N m, {o['angle']:.1f} deg apart, net {o['net']:.1f} N m")
         curves()

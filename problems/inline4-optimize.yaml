@@ -1,9 +1,9 @@
 # Mount design at real scale: the physical inline-4 of inline4-sweep.yaml on four individual
 # mounts, with stiffness and damping per mount and axis free (24 design variables), eight
 # operating speeds (540-960 rpm) that cross its parametric resonances, a static-deflection
-# limit under gravity and under full-load drive torque, and a frequency window for a
-# decoupled bounce mode. The start is the sweep problem's mounts with almost no damping (1 N s/m per
-# axis): unstable inside the narrow tongues between 9 and 15 Hz and at |multiplier| > 0.999
+# limit under gravity (4 mm per mount) and a frequency window for a decoupled bounce mode.
+# The start is the sweep problem's mounts with almost no damping (1 N s/m per axis):
+# unstable inside the narrow tongues between 9 and 15 Hz and at |multiplier| > 0.999
 # everywhere. ALL VALUES ARE ILLUSTRATIVE (see inline4-sweep.yaml).
 name: inline4-optimize
 description: Inline-4 on four mounts, 24 design variables (stiffness and damping per mount and axis), stable over 9-16 Hz with least transmitted force
@@ -59,13 +59,10 @@ analysis:
   objective: total_mean_square
   moment_length: 0.3                 # m: moments weighted as forces at 0.3 m
   rho_max: 0.999
-  load_cases:
-    - {name: full load, drive_torque_Nm: 250}
   static_limits:
     - {load_case: gravity, max_deflection: {z: 0.004}}          # m, every mount
-    - {load_case: full load, max_deflection: {x: 0.004, y: 0.004, z: 0.006}}
-  modes:                              # the bounce mode below 11 Hz and decoupled
-    - {mode: bounce, min_hz: 5.0, max_hz: 11.0, min_energy_fraction: 0.9}
+  modes:                              # the bounce mode in 5-11 Hz, and decoupled
+    - {mode: bounce, min_hz: 5.0, max_hz: 11.0, min_energy_fraction: 0.85}
   intervals: 16
   degree: 4
   max_iter: 150

@@ -157,6 +157,19 @@ def test_infeasible_problem_is_reported_with_nonzero_exit(tmp_path):
      ">= 0"),
     ({"weights": [1.0]}, "analysis.weights", "one weight per speed"),
     ({"design": []}, "analysis.design", "must not be empty"),
+    ({"static_limits": [{"load_case": "brake", "max_deflection": {"z": 0.01}}]},
+     "analysis.static_limits[0].load_case", "unknown load case"),
+    ({"static_limits": [{"load_case": "gravity", "max_deflection": {"z": 0.01},
+                         "mounts": [7]}]}, "analysis.static_limits[0].mounts", "does not exist"),
+    ({"design": [{"parameter": ["mounts.symmetric.stiffness.z", "mounts.symmetric.stiffness.y"],
+                  "factors": [1], "lower": 1, "upper": 2, "start": 1.5}]},
+     "analysis.design[0].factors", "one factor per parameter"),
+    ({"objective": "order_mean_square"}, "analysis.orders", "needs a list of engine orders"),
+    ({"ratios": [{"numerator": "mounts.symmetric.stiffnes.y",
+                  "denominator": "mounts.symmetric.stiffness.z"}]},
+     "analysis.ratios[0].numerator", "did you mean"),
+    ({"modes": [{"mode": "bounce", "min_hz": 9, "max_hz": 3}]}, "analysis.modes[0].max_hz",
+     "must be >= min_hz"),
 ])
 def test_bad_optimize_input(change, where, words):
     from enginemount import ProblemError

@@ -26,8 +26,8 @@ from enginemount.monodromy.integrators.gauss import gauss_tableau
 from enginemount.monodromy.integrators.rk4 import rk4_step_function
 from enginemount.response.collocation import collocation_weights, lagrange_basis
 
-__all__ = ["StabilityAggregate", "aggregate_gradient", "ks_value", "ks_overestimate", "gauss_step_function",
-           "averaged_matrices", "monodromy_graph", "collocation_graph"]
+__all__ = ["StabilityAggregate", "aggregate_gradient", "ks_value", "ks_overestimate",
+           "gauss_step_function", "averaged_matrices", "monodromy_graph", "collocation_graph"]
 
 
 def ks_value(moduli: np.ndarray, sharpness: float) -> float:

@@ -3,9 +3,10 @@
 Per speed the NLP holds two smooth scalars of the scaled design ``x``
 (:mod:`enginemount.design.terms`): the objective's contribution and the stability
 aggregate. Their gradients come from one reverse (adjoint) sweep each, so a gradient
-costs a fixed multiple of a function value whatever the number of design variables (measured in ``benchmarks/optimize_vs_slsqp.py``). The speed is an input of
-one CasADi Function, so adding a speed (the outer loop of
-:mod:`enginemount.design.optimizer`) builds nothing.
+costs a fixed multiple of a function value whatever the number of design variables
+(measured in ``benchmarks/optimize_vs_slsqp.py``). The speed is an input of one CasADi
+Function, so adding a speed (the outer loop of :mod:`enginemount.design.optimizer`)
+builds nothing.
 
 Ipopt sees the NLP through a ``casadi.Callback`` whose Jacobian callback stacks the
 per-speed gradients; values and gradients at the same ``x`` are computed once.

@@ -125,8 +125,6 @@ def _solve_round(nlp: DesignNLP, speeds, weights, x0, f0, max_iter):
     opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
             "ipopt.hessian_approximation": "limited-memory", "ipopt.max_iter": max_iter,
             "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-6, "iteration_callback": stop}
-    import json, os  # noqa  EXPERIMENT
-    opts.update(json.loads(os.environ.get("EM_IPOPT", "{}")))
     solver = ca.nlpsol("mounts", "ipopt", {"x": x, "f": fx, "g": gx}, opts)
     lbg, ubg = nlp.bounds_g(len(speeds))
     dm = nlp.dmap

@@ -17,7 +17,8 @@ from enginemount.design.problem import DesignProblem, speed_weights
 from enginemount.monodromy.driver import floquet
 from enginemount.response.forced import forced_response
 
-__all__ = ["mode_window_check", "added_speeds", "objective_value", "verification_speeds", "instability_factors",
+__all__ = ["mode_window_check", "added_speeds", "objective_value", "verification_speeds",
+           "instability_factors",
            "force_rms_by_speed", "natural_frequencies"]
 
 

@@ -322,11 +322,11 @@ def parse_problem(data) -> Problem:
             if not d.lower <= d.start <= d.upper:
                 raise ProblemError(f"analysis.design[{i}].start",
                                    f"must lie in [{d.lower:g}, {d.upper:g}], got {d.start:g}")
-            for name in [d.parameter] if isinstance(d.parameter, str) else d.parameter:
-                if name == "speed_hz":
+            for param in [d.parameter] if isinstance(d.parameter, str) else d.parameter:
+                if param == "speed_hz":
                     raise ProblemError(f"analysis.design[{i}].parameter",
                                        "speed_hz is the operating grid, not a design variable")
-                check_design_parameter(name, mounts, f"analysis.design[{i}].parameter")
+                check_design_parameter(param, mounts, f"analysis.design[{i}].parameter")
         speed = spec.speed_bounds()[0]
     if kind == "compare":
         if speed is None and spec.speeds_hz is None:

@@ -176,6 +176,7 @@ def test_every_nlp_gradient_against_finite_differences():
         "modes": [{"mode": "bounce", "min_hz": 1.0, "max_hz": 6.0, "min_energy_fraction": 0.5}],
         "natural_frequencies_hz": {"max": 9.0}})
     problem = parse_problem(data)
+    assert problem.name == data["name"]       # tied parameters leave the problem's name alone
     model = model_for(problem)
     dp = design_problem(problem.analysis)
     nlp = DesignNLP(model, dp)

@@ -1,4 +1,4 @@
-# Optimised by enginemount from problem 'optimize-paper-engine': Ipopt: Solve_Succeeded; verified: max |multiplier| = 0.990734 <= 0.999 on 21 speeds, objective by shooting within 7.5e-09
+# Optimised by enginemount from problem 'optimize-paper-engine': Ipopt: Solve_Succeeded; verified: max |multiplier| = 0.992918 <= 0.999 on 21 speeds, objective by shooting within 6.4e-12
 # Re-run with: enginemount run optimized.yaml
 name: optimize-paper-engine-optimized
 description: Paper engine (eps = 1/3), lightly damped mounts, out of parametric resonance with least transmitted
@@ -35,19 +35,23 @@ mounts:
     half_length: 1.8
     half_width: 0.72
     height: 1.2
-    stiffness: {x: 2060000.0, y: 6000000.0, z: 500000.0}
-    damping: {x: 1000, y: 20000.0, z: 2068.6690246051267}
+    stiffness: {x: 2060000.0, y: 6000000.0, z: 1372255.4864119715}
+    damping: {x: 1000, y: 20000.0, z: 1504.973179466123}
 analysis:
   kind: optimize
   design:
-  - {parameter: mounts.symmetric.stiffness.z, lower: 500000.0, upper: 6000000.0, start: 500000.0}
+  - {parameter: mounts.symmetric.stiffness.z, lower: 500000.0, upper: 6000000.0, start: 1372255.4864119715}
   - {parameter: mounts.symmetric.stiffness.y, lower: 500000.0, upper: 6000000.0, start: 6000000.0}
-  - {parameter: mounts.symmetric.damping.z, lower: 100, upper: 20000.0, start: 2068.6690246051267}
+  - {parameter: mounts.symmetric.damping.z, lower: 100, upper: 20000.0, start: 1504.973179466123}
   - {parameter: mounts.symmetric.damping.y, lower: 100, upper: 20000.0, start: 20000.0}
   speeds_hz: {start: 5.4, stop: 5.9, step: 0.1}
   objective: total_mean_square
   moment_length: 1.0
   rho_max: 0.999
+  static_limits:
+  - load_case: gravity
+    max_deflection: {z: 0.03}
+  lti_presolve: true
   intervals: 16
   degree: 4
   max_iter: 60

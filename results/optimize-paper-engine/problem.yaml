@@ -46,6 +46,9 @@ analysis:
   objective: total_mean_square
   moment_length: 1.0
   rho_max: 0.999
+  static_limits:
+    - {load_case: gravity, max_deflection: {z: 0.03}}   # m, every mount
+  lti_presolve: true     # start from the constant-M optimum: the start sits inside a tongue
   intervals: 16
   degree: 4
   max_iter: 60

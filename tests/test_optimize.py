@@ -2,6 +2,7 @@
 parametric resonance and is verified independently, and an infeasible problem."""
 
 import json
+from dataclasses import replace
 import os
 import signal
 from pathlib import Path
@@ -28,6 +29,9 @@ def small_problem(n_design=2, formulation="paper", **analysis):
     data["analysis"].update({"speeds_hz": [5.35, 5.45], "intervals": 8, "degree": 3,
                              "max_iter": 40, **analysis})
     data["analysis"]["design"] = data["analysis"]["design"][:n_design]
+    for key in ("lti_presolve", "static_limits"):      # the bundled problem's extras
+        if key not in analysis:
+            data["analysis"].pop(key, None)
     return data
 
 
@@ -249,3 +253,28 @@ def test_lti_presolve_reports_its_design_under_the_time_varying_model():
     j, _ = instability_factors(model, values, dp.speeds_hz, 1e-10)
     np.testing.assert_allclose(lti["j_nlp"], j, atol=1e-7)
     assert lti["objective_lti"] > 0 and lti["objective"] > 0
+
+
+def test_latin_hypercube_has_one_point_per_stratum():
+    from enginemount.design.optimizer import latin_hypercube
+
+    pts = latin_hypercube([0.0, -1.0], [1.0, 1.0], 8, seed=3)
+    assert pts.shape == (8, 2)
+    for j, (lo, hi) in enumerate(((0.0, 1.0), (-1.0, 1.0))):
+        strata = np.floor((pts[:, j] - lo) / (hi - lo) * 8).astype(int)
+        assert sorted(strata) == list(range(8))
+
+
+def test_multi_start_reports_distinct_optima_and_keeps_the_best():
+    from enginemount.analyses.optimize import design_problem
+
+    problem = parse_problem(small_problem(2, rounds=1, starts=4))
+    model = model_for(problem)
+    dp = design_problem(problem.analysis)
+    res = optimize_mounts(model, dp, verify=False)
+    single = optimize_mounts(model, replace(dp, starts=1), verify=False)
+    objectives = [f for _, f, _ in res.local_optima]
+    assert 1 <= len(objectives) <= 4
+    assert res.objective_final <= single.objective_final * (1 + 1e-9)
+    best = [f for _, f, st in res.local_optima if st == "Solve_Succeeded"]
+    assert res.objective_final == pytest.approx(min(best), rel=1e-9)

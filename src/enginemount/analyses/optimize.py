@@ -100,6 +100,9 @@ class OptimizeAnalysis(AnalysisResult):
             "monodromy_steps_per_revolution": res.steps,
             "term_evaluations": res.evaluations,
             "lti_presolve": None if res.lti is None else _lti_fields(res),
+            "local_optima": [{"design": dict(zip(res.names, map(float, d), strict=True)),
+                              "objective": float(f), "solver_status": st}
+                             for d, f, st in res.local_optima],
             "units": {"objective": _objective_unit(self.objective),
                       "speeds_hz": "Hz", "rho_max": "dimensionless"},
         }
@@ -220,7 +223,7 @@ def design_problem(spec, default_torque_Nm: float = 0.0, problem_cases=()) -> De
         (spec.natural_frequencies_hz.min, spec.natural_frequencies_hz.max),
         intervals=spec.intervals, degree=spec.degree, integrator=spec.integrator,
         steps=None if spec.steps is None else tuple(spec.steps), max_iter=spec.max_iter,
-        rounds=spec.rounds, lti_presolve=spec.lti_presolve)
+        rounds=spec.rounds, lti_presolve=spec.lti_presolve, starts=spec.starts)
 
 
 def _optimized_yaml(problem: Problem, res, design) -> str:

@@ -82,6 +82,9 @@ class OptimizationResult:
     integrator : str
     evaluations : dict
         Per-speed value and gradient evaluations of the NLP terms.
+    local_optima : tuple of (design, objective, solver_status)
+        With ``starts > 1``: every distinct local optimum of the first round (designs
+        equal to 1e-4 relative in the scaled box are one), best first.
     lti : dict or None
         With ``lti_presolve``: the LTI optimum ``design``, its ``solver_status``,
         ``objective_lti`` (its objective under the LTI model), ``objective`` (under the
@@ -115,6 +118,7 @@ class OptimizationResult:
     integrator: str = "gauss"
     evaluations: dict = field(default_factory=dict)
     lti: dict | None = None
+    local_optima: tuple = ()
 
 
 def _solve_round(nlp: DesignNLP, speeds, weights, x0, f0, max_iter):
@@ -136,6 +140,40 @@ def _solve_round(nlp: DesignNLP, speeds, weights, x0, f0, max_iter):
         raise KeyboardInterrupt(f"mount optimisation interrupted after "
                                 f"{int(stats.get('iter_count', 0))} Ipopt iterations")
     return np.array(sol["x"]).ravel(), stats, status
+
+
+def latin_hypercube(lower, upper, count: int, seed: int = 0) -> np.ndarray:
+    """``count`` points of a Latin hypercube in the box ``[lower, upper]`` (rows)."""
+    rng = np.random.default_rng(seed)
+    n = len(lower)
+    u = (rng.permuted(np.tile(np.arange(count), (n, 1)), axis=1).T
+         + rng.random((count, n))) / count
+    return np.asarray(lower) + u * (np.asarray(upper) - np.asarray(lower))
+
+
+def _multi_start(nlp, speeds, weights, x_first, f0, problem):
+    """The first round from the given start and ``starts - 1`` Latin-hypercube points:
+    ``(x_best, stats, status, local_optima, iterations, history)``."""
+    dm = nlp.dmap
+    lo, hi = dm.to_x(dm.lower), dm.to_x(dm.upper)
+    points = [x_first] + list(latin_hypercube(lo, hi, problem.starts - 1))
+    runs, its, hist = [], 0, []
+    for xi in points:
+        x, stats, status = _solve_round(nlp, speeds, weights, xi, f0, problem.max_iter)
+        its += int(stats.get("iter_count", 0))
+        hist += [float(np.exp(v)) * f0 for v in stats.get("iterations", {}).get("obj", [])]
+        d = np.clip(dm.to_d(x), dm.lower, dm.upper)
+        f = nlp.evaluate(dm.to_x(d), speeds, weights)[0]
+        runs.append((bool(stats.get("success", False)), f, x, stats, status, d))
+    ok = [r for r in runs if r[0]] or runs
+    best = min(ok, key=lambda r: r[1])
+    optima = []
+    span = np.maximum(hi - lo, 1e-12)
+    for r in sorted(runs, key=lambda r: (not r[0], r[1])):
+        if not any(np.max(np.abs(r[2] - o[0]) / span) < 1e-4 for o in optima):
+            optima.append((r[2], r[5], r[1], r[4]))
+    return (best[2], best[3], best[4], tuple((d, f, st) for _, d, f, st in optima), its,
+            hist)
 
 
 def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
@@ -191,6 +229,7 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
     iterations, wall, rounds, check = 0, 0.0, 0, None
     x = x0
     lti = None
+    local_optima = ()
     if problem.lti_presolve:
         t0 = time.perf_counter()
         lti_nlp = DesignNLP(model, problem, constant=True)
@@ -211,7 +250,16 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
         speeds, weights = nlp.grid(extra)
         t0 = time.perf_counter()
         warm = x
-        for x_init in (warm, x0) if rounds > 1 or problem.lti_presolve else (x0,):
+        if rounds == 1 and problem.starts > 1:
+            x, stats, status, optima, its, hist = _multi_start(nlp, speeds, weights, x, f0,
+                                                               problem)
+            local_optima = optima
+            iterations += its
+            history += hist
+            inits = ()
+        else:
+            inits = (warm, x0) if rounds > 1 or problem.lti_presolve else (x0,)
+        for x_init in inits:
             # warm start from the last optimum; if that round fails (the added speeds
             # may cut it off from every feasible point nearby), once more from the start
             x, stats, status = _solve_round(nlp, speeds, weights, x_init, f0,
@@ -242,7 +290,8 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
                                 int(nlp.evaluations["values"] + nlp.evaluations["gradients"]),
                                 accuracy=accuracy, rounds=rounds, added_speeds_hz=tuple(extra),
                                 steps=nlp.steps, integrator=problem.integrator,
-                                evaluations=dict(nlp.evaluations), lti=lti)
+                                evaluations=dict(nlp.evaluations), lti=lti,
+                                local_optima=local_optima)
     if verify:
         result = _verify(model, problem, result, nlp, stability_check, check)
     return result

@@ -132,6 +132,11 @@ class DesignProblem:
     sharpness : float or None
         ``r`` of the stability aggregate (default: from ``rho_max``, see
         :func:`~enginemount.design.nlp.default_sharpness`).
+    starts : int
+        Local solves of the first round: the given start and ``starts - 1`` points of
+        a Latin hypercube in the scaled box (seeded, so reproducible); the best
+        successful one goes on (outer loop, verification), and every distinct local
+        optimum is reported.
     lti_presolve : bool
         First solve the NLP of the LTI model (M, D, K averaged over a revolution, the
         forcing periodic) and start the time-varying solve from its optimum; its design
@@ -158,6 +163,7 @@ class DesignProblem:
     rounds: int = 4
     sharpness: float | None = None
     lti_presolve: bool = False
+    starts: int = 1
     extra_speeds_hz: tuple = field(default=())
 
     def all_speeds(self) -> np.ndarray:

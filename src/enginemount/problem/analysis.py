@@ -264,6 +264,7 @@ class OptimizeSpec(SpeedGrid, Spec):
     max_iter: Annotated[int, Field(ge=1, le=10000)] = 100
     rounds: Annotated[int, Field(ge=1, le=20)] = 4
     lti_presolve: bool = False
+    starts: Annotated[int, Field(ge=1, le=200)] = 1
     accuracy: Positive = 1e-9
 
 

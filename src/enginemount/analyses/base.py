@@ -38,8 +38,8 @@ from enginemount.response.static import LoadCase
 if TYPE_CHECKING:     # only for the annotation: concurrent.futures costs start-up
     from concurrent.futures import Executor
 
-__all__ = ["RunContext", "AnalysisResult", "model_for", "operating_case", "header",
-           "formulations_of", "check_mass_at"]
+__all__ = ["RunContext", "AnalysisResult", "model_for", "operating_case", "balanced_forcing",
+           "header", "formulations_of", "check_mass_at"]
 
 
 
@@ -91,8 +91,37 @@ def model_for(problem: Problem, formulation: str | None = None):
     model = build_model(problem.plant, form)
     if not needs_preparation(problem.plant):
         return model
-    plant, notes, state = prepare_mounts(problem.plant, model, operating_case(problem))
-    return replace(build_model(plant, form), notes=notes, operating_point=state)
+    case = operating_case(problem)
+    plant, notes, state = prepare_mounts(problem.plant, model, case)
+    balanced = balanced_forcing(problem.plant, case) if "q" in state else None
+    if balanced is not None:
+        state["balanced_drive_torque_Nm"] = case.drive_torque_Nm
+    return replace(build_model(plant, form, balanced), notes=notes, operating_point=state)
+
+
+def balanced_forcing(plant, case: LoadCase):
+    """The part of the forcing ``F(t)`` that the operating point ``case`` already balances,
+    (6,) N and N m, or None when there is none.
+
+    The one place that decides what the forced response is relative to
+    (``docs/forced-response.md``, "Static loads and the operating point"). Gravity and the
+    g-loads of a load case are never in ``F(t)`` (gravity is ``F_static``, reported as the
+    static deflection beside the response). The drive torque is: with gas forces, ``F(t)``
+    carries the reaction of the whole gas torque, whose mean is the static drive torque. So
+    when the mounts are linearised at ``case``, whose equilibrium holds the frame's
+    reaction ``-T`` about e1 (``T = case.drive_torque_Nm``), that reaction is taken out of
+    the forcing: the response is the deviation from the operating point, and its order 0
+    holds only what ``T`` does not balance (``T`` minus the mean gas torque, zero when
+    ``drive_torque_Nm`` is left out). Without gas ``F(t)`` has no drive torque to take
+    out, and a case without a drive torque balances none of ``F(t)``: None.
+    """
+    from enginemount.models.gas import has_gas
+
+    if not has_gas(plant) or case.drive_torque_Nm == 0:
+        return None
+    Q = np.zeros(6)
+    Q[3] = -case.drive_torque_Nm        # the frame's reaction, as in static_load
+    return Q
 
 
 def operating_case(problem: Problem) -> LoadCase:

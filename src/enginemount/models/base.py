@@ -92,11 +92,22 @@ def user_loads(plant: Plant, t) -> ca.SX:
     return Q
 
 
-def build_model(plant: Plant, formulation) -> EngineModel:
+def build_model(plant: Plant, formulation, balanced=None) -> EngineModel:
     """Freeze ``formulation`` applied to ``plant``'s structure into Functions.
 
     The numbers in ``plant`` are only the default parameter values; the structure
     (number of cylinders and mounts) fixes the Functions.
+
+    Parameters
+    ----------
+    plant : Plant
+    formulation : Formulation
+    balanced : array_like, shape (6,), optional
+        A constant generalised load (N, N m) that ``F`` carries but that the equilibrium
+        the mounts are linearised about already balances (the operating point's drive
+        torque held by the gas forcing's mean; see
+        :func:`enginemount.analyses.base.balanced_forcing`): subtracted from ``F``, so
+        that the response is the deviation from that equilibrium. None: nothing.
     """
     pv = ParameterVector(plant)
     sym = pv.symbolic
@@ -110,6 +121,8 @@ def build_model(plant: Plant, formulation) -> EngineModel:
     # The forcing of every formulation: its inertial terms, the user's loads and the
     # reaction of the gas torque (zero without engine.gas).
     F = ca.reshape(terms["F"], 6, 1) + user_loads(sym, t) + gas_force(sym, t)
+    if balanced is not None:
+        F = F - ca.DM(np.asarray(balanced, dtype=float).reshape(6, 1))
     fs = {
         "M": ca.Function("M", [t, p], [M], ["t", "p"], ["M"]),
         "D": ca.Function("D", [t, p], [D], ["t", "p"], ["D"]),

@@ -2,7 +2,8 @@
 mean gas torque is the closed integral of p dV over 4 pi (a quadrature written here, on
 the YAML's tables and the slider-crank written here), and their committed transmitted
 roll moment has the orders an inline-4 four-stroke must have: order 2 (the firing order)
-dominates, the mounts carry the mean torque at order 0, and the odd half orders appear
+dominates, the mounts carry no repeated mean torque at order 0 (the operating point
+holds it), and the odd half orders appear
 only when a cylinder burns differently from the others."""
 
 import csv
@@ -64,8 +65,11 @@ def test_roll_moment_orders_of_an_inline4_four_stroke(name):
     summary = json.loads((ROOT / "results" / name / "summary.json").read_text())
     dynamic = {k: v for k, v in m.items() if k > 0}
     assert max(dynamic, key=dynamic.get) == 2.0                  # firing order dominates
-    # statics: the mean roll moment the mounts transmit balances the mean gas torque
-    assert m[0.0] == pytest.approx(summary["mean_gas_torque_Nm"], rel=1e-3)
+    # the operating point holds the mean gas torque (its drive torque is left out): the
+    # response is the deviation from it, so the mounts transmit no mean roll moment
+    assert summary["mount_operating_point"]["balanced_drive_torque_Nm"] == pytest.approx(
+        summary["mean_gas_torque_Nm"], rel=1e-12)
+    assert m[0.0] < 1e-5 * summary["mean_gas_torque_Nm"]
     odd = max(m[k] for k in (0.5, 1.5, 2.5, 3.5))
     if name.endswith("idle"):                # cylinders[3] burns less: half orders
         assert odd > 0.05 * m[2.0]

@@ -2,9 +2,12 @@
 # mounts, with stiffness and damping per mount and axis free (24 design variables), eight
 # operating speeds (540-960 rpm) that cross its parametric resonances, a static-deflection
 # limit under gravity (4 mm per mount) and a frequency window for a decoupled bounce mode.
-# The start is the sweep problem's mounts with almost no damping (1 N s/m per axis):
-# unstable inside the narrow tongues between 9 and 15 Hz and at |multiplier| > 0.999
-# everywhere. ALL VALUES ARE ILLUSTRATIVE (see inline4-sweep.yaml).
+# The start is the sweep problem's mounts with almost no damping (1 N s/m per axis), whose
+# multipliers reach 0.99920 > rho_max. Undamped, this engine is parametrically unstable in
+# narrow tongues at 9.40, 10.28, 10.85, 11.59, 12.31, 13.62 and 14.33 Hz (inline4-sweep's
+# refinement, damping 0); at 1 N s/m a refined sweep of the start finds them closed, so
+# the stability bound here is a decay margin at every speed. ALL VALUES ARE ILLUSTRATIVE
+# (see inline4-sweep.yaml).
 name: inline4-optimize
 description: Inline-4 on four mounts, 24 design variables (stiffness and damping per mount and axis), stable over 9-16 Hz with least transmitted force
 formulation: consistent

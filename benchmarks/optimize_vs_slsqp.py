@@ -5,7 +5,7 @@ per speed, bounds), at 4, 12 and 24 design variables, in one run. Both optima go
 through the same independent verification (adaptive Floquet engine on the 4x denser
 grid, objective by shooting).
 
-    python benchmarks/optimize_vs_slsqp.py [--quick]
+    python benchmarks/optimize_vs_slsqp.py [--quick | --multistart]
 
 Problems: problems/optimize-paper-engine.yaml on a reduced grid (speeds 5.55-5.7 Hz in
 0.05 Hz steps, collocation 8 x degree 3) with
@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -144,6 +145,22 @@ def main(quick: bool = False):
         print(f"{n:10d} {ratio:16.2f} {n + 1:12d} {2 * n:12d}")
 
 
+def multistart(starts: int = 4):
+    """Ipopt with ``starts`` local solves (the given start and a seeded Latin hypercube),
+    at 4, 12 and 24 variables: the verified optimum and the wall time."""
+    print(f"\nIpopt + exact with multi-start ({starts} starts, the first the given one):")
+    print(f"{'variables':>10s} {'objective (N^2)':>16s} {'verified':>9s} {'local optima':>13s} "
+          f"{'wall time (s)':>14s}")
+    for n in (4, 12, 24):
+        problem = parse_problem(problem_data(n))
+        model = model_for(problem)
+        dp = replace(design_problem(problem.analysis), starts=starts)
+        t0 = time.perf_counter()
+        res = optimize_mounts(model, dp)
+        print(f"{n:10d} {res.objective_final:16.6g} {str(res.success):>9s} "
+              f"{len(res.local_optima):13d} {time.perf_counter() - t0:14.1f}")
+
+
 def print_case(row):
     n, res, t_ipopt, ratio, base, count, t_slsqp = row
     ver = res.verification
@@ -179,4 +196,7 @@ def print_case(row):
 
 
 if __name__ == "__main__":
-    main(quick="--quick" in sys.argv)
+    if "--multistart" in sys.argv:
+        multistart()
+    else:
+        main(quick="--quick" in sys.argv)

@@ -278,3 +278,30 @@ def test_lti_graphs_equal_the_averaged_constant_system(paper_model):
         term = Qk[:, None] * np.exp(2j * np.pi * k * frac[None, :])
         qex += np.real(term) if k == 0 else 2 * np.real(term)
     assert np.abs(qn - qex).max() < 1e-6 * np.abs(qex).max()
+
+
+def test_four_stroke_objective_covers_two_revolutions():
+    """With engine.cycle: four_stroke the NLP's response and mean squares cover the two
+    revolutions of the cycle (a half-order load): its objective equals the analysis
+    path's by shooting over two revolutions, and the order objective picks the engine
+    order from the two-revolution spectrum."""
+    from dataclasses import replace
+
+    from enginemount.design.verify import objective_value
+
+    data = _yaml("optimize-paper-engine.yaml")
+    data["engine"]["cycle"] = "four_stroke"
+    data["loads"] = [{"type": "force", "amplitude": 2000.0, "order": 0.5,
+                      "direction": [0, 0, 1], "point": [0.5, 0, 0]}]
+    data["analysis"].update({"speeds_hz": [5.45, 5.6], "intervals": 24, "degree": 4})
+    data["analysis"].pop("lti_presolve", None)
+    problem = parse_problem(data)
+    assert problem.revolutions == 2
+    model = model_for(problem)
+    dp = design_problem(problem.analysis, revolutions=problem.revolutions)
+    d = np.array([2.3e6, 1.7e6, 1500.0, 900.0])
+    for objective, orders in (("total_mean_square", ()), ("order_mean_square", (1,))):
+        dpo = replace(dp, objective=objective, orders=orders)
+        nlp = DesignNLP(model, dpo)
+        ref = objective_value(model, nlp.dmap.values(d), dpo, method="shooting")
+        assert nlp.objective(d) == pytest.approx(ref, rel=1e-5)

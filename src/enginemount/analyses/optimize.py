@@ -196,7 +196,8 @@ def _load_cases(spec, default_torque_Nm: float, problem_cases=()) -> dict:
                                               for c in specs}
 
 
-def design_problem(spec, default_torque_Nm: float = 0.0, problem_cases=()) -> DesignProblem:
+def design_problem(spec, default_torque_Nm: float = 0.0, problem_cases=(),
+                   revolutions: int = 1) -> DesignProblem:
     """The :class:`DesignProblem` an ``analysis: {kind: optimize}`` spec describes; a
     load case without ``drive_torque_Nm`` gets ``default_torque_Nm`` (the mean gas
     torque when the engine has gas forces)."""
@@ -223,7 +224,8 @@ def design_problem(spec, default_torque_Nm: float = 0.0, problem_cases=()) -> De
         (spec.natural_frequencies_hz.min, spec.natural_frequencies_hz.max),
         intervals=spec.intervals, degree=spec.degree, integrator=spec.integrator,
         steps=None if spec.steps is None else tuple(spec.steps), max_iter=spec.max_iter,
-        rounds=spec.rounds, lti_presolve=spec.lti_presolve, starts=spec.starts)
+        rounds=spec.rounds, lti_presolve=spec.lti_presolve, starts=spec.starts,
+        revolutions=revolutions)
 
 
 def _optimized_yaml(problem: Problem, res, design) -> str:
@@ -361,7 +363,7 @@ def run(problem: Problem, model, context: RunContext) -> OptimizeAnalysis:
     from enginemount.analyses.forced import gas_fields
 
     dp = design_problem(spec, gas_fields(model).get("mean_gas_torque_Nm", 0.0),
-                        problem.load_cases)
+                        problem.load_cases, problem.revolutions)
     res = optimize_mounts(model, dp, accuracy=spec.accuracy,
                           stability_check=stability_check(model, dp, spec.accuracy))
     pv = model.parameters

@@ -200,18 +200,19 @@ def monodromy_graph(coefficients: ca.Function, p: ca.MX, f: ca.MX, steps: int,
 
 
 def collocation_graph(coefficients: ca.Function, p: ca.MX, f: ca.MX, intervals: int,
-                      degree: int, scheme: str = "legendre", constant: bool = False):
+                      degree: int, scheme: str = "legendre", constant: bool = False,
+                      revolutions: int = 1):
     """Periodic response over one revolution at the collocation nodes, by one sparse
     linear solve, differentiable in ``p`` and ``f``. With ``constant`` the M, D, K of
     :func:`averaged_matrices` (the LTI model) replace the periodic ones; the forcing
-    stays periodic.
+    stays periodic. The period is ``revolutions / f`` (2 for a four-stroke cycle).
 
     Returns
     -------
     q, v : MX, shape (n, intervals * degree)
         Displacements and velocities at the collocation points (interval-major).
     fractions : ndarray, shape (intervals * degree,)
-        The points as fractions of the period.
+        The points as fractions of the period (of ``revolutions`` revolutions).
     weights : ndarray, shape (intervals * degree,)
         Quadrature weights divided by the period (they sum to 1).
     """
@@ -220,8 +221,9 @@ def collocation_graph(coefficients: ca.Function, p: ca.MX, f: ca.MX, intervals: 
     n = coefficients.size1_out(0)
     frac = ((np.arange(N)[:, None] + tau[None, 1:]) / N).ravel()
     nd = frac.size
-    h = 1.0 / (f * N)
-    Mv, Dv, Kv, Fv = coefficients.map(nd)(ca.DM(frac).T / f, ca.repmat(p, 1, nd))
+    h = revolutions / (f * N)
+    Mv, Dv, Kv, Fv = coefficients.map(nd)(ca.DM(frac).T * revolutions / f,
+                                          ca.repmat(p, 1, nd))
     if constant:
         Mv, Dv, Kv = (ca.repmat(A, 1, nd) for A in averaged_matrices(coefficients, p, f))
     W = ca.MX.sym("w", 2 * n * N * d1)

@@ -320,8 +320,10 @@ def _verify(model, problem, result, nlp, stability_check, check) -> Optimization
     rel = abs(obj_shoot - result.objective_final) / max(abs(obj_shoot), 1e-300)
     before = dm.values(result.start)
     j_before, _ = instability_factors(model, before, dense, result.accuracy)
-    rms_before = force_rms_by_speed(model, before, problem.speeds_hz)
-    rms_after = force_rms_by_speed(model, values, problem.speeds_hz)
+    rms_before = force_rms_by_speed(model, before, problem.speeds_hz,
+                                    revolutions=problem.revolutions)
+    rms_after = force_rms_by_speed(model, values, problem.speeds_hz,
+                                   revolutions=problem.revolutions)
     ver = {"speeds_hz": dense, "instability_factor": j, "error_estimate": err,
            "max_instability_factor": float(j.max()), "rho_max_satisfied": stable_ok,
            "natural_frequencies_hz": natural,

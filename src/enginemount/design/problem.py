@@ -132,6 +132,10 @@ class DesignProblem:
     sharpness : float or None
         ``r`` of the stability aggregate (default: from ``rho_max``, see
         :func:`~enginemount.design.nlp.default_sharpness`).
+    revolutions : int
+        Crank revolutions of the forced period (2 for a four-stroke cycle): the
+        objective's response and mean squares cover them; the stability constraint stays
+        on the one-revolution monodromy (the period of M, D, K).
     starts : int
         Local solves of the first round: the given start and ``starts - 1`` points of
         a Latin hypercube in the scaled box (seeded, so reproducible); the best
@@ -164,6 +168,7 @@ class DesignProblem:
     sharpness: float | None = None
     lti_presolve: bool = False
     starts: int = 1
+    revolutions: int = 1
     extra_speeds_hz: tuple = field(default=())
 
     def all_speeds(self) -> np.ndarray:

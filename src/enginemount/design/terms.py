@@ -119,9 +119,10 @@ def _objective(problem, loads, q, v, p, frac, w):
         ms = ca.sum2(ca.repmat(wr, fm.shape[0], 1) * fm**2)
         return ca.sum1(ca.sum2(ca.sqrt(ms + 1e-12)))
     total = 0
-    for k in problem.orders:       # order k: c_k = mean(x e^{-2 pi i k tau}), ms = 2 |c_k|^2
-        c = ca.DM(w * np.cos(2 * np.pi * k * frac)).T
-        s = ca.DM(w * np.sin(2 * np.pi * k * frac)).T
+    R = problem.revolutions        # order k: c_k = mean(x e^{-2 pi i k R tau}), ms = 2 |c_k|^2
+    for k in problem.orders:
+        c = ca.DM(w * np.cos(2 * np.pi * k * R * frac)).T
+        s = ca.DM(w * np.sin(2 * np.pi * k * R * frac)).T
         for X, scale in ((F, 1.0), (Mo, 1.0 / L**2)):
             re, im = ca.sum2(ca.repmat(c, 3, 1) * X), ca.sum2(ca.repmat(s, 3, 1) * X)
             total = total + 2 * scale * ca.sum1(re**2 + im**2)
@@ -155,7 +156,8 @@ def speed_functions(model, dmap: DesignMap, problem: DesignProblem, steps: int,
     p = dmap.symbolic(x, f)
     loads = ground_loads_function(model)
     q, v, frac, w = collocation_graph(model.coefficients, p, f, problem.intervals,
-                                      problem.degree, constant=constant)
+                                      problem.degree, constant=constant,
+                                      revolutions=problem.revolutions)
     obj = _objective(problem, loads, q, v, p, frac, w)
     n2 = 2 * len(model.dof_names)
     agg = StabilityAggregate("stability", n2, sharpness)

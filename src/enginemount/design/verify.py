@@ -39,25 +39,29 @@ def objective_value(model, values, problem: DesignProblem, method: str = "colloc
     total = 0.0
     for f, wf in zip(problem.speeds_hz, speed_weights(problem), strict=True):
         fr = forced_response(model, _at_speed(model, values, f), method,
+                             revolutions=problem.revolutions,
                              accuracy=accuracy).forces
         L2 = problem.moment_length**2
         if problem.objective == "total_mean_square":
             total += wf * (np.mean((fr.total_force**2).sum(0))
                            + np.mean((fr.total_moment**2).sum(0)) / L2)
         elif problem.objective == "order_mean_square":
-            total += wf * (_order_mean_square(fr.total_force, problem.orders)
-                           + _order_mean_square(fr.total_moment, problem.orders) / L2)
+            total += wf * (_order_mean_square(fr.total_force, problem.orders,
+                                              problem.revolutions)
+                           + _order_mean_square(fr.total_moment, problem.orders,
+                                                problem.revolutions) / L2)
         else:
             total += wf * float(np.sqrt(np.mean(fr.mount_force**2, axis=-1)).sum())
     return float(total)
 
 
-def _order_mean_square(x: np.ndarray, orders) -> float:
-    """Mean square of the components of ``x`` (3, samples over one revolution, uniform)
-    at the engine ``orders``: ``sum 2 |c_k|^2`` with ``c_k`` the discrete Fourier
-    coefficient."""
+def _order_mean_square(x: np.ndarray, orders, revolutions: int = 1) -> float:
+    """Mean square of the components of ``x`` (3, samples over ``revolutions``
+    revolutions, uniform) at the engine ``orders``: ``sum 2 |c_k|^2`` with ``c_k`` the
+    discrete Fourier coefficient of order ``k``."""
     c = np.fft.rfft(x, axis=-1) / x.shape[-1]
-    return float(sum(2 * (np.abs(c[:, k]) ** 2).sum() for k in orders))
+    return float(sum(2 * (np.abs(c[:, int(round(k * revolutions))]) ** 2).sum()
+                     for k in orders))
 
 
 def added_speeds(speeds_hz, j, err, rho_max: float, present, most: int = 3) -> list:
@@ -101,11 +105,12 @@ def instability_factors(model, values, speeds_hz, accuracy: float = 1e-9):
     return np.array(j), np.array(err)
 
 
-def force_rms_by_speed(model, values, speeds_hz, accuracy: float = 1e-8) -> np.ndarray:
+def force_rms_by_speed(model, values, speeds_hz, accuracy: float = 1e-8,
+                       revolutions: int = 1) -> np.ndarray:
     """RMS of the total transmitted force along x, y, z per speed, N, shape (s, 3), by
     the default collocation response (``accuracy``: its multipliers, verdicts only)."""
-    return np.array([forced_response(model, _at_speed(model, values, f),
-                                     accuracy=accuracy).forces.rms_total()[0]
+    return np.array([forced_response(model, _at_speed(model, values, f), accuracy=accuracy,
+                                     revolutions=revolutions).forces.rms_total()[0]
                      for f in speeds_hz])
 
 

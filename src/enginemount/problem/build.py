@@ -271,10 +271,6 @@ def parse_problem(data) -> Problem:
                        limits=limits)
 
     engine = _validate(EngineSpec, _require(data, "engine"), "engine")
-    if kind == "optimize" and engine.cycle != "two_stroke":
-        raise ProblemError("engine.cycle", "the mount optimiser's objective covers one "
-                                           "revolution: four_stroke is not supported by "
-                                           "kind: optimize yet")
     raw_mounts = _require(data, "mounts")
     if isinstance(raw_mounts, dict):
         mounts = _validate(SymmetricMountsSpec, raw_mounts, "mounts")

@@ -2,9 +2,9 @@
 parametric resonance and is verified independently, and an infeasible problem."""
 
 import json
-from dataclasses import replace
 import os
 import signal
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np

@@ -150,9 +150,7 @@ class DesignNLP:
         return self.evaluate(x, sp, w, True)[3] / self.dmap.dd_dx(x)[None, :]
 
     def _grid(self, speeds):
-        if speeds is None:
-            return np.asarray(self.problem.speeds_hz, float), speed_weights(self.problem)
-        return speeds
+        return self.grid() if speeds is None else speeds
 
     def grid(self, extra=()):
         """``(speeds, weights)``: the objective's speeds, then ``extra`` with weight 0."""

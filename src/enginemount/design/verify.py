@@ -114,12 +114,18 @@ def force_rms_by_speed(model, values, speeds_hz, accuracy: float = 1e-8,
                      for f in speeds_hz])
 
 
+def _mean_mass_stiffness(model, values, speed_hz: float, samples: int = 256):
+    """``(M_bar, K_bar)``: M and K averaged over ``samples`` points of a revolution."""
+    s = model.system(_at_speed(model, values, speed_hz))
+    c = s.evaluate(np.arange(samples) * (s.period / samples))
+    return c.M.mean(0), c.K.mean(0)
+
+
 def natural_frequencies(model, values, speed_hz: float) -> np.ndarray:
     """Undamped natural frequencies, Hz, of the time-averaged system (mean M and K over
     256 samples of a revolution) at ``speed_hz``, ascending."""
-    s = model.system(_at_speed(model, values, speed_hz))
-    c = s.evaluate(np.arange(256) * (s.period / 256))
-    lam = sl.eigh(c.K.mean(0), c.M.mean(0), eigvals_only=True)
+    M, K = _mean_mass_stiffness(model, values, speed_hz)
+    lam = sl.eigh(K, M, eigvals_only=True)
     return np.sqrt(np.maximum(lam, 0)) / (2 * np.pi)
 
 
@@ -130,10 +136,9 @@ def mode_window_check(model, values, problem: DesignProblem) -> tuple[list, bool
     relative on the frequency)."""
     from enginemount.design.modal import identified_modes
 
-    s = model.system(_at_speed(model, values, min(problem.speeds_hz)))
-    c = s.evaluate(np.arange(256) * (s.period / 256))
+    M, K = _mean_mass_stiffness(model, values, min(problem.speeds_hz))
     wins = problem.mode_windows
-    lam, e = identified_modes(c.K.mean(0), c.M.mean(0), [w.dof for w in wins])
+    lam, e = identified_modes(K, M, [w.dof for w in wins])
     rows, ok_all = [], True
     for w, li, ei in zip(wins, lam, e, strict=True):
         f = float(np.sqrt(max(li, 0.0)) / (2 * np.pi))

@@ -93,9 +93,13 @@ def slsqp(model, dp, accuracy=1e-9):
         count["f"] += 1
         return float(np.log(nlp.evaluate(z, speeds, weights)[0] / f0))
 
-    def cons(z):
+    lbg, ubg = nlp.bounds_g(len(speeds))       # the NLP's constraint bounds, as Ipopt's
+    upper, lower = np.isfinite(ubg), np.isfinite(lbg)
+
+    def cons(z):                                # SLSQP: every entry >= 0
         count["g"] += 1
-        return -nlp.evaluate(z, speeds, weights)[1]
+        g = nlp.evaluate(z, speeds, weights)[1]
+        return np.r_[ubg[upper] - g[upper], g[lower] - lbg[lower]]
 
     t0 = time.perf_counter()
     base = minimize(fun, x0, method="SLSQP", bounds=list(zip(dm.to_x(dm.lower),

@@ -30,6 +30,8 @@ from enginemount.design.verify import (
     mode_window_check,
     natural_frequencies,
     objective_value,
+    ratio_check,
+    static_limit_check,
     verification_speeds,
 )
 
@@ -317,6 +319,8 @@ def _verify(model, problem, result, nlp, stability_check, check) -> Optimization
             stable_ok = False
     modes, modes_ok = ([], True) if not problem.mode_windows else \
         mode_window_check(model, values, problem)
+    statics, statics_ok = static_limit_check(model, values, problem)
+    ratios, ratios_ok = ratio_check(model, values, problem)
     rel = abs(obj_shoot - result.objective_final) / max(abs(obj_shoot), 1e-300)
     before = dm.values(result.start)
     j_before, _ = instability_factors(model, before, dense, result.accuracy)
@@ -328,8 +332,9 @@ def _verify(model, problem, result, nlp, stability_check, check) -> Optimization
            "max_instability_factor": float(j.max()), "rho_max_satisfied": stable_ok,
            "natural_frequencies_hz": natural,
            "objective_by_shooting": obj_shoot, "objective_relative_difference": rel,
-           "instability_factor_initial_design": j_before, "mode_windows": modes}
-    success = result.success and stable_ok and modes_ok
+           "instability_factor_initial_design": j_before, "mode_windows": modes,
+           "static_limits": statics, "ratios": ratios}
+    success = result.success and stable_ok and modes_ok and statics_ok and ratios_ok
     message = result.message
     if not stable_ok and j.max() <= problem.rho_max + err.max() + 1e-9:
         message += (f"; verification FAILED: natural frequencies "
@@ -341,6 +346,16 @@ def _verify(model, problem, result, nlp, stability_check, check) -> Optimization
     elif not modes_ok:
         bad = [m["mode"] for m in modes if not m["ok"]]
         message += f"; verification FAILED: the dominant {', '.join(bad)} mode outside its window"
+    elif not statics_ok:
+        w = max((r for r in statics if not r["ok"]),
+                key=lambda r: abs(r["deflection_m"]) / r["max_m"])
+        message += (f"; verification FAILED: static deflection of mount {w['mount']} along "
+                    f"{w['axis']} under '{w['load_case']}' is {1e3 * w['deflection_m']:.3f} mm, "
+                    f"limit {1e3 * w['max_m']:.3f} mm")
+    elif not ratios_ok:
+        w = next(r for r in ratios if not r["ok"])
+        message += (f"; verification FAILED: {w['numerator']} / {w['denominator']} = "
+                    f"{w['ratio']:.6g} outside [{w['min']}, {w['max']}]")
     else:
         message += (f"; verified: max |multiplier| = {j.max():.6f} <= {problem.rho_max} on "
                     f"{dense.size} speeds, objective by shooting within {rel:.1e}")

@@ -5,6 +5,9 @@
 * the objective by the analysis path (:func:`~enginemount.response.forced.
   forced_response`), with shooting against the NLP's collocation;
 * the natural frequencies of the time-averaged system, if they are bounded;
+* the static limits (every bounded mount deflection of every load case, by the static
+  equilibrium of :mod:`enginemount.response.static`, on the mounts' curves where they
+  have them) and the stiffness ratios, from the design's parameter values;
 * the RMS of the total transmitted force per design speed, before and after.
 """
 
@@ -13,13 +16,18 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg as sl
 
-from enginemount.design.problem import DesignProblem, speed_weights
+from enginemount.design.problem import DesignProblem, StaticLimit, speed_weights
 from enginemount.monodromy.driver import floquet
 from enginemount.response.forced import forced_response
+from enginemount.response.static import LoadCase, static_equilibrium
 
 __all__ = ["mode_window_check", "added_speeds", "objective_value", "verification_speeds",
            "instability_factors",
-           "force_rms_by_speed", "natural_frequencies"]
+           "force_rms_by_speed", "natural_frequencies", "static_limit_check", "ratio_check"]
+
+#: Relative slack of the static and ratio checks (the NLP's own tolerance is 1e-8 on
+#: rows scaled to O(1)).
+STATIC_RTOL = 1e-6
 
 
 def _at_speed(model, values, f):
@@ -148,4 +156,60 @@ def mode_window_check(model, values, problem: DesignProblem) -> tuple[list, bool
         ok_all &= ok
         rows.append({"mode": w.mode, "frequency_hz": f, "energy_fraction": float(ei),
                      "ok": bool(ok)})
+    return rows, ok_all
+
+
+def static_limit_check(model, values, problem: DesignProblem) -> tuple[list, bool]:
+    """Every bounded static deflection of the design at parameter ``values``: a list of
+    ``{load_case, mount, axis, deflection_m, max_m, ok}`` (mount numbered from 1) and
+    whether all hold (within :data:`STATIC_RTOL` relative).
+
+    The equilibrium is :func:`enginemount.response.static.static_equilibrium`'s, with M,
+    K and the gravity load of the design's parameters at the lowest design speed (as in
+    the NLP), so it checks the NLP's symbolic static rows by a second code path, and on
+    mounts with force-deflection curves by the curves themselves (the NLP uses their
+    tangent stiffness at the start).
+    """
+    limits = list(problem.static_limits)
+    if problem.max_static_deflection is not None:
+        dm = problem.max_static_deflection
+        limits.insert(0, StaticLimit(LoadCase("gravity"), (dm, dm, dm)))
+    if not limits:
+        return [], True
+    f_low = float(min(problem.speeds_hz))
+    v = _at_speed(model, values, f_low)
+    K = np.array(model.functions["K_mounts"](v), dtype=float)
+    F_s = np.array(model.functions["F_static"](v), dtype=float).ravel()
+    M_bar, _ = _mean_mass_stiffness(model, values, f_low)
+    mounts = model.parameters.describe(v).mount_list()
+    rows, ok_all = [], True
+    for lim in limits:
+        eq = static_equilibrium(lim.case, K, F_s, M_bar, mounts)
+        chosen = range(len(mounts)) if lim.mounts is None else lim.mounts
+        for k in chosen:
+            for ax, dmax in enumerate(lim.max_m):
+                if dmax is None:
+                    continue
+                d = float(eq.deflection[k, ax])
+                ok = abs(d) <= dmax * (1 + STATIC_RTOL)
+                ok_all &= ok
+                rows.append({"load_case": lim.case.name, "mount": k + 1, "axis": "xyz"[ax],
+                             "deflection_m": d, "max_m": float(dmax), "ok": bool(ok)})
+    return rows, ok_all
+
+
+def ratio_check(model, values, problem: DesignProblem) -> tuple[list, bool]:
+    """Every bounded parameter ratio of the design: a list of ``{numerator,
+    denominator, ratio, min, max, ok}`` and whether all hold (within
+    :data:`STATIC_RTOL` relative)."""
+    rows, ok_all = [], True
+    v = np.asarray(values, dtype=float)
+    index = model.parameters.index
+    for r in problem.ratios:
+        q = float(v[index(r.numerator)] / v[index(r.denominator)])
+        ok = ((r.lower is None or q >= r.lower - STATIC_RTOL * abs(r.lower))
+              and (r.upper is None or q <= r.upper + STATIC_RTOL * abs(r.upper)))
+        ok_all &= ok
+        rows.append({"numerator": r.numerator, "denominator": r.denominator, "ratio": q,
+                     "min": r.lower, "max": r.upper, "ok": bool(ok)})
     return rows, ok_all

@@ -1,0 +1,105 @@
+"""The optimiser's independent verification of the static limits and ratios: the
+deflections are those of an analytic case, and an optimum that breaks a limit is not
+reported as a success."""
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from enginemount.analyses.base import model_for
+from enginemount.analyses.optimize import design_problem
+from enginemount.design.nlp import DesignNLP
+from enginemount.design.optimizer import OptimizationResult, _verify
+from enginemount.design.problem import RatioBound
+from enginemount.design.verify import instability_factors, ratio_check, static_limit_check
+from enginemount.problem import parse_problem
+
+PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
+
+
+def _paper_problem(**analysis):
+    data = yaml.safe_load((PROBLEMS / "optimize-paper-engine.yaml").read_text()
+                          .replace("e6", "e+6").replace("e5", "e+5").replace("e4", "e+4"))
+    data["analysis"].update({"speeds_hz": [5.35, 5.45], "intervals": 8, "degree": 3,
+                             **analysis})
+    data["analysis"].pop("lti_presolve", None)
+    return parse_problem(data)
+
+
+def _total_mass(data):
+    eng = data["engine"]
+    return (eng["frame"]["mass"] + eng["crankshaft"]["mass"]
+            + sum(c["piston_mass"] for c in eng["cylinders"]))
+
+
+def test_gravity_sag_of_four_equal_mounts_is_weight_over_four_k():
+    """Symmetric engine, pistons symmetric along e1, four equal mounts: every mount sags
+    m g / (4 k_z) and nothing else (the analytic case)."""
+    problem = _paper_problem()
+    model = model_for(problem)
+    dp = design_problem(problem.analysis)
+    values = model.values()
+    k_z = values[model.parameters.index("mounts.symmetric.stiffness.z")]
+    g = values[model.parameters.index("gravity")]
+    data = yaml.safe_load((PROBLEMS / "optimize-paper-engine.yaml").read_text()
+                          .replace("e6", "e+6").replace("e5", "e+5").replace("e4", "e+4"))
+    sag = _total_mass(data) * g / (4 * k_z)
+    rows, ok = static_limit_check(model, values, dp)
+    z = [r for r in rows if r["axis"] == "z"]
+    assert len(z) == 4 and all(r["load_case"] == "gravity" for r in z)
+    np.testing.assert_allclose([r["deflection_m"] for r in z], -sag, rtol=1e-9)
+    assert ok == (sag <= z[0]["max_m"] * (1 + 1e-6))
+    tight = replace(dp, static_limits=(), max_static_deflection=0.99 * sag)
+    rows, ok = static_limit_check(model, values, tight)
+    assert not ok and sum(not r["ok"] for r in rows) == 4      # the four z rows only
+    loose = replace(dp, static_limits=(), max_static_deflection=1.01 * sag)
+    assert static_limit_check(model, values, loose)[1]
+
+
+def test_ratio_check_reads_the_design_values():
+    problem = _paper_problem()
+    model = model_for(problem)
+    values = model.values()
+    kz = "mounts.symmetric.stiffness.z"
+    ky = "mounts.symmetric.stiffness.y"
+    q = values[model.parameters.index(ky)] / values[model.parameters.index(kz)]
+    dp = design_problem(problem.analysis)
+    rows, ok = ratio_check(model, values, replace(dp, ratios=(RatioBound(ky, kz, 0.5 * q,
+                                                                           2 * q),)))
+    assert ok and rows[0]["ratio"] == q
+    assert not ratio_check(model, values, replace(dp, ratios=(RatioBound(ky, kz, 1.1 * q),)))[1]
+
+
+def test_an_optimum_that_breaks_a_static_limit_fails_verification():
+    """A design handed to the verification (as the SLSQP baseline's is) that sags more
+    than the limit: success false, and the message names the mount and the limit."""
+    problem = _paper_problem()
+    model = model_for(problem)
+    dp = design_problem(problem.analysis)
+    nlp = DesignNLP(model, dp)
+    dm = nlp.dmap
+    d = np.array(dm.start, dtype=float)
+    sp, w = nlp.grid()
+    f = nlp.evaluate(dm.to_x(d), sp, w)[0]
+    j = nlp.instability_factors(dm.to_x(d), dp.speeds_hz)
+    values = dm.values(d)
+    sag = -min(r["deflection_m"] for r in static_limit_check(model, values, replace(
+        dp, static_limits=(), max_static_deflection=1.0))[0])
+    for limit, broken in ((0.9 * sag, True), (1.1 * sag, False)):
+        dpl = replace(dp, static_limits=(), max_static_deflection=limit)
+        res = OptimizationResult(True, "test", "Solve_Succeeded", 0, 0.0, dm.names, d, d,
+                                 f, f, (), j, j, {}, 0, accuracy=1e-9)
+        dense = np.asarray(dp.speeds_hz, dtype=float)
+
+        def check(v, dense=dense):
+            jj, err = instability_factors(model, v, dense, 1e-9)
+            return dense, jj, err
+
+        out = _verify(model, dpl, res, nlp, check, None)
+        rows = out.verification["static_limits"]
+        assert [r["ok"] for r in rows if r["axis"] == "z"] == [not broken] * 4
+        assert ("static deflection of mount" in out.message) == broken
+        if broken:
+            assert not out.success and f"limit {1e3 * limit:.3f} mm" in out.message

@@ -18,7 +18,12 @@ Both solvers start from the same design and stop at their own tolerances (Ipopt
 tol 1e-8; SLSQP ftol 1e-10, maxiter 200). Ipopt is run with one round (the outer loop
 off), as SLSQP has none. Printed: wall time, evaluations, the verified optimum, and the
 Jacobian cost in units of one evaluation of the NLP's values, against the number of
-variables.
+variables, and the optimum of the symmetric design problem inside each space (an
+optimum of the larger problem should be no worse than it).
+
+The SLSQP baseline gets the NLP's constraints with their bounds, as Ipopt does
+(``lbg <= g <= ubg``; before 2026-12-16 it got ``g <= 0`` for every row, which left the
+static rows' lower bound, the sag limit, unenforced).
 """
 
 from __future__ import annotations
@@ -147,6 +152,28 @@ def main(quick: bool = False):
     print(f"{'variables':>10s} {'exact (reverse)':>16s} {'forward FD':>12s} {'central FD':>12s}")
     for n, _, _, ratio, *_ in rows:
         print(f"{n:10d} {ratio:16.2f} {n + 1:12d} {2 * n:12d}")
+    print("\nAgainst the symmetric design inside each space (Ipopt; an optimum of the larger "
+          "problem should be no worse):")
+    print(f"{'variables':>10s} {'symmetric sub-problem':>34s} {'its optimum (N^2)':>18s} "
+          f"{'this optimum (N^2)':>19s}")
+    for n, res, *_ in rows:
+        label, ref = symmetric_reference(n)
+        print(f"{n:10d} {label:>34s} {ref:18.6g} {res.objective_final:19.6g}")
+
+
+def symmetric_reference(n_vars: int) -> tuple[str, float]:
+    """The optimum of the symmetric design problem that lies inside the ``n_vars``-variable
+    space: the bundled 4 variables (k_z, k_y, c_z, c_y of the group) inside 4 and 24
+    (where damping is free per mount and axis); inside 12, where damping stays at its
+    start, the group's k_z and k_y alone."""
+    data = problem_data(4)
+    label = "k_z, k_y, c_z, c_y of the group"
+    if n_vars == 12:
+        data["analysis"]["design"] = data["analysis"]["design"][:2]
+        label = "k_z, k_y of the group"
+    problem = parse_problem(data)
+    res = optimize_mounts(model_for(problem), design_problem(problem.analysis))
+    return label, res.objective_final
 
 
 def multistart(starts: int = 4):

@@ -103,3 +103,22 @@ def test_an_optimum_that_breaks_a_static_limit_fails_verification():
         assert ("static deflection of mount" in out.message) == broken
         if broken:
             assert not out.success and f"limit {1e3 * limit:.3f} mm" in out.message
+
+
+def test_threaded_speeds_give_the_serial_values_and_gradients():
+    """The NLP's speeds on two threads (CasADi's threaded map) against one at a time:
+    the same values and gradients, and the same evaluation counts."""
+    problem = _paper_problem(speeds_hz=[5.35, 5.45, 5.5])
+    model = model_for(problem)
+    dp = design_problem(problem.analysis)
+    serial, threaded = DesignNLP(model, dp), DesignNLP(model, dp, threads=2)
+    sp, w = serial.grid()
+    x = serial.dmap.to_x(serial.dmap.start) * 1.01
+    for gradients in (False, True):
+        a = serial.speed_values(x, sp, gradients)
+        b = threaded.speed_values(x, sp, gradients)
+        assert len(a) == len(b) == (4 if gradients else 2)
+        for u, v in zip(a, b, strict=True):
+            assert u.shape == v.shape
+            np.testing.assert_array_equal(v, u)      # bit for bit
+    assert serial.evaluations == threaded.evaluations

@@ -5,6 +5,7 @@ NLP, and an ``optimized.yaml`` to run again."""
 from __future__ import annotations
 
 import copy
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -357,6 +358,17 @@ def stability_check(model, dp: DesignProblem, accuracy: float, budget: int = 200
     return check
 
 
+def nlp_threads(context: RunContext) -> int:
+    """Threads for the NLP's speeds: ``--workers`` if given, else the cores this process
+    may use (the result does not depend on it)."""
+    if context.workers is not None:
+        return max(1, int(context.workers))
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:                   # not on Linux
+        return os.cpu_count() or 1
+
+
 def run(problem: Problem, model, context: RunContext) -> OptimizeAnalysis:
     """Ipopt on the design problem, then the independent verification."""
     spec = problem.analysis
@@ -365,7 +377,8 @@ def run(problem: Problem, model, context: RunContext) -> OptimizeAnalysis:
     dp = design_problem(spec, gas_fields(model).get("mean_gas_torque_Nm", 0.0),
                         problem.load_cases, problem.revolutions)
     res = optimize_mounts(model, dp, accuracy=spec.accuracy,
-                          stability_check=stability_check(model, dp, spec.accuracy))
+                          stability_check=stability_check(model, dp, spec.accuracy),
+                          threads=nlp_threads(context))
     pv = model.parameters
     return OptimizeAnalysis(header(problem, model), res, dp.design,
                             tuple(pv.unit(d.parameters[0]) for d in dp.design), dp.speeds_hz,

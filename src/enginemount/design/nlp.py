@@ -11,6 +11,12 @@ builds nothing.
 Ipopt sees the NLP through a ``casadi.Callback`` whose Jacobian callback stacks the
 per-speed gradients; values and gradients at the same ``x`` are computed once.
 
+With ``threads > 1`` the speeds are evaluated in parallel by CasADi's threaded ``map``
+of the same Functions (the speeds are independent; each column is the same arithmetic as
+a call for that speed alone, so the values are identical, tested); CasADi runs the map's
+columns on native threads, and the one Python callback inside (the eigen-decomposition of
+the stability aggregate) takes the interpreter lock for its short part.
+
 The stability aggregate is conservative: ``KS(log|b|) >= max log|b|``, so the
 constraint ``KS <= log rho_max`` implies that every multiplier modulus is at most
 ``rho_max`` (tested). It overestimates by at most ``log(2n) / r``; the default
@@ -58,9 +64,12 @@ class DesignNLP:
     constant : bool
         The LTI model (coefficients averaged over a revolution) instead of the
         time-varying one.
+    threads : int
+        Speeds evaluated in parallel (1: one after another).
     """
 
-    def __init__(self, model, problem: DesignProblem, constant: bool = False):
+    def __init__(self, model, problem: DesignProblem, constant: bool = False,
+                 threads: int = 1):
         self.problem = problem
         self.dmap = design_map(model, problem)
         n2 = 2 * len(model.dof_names)
@@ -74,6 +83,8 @@ class DesignNLP:
         self._keep = keep + keep2          # Callbacks must outlive the Functions
         self.evaluations = {"values": 0, "gradients": 0}
         self._cache = {}
+        self.threads = max(1, int(threads))
+        self._maps = {}
 
     # -- evaluation ---------------------------------------------------------------------
     def _key(self, x, speeds):
@@ -88,21 +99,39 @@ class DesignNLP:
             hit = self._cache.get(key[:2] + (True,))
         if hit is not None:
             return hit
-        out = []
-        for f in speeds:
-            if gradients:
-                o, s, go, gs = self.reverse(x, f)
-                out.append((float(o), float(s), np.array(go).ravel(), np.array(gs).ravel()))
-                self.evaluations["gradients"] += 1
-            else:
-                o, s = self.terms(x, f)
-                out.append((float(o), float(s)))
-                self.evaluations["values"] += 1
-        res = tuple(np.array(a) for a in zip(*out, strict=True))
+        if self.threads > 1 and len(speeds) > 1:
+            res = self._mapped(x, speeds, gradients)
+        else:
+            out = []
+            for f in speeds:
+                if gradients:
+                    o, s, go, gs = self.reverse(x, f)
+                    out.append((float(o), float(s), np.array(go).ravel(),
+                                np.array(gs).ravel()))
+                else:
+                    o, s = self.terms(x, f)
+                    out.append((float(o), float(s)))
+            res = tuple(np.array(a) for a in zip(*out, strict=True))
+        self.evaluations["gradients" if gradients else "values"] += len(speeds)
         if len(self._cache) > 8:
             self._cache.clear()
         self._cache[key] = res
         return res
+
+    def _mapped(self, x, speeds, gradients: bool):
+        """``speed_values`` by a threaded map over the speeds (built once per count)."""
+        count = len(speeds)
+        key = (count, gradients)
+        fn = self._maps.get(key)
+        if fn is None:
+            base = self.reverse if gradients else self.terms
+            fn = self._maps[key] = base.map(count, "thread", min(self.threads, count))
+        x = np.asarray(x, dtype=float)
+        out = fn(np.repeat(x[:, None], count, axis=1), np.asarray(speeds, float)[None, :])
+        res = [np.array(out[0]).ravel(), np.array(out[1]).ravel()]
+        if gradients:
+            res += [np.array(out[2]).T, np.array(out[3]).T]
+        return tuple(res)
 
     def instability_factors(self, x, speeds) -> np.ndarray:
         """Largest multiplier modulus per speed in the NLP's discretisation."""

@@ -179,7 +179,8 @@ def _multi_start(nlp, speeds, weights, x_first, f0, problem):
 
 
 def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
-                    accuracy: float = 1e-9, stability_check=None) -> OptimizationResult:
+                    accuracy: float = 1e-9, stability_check=None,
+                    threads: int = 1) -> OptimizationResult:
     """Solve the mount design problem with Ipopt and verify the optimum.
 
     Parameters
@@ -200,6 +201,9 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
         ``stability_check(values) -> (speeds_hz, j, error_estimate)``: the outer loop's
         and the verification's stability test of parameter values (default: the
         adaptive Floquet engine on the 4x denser grid).
+    threads : int
+        The NLP's speeds evaluated on this many threads (:class:`DesignNLP`); the
+        result does not depend on it.
 
     Returns
     -------
@@ -211,7 +215,7 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
         If SIGINT (Ctrl-C) arrives during the Ipopt solve; Ipopt is stopped at its next
         iteration and no result is returned.
     """
-    nlp = DesignNLP(model, problem)
+    nlp = DesignNLP(model, problem, threads=threads)
     dm = nlp.dmap
     if stability_check is None:
         dense = verification_speeds(problem)
@@ -234,7 +238,7 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
     local_optima = ()
     if problem.lti_presolve:
         t0 = time.perf_counter()
-        lti_nlp = DesignNLP(model, problem, constant=True)
+        lti_nlp = DesignNLP(model, problem, constant=True, threads=threads)
         xl, st_l, status_l = _solve_round(lti_nlp, speeds, weights, x0, f0, problem.max_iter)
         wall += time.perf_counter() - t0
         dl = np.clip(dm.to_d(xl), dm.lower, dm.upper)

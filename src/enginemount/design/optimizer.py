@@ -25,6 +25,7 @@ from enginemount.design.nlp import DesignNLP, NLPCallback, design_functions
 from enginemount.design.problem import OBJECTIVES, DesignProblem, DesignVariable
 from enginemount.design.verify import (
     added_speeds,
+    floquet_results,
     force_rms_by_speed,
     instability_factors,
     mode_window_check,
@@ -305,7 +306,11 @@ def _verify(model, problem, result, nlp, stability_check, check) -> Optimization
         check = stability_check(values)
     dense, j, err = check
     stable_ok = bool(np.all(j <= problem.rho_max + err + 1e-9))
-    obj_shoot = objective_value(model, values, problem, method="shooting")
+    # the final design's multipliers at the design speeds serve both of its responses;
+    # the responses' error estimates (a second, coarser solution each) are not used
+    fls = floquet_results(model, values, problem.speeds_hz)
+    obj_shoot = objective_value(model, values, problem, method="shooting", floquets=fls,
+                                estimate=False)
     natural = None
     if problem.natural_frequency_bounds_hz is not None:
         natural = natural_frequencies(model, values, min(problem.speeds_hz))
@@ -321,9 +326,10 @@ def _verify(model, problem, result, nlp, stability_check, check) -> Optimization
     before = dm.values(result.start)
     j_before, _ = instability_factors(model, before, dense, result.accuracy)
     rms_before = force_rms_by_speed(model, before, problem.speeds_hz,
-                                    revolutions=problem.revolutions)
+                                    revolutions=problem.revolutions, estimate=False)
     rms_after = force_rms_by_speed(model, values, problem.speeds_hz,
-                                   revolutions=problem.revolutions)
+                                   revolutions=problem.revolutions, floquets=fls,
+                                   estimate=False)
     ver = {"speeds_hz": dense, "instability_factor": j, "error_estimate": err,
            "max_instability_factor": float(j.max()), "rho_max_satisfied": stable_ok,
            "natural_frequencies_hz": natural,

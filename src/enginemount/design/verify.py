@@ -18,7 +18,7 @@ from enginemount.monodromy.driver import floquet
 from enginemount.response.forced import forced_response
 
 __all__ = ["mode_window_check", "added_speeds", "objective_value", "verification_speeds",
-           "instability_factors",
+           "instability_factors", "floquet_results",
            "force_rms_by_speed", "natural_frequencies"]
 
 
@@ -28,19 +28,32 @@ def _at_speed(model, values, f):
     return v
 
 
+def floquet_results(model, values, speeds_hz, accuracy: float = 1e-8) -> list:
+    """The homogeneous system's :class:`~enginemount.monodromy.result.FloquetResult`
+    per speed (what :func:`forced_response` computes with each response), to share
+    between several responses of one design."""
+    return [floquet(model.system(_at_speed(model, values, f)), accuracy=accuracy)
+            for f in speeds_hz]
+
+
 def objective_value(model, values, problem: DesignProblem, method: str = "collocation",
-                    accuracy: float = 1e-8) -> float:
+                    accuracy: float = 1e-8, floquets=None, estimate: bool = True) -> float:
     """The design objective at parameter values by the analysis path (verifies the
     optimiser's value with the second periodic method, shooting).
 
     ``accuracy`` is that of the multipliers computed with each response (verdicts
-    only; the objective does not depend on it).
+    only; the objective does not depend on it); ``floquets``: those multipliers per
+    design speed if already computed (:func:`floquet_results`). ``estimate=False``
+    skips each response's error estimate (the second, coarser solution), which the
+    objective does not use: the same value for less work.
     """
     total = 0.0
-    for f, wf in zip(problem.speeds_hz, speed_weights(problem), strict=True):
+    fls = [None] * len(problem.speeds_hz) if floquets is None else floquets
+    for f, wf, fl in zip(problem.speeds_hz, speed_weights(problem), fls, strict=True):
         fr = forced_response(model, _at_speed(model, values, f), method,
-                             revolutions=problem.revolutions,
-                             accuracy=accuracy).forces
+                             revolutions=problem.revolutions, accuracy=accuracy,
+                             floquet_result=fl, **({} if estimate else {"estimate": False})
+                             ).forces
         L2 = problem.moment_length**2
         if problem.objective == "total_mean_square":
             total += wf * (np.mean((fr.total_force**2).sum(0))
@@ -106,12 +119,16 @@ def instability_factors(model, values, speeds_hz, accuracy: float = 1e-9):
 
 
 def force_rms_by_speed(model, values, speeds_hz, accuracy: float = 1e-8,
-                       revolutions: int = 1) -> np.ndarray:
+                       revolutions: int = 1, floquets=None,
+                       estimate: bool = True) -> np.ndarray:
     """RMS of the total transmitted force along x, y, z per speed, N, shape (s, 3), by
-    the default collocation response (``accuracy``: its multipliers, verdicts only)."""
+    the default collocation response (``accuracy``: its multipliers, verdicts only;
+    ``floquets`` and ``estimate`` as in :func:`objective_value`)."""
+    fls = [None] * len(speeds_hz) if floquets is None else floquets
     return np.array([forced_response(model, _at_speed(model, values, f), accuracy=accuracy,
-                                     revolutions=revolutions).forces.rms_total()[0]
-                     for f in speeds_hz])
+                                     revolutions=revolutions, floquet_result=fl,
+                                     estimate=estimate).forces.rms_total()[0]
+                     for f, fl in zip(speeds_hz, fls, strict=True)])
 
 
 def _mean_mass_stiffness(model, values, speed_hz: float, samples: int = 256):

@@ -9,10 +9,17 @@ the quadrature weights of the collocation points.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import casadi as ca
 import numpy as np
 
-__all__ = ["collocation_weights", "lagrange_basis"]
+__all__ = ["collocation_weights", "lagrange_basis", "lagrange_coefficients"]
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a.setflags(write=False)
+    return a
 
 
 def lagrange_basis(tau, r):
@@ -43,8 +50,12 @@ def lagrange_basis(tau, r):
     return p.coeffs
 
 
+@lru_cache(maxsize=32)
 def collocation_weights(degree: int, scheme: str):
     """Nodes, derivative matrix and quadrature weights of one collocation interval.
+
+    They depend on ``degree`` and ``scheme`` alone: computed once per pair (cached),
+    returned as read-only arrays.
 
     Parameters
     ----------
@@ -70,4 +81,23 @@ def collocation_weights(degree: int, scheme: str):
     B = np.zeros(d1)
     for j in range(1, d1):
         B[j] = np.polyint(np.poly1d(lagrange_basis(tau[1:], j - 1)))(1.0)
-    return tau, C, B
+    return _frozen(tau), _frozen(C), _frozen(B)
+
+
+@lru_cache(maxsize=32)
+def lagrange_coefficients(degree: int, scheme: str) -> np.ndarray:
+    """The Lagrange polynomials of the nodes ``tau`` of :func:`collocation_weights`.
+
+    Parameters
+    ----------
+    degree : int
+    scheme : {"legendre", "radau"}
+
+    Returns
+    -------
+    ndarray, shape (d + 1, d + 1), read-only
+        Row ``r``: :func:`lagrange_basis` ``(tau, r)`` (highest power first, for
+        ``numpy.polyval``), computed once per ``(degree, scheme)`` (cached).
+    """
+    tau = collocation_weights(degree, scheme)[0]
+    return _frozen(np.array([lagrange_basis(tau, r) for r in range(tau.size)]))

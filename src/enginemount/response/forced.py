@@ -93,7 +93,8 @@ def constant_system(system: PeriodicSystem, samples: int = 96) -> PeriodicSystem
 
 def forced_response(model, values, method: str = "collocation", orders: int = 12,
                     accuracy: float = 1e-8, *, system: PeriodicSystem | None = None,
-                    revolutions: int = 1, **options) -> ResponseResult:
+                    revolutions: int = 1, floquet_result: FloquetResult | None = None,
+                    **options) -> ResponseResult:
     """Periodic forced response of an engine model at parameter values, with the mount
     forces, the static deflection and the Floquet multipliers.
 
@@ -124,9 +125,13 @@ def forced_response(model, values, method: str = "collocation", orders: int = 12
         (half orders). The response is solved over that period; the multipliers stay
         those of one revolution (the coefficients' period), and the solver's
         conditioning uses their powers (``X(2T) = X(T)^2``).
+    floquet_result : FloquetResult, optional
+        The homogeneous system's Floquet result at these values if already computed
+        (``floquet(system, accuracy=accuracy)``), so that two responses of one design
+        share it; else computed here.
     **options
         Passed to :func:`~enginemount.response.periodic.periodic_response` (``intervals``,
-        ``degree``, ``scheme``, ``steps``, ``samples``).
+        ``degree``, ``scheme``, ``steps``, ``samples``, ``estimate``).
 
     Returns
     -------
@@ -137,7 +142,7 @@ def forced_response(model, values, method: str = "collocation", orders: int = 12
     if system is None:
         system = model.system(values)
     return _solve(model, system, values, speed_hz, method, options, orders, accuracy,
-                  revolutions)
+                  revolutions, floquet_result)
 
 
 def over_revolutions(system: PeriodicSystem, revolutions: int) -> PeriodicSystem:
@@ -152,8 +157,9 @@ def over_revolutions(system: PeriodicSystem, revolutions: int) -> PeriodicSystem
 
 
 def _solve(model, system, values, speed, method, options, orders, accuracy,
-           revolutions=1) -> ResponseResult:
-    fl = floquet(system, accuracy=accuracy)
+           revolutions=1, fl: FloquetResult | None = None) -> ResponseResult:
+    if fl is None:
+        fl = floquet(system, accuracy=accuracy)
     mounts = model.parameters.describe(values).mount_list()
     if method == "harmonic_balance":
         resp = harmonic_balance(over_revolutions(system, revolutions), mounts, revolutions,

@@ -33,7 +33,7 @@ from enginemount.monodromy.ladder import initial_steps
 from enginemount.periodic.checks import check_mass
 from enginemount.periodic.coefficients import state_matrices
 from enginemount.periodic.system import PeriodicSystem
-from enginemount.response.collocation import collocation_weights, lagrange_basis
+from enginemount.response.collocation import collocation_weights, lagrange_coefficients
 
 __all__ = ["PeriodicResponse", "periodic_response", "verdicts", "METHODS"]
 
@@ -97,11 +97,56 @@ def _forcing_rhs(c):
     return g
 
 
+def _polyvals(coeffs: np.ndarray, s) -> np.ndarray:
+    """Every row of ``coeffs`` (polynomials, highest power first) at ``s``: shape
+    ``(rows,) + shape(s)``; Horner's scheme, the arithmetic of ``numpy.polyval``."""
+    s = np.asarray(s, dtype=float)
+    y = np.zeros((coeffs.shape[0],) + s.shape)
+    for c in coeffs.T:
+        y = y * s + c.reshape((-1,) + (1,) * s.ndim)
+    return y
+
+
+def _collocation_matrix(N: int, degree: int, n2: int, C, end, hP):
+    """The collocation system's matrix, CSC: per interval ``k`` the ``degree``
+    collocation equations ``sum_r C[r, j] x_kr - h P_kj x_kj`` and the continuity
+    ``sum_r end[r] x_kr - x_(k+1)0``; ``hP`` is ``-h P`` at the collocation points,
+    shape (N, degree, n2, n2). One set of index arrays, no per-block Python call."""
+    d1 = degree + 1
+    diag = np.arange(n2)
+    k = np.arange(N)[:, None, None, None]
+    j = np.arange(1, d1)[None, :, None, None]
+    r = np.arange(d1)[None, None, :, None]
+    eq = k * d1 + j - 1                                    # collocation equations
+    shape = (N, degree, d1, n2)
+    rows = [np.broadcast_to(eq * n2 + diag, shape).ravel()]
+    cols = [np.broadcast_to((k * d1 + r) * n2 + diag, shape).ravel()]
+    vals = [np.broadcast_to(C[:, 1:].T[None, :, :, None], shape).ravel()]
+    ii, jj = np.meshgrid(diag, diag, indexing="ij")
+    eqb = (k * d1 + j - 1)[..., None]                       # (N, d, 1, 1, 1)
+    rows.append(np.broadcast_to(eqb * n2 + ii, (N, degree, 1, n2, n2)).ravel())
+    cols.append(np.broadcast_to((k * d1 + j)[..., None] * n2 + jj,
+                                (N, degree, 1, n2, n2)).ravel())
+    vals.append(hP.ravel())
+    kc = np.arange(N)[:, None, None]
+    eqc = kc * d1 + degree                                 # continuity equations
+    rc = np.arange(d1)[None, :, None]
+    rows.append(np.broadcast_to(eqc * n2 + diag, (N, d1, n2)).ravel())
+    cols.append(np.broadcast_to((kc * d1 + rc) * n2 + diag, (N, d1, n2)).ravel())
+    vals.append(np.broadcast_to(np.asarray(end)[None, :, None], (N, d1, n2)).ravel())
+    rows.append(np.broadcast_to(eqc[:, 0] * n2 + diag, (N, n2)).ravel())
+    cols.append(np.broadcast_to(((kc[:, 0] + 1) % N) * d1 * n2 + diag, (N, n2)).ravel())
+    vals.append(np.full(N * n2, -1.0))
+    size = N * d1 * n2
+    return sps.csc_matrix((np.concatenate(vals), (np.concatenate(rows),
+                                                  np.concatenate(cols))), shape=(size, size))
+
+
 def _collocate(system: PeriodicSystem, intervals: int, degree: int, scheme: str,
                samples: int):
     tau, C, _ = collocation_weights(degree, scheme)
-    polys = [np.poly1d(lagrange_basis(tau, r)) for r in range(tau.size)]
-    end = np.array([p(1.0) for p in polys])
+    coeffs = lagrange_coefficients(degree, scheme)
+    end = _polyvals(coeffs, 1.0)
     N, d1, n2 = intervals, degree + 1, 2 * system.n
     h = system.period / N
     tk = (np.arange(N)[:, None] + tau[None, 1:]) * h          # (N, d) collocation times
@@ -109,34 +154,11 @@ def _collocate(system: PeriodicSystem, intervals: int, degree: int, scheme: str,
     check_mass(c)
     P = state_matrices(c).reshape(N, degree, n2, n2)
     g = _forcing_rhs(c).reshape(N, degree, n2)
-    nblk = N * d1
-    diag = np.arange(n2)
-    rows, cols, vals = [], [], []
-
-    def ident(eq, blk, coef):
-        rows.append(eq * n2 + diag)
-        cols.append(blk * n2 + diag)
-        vals.append(np.full(n2, coef))
-
-    ii, jj = np.meshgrid(np.arange(n2), np.arange(n2), indexing="ij")
-    b = np.zeros(nblk * n2)
-    for k in range(N):
-        for j in range(1, d1):
-            eq = k * d1 + j - 1
-            for r in range(d1):
-                ident(eq, k * d1 + r, C[r, j])
-            rows.append((eq * n2 + ii).ravel())
-            cols.append(((k * d1 + j) * n2 + jj).ravel())
-            vals.append((-h * P[k, j - 1]).ravel())
-            b[eq * n2:(eq + 1) * n2] = h * g[k, j - 1]
-        eq = k * d1 + degree
-        for r in range(d1):
-            ident(eq, k * d1 + r, end[r])
-        ident(eq, ((k + 1) % N) * d1, -1.0)
-    A = sps.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                       shape=(nblk * n2, nblk * n2))
+    b = np.zeros((N, d1, n2))
+    b[:, :degree] = h * g
+    A = _collocation_matrix(N, degree, n2, C, end, -h * P)
     try:
-        w = splu(A).solve(b)
+        w = splu(A).solve(b.ravel())
     except RuntimeError as exc:
         raise ModelError(f"collocation system is singular ({exc}): the homogeneous system "
                          f"has a multiplier at 1, so the periodic solution is not unique") \
@@ -145,19 +167,28 @@ def _collocate(system: PeriodicSystem, intervals: int, degree: int, scheme: str,
     t = _uniform(system.period, samples)
     k = np.minimum((t / h).astype(int), N - 1)
     s = t / h - k
-    basis = np.array([p(s) for p in polys])                     # (d1, m)
+    basis = _polyvals(coeffs, s)                               # (d1, m)
     x = np.einsum("rm,mrn->mn", basis, X[k])
     return t, x
 
 
 # ------------------------------------------------------------------ shooting
-def _affine_steps(system: PeriodicSystem, steps: int):
+def _half_steps(system: PeriodicSystem, steps: int):
+    """``P`` and ``g`` at the nodes ``k h / 2``, ``k = 0..2 steps``, of ``steps`` RK4
+    steps per period. Every other node is a node of ``steps / 2`` steps (the same
+    floating-point times), so one sampling serves both solutions of the step doubling
+    and the Hermite interpolation."""
     h = system.period / steps
-    nodes = np.arange(2 * steps + 1) * (h / 2)
-    c = system.evaluate(nodes)
+    c = system.evaluate(np.arange(2 * steps + 1) * (h / 2))
     check_mass(c)
-    P = state_matrices(c)
-    g = _forcing_rhs(c)
+    return state_matrices(c), _forcing_rhs(c)
+
+
+def _every_other(a: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(a[::2])
+
+
+def _affine_steps(P: np.ndarray, g: np.ndarray, h: float):
     P1, P2, P4 = P[0:-1:2], P[1::2], P[2::2]
     g1, g2, g4 = g[0:-1:2], g[1::2], g[2::2]
     Phi = step_matrices(P1, P2, P4, h)
@@ -169,9 +200,11 @@ def _affine_steps(system: PeriodicSystem, steps: int):
     return Phi, psi
 
 
-def _shoot(system: PeriodicSystem, steps: int, samples: int):
-    Phi, psi = _affine_steps(system, steps)
-    n2 = 2 * system.n
+def _shoot(period: float, P: np.ndarray, g: np.ndarray, samples: int):
+    """The periodic solution by RK4 shooting from ``P``, ``g`` of :func:`_half_steps`."""
+    steps = (P.shape[0] - 1) // 2
+    Phi, psi = _affine_steps(P, g, period / steps)
+    n2 = P.shape[1]
     X = np.eye(n2)
     xp = np.zeros(n2)
     for k in range(steps):
@@ -183,13 +216,12 @@ def _shoot(system: PeriodicSystem, steps: int, samples: int):
     xs[0] = x0
     for k in range(steps):
         xs[k + 1] = Phi[k] @ xs[k] + psi[k]
-    t = _uniform(system.period, samples)
-    tn = np.arange(steps + 1) * (system.period / steps)
+    t = _uniform(period, samples)
+    tn = np.arange(steps + 1) * (period / steps)
     # RK4 nodes -> uniform grid by cubic Hermite interpolation with x' = P x + g.
     from scipy.interpolate import CubicHermiteSpline
 
-    c = system.evaluate(tn)
-    dx = np.einsum("kij,kj->ki", state_matrices(c), xs) + _forcing_rhs(c)
+    dx = np.einsum("kij,kj->ki", _every_other(P), xs) + _every_other(g)
     x = CubicHermiteSpline(tn, xs, dx, axis=0)(t)
     return t, x
 
@@ -225,7 +257,7 @@ def periodic_response(system: PeriodicSystem, method: str = "collocation", *,
                       intervals: int = 64, degree: int = 4, scheme: str = "legendre",
                       steps: int | None = None, samples: int = 256,
                       multipliers: np.ndarray | None = None,
-                      accuracy: float = 1e-8) -> PeriodicResponse:
+                      accuracy: float = 1e-8, estimate: bool = True) -> PeriodicResponse:
     """The ``T``-periodic forced response of ``system``.
 
     Parameters
@@ -246,6 +278,11 @@ def periodic_response(system: PeriodicSystem, method: str = "collocation", *,
         Requested accuracy of the adaptive Floquet engine when ``multipliers`` is not
         given (the verdicts ``stable``, ``condition`` and the warnings depend on them;
         the solution does not). Default 1e-8.
+    estimate : bool
+        Estimate the error by a second solution on the coarser mesh (half the intervals
+        or steps). False: only the reported solution is computed (the same values) and
+        ``error_estimate`` is NaN; for callers that do not use it (the verification of
+        an optimum), a third to a half less work.
 
     Returns
     -------
@@ -269,20 +306,24 @@ def periodic_response(system: PeriodicSystem, method: str = "collocation", *,
     if multipliers is None:
         multipliers = floquet(system, accuracy=accuracy).multipliers
     multipliers, cond, stable, warnings = verdicts(multipliers)
+    err = float("nan")
     if method == "collocation":
         if scheme not in ("legendre", "radau"):
             raise ValueError(f"`scheme` must be 'legendre' or 'radau', got {scheme!r}")
-        t, x = _collocate(system, intervals, degree, scheme, samples)
-        _, x2 = _collocate(system, 2 * intervals, degree, scheme, samples)
-        err = _rel_diff(x, x2)
-        t, x = t, x2
+        t, x2 = _collocate(system, 2 * intervals, degree, scheme, samples)
+        if estimate:
+            _, x = _collocate(system, intervals, degree, scheme, samples)
+            err = _rel_diff(x, x2)
+        x = x2
         resolution = {"intervals": 2 * intervals, "degree": degree, "scheme": scheme}
     else:
         if steps is None:
             steps = initial_steps(system, 1e-10)
-        t, x = _shoot(system, steps, samples)
-        _, x2 = _shoot(system, 2 * steps, samples)
-        err = _rel_diff(x, x2) / 15.0
+        P, g = _half_steps(system, 2 * steps)
+        t, x2 = _shoot(system.period, P, g, samples)
+        if estimate:
+            _, x = _shoot(system.period, _every_other(P), _every_other(g), samples)
+            err = _rel_diff(x, x2) / 15.0
         x = x2
         resolution = {"steps": 2 * steps}
     n = system.n

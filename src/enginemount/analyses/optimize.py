@@ -16,6 +16,7 @@ from enginemount.analyses.base import (
     header,
 )
 from enginemount.analyses.points import check_overrides
+from enginemount.analyses.starts import starts_for
 from enginemount.design.optimizer import optimize_mounts
 from enginemount.design.problem import (
     DesignProblem,
@@ -358,14 +359,19 @@ def stability_check(model, dp: DesignProblem, accuracy: float, budget: int = 200
 
 
 def run(problem: Problem, model, context: RunContext) -> OptimizeAnalysis:
-    """Ipopt on the design problem, then the independent verification."""
+    """Ipopt on the design problem, then the independent verification. With
+    ``starts > 1`` the first round's local solves run on the run's executor
+    (:mod:`enginemount.analyses.starts`): ``context.executor``, else local processes
+    (``workers``, default all cores) or the Dask ``scheduler``, made for this run."""
     spec = problem.analysis
     from enginemount.analyses.forced import gas_fields
 
     dp = design_problem(spec, gas_fields(model).get("mean_gas_torque_Nm", 0.0),
                         problem.load_cases, problem.revolutions)
-    res = optimize_mounts(model, dp, accuracy=spec.accuracy,
-                          stability_check=stability_check(model, dp, spec.accuracy))
+    with starts_for(context, spec, model, dp.starts) as solve_starts:
+        res = optimize_mounts(model, dp, accuracy=spec.accuracy,
+                              stability_check=stability_check(model, dp, spec.accuracy),
+                              solve_starts=solve_starts)
     pv = model.parameters
     return OptimizeAnalysis(header(problem, model), res, dp.design,
                             tuple(pv.unit(d.parameters[0]) for d in dp.design), dp.speeds_hz,

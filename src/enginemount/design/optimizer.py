@@ -15,6 +15,7 @@ per design speed before and after. Ctrl-C during the solve raises ``KeyboardInte
 from __future__ import annotations
 
 import time
+from contextlib import nullcontext
 from dataclasses import dataclass, field, replace
 
 import casadi as ca
@@ -35,7 +36,8 @@ from enginemount.design.verify import (
 )
 
 __all__ = ["DesignVariable", "DesignProblem", "OptimizationResult", "optimize_mounts",
-           "objective_value", "design_functions", "OBJECTIVES"]
+           "objective_value", "design_functions", "OBJECTIVES", "solve_round",
+           "solve_starts_serially"]
 
 
 @dataclass(frozen=True)
@@ -122,7 +124,11 @@ class OptimizationResult:
     local_optima: tuple = ()
 
 
-def _solve_round(nlp: DesignNLP, speeds, weights, x0, f0, max_iter):
+def solve_round(nlp: DesignNLP, speeds, weights, x0, f0, max_iter, interruptible=True):
+    """One Ipopt solve of ``nlp`` on ``speeds`` from the scaled start ``x0``:
+    ``(x, stats, status)``. With ``interruptible`` (this process's main thread), SIGINT
+    stops Ipopt at its next iteration and raises ``KeyboardInterrupt``; without it
+    (a worker process, which leaves Ctrl-C to its parent) the handler is not touched."""
     cb = NLPCallback(nlp, speeds, weights, f0)
     x = ca.MX.sym("x", cb.n)
     fx, gx = cb(x)
@@ -133,7 +139,7 @@ def _solve_round(nlp: DesignNLP, speeds, weights, x0, f0, max_iter):
     solver = ca.nlpsol("mounts", "ipopt", {"x": x, "f": fx, "g": gx}, opts)
     lbg, ubg = nlp.bounds_g(len(speeds))
     dm = nlp.dmap
-    with stop.installed():
+    with stop.installed() if interruptible else nullcontext():
         sol = solver(x0=x0, lbx=dm.to_x(dm.lower), ubx=dm.to_x(dm.upper), lbg=lbg, ubg=ubg)
     stats = solver.stats()
     status = str(stats.get("return_status", "unknown"))
@@ -141,6 +147,15 @@ def _solve_round(nlp: DesignNLP, speeds, weights, x0, f0, max_iter):
         raise KeyboardInterrupt(f"mount optimisation interrupted after "
                                 f"{int(stats.get('iter_count', 0))} Ipopt iterations")
     return np.array(sol["x"]).ravel(), stats, status
+
+
+def solve_starts_serially(nlp: DesignNLP, speeds, weights, points, f0) -> list:
+    """The multi-start's local solves one after another, in this process: one
+    ``(x, stats, status)`` of :func:`solve_round` per row of ``points``, in order. The
+    default of :func:`optimize_mounts`; ``enginemount.analyses.starts.parallel_starts``
+    is the same on an executor."""
+    return [solve_round(nlp, speeds, weights, xi, f0, nlp.problem.max_iter)
+            for xi in points]
 
 
 def latin_hypercube(lower, upper, count: int, seed: int = 0) -> np.ndarray:
@@ -152,15 +167,16 @@ def latin_hypercube(lower, upper, count: int, seed: int = 0) -> np.ndarray:
     return np.asarray(lower) + u * (np.asarray(upper) - np.asarray(lower))
 
 
-def _multi_start(nlp, speeds, weights, x_first, f0, problem):
+def _multi_start(nlp, speeds, weights, x_first, f0, problem, solve_starts):
     """The first round from the given start and ``starts - 1`` Latin-hypercube points:
-    ``(x_best, stats, status, local_optima, iterations, history)``."""
+    ``(x_best, stats, status, local_optima, iterations, history)``. ``solve_starts``
+    solves them (in any order, on any process) and returns them in order, so the
+    combination below does not depend on where they ran."""
     dm = nlp.dmap
     lo, hi = dm.to_x(dm.lower), dm.to_x(dm.upper)
     points = [x_first] + list(latin_hypercube(lo, hi, problem.starts - 1))
     runs, its, hist = [], 0, []
-    for xi in points:
-        x, stats, status = _solve_round(nlp, speeds, weights, xi, f0, problem.max_iter)
+    for x, stats, status in solve_starts(nlp, speeds, weights, points, f0):
         its += int(stats.get("iter_count", 0))
         hist += [float(np.exp(v)) * f0 for v in stats.get("iterations", {}).get("obj", [])]
         d = np.clip(dm.to_d(x), dm.lower, dm.upper)
@@ -178,7 +194,8 @@ def _multi_start(nlp, speeds, weights, x_first, f0, problem):
 
 
 def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
-                    accuracy: float = 1e-9, stability_check=None) -> OptimizationResult:
+                    accuracy: float = 1e-9, stability_check=None,
+                    solve_starts=None) -> OptimizationResult:
     """Solve the mount design problem with Ipopt and verify the optimum.
 
     Parameters
@@ -199,6 +216,12 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
         ``stability_check(values) -> (speeds_hz, j, error_estimate)``: the outer loop's
         and the verification's stability test of parameter values (default: the
         adaptive Floquet engine on the 4x denser grid).
+    solve_starts : callable, optional
+        ``solve_starts(nlp, speeds, weights, points, f0) -> [(x, stats, status), ...]``
+        (one per row of ``points``, in order): how the multi-start's local solves of the
+        first round run (``problem.starts > 1``). Default :func:`solve_starts_serially`;
+        ``enginemount.analyses.starts.parallel_starts(executor, model)`` runs them on an
+        executor, with the same result.
 
     Returns
     -------
@@ -234,7 +257,7 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
     if problem.lti_presolve:
         t0 = time.perf_counter()
         lti_nlp = DesignNLP(model, problem, constant=True)
-        xl, st_l, status_l = _solve_round(lti_nlp, speeds, weights, x0, f0, problem.max_iter)
+        xl, st_l, status_l = solve_round(lti_nlp, speeds, weights, x0, f0, problem.max_iter)
         wall += time.perf_counter() - t0
         dl = np.clip(dm.to_d(xl), dm.lower, dm.upper)
         lti = {"design": dl, "solver_status": status_l,
@@ -252,8 +275,8 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
         t0 = time.perf_counter()
         warm = x
         if rounds == 1 and problem.starts > 1:
-            x, stats, status, optima, its, hist = _multi_start(nlp, speeds, weights, x, f0,
-                                                               problem)
+            x, stats, status, optima, its, hist = _multi_start(
+                nlp, speeds, weights, x, f0, problem, solve_starts or solve_starts_serially)
             local_optima = optima
             iterations += its
             history += hist
@@ -263,7 +286,7 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
         for x_init in inits:
             # warm start from the last optimum; if that round fails (the added speeds
             # may cut it off from every feasible point nearby), once more from the start
-            x, stats, status = _solve_round(nlp, speeds, weights, x_init, f0,
+            x, stats, status = solve_round(nlp, speeds, weights, x_init, f0,
                                             problem.max_iter)
             iterations += int(stats.get("iter_count", 0))
             history += [float(np.exp(v)) * f0

@@ -266,6 +266,8 @@ class OptimizeSpec(SpeedGrid, Spec):
     lti_presolve: bool = False
     starts: Annotated[int, Field(ge=1, le=200)] = 1
     accuracy: Positive = 1e-9
+    workers: Annotated[int, Field(ge=1)] | None = None
+    scheduler: str | None = None
 
 
 

@@ -1,0 +1,95 @@
+"""Multi-start on an executor: the same local optima and the same best as the serial
+solves, and Ctrl-C still stops everything (exit 130, nothing written)."""
+
+import os
+import signal
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+import pytest
+import yaml
+
+from enginemount.analyses import starts as starts_module
+from enginemount.analyses.base import model_for
+from enginemount.analyses.execution import LocalExecutor
+from enginemount.analyses.optimize import design_problem
+from enginemount.analyses.starts import parallel_starts
+from enginemount.cli import main
+from enginemount.design.optimizer import optimize_mounts, solve_starts_serially
+from enginemount.problem import parse_problem
+from test_optimize import _sigint_inside_solve, small_problem
+
+
+@pytest.fixture(scope="module")
+def three_starts():
+    problem = parse_problem(small_problem(2, rounds=1, starts=3))
+    model = model_for(problem)
+    dp = design_problem(problem.analysis)
+    return model, dp, optimize_mounts(model, dp, verify=False)
+
+
+def _same_result(a, b):
+    assert len(a.local_optima) == len(b.local_optima)
+    for (da, fa, sa), (db, fb, sb) in zip(a.local_optima, b.local_optima, strict=True):
+        np.testing.assert_allclose(db, da, rtol=1e-9)
+        assert fb == pytest.approx(fa, rel=1e-12)
+        assert sb == sa
+    np.testing.assert_allclose(b.optimum, a.optimum, rtol=1e-9)
+    assert b.objective_final == pytest.approx(a.objective_final, rel=1e-12)
+    assert b.iterations == a.iterations
+    assert b.solver_status == a.solver_status
+
+
+def test_serial_runner_is_the_default_and_one_lane_stays_serial(three_starts):
+    model, _, _ = three_starts
+    assert parallel_starts(None, model) is solve_starts_serially
+    assert parallel_starts(LocalExecutor(1), model) is solve_starts_serially
+
+
+def test_parallel_multi_start_equals_serial_on_local_workers(three_starts):
+    model, dp, serial = three_starts
+    # no parent lane: every start is solved by a worker process (forked with the NLP)
+    with LocalExecutor(2, parent_lane=False) as ex:
+        par = optimize_mounts(model, dp, verify=False, solve_starts=parallel_starts(ex, model))
+    _same_result(serial, par)
+    assert par.evaluations["gradients"] == serial.evaluations["gradients"]
+
+
+def test_parallel_multi_start_equals_serial_on_a_process_pool(three_starts):
+    """Another executor: the worker unpickles the model and builds the NLP itself."""
+    model, dp, serial = three_starts
+    with ProcessPoolExecutor(1) as ex:
+        par = optimize_mounts(model, dp, verify=False, solve_starts=parallel_starts(ex, model))
+    _same_result(serial, par)
+
+
+def test_ctrl_c_while_waiting_for_workers_ends_them(three_starts, monkeypatch):
+    model, dp, _ = three_starts
+    real_wait = starts_module.wait
+
+    def wait_then_interrupt(*args, **kwargs):
+        os.kill(os.getpid(), signal.SIGINT)   # Ctrl-C while this process only waits
+        return real_wait(*args, **kwargs)
+
+    monkeypatch.setattr(starts_module, "wait", wait_then_interrupt)
+    handler = signal.getsignal(signal.SIGINT)
+    ex = LocalExecutor(2, parent_lane=False)
+    with pytest.raises(KeyboardInterrupt):
+        with ex:
+            optimize_mounts(model, dp, verify=False, solve_starts=parallel_starts(ex, model))
+    assert not ex.running                                   # workers ended
+    assert signal.getsignal(signal.SIGINT) is handler
+
+
+def test_ctrl_c_during_parallel_optimize_exits_130_and_writes_nothing(tmp_path, monkeypatch,
+                                                                      capsys):
+    data = small_problem(1, starts=2)
+    f = tmp_path / "opt.yaml"
+    f.write_text(yaml.safe_dump(data))
+    out = tmp_path / "out"
+    # SIGINT from inside this process's own solve (it is a lane); the forked worker's
+    # copy of the patch signals the worker itself, which ignores it
+    _sigint_inside_solve(monkeypatch, len(data["analysis"]["speeds_hz"]))
+    assert main(["run", str(f), "--out", str(out), "--no-progress", "--workers", "2"]) == 130
+    assert not out.exists()
+    assert "interrupted" in capsys.readouterr().err

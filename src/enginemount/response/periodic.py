@@ -200,22 +200,51 @@ def _affine_steps(P: np.ndarray, g: np.ndarray, h: float):
     return Phi, psi
 
 
+def _periodic_states(Phi: np.ndarray, psi: np.ndarray) -> np.ndarray:
+    """The states ``x_0 .. x_N`` of the periodic solution of ``x_(k+1) = Phi_k x_k +
+    psi_k``, ``x_N = x_0``, shape (N + 1, n).
+
+    The ``N`` steps are cut into about ``sqrt(N)`` blocks of ``L`` steps: the blocks'
+    affine maps are composed side by side (``L`` batched products), the period's map
+    from them (one per block), ``x_0 = (I - X)^-1 x_p``, the blocks' first states from
+    the block maps, and the states inside all blocks side by side again. About
+    ``4 sqrt(N)`` Python-level steps instead of ``3 N``; the same recurrences, the
+    round-off of the composed maps aside.
+    """
+    steps, n2 = psi.shape
+    L = max(1, int(np.ceil(np.sqrt(steps))))
+    B = -(-steps // L)
+    pad = B * L - steps                   # identity steps after the last: exact no-ops
+    if pad:
+        Phi = np.concatenate([Phi, np.broadcast_to(np.eye(n2), (pad, n2, n2))])
+        psi = np.concatenate([psi, np.zeros((pad, n2))])
+    Pb, qb = Phi.reshape(B, L, n2, n2), psi.reshape(B, L, n2)
+    G, c = np.broadcast_to(np.eye(n2), (B, n2, n2)), np.zeros((B, n2))
+    for j in range(L):                    # each block's map x -> G x + c
+        G = Pb[:, j] @ G
+        c = np.einsum("bij,bj->bi", Pb[:, j], c) + qb[:, j]
+    X, xp = np.eye(n2), np.zeros(n2)
+    for b in range(B):
+        X = G[b] @ X
+        xp = G[b] @ xp + c[b]
+    y = np.empty((B, n2))
+    y[0] = np.linalg.solve(np.eye(n2) - X, xp)
+    for b in range(B - 1):
+        y[b + 1] = G[b] @ y[b] + c[b]
+    xs = np.empty((steps + 1, n2))
+    xs[0] = y[0]
+    inner = np.empty((B, L, n2))
+    for j in range(L):
+        y = np.einsum("bij,bj->bi", Pb[:, j], y) + qb[:, j]
+        inner[:, j] = y
+    xs[1:] = inner.reshape(B * L, n2)[:steps]
+    return xs
+
+
 def _shoot(period: float, P: np.ndarray, g: np.ndarray, samples: int):
     """The periodic solution by RK4 shooting from ``P``, ``g`` of :func:`_half_steps`."""
     steps = (P.shape[0] - 1) // 2
-    Phi, psi = _affine_steps(P, g, period / steps)
-    n2 = P.shape[1]
-    X = np.eye(n2)
-    xp = np.zeros(n2)
-    for k in range(steps):
-        X = Phi[k] @ X
-        xp = Phi[k] @ xp + psi[k]
-    A = np.eye(n2) - X
-    x0 = np.linalg.solve(A, xp)
-    xs = np.empty((steps + 1, n2))
-    xs[0] = x0
-    for k in range(steps):
-        xs[k + 1] = Phi[k] @ xs[k] + psi[k]
+    xs = _periodic_states(*_affine_steps(P, g, period / steps))
     t = _uniform(period, samples)
     tn = np.arange(steps + 1) * (period / steps)
     # RK4 nodes -> uniform grid by cubic Hermite interpolation with x' = P x + g.

@@ -55,7 +55,12 @@ def displacement_map(position) -> ca.SX:
 
 
 def _np_displacement_map(position) -> np.ndarray:
-    return np.array(ca.DM(displacement_map(position)), dtype=float)
+    """:func:`displacement_map` on numbers, built by numpy (the same values: every zero
+    +0.0, as CasADi's structural zeros give; 2 us instead of 1 ms)."""
+    x, y, z = (float(v) for v in position.as_list())
+    return np.array([[1.0, 0.0, 0.0, 0.0, z, -y],
+                     [0.0, 1.0, 0.0, -z, 0.0, x],
+                     [0.0, 0.0, 1.0, y, -x, 0.0]]) + 0.0
 
 
 def _np_vector(leaves) -> np.ndarray:

@@ -39,9 +39,11 @@ def _parser() -> argparse.ArgumentParser:
                           "(default: results/<name>/)")
     run.add_argument("--no-progress", action="store_true", help="never show a progress bar")
     run.add_argument("--workers", type=int, default=None,
-                     help="local processes for sweeps and charts (default: all cores)")
+                     help="local processes for sweeps, charts and multi-start "
+                     "optimisation (default: all cores)")
     run.add_argument("--scheduler", default=None,
-                     help="Dask scheduler address (tcp://host:8786) for sweeps and charts")
+                     help="Dask scheduler address (tcp://host:8786) for sweeps, charts "
+                     "and multi-start optimisation")
     run.add_argument("--debug", action="store_true", help="show tracebacks")
     chk = sub.add_parser("check", help="validate a problem file without running it")
     chk.add_argument("problem", type=Path, help="problem YAML file")

@@ -50,7 +50,8 @@ class RunContext:
     Attributes
     ----------
     executor : concurrent.futures.Executor or None
-        Where sweeps and charts evaluate their points: None runs them in this process
+        Where sweeps and charts evaluate their points (and an optimisation its starts):
+        None runs them in this process
         (or on :attr:`workers` local processes); a process pool or Dask's
         ``client.get_executor()`` otherwise. Results do not depend on it.
     workers : int or None

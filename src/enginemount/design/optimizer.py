@@ -125,10 +125,30 @@ class OptimizationResult:
 
 
 def solve_round(nlp: DesignNLP, speeds, weights, x0, f0, max_iter, interruptible=True):
-    """One Ipopt solve of ``nlp`` on ``speeds`` from the scaled start ``x0``:
-    ``(x, stats, status)``. With ``interruptible`` (this process's main thread), SIGINT
-    stops Ipopt at its next iteration and raises ``KeyboardInterrupt``; without it
-    (a worker process, which leaves Ctrl-C to its parent) the handler is not touched."""
+    """One Ipopt solve of ``nlp`` on ``speeds`` from the scaled start ``x0``.
+
+    Parameters
+    ----------
+    nlp : DesignNLP
+    speeds, weights : array_like, shape (s,)
+        Speeds, Hz, and their objective weights (0: constraint only).
+    x0 : ndarray, shape (n,)
+    f0 : float
+        Objective scale (Ipopt minimises ``log(f / f0)``).
+    max_iter : int
+        Ipopt's iteration limit.
+    interruptible : bool
+        SIGINT stops Ipopt at its next iteration and raises ``KeyboardInterrupt``
+        (:mod:`enginemount.design.interrupt`). False in a worker process, which leaves
+        Ctrl-C to its parent: the signal handler is not touched.
+
+    Returns
+    -------
+    x : ndarray, shape (n,)
+    stats : dict
+        Ipopt's statistics (``success``, ``iter_count``, ``iterations``, ...).
+    status : str
+    """
     cb = NLPCallback(nlp, speeds, weights, f0)
     x = ca.MX.sym("x", cb.n)
     fx, gx = cb(x)
@@ -150,10 +170,9 @@ def solve_round(nlp: DesignNLP, speeds, weights, x0, f0, max_iter, interruptible
 
 
 def solve_starts_serially(nlp: DesignNLP, speeds, weights, points, f0) -> list:
-    """The multi-start's local solves one after another, in this process: one
-    ``(x, stats, status)`` of :func:`solve_round` per row of ``points``, in order. The
-    default of :func:`optimize_mounts`; ``enginemount.analyses.starts.parallel_starts``
-    is the same on an executor."""
+    """The multi-start's local solves in this process, one after another: one
+    ``(x, stats, status)`` of :func:`solve_round` per row of ``points``, in order (the
+    default of :func:`optimize_mounts`; ``analyses.starts.parallel_starts``: on an executor)."""
     return [solve_round(nlp, speeds, weights, xi, f0, nlp.problem.max_iter)
             for xi in points]
 
@@ -329,8 +348,7 @@ def _verify(model, problem, result, nlp, stability_check, check) -> Optimization
         check = stability_check(values)
     dense, j, err = check
     stable_ok = bool(np.all(j <= problem.rho_max + err + 1e-9))
-    # the final design's multipliers at the design speeds serve both of its responses;
-    # the responses' error estimates (a second, coarser solution each) are not used
+    # one Floquet result per speed for both responses; their error estimates are unused
     fls = floquet_results(model, values, problem.speeds_hz)
     obj_shoot = objective_value(model, values, problem, method="shooting", floquets=fls,
                                 estimate=False)

@@ -40,8 +40,8 @@ from scipy.optimize import minimize
 from enginemount.analyses.base import model_for
 from enginemount.analyses.optimize import design_problem
 from enginemount.design.nlp import DesignNLP
-from enginemount.design.optimizer import OptimizationResult, _verify, optimize_mounts
-from enginemount.design.verify import instability_factors, verification_speeds
+from enginemount.design.optimizer import OptimizationResult, optimize_mounts
+from enginemount.design.verify import instability_factors, verification_speeds, verify_optimum
 from enginemount.problem import parse_problem
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -125,7 +125,7 @@ def slsqp(model, dp, accuracy=1e-9):
         j, err = instability_factors(model, values, dense, accuracy)
         return dense, j, err
 
-    return _verify(model, dp, res, nlp, check, None), count
+    return verify_optimum(model, dp, res, nlp, check, None), count
 
 
 def main(quick: bool = False):

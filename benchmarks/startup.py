@@ -10,6 +10,19 @@ run, alternating the commands so that a drift of the machine's speed hits all of
 
 Targets (issue 13): check at most 3x, run at most 6x the baseline. Prints both ratios.
 
+It also times two *floors*: what the libraries that each command needs cost by themselves,
+without a line of enginemount's numerics, in the same alternating run:
+
+- ``libraries of check``: import numpy, PyYAML and CasADi, define one pydantic model and
+  validate one document with it (the problem schema is pydantic models);
+- ``libraries of run``: the same, plus matplotlib imported as ``report/figure.py`` imports
+  it (the lean import) and one figure like the run's multipliers plot (5 x 5 in, constrained
+  layout, a 400-point circle, markers, two reference lines, labels, title, legend) saved as
+  PNG at 120 dpi.
+
+A command cannot be faster than its floor, so a floor above a target says that the target
+is out of reach with these libraries on this machine, whatever enginemount does.
+
 Usage: ``python benchmarks/startup.py [--runs 5] [--against SRC]``
 
 ``--against SRC`` times the same two commands on another source tree too (an older
@@ -35,6 +48,38 @@ PROBLEM = ROOT / "problems" / "table2-example2.yaml"
 #: Byte-code caching as on a user's machine (some sandboxes set PYTHONDONTWRITEBYTECODE,
 #: which makes every start compile the package from source).
 ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+#: The floors run with pydantic's plugins off, as the command line does.
+FLOOR_ENV = ENV | {"PYDANTIC_DISABLE_PLUGINS": "__all__"}
+
+
+#: One pydantic model validated, after numpy, PyYAML and CasADi are imported.
+LIBS_CHECK = """
+import numpy, yaml, casadi
+from pydantic import BaseModel, ConfigDict, Field
+class Spec(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    mass: float = Field(gt=0)
+    name: str = "engine"
+Spec.model_validate(yaml.safe_load("mass: 12200"))
+"""
+
+#: The run's figure, drawn with matplotlib imported as enginemount's report/figure.py does.
+LIBS_RUN = LIBS_CHECK + """
+import io, sys
+sys.path.insert(0, SRC)
+from enginemount.report.figure import subplots
+import numpy as np
+fig, ax = subplots(figsize=(5, 5), layout="constrained")
+th = np.linspace(0, 2 * np.pi, 400)
+ax.plot(np.cos(th), np.sin(th), color="0.6", lw=1, label="unit circle")
+b = 0.9 * np.exp(1j * np.linspace(0.3, 6.0, 12))
+ax.plot(b.real, b.imag, "o", color="C0", label="|b| <= 1")
+ax.set_aspect("equal"); ax.set_xlim(-1.15, 1.15); ax.set_ylim(-1.15, 1.15)
+ax.axhline(0, color="0.85", lw=0.8); ax.axvline(0, color="0.85", lw=0.8)
+ax.set_xlabel("Re b (dimensionless)"); ax.set_ylabel("Im b (dimensionless)")
+ax.set_title("Floquet multipliers, j = 0.9000000"); ax.legend(loc="lower left", fontsize=8)
+fig.savefig(io.BytesIO(), format="png", dpi=120)
+"""
 
 
 def wall(cmd: list[str], env: dict | None = None) -> float:
@@ -56,7 +101,10 @@ def main() -> None:
     out = Path(tempfile.mkdtemp()) / "t2"
     cmds = {"numpy": ([sys.executable, "-c", "import numpy"], ENV),
             "check": ([exe, "check", str(PROBLEM)], ENV),
-            "run": ([exe, "run", str(PROBLEM), "--out", str(out), "--no-progress"], ENV)}
+            "run": ([exe, "run", str(PROBLEM), "--out", str(out), "--no-progress"], ENV),
+            "libraries of check": ([sys.executable, "-c", LIBS_CHECK], FLOOR_ENV),
+            "libraries of run": ([sys.executable, "-c",
+                                  LIBS_RUN.replace("SRC", repr(str(ROOT / "src")))], FLOOR_ENV)}
     if args.against is not None:
         other = ENV | {"PYTHONPATH": str(args.against.resolve())}
         cmds["check (against)"] = (cmds["check"][0], other)
@@ -71,6 +119,12 @@ def main() -> None:
           f"check {best['check']:.3f} s, run {best['run']:.3f} s")
     print(f"check / numpy = {best['check'] / best['numpy']:.2f} (target <= 3)")
     print(f"run / numpy   = {best['run'] / best['numpy']:.2f} (target <= 6)")
+    for k, target in (("check", 3), ("run", 6)):
+        floor = best[f"libraries of {k}"] / best["numpy"]
+        verdict = ("below the target" if floor < target else
+                   "above the target: out of reach with these libraries here")
+        print(f"floor of {k:5s} = {floor:.2f} (its libraries alone; {verdict}); "
+              f"enginemount's own share {best[k] / best['numpy'] - floor:+.2f}")
     if args.against is not None:
         print(f"against {args.against}: check {best['check (against)']:.3f} s "
               f"({best['check (against)'] / best['numpy']:.2f}), run "

@@ -11,9 +11,14 @@ import yaml
 from enginemount.analyses.base import model_for
 from enginemount.analyses.optimize import design_problem
 from enginemount.design.nlp import DesignNLP
-from enginemount.design.optimizer import OptimizationResult, _verify
+from enginemount.design.optimizer import OptimizationResult
 from enginemount.design.problem import RatioBound
-from enginemount.design.verify import instability_factors, ratio_check, static_limit_check
+from enginemount.design.verify import (
+    instability_factors,
+    ratio_check,
+    static_limit_check,
+    verify_optimum,
+)
 from enginemount.problem import parse_problem
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
@@ -97,7 +102,7 @@ def test_an_optimum_that_breaks_a_static_limit_fails_verification():
             jj, err = instability_factors(model, v, dense, 1e-9)
             return dense, jj, err
 
-        out = _verify(model, dpl, res, nlp, check, None)
+        out = verify_optimum(model, dpl, res, nlp, check, None)
         rows = out.verification["static_limits"]
         assert [r["ok"] for r in rows if r["axis"] == "z"] == [not broken] * 4
         assert ("static deflection of mount" in out.message) == broken

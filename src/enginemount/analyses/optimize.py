@@ -17,6 +17,7 @@ from enginemount.analyses.base import (
     header,
 )
 from enginemount.analyses.points import check_overrides
+from enginemount.analyses.starts import starts_for
 from enginemount.design.optimizer import optimize_mounts
 from enginemount.design.problem import (
     DesignProblem,
@@ -360,7 +361,8 @@ def stability_check(model, dp: DesignProblem, accuracy: float, budget: int = 200
 
 def nlp_threads(context: RunContext) -> int:
     """Threads for the NLP's speeds: ``--workers`` if given, else the cores this process
-    may use (the result does not depend on it)."""
+    may use (the result does not depend on it). A multi-start (``starts > 1``) runs its
+    local solves in parallel processes instead, each on one thread."""
     if context.workers is not None:
         return max(1, int(context.workers))
     try:
@@ -370,15 +372,20 @@ def nlp_threads(context: RunContext) -> int:
 
 
 def run(problem: Problem, model, context: RunContext) -> OptimizeAnalysis:
-    """Ipopt on the design problem, then the independent verification."""
+    """Ipopt on the design problem, then the independent verification. With
+    ``starts > 1`` the first round's local solves run on the run's executor
+    (:mod:`enginemount.analyses.starts`): ``context.executor``, else local processes
+    (``workers``, default all cores) or the Dask ``scheduler``, made for this run."""
     spec = problem.analysis
     from enginemount.analyses.forced import gas_fields
 
     dp = design_problem(spec, gas_fields(model).get("mean_gas_torque_Nm", 0.0),
                         problem.load_cases, problem.revolutions)
-    res = optimize_mounts(model, dp, accuracy=spec.accuracy,
-                          stability_check=stability_check(model, dp, spec.accuracy),
-                          threads=nlp_threads(context))
+    with starts_for(context, spec, model, dp.starts) as solve_starts:
+        res = optimize_mounts(model, dp, accuracy=spec.accuracy,
+                              stability_check=stability_check(model, dp, spec.accuracy),
+                              solve_starts=solve_starts,
+                              threads=nlp_threads(context) if dp.starts < 2 else 1)
     pv = model.parameters
     return OptimizeAnalysis(header(problem, model), res, dp.design,
                             tuple(pv.unit(d.parameters[0]) for d in dp.design), dp.speeds_hz,

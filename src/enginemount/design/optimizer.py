@@ -15,7 +15,8 @@ per design speed before and after. Ctrl-C during the solve raises ``KeyboardInte
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field, replace
+from contextlib import nullcontext
+from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
@@ -25,18 +26,15 @@ from enginemount.design.nlp import DesignNLP, NLPCallback, design_functions
 from enginemount.design.problem import OBJECTIVES, DesignProblem, DesignVariable
 from enginemount.design.verify import (
     added_speeds,
-    force_rms_by_speed,
     instability_factors,
-    mode_window_check,
-    natural_frequencies,
     objective_value,
-    ratio_check,
-    static_limit_check,
     verification_speeds,
+    verify_optimum,
 )
 
 __all__ = ["DesignVariable", "DesignProblem", "OptimizationResult", "optimize_mounts",
-           "objective_value", "design_functions", "OBJECTIVES"]
+           "objective_value", "design_functions", "OBJECTIVES", "solve_round",
+           "solve_starts_serially"]
 
 
 @dataclass(frozen=True)
@@ -123,7 +121,31 @@ class OptimizationResult:
     local_optima: tuple = ()
 
 
-def _solve_round(nlp: DesignNLP, speeds, weights, x0, f0, max_iter):
+def solve_round(nlp: DesignNLP, speeds, weights, x0, f0, max_iter, interruptible=True):
+    """One Ipopt solve of ``nlp`` on ``speeds`` from the scaled start ``x0``.
+
+    Parameters
+    ----------
+    nlp : DesignNLP
+    speeds, weights : array_like, shape (s,)
+        Speeds, Hz, and their objective weights (0: constraint only).
+    x0 : ndarray, shape (n,)
+    f0 : float
+        Objective scale (Ipopt minimises ``log(f / f0)``).
+    max_iter : int
+        Ipopt's iteration limit.
+    interruptible : bool
+        SIGINT stops Ipopt at its next iteration and raises ``KeyboardInterrupt``
+        (:mod:`enginemount.design.interrupt`). False in a worker process, which leaves
+        Ctrl-C to its parent: the signal handler is not touched.
+
+    Returns
+    -------
+    x : ndarray, shape (n,)
+    stats : dict
+        Ipopt's statistics (``success``, ``iter_count``, ``iterations``, ...).
+    status : str
+    """
     cb = NLPCallback(nlp, speeds, weights, f0)
     x = ca.MX.sym("x", cb.n)
     fx, gx = cb(x)
@@ -134,7 +156,7 @@ def _solve_round(nlp: DesignNLP, speeds, weights, x0, f0, max_iter):
     solver = ca.nlpsol("mounts", "ipopt", {"x": x, "f": fx, "g": gx}, opts)
     lbg, ubg = nlp.bounds_g(len(speeds))
     dm = nlp.dmap
-    with stop.installed():
+    with stop.installed() if interruptible else nullcontext():
         sol = solver(x0=x0, lbx=dm.to_x(dm.lower), ubx=dm.to_x(dm.upper), lbg=lbg, ubg=ubg)
     stats = solver.stats()
     status = str(stats.get("return_status", "unknown"))
@@ -142,6 +164,14 @@ def _solve_round(nlp: DesignNLP, speeds, weights, x0, f0, max_iter):
         raise KeyboardInterrupt(f"mount optimisation interrupted after "
                                 f"{int(stats.get('iter_count', 0))} Ipopt iterations")
     return np.array(sol["x"]).ravel(), stats, status
+
+
+def solve_starts_serially(nlp: DesignNLP, speeds, weights, points, f0) -> list:
+    """The multi-start's local solves in this process, one after another: one
+    ``(x, stats, status)`` of :func:`solve_round` per row of ``points``, in order (the
+    default of :func:`optimize_mounts`; ``analyses.starts.parallel_starts``: on an executor)."""
+    return [solve_round(nlp, speeds, weights, xi, f0, nlp.problem.max_iter)
+            for xi in points]
 
 
 def latin_hypercube(lower, upper, count: int, seed: int = 0) -> np.ndarray:
@@ -153,15 +183,16 @@ def latin_hypercube(lower, upper, count: int, seed: int = 0) -> np.ndarray:
     return np.asarray(lower) + u * (np.asarray(upper) - np.asarray(lower))
 
 
-def _multi_start(nlp, speeds, weights, x_first, f0, problem):
+def _multi_start(nlp, speeds, weights, x_first, f0, problem, solve_starts):
     """The first round from the given start and ``starts - 1`` Latin-hypercube points:
-    ``(x_best, stats, status, local_optima, iterations, history)``."""
+    ``(x_best, stats, status, local_optima, iterations, history)``. ``solve_starts``
+    solves them (in any order, on any process) and returns them in order, so the
+    combination below does not depend on where they ran."""
     dm = nlp.dmap
     lo, hi = dm.to_x(dm.lower), dm.to_x(dm.upper)
     points = [x_first] + list(latin_hypercube(lo, hi, problem.starts - 1))
     runs, its, hist = [], 0, []
-    for xi in points:
-        x, stats, status = _solve_round(nlp, speeds, weights, xi, f0, problem.max_iter)
+    for x, stats, status in solve_starts(nlp, speeds, weights, points, f0):
         its += int(stats.get("iter_count", 0))
         hist += [float(np.exp(v)) * f0 for v in stats.get("iterations", {}).get("obj", [])]
         d = np.clip(dm.to_d(x), dm.lower, dm.upper)
@@ -180,7 +211,7 @@ def _multi_start(nlp, speeds, weights, x_first, f0, problem):
 
 def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
                     accuracy: float = 1e-9, stability_check=None,
-                    threads: int = 1) -> OptimizationResult:
+                    solve_starts=None, threads: int = 1) -> OptimizationResult:
     """Solve the mount design problem with Ipopt and verify the optimum.
 
     Parameters
@@ -204,6 +235,12 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
     threads : int
         The NLP's speeds evaluated on this many threads (:class:`DesignNLP`); the
         result does not depend on it.
+    solve_starts : callable, optional
+        ``solve_starts(nlp, speeds, weights, points, f0) -> [(x, stats, status), ...]``
+        (one per row of ``points``, in order): how the multi-start's local solves of the
+        first round run (``problem.starts > 1``). Default :func:`solve_starts_serially`;
+        ``enginemount.analyses.starts.parallel_starts(executor, model)`` runs them on an
+        executor, with the same result.
 
     Returns
     -------
@@ -239,7 +276,7 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
     if problem.lti_presolve:
         t0 = time.perf_counter()
         lti_nlp = DesignNLP(model, problem, constant=True, threads=threads)
-        xl, st_l, status_l = _solve_round(lti_nlp, speeds, weights, x0, f0, problem.max_iter)
+        xl, st_l, status_l = solve_round(lti_nlp, speeds, weights, x0, f0, problem.max_iter)
         wall += time.perf_counter() - t0
         dl = np.clip(dm.to_d(xl), dm.lower, dm.upper)
         lti = {"design": dl, "solver_status": status_l,
@@ -257,8 +294,8 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
         t0 = time.perf_counter()
         warm = x
         if rounds == 1 and problem.starts > 1:
-            x, stats, status, optima, its, hist = _multi_start(nlp, speeds, weights, x, f0,
-                                                               problem)
+            x, stats, status, optima, its, hist = _multi_start(
+                nlp, speeds, weights, x, f0, problem, solve_starts or solve_starts_serially)
             local_optima = optima
             iterations += its
             history += hist
@@ -268,7 +305,7 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
         for x_init in inits:
             # warm start from the last optimum; if that round fails (the added speeds
             # may cut it off from every feasible point nearby), once more from the start
-            x, stats, status = _solve_round(nlp, speeds, weights, x_init, f0,
+            x, stats, status = solve_round(nlp, speeds, weights, x_init, f0,
                                             problem.max_iter)
             iterations += int(stats.get("iter_count", 0))
             history += [float(np.exp(v)) * f0
@@ -299,73 +336,6 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
                                 evaluations=dict(nlp.evaluations), lti=lti,
                                 local_optima=local_optima)
     if verify:
-        result = _verify(model, problem, result, nlp, stability_check, check)
+        result = verify_optimum(model, problem, result, nlp, stability_check, check)
     return result
 
-
-def _verify(model, problem, result, nlp, stability_check, check) -> OptimizationResult:
-    """Independent check of the optimum and of the start (see module docstring)."""
-    dm = nlp.dmap
-    values = dm.values(result.optimum)
-    if check is None:
-        check = stability_check(values)
-    dense, j, err = check
-    stable_ok = bool(np.all(j <= problem.rho_max + err + 1e-9))
-    obj_shoot = objective_value(model, values, problem, method="shooting")
-    natural = None
-    if problem.natural_frequency_bounds_hz is not None:
-        natural = natural_frequencies(model, values, min(problem.speeds_hz))
-        lo, hi = problem.natural_frequency_bounds_hz
-        tol = 1e-6
-        nat_ok = bool((lo is None or natural.min() >= lo * (1 - tol))
-                      and (hi is None or natural.max() <= hi * (1 + tol)))
-        if not nat_ok:
-            stable_ok = False
-    modes, modes_ok = ([], True) if not problem.mode_windows else \
-        mode_window_check(model, values, problem)
-    statics, statics_ok = static_limit_check(model, values, problem)
-    ratios, ratios_ok = ratio_check(model, values, problem)
-    rel = abs(obj_shoot - result.objective_final) / max(abs(obj_shoot), 1e-300)
-    before = dm.values(result.start)
-    j_before, _ = instability_factors(model, before, dense, result.accuracy)
-    rms_before = force_rms_by_speed(model, before, problem.speeds_hz,
-                                    revolutions=problem.revolutions)
-    rms_after = force_rms_by_speed(model, values, problem.speeds_hz,
-                                   revolutions=problem.revolutions)
-    ver = {"speeds_hz": dense, "instability_factor": j, "error_estimate": err,
-           "max_instability_factor": float(j.max()), "rho_max_satisfied": stable_ok,
-           "natural_frequencies_hz": natural,
-           "objective_by_shooting": obj_shoot, "objective_relative_difference": rel,
-           "instability_factor_initial_design": j_before, "mode_windows": modes,
-           "static_limits": statics, "ratios": ratios}
-    success = result.success and stable_ok and modes_ok and statics_ok and ratios_ok
-    message = result.message
-    if not stable_ok and j.max() <= problem.rho_max + err.max() + 1e-9:
-        message += (f"; verification FAILED: natural frequencies "
-                    f"{np.round(natural, 4).tolist()} Hz outside the bounds")
-    elif not stable_ok:
-        k = int(np.argmax(j - problem.rho_max))
-        message += (f"; verification FAILED: max |multiplier| = {j[k]:.6f} > rho_max = "
-                    f"{problem.rho_max} at {dense[k]:.4f} Hz on the 4x denser grid")
-    elif not modes_ok:
-        bad = [m["mode"] for m in modes if not m["ok"]]
-        message += f"; verification FAILED: the dominant {', '.join(bad)} mode outside its window"
-    elif not statics_ok:
-        w = max((r for r in statics if not r["ok"]),
-                key=lambda r: abs(r["deflection_m"]) / r["max_m"])
-        message += (f"; verification FAILED: static deflection of mount {w['mount']} along "
-                    f"{w['axis']} under '{w['load_case']}' is {1e3 * w['deflection_m']:.3f} mm, "
-                    f"limit {1e3 * w['max_m']:.3f} mm")
-    elif not ratios_ok:
-        w = next(r for r in ratios if not r["ok"])
-        message += (f"; verification FAILED: {w['numerator']} / {w['denominator']} = "
-                    f"{w['ratio']:.6g} outside [{w['min']}, {w['max']}]")
-    else:
-        message += (f"; verified: max |multiplier| = {j.max():.6f} <= {problem.rho_max} on "
-                    f"{dense.size} speeds, objective by shooting within {rel:.1e}")
-    if result.added_speeds_hz:
-        message += (f"; {result.rounds} rounds, speeds added: "
-                    + ", ".join(f"{f:.4f}" for f in result.added_speeds_hz) + " Hz")
-    return replace(result, success=success, message=message, verification=ver,
-                   j_initial_verified=j_before, total_force_rms_initial=rms_before,
-                   total_force_rms_final=rms_after)

@@ -13,6 +13,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import scipy.linalg as sl
 
@@ -21,8 +23,8 @@ from enginemount.monodromy.driver import floquet
 from enginemount.response.forced import forced_response
 from enginemount.response.static import LoadCase, static_equilibrium
 
-__all__ = ["mode_window_check", "added_speeds", "objective_value", "verification_speeds",
-           "instability_factors",
+__all__ = ["verify_optimum", "mode_window_check", "added_speeds", "objective_value",
+           "verification_speeds", "instability_factors", "floquet_results",
            "force_rms_by_speed", "natural_frequencies", "static_limit_check", "ratio_check"]
 
 #: Relative slack of the static and ratio checks (the NLP's own tolerance is 1e-8 on
@@ -36,19 +38,32 @@ def _at_speed(model, values, f):
     return v
 
 
+def floquet_results(model, values, speeds_hz, accuracy: float = 1e-8) -> list:
+    """The homogeneous system's :class:`~enginemount.monodromy.result.FloquetResult`
+    per speed (what :func:`forced_response` computes with each response), to share
+    between several responses of one design."""
+    return [floquet(model.system(_at_speed(model, values, f)), accuracy=accuracy)
+            for f in speeds_hz]
+
+
 def objective_value(model, values, problem: DesignProblem, method: str = "collocation",
-                    accuracy: float = 1e-8) -> float:
+                    accuracy: float = 1e-8, floquets=None, estimate: bool = True) -> float:
     """The design objective at parameter values by the analysis path (verifies the
     optimiser's value with the second periodic method, shooting).
 
     ``accuracy`` is that of the multipliers computed with each response (verdicts
-    only; the objective does not depend on it).
+    only; the objective does not depend on it); ``floquets``: those multipliers per
+    design speed if already computed (:func:`floquet_results`). ``estimate=False``
+    skips each response's error estimate (the second, coarser solution), which the
+    objective does not use: the same value for less work.
     """
     total = 0.0
-    for f, wf in zip(problem.speeds_hz, speed_weights(problem), strict=True):
+    fls = [None] * len(problem.speeds_hz) if floquets is None else floquets
+    for f, wf, fl in zip(problem.speeds_hz, speed_weights(problem), fls, strict=True):
         fr = forced_response(model, _at_speed(model, values, f), method,
-                             revolutions=problem.revolutions,
-                             accuracy=accuracy).forces
+                             revolutions=problem.revolutions, accuracy=accuracy,
+                             floquet_result=fl, **({} if estimate else {"estimate": False})
+                             ).forces
         L2 = problem.moment_length**2
         if problem.objective == "total_mean_square":
             total += wf * (np.mean((fr.total_force**2).sum(0))
@@ -114,12 +129,16 @@ def instability_factors(model, values, speeds_hz, accuracy: float = 1e-9):
 
 
 def force_rms_by_speed(model, values, speeds_hz, accuracy: float = 1e-8,
-                       revolutions: int = 1) -> np.ndarray:
+                       revolutions: int = 1, floquets=None,
+                       estimate: bool = True) -> np.ndarray:
     """RMS of the total transmitted force along x, y, z per speed, N, shape (s, 3), by
-    the default collocation response (``accuracy``: its multipliers, verdicts only)."""
+    the default collocation response (``accuracy``: its multipliers, verdicts only;
+    ``floquets`` and ``estimate`` as in :func:`objective_value`)."""
+    fls = [None] * len(speeds_hz) if floquets is None else floquets
     return np.array([forced_response(model, _at_speed(model, values, f), accuracy=accuracy,
-                                     revolutions=revolutions).forces.rms_total()[0]
-                     for f in speeds_hz])
+                                     revolutions=revolutions, floquet_result=fl,
+                                     estimate=estimate).forces.rms_total()[0]
+                     for f, fl in zip(speeds_hz, fls, strict=True)])
 
 
 def _mean_mass_stiffness(model, values, speed_hz: float, samples: int = 256):
@@ -213,3 +232,83 @@ def ratio_check(model, values, problem: DesignProblem) -> tuple[list, bool]:
         rows.append({"numerator": r.numerator, "denominator": r.denominator, "ratio": q,
                      "min": r.lower, "max": r.upper, "ok": bool(ok)})
     return rows, ok_all
+
+
+def verify_optimum(model, problem: DesignProblem, result, nlp, stability_check, check):
+    """The independent check of an optimiser's result (module docstring): ``result``
+    (an :class:`~enginemount.design.optimizer.OptimizationResult`) with ``success``,
+    ``message`` and ``verification`` filled in.
+
+    ``stability_check(values) -> (speeds_hz, j, error_estimate)`` is the stability test
+    of parameter values; ``check``, its output for ``result.optimum`` if already made
+    (else None); ``nlp``, the :class:`~enginemount.design.nlp.DesignNLP` whose design
+    map ``result`` is in.
+    """
+    dm = nlp.dmap
+    values = dm.values(result.optimum)
+    if check is None:
+        check = stability_check(values)
+    dense, j, err = check
+    stable_ok = bool(np.all(j <= problem.rho_max + err + 1e-9))
+    # one Floquet result per speed for both responses; their error estimates are unused
+    fls = floquet_results(model, values, problem.speeds_hz)
+    obj_shoot = objective_value(model, values, problem, method="shooting", floquets=fls,
+                                estimate=False)
+    natural = None
+    if problem.natural_frequency_bounds_hz is not None:
+        natural = natural_frequencies(model, values, min(problem.speeds_hz))
+        lo, hi = problem.natural_frequency_bounds_hz
+        tol = 1e-6
+        nat_ok = bool((lo is None or natural.min() >= lo * (1 - tol))
+                      and (hi is None or natural.max() <= hi * (1 + tol)))
+        if not nat_ok:
+            stable_ok = False
+    modes, modes_ok = ([], True) if not problem.mode_windows else \
+        mode_window_check(model, values, problem)
+    statics, statics_ok = static_limit_check(model, values, problem)
+    ratios, ratios_ok = ratio_check(model, values, problem)
+    rel = abs(obj_shoot - result.objective_final) / max(abs(obj_shoot), 1e-300)
+    before = dm.values(result.start)
+    j_before, _ = instability_factors(model, before, dense, result.accuracy)
+    rms_before = force_rms_by_speed(model, before, problem.speeds_hz,
+                                    revolutions=problem.revolutions, estimate=False)
+    rms_after = force_rms_by_speed(model, values, problem.speeds_hz,
+                                   revolutions=problem.revolutions, floquets=fls,
+                                   estimate=False)
+    ver = {"speeds_hz": dense, "instability_factor": j, "error_estimate": err,
+           "max_instability_factor": float(j.max()), "rho_max_satisfied": stable_ok,
+           "natural_frequencies_hz": natural,
+           "objective_by_shooting": obj_shoot, "objective_relative_difference": rel,
+           "instability_factor_initial_design": j_before, "mode_windows": modes,
+           "static_limits": statics, "ratios": ratios}
+    success = result.success and stable_ok and modes_ok and statics_ok and ratios_ok
+    message = result.message
+    if not stable_ok and j.max() <= problem.rho_max + err.max() + 1e-9:
+        message += (f"; verification FAILED: natural frequencies "
+                    f"{np.round(natural, 4).tolist()} Hz outside the bounds")
+    elif not stable_ok:
+        k = int(np.argmax(j - problem.rho_max))
+        message += (f"; verification FAILED: max |multiplier| = {j[k]:.6f} > rho_max = "
+                    f"{problem.rho_max} at {dense[k]:.4f} Hz on the 4x denser grid")
+    elif not modes_ok:
+        bad = [m["mode"] for m in modes if not m["ok"]]
+        message += f"; verification FAILED: the dominant {', '.join(bad)} mode outside its window"
+    elif not statics_ok:
+        w = max((r for r in statics if not r["ok"]),
+                key=lambda r: abs(r["deflection_m"]) / r["max_m"])
+        message += (f"; verification FAILED: static deflection of mount {w['mount']} along "
+                    f"{w['axis']} under '{w['load_case']}' is {1e3 * w['deflection_m']:.3f} mm, "
+                    f"limit {1e3 * w['max_m']:.3f} mm")
+    elif not ratios_ok:
+        w = next(r for r in ratios if not r["ok"])
+        message += (f"; verification FAILED: {w['numerator']} / {w['denominator']} = "
+                    f"{w['ratio']:.6g} outside [{w['min']}, {w['max']}]")
+    else:
+        message += (f"; verified: max |multiplier| = {j.max():.6f} <= {problem.rho_max} on "
+                    f"{dense.size} speeds, objective by shooting within {rel:.1e}")
+    if result.added_speeds_hz:
+        message += (f"; {result.rounds} rounds, speeds added: "
+                    + ", ".join(f"{f:.4f}" for f in result.added_speeds_hz) + " Hz")
+    return replace(result, success=success, message=message, verification=ver,
+                   j_initial_verified=j_before, total_force_rms_initial=rms_before,
+                   total_force_rms_final=rms_after)

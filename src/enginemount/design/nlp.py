@@ -31,7 +31,28 @@ from enginemount.design.terms import (
     static_functions,
 )
 
-__all__ = ["DesignNLP", "default_sharpness", "design_functions"]
+__all__ = ["DesignNLP", "IPOPT_DEFAULT_MEMORY", "default_sharpness", "design_functions",
+           "lbfgs_memory"]
+
+#: Ipopt's own default of ``limited_memory_max_history``.
+IPOPT_DEFAULT_MEMORY = 6
+
+
+def lbfgs_memory(n: int) -> int:
+    """Correction pairs of Ipopt's limited-memory (L-BFGS) Hessian for ``n`` design
+    variables: ``max(6, n)``.
+
+    Ipopt keeps 6 by default, so its quasi-Newton model has curvature information in at
+    most 6 directions and is a multiple of the identity in the others. The mount design's
+    reduced Hessian is badly conditioned (log-damping directions, in which the objective
+    is nearly flat, beside log-stiffness directions crossing resonances): with 6 pairs
+    Ipopt converges linearly and slowly, and the 24-variable design with a full-load case
+    hit its iteration limit (``docs/optimisation.md``). One pair per variable lets the
+    model span the whole space; its cost (O(n * memory) per iteration) is nothing beside
+    one NLP evaluation. Below 7 variables the default stays, so those problems are
+    solved exactly as before.
+    """
+    return max(IPOPT_DEFAULT_MEMORY, int(n))
 
 
 def default_sharpness(rho_max: float, size: int) -> float:

@@ -21,7 +21,7 @@ import casadi as ca
 import numpy as np
 
 from enginemount.design.interrupt import SolveInterrupt
-from enginemount.design.nlp import DesignNLP, NLPCallback, design_functions
+from enginemount.design.nlp import DesignNLP, NLPCallback, design_functions, lbfgs_memory
 from enginemount.design.problem import OBJECTIVES, DesignProblem, DesignVariable
 from enginemount.design.verify import (
     added_speeds,
@@ -128,6 +128,7 @@ def _solve_round(nlp: DesignNLP, speeds, weights, x0, f0, max_iter):
     stop = SolveInterrupt(cb.n, cb.m)
     opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
             "ipopt.hessian_approximation": "limited-memory", "ipopt.max_iter": max_iter,
+            "ipopt.limited_memory_max_history": lbfgs_memory(cb.n),
             "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-6, "iteration_callback": stop}
     solver = ca.nlpsol("mounts", "ipopt", {"x": x, "f": fx, "g": gx}, opts)
     lbg, ubg = nlp.bounds_g(len(speeds))

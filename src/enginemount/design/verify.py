@@ -132,8 +132,9 @@ def natural_frequencies(model, values, speed_hz: float) -> np.ndarray:
 def mode_window_check(model, values, problem: DesignProblem) -> tuple[list, bool]:
     """The dominant mode of each window's DOF (largest kinetic-energy fraction, mean M
     and K over 256 samples of a revolution at the lowest speed): a list of
-    ``{mode, frequency_hz, energy_fraction, ok}`` and whether all hold (within 1e-6
-    relative on the frequency)."""
+    ``{mode, frequency_hz, energy_fraction, ok}`` and whether all hold, within 1e-6
+    (relative on the frequency, absolute on the fraction: the NLP's mean M and K sample
+    24 angles and these 256, and Ipopt meets a bound to its tolerance, ~1e-8)."""
     from enginemount.design.modal import identified_modes
 
     M, K = _mean_mass_stiffness(model, values, min(problem.speeds_hz))
@@ -144,7 +145,7 @@ def mode_window_check(model, values, problem: DesignProblem) -> tuple[list, bool
         f = float(np.sqrt(max(li, 0.0)) / (2 * np.pi))
         ok = ((w.min_hz is None or f >= w.min_hz * (1 - 1e-6))
               and (w.max_hz is None or f <= w.max_hz * (1 + 1e-6))
-              and (w.min_fraction is None or ei >= w.min_fraction - 1e-9))
+              and (w.min_fraction is None or ei >= w.min_fraction - 1e-6))
         ok_all &= ok
         rows.append({"mode": w.mode, "frequency_hz": f, "energy_fraction": float(ei),
                      "ok": bool(ok)})

@@ -2,7 +2,7 @@
 (:mod:`enginemount.design.modal`, merged fractions): no notch, the fraction of the pair's
 span, exact derivatives there, conservative, and unchanged where modes are apart."""
 
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import pytest
@@ -33,7 +33,7 @@ def K_of(t, c=1.0):
     return K
 
 
-@lru_cache(maxsize=None)
+@cache
 def _crossing(c=1.0):
     """The sweep parameter where the lateral and bounce frequencies are closest."""
     ts = np.linspace(0.55, 0.65, 4001)
@@ -112,3 +112,25 @@ def test_blend_never_exceeds_the_verified_fraction_near_crossings():
             _, e_nlp = blended_modes(K_of(t, c), M, range(6))
             _, e_ver = identified_modes(K_of(t, c), M, range(6))
             assert np.all(e_nlp <= e_ver + 1e-12)
+
+
+def test_verification_accepts_a_fraction_met_to_ipopt_s_tolerance_and_no_worse():
+    """The fraction check allows 1e-6 (the NLP's 24-sample mean M and K against the
+    verification's 256, and Ipopt's own tolerance), not more."""
+    from dataclasses import replace
+
+    from enginemount.analyses.base import model_for
+    from enginemount.design.problem import DesignProblem, ModeWindow
+    from enginemount.design.verify import _mean_mass_stiffness, mode_window_check
+    from test_modes_static import symmetric_engine
+
+    model = model_for(symmetric_engine())
+    values = model.values()
+    speed = float(values[model.parameters.index("speed_hz")])
+    Mb, Kb = _mean_mass_stiffness(model, values, speed)
+    _, e = identified_modes(Kb, Mb, [4])                        # pitch: coupled to fore-aft
+    base = DesignProblem((), (speed,), mode_windows=(ModeWindow("pitch"),))
+    for excess, ok in ((5e-7, True), (2e-6, False)):
+        p = replace(base, mode_windows=(ModeWindow("pitch", min_fraction=e[0] + excess),))
+        rows, all_ok = mode_window_check(model, values, p)
+        assert bool(all_ok) is ok and rows[0]["energy_fraction"] == pytest.approx(e[0], abs=1e-12)

@@ -14,8 +14,7 @@ frequency: a constraint on it would be discontinuous. Inside the NLP the mode of
 Both are smooth. For a decoupled mode they equal the dominant mode's values (a mode
 with fraction 0.97 against 0.03 elsewhere weighs (0.03/0.97)^8 ~ 1e-12); ``e*_k`` never
 exceeds the largest fraction, so ``e*_k >= threshold`` implies that the dominant mode
-has at least that fraction (a conservative decoupling constraint). The verification
-reports the dominant mode itself (:func:`identified_modes`).
+has at least that fraction (a conservative decoupling constraint).
 
 Modes closer than :data:`CLUSTER_WIDTH` in frequency count as one. Where a mode of
 another DOF crosses the bounce mode with almost no coupling (on an engine that is nearly
@@ -23,17 +22,20 @@ symmetric left to right, lateral and bounce), the two eigenvectors swap within a
 change of the order of the coupling, and in between each is half one, half the other: the
 fraction ``e_ik`` of either drops to about half over a sliver of the design space, a notch
 that Ipopt's steps jump across and its quasi-Newton model cannot represent (on the
-24-variable inline-4 with a full-load case, ``e*`` fell from 0.900 to 0.64 within 1 % of
+24-variable inline-4 with a full-load case, ``e*`` fell from 0.900 to 0.64 within 5 % of
 one Ipopt step). Only the span of such a pair is determined by the design, not its
-basis, and the sum of the pair's fractions is the fraction of the span. So the NLP uses
-the merged fractions::
+basis, and the sum of the pair's fractions is the fraction of the span. So the values
+averaged into ``e*`` are the merged fractions::
 
     ẽ_ik = sum_j g(z_ij) e_jk,   z_ij = (lambda_i - lambda_j) / (w (|lambda_i| + |lambda_j|)),
-    g(z) = (1 - z^2)^3 for |z| < 1, else 0
+    g(z) = (1 - z^2)^3 for |z| < 1, else 0,      e*_k = sum_i w_i ẽ_ik / sum_i w_i
 
-(``z_ij`` is about the relative frequency difference over ``w``), in place of ``e_ik`` in
-the blend. ``g`` is twice continuously differentiable; for modes more than ``w`` apart
-``ẽ = e`` exactly, so the blend is the former one wherever no two modes are that close.
+(``z_ij`` is about the relative frequency difference over ``w``); the weights stay
+``e_ik^m``, which single out one member of a merged pair away from the crossing and
+average equal values at it. ``g`` is twice continuously differentiable; for modes more
+than ``w`` apart ``ẽ = e`` exactly, so ``e*`` is the former blend wherever no two modes
+are that close. ``e*_k`` never exceeds the largest merged fraction, which the
+verification checks (:func:`identified_modes`).
 
 Derivatives for distinct eigenvalues (symmetric perturbations)::
 

@@ -11,7 +11,7 @@ import yaml
 from enginemount.analyses.base import model_for
 from enginemount.analyses.optimize import design_problem
 from enginemount.design.nlp import DesignNLP
-from enginemount.design.optimizer import OptimizationResult
+from enginemount.design.optimizer import OptimizationResult, optimize_mounts
 from enginemount.design.problem import RatioBound
 from enginemount.design.verify import (
     instability_factors,
@@ -27,9 +27,9 @@ PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 def _paper_problem(**analysis):
     data = yaml.safe_load((PROBLEMS / "optimize-paper-engine.yaml").read_text()
                           .replace("e6", "e+6").replace("e5", "e+5").replace("e4", "e+4"))
+    data["analysis"].pop("lti_presolve", None)
     data["analysis"].update({"speeds_hz": [5.35, 5.45], "intervals": 8, "degree": 3,
                              **analysis})
-    data["analysis"].pop("lti_presolve", None)
     return parse_problem(data)
 
 
@@ -126,4 +126,19 @@ def test_threaded_speeds_give_the_serial_values_and_gradients():
         for u, v in zip(a, b, strict=True):
             assert u.shape == v.shape
             np.testing.assert_array_equal(v, u)      # bit for bit
+            assert v.flags.c_contiguous == u.flags.c_contiguous
     assert serial.evaluations == threaded.evaluations
+
+
+def test_threaded_speeds_give_the_same_optimum():
+    """The whole solve (LTI pre-solve and the time-varying NLP) on one and on two
+    threads: the same iterates, so the same optimum bit for bit. (Products with the
+    per-speed gradient arrays must see the same memory layout: a transposed view takes
+    another BLAS path and moved this optimum by 2e-8 N s/m before it was fixed.)"""
+    problem = _paper_problem(speeds_hz=[5.35, 5.45, 5.5], lti_presolve=True, max_iter=15)
+    model = model_for(problem)
+    dp = design_problem(problem.analysis)
+    one = optimize_mounts(model, dp, verify=False, threads=1)
+    two = optimize_mounts(model, dp, verify=False, threads=2)
+    np.testing.assert_array_equal(two.optimum, one.optimum)
+    assert two.iterations == one.iterations and two.history == one.history

@@ -151,7 +151,10 @@ class DesignNLP:
         out = fn(np.repeat(x[:, None], count, axis=1), np.asarray(speeds, float)[None, :])
         res = [np.array(out[0]).ravel(), np.array(out[1]).ravel()]
         if gradients:
-            res += [np.array(out[2]).T, np.array(out[3]).T]
+            # C order, as the one-speed-at-a-time rows are: a product with a transposed
+            # view takes another BLAS path and differs in the last bits
+            res += [np.ascontiguousarray(np.array(out[2]).T),
+                    np.ascontiguousarray(np.array(out[3]).T)]
         return tuple(res)
 
     def instability_factors(self, x, speeds) -> np.ndarray:

@@ -20,8 +20,9 @@ without a line of enginemount's numerics, in the same alternating run:
   layout, a 400-point circle, markers, two reference lines, labels, title, legend) saved as
   PNG at 120 dpi.
 
-A command cannot be faster than its floor, so a floor above a target says that the target
-is out of reach with these libraries on this machine, whatever enginemount does.
+A command cannot be faster than its floor: the target minus the floor is what is left
+for enginemount's own work (its modules, reading and validating the file, building the
+model, the analysis, writing the results), printed beside what that work takes now.
 
 Usage: ``python benchmarks/startup.py [--runs 5] [--against SRC]``
 
@@ -121,10 +122,10 @@ def main() -> None:
     print(f"run / numpy   = {best['run'] / best['numpy']:.2f} (target <= 6)")
     for k, target in (("check", 3), ("run", 6)):
         floor = best[f"libraries of {k}"] / best["numpy"]
-        verdict = ("below the target" if floor < target else
-                   "above the target: out of reach with these libraries here")
-        print(f"floor of {k:5s} = {floor:.2f} (its libraries alone; {verdict}); "
-              f"enginemount's own share {best[k] / best['numpy'] - floor:+.2f}")
+        left = (target - floor) * best["numpy"]
+        print(f"floor of {k:5s} = {floor:.2f} (its libraries alone): the target leaves "
+              f"{1e3 * left:.0f} ms for enginemount's own work, which takes "
+              f"{1e3 * (best[k] - best[f'libraries of {k}']):.0f} ms now")
     if args.against is not None:
         print(f"against {args.against}: check {best['check (against)']:.3f} s "
               f"({best['check (against)'] / best['numpy']:.2f}), run "

@@ -28,6 +28,7 @@ static rows' lower bound, the sag limit, unenforced).
 
 from __future__ import annotations
 
+import functools
 import sys
 import time
 from dataclasses import replace
@@ -41,7 +42,8 @@ from enginemount.analyses.base import model_for
 from enginemount.analyses.optimize import design_problem
 from enginemount.design.nlp import DesignNLP
 from enginemount.design.optimizer import OptimizationResult, optimize_mounts
-from enginemount.design.verify import instability_factors, verification_speeds, verify_optimum
+from enginemount.design.verdict import verify_optimum
+from enginemount.design.verify import instability_factors, verification_speeds
 from enginemount.problem import parse_problem
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -152,8 +154,10 @@ def main(quick: bool = False):
     print(f"{'variables':>10s} {'exact (reverse)':>16s} {'forward FD':>12s} {'central FD':>12s}")
     for n, _, _, ratio, *_ in rows:
         print(f"{n:10d} {ratio:16.2f} {n + 1:12d} {2 * n:12d}")
-    print("\nAgainst the symmetric design inside each space (Ipopt; an optimum of the larger "
-          "problem should be no worse):")
+    if quick:
+        return
+    print("\nAgainst the symmetric design inside each space (Ipopt; a global optimum of the "
+          "larger problem would be no worse):")
     print(f"{'variables':>10s} {'symmetric sub-problem':>34s} {'its optimum (N^2)':>18s} "
           f"{'this optimum (N^2)':>19s}")
     for n, res, *_ in rows:
@@ -161,11 +165,14 @@ def main(quick: bool = False):
         print(f"{n:10d} {label:>34s} {ref:18.6g} {res.objective_final:19.6g}")
 
 
+@functools.cache
 def symmetric_reference(n_vars: int) -> tuple[str, float]:
     """The optimum of the symmetric design problem that lies inside the ``n_vars``-variable
     space: the bundled 4 variables (k_z, k_y, c_z, c_y of the group) inside 4 and 24
     (where damping is free per mount and axis); inside 12, where damping stays at its
     start, the group's k_z and k_y alone."""
+    if n_vars == 24:
+        return symmetric_reference(4)
     data = problem_data(4)
     label = "k_z, k_y, c_z, c_y of the group"
     if n_vars == 12:

@@ -24,7 +24,10 @@ A command cannot be faster than its floor: the target minus the floor is what is
 for enginemount's own work (its modules, reading and validating the file, building the
 model, the analysis, writing the results), printed beside what that work takes now.
 
-Usage: ``python benchmarks/startup.py [--runs 5] [--against SRC]``
+Usage: ``python benchmarks/startup.py [--runs 5] [--against SRC] [--detail]``
+
+``--detail`` adds two more floors: numpy + PyYAML + CasADi alone, and the run's libraries
+without pydantic (what a schema on another validator would leave).
 
 ``--against SRC`` times the same two commands on another source tree too (an older
 commit's ``src``, e.g. from ``git worktree add``), alternating with this one in the same
@@ -52,6 +55,12 @@ ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
 #: The floors run with pydantic's plugins off, as the command line does.
 FLOOR_ENV = ENV | {"PYDANTIC_DISABLE_PLUGINS": "__all__"}
 
+
+#: numpy, PyYAML and CasADi, and one YAML document read.
+LIBS_BASE = """
+import numpy, yaml, casadi
+yaml.safe_load("mass: 12200")
+"""
 
 #: One pydantic model validated, after numpy, PyYAML and CasADi are imported.
 LIBS_CHECK = """
@@ -95,6 +104,8 @@ def wall(cmd: list[str], env: dict | None = None) -> float:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--detail", action="store_true",
+                    help="also the floors without pydantic")
     ap.add_argument("--against", type=Path, default=None,
                     help="another source tree to time alternately (PYTHONPATH=SRC)")
     args = ap.parse_args()
@@ -106,6 +117,12 @@ def main() -> None:
             "libraries of check": ([sys.executable, "-c", LIBS_CHECK], FLOOR_ENV),
             "libraries of run": ([sys.executable, "-c",
                                   LIBS_RUN.replace("SRC", repr(str(ROOT / "src")))], FLOOR_ENV)}
+    if args.detail:
+        cmds["numpy, PyYAML, CasADi"] = ([sys.executable, "-c", "import numpy, yaml, casadi"],
+                                         FLOOR_ENV)
+        cmds["libraries of run without pydantic"] = (
+            [sys.executable, "-c", LIBS_RUN.replace(LIBS_CHECK, LIBS_BASE)
+             .replace("SRC", repr(str(ROOT / "src")))], FLOOR_ENV)
     if args.against is not None:
         other = ENV | {"PYTHONPATH": str(args.against.resolve())}
         cmds["check (against)"] = (cmds["check"][0], other)
@@ -126,6 +143,9 @@ def main() -> None:
         print(f"floor of {k:5s} = {floor:.2f} (its libraries alone): the target leaves "
               f"{1e3 * left:.0f} ms for enginemount's own work, which takes "
               f"{1e3 * (best[k] - best[f'libraries of {k}']):.0f} ms now")
+    if args.detail:
+        for k in ("numpy, PyYAML, CasADi", "libraries of run without pydantic"):
+            print(f"{k} = {best[k] / best['numpy']:.2f}")
     if args.against is not None:
         print(f"against {args.against}: check {best['check (against)']:.3f} s "
               f"({best['check (against)'] / best['numpy']:.2f}), run "

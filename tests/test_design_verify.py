@@ -10,23 +10,24 @@ import yaml
 
 from enginemount.analyses.base import model_for
 from enginemount.analyses.optimize import design_problem
-from enginemount.design.nlp import DesignNLP
+from enginemount.design.nlp import DesignNLP, threads_supported
 from enginemount.design.optimizer import OptimizationResult, optimize_mounts
 from enginemount.design.problem import RatioBound
-from enginemount.design.verify import (
-    instability_factors,
-    ratio_check,
-    static_limit_check,
-    verify_optimum,
-)
+from enginemount.design.verdict import verify_optimum
+from enginemount.design.verify import instability_factors, ratio_check, static_limit_check
 from enginemount.problem import parse_problem
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 
 
-def _paper_problem(**analysis):
-    data = yaml.safe_load((PROBLEMS / "optimize-paper-engine.yaml").read_text()
+def _paper_data():
+    """The bundled paper-engine optimisation problem (PyYAML reads 2.06e6 as a string)."""
+    return yaml.safe_load((PROBLEMS / "optimize-paper-engine.yaml").read_text()
                           .replace("e6", "e+6").replace("e5", "e+5").replace("e4", "e+4"))
+
+
+def _paper_problem(**analysis):
+    data = _paper_data()
     data["analysis"].pop("lti_presolve", None)
     data["analysis"].update({"speeds_hz": [5.35, 5.45], "intervals": 8, "degree": 3,
                              **analysis})
@@ -48,9 +49,7 @@ def test_gravity_sag_of_four_equal_mounts_is_weight_over_four_k():
     values = model.values()
     k_z = values[model.parameters.index("mounts.symmetric.stiffness.z")]
     g = values[model.parameters.index("gravity")]
-    data = yaml.safe_load((PROBLEMS / "optimize-paper-engine.yaml").read_text()
-                          .replace("e6", "e+6").replace("e5", "e+5").replace("e4", "e+4"))
-    sag = _total_mass(data) * g / (4 * k_z)
+    sag = _total_mass(_paper_data()) * g / (4 * k_z)
     rows, ok = static_limit_check(model, values, dp)
     z = [r for r in rows if r["axis"] == "z"]
     assert len(z) == 4 and all(r["load_case"] == "gravity" for r in z)
@@ -117,6 +116,7 @@ def test_threaded_speeds_give_the_serial_values_and_gradients():
     model = model_for(problem)
     dp = design_problem(problem.analysis)
     serial, threaded = DesignNLP(model, dp), DesignNLP(model, dp, threads=2)
+    assert threaded.threads == (2 if threads_supported() else 1)
     sp, w = serial.grid()
     x = serial.dmap.to_x(serial.dmap.start) * 1.01
     for gradients in (False, True):
@@ -142,3 +142,58 @@ def test_threaded_speeds_give_the_same_optimum():
     two = optimize_mounts(model, dp, verify=False, threads=2)
     np.testing.assert_array_equal(two.optimum, one.optimum)
     assert two.iterations == one.iterations and two.history == one.history
+
+
+def test_a_singular_mount_stiffness_is_a_failed_row_not_an_exception():
+    problem = _paper_problem()
+    model = model_for(problem)
+    dp = design_problem(problem.analysis)
+    values = np.array(model.values(), dtype=float)
+    for axis in "xyz":
+        values[model.parameters.index(f"mounts.symmetric.stiffness.{axis}")] = 0.0
+    rows, ok = static_limit_check(model, values, dp)
+    assert not ok and rows == [{"load_case": "gravity", "ok": False,
+                                "error": "the mount stiffness matrix is singular"}]
+
+
+def _ver(j, err, **more):
+    base = {"speeds_hz": np.array([5.0, 5.1, 5.2]), "instability_factor": np.array(j),
+            "error_estimate": np.array(err), "natural_frequencies_hz": None,
+            "mode_windows": [], "static_limits": [], "ratios": [],
+            "objective_relative_difference": 1e-9}
+    return base | more
+
+
+def test_verdict_names_the_speed_that_breaks_rho_max_whatever_the_other_estimates():
+    """j exceeds rho_max + its own error estimate at one speed while a larger estimate
+    elsewhere would cover it: a stability failure at that speed (this branch once fell
+    into the natural-frequency message and raised on a problem without those bounds)."""
+    from enginemount.design.verdict import _verdict
+
+    problem = _design_problem_for_verdict()
+    ver = _ver([0.9, 0.9995, 0.9], [1e-9, 1e-9, 1e-2])
+    stable_ok = bool(np.all(ver["instability_factor"]
+                            <= problem.rho_max + ver["error_estimate"] + 1e-9))
+    assert not stable_ok
+    text = _verdict(problem, ver, stable_ok, True, True, True, True)
+    assert "max |multiplier| = 0.999500" in text and "5.1000 Hz" in text
+
+
+def test_verdict_on_a_one_sided_ratio_and_on_what_holds():
+    from enginemount.design.verdict import _verdict
+
+    problem = _design_problem_for_verdict()
+    row = {"numerator": "a", "denominator": "b", "ratio": 2.5, "min": None, "max": 2.0,
+           "ok": False}
+    text = _verdict(problem, _ver([0.9] * 3, [0.0] * 3, ratios=[row]), True, True, True,
+                    True, False)
+    assert text.endswith("a / b = 2.5 above its maximum 2.0")
+    held = dict(row, ratio=1.5, ok=True)
+    text = _verdict(problem, _ver([0.9] * 3, [0.0] * 3, ratios=[held]), True, True, True,
+                    True, True)
+    assert text.startswith("; verified:") and text.endswith("static limits and ratios hold")
+
+
+def _design_problem_for_verdict():
+    problem = _paper_problem()
+    return design_problem(problem.analysis)

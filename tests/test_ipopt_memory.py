@@ -41,11 +41,14 @@ def test_memory_is_the_default_below_seven_variables_and_one_pair_per_variable_a
 
 
 @pytest.mark.parametrize("n", [12, 24])
-def test_default_memory_stalls_where_one_pair_per_variable_converges(n):
-    status_default, _ = _ill_conditioned(n, IPOPT_DEFAULT_MEMORY)
+def test_one_pair_per_variable_converges_in_fewer_iterations_than_the_default(n):
+    """With Ipopt 3.14 (CasADi 3.8's) the default memory hits the iteration limit here;
+    what the test asks is version-proof: one pair per variable converges, and in fewer
+    iterations than the default memory needs (or than its limit)."""
+    status_default, iterations_default = _ill_conditioned(n, IPOPT_DEFAULT_MEMORY)
     status, iterations = _ill_conditioned(n, lbfgs_memory(n))
-    assert status_default == "Maximum_Iterations_Exceeded"
     assert status == "Solve_Succeeded" and iterations < 100
+    assert status_default != "Solve_Succeeded" or iterations_default > iterations
 
 
 def test_the_optimiser_gives_ipopt_one_pair_per_design_variable(monkeypatch):

@@ -5,7 +5,6 @@ NLP, and an ``optimized.yaml`` to run again."""
 from __future__ import annotations
 
 import copy
-import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,7 +16,7 @@ from enginemount.analyses.base import (
     header,
 )
 from enginemount.analyses.points import check_overrides
-from enginemount.analyses.starts import starts_for
+from enginemount.analyses.starts import nlp_threads, starts_for
 from enginemount.design.optimizer import optimize_mounts
 from enginemount.design.problem import (
     DesignProblem,
@@ -359,18 +358,6 @@ def stability_check(model, dp: DesignProblem, accuracy: float, budget: int = 200
     return check
 
 
-def nlp_threads(context: RunContext) -> int:
-    """Threads for the NLP's speeds: ``--workers`` if given, else the cores this process
-    may use (the result does not depend on it). A multi-start (``starts > 1``) runs its
-    local solves in parallel processes instead, each on one thread."""
-    if context.workers is not None:
-        return max(1, int(context.workers))
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:                   # not on Linux
-        return os.cpu_count() or 1
-
-
 def run(problem: Problem, model, context: RunContext) -> OptimizeAnalysis:
     """Ipopt on the design problem, then the independent verification. With
     ``starts > 1`` the first round's local solves run on the run's executor
@@ -385,7 +372,7 @@ def run(problem: Problem, model, context: RunContext) -> OptimizeAnalysis:
         res = optimize_mounts(model, dp, accuracy=spec.accuracy,
                               stability_check=stability_check(model, dp, spec.accuracy),
                               solve_starts=solve_starts,
-                              threads=nlp_threads(context) if dp.starts < 2 else 1)
+                              threads=nlp_threads(context, spec, dp.starts))
     pv = model.parameters
     return OptimizeAnalysis(header(problem, model), res, dp.design,
                             tuple(pv.unit(d.parameters[0]) for d in dp.design), dp.speeds_hz,

@@ -23,6 +23,7 @@ the command line exits 130 and writes nothing.
 from __future__ import annotations
 
 import hashlib
+import os
 import pickle
 import threading
 from collections import deque
@@ -35,7 +36,7 @@ from enginemount.analyses.local_executor import LocalExecutor
 from enginemount.design.nlp import DesignNLP
 from enginemount.design.optimizer import solve_round, solve_starts_serially
 
-__all__ = ["parallel_starts", "starts_for", "WORKER_NLPS"]
+__all__ = ["parallel_starts", "starts_for", "nlp_threads", "WORKER_NLPS"]
 
 #: NLPs this process built for starts sent to it, by (model key, problem digest,
 #: thread); at most :data:`_KEEP`, the oldest dropped first.
@@ -136,6 +137,22 @@ def starts_for(context, spec, model, starts: int):
         scheduler = context.scheduler if context.scheduler is not None else spec.scheduler
         with executor_for(workers, scheduler) as ex:
             yield parallel_starts(ex, model)
+
+
+def nlp_threads(context, spec, starts: int) -> int:
+    """Threads for the NLP's speeds (:class:`~enginemount.design.nlp.DesignNLP`; the
+    result does not depend on them): ``workers`` (the context's, else the spec's), else
+    the cores this process may use; 1 with ``starts > 1``, whose local solves run in
+    parallel processes instead (one lane: one after another, on one thread)."""
+    if starts > 1:
+        return 1
+    workers = context.workers if context.workers is not None else spec.workers
+    if workers is not None:
+        return max(1, int(workers))
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:                   # not on Linux
+        return os.cpu_count() or 1
 
 
 def _run_foreign(executor: Executor, model, args, points, f0) -> list:

@@ -15,7 +15,11 @@ With ``threads > 1`` the speeds are evaluated in parallel by CasADi's threaded `
 of the same Functions (the speeds are independent; each column is the same arithmetic as
 a call for that speed alone, so the values are identical, tested); CasADi runs the map's
 columns on native threads, and the one Python callback inside (the eigen-decomposition of
-the stability aggregate) takes the interpreter lock for its short part.
+the stability aggregate) takes the interpreter lock for its short part. That needs a
+CasADi built with thread support and with the interpreter lock released around calls
+(:func:`threads_supported`; CasADi 3.8 wheels are); on another build the speeds run one
+after another whatever ``threads`` says. An exception inside a threaded column reaches
+Python as CasADi's "Evaluation failed" (the original error is printed by CasADi).
 
 The stability aggregate is conservative: ``KS(log|b|) >= max log|b|``, so the
 constraint ``KS <= log rho_max`` implies that every multiplier modulus is at most
@@ -38,6 +42,7 @@ from enginemount.design.terms import (
 )
 
 __all__ = ["DesignNLP", "IPOPT_DEFAULT_MEMORY", "default_sharpness", "design_functions",
+           "threads_supported",
            "lbfgs_memory"]
 
 #: Ipopt's own default of ``limited_memory_max_history``.
@@ -59,6 +64,17 @@ def lbfgs_memory(n: int) -> int:
     solved exactly as before.
     """
     return max(IPOPT_DEFAULT_MEMORY, int(n))
+
+
+def threads_supported() -> bool:
+    """Whether this CasADi may run the NLP's Functions on threads: built with thread
+    support (``CASADI_WITH_THREAD``) and releasing the interpreter lock around calls
+    (``CASADI_WITH_PYTHON_GIL_RELEASE``), which the Python callback inside needs."""
+    try:
+        return ("CASADI_WITH_PYTHON_GIL_RELEASE" in ca.CasadiMeta.swig_flags()
+                and "CASADI_WITH_THREAD" in ca.CasadiMeta.compiler_flags())
+    except AttributeError:
+        return False
 
 
 def default_sharpness(rho_max: float, size: int) -> float:
@@ -86,7 +102,8 @@ class DesignNLP:
         The LTI model (coefficients averaged over a revolution) instead of the
         time-varying one.
     threads : int
-        Speeds evaluated in parallel (1: one after another).
+        Speeds evaluated in parallel (1: one after another; always 1 where
+        :func:`threads_supported` is false).
     """
 
     def __init__(self, model, problem: DesignProblem, constant: bool = False,
@@ -104,7 +121,7 @@ class DesignNLP:
         self._keep = keep + keep2          # Callbacks must outlive the Functions
         self.evaluations = {"values": 0, "gradients": 0}
         self._cache = {}
-        self.threads = max(1, int(threads))
+        self.threads = max(1, int(threads)) if threads_supported() else 1
         self._maps = {}
 
     # -- evaluation ---------------------------------------------------------------------

@@ -24,12 +24,12 @@ import numpy as np
 from enginemount.design.interrupt import SolveInterrupt
 from enginemount.design.nlp import DesignNLP, NLPCallback, design_functions, lbfgs_memory
 from enginemount.design.problem import OBJECTIVES, DesignProblem, DesignVariable
+from enginemount.design.verdict import verify_optimum
 from enginemount.design.verify import (
     added_speeds,
     instability_factors,
     objective_value,
     verification_speeds,
-    verify_optimum,
 )
 
 __all__ = ["DesignVariable", "DesignProblem", "OptimizationResult", "optimize_mounts",

@@ -6,24 +6,25 @@
   forced_response`), with shooting against the NLP's collocation;
 * the natural frequencies of the time-averaged system, if they are bounded;
 * the static limits (every bounded mount deflection of every load case, by the static
-  equilibrium of :mod:`enginemount.response.static`, on the mounts' curves where they
-  have them) and the stiffness ratios, from the design's parameter values;
+  load of :mod:`enginemount.response.static` and the model's mount stiffness, as the NLP
+  poses them) and the stiffness ratios, from the design's parameter values;
 * the RMS of the total transmitted force per design speed, before and after.
+
+:mod:`enginemount.design.verdict` combines them into the verdict on an optimum.
 """
 
 from __future__ import annotations
-
-from dataclasses import replace
 
 import numpy as np
 import scipy.linalg as sl
 
 from enginemount.design.problem import DesignProblem, StaticLimit, speed_weights
 from enginemount.monodromy.driver import floquet
+from enginemount.plant.mounts import mount_element
 from enginemount.response.forced import forced_response
-from enginemount.response.static import LoadCase, static_equilibrium
+from enginemount.response.static import LoadCase, static_load
 
-__all__ = ["verify_optimum", "mode_window_check", "added_speeds", "objective_value",
+__all__ = ["mode_window_check", "added_speeds", "objective_value",
            "verification_speeds", "instability_factors", "floquet_results",
            "force_rms_by_speed", "natural_frequencies", "static_limit_check", "ratio_check"]
 
@@ -180,15 +181,33 @@ def mode_window_check(model, values, problem: DesignProblem) -> tuple[list, bool
 
 
 def static_limit_check(model, values, problem: DesignProblem) -> tuple[list, bool]:
-    """Every bounded static deflection of the design at parameter ``values``: a list of
-    ``{load_case, mount, axis, deflection_m, max_m, ok}`` (mount numbered from 1) and
-    whether all hold (within :data:`STATIC_RTOL` relative).
+    """Every bounded static deflection of a design.
 
-    The equilibrium is :func:`enginemount.response.static.static_equilibrium`'s, with M,
-    K and the gravity load of the design's parameters at the lowest design speed (as in
-    the NLP), so it checks the NLP's symbolic static rows by a second code path, and on
-    mounts with force-deflection curves by the curves themselves (the NLP uses their
-    tangent stiffness at the start).
+    Parameters
+    ----------
+    model : EngineModel
+    values : ndarray
+        The design's parameter values.
+    problem : DesignProblem
+        Its ``max_static_deflection`` and ``static_limits``.
+
+    Returns
+    -------
+    rows : list of dict
+        ``{load_case, mount, axis, deflection_m, max_m, ok}`` per bounded deflection
+        (mount numbered from 1), or ``{load_case, ok: False, error}`` for a load case
+        without an equilibrium.
+    ok : bool
+        Whether all hold (within :data:`STATIC_RTOL` relative).
+
+    Notes
+    -----
+    The load is :func:`enginemount.response.static.static_load`'s and the equilibrium
+    ``K q = Q`` is solved by numpy with the model's mount stiffness, mass and gravity
+    load of these parameters at the lowest design speed, as the NLP poses it: a second
+    code path to the NLP's symbolic rows. On mounts with force-deflection curves that
+    stiffness is their tangent at the operating point, as in the NLP; the equilibrium on
+    the curves themselves is ``kind: static``'s.
     """
     limits = list(problem.static_limits)
     if problem.max_static_deflection is not None:
@@ -201,16 +220,23 @@ def static_limit_check(model, values, problem: DesignProblem) -> tuple[list, boo
     K = np.array(model.functions["K_mounts"](v), dtype=float)
     F_s = np.array(model.functions["F_static"](v), dtype=float).ravel()
     M_bar, _ = _mean_mass_stiffness(model, values, f_low)
-    mounts = model.parameters.describe(v).mount_list()
+    elements = [mount_element(m) for m in model.parameters.describe(v).mount_list()]
     rows, ok_all = [], True
     for lim in limits:
-        eq = static_equilibrium(lim.case, K, F_s, M_bar, mounts)
-        chosen = range(len(mounts)) if lim.mounts is None else lim.mounts
+        try:
+            q = np.linalg.solve(K, static_load(lim.case, F_s, M_bar))
+        except np.linalg.LinAlgError:
+            rows.append({"load_case": lim.case.name, "ok": False,
+                         "error": "the mount stiffness matrix is singular"})
+            ok_all = False
+            continue
+        chosen = range(len(elements)) if lim.mounts is None else lim.mounts
         for k in chosen:
+            d_k = np.asarray(elements[k].displacement(q), dtype=float).ravel()
             for ax, dmax in enumerate(lim.max_m):
                 if dmax is None:
                     continue
-                d = float(eq.deflection[k, ax])
+                d = float(d_k[ax])
                 ok = abs(d) <= dmax * (1 + STATIC_RTOL)
                 ok_all &= ok
                 rows.append({"load_case": lim.case.name, "mount": k + 1, "axis": "xyz"[ax],
@@ -219,9 +245,24 @@ def static_limit_check(model, values, problem: DesignProblem) -> tuple[list, boo
 
 
 def ratio_check(model, values, problem: DesignProblem) -> tuple[list, bool]:
-    """Every bounded parameter ratio of the design: a list of ``{numerator,
-    denominator, ratio, min, max, ok}`` and whether all hold (within
-    :data:`STATIC_RTOL` relative)."""
+    """Every bounded parameter ratio of a design.
+
+    Parameters
+    ----------
+    model : EngineModel
+    values : ndarray
+        The design's parameter values.
+    problem : DesignProblem
+        Its ``ratios``.
+
+    Returns
+    -------
+    rows : list of dict
+        ``{numerator, denominator, ratio, min, max, ok}`` per ratio (``min``, ``max``
+        None where free).
+    ok : bool
+        Whether all hold (within :data:`STATIC_RTOL` relative).
+    """
     rows, ok_all = [], True
     v = np.asarray(values, dtype=float)
     index = model.parameters.index
@@ -233,83 +274,3 @@ def ratio_check(model, values, problem: DesignProblem) -> tuple[list, bool]:
         rows.append({"numerator": r.numerator, "denominator": r.denominator, "ratio": q,
                      "min": r.lower, "max": r.upper, "ok": bool(ok)})
     return rows, ok_all
-
-
-def verify_optimum(model, problem: DesignProblem, result, nlp, stability_check, check):
-    """The independent check of an optimiser's result (module docstring): ``result``
-    (an :class:`~enginemount.design.optimizer.OptimizationResult`) with ``success``,
-    ``message`` and ``verification`` filled in.
-
-    ``stability_check(values) -> (speeds_hz, j, error_estimate)`` is the stability test
-    of parameter values; ``check``, its output for ``result.optimum`` if already made
-    (else None); ``nlp``, the :class:`~enginemount.design.nlp.DesignNLP` whose design
-    map ``result`` is in.
-    """
-    dm = nlp.dmap
-    values = dm.values(result.optimum)
-    if check is None:
-        check = stability_check(values)
-    dense, j, err = check
-    stable_ok = bool(np.all(j <= problem.rho_max + err + 1e-9))
-    # one Floquet result per speed for both responses; their error estimates are unused
-    fls = floquet_results(model, values, problem.speeds_hz)
-    obj_shoot = objective_value(model, values, problem, method="shooting", floquets=fls,
-                                estimate=False)
-    natural = None
-    if problem.natural_frequency_bounds_hz is not None:
-        natural = natural_frequencies(model, values, min(problem.speeds_hz))
-        lo, hi = problem.natural_frequency_bounds_hz
-        tol = 1e-6
-        nat_ok = bool((lo is None or natural.min() >= lo * (1 - tol))
-                      and (hi is None or natural.max() <= hi * (1 + tol)))
-        if not nat_ok:
-            stable_ok = False
-    modes, modes_ok = ([], True) if not problem.mode_windows else \
-        mode_window_check(model, values, problem)
-    statics, statics_ok = static_limit_check(model, values, problem)
-    ratios, ratios_ok = ratio_check(model, values, problem)
-    rel = abs(obj_shoot - result.objective_final) / max(abs(obj_shoot), 1e-300)
-    before = dm.values(result.start)
-    j_before, _ = instability_factors(model, before, dense, result.accuracy)
-    rms_before = force_rms_by_speed(model, before, problem.speeds_hz,
-                                    revolutions=problem.revolutions, estimate=False)
-    rms_after = force_rms_by_speed(model, values, problem.speeds_hz,
-                                   revolutions=problem.revolutions, floquets=fls,
-                                   estimate=False)
-    ver = {"speeds_hz": dense, "instability_factor": j, "error_estimate": err,
-           "max_instability_factor": float(j.max()), "rho_max_satisfied": stable_ok,
-           "natural_frequencies_hz": natural,
-           "objective_by_shooting": obj_shoot, "objective_relative_difference": rel,
-           "instability_factor_initial_design": j_before, "mode_windows": modes,
-           "static_limits": statics, "ratios": ratios}
-    success = result.success and stable_ok and modes_ok and statics_ok and ratios_ok
-    message = result.message
-    if not stable_ok and j.max() <= problem.rho_max + err.max() + 1e-9:
-        message += (f"; verification FAILED: natural frequencies "
-                    f"{np.round(natural, 4).tolist()} Hz outside the bounds")
-    elif not stable_ok:
-        k = int(np.argmax(j - problem.rho_max))
-        message += (f"; verification FAILED: max |multiplier| = {j[k]:.6f} > rho_max = "
-                    f"{problem.rho_max} at {dense[k]:.4f} Hz on the 4x denser grid")
-    elif not modes_ok:
-        bad = [m["mode"] for m in modes if not m["ok"]]
-        message += f"; verification FAILED: the dominant {', '.join(bad)} mode outside its window"
-    elif not statics_ok:
-        w = max((r for r in statics if not r["ok"]),
-                key=lambda r: abs(r["deflection_m"]) / r["max_m"])
-        message += (f"; verification FAILED: static deflection of mount {w['mount']} along "
-                    f"{w['axis']} under '{w['load_case']}' is {1e3 * w['deflection_m']:.3f} mm, "
-                    f"limit {1e3 * w['max_m']:.3f} mm")
-    elif not ratios_ok:
-        w = next(r for r in ratios if not r["ok"])
-        message += (f"; verification FAILED: {w['numerator']} / {w['denominator']} = "
-                    f"{w['ratio']:.6g} outside [{w['min']}, {w['max']}]")
-    else:
-        message += (f"; verified: max |multiplier| = {j.max():.6f} <= {problem.rho_max} on "
-                    f"{dense.size} speeds, objective by shooting within {rel:.1e}")
-    if result.added_speeds_hz:
-        message += (f"; {result.rounds} rounds, speeds added: "
-                    + ", ".join(f"{f:.4f}" for f in result.added_speeds_hz) + " Hz")
-    return replace(result, success=success, message=message, verification=ver,
-                   j_initial_verified=j_before, total_force_rms_initial=rms_before,
-                   total_force_rms_final=rms_after)

@@ -111,13 +111,31 @@ def sympy_linearisation(plant):
 
     LM = LagrangesMethod(Lagrangian(N, *bodies), q)
     LM.form_lagranges_equations()
-    MM, f = LM.mass_matrix, LM.forcing
-    zero = {**{v: 0 for v in qd}, **{v: 0 for v in q}}
+    # q and q' as plain symbols (q' first, so that replacing q does not reach into it)
+    sq, sd = sp.symbols("sq0:6"), sp.symbols("sd0:6")
+
+    def plain(expr):
+        return expr.xreplace(dict(zip(qd, sd, strict=True))).xreplace(
+            dict(zip(q, sq, strict=True)))
+
+    MM, f = plain(LM.mass_matrix), plain(LM.forcing)
+    zero = {v: 0 for v in (*sq, *sd)}
+
+    def jacobian_at_zero(vec, variables):
+        # d vec / d v at q = q' = 0 needs vec only on the line through 0 along v: the
+        # other coordinates are set to zero first, which shrinks the expressions (the
+        # full symbolic Jacobian, then the substitution, took 4 minutes)
+        cols = []
+        for v in variables:
+            line = vec.xreplace({k: 0 for k in zero if k != v})
+            cols.append(line.diff(v).xreplace({v: 0}))
+        return sp.Matrix.hstack(*cols)
+
     ts = sp.Symbol("ts")
     out = {}
-    for name, expr in (("M", MM), ("D", -f.jacobian(qd)), ("K", -f.jacobian(q)), ("F", f)):
-        e0 = expr.subs(zero).subs(t, ts)
-        out[name] = sp.lambdify(ts, e0, "numpy")
+    for name, expr in (("M", MM.xreplace(zero)), ("D", -jacobian_at_zero(f, sd)),
+                       ("K", -jacobian_at_zero(f, sq)), ("F", f.xreplace(zero))):
+        out[name] = sp.lambdify(ts, expr.subs(t, ts), "numpy")
     return out
 
 

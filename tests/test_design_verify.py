@@ -153,7 +153,9 @@ def test_a_singular_mount_stiffness_is_a_failed_row_not_an_exception():
         values[model.parameters.index(f"mounts.symmetric.stiffness.{axis}")] = 0.0
     rows, ok = static_limit_check(model, values, dp)
     assert not ok and rows == [{"load_case": "gravity", "ok": False,
-                                "error": "the mount stiffness matrix is singular"}]
+                                "error": "the mount stiffness matrix is singular: no static "
+                                         "equilibrium (the engine floats free in some "
+                                         "direction)"}]
 
 
 def _ver(j, err, **more):

@@ -19,10 +19,10 @@ import numpy as np
 import scipy.linalg as sl
 
 from enginemount.design.problem import DesignProblem, StaticLimit, speed_weights
+from enginemount.errors import ModelError
 from enginemount.monodromy.driver import floquet
-from enginemount.plant.mounts import mount_element
 from enginemount.response.forced import forced_response
-from enginemount.response.static import LoadCase, static_load
+from enginemount.response.static import LoadCase, static_equilibrium
 
 __all__ = ["mode_window_check", "added_speeds", "objective_value",
            "verification_speeds", "instability_factors", "floquet_results",
@@ -196,18 +196,18 @@ def static_limit_check(model, values, problem: DesignProblem) -> tuple[list, boo
     rows : list of dict
         ``{load_case, mount, axis, deflection_m, max_m, ok}`` per bounded deflection
         (mount numbered from 1), or ``{load_case, ok: False, error}`` for a load case
-        without an equilibrium.
+        without an equilibrium (the :class:`~enginemount.errors.ModelError`'s text).
     ok : bool
         Whether all hold (within :data:`STATIC_RTOL` relative).
 
     Notes
     -----
-    The load is :func:`enginemount.response.static.static_load`'s and the equilibrium
-    ``K q = Q`` is solved by numpy with the model's mount stiffness, mass and gravity
-    load of these parameters at the lowest design speed, as the NLP poses it: a second
-    code path to the NLP's symbolic rows. On mounts with force-deflection curves that
-    stiffness is their tangent at the operating point, as in the NLP; the equilibrium on
-    the curves themselves is ``kind: static``'s.
+    The equilibrium is :func:`enginemount.response.static.static_equilibrium`'s linear
+    one (``on_curves=False``: ``K q = Q`` by numpy) with the model's mount stiffness,
+    mass and gravity load of these parameters at the lowest design speed, as the NLP
+    poses it: a second code path to the NLP's symbolic rows. On mounts with
+    force-deflection curves that stiffness is their tangent at the operating point, as in
+    the NLP; the equilibrium on the curves themselves is ``kind: static``'s.
     """
     limits = list(problem.static_limits)
     if problem.max_static_deflection is not None:
@@ -220,23 +220,21 @@ def static_limit_check(model, values, problem: DesignProblem) -> tuple[list, boo
     K = np.array(model.functions["K_mounts"](v), dtype=float)
     F_s = np.array(model.functions["F_static"](v), dtype=float).ravel()
     M_bar, _ = _mean_mass_stiffness(model, values, f_low)
-    elements = [mount_element(m) for m in model.parameters.describe(v).mount_list()]
+    mounts = model.parameters.describe(v).mount_list()
     rows, ok_all = [], True
     for lim in limits:
         try:
-            q = np.linalg.solve(K, static_load(lim.case, F_s, M_bar))
-        except np.linalg.LinAlgError:
-            rows.append({"load_case": lim.case.name, "ok": False,
-                         "error": "the mount stiffness matrix is singular"})
+            eq = static_equilibrium(lim.case, K, F_s, M_bar, mounts, on_curves=False)
+        except ModelError as exc:
+            rows.append({"load_case": lim.case.name, "ok": False, "error": str(exc)})
             ok_all = False
             continue
-        chosen = range(len(elements)) if lim.mounts is None else lim.mounts
+        chosen = range(len(mounts)) if lim.mounts is None else lim.mounts
         for k in chosen:
-            d_k = np.asarray(elements[k].displacement(q), dtype=float).ravel()
             for ax, dmax in enumerate(lim.max_m):
                 if dmax is None:
                     continue
-                d = float(d_k[ax])
+                d = float(eq.deflection[k, ax])
                 ok = abs(d) <= dmax * (1 + STATIC_RTOL)
                 ok_all &= ok
                 rows.append({"load_case": lim.case.name, "mount": k + 1, "axis": "xyz"[ax],

@@ -82,7 +82,8 @@ def static_load(case: LoadCase, F_static: np.ndarray, M_bar: np.ndarray) -> np.n
 
 
 def static_equilibrium(case: LoadCase, K_mounts: np.ndarray, F_static: np.ndarray,
-                       M_bar: np.ndarray, mounts) -> StaticEquilibrium:
+                       M_bar: np.ndarray, mounts, on_curves: bool = True
+                       ) -> StaticEquilibrium:
     """Equilibrium of ``case`` on the mounts (linear, or on their curves by Newton).
 
     Parameters
@@ -95,6 +96,11 @@ def static_equilibrium(case: LoadCase, K_mounts: np.ndarray, F_static: np.ndarra
         Mass matrix averaged over one revolution.
     mounts : sequence of mount descriptions or elements
         Numeric mounts (see :mod:`enginemount.plant.mounts`).
+    on_curves : bool
+        Solve on the mounts' force-deflection curves where they have them (default);
+        False: the linear equilibrium ``K_mounts q = Q`` whatever the mounts (with their
+        tangent stiffness in ``K_mounts``, as the linear analyses and the optimiser pose
+        it).
     """
     Q = static_load(case, F_static, M_bar)
     try:
@@ -103,7 +109,7 @@ def static_equilibrium(case: LoadCase, K_mounts: np.ndarray, F_static: np.ndarra
         raise ModelError("the mount stiffness matrix is singular: no static equilibrium "
                          "(the engine floats free in some direction)") from None
     elements = [mount_element(m) for m in mounts]
-    if any(getattr(el, "nonlinear", False) for el in elements):
+    if on_curves and any(getattr(el, "nonlinear", False) for el in elements):
         return _on_curves(case, Q, q, elements)
     defl = np.array([el.displacement(q) for el in elements], dtype=float)
     force = np.array([el.force(q, np.zeros(6)) for el in elements], dtype=float)

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import yaml
 
-from enginemount.analyses import starts as starts_module
+from enginemount.analyses import local_executor as lanes
 from enginemount.analyses.base import model_for
 from enginemount.analyses.execution import LocalExecutor
 from enginemount.analyses.optimize import design_problem
@@ -65,13 +65,13 @@ def test_parallel_multi_start_equals_serial_on_a_process_pool(three_starts):
 
 def test_ctrl_c_while_waiting_for_workers_ends_them(three_starts, monkeypatch):
     model, dp, _ = three_starts
-    real_wait = starts_module.wait
+    real_wait = lanes.wait
 
     def wait_then_interrupt(*args, **kwargs):
         os.kill(os.getpid(), signal.SIGINT)   # Ctrl-C while this process only waits
         return real_wait(*args, **kwargs)
 
-    monkeypatch.setattr(starts_module, "wait", wait_then_interrupt)
+    monkeypatch.setattr(lanes, "wait", wait_then_interrupt)  # the lane runner's wait
     handler = signal.getsignal(signal.SIGINT)
     ex = LocalExecutor(2, parent_lane=False)
     with pytest.raises(KeyboardInterrupt):

@@ -1,7 +1,8 @@
 """Floquet chunks on the processes of this machine, this process computing too.
 
 See :class:`LocalExecutor`; :func:`~enginemount.analyses.execution.run_points` drives it
-with :func:`_run_local`.
+with :func:`_run_local`; :func:`run_lanes` is the lane scheduling it shares with the
+multi-start (:mod:`enginemount.analyses.starts`).
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from enginemount.analyses.chunks import (
 )
 from enginemount.errors import EngineMountError
 
-__all__ = ["LocalExecutor", "PREFETCH", "default_workers"]
+__all__ = ["LocalExecutor", "PREFETCH", "default_workers", "run_lanes"]
 
 #: Chunks queued per local worker by default (see :class:`LocalExecutor`).
 PREFETCH = 2
@@ -196,30 +197,64 @@ def _run_local(ex: LocalExecutor, model, tasks, task, finished) -> None:
     A forked worker (Linux) is ready within milliseconds; a spawned one spends about
     half a second importing Python, NumPy, SciPy, CasADi, while this process computes
     chunks. A worker is given ``ex.prefetch`` chunks when it has answered an empty task
-    and the next one each time it finishes one (a completion callback), so it never
-    waits for this process to hand out work, and neither lane waits for the other by
-    more than a chunk or two at the end. Results come back packed. Which lane computes a
-    chunk does not change its results. A failure or an interrupt (Ctrl-C) ends the
-    workers at once (:meth:`LocalExecutor._terminate`); finished chunks stay finished.
+    and the next one each time it finishes one (:func:`run_lanes`), so it never waits for
+    this process to hand out work, and neither lane waits for the other by more than a
+    chunk or two at the end. Results come back packed. Which lane computes a chunk does
+    not change its results. A failure or an interrupt (Ctrl-C) ends the workers at once
+    (:meth:`LocalExecutor._terminate`); finished chunks stay finished.
     """
     pool = ex._ensure_pool(model)
     ref = model_ref(model, payload=model_ref(model, payload=False).key not in ex._inherited)
-    queue, inflight, lock = deque(tasks), {}, threading.Lock()
+    run_lanes(ex, pool, tasks, lambda vals: pool.submit(_compute, ref, vals, task),
+              lambda vals: _chunk(model, vals, task), finished, prefetch=ex.prefetch,
+              fetch=lambda fut: unpack_results(_result(fut)))
+
+
+def run_lanes(ex: LocalExecutor, pool, items, submit, here, finished, *, prefetch: int = 1,
+              fetch=_result) -> None:
+    """Work ``items`` on ``ex``'s worker processes (``pool``) and, if ``ex`` has a parent
+    lane, on this process, each item once, in the order given as lanes free up.
+
+    Parameters
+    ----------
+    ex : LocalExecutor
+    pool : concurrent.futures.ProcessPoolExecutor
+        ``ex``'s workers (:meth:`LocalExecutor._ensure_pool`).
+    items : iterable of (key, payload)
+    submit : callable
+        ``submit(payload) -> Future``: the item on a worker.
+    here : callable
+        ``here(payload) -> result``: the item in this process.
+    finished : callable
+        ``finished(key, result)``, in this process, as each item ends.
+    prefetch : int
+        Items queued per worker: it is given ``prefetch`` when it has answered an empty
+        task, then the next one each time it finishes one (a completion callback in the
+        pool's thread), so it never waits for this process (busy with its own item,
+        holding the GIL) to hand out work.
+    fetch : callable
+        ``fetch(future) -> result`` of a worker's item (default: its result, a worker's
+        error re-raised here).
+
+    A failure or an interrupt (Ctrl-C) drops the queued items and ends the workers at once
+    (:meth:`LocalExecutor._terminate`), and propagates.
+    """
+    queue, inflight, lock = deque(items), {}, threading.Lock()
     refused: list[BaseException] = []
 
     def feed(_=None):
-        # runs in the pool's thread when a worker is ready or has finished a chunk
+        # runs in the pool's thread when a worker is ready or has finished an item
         with lock:
             if not queue:
                 return
-            k, vals = queue.popleft()
+            key, payload = queue.popleft()
             try:
-                fut = pool.submit(_compute, ref, vals, task)
+                fut = submit(payload)
             except RuntimeError as exc:   # the pool is broken or shutting down
-                queue.appendleft((k, vals))
+                queue.appendleft((key, payload))
                 refused.append(exc)
                 return
-            inflight[fut] = k
+            inflight[fut] = key
         fut.add_done_callback(feed)
 
     def take():
@@ -230,12 +265,12 @@ def _run_local(ex: LocalExecutor, model, tasks, task, finished) -> None:
         with lock:
             done = [f for f in inflight if f.done()]
             keys = [inflight.pop(f) for f in done]
-        for fut, k in zip(done, keys, strict=True):
-            finished(k, unpack_results(_result(fut)))
+        for fut, key in zip(done, keys, strict=True):
+            finished(key, fetch(fut))
 
     def ready(fut):
         if not fut.cancelled() and fut.exception() is None:
-            for _ in range(ex.prefetch):
+            for _ in range(prefetch):
                 feed()
 
     try:
@@ -246,7 +281,7 @@ def _run_local(ex: LocalExecutor, model, tasks, task, finished) -> None:
             collect()
             item = take() if ex.parent_lane else None
             if item is not None:
-                finished(item[0], _chunk(model, item[1], task))
+                finished(item[0], here(item[1]))
                 continue
             with lock:
                 pending, left = list(inflight), bool(queue)
@@ -255,8 +290,8 @@ def _run_local(ex: LocalExecutor, model, tasks, task, finished) -> None:
             if pending:
                 wait(pending, return_when=FIRST_COMPLETED)
                 continue
-            # chunks left, none in flight: workers starting (spawn), about to be fed by a
-            # callback, or unable to start (then no chunk would ever be taken)
+            # items left, none in flight: workers starting (spawn), about to be fed by a
+            # callback, or unable to start (then no item would ever be taken)
             for p in pings:
                 if p.cancelled():
                     raise RuntimeError("local workers did not start")
@@ -270,7 +305,7 @@ def _run_local(ex: LocalExecutor, model, tasks, task, finished) -> None:
             else:
                 time.sleep(0.005)
     except BaseException:
-        # interrupted or failed: queued chunks dropped, workers ended (saved blocks stay)
+        # interrupted or failed: queued items dropped, workers ended
         with lock:
             queue.clear()
         ex._terminate()

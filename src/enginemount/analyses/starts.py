@@ -26,13 +26,12 @@ import hashlib
 import os
 import pickle
 import threading
-from collections import deque
-from concurrent.futures import FIRST_COMPLETED, Executor, wait
+from concurrent.futures import Executor
 from contextlib import contextmanager
 
 from enginemount.analyses.chunks import _model_of, _Portable, _result, model_ref
 from enginemount.analyses.execution import executor_for
-from enginemount.analyses.local_executor import LocalExecutor
+from enginemount.analyses.local_executor import LocalExecutor, run_lanes
 from enginemount.design.nlp import DesignNLP
 from enginemount.design.optimizer import solve_round, solve_starts_serially
 
@@ -167,8 +166,9 @@ def _run_foreign(executor: Executor, model, args, points, f0) -> list:
 
 
 def _run_local(ex: LocalExecutor, model, nlp, args, points, f0) -> list:
-    """Starts on ``ex``'s worker processes, one each at a time, and on this process if
-    it is a lane (``ex.parent_lane``)."""
+    """Starts on ``ex``'s worker processes, one each at a time (:func:`~enginemount.
+    analyses.local_executor.run_lanes`), and on this process if it is a lane
+    (``ex.parent_lane``)."""
     blob, speeds, weights = args
     key = _nlp_key(model_ref(model, payload=False).key, blob)
     fresh = not ex.running and ex.start_method == "fork"
@@ -180,60 +180,9 @@ def _run_local(ex: LocalExecutor, model, nlp, args, points, f0) -> list:
         if fresh:
             WORKER_NLPS.pop(key, None)
     ref = model_ref(model, payload=model_ref(model, payload=False).key not in ex._inherited)
-    queue, inflight, lock = deque(range(len(points))), {}, threading.Lock()
     done: dict[int, tuple] = {}
-    refused: list[BaseException] = []
-
-    def feed(_=None):
-        # here, and in the pool's thread when a worker has finished a start
-        with lock:
-            if not queue:
-                return
-            i = queue.popleft()
-            try:
-                fut = pool.submit(_solve_start, ref, blob, speeds, weights, points[i], f0)
-            except RuntimeError as exc:   # the pool is broken or shutting down: this
-                queue.appendleft(i)       # process solves it (if it is a lane)
-                refused.append(exc)
-                return
-            inflight[fut] = i
-        fut.add_done_callback(feed)
-
-    def collect():
-        with lock:
-            finished = [f for f in inflight if f.done()]
-            keys = [inflight.pop(f) for f in finished]
-        for fut, i in zip(finished, keys, strict=True):
-            done[i] = _result(fut)
-
-    try:
-        for _ in range(ex.processes):
-            feed()
-        while True:
-            collect()
-            with lock:
-                i = queue.popleft() if queue and ex.parent_lane else None
-            if i is not None:
-                done[i] = solve_round(nlp, speeds, weights, points[i], f0,
-                                      nlp.problem.max_iter)
-                continue
-            with lock:
-                pending, left = list(inflight), bool(queue)
-            if not pending and left:
-                # a worker finished and its callback has not fed it yet; or none can
-                feed()
-                with lock:
-                    pending = list(inflight)
-                if not pending:
-                    raise refused[0] if refused else RuntimeError("local workers refused "
-                                                                  "the starts")
-            if not pending:
-                break
-            wait(pending, return_when=FIRST_COMPLETED)
-    except BaseException:
-        # interrupted or failed: queued starts dropped, workers ended
-        with lock:
-            queue.clear()
-        ex._terminate()
-        raise
+    run_lanes(ex, pool, enumerate(points),
+              lambda x0: pool.submit(_solve_start, ref, blob, speeds, weights, x0, f0),
+              lambda x0: solve_round(nlp, speeds, weights, x0, f0, nlp.problem.max_iter),
+              done.__setitem__)
     return [done[i] for i in range(len(points))]

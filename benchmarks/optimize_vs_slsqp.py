@@ -1,7 +1,7 @@
 """Benchmark: Ipopt with exact derivatives (enginemount's NLP: one reverse sweep per
 speed) against the baseline a user would otherwise write, scipy.optimize.minimize
 (SLSQP, finite-difference gradients), on the same NLP (objective, stability aggregate
-per speed, bounds), at 4, 12 and 24 design variables, in one run. Both optima go
+per speed, bounds), at 4, 12, 14 and 24 design variables, in one run. Both optima go
 through the same independent verification (adaptive Floquet engine on the 4x denser
 grid, objective by shooting).
 
@@ -11,7 +11,11 @@ Problems: problems/optimize-paper-engine.yaml on a reduced grid (speeds 5.55-5.7
 0.05 Hz steps, collocation 8 x degree 3) with
 
 * 4 variables: the bundled problem (symmetric k_z, k_y, c_z, c_y);
-* 12 variables: the same mounts made individual, stiffness per mount and axis;
+* 12 variables: the same mounts made individual, stiffness per mount and axis, damping
+  fixed at its start (1000 N s/m): this space does not contain the 4-variable optimum;
+* 14 variables: the 4-variable problem with its stiffness made individual: stiffness per
+  mount and axis, and the group's c_z and c_y tied across the four mounts as in the
+  4-variable problem (a space that contains the 4-variable one);
 * 24 variables: stiffness and damping per mount and axis.
 
 Both solvers start from the same design and stop at their own tolerances (Ipopt
@@ -47,6 +51,8 @@ from enginemount.design.verify import instability_factors, verification_speeds
 from enginemount.problem import parse_problem
 
 ROOT = Path(__file__).resolve().parents[1]
+#: Numbers of design variables of the cases (problem_data)
+CASES = (4, 12, 14, 24)
 
 
 def problem_data(n_vars: int) -> dict:
@@ -56,6 +62,8 @@ def problem_data(n_vars: int) -> dict:
                              "intervals": 8, "degree": 3, "max_iter": 200, "rounds": 1})
     if n_vars == 4:
         return data
+    if n_vars not in (12, 14, 24):
+        raise ValueError(f"no {n_vars}-variable case (4, 12, 14, 24)")
     sym = data["mounts"]["symmetric"]
     A2, A1, H = sym["half_length"], sym["half_width"], sym["height"]
     data["mounts"] = [{"position": [sx * A2, sy * A1, -H], "stiffness": dict(sym["stiffness"]),
@@ -67,6 +75,9 @@ def problem_data(n_vars: int) -> dict:
         if n_vars == 24:
             design += [{"parameter": f"mounts[{i}].damping.{a}", "lower": 100.0,
                         "upper": 2.0e4, "start": 1000.0} for a in "xyz"]
+    if n_vars == 14:
+        design += [{"parameter": [f"mounts[{i}].damping.{a}" for i in range(4)],
+                    "lower": 100.0, "upper": 2.0e4, "start": 1000.0} for a in "zy"]
     data["analysis"]["design"] = design
     return data
 
@@ -132,7 +143,7 @@ def slsqp(model, dp, accuracy=1e-9):
 
 def main(quick: bool = False):
     rows = []
-    for n in (4, 12, 24):
+    for n in CASES:
         problem = parse_problem(problem_data(n))
         model = model_for(problem)
         dp = design_problem(problem.analysis)
@@ -159,19 +170,25 @@ def main(quick: bool = False):
     print("\nAgainst the symmetric design inside each space (Ipopt; a global optimum of the "
           "larger problem would be no worse):")
     print(f"{'variables':>10s} {'symmetric sub-problem':>34s} {'its optimum (N^2)':>18s} "
-          f"{'this optimum (N^2)':>19s}")
+          f"{'this optimum (N^2)':>19s} {'no worse':>9s}")
     for n, res, *_ in rows:
         label, ref = symmetric_reference(n)
-        print(f"{n:10d} {label:>34s} {ref:18.6g} {res.objective_final:19.6g}")
+        ok = res.objective_final <= ref * (1 + 1e-9)
+        print(f"{n:10d} {label:>34s} {ref:18.10g} {res.objective_final:19.10g} {str(ok):>9s}")
+    four = rows[0][1].objective_final
+    print(f"\nAgainst the 4-variable optimum, {four:.10g} N^2 (contained in the 14- and "
+          "24-variable spaces, not in the 12-variable one):")
+    for n, res, *_ in rows[1:]:
+        print(f"{n:10d} {res.objective_final:19.10g} N^2 {res.objective_final / four - 1:+10.2%}")
 
 
 @functools.cache
 def symmetric_reference(n_vars: int) -> tuple[str, float]:
     """The optimum of the symmetric design problem that lies inside the ``n_vars``-variable
-    space: the bundled 4 variables (k_z, k_y, c_z, c_y of the group) inside 4 and 24
-    (where damping is free per mount and axis); inside 12, where damping stays at its
-    start, the group's k_z and k_y alone."""
-    if n_vars == 24:
+    space: the bundled 4 variables (k_z, k_y, c_z, c_y of the group) inside 4, 14 and 24
+    (where the group's damping is free); inside 12, where damping stays at its start, the
+    group's k_z and k_y alone."""
+    if n_vars in (14, 24):
         return symmetric_reference(4)
     data = problem_data(4)
     label = "k_z, k_y, c_z, c_y of the group"
@@ -185,11 +202,11 @@ def symmetric_reference(n_vars: int) -> tuple[str, float]:
 
 def multistart(starts: int = 4):
     """Ipopt with ``starts`` local solves (the given start and a seeded Latin hypercube),
-    at 4, 12 and 24 variables: the verified optimum and the wall time."""
+    at 4, 12, 14 and 24 variables: the verified optimum and the wall time."""
     print(f"\nIpopt + exact with multi-start ({starts} starts, the first the given one):")
     print(f"{'variables':>10s} {'objective (N^2)':>16s} {'verified':>9s} {'local optima':>13s} "
           f"{'wall time (s)':>14s}")
-    for n in (4, 12, 24):
+    for n in CASES:
         problem = parse_problem(problem_data(n))
         model = model_for(problem)
         dp = replace(design_problem(problem.analysis), starts=starts)

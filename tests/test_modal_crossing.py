@@ -121,13 +121,13 @@ def test_verification_accepts_a_fraction_met_to_ipopt_s_tolerance_and_no_worse()
 
     from enginemount.analyses.base import model_for
     from enginemount.design.problem import DesignProblem, ModeWindow
-    from enginemount.design.verify import _mean_mass_stiffness, mode_window_check
+    from enginemount.design.verify import mean_mass_stiffness, mode_window_check
     from test_modes_static import symmetric_engine
 
     model = model_for(symmetric_engine())
     values = model.values()
     speed = float(values[model.parameters.index("speed_hz")])
-    Mb, Kb = _mean_mass_stiffness(model, values, speed)
+    Mb, Kb = mean_mass_stiffness(model, values, speed)
     _, e = identified_modes(Kb, Mb, [4])                        # pitch: coupled to fore-aft
     base = DesignProblem((), (speed,), mode_windows=(ModeWindow("pitch"),))
     for excess, ok in ((5e-7, True), (2e-6, False)):

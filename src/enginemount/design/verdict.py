@@ -13,6 +13,7 @@ from enginemount.design.verify import (
     floquet_results,
     force_rms_by_speed,
     instability_factors,
+    mean_mass_stiffness,
     mode_window_check,
     natural_frequencies,
     objective_value,
@@ -57,15 +58,17 @@ def verify_optimum(model, problem: DesignProblem, result, nlp, stability_check, 
     obj_shoot = objective_value(model, values, problem, method="shooting", floquets=fls,
                                 estimate=False)
     natural, nat_ok = None, True
+    f_low = min(problem.speeds_hz)
+    mean = mean_mass_stiffness(model, values, f_low)      # shared by the three checks
     if problem.natural_frequency_bounds_hz is not None:
-        natural = natural_frequencies(model, values, min(problem.speeds_hz))
+        natural = natural_frequencies(model, values, f_low, mean)
         lo, hi = problem.natural_frequency_bounds_hz
         tol = 1e-6
         nat_ok = bool((lo is None or natural.min() >= lo * (1 - tol))
                       and (hi is None or natural.max() <= hi * (1 + tol)))
     modes, modes_ok = ([], True) if not problem.mode_windows else \
-        mode_window_check(model, values, problem)
-    statics, statics_ok = static_limit_check(model, values, problem)
+        mode_window_check(model, values, problem, mean)
+    statics, statics_ok = static_limit_check(model, values, problem, mean)
     ratios, ratios_ok = ratio_check(model, values, problem)
     rel = abs(obj_shoot - result.objective_final) / max(abs(obj_shoot), 1e-300)
     before = dm.values(result.start)

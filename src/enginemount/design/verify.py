@@ -26,7 +26,8 @@ from enginemount.response.static import LoadCase, static_equilibrium
 
 __all__ = ["mode_window_check", "added_speeds", "objective_value",
            "verification_speeds", "instability_factors", "floquet_results",
-           "force_rms_by_speed", "natural_frequencies", "static_limit_check", "ratio_check"]
+           "force_rms_by_speed", "mean_mass_stiffness", "natural_frequencies",
+           "static_limit_check", "ratio_check"]
 
 #: Relative slack of the static and ratio checks (the NLP's own tolerance is 1e-8 on
 #: rows scaled to O(1)).
@@ -142,30 +143,36 @@ def force_rms_by_speed(model, values, speeds_hz, accuracy: float = 1e-8,
                      for f, fl in zip(speeds_hz, fls, strict=True)])
 
 
-def _mean_mass_stiffness(model, values, speed_hz: float, samples: int = 256):
-    """``(M_bar, K_bar)``: M and K averaged over ``samples`` points of a revolution."""
+def mean_mass_stiffness(model, values, speed_hz: float, samples: int = 256):
+    """``(M_bar, K_bar)``: M and K averaged over ``samples`` points of a revolution (the
+    time-averaged system of the checks below; computed once per design and passed to
+    each as ``mean``)."""
     s = model.system(_at_speed(model, values, speed_hz))
     c = s.evaluate(np.arange(samples) * (s.period / samples))
     return c.M.mean(0), c.K.mean(0)
 
 
-def natural_frequencies(model, values, speed_hz: float) -> np.ndarray:
+def natural_frequencies(model, values, speed_hz: float, mean=None) -> np.ndarray:
     """Undamped natural frequencies, Hz, of the time-averaged system (mean M and K over
-    256 samples of a revolution) at ``speed_hz``, ascending."""
-    M, K = _mean_mass_stiffness(model, values, speed_hz)
+    256 samples of a revolution, or ``mean``: :func:`mean_mass_stiffness`'s at
+    ``speed_hz``) at ``speed_hz``, ascending."""
+    M, K = mean if mean is not None else mean_mass_stiffness(model, values, speed_hz)
     lam = sl.eigh(K, M, eigvals_only=True)
     return np.sqrt(np.maximum(lam, 0)) / (2 * np.pi)
 
 
-def mode_window_check(model, values, problem: DesignProblem) -> tuple[list, bool]:
+def mode_window_check(model, values, problem: DesignProblem,
+                      mean=None) -> tuple[list, bool]:
     """The dominant mode of each window's DOF (largest kinetic-energy fraction, mean M
     and K over 256 samples of a revolution at the lowest speed): a list of
     ``{mode, frequency_hz, energy_fraction, ok}`` and whether all hold, within 1e-6
     (relative on the frequency, absolute on the fraction: the NLP's mean M and K sample
-    24 angles and these 256, and Ipopt meets a bound to its tolerance, ~1e-8)."""
+    24 angles and these 256, and Ipopt meets a bound to its tolerance, ~1e-8). ``mean``:
+    :func:`mean_mass_stiffness` at the lowest speed, if already computed."""
     from enginemount.design.modal import identified_modes
 
-    M, K = _mean_mass_stiffness(model, values, min(problem.speeds_hz))
+    f_low = min(problem.speeds_hz)
+    M, K = mean if mean is not None else mean_mass_stiffness(model, values, f_low)
     wins = problem.mode_windows
     lam, e = identified_modes(K, M, [w.dof for w in wins])
     rows, ok_all = [], True
@@ -180,7 +187,8 @@ def mode_window_check(model, values, problem: DesignProblem) -> tuple[list, bool
     return rows, ok_all
 
 
-def static_limit_check(model, values, problem: DesignProblem) -> tuple[list, bool]:
+def static_limit_check(model, values, problem: DesignProblem,
+                       mean=None) -> tuple[list, bool]:
     """Every bounded static deflection of a design.
 
     Parameters
@@ -190,6 +198,9 @@ def static_limit_check(model, values, problem: DesignProblem) -> tuple[list, boo
         The design's parameter values.
     problem : DesignProblem
         Its ``max_static_deflection`` and ``static_limits``.
+    mean : tuple, optional
+        :func:`mean_mass_stiffness` at the lowest design speed, if already computed (the
+        mean mass of the g-load cases).
 
     Returns
     -------
@@ -219,7 +230,7 @@ def static_limit_check(model, values, problem: DesignProblem) -> tuple[list, boo
     v = _at_speed(model, values, f_low)
     K = np.array(model.functions["K_mounts"](v), dtype=float)
     F_s = np.array(model.functions["F_static"](v), dtype=float).ravel()
-    M_bar, _ = _mean_mass_stiffness(model, values, f_low)
+    M_bar = (mean if mean is not None else mean_mass_stiffness(model, values, f_low))[0]
     mounts = model.parameters.describe(v).mount_list()
     rows, ok_all = [], True
     for lim in limits:

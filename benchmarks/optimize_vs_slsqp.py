@@ -47,7 +47,7 @@ from enginemount.analyses.optimize import design_problem
 from enginemount.design.nlp import DesignNLP
 from enginemount.design.optimizer import OptimizationResult, optimize_mounts
 from enginemount.design.verdict import verify_optimum
-from enginemount.design.verify import instability_factors, verification_speeds
+from enginemount.design.verify import dense_stability_check
 from enginemount.problem import parse_problem
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -132,12 +132,7 @@ def slsqp(model, dp, accuracy=1e-9):
     res = OptimizationResult(bool(base.success), "SLSQP: " + str(base.message),
                              str(base.message), int(base.nit), wall, dm.names, dm.start, d,
                              f0, f, (), j1, j1, {}, count["f"], accuracy=accuracy)
-    dense = verification_speeds(dp)
-
-    def check(values):
-        j, err = instability_factors(model, values, dense, accuracy)
-        return dense, j, err
-
+    check = dense_stability_check(model, dp, accuracy)
     return verify_optimum(model, dp, res, nlp, check, None), count
 
 

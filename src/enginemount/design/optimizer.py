@@ -25,12 +25,7 @@ from enginemount.design.interrupt import SolveInterrupt
 from enginemount.design.nlp import DesignNLP, NLPCallback, design_functions, lbfgs_memory
 from enginemount.design.problem import OBJECTIVES, DesignProblem, DesignVariable
 from enginemount.design.verdict import verify_optimum
-from enginemount.design.verify import (
-    added_speeds,
-    instability_factors,
-    objective_value,
-    verification_speeds,
-)
+from enginemount.design.verify import added_speeds, dense_stability_check, objective_value
 
 __all__ = ["DesignVariable", "DesignProblem", "OptimizationResult", "optimize_mounts",
            "objective_value", "design_functions", "OBJECTIVES", "solve_round",
@@ -256,12 +251,7 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
     nlp = DesignNLP(model, problem, threads=threads)
     dm = nlp.dmap
     if stability_check is None:
-        dense = verification_speeds(problem)
-
-        def stability_check(values):
-            j, err = instability_factors(model, values, dense, accuracy)
-            return dense, j, err
-
+        stability_check = dense_stability_check(model, problem, accuracy)
     speeds, weights = nlp.grid()
     x0 = dm.to_x(dm.start)
     f0 = nlp.evaluate(x0, speeds, weights)[0]

@@ -25,7 +25,7 @@ from enginemount.response.forced import forced_response
 from enginemount.response.static import LoadCase, static_equilibrium
 
 __all__ = ["mode_window_check", "added_speeds", "objective_value",
-           "verification_speeds", "instability_factors", "floquet_results",
+           "verification_speeds", "instability_factors", "dense_stability_check", "floquet_results",
            "force_rms_by_speed", "mean_mass_stiffness", "natural_frequencies",
            "static_limit_check", "ratio_check"]
 
@@ -128,6 +128,20 @@ def instability_factors(model, values, speeds_hz, accuracy: float = 1e-9):
         j.append(r.instability_factor)
         err.append(r.error_estimate)
     return np.array(j), np.array(err)
+
+
+def dense_stability_check(model, problem: DesignProblem, accuracy: float = 1e-9):
+    """``stability_check(values) -> (speeds_hz, j, error_estimate)``:
+    :func:`instability_factors` on :func:`verification_speeds` (the default stability
+    test of :func:`~enginemount.design.optimizer.optimize_mounts`; the analysis adds the
+    sweep's refinement between those speeds)."""
+    dense = verification_speeds(problem)
+
+    def check(values):
+        j, err = instability_factors(model, values, dense, accuracy)
+        return dense, j, err
+
+    return check
 
 
 def force_rms_by_speed(model, values, speeds_hz, accuracy: float = 1e-8,

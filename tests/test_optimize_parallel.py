@@ -11,7 +11,7 @@ import yaml
 
 from enginemount.analyses import local_executor as lanes
 from enginemount.analyses.base import model_for
-from enginemount.analyses.execution import LocalExecutor
+from enginemount.analyses.execution import LocalExecutor, executor_for
 from enginemount.analyses.optimize import design_problem
 from enginemount.analyses.starts import parallel_starts
 from enginemount.cli import main
@@ -60,6 +60,23 @@ def test_parallel_multi_start_equals_serial_on_a_process_pool(three_starts):
     model, dp, serial = three_starts
     with ProcessPoolExecutor(1) as ex:
         par = optimize_mounts(model, dp, verify=False, solve_starts=parallel_starts(ex, model))
+    _same_result(serial, par)
+
+
+def test_parallel_multi_start_equals_serial_on_dask(three_starts):
+    """On Dask, as a run with ``scheduler:`` gets it (``executor_for``): a worker process
+    of a local cluster unpickles the model and the problem and solves the starts in its
+    task thread."""
+    distributed = pytest.importorskip("dask.distributed")
+    model, dp, serial = three_starts
+    cluster = distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                                       dashboard_address=None)
+    try:
+        with executor_for(2, cluster.scheduler_address) as ex:     # the scheduler wins
+            assert not isinstance(ex, LocalExecutor)
+            par = optimize_mounts(model, dp, verify=False, solve_starts=parallel_starts(ex, model))
+    finally:
+        cluster.close()
     _same_result(serial, par)
 
 

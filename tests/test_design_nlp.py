@@ -305,3 +305,39 @@ def test_four_stroke_objective_covers_two_revolutions():
         nlp = DesignNLP(model, dpo)
         ref = objective_value(model, nlp.dmap.values(d), dpo, method="shooting")
         assert nlp.objective(d) == pytest.approx(ref, rel=1e-5)
+
+
+@pytest.mark.parametrize("objective, orders", [("total_mean_square", ()),
+                                               ("mount_rms_sum", ()),
+                                               ("order_mean_square", (2, 4))])
+def test_each_objective_equals_the_analysis_path(objective, orders):
+    """The NLP's objective of each kind equals the analysis path's (forced_response by
+    shooting: its mount forces, total force and moment) on four mounts that carry
+    different forces: the sum over mounts and axes of each force's RMS, not of a
+    root-sum-square over the mounts (the mount_rms_sum objective summed every mount's
+    nodes against one row of weights until 2026-12-17, and came out at about half)."""
+
+    from enginemount.design.verify import objective_value
+
+    data = _yaml("optimize-paper-engine.yaml")
+    sym = data["mounts"]["symmetric"]
+    A2, A1, H = sym["half_length"], sym["half_width"], sym["height"]
+    data["mounts"] = [{"position": [sx * A2, sy * A1, -H],
+                       "stiffness": {"x": 2.0e6, "y": 1.6e6 + 3e5 * i, "z": 2.2e6 - 2e5 * i},
+                       "damping": {"x": 1000.0, "y": 900.0, "z": 1200.0}}
+                      for i, (sx, sy) in enumerate(((1, 1), (1, -1), (-1, 1), (-1, -1)))]
+    data["analysis"].update({"speeds_hz": [5.45, 5.8], "intervals": 24, "degree": 4,
+                             "design": [{"parameter": "mounts[0].stiffness.z",
+                                         "lower": 5.0e5, "upper": 6.0e6, "start": 2.2e6}],
+                             "objective": objective})
+    data["analysis"].pop("lti_presolve", None)
+    data["analysis"].pop("static_limits", None)
+    if orders:
+        data["analysis"]["orders"] = list(orders)
+    problem = parse_problem(data)
+    model = model_for(problem)
+    dp = design_problem(problem.analysis)
+    nlp = DesignNLP(model, dp)
+    d = np.array([2.9e6])
+    ref = objective_value(model, nlp.dmap.values(d), dp, method="shooting")
+    assert nlp.objective(d) == pytest.approx(ref, rel=1e-5)

@@ -121,8 +121,12 @@ def _objective(problem, loads, q, v, p, frac, w):
     if problem.objective == "total_mean_square":
         return ca.sum2(wr * ca.sum1(F**2)) + ca.sum2(wr * ca.sum1(Mo**2)) / L**2
     if problem.objective == "mount_rms_sum":
-        ms = ca.sum2(ca.repmat(wr, fm.shape[0], 1) * fm**2)
-        return ca.sum1(ca.sum2(ca.sqrt(ms + 1e-12)))
+        # fm is 3 x (n_mounts * n), node-major (the map's outputs side by side): the
+        # columns of mount k are k, k + n_mounts, ...
+        n_m = fm.shape[1] // n
+        wr3 = ca.repmat(wr, 3, 1)
+        return sum(ca.sum1(ca.sqrt(ca.sum2(wr3 * fm[:, k::n_m] ** 2) + 1e-12))
+                   for k in range(n_m))
     total = 0
     R = problem.revolutions        # order k: c_k = mean(x e^{-2 pi i k R tau}), ms = 2 |c_k|^2
     for k in problem.orders:

@@ -109,6 +109,62 @@ def test_an_optimum_that_breaks_a_static_limit_fails_verification():
             assert not out.success and f"limit {1e3 * limit:.3f} mm" in out.message
 
 
+def test_an_objective_the_analysis_path_does_not_reproduce_fails_verification():
+    """The optimiser's objective against shooting's: a result whose objective is 10 %
+    off (as the mount_rms_sum objective was by half until 2026-12-17) fails, naming both
+    values; the true value verifies."""
+    from enginemount.design.verdict import OBJECTIVE_RTOL
+
+    problem = _paper_problem()
+    model = model_for(problem)
+    dp = design_problem(problem.analysis)
+    nlp = DesignNLP(model, dp)
+    dm = nlp.dmap
+    d = np.array(dm.start, dtype=float)
+    sp, w = nlp.grid()
+    f = nlp.evaluate(dm.to_x(d), sp, w)[0]
+    j = nlp.instability_factors(dm.to_x(d), dp.speeds_hz)
+    dense = np.asarray(dp.speeds_hz, dtype=float)
+
+    def check(v):
+        jj, err = instability_factors(model, v, dense, 1e-9)
+        return dense, jj, err
+
+    dpl = replace(dp, static_limits=(), max_static_deflection=None)
+    for claimed, agrees in ((f, True), (1.1 * f, False)):
+        res = OptimizationResult(True, "test", "Solve_Succeeded", 0, 0.0, dm.names, d, d,
+                                 f, claimed, (), j, j, {}, 0, accuracy=1e-9)
+        out = verify_optimum(model, dpl, res, nlp, check, None)
+        ver = out.verification
+        assert ver["objective_agrees"] == agrees
+        assert (ver["objective_relative_difference"] <= OBJECTIVE_RTOL) == agrees
+        assert ("objective by shooting," in out.message) == (not agrees)
+        if not agrees:
+            assert not out.success
+            assert f"{claimed:.6g} N^2" in out.message
+            assert f"{ver['objective_by_shooting']:.6g} N^2" in out.message
+
+
+def test_verdict_on_a_mode_window_names_the_mode_its_numbers_and_the_window():
+    from enginemount.design.problem import ModeWindow
+    from enginemount.design.verdict import _verdict
+
+    problem = replace(_design_problem_for_verdict(),
+                      mode_windows=(ModeWindow("roll", 3.0, 12.0),
+                                    ModeWindow("bounce", None, None, 0.9)))
+    rows = [{"mode": "roll", "frequency_hz": 1.44, "energy_fraction": 0.436, "ok": False},
+            {"mode": "bounce", "frequency_hz": 8.0, "energy_fraction": 0.8, "ok": False}]
+    text = _verdict(problem, _ver([0.9] * 3, [0.0] * 3, mode_windows=rows), 1.0, True,
+                    True, True, False, True, True)
+    assert text.endswith("the dominant roll mode (1.4400 Hz, energy fraction 0.436) breaks "
+                         "its window (frequency outside [3.0, 12.0] Hz)")
+    rows[0] = dict(rows[0], frequency_hz=5.0, ok=True)
+    text = _verdict(problem, _ver([0.9] * 3, [0.0] * 3, mode_windows=rows), 1.0, True,
+                    True, True, False, True, True)
+    assert text.endswith("the dominant bounce mode (8.0000 Hz, energy fraction 0.800) breaks "
+                         "its window (energy fraction below 0.9)")
+
+
 def test_threaded_speeds_give_the_serial_values_and_gradients():
     """The NLP's speeds on two threads (CasADi's threaded map) against one at a time:
     the same values and gradients, and the same evaluation counts."""
@@ -177,7 +233,7 @@ def test_verdict_names_the_speed_that_breaks_rho_max_whatever_the_other_estimate
     stable_ok = bool(np.all(ver["instability_factor"]
                             <= problem.rho_max + ver["error_estimate"] + 1e-9))
     assert not stable_ok
-    text = _verdict(problem, ver, stable_ok, True, True, True, True)
+    text = _verdict(problem, ver, 1.0, stable_ok, True, True, True, True, True)
     assert "max |multiplier| = 0.999500" in text and "5.1000 Hz" in text
 
 
@@ -187,12 +243,12 @@ def test_verdict_on_a_one_sided_ratio_and_on_what_holds():
     problem = _design_problem_for_verdict()
     row = {"numerator": "a", "denominator": "b", "ratio": 2.5, "min": None, "max": 2.0,
            "ok": False}
-    text = _verdict(problem, _ver([0.9] * 3, [0.0] * 3, ratios=[row]), True, True, True,
-                    True, False)
+    text = _verdict(problem, _ver([0.9] * 3, [0.0] * 3, ratios=[row]), 1.0, True, True,
+                    True, True, True, False)
     assert text.endswith("a / b = 2.5 above its maximum 2.0")
     held = dict(row, ratio=1.5, ok=True)
-    text = _verdict(problem, _ver([0.9] * 3, [0.0] * 3, ratios=[held]), True, True, True,
-                    True, True)
+    text = _verdict(problem, _ver([0.9] * 3, [0.0] * 3, ratios=[held]), 1.0, True, True,
+                    True, True, True, True)
     assert text.startswith("; verified:") and text.endswith("static limits and ratios hold")
 
 

@@ -24,6 +24,7 @@ from enginemount.design.problem import (
     ModeWindow,
     RatioBound,
     StaticLimit,
+    objective_unit,
 )
 from enginemount.errors import EXIT_NOT_CONVERGED, EXIT_OK, ProblemError
 from enginemount.problem.build import Problem
@@ -104,7 +105,7 @@ class OptimizeAnalysis(AnalysisResult):
             "local_optima": [{"design": dict(zip(res.names, map(float, d), strict=True)),
                               "objective": float(f), "solver_status": st}
                              for d, f, st in res.local_optima],
-            "units": {"objective": _objective_unit(self.objective),
+            "units": {"objective": objective_unit(self.objective),
                       "speeds_hz": "Hz", "rho_max": "dimensionless"},
         }
 
@@ -129,7 +130,7 @@ class OptimizeAnalysis(AnalysisResult):
         )
 
         res, ver = self.result, self.result.verification
-        unit = _objective_unit(self.objective)
+        unit = objective_unit(self.objective)
         return {"convergence": plot_convergence(res.history, self.title("Ipopt convergence"),
                                                 unit),
                 "stability": plot_design_stability(
@@ -143,7 +144,7 @@ class OptimizeAnalysis(AnalysisResult):
         res, ver = self.result, self.result.verification
         out = [f"optimisation {'succeeded' if res.success else 'FAILED'}: {res.message}",
                f"  objective {res.objective_initial:.6g} -> {res.objective_final:.6g} "
-               f"{_objective_unit(self.objective)} "
+               f"{objective_unit(self.objective)} "
                f"({100 * (1 - res.objective_final / res.objective_initial):.1f} % lower), "
                f"{res.iterations} Ipopt iterations in {res.rounds} round(s), "
                f"{res.wall_time_s:.1f} s",
@@ -151,7 +152,7 @@ class OptimizeAnalysis(AnalysisResult):
                f"(rho_max {self.rho_max}); verified on {len(ver['speeds_hz'])} speeds: "
                f"{ver['max_instability_factor']:.6f}"]
         if res.lti is not None:
-            unit = _objective_unit(self.objective)
+            unit = objective_unit(self.objective)
             j = res.lti.get("max_instability_factor", float(np.max(res.lti["j_nlp"])))
             out.append(f"  LTI pre-solve ({res.lti['solver_status']}): objective "
                        f"{res.lti['objective_lti']:.6g} {unit} under the LTI model, "
@@ -180,10 +181,6 @@ def _lti_fields(res) -> dict:
     if "max_instability_factor" in lti:
         out["max_instability_factor_time_varying_verified"] = lti["max_instability_factor"]
     return out
-
-
-def _objective_unit(objective: str) -> str:
-    return "N" if objective == "mount_rms_sum" else "N^2"
 
 
 def _load_cases(spec, default_torque_Nm: float, problem_cases=()) -> dict:

@@ -12,14 +12,20 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["OBJECTIVES", "INTEGRATORS", "MODE_DOFS", "DesignVariable", "StaticLimit",
-           "RatioBound", "ModeWindow", "DesignProblem", "speed_weights"]
+__all__ = ["OBJECTIVES", "objective_unit", "INTEGRATORS", "MODE_DOFS", "DesignVariable",
+           "StaticLimit", "RatioBound", "ModeWindow", "DesignProblem", "speed_weights"]
 
 #: ``total_mean_square``: mean |F_total|^2 + mean |M_total|^2 / L^2 (N^2);
 #: ``mount_rms_sum``: sum over mounts and axes of the force RMS (N);
 #: ``order_mean_square``: the mean square of the total force and moment / L at the
 #: chosen engine orders only (N^2).
 OBJECTIVES = ("total_mean_square", "mount_rms_sum", "order_mean_square")
+
+
+def objective_unit(objective: str) -> str:
+    """The unit of an :data:`OBJECTIVES` value: ``N`` or ``N^2``."""
+    return "N" if objective == "mount_rms_sum" else "N^2"
+
 
 #: Monodromy inside the NLP: ``rk4`` (the reference) or ``gauss`` (Gauss-Legendre).
 INTEGRATORS = ("gauss", "rk4")

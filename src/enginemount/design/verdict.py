@@ -8,7 +8,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from enginemount.design.problem import DesignProblem
+from enginemount.design.problem import DesignProblem, objective_unit
 from enginemount.design.verify import (
     floquet_results,
     force_rms_by_speed,
@@ -22,6 +22,12 @@ from enginemount.design.verify import (
 )
 
 __all__ = ["verify_optimum"]
+
+#: Largest relative difference between the optimiser's objective (collocation) and the
+#: verification's (shooting) that verifies: two discretisations of one periodic response,
+#: within 3e-8 of each other on the bundled problems; 1e-3 allows a coarse mesh and
+#: fails a wrong objective.
+OBJECTIVE_RTOL = 1e-3
 
 
 def verify_optimum(model, problem: DesignProblem, result, nlp, stability_check, check):
@@ -71,6 +77,7 @@ def verify_optimum(model, problem: DesignProblem, result, nlp, stability_check, 
     statics, statics_ok = static_limit_check(model, values, problem, mean)
     ratios, ratios_ok = ratio_check(model, values, problem)
     rel = abs(obj_shoot - result.objective_final) / max(abs(obj_shoot), 1e-300)
+    obj_ok = bool(rel <= OBJECTIVE_RTOL)
     before = dm.values(result.start)
     j_before, _ = instability_factors(model, before, dense, result.accuracy)
     rms_before = force_rms_by_speed(model, before, problem.speeds_hz,
@@ -84,10 +91,11 @@ def verify_optimum(model, problem: DesignProblem, result, nlp, stability_check, 
            "objective_by_shooting": obj_shoot, "objective_relative_difference": rel,
            "instability_factor_initial_design": j_before, "mode_windows": modes,
            "static_limits": statics, "ratios": ratios}
-    success = (result.success and stable_ok and nat_ok and modes_ok and statics_ok
-               and ratios_ok)
-    message = result.message + _verdict(problem, ver, stable_ok, nat_ok, modes_ok,
-                                        statics_ok, ratios_ok)
+    ver["objective_agrees"] = obj_ok
+    success = (result.success and stable_ok and obj_ok and nat_ok and modes_ok
+               and statics_ok and ratios_ok)
+    message = result.message + _verdict(problem, ver, result.objective_final, stable_ok,
+                                        obj_ok, nat_ok, modes_ok, statics_ok, ratios_ok)
     if result.added_speeds_hz:
         message += (f"; {result.rounds} rounds, speeds added: "
                     + ", ".join(f"{f:.4f}" for f in result.added_speeds_hz) + " Hz")
@@ -104,7 +112,8 @@ def _bounds_text(lo, hi) -> str:
     return f"outside [{lo}, {hi}]"
 
 
-def _verdict(problem, ver, stable_ok, nat_ok, modes_ok, statics_ok, ratios_ok) -> str:
+def _verdict(problem, ver, objective, stable_ok, obj_ok, nat_ok, modes_ok, statics_ok,
+             ratios_ok) -> str:
     """The verification's part of the result message: the first failure, or what
     holds."""
     dense, j = ver["speeds_hz"], ver["instability_factor"]
@@ -112,12 +121,27 @@ def _verdict(problem, ver, stable_ok, nat_ok, modes_ok, statics_ok, ratios_ok) -
         k = int(np.argmax(j - problem.rho_max - ver["error_estimate"]))
         return (f"; verification FAILED: max |multiplier| = {j[k]:.6f} > rho_max = "
                 f"{problem.rho_max} at {dense[k]:.4f} Hz on the 4x denser grid")
+    if not obj_ok:
+        unit = objective_unit(problem.objective)
+        return (f"; verification FAILED: the objective by shooting, "
+                f"{ver['objective_by_shooting']:.6g} {unit}, differs from the optimiser's "
+                f"{objective:.6g} {unit} by {ver['objective_relative_difference']:.1e} "
+                f"relative (more than {OBJECTIVE_RTOL:g}): the collocation mesh "
+                f"(intervals, degree) is too coarse for this design")
     if not nat_ok:
         return (f"; verification FAILED: natural frequencies "
                 f"{np.round(ver['natural_frequencies_hz'], 4).tolist()} Hz outside the bounds")
     if not modes_ok:
-        bad = [m["mode"] for m in ver["mode_windows"] if not m["ok"]]
-        return f"; verification FAILED: the dominant {', '.join(bad)} mode outside its window"
+        row, win = next((m, w) for m, w in zip(ver["mode_windows"], problem.mode_windows,
+                                               strict=True) if not m["ok"])
+        window = []
+        if win.min_hz is not None or win.max_hz is not None:
+            window.append("frequency " + _bounds_text(win.min_hz, win.max_hz) + " Hz")
+        if win.min_fraction is not None:
+            window.append(f"energy fraction below {win.min_fraction}")
+        return (f"; verification FAILED: the dominant {row['mode']} mode "
+                f"({row['frequency_hz']:.4f} Hz, energy fraction "
+                f"{row['energy_fraction']:.3f}) breaks its window ({' or '.join(window)})")
     if not statics_ok:
         bad = [r for r in ver["static_limits"] if not r["ok"]]
         errors = [r for r in bad if "error" in r]

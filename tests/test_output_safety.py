@@ -3,6 +3,7 @@ results; everything else is exit 2 with one line, and every byte that was there 
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -103,4 +104,66 @@ def test_interrupted_write_keeps_earlier_results(tmp_path):
     before = snapshot(tmp_path)
     with pytest.raises(KeyboardInterrupt):
         write_outputs(Interrupted(), out)
+    assert snapshot(tmp_path) == before
+
+
+@pytest.mark.parametrize("extra", ["my-problem.yaml", "my-notes"])
+def test_earlier_results_with_a_users_files_in_them_are_refused(tmp_path, extra):
+    """Earlier results (a manifest of this tool) to which the user added a file or a
+    folder: replacing them would delete it, so the run is refused before it starts, exit 2,
+    and every byte stays (a new user ran the problem file kept inside its own results
+    folder and lost it, and a notes folder, on 2026-12-17)."""
+    out = tmp_path / "o"
+    assert main(["run", str(PROBLEM), "--out", str(out)]) == 0
+    if extra.endswith(".yaml"):
+        (out / extra).write_text(PROBLEM.read_text())
+    else:
+        (out / extra).mkdir()
+        (out / extra / "n.txt").write_text("mine")
+    problem = out / "my-problem.yaml" if extra.endswith(".yaml") else PROBLEM
+    before = snapshot(tmp_path)
+    r = run_cli(["run", str(problem), "--out", str(out)], tmp_path)
+    assert r.returncode == 2, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and extra in lines[0] and "did not write" in lines[0]
+    assert snapshot(tmp_path) == before
+    # the results alone are replaced as before
+    shutil.rmtree(out / extra) if (out / extra).is_dir() else (out / extra).unlink()
+    assert main(["run", str(PROBLEM), "--out", str(out)]) == 0
+
+
+def test_an_unreadable_manifest_is_named(tmp_path):
+    out = tmp_path / "o"
+    assert main(["run", str(PROBLEM), "--out", str(out)]) == 0
+    (out / "manifest.json").write_text("{not json")
+    with pytest.raises(OutputError, match="manifest.json is not one enginemount wrote"):
+        check_target(out)
+
+
+def test_a_folder_that_cannot_be_moved_is_a_user_error_and_keeps_the_results(
+        tmp_path, monkeypatch):
+    """The final swap refused by the system (an immutable folder, found only then): exit
+    2 with one line, the earlier results as they were, no staging or aside folder left."""
+    out = tmp_path / "o"
+    assert main(["run", str(PROBLEM), "--out", str(out)]) == 0
+    before = snapshot(tmp_path)
+    real = Path.rename
+
+    def refuse(self, dest):
+        if Path(self) == out:
+            raise PermissionError(1, "Operation not permitted")
+        return real(self, dest)
+
+    monkeypatch.setattr(Path, "rename", refuse)
+    with pytest.raises(OutputError, match="cannot replace the folder .*nothing was written"):
+        from enginemount.report.writing import write_outputs
+
+        class Small(Interrupted):
+            def figures(self):
+                return {}
+
+            def lines(self):
+                return []
+
+        write_outputs(Small(), out)
     assert snapshot(tmp_path) == before

@@ -3,7 +3,8 @@ over a user's files.
 
 A results folder is marked by :data:`MANIFEST` (the tool, its version and the files it
 wrote). :func:`check_target` accepts only an absent path, an empty folder, or a folder
-with that manifest (this tool's earlier results); anything else is an
+with that manifest holding only the files it lists (this tool's earlier results);
+anything else is an
 :class:`OutputError` (exit code 2), and nothing is touched. Files are written into a
 hidden staging folder beside the target, which replaces the target only when every
 file has been written (the earlier results are renamed aside, the new ones renamed in,
@@ -39,12 +40,23 @@ class OutputError(EngineMountError):
     """The output folder cannot be used without harming what is there."""
 
 
-def _is_results_folder(path: Path) -> bool:
+def _manifest(path: Path) -> tuple[str, set]:
+    """``(state, files)`` of ``path``'s :data:`MANIFEST`: ``"ours"`` and the files it
+    lists, ``"missing"``, or ``"unreadable"`` (not JSON, or not this tool's)."""
     try:
-        data = json.loads((path / MANIFEST).read_text())
-    except (OSError, ValueError):
-        return False
-    return isinstance(data, dict) and data.get("tool") == "enginemount"
+        text = (path / MANIFEST).read_text()
+    except FileNotFoundError:
+        return "missing", set()
+    except OSError:
+        return "unreadable", set()
+    try:
+        data = json.loads(text)
+    except ValueError:
+        return "unreadable", set()
+    if not (isinstance(data, dict) and data.get("tool") == "enginemount"
+            and isinstance(data.get("files"), list)):
+        return "unreadable", set()
+    return "ours", {str(f) for f in data["files"]}
 
 
 def check_target(target: str | Path, option: str = "--out") -> Path:
@@ -77,9 +89,20 @@ def check_target(target: str | Path, option: str = "--out") -> Path:
             entries = [p.name for p in target.iterdir()]
         except OSError as exc:
             raise OutputError(f"{shown}: cannot read the folder ({exc.strerror})") from None
-        if entries and not _is_results_folder(target):
-            raise OutputError(f"{shown}: the folder holds files that enginemount did not "
-                              f"write (no {MANIFEST}); give an empty or new folder")
+        if entries:
+            state, listed = _manifest(target)
+            if state == "missing":
+                raise OutputError(f"{shown}: the folder holds files that enginemount did "
+                                  f"not write (no {MANIFEST}); give an empty or new folder")
+            if state == "unreadable":
+                raise OutputError(f"{shown}: its {MANIFEST} is not one enginemount wrote "
+                                  f"(unreadable or changed); give an empty or new folder")
+            foreign = sorted(set(entries) - listed)
+            if foreign:
+                shown_names = ", ".join(foreign[:5]) + (", ..." if len(foreign) > 5 else "")
+                raise OutputError(f"{shown}: earlier results with files enginemount did not "
+                                  f"write ({shown_names}), which replacing them would "
+                                  f"delete; move those away or give another folder")
         _check_writable(target.parent if target.parent != target else target, shown)
         return target
     # absent: the nearest existing ancestor must be a folder we can write into
@@ -124,7 +147,13 @@ def write_outputs(result, target: Path, problem_text: str | None = None,
     try:
         _write_into(stage, result, problem_text)
         written = sorted(p.name for p in stage.iterdir())
-        _replace(stage, target)
+        try:
+            _replace(stage, target)
+        except OSError as exc:
+            # a folder the system will not rename or remove (immutable, a mount point):
+            # found only now; what was there stays
+            raise OutputError(f"{option} {target}: cannot replace the folder "
+                              f"({exc.strerror or exc}); nothing was written") from None
     except BaseException:
         shutil.rmtree(stage, ignore_errors=True)
         raise
@@ -168,7 +197,11 @@ def _replace(stage: Path, target: Path) -> None:
         stage.rename(target)
         return
     old = Path(tempfile.mkdtemp(prefix=f".{target.name}.old-", dir=target.parent))
-    target.rename(old / target.name)
+    try:
+        target.rename(old / target.name)
+    except BaseException:
+        old.rmdir()                            # nothing moved: the earlier results stay
+        raise
     try:
         stage.rename(target)
     except BaseException:

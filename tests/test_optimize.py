@@ -174,6 +174,12 @@ def test_infeasible_problem_is_reported_with_nonzero_exit(tmp_path):
      "analysis.ratios[0].numerator", "did you mean"),
     ({"modes": [{"mode": "bounce", "min_hz": 9, "max_hz": 3}]}, "analysis.modes[0].max_hz",
      "must be >= min_hz"),
+    ({"natural_frequencies_hz": {"min": 20, "max": 5}}, "analysis.natural_frequencies_hz.max",
+     "must be >= min"),
+    ({"design": [{"parameter": "mounts.symmetric.stiffness.z", "lower": 0, "upper": 2e6,
+                  "start": 0}],
+      "static_limits": [{"load_case": "gravity", "max_deflection": {"z": 0.03}}]},
+     "analysis.design", "mount stiffness matrix is singular"),
 ])
 def test_bad_optimize_input(change, where, words):
     from enginemount import ProblemError

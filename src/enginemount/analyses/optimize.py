@@ -297,8 +297,30 @@ def check(problem: Problem, model) -> list[str]:
     for i, m in enumerate(spec.modes):
         if m.min_hz is not None and m.max_hz is not None and m.min_hz > m.max_hz:
             raise ProblemError(f"analysis.modes[{i}].max_hz", f"must be >= min_hz ({m.min_hz})")
+    nf = spec.natural_frequencies_hz
+    if nf is not None and nf.min is not None and nf.max is not None and nf.min > nf.max:
+        raise ProblemError("analysis.natural_frequencies_hz.max", f"must be >= min ({nf.min})")
+    if spec.static_limits or spec.max_static_deflection is not None:
+        _check_start_stiffness(model, spec)
     check_mass_at(model, spec.speed_bounds())
     return []
+
+
+def _check_start_stiffness(model, spec) -> None:
+    """The static limits need ``K q = Q`` at the start design: its mount stiffness must
+    hold the engine in every direction."""
+    values = np.array(model.values(), dtype=float)
+    for d in spec.design:
+        names = [d.parameter] if isinstance(d.parameter, str) else list(d.parameter)
+        for name, w in zip(names, d.factors or [1.0] * len(names), strict=True):
+            values[model.parameters.index(name)] = w * d.start
+    K = np.array(model.functions["K_mounts"](values), dtype=float)
+    s = np.linalg.svd(K, compute_uv=False)
+    if not np.all(np.isfinite(s)) or s.min() <= 1e-12 * s.max():
+        raise ProblemError("analysis.design", "at the start design the mount stiffness "
+                           "matrix is singular (the engine floats free in some direction), "
+                           "so the static limits have no equilibrium: start every stiffness "
+                           "above 0")
 
 
 def stability_check(model, dp: DesignProblem, accuracy: float, budget: int = 200):

@@ -180,6 +180,9 @@ def test_infeasible_problem_is_reported_with_nonzero_exit(tmp_path):
                   "start": 0}],
       "static_limits": [{"load_case": "gravity", "max_deflection": {"z": 0.03}}]},
      "analysis.design", "mount stiffness matrix is singular"),
+    ({"design": [{"parameter": ["mounts.symmetric.stiffness.z", "engine.frame.mass"],
+                  "lower": 1e5, "upper": 2e6, "start": 2e5}]},
+     "analysis.design[0].parameter", "tied parameters must share one unit"),
 ])
 def test_bad_optimize_input(change, where, words):
     from enginemount import ProblemError

@@ -56,6 +56,27 @@ def test_a_problem_with_units_equals_the_si_one():
     assert _close(out, si)
 
 
+def test_units_on_tied_bounds_frequency_bounds_and_tolerances():
+    """Tied design variables take the unit of their parameters; the natural-frequency
+    bounds and the sweep's edge tolerance are frequencies (all three were refused as
+    'must be a number' before 2026-12-17)."""
+    tied = {"parameter": ["mounts[0].stiffness.z", "mounts[1].stiffness.z"],
+            "lower": "100 N/mm", "upper": "1 kN/mm", "start": 2.5e5}
+    out = to_si({"analysis": {"kind": "optimize", "design": [tied],
+                              "natural_frequencies_hz": {"min": "3 Hz", "max": "850 rpm"}},
+                 "x": {"edge_tolerance_hz": "0.06 rpm"}})
+    d = out["analysis"]["design"][0]
+    assert (d["lower"], d["upper"], d["start"]) == pytest.approx((1e5, 1e6, 2.5e5), rel=1e-12)
+    assert out["analysis"]["natural_frequencies_hz"] == pytest.approx({"min": 3.0,
+                                                                       "max": 850 / 60})
+    assert out["x"]["edge_tolerance_hz"] == pytest.approx(0.001, rel=1e-12)
+    mixed = dict(tied, parameter=["mounts[0].stiffness.z", "engine.frame.mass"])
+    with pytest.raises(ProblemError, match=r"analysis.design\[0\].parameter: tied parameters "
+                                           r"must share one unit: 'mounts\[0\].stiffness.z' "
+                                           r"is N/m, 'engine.frame.mass' is kg"):
+        to_si({"analysis": {"design": [mixed]}})
+
+
 def _close(a, b):
     if isinstance(a, dict):
         assert a.keys() == b.keys()

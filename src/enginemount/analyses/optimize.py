@@ -29,6 +29,7 @@ from enginemount.design.problem import (
 from enginemount.errors import EXIT_NOT_CONVERGED, EXIT_OK, ProblemError
 from enginemount.problem.build import Problem
 from enginemount.problem.dump import dump_problem, set_parameter
+from enginemount.problem.units import unit_of_parameter
 from enginemount.report.tables import Table
 
 __all__ = ["OptimizeAnalysis", "design_problem", "check", "run"]
@@ -258,6 +259,13 @@ def check(problem: Problem, model) -> list[str]:
                                f"needs one factor per parameter ({len(names)}), got "
                                f"{len(d.factors)}")
         factors = d.factors or [1.0] * len(names)
+        other = next((n for n in names[1:]
+                      if unit_of_parameter(n) != unit_of_parameter(names[0])), None)
+        if other is not None:
+            raise ProblemError(f"analysis.design[{i}].parameter",
+                               f"tied parameters must share one unit: {names[0]!r} is "
+                               f"{_unit_text(unit_of_parameter(names[0]))}, {other!r} is "
+                               f"{_unit_text(unit_of_parameter(other))}")
         for name, w in zip(names, factors, strict=True):
             _index(model, name, f"analysis.design[{i}].parameter")
             if name in seen:
@@ -304,6 +312,10 @@ def check(problem: Problem, model) -> list[str]:
         _check_start_stiffness(model, spec)
     check_mass_at(model, spec.speed_bounds())
     return []
+
+
+def _unit_text(unit) -> str:
+    return "dimensionless" if unit is None else unit[0].replace(" ", "")
 
 
 def _check_start_stiffness(model, spec) -> None:

@@ -49,6 +49,7 @@ UNITS = {
     "max_hz": ("Hz", "frequency"),
     "crank_angle_deg": ("deg", "angle"), "pressure_Pa": ("Pa", "pressure"),
     "deflection": ("m", "length"), "force": ("N", "force"),
+    "natural_frequencies_hz": ("Hz", "frequency"), "edge_tolerance_hz": ("Hz", "frequency"),
 }
 _ANGLE_WORDS = re.compile(r"rpm|rps|rev|turn|rad|deg|°|cycle", re.I)
 _REGISTRY = None
@@ -130,8 +131,8 @@ def _walk(node, path: str):
                 out[k] = parse_quantity(v, *(("N", "force") if kind == "force"
                                              else ("N * m", "moment")), sub)
             elif k in ("lower", "upper", "start", "stop") and isinstance(v, str) \
-                    and isinstance(node.get("parameter"), str):
-                out[k] = _parameter_value(v, node["parameter"], sub)
+                    and _named_parameter(node.get("parameter"), path) is not None:
+                out[k] = _parameter_value(v, _named_parameter(node["parameter"], path), sub)
             elif k == "set" and isinstance(v, dict):
                 out[k] = {p: _parameter_value(x, p, f"{sub}.{p}") if isinstance(x, str) else x
                           for p, x in v.items()}
@@ -141,6 +142,27 @@ def _walk(node, path: str):
     if isinstance(node, list):
         return [_walk(v, f"{path}[{i}]") for i, v in enumerate(node)]
     return node
+
+
+def _named_parameter(parameter, path: str) -> str | None:
+    """The parameter whose unit a bound takes: ``parameter`` itself, or the first of a
+    tied list, whose parameters must share one unit (else a :class:`ProblemError`)."""
+    if isinstance(parameter, str):
+        return parameter
+    if not (isinstance(parameter, list) and parameter
+            and all(isinstance(q, str) for q in parameter)):
+        return None
+    units = {q: unit_of_parameter(q) for q in parameter}
+    first = parameter[0]
+    for q, u in units.items():
+        if u != units[first]:
+            def shown(x):
+                return x[0].replace(" ", "") if x else "dimensionless"
+
+            raise ProblemError(f"{path}.parameter", f"tied parameters must share one unit: "
+                                                    f"{first!r} is {shown(units[first])}, "
+                                                    f"{q!r} is {shown(u)}")
+    return first
 
 
 def _parameter_value(text: str, parameter: str, path: str) -> float:

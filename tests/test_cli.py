@@ -34,7 +34,11 @@ def test_run_multipliers_writes_results(tmp_path, capsys):
 def test_run_replaces_its_own_previous_results(tmp_path):
     out = tmp_path / "r"
     assert main(["run", str(PROBLEMS / "table2-example1.yaml"), "--out", str(out)]) == 0
-    (out / "stale.png").write_text("from an earlier run")       # inside our own folder
+    # a file an earlier run wrote (in its manifest) that this run does not: replaced too
+    (out / "stale.png").write_text("from an earlier run")
+    m = json.loads((out / "manifest.json").read_text())
+    m["files"] = sorted(m["files"] + ["stale.png"])
+    (out / "manifest.json").write_text(json.dumps(m))
     assert main(["run", str(PROBLEMS / "table2-example1.yaml"), "--out", str(out)]) == 0
     assert not (out / "stale.png").exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r"]

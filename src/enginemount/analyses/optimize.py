@@ -143,15 +143,20 @@ class OptimizeAnalysis(AnalysisResult):
 
     def lines(self) -> list[str]:
         res, ver = self.result, self.result.verification
+        change = 100 * (1 - res.objective_final / res.objective_initial)
+        verified = (f"; on the {len(ver['speeds_hz'])} verification speeds: "
+                    + ("" if res.j_initial_verified is None
+                       else f"{np.max(res.j_initial_verified):.6f} -> ")
+                    + f"{ver['max_instability_factor']:.6f}") if ver else ""
         out = [f"optimisation {'succeeded' if res.success else 'FAILED'}: {res.message}",
                f"  objective {res.objective_initial:.6g} -> {res.objective_final:.6g} "
                f"{objective_unit(self.objective)} "
-               f"({100 * (1 - res.objective_final / res.objective_initial):.1f} % lower), "
+               f"({abs(change):.1f} % {'lower' if change >= 0 else 'higher'}), "
                f"{res.iterations} Ipopt iterations in {res.rounds} round(s), "
                f"{res.wall_time_s:.1f} s",
-               f"  max |multiplier|: {res.j_initial.max():.6f} -> {res.j_final.max():.6f} "
-               f"(rho_max {self.rho_max}); verified on {len(ver['speeds_hz'])} speeds: "
-               f"{ver['max_instability_factor']:.6f}"]
+               f"  max |multiplier| on the {len(res.j_initial)} design speeds: "
+               f"{res.j_initial.max():.6f} -> {res.j_final.max():.6f} "
+               f"(rho_max {self.rho_max}){verified}"]
         if res.lti is not None:
             unit = objective_unit(self.objective)
             j = res.lti.get("max_instability_factor", float(np.max(res.lti["j_nlp"])))

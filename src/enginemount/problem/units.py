@@ -84,7 +84,8 @@ def parse_quantity(text: str, unit: str, what: str, path: str) -> float:
     else:
         if q.dimensionality != target.dimensionality:
             got = "dimensionless" if q.dimensionless else str(q.dimensionality)
-            raise ProblemError(path, f"expected a {what} ({unit.replace(' ', '')}), got "
+            article = "an" if what[0] in "aeiou" else "a"
+            raise ProblemError(path, f"expected {article} {what} ({unit.replace(' ', '')}), got "
                                      f"{text!r}, which is {got}")
         value = q.to(target).magnitude
     value = float(value)

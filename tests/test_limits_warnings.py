@@ -5,6 +5,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -85,3 +86,81 @@ def test_version(capsys):
         main(["--version"])
     assert exc.value.code == 0
     assert capsys.readouterr().out.strip() == f"enginemount {__version__}"
+
+
+def test_warnings_of_an_optimisation_describe_the_optimum(tmp_path, monkeypatch):
+    """A run whose result is about another design (an optimum) warns about that design;
+    the start's warnings that it cured are marked 'at the start design only'. Stand-in
+    for the kind's run: the file's mounts 1000 times too soft (they sag by metres: the
+    N/mm warning), an 'optimum' with the stiffness 1000 times higher (which does not)."""
+    from dataclasses import dataclass
+
+    import numpy as np
+
+    from enginemount.analyses import runner
+    from enginemount.analyses.base import AnalysisResult, model_for
+
+    f = variant(tmp_path, "table2-example1", lambda d: d["mounts"]["symmetric"].update(
+        stiffness={"x": 2.06e3, "y": 2.06e3, "z": 2.06e3}))
+    problem = load_problem(f)
+    model = model_for(problem)
+    slip = "stiffness in N/mm instead of N/m"
+    assert any(slip in w for w in runner.warnings_for(problem, model))
+
+    @dataclass(frozen=True)
+    class Stiffer(AnalysisResult):
+        def design_values(self, model):
+            v = np.array(model.values(), dtype=float)
+            for a in "xyz":
+                v[model.parameters.index(f"mounts.symmetric.stiffness.{a}")] *= 1000
+            return v
+
+    class Kind:
+        @staticmethod
+        def run(problem, model, context):
+            return Stiffer({})
+
+    monkeypatch.setattr(runner, "analysis", lambda kind: Kind)
+    res = runner.run_problem(problem, model=model)
+    assert [w for w in res.warnings if slip in w] == [
+        w for w in res.warnings if w.startswith("at the start design only: static deflection")]
+    assert len([w for w in res.warnings if slip in w]) == 1
+
+
+def test_a_sweeps_own_warnings_go_to_stderr_and_the_summary(tmp_path, capsys):
+    """Collision candidates left unchecked by a small refinement budget: a warning on
+    standard error and in summary.warnings, its count the summary's own."""
+    f = variant(tmp_path, "figure7", lambda d: d["analysis"].update(
+        speeds_hz={"start": 4.0, "stop": 7.0, "step": 0.5}, refine_budget=1))
+    out = tmp_path / "o"
+    assert main(["run", str(f), "--out", str(out), "--no-progress"]) == 0
+    captured = capsys.readouterr()
+    s = json.loads((out / "summary.json").read_text())
+    skipped = [(d["label"], d["refinement"]["collision_candidates_skipped"])
+               for d in s["series"] if d["refinement"]["collision_candidates_skipped"]]
+    assert skipped
+    for label, n in skipped:
+        w = f"series {label}: {n} higher-order collision candidates not checked"
+        assert any(x.startswith(w) for x in s["warnings"])
+        assert f"warning: {w}" in captured.err and w not in captured.out
+
+
+def test_each_sweep_series_has_its_own_rigid_body_modes(tmp_path):
+    """A series that stiffens every mount 4 times has modes exactly twice the base
+    series' (M unchanged, K scaled by 4): the Campbell diagram matches each series to
+    its own modes and its scale covers the stiff series (it matched every series to the
+    first one's modes and cut the plot at 1.3 times its highest)."""
+    from enginemount.analyses.base import model_for
+    from enginemount.analyses.runner import run_problem
+
+    k = 2.06e6
+    stiff = {f"mounts.symmetric.stiffness.{a}": 4 * k for a in "xyz"}
+    f = variant(tmp_path, "figure7", lambda d: d["analysis"].update(
+        speeds_hz={"start": 4.0, "stop": 6.0, "step": 1.0}, refine=False,
+        series=[{"label": "base", "set": {}}, {"label": "stiff", "set": stiff}]))
+    problem = load_problem(f)
+    res = run_problem(problem, model=model_for(problem))
+    base, four = (np.array(m) for m in res.modes_hz)
+    np.testing.assert_allclose(four, 2 * base, rtol=1e-12)
+    fig = res.figures()["campbell"]
+    assert fig.axes[0].get_ylim()[1] == pytest.approx(1.3 * four.max())

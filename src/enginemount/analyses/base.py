@@ -188,6 +188,18 @@ class AnalysisResult:
         at = f" at {speed_hz:g} Hz" if speed_hz else ""
         return f"{self.head['name']}: {what}{at} ({formulation or self.head['formulation']})"
 
+    def result_warnings(self) -> list[str]:
+        """Warnings about the result's own numbers (accuracy not reached, checks
+        skipped); the runner adds them to :attr:`warnings`, which the command line
+        prints on standard error and the summary lists."""
+        return []
+
+    def design_values(self, model):
+        """Parameter values of the design the result is about, where it is not the
+        problem file's own (the optimum of ``kind: optimize``); None otherwise. The
+        runner's plausibility warnings describe this design."""
+        return None
+
     @property
     def warnings(self) -> list[str]:
         """Plausibility warnings of the run (see :mod:`enginemount.analyses.plausibility`)."""

@@ -67,6 +67,14 @@ class OptimizeAnalysis(AnalysisResult):
     rho_max: float
     optimized_yaml: str
 
+    def design_values(self, model):
+        """The model's parameter values with the optimum design set."""
+        values = np.array(model.values(), dtype=float)
+        for var, value in zip(self.design, self.result.optimum, strict=True):
+            for name, w in zip(var.parameters, var.weights, strict=True):
+                values[model.parameters.index(name)] = w * value
+        return values
+
     def design_rows(self) -> list[dict]:
         res = self.result
         return [{"parameter": n, "unit": u, "lower": d.lower, "upper": d.upper,

@@ -63,8 +63,9 @@ def _layout(positions: np.ndarray) -> str | None:
     return None
 
 
-def warnings_for(problem: Problem, model) -> list[str]:
-    """The plausibility warnings of a problem (empty for the SDOF equation)."""
+def warnings_for(problem: Problem, model, values=None) -> list[str]:
+    """The plausibility warnings of a problem (empty for the SDOF equation), of its own
+    parameter values or of ``values`` (a design found by the run)."""
     if problem.sdof is not None:
         return []
     # The mounts' time-domain stand-in (a note of the model) matters where damping does.
@@ -74,7 +75,7 @@ def warnings_for(problem: Problem, model) -> list[str]:
         out.append(f"speed {max(speeds):g} Hz is above {MAX_SPEED_HZ:g} Hz "
                    f"({60 * max(speeds):g} rpm): was it meant in rpm? "
                    f"({max(speeds):g} rpm = {max(speeds) / 60:g} Hz)")
-    values = model.values()
+    values = model.values() if values is None else values
     mounts = model.parameters.describe(values).mount_list()
     positions = np.array([[float(x) for x in m.position.as_list()] for m in mounts])
     layout = _layout(positions)

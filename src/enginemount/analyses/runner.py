@@ -30,10 +30,20 @@ def run_problem(problem: Problem, context: RunContext | None = None,
 
     With ``model`` given, the problem is taken as checked (:func:`check_problem`);
     otherwise it is checked first. The plausibility warnings are in the result's
-    summary (``warnings``).
+    summary (``warnings``); where the result is about another design than the file's
+    (an optimum, :meth:`AnalysisResult.design_values`), of that design, with the
+    start's that it no longer has marked ``at the start design only``.
     """
     if model is None:
         model, _ = check_problem(problem)
     found = warnings_for(problem, model)
     result = analysis(problem.kind).run(problem, model, context or RunContext())
+    values = result.design_values(model)
+    if values is not None:
+        # the result's design (an optimum): its warnings, and the start's that it cured
+        # named as such
+        at_result = warnings_for(problem, model, values)
+        found = at_result + [f"at the start design only: {w}" for w in found
+                             if w not in at_result]
+    found += [w for w in result.result_warnings() if w not in found]
     return replace(result, head=result.head | {"warnings": found})

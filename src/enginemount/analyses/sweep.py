@@ -242,6 +242,9 @@ class SweepAnalysis(AnalysisResult):
     series : tuple of (label, overrides)
     accuracy : float
     integrator : str
+    modes_hz : tuple of tuple of float
+        The undamped rigid-body modes (Hz, of the revolution-averaged M and K) of each
+        series, in the order of ``sweep.labels``.
     """
 
     sweep: SweepResult
@@ -332,12 +335,19 @@ class SweepAnalysis(AnalysisResult):
                 out.append(f"    refined with {ref['extra_points']} extra points "
                            f"({ref['collision_candidates_checked']} collision candidates "
                            f"checked between grid speeds)")
-                if ref["collision_candidates_skipped"]:
-                    out.append(f"    warning: {ref['collision_candidates_skipped']} "
-                               f"higher-order collision candidates not checked (raise "
-                               f"analysis.refine_budget, or use a finer grid)")
+        return out
+
+    def result_warnings(self) -> list[str]:
+        out = []
+        for d in self.per_series():
+            ref = d["refinement"]
+            if ref is not None and ref["collision_candidates_skipped"]:
+                out.append(f"series {d['label']}: {ref['collision_candidates_skipped']} "
+                           f"higher-order collision candidates not checked (raise "
+                           f"analysis.refine_budget, or use a finer grid)")
             if not d["all_converged"]:
-                out.append("    warning: some points did not reach the requested accuracy")
+                out.append(f"series {d['label']}: some points did not reach the requested "
+                           f"accuracy")
         return out
 
 
@@ -375,7 +385,12 @@ def run(problem: Problem, model, context: RunContext) -> SweepAnalysis:
                            refine=spec.refine, edge_tolerance_hz=spec.edge_tolerance_hz,
                            refine_budget=spec.refine_budget, min_growth=spec.min_growth))
     res = parts[0] if len(parts) == 1 else join_sweeps(parts, names)
-    M, K = mean_matrices(model, model.values())
-    modes = tuple(float(f) for f in rigid_body_frequencies(M, K) if f > 0)
+    modes = []
+    for name in names:               # formulation-major, as the series of ``res``
+        m = model if name == problem.formulation else model_for(problem, name)
+        for _, overrides in series:
+            M, K = mean_matrices(m, m.values(overrides))
+            modes.append(tuple(float(f) for f in rigid_body_frequencies(M, K) if f > 0))
+    modes = tuple(modes)
     return SweepAnalysis(header(problem, model), res, tuple(names), tuple(series),
                          spec.accuracy, spec.integrator, modes)

@@ -183,6 +183,17 @@ def test_infeasible_problem_is_reported_with_nonzero_exit(tmp_path):
     ({"design": [{"parameter": ["mounts.symmetric.stiffness.z", "engine.frame.mass"],
                   "lower": 1e5, "upper": 2e6, "start": 2e5}]},
      "analysis.design[0].parameter", "tied parameters must share one unit"),
+    ({"orders": [2]}, "analysis.orders", "only the objective 'order_mean_square'"),
+    ({"static_limits": [{"load_case": "gravity", "max_deflection": {}}]},
+     "analysis.static_limits[0].max_deflection", "bounds nothing"),
+    ({"ratios": [{"numerator": "mounts.symmetric.stiffness.y",
+                  "denominator": "mounts.symmetric.stiffness.z"}]},
+     "analysis.ratios[0]", "bounds nothing"),
+    ({"ratios": [{"numerator": "mounts.symmetric.stiffness.y",
+                  "denominator": "mounts.symmetric.damping.x", "max": 2}],
+      "design": [{"parameter": "mounts.symmetric.damping.x", "lower": 0, "upper": 10,
+                  "start": 0}]},
+     "analysis.ratios[0].denominator", "is 0 at the start design"),
 ])
 def test_bad_optimize_input(change, where, words):
     from enginemount import ProblemError

@@ -293,6 +293,9 @@ def check(problem: Problem, model) -> list[str]:
     if spec.objective == "order_mean_square" and not spec.orders:
         raise ProblemError("analysis.orders",
                            "objective 'order_mean_square' needs a list of engine orders")
+    if spec.orders and spec.objective != "order_mean_square":
+        raise ProblemError("analysis.orders", f"only the objective 'order_mean_square' uses "
+                                              f"engine orders; this one is {spec.objective!r}")
     top = [c.name for c in problem.load_cases]
     names = ["gravity"] + top
     for i, c in enumerate(spec.load_cases or []):
@@ -303,6 +306,10 @@ def check(problem: Problem, model) -> list[str]:
         names.append(c.name)
     n_mounts = len(model.parameters.symbolic.mount_list())
     for i, lim in enumerate(spec.static_limits):
+        md = lim.max_deflection
+        if md.x is None and md.y is None and md.z is None:
+            raise ProblemError(f"analysis.static_limits[{i}].max_deflection",
+                               "bounds nothing: give at least one of x, y, z")
         if lim.load_case not in names:
             raise ProblemError(f"analysis.static_limits[{i}].load_case",
                                f"unknown load case {lim.load_case!r}; known: {names}")
@@ -310,9 +317,16 @@ def check(problem: Problem, model) -> list[str]:
             if k > n_mounts:
                 raise ProblemError(f"analysis.static_limits[{i}].mounts",
                                    f"mount {k} does not exist (mounts 1 to {n_mounts})")
+    start = _start_values(model, spec)
     for i, r in enumerate(spec.ratios):
         for key in ("numerator", "denominator"):
             _index(model, getattr(r, key), f"analysis.ratios[{i}].{key}")
+        if r.min is None and r.max is None:
+            raise ProblemError(f"analysis.ratios[{i}]", "bounds nothing: give min, max or both")
+        if start[model.parameters.index(r.denominator)] == 0:
+            raise ProblemError(f"analysis.ratios[{i}].denominator",
+                               f"{r.denominator!r} is 0 at the start design: the ratio is "
+                               f"undefined there")
         if r.min is not None and r.max is not None and r.min > r.max:
             raise ProblemError(f"analysis.ratios[{i}].max", f"must be >= min ({r.min})")
     for i, m in enumerate(spec.modes):
@@ -322,7 +336,7 @@ def check(problem: Problem, model) -> list[str]:
     if nf is not None and nf.min is not None and nf.max is not None and nf.min > nf.max:
         raise ProblemError("analysis.natural_frequencies_hz.max", f"must be >= min ({nf.min})")
     if spec.static_limits or spec.max_static_deflection is not None:
-        _check_start_stiffness(model, spec)
+        _check_start_stiffness(model, start)
     check_mass_at(model, spec.speed_bounds())
     return []
 
@@ -331,14 +345,19 @@ def _unit_text(unit) -> str:
     return "dimensionless" if unit is None else unit[0].replace(" ", "")
 
 
-def _check_start_stiffness(model, spec) -> None:
-    """The static limits need ``K q = Q`` at the start design: its mount stiffness must
-    hold the engine in every direction."""
+def _start_values(model, spec) -> np.ndarray:
+    """The model's parameter values with the design variables at their starts."""
     values = np.array(model.values(), dtype=float)
     for d in spec.design:
         names = [d.parameter] if isinstance(d.parameter, str) else list(d.parameter)
         for name, w in zip(names, d.factors or [1.0] * len(names), strict=True):
             values[model.parameters.index(name)] = w * d.start
+    return values
+
+
+def _check_start_stiffness(model, values) -> None:
+    """The static limits need ``K q = Q`` at the start design (``values``): its mount
+    stiffness must hold the engine in every direction."""
     K = np.array(model.functions["K_mounts"](values), dtype=float)
     s = np.linalg.svd(K, compute_uv=False)
     if not np.all(np.isfinite(s)) or s.min() <= 1e-12 * s.max():

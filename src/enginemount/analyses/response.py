@@ -102,7 +102,8 @@ class ResponseAnalysis(AnalysisResult):
         r = self.response
         rf, rm = r.forces.rms_total()
         out = [f"periodic response at {r.speed_hz:g} Hz by {r.response.method} "
-               f"({r.response.resolution}), error estimate {r.response.error_estimate:.2e}",
+               f"({_resolution_text(r.response.resolution)}), error estimate "
+               f"{r.response.error_estimate:.2e}",
                f"  total force RMS [x, y, z] = {np.array2string(rf, precision=4)} N, "
                f"moment RMS = {np.array2string(rm, precision=4)} N m",
                f"  homogeneous j = {r.floquet.instability_factor:.6f} "
@@ -156,3 +157,10 @@ def run(problem: Problem, model, context: RunContext) -> ResponseAnalysis:
     sweep = tuple(at(float(f)) for f in spec.speeds())
     detail = int(np.argmax([np.linalg.norm(r.forces.rms_total()[0]) for r in sweep]))
     return ResponseAnalysis(header(problem, model), sweep[detail], names, units, gas, sweep)
+
+
+def _resolution_text(resolution) -> str:
+    """``{"intervals": 16, "degree": 4}`` as ``intervals 16, degree 4``."""
+    if isinstance(resolution, dict):
+        return ", ".join(f"{k.replace('_', ' ')} {v}" for k, v in resolution.items())
+    return str(resolution)

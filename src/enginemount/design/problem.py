@@ -58,7 +58,14 @@ class DesignVariable:
 
     @property
     def label(self) -> str:
-        return self.parameters[0] if len(self.parameters) == 1 else "+".join(self.parameters)
+        """The parameters it sets, with their factors: ``a``, ``a+b`` (tied),
+        ``a-b`` (mirrored), ``a+0.5*b``; a lone factor other than 1 as ``2*a``."""
+        out = ""
+        for k, (name, w) in enumerate(zip(self.parameters, self.weights, strict=True)):
+            sign = "-" if w < 0 else ("+" if k else "")
+            scale = "" if abs(w) == 1 else f"{abs(w):g}*"
+            out += f"{sign}{scale}{name}"
+        return out
 
 
 @dataclass(frozen=True)

@@ -52,11 +52,16 @@ def floquet_points(spec, n_formulations: int) -> tuple[int, str]:
     return n_formulations, "analysis"
 
 
+def _count(n) -> str:
+    """A count in full up to a billion, else as ``3e+09``."""
+    return f"{int(n):d}" if n < 1e9 else f"{n:.4g}"
+
+
 def check_points(spec, n_formulations: int, limits: LimitsSpec) -> None:
     """:class:`ProblemError` when the points exceed ``limits.max_points``."""
     n, key = floquet_points(spec, n_formulations)
     if n > limits.max_points:
         gb = n * BYTES_PER_POINT / 1e9
-        raise ProblemError(key, f"asks for {n:.4g} points (about {gb:.3g} GB), over the "
-                                f"limit of {limits.max_points:.4g} (limits.max_points); "
+        raise ProblemError(key, f"asks for {_count(n)} points (about {gb:.3g} GB), over the "
+                                f"limit of {_count(limits.max_points)} (limits.max_points); "
                                 f"use a coarser grid, or raise limits.max_points")

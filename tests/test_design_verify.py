@@ -156,8 +156,9 @@ def test_verdict_on_a_mode_window_names_the_mode_its_numbers_and_the_window():
             {"mode": "bounce", "frequency_hz": 8.0, "energy_fraction": 0.8, "ok": False}]
     text = _verdict(problem, _ver([0.9] * 3, [0.0] * 3, mode_windows=rows), 1.0, True,
                     True, True, False, True, True)
-    assert text.endswith("the dominant roll mode (1.4400 Hz, energy fraction 0.436) breaks "
-                         "its window (frequency outside [3.0, 12.0] Hz)")
+    assert ("the dominant roll mode (1.4400 Hz, energy fraction 0.436) breaks its window "
+            "(frequency outside [3.0, 12.0] Hz); no mode holds most of the roll energy"
+            in text) and text.endswith("min_energy_fraction (e.g. 0.6) to decouple it")
     rows[0] = dict(rows[0], frequency_hz=5.0, ok=True)
     text = _verdict(problem, _ver([0.9] * 3, [0.0] * 3, mode_windows=rows), 1.0, True,
                     True, True, False, True, True)

@@ -139,9 +139,17 @@ def _verdict(problem, ver, objective, stable_ok, obj_ok, nat_ok, modes_ok, stati
             window.append("frequency " + _bounds_text(win.min_hz, win.max_hz) + " Hz")
         if win.min_fraction is not None:
             window.append(f"energy fraction below {win.min_fraction}")
+        split = ""
+        if row["energy_fraction"] < 0.5:
+            # no mode holds most of the DOF's energy: the NLP's smooth blend of the modes
+            # sharing it can meet the window while the dominant one does not
+            split = (f"; no mode holds most of the {row['mode']} energy, so 'the "
+                     f"{row['mode']} mode' is ill-defined: give its window a "
+                     f"min_energy_fraction (e.g. 0.6) to decouple it")
         return (f"; verification FAILED: the dominant {row['mode']} mode "
                 f"({row['frequency_hz']:.4f} Hz, energy fraction "
-                f"{row['energy_fraction']:.3f}) breaks its window ({' or '.join(window)})")
+                f"{row['energy_fraction']:.3f}) breaks its window ({' or '.join(window)})"
+                f"{split}")
     if not statics_ok:
         bad = [r for r in ver["static_limits"] if not r["ok"]]
         errors = [r for r in bad if "error" in r]

@@ -266,3 +266,21 @@ def test_cli_debug_shows_traceback(tmp_path, base):
 def test_cli_missing_file(tmp_path, capsys):
     assert main(["check", str(tmp_path / "nope.yaml")]) == 2
     assert "cannot read" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("name, edit, where, words", [
+    ("figure7", lambda a: a.update(speeds_hz=[5.0, 5.5, 5.0]), "analysis.speeds_hz",
+     "lists 5 Hz twice"),
+    ("figure7", lambda a: a["series"][1].update(label=a["series"][0]["label"]),
+     "analysis.series[1].label", "is already the label of analysis.series[0]"),
+    ("figure8", lambda a: a.update(periods=3, duration_s=1.0), "analysis.periods",
+     "give duration_s or periods, not both"),
+])
+def test_contradictory_or_repeated_entries_are_refused(name, edit, where, words):
+    """Entries that were accepted although they repeat or contradict each other."""
+    data = yaml.safe_load((Path(__file__).resolve().parents[1] / "problems"
+                           / f"{name}.yaml").read_text().replace("e6", "e+6"))
+    edit(data["analysis"])
+    with pytest.raises(ProblemError) as info:
+        check_problem(parse_problem(data))
+    assert info.value.path == where and words in info.value.message

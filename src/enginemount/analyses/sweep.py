@@ -359,7 +359,13 @@ def check(problem: Problem, model) -> list[str]:
     """Series overrides name parameters and stay physical; the mass matrix at the ends
     of the speed grid (which is not allocated: its ends come from the spec)."""
     spec = problem.analysis
+    labels = {}
     for i, s in enumerate(spec.series):
+        if s.label in labels:
+            raise ProblemError(f"analysis.series[{i}].label",
+                               f"{s.label!r} is already the label of "
+                               f"analysis.series[{labels[s.label]}]")
+        labels[s.label] = i
         check_overrides(model, dict(s.set), f"analysis.series[{i}].set",
                         problem.allow_nonphysical)
     check_mass_at(model, spec.speed_bounds())

@@ -169,6 +169,8 @@ def check(problem: Problem, model) -> list[str]:
     """The initial vectors' lengths; the mass matrix at the speed; the number of
     samples against ``limits.max_time_history_samples``."""
     spec = problem.analysis
+    if spec.duration_s is not None and spec.periods is not None:
+        raise ProblemError("analysis.periods", "give duration_s or periods, not both")
     initial_state(model, spec.initial.q, spec.initial.qdot)
     for i, name in enumerate(spec.dofs or []):
         if name not in model.dof_names:

@@ -51,8 +51,17 @@ class RangeSpec(Spec):
                                                                  12))]
 
 
-#: A list of speeds, Hz: at least one.
-Speeds = Annotated[list[Positive], Field(min_length=1)]
+def _distinct(speeds):
+    seen = set()
+    for f in speeds:
+        if f in seen:
+            raise ValueError(f"lists {f:g} Hz twice")
+        seen.add(f)
+    return speeds
+
+
+#: A list of speeds, Hz: at least one, each once.
+Speeds = Annotated[list[Positive], Field(min_length=1), AfterValidator(_distinct)]
 
 
 def _bounds(speeds) -> list[float]:

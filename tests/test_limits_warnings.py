@@ -90,7 +90,7 @@ def test_version(capsys):
 
 def test_warnings_of_an_optimisation_describe_the_optimum(tmp_path, monkeypatch):
     """A run whose result is about another design (an optimum) warns about that design;
-    the start's warnings that it cured are marked 'at the start design only'. Stand-in
+    the start's warnings that differ are marked 'at the start design'. Stand-in
     for the kind's run: the file's mounts 1000 times too soft (they sag by metres: the
     N/mm warning), an 'optimum' with the stiffness 1000 times higher (which does not)."""
     from dataclasses import dataclass
@@ -123,7 +123,7 @@ def test_warnings_of_an_optimisation_describe_the_optimum(tmp_path, monkeypatch)
     monkeypatch.setattr(runner, "analysis", lambda kind: Kind)
     res = runner.run_problem(problem, model=model)
     assert [w for w in res.warnings if slip in w] == [
-        w for w in res.warnings if w.startswith("at the start design only: static deflection")]
+        w for w in res.warnings if w.startswith("at the start design: static deflection")]
     assert len([w for w in res.warnings if slip in w]) == 1
 
 

@@ -32,7 +32,7 @@ def run_problem(problem: Problem, context: RunContext | None = None,
     otherwise it is checked first. The plausibility warnings are in the result's
     summary (``warnings``); where the result is about another design than the file's
     (an optimum, :meth:`AnalysisResult.design_values`), of that design, with the
-    start's that it no longer has marked ``at the start design only``.
+    start's that differ marked ``at the start design``.
     """
     if model is None:
         model, _ = check_problem(problem)
@@ -40,10 +40,10 @@ def run_problem(problem: Problem, context: RunContext | None = None,
     result = analysis(problem.kind).run(problem, model, context or RunContext())
     values = result.design_values(model)
     if values is not None:
-        # the result's design (an optimum): its warnings, and the start's that it cured
+        # the result's design (an optimum): its warnings, and the start's that differ
         # named as such
         at_result = warnings_for(problem, model, values)
-        found = at_result + [f"at the start design only: {w}" for w in found
+        found = at_result + [f"at the start design: {w}" for w in found
                              if w not in at_result]
     found += [w for w in result.result_warnings() if w not in found]
     return replace(result, head=result.head | {"warnings": found})

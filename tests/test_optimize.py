@@ -179,7 +179,11 @@ def test_infeasible_problem_is_reported_with_nonzero_exit(tmp_path):
     ({"design": [{"parameter": "mounts.symmetric.stiffness.z", "lower": 0, "upper": 2e6,
                   "start": 0}],
       "static_limits": [{"load_case": "gravity", "max_deflection": {"z": 0.03}}]},
-     "analysis.design", "mount stiffness matrix is singular"),
+     "analysis.static_limits", "mount stiffness matrix is singular, the engine floats free "
+                               "(mostly along u3)"),
+    ({"design": [{"parameter": ["mounts.symmetric.stiffness.z", "mounts.symmetric.stifness.y"],
+                  "lower": 1e5, "upper": 2e6, "start": 2e5}]},
+     "analysis.design[0].parameter", "did you mean"),
     ({"design": [{"parameter": ["mounts.symmetric.stiffness.z", "engine.frame.mass"],
                   "lower": 1e5, "upper": 2e6, "start": 2e5}]},
      "analysis.design[0].parameter", "tied parameters must share one unit"),

@@ -310,7 +310,7 @@ class SweepAnalysis(AnalysisResult):
                                 "liouville_residual_dimless", "stable"), rows)}
 
     def figures(self) -> dict:
-        from enginemount.report.plotting import plot_campbell  # matplotlib on demand
+        from enginemount.report.campbell import plot_campbell  # matplotlib on demand
 
         out = {"sweep": self.sweep.plot(title=self.title(
             "instability factor over speed", formulation=", ".join(self.formulations)))}
@@ -377,9 +377,12 @@ def run(problem: Problem, model, context: RunContext) -> SweepAnalysis:
     spec = problem.analysis
     series = _series(problem)
     names = formulations_of(problem)
-    parts = []
+    parts, modes = [], []
     for name in names:
         m = model if name == problem.formulation else model_for(problem, name)
+        for _, overrides in series:      # formulation-major, as the series of the sweep
+            M, K = mean_matrices(m, m.values(overrides))
+            modes.append(tuple(float(f) for f in rigid_body_frequencies(M, K) if f > 0))
         parts.append(sweep(m, spec.speeds(), series, spec.accuracy, spec.steps,
                            context.progress, allow_nonphysical=problem.allow_nonphysical,
                            workers=context.workers if context.workers is not None
@@ -391,12 +394,5 @@ def run(problem: Problem, model, context: RunContext) -> SweepAnalysis:
                            refine=spec.refine, edge_tolerance_hz=spec.edge_tolerance_hz,
                            refine_budget=spec.refine_budget, min_growth=spec.min_growth))
     res = parts[0] if len(parts) == 1 else join_sweeps(parts, names)
-    modes = []
-    for name in names:               # formulation-major, as the series of ``res``
-        m = model if name == problem.formulation else model_for(problem, name)
-        for _, overrides in series:
-            M, K = mean_matrices(m, m.values(overrides))
-            modes.append(tuple(float(f) for f in rigid_body_frequencies(M, K) if f > 0))
-    modes = tuple(modes)
     return SweepAnalysis(header(problem, model), res, tuple(names), tuple(series),
-                         spec.accuracy, spec.integrator, modes)
+                         spec.accuracy, spec.integrator, tuple(modes))

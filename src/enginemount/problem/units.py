@@ -147,7 +147,8 @@ def _walk(node, path: str):
 
 def _named_parameter(parameter, path: str) -> str | None:
     """The parameter whose unit a bound takes: ``parameter`` itself, or the first of a
-    tied list, whose parameters must share one unit (else a :class:`ProblemError`)."""
+    tied list, whose parameters must share one unit (else a :class:`ProblemError`; a
+    parameter of no known unit is left to the analysis' check)."""
     if isinstance(parameter, str):
         return parameter
     if not (isinstance(parameter, list) and parameter
@@ -156,7 +157,9 @@ def _named_parameter(parameter, path: str) -> str | None:
     units = {q: unit_of_parameter(q) for q in parameter}
     first = parameter[0]
     for q, u in units.items():
-        if u != units[first]:
+        # a name without a unit may be misspelt: the analysis' check names it (or the
+        # clash with a dimensionless parameter) once the model is known
+        if u is not None and units[first] is not None and u != units[first]:
             def shown(x):
                 return x[0].replace(" ", "") if x else "dimensionless"
 

@@ -1,0 +1,138 @@
+"""The checks of ``kind: optimize`` before anything runs (:func:`check`): design variables,
+bounds, tied and mirrored parameters, load cases, static limits, ratios, mode and
+frequency windows, and the start design the static limits need."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from enginemount.analyses.base import check_mass_at
+from enginemount.analyses.points import check_overrides
+from enginemount.errors import ProblemError
+from enginemount.problem.build import Problem
+from enginemount.problem.units import unit_of_parameter
+
+__all__ = ["check"]
+
+
+def _index(model, name, where):
+    try:
+        return model.parameters.index(name)
+    except ProblemError as exc:
+        raise ProblemError(where, f"{name!r}: {exc.message}") from None
+
+
+def check(problem: Problem, model) -> list[str]:
+    """Design variables name parameters, their bounds are physical, tied parameters
+    have one factor each, the constraints name known load cases, mounts and
+    parameters; the mass matrix at the lowest and highest operating speed."""
+    spec = problem.analysis
+    seen = {}
+    for i, d in enumerate(spec.design):
+        names = [d.parameter] if isinstance(d.parameter, str) else list(d.parameter)
+        if d.factors is not None and len(d.factors) != len(names):
+            raise ProblemError(f"analysis.design[{i}].factors",
+                               f"needs one factor per parameter ({len(names)}), got "
+                               f"{len(d.factors)}")
+        factors = d.factors or [1.0] * len(names)
+        for name in names:                   # a misspelt name first, not as a unit clash
+            _index(model, name, f"analysis.design[{i}].parameter")
+        other = next((n for n in names[1:]
+                      if unit_of_parameter(n) != unit_of_parameter(names[0])), None)
+        if other is not None:
+            raise ProblemError(f"analysis.design[{i}].parameter",
+                               f"tied parameters must share one unit: {names[0]!r} is "
+                               f"{_unit_text(unit_of_parameter(names[0]))}, {other!r} is "
+                               f"{_unit_text(unit_of_parameter(other))}")
+        for name, w in zip(names, factors, strict=True):
+            _index(model, name, f"analysis.design[{i}].parameter")
+            if name in seen:
+                raise ProblemError(f"analysis.design[{i}].parameter",
+                                   f"{name!r} is already set by analysis.design[{seen[name]}]")
+            seen[name] = i
+            if w == 0:
+                raise ProblemError(f"analysis.design[{i}].factors", "must not be 0")
+            for key in ("lower", "upper"):
+                check_overrides(model, {name: w * getattr(d, key)},
+                                f"analysis.design[{i}].{key}", problem.allow_nonphysical)
+    if spec.objective == "order_mean_square" and not spec.orders:
+        raise ProblemError("analysis.orders",
+                           "objective 'order_mean_square' needs a list of engine orders")
+    if spec.orders and spec.objective != "order_mean_square":
+        raise ProblemError("analysis.orders", f"only the objective 'order_mean_square' uses "
+                                              f"engine orders; this one is {spec.objective!r}")
+    top = [c.name for c in problem.load_cases]
+    names = ["gravity"] + top
+    for i, c in enumerate(spec.load_cases or []):
+        if c.name in names:
+            raise ProblemError(f"analysis.load_cases[{i}].name",
+                               f"{c.name!r} is defined twice (problem-level load_cases, or "
+                               f"the built-in 'gravity')")
+        names.append(c.name)
+    n_mounts = len(model.parameters.symbolic.mount_list())
+    for i, lim in enumerate(spec.static_limits):
+        md = lim.max_deflection
+        if md.x is None and md.y is None and md.z is None:
+            raise ProblemError(f"analysis.static_limits[{i}].max_deflection",
+                               "bounds nothing: give at least one of x, y, z")
+        if lim.load_case not in names:
+            raise ProblemError(f"analysis.static_limits[{i}].load_case",
+                               f"unknown load case {lim.load_case!r}; known: {names}")
+        for k in lim.mounts or []:
+            if k > n_mounts:
+                raise ProblemError(f"analysis.static_limits[{i}].mounts",
+                                   f"mount {k} does not exist (mounts 1 to {n_mounts})")
+    start = _start_values(model, spec)
+    for i, r in enumerate(spec.ratios):
+        for key in ("numerator", "denominator"):
+            _index(model, getattr(r, key), f"analysis.ratios[{i}].{key}")
+        if r.min is None and r.max is None:
+            raise ProblemError(f"analysis.ratios[{i}]", "bounds nothing: give min, max or both")
+        if start[model.parameters.index(r.denominator)] == 0:
+            raise ProblemError(f"analysis.ratios[{i}].denominator",
+                               f"{r.denominator!r} is 0 at the start design: the ratio is "
+                               f"undefined there")
+        if r.min is not None and r.max is not None and r.min > r.max:
+            raise ProblemError(f"analysis.ratios[{i}].max", f"must be >= min ({r.min})")
+    for i, m in enumerate(spec.modes):
+        if m.min_hz is not None and m.max_hz is not None and m.min_hz > m.max_hz:
+            raise ProblemError(f"analysis.modes[{i}].max_hz", f"must be >= min_hz ({m.min_hz})")
+    nf = spec.natural_frequencies_hz
+    if nf is not None and nf.min is not None and nf.max is not None and nf.min > nf.max:
+        raise ProblemError("analysis.natural_frequencies_hz.max", f"must be >= min ({nf.min})")
+    if spec.static_limits or spec.max_static_deflection is not None:
+        _check_start_stiffness(model, start, "analysis.static_limits" if spec.static_limits
+                               else "analysis.max_static_deflection")
+    check_mass_at(model, spec.speed_bounds())
+    return []
+
+
+def _unit_text(unit) -> str:
+    return "dimensionless" if unit is None else unit[0].replace(" ", "")
+
+
+def _start_values(model, spec) -> np.ndarray:
+    """The model's parameter values with the design variables at their starts."""
+    values = np.array(model.values(), dtype=float)
+    for d in spec.design:
+        names = [d.parameter] if isinstance(d.parameter, str) else list(d.parameter)
+        for name, w in zip(names, d.factors or [1.0] * len(names), strict=True):
+            values[model.parameters.index(name)] = w * d.start
+    return values
+
+
+def _check_start_stiffness(model, values, key: str) -> None:
+    """The static limits (``key``) need ``K q = Q`` at the start design (``values``): its
+    mount stiffness must hold the engine in every direction."""
+    K = np.array(model.functions["K_mounts"](values), dtype=float)
+    if not np.all(np.isfinite(K)):
+        raise ProblemError(key, "the mount stiffness at the start design is not finite")
+    _, s, vt = np.linalg.svd(K)
+    if s.max() == 0 or s.min() <= 1e-12 * s.max():
+        free = vt[-1]
+        dof = model.dof_names[int(np.argmax(np.abs(free)))]
+        raise ProblemError(key, f"no static equilibrium at the start design: its mount "
+                                f"stiffness matrix is singular, the engine floats free "
+                                f"(mostly along {dof}); give the mounts stiffness in every "
+                                f"direction at the start design (design starts, or the "
+                                f"mounts' own values and layout)")

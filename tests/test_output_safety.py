@@ -155,7 +155,8 @@ def test_a_folder_that_cannot_be_moved_is_a_user_error_and_keeps_the_results(
         return real(self, dest)
 
     monkeypatch.setattr(Path, "rename", refuse)
-    with pytest.raises(OutputError, match="cannot replace the folder .*nothing was written"):
+    with pytest.raises(OutputError, match=r"cannot replace the folder .*; the results are in "
+                                          r".*o\.results-1/"):
         from enginemount.report.writing import write_outputs
 
         class Small(Interrupted):
@@ -166,4 +167,35 @@ def test_a_folder_that_cannot_be_moved_is_a_user_error_and_keeps_the_results(
                 return []
 
         write_outputs(Small(), out)
-    assert snapshot(tmp_path) == before
+    monkeypatch.undo()
+    kept = tmp_path / "o.results-1"
+    assert json.loads((kept / "summary.json").read_text()) == {"name": "half"}
+    shutil.rmtree(kept)
+    assert snapshot(tmp_path) == before          # the earlier results as they were
+
+
+def test_files_added_during_the_run_keep_the_new_results_aside(tmp_path, monkeypatch):
+    """The target is checked again once the results are written: a file the user put
+    there meanwhile refuses the swap, and the finished results go to a new folder
+    beside it instead of being thrown away; the file manager's .DS_Store does not
+    count."""
+    from enginemount.report import writing
+
+    out = tmp_path / "o"
+    assert main(["run", str(PROBLEM), "--out", str(out)]) == 0
+    (out / ".DS_Store").write_bytes(b"\0")
+    real = writing._write_into
+
+    def write_and_meddle(stage, result, problem_text):
+        real(stage, result, problem_text)
+        (out / "notes.txt").write_text("mine")
+
+    monkeypatch.setattr(writing, "_write_into", write_and_meddle)
+    assert main(["run", str(PROBLEM), "--out", str(out)]) == 2
+    assert (out / "notes.txt").read_text() == "mine"
+    kept = tmp_path / "o.results-1"
+    assert json.loads((kept / "manifest.json").read_text())["tool"] == "enginemount"
+    monkeypatch.undo()
+    (out / "notes.txt").unlink()
+    assert main(["run", str(PROBLEM), "--out", str(out)]) == 0     # .DS_Store replaced
+    assert not (out / ".DS_Store").exists()

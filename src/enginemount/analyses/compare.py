@@ -111,10 +111,12 @@ class CompareAnalysis(AnalysisResult):
                f"  largest relative difference: total force "
                f"{res.total_force_difference.max():.3e} at {res.speeds_hz[w]:g} Hz, "
                f"mount force {res.mount_difference.max():.3e}"] + gas_lines(self.gas)
-        for i, f in enumerate(res.speeds_hz):
-            for warning in res.varying[i].response.warnings:
-                out.append(f"  {f:g} Hz: warning: {warning}")
         return out
+
+    def result_warnings(self) -> list[str]:
+        res = self.compare
+        return [f"{f:g} Hz: {warning}" for i, f in enumerate(res.speeds_hz)
+                for warning in res.varying[i].response.warnings]
 
 
 def check(problem: Problem, model) -> list[str]:

@@ -28,12 +28,15 @@ from enginemount.errors import EngineMountError
 from enginemount.report.html import render_report
 from enginemount.report.tables import jsonable
 
-__all__ = ["write_outputs", "check_target", "OutputError", "MANIFEST", "REPORT"]
+__all__ = ["write_outputs", "check_target", "OutputError", "MANIFEST", "REPORT",
+           "OS_METADATA"]
 
 #: Name of the manifest file that marks a folder as this tool's results.
 MANIFEST = "manifest.json"
 #: The self-contained page of every results folder.
 REPORT = "report.html"
+#: What file managers write into a folder they show (replaced with the results).
+OS_METADATA = frozenset({".DS_Store", "Thumbs.db", "desktop.ini"})
 
 
 class OutputError(EngineMountError):
@@ -63,10 +66,12 @@ def check_target(target: str | Path, option: str = "--out") -> Path:
     """Check that results may be written to ``target``; return it as a Path.
 
     Accepted: a path that does not exist (its parent is created when writing), an
-    empty folder, or a folder holding :data:`MANIFEST` (earlier results of this tool,
-    which are replaced). Refused with :class:`OutputError`, touching nothing: a file,
-    a folder with other content, the current folder or one of its parents, a path
-    under a file, and a place where no folder can be made.
+    empty folder, or a folder holding :data:`MANIFEST` and only the files it lists
+    (earlier results of this tool, which are replaced), besides the file managers' own
+    :data:`OS_METADATA`. Refused with :class:`OutputError`, touching nothing: a file, a
+    folder with other content, earlier results with files added, a foreign or unreadable
+    manifest, earlier results this process may not rename, the current folder or one of
+    its parents, a path under a file, and a place where no folder can be made.
 
     Parameters
     ----------
@@ -97,13 +102,16 @@ def check_target(target: str | Path, option: str = "--out") -> Path:
             if state == "unreadable":
                 raise OutputError(f"{shown}: its {MANIFEST} is not one enginemount wrote "
                                   f"(unreadable or changed); give an empty or new folder")
-            foreign = sorted(set(entries) - listed)
+            foreign = sorted(set(entries) - listed - OS_METADATA)
             if foreign:
                 shown_names = ", ".join(foreign[:5]) + (", ..." if len(foreign) > 5 else "")
                 raise OutputError(f"{shown}: earlier results with files enginemount did not "
                                   f"write ({shown_names}), which replacing them would "
                                   f"delete; move those away or give another folder")
         _check_writable(target.parent if target.parent != target else target, shown)
+        if entries and not os.access(target, os.W_OK | os.X_OK):
+            raise OutputError(f"{shown}: cannot replace the earlier results (no write "
+                              f"permission on the folder); give another folder")
         return target
     # absent: the nearest existing ancestor must be a folder we can write into
     probe = target.parent
@@ -132,7 +140,9 @@ def write_outputs(result, target: Path, problem_text: str | None = None,
 
     ``result`` gives ``summary()``, ``tables()``, ``figures()`` and ``files()`` (see
     :class:`enginemount.analyses.base.AnalysisResult`). ``target`` is checked again by
-    :func:`check_target` just before it is replaced.
+    :func:`check_target` once the files are written, just before it is replaced: if it
+    is refused then (something was added to it during the run) or cannot be replaced,
+    the results are kept in a new folder beside it, named in the :class:`OutputError`.
     """
     target = check_target(target, option)
     try:
@@ -147,13 +157,20 @@ def write_outputs(result, target: Path, problem_text: str | None = None,
     try:
         _write_into(stage, result, problem_text)
         written = sorted(p.name for p in stage.iterdir())
-        try:
-            _replace(stage, target)
-        except OSError as exc:
-            # a folder the system will not rename or remove (immutable, a mount point):
-            # found only now; what was there stays
-            raise OutputError(f"{option} {target}: cannot replace the folder "
-                              f"({exc.strerror or exc}); nothing was written") from None
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
+        raise
+    try:
+        check_target(target, option)         # changed during the run?
+        _replace(stage, target)
+    except (OutputError, OSError) as exc:
+        # refused now (files added meanwhile), or a folder the system will not rename or
+        # remove (immutable, a mount point): what was there stays, the results are kept
+        why = str(exc) if isinstance(exc, OutputError) else \
+            f"{option} {target}: cannot replace the folder ({exc.strerror or exc})"
+        kept = _keep_aside(stage, target)
+        where = f"; the results are in {kept}/" if kept else "; the results were not kept"
+        raise OutputError(why + where) from None
     except BaseException:
         shutil.rmtree(stage, ignore_errors=True)
         raise
@@ -184,6 +201,21 @@ def _write_into(stage: Path, result, problem_text: str | None) -> None:
     files = sorted(p.name for p in stage.iterdir()) + [MANIFEST]
     (stage / MANIFEST).write_text(json.dumps(
         {"tool": "enginemount", "version": __version__, "files": sorted(files)}, indent=2) + "\n")
+
+
+def _keep_aside(stage: Path, target: Path) -> Path | None:
+    """Rename the staged results to the first free ``<target>.results-<k>`` beside the
+    target (None, and the stage removed, if that fails too)."""
+    for k in range(1, 1000):
+        aside = target.with_name(f"{target.name}.results-{k}")
+        if not aside.exists():
+            try:
+                stage.rename(aside)
+                return aside
+            except OSError:
+                break
+    shutil.rmtree(stage, ignore_errors=True)
+    return None
 
 
 def _replace(stage: Path, target: Path) -> None:

@@ -235,10 +235,12 @@ def print_case(row):
           f"{'' if base is None else str(base.success):>16s}")
     print(f"{'solver status':36s} {res.solver_status:>16s} "
           f"{'' if base is None else base.solver_status[:16]:>16s}")
-    print(f"{'iterations':36s} {res.iterations:16d} "
+    print(f"{'iterations (time-varying NLP)':36s} {res.iterations:16d} "
           f"{'' if base is None else str(base.iterations):>16s}")
+    if res.lti is not None:
+        print(f"{'  and of the LTI pre-solve':36s} {res.lti['iterations']:16d}")
     evals = res.evaluations["values"] + res.evaluations["gradients"]
-    print(f"{'NLP evaluations (per speed)':36s} {evals:16d} "
+    print(f"{'NLP evaluations (per speed; no LTI)':36s} {evals:16d} "
           f"{'' if count is None else str((count['f'] + count['g']) * len(res.j_initial)):>16s}")
     line("wall time (s)", t_ipopt, None if base is None else t_slsqp, ".1f",
          None if base is None else t_slsqp / t_ipopt)

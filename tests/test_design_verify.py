@@ -139,7 +139,9 @@ def test_an_objective_the_analysis_path_does_not_reproduce_fails_verification():
         assert ver["objective_agrees"] == agrees
         assert (ver["objective_relative_difference"] <= OBJECTIVE_RTOL) == agrees
         assert ("objective by shooting," in out.message) == (not agrees)
-        if not agrees:
+        if agrees:
+            assert out.success and "; verified:" in out.message
+        else:
             assert not out.success
             assert f"{claimed:.6g} N^2" in out.message
             assert f"{ver['objective_by_shooting']:.6g} N^2" in out.message
@@ -164,6 +166,14 @@ def test_verdict_on_a_mode_window_names_the_mode_its_numbers_and_the_window():
                     True, True, False, True, True)
     assert text.endswith("the dominant bounce mode (8.0000 Hz, energy fraction 0.800) breaks "
                          "its window (energy fraction below 0.9)")
+    # only the broken condition is named; a window that already asks for decoupling
+    # gets no advice to add it
+    both = replace(problem, mode_windows=(ModeWindow("roll", 1.0, 12.0, 0.6),))
+    row = [{"mode": "roll", "frequency_hz": 1.44, "energy_fraction": 0.45, "ok": False}]
+    text = _verdict(both, _ver([0.9] * 3, [0.0] * 3, mode_windows=row), 1.0, True, True,
+                    True, False, True, True)
+    assert "breaks its window (energy fraction below 0.6)" in text
+    assert "frequency" not in text.split("breaks")[1] and "give its window" not in text
 
 
 def test_threaded_speeds_give_the_serial_values_and_gradients():
@@ -256,3 +266,32 @@ def test_verdict_on_a_one_sided_ratio_and_on_what_holds():
 def _design_problem_for_verdict():
     problem = _paper_problem()
     return design_problem(problem.analysis)
+
+
+def test_the_optimum_as_parameter_values_follows_ties_mirrors_and_factors():
+    """OptimizeAnalysis.design_values (what the run's warnings describe) against the
+    NLP's own map of the design to parameter values, with a tied, a mirrored and a
+    scaled variable."""
+    from types import SimpleNamespace
+
+    from enginemount.analyses.optimize import OptimizeAnalysis
+    from enginemount.design.problem import DesignVariable
+    from enginemount.design.terms import design_map
+
+    problem = _paper_problem()
+    model = model_for(problem)
+    dp = design_problem(problem.analysis)
+    design = (DesignVariable(("mounts.symmetric.stiffness.z", "mounts.symmetric.stiffness.x"),
+                             1e5, 5e6, 2e6),
+              DesignVariable(("mounts.symmetric.half_width", "mounts.symmetric.half_length"),
+                             0.1, 3.0, 0.7, (1.0, -2.0)),
+              DesignVariable("mounts.symmetric.damping.y", 10.0, 1e4, 900.0, (0.5,)))
+    dp = replace(dp, design=design)
+    d = np.array([1.7e6, 0.8, 1200.0])
+    res = OptimizeAnalysis({}, SimpleNamespace(optimum=d), design, ("",) * 3, (), None, None,
+                           None, dp.objective, dp.rho_max, "")
+    want = design_map(model, dp).values(d)
+    np.testing.assert_array_equal(res.design_values(model), want)
+    i = model.parameters.index
+    assert want[i("mounts.symmetric.half_length")] == -1.6
+    assert want[i("mounts.symmetric.damping.y")] == 600.0

@@ -95,9 +95,15 @@ def check(problem: Problem, model) -> list[str]:
         if r.min is not None and r.max is not None and r.min > r.max:
             raise ProblemError(f"analysis.ratios[{i}].max", f"must be >= min ({r.min})")
     for i, m in enumerate(spec.modes):
+        if m.min_hz is None and m.max_hz is None and m.min_energy_fraction is None:
+            raise ProblemError(f"analysis.modes[{i}]", "bounds nothing: give min_hz, max_hz "
+                                                       "or min_energy_fraction")
         if m.min_hz is not None and m.max_hz is not None and m.min_hz > m.max_hz:
             raise ProblemError(f"analysis.modes[{i}].max_hz", f"must be >= min_hz ({m.min_hz})")
     nf = spec.natural_frequencies_hz
+    if nf is not None and nf.min is None and nf.max is None:
+        raise ProblemError("analysis.natural_frequencies_hz", "bounds nothing: give min, max "
+                                                              "or both")
     if nf is not None and nf.min is not None and nf.max is not None and nf.min > nf.max:
         raise ProblemError("analysis.natural_frequencies_hz.max", f"must be >= min ({nf.min})")
     if spec.static_limits or spec.max_static_deflection is not None:

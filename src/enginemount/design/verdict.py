@@ -127,20 +127,24 @@ def _verdict(problem, ver, objective, stable_ok, obj_ok, nat_ok, modes_ok, stati
                 f"{ver['objective_by_shooting']:.6g} {unit}, differs from the optimiser's "
                 f"{objective:.6g} {unit} by {ver['objective_relative_difference']:.1e} "
                 f"relative (more than {OBJECTIVE_RTOL:g}): the collocation mesh "
-                f"(intervals, degree) is too coarse for this design")
+                f"(intervals, degree) is too coarse for this design, or the NLP's "
+                f"objective is wrong (please report it if a finer mesh does not help)")
     if not nat_ok:
         return (f"; verification FAILED: natural frequencies "
                 f"{np.round(ver['natural_frequencies_hz'], 4).tolist()} Hz outside the bounds")
     if not modes_ok:
         row, win = next((m, w) for m, w in zip(ver["mode_windows"], problem.mode_windows,
                                                strict=True) if not m["ok"])
-        window = []
-        if win.min_hz is not None or win.max_hz is not None:
+        f_hz, frac = row["frequency_hz"], row["energy_fraction"]
+        window = []                       # the conditions it breaks (1e-6 slack as checked)
+        if ((win.min_hz is not None and f_hz < win.min_hz * (1 - 1e-6))
+                or (win.max_hz is not None and f_hz > win.max_hz * (1 + 1e-6))):
             window.append("frequency " + _bounds_text(win.min_hz, win.max_hz) + " Hz")
-        if win.min_fraction is not None:
+        if win.min_fraction is not None and frac < win.min_fraction - 1e-6:
             window.append(f"energy fraction below {win.min_fraction}")
+        window = window or ["its bounds"]
         split = ""
-        if row["energy_fraction"] < 0.5:
+        if frac < 0.5 and win.min_fraction is None:
             # no mode holds most of the DOF's energy: the NLP's smooth blend of the modes
             # sharing it can meet the window while the dominant one does not
             split = (f"; no mode holds most of the {row['mode']} energy, so 'the "

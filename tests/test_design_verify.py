@@ -76,9 +76,10 @@ def test_ratio_check_reads_the_design_values():
     assert not ratio_check(model, values, replace(dp, ratios=(RatioBound(ky, kz, 1.1 * q),)))[1]
 
 
-def test_an_optimum_that_breaks_a_static_limit_fails_verification():
-    """A design handed to the verification (as the SLSQP baseline's is) that sags more
-    than the limit: success false, and the message names the mount and the limit."""
+def _start_case():
+    """The paper-engine problem at its start design, as a result handed to the
+    verification: ``(model, dp, nlp, result(claimed objective), check)``, the stability
+    check on the design speeds themselves (fast)."""
     problem = _paper_problem()
     model = model_for(problem)
     dp = design_problem(problem.analysis)
@@ -88,20 +89,29 @@ def test_an_optimum_that_breaks_a_static_limit_fails_verification():
     sp, w = nlp.grid()
     f = nlp.evaluate(dm.to_x(d), sp, w)[0]
     j = nlp.instability_factors(dm.to_x(d), dp.speeds_hz)
-    values = dm.values(d)
+    dense = np.asarray(dp.speeds_hz, dtype=float)
+
+    def result(claimed=f):
+        return OptimizationResult(True, "test", "Solve_Succeeded", 0, 0.0, dm.names, d, d,
+                                  f, claimed, (), j, j, {}, 0, accuracy=1e-9)
+
+    def check(v):
+        jj, err = instability_factors(model, v, dense, 1e-9)
+        return dense, jj, err
+
+    return model, dp, nlp, result, check
+
+
+def test_an_optimum_that_breaks_a_static_limit_fails_verification():
+    """A design handed to the verification (as the SLSQP baseline's is) that sags more
+    than the limit: success false, and the message names the mount and the limit."""
+    model, dp, nlp, result, check = _start_case()
+    values = nlp.dmap.values(nlp.dmap.start)
     sag = -min(r["deflection_m"] for r in static_limit_check(model, values, replace(
         dp, static_limits=(), max_static_deflection=1.0))[0])
     for limit, broken in ((0.9 * sag, True), (1.1 * sag, False)):
         dpl = replace(dp, static_limits=(), max_static_deflection=limit)
-        res = OptimizationResult(True, "test", "Solve_Succeeded", 0, 0.0, dm.names, d, d,
-                                 f, f, (), j, j, {}, 0, accuracy=1e-9)
-        dense = np.asarray(dp.speeds_hz, dtype=float)
-
-        def check(v, dense=dense):
-            jj, err = instability_factors(model, v, dense, 1e-9)
-            return dense, jj, err
-
-        out = verify_optimum(model, dpl, res, nlp, check, None)
+        out = verify_optimum(model, dpl, result(), nlp, check, None)
         rows = out.verification["static_limits"]
         assert [r["ok"] for r in rows if r["axis"] == "z"] == [not broken] * 4
         assert ("static deflection of mount" in out.message) == broken
@@ -115,26 +125,11 @@ def test_an_objective_the_analysis_path_does_not_reproduce_fails_verification():
     values; the true value verifies."""
     from enginemount.design.verdict import OBJECTIVE_RTOL
 
-    problem = _paper_problem()
-    model = model_for(problem)
-    dp = design_problem(problem.analysis)
-    nlp = DesignNLP(model, dp)
-    dm = nlp.dmap
-    d = np.array(dm.start, dtype=float)
-    sp, w = nlp.grid()
-    f = nlp.evaluate(dm.to_x(d), sp, w)[0]
-    j = nlp.instability_factors(dm.to_x(d), dp.speeds_hz)
-    dense = np.asarray(dp.speeds_hz, dtype=float)
-
-    def check(v):
-        jj, err = instability_factors(model, v, dense, 1e-9)
-        return dense, jj, err
-
+    model, dp, nlp, result, check = _start_case()
+    f = result().objective_final
     dpl = replace(dp, static_limits=(), max_static_deflection=None)
     for claimed, agrees in ((f, True), (1.1 * f, False)):
-        res = OptimizationResult(True, "test", "Solve_Succeeded", 0, 0.0, dm.names, d, d,
-                                 f, claimed, (), j, j, {}, 0, accuracy=1e-9)
-        out = verify_optimum(model, dpl, res, nlp, check, None)
+        out = verify_optimum(model, dpl, result(claimed), nlp, check, None)
         ver = out.verification
         assert ver["objective_agrees"] == agrees
         assert (ver["objective_relative_difference"] <= OBJECTIVE_RTOL) == agrees

@@ -164,3 +164,25 @@ def test_each_sweep_series_has_its_own_rigid_body_modes(tmp_path):
     np.testing.assert_allclose(four, 2 * base, rtol=1e-12)
     fig = res.figures()["campbell"]
     assert fig.axes[0].get_ylim()[1] == pytest.approx(1.3 * four.max())
+
+
+def test_a_responses_solver_warnings_go_to_stderr_and_the_summary(tmp_path, capsys):
+    """The paper engine (paper formulation) with the eps = 1/3 crank, undamped, inside its
+    principal tongue:
+    the periodic response warns that the homogeneous system is unstable, on standard
+    error and in summary.warnings, once, and not on standard output."""
+    def edit(d):
+        d["formulation"] = "paper"                 # figure7's: its tongue peaks at 5.36 Hz
+        d["engine"]["crankshaft"]["inertia"][2][2] = 5666.666667
+        d["engine"]["crankshaft"]["allow_nonphysical_inertia"] = True
+        d["mounts"]["symmetric"]["damping"] = {"x": 0.0, "y": 0.0, "z": 0.0}
+        d["analysis"]["speed_hz"] = 5.36
+    f = variant(tmp_path, "paper-engine-response", edit)
+    out = tmp_path / "o"
+    assert main(["run", str(f), "--out", str(out), "--no-progress"]) == 0
+    captured = capsys.readouterr()
+    s = json.loads((out / "summary.json").read_text())
+    assert s["instability_factor"] > 1
+    unstable = [w for w in s["warnings"] if w.startswith("the homogeneous system is unstable")]
+    assert len(unstable) == 1
+    assert f"warning: {unstable[0]}" in captured.err and unstable[0] not in captured.out

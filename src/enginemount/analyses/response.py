@@ -42,6 +42,16 @@ class ResponseAnalysis(AnalysisResult):
     gas: dict = field(default_factory=dict)
     sweep: tuple = ()
 
+    def result_warnings(self) -> list[str]:
+        """The solver's warnings (each once, over a sweep's speeds)."""
+        rs = self.sweep or (self.response,)
+        return list(dict.fromkeys(w for r in rs for w in r.response.warnings))
+
+    def _all_warnings(self) -> list[str]:
+        # the run's (plausibility, the mounts' stand-in; the runner adds the solver's),
+        # and the solver's where the result was made without the runner
+        return self.warnings + [w for w in self.result_warnings() if w not in self.warnings]
+
     def summary(self) -> dict:
         units = {"forces": "N", "moments": "N m", "static_mount_deflection_m": "m",
                  "error_estimate": "relative to max |x| (mesh refinement, step doubling, or "
@@ -50,10 +60,9 @@ class ResponseAnalysis(AnalysisResult):
         if not self.sweep:
             out = self.head | response_fields(self.response) | self.gas
             # the run's warnings (plausibility, the mounts' stand-in) and the solver's
-            out["warnings"] = self.warnings + list(self.response.response.warnings)
+            out["warnings"] = self._all_warnings()
             return out | {"units": units}
         speeds = [r.speed_hz for r in self.sweep]
-        solver = [w for r in self.sweep for w in r.response.warnings]
         return self.head | self.gas | {
             "speeds_hz": speeds,
             "detail_speed_hz": self.response.speed_hz,
@@ -63,7 +72,7 @@ class ResponseAnalysis(AnalysisResult):
             "max_total_force_rms_N": np.max([r.forces.rms_total()[0] for r in self.sweep],
                                             axis=0),
             "per_speed": [response_fields(r) for r in self.sweep],
-            "warnings": self.warnings + list(dict.fromkeys(solver)),
+            "warnings": self._all_warnings(),
             "units": units | {"detail_speed_hz": "Hz: the speed of the largest total force "
                                                  "RMS, written in forces/orders/response.csv"},
         }
@@ -108,7 +117,7 @@ class ResponseAnalysis(AnalysisResult):
                f"moment RMS = {np.array2string(rm, precision=4)} N m",
                f"  homogeneous j = {r.floquet.instability_factor:.6f} "
                f"({'stable' if r.response.stable else 'UNSTABLE'})"] + gas_lines(self.gas)
-        return out + [f"  warning: {w}" for w in r.response.warnings]
+        return out
 
     def _sweep_lines(self) -> list[str]:
         sw, r = self.sweep, self.response
@@ -122,8 +131,7 @@ class ResponseAnalysis(AnalysisResult):
                f"  homogeneous j from {min(x.floquet.instability_factor for x in sw):.6f} to "
                f"{max(x.floquet.instability_factor for x in sw):.6f}; unstable at "
                + (", ".join(f"{f:g}" for f in unstable) + " Hz" if unstable else "none")]
-        return out + [f"  {x.speed_hz:g} Hz: warning: {w}" for x in sw
-                      for w in x.response.warnings]
+        return out
 
 
 def _by_speed_table(sweep) -> Table:

@@ -304,3 +304,26 @@ def test_multi_start_reports_distinct_optima_and_keeps_the_best():
     assert res.objective_final <= single.objective_final * (1 + 1e-9)
     best = [f for _, f, st in res.local_optima if st == "Solve_Succeeded"]
     assert res.objective_final == pytest.approx(min(best), rel=1e-9)
+
+
+def test_the_history_is_split_into_its_solves():
+    """Multi-start: one history part per start, in order, their lengths adding up to the
+    history; the first start's part begins at the start design's objective and equals
+    the single-start solve's history (the same solve)."""
+    from enginemount.analyses.optimize import design_problem
+    from enginemount.report.plotting import plot_convergence
+
+    problem = parse_problem(small_problem(2, rounds=1, starts=3))
+    model = model_for(problem)
+    dp = design_problem(problem.analysis)
+    res = optimize_mounts(model, dp, verify=False)
+    single = optimize_mounts(model, replace(dp, starts=1), verify=False)
+    assert [label for label, _ in res.history_solves] == ["start 1", "start 2", "start 3"]
+    assert sum(n for _, n in res.history_solves) == len(res.history)
+    n1 = res.history_solves[0][1]
+    assert res.history[0] == pytest.approx(res.objective_initial, rel=1e-12)
+    np.testing.assert_allclose(res.history[:n1], single.history, rtol=1e-12)
+    assert single.history_solves == (("round 1", len(single.history)),)
+    fig = plot_convergence(res.history, solves=res.history_solves)
+    assert [line.get_label() for line in fig.axes[0].get_lines()] == ["start 1", "start 2",
+                                                                      "start 3"]

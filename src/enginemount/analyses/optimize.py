@@ -100,6 +100,8 @@ class OptimizeAnalysis(AnalysisResult):
             "instability_factor_initial": res.j_initial,
             "instability_factor_final": res.j_final,
             "history": list(res.history),
+            "history_solves": [{"solve": label, "entries": n}      # iteration 0 included
+                               for label, n in res.history_solves],
             "verification": res.verification,
             "total_force_rms_N_initial": self.rms_before,
             "total_force_rms_N_final": self.rms_after,
@@ -139,7 +141,7 @@ class OptimizeAnalysis(AnalysisResult):
         res, ver = self.result, self.result.verification
         unit = objective_unit(self.objective)
         return {"convergence": plot_convergence(res.history, self.title("Ipopt convergence"),
-                                                unit),
+                                                unit, res.history_solves),
                 "stability": plot_design_stability(
                     np.asarray(ver["speeds_hz"]), self.j_before, ver["instability_factor"],
                     self.rho_max, self.title("stability on the verification grid")),

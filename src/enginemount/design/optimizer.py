@@ -51,7 +51,11 @@ class OptimizationResult:
     objective_initial, objective_final : float
         N^2 or N (see :class:`DesignProblem`).
     history : tuple of float
-        Objective per Ipopt iteration.
+        Objective per Ipopt iteration, of every solve one after another.
+    history_solves : tuple of (str, int)
+        The solves ``history`` holds, in order: a label (``start k`` of a multi-start,
+        ``round r`` of the outer loop, ``round r, from the start`` for its retry) and
+        its number of entries.
     j_initial, j_final : ndarray, shape (s,)
         Largest multiplier modulus per design speed in the NLP's discretisation.
     verification : dict
@@ -114,6 +118,7 @@ class OptimizationResult:
     evaluations: dict = field(default_factory=dict)
     lti: dict | None = None
     local_optima: tuple = ()
+    history_solves: tuple = ()
 
 
 def solve_round(nlp: DesignNLP, speeds, weights, x0, f0, max_iter, interruptible=True):
@@ -181,16 +186,19 @@ def latin_hypercube(lower, upper, count: int, seed: int = 0) -> np.ndarray:
 
 def _multi_start(nlp, speeds, weights, x_first, f0, problem, solve_starts):
     """The first round from the given start and ``starts - 1`` Latin-hypercube points:
-    ``(x_best, stats, status, local_optima, iterations, history)``. ``solve_starts``
+    ``(x_best, stats, status, local_optima, iterations, history, solves)`` (``solves``:
+    ``(label, length)`` of each start's part of ``history``). ``solve_starts``
     solves them (in any order, on any process) and returns them in order, so the
     combination below does not depend on where they ran."""
     dm = nlp.dmap
     lo, hi = dm.to_x(dm.lower), dm.to_x(dm.upper)
     points = [x_first] + list(latin_hypercube(lo, hi, problem.starts - 1))
-    runs, its, hist = [], 0, []
-    for x, stats, status in solve_starts(nlp, speeds, weights, points, f0):
+    runs, its, hist, solves = [], 0, [], []
+    for k, (x, stats, status) in enumerate(solve_starts(nlp, speeds, weights, points, f0)):
         its += int(stats.get("iter_count", 0))
-        hist += [float(np.exp(v)) * f0 for v in stats.get("iterations", {}).get("obj", [])]
+        part = [float(np.exp(v)) * f0 for v in stats.get("iterations", {}).get("obj", [])]
+        hist += part
+        solves.append((f"start {k + 1}", len(part)))
         d = np.clip(dm.to_d(x), dm.lower, dm.upper)
         f = nlp.evaluate(dm.to_x(d), speeds, weights)[0]
         runs.append((bool(stats.get("success", False)), f, x, stats, status, d))
@@ -202,7 +210,7 @@ def _multi_start(nlp, speeds, weights, x_first, f0, problem, solve_starts):
         if not any(np.max(np.abs(r[2] - o[0]) / span) < 1e-4 for o in optima):
             optima.append((r[2], r[5], r[1], r[4]))
     return (best[2], best[3], best[4], tuple((d, f, st) for _, d, f, st in optima), its,
-            hist)
+            hist, solves)
 
 
 def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
@@ -260,6 +268,7 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
     j0 = nlp.instability_factors(x0, problem.speeds_hz)
     extra: list[float] = []
     history: list[float] = []
+    solves: list[tuple[str, int]] = []
     iterations, wall, rounds, check = 0, 0.0, 0, None
     x = x0
     lti = None
@@ -285,22 +294,25 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
         t0 = time.perf_counter()
         warm = x
         if rounds == 1 and problem.starts > 1:
-            x, stats, status, optima, its, hist = _multi_start(
+            x, stats, status, optima, its, hist, parts = _multi_start(
                 nlp, speeds, weights, x, f0, problem, solve_starts or solve_starts_serially)
             local_optima = optima
             iterations += its
             history += hist
+            solves += parts
             inits = ()
         else:
             inits = (warm, x0) if rounds > 1 or problem.lti_presolve else (x0,)
-        for x_init in inits:
+        for i_init, x_init in enumerate(inits):
             # warm start from the last optimum; if that round fails (the added speeds
             # may cut it off from every feasible point nearby), once more from the start
             x, stats, status = solve_round(nlp, speeds, weights, x_init, f0,
                                             problem.max_iter)
             iterations += int(stats.get("iter_count", 0))
-            history += [float(np.exp(v)) * f0
-                        for v in stats.get("iterations", {}).get("obj", [])]
+            part = [float(np.exp(v)) * f0 for v in stats.get("iterations", {}).get("obj", [])]
+            history += part
+            solves.append((f"round {rounds}" + (", from the start" if i_init else ""),
+                           len(part)))
             if stats.get("success", False):
                 break
         check = None                     # a check belongs to the design it was made of
@@ -325,7 +337,7 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
                                 accuracy=accuracy, rounds=rounds, added_speeds_hz=tuple(extra),
                                 steps=nlp.steps, integrator=problem.integrator,
                                 evaluations=dict(nlp.evaluations), lti=lti,
-                                local_optima=local_optima)
+                                local_optima=local_optima, history_solves=tuple(solves))
     if verify:
         result = verify_optimum(model, problem, result, nlp, stability_check, check)
     return result

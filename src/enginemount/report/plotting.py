@@ -220,11 +220,20 @@ def plot_compare_speed(result, title: str | None = None):
     return fig
 
 
-def plot_convergence(history, title: str | None = None, unit: str = ""):
-    """Objective against Ipopt iteration."""
+def plot_convergence(history, title: str | None = None, unit: str = "", solves=()):
+    """Objective against Ipopt iteration; with several ``solves`` (``(label, length)``
+    parts of ``history``: multi-start starts, outer-loop rounds) one line each, counted
+    from its own first iteration."""
     fig, ax = subplots(figsize=(6, 4), layout="constrained")
-    ax.semilogy(np.arange(len(history)), history, "o-", ms=3)
-    ax.set_xlabel("Ipopt iteration")
+    if len(solves) > 1:
+        at = 0
+        for label, n in solves:
+            ax.semilogy(np.arange(n), history[at:at + n], "o-", ms=3, label=label)
+            at += n
+        ax.legend(fontsize=7)
+    else:
+        ax.semilogy(np.arange(len(history)), history, "o-", ms=3)
+    ax.set_xlabel("Ipopt iteration (of each solve)" if len(solves) > 1 else "Ipopt iteration")
     ax.set_ylabel(f"objective ({unit})" if unit else "objective")
     ax.set_title(title or "Convergence")
     return fig

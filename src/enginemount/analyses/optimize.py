@@ -14,7 +14,7 @@ from enginemount.analyses.base import (
     RunContext,
     header,
 )
-from enginemount.analyses.optimize_check import check
+from enginemount.analyses.optimize_check import check, parameter_values
 from enginemount.analyses.starts import nlp_threads, starts_for
 from enginemount.design.optimizer import optimize_mounts
 from enginemount.design.problem import (
@@ -67,11 +67,8 @@ class OptimizeAnalysis(AnalysisResult):
 
     def design_values(self, model):
         """The model's parameter values with the optimum design set."""
-        values = np.array(model.values(), dtype=float)
-        for var, value in zip(self.design, self.result.optimum, strict=True):
-            for name, w in zip(var.parameters, var.weights, strict=True):
-                values[model.parameters.index(name)] = w * value
-        return values
+        return parameter_values(model, ((v.parameters, v.weights, x) for v, x in
+                                        zip(self.design, self.result.optimum, strict=True)))
 
     def design_rows(self) -> list[dict]:
         res = self.result

@@ -7,12 +7,13 @@ from __future__ import annotations
 import numpy as np
 
 from enginemount.analyses.base import check_mass_at
+from enginemount.analyses.plausibility import free_dof
 from enginemount.analyses.points import check_overrides
 from enginemount.errors import ProblemError
 from enginemount.problem.build import Problem
-from enginemount.problem.units import unit_of_parameter
+from enginemount.problem.units import unit_of_parameter, unit_text
 
-__all__ = ["check"]
+__all__ = ["check", "parameter_values"]
 
 
 def _index(model, name, where):
@@ -29,7 +30,7 @@ def check(problem: Problem, model) -> list[str]:
     spec = problem.analysis
     seen = {}
     for i, d in enumerate(spec.design):
-        names = [d.parameter] if isinstance(d.parameter, str) else list(d.parameter)
+        names = _names(d)
         if d.factors is not None and len(d.factors) != len(names):
             raise ProblemError(f"analysis.design[{i}].factors",
                                f"needs one factor per parameter ({len(names)}), got "
@@ -42,10 +43,9 @@ def check(problem: Problem, model) -> list[str]:
         if other is not None:
             raise ProblemError(f"analysis.design[{i}].parameter",
                                f"tied parameters must share one unit: {names[0]!r} is "
-                               f"{_unit_text(unit_of_parameter(names[0]))}, {other!r} is "
-                               f"{_unit_text(unit_of_parameter(other))}")
+                               f"{unit_text(unit_of_parameter(names[0]))}, {other!r} is "
+                               f"{unit_text(unit_of_parameter(other))}")
         for name, w in zip(names, factors, strict=True):
-            _index(model, name, f"analysis.design[{i}].parameter")
             if name in seen:
                 raise ProblemError(f"analysis.design[{i}].parameter",
                                    f"{name!r} is already set by analysis.design[{seen[name]}]")
@@ -82,7 +82,8 @@ def check(problem: Problem, model) -> list[str]:
             if k > n_mounts:
                 raise ProblemError(f"analysis.static_limits[{i}].mounts",
                                    f"mount {k} does not exist (mounts 1 to {n_mounts})")
-    start = _start_values(model, spec)
+    start = parameter_values(model, ((_names(d), d.factors or [1.0] * len(_names(d)),
+                                      d.start) for d in spec.design))
     for i, r in enumerate(spec.ratios):
         for key in ("numerator", "denominator"):
             _index(model, getattr(r, key), f"analysis.ratios[{i}].{key}")
@@ -113,17 +114,18 @@ def check(problem: Problem, model) -> list[str]:
     return []
 
 
-def _unit_text(unit) -> str:
-    return "dimensionless" if unit is None else unit[0].replace(" ", "")
+def _names(d) -> list[str]:
+    """The parameters a design variable spec sets."""
+    return [d.parameter] if isinstance(d.parameter, str) else list(d.parameter)
 
 
-def _start_values(model, spec) -> np.ndarray:
-    """The model's parameter values with the design variables at their starts."""
+def parameter_values(model, variables) -> np.ndarray:
+    """The model's parameter values with design variables set: ``variables`` holds
+    ``(parameters, factors, value)`` of each (``parameters[i] = factors[i] * value``)."""
     values = np.array(model.values(), dtype=float)
-    for d in spec.design:
-        names = [d.parameter] if isinstance(d.parameter, str) else list(d.parameter)
-        for name, w in zip(names, d.factors or [1.0] * len(names), strict=True):
-            values[model.parameters.index(name)] = w * d.start
+    for names, factors, value in variables:
+        for name, w in zip(names, factors, strict=True):
+            values[model.parameters.index(name)] = w * value
     return values
 
 
@@ -133,10 +135,9 @@ def _check_start_stiffness(model, values, key: str) -> None:
     K = np.array(model.functions["K_mounts"](values), dtype=float)
     if not np.all(np.isfinite(K)):
         raise ProblemError(key, "the mount stiffness at the start design is not finite")
-    _, s, vt = np.linalg.svd(K)
-    if s.max() == 0 or s.min() <= 1e-12 * s.max():
-        free = vt[-1]
-        dof = model.dof_names[int(np.argmax(np.abs(free)))]
+    free = free_dof(K)
+    if free is not None:
+        dof = model.dof_names[free]
         raise ProblemError(key, f"no static equilibrium at the start design: its mount "
                                 f"stiffness matrix is singular, the engine floats free "
                                 f"(mostly along {dof}); give the mounts stiffness in every "

@@ -15,7 +15,7 @@ from enginemount.plant.mounts import mount_element
 from enginemount.problem.build import Problem
 
 __all__ = ["rigid_body_frequencies", "mean_matrices", "warnings_for", "MAX_SPEED_HZ",
-           "SAG_RANGE_M", "MIN_MODE_HZ"]
+           "SAG_RANGE_M", "MIN_MODE_HZ", "free_dof"]
 
 #: Speeds above this (Hz) are probably rpm typed as Hz.
 MAX_SPEED_HZ = 400.0
@@ -63,6 +63,16 @@ def _layout(positions: np.ndarray) -> str | None:
     return None
 
 
+def free_dof(K: np.ndarray) -> int | None:
+    """None if the mount stiffness ``K`` holds the engine in every direction; else the
+    DOF that dominates a direction it does not hold (its rank, at a tolerance of 1e-12
+    times its largest entry, is below full)."""
+    scale = np.abs(K).max()
+    if scale > 0 and np.linalg.matrix_rank(K, tol=1e-12 * scale) == K.shape[0]:
+        return None
+    return int(np.argmax(np.abs(np.linalg.svd(K)[2][-1])))
+
+
 def warnings_for(problem: Problem, model, values=None) -> list[str]:
     """The plausibility warnings of a problem (empty for the SDOF equation), of its own
     parameter values or of ``values`` (a design found by the run)."""
@@ -82,8 +92,7 @@ def warnings_for(problem: Problem, model, values=None) -> list[str]:
     if layout:
         out.append(f"{layout}: the engine is not held against some rotations")
     K_m = np.array(model.functions["K_mounts"](values), dtype=float)
-    scale = np.abs(K_m).max()
-    if scale == 0 or np.linalg.matrix_rank(K_m, tol=1e-12 * scale) < K_m.shape[0]:
+    if free_dof(K_m) is not None:
         out.append("the mount stiffness matrix is singular: the engine floats free in some "
                    "direction (zero stiffness?)")
         return out

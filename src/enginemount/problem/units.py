@@ -24,7 +24,7 @@ import re
 
 from enginemount.errors import ProblemError
 
-__all__ = ["UNITS", "to_si", "unit_of_parameter", "parse_quantity"]
+__all__ = ["UNITS", "to_si", "unit_of_parameter", "unit_text", "parse_quantity"]
 
 #: Leaf key -> (SI unit for pint, what it is). Vector and matrix entries of a key take
 #: its unit; ``stiffness``/``damping`` are the parents of ``x``, ``y``, ``z``.
@@ -99,6 +99,11 @@ def _example(unit: str) -> str:
             "deg": "0.5 rad"}.get(unit, f"1 {unit.replace(' ', '')}")
 
 
+def unit_text(unit: tuple[str, str] | None) -> str:
+    """A :data:`UNITS` entry (or None) as written in messages: ``N/m``, ``dimensionless``."""
+    return "dimensionless" if unit is None else unit[0].replace(" ", "")
+
+
 def unit_of_parameter(name: str) -> tuple[str, str] | None:
     """The unit of a parameter named by its path (``mounts[0].stiffness.z``,
     ``engine.crankshaft.inertia.zz``, ``speed_hz``), or None (dimensionless)."""
@@ -132,8 +137,8 @@ def _walk(node, path: str):
                 out[k] = parse_quantity(v, *(("N", "force") if kind == "force"
                                              else ("N * m", "moment")), sub)
             elif k in ("lower", "upper", "start", "stop") and isinstance(v, str) \
-                    and _named_parameter(node.get("parameter"), path) is not None:
-                out[k] = _parameter_value(v, _named_parameter(node["parameter"], path), sub)
+                    and (named := _named_parameter(node.get("parameter"), path)) is not None:
+                out[k] = _parameter_value(v, named, sub)
             elif k == "set" and isinstance(v, dict):
                 out[k] = {p: _parameter_value(x, p, f"{sub}.{p}") if isinstance(x, str) else x
                           for p, x in v.items()}
@@ -160,12 +165,9 @@ def _named_parameter(parameter, path: str) -> str | None:
         # a name without a unit may be misspelt: the analysis' check names it (or the
         # clash with a dimensionless parameter) once the model is known
         if u is not None and units[first] is not None and u != units[first]:
-            def shown(x):
-                return x[0].replace(" ", "") if x else "dimensionless"
-
             raise ProblemError(f"{path}.parameter", f"tied parameters must share one unit: "
-                                                    f"{first!r} is {shown(units[first])}, "
-                                                    f"{q!r} is {shown(u)}")
+                                                    f"{first!r} is {unit_text(units[first])}, "
+                                                    f"{q!r} is {unit_text(u)}")
     return first
 
 

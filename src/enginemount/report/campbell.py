@@ -37,13 +37,12 @@ def plot_campbell(sweep, modes_hz=(), title: str | None = None, max_order: int =
     top = max(max((max(m, default=0.0) for m in modes_of), default=0.0) * 1.3, 1e-9)
     for k in range(1, max_order + 1):
         a1.plot(f, k * f / 2, color="0.8", lw=0.6, zorder=0)
-    distinct = list(dict.fromkeys(modes_of))
+    first = {}                   # each set of modes once, in its first series' colour
     for s, modes in enumerate(modes_of):
-        if modes in distinct:            # each set of modes once, in its first series' colour
-            distinct.remove(modes)
-            for fm in modes:
-                a1.axhline(fm, color="0.4" if len(set(modes_of)) == 1 else f"C{s}",
-                           ls="--", lw=0.7)
+        first.setdefault(modes, s)
+    for modes, s in first.items():
+        for fm in modes:
+            a1.axhline(fm, color="0.4" if len(first) == 1 else f"C{s}", ls="--", lw=0.7)
     a1.set_ylim(0, top)
     a1.set_ylabel("frequency (Hz)")
     a1.legend(fontsize=7, loc="upper left")

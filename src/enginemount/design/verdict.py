@@ -19,6 +19,7 @@ from enginemount.design.verify import (
     objective_value,
     ratio_check,
     static_limit_check,
+    window_breaks,
 )
 
 __all__ = ["verify_optimum"]
@@ -135,14 +136,13 @@ def _verdict(problem, ver, objective, stable_ok, obj_ok, nat_ok, modes_ok, stati
     if not modes_ok:
         row, win = next((m, w) for m, w in zip(ver["mode_windows"], problem.mode_windows,
                                                strict=True) if not m["ok"])
-        f_hz, frac = row["frequency_hz"], row["energy_fraction"]
-        window = []                       # the conditions it breaks (1e-6 slack as checked)
-        if ((win.min_hz is not None and f_hz < win.min_hz * (1 - 1e-6))
-                or (win.max_hz is not None and f_hz > win.max_hz * (1 + 1e-6))):
+        frac = row["energy_fraction"]
+        freq_broken, frac_broken = window_breaks(win, row["frequency_hz"], frac)
+        window = []                       # the conditions it breaks
+        if freq_broken:
             window.append("frequency " + _bounds_text(win.min_hz, win.max_hz) + " Hz")
-        if win.min_fraction is not None and frac < win.min_fraction - 1e-6:
+        if frac_broken:
             window.append(f"energy fraction below {win.min_fraction}")
-        window = window or ["its bounds"]
         split = ""
         if frac < 0.5 and win.min_fraction is None:
             # no mode holds most of the DOF's energy: the NLP's smooth blend of the modes

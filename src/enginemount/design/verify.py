@@ -24,7 +24,7 @@ from enginemount.monodromy.driver import floquet
 from enginemount.response.forced import forced_response
 from enginemount.response.static import LoadCase, static_equilibrium
 
-__all__ = ["mode_window_check", "added_speeds", "objective_value",
+__all__ = ["mode_window_check", "window_breaks", "added_speeds", "objective_value",
            "verification_speeds", "instability_factors", "dense_stability_check", "floquet_results",
            "force_rms_by_speed", "mean_mass_stiffness", "natural_frequencies",
            "static_limit_check", "ratio_check"]
@@ -175,6 +175,18 @@ def natural_frequencies(model, values, speed_hz: float, mean=None) -> np.ndarray
     return np.sqrt(np.maximum(lam, 0)) / (2 * np.pi)
 
 
+def window_breaks(window, frequency_hz: float, fraction: float) -> tuple[bool, bool]:
+    """Whether a mode of ``frequency_hz`` and kinetic-energy ``fraction`` breaks the
+    frequency bounds of a :class:`~enginemount.design.problem.ModeWindow`, and its
+    ``min_fraction`` (1e-6 slack, relative on the frequency, absolute on the fraction)."""
+    w = window
+    # written as "not inside", so that a NaN breaks the window
+    freq = not ((w.min_hz is None or frequency_hz >= w.min_hz * (1 - 1e-6))
+                and (w.max_hz is None or frequency_hz <= w.max_hz * (1 + 1e-6)))
+    frac = not (w.min_fraction is None or fraction >= w.min_fraction - 1e-6)
+    return freq, frac
+
+
 def mode_window_check(model, values, problem: DesignProblem,
                       mean=None) -> tuple[list, bool]:
     """The dominant mode of each window's DOF (largest kinetic-energy fraction, mean M
@@ -192,9 +204,7 @@ def mode_window_check(model, values, problem: DesignProblem,
     rows, ok_all = [], True
     for w, li, ei in zip(wins, lam, e, strict=True):
         f = float(np.sqrt(max(li, 0.0)) / (2 * np.pi))
-        ok = ((w.min_hz is None or f >= w.min_hz * (1 - 1e-6))
-              and (w.max_hz is None or f <= w.max_hz * (1 + 1e-6))
-              and (w.min_fraction is None or ei >= w.min_fraction - 1e-6))
+        ok = not any(window_breaks(w, f, float(ei)))
         ok_all &= ok
         rows.append({"mode": w.mode, "frequency_hz": f, "energy_fraction": float(ei),
                      "ok": bool(ok)})

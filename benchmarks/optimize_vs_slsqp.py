@@ -5,7 +5,11 @@ per speed, bounds), at 4, 12, 14 and 24 design variables, in one run. Both optim
 through the same independent verification (adaptive Floquet engine on the 4x denser
 grid, objective by shooting).
 
-    python benchmarks/optimize_vs_slsqp.py [--quick | --multistart]
+    python benchmarks/optimize_vs_slsqp.py [--quick | --multistart | --as-issued]
+
+``--as-issued`` runs Ipopt alone on the cases as the issue measured them, before the
+paper-engine problem got its 30 mm sag limit (the ``static_limits`` entry dropped), and
+compares each optimum with the 4-variable one.
 
 Problems: problems/optimize-paper-engine.yaml on a reduced grid (speeds 5.55-5.7 Hz in
 0.05 Hz steps, collocation 8 x degree 3) with
@@ -55,11 +59,15 @@ ROOT = Path(__file__).resolve().parents[1]
 CASES = (4, 12, 14, 24)
 
 
-def problem_data(n_vars: int) -> dict:
+def problem_data(n_vars: int, sag_limit: bool = True) -> dict:
+    """The ``n_vars``-variable case (module docstring); without the bundled problem's
+    ``static_limits`` if not ``sag_limit``."""
     text = (ROOT / "problems" / "optimize-paper-engine.yaml").read_text()
     data = yaml.safe_load(text.replace("e6", "e+6").replace("e5", "e+5").replace("e4", "e+4"))
     data["analysis"].update({"speeds_hz": {"start": 5.55, "stop": 5.7, "step": 0.05},
                              "intervals": 8, "degree": 3, "max_iter": 200, "rounds": 1})
+    if not sag_limit:
+        data["analysis"].pop("static_limits")
     if n_vars == 4:
         return data
     if n_vars not in (12, 14, 24):
@@ -211,6 +219,23 @@ def multistart(starts: int = 4):
               f"{len(res.local_optima):13d} {time.perf_counter() - t0:14.1f}")
 
 
+def as_issued():
+    """Ipopt from the given start at 4, 12, 14 and 24 variables without the sag limit
+    (the problems of the issue's table), each optimum against the 4-variable one."""
+    print("\nIpopt + exact, the cases without the sag limit (as the issue measured them):")
+    print(f"{'variables':>10s} {'status':>16s} {'objective (N^2)':>16s} {'verified':>9s} "
+          f"{'vs 4 variables':>15s} {'wall time (s)':>14s}")
+    four = None
+    for n in CASES:
+        problem = parse_problem(problem_data(n, sag_limit=False))
+        t0 = time.perf_counter()
+        res = optimize_mounts(model_for(problem), design_problem(problem.analysis))
+        wall = time.perf_counter() - t0
+        four = res.objective_final if four is None else four
+        print(f"{n:10d} {res.solver_status:>16s} {res.objective_final:16.6g} "
+              f"{str(res.success):>9s} {res.objective_final / four - 1:+15.2%} {wall:14.1f}")
+
+
 def print_case(row):
     n, res, t_ipopt, ratio, base, count, t_slsqp = row
     ver = res.verification
@@ -250,5 +275,7 @@ def print_case(row):
 if __name__ == "__main__":
     if "--multistart" in sys.argv:
         multistart()
+    elif "--as-issued" in sys.argv:
+        as_issued()
     else:
         main(quick="--quick" in sys.argv)

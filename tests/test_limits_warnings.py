@@ -186,3 +186,28 @@ def test_a_responses_solver_warnings_go_to_stderr_and_the_summary(tmp_path, caps
     unstable = [w for w in s["warnings"] if w.startswith("the homogeneous system is unstable")]
     assert len(unstable) == 1
     assert f"warning: {unstable[0]}" in captured.err and unstable[0] not in captured.out
+
+
+def test_a_found_design_that_sags_is_told_of_static_limits_not_of_units(tmp_path):
+    """The same sag (the paper's stiffness / 1000, computed here by the warning itself) in
+    the user's values suggests a units slip; in a design found by the run it suggests a
+    static limit, since the optimiser chose those values."""
+    import numpy as np
+
+    from enginemount.analyses.base import model_for
+    from enginemount.analyses.plausibility import warnings_for
+
+    problem = load_problem(variant(tmp_path, "table2-example1", lambda d: None))
+    model = model_for(problem)
+    v = np.array(model.values(), dtype=float)
+    for a in "xyz":
+        v[model.parameters.index(f"mounts.symmetric.stiffness.{a}")] /= 1000
+    found = [w for w in warnings_for(problem, model, v) if "static deflection" in w]
+    assert len(found) == 1
+    assert found[0].endswith("a static_limits entry would bound it")
+    assert "N/mm" not in found[0]
+    slipped = load_problem(variant(tmp_path, "table2-example1", lambda d: d["mounts"][
+        "symmetric"].update(stiffness={"x": 2.06e3, "y": 2.06e3, "z": 2.06e3})))
+    own = [w for w in warnings_for(slipped, model_for(slipped)) if "static deflection" in w]
+    assert own[0].split(":")[0] == found[0].split(":")[0]      # the same sag, in mm
+    assert own[0].endswith("stiffness in N/mm instead of N/m?")

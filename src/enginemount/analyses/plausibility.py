@@ -85,6 +85,7 @@ def warnings_for(problem: Problem, model, values=None) -> list[str]:
         out.append(f"speed {max(speeds):g} Hz is above {MAX_SPEED_HZ:g} Hz "
                    f"({60 * max(speeds):g} rpm): was it meant in rpm? "
                    f"({max(speeds):g} rpm = {max(speeds) / 60:g} Hz)")
+    found = values is not None
     values = model.values() if values is None else values
     mounts = model.parameters.describe(values).mount_list()
     positions = np.array([[float(x) for x in m.position.as_list()] for m in mounts])
@@ -107,12 +108,16 @@ def warnings_for(problem: Problem, model, values=None) -> list[str]:
         sag = np.array([np.linalg.norm(np.asarray(mount_element(m).displacement(q_s),
                                                   dtype=float)) for m in mounts])
         lo, hi = SAG_RANGE_M
+        # A units slip is the likely cause in the user's own values, not in a found design.
+        soft, stiff = (("a static_limits entry would bound it", "the mounts are all but rigid")
+                       if found else ("stiffness in N/mm instead of N/m?",
+                                      "stiffness far too high (units?)"))
         if sag.max() > hi:
             out.append(f"static deflection under gravity is {1e3 * sag.max():.3g} mm at a "
-                       f"mount (> {1e3 * hi:g} mm): stiffness in N/mm instead of N/m?")
+                       f"mount (> {1e3 * hi:g} mm): {soft}")
         elif sag.max() < lo:
             out.append(f"static deflection under gravity is {1e3 * sag.max():.3g} mm at most "
-                       f"(< {1e3 * lo:g} mm): stiffness far too high (units?)")
+                       f"(< {1e3 * lo:g} mm): {stiff}")
     if problem.kind in ("response", "compare", "optimize") and speeds:
         if f.max() > min(speeds):
             out.append(f"the highest rigid-body mode ({f.max():.3g} Hz) is above the lowest "

@@ -4,6 +4,7 @@ monodromy graphs against the Floquet engine, the linear-solve collocation agains
 analysis path, the modal constraints' Jacobian, and every NLP gradient against central
 differences."""
 
+from dataclasses import replace
 from pathlib import Path
 
 import casadi as ca
@@ -157,7 +158,10 @@ def _individual_mounts(data, damping_vars=False):
     return data
 
 
-def test_every_nlp_gradient_against_finite_differences():
+@pytest.mark.parametrize("candidates", [False, True])
+def test_every_nlp_gradient_against_finite_differences(candidates):
+    """With the frequency window on the blend and on every candidate mode
+    (design/windows.py)."""
     data = _individual_mounts(_yaml("optimize-paper-engine.yaml"))
     data["analysis"].update({
         "speeds_hz": [5.45, 5.6], "intervals": 6, "degree": 3,
@@ -178,7 +182,7 @@ def test_every_nlp_gradient_against_finite_differences():
     problem = parse_problem(data)
     assert problem.name == data["name"]       # tied parameters leave the problem's name alone
     model = model_for(problem)
-    dp = design_problem(problem.analysis)
+    dp = replace(design_problem(problem.analysis), window_candidates=candidates)
     nlp = DesignNLP(model, dp)
     d0 = np.array([2.3e6, 1.7e6, 0.72, 1500.0])
     vals = nlp.dmap.values(d0)
@@ -186,7 +190,10 @@ def test_every_nlp_gradient_against_finite_differences():
     assert vals[pv.index("mounts[1].position.y")] == pytest.approx(-0.72)   # mirrored
     assert vals[pv.index("mounts[1].stiffness.z")] == pytest.approx(2.3e6)  # tied
     G, J = nlp.gradient(d0), nlp.jacobian(d0)
-    assert J.shape[0] == 2 + len(nlp.bounds.labels) and len(nlp.bounds.labels) == 4 * 2 + 1 + 6 + 2
+    # rows: 4 x 2 static, 1 ratio, 6 natural frequencies, the bounce window (on the
+    # blend, or on each of the 6 modes) and its fraction
+    assert J.shape[0] == 2 + len(nlp.bounds.labels)
+    assert len(nlp.bounds.labels) == 4 * 2 + 1 + 6 + (6 if candidates else 1) + 1
     def central(fun, i, h):
         e = np.zeros_like(d0)
         e[i] = h

@@ -327,3 +327,27 @@ def test_the_history_is_split_into_its_solves():
     fig = plot_convergence(res.history, solves=res.history_solves)
     assert [line.get_label() for line in fig.axes[0].get_lines()] == ["start 1", "start 2",
                                                                       "start 3"]
+
+
+def test_a_frequency_window_holds_at_the_optimum_by_an_independent_modal_analysis(tmp_path):
+    """The bounce mode's window cuts off the optimum without it (6.02 Hz, both stiffnesses
+    on their upper bounds): the run is verified, and a `modes` analysis of optimized.yaml
+    (the modal analysis of a plain problem, not the NLP's rows nor the verification's
+    check) puts the mode with most of u3's energy inside the window."""
+    f = tmp_path / "opt.yaml"
+    f.write_text(yaml.safe_dump(small_problem(
+        modes=[{"mode": "bounce", "min_hz": 3.0, "max_hz": 5.0}])))
+    out = tmp_path / "out"
+    assert main(["run", str(f), "--out", str(out), "--no-progress"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["success"] is True and s["verification"]["mode_windows"][0]["ok"] is True
+    again = yaml.safe_load((out / "optimized.yaml").read_text())
+    again["analysis"] = {"kind": "modes"}
+    (tmp_path / "modes.yaml").write_text(yaml.safe_dump(again))
+    assert main(["run", str(tmp_path / "modes.yaml"), "--out", str(tmp_path / "m"),
+                 "--no-progress"]) == 0
+    modes = json.loads((tmp_path / "m" / "summary.json").read_text())["modes"]
+    bounce = max(modes, key=lambda m: m["kinetic_energy_fraction"][2])
+    assert 3.0 * (1 - 1e-6) <= bounce["frequency_hz"] <= 5.0 * (1 + 1e-6)   # as verified
+    assert bounce["frequency_hz"] == pytest.approx(
+        s["verification"]["mode_windows"][0]["frequency_hz"], rel=1e-6)

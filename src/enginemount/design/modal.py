@@ -59,7 +59,8 @@ import scipy.linalg as sl
 from enginemount.design.symbolic import VEC, DenseCallback
 
 __all__ = ["BLEND_POWER", "CLUSTER_WIDTH", "modal_energy", "merged_fractions",
-           "identified_modes", "blended_modes", "blended_modes_jacobian", "ModeCallback"]
+           "identified_modes", "blended_modes", "blended_modes_jacobian", "merged_derivatives",
+           "ModeCallback"]
 
 #: ``m`` of the weights ``e_ik^m`` (module docstring).
 BLEND_POWER = 8
@@ -158,7 +159,7 @@ def _mode_derivatives(K, M):
     return lam, E, dlK, dlM, dEK, dEM
 
 
-def _merged_derivatives(K, M, width):
+def merged_derivatives(K, M, width: float = CLUSTER_WIDTH):
     """:func:`_mode_derivatives`, and the merged fractions ``ẽ`` with their derivatives
     ``dẽ_K``, ``dẽ_M`` (module docstring)."""
     lam, E, dlK, dlM, dEK, dEM = _mode_derivatives(K, M)
@@ -177,7 +178,7 @@ def blended_modes_jacobian(K, M, dofs, power: int = BLEND_POWER,
                            width: float = CLUSTER_WIDTH):
     """Jacobians of :func:`blended_modes` with respect to ``vec(K)`` and ``vec(M)``
     (column-major): four arrays of shape (len(dofs), n*n)."""
-    lam, E, dlK, dlM, dEK, dEM, Et, dEtK, dEtM = _merged_derivatives(K, M, width)
+    lam, E, dlK, dlM, dEK, dEM, Et, dEtK, dEtM = merged_derivatives(K, M, width)
     rows = {"lk": [], "lm": [], "ek": [], "em": []}
     for k in dofs:
         e, et = E[:, k], Et[:, k]

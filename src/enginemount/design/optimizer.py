@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import time
 from contextlib import nullcontext
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import casadi as ca
 import numpy as np
@@ -25,7 +25,13 @@ from enginemount.design.interrupt import SolveInterrupt
 from enginemount.design.nlp import DesignNLP, NLPCallback, design_functions, lbfgs_memory
 from enginemount.design.problem import OBJECTIVES, DesignProblem, DesignVariable
 from enginemount.design.verdict import verify_optimum
-from enginemount.design.verify import added_speeds, dense_stability_check, objective_value
+from enginemount.design.verify import (
+    added_speeds,
+    dense_stability_check,
+    mode_window_check,
+    objective_value,
+    window_breaks,
+)
 
 __all__ = ["DesignVariable", "DesignProblem", "OptimizationResult", "optimize_mounts",
            "objective_value", "design_functions", "OBJECTIVES", "solve_round",
@@ -184,6 +190,17 @@ def latin_hypercube(lower, upper, count: int, seed: int = 0) -> np.ndarray:
     return np.asarray(lower) + u * (np.asarray(upper) - np.asarray(lower))
 
 
+def _windows_break(model, values, problem: DesignProblem) -> bool:
+    """Whether the design's dominant mode (the verification's,
+    :func:`~enginemount.design.verify.mode_window_check`) is outside a frequency window
+    of ``problem``. Its energy fraction is not asked: the blend bounds it conservatively."""
+    if not any(w.min_hz is not None or w.max_hz is not None for w in problem.mode_windows):
+        return False
+    rows = mode_window_check(model, values, problem)[0]
+    return any(window_breaks(w, r["frequency_hz"], r["energy_fraction"])[0]
+               for w, r in zip(problem.mode_windows, rows, strict=True))
+
+
 def _multi_start(nlp, speeds, weights, x_first, f0, problem, solve_starts):
     """The first round from the given start and ``starts - 1`` Latin-hypercube points:
     ``(x_best, stats, status, local_optima, iterations, history, solves)`` (``solves``:
@@ -273,6 +290,7 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
     x = x0
     lti = None
     local_optima = ()
+    label = None                         # of the solves after a switch of the windows
     if problem.lti_presolve:
         t0 = time.perf_counter()
         lti_nlp = DesignNLP(model, problem, constant=True, threads=threads)
@@ -311,16 +329,28 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
             iterations += int(stats.get("iter_count", 0))
             part = [float(np.exp(v)) * f0 for v in stats.get("iterations", {}).get("obj", [])]
             history += part
-            solves.append((f"round {rounds}" + (", from the start" if i_init else ""),
-                           len(part)))
+            solves.append((f"round {rounds}" + (", from the start" if i_init else "")
+                           + (f", {label}" if label else ""), len(part)))
             if stats.get("success", False):
                 break
         check = None                     # a check belongs to the design it was made of
         wall += time.perf_counter() - t0
-        if not verify or rounds >= problem.rounds or not stats.get("success", False):
+        if not verify or not stats.get("success", False):
             break
         # Ipopt may end a hair outside a bound (bound relaxation): clip to the box.
         d = np.clip(dm.to_d(x), dm.lower, dm.upper)
+        if not nlp.problem.window_candidates and _windows_break(model, dm.values(d), problem):
+            # the blend met a window that the verified mode breaks: once more, warm, with
+            # every candidate mode held to the windows (design/windows.py)
+            counts = dict(nlp.evaluations)
+            nlp = DesignNLP(model, replace(nlp.problem, window_candidates=True),
+                            threads=threads)
+            for key, v in counts.items():
+                nlp.evaluations[key] += v
+            label = "windows on every candidate mode"
+            continue
+        if rounds >= problem.rounds:
+            break
         check = stability_check(dm.values(d))
         new = added_speeds(*check, problem.rho_max, speeds)
         if not new:

@@ -154,6 +154,11 @@ class DesignProblem:
         a Latin hypercube in the scaled box (seeded, so reproducible); the best
         successful one goes on (outer loop, verification), and every distinct local
         optimum is reported.
+    window_candidates : bool
+        Frequency windows on every mode that could be the window's
+        (:mod:`enginemount.design.windows`: conservative) instead of the energy-weighted
+        blend of :mod:`enginemount.design.modal`. The optimiser switches to them for a
+        round when the blend's optimum breaks a window (:func:`optimize_mounts`).
     lti_presolve : bool
         First solve the NLP of the LTI model (M, D, K averaged over a revolution, the
         forcing periodic) and start the time-varying solve from its optimum; its design
@@ -182,6 +187,7 @@ class DesignProblem:
     lti_presolve: bool = False
     starts: int = 1
     revolutions: int = 1
+    window_candidates: bool = False
     extra_speeds_hz: tuple = field(default=())
 
     def all_speeds(self) -> np.ndarray:

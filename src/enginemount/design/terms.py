@@ -24,6 +24,7 @@ from enginemount.design.blocks import StabilityAggregate, collocation_graph, mon
 from enginemount.design.modal import ModeCallback
 from enginemount.design.problem import DesignProblem, StaticLimit
 from enginemount.design.symbolic import GeneralizedEigenvalues
+from enginemount.design.windows import WindowCallback
 from enginemount.plant.mounts import CASADI, mount_element
 from enginemount.response.static import STANDARD_GRAVITY, LoadCase
 
@@ -251,13 +252,14 @@ def static_functions(model, dmap: DesignMap, problem: DesignProblem):
             lo.append(0.0 if lo_hz is None else (2 * np.pi * lo_hz) ** 2)
             hi.append(np.inf if hi_hz is None else (2 * np.pi * hi_hz) ** 2)
             labels.append(f"natural frequency {i + 1} (rad^2/s^2)")
+    framed = [w for w in problem.mode_windows if w.min_hz is not None or w.max_hz is not None]
     if problem.mode_windows:
         n = len(model.dof_names)
         cb = ModeCallback("modes", n, [w.dof for w in problem.mode_windows])
         keep.append(cb)
         lam, e = cb(ca.vec(Kbar), ca.vec(Mbar))
         for i, w in enumerate(problem.mode_windows):
-            if w.min_hz is not None or w.max_hz is not None:
+            if (w.min_hz is not None or w.max_hz is not None) and not problem.window_candidates:
                 g.append(lam[i])
                 lo.append(0.0 if w.min_hz is None else (2 * np.pi * w.min_hz) ** 2)
                 hi.append(np.inf if w.max_hz is None else (2 * np.pi * w.max_hz) ** 2)
@@ -267,6 +269,22 @@ def static_functions(model, dmap: DesignMap, problem: DesignProblem):
                 lo.append(w.min_fraction)
                 hi.append(1.0 + 1e-12)
                 labels.append(f"{w.mode} mode energy fraction")
+    if framed and problem.window_candidates:
+        # every mode that could be the window's, one row each (design/windows.py)
+        n = len(model.dof_names)
+        cb = WindowCallback("mode_candidates", n, [w.dof for w in framed])
+        keep.append(cb)
+        lam, H = cb(ca.vec(Kbar), ca.vec(Mbar))
+        for r, w in enumerate(framed):
+            low = 0.0 if w.min_hz is None else (2 * np.pi * w.min_hz) ** 2
+            high = np.inf if w.max_hz is None else (2 * np.pi * w.max_hz) ** 2
+            inside = 2 * low if w.max_hz is None else 0.5 * (low + high)
+            for i in range(n):
+                g.append(H[r, i] * lam[i] + (1 - H[r, i]) * inside)
+                lo.append(low)
+                hi.append(high)
+                labels.append(f"{w.mode} mode frequency (rad^2/s^2), mode {i + 1} if a "
+                              "candidate")
     lo, hi = np.array(lo, float), np.array(hi, float)
     # each row scaled by its largest finite bound, so that Ipopt sees O(1) constraints
     # (deflections of millimetres and frequencies in rad^2/s^2 alike)

@@ -287,9 +287,17 @@ def test_units_work_for_the_new_keys():
 @pytest.mark.parametrize("mounts, parameter, message", [
     ("list", "mounts[0].stiffness.z", r"mounts\[0\]\.curve\.z sets this stiffness"),
     ("symmetric", "mounts[0].loss_factor.z", "list the mounts"),
+    ("table", "mounts[1].stiffness.y", r"mounts\[1\]\.dynamic\.stiffness sets this axis"),
+    ("table on z", "mounts[1].stiffness.z", r"mounts\[1\]\.dynamic\.stiffness sets this"),
 ])
 def test_optimiser_refuses_mount_parameters_it_cannot_write_back(mounts, parameter, message):
-    if mounts == "list":
+    """Also a stiffness that a dynamic table (one list for every axis, or the axis's own)
+    overrides at every vibration frequency: the forced response would not see it."""
+    if mounts.startswith("table"):
+        m = mount_list()
+        tables = [1e5, 1.2e5] if mounts == "table" else {"z": [1e5, 1.2e5]}
+        m[1]["dynamic"] = {"frequency_hz": [5.0, 10.0], "stiffness": tables}
+    elif mounts == "list":
         m = mount_list(loss_factor={"z": 0.1})
         m[0]["stiffness"] = {"x": 1e5, "y": 1e5}
         m[0]["curve"] = {"z": CURVE}
@@ -334,3 +342,13 @@ def test_load_cases_need_an_engine():
     with pytest.raises(ProblemError, match=r"load_cases: static load cases need an engine"):
         parse_problem({"name": "s", "sdof": {}, "analysis": {"kind": "multipliers"},
                        "load_cases": [{"name": "a"}]})
+
+
+def test_an_axis_without_a_dynamic_table_stays_a_design_variable():
+    m = mount_list()
+    m[1]["dynamic"] = {"frequency_hz": [5.0, 10.0], "stiffness": {"z": [1e5, 1.2e5]}}
+    data = engine(m)
+    data["analysis"] = {"kind": "optimize", "speeds_hz": [30.0],
+                        "design": [{"parameter": "mounts[1].stiffness.y", "lower": 1e4,
+                                    "upper": 1e6, "start": 1e5}]}
+    assert parse_problem(data).analysis.design[0].parameter == "mounts[1].stiffness.y"

@@ -148,8 +148,9 @@ def operating_point_name(data: dict, cases: tuple) -> str | None:
 
 def check_design_parameter(name: str, mounts, where: str) -> None:
     """A mount parameter the optimiser may vary must be one it can write back into
-    ``optimized.yaml``: not the stiffness of an axis set by its curve, and not a mount of
-    a ``symmetric`` block expanded for its elastomer keys."""
+    ``optimized.yaml`` and that the forced response sees: not the stiffness of an axis
+    set by its curve or by a dynamic stiffness table, and not a mount of a ``symmetric``
+    block expanded for its elastomer keys."""
     m = re.fullmatch(r"mounts\[(\d+)\]\.(\w+)\.([xyz])", name)
     if m is None:
         return
@@ -164,3 +165,11 @@ def check_design_parameter(name: str, mounts, where: str) -> None:
             and getattr(mounts[i].curve, axis) is not None:
         raise ProblemError(where, f"mounts[{i}].curve.{axis} sets this stiffness (its tangent "
                                   f"at the operating point); it is not a design variable")
+    table = None if i >= len(mounts) or mounts[i].dynamic is None \
+        else mounts[i].dynamic.stiffness
+    if field == "stiffness" and table is not None \
+            and (isinstance(table, list) or getattr(table, axis) is not None):
+        raise ProblemError(where, f"mounts[{i}].dynamic.stiffness sets this axis's stiffness "
+                                  f"at every vibration frequency (the static stiffness.{axis} "
+                                  "only holds the static load), so the forced response "
+                                  "would not see the design; it is not a design variable")

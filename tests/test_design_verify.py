@@ -153,9 +153,14 @@ def test_verdict_on_a_mode_window_names_the_mode_its_numbers_and_the_window():
             {"mode": "bounce", "frequency_hz": 8.0, "energy_fraction": 0.8, "ok": False}]
     text = _verdict(problem, _ver([0.9] * 3, [0.0] * 3, mode_windows=rows), 1.0, True,
                     True, True, False, True, True)
-    assert ("the dominant roll mode (1.4400 Hz, energy fraction 0.436) breaks its window "
-            "(frequency outside [3.0, 12.0] Hz); no mode holds most of the roll energy"
-            in text) and text.endswith("min_energy_fraction (e.g. 0.6) to decouple it")
+    # both broken windows, the count first
+    assert text.startswith("; verification FAILED (2 checks): the dominant roll mode "
+                           "(1.4400 Hz, energy fraction 0.436) breaks its window "
+                           "(frequency outside [3.0, 12.0] Hz); no mode holds most of the "
+                           "roll energy")
+    assert ("min_energy_fraction (e.g. 0.6) to decouple it; the dominant bounce mode "
+            "(8.0000 Hz, energy fraction 0.800) breaks its window (energy fraction below "
+            "0.9)") in text
     rows[0] = dict(rows[0], frequency_hz=5.0, ok=True)
     text = _verdict(problem, _ver([0.9] * 3, [0.0] * 3, mode_windows=rows), 1.0, True,
                     True, True, False, True, True)
@@ -255,7 +260,33 @@ def test_verdict_on_a_one_sided_ratio_and_on_what_holds():
     held = dict(row, ratio=1.5, ok=True)
     text = _verdict(problem, _ver([0.9] * 3, [0.0] * 3, ratios=[held]), 1.0, True, True,
                     True, True, True, True)
-    assert text.startswith("; verified:") and text.endswith("static limits and ratios hold")
+    assert text.startswith("; verified:") and text.endswith("within 1.0e-09, ratios hold")
+    # what holds names the checks the problem has, no others
+    both = replace(problem, natural_frequency_bounds_hz=(None, 9.0))
+    text = _verdict(both, _ver([0.9] * 3, [0.0] * 3, ratios=[held],
+                               static_limits=[{"ok": True}]), 1.0, True, True, True, True,
+                    True, True)
+    assert text.endswith(", static limits, ratios and natural frequency bounds hold")
+    text = _verdict(problem, _ver([0.9] * 3, [0.0] * 3), 1.0, True, True, True, True, True,
+                    True)
+    assert text.endswith("within 1.0e-09")
+
+
+def test_verdict_lists_every_failed_check_stability_first():
+    from enginemount.design.verdict import _verdict
+
+    problem = _design_problem_for_verdict()
+    ratio = {"numerator": "a", "denominator": "b", "ratio": 0.1, "min": 0.3, "max": None,
+             "ok": False}
+    statics = [{"load_case": "gravity", "mount": m, "axis": "z", "deflection_m": -d,
+                "max_m": 3e-4, "ok": d <= 3e-4} for m, d in ((1, 7.8e-4), (2, 7.9e-4),
+                                                              (3, 2e-4))]
+    ver = _ver([0.9, 1.2, 0.9], [0.0] * 3, ratios=[ratio], static_limits=statics)
+    text = _verdict(problem, ver, 1.0, False, True, True, True, False, False)
+    assert text.startswith("; verification FAILED (3 checks): max |multiplier| = 1.200000")
+    assert ("; static deflection of mount 2 along z under 'gravity' is -0.790 mm, limit "
+            "0.300 mm (the worst of 2 broken static limits); a / b = 0.1 below its minimum "
+            "0.3") in text
 
 
 def _design_problem_for_verdict():

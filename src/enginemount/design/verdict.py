@@ -115,62 +115,81 @@ def _bounds_text(lo, hi) -> str:
 
 def _verdict(problem, ver, objective, stable_ok, obj_ok, nat_ok, modes_ok, statics_ok,
              ratios_ok) -> str:
-    """The verification's part of the result message: the first failure, or what
-    holds."""
+    """The verification's part of the result message: every check that failed (the
+    stability bound first, then the static limits, ratios, natural frequencies, mode
+    windows and the objective), or what holds."""
     dense, j = ver["speeds_hz"], ver["instability_factor"]
+    failed = []
     if not stable_ok:
         k = int(np.argmax(j - problem.rho_max - ver["error_estimate"]))
-        return (f"; verification FAILED: max |multiplier| = {j[k]:.6f} > rho_max = "
-                f"{problem.rho_max} at {dense[k]:.4f} Hz on the 4x denser grid")
+        failed.append(f"max |multiplier| = {j[k]:.6f} > rho_max = {problem.rho_max} at "
+                      f"{dense[k]:.4f} Hz on the 4x denser grid")
+    if not statics_ok:
+        failed.append(_static_failure(ver["static_limits"]))
+    if not ratios_ok:
+        bad = [r for r in ver["ratios"] if not r["ok"]]
+        failed += [f"{w['numerator']} / {w['denominator']} = {w['ratio']:.6g} "
+                   f"{_bounds_text(w['min'], w['max'])}" for w in bad]
+    if not nat_ok:
+        failed.append(f"natural frequencies {np.round(ver['natural_frequencies_hz'], 4).tolist()}"
+                      " Hz outside the bounds")
+    if not modes_ok:
+        failed += [_window_failure(row, win) for row, win in
+                   zip(ver["mode_windows"], problem.mode_windows, strict=True) if not row["ok"]]
     if not obj_ok:
         unit = objective_unit(problem.objective)
-        return (f"; verification FAILED: the objective by shooting, "
-                f"{ver['objective_by_shooting']:.6g} {unit}, differs from the optimiser's "
-                f"{objective:.6g} {unit} by {ver['objective_relative_difference']:.1e} "
-                f"relative (more than {OBJECTIVE_RTOL:g}): the collocation mesh "
-                f"(intervals, degree) is too coarse for this design, or the NLP's "
-                f"objective is wrong (please report it if a finer mesh does not help)")
-    if not nat_ok:
-        return (f"; verification FAILED: natural frequencies "
-                f"{np.round(ver['natural_frequencies_hz'], 4).tolist()} Hz outside the bounds")
-    if not modes_ok:
-        row, win = next((m, w) for m, w in zip(ver["mode_windows"], problem.mode_windows,
-                                               strict=True) if not m["ok"])
-        frac = row["energy_fraction"]
-        freq_broken, frac_broken = window_breaks(win, row["frequency_hz"], frac)
-        window = []                       # the conditions it breaks
-        if freq_broken:
-            window.append("frequency " + _bounds_text(win.min_hz, win.max_hz) + " Hz")
-        if frac_broken:
-            window.append(f"energy fraction below {win.min_fraction}")
-        split = ""
-        if frac < 0.5 and win.min_fraction is None:
-            # no mode holds most of the DOF's energy: the NLP's smooth blend of the modes
-            # sharing it can meet the window while the dominant one does not
-            split = (f"; no mode holds most of the {row['mode']} energy, so 'the "
-                     f"{row['mode']} mode' is ill-defined: give its window a "
-                     f"min_energy_fraction (e.g. 0.6) to decouple it")
-        return (f"; verification FAILED: the dominant {row['mode']} mode "
-                f"({row['frequency_hz']:.4f} Hz, energy fraction "
-                f"{row['energy_fraction']:.3f}) breaks its window ({' or '.join(window)})"
-                f"{split}")
-    if not statics_ok:
-        bad = [r for r in ver["static_limits"] if not r["ok"]]
-        errors = [r for r in bad if "error" in r]
-        if errors:
-            return (f"; verification FAILED: static load case '{errors[0]['load_case']}': "
-                    f"{errors[0]['error']}")
-        w = max(bad, key=lambda r: abs(r["deflection_m"]) / r["max_m"])
-        return (f"; verification FAILED: static deflection of mount {w['mount']} along "
-                f"{w['axis']} under '{w['load_case']}' is {1e3 * w['deflection_m']:.3f} mm, "
-                f"limit {1e3 * w['max_m']:.3f} mm")
-    if not ratios_ok:
-        w = next(r for r in ver["ratios"] if not r["ok"])
-        return (f"; verification FAILED: {w['numerator']} / {w['denominator']} = "
-                f"{w['ratio']:.6g} {_bounds_text(w['min'], w['max'])}")
-    held = ""
-    if ver["static_limits"] or ver["ratios"]:
-        held = ", static limits and ratios hold"
+        failed.append(f"the objective by shooting, {ver['objective_by_shooting']:.6g} {unit}, "
+                      f"differs from the optimiser's {objective:.6g} {unit} by "
+                      f"{ver['objective_relative_difference']:.1e} relative (more than "
+                      f"{OBJECTIVE_RTOL:g}): the collocation mesh (intervals, degree) is too "
+                      f"coarse for this design, or the NLP's objective is wrong (please "
+                      f"report it if a finer mesh does not help)")
+    if failed:
+        count = "" if len(failed) == 1 else f" ({len(failed)} checks)"
+        return f"; verification FAILED{count}: " + "; ".join(failed)
+    held = [what for what, rows in (("static limits", ver["static_limits"]),
+                                    ("ratios", ver["ratios"]),
+                                    ("natural frequency bounds",
+                                     problem.natural_frequency_bounds_hz),
+                                    ("mode windows", ver["mode_windows"])) if rows]
+    tail = ""
+    if held:
+        tail = ", " + (held[0] if len(held) == 1 else
+                       ", ".join(held[:-1]) + " and " + held[-1]) + " hold"
     return (f"; verified: max |multiplier| = {j.max():.6f} <= {problem.rho_max} on "
             f"{dense.size} speeds, objective by shooting within "
-            f"{ver['objective_relative_difference']:.1e}{held}")
+            f"{ver['objective_relative_difference']:.1e}{tail}")
+
+
+def _static_failure(rows) -> str:
+    """The worst broken static limit (or a load case without an equilibrium), and how
+    many are broken."""
+    bad = [r for r in rows if not r["ok"]]
+    errors = [r for r in bad if "error" in r]
+    if errors:
+        return f"static load case '{errors[0]['load_case']}': {errors[0]['error']}"
+    w = max(bad, key=lambda r: abs(r["deflection_m"]) / r["max_m"])
+    more = "" if len(bad) == 1 else f" (the worst of {len(bad)} broken static limits)"
+    return (f"static deflection of mount {w['mount']} along {w['axis']} under "
+            f"'{w['load_case']}' is {1e3 * w['deflection_m']:.3f} mm, limit "
+            f"{1e3 * w['max_m']:.3f} mm{more}")
+
+
+def _window_failure(row, win) -> str:
+    """What a mode window's dominant mode breaks."""
+    frac = row["energy_fraction"]
+    freq_broken, frac_broken = window_breaks(win, row["frequency_hz"], frac)
+    window = []                       # the conditions it breaks
+    if freq_broken:
+        window.append("frequency " + _bounds_text(win.min_hz, win.max_hz) + " Hz")
+    if frac_broken:
+        window.append(f"energy fraction below {win.min_fraction}")
+    split = ""
+    if frac < 0.5 and win.min_fraction is None:
+        # no mode holds most of the DOF's energy: which mode is "the" mode is ill-defined
+        split = (f"; no mode holds most of the {row['mode']} energy, so 'the "
+                 f"{row['mode']} mode' is ill-defined: give its window a "
+                 f"min_energy_fraction (e.g. 0.6) to decouple it")
+    return (f"the dominant {row['mode']} mode ({row['frequency_hz']:.4f} Hz, energy "
+            f"fraction {row['energy_fraction']:.3f}) breaks its window "
+            f"({' or '.join(window)}){split}")

@@ -202,7 +202,8 @@ def test_a_found_design_that_sags_is_told_of_static_limits_not_of_units(tmp_path
     v = np.array(model.values(), dtype=float)
     for a in "xyz":
         v[model.parameters.index(f"mounts.symmetric.stiffness.{a}")] /= 1000
-    found = [w for w in warnings_for(problem, model, v) if "static deflection" in w]
+    found = [w for w in warnings_for(problem, model, v, found=True)
+             if "static deflection" in w]
     assert len(found) == 1
     assert found[0].endswith("a static_limits entry would bound it")
     assert "N/mm" not in found[0]
@@ -211,3 +212,21 @@ def test_a_found_design_that_sags_is_told_of_static_limits_not_of_units(tmp_path
     own = [w for w in warnings_for(slipped, model_for(slipped)) if "static deflection" in w]
     assert own[0].split(":")[0] == found[0].split(":")[0]      # the same sag, in mm
     assert own[0].endswith("stiffness in N/mm instead of N/m?")
+
+
+def test_an_optimisation_is_warned_of_its_start_design_not_of_the_mounts_it_replaces(
+        tmp_path, capsys):
+    """The file's mounts are the paper's (20 mm of sag); the design starts k_z 1000 times
+    softer (a stiffness meant in N/mm): `check` warns of the start design's sag, which
+    the mounts' own values would not show."""
+    def soft_start(d):
+        d["analysis"]["design"][0].update(lower=1.0e3, start=2.06e3)
+
+    f = variant(tmp_path, "optimize-paper-engine", soft_start)
+    assert main(["check", str(f)]) == 0
+    out = capsys.readouterr().out
+    slip = [line for line in out.splitlines() if "static deflection under gravity" in line]
+    assert len(slip) == 1 and slip[0].endswith("stiffness in N/mm instead of N/m?")
+    assert main(["check", str(variant(tmp_path, "optimize-paper-engine", lambda d: None))]) \
+        == 0
+    assert "static deflection" not in capsys.readouterr().out

@@ -14,7 +14,7 @@ from enginemount.analyses.base import (
     RunContext,
     header,
 )
-from enginemount.analyses.optimize_check import check, parameter_values
+from enginemount.analyses.optimize_check import check, parameter_values, start_values
 from enginemount.analyses.starts import nlp_threads, starts_for
 from enginemount.design.optimizer import optimize_mounts
 from enginemount.design.problem import (
@@ -30,7 +30,7 @@ from enginemount.problem.build import Problem
 from enginemount.problem.dump import dump_problem, set_parameter
 from enginemount.report.tables import Table
 
-__all__ = ["OptimizeAnalysis", "design_problem", "check", "run"]
+__all__ = ["OptimizeAnalysis", "design_problem", "check", "start_values", "run"]
 
 
 @dataclass(frozen=True)

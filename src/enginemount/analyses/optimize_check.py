@@ -13,7 +13,7 @@ from enginemount.errors import ProblemError
 from enginemount.problem.build import Problem
 from enginemount.problem.units import unit_of_parameter, unit_text
 
-__all__ = ["check", "parameter_values"]
+__all__ = ["check", "parameter_values", "start_values"]
 
 
 def _index(model, name, where):
@@ -82,8 +82,7 @@ def check(problem: Problem, model) -> list[str]:
             if k > n_mounts:
                 raise ProblemError(f"analysis.static_limits[{i}].mounts",
                                    f"mount {k} does not exist (mounts 1 to {n_mounts})")
-    start = parameter_values(model, ((_names(d), d.factors or [1.0] * len(_names(d)),
-                                      d.start) for d in spec.design))
+    start = start_values(problem, model)
     for i, r in enumerate(spec.ratios):
         for key in ("numerator", "denominator"):
             _index(model, getattr(r, key), f"analysis.ratios[{i}].{key}")
@@ -117,6 +116,13 @@ def check(problem: Problem, model) -> list[str]:
 def _names(d) -> list[str]:
     """The parameters a design variable spec sets."""
     return [d.parameter] if isinstance(d.parameter, str) else list(d.parameter)
+
+
+def start_values(problem, model) -> np.ndarray:
+    """The model's parameter values at the start design (each design variable's
+    ``start``): the design the checks and the start's plausibility warnings are of."""
+    return parameter_values(model, ((_names(d), d.factors or [1.0] * len(_names(d)),
+                                     d.start) for d in problem.analysis.design))
 
 
 def parameter_values(model, variables) -> np.ndarray:

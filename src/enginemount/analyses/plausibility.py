@@ -73,9 +73,10 @@ def free_dof(K: np.ndarray) -> int | None:
     return int(np.argmax(np.abs(np.linalg.svd(K)[2][-1])))
 
 
-def warnings_for(problem: Problem, model, values=None) -> list[str]:
+def warnings_for(problem: Problem, model, values=None, found: bool = False) -> list[str]:
     """The plausibility warnings of a problem (empty for the SDOF equation), of its own
-    parameter values or of ``values`` (a design found by the run)."""
+    parameter values or of ``values``: the start design of an optimisation, or, with
+    ``found``, a design the run found (whose sag is then not put down to a units slip)."""
     if problem.sdof is not None:
         return []
     # The mounts' time-domain stand-in (a note of the model) matters where damping does.
@@ -85,7 +86,6 @@ def warnings_for(problem: Problem, model, values=None) -> list[str]:
         out.append(f"speed {max(speeds):g} Hz is above {MAX_SPEED_HZ:g} Hz "
                    f"({60 * max(speeds):g} rpm): was it meant in rpm? "
                    f"({max(speeds):g} rpm = {max(speeds) / 60:g} Hz)")
-    found = values is not None
     values = model.values() if values is None else values
     mounts = model.parameters.describe(values).mount_list()
     positions = np.array([[float(x) for x in m.position.as_list()] for m in mounts])

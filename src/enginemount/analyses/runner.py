@@ -12,6 +12,13 @@ from enginemount.problem.build import Problem
 __all__ = ["check_problem", "run_problem"]
 
 
+def _start_values(problem: Problem, model):
+    """The parameter values the run starts from where its kind has its own (the start
+    design of an optimisation), else None (the problem's own values)."""
+    start = getattr(analysis(problem.kind), "start_values", None)
+    return None if start is None else start(problem, model)
+
+
 def check_problem(problem: Problem, model=None) -> tuple[object, list[str]]:
     """Build the model (unless given) and run the kind's checks and the plausibility
     warnings without running the analysis; raises on the first mistake found. Returns
@@ -20,7 +27,8 @@ def check_problem(problem: Problem, model=None) -> tuple[object, list[str]]:
     extra = analysis(problem.kind).check(problem, model)
     lines = [f"ok: {problem.name} ({problem.kind}, formulation {problem.formulation}, "
              f"{len(model.parameters)} parameters, {len(model.dof_names)} DOF)"]
-    lines += [f"warning: {w}" for w in warnings_for(problem, model)]
+    lines += [f"warning: {w}" for w in warnings_for(problem, model,
+                                                     _start_values(problem, model))]
     return model, lines + list(extra)
 
 
@@ -36,13 +44,13 @@ def run_problem(problem: Problem, context: RunContext | None = None,
     """
     if model is None:
         model, _ = check_problem(problem)
-    found = warnings_for(problem, model)
+    found = warnings_for(problem, model, _start_values(problem, model))
     result = analysis(problem.kind).run(problem, model, context or RunContext())
     values = result.design_values(model)
     if values is not None:
         # the result's design (an optimum): its warnings, and the start's that differ
         # named as such
-        at_result = warnings_for(problem, model, values)
+        at_result = warnings_for(problem, model, values, found=True)
         found = at_result + [f"at the start design: {w}" for w in found
                              if w not in at_result]
     found += [w for w in result.result_warnings() if w not in found]

@@ -1,6 +1,7 @@
 """Quantities as "VALUE UNIT" strings: SI inside, rpm counted in revolutions."""
 
 import math
+import re
 
 import pytest
 
@@ -107,3 +108,23 @@ def test_wrong_dimension_through_the_cli(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "analysis.speed_hz: expected a speed (Hz)" in err[0]
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("parameter, where", [
+    ("mounts[0].stifness.z", "analysis.design[0].parameter"),
+    (["mounts[0].stiffness.z", "mounts[1].stifness.z"], "analysis.design[0].parameter"),
+])
+def test_a_misspelt_parameter_with_unit_bounds_is_named_as_misspelt(parameter, where):
+    """Its bounds' unit cannot be known, but the misspelling is the mistake to name (it
+    was 'expected a dimensionless number, got 60 N/mm' on the bound)."""
+    d = {"parameter": parameter, "lower": "60 N/mm", "upper": "400 N/mm", "start": 1.8e5}
+    if isinstance(parameter, list):
+        d = dict(d, parameter=list(reversed(parameter)))
+    with pytest.raises(ProblemError, match=re.escape(where) + r": unknown parameter "
+                       r"'mounts\[\d\]\.stifness\.z': 'stifness' is not a key of a "
+                       r"quantity; did you mean 'stiffness'\?"):
+        to_si({"analysis": {"kind": "optimize", "design": [d]}})
+    # a dimensionless parameter given a unit keeps the unit message
+    with pytest.raises(ProblemError, match=r"analysis\.design\[0\]\.lower: expected a "
+                                           r"dimensionless number"):
+        to_si({"analysis": {"design": [dict(d, parameter="mounts[0].loss_factor.z")]}})

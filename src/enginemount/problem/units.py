@@ -19,6 +19,7 @@ the key, the expected dimension and the given unit.
 from __future__ import annotations
 
 import copy
+import difflib
 import math
 import re
 
@@ -138,9 +139,10 @@ def _walk(node, path: str):
                                              else ("N * m", "moment")), sub)
             elif k in ("lower", "upper", "start", "stop") and isinstance(v, str) \
                     and (named := _named_parameter(node.get("parameter"), path)) is not None:
-                out[k] = _parameter_value(v, named, sub)
+                out[k] = _parameter_value(v, named, sub, f"{path}.parameter")
             elif k == "set" and isinstance(v, dict):
-                out[k] = {p: _parameter_value(x, p, f"{sub}.{p}") if isinstance(x, str) else x
+                out[k] = {p: _parameter_value(x, p, f"{sub}.{p}", f"{sub}.{p}")
+                          if isinstance(x, str) else x
                           for p, x in v.items()}
             else:
                 out[k] = _walk(v, sub)
@@ -171,11 +173,23 @@ def _named_parameter(parameter, path: str) -> str | None:
     return first
 
 
-def _parameter_value(text: str, parameter: str, path: str) -> float:
+def _parameter_value(text: str, parameter: str, path: str, name_path: str) -> float:
+    """``text`` in the unit of ``parameter`` (named at ``name_path``). A unit given for a
+    parameter of no known unit is first taken as a misspelt name, where a key of the
+    name is close to a quantity's (``stifness``): that is the mistake to name."""
     unit = unit_of_parameter(parameter)
-    if unit is None:
-        unit = ("dimensionless", "dimensionless number")
-    return parse_quantity(text, *unit, path)
+    if unit is not None:
+        return parse_quantity(text, *unit, path)
+    try:
+        return parse_quantity(text, "dimensionless", "dimensionless number", path)
+    except ProblemError:
+        for key in (re.sub(r"\[\d+\]$", "", p) for p in parameter.split(".")):
+            close = difflib.get_close_matches(key, UNITS, n=1, cutoff=0.8)
+            if close and key not in UNITS:
+                raise ProblemError(name_path, f"unknown parameter {parameter!r}: {key!r} is "
+                                              f"not a key of a quantity; did you mean "
+                                              f"{close[0]!r}?") from None
+        raise
 
 
 def to_si(data):

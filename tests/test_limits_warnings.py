@@ -230,3 +230,18 @@ def test_an_optimisation_is_warned_of_its_start_design_not_of_the_mounts_it_repl
     assert main(["check", str(variant(tmp_path, "optimize-paper-engine", lambda d: None))]) \
         == 0
     assert "static deflection" not in capsys.readouterr().out
+
+
+def test_a_rho_max_that_allows_growth_is_warned(tmp_path, capsys):
+    """rho_max = 1.5 accepts multipliers that grow a free vibration by 50 % per
+    revolution; 1 + 1e-6 (the documented choice for undamped mounts) is not warned."""
+    for rho, warned in ((1.5, True), (1 + 1e-6, False)):
+        f = variant(tmp_path, "optimize-paper-engine",
+                    lambda d, r=rho: d["analysis"].update(rho_max=r))
+        assert main(["check", str(f)]) == 0
+        out = [line for line in capsys.readouterr().out.splitlines() if "rho_max" in line]
+        assert bool(out) is warned
+        if warned:
+            assert out[0] == ("warning: rho_max = 1.5 lets a free vibration grow by 50 % per "
+                              "revolution: the optimum may be parametrically unstable (use "
+                              "rho_max < 1 with damped mounts, 1 + 1e-6 for undamped ones)")

@@ -15,7 +15,7 @@ from enginemount.plant.mounts import mount_element
 from enginemount.problem.build import Problem
 
 __all__ = ["rigid_body_frequencies", "mean_matrices", "warnings_for", "MAX_SPEED_HZ",
-           "SAG_RANGE_M", "MIN_MODE_HZ", "free_dof"]
+           "SAG_RANGE_M", "MIN_MODE_HZ", "MAX_RHO", "free_dof"]
 
 #: Speeds above this (Hz) are probably rpm typed as Hz.
 MAX_SPEED_HZ = 400.0
@@ -23,6 +23,11 @@ MAX_SPEED_HZ = 400.0
 SAG_RANGE_M = (1e-4, 0.05)
 #: A rigid-body mode below this (Hz) means the engine is all but free.
 MIN_MODE_HZ = 0.1
+
+
+#: An optimisation's ``rho_max`` above this is warned of: growth of more than 1e-4 per
+#: revolution, 100 times the 1 + 1e-6 that docs/optimisation.md advises for undamped mounts.
+MAX_RHO = 1 + 1e-4
 
 
 def mean_matrices(model, values, samples: int = 64) -> tuple[np.ndarray, np.ndarray]:
@@ -86,6 +91,11 @@ def warnings_for(problem: Problem, model, values=None, found: bool = False) -> l
         out.append(f"speed {max(speeds):g} Hz is above {MAX_SPEED_HZ:g} Hz "
                    f"({60 * max(speeds):g} rpm): was it meant in rpm? "
                    f"({max(speeds):g} rpm = {max(speeds) / 60:g} Hz)")
+    rho = getattr(problem.analysis, "rho_max", None) if problem.kind == "optimize" else None
+    if rho is not None and rho > MAX_RHO:
+        out.append(f"rho_max = {rho:g} lets a free vibration grow by {100 * (rho - 1):.3g} % "
+                   f"per revolution: the optimum may be parametrically unstable (use "
+                   f"rho_max < 1 with damped mounts, 1 + 1e-6 for undamped ones)")
     values = model.values() if values is None else values
     mounts = model.parameters.describe(values).mount_list()
     positions = np.array([[float(x) for x in m.position.as_list()] for m in mounts])

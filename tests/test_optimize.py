@@ -351,3 +351,24 @@ def test_a_frequency_window_holds_at_the_optimum_by_an_independent_modal_analysi
     assert 3.0 * (1 - 1e-6) <= bounce["frequency_hz"] <= 5.0 * (1 + 1e-6)   # as verified
     assert bounce["frequency_hz"] == pytest.approx(
         s["verification"]["mode_windows"][0]["frequency_hz"], rel=1e-6)
+
+
+def test_speed_weights_are_relative():
+    """Weights [1, 1] and [5, 5] give the default (equal) objective, and [1, 3] a quarter
+    of the first speed's objective plus three quarters of the second's, each computed
+    alone (the weights sum to 1)."""
+    from enginemount.design.nlp import DesignNLP
+    from enginemount.design.problem import speed_weights
+
+    problem = parse_problem(small_problem())
+    model = model_for(problem)
+    dp = _design_problem(problem)
+    d0 = np.array([d.start for d in dp.design])
+    alone = [DesignNLP(model, replace(dp, speeds_hz=(f,))).objective(d0)
+             for f in dp.speeds_hz]
+    for w, want in (((1.0, 1.0), 0.5 * (alone[0] + alone[1])),
+                    ((5.0, 5.0), 0.5 * (alone[0] + alone[1])),
+                    ((1.0, 3.0), 0.25 * alone[0] + 0.75 * alone[1])):
+        p = replace(dp, weights=w)
+        assert speed_weights(p).sum() == pytest.approx(1.0, rel=1e-15)
+        assert DesignNLP(model, p).objective(d0) == pytest.approx(want, rel=1e-10)

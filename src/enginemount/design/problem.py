@@ -115,7 +115,8 @@ class DesignProblem:
     speeds_hz : tuple of float
         Operating speeds of the objective (and of the stability constraint).
     weights : tuple of float or None
-        Weight of each speed in the objective (default: equal, summing to 1).
+        Relative weight of each speed in the objective, normalised to sum to 1
+        (:func:`speed_weights`; default: equal).
     objective : str
         One of :data:`OBJECTIVES`.
     orders : tuple of int
@@ -196,7 +197,10 @@ class DesignProblem:
 
 
 def speed_weights(problem: DesignProblem) -> np.ndarray:
-    """Weight of each objective speed (default: equal, summing to 1)."""
+    """Weight of each objective speed, summing to 1 (default: equal): the objective is
+    a weighted mean over the speeds, in the unit of one speed's, whatever the scale of
+    the weights given (``[1, 2, 1]`` is ``[0.25, 0.5, 0.25]``)."""
     if problem.weights is None:
         return np.full(len(problem.speeds_hz), 1.0 / len(problem.speeds_hz))
-    return np.asarray(problem.weights, dtype=float)
+    w = np.asarray(problem.weights, dtype=float)
+    return w / w.sum()

@@ -200,6 +200,12 @@ class AnalysisResult:
         runner's plausibility warnings describe this design."""
         return None
 
+    def design_model(self, model):
+        """The model the result's design is analysed on: ``model``, the run's, unless
+        the analysis made another (an optimum re-linearised at its mounts' operating
+        point, :mod:`enginemount.analyses.relinearise`)."""
+        return model
+
     @property
     def warnings(self) -> list[str]:
         """Plausibility warnings of the run (see :mod:`enginemount.analyses.plausibility`)."""

@@ -4,8 +4,7 @@ NLP, and an ``optimized.yaml`` to run again."""
 
 from __future__ import annotations
 
-import copy
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -15,6 +14,7 @@ from enginemount.analyses.base import (
     header,
 )
 from enginemount.analyses.optimize_check import check, parameter_values, start_values
+from enginemount.analyses.relinearise import optimized_data, relinearised
 from enginemount.analyses.starts import nlp_threads, starts_for
 from enginemount.design.optimizer import optimize_mounts
 from enginemount.design.problem import (
@@ -27,7 +27,7 @@ from enginemount.design.problem import (
 )
 from enginemount.errors import EXIT_NOT_CONVERGED, EXIT_OK
 from enginemount.problem.build import Problem
-from enginemount.problem.dump import dump_problem, set_parameter
+from enginemount.problem.dump import dump_problem
 from enginemount.report.tables import Table
 
 __all__ = ["OptimizeAnalysis", "design_problem", "check", "start_values", "run"]
@@ -52,6 +52,9 @@ class OptimizeAnalysis(AnalysisResult):
     objective : str
     rho_max : float
     optimized_yaml : str
+    model : EngineModel or None
+        The model the optimum was found and verified on, where it is not the run's (the
+        optimum re-linearised, :mod:`enginemount.analyses.relinearise`).
     """
 
     result: object
@@ -64,6 +67,10 @@ class OptimizeAnalysis(AnalysisResult):
     objective: str
     rho_max: float
     optimized_yaml: str
+    model: object = field(default=None, repr=False, compare=False)
+
+    def design_model(self, model):
+        return model if self.model is None else self.model
 
     def design_values(self, model):
         """The model's parameter values with the optimum design set."""
@@ -238,11 +245,7 @@ def design_problem(spec, default_torque_Nm: float = 0.0, problem_cases=(),
 
 
 def _optimized_yaml(problem: Problem, res, design) -> str:
-    data = copy.deepcopy(problem.source)
-    for var, value, d in zip(design, res.optimum, data["analysis"]["design"], strict=True):
-        for name, w in zip(var.parameters, var.weights, strict=True):
-            set_parameter(data, name, float(w * value))
-        d["start"] = float(value)
+    data = optimized_data(problem, res.optimum, design)
     head = (f"# Optimised by enginemount from problem {problem.name!r}: {res.message}\n"
             f"# Re-run with: enginemount run optimized.yaml\n")
     data["name"] = f"{problem.name}-optimized"
@@ -313,14 +316,18 @@ def run(problem: Problem, model, context: RunContext) -> OptimizeAnalysis:
 
     dp = design_problem(spec, gas_fields(model).get("mean_gas_torque_Nm", 0.0),
                         problem.load_cases, problem.revolutions)
+    threads = nlp_threads(context, spec, dp.starts)
     with starts_for(context, spec, model, dp.starts) as solve_starts:
-        res = optimize_mounts(model, dp, accuracy=spec.accuracy,
-                              stability_check=stability_check(model, dp, spec.accuracy),
-                              solve_starts=solve_starts,
-                              threads=nlp_threads(context, spec, dp.starts))
+        def solve(m, p):
+            return optimize_mounts(m, p, accuracy=spec.accuracy,
+                                   stability_check=stability_check(m, p, spec.accuracy),
+                                   solve_starts=solve_starts, threads=threads)
+
+        res, final, count = relinearised(problem, model, solve(model, dp), dp, solve)
     pv = model.parameters
-    return OptimizeAnalysis(header(problem, model), res, dp.design,
+    return OptimizeAnalysis(header(problem, final), res, dp.design,
                             tuple(pv.unit(d.parameters[0]) for d in dp.design), dp.speeds_hz,
                             res.j_initial_verified, res.total_force_rms_initial,
                             res.total_force_rms_final, spec.objective, spec.rho_max,
-                            _optimized_yaml(problem, res, dp.design))
+                            _optimized_yaml(problem, res, dp.design),
+                            model=final if count else None)

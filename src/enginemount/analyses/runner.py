@@ -46,11 +46,12 @@ def run_problem(problem: Problem, context: RunContext | None = None,
         model, _ = check_problem(problem)
     found = warnings_for(problem, model, _start_values(problem, model))
     result = analysis(problem.kind).run(problem, model, context or RunContext())
-    values = result.design_values(model)
+    at = result.design_model(model)
+    values = result.design_values(at)
     if values is not None:
-        # the result's design (an optimum): its warnings, and the start's that differ
-        # named as such
-        at_result = warnings_for(problem, model, values, found=True)
+        # the result's design (an optimum, on its own model where the run made one):
+        # its warnings, and the start's that differ named as such
+        at_result = warnings_for(problem, at, values, found=True)
         found = at_result + [f"at the start design: {w}" for w in found
                              if w not in at_result]
     found += [w for w in result.result_warnings() if w not in found]

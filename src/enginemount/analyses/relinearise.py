@@ -1,0 +1,111 @@
+"""Optimising mounts whose linear model depends on the design: re-linearise at the optimum.
+
+The model of a problem with elastomer mounts is made at its nominal parameters
+(:mod:`enginemount.response.operating`): the tangent of each force-deflection curve at
+the operating point, and the frequency ``f_r`` of each hysteretic spring's time-domain
+stand-in ``c_eq = k eta / (2 pi f_r)``. Both are data from then on, so the optimiser
+works on the model of its *start* design. Its optimum, written into ``optimized.yaml``,
+is a problem whose model is made at the optimum: its own operating point, tangents and
+``f_r``, hence other dashpots. Without more, re-running ``optimized.yaml`` gave another
+objective and other multipliers than the summary (a new user's generator set: 33183 N²
+claimed, 32518 N² on re-running; a curve mount's tangent 209053 against 208377 N/m).
+
+So the optimum is re-linearised: the model is made again at the optimum, and if its
+operating state (every tangent stiffness and ``f_r``) differs from the model the optimum
+was found on by more than :data:`STATE_RTOL` relative, the NLP is solved again on the new
+model from the optimum (one start, no LTI pre-solve), verified on that model, up to
+:data:`MAX_RELINEARISATIONS` times. The result is then that of the model
+``optimized.yaml`` describes, and its start-design fields (objective, multipliers, forces)
+stay those of the first model, the model of the problem file.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from enginemount.analyses.base import model_for
+from enginemount.problem.dump import set_parameter
+
+__all__ = ["MAX_RELINEARISATIONS", "STATE_RTOL", "optimized_data", "operating_state",
+           "relinearised"]
+
+#: Most re-solves at a re-linearised optimum.
+MAX_RELINEARISATIONS = 4
+#: Tangents and stand-in frequencies that agree this closely (relative) are the same.
+STATE_RTOL = 1e-6
+
+
+def optimized_data(problem, optimum, design) -> dict:
+    """The problem's mapping with the optimum written in and each design variable
+    starting there (what ``optimized.yaml`` holds)."""
+    import copy
+
+    data = copy.deepcopy(problem.source)
+    for var, value, d in zip(design, optimum, data["analysis"]["design"], strict=True):
+        for name, w in zip(var.parameters, var.weights, strict=True):
+            set_parameter(data, name, float(w * value))
+        d["start"] = float(value)
+    return data
+
+
+def operating_state(model) -> np.ndarray:
+    """Every mount's tangent stiffness (N/m) and stand-in frequency (Hz) of ``model``,
+    flat (empty for a model without elastomer mounts)."""
+    state = getattr(model, "operating_point", None) or {}
+    return np.array([x for m in state.get("mounts", ())
+                     for x in [*m["stiffness_N_per_m"], *m["standin_hz"]]], dtype=float)
+
+
+def _same(a: np.ndarray, b: np.ndarray) -> bool:
+    return a.shape == b.shape and bool(np.all(np.abs(a - b) <= STATE_RTOL * np.maximum(
+        np.abs(a), np.abs(b))))
+
+
+def relinearised(problem, model, result, dp, solve):
+    """``(result, model, count)``: ``result`` (of ``solve(model, dp)``) re-solved on the
+    model made at its optimum until that model's operating state holds still (module
+    docstring); ``count`` re-solves were needed (0: the model of the optimum is the
+    model it was found on, always so without elastomer mounts)."""
+    from enginemount.problem import parse_problem
+
+    if not operating_state(model).size:
+        return result, model, 0
+    runs, settled = [result], False
+    while result.success and len(runs) <= MAX_RELINEARISATIONS:
+        again = model_for(parse_problem(optimized_data(problem, result.optimum, dp.design)))
+        if _same(operating_state(again), operating_state(model)):
+            settled = True
+            break
+        model = again
+        dp = replace(dp, starts=1, lti_presolve=False,
+                     design=tuple(replace(v, start=float(x))
+                                  for v, x in zip(dp.design, result.optimum, strict=True)))
+        result = solve(model, dp)
+        runs.append(result)
+    count = len(runs) - 1
+    if count == 0:
+        return result, model, 0
+    first = runs[0]
+    ver = dict(result.verification)
+    if "instability_factor_initial_design" in first.verification:
+        ver["instability_factor_initial_design"] = \
+            first.verification["instability_factor_initial_design"]
+    solves = list(first.history_solves)
+    for k, r in enumerate(runs[1:], start=1):
+        solves += [(f"re-linearised {k}: {label}", n) for label, n in r.history_solves]
+    note = f"; re-linearised at the optimum {count} time(s)"
+    if result.success and not settled:
+        note += (f" and its mounts' operating state still moved (more than {STATE_RTOL:g} "
+                 f"relative) after the last: optimized.yaml's model differs slightly")
+    merged = replace(
+        result, start=first.start, objective_initial=first.objective_initial,
+        j_initial=first.j_initial, j_initial_verified=first.j_initial_verified,
+        total_force_rms_initial=first.total_force_rms_initial, verification=ver,
+        iterations=sum(r.iterations for r in runs),
+        wall_time_s=sum(r.wall_time_s for r in runs),
+        history=sum((r.history for r in runs), ()), lti=first.lti,
+        local_optima=first.local_optima, history_solves=tuple(solves),
+        message=result.message + note)
+    return merged, model, count

@@ -307,11 +307,17 @@ def test_four_stroke_objective_covers_two_revolutions():
     model = model_for(problem)
     dp = design_problem(problem.analysis, revolutions=problem.revolutions)
     d = np.array([2.3e6, 1.7e6, 1500.0, 900.0])
-    for objective, orders in (("total_mean_square", ()), ("order_mean_square", (1,))):
+    got = {}
+    for objective, orders in (("total_mean_square", ()), ("order_mean_square", (1,)),
+                              ("order_mean_square", (0.5,)),
+                              ("order_mean_square", (0.5, 1.5))):
         dpo = replace(dp, objective=objective, orders=orders)
         nlp = DesignNLP(model, dpo)
         ref = objective_value(model, nlp.dmap.values(d), dpo, method="shooting")
-        assert nlp.objective(d) == pytest.approx(ref, rel=1e-5)
+        got[orders] = nlp.objective(d)
+        assert got[orders] == pytest.approx(ref, rel=1e-5)
+    # half orders (four-stroke) are engine orders of their own: the half-order load's
+    assert got[(0.5,)] > 0.01 * got[()] and got[(0.5, 1.5)] > got[(0.5,)]
 
 
 @pytest.mark.parametrize("objective, orders", [("total_mean_square", ()),

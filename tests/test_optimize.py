@@ -188,6 +188,9 @@ def test_infeasible_problem_is_reported_with_nonzero_exit(tmp_path):
                   "lower": 1e5, "upper": 2e6, "start": 2e5}]},
      "analysis.design[0].parameter", "tied parameters must share one unit"),
     ({"orders": [2]}, "analysis.orders", "only the objective 'order_mean_square'"),
+    ({"orders": [1.5], "objective": "order_mean_square"}, "analysis.orders[0]",
+     "must be a whole number for a two-stroke cycle, got 1.5 (half orders need "
+     "engine.cycle: four_stroke)"),
     ({"natural_frequencies_hz": {}}, "analysis.natural_frequencies_hz", "bounds nothing"),
     ({"modes": [{"mode": "pitch"}]}, "analysis.modes[0]", "bounds nothing"),
     ({"static_limits": [{"load_case": "gravity", "max_deflection": {}}]},

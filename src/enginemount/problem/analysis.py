@@ -257,7 +257,7 @@ class OptimizeSpec(SpeedGrid, Spec):
     weights: list[Positive] | None = None
     objective: Literal["total_mean_square", "mount_rms_sum",
                        "order_mean_square"] = "total_mean_square"
-    orders: list[Annotated[int, Field(ge=1, le=200)]] | None = None
+    orders: list[Annotated[float, Field(gt=0, le=200)]] | None = None  # build: per cycle
     moment_length: Positive = 1.0
     rho_max: Positive = 0.999
     max_static_deflection: Positive | None = None

@@ -323,6 +323,8 @@ def parse_problem(data) -> Problem:
                     raise ProblemError(f"analysis.design[{i}].parameter",
                                        "speed_hz is the operating grid, not a design variable")
                 check_design_parameter(param, mounts, f"analysis.design[{i}].parameter")
+        for i, order in enumerate(spec.orders or []):
+            _check_order(order, engine.cycle, f"analysis.orders[{i}]")
         speed = spec.speed_bounds()[0]
     if kind == "compare":
         if speed is None and spec.speeds_hz is None:

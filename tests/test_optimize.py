@@ -375,3 +375,21 @@ def test_speed_weights_are_relative():
         p = replace(dp, weights=w)
         assert speed_weights(p).sum() == pytest.approx(1.0, rel=1e-15)
         assert DesignNLP(model, p).objective(d0) == pytest.approx(want, rel=1e-10)
+
+
+def test_design_labels_say_what_the_value_is():
+    """Tied, mirrored and scaled variables: the label is an equation whose terms all equal
+    the value (it read 'a+b' for tied mounts, as if the value were a sum)."""
+    from enginemount.design.problem import DesignVariable as V
+
+    assert V("a", 0, 1, 0.5).label == "a"
+    assert V(("a", "b"), 0, 1, 0.5).label == "a = b"
+    assert V(("a", "b"), 0, 1, 0.5, (1.0, -1.0)).label == "a = -b"
+    assert V(("a", "b"), 0, 1, 0.5, (2.0, 1.0)).label == "a/2 = b"
+    assert V(("a",), 0, 1, 0.5, (-0.5,)).label == "-a/0.5"
+    # each term is the value: parameters[i] = factors[i] * value
+    v = V(("a", "b", "c"), 0, 1, 0.5, (1.0, -2.0, 0.25))
+    assert v.label == "a = -b/2 = c/0.25"
+    value = 0.3
+    params = {n: w * value for n, w in zip(v.parameters, v.weights, strict=True)}
+    assert params["a"] == value and -params["b"] / 2 == value and params["c"] / 0.25 == value

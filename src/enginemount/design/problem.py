@@ -58,14 +58,17 @@ class DesignVariable:
 
     @property
     def label(self) -> str:
-        """The parameters it sets, with their factors: ``a``, ``a+b`` (tied),
-        ``a-b`` (mirrored), ``a+0.5*b``; a lone factor other than 1 as ``2*a``."""
-        out = ""
-        for k, (name, w) in enumerate(zip(self.parameters, self.weights, strict=True)):
-            sign = "-" if w < 0 else ("+" if k else "")
-            scale = "" if abs(w) == 1 else f"{abs(w):g}*"
-            out += f"{sign}{scale}{name}"
-        return out
+        """What its value is, as an equation of the parameters it sets
+        (``value = parameters[i] / factors[i]``): ``a``, ``a = b`` (tied),
+        ``a = -b`` (mirrored), ``a = b/0.5``; a lone factor other than 1 as ``a/2``. The
+        value shown beside it is the first parameter's wherever its factor is 1.
+        (Until 2026-12-17 ``a+b`` and ``a-b``, which read as a sum and a difference.)"""
+        terms = []
+        for name, w in zip(self.parameters, self.weights, strict=True):
+            sign = "-" if w < 0 else ""
+            scale = "" if abs(w) == 1 else f"/{abs(w):g}"
+            terms.append(f"{sign}{name}{scale}")
+        return " = ".join(terms)
 
 
 @dataclass(frozen=True)

@@ -153,9 +153,10 @@ def test_infeasible_problem_is_reported_with_nonzero_exit(tmp_path):
     ({"design": [{"parameter": "mounts.symmetric.stiffnes.z", "lower": 1, "upper": 2,
                   "start": 1.5}]}, "analysis.design[0].parameter", "did you mean"),
     ({"design": [{"parameter": "mounts.symmetric.stiffness.z", "lower": 2, "upper": 1,
-                  "start": 1.5}]}, "analysis.design[0].upper", "must be > lower"),
+                  "start": 1.5}]}, "analysis.design[0].upper", "must be > lower (2 N/m), got "
+                                                               "1 N/m"),
     ({"design": [{"parameter": "mounts.symmetric.stiffness.z", "lower": 1, "upper": 2,
-                  "start": 3}]}, "analysis.design[0].start", "must lie in"),
+                  "start": 3}]}, "analysis.design[0].start", "must lie in [1, 2] N/m, got 3 N/m"),
     ({"design": [{"parameter": "mounts.symmetric.stiffness.z", "lower": -1, "upper": 2,
                   "start": 1}]}, "analysis.design[0].lower: mounts.symmetric.stiffness.z",
      ">= 0"),

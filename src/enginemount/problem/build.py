@@ -51,7 +51,7 @@ from enginemount.problem.schema import (
     SdofSpec,
     SymmetricMountsSpec,
 )
-from enginemount.problem.units import to_si
+from enginemount.problem.units import to_si, unit_of_parameter, unit_text
 
 __all__ = ["Problem", "parse_problem", "TOP_KEYS"]
 
@@ -312,12 +312,16 @@ def parse_problem(data) -> Problem:
             raise ProblemError("analysis.steps", f"must have one step count per speed "
                                                  f"({count}), got {len(spec.steps)}")
         for i, d in enumerate(spec.design):
+            first = d.parameter if isinstance(d.parameter, str) else d.parameter[0]
+            unit = unit_of_parameter(first) if isinstance(first, str) else None
+            u = "" if unit is None else " " + unit_text(unit)      # SI, as the values
             if not d.lower < d.upper:
                 raise ProblemError(f"analysis.design[{i}].upper",
-                                   f"must be > lower ({d.lower:g}), got {d.upper:g}")
+                                   f"must be > lower ({d.lower:g}{u}), got {d.upper:g}{u}")
             if not d.lower <= d.start <= d.upper:
                 raise ProblemError(f"analysis.design[{i}].start",
-                                   f"must lie in [{d.lower:g}, {d.upper:g}], got {d.start:g}")
+                                   f"must lie in [{d.lower:g}, {d.upper:g}]{u}, got "
+                                   f"{d.start:g}{u}")
             for param in [d.parameter] if isinstance(d.parameter, str) else d.parameter:
                 if param == "speed_hz":
                     raise ProblemError(f"analysis.design[{i}].parameter",

@@ -352,3 +352,22 @@ def test_an_axis_without_a_dynamic_table_stays_a_design_variable():
                         "design": [{"parameter": "mounts[1].stiffness.y", "lower": 1e4,
                                     "upper": 1e6, "start": 1e5}]}
     assert parse_problem(data).analysis.design[0].parameter == "mounts[1].stiffness.y"
+
+
+def test_a_symmetric_block_with_elastomer_keys_names_its_four_mounts():
+    """Such a block is expanded into mounts[0..3]; its own names are unknown, and the
+    message says which mount is where."""
+    data = engine(curved(loss_factor={"z": 0.1}))
+    data["analysis"] = {"kind": "optimize", "speeds_hz": [30.0],
+                        "design": [{"parameter": "mounts.symmetric.half_length",
+                                    "lower": 0.2, "upper": 0.4, "start": 0.3}]}
+    from enginemount.analyses.runner import check_problem
+
+    with pytest.raises(ProblemError, match=r"unknown parameter; .*four mounts, mounts\[0\] "
+                                           r"to mounts\[3\] \(\+x\+y, \+x-y, -x\+y, -x-y\)"):
+        check_problem(parse_problem(data))
+    m = model_for(parse_problem(dict(data, analysis={"kind": "modes"})))
+    values = m.values()
+    signs = [(np.sign(values[m.parameters.index(f"mounts[{i}].position.x")]),
+              np.sign(values[m.parameters.index(f"mounts[{i}].position.y")])) for i in range(4)]
+    assert signs == [(1, 1), (1, -1), (-1, 1), (-1, -1)]

@@ -128,3 +128,9 @@ def test_a_misspelt_parameter_with_unit_bounds_is_named_as_misspelt(parameter, w
     with pytest.raises(ProblemError, match=r"analysis\.design\[0\]\.lower: expected a "
                                            r"dimensionless number"):
         to_si({"analysis": {"design": [dict(d, parameter="mounts[0].loss_factor.z")]}})
+
+
+def test_acceleration_in_g_says_so_for_a_unit_string():
+    with pytest.raises(ProblemError, match=r"load_cases\[0\]\.acceleration_g: is in g, "
+                                           r"multiples of the standard gravity"):
+        to_si({"load_cases": [{"name": "brake", "acceleration_g": ["-8 m/s^2", 0, 0]}]})

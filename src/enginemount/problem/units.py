@@ -133,6 +133,10 @@ def _walk(node, path: str):
             key_unit = UNITS.get(k) if isinstance(k, str) else None
             if key_unit is not None:
                 out[k] = _convert(v, key_unit, sub)
+            elif k == "acceleration_g" and _has_strings(v):
+                raise ProblemError(sub, "is in g, multiples of the standard gravity "
+                                        "9.80665 m/s^2, as plain numbers [x, y, z] (a "
+                                        "string with a unit is not read here)")
             elif k == "amplitude" and isinstance(v, str):
                 kind = node.get("type")
                 out[k] = parse_quantity(v, *(("N", "force") if kind == "force"

@@ -245,3 +245,25 @@ def test_a_rho_max_that_allows_growth_is_warned(tmp_path, capsys):
             assert out[0] == ("warning: rho_max = 1.5 lets a free vibration grow by 50 % per "
                               "revolution: the optimum may be parametrically unstable (use "
                               "rho_max < 1 with damped mounts, 1 + 1e-6 for undamped ones)")
+
+
+def test_static_limits_that_even_the_stiffest_design_breaks_are_warned(tmp_path, capsys):
+    """The paper engine (16.8 t with pistons and crank) on four mounts of at most 6e6 N/m
+    sags m g / (4 k) = 6.9 mm: a 1 mm limit is infeasible, and check says so with that
+    sag; the bundled 30 mm limit is not warned."""
+    eng = load_problem(PROBLEMS / "optimize-paper-engine.yaml").source[
+        "engine"]
+    mass = eng["frame"]["mass"] + eng["crankshaft"]["mass"] + sum(
+        c["piston_mass"] for c in eng["cylinders"])
+    sag_mm = 1e3 * mass * 9.80665 / (4 * 6.0e6)
+
+    def tight(d):
+        d["analysis"]["static_limits"] = [{"load_case": "gravity",
+                                           "max_deflection": {"z": 0.001}}]
+
+    assert main(["check", str(variant(tmp_path, "optimize-paper-engine", tight))]) == 0
+    out = [line for line in capsys.readouterr().out.splitlines() if "infeasible" in line]
+    assert len(out) == 1 and f"still deflects {sag_mm:.3g} mm along z" in out[0]
+    assert main(["check", str(variant(tmp_path, "optimize-paper-engine", lambda d: None))]) \
+        == 0
+    assert "infeasible" not in capsys.readouterr().out

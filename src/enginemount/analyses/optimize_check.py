@@ -4,6 +4,8 @@ frequency windows, and the start design the static limits need."""
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 
 from enginemount.analyses.base import check_mass_at
@@ -13,7 +15,7 @@ from enginemount.errors import ProblemError
 from enginemount.problem.build import Problem
 from enginemount.problem.units import unit_of_parameter, unit_text
 
-__all__ = ["check", "parameter_values", "start_values"]
+__all__ = ["check", "parameter_values", "start_values", "stiffest_static_warnings"]
 
 
 def _index(model, name, where):
@@ -116,6 +118,42 @@ def check(problem: Problem, model) -> list[str]:
 def _names(d) -> list[str]:
     """The parameters a design variable spec sets."""
     return [d.parameter] if isinstance(d.parameter, str) else list(d.parameter)
+
+
+def stiffest_static_warnings(problem, model) -> list[str]:
+    """A warning where the static limits look infeasible: broken even by the stiffest
+    design, every variable that sets only mount stiffness (positive factors) on its
+    upper bound and the others at their start. Gravity sag and the deflection under a
+    load case mostly fall as mounts stiffen, but not always (a mount's share of a load
+    can grow), so this is a warning, not an error; it saves an optimisation that could
+    only end infeasible. Empty without static limits or stiffness variables."""
+    spec = problem.analysis
+    if not spec.static_limits and spec.max_static_deflection is None:
+        return []
+    from enginemount.analyses.forced import gas_fields
+    from enginemount.analyses.optimize import design_problem
+    from enginemount.design.verify import static_limit_check
+
+    variables, stiff = [], False
+    for d in spec.design:
+        names, w = _names(d), d.factors or [1.0] * len(_names(d))
+        up = all(re.search(r"\.stiffness\.[xyz]$", n) for n in names) and min(w) > 0
+        stiff |= up
+        variables.append((names, w, d.upper if up else d.start))
+    if not stiff:
+        return []
+    dp = design_problem(spec, gas_fields(model).get("mean_gas_torque_Nm", 0.0),
+                        problem.load_cases, problem.revolutions)
+    rows, ok = static_limit_check(model, parameter_values(model, variables), dp)
+    bad = [r for r in rows if not r["ok"] and "error" not in r]
+    if ok or not bad:
+        return []
+    w = max(bad, key=lambda r: abs(r["deflection_m"]) / r["max_m"])
+    return [f"the static limits look infeasible: with every stiffness variable on its upper "
+            f"bound (the other variables at their start), mount {w['mount']} still deflects "
+            f"{1e3 * abs(w['deflection_m']):.3g} mm along {w['axis']} under "
+            f"'{w['load_case']}' (limit {1e3 * w['max_m']:.3g} mm; {len(bad)} of "
+            f"{len(rows)} limits broken there)"]
 
 
 def start_values(problem, model) -> np.ndarray:

@@ -22,7 +22,7 @@ def hand_T(r):
     return np.array([[1, 0, 0, 0, z, -y], [0, 1, 0, -z, 0, x], [0, 0, 1, y, -x, 0]], float)
 
 
-def small_engine(mounts, cycle="four_stroke", kind="response", speed=25.0):
+def small_engine(mounts, cycle="four_stroke", kind="response", speed=25.0, **analysis):
     return parse_problem({
         "name": "hb", "formulation": "consistent",
         "engine": {"frame": {"mass": 100.0, "inertia": [[4.0, 0, 0], [0, 7.0, 0], [0, 0, 6.0]]},
@@ -35,7 +35,7 @@ def small_engine(mounts, cycle="four_stroke", kind="response", speed=25.0):
         "loads": [{"type": "moment", "amplitude": 40.0, "order": 1.5, "direction": [1, 0, 0]},
                   {"type": "force", "amplitude": 30.0, "order": 0.5, "phase_deg": 30,
                    "direction": [0, 0.3, 1], "point": [0.2, 0.0, 0.1]}],
-        "analysis": {"kind": kind, "speed_hz": speed}})
+        "analysis": {"kind": kind, "speed_hz": speed, **analysis}})
 
 
 POSITIONS = [(0.3, 0.2, -0.1), (0.3, -0.2, -0.1), (-0.25, 0.18, -0.05), (-0.25, -0.18, -0.05)]
@@ -159,3 +159,15 @@ def test_response_outside_a_dynamic_table_is_warned():
     warnings = result.summary()["warnings"]
     assert any("outside the table (5 to 10 Hz)" in w for w in warnings)
     assert any("equivalent viscous dampers" in w for w in warnings)
+
+
+def test_a_given_truncation_short_of_the_accuracy_is_warned_too():
+    """harmonics: 1 per period of two revolutions cannot hold the order-1.5 load (harmonic
+    3): its own error estimate (N against 2N) is far above the accuracy, and the warning
+    says the user's truncation set it; the adaptive default meets it and says nothing."""
+    s = run_problem(small_engine(lossy_mounts(), harmonics=1)).summary()
+    assert s["error_estimate"] > 1e-3
+    hb = [w for w in s["warnings"] if w.startswith("harmonic balance: truncation")]
+    assert len(hb) == 1 and "analysis.harmonics = 1 set the truncation" in hb[0]
+    s = run_problem(small_engine(lossy_mounts())).summary()
+    assert not [w for w in s["warnings"] if w.startswith("harmonic balance: truncation")]

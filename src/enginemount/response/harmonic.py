@@ -138,10 +138,12 @@ def harmonic_balance(system: PeriodicSystem, mounts=(), revolutions: int = 1, *,
         if harmonics is not None or err <= accuracy or 4 * N > MAX_HARMONICS:
             break
         N, Q1 = 2 * N, Q2
-    if harmonics is None and err > accuracy:
+    if err > accuracy:
+        advice = ("the forcing has slowly decaying harmonics; give analysis.harmonics"
+                  if harmonics is None else
+                  f"analysis.harmonics = {harmonics} set the truncation; give more")
         warnings.append(f"harmonic balance: truncation error estimate {err:.2e} above the "
-                        f"requested accuracy {accuracy:.0e} at {2 * N} harmonics (the "
-                        f"forcing has slowly decaying harmonics; give analysis.harmonics)")
+                        f"requested accuracy {accuracy:.0e} at {2 * N} harmonics ({advice})")
     warnings += _table_warnings(mounts, Q2, system.period)
     n = system.n
     return PeriodicResponse(t, x2[:n], x2[n:], "harmonic_balance", err, system.period,

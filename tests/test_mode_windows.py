@@ -163,6 +163,19 @@ VTWIN = {
         "intervals": 12, "degree": 3, "max_iter": 60}}
 
 
+def dominant_mode_of_optimum(out, tmp_path, dof: int) -> dict:
+    """The mode with the largest kinetic-energy fraction in ``dof`` by a ``modes``
+    analysis of ``out/optimized.yaml`` (the modal analysis of a plain problem,
+    independent of the NLP's rows and of the verification's check)."""
+    again = yaml.safe_load((out / "optimized.yaml").read_text())
+    again["analysis"] = {"kind": "modes"}
+    (tmp_path / "modes.yaml").write_text(yaml.safe_dump(again))
+    assert main(["run", str(tmp_path / "modes.yaml"), "--out", str(tmp_path / "m"),
+                 "--no-progress"]) == 0
+    modes = json.loads((tmp_path / "m" / "summary.json").read_text())["modes"]
+    return max(modes, key=lambda md: md["kinetic_energy_fraction"][dof])
+
+
 def _vtwin_run(tmp_path, name):
     f = tmp_path / f"{name}.yaml"
     f.write_text(yaml.safe_dump(VTWIN))
@@ -188,13 +201,7 @@ def test_the_blend_s_optimum_breaking_a_window_is_resolved_with_every_candidate(
     s = json.loads((out / "summary.json").read_text())
     assert code == 0 and s["success"] is True
     assert s["history_solves"][-1]["solve"].endswith("windows on every candidate mode")
-    again = yaml.safe_load((out / "optimized.yaml").read_text())
-    again["analysis"] = {"kind": "modes"}
-    (tmp_path / "modes.yaml").write_text(yaml.safe_dump(again))
-    assert main(["run", str(tmp_path / "modes.yaml"), "--out", str(tmp_path / "m"),
-                 "--no-progress"]) == 0
-    modes = json.loads((tmp_path / "m" / "summary.json").read_text())["modes"]
-    roll = max(modes, key=lambda md: md["kinetic_energy_fraction"][3])
+    roll = dominant_mode_of_optimum(out, tmp_path, 3)
     assert 3.0 * (1 - 1e-6) <= roll["frequency_hz"] <= 12.0 * (1 + 1e-6)
     assert roll["frequency_hz"] == pytest.approx(
         s["verification"]["mode_windows"][0]["frequency_hz"], rel=1e-6)

@@ -345,13 +345,9 @@ def test_a_frequency_window_holds_at_the_optimum_by_an_independent_modal_analysi
     assert main(["run", str(f), "--out", str(out), "--no-progress"]) == 0
     s = json.loads((out / "summary.json").read_text())
     assert s["success"] is True and s["verification"]["mode_windows"][0]["ok"] is True
-    again = yaml.safe_load((out / "optimized.yaml").read_text())
-    again["analysis"] = {"kind": "modes"}
-    (tmp_path / "modes.yaml").write_text(yaml.safe_dump(again))
-    assert main(["run", str(tmp_path / "modes.yaml"), "--out", str(tmp_path / "m"),
-                 "--no-progress"]) == 0
-    modes = json.loads((tmp_path / "m" / "summary.json").read_text())["modes"]
-    bounce = max(modes, key=lambda m: m["kinetic_energy_fraction"][2])
+    from test_mode_windows import dominant_mode_of_optimum
+
+    bounce = dominant_mode_of_optimum(out, tmp_path, 2)
     assert 3.0 * (1 - 1e-6) <= bounce["frequency_hz"] <= 5.0 * (1 + 1e-6)   # as verified
     assert bounce["frequency_hz"] == pytest.approx(
         s["verification"]["mode_windows"][0]["frequency_hz"], rel=1e-6)

@@ -52,11 +52,10 @@ dropped: they cancel in the merged fractions, where ``g = 1`` for the pair.
 
 from __future__ import annotations
 
-import casadi as ca
 import numpy as np
 import scipy.linalg as sl
 
-from enginemount.design.symbolic import VEC, DenseCallback
+from enginemount.design.symbolic import ModalCallback, ModalJacobian
 
 __all__ = ["BLEND_POWER", "CLUSTER_WIDTH", "modal_energy", "merged_fractions",
            "identified_modes", "blended_modes", "blended_modes_jacobian", "merged_derivatives",
@@ -198,49 +197,27 @@ def blended_modes_jacobian(K, M, dofs, power: int = BLEND_POWER,
     return tuple(np.array(rows[k]) for k in ("lk", "lm", "ek", "em"))
 
 
-class _ModeJacobian(DenseCallback):
-    ins = [VEC, VEC, lambda n: (n, 1), lambda n: (n, 1)]
+class _ModeJacobian(ModalJacobian):
+    @staticmethod
+    def out_shapes(m):
+        return [lambda n: (m, 1)] * 2
 
-    def __init__(self, name, n, dofs, opts=None):
-        self.dofs = tuple(dofs)
-        m = len(self.dofs)
-        self.outs = [lambda n: (m, n * n)] * 4
-        DenseCallback.__init__(self, name, n, opts)
+    @staticmethod
+    def jacobian_shapes(m):
+        return [lambda n: (m, n * n)] * 4
 
-    def get_sparsity_in(self, i):
-        m = len(self.dofs)
-        shapes = [(self.n * self.n, 1), (self.n * self.n, 1), (m, 1), (m, 1)]
-        return ca.Sparsity.dense(*shapes[i])
-
-    def eval(self, arg):
-        n = self.n
-        K = np.array(arg[0]).reshape(n, n, order="F")
-        M = np.array(arg[1]).reshape(n, n, order="F")
-        return [ca.DM(a) for a in blended_modes_jacobian(K, M, self.dofs)]
+    def values(self, K, M):
+        return blended_modes_jacobian(K, M, self.dofs)
 
 
-class ModeCallback(DenseCallback):
+class ModeCallback(ModalCallback):
     """``(vec K, vec M) -> (lambda*, e*)`` of the modes of ``dofs``
     (:func:`blended_modes`), with the exact Jacobian (module docstring)."""
 
-    ins = [VEC, VEC]
+    jacobian_type = _ModeJacobian
 
-    def __init__(self, name: str, n: int, dofs, opts=None):
-        self.dofs = tuple(int(k) for k in dofs)
-        m = len(self.dofs)
-        self.outs = [lambda n: (m, 1)] * 2
-        DenseCallback.__init__(self, name, n, opts)
+    def shapes(self, m):
+        return [lambda n: (m, 1)] * 2
 
-    def eval(self, arg):
-        n = self.n
-        K = np.array(arg[0]).reshape(n, n, order="F")
-        M = np.array(arg[1]).reshape(n, n, order="F")
-        lam, e = blended_modes(K, M, self.dofs)
-        return [ca.DM(lam), ca.DM(e)]
-
-    def has_jacobian(self):
-        return True
-
-    def get_jacobian(self, name, inames, onames, opts):
-        self._jac = _ModeJacobian(name, self.n, self.dofs, opts)
-        return self._jac
+    def values(self, K, M):
+        return blended_modes(K, M, self.dofs)

@@ -18,8 +18,8 @@ import scipy.linalg as sl
 
 from enginemount.monodromy.result import multiplier_order
 
-__all__ = ["DenseCallback", "VEC", "COL", "JAC", "eig_sorted", "GeneralizedEigenvalues",
-           "moduli_jacobian"]
+__all__ = ["DenseCallback", "VEC", "COL", "JAC", "matrix_pair", "ModalCallback",
+           "ModalJacobian", "eig_sorted", "GeneralizedEigenvalues", "moduli_jacobian"]
 
 
 class DenseCallback(ca.Callback):
@@ -51,6 +51,59 @@ class DenseCallback(ca.Callback):
 VEC = lambda n: (n * n, 1)  # noqa: E731  a vectorised n x n matrix
 COL = lambda n: (n, 1)  # noqa: E731
 JAC = lambda n: (n, n * n)  # noqa: E731
+
+
+def matrix_pair(arg, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """``K, M`` (n, n) from a callback's first two inputs, ``vec K`` and ``vec M``."""
+    return (np.array(arg[0]).reshape(n, n, order="F"),
+            np.array(arg[1]).reshape(n, n, order="F"))
+
+
+class ModalCallback(DenseCallback):
+    """``(vec K, vec M) -> values(K, M)`` for the DOFs ``dofs``, with the exact Jacobian
+    of :attr:`jacobian_type` (a :class:`DenseCallback` whose ``values`` are the
+    Jacobians). Subclasses set ``shapes(m)`` (the outputs' shapes for ``m`` DOFs),
+    ``values`` and ``jacobian_type``."""
+
+    ins = [VEC, VEC]
+    jacobian_type = None
+
+    def __init__(self, name: str, n: int, dofs, opts=None):
+        self.dofs = tuple(int(k) for k in dofs)
+        self.outs = self.shapes(len(self.dofs))
+        DenseCallback.__init__(self, name, n, opts)
+
+    def shapes(self, m: int) -> list:
+        raise NotImplementedError
+
+    def values(self, K, M) -> tuple:
+        raise NotImplementedError
+
+    def eval(self, arg):
+        return [ca.DM(x) for x in self.values(*matrix_pair(arg, self.n))]
+
+    def has_jacobian(self):
+        return True
+
+    def get_jacobian(self, name, inames, onames, opts):
+        self._jac = self.jacobian_type(name, self.n, self.dofs, opts)
+        return self._jac
+
+
+class ModalJacobian(DenseCallback):
+    """The Jacobian callback of a :class:`ModalCallback`: inputs ``vec K``, ``vec M`` and
+    the nominal outputs (``out_shapes(m)``), outputs ``jacobian_shapes(m)``, values
+    ``values(K, M)``."""
+
+    def __init__(self, name, n, dofs, opts=None):
+        self.dofs = tuple(dofs)
+        m = len(self.dofs)
+        self.ins = [VEC, VEC, *self.out_shapes(m)]
+        self.outs = self.jacobian_shapes(m)
+        DenseCallback.__init__(self, name, n, opts)
+
+    def eval(self, arg):
+        return [ca.DM(x) for x in self.values(*matrix_pair(arg, self.n))]
 
 
 def eig_sorted(X):

@@ -44,7 +44,6 @@ largest fraction, ``d lambda_i = phi_i^T (dK - lambda_i dM) phi_i``.
 
 from __future__ import annotations
 
-import casadi as ca
 import numpy as np
 
 from enginemount.design.modal import (
@@ -53,7 +52,7 @@ from enginemount.design.modal import (
     merged_fractions,
     modal_energy,
 )
-from enginemount.design.symbolic import COL, JAC, VEC, DenseCallback
+from enginemount.design.symbolic import COL, JAC, ModalCallback, ModalJacobian
 
 __all__ = ["CANDIDATE_MARGIN", "candidate_weights", "candidate_weights_jacobian",
            "WindowCallback"]
@@ -117,43 +116,27 @@ def candidate_weights_jacobian(K, M, dofs, margin: float = CANDIDATE_MARGIN,
     return tuple(out)
 
 
-class _WindowJacobian(DenseCallback):
-    def __init__(self, name, n, dofs, opts=None):
-        self.dofs = tuple(dofs)
-        m = len(self.dofs)
-        self.ins = [VEC, VEC, COL, lambda n: (m, n)]
-        self.outs = [JAC, JAC, lambda n: (m * n, n * n), lambda n: (m * n, n * n)]
-        DenseCallback.__init__(self, name, n, opts)
+class _WindowJacobian(ModalJacobian):
+    @staticmethod
+    def out_shapes(m):
+        return [COL, lambda n: (m, n)]
 
-    def eval(self, arg):
-        n = self.n
-        K = np.array(arg[0]).reshape(n, n, order="F")
-        M = np.array(arg[1]).reshape(n, n, order="F")
-        return [ca.DM(x) for x in candidate_weights_jacobian(K, M, self.dofs)]
+    @staticmethod
+    def jacobian_shapes(m):
+        return [JAC, JAC, lambda n: (m * n, n * n), lambda n: (m * n, n * n)]
+
+    def values(self, K, M):
+        return candidate_weights_jacobian(K, M, self.dofs)
 
 
-class WindowCallback(DenseCallback):
+class WindowCallback(ModalCallback):
     """``(vec K, vec M) -> (lambda (n, 1), H (len(dofs), n))`` of
     :func:`candidate_weights`, with the exact Jacobian (module docstring)."""
 
-    ins = [VEC, VEC]
+    jacobian_type = _WindowJacobian
 
-    def __init__(self, name: str, n: int, dofs, opts=None):
-        self.dofs = tuple(int(k) for k in dofs)
-        m = len(self.dofs)
-        self.outs = [COL, lambda n: (m, n)]
-        DenseCallback.__init__(self, name, n, opts)
+    def shapes(self, m):
+        return [COL, lambda n: (m, n)]
 
-    def eval(self, arg):
-        n = self.n
-        K = np.array(arg[0]).reshape(n, n, order="F")
-        M = np.array(arg[1]).reshape(n, n, order="F")
-        lam, H = candidate_weights(K, M, self.dofs)
-        return [ca.DM(lam), ca.DM(H)]
-
-    def has_jacobian(self):
-        return True
-
-    def get_jacobian(self, name, inames, onames, opts):
-        self._jac = _WindowJacobian(name, self.n, self.dofs, opts)
-        return self._jac
+    def values(self, K, M):
+        return candidate_weights(K, M, self.dofs)

@@ -1,4 +1,4 @@
-# Optimised by enginemount from problem 'inline4-optimize': Ipopt: Solve_Succeeded; verified: max |multiplier| = 0.998924 <= 0.999 on 29 speeds, objective by shooting within 2.6e-08, static limits and ratios hold
+# Optimised by enginemount from problem 'inline4-optimize': Ipopt: Solve_Succeeded; verified: max |multiplier| = 0.998924 <= 0.999 on 29 speeds, objective by shooting within 2.6e-08, static limits and mode windows hold
 # Re-run with: enginemount run optimized.yaml
 name: inline4-optimize-optimized
 description: Inline-4 on four mounts, 24 design variables (stiffness and damping per mount and axis),

@@ -1,4 +1,4 @@
-# Optimised by enginemount from problem 'optimize-multivariable': Ipopt: Solve_Succeeded; verified: max |multiplier| = 0.995913 <= 0.999 on 9 speeds, objective by shooting within 9.4e-11, static limits and ratios hold
+# Optimised by enginemount from problem 'optimize-multivariable': Ipopt: Solve_Succeeded; verified: max |multiplier| = 0.995913 <= 0.999 on 9 speeds, objective by shooting within 9.4e-11, static limits and natural frequency bounds hold
 # Re-run with: enginemount run optimized.yaml
 name: optimize-multivariable-optimized
 description: Paper engine (eps = 1/3), stiffness per axis and mount positions

@@ -1,4 +1,4 @@
-# Optimised by enginemount from problem 'optimize-paper-engine': Ipopt: Solve_Succeeded; verified: max |multiplier| = 0.992918 <= 0.999 on 21 speeds, objective by shooting within 6.4e-12, static limits and ratios hold
+# Optimised by enginemount from problem 'optimize-paper-engine': Ipopt: Solve_Succeeded; verified: max |multiplier| = 0.992918 <= 0.999 on 21 speeds, objective by shooting within 6.4e-12, static limits hold
 # Re-run with: enginemount run optimized.yaml
 name: optimize-paper-engine-optimized
 description: Paper engine (eps = 1/3), lightly damped mounts, out of parametric resonance with least transmitted

@@ -13,24 +13,24 @@ from enginemount.analyses.base import (
     RunContext,
     header,
 )
-from enginemount.analyses.optimize_check import check, parameter_values, start_values
+from enginemount.analyses.design_spec import design_problem
+from enginemount.analyses.optimize_check import (
+    check,
+    parameter_values,
+    start_values,
+)
+from enginemount.analyses.optimize_check import stiffest_static_warnings as start_warnings
 from enginemount.analyses.relinearise import optimized_data, relinearised
 from enginemount.analyses.starts import nlp_threads, starts_for
 from enginemount.design.optimizer import optimize_mounts
-from enginemount.design.problem import (
-    DesignProblem,
-    DesignVariable,
-    ModeWindow,
-    RatioBound,
-    StaticLimit,
-    objective_unit,
-)
+from enginemount.design.problem import DesignProblem, objective_unit
 from enginemount.errors import EXIT_NOT_CONVERGED, EXIT_OK
 from enginemount.problem.build import Problem
 from enginemount.problem.dump import dump_problem
 from enginemount.report.tables import Table
 
-__all__ = ["OptimizeAnalysis", "design_problem", "check", "start_values", "run"]
+__all__ = ["OptimizeAnalysis", "design_problem", "check", "start_values", "start_warnings",
+           "run"]
 
 
 @dataclass(frozen=True)
@@ -199,49 +199,6 @@ def _lti_fields(res) -> dict:
     if "max_instability_factor" in lti:
         out["max_instability_factor_time_varying_verified"] = lti["max_instability_factor"]
     return out
-
-
-def _load_cases(spec, default_torque_Nm: float, problem_cases=()) -> dict:
-    """Name -> LoadCase: the built-in ``gravity``, the problem-level ``load_cases`` and
-    the analysis' own."""
-    from enginemount.analyses.static import load_case
-    from enginemount.response.static import LoadCase
-
-    specs = list(problem_cases) + list(spec.load_cases or [])
-    return {"gravity": LoadCase("gravity")} | {c.name: load_case(c, default_torque_Nm)
-                                              for c in specs}
-
-
-def design_problem(spec, default_torque_Nm: float = 0.0, problem_cases=(),
-                   revolutions: int = 1) -> DesignProblem:
-    """The :class:`DesignProblem` an ``analysis: {kind: optimize}`` spec describes; a
-    load case without ``drive_torque_Nm`` gets ``default_torque_Nm`` (the mean gas
-    torque when the engine has gas forces)."""
-    design = tuple(DesignVariable(d.parameter if isinstance(d.parameter, str)
-                                  else tuple(d.parameter), d.lower, d.upper, d.start,
-                                  None if d.factors is None else tuple(d.factors))
-                   for d in spec.design)
-    cases = _load_cases(spec, default_torque_Nm, problem_cases)
-    limits = tuple(StaticLimit(cases[s.load_case], (s.max_deflection.x, s.max_deflection.y,
-                                                    s.max_deflection.z),
-                               None if s.mounts is None else tuple(k - 1 for k in s.mounts))
-                   for s in spec.static_limits)
-    return DesignProblem(
-        design, tuple(float(f) for f in spec.speeds()),
-        weights=None if spec.weights is None else tuple(spec.weights),
-        objective=spec.objective, orders=tuple(spec.orders or ()),
-        moment_length=spec.moment_length, rho_max=spec.rho_max,
-        max_static_deflection=spec.max_static_deflection, static_limits=limits,
-        ratios=tuple(RatioBound(r.numerator, r.denominator, r.min, r.max)
-                     for r in spec.ratios),
-        mode_windows=tuple(ModeWindow(m.mode, m.min_hz, m.max_hz, m.min_energy_fraction)
-                           for m in spec.modes),
-        natural_frequency_bounds_hz=None if spec.natural_frequencies_hz is None else
-        (spec.natural_frequencies_hz.min, spec.natural_frequencies_hz.max),
-        intervals=spec.intervals, degree=spec.degree, integrator=spec.integrator,
-        steps=None if spec.steps is None else tuple(spec.steps), max_iter=spec.max_iter,
-        rounds=spec.rounds, lti_presolve=spec.lti_presolve, starts=spec.starts,
-        revolutions=revolutions)
 
 
 def _optimized_yaml(problem: Problem, res, design) -> str:

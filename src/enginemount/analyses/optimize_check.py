@@ -130,8 +130,8 @@ def stiffest_static_warnings(problem, model) -> list[str]:
     spec = problem.analysis
     if not spec.static_limits and spec.max_static_deflection is None:
         return []
+    from enginemount.analyses.design_spec import design_problem
     from enginemount.analyses.forced import gas_fields
-    from enginemount.analyses.optimize import design_problem
     from enginemount.design.verify import static_limit_check
 
     variables, stiff = [], False

@@ -128,10 +128,6 @@ def warnings_for(problem: Problem, model, values=None, found: bool = False) -> l
         elif sag.max() < lo:
             out.append(f"static deflection under gravity is {1e3 * sag.max():.3g} mm at most "
                        f"(< {1e3 * lo:g} mm): {stiff}")
-    if problem.kind == "optimize" and not found:
-        from enginemount.analyses.optimize_check import stiffest_static_warnings
-
-        out += stiffest_static_warnings(problem, model)
     if problem.kind in ("response", "compare", "optimize") and speeds:
         if f.max() > min(speeds):
             out.append(f"the highest rigid-body mode ({f.max():.3g} Hz) is above the lowest "

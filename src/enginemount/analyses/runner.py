@@ -19,6 +19,16 @@ def _start_values(problem: Problem, model):
     return None if start is None else start(problem, model)
 
 
+def _start_warnings(problem: Problem, model) -> list[str]:
+    """The plausibility warnings of the start: the common ones
+    (:func:`~enginemount.analyses.plausibility.warnings_for`) and the kind's own, where
+    it has some (``start_warnings``: an optimisation's infeasible-looking static
+    limits)."""
+    own = getattr(analysis(problem.kind), "start_warnings", None)
+    return (warnings_for(problem, model, _start_values(problem, model))
+            + ([] if own is None else own(problem, model)))
+
+
 def check_problem(problem: Problem, model=None) -> tuple[object, list[str]]:
     """Build the model (unless given) and run the kind's checks and the plausibility
     warnings without running the analysis; raises on the first mistake found. Returns
@@ -27,8 +37,7 @@ def check_problem(problem: Problem, model=None) -> tuple[object, list[str]]:
     extra = analysis(problem.kind).check(problem, model)
     lines = [f"ok: {problem.name} ({problem.kind}, formulation {problem.formulation}, "
              f"{len(model.parameters)} parameters, {len(model.dof_names)} DOF)"]
-    lines += [f"warning: {w}" for w in warnings_for(problem, model,
-                                                     _start_values(problem, model))]
+    lines += [f"warning: {w}" for w in _start_warnings(problem, model)]
     return model, lines + list(extra)
 
 
@@ -44,7 +53,7 @@ def run_problem(problem: Problem, context: RunContext | None = None,
     """
     if model is None:
         model, _ = check_problem(problem)
-    found = warnings_for(problem, model, _start_values(problem, model))
+    found = _start_warnings(problem, model)
     result = analysis(problem.kind).run(problem, model, context or RunContext())
     at = result.design_model(model)
     values = result.design_values(at)

@@ -270,6 +270,11 @@ def test_verdict_on_a_one_sided_ratio_and_on_what_holds():
     text = _verdict(problem, _ver([0.9] * 3, [0.0] * 3), 1.0, True, True, True, True, True,
                     True)
     assert text.endswith("within 1.0e-09")
+    # an agreement inside the gate but within a decade of it says so
+    text = _verdict(problem, _ver([0.9] * 3, [0.0] * 3, objective_relative_difference=4e-4),
+                    1.0, True, True, True, True, True, True)
+    assert text.endswith("within 4.0e-04 (near the 0.001 limit: more collocation intervals "
+                         "would give margin)")
 
 
 def test_verdict_lists_every_failed_check_stability_first():

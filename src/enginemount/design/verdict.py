@@ -156,9 +156,11 @@ def _verdict(problem, ver, objective, stable_ok, obj_ok, nat_ok, modes_ok, stati
     if held:
         tail = ", " + (held[0] if len(held) == 1 else
                        ", ".join(held[:-1]) + " and " + held[-1]) + " hold"
+    rel = ver["objective_relative_difference"]
+    near = "" if rel <= 0.1 * OBJECTIVE_RTOL else (
+        f" (near the {OBJECTIVE_RTOL:g} limit: more collocation intervals would give margin)")
     return (f"; verified: max |multiplier| = {j.max():.6f} <= {problem.rho_max} on "
-            f"{dense.size} speeds, objective by shooting within "
-            f"{ver['objective_relative_difference']:.1e}{tail}")
+            f"{dense.size} speeds, objective by shooting within {rel:.1e}{near}{tail}")
 
 
 def _static_failure(rows) -> str:

@@ -4,6 +4,7 @@ model afresh from the file, starts where the first run ended."""
 
 import json
 
+import numpy as np
 import pytest
 import yaml
 
@@ -46,3 +47,34 @@ def test_optimized_yaml_reproduces_the_optimum_of_hysteretic_mounts(tmp_path):
         for key in ("stiffness_N_per_m", "standin_hz", "equivalent_damping_N_s_per_m"):
             assert a[key] == pytest.approx(b[key], rel=1e-6)
     assert "re-linearised" not in again["message"]      # already at its own operating point
+
+
+def test_a_design_that_leaves_the_operating_state_alone_is_not_re_solved(tmp_path):
+    """Curve mounts on z (no hysteresis) with their x and y stiffness designed: the z
+    tangents at the gravity equilibrium do not depend on x and y, so the model of the
+    optimum is the model of the start, and one solve is all (the stiffness of an axis
+    without a curve is a parameter, not operating-state data)."""
+    from enginemount.analyses.base import model_for
+    from enginemount.analyses.relinearise import operating_state
+    from enginemount.problem import load_problem
+
+    mounts = [{"position": [sx * 0.3, sy * 0.2, -0.1], "stiffness": {"x": 1e5, "y": 1e5},
+               "damping": {"x": 200.0, "y": 200.0, "z": 200.0},
+               "curve": {"z": {"deflection": [-0.002, 0.0, 0.002],
+                               "force": [-600.0, 0.0, 400.0]}}}
+              for sx in (1, -1) for sy in (1, -1)]
+    data = engine(mounts)
+    data["analysis"] = {
+        "kind": "optimize", "speeds_hz": [25.0, 30.0], "intervals": 8, "degree": 3,
+        "design": [{"parameter": [f"mounts[{i}].stiffness.{a}" for i in range(4)],
+                    "lower": 3e4, "upper": 3e5, "start": 1e5} for a in "yx"]}
+    f = tmp_path / "curve.yaml"
+    f.write_text(yaml.safe_dump(data))
+    assert main(["run", str(f), "--out", str(tmp_path / "a"), "--no-progress"]) == 0
+    s = json.loads((tmp_path / "a" / "summary.json").read_text())
+    assert "re-linearised" not in s["message"] and len(s["history_solves"]) == 1
+    start, optimum = (load_problem(p) for p in (f, tmp_path / "a" / "optimized.yaml"))
+    a, b = (operating_state(model_for(p), p.plant) for p in (start, optimum))
+    assert a.size == 4 * (1 + 3) and np.array_equal(a, b)   # z tangents, f_r (none: 0)
+    assert np.count_nonzero(a) == 4
+    assert s["design"][0]["final"] != s["design"][0]["initial"]   # the design did move

@@ -26,6 +26,7 @@ from dataclasses import replace
 import numpy as np
 
 from enginemount.analyses.base import model_for
+from enginemount.analyses.optimize_check import start_values
 from enginemount.problem.dump import set_parameter
 
 __all__ = ["MAX_RELINEARISATIONS", "STATE_RTOL", "optimized_data", "operating_state",
@@ -50,12 +51,20 @@ def optimized_data(problem, optimum, design) -> dict:
     return data
 
 
-def operating_state(model) -> np.ndarray:
-    """Every mount's tangent stiffness (N/m) and stand-in frequency (Hz) of ``model``,
-    flat (empty for a model without elastomer mounts)."""
+def operating_state(model, plant) -> np.ndarray:
+    """What the model of ``plant`` holds fixed as data: the tangent stiffness (N/m) of
+    every curve axis and the stand-in frequency (Hz) of every elastomer axis, flat (empty
+    without elastomer mounts). The stiffness of an axis without a curve is a parameter,
+    a design variable maybe, and is left out."""
     state = getattr(model, "operating_point", None) or {}
-    return np.array([x for m in state.get("mounts", ())
-                     for x in [*m["stiffness_N_per_m"], *m["standin_hz"]]], dtype=float)
+    mounts = plant.mount_list()
+    out = []
+    for m in state.get("mounts", ()):
+        curves = getattr(mounts[m["index"]], "curves", (None, None, None))
+        out += [k for k, c in zip(m["stiffness_N_per_m"], curves, strict=True)
+                if c is not None]
+        out += list(m["standin_hz"])
+    return np.array(out, dtype=float)
 
 
 def _same(a: np.ndarray, b: np.ndarray) -> bool:
@@ -66,17 +75,23 @@ def _same(a: np.ndarray, b: np.ndarray) -> bool:
 def relinearised(problem, model, result, dp, solve):
     """``(result, model, count)``: ``result`` (of ``solve(model, dp)``) re-solved on the
     model made at its optimum until that model's operating state holds still (module
-    docstring); ``count`` re-solves were needed (0: the model of the optimum is the
-    model it was found on, always so without elastomer mounts)."""
+    docstring); ``count`` re-solves were made (0: the model of the optimum is the model
+    it was found on, always so without elastomer mounts). Where a re-solve fails, the
+    last verified optimum is kept, with the model it was found on, and the message says
+    so."""
     from enginemount.problem import parse_problem
 
-    if not operating_state(model).size:
+    plant = problem.plant
+    if not operating_state(model, plant).size:
         return result, model, 0
-    runs, settled = [result], False
-    while result.success and len(runs) <= MAX_RELINEARISATIONS:
+    first_model = model
+    runs, models, settled = [result], [model], False
+    while result.success:
         again = model_for(parse_problem(optimized_data(problem, result.optimum, dp.design)))
-        if _same(operating_state(again), operating_state(model)):
+        if _same(operating_state(again, plant), operating_state(model, plant)):
             settled = True
+            break
+        if len(runs) > MAX_RELINEARISATIONS:
             break
         model = again
         dp = replace(dp, starts=1, lti_presolve=False,
@@ -84,28 +99,53 @@ def relinearised(problem, model, result, dp, solve):
                                   for v, x in zip(dp.design, result.optimum, strict=True)))
         result = solve(model, dp)
         runs.append(result)
+        models.append(model)
     count = len(runs) - 1
     if count == 0:
         return result, model, 0
-    first = runs[0]
+    note = f"; re-linearised at the optimum {count} time(s)"
+    keep = len(runs) - 1
+    if not runs[-1].success and runs[0].success:
+        keep = max(k for k, r in enumerate(runs) if r.success)
+        note += (f", and the re-solve on the model made at this optimum failed "
+                 f"({runs[-1].solver_status}): this optimum and its verification are of "
+                 f"the model it was found on, which optimized.yaml's differs from")
+    elif runs[-1].success and not settled:
+        note += (f", and its mounts' operating state still moved (more than {STATE_RTOL:g} "
+                 f"relative) after the last: optimized.yaml's model differs slightly")
+    return _merged(runs, keep, start_values(problem, first_model), first_model, note), \
+        models[keep], count
+
+
+def _merged(runs, keep, start, first_model, note):
+    """Run ``keep`` with the start design's fields of the first run (on its own model,
+    ``start`` its parameter values; its multipliers recomputed on the kept run's
+    verification grid where that differs) and the counters of every run."""
+    from enginemount.design.verify import instability_factors
+
+    first, result = runs[0], runs[keep]
     ver = dict(result.verification)
+    j_start = first.j_initial_verified
+    if "speeds_hz" in ver and "speeds_hz" in first.verification and not np.array_equal(
+            ver["speeds_hz"], first.verification["speeds_hz"]):
+        j_start, _ = instability_factors(first_model, start, ver["speeds_hz"],
+                                         first.accuracy)
     if "instability_factor_initial_design" in first.verification:
-        ver["instability_factor_initial_design"] = \
-            first.verification["instability_factor_initial_design"]
+        ver["instability_factor_initial_design"] = j_start
     solves = list(first.history_solves)
     for k, r in enumerate(runs[1:], start=1):
         solves += [(f"re-linearised {k}: {label}", n) for label, n in r.history_solves]
-    note = f"; re-linearised at the optimum {count} time(s)"
-    if result.success and not settled:
-        note += (f" and its mounts' operating state still moved (more than {STATE_RTOL:g} "
-                 f"relative) after the last: optimized.yaml's model differs slightly")
-    merged = replace(
+    evaluations = {}
+    for r in runs:
+        for key, v in r.evaluations.items():
+            evaluations[key] = evaluations.get(key, 0) + v
+    return replace(
         result, start=first.start, objective_initial=first.objective_initial,
-        j_initial=first.j_initial, j_initial_verified=first.j_initial_verified,
+        j_initial=first.j_initial, j_initial_verified=j_start,
         total_force_rms_initial=first.total_force_rms_initial, verification=ver,
         iterations=sum(r.iterations for r in runs),
         wall_time_s=sum(r.wall_time_s for r in runs),
-        history=sum((r.history for r in runs), ()), lti=first.lti,
-        local_optima=first.local_optima, history_solves=tuple(solves),
+        objective_evaluations=sum(r.objective_evaluations for r in runs),
+        evaluations=evaluations, history=sum((r.history for r in runs), ()),
+        lti=first.lti, local_optima=first.local_optima, history_solves=tuple(solves),
         message=result.message + note)
-    return merged, model, count

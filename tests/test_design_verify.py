@@ -292,6 +292,14 @@ def test_verdict_lists_every_failed_check_stability_first():
     assert ("; static deflection of mount 2 along z under 'gravity' is -0.790 mm, limit "
             "0.300 mm (the worst of 2 broken static limits); a / b = 0.1 below its minimum "
             "0.3") in text
+    # a load case without an equilibrium does not hide the limits broken in others
+    statics.append({"load_case": "brake", "ok": False, "error": "the mount stiffness is "
+                                                                "singular"})
+    ver = _ver([0.9] * 3, [0.0] * 3, static_limits=statics)
+    text = _verdict(problem, ver, 1.0, True, True, True, True, False, True)
+    assert text == ("; verification FAILED: static load case 'brake': the mount stiffness "
+                    "is singular; static deflection of mount 2 along z under 'gravity' is "
+                    "-0.790 mm, limit 0.300 mm (the worst of 2 broken static limits)")
 
 
 def _design_problem_for_verdict():

@@ -267,3 +267,35 @@ def test_static_limits_that_even_the_stiffest_design_breaks_are_warned(tmp_path,
     assert main(["check", str(variant(tmp_path, "optimize-paper-engine", lambda d: None))]) \
         == 0
     assert "infeasible" not in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("code, kept", [(3, True), (0, False)])
+def test_a_kinds_warning_about_the_problem_stays_unless_the_run_proved_it_wrong(
+        tmp_path, monkeypatch, code, kept):
+    """An optimisation's infeasible-looking limits are kept, as they are (not "at the
+    start design"), on a run that failed, and dropped from one that met them."""
+    from dataclasses import dataclass
+
+    from enginemount.analyses import runner
+    from enginemount.analyses.base import AnalysisResult, model_for
+
+    problem = load_problem(variant(tmp_path, "table2-example1", lambda d: None))
+
+    @dataclass(frozen=True)
+    class Ended(AnalysisResult):
+        def exit_code(self):
+            return code
+
+    class Kind:
+        @staticmethod
+        def run(problem, model, context):
+            return Ended({})
+
+        @staticmethod
+        def start_warnings(problem, model):
+            return ["the static limits look infeasible: ..."]
+
+    monkeypatch.setattr(runner, "analysis", lambda kind: Kind)
+    res = runner.run_problem(problem, model=model_for(problem))
+    assert ("the static limits look infeasible: ..." in res.warnings) is kept
+    assert not any(w.startswith("at the start design: the static") for w in res.warnings)

@@ -289,6 +289,9 @@ def test_units_work_for_the_new_keys():
     ("symmetric", "mounts[0].loss_factor.z", "list the mounts"),
     ("table", "mounts[1].stiffness.y", r"mounts\[1\]\.dynamic\.stiffness sets this axis"),
     ("table on z", "mounts[1].stiffness.z", r"mounts\[1\]\.dynamic\.stiffness sets this"),
+    ("loss table", "mounts[1].loss_factor.z",
+     r"mounts\[1\]\.dynamic\.loss_factor sets this axis's loss_factor .*loss_factor\.z is "
+     r"not used"),
 ])
 def test_optimiser_refuses_mount_parameters_it_cannot_write_back(mounts, parameter, message):
     """Also a stiffness that a dynamic table (one list for every axis, or the axis's own)
@@ -297,6 +300,9 @@ def test_optimiser_refuses_mount_parameters_it_cannot_write_back(mounts, paramet
         m = mount_list()
         tables = [1e5, 1.2e5] if mounts == "table" else {"z": [1e5, 1.2e5]}
         m[1]["dynamic"] = {"frequency_hz": [5.0, 10.0], "stiffness": tables}
+    elif mounts == "loss table":
+        m = mount_list()
+        m[1]["dynamic"] = {"frequency_hz": [5.0, 10.0], "loss_factor": {"z": [0.1, 0.2]}}
     elif mounts == "list":
         m = mount_list(loss_factor={"z": 0.1})
         m[0]["stiffness"] = {"x": 1e5, "y": 1e5}
@@ -363,9 +369,17 @@ def test_a_symmetric_block_with_elastomer_keys_names_its_four_mounts():
                                     "lower": 0.2, "upper": 0.4, "start": 0.3}]}
     from enginemount.analyses.runner import check_problem
 
-    with pytest.raises(ProblemError, match=r"unknown parameter; .*four mounts, mounts\[0\] "
-                                           r"to mounts\[3\] \(\+x\+y, \+x-y, -x\+y, -x-y\)"):
+    with pytest.raises(ProblemError, match=r"unknown parameter 'mounts.symmetric.half_length': "
+                                           r".*four mounts, mounts\[0\] to mounts\[3\] "
+                                           r"\(\+x\+y, \+x-y, -x\+y, -x-y\)"):
         check_problem(parse_problem(data))
+    # listed mounts get no such hint (there is no symmetric block)
+    listed = engine(mount_list())
+    listed["analysis"] = dict(data["analysis"], design=[{
+        "parameter": "mounts.symmetric.damping.z", "lower": 1.0, "upper": 2.0, "start": 1.5}])
+    with pytest.raises(ProblemError) as err:
+        check_problem(parse_problem(listed))
+    assert "unknown parameter" in str(err.value) and "four mounts" not in str(err.value)
     m = model_for(parse_problem(dict(data, analysis={"kind": "modes"})))
     values = m.values()
     signs = [(np.sign(values[m.parameters.index(f"mounts[{i}].position.x")]),

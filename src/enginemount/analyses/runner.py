@@ -19,14 +19,11 @@ def _start_values(problem: Problem, model):
     return None if start is None else start(problem, model)
 
 
-def _start_warnings(problem: Problem, model) -> list[str]:
-    """The plausibility warnings of the start: the common ones
-    (:func:`~enginemount.analyses.plausibility.warnings_for`) and the kind's own, where
-    it has some (``start_warnings``: an optimisation's infeasible-looking static
-    limits)."""
+def _kind_warnings(problem: Problem, model) -> list[str]:
+    """The kind's own warnings about the problem before it runs, where it has some
+    (``start_warnings``: an optimisation's infeasible-looking static limits)."""
     own = getattr(analysis(problem.kind), "start_warnings", None)
-    return (warnings_for(problem, model, _start_values(problem, model))
-            + ([] if own is None else own(problem, model)))
+    return [] if own is None else own(problem, model)
 
 
 def check_problem(problem: Problem, model=None) -> tuple[object, list[str]]:
@@ -37,7 +34,9 @@ def check_problem(problem: Problem, model=None) -> tuple[object, list[str]]:
     extra = analysis(problem.kind).check(problem, model)
     lines = [f"ok: {problem.name} ({problem.kind}, formulation {problem.formulation}, "
              f"{len(model.parameters)} parameters, {len(model.dof_names)} DOF)"]
-    lines += [f"warning: {w}" for w in _start_warnings(problem, model)]
+    lines += [f"warning: {w}" for w in warnings_for(problem, model,
+                                                     _start_values(problem, model))
+              + _kind_warnings(problem, model)]
     return model, lines + list(extra)
 
 
@@ -53,7 +52,8 @@ def run_problem(problem: Problem, context: RunContext | None = None,
     """
     if model is None:
         model, _ = check_problem(problem)
-    found = _start_warnings(problem, model)
+    found = warnings_for(problem, model, _start_values(problem, model))
+    ahead = _kind_warnings(problem, model)
     result = analysis(problem.kind).run(problem, model, context or RunContext())
     at = result.design_model(model)
     values = result.design_values(at)
@@ -63,5 +63,8 @@ def run_problem(problem: Problem, context: RunContext | None = None,
         at_result = warnings_for(problem, at, values, found=True)
         found = at_result + [f"at the start design: {w}" for w in found
                              if w not in at_result]
+    # the kind's warnings about the problem stand as they are, unless the run proved
+    # them wrong (limits that looked infeasible and were met)
+    found += [w for w in ahead if result.exit_code() != 0]
     found += [w for w in result.result_warnings() if w not in found]
     return replace(result, head=result.head | {"warnings": found})

@@ -1,6 +1,6 @@
 """The verdict on an optimum: every independent check of :mod:`enginemount.design.verify`
 run on the optimiser's result, and the result's ``success``, ``message`` and
-``verification`` from them (the first failure named, or what holds)."""
+``verification`` from them (every failed check named, or what holds)."""
 
 from __future__ import annotations
 
@@ -168,13 +168,15 @@ def _static_failure(rows) -> str:
     many are broken."""
     bad = [r for r in rows if not r["ok"]]
     errors = [r for r in bad if "error" in r]
-    if errors:
-        return f"static load case '{errors[0]['load_case']}': {errors[0]['error']}"
-    w = max(bad, key=lambda r: abs(r["deflection_m"]) / r["max_m"])
-    more = "" if len(bad) == 1 else f" (the worst of {len(bad)} broken static limits)"
-    return (f"static deflection of mount {w['mount']} along {w['axis']} under "
-            f"'{w['load_case']}' is {1e3 * w['deflection_m']:.3f} mm, limit "
-            f"{1e3 * w['max_m']:.3f} mm{more}")
+    broken = [r for r in bad if "error" not in r]
+    parts = [f"static load case '{r['load_case']}': {r['error']}" for r in errors]
+    if broken:
+        w = max(broken, key=lambda r: abs(r["deflection_m"]) / r["max_m"])
+        more = "" if len(broken) == 1 else f" (the worst of {len(broken)} broken static limits)"
+        parts.append(f"static deflection of mount {w['mount']} along {w['axis']} under "
+                     f"'{w['load_case']}' is {1e3 * w['deflection_m']:.3f} mm, limit "
+                     f"{1e3 * w['max_m']:.3f} mm{more}")
+    return "; ".join(parts)
 
 
 def _window_failure(row, win) -> str:

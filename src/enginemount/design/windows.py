@@ -33,10 +33,12 @@ verification's. The price is that a mode within ``delta`` of the dominant fracti
 meet the window too (in part, as ``h`` rises from 0 to 1): where two modes share a DOF
 almost equally, both count as that DOF's mode.
 
-``max_{j != i}`` switches between modes only where two other modes tie for the largest
-fraction, and then ``a_ik <= 0`` only if mode ``i`` is not the dominant one; ``s`` is flat
-at ``a >= 0``, so the rows are continuously differentiable wherever the fractions are
-(the merged fractions of :mod:`~enginemount.design.modal`) except at ties of three.
+``max_{j != i}`` switches between modes where the two largest other fractions tie. For
+the dominant mode ``a >= 0`` there, where ``s`` is flat, so its row stays smooth; for a
+partial candidate (``-delta < a < 0``) whose two larger neighbours tie, ``a`` and its row
+have a kink there. Elsewhere the rows are continuously differentiable wherever the
+merged fractions of :mod:`~enginemount.design.modal` are. Conservativeness holds at the
+kinks too.
 
 Derivatives: ``d h_ik = s'(a_ik) (d ẽ_ik - d ẽ_jk)`` with ``j`` the other mode of the
 largest fraction, ``d lambda_i = phi_i^T (dK - lambda_i dM) phi_i``.

@@ -136,10 +136,6 @@ class ParameterVector:
 
             close = difflib.get_close_matches(name, self.names, n=3)
             hint = f"; did you mean {', '.join(close)}?" if close else ""
-            if name.startswith("mounts.symmetric.") and "mounts[0].position.x" in self._index:
-                hint += ("; this symmetric block has elastomer keys, so it is four mounts, "
-                         "mounts[0] to mounts[3] (+x+y, +x-y, -x+y, -x-y): name them, e.g. "
-                         "mounts[0].position.x for the half length")
             raise ProblemError(name, f"unknown parameter{hint}") from None
 
     def unit(self, name: str) -> str:

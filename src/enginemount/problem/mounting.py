@@ -151,6 +151,13 @@ def check_design_parameter(name: str, mounts, where: str) -> None:
     ``optimized.yaml`` and that the forced response sees: not the stiffness of an axis
     set by its curve or by a dynamic stiffness table, and not a mount of a ``symmetric``
     block expanded for its elastomer keys."""
+    if name.startswith("mounts.symmetric.") and isinstance(mounts, SymmetricMountsSpec) \
+            and _extended(mounts.symmetric):
+        raise ProblemError(where, f"unknown parameter {name!r}: this symmetric block has "
+                                  "elastomer keys, so it is four mounts, mounts[0] to "
+                                  "mounts[3] (+x+y, +x-y, -x+y, -x-y), which cannot be "
+                                  "designed separately either; list the mounts "
+                                  "(mounts: [...]) to design them")
     m = re.fullmatch(r"mounts\[(\d+)\]\.(\w+)\.([xyz])", name)
     if m is None:
         return
@@ -165,11 +172,13 @@ def check_design_parameter(name: str, mounts, where: str) -> None:
             and getattr(mounts[i].curve, axis) is not None:
         raise ProblemError(where, f"mounts[{i}].curve.{axis} sets this stiffness (its tangent "
                                   f"at the operating point); it is not a design variable")
-    table = None if i >= len(mounts) or mounts[i].dynamic is None \
-        else mounts[i].dynamic.stiffness
-    if field == "stiffness" and table is not None \
-            and (isinstance(table, list) or getattr(table, axis) is not None):
-        raise ProblemError(where, f"mounts[{i}].dynamic.stiffness sets this axis's stiffness "
-                                  f"at every vibration frequency (the static stiffness.{axis} "
-                                  "only holds the static load), so the forced response "
-                                  "would not see the design; it is not a design variable")
+    dynamic = None if i >= len(mounts) else mounts[i].dynamic
+    table = None if dynamic is None or field not in ("stiffness", "loss_factor") \
+        else getattr(dynamic, field)
+    if table is not None and (isinstance(table, list) or getattr(table, axis) is not None):
+        held = (f"the static stiffness.{axis} only holds the static load" if
+                field == "stiffness" else f"loss_factor.{axis} is not used")
+        raise ProblemError(where, f"mounts[{i}].dynamic.{field} sets this axis's {field} at "
+                                  f"every vibration frequency ({held}), so the forced "
+                                  "response would not see the design; it is not a design "
+                                  "variable")

@@ -35,7 +35,8 @@ from enginemount.response.periodic import PeriodicResponse, verdicts
 
 __all__ = ["harmonic_balance", "hill_solve", "MAX_HARMONICS"]
 
-#: The largest truncation the adaptive loop reaches (harmonics of the forced period).
+#: The largest truncation the adaptive loop reaches, and the most `analysis.harmonics` may
+#: give (harmonics of the forced period).
 MAX_HARMONICS = 128
 
 
@@ -139,9 +140,14 @@ def harmonic_balance(system: PeriodicSystem, mounts=(), revolutions: int = 1, *,
             break
         N, Q1 = 2 * N, Q2
     if err > accuracy:
-        advice = ("the forcing has slowly decaying harmonics; give analysis.harmonics"
-                  if harmonics is None else
-                  f"analysis.harmonics = {harmonics} set the truncation; give more")
+        if harmonics is None:
+            advice = "the forcing has slowly decaying harmonics; give analysis.harmonics"
+        elif harmonics < MAX_HARMONICS:
+            advice = (f"analysis.harmonics = {harmonics} set the truncation; give more, "
+                      f"at most {MAX_HARMONICS}")
+        else:
+            advice = (f"analysis.harmonics = {harmonics} is the most allowed: the forcing's "
+                      f"slowly decaying harmonics set this estimate")
         warnings.append(f"harmonic balance: truncation error estimate {err:.2e} above the "
                         f"requested accuracy {accuracy:.0e} at {2 * N} harmonics ({advice})")
     warnings += _table_warnings(mounts, Q2, system.period)

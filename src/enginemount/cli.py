@@ -54,7 +54,7 @@ def _parser() -> argparse.ArgumentParser:
 def _run(args) -> int:
     # imported here, after argument parsing, so that --help and --version stay instant
     from enginemount.analyses.base import RunContext
-    from enginemount.analyses.runner import check_problem
+    from enginemount.analyses.runner import check_problem, checked_model
     from enginemount.problem.loader import load_problem
 
     problem = load_problem(args.problem)
@@ -73,7 +73,7 @@ def _run(args) -> int:
     option = "--out" if args.out is not None else "results folder"
     target = check_target(args.out if args.out is not None
                           else Path("results") / problem.name, option)
-    model, _ = check_problem(problem)
+    model, _ = checked_model(problem)
     checkpoint = target.parent / f".{target.name}.checkpoint"
     context = RunContext(workers=args.workers, scheduler=args.scheduler,
                          progress=False if args.no_progress else None, checkpoint=checkpoint)

@@ -13,7 +13,7 @@ from enginemount.design.problem import (
     StaticLimit,
 )
 
-__all__ = ["design_problem"]
+__all__ = ["design_problem", "design_problem_of"]
 
 
 def _load_cases(spec, default_torque_Nm: float, problem_cases=()) -> dict:
@@ -57,3 +57,12 @@ def design_problem(spec, default_torque_Nm: float = 0.0, problem_cases=(),
         steps=None if spec.steps is None else tuple(spec.steps), max_iter=spec.max_iter,
         rounds=spec.rounds, lti_presolve=spec.lti_presolve, starts=spec.starts,
         revolutions=revolutions)
+
+
+def design_problem_of(problem, model) -> DesignProblem:
+    """:func:`design_problem` of a problem's analysis, with its load cases, engine cycle
+    and, for a load case without ``drive_torque_Nm``, the model's mean gas torque."""
+    from enginemount.analyses.forced import gas_fields
+
+    return design_problem(problem.analysis, gas_fields(model).get("mean_gas_torque_Nm", 0.0),
+                          problem.load_cases, problem.revolutions)

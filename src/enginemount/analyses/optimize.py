@@ -13,7 +13,7 @@ from enginemount.analyses.base import (
     RunContext,
     header,
 )
-from enginemount.analyses.design_spec import design_problem
+from enginemount.analyses.design_spec import design_problem, design_problem_of
 from enginemount.analyses.optimize_check import (
     check,
     parameter_values,
@@ -269,10 +269,7 @@ def run(problem: Problem, model, context: RunContext) -> OptimizeAnalysis:
     (:mod:`enginemount.analyses.starts`): ``context.executor``, else local processes
     (``workers``, default all cores) or the Dask ``scheduler``, made for this run."""
     spec = problem.analysis
-    from enginemount.analyses.forced import gas_fields
-
-    dp = design_problem(spec, gas_fields(model).get("mean_gas_torque_Nm", 0.0),
-                        problem.load_cases, problem.revolutions)
+    dp = design_problem_of(problem, model)
     threads = nlp_threads(context, spec, dp.starts)
     with starts_for(context, spec, model, dp.starts) as solve_starts:
         def solve(m, p):

@@ -37,7 +37,7 @@ def check(problem: Problem, model) -> list[str]:
             raise ProblemError(f"analysis.design[{i}].factors",
                                f"needs one factor per parameter ({len(names)}), got "
                                f"{len(d.factors)}")
-        factors = d.factors or [1.0] * len(names)
+        factors = _factors(d)
         for name in names:                   # a misspelt name first, not as a unit clash
             _index(model, name, f"analysis.design[{i}].parameter")
         other = next((n for n in names[1:]
@@ -120,6 +120,11 @@ def _names(d) -> list[str]:
     return [d.parameter] if isinstance(d.parameter, str) else list(d.parameter)
 
 
+def _factors(d) -> list[float]:
+    """Their factors (``parameters[i] = factors[i] * value``; 1 where not given)."""
+    return list(d.factors) if d.factors is not None else [1.0] * len(_names(d))
+
+
 def stiffest_static_warnings(problem, model) -> list[str]:
     """A warning where the static limits look infeasible: broken even by the stiffest
     design, every variable that sets only mount stiffness (positive factors) on its
@@ -130,20 +135,18 @@ def stiffest_static_warnings(problem, model) -> list[str]:
     spec = problem.analysis
     if not spec.static_limits and spec.max_static_deflection is None:
         return []
-    from enginemount.analyses.design_spec import design_problem
-    from enginemount.analyses.forced import gas_fields
+    from enginemount.analyses.design_spec import design_problem_of
     from enginemount.design.verify import static_limit_check
 
     variables, stiff = [], False
     for d in spec.design:
-        names, w = _names(d), d.factors or [1.0] * len(_names(d))
+        names, w = _names(d), _factors(d)
         up = all(re.search(r"\.stiffness\.[xyz]$", n) for n in names) and min(w) > 0
         stiff |= up
         variables.append((names, w, d.upper if up else d.start))
     if not stiff:
         return []
-    dp = design_problem(spec, gas_fields(model).get("mean_gas_torque_Nm", 0.0),
-                        problem.load_cases, problem.revolutions)
+    dp = design_problem_of(problem, model)
     rows, ok = static_limit_check(model, parameter_values(model, variables), dp)
     bad = [r for r in rows if not r["ok"] and "error" not in r]
     if ok or not bad:
@@ -159,8 +162,8 @@ def stiffest_static_warnings(problem, model) -> list[str]:
 def start_values(problem, model) -> np.ndarray:
     """The model's parameter values at the start design (each design variable's
     ``start``): the design the checks and the start's plausibility warnings are of."""
-    return parameter_values(model, ((_names(d), d.factors or [1.0] * len(_names(d)),
-                                     d.start) for d in problem.analysis.design))
+    return parameter_values(model, ((_names(d), _factors(d), d.start)
+                                    for d in problem.analysis.design))
 
 
 def parameter_values(model, variables) -> np.ndarray:

@@ -21,6 +21,7 @@ stay those of the first model, the model of the problem file.
 
 from __future__ import annotations
 
+import copy
 from dataclasses import replace
 
 import numpy as np
@@ -41,8 +42,6 @@ STATE_RTOL = 1e-6
 def optimized_data(problem, optimum, design) -> dict:
     """The problem's mapping with the optimum written in and each design variable
     starting there (what ``optimized.yaml`` holds)."""
-    import copy
-
     data = copy.deepcopy(problem.source)
     for var, value, d in zip(design, optimum, data["analysis"]["design"], strict=True):
         for name, w in zip(var.parameters, var.weights, strict=True):

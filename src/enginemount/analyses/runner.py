@@ -9,7 +9,7 @@ from enginemount.analyses.base import AnalysisResult, RunContext, model_for
 from enginemount.analyses.plausibility import warnings_for
 from enginemount.problem.build import Problem
 
-__all__ = ["check_problem", "run_problem"]
+__all__ = ["checked_model", "check_problem", "run_problem"]
 
 
 def _start_values(problem: Problem, model):
@@ -19,6 +19,12 @@ def _start_values(problem: Problem, model):
     return None if start is None else start(problem, model)
 
 
+def _start_warnings(problem: Problem, model) -> list[str]:
+    """The plausibility warnings of the start (its own values or its kind's start
+    design)."""
+    return warnings_for(problem, model, _start_values(problem, model))
+
+
 def _kind_warnings(problem: Problem, model) -> list[str]:
     """The kind's own warnings about the problem before it runs, where it has some
     (``start_warnings``: an optimisation's infeasible-looking static limits)."""
@@ -26,33 +32,39 @@ def _kind_warnings(problem: Problem, model) -> list[str]:
     return [] if own is None else own(problem, model)
 
 
-def check_problem(problem: Problem, model=None) -> tuple[object, list[str]]:
-    """Build the model (unless given) and run the kind's checks and the plausibility
-    warnings without running the analysis; raises on the first mistake found. Returns
-    the model and the lines that ``enginemount check`` prints."""
+def checked_model(problem: Problem, model=None) -> tuple[object, list[str]]:
+    """Build the model (unless given) and run the kind's checks; raises on the first
+    mistake found. Returns the model and the kind's own lines for ``enginemount check``.
+    (The plausibility warnings are not made here: a run makes them once, with its
+    result.)"""
     model = model_for(problem) if model is None else model
-    extra = analysis(problem.kind).check(problem, model)
+    return model, list(analysis(problem.kind).check(problem, model))
+
+
+def check_problem(problem: Problem, model=None) -> tuple[object, list[str]]:
+    """:func:`checked_model` and the plausibility warnings, without running the
+    analysis. Returns the model and the lines that ``enginemount check`` prints."""
+    model, extra = checked_model(problem, model)
     lines = [f"ok: {problem.name} ({problem.kind}, formulation {problem.formulation}, "
              f"{len(model.parameters)} parameters, {len(model.dof_names)} DOF)"]
-    lines += [f"warning: {w}" for w in warnings_for(problem, model,
-                                                     _start_values(problem, model))
+    lines += [f"warning: {w}" for w in _start_warnings(problem, model)
               + _kind_warnings(problem, model)]
-    return model, lines + list(extra)
+    return model, lines + extra
 
 
 def run_problem(problem: Problem, context: RunContext | None = None,
                 model=None) -> AnalysisResult:
     """Run the analysis a problem asks for; the model is built once.
 
-    With ``model`` given, the problem is taken as checked (:func:`check_problem`);
+    With ``model`` given, the problem is taken as checked (:func:`checked_model`);
     otherwise it is checked first. The plausibility warnings are in the result's
     summary (``warnings``); where the result is about another design than the file's
     (an optimum, :meth:`AnalysisResult.design_values`), of that design, with the
     start's that differ marked ``at the start design``.
     """
     if model is None:
-        model, _ = check_problem(problem)
-    found = warnings_for(problem, model, _start_values(problem, model))
+        model, _ = checked_model(problem)
+    found = _start_warnings(problem, model)
     ahead = _kind_warnings(problem, model)
     result = analysis(problem.kind).run(problem, model, context or RunContext())
     at = result.design_model(model)

@@ -194,7 +194,7 @@ def _windows_break(model, values, problem: DesignProblem) -> bool:
     """Whether the design's dominant mode (the verification's,
     :func:`~enginemount.design.verify.mode_window_check`) is outside a frequency window
     of ``problem``. Its energy fraction is not asked: the blend bounds it conservatively."""
-    if not any(w.min_hz is not None or w.max_hz is not None for w in problem.mode_windows):
+    if not any(w.framed for w in problem.mode_windows):
         return False
     rows = mode_window_check(model, values, problem)[0]
     return any(window_breaks(w, r["frequency_hz"], r["energy_fraction"])[0]

@@ -107,6 +107,18 @@ class ModeWindow:
     def dof(self) -> int:
         return MODE_DOFS[self.mode]
 
+    @property
+    def framed(self) -> bool:
+        """Whether it bounds the frequency (min_hz or max_hz)."""
+        return self.min_hz is not None or self.max_hz is not None
+
+    @property
+    def eigenvalue_bounds(self) -> tuple[float, float]:
+        """``(lambda_min, lambda_max)`` = ``(2 pi min_hz)^2, (2 pi max_hz)^2`` in
+        rad^2/s^2, 0 and inf where not given."""
+        return (0.0 if self.min_hz is None else (2 * np.pi * self.min_hz) ** 2,
+                np.inf if self.max_hz is None else (2 * np.pi * self.max_hz) ** 2)
+
 
 @dataclass(frozen=True)
 class DesignProblem:

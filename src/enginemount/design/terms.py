@@ -252,17 +252,18 @@ def static_functions(model, dmap: DesignMap, problem: DesignProblem):
             lo.append(0.0 if lo_hz is None else (2 * np.pi * lo_hz) ** 2)
             hi.append(np.inf if hi_hz is None else (2 * np.pi * hi_hz) ** 2)
             labels.append(f"natural frequency {i + 1} (rad^2/s^2)")
-    framed = [w for w in problem.mode_windows if w.min_hz is not None or w.max_hz is not None]
+    framed = [w for w in problem.mode_windows if w.framed]
     if problem.mode_windows:
         n = len(model.dof_names)
         cb = ModeCallback("modes", n, [w.dof for w in problem.mode_windows])
         keep.append(cb)
         lam, e = cb(ca.vec(Kbar), ca.vec(Mbar))
         for i, w in enumerate(problem.mode_windows):
-            if (w.min_hz is not None or w.max_hz is not None) and not problem.window_candidates:
+            if w.framed and not problem.window_candidates:
+                low, high = w.eigenvalue_bounds
                 g.append(lam[i])
-                lo.append(0.0 if w.min_hz is None else (2 * np.pi * w.min_hz) ** 2)
-                hi.append(np.inf if w.max_hz is None else (2 * np.pi * w.max_hz) ** 2)
+                lo.append(low)
+                hi.append(high)
                 labels.append(f"{w.mode} mode frequency (rad^2/s^2)")
             if w.min_fraction is not None:
                 g.append(e[i])
@@ -276,8 +277,7 @@ def static_functions(model, dmap: DesignMap, problem: DesignProblem):
         keep.append(cb)
         lam, H = cb(ca.vec(Kbar), ca.vec(Mbar))
         for r, w in enumerate(framed):
-            low = 0.0 if w.min_hz is None else (2 * np.pi * w.min_hz) ** 2
-            high = np.inf if w.max_hz is None else (2 * np.pi * w.max_hz) ** 2
+            low, high = w.eigenvalue_bounds
             inside = 2 * low if w.max_hz is None else 0.5 * (low + high)
             for i in range(n):
                 g.append(H[r, i] * lam[i] + (1 - H[r, i]) * inside)

@@ -13,6 +13,11 @@ machine every executor runs the same binary, so results do not depend on the exe
 
 This is the lowest layer: the method's numbers (the Butcher tableau) come in as an
 argument, packed by the caller, so nothing here imports the integrators.
+
+Every array argument is declared with :func:`numpy.ctypeslib.ndpointer`: ctypes then takes
+the array itself, checks its dtype and layout, and holds it until the call returns, so
+no buffer (a workspace made for the call included) can be freed while C writes into it.
+Each workspace is bound to a name before the call as well, for the reader.
 """
 
 from __future__ import annotations
@@ -22,7 +27,6 @@ from functools import cache
 
 import numpy as np
 
-from enginemount.native.build import address as _address
 from enginemount.native.build import load_package_library
 
 __all__ = ["segments_kernel", "trace_kernel", "mass_screen_kernel", "peaks_kernel", "FLAGS"]
@@ -31,22 +35,29 @@ __all__ = ["segments_kernel", "trace_kernel", "mass_screen_kernel", "peaks_kerne
 FLAGS = ("-O3", "-march=native", "-shared", "-fPIC")
 
 
+def _array(dtype, writable: bool = False):
+    """The ctypes argument type of a C-contiguous ``dtype`` array (held during the call)."""
+    flags = ("C_CONTIGUOUS", "WRITEABLE") if writable else ("C_CONTIGUOUS",)
+    return np.ctypeslib.ndpointer(dtype=dtype, flags=flags)
+
+
 @cache
 def _library():
     lib = load_package_library("floquet_kernels", FLAGS)
     if lib is None:
         return None
-    P, I = ctypes.c_void_p, ctypes.c_int
+    I, D = ctypes.c_int, ctypes.c_double
+    ints, reals, out = _array(np.intc), _array(np.float64), _array(np.float64, True)
     lib.gauss_steps.restype = I
-    lib.gauss_steps.argtypes = [I, I, I, P, I, P, ctypes.c_double, P, P]
+    lib.gauss_steps.argtypes = [I, I, I, I, ints, reals, I, reals, D, out, out]
     lib.gauss_segments.restype = I
-    lib.gauss_segments.argtypes = [I, P, P, I, I, I, P, P, I, P, P, P]
+    lib.gauss_segments.argtypes = [I, ints, reals, I, I, I, ints, reals, I, reals, out, out]
     lib.segment_peaks.restype = None
-    lib.segment_peaks.argtypes = [I, P, I, P, I, P, P]
+    lib.segment_peaks.argtypes = [I, ints, I, reals, I, out, out]
     lib.mass_screen.restype = None
-    lib.mass_screen.argtypes = [I, I, P, I, P, P, P]
+    lib.mass_screen.argtypes = [I, I, reals, I, out, out, out]
     lib.trace_md.restype = I
-    lib.trace_md.argtypes = [I, I, P, I, P, P]
+    lib.trace_md.argtypes = [I, I, reals, I, out, out]
     return lib
 
 
@@ -91,9 +102,8 @@ def segments_kernel():
         nb = idx.size
         N, mb = s * nb, 2 * nb
         work = np.empty(N * (N + mb) + mb * mb + mb * 2 * n)
-        return int(lib.gauss_segments(steps.size, _address(steps), _address(h), s, n, nb,
-                                      _address(idx), _address(C), C.shape[1],
-                                      _address(tableau), _address(X), _address(work)))
+        return int(lib.gauss_segments(steps.size, steps, h, s, n, nb, idx, C, C.shape[1],
+                                      tableau, X, work))
 
     return segments
 
@@ -113,8 +123,8 @@ def peaks_kernel():
                 and width <= C.shape[1] and int(rows.sum()) == C.shape[0]):
             raise ValueError("inconsistent peak arrays")
         out = np.empty((rows.size, width))
-        lib.segment_peaks(rows.size, _address(rows), width, _address(C), C.shape[1],
-                          _address(out), _address(np.empty(width)))
+        work = np.empty(width)
+        lib.segment_peaks(rows.size, rows, width, C, C.shape[1], out, work)
         return out
 
     return peaks
@@ -134,8 +144,8 @@ def mass_screen_kernel():
         _check(C, n)
         rows = C.shape[0]
         dmin, dmax = np.empty(rows), np.empty(rows)
-        lib.mass_screen(rows, n, _address(C), C.shape[1], _address(dmin), _address(dmax),
-                        _address(np.empty(n * n)))
+        work = np.empty(n * n)
+        lib.mass_screen(rows, n, C, C.shape[1], dmin, dmax, work)
         if rows == 0:
             return True
         return bool((dmin >= 0).all() and (dmin**2 > rtol * dmax.max() ** 2).all())
@@ -157,8 +167,7 @@ def trace_kernel():
         _check(C, n)
         out = np.zeros(C.shape[0])
         work = np.empty(2 * n * n)
-        bad = lib.trace_md(C.shape[0], n, _address(C), C.shape[1], _address(out),
-                           _address(work))
+        bad = lib.trace_md(C.shape[0], n, C, C.shape[1], out, work)
         return out, int(bad)
 
     return trace

@@ -14,6 +14,7 @@ CasADi's mapped call.
 from __future__ import annotations
 
 import ctypes
+from dataclasses import dataclass
 from functools import cache
 
 import numpy as np
@@ -26,15 +27,36 @@ __all__ = ["row_sampler", "RowSampler"]
 _FLAGS = ("-O2", "-shared", "-fPIC")
 
 
+@dataclass(frozen=True)
+class _Driver:
+    """``sample_rows`` twice: ``arrays`` takes numpy arrays (``ndpointer``: ctypes holds
+    each one until the call returns), ``addresses`` raw addresses, for the staging
+    buffers that a :class:`RowSampler` owns for its whole life."""
+
+    arrays: ctypes._CFuncPtr
+    addresses: ctypes._CFuncPtr
+    library: ctypes.CDLL
+
+
+def _array(dtype, writable: bool = False):
+    flags = ("C_CONTIGUOUS", "WRITEABLE") if writable else ("C_CONTIGUOUS",)
+    return np.ctypeslib.ndpointer(dtype=dtype, flags=flags)
+
+
 @cache
-def _driver():
+def _driver() -> _Driver | None:
     lib = load_package_library("rows", _FLAGS)
     if lib is None:
         return None
     P, I64 = ctypes.c_void_p, ctypes.c_int64
-    lib.sample_rows.restype = ctypes.c_int
-    lib.sample_rows.argtypes = [P, I64, P, P, P, P, I64, P]
-    return lib
+    arrays, addresses = lib["sample_rows"], lib["sample_rows"]   # two function objects
+    for fun in (arrays, addresses):
+        fun.restype = ctypes.c_int
+    reals = _array(np.float64)
+    arrays.argtypes = [_array(np.uint64), I64, reals, _array(np.int64), reals, reals, I64,
+                       _array(np.float64, True)]
+    addresses.argtypes = [P, I64, P, P, P, P, I64, P]
+    return _Driver(arrays, addresses, lib)
 
 
 class RowSampler:
@@ -44,7 +66,10 @@ class RowSampler:
     work arrays' addresses are packed once into a context array, and calls of one
     system with at most :attr:`STAGE` samples (``PeriodicSystem.evaluate`` in an
     adaptive integrator's right-hand side) go through staging buffers whose addresses
-    are fixed too.
+    are fixed too. Every buffer behind a raw address (the work arrays, the context, the
+    staging buffers) is an attribute of the sampler, so it lives as long as the sampler;
+    a caller's arrays go through ``ndpointer`` arguments, which ctypes holds during the
+    call.
     """
 
     #: Largest call (samples of one system) that goes through the staging buffers.
@@ -83,7 +108,8 @@ class RowSampler:
             raise ValueError("row_sampler: inconsistent buffer shapes")
         if m and not (0 <= which.min() and which.max() < min(len(P), len(C))):
             raise ValueError("row_sampler: `which` names a row beyond P or C")
-        self._run(m, _address(t), _address(which), _address(P), _address(C), _address(out))
+        bad = self._driver.arrays(self._ctx, m, t, which, P, C, self.width, out)
+        self._raise(bad)
         return out
 
     def single(self, t: np.ndarray, p: np.ndarray, c: np.ndarray,
@@ -104,7 +130,11 @@ class RowSampler:
         return out
 
     def _run(self, m, t, which, P, C, out):
-        bad = self._driver.sample_rows(self._ctx_at, m, t, which, P, C, self.width, out)
+        # raw addresses: only of the staging buffers, which self holds
+        self._raise(self._driver.addresses(self._ctx_at, m, t, which, P, C, self.width, out))
+
+    @staticmethod
+    def _raise(bad: int) -> None:
         if bad:
             raise RuntimeError(f"compiled coefficient function failed at sample {bad - 1}")
 

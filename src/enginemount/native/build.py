@@ -26,7 +26,7 @@ from pathlib import Path
 import casadi as ca
 
 __all__ = ["compiled", "compile_twin", "Twin", "cache_dir", "build_library",
-           "load_package_library", "address"]
+           "load_package_library", "address", "call_with_arrays"]
 
 
 
@@ -147,8 +147,30 @@ def load_package_library(name: str, flags: tuple[str, ...]) -> ctypes.CDLL | Non
 
 def address(a) -> int:
     """Address of a numpy array's data, for ctypes calls (about 1 us: keep it out of
-    per-sample loops)."""
+    per-sample loops). The caller keeps ``a`` referenced until C is done with it."""
     return a.__array_interface__["data"][0]
+
+
+def call_with_arrays(fun, *args):
+    """``fun(*args)`` with each numpy array of ``args`` passed as the address of its data.
+
+    The arrays stay referenced by ``args`` (this frame) until ``fun`` returns, so no
+    buffer, a workspace made for the call included, is freed while C uses it. Each array
+    must be C-contiguous (checked: ValueError). Addresses are taken here, before the
+    call, rather than by ``numpy.ctypeslib.ndpointer`` argtypes: those run Python code
+    while ctypes converts the arguments, and a Ctrl-C that lands there surfaces as
+    ``ctypes.ArgumentError`` instead of ``KeyboardInterrupt`` (seen in the interrupt test
+    of the checkpoints).
+    """
+    converted = []
+    for a in args:
+        if hasattr(a, "__array_interface__"):
+            if not a.flags.c_contiguous:
+                raise ValueError("a buffer handed to C must be C-contiguous")
+            converted.append(a.__array_interface__["data"][0])
+        else:
+            converted.append(a)
+    return fun(*converted)
 
 
 def compiled(fun: ca.Function) -> ca.Function | None:

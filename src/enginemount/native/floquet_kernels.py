@@ -14,10 +14,10 @@ machine every executor runs the same binary, so results do not depend on the exe
 This is the lowest layer: the method's numbers (the Butcher tableau) come in as an
 argument, packed by the caller, so nothing here imports the integrators.
 
-Every array argument is declared with :func:`numpy.ctypeslib.ndpointer`: ctypes then takes
-the array itself, checks its dtype and layout, and holds it until the call returns, so
-no buffer (a workspace made for the call included) can be freed while C writes into it.
-Each workspace is bound to a name before the call as well, for the reader.
+Every call goes through :func:`~enginemount.native.build.call_with_arrays`, which holds
+each array (a workspace made for the call included) until C returns; each workspace is
+bound to a name before the call as well, for the reader. The callers check dtypes and
+shapes before.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from functools import cache
 
 import numpy as np
 
-from enginemount.native.build import load_package_library
+from enginemount.native.build import call_with_arrays, load_package_library
 
 __all__ = ["segments_kernel", "trace_kernel", "mass_screen_kernel", "peaks_kernel", "FLAGS"]
 
@@ -35,29 +35,22 @@ __all__ = ["segments_kernel", "trace_kernel", "mass_screen_kernel", "peaks_kerne
 FLAGS = ("-O3", "-march=native", "-shared", "-fPIC")
 
 
-def _array(dtype, writable: bool = False):
-    """The ctypes argument type of a C-contiguous ``dtype`` array (held during the call)."""
-    flags = ("C_CONTIGUOUS", "WRITEABLE") if writable else ("C_CONTIGUOUS",)
-    return np.ctypeslib.ndpointer(dtype=dtype, flags=flags)
-
-
 @cache
 def _library():
     lib = load_package_library("floquet_kernels", FLAGS)
     if lib is None:
         return None
-    I, D = ctypes.c_int, ctypes.c_double
-    ints, reals, out = _array(np.intc), _array(np.float64), _array(np.float64, True)
+    P, I = ctypes.c_void_p, ctypes.c_int
     lib.gauss_steps.restype = I
-    lib.gauss_steps.argtypes = [I, I, I, I, ints, reals, I, reals, D, out, out]
+    lib.gauss_steps.argtypes = [I, I, I, I, P, P, I, P, ctypes.c_double, P, P]
     lib.gauss_segments.restype = I
-    lib.gauss_segments.argtypes = [I, ints, reals, I, I, I, ints, reals, I, reals, out, out]
+    lib.gauss_segments.argtypes = [I, P, P, I, I, I, P, P, I, P, P, P]
     lib.segment_peaks.restype = None
-    lib.segment_peaks.argtypes = [I, ints, I, reals, I, out, out]
+    lib.segment_peaks.argtypes = [I, P, I, P, I, P, P]
     lib.mass_screen.restype = None
-    lib.mass_screen.argtypes = [I, I, reals, I, out, out, out]
+    lib.mass_screen.argtypes = [I, I, P, I, P, P, P]
     lib.trace_md.restype = I
-    lib.trace_md.argtypes = [I, I, reals, I, out, out]
+    lib.trace_md.argtypes = [I, I, P, I, P, P]
     return lib
 
 
@@ -102,8 +95,8 @@ def segments_kernel():
         nb = idx.size
         N, mb = s * nb, 2 * nb
         work = np.empty(N * (N + mb) + mb * mb + mb * 2 * n)
-        return int(lib.gauss_segments(steps.size, steps, h, s, n, nb, idx, C, C.shape[1],
-                                      tableau, X, work))
+        return int(call_with_arrays(lib.gauss_segments, steps.size, steps, h, s, n, nb, idx,
+                                    C, C.shape[1], tableau, X, work))
 
     return segments
 
@@ -124,7 +117,7 @@ def peaks_kernel():
             raise ValueError("inconsistent peak arrays")
         out = np.empty((rows.size, width))
         work = np.empty(width)
-        lib.segment_peaks(rows.size, rows, width, C, C.shape[1], out, work)
+        call_with_arrays(lib.segment_peaks, rows.size, rows, width, C, C.shape[1], out, work)
         return out
 
     return peaks
@@ -145,7 +138,7 @@ def mass_screen_kernel():
         rows = C.shape[0]
         dmin, dmax = np.empty(rows), np.empty(rows)
         work = np.empty(n * n)
-        lib.mass_screen(rows, n, C, C.shape[1], dmin, dmax, work)
+        call_with_arrays(lib.mass_screen, rows, n, C, C.shape[1], dmin, dmax, work)
         if rows == 0:
             return True
         return bool((dmin >= 0).all() and (dmin**2 > rtol * dmax.max() ** 2).all())
@@ -167,7 +160,7 @@ def trace_kernel():
         _check(C, n)
         out = np.zeros(C.shape[0])
         work = np.empty(2 * n * n)
-        bad = lib.trace_md(C.shape[0], n, C, C.shape[1], out, work)
+        bad = call_with_arrays(lib.trace_md, C.shape[0], n, C, C.shape[1], out, work)
         return out, int(bad)
 
     return trace

@@ -14,12 +14,11 @@ CasADi's mapped call.
 from __future__ import annotations
 
 import ctypes
-from dataclasses import dataclass
 from functools import cache
 
 import numpy as np
 
-from enginemount.native.build import Twin, load_package_library
+from enginemount.native.build import Twin, call_with_arrays, load_package_library
 from enginemount.native.build import address as _address
 
 __all__ = ["row_sampler", "RowSampler"]
@@ -27,36 +26,15 @@ __all__ = ["row_sampler", "RowSampler"]
 _FLAGS = ("-O2", "-shared", "-fPIC")
 
 
-@dataclass(frozen=True)
-class _Driver:
-    """``sample_rows`` twice: ``arrays`` takes numpy arrays (``ndpointer``: ctypes holds
-    each one until the call returns), ``addresses`` raw addresses, for the staging
-    buffers that a :class:`RowSampler` owns for its whole life."""
-
-    arrays: ctypes._CFuncPtr
-    addresses: ctypes._CFuncPtr
-    library: ctypes.CDLL
-
-
-def _array(dtype, writable: bool = False):
-    flags = ("C_CONTIGUOUS", "WRITEABLE") if writable else ("C_CONTIGUOUS",)
-    return np.ctypeslib.ndpointer(dtype=dtype, flags=flags)
-
-
 @cache
-def _driver() -> _Driver | None:
+def _driver():
     lib = load_package_library("rows", _FLAGS)
     if lib is None:
         return None
     P, I64 = ctypes.c_void_p, ctypes.c_int64
-    arrays, addresses = lib["sample_rows"], lib["sample_rows"]   # two function objects
-    for fun in (arrays, addresses):
-        fun.restype = ctypes.c_int
-    reals = _array(np.float64)
-    arrays.argtypes = [_array(np.uint64), I64, reals, _array(np.int64), reals, reals, I64,
-                       _array(np.float64, True)]
-    addresses.argtypes = [P, I64, P, P, P, P, I64, P]
-    return _Driver(arrays, addresses, lib)
+    lib.sample_rows.restype = ctypes.c_int
+    lib.sample_rows.argtypes = [P, I64, P, P, P, P, I64, P]
+    return lib
 
 
 class RowSampler:
@@ -68,8 +46,8 @@ class RowSampler:
     adaptive integrator's right-hand side) go through staging buffers whose addresses
     are fixed too. Every buffer behind a raw address (the work arrays, the context, the
     staging buffers) is an attribute of the sampler, so it lives as long as the sampler;
-    a caller's arrays go through ``ndpointer`` arguments, which ctypes holds during the
-    call.
+    a caller's arrays go through :func:`~enginemount.native.build.call_with_arrays`,
+    which holds them until the call returns.
     """
 
     #: Largest call (samples of one system) that goes through the staging buffers.
@@ -108,8 +86,8 @@ class RowSampler:
             raise ValueError("row_sampler: inconsistent buffer shapes")
         if m and not (0 <= which.min() and which.max() < min(len(P), len(C))):
             raise ValueError("row_sampler: `which` names a row beyond P or C")
-        bad = self._driver.arrays(self._ctx, m, t, which, P, C, self.width, out)
-        self._raise(bad)
+        self._raise(call_with_arrays(self._driver.sample_rows, self._ctx, m, t, which, P, C,
+                                     self.width, out))
         return out
 
     def single(self, t: np.ndarray, p: np.ndarray, c: np.ndarray,
@@ -131,7 +109,7 @@ class RowSampler:
 
     def _run(self, m, t, which, P, C, out):
         # raw addresses: only of the staging buffers, which self holds
-        self._raise(self._driver.addresses(self._ctx_at, m, t, which, P, C, self.width, out))
+        self._raise(self._driver.sample_rows(self._ctx_at, m, t, which, P, C, self.width, out))
 
     @staticmethod
     def _raise(bad: int) -> None:

@@ -117,6 +117,13 @@ def test_hill_in_floquet_many_matches_one_by_one():
 
 def test_hill_says_when_it_did_not_converge():
     """A strongly modulated SDOF equation needs more harmonics than the cap: the result
-    says so instead of claiming the accuracy."""
-    r = floquet(sdof_system(1.0, 0.93), accuracy=1e-9, method=Hill(max_harmonics=20))
+    says so instead of claiming the accuracy, and its estimate covers the true error
+    (against gauss16 at 1e-13). (At a = 1.0 this equation sits on a transition curve,
+    where Hill's round-off floor, about 1e-5, is reached before the cap: a floor, not a
+    truncation, so that point is not used here.)"""
+    system = sdof_system(1.3, 0.93)
+    r = floquet(system, accuracy=1e-9, method=Hill(max_harmonics=20))
     assert not r.converged and r.error_estimate > 1e-9 and r.steps <= 20
+    ref = floquet(system, accuracy=1e-13)
+    true = np.abs(match_multipliers(ref.multipliers, r.multipliers) - ref.multipliers).max()
+    assert true <= r.error_estimate + ref.error_estimate

@@ -6,6 +6,8 @@ that the optimiser passes it to Ipopt."""
 import casadi as ca
 import numpy as np
 import pytest
+from ipopt_memory import ill_conditioned_problem, solve_with_ipopt
+from scipy.optimize import Bounds, LinearConstraint, minimize
 
 from enginemount.analyses.base import model_for
 from enginemount.design import optimizer
@@ -14,41 +16,36 @@ from enginemount.problem import parse_problem
 from test_optimize import _design_problem, small_problem
 
 
-def _ill_conditioned(n, memory, condition=1e6, max_iter=200):
-    """A smooth, non-quadratic problem in ``n`` variables whose Hessian's eigenvalues
-    span ``condition`` (like log-damping beside log-stiffness directions), in a box and
-    under four two-sided linear constraints. Returns Ipopt's status and iterations."""
-    rng = np.random.default_rng(0)
-    Q, _ = np.linalg.qr(rng.normal(size=(n, n)))
-    H = Q @ np.diag(np.logspace(0, np.log10(condition), n) / np.sqrt(condition)) @ Q.T
-    target = 2 * rng.normal(size=n)
-    x = ca.SX.sym("x", n)
-    f = 0.5 * ca.mtimes([(x - target).T, H, x - target]) + ca.sum1(ca.log(1 + ca.exp(x)))
-    A = rng.normal(size=(4, n))
-    opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
-            "ipopt.hessian_approximation": "limited-memory", "ipopt.max_iter": max_iter,
-            "ipopt.limited_memory_max_history": memory,
-            "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-6}
-    solver = ca.nlpsol("ill", "ipopt", {"x": x, "f": f, "g": ca.mtimes(A, x)}, opts)
-    solver(x0=np.zeros(n), lbx=-3, ubx=3, lbg=-1, ubg=1)
-    stats = solver.stats()
-    return stats["return_status"], stats["iter_count"]
-
-
 def test_memory_is_the_default_below_seven_variables_and_one_pair_per_variable_above():
     assert IPOPT_DEFAULT_MEMORY == 6
     assert [lbfgs_memory(n) for n in (1, 4, 6, 7, 24, 36)] == [6, 6, 6, 7, 24, 36]
 
 
 @pytest.mark.parametrize("n", [12, 24])
-def test_one_pair_per_variable_converges_in_fewer_iterations_than_the_default(n):
-    """With Ipopt 3.14 (CasADi 3.8's) the default memory hits the iteration limit here;
-    what the test asks is version-proof: one pair per variable converges, and in fewer
-    iterations than the default memory needs (or than its limit)."""
-    status_default, iterations_default = _ill_conditioned(n, IPOPT_DEFAULT_MEMORY)
-    status, iterations = _ill_conditioned(n, lbfgs_memory(n))
-    assert status == "Solve_Succeeded" and iterations < 100
-    assert status_default != "Solve_Succeeded" or iterations_default > iterations
+def test_one_pair_per_variable_reaches_the_optimum(n):
+    """With one pair per variable Ipopt solves the badly conditioned problem (to its
+    tolerance, or to its acceptable tolerance 1e-6), to the optimum that scipy's
+    trust-constr finds independently (a convex problem: one optimum).
+    That Ipopt's default memory needs more iterations (or hits its limit) is measured by
+    ``benchmarks/ipopt_memory.py``: iteration counts follow the floating-point path."""
+    status, _, x = solve_with_ipopt(n, lbfgs_memory(n))
+    assert status in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+    H, target, A = ill_conditioned_problem(n)
+
+    def f(z):
+        return 0.5 * (z - target) @ H @ (z - target) + np.logaddexp(0.0, z).sum()
+
+    def grad(z):
+        return H @ (z - target) + 1.0 / (1.0 + np.exp(-z))
+
+    ref = minimize(f, np.zeros(n), jac=grad, method="trust-constr",
+                   hess=lambda z: H + np.diag(np.exp(-np.logaddexp(0.0, z)
+                                                     - np.logaddexp(0.0, -z))),
+                   bounds=Bounds(-3, 3), constraints=[LinearConstraint(A, -1, 1)],
+                   options={"gtol": 1e-12, "xtol": 1e-14, "maxiter": 5000})
+    # the objective is convex and its minimum unique: compare values and points
+    assert f(x) <= f(ref.x) + 1e-7 * (1 + abs(f(ref.x)))
+    assert np.abs(x - ref.x).max() <= 1e-4
 
 
 def test_the_optimiser_gives_ipopt_one_pair_per_design_variable(monkeypatch):

@@ -17,8 +17,12 @@ from scipy.integrate import solve_ivp
 
 from enginemount import PeriodicSystem, floquet
 from enginemount.monodromy.driver import floquet_many
-from enginemount.native.floquet_kernels import (mass_screen_kernel, peaks_kernel,
-                                                segments_kernel, trace_kernel)
+from enginemount.native.floquet_kernels import (
+    mass_screen_kernel,
+    peaks_kernel,
+    segments_kernel,
+    trace_kernel,
+)
 
 SIZES = [1, 2, 6, 7, 8, 12, 30, 60]
 OMEGA, DAMPING = 2.6, 0.002

@@ -100,7 +100,7 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
         err = integrator.fixed_error(float(np.abs(match_multipliers(b, b2) - b).max()))
         tr = integrator.trace_integrals([system], [tr])[0]
         return _result(system, X, tr, b, steps, err, None, True, integrator.name,
-                       integrator.conditioning(X, steps))
+                       integrator.conditioning(system, X, steps))
 
     if extrapolate:
         return _extrapolated(system, accuracy, integrator, max_steps)

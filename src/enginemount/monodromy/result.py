@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["FloquetResult", "sort_multipliers", "multiplier_order"]
+__all__ = ["FloquetResult", "sort_multipliers", "multiplier_order", "TIE_TOLERANCE"]
 
 
 @dataclass(frozen=True)
@@ -100,12 +100,36 @@ class FloquetResult:
         return plot_multipliers(self, ax=ax)
 
 
+#: Relative tolerance (of ``max(1, max |b|)``) within which two moduli, real parts or
+#: imaginary parts of multipliers tie in :func:`multiplier_order`: far above the round-off
+#: that separates BLAS kernels (1e-14 to 1e-12), far below any accuracy asked of a
+#: multiplier.
+TIE_TOLERANCE = 1e-9
+
+
+def _tied_ranks(v: np.ndarray, tol: float) -> np.ndarray:
+    """Ranks of ``v`` (ascending) where values within ``tol`` of their neighbour in sorted
+    order share a rank."""
+    order = np.argsort(v, kind="stable")
+    ranks = np.empty(v.size, dtype=np.int64)
+    ranks[order] = np.concatenate([[0], np.diff(v[order]) > tol]).cumsum()
+    return ranks
+
+
 def multiplier_order(b: np.ndarray) -> np.ndarray:
-    """Indices that sort multipliers by decreasing modulus (rounded to 12 digits, so that
-    moduli equal up to round-off tie), then by decreasing real part, then decreasing
-    imaginary part: the one ordering of multipliers (and of their eigenvectors)."""
-    b = np.asarray(b, dtype=complex)
-    return np.lexsort((-b.imag, -b.real, -np.round(np.abs(b), 12)))
+    """Indices that sort multipliers canonically: by decreasing modulus, then decreasing
+    real part, then decreasing imaginary part, values within :data:`TIE_TOLERANCE`
+    (relative to ``max(1, max |b|)``) tying at each key. So a conjugate pair comes with
+    its positive imaginary part first whatever round-off separates the two real parts,
+    and the order (of multipliers, of their eigenvectors, of ``multipliers.csv``) does
+    not depend on the BLAS kernel. The one ordering of multipliers."""
+    b = np.asarray(b, dtype=complex).ravel()
+    if b.size == 0:
+        return np.zeros(0, dtype=np.int64)
+    tol = TIE_TOLERANCE * max(1.0, float(np.abs(b).max()))
+    keys = [_tied_ranks(-b.imag, tol), _tied_ranks(-b.real, tol),
+            _tied_ranks(-np.abs(b), tol)]
+    return np.lexsort(keys)
 
 
 def sort_multipliers(b: np.ndarray) -> np.ndarray:
@@ -113,6 +137,11 @@ def sort_multipliers(b: np.ndarray) -> np.ndarray:
 
     >>> sort_multipliers([0.5, -1.0, 1j, 1.0])
     array([ 1. +0.j,  0. +1.j, -1. +0.j,  0.5+0.j])
+
+    A conjugate pair whose real parts differ by round-off keeps ``+`` first:
+
+    >>> sort_multipliers([0.1 - 0.9j, 0.1 + 1e-15 + 0.9j])
+    array([0.1+0.9j, 0.1-0.9j])
     """
     b = np.asarray(b, dtype=complex)
     return b[multiplier_order(b)]

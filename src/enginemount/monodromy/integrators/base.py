@@ -126,8 +126,8 @@ class Integrator:
         r = 2.0 ** self.order
         return difference * r / (r - 1)
 
-    def conditioning(self, X, steps: int) -> float:
-        """The round-off floor of the multipliers of ``X``
+    def conditioning(self, system, X, steps: int) -> float:
+        """The round-off floor of the multipliers of ``X`` (the monodromy of ``system``)
         (:func:`~enginemount.monodromy.spectra.conditioning_error`)."""
         return conditioning_error(X, steps)
 

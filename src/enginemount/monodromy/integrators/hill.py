@@ -53,9 +53,16 @@ def _fourier(system: PeriodicSystem, K: int) -> np.ndarray:
     return np.concatenate([Pk[-K:], Pk[:K + 1]], axis=0) if K > 0 else Pk[:1]
 
 
-def hill_multipliers(system: PeriodicSystem, N: int):
+def hill_multipliers(system: PeriodicSystem, N: int, floor: bool = False):
     """Multipliers ``exp(mu T)`` and exponents ``mu`` (``2n`` each) of ``system`` by Hill's
-    method with ``N`` harmonics each side (see the module docstring)."""
+    method with ``N`` harmonics each side (see the module docstring).
+
+    ``floor=True``: also the round-off floor of the multipliers,
+    ``max_i |b_i| T min(kappa_i E, sqrt(E ||H||_F))``, ``E = 4 u ||H||_F``, with
+    ``kappa_i`` the condition number of the exponent ``mu_i`` of the Hill matrix ``H``
+    (left and right eigenvectors; the square root bounds it next to a double exponent):
+    what round-off in the eigenproblem leaves, whatever the harmonics.
+    """
     n2 = 2 * system.n
     W = 2 * np.pi / system.period
     Pk = _fourier(system, 2 * N)                 # P_{-2N..2N}
@@ -65,7 +72,13 @@ def hill_multipliers(system: PeriodicSystem, N: int):
         for b_, mm in enumerate(range(-N, N + 1)):
             H[a * n2:(a + 1) * n2, b_ * n2:(b_ + 1) * n2] = Pk[nn - mm + 2 * N]
         H[a * n2:(a + 1) * n2, a * n2:(a + 1) * n2] -= 1j * nn * W * np.eye(n2)
-    mu, V = np.linalg.eig(H)
+    if floor:
+        from scipy.linalg import eig  # left eigenvectors too (only for the floor)
+
+        mu, WL, V = eig(H, left=True, right=True)
+    else:
+        mu, V = np.linalg.eig(H)
+    V_flat = V
     V = V.reshape(2 * N + 1, n2, -1)
     weight = (np.abs(V) ** 2).sum(axis=1)               # (2N+1, size): per harmonic
     harm = np.arange(-N, N + 1)[:, None]
@@ -84,8 +97,19 @@ def hill_multipliers(system: PeriodicSystem, N: int):
             taken.append(i)
         if len(taken) == n2:
             break
-    mu_sel = mu[np.array(taken)]
-    return np.exp(mu_sel * system.period), mu_sel
+    taken = np.array(taken)
+    mu_sel = mu[taken]
+    b_sel = np.exp(mu_sel * system.period)
+    if not floor:
+        return b_sel, mu_sel
+    x, y = V_flat[:, taken], WL[:, taken]
+    kappa = (np.linalg.norm(x, axis=0) * np.linalg.norm(y, axis=0)
+             / np.maximum(np.abs((y.conj() * x).sum(axis=0)), np.finfo(float).tiny))
+    norm = np.linalg.norm(H)
+    E = 4 * np.finfo(float).eps * norm
+    # first order (kappa E) for a simple exponent, sqrt(E ||H||) next to a double one
+    d_mu = np.minimum(kappa * E, np.sqrt(E * norm))
+    return b_sel, mu_sel, float((np.abs(b_sel) * system.period * d_mu).max())
 
 
 @dataclass(frozen=True)
@@ -131,10 +155,14 @@ class Hill(Integrator):
         return min(max_steps, self.max_harmonics)
 
     def levels(self, systems, steps, want, check: bool = True):
-        """No monodromy (None) and no round-off floor (0): the multipliers of each
-        system at ``steps[g]`` harmonics."""
-        b = [hill_multipliers(sy, int(N))[0] for sy, N in zip(systems, steps, strict=True)]
-        return [None] * len(b), b, [0.0] * len(b), [None] * len(b)
+        """No monodromy (None): the multipliers of each system at ``steps[g]``
+        harmonics, and where ``want`` their round-off floor (:func:`hill_multipliers`)."""
+        b, cond = [], []
+        for sy, N, w in zip(systems, steps, want, strict=True):
+            out = hill_multipliers(sy, int(N), floor=bool(w))
+            b.append(out[0])
+            cond.append(out[2] if w else np.nan)
+        return [None] * len(b), b, np.array(cond), [None] * len(b)
 
     def single(self, system, steps: int):
         return None, None, hill_multipliers(system, int(steps))[0]
@@ -145,5 +173,6 @@ class Hill(Integrator):
     def fixed_error(self, difference: float) -> float:
         return difference
 
-    def conditioning(self, X, steps: int) -> float:
-        return 0.0
+    def conditioning(self, system, X, steps: int) -> float:
+        """The round-off floor at ``steps`` harmonics (:func:`hill_multipliers`)."""
+        return hill_multipliers(system, int(steps), floor=True)[2]

@@ -22,6 +22,7 @@ from enginemount.errors import ModelError
 from enginemount.monodromy.integrators import DEFAULT_METHOD, MAX_STEPS, integrator_for
 from enginemount.monodromy.ladder import initial_steps, initial_steps_many, step_ladder
 from enginemount.monodromy.result import FloquetResult, sort_multipliers
+from enginemount.monodromy.smoothness import find_breaks
 from enginemount.monodromy.spectra import conditioning_error, match_multipliers
 from enginemount.periodic.system import PeriodicSystem
 
@@ -99,8 +100,8 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
         _, _, b2 = integrator.single(system, integrator.check_steps(steps))
         err = integrator.fixed_error(float(np.abs(match_multipliers(b, b2) - b).max()))
         tr = integrator.trace_integrals([system], [tr])[0]
-        return _result(system, X, tr, b, steps, err, None, True, integrator.name,
-                       integrator.conditioning(system, X, steps))
+        err = max(err, integrator.conditioning(system, X, steps))
+        return _assemble(system, X, tr, b, steps, err, None, True, integrator.name)
 
     if extrapolate:
         return _extrapolated(system, accuracy, integrator, max_steps)
@@ -138,37 +139,63 @@ def floquet_many(systems, accuracy: float = 1e-8, method=DEFAULT_METHOD,
     return _run(systems, accuracy, integrator, max_steps, keep_monodromy)
 
 
-def _run(systems, accuracy, integrator, max_steps, keep_monodromy=True):
+def _ladders(systems, accuracy, integrator, max_steps) -> list:
     """The step ladders of ``systems``, level by level, all levels of one round computed
-    by one :meth:`~enginemount.monodromy.integrators.base.Integrator.levels` call."""
-    if not systems:
-        return []
+    by one :meth:`~enginemount.monodromy.integrators.base.Integrator.levels` call:
+    one :class:`~enginemount.monodromy.ladder.Outcome` per system."""
     fine = initial_steps_many(systems, accuracy, method=integrator)
     top = integrator.max_level(max_steps)
     ladders = [step_ladder(accuracy, integrator, top, int(f)) for f in fine]
-    done: list[tuple | None] = [None] * len(systems)
-    traces: list = [None] * len(systems)
+    done: list = [None] * len(systems)
     pending = {g: next(lad) for g, lad in enumerate(ladders)}
     first = True
     while pending:
         idx = list(pending)
-        counts = np.array([pending[g][0] for g in idx])
-        want = np.array([pending[g][1] for g in idx], dtype=bool)
-        Xs, b, cond, tr = integrator.levels([systems[g] for g in idx], counts, want,
-                                            check=first)
+        levels = integrator.levels([systems[g] for g in idx],
+                                   [pending[g][0] for g in idx],
+                                   [pending[g][1] for g in idx], check=first)
         first = False
-        for k, g in enumerate(idx):
-            traces[g] = tr[k]
+        for g, level in zip(idx, levels, strict=True):
             try:
-                pending[g] = ladders[g].send((Xs[k], b[k], float(cond[k])))
+                pending[g] = ladders[g].send(level)
             except StopIteration as stop:
                 done[g] = stop.value
                 del pending[g]
+    return done
+
+
+#: Rounds of the search for undeclared breakpoints (each may add several).
+BREAK_ROUNDS = 3
+
+
+def _run(systems, accuracy, integrator, max_steps, keep_monodromy=True):
+    """The ladders of ``systems``; a system whose coefficients turn out rough on the
+    step grid has its breaks located (:func:`~enginemount.monodromy.smoothness.
+    find_breaks`) and its ladder run again with the steps aligned to them, at most
+    :data:`BREAK_ROUNDS` times."""
+    if not systems:
+        return []
+    systems = list(systems)
+    found: list[tuple] = [() for _ in systems]
+    outcomes = _ladders(systems, accuracy, integrator, max_steps)
+    for _ in range(BREAK_ROUNDS):
+        rough = [g for g, o in enumerate(outcomes) if o.status == "rough"]
+        retry = []
+        for g in rough:
+            new = find_breaks(systems[g], outcomes[g].level.steps, integrator.nodes)
+            if new:
+                systems[g] = systems[g].with_breakpoints(new)
+                found[g] = found[g] + new
+                retry.append(g)
+        if not retry:
+            break
+        again = _ladders([systems[g] for g in retry], accuracy, integrator, max_steps)
+        for g, o in zip(retry, again, strict=True):
+            outcomes[g] = o
+    traces = [o.level.trace for o in outcomes]
     integrals = integrator.trace_integrals(systems, traces)
-    return [_result(sy, X, tr, b, N, err, accuracy, conv, integrator.name, cond,
-                    keep_monodromy)
-            for sy, tr, (X, b, N, err, conv, cond) in zip(systems, integrals, done,
-                                                          strict=True)]
+    return [_result(sy, o, tr, accuracy, integrator.name, keep_monodromy, max_steps, f)
+            for sy, o, tr, f in zip(systems, outcomes, integrals, found, strict=True)]
 
 
 def _extrapolated(system, accuracy, integrator, max_steps) -> FloquetResult:
@@ -186,22 +213,60 @@ def _extrapolated(system, accuracy, integrator, max_steps) -> FloquetResult:
         err = float(np.abs(match_multipliers(b_prev, b) - b_prev).max())
         N *= 2
         if err <= accuracy or 2 * N > max_steps:
-            return _result(system, E, tr_f, b, N, err, accuracy, err <= accuracy,
-                           integrator.name, conditioning_error(E, N))
+            converged = err <= accuracy
+            err = max(err, conditioning_error(E, N))
+            return _assemble(system, E, tr_f, b, N, err, accuracy, converged,
+                             integrator.name)
         X_m, b_prev = X_f, b
 
 
-def _result(system, X, tr, b, steps, err, accuracy, converged, method, cond,
-            keep_monodromy=True) -> FloquetResult:
+def _message(outcome, accuracy, err, max_steps, found) -> str:
+    """What the caller should know about how the result was reached."""
+    parts = []
+    if found:
+        times = ", ".join(f"{t:.6g}" for t in found)
+        parts.append(f"the coefficients jump or kink at t = {times} s: the steps were "
+                     f"aligned to these breakpoints (declare `breakpoints` to skip the "
+                     f"search)")
+    status = outcome.status
+    if status == "floor" and err > accuracy:
+        parts.append(f"round-off floor: the multipliers are resolved to {err:.2g}, not "
+                     f"to the accuracy {accuracy:.2g}; more steps cannot help (a double "
+                     f"multiplier, or a solution that grows inside the period)")
+    elif status == "limit":
+        parts.append(f"not converged: the next step count would pass the limit of "
+                     f"{max_steps} steps (`max_steps`) before the error estimate "
+                     f"{err:.2g} reached the accuracy {accuracy:.2g}")
+    elif status == "rough":
+        parts.append("not converged: the coefficients are not smooth on the step grid "
+                     "(they converge at less than half the method's order) and no jump or "
+                     "kink could be located: declare `breakpoints`")
+    return "; ".join(parts)
+
+
+def _result(system, outcome, tr, accuracy, method, keep_monodromy=True,
+            max_steps=MAX_STEPS, found=()) -> FloquetResult:
+    """The :class:`FloquetResult` of a ladder's :class:`~enginemount.monodromy.ladder.
+    Outcome`."""
+    level = outcome.level
+    floor = float(level.floor)
+    err = max(float(outcome.error), floor if floor == floor else 0.0)   # NaN: not asked
+    return _assemble(system, level.X, tr, level.multipliers, level.steps, err, accuracy,
+                     outcome.converged, method, keep_monodromy,
+                     _message(outcome, accuracy, err, max_steps, found))
+
+
+def _assemble(system, X, tr, b, steps, err, accuracy, converged, method,
+              keep_monodromy=True, message="") -> FloquetResult:
     if X is None:                 # no monodromy (Hill's method): det X(T) = prod b
         det = float(np.prod(b).real)
     else:
         with np.errstate(over="ignore", invalid="ignore"):
             det = float(np.linalg.det(X))
     liouville = abs(det - math.exp(tr)) if tr < 700 else math.inf
-    err = max(float(err), cond)
     return FloquetResult(multipliers=sort_multipliers(b),
                          monodromy=X if keep_monodromy else None, period=system.period,
                          steps=int(steps), error_estimate=float(err),
                          liouville_residual=float(liouville), trace_integral=float(tr),
-                         accuracy=accuracy, converged=bool(converged), method=method)
+                         accuracy=accuracy, converged=bool(converged), method=method,
+                         message=message, breakpoints=tuple(system.breakpoints))

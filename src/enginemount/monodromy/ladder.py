@@ -15,18 +15,24 @@ itself is one generator, :func:`step_ladder`.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from enginemount.monodromy.integrators import integrator_for
-from enginemount.monodromy.spectra import match_multipliers
+from enginemount.monodromy.smoothness import is_rough
+from enginemount.monodromy.spectra import match_multipliers, multiplier_bound
 from enginemount.periodic.checks import check_samples
 from enginemount.periodic.coefficients import split_flat, state_matrices
 from enginemount.periodic.structure import segment_groups
 from enginemount.periodic.system import PeriodicSystem, sample_many
 
+if TYPE_CHECKING:
+    from enginemount.monodromy.integrators.base import Level
+
 __all__ = ["initial_steps", "initial_steps_many", "step_ladder", "ladder_factor",
-           "asymptotic"]
+           "asymptotic", "Outcome"]
 
 
 def spectral_radii(systems, samples: int) -> np.ndarray:
@@ -90,10 +96,64 @@ def ladder_factor(order: int) -> float:
     return min(2.0, 10.0 ** (3.0 / order))
 
 
+@dataclass(frozen=True)
+class Outcome:
+    """Where the step ladder of one point stopped.
+
+    Attributes
+    ----------
+    level : Level
+        The finest level (its monodromy and multipliers are the result's).
+    error : float
+        The truncation estimate of its multipliers.
+    status : str
+        ``"accuracy"`` (the estimate reached it), ``"floor"`` (the levels agree to their
+        round-off: more steps cannot help), ``"limit"`` (the next level would pass the
+        step limit), or ``"rough"`` (the coefficients converge at less than half the
+        method's order on the step grid: they jump or kink inside the steps).
+    """
+
+    level: Level
+    error: float
+    status: str
+
+    @property
+    def converged(self) -> bool:
+        return self.status in ("accuracy", "floor")
+
+
+def _difference(a: Level, b: Level) -> float:
+    """Largest change of the multipliers between two levels (paired one to one)."""
+    return float(np.abs(match_multipliers(a.multipliers, b.multipliers)
+                        - a.multipliers).max())
+
+
+def _matrix_difference(a: Level, b: Level) -> float:
+    """``||X_b - X_a||_F``, NaN without monodromies."""
+    if a.X is None or b.X is None:
+        return math.nan
+    return float(np.linalg.norm(b.X - a.X))
+
+
+#: The most by which the monodromies' round-off may exceed their model
+#: (:attr:`~enginemount.monodromy.integrators.base.Level.matrix_floor`) and still be
+#: taken for round-off when their differences stall: the model counts the running
+#: product's size but not how much the rest of the period amplifies an error made inside
+#: it (50 to 100 times on the Mathieu equation at q = 10).
+STALL_MARGIN = 1e4
+
+
+def _stalled(dX: float, dX_prev: float, matrix_floor: float) -> bool:
+    """The monodromies' differences stopped falling (by half from one pair of levels to
+    the next) at a size that round-off can explain (:data:`STALL_MARGIN`)."""
+    return bool(np.isfinite(dX) and np.isfinite(dX_prev) and dX > 0.5 * dX_prev
+                and dX <= STALL_MARGIN * matrix_floor)
+
+
 def step_ladder(accuracy: float, integrator, max_steps: int, fine: int):
-    """The step ladder of one point, as a generator: yields ``(steps, want_cond)``,
-    receives ``(X, multipliers, conditioning_error or nan)``, returns
-    ``(X, multipliers, steps, error_estimate, converged, conditioning_error)``.
+    """The step ladder of one point, as a generator: yields ``(steps, want_floor)``,
+    receives the :class:`~enginemount.monodromy.integrators.base.Level` of that count,
+    returns an :class:`Outcome`.
 
     ``fine`` is the initial count (:func:`initial_steps`); the integrator gives the
     first levels and the growth. RK4: levels ``fine/4, fine/2, fine, ...`` doubling, the
@@ -103,32 +163,57 @@ def step_ladder(accuracy: float, integrator, max_steps: int, fine: int):
     would be too small for that (< 32 steps) or the guess was raised one level so that
     the middle level reaches the accuracy itself, the coarsest is skipped and the
     estimate is the plain difference of the last two levels.
+
+    The ladder stops at the round-off floor when the last two multipliers differ by no
+    more than 4 times their floor, or the last two monodromies by no more than 4 times
+    theirs (:attr:`Level.matrix_floor`: the running product's largest norm, so a
+    solution that grows inside the period and a multiplier pair that is double, on a
+    tongue's edge, both stop there instead of running to the step limit). It stops as
+    ``"rough"`` when the coefficients' roughness on the step grid falls at less than half
+    the smooth rate (:func:`~enginemount.monodromy.smoothness.is_rough`): the order is
+    lost, and differences of levels no longer bound the error.
     """
     order = integrator.order
     grow = integrator.grow
     coarse, mid, skip_coarse = integrator.first_levels(fine)
+    mid = min(mid, max_steps)
+    skip_coarse = skip_coarse or coarse >= mid
     c_steps = coarse
     if skip_coarse:
         d_prev = math.inf
-        _, b_m, _ = yield mid, False
+        lv_m = yield mid, False
     else:
-        _, b_c, _ = yield coarse, False
-        _, b_m, _ = yield mid, False
-        d_prev = float(np.abs(match_multipliers(b_m, b_c) - b_m).max())
+        lv_c = yield coarse, False
+        lv_m = yield mid, False
+        d_prev = _difference(lv_m, lv_c)
+        c_steps = lv_c.steps
+    dX_prev = math.nan
+    err = d_prev
     while True:
         N = grow(mid)
-        X_f, b_f, cond = yield N, True
-        d = float(np.abs(match_multipliers(b_m, b_f) - b_m).max())
-        top = (N / mid) ** order
+        if N > max_steps:    # the limit: the finest level computed is the result
+            return Outcome(lv_m, err, "limit")
+        lv_f = yield N, True
+        d = _difference(lv_m, lv_f)
+        if integrator.nodes is not None and is_rough(
+                lv_m.roughness, lv_m.steps, lv_f.roughness, lv_f.steps, integrator.stages):
+            return Outcome(lv_f, max(d, lv_f.floor), "rough")
+        top = (lv_f.steps / lv_m.steps) ** order
         ratio = d_prev / d if d > 0 else top
-        if not integrator.trusts(ratio, d_prev, (mid / c_steps) ** order, b_f, c_steps):
+        if not integrator.trusts(ratio, d_prev, (lv_m.steps / c_steps) ** order,
+                                 lv_f.multipliers, c_steps):
             ratio = 2.0      # no extrapolation: the error is bounded by the difference
         err = d / (min(max(ratio, 2.0), top) - 1.0)
+        dX = _matrix_difference(lv_m, lv_f)
+        stalled = _stalled(dX, dX_prev, lv_f.matrix_floor)
+        if stalled:          # the monodromies agree no better: that is their error
+            err = max(err, multiplier_bound(lv_f.kappa, dX, float(np.linalg.norm(lv_f.X))))
         # Differences down at the round-off floor: more steps cannot help.
-        floor = err > accuracy and d <= 4.0 * cond
-        if err <= accuracy or floor or grow(N) > max_steps:
-            return X_f, b_f, N, err, err <= accuracy or floor, cond
-        c_steps, mid, b_m, d_prev = mid, N, b_f, d
+        floor = err > accuracy and (d <= 4.0 * lv_f.floor or stalled
+                                    or dX <= 4.0 * lv_f.matrix_floor)
+        if err <= accuracy or floor:
+            return Outcome(lv_f, err, "accuracy" if err <= accuracy else "floor")
+        c_steps, mid, lv_m, d_prev, dX_prev = lv_m.steps, N, lv_f, d, dX
 
 
 def asymptotic(ratio: float, d_prev: float, expected: float, b: np.ndarray,

@@ -46,6 +46,12 @@ class FloquetResult:
         says what is reachable.
     method : str
         Integrator: ``"rk4"`` or ``"gauss<order>"``.
+    message : str
+        Empty, or what the caller should know: a round-off floor above the accuracy,
+        the step limit, rough coefficients, or the breakpoints the step control found.
+    breakpoints : tuple of float
+        The times (s) the steps were aligned to: the system's own and those found where
+        its coefficients jump or kink.
     """
 
     multipliers: np.ndarray
@@ -58,6 +64,8 @@ class FloquetResult:
     accuracy: float | None
     converged: bool
     method: str = "rk4"
+    message: str = ""
+    breakpoints: tuple = ()
 
     @property
     def instability_factor(self) -> float:
@@ -107,29 +115,36 @@ class FloquetResult:
 TIE_TOLERANCE = 1e-9
 
 
-def _tied_ranks(v: np.ndarray, tol: float) -> np.ndarray:
-    """Ranks of ``v`` (ascending) where values within ``tol`` of their neighbour in sorted
-    order share a rank."""
-    order = np.argsort(v, kind="stable")
-    ranks = np.empty(v.size, dtype=np.int64)
-    ranks[order] = np.concatenate([[0], np.diff(v[order]) > tol]).cumsum()
-    return ranks
+def _clusters(keys: np.ndarray, groups: np.ndarray, tol: float) -> tuple[np.ndarray,
+                                                                          np.ndarray]:
+    """Order by ``(groups, keys)`` and the cluster of each item in that order: a new
+    cluster where the group changes or the key steps by more than ``tol``."""
+    order = np.lexsort((keys, groups))
+    step = (np.diff(groups[order]) != 0) | (np.diff(keys[order]) > tol)
+    return order, np.concatenate([[0], np.cumsum(step)])
 
 
 def multiplier_order(b: np.ndarray) -> np.ndarray:
     """Indices that sort multipliers canonically: by decreasing modulus, then decreasing
     real part, then decreasing imaginary part, values within :data:`TIE_TOLERANCE`
-    (relative to ``max(1, max |b|)``) tying at each key. So a conjugate pair comes with
-    its positive imaginary part first whatever round-off separates the two real parts,
-    and the order (of multipliers, of their eigenvectors, of ``multipliers.csv``) does
-    not depend on the BLAS kernel. The one ordering of multipliers."""
+    (relative to ``max(1, max |b|)``) of their neighbour tying at the modulus and the real
+    part. So a conjugate pair comes with its positive imaginary part first whatever
+    round-off separates the two real parts, and the order (of multipliers, of their
+    eigenvectors, of ``multipliers.csv``) does not depend on the BLAS kernel. The one
+    ordering of multipliers."""
     b = np.asarray(b, dtype=complex).ravel()
     if b.size == 0:
         return np.zeros(0, dtype=np.int64)
-    tol = TIE_TOLERANCE * max(1.0, float(np.abs(b).max()))
-    keys = [_tied_ranks(-b.imag, tol), _tied_ranks(-b.real, tol),
-            _tied_ranks(-np.abs(b), tol)]
-    return np.lexsort(keys)
+    modulus = np.abs(b)
+    tol = TIE_TOLERANCE * max(1.0, float(modulus.max()))
+    zero = np.zeros(b.size, dtype=np.int64)
+    order, cluster = _clusters(-modulus, zero, tol)
+    by_modulus = np.empty(b.size, dtype=np.int64)
+    by_modulus[order] = cluster
+    order, cluster = _clusters(-b.real, by_modulus, tol)
+    by_real = np.empty(b.size, dtype=np.int64)
+    by_real[order] = cluster
+    return np.lexsort((-b.imag, by_real))
 
 
 def sort_multipliers(b: np.ndarray) -> np.ndarray:

@@ -19,8 +19,9 @@ from enginemount.periodic.coefficients import split_flat
 from enginemount.periodic.structure import components
 from enginemount.periodic.system import PeriodicSystem, sample_many
 
-__all__ = ["block_spectra", "eig_kappa", "conditioning_error", "match_multipliers",
-           "periodic_trace_integral", "periodic_trace_integrals"]
+__all__ = ["block_spectra", "eig_kappa", "multiplier_bound", "conditioning_error",
+           "match_multipliers", "periodic_trace_integral", "periodic_trace_integrals",
+           "trace_integrals_of", "piecewise_trace_integral"]
 
 
 def match_multipliers(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -45,32 +46,42 @@ def match_multipliers(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return out
 
 
-def conditioning_error(X: np.ndarray, steps: int) -> float:
-    """Error of the multipliers that round-off alone leaves: ``max_i kappa_i ||E||``.
+def conditioning_error(X: np.ndarray, steps: int, peak: float | None = None) -> float:
+    """Error of the multipliers that round-off alone leaves:
+    ``max_i min(kappa_i ||E||, sqrt(||E|| ||X||_F))``.
 
     ``kappa_i = ||y_i|| ||x_i|| / |y_i^H x_i|`` is the condition number of eigenvalue
-    ``i`` (left and right eigenvectors) and ``||E|| = 4 u sqrt(steps) ||X||_F`` the
-    round-off accumulated in ``X`` over the step products (``u`` the unit round-off).
-    Near a double multiplier (a transition curve, a Jordan block) ``kappa`` grows like
-    ``||E||^(-1/2)`` and this tends to ``sqrt(||E||)``, about 1e-8 for ``||X|| ~ 1``: no
-    step count does better, and a step-doubling estimate does not see it.
+    ``i`` (left and right eigenvectors) and ``||E|| = 4 u sqrt(steps) peak`` the
+    round-off accumulated in ``X`` over the step products (``u`` the unit round-off,
+    ``peak`` the largest norm of the running product ``X(t)`` over the period, by default
+    ``||X(T)||_F``: a solution that grows by 1e4 inside the period and decays again
+    carries 1e4 times the round-off of ``||X(T)||``, as on the Mathieu equation at
+    ``q = 10``). Near a double multiplier (a transition curve, a Jordan block) ``kappa``
+    grows like ``||E||^(-1/2)``, and the square root, the perturbation of a Jordan block
+    whose coupling is at most ``||X||``, bounds it: no step count does better, and a
+    step-doubling estimate does not see it.
     """
     X = np.asarray(X, dtype=float)
     if not np.isfinite(X).all():
         return math.inf
-    return float(block_spectra(X[None], [steps])[1][0])
+    peaks = None if peak is None else [peak]
+    return float(block_spectra(X[None], [steps], peaks)[1][0])
 
 
-def block_spectra(Xs: np.ndarray, steps=None) -> tuple[np.ndarray, np.ndarray | None]:
-    """Eigenvalues (and, with ``steps``, :func:`conditioning_error`) of a stack of finite
-    matrices, block by block where a matrix is exactly block-diagonal after a
-    permutation (both off-diagonal parts exactly zero: the monodromy of uncoupled DOF
-    groups, :func:`~enginemount.periodic.structure.dof_groups`). The spectrum is then exactly the
+def block_spectra(Xs: np.ndarray, steps=None, peaks=None, with_kappa: bool = False):
+    """Eigenvalues (and, with ``steps``, :func:`conditioning_error`, with ``peaks`` the
+    running products' largest norms) of a stack of finite matrices, block by block where
+    a matrix is exactly block-diagonal after a permutation (both off-diagonal parts
+    exactly zero: the monodromy of uncoupled DOF groups,
+    :func:`~enginemount.periodic.structure.dof_groups`). The spectrum is then exactly the
     union of the blocks' spectra, and each eigenvalue's condition number is its
-    block's; ``||E||`` keeps the whole matrix's norm. Batched per block pattern."""
+    block's; ``||E||`` keeps the whole matrix's norm. Batched per block pattern.
+    ``with_kappa``: also the largest eigenvalue condition number of each matrix (needs
+    ``steps``)."""
     m = Xs.shape[1]
     w = np.empty((len(Xs), m), dtype=complex)
     cond = None if steps is None else np.empty(len(Xs))
+    kappas = np.full(len(Xs), np.nan)
     patterns: dict[tuple, list[int]] = {}
     for k, X in enumerate(Xs):
         nz = X != 0
@@ -89,11 +100,24 @@ def block_spectra(Xs: np.ndarray, steps=None) -> tuple[np.ndarray, np.ndarray | 
         w[sel] = np.concatenate(parts, axis=1)
         if steps is not None:
             st = np.asarray(steps, dtype=float)[sel]
-            E = (4 * np.finfo(float).eps * np.sqrt(np.maximum(st, 1.0))
-                 * np.linalg.norm(sub, axis=(1, 2)))
-            cap = np.sqrt(E * np.maximum(1.0, np.abs(w[sel]).max(axis=1)))
+            norm = np.linalg.norm(sub, axis=(1, 2))
+            size = norm if peaks is None else np.maximum(norm, np.asarray(peaks)[sel])
+            E = 4 * np.finfo(float).eps * np.sqrt(np.maximum(st, 1.0)) * size
+            cap = np.sqrt(E * np.maximum(1.0, norm))
             cond[sel] = np.minimum(kappa * E, cap)
-    return w, cond
+            kappas[sel] = kappa
+    return (w, cond, kappas) if with_kappa else (w, cond)
+
+
+def multiplier_bound(kappa: float, delta: float, norm: float) -> float:
+    """How far the multipliers can move when the monodromy moves by ``delta``
+    (Frobenius): ``min(kappa delta, sqrt(delta max(1, norm)))``, first order for simple
+    multipliers, the square root of a Jordan block's perturbation (its coupling at most
+    ``norm = ||X||``) next to a double one."""
+    if not np.isfinite(delta):
+        return math.inf
+    first = kappa * delta if np.isfinite(kappa) else math.inf
+    return float(min(first, math.sqrt(delta * max(1.0, norm))))
 
 
 def eig_kappa(Xs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -166,3 +190,48 @@ def periodic_trace_integrals(systems, points: int = 16, max_points: int = 4096,
         active = [g for g, k in zip(active, keep, strict=True) if k]
         s = s_new[keep]
     return value
+
+
+def piecewise_trace_integral(system: PeriodicSystem, nodes: int = 16,
+                             max_parts: int = 4096) -> float:
+    """Integral of ``tr P`` over the period for a system with breakpoints: composite
+    Gauss-Legendre (``nodes`` points per part) on each piece between breakpoints, the
+    parts doubling until two successive values agree to ``1e-14 (1 + |value|)`` (the
+    periodic trapezoidal rule converges slowly across a jump)."""
+    x, w = np.polynomial.legendre.leggauss(nodes)
+    x, w = (x + 1.0) / 2.0, w / 2.0
+    edges = np.array([0.0, *system.breakpoints, system.period])
+
+    def total(parts: int) -> float:
+        t, weights = [], []
+        for a, b in zip(edges[:-1], edges[1:], strict=True):
+            h = (b - a) / parts
+            t.append((a + (np.arange(parts)[:, None] + x[None, :]) * h).ravel())
+            weights.append(np.tile(w * h, parts))
+        c = system.evaluate(np.concatenate(t))
+        tr = np.einsum("kij,kji->k", np.linalg.inv(c.M), c.D)
+        return -float(np.dot(np.concatenate(weights), tr))
+
+    parts = 1
+    value = total(parts)
+    while parts < max_parts:
+        parts *= 2
+        new = total(parts)
+        if abs(new - value) <= 1e-14 * (1.0 + abs(new)):
+            return new
+        value = new
+    return value
+
+
+def trace_integrals_of(systems, native: bool = True) -> np.ndarray:
+    """Integrals of ``tr P`` over the period: :func:`periodic_trace_integrals` for
+    smooth systems, :func:`piecewise_trace_integral` for systems with breakpoints."""
+    systems = list(systems)
+    out = np.zeros(len(systems))
+    smooth = [g for g, sy in enumerate(systems) if not sy.breakpoints]
+    if smooth:
+        out[smooth] = periodic_trace_integrals([systems[g] for g in smooth], native=native)
+    for g, sy in enumerate(systems):
+        if sy.breakpoints:
+            out[g] = piecewise_trace_integral(sy)
+    return out

@@ -18,6 +18,8 @@
  * and X[I, :] <- Phi X[I, :] for the rows I = [idx, n + idx] of the m x m (m = 2n,
  * row-major) product X, so that after the call those rows are those of
  * Phi_{B-1} ... Phi_0 X. W is workspace of N x (N + 2nb) + (2nb)^2 + 2nb m doubles.
+ * *peak is raised to the largest sum of squares of the rows I of X after any step (the
+ * running product's size, for the round-off floor of the caller).
  *
  * Returns 0, or b + 1 for the first step whose stage matrix has an exactly zero pivot.
  */
@@ -73,7 +75,7 @@ solve_stage(double *restrict W, const int N, const int L, const int mb)
 static inline __attribute__((always_inline)) int
 steps_impl(const int B, const int s, const int n, const int nb, const int *restrict idx,
            const double *restrict C, const int ld, const double *restrict T, const double h,
-           double *restrict X, double *restrict W)
+           double *restrict X, double *restrict W, double *restrict peak)
 {
     /* the DOFs idx[0..nb) of the n: their equations do not involve the other DOFs */
     const int N = s * nb, mb = 2 * nb, L = N + mb, nn = n * n, m = 2 * n;
@@ -133,17 +135,20 @@ steps_impl(const int B, const int s, const int n, const int nb, const int *restr
                 for (int c = 0; c < m; ++c) y[c] += a * x[c];
             }
         }
+        double size = 0.0;
         for (int r = 0; r < mb; ++r) {
             const int xr = r < nb ? idx[r] : n + idx[r - nb];
             memcpy(X + xr * m, Y + r * m, sizeof(double) * m);
+            for (int c = 0; c < m; ++c) size += Y[r * m + c] * Y[r * m + c];
         }
+        if (size > *peak) *peak = size;
     }
     return 0;
 }
 
 int gauss_steps(int B, int s, int n, int nb, const int *restrict idx,
                 const double *restrict C, int ld, const double *restrict T, double h,
-                double *restrict X, double *restrict W)
+                double *restrict X, double *restrict W, double *restrict peak)
 {
     /* constant sizes for the common cases (8 stages, the 6-DOF engine and its groups of
      * 6, 3, 2 and 1 DOFs) let the compiler unroll the small loops and keep rows in
@@ -151,21 +156,21 @@ int gauss_steps(int B, int s, int n, int nb, const int *restrict idx,
      * bit-identical results (measured A/B in one process) */
     if (s == 8 && n == 6) {
         switch (nb) {
-        case 6: return steps_impl(B, 8, 6, 6, idx, C, ld, T, h, X, W);
-        case 3: return steps_impl(B, 8, 6, 3, idx, C, ld, T, h, X, W);
-        case 2: return steps_impl(B, 8, 6, 2, idx, C, ld, T, h, X, W);
-        case 1: return steps_impl(B, 8, 6, 1, idx, C, ld, T, h, X, W);
+        case 6: return steps_impl(B, 8, 6, 6, idx, C, ld, T, h, X, W, peak);
+        case 3: return steps_impl(B, 8, 6, 3, idx, C, ld, T, h, X, W, peak);
+        case 2: return steps_impl(B, 8, 6, 2, idx, C, ld, T, h, X, W, peak);
+        case 1: return steps_impl(B, 8, 6, 1, idx, C, ld, T, h, X, W, peak);
         }
     }
     if (s == 8) {
         switch (nb) {
-        case 6: return steps_impl(B, 8, n, 6, idx, C, ld, T, h, X, W);
-        case 3: return steps_impl(B, 8, n, 3, idx, C, ld, T, h, X, W);
-        case 2: return steps_impl(B, 8, n, 2, idx, C, ld, T, h, X, W);
-        case 1: return steps_impl(B, 8, n, 1, idx, C, ld, T, h, X, W);
+        case 6: return steps_impl(B, 8, n, 6, idx, C, ld, T, h, X, W, peak);
+        case 3: return steps_impl(B, 8, n, 3, idx, C, ld, T, h, X, W, peak);
+        case 2: return steps_impl(B, 8, n, 2, idx, C, ld, T, h, X, W, peak);
+        case 1: return steps_impl(B, 8, n, 1, idx, C, ld, T, h, X, W, peak);
         }
     }
-    return steps_impl(B, s, n, nb, idx, C, ld, T, h, X, W);
+    return steps_impl(B, s, n, nb, idx, C, ld, T, h, X, W, peak);
 }
 
 /* out[r] = tr(M_r^-1 D_r) for each row r of C, by Gaussian elimination with partial
@@ -218,17 +223,19 @@ int trace_md(int rows, int n, const double *restrict C, int ld, double *restrict
 }
 
 /* Several monodromies at once: segment g has steps[g] steps of length h[g], its nodes the
- * next steps[g] * s rows of C, and its running product X + g * m * m (in/out). Returns 0,
- * or the 1-based global step index of the first zero pivot. */
+ * next steps[g] * s rows of C, and its running product X + g * m * m (in/out); peak[g]
+ * (in/out) is raised as in steps_impl. Returns 0, or the 1-based global step index of the
+ * first zero pivot. */
 int gauss_segments(int nseg, const int *restrict steps, const double *restrict h, int s,
                    int n, int nb, const int *restrict idx, const double *restrict C, int ld,
-                   const double *restrict T, double *restrict X, double *restrict W)
+                   const double *restrict T, double *restrict X, double *restrict W,
+                   double *restrict peak)
 {
     const int m = 2 * n;
     long row = 0, done = 0;
     for (int g = 0; g < nseg; ++g) {
         const int bad = gauss_steps(steps[g], s, n, nb, idx, C + row * ld, ld, T, h[g],
-                                    X + (long)g * m * m, W);
+                                    X + (long)g * m * m, W, peak + g);
         if (bad) return (int)(done + bad);
         row += (long)steps[g] * s;
         done += steps[g];

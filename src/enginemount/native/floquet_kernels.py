@@ -42,9 +42,9 @@ def _library():
         return None
     P, I = ctypes.c_void_p, ctypes.c_int
     lib.gauss_steps.restype = I
-    lib.gauss_steps.argtypes = [I, I, I, I, P, P, I, P, ctypes.c_double, P, P]
+    lib.gauss_steps.argtypes = [I, I, I, I, P, P, I, P, ctypes.c_double, P, P, P]
     lib.gauss_segments.restype = I
-    lib.gauss_segments.argtypes = [I, P, P, I, I, I, P, P, I, P, P, P]
+    lib.gauss_segments.argtypes = [I, P, P, I, I, I, P, P, I, P, P, P, P]
     lib.segment_peaks.restype = None
     lib.segment_peaks.argtypes = [I, P, I, P, I, P, P]
     lib.mass_screen.restype = None
@@ -63,8 +63,8 @@ def _check(C: np.ndarray, n: int, s: int = 1) -> None:
 
 @cache
 def segments_kernel():
-    """``segments(C, tableau, s, n, steps, h, X, dofs=None) -> bad``, or None without a
-    compiler.
+    """``segments(C, tableau, s, n, steps, h, X, dofs=None, peak=None) -> bad``, or None
+    without a compiler.
 
     ``tableau``: the ``s``-stage method packed as ``[A, A^2, c, bA, b]`` (float64,
     ``2 s^2 + 3 s`` entries, C-contiguous). Several monodromies in one call: segment
@@ -74,6 +74,8 @@ def segments_kernel():
     ``(G, 2n, 2n)``) is updated in place.
     ``dofs``: take the steps for these DOFs only (a group whose equations do not
     involve the other DOFs), updating the rows ``[dofs, n + dofs]`` of each ``X[g]``.
+    ``peak`` (float64, ``(G,)``, in/out): raised to the largest sum of squares of those
+    rows of ``X[g]`` after any step (the running product's size).
     Returns 0, or the 1-based index (over all segments) of the first step with an
     exactly zero pivot.
     """
@@ -81,7 +83,7 @@ def segments_kernel():
     if lib is None:
         return None
 
-    def segments(C, tableau, s, n, steps, h, X, dofs=None):
+    def segments(C, tableau, s, n, steps, h, X, dofs=None, peak=None):
         steps = np.ascontiguousarray(steps, dtype=np.intc)
         h = np.ascontiguousarray(h, dtype=float)
         idx = np.ascontiguousarray(np.arange(n) if dofs is None else dofs, dtype=np.intc)
@@ -92,11 +94,15 @@ def segments_kernel():
                 or not (tableau.dtype == np.float64 and tableau.flags.c_contiguous
                         and tableau.size == 2 * s * s + 3 * s):
             raise ValueError("inconsistent segment arrays")
+        if peak is None:
+            peak = np.zeros(steps.size)
+        elif not (peak.dtype == np.float64 and peak.shape == steps.shape):
+            raise ValueError("inconsistent peak array")
         nb = idx.size
         N, mb = s * nb, 2 * nb
         work = np.empty(N * (N + mb) + mb * mb + mb * 2 * n)
         return int(call_with_arrays(lib.gauss_segments, steps.size, steps, h, s, n, nb, idx,
-                                    C, C.shape[1], tableau, X, work))
+                                    C, C.shape[1], tableau, X, work, peak))
 
     return segments
 

@@ -12,7 +12,7 @@ import numpy as np
 
 from enginemount.native.floquet_kernels import peaks_kernel
 
-__all__ = ["dof_groups", "segment_groups", "components"]
+__all__ = ["dof_groups", "segment_groups", "segment_peaks", "components"]
 
 
 def dof_groups(rows: np.ndarray, n: int) -> tuple[tuple[int, ...], ...]:
@@ -37,16 +37,25 @@ def dof_groups(rows: np.ndarray, n: int) -> tuple[tuple[int, ...], ...]:
 _GROUPS: dict[bytes, tuple] = {}
 
 
-def segment_groups(flat: np.ndarray, rows, n: int) -> list[tuple[tuple[int, ...], ...]]:
-    """:func:`dof_groups` of each segment of ``flat`` (``rows[g]`` consecutive samples of
-    segment ``g``), in one pass (the compiled peaks when there is a compiler)."""
-    rows = np.asarray(rows, dtype=int)
+def segment_peaks(flat: np.ndarray, rows, n: int) -> np.ndarray:
+    """``max |entry|`` of ``M``, ``D``, ``K`` over each segment of ``flat`` (``rows[g]``
+    consecutive samples of segment ``g``): shape (segments, 3 n^2), NaN where an entry
+    is not finite (the compiled peaks when there is a compiler)."""
+    rows = np.asarray(rows, dtype=np.intc)
     fast = peaks_kernel()
     if fast is not None:
-        peaks = fast(np.ascontiguousarray(flat), rows, 3 * n * n)
-    else:
-        peaks = np.maximum.reduceat(np.abs(flat[:, :3 * n * n]),
-                                    np.r_[0, np.cumsum(rows)[:-1]], axis=0)
+        return fast(np.ascontiguousarray(flat), rows, 3 * n * n)
+    return np.maximum.reduceat(np.abs(flat[:, :3 * n * n]),
+                               np.r_[0, np.cumsum(rows)[:-1]], axis=0)
+
+
+def segment_groups(flat: np.ndarray, rows, n: int,
+                   peaks: np.ndarray | None = None) -> list[tuple[tuple[int, ...], ...]]:
+    """:func:`dof_groups` of each segment of ``flat`` (``rows[g]`` consecutive samples of
+    segment ``g``), in one pass; ``peaks``: :func:`segment_peaks` if the caller has
+    them."""
+    if peaks is None:
+        peaks = segment_peaks(flat, rows, n)
     a = peaks.reshape(len(peaks), 3, n * n)
     # not (a <= threshold): a NaN couples everything (and the step then reports it)
     nz = ~(a <= np.finfo(float).eps * a.max(axis=2, keepdims=True))

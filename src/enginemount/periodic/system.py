@@ -20,11 +20,14 @@ of the samples are in :mod:`enginemount.periodic.checks`.
 
 from __future__ import annotations
 
+import copy
+
 import casadi as ca
 import numpy as np
 
 from enginemount.periodic.checks import check_mass
 from enginemount.periodic.coefficients import Coefficients, split_flat, state_matrices
+from enginemount.periodic.grid import StepRun, check_breakpoints, step_runs
 from enginemount.periodic.sampling import CoefficientSampler, sampler_for
 
 __all__ = ["PeriodicSystem", "sample_many"]
@@ -94,6 +97,13 @@ class PeriodicSystem:
         Numeric value of ``p``; defaults to zeros.
     name : str, optional
         Label used in messages and plots.
+    breakpoints : sequence of float, optional
+        Times (s, taken modulo the period) where a coefficient jumps or kinks, e.g. the
+        switching times of a square wave. Every step grid of the Floquet engine and of
+        the forced response is aligned to them, so that each step sees smooth
+        coefficients and the method keeps its order. Breakpoints that are not declared
+        are searched for by :func:`~enginemount.monodromy.driver.floquet` when the step
+        control sees the coefficients converge at low order.
 
     Examples
     --------
@@ -108,12 +118,13 @@ class PeriodicSystem:
     """
 
     def __init__(self, M, D, K, period: float, F=None, *, time=None, parameters=None,
-                 parameter_values=None, name: str = "system"):
+                 parameter_values=None, name: str = "system", breakpoints=None):
         period = float(period)
         if not np.isfinite(period) or period <= 0:
             raise ValueError(f"`period` must be a finite number > 0, got {period}")
         self.period = period
         self.name = name
+        self.breakpoints = check_breakpoints(breakpoints, period)
         n_params = 0 if parameters is None else int(parameters.numel())
         for fun in (M, D, K):
             if isinstance(fun, ca.Function) and fun.n_in() == 2:
@@ -158,7 +169,7 @@ class PeriodicSystem:
 
     @classmethod
     def from_function(cls, coefficients: ca.Function, period: float, parameter_values,
-                      name: str = "system") -> PeriodicSystem:
+                      name: str = "system", breakpoints=None) -> PeriodicSystem:
         """Wrap a Function ``(t, p) -> (M, D, K, F)`` without rebuilding it.
 
         Many systems that differ only in ``p`` (a sweep) share one Function, so they
@@ -169,6 +180,7 @@ class PeriodicSystem:
         if not np.isfinite(self.period) or self.period <= 0:
             raise ValueError(f"`period` must be a finite number > 0, got {period}")
         self.name = name
+        self.breakpoints = check_breakpoints(breakpoints, self.period)
         self.backend = "casadi"
         self.coefficients = coefficients
         self.parameter_values = np.asarray(parameter_values, dtype=float).reshape(-1)
@@ -192,6 +204,20 @@ class PeriodicSystem:
                       and (n == 1 or key != "F")))
             if not ok:
                 raise ValueError(f"`{key}` must be of shape {want}, got {shape}")
+
+    # ------------------------------------------------------------ step grid
+    def with_breakpoints(self, breakpoints) -> PeriodicSystem:
+        """This system with ``breakpoints`` (s) added to its own; the coefficients (and
+        their sampler) are shared, not rebuilt."""
+        other = copy.copy(self)
+        other.breakpoints = check_breakpoints([*self.breakpoints, *np.atleast_1d(
+            np.asarray(breakpoints, dtype=float)).tolist()], self.period)
+        return other
+
+    def runs(self, steps: int) -> list[StepRun]:
+        """The step grid of ``steps`` steps over one period, aligned to the breakpoints
+        (:func:`~enginemount.periodic.grid.step_runs`)."""
+        return step_runs(self.period, self.breakpoints, steps)
 
     # ------------------------------------------------------------- evaluation
     def _eval_one(self, key: str, t: float):

@@ -1,16 +1,83 @@
-"""The contract of a Floquet integrator (:class:`Integrator`)."""
+"""The contract of a Floquet integrator (:class:`Integrator`) and one level of its step
+ladder (:class:`Level`)."""
 
 from __future__ import annotations
+
+import math
+from dataclasses import dataclass
 
 import numpy as np
 
 from enginemount.monodromy.spectra import (
     block_spectra,
     conditioning_error,
-    periodic_trace_integrals,
+    trace_integrals_of,
 )
 
-__all__ = ["Integrator"]
+__all__ = ["Integrator", "Level", "Product"]
+
+#: Unit round-off of float64.
+_U = np.finfo(float).eps / 2
+
+
+@dataclass(frozen=True)
+class Product:
+    """A monodromy matrix and what its computation saw.
+
+    Attributes
+    ----------
+    X : ndarray, shape (2n, 2n)
+        ``X(T)`` from ``X(0) = I``.
+    peak : float
+        Largest Frobenius norm of the running product ``X(t_k)`` over the steps (an
+        upper bound where DOF groups are stepped apart), at least ``||I|| = sqrt(2n)``.
+    roughness : float
+        :meth:`~enginemount.monodromy.smoothness.RoughnessMeter.roughness` of the step
+        grid; NaN where it was not measured.
+    trace : float or None
+        Integral of ``tr P`` over the period by the same nodes, where asked for.
+    """
+
+    X: np.ndarray
+    peak: float
+    roughness: float = math.nan
+    trace: float | None = None
+
+
+@dataclass(frozen=True)
+class Level:
+    """One system at one step count of the ladder.
+
+    Attributes
+    ----------
+    steps : int
+        Steps taken (over all pieces between breakpoints).
+    X : ndarray or None
+        The monodromy (None for Hill's method).
+    multipliers : ndarray, complex
+    floor : float
+        Round-off floor of the multipliers
+        (:func:`~enginemount.monodromy.spectra.block_spectra`); NaN where not asked.
+    matrix_floor : float
+        Round-off floor of ``X`` itself, ``4 u sqrt(steps) max_t ||X(t)||_F``; NaN where
+        unknown.
+    roughness : float
+        Roughness of the coefficients on the step grid
+        (:mod:`~enginemount.monodromy.smoothness`); NaN where not measured.
+    trace : float or None
+        Whatever :meth:`Integrator.trace_integrals` takes (RK4: its Simpson sum).
+    kappa : float
+        Largest eigenvalue condition number of ``X``; NaN where not computed.
+    """
+
+    steps: int
+    X: np.ndarray | None
+    multipliers: np.ndarray
+    floor: float = math.nan
+    matrix_floor: float = math.nan
+    roughness: float = math.nan
+    trace: float | None = None
+    kappa: float = math.nan
 
 
 class Integrator:
@@ -28,12 +95,15 @@ class Integrator:
        coarse one is skipped), :meth:`grow` (the next level), :meth:`trusts` (whether an
        observed convergence ratio may be used for Richardson's estimate) and
        :meth:`max_level`.
-    4. How a level is computed: :meth:`levels` (monodromies, multipliers, and where
-       asked the round-off floor :func:`~enginemount.monodromy.spectra.conditioning_error`,
-       for several systems at once) and :meth:`trace_integrals` (of ``tr P`` over the
-       period, for Liouville's formula).
+    4. How a level is computed: :meth:`levels` (one :class:`Level` per system:
+       monodromies, multipliers, and where asked the round-off floors, for several systems
+       at once; by default from :meth:`products`) and :meth:`trace_integrals` (of
+       ``tr P`` over the period, for Liouville's formula).
     5. Fixed steps: :meth:`single`, the second level :meth:`check_steps` and
        :meth:`fixed_error` (the error estimate from their difference).
+    6. Whether it can tell rough coefficients: ``nodes`` (the step's sample points as
+       fractions of a step, for :mod:`~enginemount.monodromy.smoothness`; None: it
+       cannot) and ``stages`` (the smooth rate of the roughness is ``h^stages``).
 
     ``richardson``: whether ``floquet(..., extrapolate=True)`` applies (RK4 only).
     Subclasses are immutable (frozen dataclasses), so one instance per name is shared.
@@ -42,6 +112,8 @@ class Integrator:
     name: str = ""
     order: float = 0
     richardson = False
+    nodes = None
+    stages = 0
 
     # ------------------------------------------------------------- step control
     def spectral_samples(self, samples: int) -> int:
@@ -78,43 +150,48 @@ class Integrator:
         return self
 
     # ------------------------------------------------------------------ levels
-    def monodromies(self, systems, steps, check: bool = True) -> list:
-        """``(X, trace integral or None)`` of each system at its number of steps."""
+    def products(self, systems, steps, check: bool = True) -> list:
+        """One :class:`Product` per system at its number of steps."""
         raise NotImplementedError
 
-    def levels(self, systems, steps, want, check: bool = True):
-        """One level of several systems: ``(X, b, cond, traces)``.
+    def levels(self, systems, steps, want, check: bool = True) -> list[Level]:
+        """One :class:`Level` per system at ``steps[g]``.
 
-        ``X`` (G, 2n, 2n) the monodromies, ``b`` (G, 2n) their multipliers, ``cond``
-        (G,) :func:`~enginemount.monodromy.spectra.conditioning_error` where ``want``
-        is True (NaN elsewhere), ``traces`` whatever :meth:`trace_integrals` takes.
-        Default: :meth:`monodromies`, then the spectra block by block
+        The round-off floors are computed where ``want`` is True. Default:
+        :meth:`products`, then the spectra block by block
         (:func:`~enginemount.monodromy.spectra.block_spectra`), batched.
         """
-        out = self.monodromies(systems, steps, check)
-        Xs = np.stack([X for X, _ in out])
+        prods = self.products(systems, steps, check)
+        Xs = np.stack([p.X for p in prods])
         want = np.asarray(want, dtype=bool)
-        steps = np.asarray(steps)
+        counts = np.array([sum(r.count for r in sy.runs(N))
+                           for sy, N in zip(systems, steps, strict=True)])
+        peaks = np.array([p.peak for p in prods])
         b = np.empty((len(Xs), Xs.shape[1]), dtype=complex)
         cond = np.full(len(Xs), np.nan)
+        kappa = np.full(len(Xs), np.nan)
         if (~want).any():
             b[~want] = block_spectra(Xs[~want])[0]
         if want.any():
-            b[want], cond[want] = block_spectra(Xs[want], steps[want])
-        return Xs, b, cond, [tr for _, tr in out]
+            b[want], cond[want], kappa[want] = block_spectra(
+                Xs[want], counts[want], peaks[want], with_kappa=True)
+        mfloor = 4 * _U * np.sqrt(counts) * peaks
+        return [Level(int(N), X, bg, float(c), float(f), p.roughness, p.trace, float(k))
+                for N, X, bg, c, f, p, k in zip(counts, Xs, b, cond, mfloor, prods, kappa,
+                                                strict=True)]
 
     def trace_integrals(self, systems, traces) -> np.ndarray:
         """Integrals of ``tr P`` over the period, given the last level's ``traces``:
-        by default the converged periodic trapezoidal rule
-        (:func:`~enginemount.monodromy.spectra.periodic_trace_integrals`)."""
-        return periodic_trace_integrals(systems)
+        by default converged quadrature on the coefficients
+        (:func:`~enginemount.monodromy.spectra.trace_integrals_of`)."""
+        return trace_integrals_of(systems)
 
     # -------------------------------------------------------------- fixed steps
     def single(self, system, steps: int):
         """``(X, trace or None, multipliers)`` of one system at ``steps`` (all
         eigenvalues of the whole matrix at once)."""
-        X, tr = self.monodromies([system], [steps])[0]
-        return X, tr, np.linalg.eigvals(X)
+        p = self.products([system], [steps])[0]
+        return p.X, p.trace, np.linalg.eigvals(p.X)
 
     def check_steps(self, steps: int) -> int:
         """The second level of a fixed-steps run: ``2 * steps``."""

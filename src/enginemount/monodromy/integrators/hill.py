@@ -34,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from enginemount.monodromy.integrators.base import Integrator
+from enginemount.monodromy.integrators.base import Integrator, Level
 from enginemount.periodic.checks import check_mass
 from enginemount.periodic.coefficients import state_matrices
 from enginemount.periodic.system import PeriodicSystem
@@ -154,15 +154,14 @@ class Hill(Integrator):
     def max_level(self, max_steps: int) -> int:
         return min(max_steps, self.max_harmonics)
 
-    def levels(self, systems, steps, want, check: bool = True):
+    def levels(self, systems, steps, want, check: bool = True) -> list[Level]:
         """No monodromy (None): the multipliers of each system at ``steps[g]``
         harmonics, and where ``want`` their round-off floor (:func:`hill_multipliers`)."""
-        b, cond = [], []
+        out = []
         for sy, N, w in zip(systems, steps, want, strict=True):
-            out = hill_multipliers(sy, int(N), floor=bool(w))
-            b.append(out[0])
-            cond.append(out[2] if w else np.nan)
-        return [None] * len(b), b, np.array(cond), [None] * len(b)
+            res = hill_multipliers(sy, int(N), floor=bool(w))
+            out.append(Level(int(N), None, res[0], res[2] if w else math.nan))
+        return out
 
     def single(self, system, steps: int):
         return None, None, hill_multipliers(system, int(steps))[0]

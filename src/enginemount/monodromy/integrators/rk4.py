@@ -36,18 +36,21 @@ import numpy as np
 
 from enginemount.errors import ModelError
 from enginemount.monodromy.integrators import MAX_STEPS
-from enginemount.monodromy.integrators.base import Integrator
-from enginemount.monodromy.spectra import conditioning_error
+from enginemount.monodromy.integrators.base import Integrator, Level, Product
+from enginemount.monodromy.spectra import block_spectra
 from enginemount.periodic.checks import check_mass
 from enginemount.periodic.coefficients import state_matrices
 from enginemount.periodic.sampling import function_cache
 from enginemount.periodic.system import PeriodicSystem
 
-__all__ = ["RK4", "rk4_step_function", "step_matrices", "monodromy_rk4",
+__all__ = ["RK4", "rk4_step_function", "step_matrices", "monodromy_rk4", "rk4_product",
            "period_step_matrices", "ordered_product", "CHUNK"]
 
 #: Steps handled per vectorised chunk (bounds memory for very long periods).
 CHUNK = 2048
+
+#: Unit round-off of float64.
+_U = np.finfo(float).eps / 2
 
 
 def step_matrices(P1: np.ndarray, P2: np.ndarray, P4: np.ndarray, h: float) -> np.ndarray:
@@ -194,6 +197,8 @@ def period_step_matrices(system: PeriodicSystem, steps: int, kernel: str = "nump
 
 
 def _chunks(system: PeriodicSystem, steps: int, kernel: str):
+    """``(Phi, trace part)`` chunk by chunk, in order, over the system's step grid
+    (equal steps between its breakpoints)."""
     steps = int(steps)
     if steps < 1:
         raise ValueError(f"`steps` must be >= 1, got {steps}")
@@ -202,10 +207,25 @@ def _chunks(system: PeriodicSystem, steps: int, kernel: str):
     if kernel == "casadi" and system.backend != "casadi":
         raise ValueError("kernel 'casadi' needs a CasADi-backed system")
     chunk = _chunk_casadi if kernel == "casadi" else _chunk_numpy
-    h = system.period / steps
-    for start in range(0, steps, CHUNK):
-        k = np.arange(start, min(start + CHUNK, steps))
-        yield chunk(system, k * h, h)
+    for run in system.runs(steps):
+        for start in range(0, run.count, CHUNK):
+            k = np.arange(start, min(start + CHUNK, run.count))
+            yield chunk(system, run.start + k * run.h, run.h)
+
+
+def rk4_product(system: PeriodicSystem, steps: int, kernel: str = "numpy") -> Product:
+    """:func:`monodromy_rk4` as a :class:`~enginemount.monodromy.integrators.base.Product`;
+    its ``peak`` is the largest norm of the running product at the chunk
+    boundaries (every :data:`CHUNK` steps) and at the end, a lower bound of the largest
+    over all steps (RK4's floors are rarely what limits it)."""
+    X = np.eye(2 * system.n)
+    peak = float(np.linalg.norm(X))
+    trace_int = 0.0
+    for Phi, tr in _chunks(system, steps, kernel):
+        X = ordered_product(Phi) @ X
+        peak = max(peak, float(np.linalg.norm(X)))
+        trace_int += tr
+    return Product(X, peak, math.nan, trace_int)
 
 
 def monodromy_rk4(system: PeriodicSystem, steps: int, kernel: str = "numpy"):
@@ -226,12 +246,8 @@ def monodromy_rk4(system: PeriodicSystem, steps: int, kernel: str = "numpy"):
     trace_integral : float
         Simpson approximation of the integral of ``tr P`` over the period.
     """
-    X = np.eye(2 * system.n)
-    trace_int = 0.0
-    for Phi, tr in _chunks(system, steps, kernel):
-        X = ordered_product(Phi) @ X
-        trace_int += tr
-    return X, trace_int
+    prod = rk4_product(system, steps, kernel)
+    return prod.X, prod.trace
 
 
 @dataclass(frozen=True)
@@ -270,20 +286,25 @@ class RK4(Integrator):
     def with_kernel(self, kernel: str) -> RK4:
         return self if kernel == self.kernel else RK4(kernel)
 
-    def monodromies(self, systems, steps, check: bool = True) -> list:
-        """:func:`monodromy_rk4` of each system (the mass matrix is always checked)."""
-        return [monodromy_rk4(sy, N, kernel=self.kernel)
+    def products(self, systems, steps, check: bool = True) -> list[Product]:
+        """:func:`rk4_product` of each system (the mass matrix is always checked)."""
+        return [rk4_product(sy, N, kernel=self.kernel)
                 for sy, N in zip(systems, steps, strict=True)]
 
-    def levels(self, systems, steps, want, check: bool = True):
-        """One :func:`monodromy_rk4` per system; the eigenvalues of each whole matrix,
+    def levels(self, systems, steps, want, check: bool = True) -> list[Level]:
+        """One :func:`rk4_product` per system; the eigenvalues of each whole matrix,
         and :func:`~enginemount.monodromy.spectra.conditioning_error` where wanted."""
-        out = self.monodromies(systems, steps, check)
-        Xs = [X for X, _ in out]
-        b = [np.linalg.eigvals(X) for X in Xs]
-        cond = [conditioning_error(X, N) if w else math.nan
-                for X, N, w in zip(Xs, steps, want, strict=True)]
-        return Xs, b, cond, [tr for _, tr in out]
+        out = []
+        for sy, N, w, p in zip(systems, steps, want,
+                               self.products(systems, steps, check), strict=True):
+            total = sum(r.count for r in sy.runs(N))
+            floor = kappa = math.nan
+            if w:
+                _, fl, kp = block_spectra(p.X[None], [total], [p.peak], with_kappa=True)
+                floor, kappa = float(fl[0]), float(kp[0])
+            out.append(Level(total, p.X, np.linalg.eigvals(p.X), floor,
+                             4 * _U * math.sqrt(total) * p.peak, math.nan, p.trace, kappa))
+        return out
 
     def trace_integrals(self, systems, traces) -> np.ndarray:
         """Simpson's rule on the last level's RK4 nodes."""

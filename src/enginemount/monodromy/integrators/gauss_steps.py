@@ -1,0 +1,306 @@
+"""Gauss-Legendre steps of ``M(t) q'' + D(t) q' + K(t) q = 0`` over one period.
+
+The ``s``-stage Gauss-Legendre method is applied to the second-order form directly, so
+no ``M^-1`` is formed. With stage accelerations ``a_i`` (velocity stages eliminated),
+
+    M_i a_i + sum_k (h a_ik D_i + h^2 (A^2)_ik K_i) a_k = -K_i q0 - (h c_i K_i + D_i) v0
+
+one ``sn x sn`` solve per step with the ``2n`` columns of ``[q0, v0] = I``, and
+
+    q1 = q0 + h v0 + h^2 sum_i (b A)_i a_i,    v1 = v0 + h sum_i b_i a_i.
+
+This is algebraically the same step as the first-order collocation (``2sn`` unknowns)
+at a quarter of its unknowns' cube (tested against it).
+
+The steps are equal between the system's breakpoints
+(:meth:`~enginemount.periodic.system.PeriodicSystem.runs`). Besides the monodromy, each
+computation reports what it saw (a :class:`Product`): the largest norm of the running
+product over the steps, from which the round-off floor of the multipliers follows (a
+solution that grows by 1e4 inside the period carries 1e4 times the round-off of one
+that does not), and the roughness of the coefficients on the step grid
+(:class:`~enginemount.monodromy.smoothness.RoughnessMeter`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from enginemount.errors import ModelError
+from enginemount.monodromy.integrators.base import Product
+from enginemount.monodromy.integrators.gauss_tableau import gauss_tableau, kernel_tableau
+from enginemount.monodromy.smoothness import RoughnessMeter
+from enginemount.native.floquet_kernels import segments_kernel
+from enginemount.periodic.checks import check_mass, check_samples
+from enginemount.periodic.structure import segment_groups, segment_peaks
+from enginemount.periodic.system import PeriodicSystem, sample_many
+
+__all__ = ["Product", "monodromy_gauss", "gauss_product", "monodromy_gauss_many",
+           "running_product", "BATCH_STEPS"]
+
+#: Steps per batched call of :func:`monodromy_gauss_many` (its sample buffer is then
+#: 256 x 8 nodes x 114 doubles = 1.9 MB for the 6-DOF model at 8 stages: it stays in
+#: cache; larger batches were 10 % slower per step).
+BATCH_STEPS = 256
+
+#: Nodes per vectorised chunk of the numpy step.
+_NODES_PER_CHUNK = 2048
+
+
+def _chunk(stages: int) -> int:
+    """Steps per vectorised chunk for ``stages`` stages."""
+    return max(64, _NODES_PER_CHUNK // stages)
+
+
+def running_product(Phi: np.ndarray, X: np.ndarray) -> tuple[np.ndarray, float]:
+    """``Phi[N-1] ... Phi[0] X`` step by step, and the largest squared Frobenius norm of
+    the running product."""
+    peak = 0.0
+    for P in Phi:
+        X = P @ X
+        peak = max(peak, float(np.vdot(X, X)))
+    return X, peak
+
+
+def _rows(coef) -> np.ndarray:
+    """The samples as flat rows ``[M, D, K, ...]``."""
+    if coef.flat is not None:
+        return coef.flat
+    m = coef.t.size
+    return np.concatenate([coef.M.reshape(m, -1), coef.D.reshape(m, -1),
+                           coef.K.reshape(m, -1)], axis=1)
+
+
+def _trace_part(coef, h, b) -> float:
+    """Gauss quadrature of ``tr P = -tr(M^-1 D)`` over the steps whose nodes ``coef``
+    holds (``len(b)`` per step, in order)."""
+    trZ = np.einsum("kij,kji->k", np.linalg.inv(coef.M), coef.D).reshape(-1, len(b))
+    return -h * float((trZ * b[None, :]).sum())
+
+
+def _numpy_steps(M, D, K, CC, hc, wq, wv, E):
+    """Step matrices of a chunk of steps in numpy (the fallback of the C kernel)."""
+    B, s, n, _ = M.shape
+    # G[b, i, p, k, q] = h A_ik D_i[p, q] + h^2 (A^2)_ik K_i[p, q] (+ M_i on i = k)
+    G = np.matmul(CC, np.stack([D, K], axis=-2))
+    for i in range(s):
+        G[:, i, :, i, :] += M[:, i]
+    R = np.empty((B, s, n, 2 * n))
+    np.negative(K, out=R[..., :n])
+    np.negative(D + hc * K, out=R[..., n:])
+    try:
+        acc = np.linalg.solve(G.reshape(B, s * n, s * n), R.reshape(B, s * n, 2 * n))
+    except np.linalg.LinAlgError as exc:
+        raise ModelError(f"Gauss-Legendre stage system is singular ({exc})") from None
+    acc = acc.reshape(B, s, n, 2 * n)
+    Phi = np.empty((B, 2 * n, 2 * n))
+    Phi[:] = E
+    Phi[:, :n] += np.einsum("i,kipq->kpq", wq, acc)
+    Phi[:, n:] += np.einsum("i,kipq->kpq", wv, acc)
+    return Phi
+
+
+def _step_constants(A, b, c, h, n):
+    CC = np.stack([h * A, h * h * (A @ A)], axis=-1)[None, :, None, :, :]
+    E = np.eye(2 * n)
+    E[:n, n:] = h * np.eye(n)
+    return CC, (h * c)[None, :, None, None], h * h * (b @ A), h * b, E
+
+
+def _numpy_product(system: PeriodicSystem, steps: int, stages: int, trace: bool,
+                   check: bool) -> Product:
+    """The numpy path of :func:`gauss_product`, chunk by chunk."""
+    A, b, c = gauss_tableau(stages)
+    s, n = len(c), system.n
+    X, peak2 = np.eye(2 * n), float(2 * n)
+    meter = RoughnessMeter(1, n, c)
+    trace_int = 0.0
+    for run in system.runs(steps):
+        consts = _step_constants(A, b, c, run.h, n)
+        for first in range(0, run.count, _chunk(s)):
+            cnt = min(_chunk(s), run.count - first)
+            coef = system.evaluate(run.node_times(c, first, cnt))
+            if check:
+                check_mass(coef)
+            M, D, K = (a.reshape(cnt, s, n, n) for a in (coef.M, coef.D, coef.K))
+            Phi = _numpy_steps(M, D, K, *consts)
+            if not np.isfinite(Phi).all():
+                check_mass(coef)   # names a non-finite coefficient, if that is the cause
+                raise ModelError("Gauss-Legendre step matrices are not finite")
+            X, p2 = running_product(Phi, X)
+            peak2 = max(peak2, p2)
+            meter.feed(_rows(coef), [(0, cnt, first > 0)])
+            if trace:
+                trace_int += _trace_part(coef, run.h, b)
+    return Product(X, math.sqrt(peak2), float(meter.roughness()[0]),
+                   trace_int if trace else None)
+
+
+def _batchable(system: PeriodicSystem) -> bool:
+    return system.backend == "casadi" and segments_kernel() is not None
+
+
+def gauss_product(system: PeriodicSystem, steps: int, stages: int = 8,
+                  trace: bool = False, check: bool = True, native: bool = True) -> Product:
+    """:func:`monodromy_gauss` as a :class:`Product` (with the trace where asked)."""
+    steps = int(steps)
+    if steps < 1:
+        raise ValueError(f"`steps` must be >= 1, got {steps}")
+    if not (native and _batchable(system)):
+        return _numpy_product(system, steps, stages, trace, check)
+    prod = monodromy_gauss_many([system], [steps], stages, check=check, details=True)[0]
+    if not trace:
+        return prod
+    _, b, c = gauss_tableau(stages)
+    trace_int = 0.0
+    for run in system.runs(steps):
+        for first in range(0, run.count, _chunk(len(c))):
+            cnt = min(_chunk(len(c)), run.count - first)
+            trace_int += _trace_part(system.evaluate(run.node_times(c, first, cnt)),
+                                     run.h, b)
+    return Product(prod.X, prod.peak, prod.roughness, trace_int)
+
+
+def monodromy_gauss(system: PeriodicSystem, steps: int, stages: int = 8,
+                    trace: bool = True, check: bool = True, native: bool = True):
+    """Monodromy ``X(T)`` (state ``[q; q']``) by ``stages``-stage Gauss-Legendre.
+
+    Parameters
+    ----------
+    system : PeriodicSystem
+    steps : int
+        Steps over one period (equal between the system's breakpoints).
+    stages : int
+        Stages ``s``; the order is ``2s``.
+    trace : bool
+        Integrate ``tr P`` too (an ``M^-1`` per node, about 15 % of the work);
+        otherwise ``trace_integral`` is None.
+    check : bool
+        Check the sampled mass matrices (:func:`~enginemount.periodic.checks.check_mass`);
+        a caller that already checked the same system on other nodes may skip it.
+    native : bool
+        Use the compiled step (:mod:`enginemount.native.floquet_kernels`) when it can be
+        built (default); False: the numpy step.
+
+    Returns
+    -------
+    X : ndarray, shape (2n, 2n)
+    trace_integral : float or None
+        Gauss quadrature (same nodes) of ``tr P = -tr(M^-1 D)`` over the period, for
+        Liouville's formula.
+    """
+    prod = gauss_product(system, steps, stages, trace, check, native)
+    return prod.X, prod.trace
+
+
+def _batches(items, batch_steps: int):
+    """Split ``(g, runs)`` into pieces ``(g, run, first_step, count)`` grouped into
+    batches of at most ``batch_steps`` steps, each system at most once per batch (its
+    running product is updated by one segment of the kernel), in order."""
+    batch, total, members = [], 0, set()
+    for g, runs in items:
+        for run in runs:
+            for first in range(0, run.count, batch_steps):
+                cnt = min(batch_steps, run.count - first)
+                if batch and (total + cnt > batch_steps or g in members):
+                    yield batch
+                    batch, total, members = [], 0, set()
+                batch.append((g, run, first, cnt))
+                members.add(g)
+                total += cnt
+    if batch:
+        yield batch
+
+
+def _step_batch(seg, flat, batch, Xb, c, n, split_dofs):
+    """One batch through the compiled kernel: ``Xb`` updated in place; returns the
+    pieces' squared running-product peaks and the largest entries of their M, D, K."""
+    s = len(c)
+    tableau = kernel_tableau(s)
+    counts = np.array([cnt for _, _, _, cnt in batch])
+    hs = np.array([run.h for _, run, _, _ in batch])
+    ends = np.cumsum(counts * s)
+    peaks = segment_peaks(flat, counts * s, n)
+    pieces: dict[tuple, list[int]] = {}
+    if split_dofs:
+        for j, groups_ in enumerate(segment_groups(flat, counts * s, n, peaks)):
+            pieces.setdefault(groups_, []).append(j)
+    else:
+        pieces[(tuple(range(n)),)] = list(range(len(batch)))
+    peak2 = np.zeros(len(batch))
+    for groups_, js in pieces.items():
+        whole = len(js) == len(batch)
+        sub = flat if whole else np.concatenate(
+            [flat[ends[j] - counts[j] * s:ends[j]] for j in js])
+        Xs = Xb if whole else np.ascontiguousarray(Xb[js])
+        for dofs in groups_:
+            pg = np.zeros(len(js))
+            bad = seg(sub, tableau, s, n, counts[js], hs[js], Xs, dofs, pg)
+            if bad:
+                raise ModelError(f"Gauss-Legendre stage system is singular (step "
+                                 f"{bad - 1} of a batch of {counts.sum()})")
+            peak2[js] += pg     # the groups' rows: their largest norms add up
+        if not whole:
+            Xb[js] = Xs
+    return peak2, peaks.reshape(len(batch), 3, n * n).max(axis=2)
+
+
+def monodromy_gauss_many(systems, steps, stages: int = 8, check: bool = True,
+                         batch_steps: int = BATCH_STEPS, split_dofs: bool = True,
+                         native: bool = True, details: bool = False):
+    """Monodromies of several systems, ``steps[g]`` Gauss-Legendre steps for system ``g``.
+
+    Systems that share a coefficient Function (the points of a sweep or chart) are
+    sampled and stepped together, ``batch_steps`` steps per call of the compiled
+    kernel (:func:`~enginemount.native.floquet_kernels.segments_kernel`). Each system's
+    matrix is computed from its own samples by the same per-step arithmetic whatever
+    else is in the batch, so it does not depend on the batch (tested). Without the
+    kernel (or ``native=False``), or for numpy-backed systems, the numpy step one
+    system at a time. ``split_dofs``: step uncoupled groups of DOFs separately
+    (:func:`~enginemount.periodic.structure.dof_groups`); False couples all (benchmarks
+    measure both).
+
+    Returns
+    -------
+    list of ndarray, shape (2n, 2n), or with ``details`` of :class:`Product`
+    """
+    systems, steps = list(systems), [int(N) for N in steps]
+    if any(N < 1 for N in steps):
+        raise ValueError(f"`steps` must be >= 1, got {min(steps)}")
+    out: list = [None] * len(systems)
+    groups: dict[int, list[int]] = {}
+    for g, sy in enumerate(systems):
+        if native and _batchable(sy):
+            # by identity within this call (the systems are alive while it runs)
+            groups.setdefault(id(sy.coefficients), []).append(g)
+        else:
+            out[g] = _numpy_product(sy, steps[g], stages, False, check)
+    c = gauss_tableau(stages)[2]
+    seg = segments_kernel()
+    for members in groups.values():
+        n = systems[members[0]].n
+        X = {g: np.eye(2 * n) for g in members}
+        peak2 = {g: float(2 * n) for g in members}
+        meter = RoughnessMeter(len(systems), n, c)
+        items = [(g, systems[g].runs(steps[g])) for g in members]
+        for batch in _batches(items, batch_steps):
+            group = [systems[g] for g, _, _, _ in batch]
+            t = [run.node_times(c, first, cnt) for _, run, first, cnt in batch]
+            flat, which = sample_many(group, t)
+            if check:
+                check_samples(flat, n, np.concatenate(t), which)
+            Xb = np.stack([X[g] for g, _, _, _ in batch])
+            pk, scales = _step_batch(seg, flat, batch, Xb, c, n, split_dofs)
+            if not np.isfinite(Xb).all():
+                check_samples(flat, n, np.concatenate(t), which)   # a non-finite value?
+                raise ModelError("Gauss-Legendre step matrices (or their product) are "
+                                 "not finite")
+            meter.feed(flat, [(g, cnt, first > 0) for g, _, first, cnt in batch], scales)
+            for (g, _, _, _), Xg, p in zip(batch, Xb, pk, strict=True):
+                X[g] = Xg
+                peak2[g] = max(peak2[g], float(p))
+        rough = meter.roughness()
+        for g in members:
+            out[g] = Product(X[g], math.sqrt(peak2[g]), float(rough[g]))
+    return out if details else [p.X for p in out]

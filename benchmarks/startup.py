@@ -16,7 +16,7 @@ without a line of enginemount's numerics, in the same alternating run:
 - ``libraries of check``: import numpy, PyYAML and CasADi, define one pydantic model and
   validate one document with it (the problem schema is pydantic models);
 - ``libraries of run``: the same, plus matplotlib imported as ``report/figure.py`` imports
-  it (the lean import) and one figure like the run's multipliers plot (5 x 5 in, constrained
+  it and one figure like the run's multipliers plot (5 x 5 in, constrained
   layout, a 400-point circle, markers, two reference lines, labels, title, legend) saved as
   PNG at 120 dpi.
 

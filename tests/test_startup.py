@@ -11,20 +11,6 @@ ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / "src"
 PROBLEM = ROOT / "problems" / "table2-example2.yaml"
 
-DRAW = """
-import sys
-{pre}
-import numpy as np
-from enginemount.monodromy.driver import floquet
-from enginemount.models.mathieu import mathieu_system
-from enginemount.report import figure, plotting
-r = floquet(mathieu_system(1.0, 0.3), accuracy=1e-8)
-fig = plotting.plot_multipliers(r, title="multipliers")
-fig.savefig(sys.argv[1], dpi=120)
-print(figure.LEAN)
-"""
-
-
 def _python(code: str, *args: str) -> str:
     r = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True,
                        env={"PYTHONPATH": str(SRC), "PATH": "/usr/bin:/bin",
@@ -33,38 +19,22 @@ def _python(code: str, *args: str) -> str:
     return r.stdout.strip()
 
 
-def test_lean_matplotlib_draws_the_same_png_bytes(tmp_path):
-    plain, lean = tmp_path / "plain.png", tmp_path / "lean.png"
-    # with pyplot imported first, the plain import is used (and said so)
-    assert _python(DRAW.format(pre="import matplotlib.pyplot"), str(plain)) == "False"
-    assert _python(DRAW.format(pre=""), str(lean)) == "True"
-    assert plain.stat().st_size > 1000
-    assert plain.read_bytes() == lean.read_bytes()
-
-
-def test_lean_import_restores_matplotlib_and_set_keeps_working():
+def test_the_figure_module_patches_nothing_of_matplotlib():
+    """Importing our figure module leaves matplotlib's own functions in place, and set()
+    keeps its generated signature and property list (issue 26, item 8)."""
     code = """
 import matplotlib.artist as artist
 kwdoc = artist.kwdoc
 update = vars(artist.Artist)["_update_set_signature_and_docstring"]
-from enginemount.report.figure import LEAN, subplots
+from enginemount.report.figure import subplots
 from matplotlib.lines import Line2D
-assert LEAN
 assert artist.kwdoc is kwdoc
 assert vars(artist.Artist)["_update_set_signature_and_docstring"] is update
+assert "linewidth" in Line2D.set.__doc__
 fig, ax = subplots(figsize=(3, 2), layout="constrained")
 line, = ax.plot([0, 1], [0, 1])
-line.set(color="C3", linewidth=2.5, label="x")          # set() takes every property
+line.set(color="C3", linewidth=2.5, label="x")
 assert line.get_linewidth() == 2.5 and line.get_label() == "x"
-try:
-    line.set(not_a_property=1)
-except AttributeError:
-    pass
-else:
-    raise SystemExit("set() accepted an unknown property")
-class Later(Line2D):                                     # classes defined later: as before
-    pass
-assert "linewidth" in Later.set.__doc__
 print("ok")
 """
     assert _python(code) == "ok"

@@ -7,6 +7,7 @@ Usage::
 
     mkdir -p /tmp/old && git archive <old-commit> results | tar -x -C /tmp/old
     python benchmarks/compare_results.py /tmp/old/results results
+    python benchmarks/compare_results.py --quick      # results/ against itself: all identical
 """
 
 from __future__ import annotations
@@ -55,8 +56,13 @@ def compare_csv(f: Path, g: Path, out: list[str]) -> None:
             return
 
 
-def main() -> int:
-    old, new = Path(sys.argv[1]), Path(sys.argv[2])
+def main(argv: list[str]) -> int:
+    if argv == ["--quick"]:
+        argv = [str(Path(__file__).resolve().parents[1] / "results")] * 2
+    if len(argv) != 2:
+        print(__doc__)
+        return 2
+    old, new = Path(argv[0]), Path(argv[1])
     differ = 0
     for folder in sorted(p for p in old.iterdir() if p.is_dir()):
         diffs: list[str] = []
@@ -80,4 +86,4 @@ def main() -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main(sys.argv[1:]))

@@ -7,22 +7,24 @@
    steps per second, against the dense matrix-multiply rate numpy reaches on this
    machine in the same run.
 2. Chart: 200 x 200 points (speed x JB0_33) of the 6-DOF model, points per second on 1
-   and 2 cores and the speed-up (``--quick``: 40 x 40); each configuration run three
-   times, alternating, the fastest kept.
+   and 2 cores and the speed-up; each configuration run three times, alternating, the
+   fastest kept.
+
+``--quick`` runs every part on a few points (a chart of 8 x 8, 2 speeds of Figure 7, 1024
+kernel steps), to check that the benchmark runs (the test suite does), not to measure.
 3. Figure 7 set: 400 speeds x 3 asymmetries (paper formulation), multipliers to 1e-8,
    against the baseline a user would write: scipy solve_ivp (DOP853, rtol 1e-10,
    atol 1e-12) on the 144-dimensional matrix ODE X' = P(t) X, one speed at a time, on
    one core. Ours as the tool runs it (run_points, what evaluate_points calls: batched
    chunks) on one core and on all cores (a LocalExecutor), on one core with the
-   uncoupled DOF groups stepped together (gauss.SPLIT_DOFS = False: what a fully coupled
-   6-DOF model costs), and one floquet() call per point; all compared with a reference
+   uncoupled DOF groups stepped together (``GaussLegendre(16, split_dofs=False)``: what a
+   fully coupled 6-DOF model costs), and one floquet() call per point; all compared with a reference
    (Gauss-Legendre order 24 at 1e-12) for their true errors. RK4, the reference path,
    on every 25th point.
 """
 
 from __future__ import annotations
 
-import importlib
 import math
 import os
 import sys
@@ -35,7 +37,11 @@ from enginemount.analyses.chart import chart
 from enginemount.analyses.execution import LocalExecutor, run_points
 from enginemount.models import PaperFormulation, build_model
 from enginemount.monodromy.driver import match_multipliers
-from enginemount.monodromy.integrators.gauss import monodromy_gauss
+from enginemount.monodromy.integrators.gauss import (
+    GaussLegendre,
+    monodromy_gauss,
+    monodromy_gauss_many,
+)
 from enginemount.monodromy.integrators.rk4 import monodromy_rk4
 from enginemount.plant.engine import table1_plant
 from reference_adaptive import monodromy_adaptive
@@ -52,35 +58,34 @@ def _err(ref, b):
     return float(np.abs(match_multipliers(ref, b) - ref).max())
 
 
-def _points(model, points, workers):
+def _points(model, points, workers, method="gauss16"):
     """What evaluate_points runs (without its progress bar): in this process, or on
     ``workers`` local lanes (an executor made and shut down inside the timing, as a
     command-line run does)."""
     if workers == 1:
-        return run_points(model, points, 1e-8)
+        return run_points(model, points, 1e-8, method=method)
     with LocalExecutor(workers) as ex:
-        return run_points(model, points, 1e-8, executor=ex)
+        return run_points(model, points, 1e-8, method=method, executor=ex)
 
 
 def figure7(quick: bool):
     model = build_model(table1_plant(8500.0), PaperFormulation())
     speeds = np.arange(1, 401) * 0.025
     if quick:
-        speeds = speeds[::10]
+        speeds = speeds[200::100]        # 5.0 and 7.5 Hz: DOP853 is quick there
     zz = [8500.0, 6800.0, 5666.667]
     points = [model.values({"speed_hz": f, "engine.crankshaft.inertia.zz": z})
               for z in zz for f in speeds]
     systems = [model.system(v) for v in points]
     floquet(systems[1], 1e-8)                                  # warm caches
     times, mult = {}, {}
-    gauss = importlib.import_module("enginemount.monodromy.integrators.gauss")
-    for label, w, split in (("ours, 1 core", 1, True), ("ours, all cores", None, True),
-                            ("ours, 1 core, coupled", 1, False)):
-        gauss.SPLIT_DOFS = split
+    coupled = GaussLegendre(16, split_dofs=False)
+    for label, w, method in (("ours, 1 core", 1, "gauss16"),
+                             ("ours, all cores", None, "gauss16"),
+                             ("ours, 1 core, coupled", 1, coupled)):
         t0 = time.perf_counter()
-        res = _points(model, points, w)
+        res = _points(model, points, w, method)
         times[label] = time.perf_counter() - t0
-        gauss.SPLIT_DOFS = True
         mult[label] = [r.multipliers for r in res]
         if label == "ours, 1 core":
             ours = res
@@ -120,7 +125,7 @@ def figure7(quick: bool):
 
 def chart_bench(quick: bool):
     model = build_model(table1_plant(8500.0), PaperFormulation())
-    nx = ny = 40 if quick else 200
+    nx = ny = 8 if quick else 200
     x = np.linspace(3.0, 8.0, nx)
     y = np.linspace(5500.0, 8500.0, ny)
     times, results = {1: math.inf, 2: math.inf}, {}
@@ -158,7 +163,7 @@ def _gauss_flops(s: int, n: int, groups=None) -> int:
 def kernel(quick: bool):
     model = build_model(table1_plant(5666.667), PaperFormulation())
     s = model.system(model.values({"speed_hz": 1.0}))
-    steps = 4096 if quick else 16384
+    steps = 1024 if quick else 16384
     A = np.random.default_rng(0).normal(size=(1500, 1500))
     A @ A
     t0 = time.perf_counter()
@@ -169,14 +174,8 @@ def kernel(quick: bool):
     rk4_flops = 4 * 2 * m**3 + 2 * (2 * n**3 / 3 + 2 * n * n * 2 * n) + 6 * m * m
     print("1. Kernel efficiency (6-DOF paper model; coefficient evaluation not counted)")
     print(f"   numpy dense 1500 x 1500 matmul: {rate_mm / 1e9:.1f} GFLOP/s")
-    gauss = importlib.import_module("enginemount.monodromy.integrators.gauss")
-
     def coupled(N):
-        gauss.SPLIT_DOFS = False
-        try:
-            return monodromy_gauss(s, N, 8, trace=False)
-        finally:
-            gauss.SPLIT_DOFS = True
+        return monodromy_gauss_many([s], [N], 8, split_dofs=False)[0]
 
     for label, fn, fl in (
             ("Gauss 16, DOF groups", lambda N: monodromy_gauss(s, N, 8, trace=False),

@@ -2,7 +2,10 @@
 integration to steady state (scipy solve_ivp on the damped system from rest until the
 transients have decayed), at equal accuracy, in one run. Prints times and ratios.
 
-    python benchmarks/forced_response.py
+    python benchmarks/forced_response.py [--quick]
+
+``--quick``: one repetition each and no brute-force integration (it checks that the
+benchmark runs, as the test suite does; it measures nothing).
 
 Problem: problems/paper-engine-response.yaml (Table 1 engine with illustrative damping
 and unbalance, consistent formulation, 10 Hz). Accuracy is measured against a fine
@@ -39,7 +42,8 @@ def err(r, ref):
     return float(np.abs(x - xr).max() / np.abs(xr).max())
 
 
-def main():
+def main(quick: bool = False):
+    repeat = 1 if quick else 3
     problem = load_problem(Path(__file__).resolve().parents[1] / "problems"
                            / "paper-engine-response.yaml")
     model = model_for(problem)
@@ -50,14 +54,16 @@ def main():
     rows = []
     for intervals in (8, 16, 32, 64):
         t, r = timed(lambda i=intervals: periodic_response(s, "collocation", intervals=i,
-                                                           degree=4, multipliers=mult))
+                                                           degree=4, multipliers=mult),
+                     repeat)
         e = err(r, ref)
         if e <= TARGET:
             rows.append((f"collocation (degree 4, {intervals} -> {2 * intervals} intervals)",
                          t, e))
             break
     for steps in (100, 200, 400, 800, 1600):
-        t, r = timed(lambda n=steps: periodic_response(s, "shooting", steps=n, multipliers=mult))
+        t, r = timed(lambda n=steps: periodic_response(s, "shooting", steps=n,
+                                                       multipliers=mult), repeat)
         e = err(r, ref)
         if e <= TARGET:
             rows.append((f"shooting (RK4, {steps} -> {2 * steps} steps)", t, e))
@@ -78,8 +84,9 @@ def main():
         return solve_ivp(rhs, (0, periods * T), np.zeros(2 * n), method="DOP853", rtol=1e-10,
                          atol=1e-14, t_eval=(periods - 1) * T + ref.t)
 
-    t, sol = timed(brute, repeat=1)
-    rows.append((f"solve_ivp DOP853 from rest, {periods} periods", t, err(sol.y, ref)))
+    if not quick:
+        t, sol = timed(brute, repeat=1)
+        rows.append((f"solve_ivp DOP853 from rest, {periods} periods", t, err(sol.y, ref)))
 
     base = rows[-1][1]
     print(f"periodic response at {problem.analysis.speed_hz:g} Hz, target accuracy {TARGET:g}")
@@ -89,4 +96,6 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    import sys
+
+    main("--quick" in sys.argv[1:])

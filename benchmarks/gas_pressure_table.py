@@ -27,6 +27,7 @@ Usage::
 
     python benchmarks/gas_pressure_table.py            # both cases and the mount curves
     python benchmarks/gas_pressure_table.py full_load  # one case
+    python benchmarks/gas_pressure_table.py --quick    # the idle case only
 """
 
 from __future__ import annotations
@@ -192,6 +193,8 @@ def curves() -> None:
 
 
 if __name__ == "__main__":
+    if sys.argv[1:] == ["--quick"]:
+        sys.argv[1:] = ["idle"]
     names = sys.argv[1:] or list(CASES)
     for n in names:
         report(n)

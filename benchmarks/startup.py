@@ -24,7 +24,10 @@ A command cannot be faster than its floor: the target minus the floor is what is
 for enginemount's own work (its modules, reading and validating the file, building the
 model, the analysis, writing the results), printed beside what that work takes now.
 
-Usage: ``python benchmarks/startup.py [--runs 5] [--against SRC] [--detail]``
+Usage: ``python benchmarks/startup.py [--runs 5] [--against SRC] [--detail] [--quick]``
+
+``--quick``: one run of each command and no warm-up (checks that the benchmark runs, as
+the test suite does; it measures nothing).
 
 ``--detail`` adds two more floors: numpy + PyYAML + CasADi alone, and the run's libraries
 without pydantic (what a schema on another validator would leave).
@@ -108,7 +111,10 @@ def main() -> None:
                     help="also the floors without pydantic")
     ap.add_argument("--against", type=Path, default=None,
                     help="another source tree to time alternately (PYTHONPATH=SRC)")
+    ap.add_argument("--quick", action="store_true", help="one run, no warm-up")
     args = ap.parse_args()
+    if args.quick:
+        args.runs = 1
     exe = shutil.which("enginemount") or str(Path(sys.executable).parent / "enginemount")
     out = Path(tempfile.mkdtemp()) / "t2"
     cmds = {"numpy": ([sys.executable, "-c", "import numpy"], ENV),
@@ -127,8 +133,8 @@ def main() -> None:
         other = ENV | {"PYTHONPATH": str(args.against.resolve())}
         cmds["check (against)"] = (cmds["check"][0], other)
         cmds["run (against)"] = (cmds["run"][0], other)
-    for cmd, env in cmds.values():      # warm the file cache and the compile cache
-        wall(cmd, env)
+    for cmd, env in cmds.values() if not args.quick else ():
+        wall(cmd, env)                   # warm the file cache and the compile cache
     best = {k: float("inf") for k in cmds}
     for _ in range(args.runs):
         for k, (cmd, env) in cmds.items():

@@ -1,6 +1,8 @@
 """Check every point of the committed SDOF charts against a high-accuracy reference.
 
-    python benchmarks/verify_charts.py
+    python benchmarks/verify_charts.py [--quick]
+
+``--quick``: the first 40 points of each chart (checks that the script runs).
 
 For results/figure6 and results/figure6-consistent, recomputes each (delta, eps) point
 with Gauss-Legendre order 24 at 1e-12 and counts the points where the committed
@@ -25,12 +27,15 @@ from enginemount.models.sdof import SdofModel
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def main() -> int:
+def main(quick: bool = False) -> int:
     bad_total = 0
     print("chart: points, max |j - j_ref|, beyond the requested accuracy, beyond the"
           " point's own estimate (+ the reference's), worst ratio to the estimate")
     for name, formulation in (("figure6", "paper"), ("figure6-consistent", "consistent")):
-        rows = list(csv.DictReader(open(ROOT / "results" / name / "chart.csv")))
+        with open(ROOT / "results" / name / "chart.csv") as fh:
+            rows = list(csv.DictReader(fh))
+        if quick:
+            rows = rows[:40]
         pts = [np.array([float(r["delta_dimless"]), float(r["eps_dimless"])]) for r in rows]
         j = np.array([float(r["instability_factor_dimless"]) for r in rows])
         est = np.array([float(r["error_estimate_dimless"]) for r in rows])
@@ -52,4 +57,4 @@ def main() -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main("--quick" in sys.argv[1:]))

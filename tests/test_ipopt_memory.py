@@ -6,13 +6,13 @@ that the optimiser passes it to Ipopt."""
 import casadi as ca
 import numpy as np
 import pytest
-from ipopt_memory import ill_conditioned_problem, solve_with_ipopt
 from scipy.optimize import Bounds, LinearConstraint, minimize
 
 from enginemount.analyses.base import model_for
 from enginemount.design import optimizer
 from enginemount.design.nlp import IPOPT_DEFAULT_MEMORY, lbfgs_memory
 from enginemount.problem import parse_problem
+from ipopt_memory import ill_conditioned_problem, solve_with_ipopt
 from test_optimize import _design_problem, small_problem
 
 

@@ -3,9 +3,11 @@
 import os
 import shutil
 
+import casadi as ca
 import numpy as np
 import pytest
 
+from enginemount import PeriodicSystem
 from enginemount.models import ConsistentFormulation, PaperFormulation, build_model
 from enginemount.periodic.sampling import CoefficientSampler
 from enginemount.periodic.system import sample_many
@@ -26,7 +28,7 @@ def _systems(formulation):
                          ids=["paper", "consistent"])
 def test_rows_match_mapped_calls_bit_for_bit(formulation):
     systems = _systems(formulation)
-    fresh = CoefficientSampler(systems[0].coefficients)
+    fresh = CoefficientSampler(systems[0].coefficients, compile_after=0)
     assert fresh.rows is not None
     P = np.stack([s.parameter_values for s in systems])
     C = fresh.constants_many(P)
@@ -63,7 +65,7 @@ def test_sample_many_uses_the_same_rows_either_way():
 
 def test_row_sampler_rejects_inconsistent_buffers():
     s = _systems(PaperFormulation())[0]
-    sampler = CoefficientSampler(s.coefficients)
+    sampler = CoefficientSampler(s.coefficients, compile_after=0)
     P = s.parameter_values[None]
     C = sampler.constants_many(P)
     with pytest.raises(ValueError, match="beyond P or C"):
@@ -76,7 +78,7 @@ def test_one_system_through_the_staging_buffers_and_beyond():
     """sample_flat (PeriodicSystem.evaluate): calls up to RowSampler.STAGE samples are
     staged in fixed buffers, longer ones written in place; both as the mapped call."""
     s = _systems(ConsistentFormulation())[1]
-    sampler = CoefficientSampler(s.coefficients)
+    sampler = CoefficientSampler(s.coefficients, compile_after=0)
     vm = CoefficientSampler(s.coefficients, native_rows=False)
     p = s.parameter_values
     c = sampler.constants(p)
@@ -86,3 +88,26 @@ def test_one_system_through_the_staging_buffers_and_beyond():
         native = sampler.sample_flat(t, p, c)
         mapped = vm.sample_flat(t, p, c)
         assert np.array_equal(native, mapped), m
+
+
+def test_a_new_twin_is_compiled_only_after_enough_samples(tmp_path, monkeypatch):
+    """With an empty compile cache, the sampler evaluates in the VM until it has done
+    ``compile_after`` samples, then compiles; the values are the same bit for bit."""
+    monkeypatch.setenv("ENGINEMOUNT_CACHE", str(tmp_path))
+    # a Function of this test's own (its twin is loaded nowhere yet), big enough to compile
+    t_ = ca.SX.sym("t")
+    k = 3.0 + sum(ca.cos(j * t_ + 0.1 * j) / j**2 for j in range(1, 60))
+    s = PeriodicSystem(M=np.eye(2), D=0.01 * np.eye(2),
+                       K=ca.vertcat(ca.horzcat(k, -1), ca.horzcat(-1, 2 * k)),
+                       period=2 * np.pi, time=t_)
+    sampler = CoefficientSampler(s.coefficients, compile_after=1000)
+    p, c = s.parameter_values, sampler.constants(s.parameter_values)
+    t = np.linspace(0.0, s.period, 600, endpoint=False)
+    before = sampler.sample_flat(t, p, c)
+    assert sampler.twin is None and not list(tmp_path.glob("*.so"))
+    again = sampler.sample_flat(t, p, c)            # 1200 samples now: past the threshold
+    assert sampler.twin is not None and list(tmp_path.glob("packed_*.so"))
+    after = sampler.sample_flat(t, p, c)
+    assert np.array_equal(before, again) and np.array_equal(before, after)
+    # a new sampler of the same Function finds the twin in the cache at once
+    assert CoefficientSampler(s.coefficients, compile_after=10**9).twin is not None

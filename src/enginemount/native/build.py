@@ -25,7 +25,7 @@ from pathlib import Path
 
 import casadi as ca
 
-__all__ = ["compiled", "compile_twin", "Twin", "cache_dir", "build_library",
+__all__ = ["compiled", "compile_twin", "Twin", "cache_dir", "build_library", "library_path",
            "load_package_library", "address", "call_with_arrays"]
 
 
@@ -94,6 +94,16 @@ def _machine() -> str:
     return platform.machine() + platform.processor()
 
 
+def library_path(name: str, source: str, flags: tuple[str, ...] = _FLAGS) -> Path:
+    """Where :func:`build_library` keeps the library of ``source``: a file of
+    :func:`cache_dir` keyed by the source, compiler, flags and machine."""
+    cc = os.environ.get("CC", "gcc")
+    machine = _machine() if "-march=native" in flags else _arch()
+    key = hashlib.sha256("\0".join((source, cc, *flags, machine,
+                                    ca.__version__)).encode()).hexdigest()[:20]
+    return cache_dir() / f"{name}_{key}.so"
+
+
 def build_library(name: str, source: str, flags: tuple[str, ...] = _FLAGS) -> Path | None:
     """Compile C ``source`` into a shared library in :func:`cache_dir`, once.
 
@@ -106,11 +116,8 @@ def build_library(name: str, source: str, flags: tuple[str, ...] = _FLAGS) -> Pa
     cc = os.environ.get("CC", "gcc")
     if shutil.which(cc) is None:
         return None
-    machine = _machine() if "-march=native" in flags else _arch()
-    key = hashlib.sha256("\0".join((source, cc, *flags, machine,
-                                    ca.__version__)).encode()).hexdigest()[:20]
-    folder = cache_dir()
-    lib = folder / f"{name}_{key}.so"
+    lib = library_path(name, source, flags)
+    folder = lib.parent
     if lib.exists():
         return lib
     # subprocess and tempfile are imported only to compile (a cache miss), not at start-up
@@ -179,9 +186,11 @@ def compiled(fun: ca.Function) -> ca.Function | None:
     return None if twin is None else twin.function
 
 
-def compile_twin(fun: ca.Function) -> Twin | None:
+def compile_twin(fun: ca.Function, build: bool = True) -> Twin | None:
     """:func:`compiled`, with the library and entry point of the twin (a :class:`Twin`);
-    None without a compiler, with compiling switched off, or when it fails."""
+    None without a compiler, with compiling switched off, or when it fails.
+    ``build=False``: only a twin whose library is in the cache already (or loaded in
+    this process), else None without compiling."""
     if os.environ.get("ENGINEMOUNT_COMPILE", "1") == "0" or \
             shutil.which(os.environ.get("CC", "gcc")) is None:
         return None
@@ -196,6 +205,8 @@ def compile_twin(fun: ca.Function) -> Twin | None:
     twin = _TWINS.get(source)
     if twin is not None:
         return twin
+    if not build and not library_path(name, source).exists():
+        return None
     lib = build_library(name, source)
     if lib is None:
         return None

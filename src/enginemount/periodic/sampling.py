@@ -14,6 +14,12 @@ other objects derived from the Function (the RK4 step Function).
 
 The compiled twin comes from :func:`~enginemount.native.build.compile_twin`, which
 returns None without a compiler; the sampler then evaluates in CasADi's virtual machine.
+A twin already in the compile cache is used at once; a new one is compiled only once the
+sampler has evaluated :data:`COMPILE_AFTER_SAMPLES` samples in the virtual machine: a
+compile costs 0.5-2 s, which a small job (one response, a check, most tests) never earns
+back, while a sweep passes the threshold within its first points. The twin and the
+virtual machine give bit-identical values (no FMA contraction, tested), so results do
+not depend on when the switch happens.
 """
 
 from __future__ import annotations
@@ -24,11 +30,17 @@ import numpy as np
 from enginemount.native.build import compile_twin
 from enginemount.native.rows import row_sampler
 
-__all__ = ["CoefficientSampler", "sampler_for", "function_cache", "COMPILE_MIN_INSTRUCTIONS"]
+__all__ = ["CoefficientSampler", "sampler_for", "function_cache", "COMPILE_MIN_INSTRUCTIONS",
+           "COMPILE_AFTER_SAMPLES"]
 
 #: Packed Functions with at least this many instructions are evaluated by a compiled twin
 #: (:mod:`enginemount.native.build`) when one can be built; smaller ones stay in the VM.
 COMPILE_MIN_INSTRUCTIONS = 200
+
+#: Samples evaluated in the virtual machine before a twin that is not in the compile cache
+#: is compiled: at 1-13 us a sample in the VM against 0.35 us compiled, 50,000 samples
+#: cost 0.05-0.65 s, about what one compile costs.
+COMPILE_AFTER_SAMPLES = 50_000
 
 _KEYS = ("M", "D", "K", "F")
 
@@ -40,8 +52,11 @@ class CoefficientSampler:
     mapped calls of the same Function instead (bit-identical; tests compare the two).
     """
 
-    def __init__(self, coefficients: ca.Function, native_rows: bool = True):
+    def __init__(self, coefficients: ca.Function, native_rows: bool = True,
+                 compile_after: int = COMPILE_AFTER_SAMPLES):
         self.coefficients = coefficients
+        self.compile_after = int(compile_after)
+        self.samples = 0               # evaluated so far (for the compile threshold)
         sym = ca.SX if coefficients.is_a("SXFunction") else ca.MX
         n_p = coefficients.size1_in(1) * coefficients.size2_in(1)
         t = sym.sym("t")
@@ -75,19 +90,37 @@ class CoefficientSampler:
         self._constant_maps: dict[int, ca.Function] = {}
         self._maps: dict[int, tuple] = {}
         self._twin = False             # not looked for yet (None: there is none)
+        self._cached_checked = False   # the compile cache looked at once
         # False: not looked for yet; None: there is none (or not wanted)
+        self._native_rows = native_rows
         self._rows = False if native_rows else None
 
     @property
     def twin(self):
         """The compiled twin of the packed Function
         (:class:`~enginemount.native.build.Twin`), or None: too small to be worth
-        compiling (:data:`COMPILE_MIN_INSTRUCTIONS`), or no compiler."""
-        if self._twin is False:
-            self._twin = (compile_twin(self.packed)
-                          if self.packed.n_instructions() >= COMPILE_MIN_INSTRUCTIONS
-                          else None)
-        return self._twin
+        compiling (:data:`COMPILE_MIN_INSTRUCTIONS`), not compiled yet (not in the
+        compile cache and fewer than :attr:`compile_after` samples so far), or no
+        compiler."""
+        if self._twin is not False:
+            return self._twin
+        if self.packed.n_instructions() < COMPILE_MIN_INSTRUCTIONS:
+            self._twin = None
+            return None
+        due = self.samples >= self.compile_after
+        if not (due or not self._cached_checked):
+            return None                                  # deferred, looked already
+        self._cached_checked = True
+        twin = compile_twin(self.packed, build=due)
+        if twin is not None or due:
+            self._twin = twin
+            self._maps.clear()                           # mapped the VM Function so far
+        return twin
+
+    def compile_now(self):
+        """The twin, compiled now if it is not yet (or None without a compiler)."""
+        self.compile_after = 0
+        return self.twin
 
     @property
     def function(self) -> ca.Function:
@@ -102,6 +135,8 @@ class CoefficientSampler:
         then CasADi's mapped call is used."""
         if self._rows is False:
             twin = self.twin
+            if twin is None and self._twin is False:
+                return None                              # deferred: ask again later
             self._rows = None if twin is None or not self.varying else row_sampler(
                 twin, self.positions, self.n_packed, self.packed.size1_in(1),
                 3 * self.n * self.n + self.n)
@@ -193,6 +228,7 @@ class CoefficientSampler:
         :meth:`bucket` sizes; ``P`` one parameter vector for all samples, or (with
         ``per_sample``) one row per sample."""
         m = t.size
+        self.samples += m
         if not (self.varying and m):
             return
         n_p = self.packed.size1_in(1)

@@ -15,6 +15,7 @@ Every result also carries the Liouville residual
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -101,7 +102,7 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
         err = integrator.fixed_error(float(np.abs(match_multipliers(b, b2) - b).max()))
         tr = integrator.trace_integrals([system], [tr])[0]
         err = max(err, integrator.conditioning(system, X, steps))
-        return _assemble(system, X, tr, b, steps, err, None, True, integrator.name)
+        return _assemble(system, _Computed(X, tr, b, steps, err, True), None, integrator.name)
 
     if extrapolate:
         return _extrapolated(system, accuracy, integrator, max_steps)
@@ -215,7 +216,7 @@ def _extrapolated(system, accuracy, integrator, max_steps) -> FloquetResult:
         if err <= accuracy or 2 * N > max_steps:
             converged = err <= accuracy
             err = max(err, conditioning_error(E, N))
-            return _assemble(system, E, tr_f, b, N, err, accuracy, converged,
+            return _assemble(system, _Computed(E, tr_f, b, N, err, converged), accuracy,
                              integrator.name)
         X_m, b_prev = X_f, b
 
@@ -251,13 +252,26 @@ def _result(system, outcome, tr, accuracy, method, keep_monodromy=True,
     level = outcome.level
     floor = float(level.floor)
     err = max(float(outcome.error), floor if floor == floor else 0.0)   # NaN: not asked
-    return _assemble(system, level.X, tr, level.multipliers, level.steps, err, accuracy,
-                     outcome.converged, method, keep_monodromy,
-                     _message(outcome, accuracy, err, max_steps, found))
+    computed = _Computed(level.X, tr, level.multipliers, level.steps, err,
+                         outcome.converged, _message(outcome, accuracy, err, max_steps, found))
+    return _assemble(system, computed, accuracy, method, keep_monodromy)
 
 
-def _assemble(system, X, tr, b, steps, err, accuracy, converged, method,
-              keep_monodromy=True, message="") -> FloquetResult:
+@dataclass(frozen=True)
+class _Computed:
+    """What a result is made of."""
+
+    X: np.ndarray | None
+    trace: float
+    multipliers: np.ndarray
+    steps: int
+    error: float
+    converged: bool
+    message: str = ""
+
+
+def _assemble(system, c: _Computed, accuracy, method, keep_monodromy=True) -> FloquetResult:
+    X, tr, b = c.X, c.trace, c.multipliers
     if X is None:                 # no monodromy (Hill's method): det X(T) = prod b
         det = float(np.prod(b).real)
     else:
@@ -266,7 +280,7 @@ def _assemble(system, X, tr, b, steps, err, accuracy, converged, method,
     liouville = abs(det - math.exp(tr)) if tr < 700 else math.inf
     return FloquetResult(multipliers=sort_multipliers(b),
                          monodromy=X if keep_monodromy else None, period=system.period,
-                         steps=int(steps), error_estimate=float(err),
+                         steps=int(c.steps), error_estimate=float(c.error),
                          liouville_residual=float(liouville), trace_integral=float(tr),
-                         accuracy=accuracy, converged=bool(converged), method=method,
-                         message=message, breakpoints=tuple(system.breakpoints))
+                         accuracy=accuracy, converged=bool(c.converged), method=method,
+                         message=c.message, breakpoints=tuple(system.breakpoints))

@@ -61,17 +61,25 @@ def _check(C: np.ndarray, n: int, s: int = 1) -> None:
                          "shape (B * s, >= 3 n^2)")
 
 
+def _stages(size: int) -> int:
+    """``s`` of a packed tableau of ``2 s^2 + 3 s`` entries."""
+    s = int(round((-3 + (9 + 8 * size) ** 0.5) / 4))
+    if 2 * s * s + 3 * s != size:
+        raise ValueError(f"a packed tableau has 2 s^2 + 3 s entries, got {size}")
+    return s
+
+
 @cache
 def segments_kernel():
-    """``segments(C, tableau, s, n, steps, h, X, dofs=None, peak=None) -> bad``, or None
+    """``segments(C, tableau, steps, h, X, dofs=None, peak=None) -> bad``, or None
     without a compiler.
 
     ``tableau``: the ``s``-stage method packed as ``[A, A^2, c, bA, b]`` (float64,
-    ``2 s^2 + 3 s`` entries, C-contiguous). Several monodromies in one call: segment
-    ``g`` has ``steps[g]`` steps of length ``h[g]`` on the next ``steps[g] * s`` rows of
-    ``C`` (row ``b s + i`` the flattened ``[M, D, K, ...]`` at node ``i`` of step
-    ``b``; C-contiguous float64), and its product ``X[g]`` (``X`` C-contiguous of shape
-    ``(G, 2n, 2n)``) is updated in place.
+    ``2 s^2 + 3 s`` entries, C-contiguous); ``n`` is ``X.shape[1] // 2``. Several
+    monodromies in one call: segment ``g`` has ``steps[g]`` steps of length ``h[g]``
+    on the next ``steps[g] * s`` rows of ``C`` (row ``b s + i`` the flattened
+    ``[M, D, K, ...]`` at node ``i`` of step ``b``; C-contiguous float64), and its
+    product ``X[g]`` (``X`` C-contiguous of shape ``(G, 2n, 2n)``) is updated in place.
     ``dofs``: take the steps for these DOFs only (a group whose equations do not
     involve the other DOFs), updating the rows ``[dofs, n + dofs]`` of each ``X[g]``.
     ``peak`` (float64, ``(G,)``, in/out): raised to the largest sum of squares of those
@@ -83,7 +91,9 @@ def segments_kernel():
     if lib is None:
         return None
 
-    def segments(C, tableau, s, n, steps, h, X, dofs=None, peak=None):
+    def segments(C, tableau, steps, h, X, dofs=None, peak=None):
+        s = _stages(tableau.size)
+        n = X.shape[-1] // 2
         steps = np.ascontiguousarray(steps, dtype=np.intc)
         h = np.ascontiguousarray(h, dtype=float)
         idx = np.ascontiguousarray(np.arange(n) if dofs is None else dofs, dtype=np.intc)

@@ -236,7 +236,7 @@ def _step_batch(seg, flat, batch, Xb, c, n, split_dofs):
         Xs = Xb if whole else np.ascontiguousarray(Xb[js])
         for dofs in groups_:
             pg = np.zeros(len(js))
-            bad = seg(sub, tableau, s, n, counts[js], hs[js], Xs, dofs, pg)
+            bad = seg(sub, tableau, counts[js], hs[js], Xs, dofs, pg)
             if bad:
                 raise ModelError(f"Gauss-Legendre stage system is singular (step "
                                  f"{bad - 1} of a batch of {counts.sum()})")

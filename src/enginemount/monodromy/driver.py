@@ -97,12 +97,15 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
         steps = int(steps)
         if steps < 1:
             raise ValueError(f"`steps` must be >= 1, got {steps}")
-        X, tr, b = integrator.single(system, steps)
-        _, _, b2 = integrator.single(system, integrator.check_steps(steps))
-        err = integrator.fixed_error(float(np.abs(match_multipliers(b, b2) - b).max()))
-        tr = integrator.trace_integrals([system], [tr])[0]
-        err = max(err, integrator.conditioning(system, X, steps))
-        return _assemble(system, _Computed(X, tr, b, steps, err, True), None, integrator.name)
+        lv, check = integrator.levels([system, system],
+                                      [steps, integrator.check_steps(steps)], [True, False])
+        b = lv.multipliers
+        err = integrator.fixed_error(float(np.abs(match_multipliers(b, check.multipliers)
+                                                  - b).max()))
+        tr = integrator.trace_integrals([system], [lv.trace])[0]
+        err = max(err, lv.floor)
+        return _assemble(system, _Computed(lv.X, tr, b, lv.steps, err, True), None,
+                         integrator.name)
 
     if extrapolate:
         return _extrapolated(system, accuracy, integrator, max_steps)

@@ -10,7 +10,6 @@ import numpy as np
 
 from enginemount.monodromy.spectra import (
     block_spectra,
-    conditioning_error,
     trace_integrals_of,
 )
 
@@ -202,9 +201,3 @@ class Integrator:
         :meth:`check_steps`: Richardson with the theoretical ratio ``2^order``."""
         r = 2.0 ** self.order
         return difference * r / (r - 1)
-
-    def conditioning(self, system, X, steps: int) -> float:
-        """The round-off floor of the multipliers of ``X`` (the monodromy of ``system``)
-        (:func:`~enginemount.monodromy.spectra.conditioning_error`)."""
-        return conditioning_error(X, steps)
-

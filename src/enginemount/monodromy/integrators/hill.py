@@ -60,7 +60,8 @@ def hill_multipliers(system: PeriodicSystem, N: int, floor: bool = False):
     ``floor=True``: also the round-off floor of the multipliers,
     ``max_i |b_i| T min(kappa_i E, sqrt(E ||H||_F))``, ``E = 4 u ||H||_F``, with
     ``kappa_i`` the condition number of the exponent ``mu_i`` of the Hill matrix ``H``
-    (left and right eigenvectors; the square root bounds it next to a double exponent):
+    (right eigenvectors and the rows of their inverse; the square root bounds it next to a
+    double exponent):
     what round-off in the eigenproblem leaves, whatever the harmonics.
     """
     n2 = 2 * system.n
@@ -72,12 +73,7 @@ def hill_multipliers(system: PeriodicSystem, N: int, floor: bool = False):
         for b_, mm in enumerate(range(-N, N + 1)):
             H[a * n2:(a + 1) * n2, b_ * n2:(b_ + 1) * n2] = Pk[nn - mm + 2 * N]
         H[a * n2:(a + 1) * n2, a * n2:(a + 1) * n2] -= 1j * nn * W * np.eye(n2)
-    if floor:
-        from scipy.linalg import eig  # left eigenvectors too (only for the floor)
-
-        mu, WL, V = eig(H, left=True, right=True)
-    else:
-        mu, V = np.linalg.eig(H)
+    mu, V = np.linalg.eig(H)
     V_flat = V
     V = V.reshape(2 * N + 1, n2, -1)
     weight = (np.abs(V) ** 2).sum(axis=1)               # (2N+1, size): per harmonic
@@ -102,9 +98,17 @@ def hill_multipliers(system: PeriodicSystem, N: int, floor: bool = False):
     b_sel = np.exp(mu_sel * system.period)
     if not floor:
         return b_sel, mu_sel
-    x, y = V_flat[:, taken], WL[:, taken]
-    kappa = (np.linalg.norm(x, axis=0) * np.linalg.norm(y, axis=0)
-             / np.maximum(np.abs((y.conj() * x).sum(axis=0)), np.finfo(float).tiny))
+    # the left eigenvectors of the selected exponents: their rows of V^-1 (V^T z = e_i),
+    # one LU of V and 2n solves rather than every left eigenvector of H
+    from scipy.linalg import LinAlgError, lu_factor, lu_solve  # only for the floor
+
+    x = V_flat[:, taken]
+    try:
+        rows = lu_solve(lu_factor(V_flat), np.eye(size)[:, taken], trans=1)
+        kappa = np.linalg.norm(x, axis=0) * np.linalg.norm(rows, axis=0)
+    except (LinAlgError, ValueError):
+        kappa = np.full(taken.size, np.inf)        # a defective H: the square root below
+    kappa = np.where(np.isfinite(kappa), kappa, np.inf)
     norm = np.linalg.norm(H)
     E = 4 * np.finfo(float).eps * norm
     # first order (kappa E) for a simple exponent, sqrt(E ||H||) next to a double one
@@ -172,6 +176,4 @@ class Hill(Integrator):
     def fixed_error(self, difference: float) -> float:
         return difference
 
-    def conditioning(self, system, X, steps: int) -> float:
-        """The round-off floor at ``steps`` harmonics (:func:`hill_multipliers`)."""
-        return hill_multipliers(system, int(steps), floor=True)[2]
+

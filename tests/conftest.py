@@ -1,0 +1,151 @@
+"""The suite's markers and its fast tier.
+
+Markers (registered in pyproject.toml, applied here so that one table says which test is
+which):
+
+- ``slow``: a test that takes a second or more; ``python -m pytest -q -m "not slow"`` is
+  the fast tier a developer runs between edits (about five in six of the tests, in about
+  a minute on 2 cores). The README's command runs everything.
+- ``sympy``: checks against sympy.physics.mechanics (the slowest fixture of the suite).
+- ``optimize``: the mount optimisation (Ipopt) and its verification.
+- ``parallel``: process pools, Dask, checkpoints and interrupts.
+
+``slow`` was assigned from measured durations (a full run on 2 cores, above 1 s each):
+a test that becomes slow should be added to :data:`SLOW`.
+
+BLAS threads: the suite runs process pools on 2 cores, and OpenBLAS's own threads on top
+of them oversubscribe the machine (a 300 x 300 complex ``eig`` took 4.4 s with 2 threads
+on a loaded machine against 0.3 s with one). The test process and its children use one
+BLAS thread each (set before numpy is imported; a value the user set is kept).
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import pytest  # noqa: E402
+
+#: Modules whose every test carries a marker.
+FAMILIES = {
+    "sympy": {"test_consistent_sympy"},
+    "optimize": {"test_optimize", "test_optimize_parallel", "test_design_nlp",
+                 "test_design_verify", "test_mode_windows", "test_relinearise",
+                 "test_ipopt_memory", "test_modal_crossing"},
+    "parallel": {"test_executors", "test_checkpoints", "test_optimize_parallel"},
+}
+
+#: Test functions (all their parameters) that take a second or more.
+SLOW = {
+    "test_benchmarks": {"test_the_quick_path_runs"},
+    "test_checkpoints": {"test_interrupt_stops_promptly_and_keeps_finished_blocks"},
+    "test_cli": {"test_run_response_and_compare", "test_run_sweep_small"},
+    "test_consistent_sympy": {"test_matrices_match_sympy_mechanics",
+                              "test_multipliers_match_sympy_mechanics"},
+    "test_design_nlp": {"test_collocation_graph_matches_the_analysis_path",
+                        "test_each_objective_equals_the_analysis_path",
+                        "test_every_nlp_gradient_against_finite_differences",
+                        "test_four_stroke_objective_covers_two_revolutions",
+                        "test_lti_graphs_equal_the_averaged_constant_system",
+                        "test_monodromy_graphs_match_the_floquet_engine",
+                        "test_rk4_and_gauss_nlps_agree",
+                        "test_static_limit_rows_equal_the_static_load_case"},
+    "test_design_verify": {
+        "test_an_objective_the_analysis_path_does_not_reproduce_fails_verification",
+        "test_an_optimum_that_breaks_a_static_limit_fails_verification",
+        "test_threaded_speeds_give_the_same_optimum",
+        "test_threaded_speeds_give_the_serial_values_and_gradients"},
+    "test_error_bounds": {"test_a_python_coefficient_with_a_jump_is_found_too",
+                          "test_on_a_transition_curve_the_floor_is_found_and_holds"},
+    "test_executors": {"test_dask_local_cluster_matches_local_run",
+                       "test_foreign_process_pool_matches_serial",
+                       "test_local_lanes_match_serial", "test_workers_alone_match_serial",
+                       "test_workers_that_cannot_start_fail_the_run"},
+    "test_fast_path": {"test_fast_path_matches_rk4_and_dop853"},
+    "test_floquet": {"test_input_kinds_agree"},
+    "test_fuzz_problems": {"test_mutated_problems_check_cleanly",
+                           "test_mutated_problems_run_cleanly"},
+    "test_gas": {"test_both_formulations_receive_the_same_gas_forcing",
+                 "test_gas_response_matches_the_exact_harmonic_solution",
+                 "test_mean_torque_is_the_closed_integral_of_p_dV_over_the_cycle",
+                 "test_odd_values_at_the_gas_keys_are_exit_0_or_2_never_a_traceback",
+                 "test_response_and_compare_report_the_mean_torque",
+                 "test_static_drive_torque_defaults_to_the_mean_gas_torque"},
+    "test_harmonic": {"test_a_given_truncation_short_of_the_accuracy_is_warned_too",
+                      "test_harmonic_balance_matches_collocation_on_the_time_varying_paper_engine",
+                      "test_harmonic_balance_matches_collocation_over_a_four_stroke_cycle",
+                      "test_hysteretic_mounts_match_the_exact_harmonic_solution_per_order",
+                      "test_response_kind_picks_harmonic_balance_for_hysteretic_mounts",
+                      "test_response_outside_a_dynamic_table_is_warned"},
+    "test_hill": {"test_hill_matches_monodromy_on_engine",
+                  "test_hill_on_mathieu_transition_curves"},
+    "test_integrators": {"test_hill_agrees_with_gauss16_to_its_claimed_error",
+                         "test_hill_in_floquet_many_matches_one_by_one",
+                         "test_hill_says_when_it_did_not_converge"},
+    "test_ipopt_memory": {"test_one_pair_per_variable_reaches_the_optimum",
+                          "test_the_optimiser_gives_ipopt_one_pair_per_design_variable"},
+    "test_kinds_cli": {"test_sweep_writes_a_campbell_diagram",
+                       "test_two_formulations_keep_their_labels"},
+    "test_limits_warnings": {
+        "test_a_responses_solver_warnings_go_to_stderr_and_the_summary",
+        "test_a_rho_max_that_allows_growth_is_warned",
+        "test_a_sweeps_own_warnings_go_to_stderr_and_the_summary",
+        "test_an_optimisation_is_warned_of_its_start_design_not_of_the_mounts_it_replaces",
+        "test_check_of_a_huge_grid_allocates_nothing",
+        "test_static_limits_that_even_the_stiffest_design_breaks_are_warned"},
+    "test_modal_crossing": {"test_at_the_crossing_the_merged_fraction_is_that_of_the_pair_s_span",
+                            "test_blend_never_exceeds_the_verified_fraction_near_crossings",
+                            "test_individual_fraction_has_a_notch_and_the_merged_one_does_not"},
+    "test_mode_windows": {"test_rows_that_hold_imply_the_dominant_mode_is_in_the_window",
+                          "test_the_blend_s_optimum_breaking_a_window_is_resolved_with_every_candidate"},
+    "test_modes_static": {"test_modes_through_the_cli", "test_static_through_the_cli"},
+    "test_native_memory": {"test_floquet_many_on_chains_against_dop853",
+                           "test_floquet_on_chains_against_dop853"},
+    "test_operating_forcing": {
+        "test_an_explicit_drive_torque_leaves_its_shortfall_in_order_0",
+        "test_the_response_is_the_deviation_from_the_operating_point",
+        "test_without_an_operating_point_the_mean_gas_torque_stays_in_order_0"},
+    "test_optimize": {
+        "test_a_frequency_window_holds_at_the_optimum_by_an_independent_modal_analysis",
+        "test_coarse_grid_optimum_is_caught_by_verification",
+        "test_infeasible_problem_is_reported_with_nonzero_exit",
+        "test_lti_presolve_reports_its_design_under_the_time_varying_model",
+        "test_multi_start_reports_distinct_optima_and_keeps_the_best",
+        "test_optimum_leaves_parametric_resonance_and_is_verified",
+        "test_outer_loop_adds_the_violating_speeds_and_verifies",
+        "test_speed_weights_are_relative", "test_the_history_is_split_into_its_solves"},
+    "test_optimize_parallel": {"test_parallel_multi_start_equals_serial_on_a_process_pool",
+                               "test_parallel_multi_start_equals_serial_on_dask",
+                               "test_parallel_multi_start_equals_serial_on_local_workers",
+                               "test_serial_runner_is_the_default_and_one_lane_stays_serial"},
+    "test_orders_cycle": {"test_half_orders_in_the_cli_tables",
+                          "test_orders_csv_amplitudes_and_phases_rebuild_the_forces"},
+    "test_output_safety": {"test_earlier_results_with_a_users_files_in_them_are_refused",
+                           "test_files_added_during_the_run_keep_the_new_results_aside"},
+    "test_refine": {"test_coarse_refined_sweep_finds_the_fine_grid_intervals"},
+    "test_relinearise": {"test_a_design_that_leaves_the_operating_state_alone_is_not_re_solved",
+                         "test_optimized_yaml_reproduces_the_optimum_of_hysteretic_mounts"},
+    "test_response": {"test_time_varying_response_matches_long_integration"},
+    "test_response_sweep": {
+        "test_swept_response_figure_has_one_panel_per_mount_and_a_line_per_dominant_order",
+        "test_swept_response_through_the_cli"},
+    "test_startup": {"test_check_imports_no_plotting_no_scipy_and_no_compiler_tools",
+                     "test_check_skips_the_pydantic_plugin_scan_unless_the_user_asks",
+                     "test_run_draws_without_pyplot",
+                     "test_the_figure_module_patches_nothing_of_matplotlib"},
+    "test_unbalance": {"test_a_lanchester_balancer_removes_the_second_order_vertical_force",
+                       "test_odd_values_at_the_unbalance_keys_are_exit_0_or_2_never_a_traceback"},
+}
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        module = item.path.stem
+        for marker, modules in FAMILIES.items():
+            if module in modules:
+                item.add_marker(getattr(pytest.mark, marker))
+        name = getattr(item, "originalname", item.name)
+        if name in SLOW.get(module, ()) or module in FAMILIES["sympy"]:
+            item.add_marker(pytest.mark.slow)

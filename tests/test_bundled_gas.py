@@ -65,7 +65,7 @@ def test_roll_moment_orders_of_an_inline4_four_stroke(name):
     summary = json.loads((ROOT / "results" / name / "summary.json").read_text())
     dynamic = {k: v for k, v in m.items() if k > 0}
     assert max(dynamic, key=dynamic.get) == 2.0                  # firing order dominates
-    # the operating point holds the mean gas torque (its drive torque is left out): the
+    # the operating point holds the mean gas torque (drive_torque_Nm: mean_gas): the
     # response is the deviation from it, so the mounts transmit no mean roll moment
     assert summary["mount_operating_point"]["balanced_drive_torque_Nm"] == pytest.approx(
         summary["mean_gas_torque_Nm"], rel=1e-12)

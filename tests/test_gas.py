@@ -1,7 +1,8 @@
 """Gas forces: periodic interpolation of the pressure table against numpy, the mean
 (indicated) torque against a direct quadrature of the closed integral of p dV, the sign
 of the frame's torque, a response against the exact harmonic solution, the static
-default drive torque, and bad inputs (exit 2 naming the key)."""
+load cases' drive torque (none unless asked for, ``mean_gas``), and bad inputs (exit 2
+naming the key)."""
 
 import contextlib
 import copy
@@ -199,9 +200,12 @@ def test_gas_response_matches_the_exact_harmonic_solution():
     assert worst < 1e-6 * scale        # measured 1.2e-8
 
 
-def test_static_drive_torque_defaults_to_the_mean_gas_torque(tmp_path):
+def test_a_static_load_case_holds_what_it_names(tmp_path):
+    """A load case without a drive torque holds none, gas or not (until issue 23 it took
+    the mean gas torque); ``drive_torque_Nm: mean_gas`` asks for it; a value is kept."""
     data = inline4_gas(kind={"kind": "static", "load_cases": [
-        {"name": "drive"}, {"name": "given", "drive_torque_Nm": "50 N m"}]})
+        {"name": "gravity"}, {"name": "drive", "drive_torque_Nm": "mean_gas"},
+        {"name": "given", "drive_torque_Nm": "50 N m"}]})
     f = tmp_path / "p.yaml"
     f.write_text(yaml.safe_dump(data))
     out = tmp_path / "o"
@@ -209,15 +213,38 @@ def test_static_drive_torque_defaults_to_the_mean_gas_torque(tmp_path):
     s = json.loads((out / "summary.json").read_text())
     T = mean_gas_torque(parse_problem(data).plant)
     assert s["mean_gas_torque_Nm"] == pytest.approx(T, rel=1e-12)
-    drive, given = s["load_cases"]
+    gravity, drive, given = s["load_cases"]
+    assert gravity["drive_torque_Nm"] == 0.0
     assert drive["drive_torque_Nm"] == pytest.approx(T, rel=1e-12)
     assert given["drive_torque_Nm"] == 50.0
-    # the roll of each case is linear in its torque: K_mounts q = F_static - T e4
+    # gravity alone: K_mounts q = F_static; each torque adds K_mounts dq = -T e4
     model = model_for(parse_problem(data))
     K = np.array(model.functions["K_mounts"](model.values()))
-    dq = np.linalg.solve(K, -np.eye(6)[3] * (T - 50.0))
-    np.testing.assert_allclose(np.array(drive["q"]) - np.array(given["q"]), dq,
-                               rtol=1e-9, atol=1e-15)
+    F_s = np.array(model.functions["F_static"](model.values())).ravel()
+    np.testing.assert_allclose(gravity["q"], np.linalg.solve(K, F_s), rtol=1e-9, atol=1e-15)
+    for case, torque in ((drive, T), (given, 50.0)):
+        dq = np.linalg.solve(K, -np.eye(6)[3] * torque)
+        np.testing.assert_allclose(np.array(case["q"]) - np.array(gravity["q"]), dq,
+                                   rtol=1e-9, atol=1e-15)
+
+
+@pytest.mark.parametrize("where", ["load_cases", "analysis"])
+def test_mean_gas_needs_gas_forces(where):
+    """``mean_gas`` on an engine without gas is exit 2 naming the key."""
+    case = {"name": "drive", "drive_torque_Nm": "mean_gas"}
+    data = inline4_gas(kind={"kind": "static", "load_cases": [case]})
+    data["engine"].pop("gas")
+    if where == "load_cases":
+        data["load_cases"], data["analysis"] = [case], {"kind": "static"}
+    with pytest.raises(ProblemError, match=r"load_cases\[0\]\.drive_torque_Nm: mean_gas is "
+                                           r"the mean torque of the gas forces, and the "
+                                           r"engine has none"):
+        parse_problem(data)
+    with pytest.raises(ProblemError, match=r"drive_torque_Nm: must be a number, or 'VALUE "
+                                           r"UNIT' such as '150 N m'; cannot read 'mean' "
+                                           r"\(or mean_gas: the mean gas torque\)"):
+        parse_problem(inline4_gas(kind={"kind": "static", "load_cases": [
+            {"name": "drive", "drive_torque_Nm": "mean"}]}))
 
 
 def test_response_and_compare_report_the_mean_torque(tmp_path):

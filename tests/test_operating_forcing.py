@@ -59,7 +59,7 @@ def test_the_balance_is_the_frame_s_reaction_to_the_operating_point_s_drive_torq
     problem = full_load()
     case = operating_case(problem)
     T = mean_gas_torque(problem.plant)
-    assert case.drive_torque_Nm == T                      # left out: the mean gas torque
+    assert case.drive_torque_Nm == T                      # drive_torque_Nm: mean_gas
     np.testing.assert_array_equal(balanced_forcing(problem.plant, case),
                                   [0, 0, 0, -T, 0, 0])
     assert balanced_forcing(problem.plant, LoadCase("gravity")) is None
@@ -67,6 +67,7 @@ def test_the_balance_is_the_frame_s_reaction_to_the_operating_point_s_drive_torq
     bare["engine"].pop("gas")
     for c in bare["engine"]["cylinders"]:
         c.pop("gas", None)
+    bare["load_cases"][0]["drive_torque_Nm"] = T          # no gas to take mean_gas from
     assert balanced_forcing(parse_problem(bare).plant, case) is None   # no gas in F(t)
 
 
@@ -119,3 +120,18 @@ def test_without_an_operating_point_the_mean_gas_torque_stays_in_order_0():
     assert "balanced_drive_torque_Nm" not in model.operating_point
     assert r.forces.total_orders[1][0, 0] == pytest.approx(mean_gas_torque(problem.plant),
                                                            rel=1e-4)
+
+
+def test_an_operating_point_without_a_drive_torque_holds_none():
+    """A load case holds what it names: without ``drive_torque_Nm`` the operating point
+    is gravity on the curves alone (until issue 23 it took the mean gas torque), so the
+    forcing keeps the whole mean gas torque, and the mounts carry it at order 0."""
+    data = copy.deepcopy(full_load("paper").source)
+    del data["load_cases"][0]["drive_torque_Nm"]
+    problem = parse_problem(data)
+    assert operating_case(problem).drive_torque_Nm == 0.0
+    model, r = solve(problem)
+    assert "balanced_drive_torque_Nm" not in model.operating_point
+    # the ground receives the frame's reaction, -T about e1 (statics of the roll moment)
+    assert r.forces.mean_total()[1][0] == pytest.approx(-mean_gas_torque(problem.plant),
+                                                        rel=1e-4)

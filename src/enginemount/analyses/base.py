@@ -33,7 +33,7 @@ from enginemount.periodic.checks import check_mass
 from enginemount.problem.build import Problem
 from enginemount.report.tables import Table
 from enginemount.response.operating import needs_preparation, prepare_mounts
-from enginemount.response.static import LoadCase
+from enginemount.response.static import LoadCase, load_case
 
 if TYPE_CHECKING:     # only for the annotation: concurrent.futures costs start-up
     from concurrent.futures import Executor
@@ -127,15 +127,14 @@ def balanced_forcing(plant, case: LoadCase):
 
 def operating_case(problem: Problem) -> LoadCase:
     """The load case the mounts are linearised at: ``operating_point`` among the
-    problem-level ``load_cases``, or gravity alone. A case without ``drive_torque_Nm``
-    takes the mean gas torque (zero without gas forces)."""
+    problem-level ``load_cases``, or gravity alone. Its drive torque is what the case
+    gives: 0 when left out, the mean gas torque where it says ``mean_gas``."""
     from enginemount.models.gas import mean_gas_torque
 
     for c in problem.load_cases:
         if c.name == problem.operating_point:
-            torque = (mean_gas_torque(problem.plant) if c.drive_torque_Nm is None
-                      else c.drive_torque_Nm)
-            return LoadCase(c.name, c.gravity, torque, tuple(c.acceleration_g))
+            gas = mean_gas_torque(problem.plant) if c.drive_torque_Nm == "mean_gas" else 0.0
+            return load_case(c, gas)
     return LoadCase("gravity")
 
 

@@ -56,7 +56,11 @@ class CompareAnalysis(AnalysisResult):
                                                 for r in res.varying],
             "instability_factor_constant": [r.floquet.instability_factor for r in res.constant],
             "per_speed": per_speed,
-            "units": {"differences": "RMS(varying - constant) / RMS(varying), dimensionless",
+            "units": {"differences": "RMS(varying - constant) / RMS(varying) of the "
+                                     "dynamic parts (orders > 0), dimensionless",
+                      "rms_and_peak": "of the dynamic part, orders > 0 (the signal minus "
+                                      "its mean)",
+                      "mean": "the static part, order 0: the mean over the period",
                       "forces": "N", "moments": "N m"},
         }
 
@@ -108,7 +112,7 @@ class CompareAnalysis(AnalysisResult):
         res, w = self.compare, self.worst
         out = [f"time-varying vs constant model at {res.speeds_hz.size} speed(s), "
                f"{res.speeds_hz.min():g} to {res.speeds_hz.max():g} Hz",
-               f"  largest relative difference: total force "
+               f"  largest relative difference (dynamic parts, orders > 0): total force "
                f"{res.total_force_difference.max():.3e} at {res.speeds_hz[w]:g} Hz, "
                f"mount force {res.mount_difference.max():.3e}"] + gas_lines(self.gas)
         return out

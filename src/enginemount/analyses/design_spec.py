@@ -16,27 +16,26 @@ from enginemount.design.problem import (
 __all__ = ["design_problem", "design_problem_of"]
 
 
-def _load_cases(spec, default_torque_Nm: float, problem_cases=()) -> dict:
+def _load_cases(spec, mean_gas_torque_Nm: float, problem_cases=()) -> dict:
     """Name -> LoadCase: the built-in ``gravity``, the problem-level ``load_cases`` and
     the analysis' own."""
     from enginemount.analyses.static import load_case
     from enginemount.response.static import LoadCase
 
     specs = list(problem_cases) + list(spec.load_cases or [])
-    return {"gravity": LoadCase("gravity")} | {c.name: load_case(c, default_torque_Nm)
+    return {"gravity": LoadCase("gravity")} | {c.name: load_case(c, mean_gas_torque_Nm)
                                               for c in specs}
 
 
-def design_problem(spec, default_torque_Nm: float = 0.0, problem_cases=(),
+def design_problem(spec, mean_gas_torque_Nm: float = 0.0, problem_cases=(),
                    revolutions: int = 1) -> DesignProblem:
     """The :class:`DesignProblem` an ``analysis: {kind: optimize}`` spec describes; a
-    load case without ``drive_torque_Nm`` gets ``default_torque_Nm`` (the mean gas
-    torque when the engine has gas forces)."""
+    load case with ``drive_torque_Nm: mean_gas`` gets ``mean_gas_torque_Nm`` (N m)."""
     design = tuple(DesignVariable(d.parameter if isinstance(d.parameter, str)
                                   else tuple(d.parameter), d.lower, d.upper, d.start,
                                   None if d.factors is None else tuple(d.factors))
                    for d in spec.design)
-    cases = _load_cases(spec, default_torque_Nm, problem_cases)
+    cases = _load_cases(spec, mean_gas_torque_Nm, problem_cases)
     limits = tuple(StaticLimit(cases[s.load_case], (s.max_deflection.x, s.max_deflection.y,
                                                     s.max_deflection.z),
                                None if s.mounts is None else tuple(k - 1 for k in s.mounts))
@@ -45,6 +44,7 @@ def design_problem(spec, default_torque_Nm: float = 0.0, problem_cases=(),
         design, tuple(float(f) for f in spec.speeds()),
         weights=None if spec.weights is None else tuple(spec.weights),
         objective=spec.objective, orders=tuple(spec.orders or ()),
+        include_static=spec.include_static,
         moment_length=spec.moment_length, rho_max=spec.rho_max,
         max_static_deflection=spec.max_static_deflection, static_limits=limits,
         ratios=tuple(RatioBound(r.numerator, r.denominator, r.min, r.max)
@@ -61,7 +61,8 @@ def design_problem(spec, default_torque_Nm: float = 0.0, problem_cases=(),
 
 def design_problem_of(problem, model) -> DesignProblem:
     """:func:`design_problem` of a problem's analysis, with its load cases, engine cycle
-    and, for a load case without ``drive_torque_Nm``, the model's mean gas torque."""
+    and, for a load case with ``drive_torque_Nm: mean_gas``, the model's mean gas
+    torque."""
     from enginemount.analyses.forced import gas_fields
 
     return design_problem(problem.analysis, gas_fields(model).get("mean_gas_torque_Nm", 0.0),

@@ -45,10 +45,15 @@ def axes_names(prefix: str, unit: str) -> list[str]:
 
 
 def response_fields(r) -> dict:
-    """JSON fields of one ResponseResult (units in the keys)."""
+    """JSON fields of one ResponseResult (units in the keys). The RMS and peaks are of
+    the dynamic part (orders > 0); the static part (order 0, the mean over the period)
+    is ``*_mean_*`` beside them (``docs/forced-response.md``, "Static and dynamic
+    apart")."""
     f = r.forces
     fo, mo = f.total_orders
     rf, rm = f.rms_total()
+    pf, pm = f.peak_total()
+    mf, mm = f.mean_total()
     return {
         "speed_hz": r.speed_hz,
         "method": r.response.method,
@@ -63,13 +68,16 @@ def response_fields(r) -> dict:
                                "qdot_max_abs": np.abs(r.response.qdot).max(axis=1)},
         "mount_force_rms_N": f.rms,
         "mount_force_peak_N": f.peak,
+        "mount_force_mean_N": f.mean,
         "orders": f.order_values[:f.mount_orders.shape[-1]],
         "mount_force_orders_N": f.mount_orders,
         "mount_force_order_phases_deg": f.mount_order_phases,
         "total_force_rms_N": rf,
         "total_moment_rms_N_m": rm,
-        "total_force_peak_N": np.abs(f.total_force).max(axis=1),
-        "total_moment_peak_N_m": np.abs(f.total_moment).max(axis=1),
+        "total_force_peak_N": pf,
+        "total_moment_peak_N_m": pm,
+        "total_force_mean_N": mf,
+        "total_moment_mean_N_m": mm,
         "total_force_orders_N": fo,
         "total_moment_orders_N_m": mo,
         "static_equilibrium_q": r.static_q,

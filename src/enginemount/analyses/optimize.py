@@ -4,7 +4,7 @@ NLP, and an ``optimized.yaml`` to run again."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -14,6 +14,7 @@ from enginemount.analyses.base import (
     header,
 )
 from enginemount.analyses.design_spec import design_problem, design_problem_of
+from enginemount.analyses.forced import gas_fields, gas_lines
 from enginemount.analyses.optimize_check import (
     check,
     parameter_values,
@@ -55,6 +56,12 @@ class OptimizeAnalysis(AnalysisResult):
     model : EngineModel or None
         The model the optimum was found and verified on, where it is not the run's (the
         optimum re-linearised, :mod:`enginemount.analyses.relinearise`).
+    gas : dict
+        ``{"mean_gas_torque_Nm": T}`` when the engine has gas forces.
+    dynamic : dict
+        With ``include_static``, the objective's dynamic part (orders > 0) at the start
+        and at the optimum by the analysis path (``{"initial": ., "final": .}``); empty
+        when the objective is the dynamic part itself (the default).
     """
 
     result: object
@@ -68,6 +75,17 @@ class OptimizeAnalysis(AnalysisResult):
     rho_max: float
     optimized_yaml: str
     model: object = field(default=None, repr=False, compare=False)
+    gas: dict = field(default_factory=dict)
+    dynamic: dict = field(default_factory=dict)
+
+    def dynamic_objective(self) -> tuple[float, float]:
+        """The objective's dynamic part (orders > 0), which the design changes, at the
+        start and at the optimum: the objective itself unless it includes the static
+        part."""
+        res = self.result
+        if not self.dynamic:
+            return res.objective_initial, res.objective_final
+        return self.dynamic["initial"], self.dynamic["final"]
 
     def design_model(self, model):
         return model if self.model is None else self.model
@@ -86,16 +104,22 @@ class OptimizeAnalysis(AnalysisResult):
 
     def summary(self) -> dict:
         res = self.result
-        return self.head | {
+        start, end = self.dynamic_objective()
+        static = {"objective_dynamic_initial": start, "objective_dynamic_final": end,
+                  "objective_reduction_with_static":
+                      1 - res.objective_final / res.objective_initial} if self.dynamic else {}
+        return self.head | self.gas | {
             "success": res.success,
             "message": res.message,
             "solver_status": res.solver_status,
             "iterations": res.iterations,
             "solver_wall_time_s": res.wall_time_s,
             "objective": self.objective,
+            "objective_includes_static": bool(self.dynamic),
             "objective_initial": res.objective_initial,
             "objective_final": res.objective_final,
-            "objective_reduction": 1 - res.objective_final / res.objective_initial,
+            "objective_reduction": 1 - end / start,      # of the dynamic part, orders > 0
+            **static,
             "rho_max": self.rho_max,
             "speeds_hz": list(self.speeds_hz),
             "design": self.design_rows(),
@@ -119,6 +143,11 @@ class OptimizeAnalysis(AnalysisResult):
                               "objective": float(f), "solver_status": st}
                              for d, f, st in res.local_optima],
             "units": {"objective": objective_unit(self.objective),
+                      "objective_part": "orders >= 0 (the static part included)"
+                      if self.dynamic else "the dynamic part, orders > 0",
+                      "objective_reduction": "of the dynamic part (orders > 0), which the "
+                                             "design changes",
+                      "total_force_rms_N": "N, of the dynamic part (orders > 0)",
                       "speeds_hz": "Hz", "rho_max": "dimensionless"},
         }
 
@@ -155,22 +184,28 @@ class OptimizeAnalysis(AnalysisResult):
 
     def lines(self) -> list[str]:
         res, ver = self.result, self.result.verification
-        change = 100 * (1 - res.objective_final / res.objective_initial)
+        unit = objective_unit(self.objective)
+        start, end = self.dynamic_objective()
+        change = 100 * (1 - end / start)
         verified = (f"; on the {len(ver['speeds_hz'])} verification speeds: "
                     + ("" if res.j_initial_verified is None
                        else f"{np.max(res.j_initial_verified):.6f} -> ")
                     + f"{ver['max_instability_factor']:.6f}") if ver else ""
+        lower = f"{abs(change):.1f} % {'lower' if change >= 0 else 'higher'}"
+        if self.dynamic:
+            what = (f"(with the static part, order 0); its dynamic part (orders > 0), "
+                    f"which the design changes, {start:.6g} -> {end:.6g} {unit} ({lower})")
+        else:
+            what = f"(dynamic part, orders > 0; {lower})"
         out = [f"optimisation {'succeeded' if res.success else 'FAILED'}: {res.message}",
                f"  objective {res.objective_initial:.6g} -> {res.objective_final:.6g} "
-               f"{objective_unit(self.objective)} "
-               f"({abs(change):.1f} % {'lower' if change >= 0 else 'higher'}), "
+               f"{unit} {what}, "
                f"{res.iterations} Ipopt iterations in {res.rounds} round(s), "
                f"{res.wall_time_s:.1f} s",
                f"  max |multiplier| on the {len(res.j_initial)} design speeds: "
                f"{res.j_initial.max():.6f} -> {res.j_final.max():.6f} "
                f"(rho_max {self.rho_max}){verified}"]
         if res.lti is not None:
-            unit = objective_unit(self.objective)
             j = res.lti.get("max_instability_factor", float(np.max(res.lti["j_nlp"])))
             out.append(f"  LTI pre-solve ({res.lti['solver_status']}): objective "
                        f"{res.lti['objective_lti']:.6g} {unit} under the LTI model, "
@@ -179,7 +214,7 @@ class OptimizeAnalysis(AnalysisResult):
         for d in self.design_rows():
             out.append(f"  {d['parameter']}: {d['initial']:.6g} -> {d['final']:.6g} "
                        f"{d['unit']}")
-        return out
+        return out + gas_lines(self.gas)
 
     def files(self) -> dict[str, str]:
         return {"optimized.yaml": self.optimized_yaml}
@@ -284,4 +319,24 @@ def run(problem: Problem, model, context: RunContext) -> OptimizeAnalysis:
                             res.j_initial_verified, res.total_force_rms_initial,
                             res.total_force_rms_final, spec.objective, spec.rho_max,
                             _optimized_yaml(problem, res, dp.design),
-                            model=final if count else None)
+                            model=final if count else None, gas=gas_fields(model),
+                            dynamic=_dynamic_part(model, final, res, dp))
+
+
+def _dynamic_part(model, final, res, dp: DesignProblem) -> dict:
+    """With ``include_static``, the objective's dynamic part (orders > 0) at the start
+    design (on the run's model) and at the optimum (on the model it was verified on), by
+    the NLP's own discretisation, as ``objective_initial`` and ``objective_final`` are
+    (so that their difference is the static part); ``{}`` otherwise."""
+    from enginemount.design.nlp import DesignNLP
+
+    if not dp.include_static:
+        return {}
+    # the objective alone: no constraint rows, a two-step monodromy that is not used
+    lean = replace(dp, include_static=False, steps=(2,) * len(dp.speeds_hz),
+                   static_limits=(), max_static_deflection=None, ratios=(), mode_windows=(),
+                   natural_frequency_bounds_hz=None)
+    first = DesignNLP(model, lean)
+    last = first if final is model else DesignNLP(final, lean)
+    return {"initial": first.objective(np.asarray(res.start, dtype=float)),
+            "final": last.objective(np.asarray(res.optimum, dtype=float))}

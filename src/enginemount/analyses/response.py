@@ -33,7 +33,8 @@ class ResponseAnalysis(AnalysisResult):
 
     ``response`` is the response at ``speed_hz``; for a sweep (``speeds_hz``), ``sweep``
     holds the response at every speed and ``response`` is the one among them with the
-    largest total force RMS (the speed whose time histories are written).
+    largest total force RMS (of the dynamic part, orders > 0: the speed whose time
+    histories are written).
     """
 
     response: ResponseResult
@@ -54,6 +55,10 @@ class ResponseAnalysis(AnalysisResult):
 
     def summary(self) -> dict:
         units = {"forces": "N", "moments": "N m", "static_mount_deflection_m": "m",
+                 "rms_and_peak": "of the dynamic part, orders > 0 (the signal minus its "
+                                 "mean)",
+                 "mean": "the static part, order 0: the mean over the period (gravity "
+                         "is not in it: static_mount_deflection_m)",
                  "error_estimate": "relative to max |x| (mesh refinement, step doubling, or "
                                    "harmonics N against 2N)",
                  "q": "m, m, m, rad, rad, rad"}
@@ -113,8 +118,10 @@ class ResponseAnalysis(AnalysisResult):
         out = [f"periodic response at {r.speed_hz:g} Hz by {r.response.method} "
                f"({_resolution_text(r.response.resolution)}), error estimate "
                f"{r.response.error_estimate:.2e}",
-               f"  total force RMS [x, y, z] = {np.array2string(rf, precision=4)} N, "
-               f"moment RMS = {np.array2string(rm, precision=4)} N m",
+               f"  dynamic part (orders > 0): total force RMS [x, y, z] = "
+               f"{np.array2string(rf, precision=4)} N, moment RMS = "
+               f"{np.array2string(rm, precision=4)} N m",
+               _static_line(r),
                f"  homogeneous j = {r.floquet.instability_factor:.6f} "
                f"({'stable' if r.response.stable else 'UNSTABLE'})"] + gas_lines(self.gas)
         return out
@@ -126,20 +133,32 @@ class ResponseAnalysis(AnalysisResult):
         out = [f"periodic response at {len(sw)} speeds, {sw[0].speed_hz:g} to "
                f"{sw[-1].speed_hz:g} Hz, by {r.response.method}, largest error estimate "
                f"{max(x.response.error_estimate for x in sw):.2e}",
-               f"  largest total force RMS |[x, y, z]| = {rf:.4g} N at {r.speed_hz:g} Hz "
-               f"(its time histories in forces.csv)",
+               f"  largest total force RMS |[x, y, z]| (dynamic part, orders > 0) = "
+               f"{rf:.4g} N at {r.speed_hz:g} Hz (its time histories in forces.csv)",
+               _static_line(r),
                f"  homogeneous j from {min(x.floquet.instability_factor for x in sw):.6f} to "
                f"{max(x.floquet.instability_factor for x in sw):.6f}; unstable at "
                + (", ".join(f"{f:g}" for f in unstable) + " Hz" if unstable else "none")]
         return out
 
 
+def _static_line(r) -> str:
+    """The printed static part (order 0) of a response's total force and moment."""
+    mf, mm = r.forces.mean_total()
+    return (f"  static part (order 0, not in the RMS): total force mean "
+            f"{np.array2string(mf, precision=4)} N, moment mean "
+            f"{np.array2string(mm, precision=4)} N m")
+
+
 def _by_speed_table(sweep) -> Table:
-    """One row per speed: multipliers' j, error estimate, total force and moment RMS."""
+    """One row per speed: multipliers' j, error estimate, total force and moment RMS
+    (dynamic part, orders > 0) and their means (static part, order 0)."""
     cols = (["speed_hz", "instability_factor_dimless", "error_estimate_dimless"]
-            + axes_names("total_force_rms", "N") + axes_names("total_moment_rms", "N_m"))
+            + axes_names("total_force_rms", "N") + axes_names("total_moment_rms", "N_m")
+            + axes_names("total_force_mean", "N") + axes_names("total_moment_mean", "N_m"))
     rows = [tuple([r.speed_hz, r.floquet.instability_factor, r.response.error_estimate,
-                   *r.forces.rms_total()[0], *r.forces.rms_total()[1]]) for r in sweep]
+                   *r.forces.rms_total()[0], *r.forces.rms_total()[1],
+                   *r.forces.mean_total()[0], *r.forces.mean_total()[1]]) for r in sweep]
     return Table(tuple(cols), rows)
 
 

@@ -1,7 +1,8 @@
 """``kind: static``: static deflection and force of every mount under named load cases
 (gravity, drive torque, vehicle accelerations); the loads are assembled by
-:mod:`enginemount.response.static`. A load case without ``drive_torque_Nm`` takes the
-mean gas (indicated) torque when the engine has gas forces, else 0."""
+:mod:`enginemount.response.static`. A load case holds what it names: without
+``drive_torque_Nm`` it has no drive torque; ``drive_torque_Nm: mean_gas`` asks for the
+mean gas (indicated) torque of the engine's gas forces."""
 
 from __future__ import annotations
 
@@ -14,9 +15,9 @@ from enginemount.analyses.forced import gas_fields, gas_lines
 from enginemount.analyses.plausibility import mean_matrices
 from enginemount.problem.build import Problem
 from enginemount.report.tables import Table
-from enginemount.response.static import LoadCase, static_equilibrium
+from enginemount.response.static import LoadCase, load_case, static_equilibrium
 
-__all__ = ["StaticAnalysis", "load_cases", "check", "run"]
+__all__ = ["StaticAnalysis", "load_case", "load_cases", "check", "run"]
 
 
 @dataclass(frozen=True)
@@ -29,7 +30,7 @@ class StaticAnalysis(AnalysisResult):
 
     def _case(self, e) -> dict:
         out = {"name": e.case.name, "q": e.q}
-        if self.gas:        # the torque may be the gas default: say which was used
+        if self.gas:        # the torque may be mean_gas: say which was used
             out["drive_torque_Nm"] = e.case.drive_torque_Nm
         out["mounts"] = [{"deflection_m": d, "force_N": f}
                          for d, f in zip(e.deflection, e.force, strict=True)]
@@ -68,19 +69,11 @@ class StaticAnalysis(AnalysisResult):
         return gas_lines(self.gas) + out
 
 
-def load_case(c, default_torque_Nm: float = 0.0) -> LoadCase:
-    """The :class:`LoadCase` of a load-case spec; without ``drive_torque_Nm`` it gets
-    ``default_torque_Nm`` (N m: the mean gas torque when the engine has gas forces)."""
-    return LoadCase(c.name, c.gravity,
-                    default_torque_Nm if c.drive_torque_Nm is None else c.drive_torque_Nm,
-                    tuple(c.acceleration_g))
-
-
-def load_cases(spec, default_torque_Nm: float = 0.0, problem_cases=()) -> tuple[LoadCase, ...]:
+def load_cases(spec, mean_gas_torque_Nm: float = 0.0, problem_cases=()) -> tuple[LoadCase, ...]:
     """The :class:`LoadCase` objects of a ``static`` spec: its own ``load_cases``, or
     the problem-level ones when it has none (:func:`load_case`)."""
     cases = spec.load_cases if spec.load_cases is not None else problem_cases
-    return tuple(load_case(c, default_torque_Nm) for c in cases)
+    return tuple(load_case(c, mean_gas_torque_Nm) for c in cases)
 
 
 def check(problem: Problem, model) -> list[str]:

@@ -19,6 +19,8 @@ __all__ = ["OBJECTIVES", "objective_unit", "INTEGRATORS", "MODE_DOFS", "DesignVa
 #: ``mount_rms_sum``: sum over mounts and axes of the force RMS (N);
 #: ``order_mean_square``: the mean square of the total force and moment / L at the
 #: chosen engine orders only (N^2).
+#: Each of the dynamic part (orders > 0: the forces minus their means over the period),
+#: unless ``DesignProblem.include_static`` adds the static part (order 0).
 OBJECTIVES = ("total_mean_square", "mount_rms_sum", "order_mean_square")
 
 
@@ -136,6 +138,10 @@ class DesignProblem:
         One of :data:`OBJECTIVES`.
     orders : tuple of int
         Engine orders of ``order_mean_square``.
+    include_static : bool
+        Whether the objective includes the static part of the forces (order 0, their
+        means over the period: the mounts' share of the mean gas torque, which no mount
+        design changes in the total). Default False: the dynamic part, orders > 0.
     moment_length : float
         ``L`` (m) weighting the moment against the force.
     rho_max : float
@@ -186,6 +192,7 @@ class DesignProblem:
     weights: tuple | None = None
     objective: str = "total_mean_square"
     orders: tuple = ()
+    include_static: bool = False
     moment_length: float = 1.0
     rho_max: float = 0.999
     max_static_deflection: float | None = None

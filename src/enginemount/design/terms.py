@@ -113,24 +113,31 @@ def _objective(problem, loads, q, v, p, frac, w):
     n = q.shape[1]
     F, Mo, fm = loads.map(n)(q, v, ca.repmat(p, 1, n))
     wr = ca.DM(w).T
+    wr3 = ca.repmat(wr, 3, 1)
     L = problem.moment_length
+
+    def part(X):
+        # the dynamic part (orders > 0): X minus its mean over the period, unless the
+        # objective includes the static part (order 0)
+        return X if problem.include_static else X - ca.repmat(ca.sum2(wr3 * X), 1, n)
+
     if problem.objective == "total_mean_square":
-        return ca.sum2(wr * ca.sum1(F**2)) + ca.sum2(wr * ca.sum1(Mo**2)) / L**2
+        return ca.sum2(wr * ca.sum1(part(F)**2)) + ca.sum2(wr * ca.sum1(part(Mo)**2)) / L**2
     if problem.objective == "mount_rms_sum":
         # fm is 3 x (n_mounts * n), node-major (the map's outputs side by side): the
         # columns of mount k are k, k + n_mounts, ...
         n_m = fm.shape[1] // n
-        wr3 = ca.repmat(wr, 3, 1)
-        return sum(ca.sum1(ca.sqrt(ca.sum2(wr3 * fm[:, k::n_m] ** 2) + 1e-12))
+        return sum(ca.sum1(ca.sqrt(ca.sum2(wr3 * part(fm[:, k::n_m]) ** 2) + 1e-12))
                    for k in range(n_m))
     total = 0
     R = problem.revolutions        # order k: c_k = mean(x e^{-2 pi i k R tau}), ms = 2 |c_k|^2
-    for k in problem.orders:
+    for k in (0, *problem.orders) if problem.include_static else problem.orders:
         c = ca.DM(w * np.cos(2 * np.pi * k * R * frac)).T
         s = ca.DM(w * np.sin(2 * np.pi * k * R * frac)).T
         for X, scale in ((F, 1.0), (Mo, 1.0 / L**2)):
             re, im = ca.sum2(ca.repmat(c, 3, 1) * X), ca.sum2(ca.repmat(s, 3, 1) * X)
-            total = total + 2 * scale * ca.sum1(re**2 + im**2)
+            # order 0 (the mean, static part) has the mean square c_0^2
+            total = total + (2 if k else 1) * scale * ca.sum1(re**2 + im**2)
     return total
 
 

@@ -67,25 +67,29 @@ def objective_value(model, values, problem: DesignProblem, method: str = "colloc
                              floquet_result=fl, **({} if estimate else {"estimate": False})
                              ).forces
         L2 = problem.moment_length**2
+        # the dynamic part (orders > 0) of the forces, unless the objective includes the
+        # static part (order 0)
+        static = problem.include_static
+        F, Mo = (fr.total_force, fr.total_moment) if static else fr.dynamic_total()
         if problem.objective == "total_mean_square":
-            total += wf * (np.mean((fr.total_force**2).sum(0))
-                           + np.mean((fr.total_moment**2).sum(0)) / L2)
+            total += wf * (np.mean((F**2).sum(0)) + np.mean((Mo**2).sum(0)) / L2)
         elif problem.objective == "order_mean_square":
-            total += wf * (_order_mean_square(fr.total_force, problem.orders,
-                                              problem.revolutions)
-                           + _order_mean_square(fr.total_moment, problem.orders,
+            orders = (0, *problem.orders) if static else problem.orders
+            total += wf * (_order_mean_square(fr.total_force, orders, problem.revolutions)
+                           + _order_mean_square(fr.total_moment, orders,
                                                 problem.revolutions) / L2)
         else:
-            total += wf * float(np.sqrt(np.mean(fr.mount_force**2, axis=-1)).sum())
+            fm = fr.mount_force if static else fr.mount_force_dynamic
+            total += wf * float(np.sqrt(np.mean(fm**2, axis=-1)).sum())
     return float(total)
 
 
 def _order_mean_square(x: np.ndarray, orders, revolutions: int = 1) -> float:
     """Mean square of the components of ``x`` (3, samples over ``revolutions``
     revolutions, uniform) at the engine ``orders``: ``sum 2 |c_k|^2`` with ``c_k`` the
-    discrete Fourier coefficient of order ``k``."""
+    discrete Fourier coefficient of order ``k`` (``c_0^2`` for order 0, the mean)."""
     c = np.fft.rfft(x, axis=-1) / x.shape[-1]
-    return float(sum(2 * (np.abs(c[:, int(round(k * revolutions))]) ** 2).sum()
+    return float(sum((2 if k else 1) * (np.abs(c[:, int(round(k * revolutions))]) ** 2).sum()
                      for k in orders))
 
 
@@ -147,7 +151,8 @@ def dense_stability_check(model, problem: DesignProblem, accuracy: float = 1e-9)
 def force_rms_by_speed(model, values, speeds_hz, accuracy: float = 1e-8,
                        revolutions: int = 1, floquets=None,
                        estimate: bool = True) -> np.ndarray:
-    """RMS of the total transmitted force along x, y, z per speed, N, shape (s, 3), by
+    """RMS of the total transmitted force along x, y, z per speed (its dynamic part,
+    orders > 0), N, shape (s, 3), by
     the default collocation response (``accuracy``: its multipliers, verdicts only;
     ``floquets`` and ``estimate`` as in :func:`objective_value`)."""
     fls = [None] * len(speeds_hz) if floquets is None else floquets

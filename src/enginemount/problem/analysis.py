@@ -206,8 +206,10 @@ class CompareSpec(SpeedOrGrid, ResponseOptions):
 class LoadCaseSpec(Spec):
     name: str
     gravity: bool = True
-    #: None: the mean gas torque when the engine has gas forces, else 0.
-    drive_torque_Nm: float | None = None
+    #: N m, or ``mean_gas``: the mean (indicated) gas torque. Left out: 0, whatever the
+    #: engine (a load case holds what it names; until issue 23 it defaulted to the mean
+    #: gas torque on an engine with gas forces).
+    drive_torque_Nm: float | Literal["mean_gas"] = 0.0
     acceleration_g: Annotated[list[float], AfterValidator(three)] = [0.0, 0.0, 0.0]
 
 
@@ -258,6 +260,7 @@ class OptimizeSpec(SpeedGrid, Spec):
     objective: Literal["total_mean_square", "mount_rms_sum",
                        "order_mean_square"] = "total_mean_square"
     orders: list[Annotated[float, Field(gt=0, le=200)]] | None = None  # build: per cycle
+    include_static: bool = False       # the objective of orders >= 0 (default: > 0)
     moment_length: Positive = 1.0
     rho_max: Positive = 0.999
     max_static_deflection: Positive | None = None

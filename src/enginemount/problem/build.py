@@ -292,7 +292,7 @@ def parse_problem(data) -> Problem:
     if kind == "modes" and spec.gyroscopic and speed is None:
         raise ProblemError("analysis.speed_hz", "missing required key (gyroscopic modes are "
                                                 "at a speed)")
-    cases_top = load_case_specs(data, LoadCaseSpec)
+    cases_top = load_case_specs(data, LoadCaseSpec, engine, spec)
     op_name = operating_point_name(data, cases_top)
     if kind == "static" and spec.load_cases is None and not cases_top:
         raise ProblemError("analysis.load_cases", "missing required key (or give load_cases "

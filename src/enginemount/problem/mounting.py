@@ -118,8 +118,10 @@ def plant_mounts(mounts):
     return tuple(out)
 
 
-def load_case_specs(data: dict, spec_model) -> tuple:
-    """The problem-level ``load_cases`` (validated, names unique)."""
+def load_case_specs(data: dict, spec_model, engine=None, analysis=None) -> tuple:
+    """The problem-level ``load_cases`` (validated, names unique). With the ``engine``
+    spec, every load case of the problem and of the ``analysis`` spec that asks for
+    ``drive_torque_Nm: mean_gas`` is checked to have gas forces to take it from."""
     raw = data.get("load_cases", [])
     if not isinstance(raw, list):
         raise ProblemError("load_cases", f"must be a list, got {type(raw).__name__}")
@@ -128,7 +130,22 @@ def load_case_specs(data: dict, spec_model) -> tuple:
     for i, name in enumerate(names):
         if name in names[:i]:
             raise ProblemError(f"load_cases[{i}].name", f"{name!r} is given twice")
+    if engine is not None:
+        own = getattr(analysis, "load_cases", None) or ()
+        _check_mean_gas(engine, [(f"load_cases[{i}]", c) for i, c in enumerate(cases)]
+                        + [(f"analysis.load_cases[{i}]", c) for i, c in enumerate(own)])
     return cases
+
+
+def _check_mean_gas(engine, cases) -> None:
+    """``drive_torque_Nm: mean_gas`` needs an engine with gas forces."""
+    if engine.gas is not None or any(c.gas is not None for c in engine.cylinders):
+        return
+    for where, c in cases:
+        if c.drive_torque_Nm == "mean_gas":
+            raise ProblemError(f"{where}.drive_torque_Nm",
+                               "mean_gas is the mean torque of the gas forces, and the engine "
+                               "has none (give engine.gas, or the torque in N m)")
 
 
 def operating_point_name(data: dict, cases: tuple) -> str | None:

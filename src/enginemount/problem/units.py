@@ -97,7 +97,7 @@ def parse_quantity(text: str, unit: str, what: str, path: str) -> float:
 
 def _example(unit: str) -> str:
     return {"Hz": "1800 rpm", "kg": "1.2 t", "m": "12 mm", "N / m": "150 N/mm",
-            "deg": "0.5 rad"}.get(unit, f"1 {unit.replace(' ', '')}")
+            "deg": "0.5 rad", "N * m": "150 N m"}.get(unit, f"1 {unit.replace(' ', '')}")
 
 
 def unit_text(unit: tuple[str, str] | None) -> str:
@@ -131,7 +131,15 @@ def _walk(node, path: str):
         for k, v in node.items():
             sub = f"{path}.{k}" if path else str(k)
             key_unit = UNITS.get(k) if isinstance(k, str) else None
-            if key_unit is not None:
+            if _is_mean_gas(k, v):
+                out[k] = v          # a word, not a quantity (analysis.LoadCaseSpec)
+            elif k == "drive_torque_Nm" and isinstance(v, str):
+                try:
+                    out[k] = _convert(v, key_unit, sub)
+                except ProblemError as exc:
+                    raise ProblemError(sub, f"{exc.message} (or mean_gas: the mean gas "
+                                            f"torque)") from None
+            elif key_unit is not None:
                 out[k] = _convert(v, key_unit, sub)
             elif k == "acceleration_g" and _has_strings(v):
                 raise ProblemError(sub, "is in g, multiples of the standard gravity "
@@ -205,12 +213,18 @@ def to_si(data):
     return _walk(copy.deepcopy(data), "")
 
 
+def _is_mean_gas(key, value) -> bool:
+    """``drive_torque_Nm: mean_gas``, the one word a quantity's key takes."""
+    return key == "drive_torque_Nm" and value == "mean_gas"
+
+
 def _has_strings(node) -> bool:
     if isinstance(node, dict):
         return any(_has_strings(v) for k, v in node.items()
                    if k not in ("name", "description", "label", "kind", "formulation",
                                 "parameter", "type", "method", "scheme", "objective",
-                                "integrator", "scheduler", "formulations"))
+                                "integrator", "scheduler", "formulations")
+                   and not _is_mean_gas(k, v))
     if isinstance(node, list):
         return any(_has_strings(v) for v in node)
     return isinstance(node, str)

@@ -213,7 +213,7 @@ def plot_compare_speed(result, title: str | None = None):
     ax.plot(result.speeds_hz, result.total_moment_difference, "k--", lw=1.8,
             label="total moment")
     ax.set_xlabel("speed (Hz)")
-    ax.set_ylabel("relative RMS difference (dimensionless)")
+    ax.set_ylabel("relative RMS difference, orders > 0 (dimensionless)")
     ax.set_yscale("log")
     ax.set_title(title or "Time-varying against constant model")
     ax.legend(fontsize=7)
@@ -261,7 +261,7 @@ def plot_design_forces(speeds, rms_before, rms_after, title: str | None = None):
                 label=f"{AXES[a]} initial")
         ax.plot(speeds, rms_after[:, a], "s-", color=f"C{a}", ms=3, label=f"{AXES[a]} optimised")
     ax.set_xlabel("speed (Hz)")
-    ax.set_ylabel("total force RMS (N)")
+    ax.set_ylabel("total force RMS, orders > 0 (N)")
     ax.set_title(title or "Transmitted force before and after")
     ax.legend(fontsize=7, ncol=2)
     return fig

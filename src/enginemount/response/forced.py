@@ -16,6 +16,7 @@ from enginemount.response.harmonic import harmonic_balance
 from enginemount.response.periodic import PeriodicResponse, periodic_response
 from enginemount.response.transmitted import (
     TransmittedForces,
+    dynamic_part,
     static_deflection,
     transmitted_forces,
 )
@@ -58,7 +59,8 @@ class CompareResult:
     speeds_hz : ndarray, shape (s,)
     varying, constant : tuple of ResponseResult, length s
     dof_difference : ndarray, shape (s, n)
-        RMS of (q_varying - q_constant) / RMS of q_varying, per degree of freedom.
+        RMS of (q_varying - q_constant) / RMS of q_varying, per degree of freedom, of
+        the dynamic parts (orders > 0: each signal minus its mean over the period).
     mount_difference : ndarray, shape (s, n_mounts)
         Same for the mount force vectors (all three axes together).
     total_force_difference, total_moment_difference : ndarray, shape (s,)
@@ -188,6 +190,8 @@ def response_at(model, speed_hz: float, method: str = "collocation", orders: int
 
 
 def _rel_rms(a: np.ndarray, b: np.ndarray, axis) -> np.ndarray:
+    """RMS of ``a - b`` over RMS of ``a``, of their dynamic parts (orders > 0)."""
+    a, b = dynamic_part(a), dynamic_part(b)
     num = np.sqrt(np.mean((a - b) ** 2, axis=axis))
     den = np.sqrt(np.mean(a**2, axis=axis))
     return np.where(den > 0, num / np.where(den > 0, den, 1), 0.0)
@@ -221,18 +225,18 @@ def compare(model, speeds_hz, method: str = "collocation", orders: int = 12,
                           accuracy, revolutions))
     dof = np.array([_rel_rms(a.response.q, b.response.q, axis=1) for a, b in zip(var, con,
                                                                                  strict=True)])
-    mnt = np.array([np.sqrt(np.mean(((a.forces.mount_force - b.forces.mount_force) ** 2)
-                                    .sum(axis=1), axis=-1))
-                    / np.maximum(np.sqrt(np.mean((a.forces.mount_force ** 2).sum(axis=1),
-                                                 axis=-1)), 1e-300)
+    # the force differences of the dynamic parts (orders > 0), all three axes together
+    mnt = np.array([_vector_rel_rms(a.forces.mount_force_dynamic,
+                                    b.forces.mount_force_dynamic, axis=1)
                     for a, b in zip(var, con, strict=True)])
+    tf, tm = (np.array([float(_vector_rel_rms(a.forces.dynamic_total()[i],
+                                              b.forces.dynamic_total()[i], axis=0))
+                        for a, b in zip(var, con, strict=True)]) for i in (0, 1))
+    return CompareResult(speeds, tuple(var), tuple(con), dof, mnt, tf, tm)
 
-    def tot(attr):
-        return np.array([float(np.sqrt(np.mean(((getattr(a.forces, attr)
-                                                 - getattr(b.forces, attr)) ** 2).sum(0)))
-                               / max(np.sqrt(np.mean((getattr(a.forces, attr) ** 2).sum(0))),
-                                     1e-300))
-                         for a, b in zip(var, con, strict=True)])
 
-    return CompareResult(speeds, tuple(var), tuple(con), dof, mnt, tot("total_force"),
-                         tot("total_moment"))
+def _vector_rel_rms(a: np.ndarray, b: np.ndarray, axis: int) -> np.ndarray:
+    """RMS over time of ``|a - b|`` (the vector norm along ``axis``) over that of
+    ``|a|``."""
+    num = np.sqrt(np.mean(((a - b) ** 2).sum(axis=axis), axis=-1))
+    return num / np.maximum(np.sqrt(np.mean((a**2).sum(axis=axis), axis=-1)), 1e-300)

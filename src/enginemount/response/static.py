@@ -27,7 +27,7 @@ import numpy as np
 from enginemount.errors import ModelError
 from enginemount.plant.mounts import mount_element
 
-__all__ = ["LoadCase", "StaticEquilibrium", "static_load", "static_equilibrium",
+__all__ = ["LoadCase", "load_case", "StaticEquilibrium", "static_load", "static_equilibrium",
            "STANDARD_GRAVITY", "NEWTON_MAX_ITER"]
 
 #: 1 g, m/s^2.
@@ -44,6 +44,16 @@ class LoadCase:
     gravity: bool = True
     drive_torque_Nm: float = 0.0
     acceleration_g: tuple = (0.0, 0.0, 0.0)
+
+
+def load_case(spec, mean_gas_torque_Nm: float = 0.0) -> LoadCase:
+    """The :class:`LoadCase` of a load-case spec (``name``, ``gravity``,
+    ``drive_torque_Nm``, ``acceleration_g``): it holds what it names, its
+    ``drive_torque_Nm`` (0 when left out), or ``mean_gas_torque_Nm`` (N m) where it says
+    ``mean_gas``."""
+    torque = (mean_gas_torque_Nm if spec.drive_torque_Nm == "mean_gas"
+              else spec.drive_torque_Nm)
+    return LoadCase(spec.name, spec.gravity, float(torque), tuple(spec.acceleration_g))
 
 
 @dataclass(frozen=True)

@@ -9,6 +9,14 @@ t}`` (its complex stiffness and viscous dashpot per harmonic, see
 is ``sum f_m`` and the total moment about A's rest position ``sum r_m x f_m`` (N m).
 Amplitudes by engine order come from the FFT of one period: one crank revolution, or the
 two of a four-stroke cycle (then the FFT's bins are the half orders 0, 0.5, 1, ...).
+
+Static and dynamic apart: order 0, the mean over the period, is the static part of a
+force (the mounts' share of a constant load, such as the reaction of the mean gas torque
+where no operating point holds it); it is not a vibration. The RMS and the peak of
+:class:`TransmittedForces` are of the dynamic part, the orders > 0 (the signal minus its
+mean: by Parseval ``RMS^2 = sum_{k>0} |A_k|^2 / 2``); the static part is
+:attr:`TransmittedForces.mean` and :meth:`TransmittedForces.mean_total`, and ``RMS^2 +
+mean^2`` is the mean square of the whole signal.
 """
 
 from __future__ import annotations
@@ -22,7 +30,7 @@ from enginemount.response.periodic import PeriodicResponse
 from enginemount.response.static import LoadCase, static_equilibrium
 
 __all__ = ["TransmittedForces", "transmitted_forces", "order_spectrum", "order_amplitudes",
-           "order_phases_deg", "static_deflection"]
+           "order_phases_deg", "dynamic_part", "static_deflection"]
 
 
 def order_spectrum(x: np.ndarray, orders: int, revolutions: int = 1) -> np.ndarray:
@@ -79,14 +87,37 @@ class TransmittedForces:
         return np.arange(self.orders * self.revolutions + 1) / self.revolutions
 
     @property
+    def mean(self) -> np.ndarray:
+        """The static part (order 0): the mean force per mount and axis over the period,
+        N, shape (n_mounts, 3)."""
+        return self.mount_force.mean(axis=-1)
+
+    def mean_total(self) -> tuple[np.ndarray, np.ndarray]:
+        """The static part (order 0) of the total force (N) and moment (N m), each (3,)."""
+        return self.total_force.mean(axis=-1), self.total_moment.mean(axis=-1)
+
+    @property
+    def mount_force_dynamic(self) -> np.ndarray:
+        """The dynamic part (orders > 0) of each mount's force, N, shape (n_mounts, 3, m):
+        :attr:`mount_force` minus its mean."""
+        return dynamic_part(self.mount_force)
+
+    def dynamic_total(self) -> tuple[np.ndarray, np.ndarray]:
+        """The dynamic parts (orders > 0) of the total force (N) and moment (N m), each
+        (3, m)."""
+        return dynamic_part(self.total_force), dynamic_part(self.total_moment)
+
+    @property
     def rms(self) -> np.ndarray:
-        """RMS per mount and axis, N, shape (n_mounts, 3)."""
-        return np.sqrt(np.mean(self.mount_force**2, axis=-1))
+        """RMS of the dynamic part (orders > 0) per mount and axis, N, shape
+        (n_mounts, 3)."""
+        return np.sqrt(np.mean(self.mount_force_dynamic**2, axis=-1))
 
     @property
     def peak(self) -> np.ndarray:
-        """Peak |force| per mount and axis, N, shape (n_mounts, 3)."""
-        return np.abs(self.mount_force).max(axis=-1)
+        """Peak |force| of the dynamic part (orders > 0) per mount and axis, N, shape
+        (n_mounts, 3): the largest deviation from the mean."""
+        return np.abs(self.mount_force_dynamic).max(axis=-1)
 
     @property
     def mount_orders(self) -> np.ndarray:
@@ -105,8 +136,20 @@ class TransmittedForces:
                 order_amplitudes(self.total_moment, self.orders, self.revolutions))
 
     def rms_total(self) -> tuple[np.ndarray, np.ndarray]:
-        return (np.sqrt(np.mean(self.total_force**2, axis=-1)),
-                np.sqrt(np.mean(self.total_moment**2, axis=-1)))
+        """RMS of the dynamic part (orders > 0) of the total force (N) and moment (N m),
+        each (3,)."""
+        return tuple(np.sqrt(np.mean(x**2, axis=-1)) for x in self.dynamic_total())
+
+    def peak_total(self) -> tuple[np.ndarray, np.ndarray]:
+        """Peak |.| of the dynamic part (orders > 0) of the total force (N) and moment
+        (N m), each (3,)."""
+        return tuple(np.abs(x).max(axis=-1) for x in self.dynamic_total())
+
+
+def dynamic_part(x: np.ndarray) -> np.ndarray:
+    """``x`` minus its mean over the last axis (uniform samples of one period): its
+    orders > 0."""
+    return x - x.mean(axis=-1, keepdims=True)
 
 
 def transmitted_forces(mounts, response: PeriodicResponse, orders: int = 12,

@@ -53,7 +53,8 @@ def design_problem(spec, default_torque_Nm: float = 0.0, problem_cases=(),
                            for m in spec.modes),
         natural_frequency_bounds_hz=None if spec.natural_frequencies_hz is None else
         (spec.natural_frequencies_hz.min, spec.natural_frequencies_hz.max),
-        intervals=spec.intervals, degree=spec.degree, integrator=spec.integrator,
+        intervals=spec.intervals, degree=spec.degree, harmonics=spec.harmonics,
+        integrator=spec.integrator,
         steps=None if spec.steps is None else tuple(spec.steps), max_iter=spec.max_iter,
         rounds=spec.rounds, lti_presolve=spec.lti_presolve, starts=spec.starts,
         revolutions=revolutions)

@@ -107,18 +107,23 @@ class OptimizeAnalysis(AnalysisResult):
             "history_solves": [{"solve": label, "entries": n}      # iteration 0 included
                                for label, n in res.history_solves],
             "verification": res.verification,
+            "objective_by_speed_initial": res.objective_by_speed_initial,
+            "objective_by_speed_final": res.objective_by_speed_final,
             "total_force_rms_N_initial": self.rms_before,
             "total_force_rms_N_final": self.rms_after,
             "rounds": res.rounds,
             "added_speeds_hz": list(res.added_speeds_hz),
             "integrator": res.integrator,
             "monodromy_steps_per_revolution": res.steps,
+            "harmonic_balance_harmonics": res.harmonics,
             "term_evaluations": res.evaluations,
             "lti_presolve": None if res.lti is None else _lti_fields(res),
             "local_optima": [{"design": dict(zip(res.names, map(float, d), strict=True)),
                               "objective": float(f), "solver_status": st}
                              for d, f, st in res.local_optima],
             "units": {"objective": objective_unit(self.objective),
+                      "objective_by_speed": objective_unit(self.objective) + " per design "
+                                            "speed, unweighted (kind: response's)",
                       "speeds_hz": "Hz", "rho_max": "dimensionless"},
         }
 

@@ -11,6 +11,7 @@ import numpy as np
 from enginemount.analyses.base import check_mass_at
 from enginemount.analyses.plausibility import free_dof
 from enginemount.analyses.points import check_overrides
+from enginemount.design.hill import uses_harmonic_balance
 from enginemount.errors import ProblemError
 from enginemount.problem.build import Problem
 from enginemount.problem.units import unit_of_parameter, unit_text
@@ -108,6 +109,12 @@ def check(problem: Problem, model) -> list[str]:
                                                               "or both")
     if nf is not None and nf.min is not None and nf.max is not None and nf.min > nf.max:
         raise ProblemError("analysis.natural_frequencies_hz.max", f"must be >= min ({nf.min})")
+    if spec.harmonics is not None and not uses_harmonic_balance(model, start):
+        raise ProblemError("analysis.harmonics", "is the truncation of the harmonic balance, "
+                                                 "which the optimiser uses where a mount has "
+                                                 "a loss factor or dynamic tables; these "
+                                                 "mounts are viscous (their mesh is "
+                                                 "intervals and degree)")
     if spec.static_limits or spec.max_static_deflection is not None:
         _check_start_stiffness(model, start, "analysis.static_limits" if spec.static_limits
                                else "analysis.max_static_deflection")

@@ -131,6 +131,8 @@ def _merged(runs, keep, start, first_model, note):
                                          first.accuracy)
     if "instability_factor_initial_design" in first.verification:
         ver["instability_factor_initial_design"] = j_start
+    if "objective_optimizer_initial" in first.verification:
+        ver["objective_optimizer_initial"] = first.verification["objective_optimizer_initial"]
     solves = list(first.history_solves)
     for k, r in enumerate(runs[1:], start=1):
         solves += [(f"re-linearised {k}: {label}", n) for label, n in r.history_solves]
@@ -140,6 +142,7 @@ def _merged(runs, keep, start, first_model, note):
             evaluations[key] = evaluations.get(key, 0) + v
     return replace(
         result, start=first.start, objective_initial=first.objective_initial,
+        objective_by_speed_initial=first.objective_by_speed_initial,
         j_initial=first.j_initial, j_initial_verified=j_start,
         total_force_rms_initial=first.total_force_rms_initial, verification=ver,
         iterations=sum(r.iterations for r in runs),

@@ -33,6 +33,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from enginemount.design.hill import default_harmonics, uses_harmonic_balance
 from enginemount.design.problem import DesignProblem, speed_weights
 from enginemount.design.terms import (
     default_steps,
@@ -104,6 +105,9 @@ class DesignNLP:
     threads : int
         Speeds evaluated in parallel (1: one after another; always 1 where
         :func:`threads_supported` is false).
+    harmonics : int or None
+        The truncation of the objective's harmonic balance (hysteretic mounts at the
+        start design, :mod:`enginemount.design.hill`); None: collocation.
     """
 
     def __init__(self, model, problem: DesignProblem, constant: bool = False,
@@ -115,8 +119,11 @@ class DesignNLP:
         self.steps = (int(max(problem.steps)) if problem.steps is not None
                       else default_steps(model, self.dmap, problem, problem.all_speeds()))
         self.constant = constant
+        self.harmonics = (default_harmonics(model, self.dmap, problem)
+                          if uses_harmonic_balance(model, self.dmap.values(self.dmap.start))
+                          else None)
         self.terms, self.reverse, self.monodromy, keep = speed_functions(
-            model, self.dmap, problem, self.steps, self.sharpness, constant)
+            model, self.dmap, problem, self.steps, self.sharpness, constant, self.harmonics)
         self.static, self.bounds, keep2 = static_functions(model, self.dmap, problem)
         self._keep = keep + keep2          # Callbacks must outlive the Functions
         self.evaluations = {"values": 0, "gradients": 0}

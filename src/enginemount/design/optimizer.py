@@ -55,7 +55,9 @@ class OptimizationResult:
     start, optimum : ndarray, shape (n_d,)
         Design values (SI), the optimum clipped to the bounds.
     objective_initial, objective_final : float
-        N^2 or N (see :class:`DesignProblem`).
+        N^2 or N (see :class:`DesignProblem`): verified, what ``kind: response`` gives on
+        the start and on the final design (the weighted sum of
+        ``objective_by_speed_*``); without verification, the NLP's values.
     history : tuple of float
         Objective per Ipopt iteration, of every solve one after another.
     history_solves : tuple of (str, int)
@@ -67,15 +69,22 @@ class OptimizationResult:
     verification : dict
         ``speeds_hz`` (the 4x denser grid), ``instability_factor`` and
         ``error_estimate`` (final design), ``max_instability_factor``,
-        ``rho_max_satisfied``, ``natural_frequencies_hz``, ``objective_by_shooting``,
-        ``objective_relative_difference`` and ``instability_factor_initial_design``
-        (start design, same grid); empty without verification.
+        ``rho_max_satisfied``, ``natural_frequencies_hz``, ``objective_optimizer`` and
+        ``objective_optimizer_initial`` (the NLP's objective of the final and the start
+        design), ``objective_method`` (of ``kind: response``), ``objective_by_shooting``
+        (viscous mounts; None with hysteretic ones), ``objective_reference`` (shooting's,
+        or the response's harmonic balance), ``objective_relative_difference`` (of the
+        optimiser's from it) and ``instability_factor_initial_design`` (start design,
+        same grid); empty without verification.
     objective_evaluations : int
     j_initial_verified : ndarray, shape (n_dense,) or None
         ``verification["instability_factor_initial_design"]``.
     total_force_rms_initial, total_force_rms_final : ndarray, shape (s, 3) or None
         RMS of the total transmitted force along x, y, z per design speed, N, by the
-        collocation response, for the start and the final design.
+        response of ``kind: response`` (harmonic balance for hysteretic mounts, else
+        collocation), for the start and the final design.
+    objective_by_speed_initial, objective_by_speed_final : ndarray, shape (s,) or None
+        The objective of each design speed (unweighted) by those responses.
     accuracy : float
         Requested accuracy of the verification multipliers.
     rounds : int
@@ -84,6 +93,8 @@ class OptimizationResult:
         Constraint-only speeds the outer loop added, in the order added.
     steps : int
         Monodromy steps per revolution inside the NLP.
+    harmonics : int or None
+        Harmonics of the NLP's harmonic balance (hysteretic mounts); None: collocation.
     integrator : str
     evaluations : dict
         Per-speed value and gradient evaluations of the NLP terms.
@@ -125,6 +136,9 @@ class OptimizationResult:
     lti: dict | None = None
     local_optima: tuple = ()
     history_solves: tuple = ()
+    objective_by_speed_initial: np.ndarray | None = None
+    objective_by_speed_final: np.ndarray | None = None
+    harmonics: int | None = None
 
 
 def solve_round(nlp: DesignNLP, speeds, weights, x0, f0, max_iter, interruptible=True):
@@ -366,6 +380,7 @@ def optimize_mounts(model, problem: DesignProblem, verify: bool = True,
                                 int(nlp.evaluations["values"] + nlp.evaluations["gradients"]),
                                 accuracy=accuracy, rounds=rounds, added_speeds_hz=tuple(extra),
                                 steps=nlp.steps, integrator=problem.integrator,
+                                harmonics=nlp.harmonics,
                                 evaluations=dict(nlp.evaluations), lti=lti,
                                 local_optima=local_optima, history_solves=tuple(solves))
     if verify:

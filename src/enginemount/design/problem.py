@@ -148,7 +148,12 @@ class DesignProblem:
     natural_frequency_bounds_hz : (float or None, float or None) or None
         Bounds on every undamped natural frequency of the time-averaged system, Hz.
     intervals, degree : int
-        Collocation mesh inside the NLP.
+        Collocation mesh inside the NLP (viscous mounts).
+    harmonics : int or None
+        With hysteretic mounts (loss factor, dynamic tables) the NLP's forced response is
+        the harmonic balance of ``kind: response`` (:mod:`enginemount.design.hill`) with
+        ``2 harmonics`` harmonics, as that kind's ``harmonics``; default: the truncation
+        its adaptive harmonic balance reaches at the start design.
     integrator : {"gauss", "rk4"}
         Monodromy inside the NLP.
     steps : tuple of int or None
@@ -195,6 +200,7 @@ class DesignProblem:
     natural_frequency_bounds_hz: tuple | None = None
     intervals: int = 24
     degree: int = 4
+    harmonics: int | None = None
     integrator: str = "gauss"
     steps: tuple | None = None
     max_iter: int = 100

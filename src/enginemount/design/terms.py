@@ -21,6 +21,7 @@ import casadi as ca
 import numpy as np
 
 from enginemount.design.blocks import StabilityAggregate, collocation_graph, monodromy_graph
+from enginemount.design.hill import harmonic_objective
 from enginemount.design.modal import ModeCallback
 from enginemount.design.problem import DesignProblem, StaticLimit
 from enginemount.design.symbolic import GeneralizedEigenvalues
@@ -151,19 +152,25 @@ def default_steps(model, dmap: DesignMap, problem: DesignProblem, speeds) -> tup
 
 
 def speed_functions(model, dmap: DesignMap, problem: DesignProblem, steps: int,
-                    sharpness: float, constant: bool = False):
+                    sharpness: float, constant: bool = False, harmonics: int | None = None):
     """``(speed_terms, speed_terms_reverse, monodromy, callbacks)`` (module docstring;
     ``monodromy(x, f)`` is the NLP's ``X(T)``); ``constant``: of the LTI model (the
     coefficients averaged over a revolution, :func:`~enginemount.design.blocks.
-    averaged_matrices`)."""
+    averaged_matrices`). The objective's response is the collocation of
+    :func:`~enginemount.design.blocks.collocation_graph`, or with ``harmonics`` the
+    harmonic balance of :func:`~enginemount.design.hill.hill_graph` with that many
+    harmonics (hysteretic mounts: the response's model); the stability aggregate is of
+    the time-domain model either way (the stand-in dashpots)."""
     x = ca.MX.sym("x", len(dmap.names))
     f = ca.MX.sym("f")
     p = dmap.symbolic(x, f)
-    loads = ground_loads_function(model)
-    q, v, frac, w = collocation_graph(model.coefficients, p, f, problem.intervals,
-                                      problem.degree, constant=constant,
-                                      revolutions=problem.revolutions)
-    obj = _objective(problem, loads, q, v, p, frac, w)
+    if harmonics is not None:
+        obj = harmonic_objective(problem, model, p, f, harmonics, constant)
+    else:
+        q, v, frac, w = collocation_graph(model.coefficients, p, f, problem.intervals,
+                                          problem.degree, constant=constant,
+                                          revolutions=problem.revolutions)
+        obj = _objective(problem, ground_loads_function(model), q, v, p, frac, w)
     n2 = 2 * len(model.dof_names)
     agg = StabilityAggregate("stability", n2, sharpness)
     X = monodromy_graph(model.coefficients, p, f, steps, problem.integrator, 8,

@@ -8,14 +8,15 @@ from dataclasses import replace
 
 import numpy as np
 
-from enginemount.design.problem import DesignProblem, objective_unit
+from enginemount.design.problem import DesignProblem, objective_unit, speed_weights
 from enginemount.design.verify import (
+    design_responses,
     floquet_results,
-    force_rms_by_speed,
     instability_factors,
     mean_mass_stiffness,
     mode_window_check,
     natural_frequencies,
+    objective_of_forces,
     objective_value,
     ratio_check,
     static_limit_check,
@@ -24,10 +25,11 @@ from enginemount.design.verify import (
 
 __all__ = ["verify_optimum"]
 
-#: Largest relative difference between the optimiser's objective (collocation) and the
-#: verification's (shooting) that verifies: two discretisations of one periodic response,
-#: within 3e-8 of each other on the bundled problems; 1e-3 allows a coarse mesh and
-#: fails a wrong objective.
+#: Largest relative difference between the optimiser's objective (collocation, or harmonic
+#: balance for hysteretic mounts) and the verification's (shooting; the response's own
+#: harmonic balance) that verifies: two discretisations of one periodic response, within
+#: 3e-8 of each other on the bundled problems; 1e-3 allows a coarse mesh and fails a
+#: wrong objective.
 OBJECTIVE_RTOL = 1e-3
 
 
@@ -51,8 +53,12 @@ def verify_optimum(model, problem: DesignProblem, result, nlp, stability_check, 
     Returns
     -------
     OptimizationResult
-        ``result`` with ``success``, ``message``, ``verification`` and the start's and
-        the optimum's force RMS per speed filled in.
+        ``result`` with ``success``, ``message``, ``verification``, and the start's and
+        the optimum's force RMS and objective per speed from the responses of ``kind:
+        response`` (:func:`~enginemount.design.verify.design_responses`): its
+        ``objective_initial`` and ``objective_final`` are theirs, the optimiser's values
+        go to ``verification["objective_optimizer_initial"]`` and
+        ``["objective_optimizer"]``.
     """
     dm = nlp.dmap
     values = dm.values(result.optimum)
@@ -60,10 +66,9 @@ def verify_optimum(model, problem: DesignProblem, result, nlp, stability_check, 
         check = stability_check(values)
     dense, j, err = check
     stable_ok = bool(np.all(j <= problem.rho_max + err + 1e-9))
-    # one Floquet result per speed for both responses; their error estimates are unused
-    fls = floquet_results(model, values, problem.speeds_hz)
-    obj_shoot = objective_value(model, values, problem, method="shooting", floquets=fls,
-                                estimate=False)
+    (before, after), by_speed, objectives = _objectives(model, problem, values,
+                                                       dm.values(result.start))
+    w = speed_weights(problem)
     natural, nat_ok = None, True
     f_low = min(problem.speeds_hz)
     mean = mean_mass_stiffness(model, values, f_low)      # shared by the three checks
@@ -77,19 +82,17 @@ def verify_optimum(model, problem: DesignProblem, result, nlp, stability_check, 
         mode_window_check(model, values, problem, mean)
     statics, statics_ok = static_limit_check(model, values, problem, mean)
     ratios, ratios_ok = ratio_check(model, values, problem)
-    rel = abs(obj_shoot - result.objective_final) / max(abs(obj_shoot), 1e-300)
+    reference = objectives["objective_reference"]
+    rel = abs(reference - result.objective_final) / max(abs(reference), 1e-300)
     obj_ok = bool(rel <= OBJECTIVE_RTOL)
-    before = dm.values(result.start)
-    j_before, _ = instability_factors(model, before, dense, result.accuracy)
-    rms_before = force_rms_by_speed(model, before, problem.speeds_hz,
-                                    revolutions=problem.revolutions, estimate=False)
-    rms_after = force_rms_by_speed(model, values, problem.speeds_hz,
-                                   revolutions=problem.revolutions, floquets=fls,
-                                   estimate=False)
+    j_before, _ = instability_factors(model, dm.values(result.start), dense, result.accuracy)
+    rms = [np.array([r.forces.rms_total()[0] for r in rs]) for rs in (before, after)]
     ver = {"speeds_hz": dense, "instability_factor": j, "error_estimate": err,
            "max_instability_factor": float(j.max()), "rho_max_satisfied": stable_ok,
            "natural_frequencies_hz": natural, "natural_frequencies_satisfied": nat_ok,
-           "objective_by_shooting": obj_shoot, "objective_relative_difference": rel,
+           "objective_optimizer": result.objective_final,
+           "objective_optimizer_initial": result.objective_initial, **objectives,
+           "objective_relative_difference": rel,
            "instability_factor_initial_design": j_before, "mode_windows": modes,
            "static_limits": statics, "ratios": ratios}
     ver["objective_agrees"] = obj_ok
@@ -101,8 +104,40 @@ def verify_optimum(model, problem: DesignProblem, result, nlp, stability_check, 
         message += (f"; {result.rounds} rounds, speeds added: "
                     + ", ".join(f"{f:.4f}" for f in result.added_speeds_hz) + " Hz")
     return replace(result, success=success, message=message, verification=ver,
-                   j_initial_verified=j_before, total_force_rms_initial=rms_before,
-                   total_force_rms_final=rms_after)
+                   objective_initial=float(w @ by_speed[0]),
+                   objective_final=float(w @ by_speed[1]),
+                   objective_by_speed_initial=by_speed[0], objective_by_speed_final=by_speed[1],
+                   j_initial_verified=j_before, total_force_rms_initial=rms[0],
+                   total_force_rms_final=rms[1])
+
+
+def _objectives(model, problem: DesignProblem, values, start):
+    """What ``kind: response`` gives on the final design (``values``) and on the start:
+    ``((responses before, after), (objective per speed before, after), fields)`` with
+    the verification's fields ``objective_method``, ``objective_by_shooting`` (viscous
+    mounts: the second periodic method; None with hysteretic ones),
+    ``objective_reference`` (what the optimiser's objective must agree with: shooting's,
+    or the response's own harmonic balance) and ``objective_reference_label``."""
+    # one Floquet result per speed for the final design's responses (verdicts only)
+    fls = floquet_results(model, values, problem.speeds_hz)
+    after = design_responses(model, values, problem, floquets=fls)
+    before = design_responses(model, start, problem)
+    by_speed = tuple(np.array([objective_of_forces(r.forces, problem) for r in rs])
+                     for rs in (before, after))
+    method = after[0].response.method
+    if method == "harmonic_balance":
+        # shooting integrates the time-domain stand-in, not the hysteretic mounts: the
+        # NLP's harmonic balance (CasADi) against the response's (numpy, its truncation)
+        shoot, reference = None, float(speed_weights(problem) @ by_speed[1])
+        label = (f"the objective by the response's harmonic balance "
+                 f"({after[0].response.resolution['harmonics']} harmonics)")
+    else:
+        shoot = objective_value(model, values, problem, method="shooting", floquets=fls)
+        reference, label = shoot, "the objective by shooting"
+    return (before, after), by_speed, {"objective_method": method,
+                                       "objective_by_shooting": shoot,
+                                       "objective_reference": reference,
+                                       "objective_reference_label": label}
 
 
 def _bounds_text(lo, hi) -> str:
@@ -138,12 +173,15 @@ def _verdict(problem, ver, objective, stable_ok, obj_ok, nat_ok, modes_ok, stati
                    zip(ver["mode_windows"], problem.mode_windows, strict=True) if not row["ok"]]
     if not obj_ok:
         unit = objective_unit(problem.objective)
-        failed.append(f"the objective by shooting, {ver['objective_by_shooting']:.6g} {unit}, "
-                      f"differs from the optimiser's {objective:.6g} {unit} by "
+        mesh = ("the NLP's truncation of the harmonic balance (analysis.harmonics)"
+                if ver.get("objective_method") == "harmonic_balance"
+                else "the collocation mesh (intervals, degree)")
+        failed.append(f"{ver['objective_reference_label']}, {ver['objective_reference']:.6g} "
+                      f"{unit}, differs from the optimiser's {objective:.6g} {unit} by "
                       f"{ver['objective_relative_difference']:.1e} relative (more than "
-                      f"{OBJECTIVE_RTOL:g}): the collocation mesh (intervals, degree) is too "
-                      f"coarse for this design, or the NLP's objective is wrong (please "
-                      f"report it if a finer mesh does not help)")
+                      f"{OBJECTIVE_RTOL:g}): {mesh} is too coarse for this design, or the "
+                      f"NLP's objective is wrong (please report it if a finer one does not "
+                      f"help)")
     if failed:
         count = "" if len(failed) == 1 else f" ({len(failed)} checks)"
         return f"; verification FAILED{count}: " + "; ".join(failed)
@@ -157,10 +195,13 @@ def _verdict(problem, ver, objective, stable_ok, obj_ok, nat_ok, modes_ok, stati
         tail = ", " + (held[0] if len(held) == 1 else
                        ", ".join(held[:-1]) + " and " + held[-1]) + " hold"
     rel = ver["objective_relative_difference"]
+    hb = ver.get("objective_method") == "harmonic_balance"
     near = "" if rel <= 0.1 * OBJECTIVE_RTOL else (
-        f" (near the {OBJECTIVE_RTOL:g} limit: more collocation intervals would give margin)")
+        f" (near the {OBJECTIVE_RTOL:g} limit: more "
+        f"{'harmonics' if hb else 'collocation intervals'} would give margin)")
+    by = "by the response's harmonic balance" if hb else "by shooting"
     return (f"; verified: max |multiplier| = {j.max():.6f} <= {problem.rho_max} on "
-            f"{dense.size} speeds, objective by shooting within {rel:.1e}{near}{tail}")
+            f"{dense.size} speeds, objective {by} within {rel:.1e}{near}{tail}")
 
 
 def _static_failure(rows) -> str:

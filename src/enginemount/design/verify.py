@@ -3,12 +3,15 @@
 * the multipliers on a speed grid four times denser than the design grid, by the
   adaptive Floquet engine (its own step count, at a requested accuracy);
 * the objective by the analysis path (:func:`~enginemount.response.forced.
-  forced_response`), with shooting against the NLP's collocation;
+  forced_response`): by ``kind: response``'s own method (harmonic balance for hysteretic
+  mounts, else collocation), and by shooting for viscous mounts (the second periodic
+  method);
 * the natural frequencies of the time-averaged system, if they are bounded;
 * the static limits (every bounded mount deflection of every load case, by the static
   load of :mod:`enginemount.response.static` and the model's mount stiffness, as the NLP
   poses them) and the stiffness ratios, from the design's parameter values;
-* the RMS of the total transmitted force per design speed, before and after.
+* the RMS of the total transmitted force and the objective per design speed, before and
+  after, from ``kind: response``'s responses.
 
 :mod:`enginemount.design.verdict` combines them into the verdict on an optimum.
 """
@@ -21,13 +24,13 @@ import scipy.linalg as sl
 from enginemount.design.problem import DesignProblem, StaticLimit, speed_weights
 from enginemount.errors import ModelError
 from enginemount.monodromy.driver import floquet
-from enginemount.response.forced import forced_response
+from enginemount.response.forced import default_method, forced_response
 from enginemount.response.static import LoadCase, static_equilibrium
 
 __all__ = ["mode_window_check", "window_breaks", "added_speeds", "objective_value",
+           "objective_of_forces", "design_responses", "response_method",
            "verification_speeds", "instability_factors", "dense_stability_check", "floquet_results",
-           "force_rms_by_speed", "mean_mass_stiffness", "natural_frequencies",
-           "static_limit_check", "ratio_check"]
+           "mean_mass_stiffness", "natural_frequencies", "static_limit_check", "ratio_check"]
 
 #: Relative slack of the static and ratio checks (the NLP's own tolerance is 1e-8 on
 #: rows scaled to O(1)).
@@ -48,36 +51,65 @@ def floquet_results(model, values, speeds_hz, accuracy: float = 1e-8) -> list:
             for f in speeds_hz]
 
 
-def objective_value(model, values, problem: DesignProblem, method: str = "collocation",
-                    accuracy: float = 1e-8, floquets=None, estimate: bool = True) -> float:
-    """The design objective at parameter values by the analysis path (verifies the
-    optimiser's value with the second periodic method, shooting).
+def response_method(model, values, problem: DesignProblem) -> tuple[str, dict]:
+    """``(method, options)`` of ``kind: response`` on a design: harmonic balance where a
+    mount is hysteretic (with the problem's ``harmonics``, default adaptive), else
+    collocation, each with that kind's defaults (those of :func:`forced_response`)."""
+    mounts = model.parameters.describe(np.asarray(values, float)).mount_list()
+    method = default_method(mounts)
+    if method == "harmonic_balance":
+        return method, {"harmonics": problem.harmonics}
+    return method, {}
 
-    ``accuracy`` is that of the multipliers computed with each response (verdicts
-    only; the objective does not depend on it); ``floquets``: those multipliers per
-    design speed if already computed (:func:`floquet_results`). ``estimate=False``
-    skips each response's error estimate (the second, coarser solution), which the
-    objective does not use: the same value for less work.
+
+def objective_of_forces(forces, problem: DesignProblem) -> float:
+    """One speed's objective (N^2 or N) from its transmitted forces
+    (:class:`~enginemount.response.transmitted.TransmittedForces`), as the NLP poses it."""
+    L2 = problem.moment_length**2
+    if problem.objective == "total_mean_square":
+        return float(np.mean((forces.total_force**2).sum(0))
+                     + np.mean((forces.total_moment**2).sum(0)) / L2)
+    if problem.objective == "order_mean_square":
+        return (_order_mean_square(forces.total_force, problem.orders, problem.revolutions)
+                + _order_mean_square(forces.total_moment, problem.orders,
+                                     problem.revolutions) / L2)
+    return float(np.sqrt(np.mean(forces.mount_force**2, axis=-1)).sum())
+
+
+def design_responses(model, values, problem: DesignProblem, method: str | None = None,
+                     accuracy: float = 1e-8, floquets=None, estimate: bool = False) -> list:
+    """The :class:`~enginemount.response.forced.ResponseResult` per design speed.
+
+    ``method`` None: what ``kind: response`` gives (:func:`response_method`), the
+    summary's objectives and forces; ``"shooting"`` the second periodic method.
+    ``accuracy`` that of the multipliers (verdicts) and of an adaptive harmonic balance
+    (1e-8: ``kind: response``'s default); ``floquets`` the multipliers per design speed
+    if already computed (:func:`floquet_results`); ``estimate`` each time-domain
+    response's error estimate (a second, coarser solution that the objective does not
+    use: False gives the same values for less work).
     """
-    total = 0.0
+    if method is None:
+        method, options = response_method(model, values, problem)
+    else:
+        options = {}
+    if method != "harmonic_balance" and not estimate:
+        options["estimate"] = False
     fls = [None] * len(problem.speeds_hz) if floquets is None else floquets
-    for f, wf, fl in zip(problem.speeds_hz, speed_weights(problem), fls, strict=True):
-        fr = forced_response(model, _at_speed(model, values, f), method,
-                             revolutions=problem.revolutions, accuracy=accuracy,
-                             floquet_result=fl, **({} if estimate else {"estimate": False})
-                             ).forces
-        L2 = problem.moment_length**2
-        if problem.objective == "total_mean_square":
-            total += wf * (np.mean((fr.total_force**2).sum(0))
-                           + np.mean((fr.total_moment**2).sum(0)) / L2)
-        elif problem.objective == "order_mean_square":
-            total += wf * (_order_mean_square(fr.total_force, problem.orders,
-                                              problem.revolutions)
-                           + _order_mean_square(fr.total_moment, problem.orders,
-                                                problem.revolutions) / L2)
-        else:
-            total += wf * float(np.sqrt(np.mean(fr.mount_force**2, axis=-1)).sum())
-    return float(total)
+    return [forced_response(model, _at_speed(model, values, f), method,
+                            revolutions=problem.revolutions, accuracy=accuracy,
+                            floquet_result=fl, **options)
+            for f, fl in zip(problem.speeds_hz, fls, strict=True)]
+
+
+def objective_value(model, values, problem: DesignProblem, method: str | None = None,
+                    accuracy: float = 1e-8, floquets=None, estimate: bool = False) -> float:
+    """The design objective at parameter values by the analysis path: the weighted sum
+    over the design speeds of :func:`objective_of_forces` of :func:`design_responses`
+    (``method`` None: ``kind: response``'s; ``"shooting"``: the second periodic
+    method, which verifies the optimiser's collocation)."""
+    rs = design_responses(model, values, problem, method, accuracy, floquets, estimate)
+    terms = [objective_of_forces(r.forces, problem) for r in rs]
+    return float(speed_weights(problem) @ np.array(terms))
 
 
 def _order_mean_square(x: np.ndarray, orders, revolutions: int = 1) -> float:
@@ -142,19 +174,6 @@ def dense_stability_check(model, problem: DesignProblem, accuracy: float = 1e-9)
         return dense, j, err
 
     return check
-
-
-def force_rms_by_speed(model, values, speeds_hz, accuracy: float = 1e-8,
-                       revolutions: int = 1, floquets=None,
-                       estimate: bool = True) -> np.ndarray:
-    """RMS of the total transmitted force along x, y, z per speed, N, shape (s, 3), by
-    the default collocation response (``accuracy``: its multipliers, verdicts only;
-    ``floquets`` and ``estimate`` as in :func:`objective_value`)."""
-    fls = [None] * len(speeds_hz) if floquets is None else floquets
-    return np.array([forced_response(model, _at_speed(model, values, f), accuracy=accuracy,
-                                     revolutions=revolutions, floquet_result=fl,
-                                     estimate=estimate).forces.rms_total()[0]
-                     for f, fl in zip(speeds_hz, fls, strict=True)])
 
 
 def mean_mass_stiffness(model, values, speed_hz: float, samples: int = 256):

@@ -268,6 +268,9 @@ class OptimizeSpec(SpeedGrid, Spec):
     natural_frequencies_hz: FrequencyBoundsSpec | None = None
     intervals: Annotated[int, Field(ge=2, le=512)] = 16
     degree: Annotated[int, Field(ge=1, le=9)] = 4
+    #: hysteretic mounts: the NLP's harmonic balance of 2 N harmonics, as response's N
+    #: (at most 126 harmonics: below half the response's 256 samples, see hill.py)
+    harmonics: Annotated[int, Field(ge=1, le=63)] | None = None
     integrator: Literal["gauss", "rk4"] = "gauss"
     steps: list[Annotated[int, Field(ge=2)]] | None = None
     max_iter: Annotated[int, Field(ge=1, le=10000)] = 100

@@ -12,6 +12,7 @@ import numpy as np
 from enginemount.monodromy.driver import floquet
 from enginemount.monodromy.result import FloquetResult
 from enginemount.periodic.system import PeriodicSystem
+from enginemount.plant.mounts import mount_element
 from enginemount.response.harmonic import harmonic_balance
 from enginemount.response.periodic import PeriodicResponse, periodic_response
 from enginemount.response.transmitted import (
@@ -20,8 +21,8 @@ from enginemount.response.transmitted import (
     transmitted_forces,
 )
 
-__all__ = ["ResponseResult", "CompareResult", "constant_system", "forced_response",
-           "over_revolutions", "response_at", "compare"]
+__all__ = ["ResponseResult", "CompareResult", "constant_system", "default_method",
+           "forced_response", "over_revolutions", "response_at", "compare"]
 
 
 @dataclass(frozen=True)
@@ -71,6 +72,14 @@ class CompareResult:
     mount_difference: np.ndarray
     total_force_difference: np.ndarray
     total_moment_difference: np.ndarray
+
+
+def default_method(mounts) -> str:
+    """The periodic method of ``kind: response`` for numeric mounts when none is asked
+    for: ``harmonic_balance`` if a mount is hysteretic (a loss factor or dynamic
+    tables: the only method that represents it), else ``collocation``."""
+    hysteretic = any(getattr(mount_element(m), "hysteretic", False) for m in mounts)
+    return "harmonic_balance" if hysteretic else "collocation"
 
 
 def constant_system(system: PeriodicSystem, samples: int = 96) -> PeriodicSystem:

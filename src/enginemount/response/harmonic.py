@@ -33,7 +33,7 @@ from enginemount.periodic.system import PeriodicSystem
 from enginemount.plant.mounts import mount_element
 from enginemount.response.periodic import PeriodicResponse, verdicts
 
-__all__ = ["harmonic_balance", "hill_solve", "MAX_HARMONICS"]
+__all__ = ["harmonic_balance", "harmonic_truncation", "hill_solve", "MAX_HARMONICS"]
 
 #: The largest truncation the adaptive loop reaches, and the most `analysis.harmonics` may
 #: give (harmonics of the forced period).
@@ -94,6 +94,29 @@ def _series(Q: np.ndarray, period: float, t: np.ndarray):
     return q, qd
 
 
+def _truncated(system, mounts, revolutions, harmonics, accuracy, t):
+    """``(N, Q_2N, x_2N, error estimate)`` of the truncation loop (module docstring) on
+    the output grid ``t``."""
+    N = harmonics if harmonics is not None else 12 * revolutions
+    Q1 = hill_solve(system, N, mounts)
+    while True:
+        Q2 = hill_solve(system, 2 * N, mounts)
+        x1, x2 = np.vstack(_series(Q1, system.period, t)), np.vstack(_series(Q2, system.period, t))
+        err = float(np.abs(x1 - x2).max() / max(np.abs(x2).max(), 1e-300))
+        if harmonics is not None or err <= accuracy or 4 * N > MAX_HARMONICS:
+            return N, Q2, x2, err
+        N, Q1 = 2 * N, Q2
+
+
+def harmonic_truncation(system: PeriodicSystem, mounts=(), revolutions: int = 1, *,
+                        harmonics: int | None = None, samples: int = 256,
+                        accuracy: float = 1e-8) -> int:
+    """The number of harmonics ``2 N`` of the solution :func:`harmonic_balance` reports
+    with these arguments (its truncation loop, without the multipliers)."""
+    t = np.arange(samples) * (system.period / samples)
+    return 2 * _truncated(system, mounts, revolutions, harmonics, accuracy, t)[0]
+
+
 def harmonic_balance(system: PeriodicSystem, mounts=(), revolutions: int = 1, *,
                      harmonics: int | None = None,
                      samples: int = 256, multipliers=None,
@@ -130,15 +153,7 @@ def harmonic_balance(system: PeriodicSystem, mounts=(), revolutions: int = 1, *,
         multipliers = floquet(system, accuracy=accuracy).multipliers
     multipliers, cond, stable, warnings = verdicts(multipliers)
     t = np.arange(samples) * (system.period / samples)
-    N = harmonics if harmonics is not None else 12 * revolutions
-    Q1 = hill_solve(system, N, mounts)
-    while True:
-        Q2 = hill_solve(system, 2 * N, mounts)
-        x1, x2 = np.vstack(_series(Q1, system.period, t)), np.vstack(_series(Q2, system.period, t))
-        err = float(np.abs(x1 - x2).max() / max(np.abs(x2).max(), 1e-300))
-        if harmonics is not None or err <= accuracy or 4 * N > MAX_HARMONICS:
-            break
-        N, Q1 = 2 * N, Q2
+    N, Q2, x2, err = _truncated(system, mounts, revolutions, harmonics, accuracy, t)
     if err > accuracy:
         if harmonics is None:
             advice = "the forcing has slowly decaying harmonics; give analysis.harmonics"

@@ -1,0 +1,322 @@
+"""Harmonic balance inside the NLP: the forced response of hysteretic mounts (loss
+factor, dynamic tables) by the Hill system of :mod:`enginemount.response.harmonic`,
+written in CasADi with the design and the speed as symbols.
+
+Over the forced period ``T = r / f`` (``r`` revolutions), ``q(t) = sum_{l=-H..H} Q_l
+exp(i l W t)``, ``W = 2 pi / T``, and balancing harmonic ``j``:
+
+    sum_l [ -(l W)^2 M_{j-l} + i l W D_{j-l} + K_{j-l} ] Q_l + Z_j Q_j = F_j,
+
+with the Fourier coefficients ``A_m`` of ``A = M, D, K, F`` from ``S = max(8 H, 64)``
+uniform samples of the model's Functions, and ``Z_l`` the exchange of each elastomer
+mount's time-domain stand-in for its complex stiffness, ``T^T diag(k*(f_l) - k - i l W
+c_eq) T`` (zero for viscous mounts, and for an elastomer axis without loss). That is
+:func:`~enginemount.response.harmonic.hill_solve`'s system at truncation ``H`` term for
+term (the same samples, the same ``Z``), so the NLP's response is the response's; its
+unknowns are real here: the response is real, ``Q_{-l} = conj(Q_l)``, so ``Q_0`` and
+the real and imaginary parts of ``Q_1 .. Q_H`` (``n (2 H + 1)`` numbers) solve the real
+equations of harmonics ``0 .. H``, one dense LU solve (LAPACK) whose reverse-mode
+derivative is one solve with the transpose. The Hill matrix is assembled from the
+coefficients by constant sparse maps (:func:`hill_maps`), so the graph has a few nodes
+whatever ``H``.
+
+The mount forces are harmonic too: ``f_l = (k*(f_l) + i l W c) T Q_l`` per elastomer
+mount (viscous ``c`` alone), ``(k + i l W c) T Q_l`` per linear mount, and the objective's
+mean squares are sums over harmonics (Parseval: ``mean x^2 = |X_0|^2 + 2 sum_{l>0}
+|X_l|^2``), which the response's sampled means equal for ``2 H`` below its samples.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import casadi as ca
+import numpy as np
+import scipy.sparse as sps
+
+from enginemount.design.blocks import averaged_matrices
+from enginemount.plant.mounts import CASADI, mount_element
+from enginemount.response.forced import default_method, over_revolutions
+from enginemount.response.harmonic import harmonic_truncation
+
+__all__ = ["RESPONSE_ACCURACY", "default_harmonics", "harmonic_objective", "hill_graph",
+           "hill_maps", "mount_harmonics", "parseval_weights", "uses_harmonic_balance"]
+
+#: ``accuracy`` of ``kind: response`` by default: the target of the adaptive truncation of
+#: its harmonic balance, which the NLP's default truncation repeats.
+RESPONSE_ACCURACY = 1e-8
+
+
+def uses_harmonic_balance(model, values) -> bool:
+    """Whether ``kind: response`` solves the model at these parameter values by harmonic
+    balance (a mount has a loss factor or a dynamic table)."""
+    mounts = model.parameters.describe(np.asarray(values, float)).mount_list()
+    return default_method(mounts) == "harmonic_balance"
+
+
+def default_harmonics(model, dmap, problem) -> int:
+    """The NLP's truncation ``H``: ``2 N`` for ``problem.harmonics = N`` (as
+    ``kind: response``'s ``harmonics``), else the largest over the design speeds of the
+    truncation that ``kind: response``'s adaptive harmonic balance reports at the start
+    design (:func:`~enginemount.response.harmonic.harmonic_truncation`)."""
+    if problem.harmonics is not None:
+        return 2 * int(problem.harmonics)
+    H = 0
+    for f in problem.speeds_hz:
+        v = dmap.values(dmap.start)
+        v[dmap.i_speed] = f
+        system = over_revolutions(model.system(v), problem.revolutions)
+        mounts = model.parameters.describe(v).mount_list()
+        H = max(H, harmonic_truncation(system, mounts, problem.revolutions,
+                                       accuracy=RESPONSE_ACCURACY))
+    return H
+
+
+def parseval_weights(H: int) -> np.ndarray:
+    """Weights ``w_l`` (H + 1,) of ``mean x^2 = sum_l w_l |X_l|^2`` over harmonics
+    ``0 .. H`` of a real signal: 1 for the mean, 2 for the others."""
+    w = np.full(H + 1, 2.0)
+    w[0] = 1.0
+    return w
+
+
+def _block(l, part):
+    """Index of the ``n``-block of harmonic ``l``: its real part (``part`` 0; the mean
+    for ``l = 0``) or its imaginary part (``part`` 1)."""
+    return np.where(l == 0, 0, 2 * l - 1 + part)
+
+
+def _terms(gr, gi, m):
+    """``g A_m`` as ``[(real part of A?, |m|, factor)]`` for its real and imaginary part,
+    with ``A_m = Ac_|m| + i sign(m) As_|m|`` (a real signal's coefficients)."""
+    s = np.where(m < 0, -1.0, 1.0)
+    am = np.abs(m)
+    re = [(0, am, gr), (1, am, -gi * s)]
+    im = [(1, am, gr * s), (0, am, gi)]
+    return re, im
+
+
+@lru_cache(maxsize=16)
+def hill_maps(n: int, H: int):
+    """Constant sparse maps ``(G_K, G_D, G_M, G_Z)`` (CasADi DM) with
+    ``vec(A) = G_K v_K + W G_D v_D + W^2 G_M v_M + G_Z v_Z``, ``A`` the real Hill matrix
+    (``N_r = n (2 H + 1)`` square, column-major vec) of the unknowns
+    ``[Q_0, Re Q_1, Im Q_1, ..., Im Q_H]`` and the equations in the same order.
+
+    ``v_X = [vec(Re X_m), vec(Im X_m)]`` for ``m = 0 .. 2 H`` (each ``n^2 x (2 H + 1)``,
+    column-major) of the Fourier coefficients of ``X = K, D, M``; ``v_Z = [vec(Re Z_l),
+    vec(Im Z_l)]``, ``l = 0 .. H``.
+    """
+    L, Nr, n2 = 2 * H + 1, n * (2 * H + 1), n * n
+    j, l = (a.ravel() for a in np.meshgrid(np.arange(H + 1), np.arange(H + 1), indexing="ij"))
+    factors = {"K": (1.0, 0.0, 1.0, 0.0), "D": (0.0, 1.0, 0.0, -1.0),
+               "M": (-1.0, 0.0, -1.0, 0.0)}
+    powers = {"K": 0, "D": 1, "M": 2}
+    i, k = (a.ravel() for a in np.meshgrid(np.arange(n), np.arange(n), indexing="ij"))
+    e = i + n * k                                      # entry (i, k) in a column-major vec
+    out = []
+    for name in ("K", "D", "M"):
+        lp = l.astype(float) ** powers[name]
+        gr1, gi1, gr2, gi2 = (c * lp for c in factors[name])   # g(l), g(-l)
+        rows, cols, vals = [], [], []
+
+        def emit(row_blk, col_blk, terms, sign, mask, rows=rows, cols=cols, vals=vals):
+            for part, am, fac in terms:
+                keep = mask & (fac != 0)
+                rb, cb, mm = row_blk[keep], col_blk[keep], am[keep]
+                f = sign * (fac[keep] if np.ndim(fac) else np.full(keep.sum(), fac))
+                rows.append((rb[:, None] * n + i[None, :]).ravel()
+                            + Nr * (cb[:, None] * n + k[None, :]).ravel())
+                cols.append((e[None, :] + n2 * mm[:, None] + part * n2 * L).ravel())
+                vals.append(np.repeat(f, n2))
+
+        m1, m2 = j - l, j + l
+        re1, im1 = _terms(gr1, gi1, m1)                # g(l) A_{j-l}
+        re2, im2 = _terms(gr2, gi2, m2)                # g(-l) A_{j+l}
+        zero, pos = l == 0, l > 0
+        ra, ia = _block(j, 0), _block(j, 1)
+        ca_, cb_ = _block(l, 0), _block(l, 1)
+        has_im = j > 0
+        emit(ra, ca_, re1, 1.0, zero)                  # the mean's column: H_{j,0} alone
+        emit(ia, ca_, im1, 1.0, zero & has_im)
+        for terms, sgn_a in ((re1, 1.0), (re2, 1.0)):  # Re P = Re(H_{j,l} + H_{j,-l})
+            emit(ra, ca_, terms, sgn_a, pos)
+        for terms, sgn_a in ((im1, 1.0), (im2, 1.0)):  # Im P
+            emit(ia, ca_, terms, sgn_a, pos & has_im)
+        for terms, sgn_b in ((im1, -1.0), (im2, 1.0)):  # -Im Mn, Mn = H_{j,l} - H_{j,-l}
+            emit(ra, cb_, terms, sgn_b, pos)
+        for terms, sgn_b in ((re1, 1.0), (re2, -1.0)):  # Re Mn
+            emit(ia, cb_, terms, sgn_b, pos & has_im)
+        out.append(_sparse(rows, cols, vals, Nr * Nr, 2 * n2 * L))
+    # Z_l on the diagonal blocks of harmonics l >= 1 (Z_0 = 0)
+    ll = np.arange(1, H + 1)
+    rows, cols, vals = [], [], []
+    for rp, cp, part, sign in ((0, 0, 0, 1.0), (0, 1, 1, -1.0), (1, 0, 1, 1.0), (1, 1, 0, 1.0)):
+        rb, cb = _block(ll, rp), _block(ll, cp)
+        rows.append((rb[:, None] * n + i[None, :]).ravel()
+                    + Nr * (cb[:, None] * n + k[None, :]).ravel())
+        cols.append((e[None, :] + n2 * ll[:, None] + part * n2 * (H + 1)).ravel())
+        vals.append(np.full(ll.size * n2, sign))
+    out.append(_sparse(rows, cols, vals, Nr * Nr, 2 * n2 * (H + 1)))
+    return tuple(out)
+
+
+def _sparse(rows, cols, vals, nrow, ncol) -> ca.DM:
+    """A CasADi DM from triplets (duplicates summed)."""
+    A = sps.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                       shape=(nrow, ncol))
+    A.sum_duplicates()
+    A.sort_indices()
+    sp = ca.Sparsity(nrow, ncol, A.indptr.tolist(), A.indices.tolist())
+    return ca.DM(sp, A.data)
+
+
+def _interp(x, xp, fp):
+    """``numpy.interp(x, xp, fp)`` on a CasADi scalar: linear between the points, flat
+    beyond them."""
+    y = float(fp[0])
+    for a, b, fa, fb in zip(xp[:-1], xp[1:], fp[:-1], fp[1:], strict=True):
+        y = y + (fb - fa) / (b - a) * (ca.fmin(ca.fmax(x, a), b) - a)
+    return y
+
+
+def _axis_corrections(el, a: int, f_l, w_l):
+    """``(Re, Im)`` of ``k*(f_l) - k - i w_l c_eq`` of an elastomer axis (SX)."""
+    k, eta = el.stiffness.as_list()[a], el.loss_factor.as_list()[a]
+    table = el.dynamic
+    if table is not None and table.stiffness[a] is not None:
+        kd = _interp(f_l, table.frequency_hz, table.stiffness[a])
+    else:
+        kd = k
+    if table is not None and table.loss_factor[a] is not None:
+        eta = _interp(f_l, table.frequency_hz, table.loss_factor[a])
+    return kd - k, kd * eta - w_l * el.equivalent_damping()[a]
+
+
+def mount_harmonics(model, H: int, revolutions: int) -> ca.Function:
+    """SX Function ``p -> (dr, di, Zr, Zi)``: per mount and axis (rows ``3 k + a``) and
+    harmonic ``l = 0 .. H`` (columns) the real and imaginary part of ``k*(f_l) - k -
+    i l W c_eq`` (zero for linear mounts and at ``l = 0``), and ``Z_l`` (``n^2`` rows,
+    column-major, per harmonic)."""
+    pv = model.parameters
+    n = len(model.dof_names)
+    f = pv.symbols[pv.index("speed_hz")]
+    mounts = [mount_element(m) for m in pv.symbolic.mount_list()]
+    dr, di = ca.SX.zeros(3 * len(mounts), H + 1), ca.SX.zeros(3 * len(mounts), H + 1)
+    Zr, Zi = ca.SX.zeros(n * n, H + 1), ca.SX.zeros(n * n, H + 1)
+    for m, el in enumerate(mounts):
+        if not hasattr(el, "loss_factor"):
+            continue
+        T = el.T(CASADI)
+        for a in range(3):
+            for l in range(1, H + 1):
+                dr[3 * m + a, l], di[3 * m + a, l] = _axis_corrections(
+                    el, a, l * f / revolutions, 2 * np.pi * l * f / revolutions)
+            outer = ca.vec(ca.mtimes(T[a, :].T, T[a, :]))
+            Zr += ca.mtimes(outer, dr[3 * m + a, :])
+            Zi += ca.mtimes(outer, di[3 * m + a, :])
+    return ca.Function("mount_harmonics", [pv.symbols], [dr, di, Zr, Zi])
+
+
+def harmonic_load_function(model) -> ca.Function:
+    """SX Function ``(a, b, w, dr, di, p) -> (F_re, F_im, M_re, M_im, f_re, f_im)`` of
+    one harmonic ``Q = a + i b`` at ``w = l W`` (rad/s) with the mounts' corrections
+    ``dr + i di`` (a column of :func:`mount_harmonics`): the total force and moment on
+    the ground and each mount's force (3 x n_mounts), real and imaginary parts. Each
+    mount's time-domain ``force(q, q')`` is linear, so ``(K + i w C) Q`` is
+    ``force(a, -w b) + i force(b, w a)``."""
+    pv = model.parameters
+    n = len(model.dof_names)
+    a, b, w = ca.SX.sym("a", n), ca.SX.sym("b", n), ca.SX.sym("w")
+    mounts = [mount_element(m) for m in pv.symbolic.mount_list()]
+    dr, di = ca.SX.sym("dr", 3 * len(mounts)), ca.SX.sym("di", 3 * len(mounts))
+    fr, fi = [], []
+    for m, el in enumerate(mounts):
+        T = el.T(CASADI)
+        ua, ub = ca.mtimes(T, a), ca.mtimes(T, b)
+        r, s = dr[3 * m:3 * m + 3], di[3 * m:3 * m + 3]
+        fr.append(el.force(a, -w * b, CASADI) + r * ua - s * ub)
+        fi.append(el.force(b, w * a, CASADI) + r * ub + s * ua)
+    moments = [(el.moment(x, CASADI), el.moment(y, CASADI))
+               for el, x, y in zip(mounts, fr, fi, strict=True)]
+    out = [sum(fr[1:], fr[0]), sum(fi[1:], fi[0]),
+           sum((x for x, _ in moments), ca.SX.zeros(3)),
+           sum((y for _, y in moments), ca.SX.zeros(3)), ca.horzcat(*fr), ca.horzcat(*fi)]
+    return ca.Function("harmonic_loads", [a, b, w, dr, di, pv.symbols], out)
+
+
+def _fourier(V, S: int, count: int, rows: int):
+    """Real and imaginary parts of the Fourier coefficients ``m = 0 .. count - 1`` of
+    samples ``V`` (rows x S, one column per sample), as ``numpy.fft.fft(.) / S``."""
+    m, s = np.meshgrid(np.arange(count), np.arange(S))
+    arg = 2 * np.pi * m * s / S
+    Vs = ca.reshape(V, rows, S)
+    return ca.mtimes(Vs, ca.DM(np.cos(arg) / S)), ca.mtimes(Vs, ca.DM(-np.sin(arg) / S))
+
+
+def hill_graph(model, p: ca.MX, f: ca.MX, H: int, revolutions: int = 1,
+               constant: bool = False):
+    """The harmonics of the periodic response and of the loads, differentiable in ``p``.
+
+    Returns
+    -------
+    a, b : MX, shape (n, H + 1)
+        ``Re Q_l`` and ``Im Q_l``, ``l = 0 .. H`` (``b[:, 0] = 0``).
+    loads : tuple of MX
+        ``(F_re, F_im, M_re, M_im)`` (3 x (H + 1)) and ``(f_re, f_im)`` (3 x
+        n_mounts (H + 1), the mounts of harmonic ``l`` side by side) of
+        :func:`harmonic_load_function`.
+    """
+    n = len(model.dof_names)
+    L, S = 2 * H + 1, max(8 * H, 64)
+    W = 2 * np.pi * f / revolutions
+    Mv, Dv, Kv, Fv = model.coefficients.map(S)(ca.DM(np.arange(S) / S).T * revolutions / f,
+                                               ca.repmat(p, 1, S))
+    if constant:
+        Mv, Dv, Kv = (ca.repmat(A, 1, S) for A in averaged_matrices(model.coefficients, p, f))
+    v = {}
+    for name, V in (("K", Kv), ("D", Dv), ("M", Mv)):
+        c, s = _fourier(V, S, L, n * n)
+        v[name] = ca.vertcat(ca.vec(c), ca.vec(s))
+    dr, di, Zr, Zi = mount_harmonics(model, H, revolutions)(p)
+    GK, GD, GM, GZ = hill_maps(n, H)
+    vec = (ca.mtimes(GK, v["K"]) + W * ca.mtimes(GD, v["D"]) + W**2 * ca.mtimes(GM, v["M"])
+           + ca.mtimes(GZ, ca.vertcat(ca.vec(Zr), ca.vec(Zi))))
+    A = ca.reshape(vec, n * L, n * L)
+    Fc, Fs = _fourier(Fv, S, H + 1, n)
+    order = [0] + [c for l in range(1, H + 1) for c in (l, H + 1 + l)]
+    rhs = ca.vec(ca.horzcat(Fc, Fs)[:, order])
+    Y = ca.reshape(ca.solve(A, rhs, "lapacklu"), n, L)
+    a = Y[:, [0] + list(range(1, L, 2))]
+    b = ca.horzcat(ca.MX.zeros(n, 1), Y[:, list(range(2, L, 2))])
+    loads = harmonic_load_function(model).map(H + 1)(
+        a, b, W * ca.DM(np.arange(H + 1)).T, dr, di, ca.repmat(p, 1, H + 1))
+    return a, b, tuple(loads)
+
+
+def harmonic_objective(problem, model, p: ca.MX, f: ca.MX, H: int,
+                       constant: bool = False) -> ca.MX:
+    """The design objective of one speed (:data:`~enginemount.design.problem.OBJECTIVES`)
+    from :func:`hill_graph`'s harmonics: the mean squares by Parseval
+    (:func:`parseval_weights`), the engine orders ``k`` as harmonics ``k r``."""
+    _, _, (Fr, Fi, Mr, Mi, fr, fi) = hill_graph(model, p, f, H, problem.revolutions,
+                                                 constant)
+    w = parseval_weights(H)
+    L2 = problem.moment_length**2
+    if problem.objective == "total_mean_square":
+        wr = ca.DM(w).T
+        return (ca.sum2(wr * ca.sum1(Fr**2 + Fi**2))
+                + ca.sum2(wr * ca.sum1(Mr**2 + Mi**2)) / L2)
+    if problem.objective == "mount_rms_sum":
+        n_m = fr.shape[1] // (H + 1)
+        w3 = ca.repmat(ca.DM(w).T, 3, 1)
+        return sum(ca.sum1(ca.sqrt(ca.sum2(w3 * (fr[:, k::n_m] ** 2 + fi[:, k::n_m] ** 2))
+                                   + 1e-12)) for k in range(n_m))
+    total = 0
+    for order in problem.orders:
+        l = int(round(order * problem.revolutions))
+        if l > H:
+            continue                     # beyond the truncation: as in the response
+        total = total + 2 * (ca.sumsqr(Fr[:, l]) + ca.sumsqr(Fi[:, l])
+                             + (ca.sumsqr(Mr[:, l]) + ca.sumsqr(Mi[:, l])) / L2)
+    return total

@@ -23,7 +23,8 @@ whatever ``H``.
 The mount forces are harmonic too: ``f_l = (k*(f_l) + i l W c) T Q_l`` per elastomer
 mount (viscous ``c`` alone), ``(k + i l W c) T Q_l`` per linear mount, and the objective's
 mean squares are sums over harmonics (Parseval: ``mean x^2 = |X_0|^2 + 2 sum_{l>0}
-|X_l|^2``), which the response's sampled means equal for ``2 H`` below its samples.
+|X_l|^2``, :func:`harmonic_weights`), which the response's sampled means equal for
+``2 H`` below its samples.
 """
 
 from __future__ import annotations
@@ -39,8 +40,9 @@ from enginemount.plant.mounts import CASADI, mount_element
 from enginemount.response.forced import default_method, over_revolutions
 from enginemount.response.harmonic import harmonic_truncation
 
-__all__ = ["RESPONSE_ACCURACY", "default_harmonics", "harmonic_objective", "hill_graph",
-           "hill_maps", "mount_harmonics", "parseval_weights", "uses_harmonic_balance"]
+__all__ = ["RESPONSE_ACCURACY", "default_harmonics", "harmonic_objective", "harmonic_weights",
+           "hill_graph", "hill_maps", "mount_harmonics", "parseval_weights",
+           "uses_harmonic_balance"]
 
 #: ``accuracy`` of ``kind: response`` by default: the target of the adaptive truncation of
 #: its harmonic balance, which the NLP's default truncation repeats.
@@ -77,6 +79,22 @@ def parseval_weights(H: int) -> np.ndarray:
     ``0 .. H`` of a real signal: 1 for the mean, 2 for the others."""
     w = np.full(H + 1, 2.0)
     w[0] = 1.0
+    return w
+
+
+def harmonic_weights(problem, H: int) -> np.ndarray:
+    """The weight of each harmonic ``0 .. H`` in the objective's mean squares: Parseval's
+    (:func:`parseval_weights`), and for ``order_mean_square`` 2 at its orders ``k``
+    (harmonic ``k r``) and 0 elsewhere. The one place where the objective's set of
+    orders is chosen (an order beyond the truncation has no harmonic here, as in the
+    response, whose series stops there too)."""
+    if problem.objective != "order_mean_square":
+        return parseval_weights(H)
+    w = np.zeros(H + 1)
+    for order in problem.orders:
+        l = int(round(order * problem.revolutions))
+        if l <= H:
+            w[l] = 2.0
     return w
 
 
@@ -297,26 +315,15 @@ def hill_graph(model, p: ca.MX, f: ca.MX, H: int, revolutions: int = 1,
 def harmonic_objective(problem, model, p: ca.MX, f: ca.MX, H: int,
                        constant: bool = False) -> ca.MX:
     """The design objective of one speed (:data:`~enginemount.design.problem.OBJECTIVES`)
-    from :func:`hill_graph`'s harmonics: the mean squares by Parseval
-    (:func:`parseval_weights`), the engine orders ``k`` as harmonics ``k r``."""
+    from :func:`hill_graph`'s harmonics: mean squares as sums over the harmonics with
+    :func:`harmonic_weights`."""
     _, _, (Fr, Fi, Mr, Mi, fr, fi) = hill_graph(model, p, f, H, problem.revolutions,
                                                  constant)
-    w = parseval_weights(H)
-    L2 = problem.moment_length**2
-    if problem.objective == "total_mean_square":
-        wr = ca.DM(w).T
-        return (ca.sum2(wr * ca.sum1(Fr**2 + Fi**2))
-                + ca.sum2(wr * ca.sum1(Mr**2 + Mi**2)) / L2)
+    w = ca.DM(harmonic_weights(problem, H)).T
     if problem.objective == "mount_rms_sum":
         n_m = fr.shape[1] // (H + 1)
-        w3 = ca.repmat(ca.DM(w).T, 3, 1)
+        w3 = ca.repmat(w, 3, 1)
         return sum(ca.sum1(ca.sqrt(ca.sum2(w3 * (fr[:, k::n_m] ** 2 + fi[:, k::n_m] ** 2))
                                    + 1e-12)) for k in range(n_m))
-    total = 0
-    for order in problem.orders:
-        l = int(round(order * problem.revolutions))
-        if l > H:
-            continue                     # beyond the truncation: as in the response
-        total = total + 2 * (ca.sumsqr(Fr[:, l]) + ca.sumsqr(Fi[:, l])
-                             + (ca.sumsqr(Mr[:, l]) + ca.sumsqr(Mi[:, l])) / L2)
-    return total
+    return (ca.sum2(w * ca.sum1(Fr**2 + Fi**2))
+            + ca.sum2(w * ca.sum1(Mr**2 + Mi**2)) / problem.moment_length**2)

@@ -24,7 +24,7 @@ from enginemount.analyses.design_spec import design_problem_of
 from enginemount.analyses.runner import check_problem, run_problem
 from enginemount.cli import main
 from enginemount.design.blocks import averaged_matrices
-from enginemount.design.hill import hill_graph, hill_maps
+from enginemount.design.hill import hill_graph, hill_maps, hill_matrix
 from enginemount.design.nlp import DesignNLP
 from enginemount.design.verify import objective_value
 from enginemount.problem import parse_problem
@@ -123,10 +123,10 @@ def test_the_nlp_hill_system_is_the_response_hill_system(kind, cycle):
     assert np.abs(got - cm).max() <= 1e-10 * np.abs(cm).max()
 
 
-@pytest.mark.parametrize("n", [1, 2, 7])
+@pytest.mark.parametrize("n", [1, 2, 7, 60])
 def test_hill_maps_assemble_the_real_form_of_any_complex_hill_system(n):
     """Random coefficients of real signals: the real system's solution is the complex
-    system's (Q_-l = conj Q_l), for any size n."""
+    system's (Q_-l = conj Q_l), for n = 1, 2, 7 and 60."""
     rng = np.random.default_rng(n)
     H, S, W = 3, 64, 1.7
     samples = {k: rng.normal(size=(S, n, n)) for k in "MDK"}
@@ -143,19 +143,15 @@ def test_hill_maps_assemble_the_real_form_of_any_complex_hill_system(n):
         Hm[j, j] += Zc[l] if l >= 0 else np.conj(Zc[-l])
     A = Hm.transpose(0, 2, 1, 3).reshape(ls.size * n, ls.size * n)
     Q = np.linalg.solve(A, (np.fft.fft(F, axis=0) / S)[ls % S].reshape(-1)).reshape(-1, n).T
-    G = hill_maps(n, H)
     m = np.arange(2 * H + 1)
 
-    def v(x):                                     # [vec Re X_m, vec Im X_m], column-major
-        X = Ah[x][m].transpose(1, 2, 0).reshape(n * n, -1, order="F")
-        return np.r_[X.real.ravel(order="F"), X.imag.ravel(order="F")]
+    def wide(X):                                  # [Re X_0 .. Re X_2H, Im X_0 .. Im X_2H]
+        return np.hstack([*X.real, *X.imag])
 
-    Zv = Zc.transpose(1, 2, 0).reshape(n * n, -1, order="F")
-    vz = np.r_[Zv.real.ravel(order="F"), Zv.imag.ravel(order="F")]
-    vecA = (np.array(G[0] @ v("K")) + W * np.array(G[1] @ v("D"))
-            + W**2 * np.array(G[2] @ v("M")) + np.array(G[3] @ vz)).ravel()
-    Nr = n * (2 * H + 1)
-    Ar = vecA.reshape(Nr, Nr, order="F")
+    Ar = np.array(hill_matrix(n, H, ca.DM(np.hstack(
+        [wide(Ah["K"][m]), W * wide(Ah["D"][m]), W**2 * wide(Ah["M"][m]), wide(Zc)]))))
+    assert hill_maps(n, H).shape == (n * (6 * (2 * H + 1) + 2 * (H + 1)),
+                                     n * (2 * H + 1) ** 2)
     Fh = np.fft.fft(F, axis=0)[:H + 1] / S
     rhs = np.r_[Fh[0].real, np.c_[Fh[1:].real, Fh[1:].imag].reshape(-1, n).ravel()]
     Y = np.linalg.solve(Ar, rhs).reshape(n, -1, order="F")

@@ -17,8 +17,8 @@ unknowns are real here: the response is real, ``Q_{-l} = conj(Q_l)``, so ``Q_0``
 the real and imaginary parts of ``Q_1 .. Q_H`` (``n (2 H + 1)`` numbers) solve the real
 equations of harmonics ``0 .. H``, one dense LU solve (LAPACK) whose reverse-mode
 derivative is one solve with the transpose. The Hill matrix is assembled from the
-coefficients by constant sparse maps (:func:`hill_maps`), so the graph has a few nodes
-whatever ``H``.
+coefficients by one product with a constant sparse map (:func:`hill_maps`) and its
+block rows stacked, so the graph has a few nodes per harmonic.
 
 The mount forces are harmonic too: ``f_l = (k*(f_l) + i l W c) T Q_l`` per elastomer
 mount (viscous ``c`` alone), ``(k + i l W c) T Q_l`` per linear mount, and the objective's
@@ -41,7 +41,7 @@ from enginemount.response.forced import default_method, over_revolutions
 from enginemount.response.harmonic import harmonic_truncation
 
 __all__ = ["RESPONSE_ACCURACY", "default_harmonics", "harmonic_objective", "harmonic_weights",
-           "hill_graph", "hill_maps", "mount_harmonics", "parseval_weights",
+           "hill_graph", "hill_maps", "hill_matrix", "mount_harmonics", "parseval_weights",
            "uses_harmonic_balance"]
 
 #: ``accuracy`` of ``kind: response`` by default: the target of the adaptive truncation of
@@ -114,79 +114,79 @@ def _terms(gr, gi, m):
     return re, im
 
 
-@lru_cache(maxsize=16)
-def hill_maps(n: int, H: int):
-    """Constant sparse maps ``(G_K, G_D, G_M, G_Z)`` (CasADi DM) with
-    ``vec(A) = G_K v_K + W G_D v_D + W^2 G_M v_M + G_Z v_Z``, ``A`` the real Hill matrix
-    (``N_r = n (2 H + 1)`` square, column-major vec) of the unknowns
-    ``[Q_0, Re Q_1, Im Q_1, ..., Im Q_H]`` and the equations in the same order.
-
-    ``v_X = [vec(Re X_m), vec(Im X_m)]`` for ``m = 0 .. 2 H`` (each ``n^2 x (2 H + 1)``,
-    column-major) of the Fourier coefficients of ``X = K, D, M``; ``v_Z = [vec(Re Z_l),
-    vec(Im Z_l)]``, ``l = 0 .. H``.
-    """
-    L, Nr, n2 = 2 * H + 1, n * (2 * H + 1), n * n
+def _coefficient_blocks(H: int, name: str):
+    """Block-level triplets ``(row block, column block, source, factor)`` of ``X = K, D,
+    M`` in the real Hill matrix: ``H_{j,l} = g(l) X_{j-l}`` with ``g = 1, i l, -l^2``;
+    source ``part L + |m|`` is the real (part 0) or imaginary (1) part of ``X_m``. In
+    the equations of harmonic ``j >= 0`` the unknowns ``Q_{+-l}`` enter as
+    ``P Re Q_l + i Mn Im Q_l``, ``P = H_{j,l} + H_{j,-l}``, ``Mn = H_{j,l} - H_{j,-l}``;
+    the mean ``Q_0`` with ``H_{j,0}`` alone; ``j = 0`` has no imaginary row (it is zero
+    for a real signal)."""
+    L = 2 * H + 1
     j, l = (a.ravel() for a in np.meshgrid(np.arange(H + 1), np.arange(H + 1), indexing="ij"))
-    factors = {"K": (1.0, 0.0, 1.0, 0.0), "D": (0.0, 1.0, 0.0, -1.0),
-               "M": (-1.0, 0.0, -1.0, 0.0)}
-    powers = {"K": 0, "D": 1, "M": 2}
-    i, k = (a.ravel() for a in np.meshgrid(np.arange(n), np.arange(n), indexing="ij"))
-    e = i + n * k                                      # entry (i, k) in a column-major vec
+    lp = l.astype(float) ** {"K": 0, "D": 1, "M": 2}[name]
+    gr1, gi1, gr2, gi2 = (c * lp for c in {"K": (1.0, 0.0, 1.0, 0.0), "D": (0.0, 1.0, 0.0, -1.0),
+                                           "M": (-1.0, 0.0, -1.0, 0.0)}[name])
+    re1, im1 = _terms(gr1, gi1, j - l)                 # g(l) X_{j-l}
+    re2, im2 = _terms(gr2, gi2, j + l)                 # g(-l) X_{j+l}
+    zero, pos, has_im = l == 0, l > 0, j > 0
+    ra, ia, ca_, cb_ = _block(j, 0), _block(j, 1), _block(l, 0), _block(l, 1)
     out = []
-    for name in ("K", "D", "M"):
-        lp = l.astype(float) ** powers[name]
-        gr1, gi1, gr2, gi2 = (c * lp for c in factors[name])   # g(l), g(-l)
-        rows, cols, vals = [], [], []
-
-        def emit(row_blk, col_blk, terms, sign, mask, rows=rows, cols=cols, vals=vals):
-            for part, am, fac in terms:
-                keep = mask & (fac != 0)
-                rb, cb, mm = row_blk[keep], col_blk[keep], am[keep]
-                f = sign * (fac[keep] if np.ndim(fac) else np.full(keep.sum(), fac))
-                rows.append((rb[:, None] * n + i[None, :]).ravel()
-                            + Nr * (cb[:, None] * n + k[None, :]).ravel())
-                cols.append((e[None, :] + n2 * mm[:, None] + part * n2 * L).ravel())
-                vals.append(np.repeat(f, n2))
-
-        m1, m2 = j - l, j + l
-        re1, im1 = _terms(gr1, gi1, m1)                # g(l) A_{j-l}
-        re2, im2 = _terms(gr2, gi2, m2)                # g(-l) A_{j+l}
-        zero, pos = l == 0, l > 0
-        ra, ia = _block(j, 0), _block(j, 1)
-        ca_, cb_ = _block(l, 0), _block(l, 1)
-        has_im = j > 0
-        emit(ra, ca_, re1, 1.0, zero)                  # the mean's column: H_{j,0} alone
-        emit(ia, ca_, im1, 1.0, zero & has_im)
-        for terms, sgn_a in ((re1, 1.0), (re2, 1.0)):  # Re P = Re(H_{j,l} + H_{j,-l})
-            emit(ra, ca_, terms, sgn_a, pos)
-        for terms, sgn_a in ((im1, 1.0), (im2, 1.0)):  # Im P
-            emit(ia, ca_, terms, sgn_a, pos & has_im)
-        for terms, sgn_b in ((im1, -1.0), (im2, 1.0)):  # -Im Mn, Mn = H_{j,l} - H_{j,-l}
-            emit(ra, cb_, terms, sgn_b, pos)
-        for terms, sgn_b in ((re1, 1.0), (re2, -1.0)):  # Re Mn
-            emit(ia, cb_, terms, sgn_b, pos & has_im)
-        out.append(_sparse(rows, cols, vals, Nr * Nr, 2 * n2 * L))
-    # Z_l on the diagonal blocks of harmonics l >= 1 (Z_0 = 0)
-    ll = np.arange(1, H + 1)
-    rows, cols, vals = [], [], []
-    for rp, cp, part, sign in ((0, 0, 0, 1.0), (0, 1, 1, -1.0), (1, 0, 1, 1.0), (1, 1, 0, 1.0)):
-        rb, cb = _block(ll, rp), _block(ll, cp)
-        rows.append((rb[:, None] * n + i[None, :]).ravel()
-                    + Nr * (cb[:, None] * n + k[None, :]).ravel())
-        cols.append((e[None, :] + n2 * ll[:, None] + part * n2 * (H + 1)).ravel())
-        vals.append(np.full(ll.size * n2, sign))
-    out.append(_sparse(rows, cols, vals, Nr * Nr, 2 * n2 * (H + 1)))
-    return tuple(out)
+    for row, col, terms, sign, mask in (
+            (ra, ca_, re1, 1.0, zero), (ia, ca_, im1, 1.0, zero & has_im),   # H_{j,0}
+            (ra, ca_, re1, 1.0, pos), (ra, ca_, re2, 1.0, pos),              # Re P
+            (ia, ca_, im1, 1.0, pos & has_im), (ia, ca_, im2, 1.0, pos & has_im),  # Im P
+            (ra, cb_, im1, -1.0, pos), (ra, cb_, im2, 1.0, pos),             # -Im Mn
+            (ia, cb_, re1, 1.0, pos & has_im), (ia, cb_, re2, -1.0, pos & has_im)):  # Re Mn
+        for part, am, fac in terms:
+            keep = mask & (fac != 0)
+            out.append((row[keep], col[keep], part * L + am[keep], sign * fac[keep]))
+    return out
 
 
-def _sparse(rows, cols, vals, nrow, ncol) -> ca.DM:
-    """A CasADi DM from triplets (duplicates summed)."""
-    A = sps.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                       shape=(nrow, ncol))
+def _z_blocks(H: int):
+    """Block-level triplets of ``Z_l Q_l`` in the equations of harmonic ``l >= 1``
+    (``Z_0 = 0``); source ``part (H + 1) + l``."""
+    ll, ones = np.arange(1, H + 1), np.ones(H)
+    return [(_block(ll, rp), _block(ll, cp), part * (H + 1) + ll, sign * ones)
+            for rp, cp, part, sign in ((0, 0, 0, 1.0), (0, 1, 1, -1.0), (1, 0, 1, 1.0),
+                                       (1, 1, 0, 1.0))]
+
+
+@lru_cache(maxsize=16)
+def hill_maps(n: int, H: int) -> ca.DM:
+    """The constant sparse map ``R`` (CasADi DM) of the real Hill matrix ``A``
+    (``N_r = n (2 H + 1)`` square) of the unknowns ``[Q_0, Re Q_1, Im Q_1, ..., Im Q_H]``
+    and the equations in the same order: ``[X_K, W X_D, W^2 X_M, X_Z] R`` holds the
+    block rows of ``A`` side by side (``n x N_r (2 H + 1)``; :func:`hill_matrix`), where
+    ``X_K = [Re K_0 .. Re K_2H, Im K_0 .. Im K_2H]`` (``n x n`` blocks side by side) are
+    the Fourier coefficients of ``K`` (likewise ``D``, ``M``) and ``X_Z = [Re Z_0 ..
+    Re Z_H, Im Z_0 .. Im Z_H]``. ``R`` has one ``n x n`` identity (times a factor) per
+    block of ``A`` and term, so it holds ``n`` numbers where an entry-by-entry map would
+    hold ``n^2``."""
+    L, Nr = 2 * H + 1, n * (2 * H + 1)
+    offsets = {"K": 0, "D": 2 * L, "M": 4 * L}
+    blocks = [(r, c, src + offsets[name], f) for name in ("K", "D", "M")
+              for r, c, src, f in _coefficient_blocks(H, name)]
+    blocks += [(r, c, src + 6 * L, f) for r, c, src, f in _z_blocks(H)]
+    rb, cb, src, fac = (np.concatenate(x) for x in zip(*blocks, strict=True))
+    k = np.arange(n)
+    rows = (src[:, None] * n + k[None, :]).ravel()
+    cols = (rb[:, None] * Nr + cb[:, None] * n + k[None, :]).ravel()
+    A = sps.csc_matrix((np.repeat(fac, n), (rows, cols)),
+                       shape=(n * (6 * L + 2 * (H + 1)), Nr * L))
     A.sum_duplicates()
     A.sort_indices()
-    sp = ca.Sparsity(nrow, ncol, A.indptr.tolist(), A.indices.tolist())
+    sp = ca.Sparsity(A.shape[0], A.shape[1], A.indptr.tolist(), A.indices.tolist())
     return ca.DM(sp, A.data)
+
+
+def hill_matrix(n: int, H: int, wide):
+    """The real Hill matrix (CasADi, ``N_r x N_r``) from ``wide = [X_K, W X_D, W^2 X_M,
+    X_Z]`` (:func:`hill_maps`): the block rows of ``wide R``, stacked."""
+    Nr = n * (2 * H + 1)
+    Y = ca.mtimes(wide, hill_maps(n, H))
+    return ca.vertcat(*[Y[:, r * Nr:(r + 1) * Nr] for r in range(2 * H + 1)])
 
 
 def _interp(x, xp, fp):
@@ -292,15 +292,13 @@ def hill_graph(model, p: ca.MX, f: ca.MX, H: int, revolutions: int = 1,
                                                ca.repmat(p, 1, S))
     if constant:
         Mv, Dv, Kv = (ca.repmat(A, 1, S) for A in averaged_matrices(model.coefficients, p, f))
-    v = {}
-    for name, V in (("K", Kv), ("D", Dv), ("M", Mv)):
+    wide = []
+    for V, scale in ((Kv, 1), (Dv, W), (Mv, W**2)):
         c, s = _fourier(V, S, L, n * n)
-        v[name] = ca.vertcat(ca.vec(c), ca.vec(s))
+        wide.append(scale * ca.reshape(ca.horzcat(c, s), n, 2 * n * L))
     dr, di, Zr, Zi = mount_harmonics(model, H, revolutions)(p)
-    GK, GD, GM, GZ = hill_maps(n, H)
-    vec = (ca.mtimes(GK, v["K"]) + W * ca.mtimes(GD, v["D"]) + W**2 * ca.mtimes(GM, v["M"])
-           + ca.mtimes(GZ, ca.vertcat(ca.vec(Zr), ca.vec(Zi))))
-    A = ca.reshape(vec, n * L, n * L)
+    wide.append(ca.reshape(ca.horzcat(Zr, Zi), n, 2 * n * (H + 1)))
+    A = hill_matrix(n, H, ca.horzcat(*wide))
     Fc, Fs = _fourier(Fv, S, H + 1, n)
     order = [0] + [c for l in range(1, H + 1) for c in (l, H + 1 + l)]
     rhs = ca.vec(ca.horzcat(Fc, Fs)[:, order])

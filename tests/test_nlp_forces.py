@@ -312,6 +312,22 @@ def test_a_wrong_harmonic_balance_objective_fails_the_verification():
                     f"{f:.6g} N^2, differs from the optimiser's {claimed:.6g} N^2"
                     in out.message)
             assert "analysis.harmonics" in out.message
+        assert out.response_warnings == ()          # 24 harmonics meet the accuracy
+    # one harmonic per revolution cannot hold the pistons' second order: the final
+    # design's responses say so, with the speed, and the NLP has the same truncation
+    few = replace(dp, harmonics=1)
+    nlp = DesignNLP(model, few)
+    f = nlp.objective(d)
+    res = OptimizationResult(True, "test", "Solve_Succeeded", 0, 0.0, nlp.dmap.names, d, d,
+                             f, f, (), np.zeros(2), np.zeros(2), {}, 0)
+    out = verify_optimum(model, few, res, nlp, check, None)
+    assert out.success and out.objective_final == pytest.approx(f, rel=1e-12)
+    assert [w[:60] for w in out.response_warnings] == [
+        "the optimum's forced response at 25 Hz (kind: response's): h",
+        "the optimum's forced response at 31 Hz (kind: response's): h"]
+    assert all("harmonic balance: truncation error estimate" in w
+               and "analysis.harmonics = 1 set the truncation" in w
+               for w in out.response_warnings)
 
 
 def test_harmonics_belong_to_hysteretic_mounts():

@@ -72,6 +72,11 @@ class OptimizeAnalysis(AnalysisResult):
     def design_model(self, model):
         return model if self.model is None else self.model
 
+    def result_warnings(self) -> list[str]:
+        """The final design's forced responses' own warnings (a truncation short of the
+        accuracy, a dynamic table exceeded): the summary's objective is theirs."""
+        return list(self.result.response_warnings)
+
     def design_values(self, model):
         """The model's parameter values with the optimum design set."""
         return parameter_values(model, ((v.parameters, v.weights, x) for v, x in

@@ -85,6 +85,10 @@ class OptimizationResult:
         collocation), for the start and the final design.
     objective_by_speed_initial, objective_by_speed_final : ndarray, shape (s,) or None
         The objective of each design speed (unweighted) by those responses.
+    response_warnings : tuple of str
+        The warnings of the final design's responses (a harmonic balance's truncation
+        above the accuracy, frequencies outside a dynamic table), each once, with the
+        speed.
     accuracy : float
         Requested accuracy of the verification multipliers.
     rounds : int
@@ -139,6 +143,7 @@ class OptimizationResult:
     objective_by_speed_initial: np.ndarray | None = None
     objective_by_speed_final: np.ndarray | None = None
     harmonics: int | None = None
+    response_warnings: tuple = ()
 
 
 def solve_round(nlp: DesignNLP, speeds, weights, x0, f0, max_iter, interruptible=True):

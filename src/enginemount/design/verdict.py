@@ -109,9 +109,9 @@ def verify_optimum(model, problem: DesignProblem, result, nlp, stability_check, 
                    objective_by_speed_initial=by_speed[0], objective_by_speed_final=by_speed[1],
                    j_initial_verified=j_before, total_force_rms_initial=rms[0],
                    total_force_rms_final=rms[1], response_warnings=tuple(dict.fromkeys(
-                       f"the optimum's forced response at {f:g} Hz (kind: response's): {w}"
+                       f"the optimum's forced response at {f:g} Hz (kind: response's): {text}"
                        for f, r in zip(problem.speeds_hz, after, strict=True)
-                       for w in r.response.warnings)))
+                       for text in r.response.warnings)))
 
 
 def _objectives(model, problem: DesignProblem, values, start):

@@ -4,7 +4,7 @@ NLP, and an ``optimized.yaml`` to run again."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -90,6 +90,11 @@ class OptimizeAnalysis(AnalysisResult):
     def design_model(self, model):
         return model if self.model is None else self.model
 
+    def result_warnings(self) -> list[str]:
+        """The final design's forced responses' own warnings (a truncation short of the
+        accuracy, a dynamic table exceeded): the summary's objective is theirs."""
+        return list(self.result.response_warnings)
+
     def design_values(self, model):
         """The model's parameter values with the optimum design set."""
         return parameter_values(model, ((v.parameters, v.weights, x) for v, x in
@@ -131,12 +136,15 @@ class OptimizeAnalysis(AnalysisResult):
             "history_solves": [{"solve": label, "entries": n}      # iteration 0 included
                                for label, n in res.history_solves],
             "verification": res.verification,
+            "objective_by_speed_initial": res.objective_by_speed_initial,
+            "objective_by_speed_final": res.objective_by_speed_final,
             "total_force_rms_N_initial": self.rms_before,
             "total_force_rms_N_final": self.rms_after,
             "rounds": res.rounds,
             "added_speeds_hz": list(res.added_speeds_hz),
             "integrator": res.integrator,
             "monodromy_steps_per_revolution": res.steps,
+            "harmonic_balance_harmonics": res.harmonics,
             "term_evaluations": res.evaluations,
             "lti_presolve": None if res.lti is None else _lti_fields(res),
             "local_optima": [{"design": dict(zip(res.names, map(float, d), strict=True)),
@@ -148,6 +156,8 @@ class OptimizeAnalysis(AnalysisResult):
                       "objective_reduction": "of the dynamic part (orders > 0), which the "
                                              "design changes",
                       "total_force_rms_N": "N, of the dynamic part (orders > 0)",
+                      "objective_by_speed": objective_unit(self.objective) + " per design "
+                                            "speed, unweighted (kind: response's)",
                       "speeds_hz": "Hz", "rho_max": "dimensionless"},
         }
 
@@ -320,23 +330,17 @@ def run(problem: Problem, model, context: RunContext) -> OptimizeAnalysis:
                             res.total_force_rms_final, spec.objective, spec.rho_max,
                             _optimized_yaml(problem, res, dp.design),
                             model=final if count else None, gas=gas_fields(model),
-                            dynamic=_dynamic_part(model, final, res, dp))
+                            dynamic=_dynamic_part(res, dp))
 
 
-def _dynamic_part(model, final, res, dp: DesignProblem) -> dict:
+def _dynamic_part(res, dp: DesignProblem) -> dict:
     """With ``include_static``, the objective's dynamic part (orders > 0) at the start
-    design (on the run's model) and at the optimum (on the model it was verified on), by
-    the NLP's own discretisation, as ``objective_initial`` and ``objective_final`` are
-    (so that their difference is the static part); ``{}`` otherwise."""
-    from enginemount.design.nlp import DesignNLP
-
-    if not dp.include_static:
+    design and at the optimum, from the same ``kind: response`` responses as
+    ``objective_initial`` and ``objective_final`` (so that their difference is the static
+    part; :mod:`enginemount.design.verdict`); ``{}`` otherwise, or without a
+    verification."""
+    ver = res.verification or {}
+    if not dp.include_static or "objective_dynamic_initial" not in ver:
         return {}
-    # the objective alone: no constraint rows, a two-step monodromy that is not used
-    lean = replace(dp, include_static=False, steps=(2,) * len(dp.speeds_hz),
-                   static_limits=(), max_static_deflection=None, ratios=(), mode_windows=(),
-                   natural_frequency_bounds_hz=None)
-    first = DesignNLP(model, lean)
-    last = first if final is model else DesignNLP(final, lean)
-    return {"initial": first.objective(np.asarray(res.start, dtype=float)),
-            "final": last.objective(np.asarray(res.optimum, dtype=float))}
+    return {"initial": ver["objective_dynamic_initial"],
+            "final": ver["objective_dynamic_final"]}

@@ -221,44 +221,41 @@ def stability_check(model, dp: DesignProblem, accuracy: float, budget: int = 200
     from enginemount.analyses.plausibility import mean_matrices, rigid_body_frequencies
     from enginemount.analyses.refine import refine_intervals
     from enginemount.design.verify import verification_speeds
-    from enginemount.monodromy.driver import floquet
+    from enginemount.monodromy.driver import floquet_many
 
     dense = verification_speeds(dp)
     i_speed = model.parameters.index("speed_hz")
 
     def check(values):
-        def at(f):
-            v = np.asarray(values, dtype=float).copy()
-            v[i_speed] = f
-            r = floquet(model.system(v), accuracy=accuracy)
-            return r.instability_factor, r.error_estimate, r.multipliers
+        def at(speeds):
+            vs = []
+            for f in speeds:
+                v = np.asarray(values, dtype=float).copy()
+                v[i_speed] = f
+                vs.append(v)
+            return floquet_many([model.system(v) for v in vs], accuracy,
+                                keep_monodromy=False)
 
-        res = [at(f) for f in dense]
-        j = np.array([r[0] for r in res])
-        err = np.array([r[1] for r in res])
+        res = at(dense)
+        j = np.array([r.instability_factor for r in res])
+        err = np.array([r.error_estimate for r in res])
         if dense.size < 2:
             return dense, j, err
         v0 = np.asarray(values, dtype=float).copy()
         v0[i_speed] = float(dense[0])
         M, K = mean_matrices(model, v0)
         modes = [float(f) for f in rigid_body_frequencies(M, K) if f > 0]
-
-        def evaluate(f):
-            jf, ef, b = at(f)
-            return jf, jf > dp.rho_max + ef, b
-
-        refined = refine_intervals(evaluate, dense, j, j > dp.rho_max + err,
-                                   np.array([r[2] for r in res]), modes, budget=budget,
-                                   min_growth=0.0)
+        refined = refine_intervals(at, dense, [r.multipliers for r in res], err, modes,
+                                   threshold=dp.rho_max, budget=budget, min_growth=0.0)
         extra = [0.5 * (lo + hi) for lo, hi, _ in refined.intervals
                  if not np.any((dense >= lo) & (dense <= hi))]
         if not extra:
             return dense, j, err
-        more = [at(f) for f in extra]
+        more = at(extra)
         sp = np.r_[dense, extra]
         order = np.argsort(sp)
-        return (sp[order], np.r_[j, [m[0] for m in more]][order],
-                np.r_[err, [m[1] for m in more]][order])
+        return (sp[order], np.r_[j, [m.instability_factor for m in more]][order],
+                np.r_[err, [m.error_estimate for m in more]][order])
 
     return check
 

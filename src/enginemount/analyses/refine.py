@@ -1,36 +1,42 @@
-"""Unstable intervals between grid speeds: edges by bisection, and the parametric
-resonances a coarse grid steps over.
+"""Unstable intervals between grid speeds, each tongue followed by the resonance that
+opens it (:mod:`.tongues`), every search of every series advanced in batched rounds.
 
-A sweep's grid shows an instability only where a grid speed falls inside it. Two things
-are refined here, each by bisection with one Floquet point per step:
+From the grid, with each speed's multipliers on the branches of the Campbell assignment
+(:mod:`.branches`):
 
-1. **Edges.** Every run of unstable grid speeds has its edges bisected between the last
-   stable and the first unstable speed, to ``edge_tolerance_hz``.
-2. **Collisions between grid speeds.** A parametric resonance opens where two
-   multipliers meet on the unit circle. Each multiplier is tracked from speed to speed by
-   its Floquet frequency (its argument, unwrapped onto the rigid-body mode it belongs to,
-   the Campbell diagram's assignment), and the sum-type condition
-   ``g = (nu_p + nu_q) / f = k`` (integer ``k``; ``p = q`` is the principal resonance, a
-   pair meeting at +1 or -1, i.e. an argument crossing 0 or pi) is checked at both ends
-   of every grid interval. Where ``g`` crosses an integer, the crossing is bisected on
-   the sign of ``g - k``; a speed found unstable on the way is an instability interval,
-   whose edges are bisected as in 1. Difference-type meetings (``nu_p - nu_q = k f``)
-   join multipliers of equal Krein signature when the energy is positive definite
-   (mounts on an engine), which cannot destabilise, and are not searched.
+1. **Tongues the grid sees.** At an unstable grid speed, the resonances it is unstable
+   by (branch pairs). Each such resonance's run of unstable grid speeds has its two edges
+   bisected on that resonance's own growth, to ``edge_tolerance_hz``: another tongue in
+   the same grid interval does not move them, so the stable gap between the two stays.
+2. **Tongues between grid speeds.** Each sum-type resonance ``nu_p + nu_q = k f``
+   (``p <= q``, ``1 <= k <= max_order``) whose detuning changes sign between two grid
+   speeds where it is stable is searched by regula falsi on the detuning, two probes a
+   round, until its tongue is found (then edges as in 1, and its peak) or the
+   normal-form bound of :mod:`.tongues` shows that no tongue there reaches
+   ``min_growth``. Difference-type meetings (``nu_p - nu_q = k f``) join multipliers
+   of equal Krein signature when the energy is positive definite, which cannot
+   destabilise, and are not searched; any tongue the grid sees is refined in 1 whatever
+   its type.
 
-Candidates are taken in increasing order ``k`` (low orders open the widest tongues) until
-the budget of extra points is spent; the result says how many were checked and skipped.
+The caller evaluates the speeds that all searches of all series ask for in one batch per
+round (:func:`refine_all`; the sweep sends each batch to the run's executor). Searches
+take points in order (runs first, then increasing order ``k``) while the budget lasts;
+the result says how many candidates were checked and how many were left.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
-__all__ = ["RefinedIntervals", "refine_intervals", "floquet_frequencies_at", "assign_branches"]
+from enginemount.analyses.branches import assign_branches, attach, track, unstable_pairs
+from enginemount.analyses.tongues import Point, Resonance, Tongue, crossing, tongue
+
+__all__ = ["RefinedIntervals", "SeriesRefinement", "refine_all", "refine_intervals",
+           "assign_branches"]
 
 
 @dataclass(frozen=True)
@@ -40,190 +46,278 @@ class RefinedIntervals:
     Attributes
     ----------
     intervals : tuple of (lo_hz, hi_hz, peak_j)
-        Sorted, disjoint; ``lo < hi`` (an edge at the end of the grid is that grid speed).
+        Sorted, disjoint; ``lo <= hi`` (an edge at the end of the grid is that grid
+        speed); ``peak_j``: the largest growth of the resonances inside.
     points : int
         Extra Floquet points the refinement cost.
     candidates : int
-        Collision candidates checked between grid speeds.
+        Collision candidates (resonance, order, grid interval) checked between grid
+        speeds.
     skipped : int
         Candidates left unchecked when the budget ran out (the highest orders).
+    resonances : tuple of tuple of (p, q, k)
+        For each interval, the resonances whose tongues make it: mode numbers ``p <= q``
+        (1-based, by ascending rigid-body frequency) and order ``k`` (``nu_p + nu_q = k
+        f`` for a sum type).
+    rounds : int
+        Batches of points the refinement took (shared by every series of a sweep).
     """
 
     intervals: tuple
     points: int
     candidates: int
     skipped: int
+    resonances: tuple = ()
+    rounds: int = 0
 
 
-def assign_branches(theta: np.ndarray, f: float, modes: np.ndarray):
-    """Pair folded Floquet frequencies ``theta`` (Hz, in [0, f/2]) one to one with
-    ``modes`` (least total distance), each unwrapped by a sign and whole multiples of the
-    speed ``f`` to its branch nearest its mode. Returns ``(rows, cols, values)``:
-    ``theta[rows[i]]`` belongs to ``modes[cols[i]]`` with unwrapped value ``values[i]``."""
-    k = np.round((modes[None, :] - theta[:, None]) / f)
-    plus = theta[:, None] + k * f
-    k2 = np.round((modes[None, :] + theta[:, None]) / f)
-    minus = -theta[:, None] + k2 * f
-    cand = np.where(np.abs(plus - modes) <= np.abs(minus - modes), plus, minus)
-    rows, cols = linear_sum_assignment(np.abs(cand - modes[None, :]))
-    return rows, cols, np.abs(cand[rows, cols])
+@dataclass
+class _Task:
+    gen: object
+    crossing: bool
+    pair: tuple = ()
+    region: tuple = (0.0, 0.0)
+    request: list | None = None
+    outcome: object = None
 
 
-def floquet_frequencies_at(b: np.ndarray, f: float, modes: np.ndarray) -> np.ndarray:
-    """Floquet frequency (Hz) of each rigid-body mode at speed ``f``: the upper-half-plane
-    multipliers ``b`` assigned to ``modes`` by :func:`assign_branches`; NaN for a mode
-    left without a multiplier."""
-    up = b[b.imag >= 0]
-    rows, cols, values = assign_branches(np.abs(np.angle(up)) / (2 * np.pi) * f, f, modes)
-    out = np.full(modes.size, np.nan)
-    out[cols] = values
-    return out
-
-
-def _peak(ev, lo: float, hi: float, tol: float, best: float) -> float:
-    """Largest ``j`` on [lo, hi] by golden-section search (``j`` is one bump in a
-    tongue), at least ``best``."""
-    g = (np.sqrt(5.0) - 1.0) / 2.0
-    a, b = lo, hi
-    c, d = b - g * (b - a), a + g * (b - a)
-    jc, jd = ev(c)[0], ev(d)[0]
-    while b - a > tol / 10:
-        if jc >= jd:
-            b, d, jd = d, c, jc
-            c = b - g * (b - a)
-            jc = ev(c)[0]
-        else:
-            a, c, jc = c, d, jd
-            d = a + g * (b - a)
-            jd = ev(d)[0]
-    return max(best, jc, jd)
-
-
-def _g(nu: np.ndarray, f: float) -> np.ndarray:
-    """``(nu_p + nu_q) / f`` for all pairs p <= q, then ``(nu_q - nu_p) / f`` for p < q,
-    flattened."""
-    iu = np.triu_indices(nu.size)
-    iv = np.triu_indices(nu.size, 1)
-    return np.concatenate([(nu[iu[0]] + nu[iu[1]]) / f, np.abs(nu[iv[1]] - nu[iv[0]]) / f])
-
-
-def refine_intervals(evaluate: Callable[[float], tuple[float, bool, np.ndarray]],
-                     speeds: np.ndarray, j: np.ndarray, unstable: np.ndarray,
-                     multipliers: np.ndarray, modes_hz, edge_tolerance_hz: float = 1e-3,
-                     budget: int = 2000, min_growth: float = 1e-3) -> RefinedIntervals:
-    """Refined instability intervals of one series (see the module docstring).
+class SeriesRefinement:
+    """The searches of one series (see the module docstring).
 
     Parameters
     ----------
-    evaluate : callable
-        ``evaluate(f) -> (j, unstable, multipliers)`` at speed ``f`` (Hz).
-    speeds, j, unstable : ndarray, shape (m,)
-        The grid and its results.
-    multipliers : ndarray, shape (m, 2n)
+    speeds : ndarray, shape (m,)
+        The grid, Hz, ascending.
+    multipliers : ndarray, shape (m, 2n), complex
+    errors : ndarray, shape (m,)
+        Error estimates of the grid points.
     modes_hz : sequence of float
-        Rigid-body frequencies (mean mass matrix), for tracking the multipliers.
-    edge_tolerance_hz : float
-    budget : int
-        Most extra Floquet points.
-    min_growth : float
-        An interval found between grid speeds is kept when its peak ``j - 1`` (refined
-        by a bounded search) exceeds this; runs of unstable grid speeds are always kept.
+        Rigid-body frequencies (mean mass matrix): the branches, by ascending frequency.
+    predicted : ndarray, shape (m, len(modes_hz)), optional
+        Each branch's predicted Floquet frequency at each grid speed, Hz (the averaged
+        system's, :func:`~enginemount.analyses.rounds.averaged_frequencies`; default:
+        the modes). Each grid speed's multipliers take the branches nearest these.
+    threshold : float
+        A point is unstable where a growth exceeds ``threshold + error estimate``.
+    edge_tolerance_hz, budget, min_growth, max_order
+        See :func:`enginemount.analyses.sweep.sweep`.
     """
-    modes = np.asarray(sorted(modes_hz), dtype=float)
-    spent = [0]
-    seen: dict[float, tuple[float, bool, np.ndarray]] = {}
 
-    def ev(f):
-        f = float(f)
-        if f not in seen:
-            seen[f] = evaluate(f)
-            spent[0] += 1
-        return seen[f]
+    def __init__(self, speeds, multipliers, errors, modes_hz, *, predicted=None,
+                 threshold: float = 1.0, edge_tolerance_hz: float = 1e-3,
+                 budget: int = 2000, min_growth: float = 1e-3, max_order: int = 8):
+        self.speeds = np.asarray(speeds, dtype=float)
+        self.modes = np.asarray(sorted(modes_hz), dtype=float)
+        self.limit, self.tol, self.budget = float(threshold), edge_tolerance_hz, budget
+        self.min_growth, self.max_order = min_growth, max_order
+        self.spent, self.covered = 0, 0
+        self.cache: dict[float, Point] = {}
+        self.tasks: list[_Task] = []
+        if self.modes.size == 0 or self.speeds.size == 0:
+            self.nu = np.zeros((self.speeds.size, 0))
+            self.grid = []
+            return
+        pred = np.tile(self.modes, (self.speeds.size, 1)) if predicted is None else \
+            np.where(np.isfinite(predicted), predicted, self.modes)
+        att = track(np.asarray(multipliers), self.speeds, pred)
+        self.nu = np.array([np.where(np.isfinite(a.nu), a.nu, self.modes) for a in att])
+        self.grid = [self._make(float(f), a, float(e))
+                     for f, a, e in zip(self.speeds, att, errors, strict=True)]
+        for p in self.grid:
+            self.cache[p.f] = p
+        inside = self._runs()
+        self._crossings(inside)
+        for t in self.tasks:
+            self._step(t, None, first=True)
 
-    def edge(stable_f, unstable_f):
-        a, b = stable_f, unstable_f
-        while abs(b - a) > edge_tolerance_hz and spent[0] < budget:
-            m = 0.5 * (a + b)
-            if ev(m)[1]:
-                b = m
-            else:
-                a = m
-        return 0.5 * (a + b)
-
-    found = []
-    # 1. runs of unstable grid speeds
-    i = 0
-    while i < speeds.size:
-        if not unstable[i]:
-            i += 1
-            continue
-        i1 = i
-        while i1 + 1 < speeds.size and unstable[i1 + 1]:
-            i1 += 1
-        lo = speeds[i] if i == 0 else edge(speeds[i - 1], speeds[i])
-        hi = speeds[i1] if i1 == speeds.size - 1 else edge(speeds[i1 + 1], speeds[i1])
-        found.append([lo, hi, float(j[i:i1 + 1].max())])
-        i = i1 + 1
-    # 2. collisions between stable grid speeds
-    candidates = []
-    if modes.size and speeds.size > 1:
-        # tracked by continuity: each speed's multipliers onto the previous speed's
-        # Floquet frequencies (the modes where those are missing)
-        nu = [floquet_frequencies_at(multipliers[0], speeds[0], modes)]
-        for i in range(1, speeds.size):
-            ref = np.where(np.isfinite(nu[-1]), nu[-1], modes)
-            nu.append(floquet_frequencies_at(multipliers[i], speeds[i], ref))
-        for i in range(speeds.size - 1):
-            if unstable[i] or unstable[i + 1]:
-                continue
-            ga, gb = _g(nu[i], speeds[i]), _g(nu[i + 1], speeds[i + 1])
-            for pair, (x, y) in enumerate(zip(ga, gb, strict=True)):
-                if not (np.isfinite(x) and np.isfinite(y)):
+    # -- building the searches ------------------------------------------------------
+    def _runs(self) -> set:
+        """Edge searches of every resonance's runs of unstable grid speeds; returns the
+        grid intervals inside one (both ends unstable by the same resonance)."""
+        pairs = set()
+        for pt in self.grid:
+            pairs.update(pt.pairs)
+        inside = set()
+        m = len(self.grid)
+        for p, q in sorted(pairs):
+            probe = Resonance(p, q, 0, self.limit)
+            flags = [probe.unstable(pt) for pt in self.grid]
+            i = 0
+            while i < m:
+                if not flags[i]:
+                    i += 1
                     continue
-                lo_k, hi_k = sorted((x, y))
-                for k in range(int(np.ceil(lo_k)), int(np.floor(hi_k)) + 1):
-                    if k >= 1:
-                        candidates.append((k, i, pair))
-    candidates.sort()
-    checked = 0
-    for k, i, pair in candidates:
-        if spent[0] >= budget:
-            break
-        a, b = float(speeds[i]), float(speeds[i + 1])
-        if any(lo <= a and b <= hi for lo, hi, _ in found):
-            checked += 1
-            continue
-        checked += 1
-        nu_a = nu[i]
-        ha = _g(nu_a, a)[pair] - k
-        while b - a > edge_tolerance_hz and spent[0] < budget:
-            m = 0.5 * (a + b)
-            jm, um, bm = ev(m)
-            if um:
-                lo = edge(a, m)
-                hi = edge(b, m)
-                peak = _peak(ev, lo, hi, edge_tolerance_hz,
-                             max(seen[x][0] for x in seen if lo <= x <= hi) if any(
-                                 lo <= x <= hi for x in seen) else jm)
-                if peak - 1 > min_growth:
-                    found.append([lo, hi, float(peak)])
-                break
-            nu_m = floquet_frequencies_at(bm, m, np.where(np.isfinite(nu_a), nu_a, modes))
-            hm = _g(nu_m, m)[pair] - k
-            if not np.isfinite(hm):
-                break
-            if np.sign(hm) == np.sign(ha):
-                a, ha, nu_a = m, hm, nu_m
+                i1 = i
+                while i1 + 1 < m and flags[i1 + 1]:
+                    i1 += 1
+                inside.update(range(i, i1))
+                top = max(range(i, i1 + 1), key=lambda j: probe.growth(self.grid[j]))
+                k = int(round((self.nu[top, p] + self.nu[top, q]) / self.speeds[top]))
+                res = Resonance(p, q, k, self.limit)
+                gen = tongue(res, self.grid[i - 1] if i > 0 else None, self.grid[i],
+                             self.grid[i1], self.grid[i1 + 1] if i1 + 1 < m else None,
+                             self.tol, probe.growth(self.grid[top]))
+                self.tasks.append(_Task(gen, False, (p, q), (self.grid[max(i - 1, 0)].f,
+                                                             self.grid[min(i1 + 1, m - 1)].f)))
+                i = i1 + 1
+        return inside
+
+    def _crossings(self, inside: set) -> None:
+        found = []
+        target = math.log(self.limit + self.min_growth)
+        nb = self.modes.size
+        for i in range(len(self.grid) - 1):
+            a, b = self.grid[i], self.grid[i + 1]
+            for p in range(nb):
+                for q in range(p, nb):
+                    s_a, s_b = self.nu[i, p] + self.nu[i, q], self.nu[i + 1, p] + self.nu[i + 1, q]
+                    g = sorted((s_a / a.f, s_b / b.f))
+                    ks = range(max(1, math.ceil(g[0])), min(self.max_order, math.floor(g[1])) + 1)
+                    if not ks:
+                        continue
+                    if i in inside:
+                        self.covered += len(ks)
+                        continue
+                    slope_s = (s_b - s_a) / (b.f - a.f)
+                    slope = 1.5 * max(abs(slope_s / f - s / f ** 2)
+                                      for f, s in ((a.f, s_a), (b.f, s_b)))
+                    for k in ks:
+                        res = Resonance(p, q, k, self.limit)
+                        if res.unstable(a) or res.unstable(b):
+                            continue
+                        found.append(((k, a.f, p, q), crossing(res, a, b, slope, target,
+                                                              self.tol)))
+        found.sort(key=lambda item: item[0])
+        self.tasks.extend(_Task(gen, True, key[2:], (key[1], b.f))
+                          for key, gen in found for b in [self.cache[self._next(key[1])]])
+
+    def _next(self, f: float) -> float:
+        return float(self.speeds[np.searchsorted(self.speeds, f, side="right")])
+
+    def _spawn(self, pts) -> None:
+        """A tongue met on the way (a probe unstable by a resonance that no search
+        covers there: the grid saw neither it nor its crossing) gets its own edges."""
+        known = sorted(self.cache)
+        for pt in pts:
+            for pair in pt.pairs:
+                if any(t.pair == pair and t.region[0] <= pt.f <= t.region[1]
+                       for t in self.tasks):
+                    continue
+                res = Resonance(*pair, int(round((pt.att.nu[pair[0]] + pt.att.nu[pair[1]])
+                                                 / pt.f)), self.limit)
+                i = known.index(pt.f)
+                left = next((self.cache[f] for f in reversed(known[:i])
+                             if not res.unstable(self.cache[f])), None)
+                right = next((self.cache[f] for f in known[i + 1:]
+                              if not res.unstable(self.cache[f])), None)
+                task = _Task(tongue(res, left, pt, pt, right, self.tol), False, pair,
+                             (left.f if left else pt.f, right.f if right else pt.f))
+                self._step(task, None, first=True)
+                at = next((n for n, t in enumerate(self.tasks) if t.crossing),
+                          len(self.tasks))
+                self.tasks.insert(at, task)
+
+    # -- driving --------------------------------------------------------------------
+    def point(self, f: float, multipliers, error: float) -> Point:
+        """A new speed's multipliers on the branches predicted there (each branch's
+        frequency interpolated between the grid speeds)."""
+        pred = np.array([np.interp(f, self.speeds, self.nu[:, c])
+                         for c in range(self.modes.size)])
+        return self._make(float(f), attach(np.asarray(multipliers), float(f), pred),
+                          float(error))
+
+    def _make(self, f: float, att, err: float) -> Point:
+        return Point(f, att, err, tuple(unstable_pairs(att, self.limit + max(err, 1e-10))))
+
+    def _step(self, task: _Task, pts, first: bool = False) -> None:
+        try:
+            task.request = next(task.gen) if first else task.gen.send(pts)
+        except StopIteration as stop:
+            task.request, task.outcome = None, stop.value
+
+    def _settle(self) -> None:
+        moved = True
+        while moved:
+            moved = False
+            for t in self.tasks:
+                if t.request is not None and all(f in self.cache for f in t.request):
+                    self._step(t, [self.cache[f] for f in t.request])
+                    moved = True
+
+    def requests(self) -> list[float]:
+        """The new speeds this round, in order of priority, within the budget; a search
+        refused is finished with what it has."""
+        self._settle()
+        new: dict[float, None] = {}
+        for t in self.tasks:
+            if t.request is None:
+                continue
+            need = [f for f in t.request if f not in self.cache and f not in new]
+            if self.spent + len(new) + len(need) > self.budget:
+                self._step(t, None)
+                continue
+            new.update(dict.fromkeys(need))
+        self.spent += len(new)
+        return list(new)
+
+    def feed(self, speeds: Sequence[float], results: Sequence) -> None:
+        """Points for speeds this series asked for (anything with ``multipliers`` and
+        ``error_estimate``)."""
+        new = []
+        for f, r in zip(speeds, results, strict=True):
+            new.append(self.point(f, r.multipliers, r.error_estimate))
+            self.cache[new[-1].f] = new[-1]
+        self._spawn(new)
+
+    def result(self, rounds: int = 0) -> RefinedIntervals:
+        """The intervals (merged where tongues overlap) and the counts."""
+        kept, checked, skipped = [], self.covered, 0
+        for t in self.tasks:
+            out = t.outcome
+            if t.crossing:
+                skipped += out == "skipped"
+                checked += out != "skipped"
+            if isinstance(out, Tongue) and (not t.crossing
+                                            or out.peak - self.limit > self.min_growth):
+                kept.append(out)
+        if not self.grid:     # no branches to follow: the runs of unstable grid speeds
+            kept = []
+        kept.sort(key=lambda tg: (tg.lo, tg.hi))
+        merged: list[list] = []
+        for tg in kept:
+            r = tg.resonance
+            who = (r.p + 1, r.q + 1, r.k)
+            if merged and tg.lo <= merged[-1][1]:
+                last = merged[-1]
+                last[1], last[2] = max(last[1], tg.hi), max(last[2], tg.peak)
+                last[3] = tuple(sorted({*last[3], who}))
             else:
-                b = m
-    # merge overlaps
-    found.sort()
-    merged = []
-    for lo, hi, pk in found:
-        if merged and lo <= merged[-1][1] + edge_tolerance_hz:
-            merged[-1][1] = max(merged[-1][1], hi)
-            merged[-1][2] = max(merged[-1][2], pk)
-        else:
-            merged.append([lo, hi, pk])
-    return RefinedIntervals(tuple((float(a), float(b), float(c)) for a, b, c in merged),
-                            spent[0], checked, len(candidates) - checked)
+                merged.append([tg.lo, tg.hi, tg.peak, (who,)])
+        return RefinedIntervals(tuple((float(a), float(b), float(c)) for a, b, c, _ in merged),
+                                self.spent, checked, skipped, tuple(m[3] for m in merged),
+                                rounds)
+
+
+def refine_all(series: Sequence[SeriesRefinement],
+               evaluate: Callable[[list[tuple[int, float]]], list]) -> list[RefinedIntervals]:
+    """Advance every series' searches together: each round, the speeds they all ask for
+    go to ``evaluate([(series_index, speed), ...]) -> results`` as one batch."""
+    rounds = 0
+    while True:
+        asks = [(s, f) for s, ser in enumerate(series) for f in ser.requests()]
+        if not asks:
+            break
+        results = evaluate(asks)
+        rounds += 1
+        for s, ser in enumerate(series):
+            mine = [(f, r) for (t, f), r in zip(asks, results, strict=True) if t == s]
+            ser.feed([f for f, _ in mine], [r for _, r in mine])
+    return [ser.result(rounds) for ser in series]
+
+
+def refine_intervals(evaluate_many: Callable[[list[float]], list], speeds, multipliers,
+                     errors, modes_hz, **options) -> RefinedIntervals:
+    """:class:`SeriesRefinement` of one series, ``evaluate_many(speeds) -> results``
+    (anything with ``multipliers`` and ``error_estimate``) once per round."""
+    ser = SeriesRefinement(speeds, multipliers, errors, modes_hz, **options)
+    return refine_all([ser], lambda asks: evaluate_many([f for _, f in asks]))[0]

@@ -7,7 +7,6 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from enginemount.analyses.base import (
     AnalysisResult,
@@ -17,11 +16,17 @@ from enginemount.analyses.base import (
     header,
     model_for,
 )
+from enginemount.analyses.branches import assign_branches
+from enginemount.analyses.execution import executor_for
 from enginemount.analyses.plausibility import mean_matrices, rigid_body_frequencies
 from enginemount.analyses.points import check_overrides, evaluate_points, stack_results
-from enginemount.analyses.refine import RefinedIntervals, assign_branches, refine_intervals
+from enginemount.analyses.rounds import (
+    SpeedEvaluator,
+    averaged_frequencies,
+    peaks,
+    refine_sweep,
+)
 from enginemount.errors import ProblemError
-from enginemount.monodromy.driver import floquet
 from enginemount.monodromy.integrators import DEFAULT_METHOD
 from enginemount.problem.build import Problem
 from enginemount.report.tables import Table
@@ -124,8 +129,8 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
           where: Callable[[int], str] = lambda i: f"analysis.series[{i}].set",
           workers: int | None = None, scheduler: str | None = None,
           checkpoint=None, method: str = DEFAULT_METHOD, refine: bool = False,
-          edge_tolerance_hz: float = 1e-3, refine_budget: int = 500,
-          min_growth: float = 1e-3, executor=None) -> SweepResult:
+          edge_tolerance_hz: float = 1e-3, refine_budget: int = 2000,
+          min_growth: float = 1e-3, executor=None, max_order: int = 8) -> SweepResult:
     """Instability factor ``j`` over ``speeds_hz`` for each series of overrides.
 
     Parameters
@@ -139,15 +144,17 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
     accuracy : float
         Requested multiplier accuracy at each point.
     refine_peaks : bool
-        Refine the maximum of ``j`` between grid points (bounded Brent search).
+        Refine the maximum of ``j`` between grid points (golden section).
     workers, scheduler, executor
-        Where the points run (see :func:`~enginemount.analyses.points.evaluate_points`).
+        Where the points run (see :func:`~enginemount.analyses.points.evaluate_points`):
+        the grid, and every round of extra points after it.
     refine : bool
-        Refine the instability intervals between grid speeds (edges by bisection, and
-        parametric resonances the grid steps over, :mod:`enginemount.analyses.refine`)
-        with at most ``refine_budget`` extra points per series, edges to
-        ``edge_tolerance_hz``; an interval found between grid speeds is kept when its
-        peak ``j - 1`` exceeds ``min_growth``.
+        Refine the instability intervals between grid speeds, each tongue followed by
+        the resonance that opens it (:mod:`enginemount.analyses.refine`), with at most
+        ``refine_budget`` extra points per series, edges to ``edge_tolerance_hz``,
+        resonances ``nu_p + nu_q = k f`` searched up to order ``k = max_order``; an
+        interval found between grid speeds is kept when its peak ``j - 1`` exceeds
+        ``min_growth``.
     """
     speeds = np.asarray(speeds_hz, dtype=float).reshape(-1)
     if speeds.size == 0 or not np.all(speeds > 0):
@@ -161,57 +168,30 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
             v = base.copy()
             v[idx] = f
             points.append(v)
-    res = evaluate_points(model, points, accuracy, steps, progress, desc="sweep",
-                          workers=workers, scheduler=scheduler, checkpoint=checkpoint,
-                          method=method, keep_monodromy=False, executor=executor)
-    j, err, liou, st, conv, unst = stack_results(res, (len(bases), speeds.size))
-    mult = np.stack([r.multipliers for r in res]).reshape(len(bases), speeds.size, -1)
-    peaks = []
-    for s, base in enumerate(bases):
-        if not unst[s].any() or not refine_peaks:
-            peaks.append(None)
-            continue
-        k = int(np.argmax(j[s]))
-        lo = speeds[max(k - 1, 0)]
-        hi = speeds[min(k + 1, speeds.size - 1)]
-
-        def neg_j(f, base=base):
-            v = base.copy()
-            v[idx] = f
-            return -floquet(model.system(v), accuracy=accuracy, steps=steps,
-                            method=method).instability_factor
-
-        if hi > lo:
-            opt = minimize_scalar(neg_j, bounds=(lo, hi), method="bounded",
-                                  options={"xatol": 1e-5})
-            f_pk, j_pk = float(opt.x), float(-opt.fun)
-            if j_pk < j[s, k]:
-                f_pk, j_pk = float(speeds[k]), float(j[s, k])
-        else:
-            f_pk, j_pk = float(speeds[k]), float(j[s, k])
-        peaks.append((f_pk, j_pk))
-    refined = None
-    if refine:
-        refined = tuple(_refined(model, base, idx, speeds, j[s], unst[s], mult[s], accuracy,
-                                 steps, method, edge_tolerance_hz, refine_budget, min_growth)
-                        for s, base in enumerate(bases))
+    own = executor is None
+    ex = executor_for(workers, scheduler) if own else executor
+    try:
+        res = evaluate_points(model, points, accuracy, steps, progress, desc="sweep",
+                              checkpoint=checkpoint, method=method, keep_monodromy=False,
+                              executor=ex)
+        j, err, liou, st, conv, unst = stack_results(res, (len(bases), speeds.size))
+        mult = np.stack([r.multipliers for r in res]).reshape(len(bases), speeds.size, -1)
+        extra = SpeedEvaluator(model, bases, idx, accuracy, steps, method, ex, checkpoint)
+        pk = peaks(extra, speeds, j, unst) if refine_peaks else (None,) * len(bases)
+        refined = None
+        if refine:
+            modes, predicted = [], []
+            for base in bases:
+                M, K = mean_matrices(model, base)
+                modes.append(sorted(float(f) for f in rigid_body_frequencies(M, K) if f > 0))
+                predicted.append(averaged_frequencies(model, base, idx, speeds, modes[-1]))
+            refined = refine_sweep(extra, speeds, mult, err, modes, predicted,
+                                   edge_tolerance_hz, refine_budget, min_growth, max_order)
+    finally:
+        if own:
+            ex.shutdown()
     return SweepResult(speeds, tuple(label for label, _ in series), j, err, liou, st, conv, unst,
-                       tuple(peaks), mult, refined)
-
-
-def _refined(model, base, idx, speeds, j, unstable, multipliers, accuracy, steps, method,
-             edge_tolerance_hz, budget, min_growth) -> RefinedIntervals:
-    def evaluate(f):
-        v = base.copy()
-        v[idx] = f
-        r = floquet(model.system(v), accuracy=accuracy, steps=steps, method=method)
-        jf = r.instability_factor
-        return jf, jf > 1 + max(r.error_estimate, 1e-10), r.multipliers
-
-    M, K = mean_matrices(model, base)
-    modes = [float(f) for f in rigid_body_frequencies(M, K) if f > 0]
-    return refine_intervals(evaluate, speeds, j, unstable, multipliers, modes,
-                            edge_tolerance_hz, budget, min_growth)
+                       tuple(pk), mult, refined)
 
 
 def join_sweeps(parts: Sequence[SweepResult], names: Sequence[str]) -> SweepResult:
@@ -392,7 +372,8 @@ def run(problem: Problem, model, context: RunContext) -> SweepAnalysis:
                            checkpoint=context.checkpoint, method=spec.integrator,
                            executor=context.executor,
                            refine=spec.refine, edge_tolerance_hz=spec.edge_tolerance_hz,
-                           refine_budget=spec.refine_budget, min_growth=spec.min_growth))
+                           refine_budget=spec.refine_budget, min_growth=spec.min_growth,
+                           max_order=spec.max_order))
     res = parts[0] if len(parts) == 1 else join_sweeps(parts, names)
     return SweepAnalysis(header(problem, model), res, tuple(names), tuple(series),
                          spec.accuracy, spec.integrator, tuple(modes))

@@ -113,8 +113,9 @@ class SweepSpec(SpeedGrid, Spec):
     series: list[SeriesSpec] = []
     refine: bool = True
     edge_tolerance_hz: Positive = 1e-3
-    refine_budget: Annotated[int, Field(ge=0)] = 500
+    refine_budget: Annotated[int, Field(ge=0)] = 2000
     min_growth: Positive = 1e-3
+    max_order: Annotated[int, Field(ge=1, le=1000)] = 8
     accuracy: Positive = 1e-6
     steps: Annotated[int, Field(ge=1)] | None = None
     workers: Annotated[int, Field(ge=1)] | None = None

@@ -1,0 +1,133 @@
+"""A sweep's extra points in batched rounds on the run's executor: the refinement of its
+unstable intervals (:mod:`.refine`) and the peak of ``j`` between grid speeds.
+
+Every round's speeds, of every series, go out as one call of
+:func:`~enginemount.analyses.execution.run_points` (chunks of
+:func:`~enginemount.monodromy.driver.floquet_many` on the executor of the grid itself),
+so the refinement costs what the same number of grid points costs.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from enginemount.analyses.branches import linear_assignment
+from enginemount.analyses.execution import run_points
+from enginemount.analyses.refine import RefinedIntervals, SeriesRefinement, refine_all
+
+__all__ = ["SpeedEvaluator", "refine_sweep", "peaks", "averaged_frequencies"]
+
+_GOLD = (math.sqrt(5.0) - 1.0) / 2.0
+
+
+class SpeedEvaluator:
+    """Floquet results at ``(series, speed)`` pairs: each series' parameter vector with
+    its speed replaced, all pairs of a call in one :func:`run_points` batch."""
+
+    def __init__(self, model, bases, idx: int, accuracy: float, steps, method: str,
+                 executor, checkpoint=None):
+        self.model, self.bases, self.idx = model, bases, idx
+        self.accuracy, self.steps, self.method = accuracy, steps, method
+        self.executor, self.checkpoint = executor, checkpoint
+        self.points = 0
+
+    def __call__(self, asks: list[tuple[int, float]]) -> list:
+        values = []
+        for s, f in asks:
+            v = self.bases[s].copy()
+            v[self.idx] = f
+            values.append(v)
+        self.points += len(values)
+        return run_points(self.model, values, self.accuracy, self.steps, method=self.method,
+                          keep_monodromy=False, executor=self.executor,
+                          checkpoint=self.checkpoint)
+
+
+def averaged_frequencies(model, base, idx: int, speeds, modes, samples: int = 32):
+    """Natural frequencies (Hz) of the revolution-averaged system ``M_bar s^2 + D_bar s +
+    K_bar`` at each speed (the zeroth-order Floquet frequencies: gyroscopic and inertial
+    terms included), shape (m, len(modes)); each speed's matched to the previous
+    speed's (the first to ``modes``), NaN where a mode is overdamped."""
+    modes = np.asarray(modes, dtype=float)
+    out = np.full((len(speeds), modes.size), np.nan)
+    ref = modes
+    for i, f in enumerate(speeds):
+        v = base.copy()
+        v[idx] = f
+        system = model.system(v)
+        c = system.evaluate(np.arange(samples) * (system.period / samples))
+        M, D, K = c.M.mean(axis=0), c.D.mean(axis=0), c.K.mean(axis=0)
+        n = M.shape[0]
+        A = np.block([[np.zeros((n, n)), np.eye(n)],
+                      [-np.linalg.solve(M, K), -np.linalg.solve(M, D)]])
+        lam = np.linalg.eigvals(A)
+        nu = np.sort(lam[lam.imag > 0].imag) / (2 * np.pi)
+        if nu.size and modes.size:
+            rows, cols = linear_assignment(np.abs(nu[:, None] - ref[None, :]))
+            out[i, cols] = nu[rows]
+        ref = np.where(np.isfinite(out[i]), out[i], ref)
+    return out
+
+
+def refine_sweep(evaluate: SpeedEvaluator, speeds, multipliers, errors, modes, predicted,
+                 edge_tolerance_hz: float, budget: int, min_growth: float,
+                 max_order: int) -> tuple[RefinedIntervals, ...]:
+    """The refined intervals of every series (``multipliers[s]``, ``errors[s]``,
+    ``modes[s]``, ``predicted[s]``: the grid results, rigid-body modes and averaged
+    frequencies of series ``s``)."""
+    series = [SeriesRefinement(speeds, multipliers[s], errors[s], modes[s],
+                               predicted=predicted[s],
+                               edge_tolerance_hz=edge_tolerance_hz, budget=budget,
+                               min_growth=min_growth, max_order=max_order)
+              for s in range(len(modes))]
+    return tuple(refine_all(series, evaluate))
+
+
+def _golden(lo: float, hi: float, j_lo: float, xatol: float):
+    """Largest ``j`` on ``[lo, hi]`` by golden section, one probe a round: yields a
+    speed, is sent its ``j``; returns ``(speed, j)``."""
+    a, b = lo, hi
+    c, d = b - _GOLD * (b - a), a + _GOLD * (b - a)
+    jc = yield c
+    jd = yield d
+    while b - a > xatol:
+        if jc >= jd:
+            b, d, jd = d, c, jc
+            c = b - _GOLD * (b - a)
+            jc = yield c
+        else:
+            a, c, jc = c, d, jd
+            d = a + _GOLD * (b - a)
+            jd = yield d
+    return (c, jc) if jc >= jd else (d, jd)
+
+
+def peaks(evaluate: SpeedEvaluator, speeds, j, unstable, xatol: float = 1e-5) -> tuple:
+    """Per series, the largest ``j`` refined between the grid neighbours of its largest
+    grid value, as ``(speed_hz, j)`` (None where no grid point is unstable); never
+    below the grid's own largest value."""
+    out: list = [None] * j.shape[0]
+    gens = {}
+    for s in range(j.shape[0]):
+        if not unstable[s].any():
+            continue
+        k = int(np.argmax(j[s]))
+        lo, hi = speeds[max(k - 1, 0)], speeds[min(k + 1, speeds.size - 1)]
+        out[s] = (float(speeds[k]), float(j[s, k]))
+        if hi > lo:
+            gens[s] = _golden(float(lo), float(hi), float(j[s, k]), xatol)
+    asks = {s: next(g) for s, g in gens.items()}
+    while asks:
+        res = evaluate(list(asks.items()))
+        nxt = {}
+        for (s, _), r in zip(asks.items(), res, strict=True):
+            try:
+                nxt[s] = gens[s].send(float(np.abs(r.multipliers).max()))
+            except StopIteration as stop:
+                f_pk, j_pk = stop.value
+                if j_pk > out[s][1]:
+                    out[s] = (float(f_pk), float(j_pk))
+        asks = nxt
+    return tuple(out)

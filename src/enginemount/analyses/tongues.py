@@ -1,0 +1,204 @@
+"""One tongue of parametric resonance, followed by the resonance that opens it.
+
+A resonance ``P = (p, q)`` of order ``k`` (branches of the Campbell assignment,
+:mod:`.branches`) opens where the detuning ``h = nu_p + nu_q - k f`` crosses zero.
+Its *own growth* at a speed is the largest modulus on branches ``p`` and ``q``; the
+resonance is unstable there when that exceeds the threshold (``1 + error estimate``).
+Other resonances' growth does not enter, so neighbouring tongues keep the stable gaps
+between them.
+
+Each search is a generator: it yields the speeds it needs next and is sent back their
+points (:class:`Point`), or ``None`` when the budget is spent (it then returns what it
+has). The caller evaluates the requests of every search at once, one batch per round.
+
+The bound that lets a search stop without finding a tongue is the two-mode normal form
+of a narrow combination resonance, ``lambda = -sigma_mean +- sqrt(c^2 + (i Delta / 2 -
+delta)^2)`` (``Delta`` the detuning in rad/s, ``delta`` half the difference of the two
+modes' damping rates, ``c`` the coupling). Its real part falls from the centre
+``Delta = 0`` by at most ``|Delta| / 2`` (checked numerically over ``c``, ``delta``,
+``Delta``), so with ``Delta = 2 pi f d`` (``d`` the detuning in units of ``k``) the peak
+growth per period obeys ``ln j_peak <= ln j(x) + pi d(x)`` at every speed ``x``. Where the
+crossing is bracketed by ``[x1, x2]`` and ``g = (nu_p + nu_q) / f`` has slope at most
+``G``, ``d(x_i) <= G (x2 - x1)``; once ``min ln j(x_i) + pi G (x2 - x1)`` is below
+``ln(threshold + min_growth)`` no tongue of this resonance there can reach
+``min_growth``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from enginemount.analyses.branches import Attached
+
+__all__ = ["Point", "Tongue", "Resonance", "crossing", "tongue"]
+
+#: Rounds a crossing search may take before it is given up as unresolved.
+MAX_ROUNDS = 24
+
+
+@dataclass(frozen=True)
+class Point:
+    """A speed's multipliers on the branches: ``f`` (Hz), its error estimate, and the
+    resonances it is unstable by (:func:`~.branches.unstable_pairs`)."""
+
+    f: float
+    att: Attached
+    err: float
+    pairs: tuple = ()
+
+
+@dataclass(frozen=True)
+class Resonance:
+    """Branches ``p <= q`` and order ``k``; ``limit``: the instability threshold."""
+
+    p: int
+    q: int
+    k: int
+    limit: float
+
+    def growth(self, pt: Point) -> float:
+        return float(np.nanmax([pt.att.growth[self.p], pt.att.growth[self.q]]))
+
+    def unstable(self, pt: Point) -> bool:
+        """Unstable by this resonance: its branches are the pair that left the circle."""
+        return (self.p, self.q) in pt.pairs
+
+    def detuning(self, pt: Point) -> float:
+        """``nu_p + nu_q - k f``, Hz; 0 where the two are locked (within accuracy)."""
+        a = pt.att
+        if self.p == self.q and a.size[self.p] > 1:
+            return 0.0
+        h = a.nu[self.p] + a.nu[self.q] - self.k * pt.f
+        low = max(min(a.modulus[self.p], a.modulus[self.q]), 1e-300)
+        tol = pt.f / (2 * np.pi) * 8 * max(pt.err, 1e-13) / low + 1e-13 * pt.f
+        return 0.0 if abs(h) <= tol else float(h)
+
+
+@dataclass(frozen=True)
+class Tongue:
+    """An instability interval of one resonance: edges (Hz), the peak of its own
+    growth, and the resonance."""
+
+    lo: float
+    hi: float
+    peak: float
+    resonance: Resonance
+
+
+def _bound(res: Resonance, pts, slope: float, width: float) -> float:
+    return math.log(max(min(res.growth(p) for p in pts), 1e-300)) + math.pi * slope * width
+
+
+def crossing(res: Resonance, lo: Point, hi: Point, slope: float, target: float,
+             tol_hz: float):
+    """Search ``[lo.f, hi.f]`` (the resonance stable at both, its detuning of opposite
+    signs or zero) for a tongue of ``res``. Returns a :class:`Tongue`, ``"dismissed"``
+    (no tongue reaching ``exp(target)``), ``"covered"`` (the crossing is closer than
+    ``tol_hz`` to points unstable by other resonances on both sides: any gap there is
+    below the tolerance) or ``"skipped"`` (budget or rounds ran out)."""
+    a, b = lo, hi
+    ha, hb = res.detuning(a), res.detuning(b)
+    scale_a = scale_b = 1.0           # Illinois: halve the end kept twice
+    for _ in range(MAX_ROUNDS):
+        width = b.f - a.f
+        if _bound(res, (a, b), slope, width) < target or width <= 1e-12 * b.f:
+            return "dismissed"
+        if width < tol_hz and a.pairs and b.pairs:
+            return "covered"       # between two points inside other tongues
+        if ha == 0.0 or hb == 0.0:
+            return (yield from _summit(res, a, b, slope, target, tol_hz))
+        x = (a.f * hb * scale_b - b.f * ha * scale_a) / (hb * scale_b - ha * scale_a)
+        # two probes that, if they straddle the crossing, settle it in this round
+        d = 0.4 * (target - math.log(max(min(res.growth(a), res.growth(b)), 1e-300))) \
+            / (math.pi * max(slope, 1e-300))
+        d = min(max(d, 1e-9 * width), 0.25 * width)
+        probes = sorted({min(max(x - d, a.f + 0.05 * width), b.f - 0.05 * width),
+                         min(max(x + d, a.f + 0.05 * width), b.f - 0.05 * width)})
+        got = yield probes
+        if got is None:
+            return "skipped"
+        for pt in got:
+            if res.unstable(pt):
+                left = max((p for p in (a, *got) if p.f < pt.f and not res.unstable(p)),
+                           key=lambda p: p.f)
+                right = min((p for p in (b, *got) if p.f > pt.f and not res.unstable(p)),
+                            key=lambda p: p.f)
+                return (yield from tongue(res, left, pt, pt, right, tol_hz))
+        seq = [a, *got, b]
+        hs = [ha, *(res.detuning(p) for p in got), hb]
+        for i in range(len(seq) - 1):
+            if hs[i] == 0.0 or hs[i + 1] == 0.0 or np.sign(hs[i]) != np.sign(hs[i + 1]):
+                break
+        new_a, new_b = seq[i], seq[i + 1]
+        scale_a = 0.5 * scale_a if new_a is a else 1.0
+        scale_b = 0.5 * scale_b if new_b is b else 1.0
+        a, b, ha, hb = new_a, new_b, hs[i], hs[i + 1]
+    return "skipped"
+
+
+def _summit(res: Resonance, a: Point, b: Point, slope: float, target: float,
+            tol_hz: float):
+    """Where the two branches are locked but stable (a damped tongue's centre): the
+    largest own growth on ``[a, b]``, three probes a round."""
+    seen = [a, b]
+    for _ in range(MAX_ROUNDS):
+        width = b.f - a.f
+        best = max(seen, key=res.growth)
+        bound = math.log(max(res.growth(best), 1e-300)) + math.pi * slope * width
+        if bound < target or width < 0.05 * tol_hz:
+            return "dismissed"
+        got = yield [a.f + width * t for t in (0.25, 0.5, 0.75)]
+        if got is None:
+            return "skipped"
+        for pt in got:
+            if res.unstable(pt):
+                left = max((p for p in (a, *got) if p.f < pt.f and not res.unstable(p)),
+                           key=lambda p: p.f)
+                right = min((p for p in (b, *got) if p.f > pt.f and not res.unstable(p)),
+                            key=lambda p: p.f)
+                return (yield from tongue(res, left, pt, pt, right, tol_hz))
+        seq = [a, *got, b]
+        i = int(np.argmax([res.growth(p) for p in seq]))
+        a, b = seq[max(i - 1, 0)], seq[min(i + 1, len(seq) - 1)]
+        seen = [a, b, seq[i]]
+    return "skipped"
+
+
+def tongue(res: Resonance, left: Point | None, first: Point, last: Point,
+           right: Point | None, tol_hz: float, peak: float | None = None):
+    """The edges of a tongue of ``res`` unstable on ``[first.f, last.f]``, each bisected
+    on the resonance's own growth between it and a stable neighbour (``left``,
+    ``right``; None: the tongue runs to the end of the grid, the edge is that point), to
+    ``tol_hz``; then its peak (the largest own growth seen, and at the centre).
+    Returns a :class:`Tongue` (with the brackets it has when the budget runs out)."""
+    top = max(res.growth(first), res.growth(last), peak or 0.0)
+    lo = [left, first] if left is not None else None
+    hi = [last, right] if right is not None else None
+    cut = False
+    while True:
+        want = [0.5 * (s[0].f + s[1].f) for s in (lo, hi)
+                if s is not None and s[1].f - s[0].f > tol_hz]
+        if not want:
+            break
+        got = yield want
+        if got is None:
+            cut = True
+            break
+        for pt in got:
+            for side in (lo, hi):
+                if side is None or not side[0].f < pt.f < side[1].f:
+                    continue
+                if res.unstable(pt):
+                    top = max(top, res.growth(pt))
+                side[0 if res.unstable(pt) == (side is hi) else 1] = pt
+    e_lo = first.f if lo is None else 0.5 * (lo[0].f + lo[1].f)
+    e_hi = last.f if hi is None else 0.5 * (hi[0].f + hi[1].f)
+    if cut:
+        return Tongue(e_lo, e_hi, top, res)
+    got = yield [0.5 * (e_lo + e_hi)]
+    if got is not None and res.unstable(got[0]):
+        top = max(top, res.growth(got[0]))
+    return Tongue(e_lo, e_hi, top, res)

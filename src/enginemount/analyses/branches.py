@@ -10,10 +10,10 @@ at +1 or -1) has one more multiplier than branches: the one left over joins the 
 whose multiplier lies nearest in argument, so a branch's growth is that of its whole
 cluster.
 
-The pairing is a linear assignment, solved here by the shortest augmenting path method
-(:func:`linear_assignment`, the O(n^3) Hungarian method with potentials) rather than
-``scipy.optimize.linear_sum_assignment``: importing ``scipy.optimize`` costs half a second
-of a sweep's start, for six by six problems.
+The pairing is a linear assignment whose cost is a distance on a line (folded
+frequencies), which the sorted order solves exactly (:func:`line_matching`): no
+``scipy.optimize.linear_sum_assignment``, whose import costs half a second of a sweep's
+start.
 """
 
 from __future__ import annotations
@@ -22,66 +22,62 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["linear_assignment", "assign_branches", "floquet_frequencies_at", "Attached",
+__all__ = ["line_matching", "assign_branches", "floquet_frequencies_at", "Attached",
            "attach", "track", "unstable_pairs"]
 
 
-def linear_assignment(cost: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Rows and columns of a least-cost one-to-one assignment of ``cost`` (r, c), as
-    ``scipy.optimize.linear_sum_assignment`` returns them: ``min(r, c)`` pairs, rows
-    ascending."""
-    cost = np.asarray(cost, dtype=float)
-    if cost.shape[0] > cost.shape[1]:
-        cols, rows = linear_assignment(cost.T)
+def line_matching(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Rows and columns of a one-to-one pairing of the points ``x`` with the points ``y``
+    (of a line) of least total distance ``sum |x_i - y_j|``: ``min(len(x), len(y))``
+    pairs, rows ascending, as ``scipy.optimize.linear_sum_assignment`` returns them for
+    that cost. On a line a least pairing never crosses: the sorted points are paired in
+    order, skipping the surplus of the longer list where a running minimum says."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    if x.size > y.size:
+        cols, rows = line_matching(y, x)
         order = np.argsort(rows)
         return rows[order], cols[order]
-    n, m = cost.shape
-    u, v = np.zeros(n + 1), np.zeros(m + 1)
-    owner = np.zeros(m + 1, dtype=int)          # owner[j]: row (1-based) of column j
-    way = np.zeros(m + 1, dtype=int)
-    for i in range(1, n + 1):
-        owner[0], j0 = i, 0
-        minv = np.full(m + 1, np.inf)
-        used = np.zeros(m + 1, dtype=bool)
-        while True:
-            used[j0] = True
-            i0 = owner[j0]
-            free = ~used[1:]
-            cur = cost[i0 - 1] - u[i0] - v[1:]
-            better = free & (cur < minv[1:])
-            minv[1:][better] = cur[better]
-            way[1:][better] = j0
-            cand = np.where(free, minv[1:], np.inf)
-            j1 = int(np.argmin(cand)) + 1
-            delta = cand[j1 - 1]
-            u[owner[used]] += delta
-            v[used] -= delta
-            minv[~used] -= delta
-            j0 = j1
-            if owner[j0] == 0:
-                break
-        while j0:
-            j1 = way[j0]
-            owner[j0] = owner[j1]
-            j0 = j1
-    cols = np.flatnonzero(owner[1:])
-    rows = owner[1:][cols] - 1
+    ix, iy = np.argsort(x, kind="stable"), np.argsort(y, kind="stable")
+    xs, ys = x[ix], y[iy]
+    n, m = xs.size, ys.size
+    if n == m:
+        pick = np.arange(m)
+    else:
+        dp = np.full((n + 1, m + 1), np.inf)
+        dp[0] = 0.0
+        for i in range(1, n + 1):
+            dp[i, i:] = np.minimum.accumulate(dp[i - 1, i - 1:m] + np.abs(xs[i - 1] - ys[i - 1:]))
+        pick, j = np.zeros(n, dtype=int), m
+        for i in range(n, 0, -1):
+            while j > i and dp[i, j] == dp[i, j - 1]:
+                j -= 1
+            pick[i - 1] = j - 1
+            j -= 1
+    rows, cols = ix, iy[pick]
     order = np.argsort(rows)
     return rows[order], cols[order]
+
+
+def _fold(nu: np.ndarray, f: float) -> np.ndarray:
+    """Frequencies folded into [0, f/2] (a multiplier's argument, in Hz)."""
+    return np.abs((np.asarray(nu) + 0.5 * f) % f - 0.5 * f)
 
 
 def assign_branches(theta: np.ndarray, f: float, modes: np.ndarray):
     """Pair folded Floquet frequencies ``theta`` (Hz, in [0, f/2]) one to one with
     ``modes`` (least total distance), each unwrapped by a sign and whole multiples of the
     speed ``f`` to its branch nearest its mode. Returns ``(rows, cols, values)``:
-    ``theta[rows[i]]`` belongs to ``modes[cols[i]]`` with unwrapped value ``values[i]``."""
-    k = np.round((modes[None, :] - theta[:, None]) / f)
-    plus = theta[:, None] + k * f
-    k2 = np.round((modes[None, :] + theta[:, None]) / f)
-    minus = -theta[:, None] + k2 * f
-    cand = np.where(np.abs(plus - modes) <= np.abs(minus - modes), plus, minus)
-    rows, cols = linear_assignment(np.abs(cand - modes[None, :]))
-    return rows, cols, np.abs(cand[rows, cols])
+    ``theta[rows[i]]`` belongs to ``modes[cols[i]]`` with unwrapped value ``values[i]``.
+
+    The distance of a value's nearest branch to a mode is the distance of ``theta`` to
+    the mode folded into [0, f/2], so the pairing is :func:`line_matching` there."""
+    theta, modes = np.asarray(theta, dtype=float), np.asarray(modes, dtype=float)
+    rows, cols = line_matching(theta, _fold(modes, f))
+    th, mo = theta[rows], modes[cols]
+    plus = th + np.round((mo - th) / f) * f
+    minus = -th + np.round((mo + th) / f) * f
+    values = np.where(np.abs(plus - mo) <= np.abs(minus - mo), plus, minus)
+    return rows, cols, np.abs(values)
 
 
 def floquet_frequencies_at(b: np.ndarray, f: float, modes: np.ndarray) -> np.ndarray:
@@ -121,18 +117,23 @@ def attach(b: np.ndarray, f: float, predicted: np.ndarray) -> Attached:
     ang = np.abs(np.angle(up))
     rows, cols, values = assign_branches(ang / (2 * np.pi) * f, f, predicted)
     nb = predicted.size
-    nu, growth, modulus, angle = (np.full(nb, np.nan) for _ in range(4))
+    nu, modulus, angle = np.empty((3, nb))
+    nu.fill(np.nan)
+    modulus.fill(np.nan)
+    angle.fill(np.nan)
     size = np.zeros(nb, dtype=int)
     nu[cols] = values
     modulus[cols] = np.abs(up[rows])
     angle[cols] = ang[rows]
-    growth[cols] = modulus[cols]
+    growth = modulus.copy()
     size[cols] = 1
-    rest = np.setdiff1d(np.arange(up.size), rows)
-    for r in rest:                       # a real pair's second multiplier: its cluster
-        c = cols[int(np.argmin(np.abs(ang[rows] - ang[r])))]
-        growth[c] = max(growth[c], abs(up[r]))
-        size[c] += 1
+    if rows.size < up.size:              # a real pair's second multiplier: its cluster
+        rest = np.ones(up.size, dtype=bool)
+        rest[rows] = False
+        for r in np.flatnonzero(rest):
+            c = cols[int(np.argmin(np.abs(ang[rows] - ang[r])))]
+            growth[c] = max(growth[c], abs(up[r]))
+            size[c] += 1
     return Attached(nu, growth, size, modulus, angle)
 
 

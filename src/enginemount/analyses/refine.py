@@ -166,11 +166,16 @@ class SeriesRefinement:
         found = []
         target = math.log(self.limit + self.min_growth)
         nb = self.modes.size
+        curv = {(p, q): _curvature(self.speeds, self.nu[:, p] + self.nu[:, q])
+                for p in range(nb) for q in range(p, nb)}
         for i in range(len(self.grid) - 1):
             a, b = self.grid[i], self.grid[i + 1]
+            floor = 16 * max(a.err, b.err, 1e-13) * b.f / (2 * np.pi)
             for p in range(nb):
                 for q in range(p, nb):
                     s_a, s_b = self.nu[i, p] + self.nu[i, q], self.nu[i + 1, p] + self.nu[i + 1, q]
+                    error = 4 * max(curv[p, q][i], curv[p, q][i + 1]) * (b.f - a.f) ** 2 / 8 \
+                        + floor
                     g = sorted((s_a / a.f, s_b / b.f))
                     ks = range(max(1, math.ceil(g[0])), min(self.max_order, math.floor(g[1])) + 1)
                     if not ks:
@@ -186,7 +191,7 @@ class SeriesRefinement:
                         if res.unstable(a) or res.unstable(b):
                             continue
                         found.append(((k, a.f, p, q), crossing(res, a, b, slope, target,
-                                                              self.tol)))
+                                                              self.tol, error)))
         found.sort(key=lambda item: item[0])
         self.tasks.extend(_Task(gen, True, key[2:], (key[1], b.f))
                           for key, gen in found for b in [self.cache[self._next(key[1])]])
@@ -296,6 +301,22 @@ class SeriesRefinement:
         return RefinedIntervals(tuple((float(a), float(b), float(c)) for a, b, c, _ in merged),
                                 self.spent, checked, skipped, tuple(m[3] for m in merged),
                                 rounds)
+
+
+def _curvature(f: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """A bound of ``|s''|`` at each grid speed: the largest second divided difference
+    over the three triples of speeds that hold it (inf where there are none)."""
+    out = np.full(f.size, np.inf)
+    if f.size < 3:
+        return out
+    d1 = np.diff(s) / np.diff(f)
+    d2 = np.abs(2 * np.diff(d1) / (f[2:] - f[:-2]))
+    d2 = np.where(np.isfinite(d2), d2, np.inf)
+    pad = np.r_[np.inf, d2, np.inf]
+    out[1:-1] = np.maximum.reduce([pad[:-2], pad[1:-1], pad[2:]])
+    out[0], out[-1] = d2[0] if d2.size == 1 else max(d2[0], d2[1]), \
+        d2[-1] if d2.size == 1 else max(d2[-1], d2[-2])
+    return out
 
 
 def refine_all(series: Sequence[SeriesRefinement],

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from enginemount.analyses.branches import linear_assignment
+from enginemount.analyses.branches import line_matching
 from enginemount.analyses.execution import run_points
 from enginemount.analyses.refine import RefinedIntervals, SeriesRefinement, refine_all
 
@@ -45,15 +45,21 @@ class SpeedEvaluator:
                           checkpoint=self.checkpoint)
 
 
-def averaged_frequencies(model, base, idx: int, speeds, modes, samples: int = 32):
+def averaged_frequencies(model, base, idx: int, speeds, modes, samples: int = 32,
+                         nodes: int = 41):
     """Natural frequencies (Hz) of the revolution-averaged system ``M_bar s^2 + D_bar s +
     K_bar`` at each speed (the zeroth-order Floquet frequencies: gyroscopic and inertial
     terms included), shape (m, len(modes)); each speed's matched to the previous
-    speed's (the first to ``modes``), NaN where a mode is overdamped."""
+    speed's (the first to ``modes``), NaN where a mode is overdamped. Computed at
+    ``nodes`` speeds spread over the grid and interpolated linearly between them (they
+    vary smoothly with speed; 1 ms a speed for the 6-DOF model)."""
+    speeds = np.asarray(speeds, dtype=float)
+    at = np.unique(np.linspace(0, speeds.size - 1, min(nodes, speeds.size)).round()
+                   .astype(int))
     modes = np.asarray(modes, dtype=float)
-    out = np.full((len(speeds), modes.size), np.nan)
+    out = np.full((at.size, modes.size), np.nan)
     ref = modes
-    for i, f in enumerate(speeds):
+    for i, f in enumerate(speeds[at]):
         v = base.copy()
         v[idx] = f
         system = model.system(v)
@@ -65,10 +71,13 @@ def averaged_frequencies(model, base, idx: int, speeds, modes, samples: int = 32
         lam = np.linalg.eigvals(A)
         nu = np.sort(lam[lam.imag > 0].imag) / (2 * np.pi)
         if nu.size and modes.size:
-            rows, cols = linear_assignment(np.abs(nu[:, None] - ref[None, :]))
+            rows, cols = line_matching(nu, ref)
             out[i, cols] = nu[rows]
         ref = np.where(np.isfinite(out[i]), out[i], ref)
-    return out
+    if at.size == speeds.size:
+        return out
+    return np.column_stack([np.interp(speeds, speeds[at], out[:, c]) for c in
+                            range(modes.size)]) if modes.size else np.zeros((speeds.size, 0))
 
 
 def refine_sweep(evaluate: SpeedEvaluator, speeds, multipliers, errors, modes, predicted,

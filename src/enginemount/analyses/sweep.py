@@ -253,7 +253,11 @@ class SweepAnalysis(AnalysisResult):
                     "collision_candidates_checked": res.refined[s].candidates,
                     "collision_candidates_skipped": res.refined[s].skipped,
                     "peak_instability_factor_per_interval": [
-                        pk for _, _, pk in res.refined[s].intervals]},
+                        pk for _, _, pk in res.refined[s].intervals],
+                    "resonances_per_interval": [
+                        [{"modes": [p, q], "order": k} for p, q, k in rs]
+                        for rs in res.refined[s].resonances],
+                    "rounds": res.refined[s].rounds},
                 "max_instability_factor_on_grid": float(res.instability_factor[s].max()),
                 "speed_of_max_on_grid_hz": float(res.speeds_hz[np.argmax(
                     res.instability_factor[s])]),
@@ -312,9 +316,9 @@ class SweepAnalysis(AnalysisResult):
             out.append(f"  {d['label']}: unstable {iv}{pk_txt}")
             ref = d["refinement"]
             if ref is not None:
-                out.append(f"    refined with {ref['extra_points']} extra points "
-                           f"({ref['collision_candidates_checked']} collision candidates "
-                           f"checked between grid speeds)")
+                out.append(f"    refined with {ref['extra_points']} extra points in "
+                           f"{ref['rounds']} rounds ({ref['collision_candidates_checked']} "
+                           f"collision candidates checked between grid speeds)")
         return out
 
     def result_warnings(self) -> list[str]:

@@ -93,15 +93,34 @@ def _bound(res: Resonance, pts, slope: float, width: float) -> float:
 
 
 def crossing(res: Resonance, lo: Point, hi: Point, slope: float, target: float,
-             tol_hz: float):
+             tol_hz: float, error_hz: float = math.inf):
     """Search ``[lo.f, hi.f]`` (the resonance stable at both, its detuning of opposite
     signs or zero) for a tongue of ``res``. Returns a :class:`Tongue`, ``"dismissed"``
     (no tongue reaching ``exp(target)``), ``"covered"`` (the crossing is closer than
     ``tol_hz`` to points unstable by other resonances on both sides: any gap there is
-    below the tolerance) or ``"skipped"`` (budget or rounds ran out)."""
+    below the tolerance) or ``"skipped"`` (budget or rounds ran out).
+
+    ``error_hz``: a bound on the error of ``nu_p + nu_q`` interpolated linearly between
+    the ends (from the curvature of the grid's values). Where it is small, the first
+    round is one probe at the predicted crossing, whose unperturbed detuning is at most
+    ``error_hz / f`` in units of ``k``: the bound at that one probe may settle it."""
     a, b = lo, hi
     ha, hb = res.detuning(a), res.detuning(b)
     scale_a = scale_b = 1.0           # Illinois: halve the end kept twice
+    if ha != 0.0 and hb != 0.0 and math.isfinite(error_hz):
+        x = (a.f * hb - b.f * ha) / (hb - ha)
+        got = yield [x]
+        if got is None:
+            return "skipped"
+        pt = got[0]
+        if res.unstable(pt):
+            return (yield from tongue(res, a, pt, pt, b, tol_hz))
+        h = res.detuning(pt)
+        if (math.log(max(res.growth(pt), 1e-300)) + math.pi * error_hz / pt.f < target
+                and abs(h) <= error_hz):
+            return "dismissed"
+        if h != 0.0:
+            a, ha, b, hb = (a, ha, pt, h) if np.sign(h) != np.sign(ha) else (pt, h, b, hb)
     for _ in range(MAX_ROUNDS):
         width = b.f - a.f
         if _bound(res, (a, b), slope, width) < target or width <= 1e-12 * b.f:

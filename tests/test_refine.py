@@ -2,13 +2,17 @@
 grid, with edges to the tolerance, on undamped and damped engines; each refined interval
 is unstable by a second integrator."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
+from enginemount.analyses.base import model_for
 from enginemount.analyses.sweep import sweep
 from enginemount.models import PaperFormulation, build_model
 from enginemount.monodromy.driver import floquet
 from enginemount.plant.engine import table1_plant
+from enginemount.problem.loader import load_problem
 
 ALLOW = frozenset({"engine.crankshaft"})
 FINE = 0.004
@@ -59,3 +63,130 @@ def test_coarse_refined_sweep_finds_the_fine_grid_intervals(damping, zz):
         r = floquet(m.system(v), accuracy=1e-9, method="rk4")
         assert r.instability_factor > 1 + r.error_estimate, (lo, hi)
     assert coarse.refined[0].points > 0
+
+
+PROBLEMS = Path(__file__).resolve().parent.parent / "problems"
+STEP = 0.002          # the fine reference grid, Hz
+
+
+def _intervals_with_peaks(res, s=0):
+    f, j = res.speeds_hz, res.instability_factor[s]
+    return [(lo, hi, float(j[(f >= lo - 1e-9) & (f <= hi + 1e-9)].max()))
+            for lo, hi in res.grid_intervals(s)]
+
+
+def test_close_combination_tongues_keep_their_stable_gaps():
+    """The inline-4 of problems/inline4-close-tongues.yaml on its 0.25 Hz grid, refined,
+    against a 0.002 Hz sweep (the independent reference): every tongue with peak j - 1
+    above 1e-3 is found with both edges within 0.005 Hz, and no speed stable by more than
+    the edge tolerance lies inside a reported interval. The case has grid intervals that
+    hold two and three tongues with stable gaps between them (the old refinement merged
+    them: everything between the first edge found and the unstable grid speed)."""
+    problem = load_problem(PROBLEMS / "inline4-close-tongues.yaml")
+    m = model_for(problem)
+    grid = problem.analysis.speeds()
+    coarse = sweep(m, grid, accuracy=1e-8, progress=False, refine_peaks=False, workers=1,
+                   refine=True)
+    fine = sweep(m, np.arange(grid[0], grid[-1] + 1e-9, STEP), accuracy=1e-8,
+                 progress=False, refine_peaks=False, workers=1)
+    ref = coarse.refined[0]
+    truth = [iv for iv in _intervals_with_peaks(fine) if iv[2] - 1 > 1e-3]
+    assert ref.skipped == 0
+    # the case is what it claims: some grid interval holds several tongues
+    per_cell = np.bincount(np.searchsorted(grid, [lo for lo, _, _ in truth]))
+    assert per_cell.max() >= 3
+    for lo, hi, peak in truth:
+        match = [r for r in ref.intervals if r[0] <= hi + STEP and r[1] >= lo - STEP]
+        assert match, (lo, hi, peak, ref.intervals)
+        assert lo - STEP - 5e-3 <= match[0][0] <= lo + 5e-3, (lo, match)
+        assert hi - 5e-3 <= match[-1][1] <= hi + STEP + 5e-3, (hi, match)
+    unstable = fine.speeds_hz[fine.unstable[0]]
+    for lo, hi, _ in ref.intervals:
+        inside = fine.speeds_hz[(fine.speeds_hz > lo) & (fine.speeds_hz < hi)
+                                & ~fine.unstable[0]]
+        far = [x for x in inside if np.abs(unstable - x).min() > 1e-3 + STEP]
+        assert not far, (lo, hi, far)
+    # the widest stable gaps inside grid intervals are stable by a second integrator
+    gaps = sorted(((b[0] - a[1], 0.5 * (a[1] + b[0])) for a, b in zip(truth, truth[1:])
+                   if np.searchsorted(grid, a[1]) == np.searchsorted(grid, b[0])),
+                  reverse=True)[:3]
+    idx = m.parameters.index("speed_hz")
+    for _, x in gaps:
+        v = m.values({})
+        v[idx] = x
+        r = floquet(m.system(v), accuracy=1e-9, method="rk4")
+        assert r.instability_factor <= 1 + max(r.error_estimate, 1e-9), x
+        assert not any(a < x < b for a, b, _ in ref.intervals), x
+
+
+def _chain(n: int, eps: float = 0.1):
+    """n unit masses in a spring chain (squared natural frequencies the eigenvalues of
+    the chain matrix, in Hz^2 times (2 pi)^2), its first spring modulated by ``eps`` at
+    the frequency ``p`` (Hz): one Function ``(t, p) -> (M, D, K, F)`` for every ``p``."""
+    import casadi as ca
+
+    t, p = ca.SX.sym("t"), ca.SX.sym("p")
+    k0 = (np.diag(np.full(n, 2.0)) - np.diag(np.ones(n - 1), 1)
+          - np.diag(np.ones(n - 1), -1)) * (2 * np.pi) ** 2
+    k1 = np.zeros((n, n))
+    k1[0, 0] = (2 * np.pi) ** 2
+    K = ca.DM(k0) + eps * ca.cos(2 * np.pi * p * t) * ca.DM(k1)
+    fun = ca.Function("chain", [t, p], [ca.DM.eye(n), ca.DM.zeros(n, n), K,
+                                         ca.DM.zeros(n)])
+    modes = np.sqrt(np.linalg.eigvalsh(k0)) / (2 * np.pi)
+    return fun, modes
+
+
+@pytest.mark.parametrize("n", [1, 2, 7])
+def test_refinement_on_periodic_chains_of_any_size(n):
+    """Parametrically excited chains, n = 1, 2, 7, on a grid of modulation frequencies
+    (resonances up to order 4, which the range holds): the refined intervals hold every
+    tongue of a fine sweep with peak j - 1 > 1e-3, edges within 0.005 Hz, and no
+    frequency stable by more than the tolerance (checked 1e-5 Hz apart where the fine
+    grid steps over a tongue)."""
+    from enginemount.analyses.branches import krein_signatures
+    from enginemount.analyses.refine import refine_intervals
+    from enginemount.monodromy.driver import floquet_many
+
+    from enginemount import PeriodicSystem
+
+    fun, modes = _chain(n)
+
+    def run(speeds):
+        return floquet_many([PeriodicSystem.from_function(fun, 1.0 / f, [f]) for f in speeds],
+                            1e-9)
+
+    def spectrum(f, r):
+        return krein_signatures(r.monodromy, np.eye(n))
+
+    lo = 0.9 * modes.min()
+    hi = lo + 2.0
+    grid = np.arange(lo, hi, 0.25 * modes.min())
+    res = run(grid)
+    ref = refine_intervals(run, grid, res, [r.error_estimate for r in res], modes,
+                           spectrum=spectrum, max_order=4)
+    fine_f = np.arange(grid[0], grid[-1], 0.002)
+    fine = run(fine_f)
+    j = np.array([r.instability_factor for r in fine])
+    unst = j > 1 + np.maximum([r.error_estimate for r in fine], 1e-10)
+    assert unst.any()
+    starts = np.flatnonzero(np.diff(np.r_[0, unst.astype(int)]) == 1)
+    stops = np.flatnonzero(np.diff(np.r_[unst.astype(int), 0]) == -1)
+    assert ref.skipped == 0
+    for a, b in zip(starts, stops, strict=True):
+        if j[a:b + 1].max() - 1 <= 1e-3:
+            continue
+        f_lo, f_hi = fine_f[a], fine_f[b]
+        match = [r for r in ref.intervals if r[0] <= f_hi + 0.002 and r[1] >= f_lo - 0.002]
+        assert match, (f_lo, f_hi, ref.intervals)
+        assert f_lo - 0.007 <= match[0][0] <= f_lo + 0.005
+        assert f_hi - 0.005 <= match[-1][1] <= f_hi + 0.007
+    us = fine_f[unst]
+    for a, b, _ in ref.intervals:
+        inside = fine_f[(fine_f > a) & (fine_f < b) & ~unst]
+        for x in inside:
+            if np.abs(us - x).min() > 1e-3 + 0.002:
+                # a tongue narrower than the fine grid: look closer, 1e-5 Hz apart
+                near = run(np.linspace(x - 1e-3, x + 1e-3, 201))
+                assert any(r.instability_factor > 1 + max(r.error_estimate, 1e-10)
+                           for r in near), (a, b, x)

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["line_matching", "assign_branches", "floquet_frequencies_at", "Attached",
+__all__ = ["line_matching", "linear_assignment", "krein_signatures", "assign_branches", "floquet_frequencies_at", "Attached",
            "attach", "track", "unstable_pairs"]
 
 
@@ -54,6 +54,57 @@ def line_matching(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]
             pick[i - 1] = j - 1
             j -= 1
     rows, cols = ix, iy[pick]
+    order = np.argsort(rows)
+    return rows[order], cols[order]
+
+
+def linear_assignment(cost: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Rows and columns of a least-cost one-to-one assignment of ``cost`` (r, c), as
+    ``scipy.optimize.linear_sum_assignment`` returns them: ``min(r, c)`` pairs, rows
+    ascending. The shortest augmenting path method (the O(n^3) Hungarian method with
+    potentials), after the case where every row's cheapest column is its own."""
+    cost = np.asarray(cost, dtype=float)
+    if cost.shape[0] <= cost.shape[1]:
+        best = np.argmin(cost, axis=1)
+        if np.unique(best).size == best.size:
+            # every row takes its own cheapest column: the sum of the row minima, a
+            # lower bound of every assignment, is reached
+            return np.arange(cost.shape[0]), best
+    if cost.shape[0] > cost.shape[1]:
+        cols, rows = linear_assignment(cost.T)
+        order = np.argsort(rows)
+        return rows[order], cols[order]
+    n, m = cost.shape
+    u, v = np.zeros(n + 1), np.zeros(m + 1)
+    owner = np.zeros(m + 1, dtype=int)          # owner[j]: row (1-based) of column j
+    way = np.zeros(m + 1, dtype=int)
+    for i in range(1, n + 1):
+        owner[0], j0 = i, 0
+        minv = np.full(m + 1, np.inf)
+        used = np.zeros(m + 1, dtype=bool)
+        while True:
+            used[j0] = True
+            i0 = owner[j0]
+            free = ~used[1:]
+            cur = cost[i0 - 1] - u[i0] - v[1:]
+            better = free & (cur < minv[1:])
+            minv[1:][better] = cur[better]
+            way[1:][better] = j0
+            cand = np.where(free, minv[1:], np.inf)
+            j1 = int(np.argmin(cand)) + 1
+            delta = cand[j1 - 1]
+            u[owner[used]] += delta
+            v[used] -= delta
+            minv[~used] -= delta
+            j0 = j1
+            if owner[j0] == 0:
+                break
+        while j0:
+            j1 = way[j0]
+            owner[j0] = owner[j1]
+            j0 = j1
+    cols = np.flatnonzero(owner[1:])
+    rows = owner[1:][cols] - 1
     order = np.argsort(rows)
     return rows[order], cols[order]
 
@@ -111,11 +162,60 @@ class Attached:
     angle: np.ndarray
 
 
-def attach(b: np.ndarray, f: float, predicted: np.ndarray) -> Attached:
-    """The multipliers ``b`` at speed ``f`` (Hz) on the branches ``predicted`` (Hz)."""
-    up = b[b.imag >= 0]
+def krein_signatures(X: np.ndarray, M0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues of the monodromy ``X`` (state ``[q; q']``) and the Krein quantity of
+    each eigenvector, ``Im(q^H M0 q') / (|q| |M0 q'|)`` in [-1, 1] (``M0``: the mass
+    matrix at t = 0). For a mode ``q = phi exp(i w t)`` it is ``sign(w)``: the sign of
+    the Floquet frequency that a multiplier ``exp(i theta)`` stands for, ``+theta`` or
+    ``-theta`` (plus whole multiples of the speed). Near zero where the sign is not
+    defined: a multiplier off the unit circle, a real one, or a meeting of two."""
+    w, V = np.linalg.eig(X)
+    n = X.shape[0] // 2
+    q, mq = V[:n], M0 @ V[n:]
+    den = np.linalg.norm(q, axis=0) * np.linalg.norm(mq, axis=0)
+    kappa = np.imag(np.sum(q.conj() * mq, axis=0)) / np.where(den > 0, den, 1.0)
+    return w, kappa
+
+
+#: A Krein quantity of at least this size fixes the sign of a multiplier's frequency.
+DEFINITE = 0.2
+
+
+def _signed_branches(theta, kappa, f: float, predicted):
+    """:func:`assign_branches` where each multiplier of definite signature stands for
+    the frequencies ``sign(kappa) theta + m f`` only: its distance to a branch is that
+    of this one representation (on the circle of circumference ``f``)."""
+    sign = np.where(np.abs(kappa) >= DEFINITE, np.sign(kappa), 0.0)
+    own = sign[:, None] * theta[:, None]
+    circ = np.abs((own - predicted[None, :] + 0.5 * f) % f - 0.5 * f)
+    folded = np.abs(theta[:, None] - _fold(predicted, f)[None, :])
+    cost = np.where(sign[:, None] != 0, circ, folded)
+    rows, cols = linear_assignment(cost)
+    th, mo, sg = theta[rows], predicted[cols], sign[rows]
+    plus = th + np.round((mo - th) / f) * f
+    minus = -th + np.round((mo + th) / f) * f
+    values = np.where(sg > 0, plus, np.where(sg < 0, minus, np.where(
+        np.abs(plus - mo) <= np.abs(minus - mo), plus, minus)))
+    return rows, cols, np.abs(values)
+
+
+def attach(b: np.ndarray, f: float, predicted: np.ndarray,
+           kappa: np.ndarray | None = None) -> Attached:
+    """The multipliers ``b`` at speed ``f`` (Hz) on the branches ``predicted`` (Hz).
+
+    With ``kappa`` (:func:`krein_signatures` of ``b``), a multiplier of definite
+    signature takes the branch value of its own sign nearest the prediction: next to
+    a fold (an argument near 0 or pi, a branch near its principal resonance) the value
+    of the other sign may lie nearer, and would stand for a meeting of the other type
+    (sum instead of difference)."""
+    keep = b.imag >= 0
+    up = b[keep]
     ang = np.abs(np.angle(up))
-    rows, cols, values = assign_branches(ang / (2 * np.pi) * f, f, predicted)
+    if kappa is None:
+        rows, cols, values = assign_branches(ang / (2 * np.pi) * f, f, predicted)
+    else:
+        rows, cols, values = _signed_branches(ang / (2 * np.pi) * f, np.asarray(kappa)[keep],
+                                              f, predicted)
     nb = predicted.size
     nu, modulus, angle = np.empty((3, nb))
     nu.fill(np.nan)
@@ -137,11 +237,13 @@ def attach(b: np.ndarray, f: float, predicted: np.ndarray) -> Attached:
     return Attached(nu, growth, size, modulus, angle)
 
 
-def track(multipliers: np.ndarray, speeds: np.ndarray, predicted: np.ndarray) -> list[Attached]:
+def track(multipliers, speeds: np.ndarray, predicted: np.ndarray, kappas=None) -> list[Attached]:
     """Every grid speed's multipliers on the branches predicted there (``predicted``,
-    shape (m, nb), Hz: the averaged system's frequencies at each speed, or the modes)."""
-    return [attach(np.asarray(b), float(f), np.asarray(p, dtype=float))
-            for b, f, p in zip(multipliers, speeds, predicted, strict=True)]
+    shape (m, nb), Hz: the averaged system's frequencies at each speed, or the modes),
+    with their Krein quantities ``kappas`` where given."""
+    kappas = [None] * len(speeds) if kappas is None else kappas
+    return [attach(np.asarray(b), float(f), np.asarray(p, dtype=float), k)
+            for b, f, p, k in zip(multipliers, speeds, predicted, kappas, strict=True)]
 
 
 def unstable_pairs(a: Attached, limit: float) -> list[tuple[int, int]]:

@@ -89,6 +89,7 @@ class SeriesRefinement:
     speeds : ndarray, shape (m,)
         The grid, Hz, ascending.
     multipliers : ndarray, shape (m, 2n), complex
+        The grid's multipliers, or its results where ``spectrum`` is given.
     errors : ndarray, shape (m,)
         Error estimates of the grid points.
     modes_hz : sequence of float
@@ -97,6 +98,11 @@ class SeriesRefinement:
         Each branch's predicted Floquet frequency at each grid speed, Hz (the averaged
         system's, :func:`~enginemount.analyses.rounds.averaged_frequencies`; default:
         the modes). Each grid speed's multipliers take the branches nearest these.
+    spectrum : callable, optional
+        ``spectrum(f, result) -> (multipliers, kappa)``: the multipliers of a result
+        with their Krein quantities (:func:`~.branches.krein_signatures`), which fix the
+        sign of each one's frequency. Without it, each takes the value nearest its
+        branch.
     threshold : float
         A point is unstable where a growth exceeds ``threshold + error estimate``.
     edge_tolerance_hz, budget, min_growth, max_order
@@ -104,13 +110,14 @@ class SeriesRefinement:
     """
 
     def __init__(self, speeds, multipliers, errors, modes_hz, *, predicted=None,
-                 threshold: float = 1.0, edge_tolerance_hz: float = 1e-3,
+                 spectrum=None, threshold: float = 1.0, edge_tolerance_hz: float = 1e-3,
                  budget: int = 2000, min_growth: float = 1e-3, max_order: int = 8):
         self.speeds = np.asarray(speeds, dtype=float)
         self.modes = np.asarray(sorted(modes_hz), dtype=float)
         self.limit, self.tol, self.budget = float(threshold), edge_tolerance_hz, budget
         self.min_growth, self.max_order = min_growth, max_order
         self.spent, self.covered = 0, 0
+        self.spectrum = spectrum
         self.cache: dict[float, Point] = {}
         self.tasks: list[_Task] = []
         if self.modes.size == 0 or self.speeds.size == 0:
@@ -119,7 +126,12 @@ class SeriesRefinement:
             return
         pred = np.tile(self.modes, (self.speeds.size, 1)) if predicted is None else \
             np.where(np.isfinite(predicted), predicted, self.modes)
-        att = track(np.asarray(multipliers), self.speeds, pred)
+        kap = None
+        if spectrum is not None:
+            pairs = [spectrum(float(f), r) for f, r in zip(self.speeds, multipliers,
+                                                            strict=True)]
+            multipliers, kap = [b for b, _ in pairs], [k for _, k in pairs]
+        att = track(multipliers, self.speeds, pred, kap)
         self.nu = np.array([np.where(np.isfinite(a.nu), a.nu, self.modes) for a in att])
         self.grid = [self._make(float(f), a, float(e))
                      for f, a, e in zip(self.speeds, att, errors, strict=True)]
@@ -223,13 +235,15 @@ class SeriesRefinement:
                 self.tasks.insert(at, task)
 
     # -- driving --------------------------------------------------------------------
-    def point(self, f: float, multipliers, error: float) -> Point:
-        """A new speed's multipliers on the branches predicted there (each branch's
+    def point(self, f: float, result) -> Point:
+        """A new speed's result on the branches predicted there (each branch's
         frequency interpolated between the grid speeds)."""
         pred = np.array([np.interp(f, self.speeds, self.nu[:, c])
                          for c in range(self.modes.size)])
-        return self._make(float(f), attach(np.asarray(multipliers), float(f), pred),
-                          float(error))
+        b, kap = (result.multipliers, None) if self.spectrum is None else \
+            self.spectrum(float(f), result)
+        return self._make(float(f), attach(np.asarray(b), float(f), pred, kap),
+                          float(result.error_estimate))
 
     def _make(self, f: float, att, err: float) -> Point:
         return Point(f, att, err, tuple(unstable_pairs(att, self.limit + max(err, 1e-10))))
@@ -267,10 +281,10 @@ class SeriesRefinement:
 
     def feed(self, speeds: Sequence[float], results: Sequence) -> None:
         """Points for speeds this series asked for (anything with ``multipliers`` and
-        ``error_estimate``)."""
+        ``error_estimate``, and ``monodromy`` for a ``spectrum``)."""
         new = []
         for f, r in zip(speeds, results, strict=True):
-            new.append(self.point(f, r.multipliers, r.error_estimate))
+            new.append(self.point(f, r))
             self.cache[new[-1].f] = new[-1]
         self._spawn(new)
 

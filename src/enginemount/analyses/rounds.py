@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from enginemount.analyses.branches import line_matching
+from enginemount.analyses.branches import krein_signatures, line_matching
 from enginemount.analyses.execution import run_points
 from enginemount.analyses.refine import RefinedIntervals, SeriesRefinement, refine_all
 
@@ -32,6 +32,7 @@ class SpeedEvaluator:
         self.accuracy, self.steps, self.method = accuracy, steps, method
         self.executor, self.checkpoint = executor, checkpoint
         self.points = 0
+        self.keep_monodromy = False
 
     def __call__(self, asks: list[tuple[int, float]]) -> list:
         values = []
@@ -41,8 +42,20 @@ class SpeedEvaluator:
             values.append(v)
         self.points += len(values)
         return run_points(self.model, values, self.accuracy, self.steps, method=self.method,
-                          keep_monodromy=False, executor=self.executor,
+                          keep_monodromy=self.keep_monodromy, executor=self.executor,
                           checkpoint=self.checkpoint)
+
+    def spectrum(self, s: int):
+        """``spectrum(f, result) -> (multipliers, kappa)`` for series ``s``: the Krein
+        quantities of the result's monodromy with the mass matrix at t = 0
+        (:func:`~.branches.krein_signatures`)."""
+        def at(f: float, result):
+            v = self.bases[s].copy()
+            v[self.idx] = f
+            M0 = self.model.system(v).evaluate(np.zeros(1)).M[0]
+            return krein_signatures(result.monodromy, M0)
+
+        return at
 
 
 def averaged_frequencies(model, base, idx: int, speeds, modes, samples: int = 32,
@@ -83,11 +96,13 @@ def averaged_frequencies(model, base, idx: int, speeds, modes, samples: int = 32
 def refine_sweep(evaluate: SpeedEvaluator, speeds, multipliers, errors, modes, predicted,
                  edge_tolerance_hz: float, budget: int, min_growth: float,
                  max_order: int) -> tuple[RefinedIntervals, ...]:
-    """The refined intervals of every series (``multipliers[s]``, ``errors[s]``,
-    ``modes[s]``, ``predicted[s]``: the grid results, rigid-body modes and averaged
-    frequencies of series ``s``)."""
+    """The refined intervals of every series (``multipliers[s]``: the grid results of
+    series ``s``, with their monodromies; ``errors[s]``, ``modes[s]``,
+    ``predicted[s]``: their error estimates, the rigid-body modes and the averaged
+    frequencies). Every result keeps its monodromy, for the Krein signatures."""
+    evaluate.keep_monodromy = True
     series = [SeriesRefinement(speeds, multipliers[s], errors[s], modes[s],
-                               predicted=predicted[s],
+                               predicted=predicted[s], spectrum=evaluate.spectrum(s),
                                edge_tolerance_hz=edge_tolerance_hz, budget=budget,
                                min_growth=min_growth, max_order=max_order)
               for s in range(len(modes))]

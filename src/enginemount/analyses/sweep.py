@@ -172,7 +172,7 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
     ex = executor_for(workers, scheduler) if own else executor
     try:
         res = evaluate_points(model, points, accuracy, steps, progress, desc="sweep",
-                              checkpoint=checkpoint, method=method, keep_monodromy=False,
+                              checkpoint=checkpoint, method=method, keep_monodromy=refine,
                               executor=ex)
         j, err, liou, st, conv, unst = stack_results(res, (len(bases), speeds.size))
         mult = np.stack([r.multipliers for r in res]).reshape(len(bases), speeds.size, -1)
@@ -185,7 +185,8 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
                 M, K = mean_matrices(model, base)
                 modes.append(sorted(float(f) for f in rigid_body_frequencies(M, K) if f > 0))
                 predicted.append(averaged_frequencies(model, base, idx, speeds, modes[-1]))
-            refined = refine_sweep(extra, speeds, mult, err, modes, predicted,
+            grid = [res[s * speeds.size:(s + 1) * speeds.size] for s in range(len(bases))]
+            refined = refine_sweep(extra, speeds, grid, err, modes, predicted,
                                    edge_tolerance_hz, refine_budget, min_growth, max_order)
     finally:
         if own:

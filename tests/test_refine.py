@@ -107,7 +107,8 @@ def test_close_combination_tongues_keep_their_stable_gaps():
         far = [x for x in inside if np.abs(unstable - x).min() > 1e-3 + STEP]
         assert not far, (lo, hi, far)
     # the widest stable gaps inside grid intervals are stable by a second integrator
-    gaps = sorted(((b[0] - a[1], 0.5 * (a[1] + b[0])) for a, b in zip(truth, truth[1:])
+    pairs = zip(truth, truth[1:], strict=False)
+    gaps = sorted(((b[0] - a[1], 0.5 * (a[1] + b[0])) for a, b in pairs
                    if np.searchsorted(grid, a[1]) == np.searchsorted(grid, b[0])),
                   reverse=True)[:3]
     idx = m.parameters.index("speed_hz")
@@ -144,11 +145,10 @@ def test_refinement_on_periodic_chains_of_any_size(n):
     tongue of a fine sweep with peak j - 1 > 1e-3, edges within 0.005 Hz, and no
     frequency stable by more than the tolerance (checked 1e-5 Hz apart where the fine
     grid steps over a tongue)."""
+    from enginemount import PeriodicSystem
     from enginemount.analyses.branches import krein_signatures
     from enginemount.analyses.refine import refine_intervals
     from enginemount.monodromy.driver import floquet_many
-
-    from enginemount import PeriodicSystem
 
     fun, modes = _chain(n)
 

@@ -22,8 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["line_matching", "linear_assignment", "krein_signatures", "assign_branches", "floquet_frequencies_at", "Attached",
-           "attach", "track", "unstable_pairs"]
+__all__ = ["line_matching", "linear_assignment", "krein_signatures", "assign_branches",
+           "floquet_frequencies_at", "Attached", "attach", "track", "unstable_pairs"]
 
 
 def line_matching(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -156,8 +156,9 @@ def test_refinement_on_periodic_chains_of_any_size(n):
         return floquet_many([PeriodicSystem.from_function(fun, 1.0 / f, [f]) for f in speeds],
                             1e-9)
 
-    def spectrum(f, r):
-        return krein_signatures(r.monodromy, np.eye(n))
+    def spectrum(speeds, results):
+        w, kappa = krein_signatures(np.stack([r.monodromy for r in results]), np.eye(n))
+        return list(zip(w, kappa, strict=True))
 
     lo = 0.9 * modes.min()
     hi = lo + 2.0

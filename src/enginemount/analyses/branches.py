@@ -162,19 +162,33 @@ class Attached:
     angle: np.ndarray
 
 
-def krein_signatures(X: np.ndarray, M0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Eigenvalues of the monodromy ``X`` (state ``[q; q']``) and the Krein quantity of
-    each eigenvector, ``Im(q^H M0 q') / (|q| |M0 q'|)`` in [-1, 1] (``M0``: the mass
-    matrix at t = 0). For a mode ``q = phi exp(i w t)`` it is ``sign(w)``: the sign of
-    the Floquet frequency that a multiplier ``exp(i theta)`` stands for, ``+theta`` or
-    ``-theta`` (plus whole multiples of the speed). Near zero where the sign is not
-    defined: a multiplier off the unit circle, a real one, or a meeting of two."""
+def krein_signatures(X: np.ndarray, M0: np.ndarray, D0: np.ndarray | None = None
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues of the monodromy ``X`` (state ``[q; q']``; or a stack of them, shape
+    (..., 2n, 2n)) and the Krein quantity of each eigenvector,
+    ``Im(q^H p) / (|q| |M0 q'|)`` with the momentum ``p = M0 q' + G0 q / 2`` (``M0`` the
+    mass matrix at t = 0, ``G0`` the skew part of the velocity matrix ``D0`` there: the
+    gyroscopic terms). For a mode ``q = phi exp(i w t)`` it has the sign of ``w``: the
+    sign of the Floquet frequency that a multiplier ``exp(i theta)`` stands for,
+    ``+theta`` or ``-theta`` (plus whole multiples of the speed). It is small where
+    the sign is not defined: a multiplier off the unit circle, a real one, or two about
+    to meet."""
     w, V = np.linalg.eig(X)
-    n = X.shape[0] // 2
-    q, mq = V[:n], M0 @ V[n:]
-    den = np.linalg.norm(q, axis=0) * np.linalg.norm(mq, axis=0)
-    kappa = np.imag(np.sum(q.conj() * mq, axis=0)) / np.where(den > 0, den, 1.0)
+    n = X.shape[-1] // 2
+    q, mq = V[..., :n, :], M0 @ V[..., n:, :]
+    p = mq if D0 is None else mq + 0.25 * (D0 - np.swapaxes(D0, -1, -2)) @ q
+    den = np.linalg.norm(q, axis=-2) * np.linalg.norm(mq, axis=-2)
+    kappa = np.imag(np.sum(q.conj() * p, axis=-2)) / np.where(den > 0, den, 1.0)
+    # at a double eigenvalue (two multipliers meeting on the circle) the eigenvectors
+    # are any basis of the pair's plane: no sign
+    gap = np.abs(w[..., :, None] - w[..., None, :])
+    gap[..., np.arange(w.shape[-1]), np.arange(w.shape[-1])] = np.inf
+    kappa = np.where(gap.min(axis=-1) < DOUBLE * np.maximum(np.abs(w), 1.0), 0.0, kappa)
     return w, kappa
+
+
+#: Multipliers closer than this (relative) are a double one, of no defined signature.
+DOUBLE = 1e-5
 
 
 #: A Krein quantity of at least this size fixes the sign of a multiplier's frequency.

@@ -99,10 +99,10 @@ class SeriesRefinement:
         system's, :func:`~enginemount.analyses.rounds.averaged_frequencies`; default:
         the modes). Each grid speed's multipliers take the branches nearest these.
     spectrum : callable, optional
-        ``spectrum(f, result) -> (multipliers, kappa)``: the multipliers of a result
-        with their Krein quantities (:func:`~.branches.krein_signatures`), which fix the
-        sign of each one's frequency. Without it, each takes the value nearest its
-        branch.
+        ``spectrum(speeds, results) -> [(multipliers, kappa), ...]``: the multipliers
+        of results with their Krein quantities (:func:`~.branches.krein_signatures`),
+        which fix the sign of each one's frequency. Without it, each takes the value
+        nearest its branch.
     threshold : float
         A point is unstable where a growth exceeds ``threshold + error estimate``.
     edge_tolerance_hz, budget, min_growth, max_order
@@ -128,8 +128,7 @@ class SeriesRefinement:
             np.where(np.isfinite(predicted), predicted, self.modes)
         kap = None
         if spectrum is not None:
-            pairs = [spectrum(float(f), r) for f, r in zip(self.speeds, multipliers,
-                                                            strict=True)]
+            pairs = spectrum(self.speeds, list(multipliers))
             multipliers, kap = [b for b, _ in pairs], [k for _, k in pairs]
         att = track(multipliers, self.speeds, pred, kap)
         self.nu = np.array([np.where(np.isfinite(a.nu), a.nu, self.modes) for a in att])
@@ -235,15 +234,14 @@ class SeriesRefinement:
                 self.tasks.insert(at, task)
 
     # -- driving --------------------------------------------------------------------
-    def point(self, f: float, result) -> Point:
-        """A new speed's result on the branches predicted there (each branch's
-        frequency interpolated between the grid speeds)."""
+    def point(self, f: float, multipliers, error: float, kappa=None) -> Point:
+        """A new speed's multipliers (with their Krein quantities) on the branches
+        predicted there (each branch's frequency interpolated between the grid
+        speeds)."""
         pred = np.array([np.interp(f, self.speeds, self.nu[:, c])
                          for c in range(self.modes.size)])
-        b, kap = (result.multipliers, None) if self.spectrum is None else \
-            self.spectrum(float(f), result)
-        return self._make(float(f), attach(np.asarray(b), float(f), pred, kap),
-                          float(result.error_estimate))
+        return self._make(float(f), attach(np.asarray(multipliers), float(f), pred, kappa),
+                          float(error))
 
     def _make(self, f: float, att, err: float) -> Point:
         return Point(f, att, err, tuple(unstable_pairs(att, self.limit + max(err, 1e-10))))
@@ -283,13 +281,17 @@ class SeriesRefinement:
         """Points for speeds this series asked for (anything with ``multipliers`` and
         ``error_estimate``, and ``monodromy`` for a ``spectrum``)."""
         new = []
-        for f, r in zip(speeds, results, strict=True):
-            new.append(self.point(f, r))
+        spec = [(r.multipliers, None) for r in results] if self.spectrum is None else \
+            self.spectrum(speeds, list(results))
+        for f, r, (b, kap) in zip(speeds, results, spec, strict=True):
+            new.append(self.point(f, b, r.error_estimate, kap))
             self.cache[new[-1].f] = new[-1]
         self._spawn(new)
 
     def result(self, rounds: int = 0) -> RefinedIntervals:
-        """The intervals (merged where tongues overlap) and the counts."""
+        """The intervals (merged where tongues overlap or leave a gap narrower than the
+        edge tolerance: the handover between two tongues, each bisected to the
+        tolerance) and the counts."""
         kept, checked, skipped = [], self.covered, 0
         for t in self.tasks:
             out = t.outcome
@@ -306,7 +308,7 @@ class SeriesRefinement:
         for tg in kept:
             r = tg.resonance
             who = (r.p + 1, r.q + 1, r.k)
-            if merged and tg.lo <= merged[-1][1]:
+            if merged and tg.lo <= merged[-1][1] + self.tol:   # a gap below the tolerance
                 last = merged[-1]
                 last[1], last[2] = max(last[1], tg.hi), max(last[2], tg.peak)
                 last[3] = tuple(sorted({*last[3], who}))

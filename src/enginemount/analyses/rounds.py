@@ -16,6 +16,7 @@ import numpy as np
 from enginemount.analyses.branches import krein_signatures, line_matching
 from enginemount.analyses.execution import run_points
 from enginemount.analyses.refine import RefinedIntervals, SeriesRefinement, refine_all
+from enginemount.periodic.system import sample_many
 
 __all__ = ["SpeedEvaluator", "refine_sweep", "peaks", "averaged_frequencies"]
 
@@ -46,14 +47,28 @@ class SpeedEvaluator:
                           checkpoint=self.checkpoint)
 
     def spectrum(self, s: int):
-        """``spectrum(f, result) -> (multipliers, kappa)`` for series ``s``: the Krein
-        quantities of the result's monodromy with the mass matrix at t = 0
-        (:func:`~.branches.krein_signatures`)."""
-        def at(f: float, result):
-            v = self.bases[s].copy()
-            v[self.idx] = f
-            M0 = self.model.system(v).evaluate(np.zeros(1)).M[0]
-            return krein_signatures(result.monodromy, M0)
+        """``spectrum(speeds, results) -> [(multipliers, kappa), ...]`` for series
+        ``s``: the Krein quantities of the results' monodromies
+        (:func:`~.branches.krein_signatures`, one stacked eigenvalue call) with the
+        mass and velocity matrices at t = 0. The mass matrix there is that of the crank's
+        initial angle, the same at every speed: taken once, at the series' values."""
+        base = self.bases[s]
+        M0 = self.model.system(base).evaluate(np.zeros(1)).M[0]
+
+        def at(speeds, results):
+            if not results:
+                return []
+            # the velocity matrix's gyroscopic part grows with the speed: at each one
+            systems = []
+            for f in speeds:
+                v = base.copy()
+                v[self.idx] = f
+                systems.append(self.model.system(v))
+            flat, _ = sample_many(systems, [np.zeros(1)] * len(systems))
+            n = M0.shape[0]
+            D0 = flat[:, n * n:2 * n * n].reshape(-1, n, n)
+            w, kappa = krein_signatures(np.stack([r.monodromy for r in results]), M0, D0)
+            return list(zip(w, kappa, strict=True))
 
         return at
 

@@ -191,3 +191,20 @@ def test_refinement_on_periodic_chains_of_any_size(n):
                 near = run(np.linspace(x - 1e-3, x + 1e-3, 201))
                 assert any(r.instability_factor > 1 + max(r.error_estimate, 1e-10)
                            for r in near), (a, b, x)
+
+
+def test_an_open_tongue_at_the_highest_order_searched_is_a_warning():
+    """With max_order: 2 the close-tongue engine's order-2 combination tongues are at the
+    limit: the summary warns, naming the key (higher orders may be open too)."""
+    from dataclasses import replace
+
+    from enginemount.analyses.runner import run_problem
+
+    problem = load_problem(PROBLEMS / "inline4-close-tongues.yaml")
+    spec = problem.analysis.model_copy(update={"max_order": 2,
+                                               "speeds_hz": [6.75, 7.0, 7.25]})
+    res = run_problem(replace(problem, analysis=spec))
+    orders = [r["order"] for d in res.per_series()
+              for rs in d["refinement"]["resonances_per_interval"] for r in rs]
+    assert orders and max(orders) >= 2
+    assert any("raise analysis.max_order" in w for w in res.warnings), res.warnings

@@ -226,6 +226,8 @@ class SweepAnalysis(AnalysisResult):
     modes_hz : tuple of tuple of float
         The undamped rigid-body modes (Hz, of the revolution-averaged M and K) of each
         series, in the order of ``sweep.labels``.
+    max_order : int
+        Highest order of the resonances searched between grid speeds.
     """
 
     sweep: SweepResult
@@ -234,6 +236,7 @@ class SweepAnalysis(AnalysisResult):
     accuracy: float
     integrator: str
     modes_hz: tuple = ()
+    max_order: int = 8
 
     def per_series(self) -> list[dict]:
         res, out = self.sweep, []
@@ -330,6 +333,13 @@ class SweepAnalysis(AnalysisResult):
                 out.append(f"series {d['label']}: {ref['collision_candidates_skipped']} "
                            f"higher-order collision candidates not checked (raise "
                            f"analysis.refine_budget, or use a finer grid)")
+            top = [r for rs in (ref or {}).get("resonances_per_interval", []) for r in rs
+                   if r["order"] >= self.max_order]
+            if top:
+                p, q = top[0]["modes"]
+                out.append(f"series {d['label']}: a tongue of order {top[0]['order']} (modes "
+                           f"{p} + {q}) is open, so higher orders than analysis.max_order = "
+                           f"{self.max_order} may be too: raise analysis.max_order")
             if not d["all_converged"]:
                 out.append(f"series {d['label']}: some points did not reach the requested "
                            f"accuracy")
@@ -381,4 +391,4 @@ def run(problem: Problem, model, context: RunContext) -> SweepAnalysis:
                            max_order=spec.max_order))
     res = parts[0] if len(parts) == 1 else join_sweeps(parts, names)
     return SweepAnalysis(header(problem, model), res, tuple(names), tuple(series),
-                         spec.accuracy, spec.integrator, tuple(modes))
+                         spec.accuracy, spec.integrator, tuple(modes), spec.max_order)

@@ -35,8 +35,8 @@ import numpy as np
 from enginemount.analyses.branches import assign_branches, attach, track, unstable_pairs
 from enginemount.analyses.tongues import Point, Resonance, Tongue, crossing, tongue
 
-__all__ = ["RefinedIntervals", "SeriesRefinement", "refine_all", "refine_intervals",
-           "assign_branches"]
+__all__ = ["RefinedIntervals", "RefineOptions", "SeriesRefinement", "refine_all",
+           "refine_intervals", "assign_branches"]
 
 
 @dataclass(frozen=True)
@@ -71,6 +71,33 @@ class RefinedIntervals:
     rounds: int = 0
 
 
+@dataclass(frozen=True)
+class RefineOptions:
+    """How a series is refined (the sweep's keys of the same names).
+
+    Attributes
+    ----------
+    edge_tolerance_hz : float
+        Bisection tolerance of the edges, Hz.
+    budget : int
+        Most extra Floquet points.
+    min_growth : float
+        A tongue found between grid speeds is kept when its peak growth exceeds
+        ``threshold + min_growth``.
+    max_order : int
+        Highest order ``k`` of the resonances searched between grid speeds.
+    threshold : float
+        A point is unstable where a growth exceeds ``threshold + error estimate``
+        (1: the sweep; ``rho_max``: the optimiser's check).
+    """
+
+    edge_tolerance_hz: float = 1e-3
+    budget: int = 2000
+    min_growth: float = 1e-3
+    max_order: int = 8
+    threshold: float = 1.0
+
+
 @dataclass
 class _Task:
     gen: object
@@ -103,19 +130,16 @@ class SeriesRefinement:
         of results with their Krein quantities (:func:`~.branches.krein_signatures`),
         which fix the sign of each one's frequency. Without it, each takes the value
         nearest its branch.
-    threshold : float
-        A point is unstable where a growth exceeds ``threshold + error estimate``.
-    edge_tolerance_hz, budget, min_growth, max_order
-        See :func:`enginemount.analyses.sweep.sweep`.
+    options : RefineOptions
     """
 
     def __init__(self, speeds, multipliers, errors, modes_hz, *, predicted=None,
-                 spectrum=None, threshold: float = 1.0, edge_tolerance_hz: float = 1e-3,
-                 budget: int = 2000, min_growth: float = 1e-3, max_order: int = 8):
+                 spectrum=None, options: RefineOptions = RefineOptions()):
         self.speeds = np.asarray(speeds, dtype=float)
         self.modes = np.asarray(sorted(modes_hz), dtype=float)
-        self.limit, self.tol, self.budget = float(threshold), edge_tolerance_hz, budget
-        self.min_growth, self.max_order = min_growth, max_order
+        self.limit, self.tol = float(options.threshold), options.edge_tolerance_hz
+        self.budget, self.min_growth = options.budget, options.min_growth
+        self.max_order = options.max_order
         self.spent, self.covered = 0, 0
         self.spectrum = spectrum
         self.cache: dict[float, Point] = {}
@@ -353,8 +377,10 @@ def refine_all(series: Sequence[SeriesRefinement],
 
 
 def refine_intervals(evaluate_many: Callable[[list[float]], list], speeds, multipliers,
-                     errors, modes_hz, **options) -> RefinedIntervals:
+                     errors, modes_hz, spectrum=None, **options) -> RefinedIntervals:
     """:class:`SeriesRefinement` of one series, ``evaluate_many(speeds) -> results``
-    (anything with ``multipliers`` and ``error_estimate``) once per round."""
-    ser = SeriesRefinement(speeds, multipliers, errors, modes_hz, **options)
+    (anything with ``multipliers`` and ``error_estimate``) once per round; ``options``:
+    the fields of :class:`RefineOptions`."""
+    ser = SeriesRefinement(speeds, multipliers, errors, modes_hz, spectrum=spectrum,
+                           options=RefineOptions(**options))
     return refine_all([ser], lambda asks: evaluate_many([f for _, f in asks]))[0]

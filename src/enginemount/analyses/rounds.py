@@ -15,7 +15,12 @@ import numpy as np
 
 from enginemount.analyses.branches import krein_signatures, line_matching
 from enginemount.analyses.execution import run_points
-from enginemount.analyses.refine import RefinedIntervals, SeriesRefinement, refine_all
+from enginemount.analyses.refine import (
+    RefinedIntervals,
+    RefineOptions,
+    SeriesRefinement,
+    refine_all,
+)
 from enginemount.periodic.system import sample_many
 
 __all__ = ["SpeedEvaluator", "refine_sweep", "peaks", "averaged_frequencies"]
@@ -108,18 +113,15 @@ def averaged_frequencies(model, base, idx: int, speeds, modes, samples: int = 32
                             range(modes.size)]) if modes.size else np.zeros((speeds.size, 0))
 
 
-def refine_sweep(evaluate: SpeedEvaluator, speeds, multipliers, errors, modes, predicted,
-                 edge_tolerance_hz: float, budget: int, min_growth: float,
-                 max_order: int) -> tuple[RefinedIntervals, ...]:
-    """The refined intervals of every series (``multipliers[s]``: the grid results of
-    series ``s``, with their monodromies; ``errors[s]``, ``modes[s]``,
-    ``predicted[s]``: their error estimates, the rigid-body modes and the averaged
-    frequencies). Every result keeps its monodromy, for the Krein signatures."""
+def refine_sweep(evaluate: SpeedEvaluator, speeds, grid, errors, modes, predicted,
+                 options: RefineOptions) -> tuple[RefinedIntervals, ...]:
+    """The refined intervals of every series (``grid[s]``: the grid results of series
+    ``s``, with their monodromies; ``errors[s]``, ``modes[s]``, ``predicted[s]``: their
+    error estimates, the rigid-body modes and the averaged frequencies). Every result
+    keeps its monodromy, for the Krein signatures."""
     evaluate.keep_monodromy = True
-    series = [SeriesRefinement(speeds, multipliers[s], errors[s], modes[s],
-                               predicted=predicted[s], spectrum=evaluate.spectrum(s),
-                               edge_tolerance_hz=edge_tolerance_hz, budget=budget,
-                               min_growth=min_growth, max_order=max_order)
+    series = [SeriesRefinement(speeds, grid[s], errors[s], modes[s], predicted=predicted[s],
+                               spectrum=evaluate.spectrum(s), options=options)
               for s in range(len(modes))]
     return tuple(refine_all(series, evaluate))
 

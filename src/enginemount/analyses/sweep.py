@@ -20,6 +20,7 @@ from enginemount.analyses.branches import assign_branches
 from enginemount.analyses.execution import executor_for
 from enginemount.analyses.plausibility import mean_matrices, rigid_body_frequencies
 from enginemount.analyses.points import check_overrides, evaluate_points, stack_results
+from enginemount.analyses.refine import RefineOptions
 from enginemount.analyses.rounds import (
     SpeedEvaluator,
     averaged_frequencies,
@@ -187,7 +188,8 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
                 predicted.append(averaged_frequencies(model, base, idx, speeds, modes[-1]))
             grid = [res[s * speeds.size:(s + 1) * speeds.size] for s in range(len(bases))]
             refined = refine_sweep(extra, speeds, grid, err, modes, predicted,
-                                   edge_tolerance_hz, refine_budget, min_growth, max_order)
+                                   RefineOptions(edge_tolerance_hz, refine_budget,
+                                                 min_growth, max_order))
     finally:
         if own:
             ex.shutdown()

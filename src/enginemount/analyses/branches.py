@@ -18,6 +18,7 @@ start.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 
 import numpy as np
@@ -58,11 +59,26 @@ def line_matching(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     return rows[order], cols[order]
 
 
+#: Up to this many columns every assignment is tried at once (720 for six by six:
+#: faster than the loop below).
+_SMALL = 6
+_PERMS: dict = {}
+
+
+def _permutations(n: int, m: int) -> np.ndarray:
+    """Every ordered choice of ``n`` of ``m`` columns, shape (m! / (m - n)!, n)."""
+    if (n, m) not in _PERMS:
+        _PERMS[n, m] = np.array(list(itertools.permutations(range(m), n)),
+                                dtype=int).reshape(-1, n)
+    return _PERMS[n, m]
+
+
 def linear_assignment(cost: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Rows and columns of a least-cost one-to-one assignment of ``cost`` (r, c), as
     ``scipy.optimize.linear_sum_assignment`` returns them: ``min(r, c)`` pairs, rows
-    ascending. The shortest augmenting path method (the O(n^3) Hungarian method with
-    potentials), after the case where every row's cheapest column is its own."""
+    ascending. After the case where every row's cheapest column is its own: every
+    assignment at once up to six columns, else the shortest augmenting path method (the
+    O(n^3) Hungarian method with potentials)."""
     cost = np.asarray(cost, dtype=float)
     if cost.shape[0] <= cost.shape[1]:
         best = np.argmin(cost, axis=1)
@@ -75,6 +91,10 @@ def linear_assignment(cost: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         order = np.argsort(rows)
         return rows[order], cols[order]
     n, m = cost.shape
+    if m <= _SMALL:
+        perms = _permutations(n, m)
+        best = int(np.argmin(cost[np.arange(n), perms].sum(axis=1)))
+        return np.arange(n), perms[best]
     u, v = np.zeros(n + 1), np.zeros(m + 1)
     owner = np.zeros(m + 1, dtype=int)          # owner[j]: row (1-based) of column j
     way = np.zeros(m + 1, dtype=int)

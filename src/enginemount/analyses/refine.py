@@ -17,6 +17,10 @@ From the grid, with each speed's multipliers on the branches of the Campbell ass
    of equal Krein signature when the energy is positive definite, which cannot
    destabilise, and are not searched; any tongue the grid sees is refined in 1 whatever
    its type.
+3. **Tongues met on the way.** A probe unstable by a resonance that no search covers
+   there starts that resonance's edge search.
+4. Overlapping tongues, and gaps narrower than the edge tolerance between them, are
+   merged.
 
 The caller evaluates the speeds that all searches of all series ask for in one batch per
 round (:func:`refine_all`; the sweep sends each batch to the run's executor). Searches
@@ -94,7 +98,7 @@ class RefineOptions:
     edge_tolerance_hz: float = 1e-3
     budget: int = 2000
     min_growth: float = 1e-3
-    max_order: int = 8
+    max_order: int = 6
     threshold: float = 1.0
 
 

@@ -131,7 +131,7 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
           workers: int | None = None, scheduler: str | None = None,
           checkpoint=None, method: str = DEFAULT_METHOD, refine: bool = False,
           edge_tolerance_hz: float = 1e-3, refine_budget: int = 2000,
-          min_growth: float = 1e-3, executor=None, max_order: int = 8) -> SweepResult:
+          min_growth: float = 1e-3, executor=None, max_order: int = 6) -> SweepResult:
     """Instability factor ``j`` over ``speeds_hz`` for each series of overrides.
 
     Parameters
@@ -238,7 +238,7 @@ class SweepAnalysis(AnalysisResult):
     accuracy: float
     integrator: str
     modes_hz: tuple = ()
-    max_order: int = 8
+    max_order: int = 6
 
     def per_series(self) -> list[dict]:
         res, out = self.sweep, []

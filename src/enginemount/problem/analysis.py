@@ -115,7 +115,7 @@ class SweepSpec(SpeedGrid, Spec):
     edge_tolerance_hz: Positive = 1e-3
     refine_budget: Annotated[int, Field(ge=0)] = 2000
     min_growth: Positive = 1e-3
-    max_order: Annotated[int, Field(ge=1, le=1000)] = 8
+    max_order: Annotated[int, Field(ge=1, le=1000)] = 6
     accuracy: Positive = 1e-6
     steps: Annotated[int, Field(ge=1)] | None = None
     workers: Annotated[int, Field(ge=1)] | None = None

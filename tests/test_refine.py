@@ -208,3 +208,29 @@ def test_an_open_tongue_at_the_highest_order_searched_is_a_warning():
               for rs in d["refinement"]["resonances_per_interval"] for r in rs]
     assert orders and max(orders) >= 2
     assert any("raise analysis.max_order" in w for w in res.warnings), res.warnings
+
+
+def test_the_refinement_runs_on_the_runs_executor():
+    """Every round of extra points goes to the executor the sweep was given (here a
+    thread pool standing in for Dask's ``client.get_executor()``), and the intervals are
+    those of the same sweep in this process."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    class Counting(ThreadPoolExecutor):
+        submitted = 0
+
+        def submit(self, fn, /, *args, **kwargs):
+            Counting.submitted += 1
+            return super().submit(fn, *args, **kwargs)
+
+    problem = load_problem(PROBLEMS / "inline4-close-tongues.yaml")
+    m = model_for(problem)
+    grid = np.arange(6.0, 7.01, 0.25)
+    here = sweep(m, grid, accuracy=1e-8, progress=False, refine_peaks=False, workers=1,
+                 refine=True)
+    with Counting(2) as ex:
+        there = sweep(m, grid, accuracy=1e-8, progress=False, refine_peaks=False,
+                      executor=ex, refine=True)
+    ref = there.refined[0]
+    assert ref.intervals == here.refined[0].intervals and len(ref.intervals) >= 5
+    assert ref.points > 0 and Counting.submitted >= 1 + ref.rounds

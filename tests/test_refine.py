@@ -234,3 +234,16 @@ def test_the_refinement_runs_on_the_runs_executor():
     ref = there.refined[0]
     assert ref.intervals == here.refined[0].intervals and len(ref.intervals) >= 5
     assert ref.points > 0 and Counting.submitted >= 1 + ref.rounds
+
+
+def test_without_rigid_body_modes_the_grid_runs_are_reported():
+    """No positive rigid-body frequency (nothing to put the multipliers on): the
+    refinement reports the runs of unstable grid speeds, first to last, as the grid gives
+    them, and searches nothing."""
+    from enginemount.analyses.refine import refine_intervals
+
+    speeds = np.arange(1.0, 2.01, 0.25)
+    b = [np.array([m, 1 / m]) for m in (1.0, 1.2, 1.3, 1.0, 1.1)]
+    out = refine_intervals(lambda fs: [], speeds, b, np.zeros(speeds.size), [])
+    assert out.intervals == ((1.25, 1.5, 1.3), (2.0, 2.0, 1.1))
+    assert out.points == 0 and out.resonances == ((), ())

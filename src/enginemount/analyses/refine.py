@@ -148,9 +148,13 @@ class SeriesRefinement:
         self.spectrum = spectrum
         self.cache: dict[float, Point] = {}
         self.tasks: list[_Task] = []
+        self.unbranched: list[Tongue] = []
         if self.modes.size == 0 or self.speeds.size == 0:
+            # no rigid-body mode to put the multipliers on: the runs of unstable grid
+            # speeds, as the grid gives them
             self.nu = np.zeros((self.speeds.size, 0))
             self.grid = []
+            self.unbranched = _grid_runs(self.speeds, multipliers, errors, self.limit)
             return
         pred = np.tile(self.modes, (self.speeds.size, 1)) if predicted is None else \
             np.where(np.isfinite(predicted), predicted, self.modes)
@@ -329,22 +333,39 @@ class SeriesRefinement:
             if isinstance(out, Tongue) and (not t.crossing
                                             or out.peak - self.limit > self.min_growth):
                 kept.append(out)
-        if not self.grid:     # no branches to follow: the runs of unstable grid speeds
-            kept = []
+        kept.extend(self.unbranched)
         kept.sort(key=lambda tg: (tg.lo, tg.hi))
         merged: list[list] = []
         for tg in kept:
             r = tg.resonance
-            who = (r.p + 1, r.q + 1, r.k)
+            who = () if r.p < 0 else ((r.p + 1, r.q + 1, r.k),)
             if merged and tg.lo <= merged[-1][1] + self.tol:   # a gap below the tolerance
                 last = merged[-1]
                 last[1], last[2] = max(last[1], tg.hi), max(last[2], tg.peak)
-                last[3] = tuple(sorted({*last[3], who}))
+                last[3] = tuple(sorted({*last[3], *who}))
             else:
-                merged.append([tg.lo, tg.hi, tg.peak, (who,)])
+                merged.append([tg.lo, tg.hi, tg.peak, who])
         return RefinedIntervals(tuple((float(a), float(b), float(c)) for a, b, c, _ in merged),
                                 self.spent, checked, skipped, tuple(m[3] for m in merged),
                                 rounds)
+
+
+def _grid_runs(speeds, results, errors, limit: float) -> list[Tongue]:
+    """Runs of grid speeds unstable by any multiplier, as (first, last) speed."""
+    j = np.array([np.abs(getattr(r, "multipliers", r)).max() for r in results])
+    bad = j > limit + np.maximum(np.asarray(errors, dtype=float), 1e-10)
+    out, i = [], 0
+    while i < bad.size:
+        if bad[i]:
+            i1 = i
+            while i1 + 1 < bad.size and bad[i1 + 1]:
+                i1 += 1
+            out.append(Tongue(float(speeds[i]), float(speeds[i1]), float(j[i:i1 + 1].max()),
+                              Resonance(-1, -1, 0, limit)))
+            i = i1 + 1
+        else:
+            i += 1
+    return out
 
 
 def _curvature(f: np.ndarray, s: np.ndarray) -> np.ndarray:

@@ -37,7 +37,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from enginemount.analyses.branches import assign_branches, attach, track, unstable_pairs
-from enginemount.analyses.tongues import Point, Resonance, Tongue, crossing, tongue
+from enginemount.analyses.tongues import (
+    Point,
+    Resonance,
+    Tongue,
+    crossing,
+    curvature_bound,
+    grid_runs,
+    tongue,
+)
 
 __all__ = ["RefinedIntervals", "RefineOptions", "SeriesRefinement", "refine_all",
            "refine_intervals", "assign_branches"]
@@ -154,7 +162,7 @@ class SeriesRefinement:
             # speeds, as the grid gives them
             self.nu = np.zeros((self.speeds.size, 0))
             self.grid = []
-            self.unbranched = _grid_runs(self.speeds, multipliers, errors, self.limit)
+            self.unbranched = grid_runs(self.speeds, multipliers, errors, self.limit)
             return
         pred = np.tile(self.modes, (self.speeds.size, 1)) if predicted is None else \
             np.where(np.isfinite(predicted), predicted, self.modes)
@@ -209,7 +217,7 @@ class SeriesRefinement:
         found = []
         target = math.log(self.limit + self.min_growth)
         nb = self.modes.size
-        curv = {(p, q): _curvature(self.speeds, self.nu[:, p] + self.nu[:, q])
+        curv = {(p, q): curvature_bound(self.speeds, self.nu[:, p] + self.nu[:, q])
                 for p in range(nb) for q in range(p, nb)}
         for i in range(len(self.grid) - 1):
             a, b = self.grid[i], self.grid[i + 1]
@@ -348,40 +356,6 @@ class SeriesRefinement:
         return RefinedIntervals(tuple((float(a), float(b), float(c)) for a, b, c, _ in merged),
                                 self.spent, checked, skipped, tuple(m[3] for m in merged),
                                 rounds)
-
-
-def _grid_runs(speeds, results, errors, limit: float) -> list[Tongue]:
-    """Runs of grid speeds unstable by any multiplier, as (first, last) speed."""
-    j = np.array([np.abs(getattr(r, "multipliers", r)).max() for r in results])
-    bad = j > limit + np.maximum(np.asarray(errors, dtype=float), 1e-10)
-    out, i = [], 0
-    while i < bad.size:
-        if bad[i]:
-            i1 = i
-            while i1 + 1 < bad.size and bad[i1 + 1]:
-                i1 += 1
-            out.append(Tongue(float(speeds[i]), float(speeds[i1]), float(j[i:i1 + 1].max()),
-                              Resonance(-1, -1, 0, limit)))
-            i = i1 + 1
-        else:
-            i += 1
-    return out
-
-
-def _curvature(f: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """A bound of ``|s''|`` at each grid speed: the largest second divided difference
-    over the three triples of speeds that hold it (inf where there are none)."""
-    out = np.full(f.size, np.inf)
-    if f.size < 3:
-        return out
-    d1 = np.diff(s) / np.diff(f)
-    d2 = np.abs(2 * np.diff(d1) / (f[2:] - f[:-2]))
-    d2 = np.where(np.isfinite(d2), d2, np.inf)
-    pad = np.r_[np.inf, d2, np.inf]
-    out[1:-1] = np.maximum.reduce([pad[:-2], pad[1:-1], pad[2:]])
-    out[0], out[-1] = d2[0] if d2.size == 1 else max(d2[0], d2[1]), \
-        d2[-1] if d2.size == 1 else max(d2[-1], d2[-2])
-    return out
 
 
 def refine_all(series: Sequence[SeriesRefinement],

@@ -33,7 +33,7 @@ import numpy as np
 
 from enginemount.analyses.branches import Attached
 
-__all__ = ["Point", "Tongue", "Resonance", "crossing", "tongue"]
+__all__ = ["Point", "Tongue", "Resonance", "crossing", "tongue", "grid_runs", "curvature_bound"]
 
 #: Rounds a crossing search may take before it is given up as unresolved.
 MAX_ROUNDS = 24
@@ -221,3 +221,37 @@ def tongue(res: Resonance, left: Point | None, first: Point, last: Point,
     if got is not None and res.unstable(got[0]):
         top = max(top, res.growth(got[0]))
     return Tongue(e_lo, e_hi, top, res)
+
+
+def grid_runs(speeds, results, errors, limit: float) -> list[Tongue]:
+    """Runs of grid speeds unstable by any multiplier, as (first, last) speed."""
+    j = np.array([np.abs(getattr(r, "multipliers", r)).max() for r in results])
+    bad = j > limit + np.maximum(np.asarray(errors, dtype=float), 1e-10)
+    out, i = [], 0
+    while i < bad.size:
+        if bad[i]:
+            i1 = i
+            while i1 + 1 < bad.size and bad[i1 + 1]:
+                i1 += 1
+            out.append(Tongue(float(speeds[i]), float(speeds[i1]), float(j[i:i1 + 1].max()),
+                              Resonance(-1, -1, 0, limit)))
+            i = i1 + 1
+        else:
+            i += 1
+    return out
+
+
+def curvature_bound(f: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """A bound of ``|s''|`` at each grid speed: the largest second divided difference
+    over the three triples of speeds that hold it (inf where there are none)."""
+    out = np.full(f.size, np.inf)
+    if f.size < 3:
+        return out
+    d1 = np.diff(s) / np.diff(f)
+    d2 = np.abs(2 * np.diff(d1) / (f[2:] - f[:-2]))
+    d2 = np.where(np.isfinite(d2), d2, np.inf)
+    pad = np.r_[np.inf, d2, np.inf]
+    out[1:-1] = np.maximum.reduce([pad[:-2], pad[1:-1], pad[2:]])
+    out[0], out[-1] = d2[0] if d2.size == 1 else max(d2[0], d2[1]), \
+        d2[-1] if d2.size == 1 else max(d2[-1], d2[-2])
+    return out

@@ -28,12 +28,10 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
-sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))   # reference_adaptive
-
-from floquet_performance import baseline  # noqa: E402
 
 from enginemount.models import PaperFormulation, build_model  # noqa: E402
 from enginemount.plant.engine import table1_plant  # noqa: E402
+from floquet_performance import baseline  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 FIGURE7 = ROOT / "problems" / "figure7.yaml"

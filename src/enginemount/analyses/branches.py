@@ -18,10 +18,11 @@ start.
 
 from __future__ import annotations
 
-import itertools
 from dataclasses import dataclass
 
 import numpy as np
+
+from enginemount.monodromy.assignment import linear_assignment
 
 __all__ = ["line_matching", "linear_assignment", "krein_signatures", "assign_branches",
            "floquet_frequencies_at", "Attached", "attach", "track", "unstable_pairs"]
@@ -55,76 +56,6 @@ def line_matching(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]
             pick[i - 1] = j - 1
             j -= 1
     rows, cols = ix, iy[pick]
-    order = np.argsort(rows)
-    return rows[order], cols[order]
-
-
-#: Up to this many columns every assignment is tried at once (720 for six by six:
-#: faster than the loop below).
-_SMALL = 6
-_PERMS: dict = {}
-
-
-def _permutations(n: int, m: int) -> np.ndarray:
-    """Every ordered choice of ``n`` of ``m`` columns, shape (m! / (m - n)!, n)."""
-    if (n, m) not in _PERMS:
-        _PERMS[n, m] = np.array(list(itertools.permutations(range(m), n)),
-                                dtype=int).reshape(-1, n)
-    return _PERMS[n, m]
-
-
-def linear_assignment(cost: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Rows and columns of a least-cost one-to-one assignment of ``cost`` (r, c), as
-    ``scipy.optimize.linear_sum_assignment`` returns them: ``min(r, c)`` pairs, rows
-    ascending. After the case where every row's cheapest column is its own: every
-    assignment at once up to six columns, else the shortest augmenting path method (the
-    O(n^3) Hungarian method with potentials)."""
-    cost = np.asarray(cost, dtype=float)
-    if cost.shape[0] <= cost.shape[1]:
-        best = np.argmin(cost, axis=1)
-        if np.unique(best).size == best.size:
-            # every row takes its own cheapest column: the sum of the row minima, a
-            # lower bound of every assignment, is reached
-            return np.arange(cost.shape[0]), best
-    if cost.shape[0] > cost.shape[1]:
-        cols, rows = linear_assignment(cost.T)
-        order = np.argsort(rows)
-        return rows[order], cols[order]
-    n, m = cost.shape
-    if m <= _SMALL:
-        perms = _permutations(n, m)
-        best = int(np.argmin(cost[np.arange(n), perms].sum(axis=1)))
-        return np.arange(n), perms[best]
-    u, v = np.zeros(n + 1), np.zeros(m + 1)
-    owner = np.zeros(m + 1, dtype=int)          # owner[j]: row (1-based) of column j
-    way = np.zeros(m + 1, dtype=int)
-    for i in range(1, n + 1):
-        owner[0], j0 = i, 0
-        minv = np.full(m + 1, np.inf)
-        used = np.zeros(m + 1, dtype=bool)
-        while True:
-            used[j0] = True
-            i0 = owner[j0]
-            free = ~used[1:]
-            cur = cost[i0 - 1] - u[i0] - v[1:]
-            better = free & (cur < minv[1:])
-            minv[1:][better] = cur[better]
-            way[1:][better] = j0
-            cand = np.where(free, minv[1:], np.inf)
-            j1 = int(np.argmin(cand)) + 1
-            delta = cand[j1 - 1]
-            u[owner[used]] += delta
-            v[used] -= delta
-            minv[~used] -= delta
-            j0 = j1
-            if owner[j0] == 0:
-                break
-        while j0:
-            j1 = way[j0]
-            owner[j0] = owner[j1]
-            j0 = j1
-    cols = np.flatnonzero(owner[1:])
-    rows = owner[1:][cols] - 1
     order = np.argsort(rows)
     return rows[order], cols[order]
 

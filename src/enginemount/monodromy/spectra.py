@@ -14,6 +14,7 @@ import math
 
 import numpy as np
 
+from enginemount.monodromy.assignment import linear_assignment
 from enginemount.native.floquet_kernels import trace_kernel
 from enginemount.periodic.coefficients import split_flat
 from enginemount.periodic.structure import components
@@ -31,16 +32,14 @@ def match_multipliers(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     When every entry of ``a`` has its own nearest entry of ``b`` (the row minima of the
     distance matrix fall in different columns, the rule between two levels of a step
     ladder), that pairing reaches the lower bound ``sum of row minima`` and is the
-    optimum. Otherwise SciPy's ``linear_sum_assignment`` solves it; SciPy's optimisation
-    package is imported only then (it costs about half a second of start-up).
+    optimum. Otherwise :func:`~enginemount.monodromy.assignment.linear_assignment`
+    solves it (no ``scipy.optimize`` import, which cost workers half a second).
     """
     cost = np.abs(a[:, None] - b[None, :])
     cols = np.argmin(cost, axis=1)
     if np.unique(cols).size == cols.size:
         return b[cols]
-    from scipy.optimize import linear_sum_assignment  # only for a contested pairing
-
-    rows, cols = linear_sum_assignment(cost)
+    rows, cols = linear_assignment(cost)
     out = np.empty_like(b)
     out[rows] = b[cols]
     return out

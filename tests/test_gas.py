@@ -386,7 +386,9 @@ def test_a_changed_bore_is_written_back_as_the_cylinder_s_own_table():
 
     data = inline4_gas()
     set_parameter(data, "engine.cylinders[1].gas.bore", 0.09)
-    assert data["engine"]["cylinders"][1]["gas"]["bore"] == 0.09
+    # in the unit of the table it was copied from (issue 24: optimized.yaml in the
+    # user's units)
+    assert data["engine"]["cylinders"][1]["gas"]["bore"] == "90 mm"
     assert data["engine"]["gas"]["bore"] == "86 mm"
     cyls = parse_problem(data).plant.engine.cylinders
     assert [c.gas.bore for c in cyls] == pytest.approx([0.086, 0.09, 0.086, 0.086])

@@ -11,14 +11,21 @@ from __future__ import annotations
 
 import numpy as np
 
+from enginemount.analyses.excited import excited_orders, mean_piston_speed
+from enginemount.analyses.gas_checks import gas_table_warnings
 from enginemount.plant.mounts import mount_element
 from enginemount.problem.build import Problem
+from enginemount.problem.units import shown, speed_unit
 
 __all__ = ["rigid_body_frequencies", "mean_matrices", "warnings_for", "MAX_SPEED_HZ",
+           "MAX_PISTON_SPEED",
            "SAG_RANGE_M", "MIN_MODE_HZ", "MAX_RHO", "free_dof"]
 
-#: Speeds above this (Hz) are probably rpm typed as Hz.
+#: Speeds above this (Hz) are probably rpm typed as Hz (when typed as plain numbers).
 MAX_SPEED_HZ = 400.0
+#: A mean piston speed above this (m/s) is beyond any engine (racing engines reach
+#: about 25 m/s): the speed or the crank radius is wrong.
+MAX_PISTON_SPEED = 25.0
 #: Static deflection under gravity outside this range (m) is probably a units slip.
 SAG_RANGE_M = (1e-4, 0.05)
 #: A rigid-body mode below this (Hz) means the engine is all but free.
@@ -87,10 +94,8 @@ def warnings_for(problem: Problem, model, values=None, found: bool = False) -> l
     # The mounts' time-domain stand-in (a note of the model) matters where damping does.
     out = [] if problem.kind in ("static", "modes") else list(getattr(model, "notes", ()))
     speeds = _speeds(problem)
-    if speeds and max(speeds) > MAX_SPEED_HZ:
-        out.append(f"speed {max(speeds):g} Hz is above {MAX_SPEED_HZ:g} Hz "
-                   f"({60 * max(speeds):g} rpm): was it meant in rpm? "
-                   f"({max(speeds):g} rpm = {max(speeds) / 60:g} Hz)")
+    plant = model.parameters.describe(model.values() if values is None else values)
+    out += _speed_warnings(problem, speeds, plant) + gas_table_warnings(problem, plant)
     rho = getattr(problem.analysis, "rho_max", None) if problem.kind == "optimize" else None
     if rho is not None and rho > MAX_RHO:
         out.append(f"rho_max = {rho:g} lets a free vibration grow by {100 * (rho - 1):.3g} % "
@@ -129,8 +134,50 @@ def warnings_for(problem: Problem, model, values=None, found: bool = False) -> l
             out.append(f"static deflection under gravity is {1e3 * sag.max():.3g} mm at most "
                        f"(< {1e3 * lo:g} mm): {stiff}")
     if problem.kind in ("response", "compare", "optimize") and speeds:
-        if f.max() > min(speeds):
-            out.append(f"the highest rigid-body mode ({f.max():.3g} Hz) is above the lowest "
-                       f"operating speed ({min(speeds):g} Hz): no isolation there")
+        out += _isolation(problem, model, values, f.max(), min(speeds), positions)
     return out
+
+
+def _speed_warnings(problem: Problem, speeds, plant) -> list[str]:
+    """A speed that looks like rpm typed as Hz (only where typed as a plain number: a
+    speed written with its unit is what it says), and a mean piston speed beyond any
+    engine's, with the figures in the unit the user typed."""
+    if not speeds:
+        return []
+    top, unit = max(speeds), speed_unit(problem.source)
+    out = []
+    if top > MAX_SPEED_HZ and unit is None:
+        out.append(f"speed {top:g} Hz is above {MAX_SPEED_HZ:g} Hz ({60 * top:g} rpm): was "
+                   f"it meant in rpm? ({top:g} rpm = {top / 60:g} Hz; write '{top:g} rpm' "
+                   f"to say so)")
+    v = mean_piston_speed(plant, top)
+    if v > MAX_PISTON_SPEED:
+        stroke = 2 * max(float(c.crank_radius) for c in plant.engine.cylinders)
+        out.append(f"mean piston speed {v:.3g} m/s at {shown(top, unit, 'Hz')} (stroke "
+                   f"{1e3 * stroke:.4g} mm) is above {MAX_PISTON_SPEED:g} m/s, more than any "
+                   f"engine reaches: is the speed or the crank radius right?")
+    return out
+
+
+def _isolation(problem: Problem, model, values, f_top: float, speed: float,
+               positions) -> list[str]:
+    """The highest rigid-body mode against the lowest excited order at the lowest
+    speed: the mounts isolate only above their modes."""
+    radius = float(np.linalg.norm(positions, axis=1).max()) if len(positions) else 1.0
+    at = model.values({"speed_hz": speed}) if values is None else _at_speed(model, values,
+                                                                            speed)
+    orders = excited_orders(model, at, problem.revolutions, radius)
+    if not orders.size or f_top <= orders[0] * speed:
+        return []
+    unit = speed_unit(problem.source)
+    return [f"the highest rigid-body mode ({f_top:.3g} Hz) is above the lowest excited "
+            f"order ({orders[0]:g} at the lowest speed {shown(speed, unit, 'Hz')}: "
+            f"{orders[0] * speed:.4g} Hz): no isolation there"]
+
+
+def _at_speed(model, values, speed: float):
+    """``values`` with the speed set to ``speed``."""
+    v = np.array(values, dtype=float).copy()
+    v[model.parameters.index("speed_hz")] = speed
+    return v
 

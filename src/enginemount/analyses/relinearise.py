@@ -28,7 +28,8 @@ import numpy as np
 
 from enginemount.analyses.base import model_for
 from enginemount.analyses.optimize_check import start_values
-from enginemount.problem.dump import set_parameter
+from enginemount.problem.dump import set_parameter, typed_like
+from enginemount.problem.units import unit_of_parameter
 
 __all__ = ["MAX_RELINEARISATIONS", "STATE_RTOL", "optimized_data", "operating_state",
            "relinearised"]
@@ -46,7 +47,8 @@ def optimized_data(problem, optimum, design) -> dict:
     for var, value, d in zip(design, optimum, data["analysis"]["design"], strict=True):
         for name, w in zip(var.parameters, var.weights, strict=True):
             set_parameter(data, name, float(w * value))
-        d["start"] = float(value)
+        unit = unit_of_parameter(var.parameters[0])      # the start as the user typed it
+        d["start"] = typed_like(d.get("start"), float(value), unit and unit[0])
     return data
 
 

@@ -36,8 +36,10 @@ from enginemount.plant.engine import (
 from enginemount.problem.analysis import ANALYSIS_KINDS, LoadCaseSpec
 from enginemount.problem.excitation import cylinder_gas, rotor_unbalance
 from enginemount.problem.limits import LimitsSpec, check_points
+from enginemount.problem.messages import in_typed_units
 from enginemount.problem.messages import validate as _validate
 from enginemount.problem.mounting import (
+    check_design_bounds,
     check_design_parameter,
     is_hysteretic,
     load_case_specs,
@@ -51,7 +53,7 @@ from enginemount.problem.schema import (
     SdofSpec,
     SymmetricMountsSpec,
 )
-from enginemount.problem.units import to_si, unit_of_parameter, unit_text
+from enginemount.problem.units import to_si
 
 __all__ = ["Problem", "parse_problem", "TOP_KEYS"]
 
@@ -204,7 +206,14 @@ def _require(data: dict, key: str, what: str = "") -> object:
 
 
 def parse_problem(data) -> Problem:
-    """Validate a mapping read from YAML; return a :class:`Problem`."""
+    """Validate a mapping read from YAML; return a :class:`Problem` (or raise, typed units)."""
+    try:
+        return _parse_problem(data)
+    except ProblemError as exc:
+        raise in_typed_units(exc, data) from None
+
+
+def _parse_problem(data) -> Problem:
     if not isinstance(data, dict):
         raise ProblemError("", f"a problem file must be a mapping of keys, got "
                                f"{type(data).__name__}")
@@ -312,16 +321,7 @@ def parse_problem(data) -> Problem:
             raise ProblemError("analysis.steps", f"must have one step count per speed "
                                                  f"({count}), got {len(spec.steps)}")
         for i, d in enumerate(spec.design):
-            first = d.parameter if isinstance(d.parameter, str) else d.parameter[0]
-            unit = unit_of_parameter(first) if isinstance(first, str) else None
-            u = "" if unit is None else " " + unit_text(unit)      # SI, as the values
-            if not d.lower < d.upper:
-                raise ProblemError(f"analysis.design[{i}].upper",
-                                   f"must be > lower ({d.lower:g}{u}), got {d.upper:g}{u}")
-            if not d.lower <= d.start <= d.upper:
-                raise ProblemError(f"analysis.design[{i}].start",
-                                   f"must lie in [{d.lower:g}, {d.upper:g}]{u}, got "
-                                   f"{d.start:g}{u}")
+            check_design_bounds(d, f"analysis.design[{i}]", source)
             for param in [d.parameter] if isinstance(d.parameter, str) else d.parameter:
                 if param == "speed_hz":
                     raise ProblemError(f"analysis.design[{i}].parameter",

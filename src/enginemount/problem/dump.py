@@ -7,7 +7,9 @@ import re
 
 import yaml
 
-__all__ = ["set_parameter", "dump_problem"]
+from enginemount.problem.units import from_si, typed_unit, unit_of_parameter
+
+__all__ = ["set_parameter", "dump_problem", "typed_like"]
 
 _AXIS = {"x": 0, "y": 1, "z": 2}
 _INERTIA = {"xx": (0, 0), "yy": (1, 1), "zz": (2, 2), "xy": (0, 1), "xz": (0, 2), "yz": (1, 2)}
@@ -22,22 +24,38 @@ def _segments(name: str):
     return out
 
 
+def typed_like(old, value: float, si_unit: str | None):
+    """``value`` (SI) as the user wrote the entry it replaces: ``"180 N/mm"`` where
+    ``old`` was ``"150 N/mm"``, the plain number where ``old`` was a number (12
+    significant digits, so that reading it back gives the value to 1e-12)."""
+    unit = typed_unit(old)
+    if unit is None or si_unit is None:
+        return value
+    try:
+        return f"{from_si(value, si_unit, unit):.12g} {unit}"
+    except Exception:   # pint raises many types; the SI number is still right
+        return value
+
+
 def set_parameter(data: dict, name: str, value: float) -> None:
-    """Set the entry of the problem mapping that parameter ``name`` comes from."""
+    """Set the entry of the problem mapping that parameter ``name`` comes from, in the
+    unit the user typed there (:func:`typed_like`)."""
+    unit = unit_of_parameter(name)
+    si = None if unit is None else unit[0]
     seg = _segments(name)
     if len(seg) >= 2 and seg[-2] == "inertia" and seg[-1] in _INERTIA:
         d = data
         for s in seg[:-1]:
             d = d[s]
         i, j = _INERTIA[seg[-1]]
-        d[i][j] = d[j][i] = value
+        d[i][j] = d[j][i] = typed_like(d[i][j], value, si)
         return
     if len(seg) >= 2 and seg[-2] in ("position", "axis", "axis_offset", "direction", "point") \
             and seg[-1] in _AXIS:
         d = data
         for s in seg[:-1]:
             d = d[s]
-        d[_AXIS[seg[-1]]] = value
+        d[_AXIS[seg[-1]]] = typed_like(d[_AXIS[seg[-1]]], value, si)
         return
     d = data
     for s in seg[:-1]:
@@ -46,7 +64,7 @@ def set_parameter(data: dict, name: str, value: float) -> None:
             # changed value becomes this cylinder's own table
             d["gas"] = copy.deepcopy(data["engine"]["gas"])
         d = d.setdefault(s, {}) if isinstance(d, dict) else d[s]   # a key left at its default
-    d[seg[-1]] = value
+    d[seg[-1]] = typed_like(d.get(seg[-1]) if isinstance(d, dict) else d[seg[-1]], value, si)
 
 
 def dump_problem(data: dict, header: str = "") -> str:

@@ -9,7 +9,7 @@ from pydantic import ValidationError
 
 from enginemount.errors import ProblemError
 
-__all__ = ["validate", "suggest_key"]
+__all__ = ["validate", "suggest_key", "in_typed_units"]
 
 
 def _loc(prefix: str, loc) -> str:
@@ -91,3 +91,27 @@ def validate(model, data, prefix: str):
         raise ProblemError(path, msg) from None
 
 
+
+
+def in_typed_units(exc: ProblemError, source) -> ProblemError:
+    """``exc`` with the value it quotes in the unit the user typed at its key: a step
+    written ``-40 rpm`` is reported as ``got -40 rpm``, not as the ``-0.666667`` Hz it
+    was converted to. ``exc`` itself where the key holds a plain number (already in the
+    key's SI unit, as the message says it) or the message does not quote the value."""
+    from enginemount.problem.units import raw_at, typed_unit, unit_of_parameter
+
+    raw = raw_at(source, exc.path) if isinstance(source, dict) and exc.path else None
+    unit = unit_of_parameter(exc.path) if typed_unit(raw) is not None else None
+    if unit is None:
+        return exc
+    from enginemount.problem.units import parse_quantity
+
+    try:
+        value = parse_quantity(raw, *unit, exc.path)
+    except ProblemError:
+        return exc                  # the text itself is the mistake: its message says so
+    for text in (repr(value), f"{value:g}", repr(int(value)) if value == int(value) else None):
+        if text and f"got {text}" in exc.message:
+            return ProblemError(exc.path, exc.message.replace(f"got {text}",
+                                                              f"got {raw.strip()}", 1))
+    return exc

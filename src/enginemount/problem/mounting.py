@@ -20,9 +20,10 @@ from enginemount.plant.elastomer import ElastomerMount, LossFactor3
 from enginemount.plant.engine import Damping3, Mount, Stiffness3, SymmetricMounts, Vector3
 from enginemount.problem.messages import validate
 from enginemount.problem.schema import SymmetricMountsSpec
+from enginemount.problem.units import shown_at, unit_of_parameter
 
 __all__ = ["plant_mounts", "is_hysteretic", "load_case_specs", "operating_point_name",
-           "check_design_parameter"]
+           "check_design_parameter", "check_design_bounds"]
 
 AXES = "xyz"
 
@@ -199,3 +200,20 @@ def check_design_parameter(name: str, mounts, where: str) -> None:
                                   f"every vibration frequency ({held}), so the forced "
                                   "response would not see the design; it is not a design "
                                   "variable")
+
+
+def check_design_bounds(d, where: str, source) -> None:
+    """``lower < upper`` and ``lower <= start <= upper`` of a design variable ``d`` at
+    ``where``, with the numbers in the unit the user typed at each key."""
+    first = d.parameter if isinstance(d.parameter, str) else d.parameter[0]
+    unit = unit_of_parameter(first) if isinstance(first, str) else None
+    si = "" if unit is None else unit[0]
+
+    def typed(key):
+        return shown_at(source, f"{where}.{key}", getattr(d, key), si)
+    if not d.lower < d.upper:
+        raise ProblemError(f"{where}.upper", f"must be > lower ({typed('lower')}), got "
+                                             f"{typed('upper')}")
+    if not d.lower <= d.start <= d.upper:
+        raise ProblemError(f"{where}.start", f"must lie in [{typed('lower')}, "
+                                             f"{typed('upper')}], got {typed('start')}")

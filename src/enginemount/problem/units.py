@@ -228,3 +228,94 @@ def _has_strings(node) -> bool:
     if isinstance(node, list):
         return any(_has_strings(v) for v in node)
     return isinstance(node, str)
+
+
+# --- Numbers back in the unit the user typed -------------------------------------------
+
+_TYPED = re.compile(r"^\s*[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?\s*(\S.*?)\s*$")
+
+
+def typed_unit(raw) -> str | None:
+    """The unit part of a ``"VALUE UNIT"`` string as the user wrote it (``"-40 rpm"`` ->
+    ``"rpm"``), or None for a plain number (which is in its key's SI unit)."""
+    if not isinstance(raw, str):
+        return None
+    m = _TYPED.match(raw)
+    return m.group(1) if m else None
+
+
+def from_si(value: float, si_unit: str, unit: str) -> float:
+    """``value`` in ``si_unit`` (a :data:`UNITS` unit) expressed in the user's ``unit``;
+    a speed in Hz counts revolutions per second, as :func:`parse_quantity` reads it."""
+    ureg = _registry()
+    if si_unit == "Hz" and _ANGLE_WORDS.search(unit):
+        return float(ureg.Quantity(value * 2 * math.pi, "rad / s").to(unit).magnitude)
+    if si_unit == "deg" and unit == "rad":
+        return math.radians(value)
+    return float(ureg.Quantity(value, si_unit).to(unit).magnitude)
+
+
+def shown(value: float, unit: str | None, si_unit: str) -> str:
+    """``value`` (in ``si_unit``) as text in the user's ``unit`` where they typed one
+    (``"-40 rpm"``), else in the SI unit (``"-0.666667 Hz"``); 6 significant digits."""
+    if unit is not None:
+        try:
+            return f"{from_si(value, si_unit, unit):.6g} {unit}"
+        except Exception:   # pint raises many types; the SI text is still right
+            pass
+    text = si_unit.replace(" ", "")
+    return f"{value:.6g}" + ("" if text in ("", "1", "dimensionless") else f" {text}")
+
+
+def raw_at(source, path: str):
+    """The value the user wrote at key path ``path`` (``analysis.speeds_hz.step``,
+    ``mounts[0].stiffness.z``) of the raw mapping ``source``, or None."""
+    node = source
+    for part in re.findall(r"[^.\[\]]+|\[\d+\]", path):
+        if part.startswith("["):
+            i = int(part[1:-1])
+            if not isinstance(node, list) or i >= len(node):
+                return None
+            node = node[i]
+        elif isinstance(node, dict) and part in node:
+            node = node[part]
+        else:
+            return None
+    return node
+
+
+def shown_at(source, path: str, value: float, si_unit: str) -> str:
+    """``value`` (SI) in the unit the user typed at ``path`` of ``source``
+    (:func:`shown`)."""
+    return shown(value, typed_unit(raw_at(source, path)), si_unit)
+
+
+_SPEED_KEYS = ("speed_hz", "speeds_hz")
+
+
+def speed_unit(source) -> str | None:
+    """The unit the user typed for the analysis' speeds (``speed_hz``, ``speeds_hz``, a
+    chart axis over ``speed_hz``), or None when they are plain numbers in Hz."""
+    spec = source.get("analysis") if isinstance(source, dict) else None
+    if not isinstance(spec, dict):
+        return None
+    found = [spec.get(k) for k in _SPEED_KEYS]
+    found += [spec[a] for a in ("x", "y")
+              if isinstance(spec.get(a), dict) and spec[a].get("parameter") == "speed_hz"]
+    for node in found:
+        for raw in _leaves(node):
+            unit = typed_unit(raw)
+            if unit is not None:
+                return unit
+    return None
+
+
+def _leaves(node):
+    if isinstance(node, dict):
+        for v in node.values():
+            yield from _leaves(v)
+    elif isinstance(node, list):
+        for v in node:
+            yield from _leaves(v)
+    else:
+        yield node

@@ -111,14 +111,26 @@ def plot_chart(result, ax=None, title: str | None = None):
     """Instability factor j over the plane of two parameters, on a colour scale (j <= 1
     in one colour), the unstable region outlined."""
     fig, ax = _axes(ax, (6.6, 4.8))
-    j = np.asarray(result.instability_factor, dtype=float)
-    top = max(float(np.nanmax(j)), 1.0 + 1e-6)
-    mesh = ax.pcolormesh(result.x, result.y, np.clip(j, 1.0, None), cmap="magma_r",
-                         vmin=1.0, vmax=top, shading="nearest", rasterized=True)
-    if result.unstable.any() and not result.unstable.all():
-        ax.contour(result.x, result.y, result.unstable.astype(float), levels=[0.5],
-                   colors="C0", linewidths=0.8)
-    fig.colorbar(mesh, ax=ax, label="instability factor j = max |b| (dimensionless)")
+    j = np.clip(np.asarray(result.instability_factor, dtype=float), 1.0, None)
+    lo, hi = float(np.nanmin(j)), float(np.nanmax(j))
+    if not result.unstable.any() or hi - lo <= 1e-6 * hi:
+        # one value over the plane: a colour bar over it would show only round-off
+        # ("1e-7+1"), so the figure says it in words
+        ax.pcolormesh(result.x, result.y, np.zeros_like(j), cmap="Greys", vmin=0, vmax=4,
+                      shading="nearest", rasterized=True)
+        text = ("every point is stable (j = 1 within the accuracy)"
+                if not result.unstable.any() else f"j = {hi:.6g} at every point")
+        ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center",
+                fontsize=10, bbox={"facecolor": "white", "edgecolor": "0.6"})
+    else:
+        mesh = ax.pcolormesh(result.x, result.y, j, cmap="magma_r", vmin=1.0, vmax=hi,
+                             shading="nearest", rasterized=True)
+        if not result.unstable.all():
+            ax.contour(result.x, result.y, result.unstable.astype(float), levels=[0.5],
+                       colors="C0", linewidths=0.8)
+        bar = fig.colorbar(mesh, ax=ax, label="instability factor j = max |b| "
+                                               "(dimensionless)")
+        bar.formatter.set_useOffset(False)
     ax.set_xlabel(parameter_label(result.x_name, result.x_unit))
     ax.set_ylabel(parameter_label(result.y_name, result.y_unit))
     ax.set_title(title or "Instability factor (j = 1: stable)")

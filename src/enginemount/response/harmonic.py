@@ -19,7 +19,10 @@ The truncation ``N`` starts at ``harmonics`` (default ``12 r`` for ``r`` revolut
 default order tables) and the solution is compared with ``2 N``; without ``harmonics``,
 ``N`` doubles until the difference (relative to ``max |x|``, ``x = [q; q']``, on the output
 grid) is within ``accuracy`` or ``2 N`` reaches :data:`MAX_HARMONICS`. The ``2 N`` solution is
-reported with that difference as its error estimate.
+reported with that difference as its error estimate. An estimate above ``accuracy`` is
+warned of only when ``harmonics`` was given below :data:`MAX_HARMONICS` (raising it is
+the remedy); at the adaptive loop's cap or at the maximum the forcing's own slowly
+decaying harmonics set it, no key changes it, and it stands in ``error_estimate``.
 """
 
 from __future__ import annotations
@@ -154,17 +157,15 @@ def harmonic_balance(system: PeriodicSystem, mounts=(), revolutions: int = 1, *,
     multipliers, cond, stable, warnings = verdicts(multipliers)
     t = np.arange(samples) * (system.period / samples)
     N, Q2, x2, err = _truncated(system, mounts, revolutions, harmonics, accuracy, t)
-    if err > accuracy:
-        if harmonics is None:
-            advice = "the forcing has slowly decaying harmonics; give analysis.harmonics"
-        elif harmonics < MAX_HARMONICS:
-            advice = (f"analysis.harmonics = {harmonics} set the truncation; give more, "
-                      f"at most {MAX_HARMONICS}")
-        else:
-            advice = (f"analysis.harmonics = {harmonics} is the most allowed: the forcing's "
-                      f"slowly decaying harmonics set this estimate")
+    if err > accuracy and harmonics is not None and harmonics < MAX_HARMONICS:
+        # Warned only where the user can act: their own truncation set the estimate. The
+        # adaptive loop's cap, or analysis.harmonics at its maximum, leaves the estimate
+        # to the forcing's slowly decaying harmonics (a pressure table's kinks decay as
+        # 1/l^2), which no key changes; the estimate is reported (error_estimate) as is.
         warnings.append(f"harmonic balance: truncation error estimate {err:.2e} above the "
-                        f"requested accuracy {accuracy:.0e} at {2 * N} harmonics ({advice})")
+                        f"requested accuracy {accuracy:.0e} at {2 * N} harmonics "
+                        f"(analysis.harmonics = {harmonics} set the truncation; give more, "
+                        f"at most {MAX_HARMONICS})")
     warnings += _table_warnings(mounts, Q2, system.period)
     n = system.n
     return PeriodicResponse(t, x2[:n], x2[n:], "harmonic_balance", err, system.period,

@@ -79,6 +79,10 @@ SLOW = {
                               "test_a_table_run_backwards_gives_a_negative_imep",
                               "test_a_coarse_table_near_firing_tdc_is_warned",
                               "test_a_table_1000_times_too_high_is_named_with_its_imep"},
+    "test_mount_checks": {
+        "test_unloading_and_tension_at_the_torque_the_mount_force_crosses_zero",
+        "test_static_travel_per_mount_and_axis_in_the_units_typed",
+        "test_a_response_checks_static_plus_dynamic_deflection_against_the_travel"},
     "test_typed_units_and_warnings": {
         "test_the_truncation_warning_only_where_a_key_changes_it",
         "test_a_speed_typed_in_rpm_is_not_taken_for_rpm_typed_as_hz",

@@ -283,6 +283,7 @@ def test_a_kinds_warning_about_the_problem_stays_unless_the_run_proved_it_wrong(
 
     @dataclass(frozen=True)
     class Ended(AnalysisResult):
+        @property                   # a property, as AnalysisResult's and optimize's are
         def exit_code(self):
             return code
 

@@ -193,6 +193,11 @@ class AnalysisResult:
         prints on standard error and the summary lists."""
         return []
 
+    def forced_responses(self) -> tuple:
+        """The forced responses (``ResponseResult``) the result holds, for the checks of
+        static plus dynamic mount deflection; () for a kind without any."""
+        return ()
+
     def design_values(self, model):
         """Parameter values of the design the result is about, where it is not the
         problem file's own (the optimum of ``kind: optimize``); None otherwise. The

@@ -117,6 +117,9 @@ class CompareAnalysis(AnalysisResult):
                f"mount force {res.mount_difference.max():.3e}"] + gas_lines(self.gas)
         return out
 
+    def forced_responses(self) -> tuple:
+        return tuple(self.compare.varying)
+
     def result_warnings(self) -> list[str]:
         res = self.compare
         return [f"{f:g} Hz: {warning}" for i, f in enumerate(res.speeds_hz)

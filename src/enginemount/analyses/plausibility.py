@@ -13,6 +13,8 @@ import numpy as np
 
 from enginemount.analyses.excited import excited_orders, mean_piston_speed
 from enginemount.analyses.gas_checks import gas_table_warnings
+from enginemount.analyses.matrices import mean_matrices, rigid_body_frequencies
+from enginemount.analyses.mount_checks import static_mount_warnings
 from enginemount.plant.mounts import mount_element
 from enginemount.problem.build import Problem
 from enginemount.problem.units import shown, speed_unit
@@ -35,22 +37,6 @@ MIN_MODE_HZ = 0.1
 #: An optimisation's ``rho_max`` above this is warned of: growth of more than 1e-4 per
 #: revolution, 100 times the 1 + 1e-6 that docs/optimisation.md advises for undamped mounts.
 MAX_RHO = 1 + 1e-4
-
-
-def mean_matrices(model, values, samples: int = 64) -> tuple[np.ndarray, np.ndarray]:
-    """``M`` and ``K`` averaged over one period at the parameter ``values``."""
-    system = model.system(values)
-    c = system.evaluate(np.arange(samples) * (system.period / samples))
-    return c.M.mean(axis=0), c.K.mean(axis=0)
-
-
-def rigid_body_frequencies(M: np.ndarray, K: np.ndarray) -> np.ndarray:
-    """Undamped natural frequencies (Hz, ascending) of ``K phi = w^2 M phi``; a negative
-    eigenvalue (an unstable static equilibrium) gives a negative frequency."""
-    L = np.linalg.cholesky(0.5 * (M + M.T))
-    Li = np.linalg.inv(L)
-    lam = np.linalg.eigvalsh(Li @ (0.5 * (K + K.T)) @ Li.T)
-    return np.sign(lam) * np.sqrt(np.abs(lam)) / (2 * np.pi)
 
 
 def _speeds(problem: Problem) -> list[float]:
@@ -133,6 +119,7 @@ def warnings_for(problem: Problem, model, values=None, found: bool = False) -> l
         elif sag.max() < lo:
             out.append(f"static deflection under gravity is {1e3 * sag.max():.3g} mm at most "
                        f"(< {1e3 * lo:g} mm): {stiff}")
+    out += static_mount_warnings(problem, model, values)
     if problem.kind in ("response", "compare", "optimize") and speeds:
         out += _isolation(problem, model, values, f.max(), min(speeds), positions)
     return out

@@ -48,6 +48,9 @@ class ResponseAnalysis(AnalysisResult):
         rs = self.sweep or (self.response,)
         return list(dict.fromkeys(w for r in rs for w in r.response.warnings))
 
+    def forced_responses(self) -> tuple:
+        return self.sweep or (self.response,)
+
     def _all_warnings(self) -> list[str]:
         # the run's (plausibility, the mounts' stand-in; the runner adds the solver's),
         # and the solver's where the result was made without the runner

@@ -6,6 +6,7 @@ from dataclasses import replace
 
 from enginemount.analyses import analysis
 from enginemount.analyses.base import AnalysisResult, RunContext, model_for
+from enginemount.analyses.mount_checks import mount_result_warnings, mount_summary
 from enginemount.analyses.plausibility import warnings_for
 from enginemount.problem.build import Problem
 
@@ -77,6 +78,8 @@ def run_problem(problem: Problem, context: RunContext | None = None,
                              if w not in at_result]
     # the kind's warnings about the problem stand as they are, unless the run proved
     # them wrong (limits that looked infeasible and were met)
-    found += [w for w in ahead if result.exit_code() != 0]
+    found += [w for w in ahead if result.exit_code != 0]
     found += [w for w in result.result_warnings() if w not in found]
-    return replace(result, head=result.head | {"warnings": found})
+    found += [w for w in mount_result_warnings(problem, at, result) if w not in found]
+    return replace(result, head=result.head | {"warnings": found}
+                   | mount_summary(problem, at, values))

@@ -19,11 +19,11 @@ from enginemount.plant.curves import DynamicTable, MountCurve
 from enginemount.plant.elastomer import ElastomerMount, LossFactor3
 from enginemount.plant.engine import Damping3, Mount, Stiffness3, SymmetricMounts, Vector3
 from enginemount.problem.messages import validate
-from enginemount.problem.schema import SymmetricMountsSpec
+from enginemount.problem.schema import MountSpec, SymmetricMountsSpec
 from enginemount.problem.units import shown_at, unit_of_parameter
 
 __all__ = ["plant_mounts", "is_hysteretic", "load_case_specs", "operating_point_name",
-           "check_design_parameter", "check_design_bounds"]
+           "check_design_parameter", "check_design_bounds", "travel_limits"]
 
 AXES = "xyz"
 
@@ -217,3 +217,21 @@ def check_design_bounds(d, where: str, source) -> None:
     if not d.lower <= d.start <= d.upper:
         raise ProblemError(f"{where}.start", f"must lie in [{typed('lower')}, "
                                              f"{typed('upper')}], got {typed('start')}")
+
+
+def travel_limits(source) -> tuple:
+    """Per mount of the plant (a ``symmetric`` block's four alike), its travel limits:
+    ``((lower, upper) or None)`` per axis in m, or None for a mount without ``travel``;
+    ``()`` when no mount has one. ``source`` is the problem's raw mapping (validated)."""
+    from enginemount.problem.units import to_si
+
+    raw = to_si(source).get("mounts") if isinstance(source, dict) else None
+    if isinstance(raw, dict):
+        spec = validate(SymmetricMountsSpec, raw, "mounts").symmetric
+        out = (None if spec.travel is None else spec.travel.limits(),) * 4
+    elif isinstance(raw, list):
+        out = tuple(None if (t := validate(MountSpec, m, f"mounts[{i}]").travel) is None
+                    else t.limits() for i, m in enumerate(raw))
+    else:
+        return ()
+    return out if any(t is not None for t in out) else ()

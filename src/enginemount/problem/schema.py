@@ -15,7 +15,7 @@ __all__ = ["Spec", "Positive", "Vec3", "three", "Tensor", "FrameSpec", "Cranksha
            "PressureSpec", "GasSpec", "CylinderSpec", "UnbalanceSpec", "RotorSpec", "EngineSpec",
            "AxesSpec", "SymmetricSpec", "SymmetricMountsSpec", "MountSpec", "SdofSpec", "LoadSpec",
            "OptionalAxesSpec", "LossAxesSpec", "CurveSpec", "CurvesSpec", "AxisTablesSpec",
-           "DynamicSpec"]
+           "DynamicSpec", "TravelSpec"]
 
 Positive = Annotated[float, Field(gt=0)]
 
@@ -246,6 +246,39 @@ class DynamicSpec(Spec):
         return _table(v, info, "loss factor", False)
 
 
+def _travel(v):
+    """A travel limit: one length (the mount may deflect up to it either way) or
+    ``[negative, positive]`` (lower below 0, upper above)."""
+    if isinstance(v, list):
+        if len(v) != 2 or not v[0] < 0 < v[1]:
+            raise ValueError(f"must be one length > 0, or [lower, upper] with lower < 0 < "
+                             f"upper, got {v}")
+    elif not v > 0:
+        raise ValueError(f"must be > 0 (or [lower, upper] with lower < 0 < upper), got {v}")
+    return v
+
+
+#: One axis's travel limit, m (``docs/mounts.md``, "Travel limits").
+Travel = Annotated[float | list[float], AfterValidator(_travel)]
+
+
+class TravelSpec(Spec):
+    """Travel limits of a mount along e1, e2, e3 (an axis left out has none)."""
+
+    x: Travel | None = None
+    y: Travel | None = None
+    z: Travel | None = None
+
+    def limits(self) -> tuple:
+        """``((lower, upper) or None)`` per axis, m."""
+        out = []
+        for a in "xyz":
+            v = getattr(self, a)
+            out.append(None if v is None else (float(v[0]), float(v[1]))
+                       if isinstance(v, list) else (-float(v), float(v)))
+        return tuple(out)
+
+
 class SymmetricSpec(Spec):
     half_length: float
     half_width: float
@@ -255,6 +288,7 @@ class SymmetricSpec(Spec):
     loss_factor: LossAxesSpec | None = None
     dynamic: DynamicSpec | None = None
     curve: CurvesSpec | None = None
+    travel: TravelSpec | None = None
 
 
 class SymmetricMountsSpec(Spec):
@@ -268,7 +302,7 @@ class MountSpec(Spec):
     loss_factor: LossAxesSpec | None = None
     dynamic: DynamicSpec | None = None
     curve: CurvesSpec | None = None
-
+    travel: TravelSpec | None = None
 
 
 class SdofSpec(Spec):

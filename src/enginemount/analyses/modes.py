@@ -21,6 +21,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from enginemount.analyses.axes import (
+    ElasticCentre,
+    TorqueRollAxis,
+    elastic_centre,
+    torque_roll_line,
+)
 from enginemount.analyses.base import AnalysisResult, RunContext, check_mass_at, header
 from enginemount.analyses.plausibility import mean_matrices
 from enginemount.errors import ModelError
@@ -121,6 +127,9 @@ class ModesAnalysis(AnalysisResult):
     """Result of ``kind: modes``."""
 
     modes: RigidBodyModes
+    #: the torque-roll axis as a line and the mounts' elastic centre (analyses/axes.py)
+    tra_line: TorqueRollAxis | None = None
+    centre: ElasticCentre | None = None
 
     def rows(self) -> list[dict]:
         m = self.modes
@@ -147,6 +156,17 @@ class ModesAnalysis(AnalysisResult):
         if m.gyroscopic_hz is not None:
             out["gyroscopic"] = {"speed_hz": m.speed_hz,
                                  "frequency_hz": m.gyroscopic_hz}
+        return out | self._axes()
+
+    def _axes(self) -> dict:
+        out = {}
+        if self.tra_line is not None:
+            t = self.tra_line
+            out["torque_roll_axis_line"] = {"point_m": t.point_m, "direction": t.direction,
+                                            "angle_to_crank_axis_deg": t.angle_to_crank_deg}
+        if self.centre is not None:
+            out["elastic_centre"] = {"point_m": self.centre.point_m,
+                                     "residual_m": self.centre.residual_m}
         return out
 
     def tables(self) -> dict[str, Table]:
@@ -184,7 +204,24 @@ class ModesAnalysis(AnalysisResult):
         if m.gyroscopic_hz is not None:
             out.append(f"  with gyroscopic terms at {m.speed_hz:g} Hz: "
                        + ", ".join(f"{f:.4g}" for f in m.gyroscopic_hz) + " Hz")
+        if self.tra_line is not None:
+            t = self.tra_line
+            out.append(f"  torque-roll axis: through the centre of mass "
+                       f"{_triple(1e3 * t.point_m, '.1f')} mm along "
+                       f"{_triple(t.direction, '.4f')}, {t.angle_to_crank_deg:.2f} deg from "
+                       f"the crank axis")
+        if self.centre is not None:
+            out.append(f"  elastic centre {_triple(1e3 * self.centre.point_m, '.1f')} mm "
+                       f"(a force there turns the engine as if {1e3 * self.centre.residual_m:.3g}"
+                       f" mm away: 0 for an exact elastic centre)")
         return out
+
+
+def _triple(v, fmt: str) -> str:
+    """``(x, y, z)`` with each entry in ``fmt`` (no ``-0.0``)."""
+    return "(" + ", ".join(format(float(x) + 0.0, fmt).replace("-0.0", "0.0")
+                           if abs(float(x)) < 5e-13 else format(float(x), fmt)
+                           for x in v) + ")"
 
 
 def _speed(problem: Problem) -> float | None:
@@ -209,4 +246,6 @@ def run(problem: Problem, model, context: RunContext) -> ModesAnalysis:
         c = system.evaluate(np.arange(64) * (system.period / 64))
         G = c.D.mean(axis=0) - np.array(model.functions["C_mounts"](values), dtype=float)
     modes = rigid_body_modes(M, K, model.dof_names, G, speed if spec.gyroscopic else None)
-    return ModesAnalysis(header(problem, model), modes)
+    K_m = np.array(model.functions["K_mounts"](values), dtype=float)
+    return ModesAnalysis(header(problem, model), modes, torque_roll_line(M),
+                         elastic_centre(K_m))

@@ -83,6 +83,8 @@ SLOW = {
         "test_unloading_and_tension_at_the_torque_the_mount_force_crosses_zero",
         "test_static_travel_per_mount_and_axis_in_the_units_typed",
         "test_a_response_checks_static_plus_dynamic_deflection_against_the_travel"},
+    "test_report_html": {"test_the_engineers_report_in_headless_chromium",
+                         "test_report_renders_in_headless_chromium"},
     "test_typed_units_and_warnings": {
         "test_the_truncation_warning_only_where_a_key_changes_it",
         "test_a_speed_typed_in_rpm_is_not_taken_for_rpm_typed_as_hz",

@@ -31,6 +31,7 @@ from enginemount.models.base import build_model
 from enginemount.models.sdof import SdofModel
 from enginemount.periodic.checks import check_mass
 from enginemount.problem.build import Problem
+from enginemount.problem.units import shown, speed_unit
 from enginemount.report.tables import Table
 from enginemount.response.operating import needs_preparation, prepare_mounts
 from enginemount.response.static import LoadCase, load_case
@@ -144,7 +145,8 @@ def header(problem: Problem, model) -> dict:
             "formulation": problem.formulation, "model": "sdof" if problem.sdof else "engine",
             "enginemount_version": __version__, "n_dof": len(model.dof_names),
             "dof": [f"{n} ({u})" for n, u in zip(model.dof_names, model.dof_units,
-                                                  strict=True)]}
+                                                  strict=True)],
+            "speed_unit": speed_unit(problem.source) or "Hz"}
     if getattr(model, "operating_point", None):
         head["mount_operating_point"] = model.operating_point
     return head
@@ -184,7 +186,7 @@ class AnalysisResult:
     def title(self, what: str, speed_hz: float | None = None,
               formulation: str | None = None) -> str:
         """A figure title naming the problem, the formulation and the speed."""
-        at = f" at {speed_hz:g} Hz" if speed_hz else ""
+        at = f" at {shown(speed_hz, self.head.get('speed_unit'), 'Hz')}" if speed_hz else ""
         return f"{self.head['name']}: {what}{at} ({formulation or self.head['formulation']})"
 
     def result_warnings(self) -> list[str]:

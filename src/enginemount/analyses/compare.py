@@ -106,6 +106,9 @@ class CompareAnalysis(AnalysisResult):
             figures["orders_by_speed"] = plot_orders_by_speed(
                 res.speeds_hz, res.varying, res.constant,
                 title=self.title("mount force by engine order over speed"))
+            figures["orders_by_speed_db"] = plot_orders_by_speed(
+                res.speeds_hz, res.varying, res.constant, db=True,
+                title=self.title("mount force by engine order over speed, dB re 1 N"))
         return figures
 
     def lines(self) -> list[str]:

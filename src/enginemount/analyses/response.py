@@ -108,9 +108,12 @@ class ResponseAnalysis(AnalysisResult):
                "orders": plot_orders({"time-varying": r}, title=self.title(
                    "transmitted force and moment by engine order", r.speed_hz))}
         if self.sweep:
+            speeds = [x.speed_hz for x in self.sweep]
             out["orders_by_speed"] = plot_orders_by_speed(
-                [x.speed_hz for x in self.sweep], self.sweep,
-                title=self.title("mount force by engine order over speed"))
+                speeds, self.sweep, title=self.title("mount force by engine order over speed"))
+            out["orders_by_speed_db"] = plot_orders_by_speed(
+                speeds, self.sweep, db=True,
+                title=self.title("mount force by engine order over speed, dB re 1 N"))
         return out
 
     def lines(self) -> list[str]:

@@ -18,7 +18,7 @@ matplotlib.use("Agg", force=False)
 import matplotlib.backends.backend_agg  # noqa: E402,F401  (the PNG canvas)
 from matplotlib.figure import Figure  # noqa: E402
 
-__all__ = ["Figure", "subplots"]
+__all__ = ["Figure", "subplots", "speed_axes_in"]
 
 
 def subplots(nrows: int = 1, ncols: int = 1, *, figsize=None, layout=None, **kwargs):
@@ -26,3 +26,26 @@ def subplots(nrows: int = 1, ncols: int = 1, *, figsize=None, layout=None, **kwa
     figsize=..., layout=..., **kwargs)`` returns them, but not registered with pyplot."""
     fig = Figure(figsize=figsize, layout=layout)
     return fig, fig.subplots(nrows, ncols, **kwargs)
+
+
+#: Speed units a figure's axis can be drawn in, as revolutions per second times a factor.
+SPEED_FACTORS = {"rpm": 60.0, "RPM": 60.0, "rev/min": 60.0, "1/min": 60.0, "Hz": 1.0}
+
+
+def speed_axes_in(fig, unit: str | None) -> None:
+    """Draw every axis labelled ``speed (Hz)`` of ``fig`` in ``unit`` (the unit the user
+    typed the speeds in: rpm) where it is one of :data:`SPEED_FACTORS`: round ticks in
+    that unit and the label ``speed (rpm)``; the data stay in Hz."""
+    from matplotlib.ticker import FixedLocator, FuncFormatter, MaxNLocator
+
+    factor = SPEED_FACTORS.get(unit or "Hz")
+    if factor is None or factor == 1.0:
+        return
+    for ax in fig.axes:
+        if ax.get_xlabel() != "speed (Hz)":
+            continue
+        lo, hi = ax.get_xlim()
+        ticks = MaxNLocator(nbins=8).tick_values(lo * factor, hi * factor) / factor
+        ax.xaxis.set_major_locator(FixedLocator(ticks[(ticks >= lo) & (ticks <= hi)]))
+        ax.xaxis.set_major_formatter(FuncFormatter(lambda x, _: f"{x * factor:g}"))
+        ax.set_xlabel(f"speed ({unit})")

@@ -335,13 +335,15 @@ def dominant_orders(series, count: int = 4, share: float = 1e-2) -> list[float]:
 
 
 def plot_orders_by_speed(speeds, varying, constant=None, orders=None,
-                         title: str | None = None):
+                         title: str | None = None, db: bool = False):
     """Force amplitude of each mount (norm over x, y, z) at the dominant engine orders
     (:func:`dominant_orders` of ``varying``, or ``orders``) against speed: one panel per
     mount, one colour per order; solid the time-varying model (or the one model of a
     swept response), dashed the constant one.
 
-    ``varying`` and ``constant`` are sequences of ResponseResult, one per speed.
+    ``varying`` and ``constant`` are sequences of ResponseResult, one per speed. With
+    ``db`` the amplitudes are in dB re 1 N, ``20 log10(|f| / 1 N)`` (a zero amplitude
+    is not drawn).
     """
     nm = varying[0].forces.mount_force.shape[0]
     orders = dominant_orders(varying) if orders is None else list(orders)
@@ -362,11 +364,16 @@ def plot_orders_by_speed(speeds, varying, constant=None, orders=None,
             if abs(values[k] - order) > 1e-9 or k >= amp.shape[-1]:
                 continue
             for m in range(nm):
-                panels[m].plot(speeds, amp[:, m, k], style, color=f"C{i}", lw=1.1,
+                y = amp[:, m, k]
+                if db:
+                    with np.errstate(divide="ignore"):
+                        y = np.where(y > 0, 20 * np.log10(np.where(y > 0, y, 1.0)), np.nan)
+                panels[m].plot(speeds, y, style, color=f"C{i}", lw=1.1,
                                label=f"order {order:g}{suffix}" if m == 0 else None)
     for m in range(nm):
         panels[m].set_title(f"mount {m + 1}", fontsize=9)
-        panels[m].set_ylabel("force amplitude |f| (N)")
+        panels[m].set_ylabel("force amplitude (dB re 1 N)" if db
+                             else "force amplitude |f| (N)")
     for p in panels[nm:]:
         p.set_visible(False)
     for p in axes[-1]:

@@ -25,6 +25,7 @@ import numpy as np
 
 from enginemount import __version__
 from enginemount.errors import EngineMountError
+from enginemount.report.figure import speed_axes_in
 from enginemount.report.html import render_report
 from enginemount.report.tables import jsonable
 
@@ -191,6 +192,7 @@ def _write_into(stage: Path, result, problem_text: str | None) -> None:
                 w.writerow([_fmt(v) for v in row])
     pngs = {}
     for stem, fig in result.figures().items():
+        speed_axes_in(fig, summary.get("speed_unit"))       # rpm axes where typed in rpm
         fig.savefig(stage / f"{stem}.png", dpi=120)   # Agg; not a pyplot figure: no close
         pngs[stem] = (stage / f"{stem}.png").read_bytes()
     if problem_text is not None:

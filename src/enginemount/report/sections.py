@@ -38,7 +38,10 @@ def table_html(caption: str, columns, rows, cls: str = "") -> str:
 
 
 def _triple(v, scale: float = 1.0, digits: int = 4) -> str:
-    return "(" + ", ".join(num(scale * float(x), digits) for x in v) + ")"
+    """``(x, y, z)``; entries below 1e-9 of the largest are round-off, shown as 0."""
+    v = scale * np.asarray(v, dtype=float)
+    v = np.where(np.abs(v) <= 1e-9 * np.abs(v).max(), 0.0, v)
+    return "(" + ", ".join(num(x, digits) for x in v) + ")"
 
 
 def _mounts_static(s: dict) -> str:

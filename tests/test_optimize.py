@@ -156,7 +156,8 @@ def test_infeasible_problem_is_reported_with_nonzero_exit(tmp_path):
                   "start": 1.5}]}, "analysis.design[0].upper", "must be > lower (2 N/m), got "
                                                                "1 N/m"),
     ({"design": [{"parameter": "mounts.symmetric.stiffness.z", "lower": 1, "upper": 2,
-                  "start": 3}]}, "analysis.design[0].start", "must lie in [1, 2] N/m, got 3 N/m"),
+                  "start": 3}]}, "analysis.design[0].start",
+     "must lie in [1 N/m, 2 N/m], got 3 N/m"),
     ({"design": [{"parameter": "mounts.symmetric.stiffness.z", "lower": -1, "upper": 2,
                   "start": 1}]}, "analysis.design[0].lower: mounts.symmetric.stiffness.z",
      ">= 0"),

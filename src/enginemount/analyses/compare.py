@@ -106,6 +106,9 @@ class CompareAnalysis(AnalysisResult):
             figures["orders_by_speed"] = plot_orders_by_speed(
                 res.speeds_hz, res.varying, res.constant,
                 title=self.title("mount force by engine order over speed"))
+            figures["orders_by_speed_db"] = plot_orders_by_speed(
+                res.speeds_hz, res.varying, res.constant, db=True,
+                title=self.title("mount force by engine order over speed, dB re 1 N"))
         return figures
 
     def lines(self) -> list[str]:
@@ -116,6 +119,9 @@ class CompareAnalysis(AnalysisResult):
                f"{res.total_force_difference.max():.3e} at {res.speeds_hz[w]:g} Hz, "
                f"mount force {res.mount_difference.max():.3e}"] + gas_lines(self.gas)
         return out
+
+    def forced_responses(self) -> tuple:
+        return tuple(self.compare.varying)
 
     def result_warnings(self) -> list[str]:
         res = self.compare

@@ -34,7 +34,7 @@ import numpy as np
 
 from enginemount import floquet
 from enginemount.analyses.chart import chart
-from enginemount.analyses.execution import LocalExecutor, run_points
+from enginemount.execution.points import LocalExecutor, run_points
 from enginemount.models import PaperFormulation, build_model
 from enginemount.monodromy.driver import match_multipliers
 from enginemount.monodromy.integrators.gauss import (
@@ -135,7 +135,7 @@ def chart_bench(quick: bool):
         for w in (1, 2):
             t0 = time.perf_counter()
             # (chart's workers= makes a LocalExecutor(w) per call; pass executor= here
-            # once analyses/points.py takes it)
+            # once execution/evaluate.py takes it)
             results[w] = chart(model, "speed_hz", x, "engine.crankshaft.inertia.zz", y,
                                accuracy=1e-8, progress=False, allow_nonphysical=ALLOW,
                                workers=w)

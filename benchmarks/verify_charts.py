@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from enginemount.analyses.points import evaluate_points
+from enginemount.execution.evaluate import evaluate_points
 from enginemount.models.sdof import SdofModel
 
 ROOT = Path(__file__).resolve().parents[1]

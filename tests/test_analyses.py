@@ -7,11 +7,12 @@ from scipy.integrate import solve_ivp
 from enginemount import floquet
 from enginemount.analyses.chart import chart
 from enginemount.analyses.multipliers import multipliers_at
-from enginemount.analyses.sweep import sweep
 from enginemount.analyses.time_history import time_history
+from enginemount.execution.context import RunContext
 from enginemount.models import PaperFormulation, build_model
 from enginemount.models.sdof import SdofModel
 from enginemount.plant.engine import table1_plant
+from enginemount.stability.sweeps import SweepOptions, sweep
 
 
 @pytest.fixture(scope="module")
@@ -45,7 +46,8 @@ def test_time_history_growth_follows_instability_factor(model):
 def test_sweep_matches_pointwise_floquet(model):
     speeds = np.array([4.0, 5.3, 5.4, 8.0])
     res = sweep(model, speeds, [("a", {}), ("b", {"engine.crankshaft.inertia.zz": 8500.0})],
-                accuracy=1e-7, progress=False, allow_nonphysical=frozenset({"engine.crankshaft"}))
+                SweepOptions(1e-7, allow_nonphysical=frozenset({"engine.crankshaft"})),
+                RunContext(progress=False))
     for i, f in enumerate(speeds):
         j = floquet(model.system(model.values({"speed_hz": f})), accuracy=1e-7).instability_factor
         assert res.instability_factor[0, i] == pytest.approx(j, abs=1e-12)

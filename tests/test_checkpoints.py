@@ -13,10 +13,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from enginemount.analyses import checkpoint as ckpt
-from enginemount.analyses.checkpoint import Checkpoint, block_key, model_identity
-from enginemount.analyses.execution import LocalExecutor, run_points
 from enginemount.errors import ProblemError
+from enginemount.execution import checkpoint as ckpt
+from enginemount.execution.checkpoint import Checkpoint, block_key, model_identity
+from enginemount.execution.points import LocalExecutor, run_points
 from enginemount.models import ConsistentFormulation, PaperFormulation, build_model
 from enginemount.models.sdof import SdofModel
 from enginemount.plant.engine import table1_plant
@@ -160,7 +160,7 @@ def test_blocks_are_written_atomically(model, tmp_path, monkeypatch, fsync):
 SCRIPT = textwrap.dedent("""
     import sys
     import numpy as np
-    from enginemount.analyses.execution import LocalExecutor, run_points
+    from enginemount.execution.points import LocalExecutor, run_points
     from enginemount.models import PaperFormulation, build_model
     from enginemount.plant.engine import table1_plant
 

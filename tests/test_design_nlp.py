@@ -211,7 +211,7 @@ def test_every_nlp_gradient_against_finite_differences(candidates):
 
 def test_static_limit_rows_equal_the_static_load_case(paper_model):
     """The NLP's deflections are those of response/static.py for the same load case."""
-    from enginemount.analyses.plausibility import mean_matrices
+    from enginemount.models.averaged import mean_matrices
     from enginemount.response.static import LoadCase, static_equilibrium
 
     data = _individual_mounts(_yaml("optimize-paper-engine.yaml"))

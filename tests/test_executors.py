@@ -9,10 +9,10 @@ from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 import numpy as np
 import pytest
 
-from enginemount.analyses import chunks
-from enginemount.analyses.checkpoint import RESULT_FIELDS, pack_results, unpack_results
-from enginemount.analyses.execution import LocalExecutor, executor_for, run_points
 from enginemount.errors import EngineMountError, ProblemError
+from enginemount.execution import chunks
+from enginemount.execution.checkpoint import RESULT_FIELDS, pack_results, unpack_results
+from enginemount.execution.points import LocalExecutor, executor_for, run_points
 from enginemount.models import PaperFormulation, build_model
 from enginemount.models.sdof import SdofModel
 from enginemount.plant.engine import table1_plant
@@ -109,7 +109,7 @@ def test_workers_that_cannot_start_fail_the_run(model, monkeypatch, start):
     of waiting for them forever."""
     from concurrent.futures.process import BrokenProcessPool
 
-    from enginemount.analyses import local_executor
+    from enginemount.execution import local as local_executor
 
     monkeypatch.setattr(local_executor, "_worker_init", _fail_to_start)
     outcome = []
@@ -207,7 +207,7 @@ def test_executor_for():
 
 
 def chunks_default():
-    from enginemount.analyses.local_executor import default_workers
+    from enginemount.execution.local import default_workers
 
     return default_workers()
 

@@ -81,12 +81,14 @@ ALLOWED = {
     "periodic": {"native"},
     "models": {"plant", "periodic"},
     "monodromy": {"periodic", "native", "report"},
-    "response": {"periodic", "monodromy", "plant", "report"},
-    "design": {"response", "monodromy", "periodic", "plant"},
+    "response": {"periodic", "monodromy", "plant", "models", "report"},
+    "execution": {"monodromy", "periodic", "plant"},
+    "stability": {"execution", "models", "monodromy", "periodic", "report"},
+    "design": {"response", "monodromy", "periodic", "plant", "models", "execution"},
     "problem": {"plant", "models", "monodromy"},
     "report": set(),
     "analyses": {"problem", "plant", "models", "periodic", "monodromy", "native", "response",
-                 "design", "report"},
+                 "design", "report", "execution", "stability"},
 }
 
 

@@ -98,7 +98,7 @@ def test_warnings_of_an_optimisation_describe_the_optimum(tmp_path, monkeypatch)
     import numpy as np
 
     from enginemount.analyses import runner
-    from enginemount.analyses.base import AnalysisResult, model_for
+    from enginemount.analyses.base import AnalysisResult, Kind, model_for
 
     f = variant(tmp_path, "table2-example1", lambda d: d["mounts"]["symmetric"].update(
         stiffness={"x": 2.06e3, "y": 2.06e3, "z": 2.06e3}))
@@ -115,12 +115,11 @@ def test_warnings_of_an_optimisation_describe_the_optimum(tmp_path, monkeypatch)
                 v[model.parameters.index(f"mounts.symmetric.stiffness.{a}")] *= 1000
             return v
 
-    class Kind:
-        @staticmethod
-        def run(problem, model, context):
+    class StandIn(Kind):
+        def run(self, problem, model, context):
             return Stiffer({})
 
-    monkeypatch.setattr(runner, "analysis", lambda kind: Kind)
+    monkeypatch.setattr(runner, "analysis", lambda kind: StandIn())
     res = runner.run_problem(problem, model=model)
     assert [w for w in res.warnings if slip in w] == [
         w for w in res.warnings if w.startswith("at the start design: static deflection")]
@@ -277,7 +276,7 @@ def test_a_kinds_warning_about_the_problem_stays_unless_the_run_proved_it_wrong(
     from dataclasses import dataclass
 
     from enginemount.analyses import runner
-    from enginemount.analyses.base import AnalysisResult, model_for
+    from enginemount.analyses.base import AnalysisResult, Kind, model_for
 
     problem = load_problem(variant(tmp_path, "table2-example1", lambda d: None))
 
@@ -286,16 +285,14 @@ def test_a_kinds_warning_about_the_problem_stays_unless_the_run_proved_it_wrong(
         def exit_code(self):
             return code
 
-    class Kind:
-        @staticmethod
-        def run(problem, model, context):
+    class StandIn(Kind):
+        def run(self, problem, model, context):
             return Ended({})
 
-        @staticmethod
-        def start_warnings(problem, model):
+        def start_warnings(self, problem, model):
             return ["the static limits look infeasible: ..."]
 
-    monkeypatch.setattr(runner, "analysis", lambda kind: Kind)
+    monkeypatch.setattr(runner, "analysis", lambda kind: StandIn())
     res = runner.run_problem(problem, model=model_for(problem))
     assert ("the static limits look infeasible: ..." in res.warnings) is kept
     assert not any(w.startswith("at the start design: the static") for w in res.warnings)

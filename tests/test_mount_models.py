@@ -10,9 +10,10 @@ import scipy.optimize
 
 from enginemount import ProblemError
 from enginemount.analyses.base import model_for
-from enginemount.analyses.plausibility import mean_matrices, rigid_body_frequencies
 from enginemount.analyses.runner import run_problem
 from enginemount.errors import ModelError
+from enginemount.models.averaged import mean_matrices
+from enginemount.models.averaged import natural_frequencies as rigid_body_frequencies
 from enginemount.plant.curves import DynamicTable, MountCurve
 from enginemount.plant.elastomer import ElastomerMount
 from enginemount.problem import parse_problem

@@ -9,13 +9,13 @@ import numpy as np
 import pytest
 import yaml
 
-from enginemount.analyses import local_executor as lanes
 from enginemount.analyses.base import model_for
-from enginemount.analyses.execution import LocalExecutor, executor_for
 from enginemount.analyses.optimize import design_problem
 from enginemount.analyses.starts import parallel_starts
 from enginemount.cli import main
 from enginemount.design.optimizer import optimize_mounts, solve_starts_serially
+from enginemount.execution import local as lanes
+from enginemount.execution.points import LocalExecutor, executor_for
 from enginemount.problem import parse_problem
 from test_optimize import _sigint_inside_solve, small_problem
 

@@ -8,14 +8,20 @@ import numpy as np
 import pytest
 
 from enginemount.analyses.base import model_for
-from enginemount.analyses.sweep import sweep
+from enginemount.execution.context import RunContext
 from enginemount.models import PaperFormulation, build_model
 from enginemount.monodromy.driver import floquet
 from enginemount.plant.engine import table1_plant
 from enginemount.problem.loader import load_problem
+from enginemount.stability.refine import RefineOptions
+from enginemount.stability.sweeps import SweepOptions, sweep
 
 ALLOW = frozenset({"engine.crankshaft"})
 FINE = 0.004
+#: In this process, no progress bar; the grid alone, and refined (the sweep's defaults).
+SERIAL = RunContext(workers=1, progress=False)
+GRID = SweepOptions(1e-8, refine_peaks=False)
+REFINED = SweepOptions(1e-8, refine_peaks=False, refine=RefineOptions())
 
 
 def model(damping: float = 0.0):
@@ -35,11 +41,11 @@ def model(damping: float = 0.0):
 def test_coarse_refined_sweep_finds_the_fine_grid_intervals(damping, zz):
     m = model(damping)
     series = [("s", {"engine.crankshaft.inertia.zz": zz})]
-    coarse = sweep(m, np.arange(3.0, 8.0001, 0.5), series, accuracy=1e-8, progress=False,
-                   refine_peaks=False, allow_nonphysical=ALLOW, workers=1, refine=True,
-                   edge_tolerance_hz=1e-3)
-    fine = sweep(m, np.arange(3.0, 8.0001, FINE), series, accuracy=1e-8, progress=False,
-                 refine_peaks=False, allow_nonphysical=ALLOW, workers=1)
+    coarse = sweep(m, np.arange(3.0, 8.0001, 0.5), series,
+                   SweepOptions(1e-8, refine_peaks=False, allow_nonphysical=ALLOW,
+                                refine=RefineOptions(edge_tolerance_hz=1e-3)), SERIAL)
+    fine = sweep(m, np.arange(3.0, 8.0001, FINE), series,
+                 SweepOptions(1e-8, refine_peaks=False, allow_nonphysical=ALLOW), SERIAL)
     refined = coarse.refined[0].intervals
     assert coarse.refined[0].skipped == 0
     assert fine.grid_intervals(0), "the case must have instability intervals to find"
@@ -85,10 +91,8 @@ def test_close_combination_tongues_keep_their_stable_gaps():
     problem = load_problem(PROBLEMS / "inline4-close-tongues.yaml")
     m = model_for(problem)
     grid = problem.analysis.speeds()
-    coarse = sweep(m, grid, accuracy=1e-8, progress=False, refine_peaks=False, workers=1,
-                   refine=True)
-    fine = sweep(m, np.arange(grid[0], grid[-1] + 1e-9, STEP), accuracy=1e-8,
-                 progress=False, refine_peaks=False, workers=1)
+    coarse = sweep(m, grid, options=REFINED, context=SERIAL)
+    fine = sweep(m, np.arange(grid[0], grid[-1] + 1e-9, STEP), options=GRID, context=SERIAL)
     ref = coarse.refined[0]
     truth = [iv for iv in _intervals_with_peaks(fine) if iv[2] - 1 > 1e-3]
     assert ref.skipped == 0
@@ -146,9 +150,9 @@ def test_refinement_on_periodic_chains_of_any_size(n):
     frequency stable by more than the tolerance (checked 1e-5 Hz apart where the fine
     grid steps over a tongue)."""
     from enginemount import PeriodicSystem
-    from enginemount.analyses.branches import krein_signatures
-    from enginemount.analyses.refine import refine_intervals
     from enginemount.monodromy.driver import floquet_many
+    from enginemount.stability.branches import krein_signatures
+    from enginemount.stability.refine import refine_intervals
 
     fun, modes = _chain(n)
 
@@ -226,11 +230,10 @@ def test_the_refinement_runs_on_the_runs_executor():
     problem = load_problem(PROBLEMS / "inline4-close-tongues.yaml")
     m = model_for(problem)
     grid = np.arange(6.0, 7.01, 0.25)
-    here = sweep(m, grid, accuracy=1e-8, progress=False, refine_peaks=False, workers=1,
-                 refine=True)
+    here = sweep(m, grid, options=REFINED, context=SERIAL)
     with Counting(2) as ex:
-        there = sweep(m, grid, accuracy=1e-8, progress=False, refine_peaks=False,
-                      executor=ex, refine=True)
+        there = sweep(m, grid, options=REFINED,
+                      context=RunContext(executor=ex, progress=False))
     ref = there.refined[0]
     assert ref.intervals == here.refined[0].intervals and len(ref.intervals) >= 5
     assert ref.points > 0 and Counting.submitted >= 1 + ref.rounds
@@ -240,7 +243,7 @@ def test_without_rigid_body_modes_the_grid_runs_are_reported():
     """No positive rigid-body frequency (nothing to put the multipliers on): the
     refinement reports the runs of unstable grid speeds, first to last, as the grid gives
     them, and searches nothing."""
-    from enginemount.analyses.refine import refine_intervals
+    from enginemount.stability.refine import refine_intervals
 
     speeds = np.arange(1.0, 2.01, 0.25)
     b = [np.array([m, 1 / m]) for m in (1.0, 1.2, 1.3, 1.0, 1.1)]

@@ -64,8 +64,8 @@ def _run(args) -> int:
             print(line)
         return EXIT_OK
 
-    from enginemount.analyses.checkpoint import Checkpoint
     from enginemount.analyses.runner import run_problem
+    from enginemount.execution.checkpoint import Checkpoint
     from enginemount.report.writing import check_target, write_outputs
 
     if args.workers is not None and args.workers < 1:

@@ -1,35 +1,30 @@
-"""Analyses: one module per kind, registered in :data:`ANALYSES`.
+"""Analyses: one module per kind, each with a subclass of
+:class:`~enginemount.analyses.base.Kind` (the contract) and its result class.
 
-Each module has ``check(problem, model)``, ``run(problem, model, context)`` and its
-result class (see :mod:`enginemount.analyses.base` for the contract). The registry
-names modules, imported on first use, so that a command only pays for the kind it
-runs. Adding a kind: its module here, its spec in
-:mod:`enginemount.problem.analysis`, and one line in :data:`ANALYSES`.
+The one registry of kinds is :data:`enginemount.problem.analysis.ANALYSIS_KINDS` (kind ->
+spec); each spec names its implementation (``"module:Class"``), imported on first use
+so that a command only pays for the kind it runs. Adding a kind: its spec class, its
+module here, and its line in ``ANALYSIS_KINDS`` (``docs/architecture.md``).
 """
 
 from __future__ import annotations
 
 from importlib import import_module
 
-__all__ = ["ANALYSES", "analysis"]
+from enginemount.problem.analysis import ANALYSIS_KINDS
 
-#: Analysis kind (``analysis.kind`` in a problem file) -> module.
-ANALYSES = {
-    "multipliers": "enginemount.analyses.multipliers",
-    "sweep": "enginemount.analyses.sweep",
-    "chart": "enginemount.analyses.chart",
-    "time_history": "enginemount.analyses.time_history",
-    "response": "enginemount.analyses.response",
-    "compare": "enginemount.analyses.compare",
-    "optimize": "enginemount.analyses.optimize",
-    "modes": "enginemount.analyses.modes",
-    "static": "enginemount.analyses.static",
-}
+__all__ = ["analysis", "implementation_of"]
+
+
+def implementation_of(kind: str) -> str:
+    """``"module:Class"`` of the Kind that runs ``kind``."""
+    if kind not in ANALYSIS_KINDS:
+        raise ValueError(f"unknown analysis kind {kind!r}; expected one of "
+                         f"{', '.join(ANALYSIS_KINDS)}")
+    return ANALYSIS_KINDS[kind].implementation
 
 
 def analysis(kind: str):
-    """The module of analysis ``kind`` (with ``check``, ``run`` and its result class)."""
-    if kind not in ANALYSES:
-        raise ValueError(f"unknown analysis kind {kind!r}; expected one of "
-                         f"{', '.join(ANALYSES)}")
-    return import_module(ANALYSES[kind])
+    """The :class:`~enginemount.analyses.base.Kind` that runs ``kind`` (an instance)."""
+    module, _, name = implementation_of(kind).partition(":")
+    return getattr(import_module(module), name)()

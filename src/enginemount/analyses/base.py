@@ -1,31 +1,24 @@
-"""What every analysis kind shares: the run context, the model a problem describes, and
-the result base class with ``summary()``, ``tables()`` and ``figures()``.
+"""What every analysis kind shares: the contract of a kind (:class:`Kind`), the run
+context, the model a problem describes, and the result base class with ``summary()``,
+``tables()`` and ``figures()``.
 
-An analysis kind is one module of this package (registered in
-:data:`enginemount.analyses.ANALYSES`) with three names:
-
-1. ``check(problem, model) -> list[str]``: the checks that need the model (parameter
-   names, the size of an initial vector, the physics at the extremes of a grid), raising
-   :class:`~enginemount.errors.ProblemError` naming the key; returns extra lines for
-   ``enginemount check``. It allocates no grid and runs no analysis.
-2. ``run(problem, model, context) -> AnalysisResult``: the analysis, with the run
-   options of ``context`` (:class:`RunContext`).
-3. a frozen result class, a subclass of :class:`AnalysisResult`.
-
-Its spec (what the user may write under ``analysis:``) is in
-:mod:`enginemount.problem.analysis`, so that validating a problem imports no numerics.
+An analysis kind is one module of this package with a subclass of :class:`Kind` (every
+hook declared there, with its default) and a frozen result class, a subclass of
+:class:`AnalysisResult`. Its spec (what the user may write under ``analysis:``) is in
+:mod:`enginemount.problem.analysis`, where :data:`~enginemount.problem.analysis.
+ANALYSIS_KINDS` registers it and the spec's ``implementation`` names the Kind class, so
+that validating a problem imports no numerics.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from enginemount import __version__
 from enginemount.errors import EXIT_OK
+from enginemount.execution.context import RunContext
 from enginemount.models import formulation as make_formulation
 from enginemount.models.base import build_model
 from enginemount.models.sdof import SdofModel
@@ -35,41 +28,38 @@ from enginemount.report.tables import Table
 from enginemount.response.operating import needs_preparation, prepare_mounts
 from enginemount.response.static import LoadCase, load_case
 
-if TYPE_CHECKING:     # only for the annotation: concurrent.futures costs start-up
-    from concurrent.futures import Executor
-
-__all__ = ["RunContext", "AnalysisResult", "model_for", "operating_case", "balanced_forcing",
-           "header", "formulations_of", "check_mass_at"]
+__all__ = ["Kind", "RunContext", "AnalysisResult", "model_for", "operating_case",
+           "balanced_forcing", "header", "formulations_of", "check_mass_at"]
 
 
 
-@dataclass(frozen=True)
-class RunContext:
-    """Run options that travel from the caller down to the numerics.
+class Kind:
+    """The contract of an analysis kind; a subclass per kind overrides what it needs.
 
-    Attributes
-    ----------
-    executor : concurrent.futures.Executor or None
-        Where sweeps and charts evaluate their points (and an optimisation its starts):
-        None runs them in this process
-        (or on :attr:`workers` local processes); a process pool or Dask's
-        ``client.get_executor()`` otherwise. Results do not depend on it.
-    workers : int or None
-        Local processes when no ``executor`` is given (default: the problem's
-        ``analysis.workers``, else all cores).
-    scheduler : str or None
-        Address of a Dask scheduler (default: the problem's ``analysis.scheduler``).
-    progress : bool or None
-        Progress bars: None shows them on a terminal only.
-    checkpoint : Path or None
-        Folder where finished blocks of points are kept, so an interrupted run resumes.
+    1. :meth:`check`: the checks that need the model (parameter names, the size of an
+       initial vector, the physics at the extremes of a grid), raising
+       :class:`~enginemount.errors.ProblemError` naming the key; returns extra lines for
+       ``enginemount check``. It allocates no grid and runs no analysis.
+    2. :meth:`run`: the analysis, with the run options of ``context``
+       (:class:`RunContext`); returns the kind's :class:`AnalysisResult`.
+    3. :meth:`start_values`: the parameter values the run starts from where the kind has
+       its own (the start design of an optimisation), else None (the problem's values);
+       the runner's plausibility warnings describe them.
+    4. :meth:`start_warnings`: the kind's own warnings about the problem before it runs
+       (an optimisation's static limits that look infeasible).
     """
 
-    executor: Executor | None = None
-    workers: int | None = None
-    scheduler: str | None = None
-    progress: bool | None = None
-    checkpoint: Path | None = None
+    def check(self, problem: Problem, model) -> list[str]:
+        return []
+
+    def run(self, problem: Problem, model, context: RunContext) -> AnalysisResult:
+        raise NotImplementedError
+
+    def start_values(self, problem: Problem, model):
+        return None
+
+    def start_warnings(self, problem: Problem, model) -> list[str]:
+        return []
 
 
 def formulations_of(problem: Problem) -> list[str]:

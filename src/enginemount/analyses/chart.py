@@ -7,14 +7,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from enginemount.analyses.base import AnalysisResult, RunContext, check_mass_at, header
-from enginemount.analyses.points import check_overrides, evaluate_points, stack_results
+from enginemount.analyses.base import AnalysisResult, Kind, RunContext, check_mass_at, header
 from enginemount.errors import ProblemError
+from enginemount.execution.evaluate import check_overrides, evaluate_points, stack_results
 from enginemount.monodromy.integrators import DEFAULT_METHOD
 from enginemount.problem.build import Problem
 from enginemount.report.tables import Table, unit_suffix
 
-__all__ = ["ChartResult", "ChartAnalysis", "chart", "check_axes", "check", "run"]
+__all__ = ["ChartKind", "ChartResult", "ChartAnalysis", "chart", "check_axes", "check", "run"]
 
 
 @dataclass(frozen=True)
@@ -77,7 +77,7 @@ def chart(model, x_name: str, x_values, y_name: str, y_values,
           method: str = DEFAULT_METHOD, executor=None) -> ChartResult:
     """Instability factor over the grid ``x_values`` x ``y_values`` of two parameters,
     the points run on ``executor`` (or ``workers`` / ``scheduler``, see
-    :func:`~enginemount.analyses.points.evaluate_points`)."""
+    :func:`~enginemount.execution.evaluate.evaluate_points`)."""
     x = np.asarray(x_values, dtype=float)
     y = np.asarray(y_values, dtype=float)
     base = dict(base or {})
@@ -181,3 +181,13 @@ def run(problem: Problem, model, context: RunContext) -> ChartAnalysis:
                 executor=context.executor)
     return ChartAnalysis(header(problem, model), res, base.get("speed_hz"), spec.accuracy,
                          spec.integrator)
+
+
+class ChartKind(Kind):
+    """``kind: chart``: :func:`check` and :func:`run` of this module."""
+
+    def check(self, problem: Problem, model) -> list[str]:
+        return check(problem, model)
+
+    def run(self, problem: Problem, model, context: RunContext):
+        return run(problem, model, context)

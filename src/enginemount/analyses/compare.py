@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from enginemount.analyses.base import AnalysisResult, RunContext, check_mass_at, header
+from enginemount.analyses.base import AnalysisResult, Kind, RunContext, check_mass_at, header
 from enginemount.analyses.forced import (
     axes_names,
     force_table,
@@ -21,7 +21,7 @@ from enginemount.problem.build import Problem
 from enginemount.report.tables import Table
 from enginemount.response.forced import CompareResult, compare
 
-__all__ = ["CompareAnalysis", "check", "run"]
+__all__ = ["CompareKind", "CompareAnalysis", "check", "run"]
 
 
 @dataclass(frozen=True)
@@ -136,3 +136,13 @@ def run(problem: Problem, model, context: RunContext) -> CompareAnalysis:
                   problem.revolutions, **response_options(spec))
     return CompareAnalysis(header(problem, model), res, tuple(model.dof_names),
                            gas_fields(model))
+
+
+class CompareKind(Kind):
+    """``kind: compare``: :func:`check` and :func:`run` of this module."""
+
+    def check(self, problem: Problem, model) -> list[str]:
+        return check(problem, model)
+
+    def run(self, problem: Problem, model, context: RunContext):
+        return run(problem, model, context)

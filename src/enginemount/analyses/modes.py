@@ -21,13 +21,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from enginemount.analyses.base import AnalysisResult, RunContext, check_mass_at, header
-from enginemount.analyses.plausibility import mean_matrices
+from enginemount.analyses.base import AnalysisResult, Kind, RunContext, check_mass_at, header
 from enginemount.errors import ModelError
+from enginemount.models.averaged import mean_matrices
 from enginemount.problem.build import Problem
 from enginemount.report.tables import Table
 
-__all__ = ["RigidBodyModes", "ModesAnalysis", "rigid_body_modes", "torque_roll_axis",
+__all__ = ["ModesKind", "RigidBodyModes", "ModesAnalysis", "rigid_body_modes", "torque_roll_axis",
            "check", "run"]
 
 
@@ -210,3 +210,13 @@ def run(problem: Problem, model, context: RunContext) -> ModesAnalysis:
         G = c.D.mean(axis=0) - np.array(model.functions["C_mounts"](values), dtype=float)
     modes = rigid_body_modes(M, K, model.dof_names, G, speed if spec.gyroscopic else None)
     return ModesAnalysis(header(problem, model), modes)
+
+
+class ModesKind(Kind):
+    """``kind: modes``: :func:`check` and :func:`run` of this module."""
+
+    def check(self, problem: Problem, model) -> list[str]:
+        return check(problem, model)
+
+    def run(self, problem: Problem, model, context: RunContext):
+        return run(problem, model, context)

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 from enginemount.analyses.base import (
     AnalysisResult,
+    Kind,
     RunContext,
     check_mass_at,
     formulations_of,
@@ -20,7 +21,8 @@ from enginemount.monodromy.result import FloquetResult
 from enginemount.problem.build import Problem
 from enginemount.report.tables import Table
 
-__all__ = ["MultipliersResult", "MultipliersAnalysis", "multipliers_at", "check", "run"]
+__all__ = ["MultipliersKind", "MultipliersResult", "MultipliersAnalysis", "multipliers_at", "check",
+           "run"]
 
 
 @dataclass(frozen=True)
@@ -143,3 +145,13 @@ def run(problem: Problem, model, context: RunContext) -> MultipliersAnalysis:
         results[name] = multipliers_at(m, _speed(problem), spec.accuracy, spec.steps,
                                        spec.integrator)
     return MultipliersAnalysis(header(problem, model), results, model.time_unit)
+
+
+class MultipliersKind(Kind):
+    """``kind: multipliers``: :func:`check` and :func:`run` of this module."""
+
+    def check(self, problem: Problem, model) -> list[str]:
+        return check(problem, model)
+
+    def run(self, problem: Problem, model, context: RunContext):
+        return run(problem, model, context)

@@ -10,6 +10,7 @@ import numpy as np
 
 from enginemount.analyses.base import (
     AnalysisResult,
+    Kind,
     RunContext,
     header,
 )
@@ -30,8 +31,8 @@ from enginemount.problem.build import Problem
 from enginemount.problem.dump import dump_problem
 from enginemount.report.tables import Table
 
-__all__ = ["OptimizeAnalysis", "design_problem", "check", "start_values", "start_warnings",
-           "run"]
+__all__ = ["OptimizeKind", "OptimizeAnalysis", "design_problem", "check", "start_values",
+           "start_warnings", "run"]
 
 
 @dataclass(frozen=True)
@@ -257,26 +258,24 @@ def _optimized_yaml(problem: Problem, res, design) -> str:
 def stability_check(model, dp: DesignProblem, accuracy: float, budget: int = 200):
     """The outer loop's and the verification's stability test of a design: the adaptive
     Floquet engine on the 4x denser grid, then the sweep's refinement between those
-    speeds (:mod:`enginemount.analyses.refine`: edges, and the parametric resonances a
+    speeds (:mod:`enginemount.stability.refine`: edges, and the parametric resonances a
     grid steps over) with "unstable" meaning ``j > rho_max``; the midpoint of every
     interval found between grid speeds joins the returned speeds with its own ``j``.
 
     Returns a callable ``values -> (speeds_hz, j, error_estimate)`` (sorted speeds).
     """
-    from enginemount.analyses.plausibility import mean_matrices, rigid_body_frequencies
-    from enginemount.analyses.refine import refine_intervals
     from enginemount.design.verify import verification_speeds
+    from enginemount.models.averaged import mean_matrices, natural_frequencies
     from enginemount.monodromy.driver import floquet_many
+    from enginemount.stability.refine import refine_intervals
 
     dense = verification_speeds(dp)
-    i_speed = model.parameters.index("speed_hz")
 
     def check(values):
         def at(speeds):
             vs = []
             for f in speeds:
-                v = np.asarray(values, dtype=float).copy()
-                v[i_speed] = f
+                v = model.parameters.at(values, "speed_hz", f)
                 vs.append(v)
             return floquet_many([model.system(v) for v in vs], accuracy,
                                 keep_monodromy=False)
@@ -286,10 +285,9 @@ def stability_check(model, dp: DesignProblem, accuracy: float, budget: int = 200
         err = np.array([r.error_estimate for r in res])
         if dense.size < 2:
             return dense, j, err
-        v0 = np.asarray(values, dtype=float).copy()
-        v0[i_speed] = float(dense[0])
+        v0 = model.parameters.at(values, "speed_hz", float(dense[0]))
         M, K = mean_matrices(model, v0)
-        modes = [float(f) for f in rigid_body_frequencies(M, K) if f > 0]
+        modes = [float(f) for f in natural_frequencies(M, K) if f > 0]
         refined = refine_intervals(at, dense, [r.multipliers for r in res], err, modes,
                                    threshold=dp.rho_max, budget=budget, min_growth=0.0)
         extra = [0.5 * (lo + hi) for lo, hi, _ in refined.intervals
@@ -341,3 +339,20 @@ def _dynamic_part(res, dp: DesignProblem) -> dict:
         return {}
     return {"initial": ver["objective_dynamic_initial"],
             "final": ver["objective_dynamic_final"]}
+
+
+class OptimizeKind(Kind):
+    """``kind: optimize``: the checks, start design and start warnings of
+    :mod:`enginemount.analyses.optimize_check`, and :func:`run`."""
+
+    def check(self, problem: Problem, model) -> list[str]:
+        return check(problem, model)
+
+    def run(self, problem: Problem, model, context: RunContext):
+        return run(problem, model, context)
+
+    def start_values(self, problem: Problem, model):
+        return start_values(problem, model)
+
+    def start_warnings(self, problem: Problem, model) -> list[str]:
+        return start_warnings(problem, model)

@@ -10,9 +10,9 @@ import numpy as np
 
 from enginemount.analyses.base import check_mass_at
 from enginemount.analyses.plausibility import free_dof
-from enginemount.analyses.points import check_overrides
 from enginemount.design.hill import uses_harmonic_balance
 from enginemount.errors import ProblemError
+from enginemount.execution.evaluate import check_overrides
 from enginemount.problem.build import Problem
 from enginemount.problem.units import unit_of_parameter, unit_text
 

@@ -11,10 +11,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from enginemount.models.averaged import mean_matrices, natural_frequencies
 from enginemount.plant.mounts import mount_element
 from enginemount.problem.build import Problem
 
-__all__ = ["rigid_body_frequencies", "mean_matrices", "warnings_for", "MAX_SPEED_HZ",
+__all__ = ["warnings_for", "MAX_SPEED_HZ",
            "SAG_RANGE_M", "MIN_MODE_HZ", "MAX_RHO", "free_dof"]
 
 #: Speeds above this (Hz) are probably rpm typed as Hz.
@@ -28,22 +29,6 @@ MIN_MODE_HZ = 0.1
 #: An optimisation's ``rho_max`` above this is warned of: growth of more than 1e-4 per
 #: revolution, 100 times the 1 + 1e-6 that docs/optimisation.md advises for undamped mounts.
 MAX_RHO = 1 + 1e-4
-
-
-def mean_matrices(model, values, samples: int = 64) -> tuple[np.ndarray, np.ndarray]:
-    """``M`` and ``K`` averaged over one period at the parameter ``values``."""
-    system = model.system(values)
-    c = system.evaluate(np.arange(samples) * (system.period / samples))
-    return c.M.mean(axis=0), c.K.mean(axis=0)
-
-
-def rigid_body_frequencies(M: np.ndarray, K: np.ndarray) -> np.ndarray:
-    """Undamped natural frequencies (Hz, ascending) of ``K phi = w^2 M phi``; a negative
-    eigenvalue (an unstable static equilibrium) gives a negative frequency."""
-    L = np.linalg.cholesky(0.5 * (M + M.T))
-    Li = np.linalg.inv(L)
-    lam = np.linalg.eigvalsh(Li @ (0.5 * (K + K.T)) @ Li.T)
-    return np.sign(lam) * np.sqrt(np.abs(lam)) / (2 * np.pi)
 
 
 def _speeds(problem: Problem) -> list[float]:
@@ -108,7 +93,7 @@ def warnings_for(problem: Problem, model, values=None, found: bool = False) -> l
                    "direction (zero stiffness?)")
         return out
     M, K = mean_matrices(model, values)
-    f = rigid_body_frequencies(M, K)
+    f = natural_frequencies(M, K)
     if f.min() < MIN_MODE_HZ:
         out.append(f"the lowest rigid-body mode is at {f.min():.3g} Hz (< {MIN_MODE_HZ} Hz): "
                    f"the engine is all but free on its mounts")

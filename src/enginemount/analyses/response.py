@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from enginemount.analyses.base import AnalysisResult, RunContext, check_mass_at, header
+from enginemount.analyses.base import AnalysisResult, Kind, RunContext, check_mass_at, header
 from enginemount.analyses.forced import (
     axes_names,
     force_table,
@@ -24,7 +24,7 @@ from enginemount.problem.build import Problem
 from enginemount.report.tables import Table
 from enginemount.response.forced import ResponseResult, response_at
 
-__all__ = ["ResponseAnalysis", "check", "run"]
+__all__ = ["ResponseKind", "ResponseAnalysis", "check", "run"]
 
 
 @dataclass(frozen=True)
@@ -191,3 +191,13 @@ def _resolution_text(resolution) -> str:
     if isinstance(resolution, dict):
         return ", ".join(f"{k.replace('_', ' ')} {v}" for k, v in resolution.items())
     return str(resolution)
+
+
+class ResponseKind(Kind):
+    """``kind: response``: :func:`check` and :func:`run` of this module."""
+
+    def check(self, problem: Problem, model) -> list[str]:
+        return check(problem, model)
+
+    def run(self, problem: Problem, model, context: RunContext):
+        return run(problem, model, context)

@@ -15,8 +15,7 @@ __all__ = ["checked_model", "check_problem", "run_problem"]
 def _start_values(problem: Problem, model):
     """The parameter values the run starts from where its kind has its own (the start
     design of an optimisation), else None (the problem's own values)."""
-    start = getattr(analysis(problem.kind), "start_values", None)
-    return None if start is None else start(problem, model)
+    return analysis(problem.kind).start_values(problem, model)
 
 
 def _start_warnings(problem: Problem, model) -> list[str]:
@@ -28,8 +27,7 @@ def _start_warnings(problem: Problem, model) -> list[str]:
 def _kind_warnings(problem: Problem, model) -> list[str]:
     """The kind's own warnings about the problem before it runs, where it has some
     (``start_warnings``: an optimisation's infeasible-looking static limits)."""
-    own = getattr(analysis(problem.kind), "start_warnings", None)
-    return [] if own is None else own(problem, model)
+    return analysis(problem.kind).start_warnings(problem, model)
 
 
 def checked_model(problem: Problem, model=None) -> tuple[object, list[str]]:

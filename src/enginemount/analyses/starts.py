@@ -3,15 +3,15 @@
 :func:`parallel_starts` gives :func:`~enginemount.design.optimizer.optimize_mounts` a
 ``solve_starts`` that hands the first round's local Ipopt solves to an executor. A
 worker receives picklable inputs only: the model as a chunk of points carries it
-(:func:`~enginemount.analyses.chunks.model_ref`: its key, and its pickle unless the
-worker holds it, kept in :data:`~enginemount.analyses.chunks.WORKER_MODELS`) and the
+(:func:`~enginemount.execution.chunks.model_ref`: its key, and its pickle unless the
+worker holds it, kept in :data:`~enginemount.execution.chunks.WORKER_MODELS`) and the
 pickled :class:`~enginemount.design.problem.DesignProblem`; it builds the NLP from them
 once and keeps it for the next start (:data:`WORKER_NLPS`). The results come back in
 the order of the starts whatever the order they finish in, and
 ``optimize_mounts`` combines them as it combines serial solves: the same local optima,
 the same best (tested).
 
-On a :class:`~enginemount.analyses.local_executor.LocalExecutor` this process is a lane
+On a :class:`~enginemount.execution.local.LocalExecutor` this process is a lane
 too: it solves starts itself (with its own NLP, Ctrl-C caught as in a serial solve)
 while each worker process solves one at a time, given the next when it finishes. Any
 other executor (a process pool, Dask) gets every start at once. With one lane
@@ -29,11 +29,11 @@ import threading
 from concurrent.futures import Executor
 from contextlib import contextmanager
 
-from enginemount.analyses.chunks import _model_of, _Portable, _result, model_ref
-from enginemount.analyses.execution import executor_for
-from enginemount.analyses.local_executor import LocalExecutor, run_lanes
 from enginemount.design.nlp import DesignNLP
 from enginemount.design.optimizer import solve_round, solve_starts_serially
+from enginemount.execution.chunks import _model_of, _Portable, _result, model_ref
+from enginemount.execution.local import LocalExecutor, run_lanes
+from enginemount.execution.points import executor_for
 
 __all__ = ["parallel_starts", "starts_for", "nlp_threads", "WORKER_NLPS"]
 

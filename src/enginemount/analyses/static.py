@@ -10,14 +10,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from enginemount.analyses.base import AnalysisResult, RunContext, check_mass_at, header
+from enginemount.analyses.base import AnalysisResult, Kind, RunContext, check_mass_at, header
 from enginemount.analyses.forced import gas_fields, gas_lines
-from enginemount.analyses.plausibility import mean_matrices
+from enginemount.models.averaged import mean_matrices
 from enginemount.problem.build import Problem
 from enginemount.report.tables import Table
 from enginemount.response.static import LoadCase, load_case, static_equilibrium
 
-__all__ = ["StaticAnalysis", "load_case", "load_cases", "check", "run"]
+__all__ = ["StaticKind", "StaticAnalysis", "load_case", "load_cases", "check", "run"]
 
 
 @dataclass(frozen=True)
@@ -93,3 +93,13 @@ def run(problem: Problem, model, context: RunContext) -> StaticAnalysis:
     cases = load_cases(problem.analysis, gas.get("mean_gas_torque_Nm", 0.0), problem.load_cases)
     eq = tuple(static_equilibrium(c, K, F_s, M_bar, mounts) for c in cases)
     return StaticAnalysis(header(problem, model), eq, tuple(model.dof_names), gas)
+
+
+class StaticKind(Kind):
+    """``kind: static``: :func:`check` and :func:`run` of this module."""
+
+    def check(self, problem: Problem, model) -> list[str]:
+        return check(problem, model)
+
+    def run(self, problem: Problem, model, context: RunContext):
+        return run(problem, model, context)

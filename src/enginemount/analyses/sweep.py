@@ -3,213 +3,28 @@ of parameter changes, in one or more formulations."""
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
 from enginemount.analyses.base import (
     AnalysisResult,
+    Kind,
     RunContext,
     check_mass_at,
     formulations_of,
     header,
     model_for,
 )
-from enginemount.analyses.branches import assign_branches
-from enginemount.analyses.execution import executor_for
-from enginemount.analyses.plausibility import mean_matrices, rigid_body_frequencies
-from enginemount.analyses.points import check_overrides, evaluate_points, stack_results
-from enginemount.analyses.refine import RefineOptions
-from enginemount.analyses.rounds import (
-    SpeedEvaluator,
-    averaged_frequencies,
-    peaks,
-    refine_sweep,
-)
 from enginemount.errors import ProblemError
-from enginemount.monodromy.integrators import DEFAULT_METHOD
+from enginemount.execution.evaluate import check_overrides
+from enginemount.models.averaged import mean_matrices, natural_frequencies
 from enginemount.problem.build import Problem
 from enginemount.report.tables import Table
+from enginemount.stability.refine import RefineOptions
+from enginemount.stability.sweeps import SweepOptions, SweepResult, join_sweeps, sweep
 
-__all__ = ["SweepResult", "SweepAnalysis", "sweep", "join_sweeps", "check", "run"]
-
-
-@dataclass(frozen=True)
-class SweepResult:
-    """Instability factor over a speed grid, for one or more series of inputs.
-
-    Attributes
-    ----------
-    speeds_hz : ndarray, shape (m,)
-    labels : tuple of str, length s
-    instability_factor, error_estimate, liouville_residual : ndarray, shape (s, m)
-    steps : ndarray of int, shape (s, m)
-    converged, unstable : ndarray of bool, shape (s, m)
-    peaks : tuple of (speed_hz, j) or None, length s
-        Maximum of ``j`` refined between grid points (None where no point is unstable).
-    multipliers : ndarray, shape (s, m, 2n), complex, or None
-        The multipliers at every point (by decreasing modulus).
-    refined : tuple of RefinedIntervals or None, length s
-        Instability intervals refined between grid speeds (:mod:`.refine`).
-    """
-
-    speeds_hz: np.ndarray
-    labels: tuple
-    instability_factor: np.ndarray
-    error_estimate: np.ndarray
-    liouville_residual: np.ndarray
-    steps: np.ndarray
-    converged: np.ndarray
-    unstable: np.ndarray
-    peaks: tuple
-    multipliers: np.ndarray | None = None
-    refined: tuple | None = None
-
-    def floquet_frequencies(self, series: int = 0, near=None) -> tuple[np.ndarray, np.ndarray]:
-        """Floquet frequencies (Hz) and growth rates (1/s) of the multipliers in the upper
-        half plane, shape (m, k) each (NaN where a speed has fewer).
-
-        A multiplier ``b`` gives ``arg(b) f / 2 pi`` only up to whole multiples of the
-        speed ``f`` and a sign. With ``near`` (the rigid-body modes, Hz) the multipliers
-        of each speed are assigned one to one to the modes, each taking its branch
-        nearest to its mode (least total distance); without, the values lie in [0, f/2].
-        Growth rates are ``ln|b| f``.
-        """
-        b = self.multipliers[series]
-        f = self.speeds_hz
-        k_up = int((b.imag >= 0).sum(axis=1).max())
-        nu = np.full((f.size, k_up), np.nan)
-        growth = np.full((f.size, k_up), np.nan)
-        near = None if near is None or not len(near) else np.asarray(near, dtype=float)
-        for i in range(f.size):
-            up = b[i][b[i].imag >= 0]
-            theta = np.abs(np.angle(up)) / (2 * np.pi) * f[i]
-            with np.errstate(divide="ignore"):
-                growth[i, :up.size] = np.log(np.abs(up)) * f[i]
-            if near is None:
-                nu[i, :up.size] = theta
-                continue
-            rows, _, values = assign_branches(theta, f[i], near)
-            val = theta.copy()
-            val[rows] = values
-            nu[i, :up.size] = val
-        return nu, growth
-
-    def intervals(self, series: int = 0) -> list[tuple[float, float]]:
-        """Instability intervals, Hz: the refined ones (edges to the edge tolerance, and
-        those found between grid speeds) where the sweep was refined, else the runs of
-        consecutive unstable grid speeds as (first, last)."""
-        if self.refined is not None and self.refined[series] is not None:
-            return [(lo, hi) for lo, hi, _ in self.refined[series].intervals]
-        return self.grid_intervals(series)
-
-    def grid_intervals(self, series: int = 0) -> list[tuple[float, float]]:
-        """Runs of consecutive unstable grid speeds, as (first, last) in Hz."""
-        out, start = [], None
-        flags = self.unstable[series]
-        for i, u in enumerate(flags):
-            if u and start is None:
-                start = i
-            if start is not None and (not u or i == len(flags) - 1):
-                stop = i if u else i - 1
-                out.append((float(self.speeds_hz[start]), float(self.speeds_hz[stop])))
-                start = None
-        return out
-
-    def plot(self, ax=None, title: str | None = None):
-        """j over speed (:func:`~enginemount.report.plotting.plot_sweep`)."""
-        from enginemount.report.plotting import plot_sweep  # matplotlib on demand
-
-        return plot_sweep(self, ax=ax, title=title)
-
-
-def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),),
-          accuracy: float = 1e-6, steps: int | None = None, progress: bool | None = None,
-          refine_peaks: bool = True, allow_nonphysical: frozenset = frozenset(),
-          where: Callable[[int], str] = lambda i: f"analysis.series[{i}].set",
-          workers: int | None = None, scheduler: str | None = None,
-          checkpoint=None, method: str = DEFAULT_METHOD, refine: bool = False,
-          edge_tolerance_hz: float = 1e-3, refine_budget: int = 2000,
-          min_growth: float = 1e-3, executor=None, max_order: int = 6) -> SweepResult:
-    """Instability factor ``j`` over ``speeds_hz`` for each series of overrides.
-
-    Parameters
-    ----------
-    model : EngineModel
-    speeds_hz : array_like, shape (m,)
-        Engine speeds, Hz, > 0.
-    series : sequence of (label, overrides)
-        Parameter overrides by name, e.g. ``("eps = 1/3", {"engine.crankshaft.inertia.zz":
-        5667})``.
-    accuracy : float
-        Requested multiplier accuracy at each point.
-    refine_peaks : bool
-        Refine the maximum of ``j`` between grid points (golden section).
-    workers, scheduler, executor
-        Where the points run (see :func:`~enginemount.analyses.points.evaluate_points`):
-        the grid, and every round of extra points after it.
-    refine : bool
-        Refine the instability intervals between grid speeds, each tongue followed by
-        the resonance that opens it (:mod:`enginemount.analyses.refine`), with at most
-        ``refine_budget`` extra points per series, edges to ``edge_tolerance_hz``,
-        resonances ``nu_p + nu_q = k f`` searched up to order ``k = max_order``; an
-        interval found between grid speeds is kept when its peak ``j - 1`` exceeds
-        ``min_growth``.
-    """
-    speeds = np.asarray(speeds_hz, dtype=float).reshape(-1)
-    if speeds.size == 0 or not np.all(speeds > 0):
-        raise ProblemError("analysis.speeds_hz", "speeds must be > 0 Hz")
-    bases = [check_overrides(model, dict(ov), where(i), allow_nonphysical)
-             for i, (_, ov) in enumerate(series)]
-    idx = model.parameters.index("speed_hz")
-    points = []
-    for base in bases:
-        for f in speeds:
-            v = base.copy()
-            v[idx] = f
-            points.append(v)
-    own = executor is None
-    ex = executor_for(workers, scheduler) if own else executor
-    try:
-        res = evaluate_points(model, points, accuracy, steps, progress, desc="sweep",
-                              checkpoint=checkpoint, method=method, keep_monodromy=refine,
-                              executor=ex)
-        j, err, liou, st, conv, unst = stack_results(res, (len(bases), speeds.size))
-        mult = np.stack([r.multipliers for r in res]).reshape(len(bases), speeds.size, -1)
-        extra = SpeedEvaluator(model, bases, idx, accuracy, steps, method, ex, checkpoint)
-        pk = peaks(extra, speeds, j, unst) if refine_peaks else (None,) * len(bases)
-        refined = None
-        if refine:
-            modes, predicted = [], []
-            for base in bases:
-                M, K = mean_matrices(model, base)
-                modes.append(sorted(float(f) for f in rigid_body_frequencies(M, K) if f > 0))
-                predicted.append(averaged_frequencies(model, base, idx, speeds, modes[-1]))
-            grid = [res[s * speeds.size:(s + 1) * speeds.size] for s in range(len(bases))]
-            refined = refine_sweep(extra, speeds, grid, err, modes, predicted,
-                                   RefineOptions(edge_tolerance_hz, refine_budget,
-                                                 min_growth, max_order))
-    finally:
-        if own:
-            ex.shutdown()
-    return SweepResult(speeds, tuple(label for label, _ in series), j, err, liou, st, conv, unst,
-                       tuple(pk), mult, refined)
-
-
-def join_sweeps(parts: Sequence[SweepResult], names: Sequence[str]) -> SweepResult:
-    """One SweepResult with the series of each part, labelled ``"label (name)"`` by the
-    formulation ``names[k]`` of part ``k`` (same speeds in every part)."""
-    cat = {f: np.concatenate([getattr(p, f) for p in parts], axis=0)
-           for f in ("instability_factor", "error_estimate", "liouville_residual", "steps",
-                     "converged", "unstable", "multipliers")
-           if all(getattr(p, f) is not None for p in parts)}
-    if all(p.refined is not None for p in parts):
-        cat["refined"] = tuple(r for p in parts for r in p.refined)
-    labels = tuple(f"{label} ({n})" for p, n in zip(parts, names, strict=True)
-                   for label in p.labels)
-    peaks = tuple(pk for p in parts for pk in p.peaks)
-    return replace(parts[0], labels=labels, peaks=peaks, **cat)
+__all__ = ["SweepKind", "SweepResult", "SweepAnalysis", "sweep", "join_sweeps", "check", "run"]
 
 
 @dataclass(frozen=True)
@@ -374,23 +189,28 @@ def run(problem: Problem, model, context: RunContext) -> SweepAnalysis:
     spec = problem.analysis
     series = _series(problem)
     names = formulations_of(problem)
+    refine = RefineOptions(spec.edge_tolerance_hz, spec.refine_budget, spec.min_growth,
+                           spec.max_order) if spec.refine else None
+    options = SweepOptions(spec.accuracy, spec.steps, spec.integrator, refine=refine,
+                           allow_nonphysical=problem.allow_nonphysical)
     parts, modes = [], []
     for name in names:
         m = model if name == problem.formulation else model_for(problem, name)
         for _, overrides in series:      # formulation-major, as the series of the sweep
             M, K = mean_matrices(m, m.values(overrides))
-            modes.append(tuple(float(f) for f in rigid_body_frequencies(M, K) if f > 0))
-        parts.append(sweep(m, spec.speeds(), series, spec.accuracy, spec.steps,
-                           context.progress, allow_nonphysical=problem.allow_nonphysical,
-                           workers=context.workers if context.workers is not None
-                           else spec.workers,
-                           scheduler=context.scheduler if context.scheduler is not None
-                           else spec.scheduler,
-                           checkpoint=context.checkpoint, method=spec.integrator,
-                           executor=context.executor,
-                           refine=spec.refine, edge_tolerance_hz=spec.edge_tolerance_hz,
-                           refine_budget=spec.refine_budget, min_growth=spec.min_growth,
-                           max_order=spec.max_order))
+            modes.append(tuple(float(f) for f in natural_frequencies(M, K) if f > 0))
+        parts.append(sweep(m, spec.speeds(), series, options,
+                           context.defaulted(spec)))
     res = parts[0] if len(parts) == 1 else join_sweeps(parts, names)
     return SweepAnalysis(header(problem, model), res, tuple(names), tuple(series),
                          spec.accuracy, spec.integrator, tuple(modes), spec.max_order)
+
+
+class SweepKind(Kind):
+    """``kind: sweep``: :func:`check` and :func:`run` of this module."""
+
+    def check(self, problem: Problem, model) -> list[str]:
+        return check(problem, model)
+
+    def run(self, problem: Problem, model, context: RunContext):
+        return run(problem, model, context)

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from enginemount.analyses.base import AnalysisResult, RunContext, check_mass_at, header
+from enginemount.analyses.base import AnalysisResult, Kind, RunContext, check_mass_at, header
 from enginemount.errors import ProblemError
 from enginemount.monodromy.driver import floquet
 from enginemount.monodromy.integrators.rk4 import period_step_matrices
@@ -17,8 +17,8 @@ from enginemount.monodromy.result import FloquetResult
 from enginemount.problem.build import Problem
 from enginemount.report.tables import Table
 
-__all__ = ["TimeHistoryResult", "TimeHistoryAnalysis", "time_history", "initial_state",
-           "estimated_samples", "check", "run"]
+__all__ = ["TimeHistoryKind", "TimeHistoryResult", "TimeHistoryAnalysis", "time_history",
+           "initial_state", "estimated_samples", "check", "run"]
 
 
 @dataclass(frozen=True)
@@ -195,3 +195,13 @@ def run(problem: Problem, model, context: RunContext) -> TimeHistoryAnalysis:
                        spec.duration_s, spec.periods, spec.accuracy, spec.steps)
     return TimeHistoryAnalysis(header(problem, model), res,
                                None if spec.dofs is None else tuple(spec.dofs))
+
+
+class TimeHistoryKind(Kind):
+    """``kind: time_history``: :func:`check` and :func:`run` of this module."""
+
+    def check(self, problem: Problem, model) -> list[str]:
+        return check(problem, model)
+
+    def run(self, problem: Problem, model, context: RunContext):
+        return run(problem, model, context)

@@ -22,6 +22,7 @@ import casadi as ca
 import numpy as np
 
 from enginemount.design.symbolic import VEC, DenseCallback, eig_sorted
+from enginemount.models.averaged import AVERAGE_SAMPLES
 from enginemount.monodromy.integrators.gauss import gauss_tableau
 from enginemount.monodromy.integrators.rk4 import rk4_step_function
 from enginemount.response.collocation import collocation_weights, lagrange_basis
@@ -153,9 +154,11 @@ def gauss_step_function(coefficients: ca.Function, stages: int) -> ca.Function:
     return ca.Function("gauss_step", [t, h, p], [_gauss_step(h, Ms, Ds, Ks, stages)])
 
 
-def averaged_matrices(coefficients: ca.Function, p: ca.MX, f: ca.MX, samples: int = 24):
+def averaged_matrices(coefficients: ca.Function, p: ca.MX, f, samples: int = AVERAGE_SAMPLES):
     """``(M_bar, D_bar, K_bar)``: the coefficients averaged over ``samples`` uniform
-    points of one revolution at speed ``f``: the constant (LTI) model."""
+    points of one revolution at speed ``f`` (the CasADi graph of
+    :func:`~enginemount.models.averaged.mean_coefficients`, with its sample count): the
+    constant (LTI) model."""
     n = coefficients.size1_out(0)
     t = ca.DM(np.arange(samples) / samples).T / f
     Mv, Dv, Kv, _ = coefficients.map(samples)(t, ca.repmat(p, 1, samples))

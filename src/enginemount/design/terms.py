@@ -20,7 +20,12 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from enginemount.design.blocks import StabilityAggregate, collocation_graph, monodromy_graph
+from enginemount.design.blocks import (
+    StabilityAggregate,
+    averaged_matrices,
+    collocation_graph,
+    monodromy_graph,
+)
 from enginemount.design.hill import harmonic_objective
 from enginemount.design.modal import ModeCallback
 from enginemount.design.problem import DesignProblem, StaticLimit
@@ -204,15 +209,6 @@ class StaticBounds:
     scale: np.ndarray
 
 
-def _mean_matrices(model, p, f_low, samples=24):
-    ts = ca.DM(np.arange(samples) / (samples * f_low)).T
-    Mv, _, Kv, _ = model.coefficients.map(samples)(ts, ca.repmat(p, 1, samples))
-    n = len(model.dof_names)
-    Mbar = sum(Mv[:, k * n:(k + 1) * n] for k in range(samples)) / samples
-    Kbar = sum(Kv[:, k * n:(k + 1) * n] for k in range(samples)) / samples
-    return Mbar, Kbar
-
-
 def static_functions(model, dmap: DesignMap, problem: DesignProblem):
     """``(static_terms or None, StaticBounds, callbacks)`` (module docstring)."""
     pv = model.parameters
@@ -228,7 +224,7 @@ def static_functions(model, dmap: DesignMap, problem: DesignProblem):
     need_mean = bool(limits) or problem.natural_frequency_bounds_hz or problem.mode_windows
     Mbar = Kbar = None
     if need_mean:
-        Mbar, Kbar = _mean_matrices(model, p, f_low)
+        Mbar, _, Kbar = averaged_matrices(model.coefficients, p, f_low)
     for lim in limits:
         case = lim.case
         Q = model.functions["F_static"](p) if case.gravity else ca.DM.zeros(6)

@@ -19,10 +19,11 @@
 from __future__ import annotations
 
 import numpy as np
-import scipy.linalg as sl
 
 from enginemount.design.problem import DesignProblem, StaticLimit, speed_weights
 from enginemount.errors import ModelError
+from enginemount.models.averaged import mean_matrices
+from enginemount.models.averaged import natural_frequencies as averaged_natural_frequencies
 from enginemount.monodromy.driver import floquet
 from enginemount.response.forced import default_method, forced_response
 from enginemount.response.static import LoadCase, static_equilibrium
@@ -38,9 +39,7 @@ STATIC_RTOL = 1e-6
 
 
 def _at_speed(model, values, f):
-    v = np.asarray(values, dtype=float).copy()
-    v[model.parameters.index("speed_hz")] = f
-    return v
+    return model.parameters.at(values, "speed_hz", f)
 
 
 def floquet_results(model, values, speeds_hz, accuracy: float = 1e-8) -> list:
@@ -181,22 +180,19 @@ def dense_stability_check(model, problem: DesignProblem, accuracy: float = 1e-9)
     return check
 
 
-def mean_mass_stiffness(model, values, speed_hz: float, samples: int = 256):
-    """``(M_bar, K_bar)``: M and K averaged over ``samples`` points of a revolution (the
-    time-averaged system of the checks below; computed once per design and passed to
-    each as ``mean``)."""
-    s = model.system(_at_speed(model, values, speed_hz))
-    c = s.evaluate(np.arange(samples) * (s.period / samples))
-    return c.M.mean(0), c.K.mean(0)
+def mean_mass_stiffness(model, values, speed_hz: float):
+    """``(M_bar, K_bar)`` at ``speed_hz`` (:func:`~enginemount.models.averaged.
+    mean_matrices`: the time-averaged system of the checks below; computed once per
+    design and passed to each as ``mean``)."""
+    return mean_matrices(model, _at_speed(model, values, speed_hz))
 
 
 def natural_frequencies(model, values, speed_hz: float, mean=None) -> np.ndarray:
-    """Undamped natural frequencies, Hz, of the time-averaged system (mean M and K over
-    256 samples of a revolution, or ``mean``: :func:`mean_mass_stiffness`'s at
-    ``speed_hz``) at ``speed_hz``, ascending."""
+    """Undamped natural frequencies, Hz, of the time-averaged system (or ``mean``:
+    :func:`mean_mass_stiffness`'s at ``speed_hz``) at ``speed_hz``, ascending; a
+    negative eigenvalue (the engine not held) counts as 0 Hz."""
     M, K = mean if mean is not None else mean_mass_stiffness(model, values, speed_hz)
-    lam = sl.eigh(K, M, eigvals_only=True)
-    return np.sqrt(np.maximum(lam, 0)) / (2 * np.pi)
+    return np.maximum(averaged_natural_frequencies(M, K), 0.0)
 
 
 def window_breaks(window, frequency_hz: float, fraction: float) -> tuple[bool, bool]:

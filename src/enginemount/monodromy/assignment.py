@@ -3,7 +3,7 @@
 ``scipy.optimize`` (half a second of a process's start: every worker of a sweep whose
 multipliers are matched near a tongue's edge paid it). Used to pair the multipliers of
 two step counts (:func:`~enginemount.monodromy.spectra.match_multipliers`) and the
-Campbell branches of a sweep (:mod:`enginemount.analyses.branches`).
+Campbell branches of a sweep (:mod:`enginemount.stability.branches`).
 """
 
 from __future__ import annotations

@@ -141,6 +141,13 @@ class ParameterVector:
     def unit(self, name: str) -> str:
         return self.parameters[self.index(name)].unit
 
+    def at(self, values, name: str, value: float) -> np.ndarray:
+        """A copy of ``values`` with the parameter ``name`` set to ``value`` (the one
+        "copy the values, set the speed" of every analysis)."""
+        v = np.asarray(values, dtype=float).copy()
+        v[self.index(name)] = float(value)
+        return v
+
     def values_with(self, overrides: dict[str, float] | None = None) -> np.ndarray:
         """Values with some parameters replaced by name."""
         v = self.values.copy()

@@ -34,12 +34,16 @@ from enginemount.plant.engine import (
     Vector3,
 )
 from enginemount.problem.analysis import ANALYSIS_KINDS, LoadCaseSpec
+from enginemount.problem.context import (
+    REVOLUTIONS,
+    SpecContext,
+    check_order,
+    check_paper_layout,
+)
 from enginemount.problem.excitation import cylinder_gas, rotor_unbalance
 from enginemount.problem.limits import LimitsSpec, check_points
 from enginemount.problem.messages import validate as _validate
 from enginemount.problem.mounting import (
-    check_design_parameter,
-    is_hysteretic,
     load_case_specs,
     operating_point_name,
     plant_mounts,
@@ -51,7 +55,7 @@ from enginemount.problem.schema import (
     SdofSpec,
     SymmetricMountsSpec,
 )
-from enginemount.problem.units import to_si, unit_of_parameter, unit_text
+from enginemount.problem.units import to_si
 
 __all__ = ["Problem", "parse_problem", "TOP_KEYS"]
 
@@ -146,22 +150,6 @@ def _check_cylinder_lengths(engine: EngineSpec) -> None:
             raise ProblemError(where, f"must be < {other} (l < l2), got {l:g} m >= {l2:g} m")
 
 
-def _check_paper_layout(engine: EngineSpec) -> None:
-    """The paper's closed forms cover vertical cylinders with lumped con-rods only."""
-    for i, c in enumerate(engine.cylinders):
-        if c.bank_deg != 0:
-            raise ProblemError(f"engine.cylinders[{i}].bank_deg", "formulation paper has vertical "
-                                                                  "cylinders only; use "
-                                                                  "formulation: consistent")
-        if c.conrod_mass != 0:
-            raise ProblemError(f"engine.cylinders[{i}].conrod_mass", "formulation paper lumps the "
-                               "con-rod into piston_mass and the crankshaft (set 0), or use "
-                               "formulation: consistent")
-    if engine.rotors:
-        raise ProblemError("engine.rotors", "formulation paper has no further rotors; use "
-                                            "formulation: consistent")
-
-
 def _plant(engine: EngineSpec, mounts, speed_hz: float, gravity: float) -> Plant:
     fr, cr = engine.frame, engine.crankshaft
     _check_cylinder_lengths(engine)
@@ -182,19 +170,59 @@ def _plant(engine: EngineSpec, mounts, speed_hz: float, gravity: float) -> Plant
     return Plant(eng, plant_mounts(mounts), float(speed_hz), float(gravity))
 
 
-#: Revolutions of the crank in one engine cycle.
-REVOLUTIONS = {"two_stroke": 1, "four_stroke": 2}
+def _mounts(raw):
+    """The mount specs: a ``symmetric`` block or a list."""
+    if isinstance(raw, dict):
+        return _validate(SymmetricMountsSpec, raw, "mounts")
+    if isinstance(raw, list):
+        return [_validate(MountSpec, m, f"mounts[{i}]") for i, m in enumerate(raw)]
+    raise ProblemError("mounts", "must be {symmetric: {...}} or a list of mounts")
 
 
-def _check_order(order: float, cycle: str, where: str) -> None:
-    """An engine order must repeat over the cycle: a multiple of 1 per revolution for a
-    two-stroke cycle, of 0.5 for a four-stroke one (two revolutions)."""
-    per = REVOLUTIONS[cycle]
-    if abs(order * per - round(order * per)) > 1e-9 * max(1.0, order):
-        step = "a whole number" if per == 1 else "a multiple of 0.5"
-        hint = "" if per == 2 else " (half orders need engine.cycle: four_stroke)"
-        raise ProblemError(where, f"must be {step} for a {cycle.replace('_', '-')} cycle, "
-                                  f"got {order:g}{hint}")
+def _loads(data: dict, engine: EngineSpec) -> list:
+    """The harmonic loads of ``loads:``."""
+    raw_loads = data.get("loads", [])
+    if not isinstance(raw_loads, list):
+        raise ProblemError("loads", f"must be a list, got {type(raw_loads).__name__}")
+    loads = []
+    for i, raw in enumerate(raw_loads):
+        ld = _validate(LoadSpec, raw, f"loads[{i}]")
+        check_order(ld.order, engine.cycle, f"loads[{i}].order")
+        if np.linalg.norm(ld.direction) == 0:
+            raise ProblemError(f"loads[{i}].direction", "must not be the zero vector")
+        if ld.type == "force":
+            if ld.point is None:
+                raise ProblemError(f"loads[{i}].point", "missing required key (a force needs "
+                                                        "its point of application)")
+            loads.append(ForceLoad(ld.amplitude, ld.order, ld.phase_deg,
+                                   Direction3(*ld.direction), Vector3(*ld.point)))
+        else:
+            if ld.point is not None:
+                raise ProblemError(f"loads[{i}].point", "a moment has no point of application")
+            loads.append(MomentLoad(ld.amplitude, ld.order, ld.phase_deg,
+                                    Direction3(*ld.direction)))
+    return loads
+
+
+def _spec_class(analysis: dict, where: str):
+    """The spec class of ``analysis.kind`` (:data:`ANALYSIS_KINDS`)."""
+    if "kind" not in analysis:
+        raise ProblemError(f"{where}.kind", "missing required key")
+    kind = analysis["kind"]
+    if not isinstance(kind, str) or kind not in ANALYSIS_KINDS:
+        raise ProblemError(f"{where}.kind", f"unknown analysis kind {analysis['kind']!r}; "
+                                            f"expected one of {', '.join(ANALYSIS_KINDS)}")
+    return ANALYSIS_KINDS[kind]
+
+
+def _in_context(spec_class, analysis: dict, ctx: SpecContext, limits: LimitsSpec):
+    """The spec validated again with the rest of the problem as context (its kind's
+    ``check_against``, :mod:`enginemount.problem.context`), and its work against
+    ``limits``."""
+    spec = _validate(spec_class, analysis, ctx.where, context=ctx)
+    check_points(spec, len(getattr(spec, "formulations", None) or [ctx.formulation]), limits,
+                 ctx.where)
+    return spec
 
 
 def _require(data: dict, key: str, what: str = "") -> object:
@@ -228,21 +256,9 @@ def parse_problem(data) -> Problem:
     analysis = _require(data, "analysis")
     if not isinstance(analysis, dict):
         raise ProblemError("analysis", f"must be a mapping, got {type(analysis).__name__}")
-    if "kind" not in analysis:
-        raise ProblemError("analysis.kind", "missing required key")
-    kind = analysis["kind"]
-    if not isinstance(kind, str) or kind not in ANALYSIS_KINDS:
-        raise ProblemError("analysis.kind", f"unknown analysis kind {analysis['kind']!r}; "
-                                            f"expected one of {', '.join(ANALYSIS_KINDS)}")
-    spec = _validate(ANALYSIS_KINDS[kind], analysis, "analysis")
-    if kind in ("sweep", "optimize") or (kind in ("compare", "response")
-                                         and spec.speeds_hz is not None):
-        try:
-            spec.speed_count()
-        except ValueError as exc:
-            raise ProblemError("analysis.speeds_hz", str(exc).replace("`", "")) from None
+    spec_class = _spec_class(analysis, "analysis")
+    spec = _validate(spec_class, analysis, "analysis")      # its own keys first
     limits = _validate(LimitsSpec, data.get("limits", {}), "limits")
-    check_points(spec, len(getattr(spec, "formulations", None) or [formulation]), limits)
 
     gravity = data.get("gravity", 9.81)
     if isinstance(gravity, bool) or not isinstance(gravity, (int, float)) \
@@ -264,137 +280,25 @@ def parse_problem(data) -> Problem:
                 raise ProblemError(key, "static load cases need an engine on mounts (the "
                                         "sdof system has none)")
         sdof = _validate(SdofSpec, data["sdof"] if data["sdof"] is not None else {}, "sdof")
-        if kind in ("sweep", "response", "compare", "optimize", "modes", "static"):
-            raise ProblemError("analysis.kind", f"analysis {kind!r} needs an engine (the sdof "
-                                                f"system has no speed and no forcing)")
+        spec = _in_context(spec_class, analysis, SpecContext(None, None, (), formulation),
+                           limits)
         return Problem(name, formulation, spec, None, sdof, frozenset(), description, source,
                        limits=limits)
 
     engine = _validate(EngineSpec, _require(data, "engine"), "engine")
-    raw_mounts = _require(data, "mounts")
-    if isinstance(raw_mounts, dict):
-        mounts = _validate(SymmetricMountsSpec, raw_mounts, "mounts")
-    elif isinstance(raw_mounts, list):
-        mounts = [_validate(MountSpec, m, f"mounts[{i}]") for i, m in enumerate(raw_mounts)]
-    else:
-        raise ProblemError("mounts", "must be {symmetric: {...}} or a list of mounts")
-    speed = getattr(spec, "speed_hz", None)
-    if kind in ("multipliers", "time_history") and speed is None:
-        raise ProblemError("analysis.speed_hz", "missing required key")
-    if kind == "response":
-        if speed is None and spec.speeds_hz is None:
-            raise ProblemError("analysis.speed_hz", "missing required key (or give speeds_hz "
-                                                    "for a swept response)")
-        if speed is not None and spec.speeds_hz is not None:
-            raise ProblemError("analysis.speeds_hz", "give either speed_hz (one speed) or "
-                                                     "speeds_hz (a sweep), not both")
-        speed = spec.speed_bounds()[0]
-    if kind == "modes" and spec.gyroscopic and speed is None:
-        raise ProblemError("analysis.speed_hz", "missing required key (gyroscopic modes are "
-                                                "at a speed)")
+    mounts = _mounts(_require(data, "mounts"))
     cases_top = load_case_specs(data, LoadCaseSpec, engine, spec)
     op_name = operating_point_name(data, cases_top)
-    if kind == "static" and spec.load_cases is None and not cases_top:
-        raise ProblemError("analysis.load_cases", "missing required key (or give load_cases "
-                                                  "at the top level)")
-    if kind == "static" and spec.load_cases is not None:
-        cases = [c.name for c in spec.load_cases]
-        for i, case in enumerate(cases):
-            if case in cases[:i]:
-                raise ProblemError(f"analysis.load_cases[{i}].name",
-                                   f"{case!r} is given twice")
-    if kind == "optimize":
-        count = spec.speed_count()
-        if spec.weights is not None and len(spec.weights) != count:
-            raise ProblemError("analysis.weights", f"must have one weight per speed "
-                                                   f"({count}), got {len(spec.weights)}")
-        if spec.steps is not None and len(spec.steps) != count:
-            raise ProblemError("analysis.steps", f"must have one step count per speed "
-                                                 f"({count}), got {len(spec.steps)}")
-        for i, d in enumerate(spec.design):
-            first = d.parameter if isinstance(d.parameter, str) else d.parameter[0]
-            unit = unit_of_parameter(first) if isinstance(first, str) else None
-            u = "" if unit is None else " " + unit_text(unit)      # SI, as the values
-            if not d.lower < d.upper:
-                raise ProblemError(f"analysis.design[{i}].upper",
-                                   f"must be > lower ({d.lower:g}{u}), got {d.upper:g}{u}")
-            if not d.lower <= d.start <= d.upper:
-                raise ProblemError(f"analysis.design[{i}].start",
-                                   f"must lie in [{d.lower:g}, {d.upper:g}]{u}, got "
-                                   f"{d.start:g}{u}")
-            for param in [d.parameter] if isinstance(d.parameter, str) else d.parameter:
-                if param == "speed_hz":
-                    raise ProblemError(f"analysis.design[{i}].parameter",
-                                       "speed_hz is the operating grid, not a design variable")
-                check_design_parameter(param, mounts, f"analysis.design[{i}].parameter")
-        for i, order in enumerate(spec.orders or []):
-            _check_order(order, engine.cycle, f"analysis.orders[{i}]")
-        speed = spec.speed_bounds()[0]
-    if kind == "compare":
-        if speed is None and spec.speeds_hz is None:
-            raise ProblemError("analysis.speeds_hz", "missing required key (or give speed_hz)")
-        speed = spec.speed_bounds()[0]
-    raw_loads = data.get("loads", [])
-    if not isinstance(raw_loads, list):
-        raise ProblemError("loads", f"must be a list, got {type(raw_loads).__name__}")
-    loads = []
-    for i, raw in enumerate(raw_loads):
-        ld = _validate(LoadSpec, raw, f"loads[{i}]")
-        _check_order(ld.order, engine.cycle, f"loads[{i}].order")
-        if np.linalg.norm(ld.direction) == 0:
-            raise ProblemError(f"loads[{i}].direction", "must not be the zero vector")
-        if ld.type == "force":
-            if ld.point is None:
-                raise ProblemError(f"loads[{i}].point", "missing required key (a force needs "
-                                                        "its point of application)")
-            loads.append(ForceLoad(ld.amplitude, ld.order, ld.phase_deg,
-                                   Direction3(*ld.direction), Vector3(*ld.point)))
-        else:
-            if ld.point is not None:
-                raise ProblemError(f"loads[{i}].point", "a moment has no point of application")
-            loads.append(MomentLoad(ld.amplitude, ld.order, ld.phase_deg,
-                                    Direction3(*ld.direction)))
-    if kind == "chart" and speed is None and "speed_hz" not in (spec.x.parameter,
-                                                                spec.y.parameter):
-        raise ProblemError("analysis.speed_hz", "missing required key (neither chart axis "
-                                                "is speed_hz)")
+    spec = _in_context(spec_class, analysis,
+                       SpecContext(engine, mounts, cases_top, formulation), limits)
+    speed = spec.nominal_speed()
+    loads = _loads(data, engine)
     placeholder = speed if speed is not None else 1.0
     if formulation == "paper":
-        _check_paper_layout(engine)
-    for i, fname in enumerate(getattr(spec, "formulations", None) or []):
-        if fname not in FORMULATION_NAMES:
-            raise ProblemError(f"analysis.formulations[{i}]", f"unknown formulation {fname!r}; "
-                                                              f"expected one of "
-                                                              f"{', '.join(FORMULATION_NAMES)}")
-        if fname == "paper":
-            _check_paper_layout(engine)
-    spec = _response_method(spec, mounts, kind)
+        check_paper_layout(engine)
     plant = replace(_plant(engine, mounts, placeholder, gravity), loads=tuple(loads))
     allow = frozenset(f"engine.{b}" for b in ("frame", "crankshaft")
                       if getattr(engine, b).allow_nonphysical_inertia)
     check_plant(plant, allow)
     return Problem(name, formulation, spec, plant, None, allow, description, source, geometric,
                    limits, REVOLUTIONS[engine.cycle], cases_top, op_name)
-
-
-def _response_method(spec, mounts, kind: str):
-    """``harmonic_balance`` when a mount has a loss factor or dynamic tables and the
-    method is not given; exit 2 when another method is asked for."""
-    if kind not in ("response", "compare"):
-        return spec
-    specs = [mounts.symmetric] if isinstance(mounts, SymmetricMountsSpec) else list(mounts)
-    where = ["mounts.symmetric"] if isinstance(mounts, SymmetricMountsSpec) else \
-        [f"mounts[{i}]" for i in range(len(specs))]
-    hyst = [w for w, m in zip(where, specs, strict=True) if is_hysteretic(m)]
-    if not hyst:
-        if spec.harmonics is not None and spec.method != "harmonic_balance":
-            raise ProblemError("analysis.harmonics", f"is the truncation of method: "
-                                                     f"harmonic_balance, not of {spec.method}")
-        return spec
-    if "method" in spec.model_fields_set and spec.method != "harmonic_balance":
-        raise ProblemError("analysis.method", f"{spec.method} cannot represent the "
-                                              f"hysteretic mount {hyst[0]} (loss factor or "
-                                              f"dynamic tables); use harmonic_balance or "
-                                              f"leave method out")
-    return spec.model_copy(update={"method": "harmonic_balance"})
-

@@ -39,17 +39,11 @@ class LimitsSpec(Spec):
     max_time_history_samples: Annotated[int, Field(ge=1)] = 2_000_000
 
 
-def floquet_points(spec, n_formulations: int) -> tuple[int, str]:
-    """Number of Floquet points a spec asks for, and the key that sets it."""
-    kind = spec.kind
-    if kind == "sweep":
-        return spec.speed_count() * max(1, len(spec.series)) * n_formulations, \
-            "analysis.speeds_hz"
-    if kind == "chart":
-        return spec.x.num * spec.y.num, "analysis.x.num"
-    if kind in ("compare", "optimize", "response"):
-        return spec.speed_count(), "analysis.speeds_hz"
-    return n_formulations, "analysis"
+def floquet_points(spec, n_formulations: int, where: str = "analysis") -> tuple[int, str]:
+    """Number of Floquet points a spec asks for, and the key that sets it (the spec's
+    :meth:`~enginemount.problem.spec_base.AnalysisSpec.points`)."""
+    n, key = spec.points(n_formulations)
+    return n, f"{where}.{key}" if key else where
 
 
 def _count(n) -> str:
@@ -57,9 +51,10 @@ def _count(n) -> str:
     return f"{int(n):d}" if n < 1e9 else f"{n:.4g}"
 
 
-def check_points(spec, n_formulations: int, limits: LimitsSpec) -> None:
+def check_points(spec, n_formulations: int, limits: LimitsSpec,
+                 where: str = "analysis") -> None:
     """:class:`ProblemError` when the points exceed ``limits.max_points``."""
-    n, key = floquet_points(spec, n_formulations)
+    n, key = floquet_points(spec, n_formulations, where)
     if n > limits.max_points:
         gb = n * BYTES_PER_POINT / 1e9
         raise ProblemError(key, f"asks for {_count(n)} points (about {gb:.3g} GB), over the "

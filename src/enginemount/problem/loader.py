@@ -10,7 +10,7 @@ import yaml
 from enginemount.errors import ProblemError
 from enginemount.problem.build import Problem, parse_problem
 
-__all__ = ["load_problem"]
+__all__ = ["load_problem", "read_problem_data"]
 
 
 class _Loader(yaml.SafeLoader):
@@ -56,6 +56,12 @@ _Loader.add_constructor("tag:yaml.org,2002:float", _int_or_float)
 
 def load_problem(path: str | Path) -> Problem:
     """Read and validate a problem file; :class:`ProblemError` on any mistake."""
+    return parse_problem(read_problem_data(path))
+
+
+def read_problem_data(path: str | Path):
+    """The mapping of a problem file as YAML 1.2 reads it (``1e6`` a number), not yet
+    validated; :class:`ProblemError` when it cannot be read."""
     path = Path(path)
     try:
         text = path.read_text()
@@ -72,6 +78,6 @@ def load_problem(path: str | Path) -> Problem:
         where = f" at line {mark.line + 1}" if mark else ""
         raise ProblemError("", f"{path} is not valid YAML{where}: "
                                f"{getattr(exc, 'problem', exc)}") from None
-    return parse_problem(data)
+    return data
 
 

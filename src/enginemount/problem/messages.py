@@ -69,10 +69,12 @@ def suggest_key(path: str, model) -> str:
     return f"; did you mean {close[0]!r}?" if close else ""
 
 
-def validate(model, data, prefix: str):
-    """``model.model_validate(data)``; the first error as a :class:`ProblemError` at ``prefix``."""
+def validate(model, data, prefix: str, context=None):
+    """``model.model_validate(data, context=context)``; the first error as a
+    :class:`ProblemError` at ``prefix`` (a validator's own ProblemError passes
+    through)."""
     try:
-        return model.model_validate(data)
+        return model.model_validate(data, context=context)
     except ValidationError as exc:
         errors = exc.errors()
         # Prefer the most specific error in a union (the deepest location).

@@ -12,13 +12,12 @@ them becomes four such mounts (parameters ``mounts[0..3].*``, in the order of
 
 from __future__ import annotations
 
-import re
-
 from enginemount.errors import ProblemError
 from enginemount.plant.curves import DynamicTable, MountCurve
 from enginemount.plant.elastomer import ElastomerMount, LossFactor3
 from enginemount.plant.engine import Damping3, Mount, Stiffness3, SymmetricMounts, Vector3
 from enginemount.problem.messages import validate
+from enginemount.problem.mount_rules import _extended, check_design_parameter, is_hysteretic
 from enginemount.problem.schema import SymmetricMountsSpec
 
 __all__ = ["plant_mounts", "is_hysteretic", "load_case_specs", "operating_point_name",
@@ -74,12 +73,6 @@ def _dynamic(spec, where: str):
     return DynamicTable(tuple(d.frequency_hz), _tables(d.stiffness), loss)
 
 
-def is_hysteretic(spec) -> bool:
-    """Whether a mount spec needs the frequency domain (loss factor or dynamic tables)."""
-    lf = spec.loss_factor
-    return spec.dynamic is not None or (lf is not None and any(getattr(lf, a) for a in AXES))
-
-
 def _elastomer(spec, position: Vector3, where: str) -> ElastomerMount:
     lf = spec.loss_factor
     curves = tuple(None if spec.curve is None or getattr(spec.curve, a) is None
@@ -89,10 +82,6 @@ def _elastomer(spec, position: Vector3, where: str) -> ElastomerMount:
                           Damping3(spec.damping.x, spec.damping.y, spec.damping.z),
                           LossFactor3(*(0.0, 0.0, 0.0) if lf is None else (lf.x, lf.y, lf.z)),
                           _dynamic(spec, where), curves)
-
-
-def _extended(spec) -> bool:
-    return spec.loss_factor is not None or spec.dynamic is not None or spec.curve is not None
 
 
 def plant_mounts(mounts):
@@ -161,41 +150,3 @@ def operating_point_name(data: dict, cases: tuple) -> str | None:
         raise ProblemError("operating_point", f"unknown load case {name!r}; the problem's "
                                               f"load_cases are {known}")
     return name
-
-
-def check_design_parameter(name: str, mounts, where: str) -> None:
-    """A mount parameter the optimiser may vary must be one it can write back into
-    ``optimized.yaml`` and that the forced response sees: not the stiffness of an axis
-    set by its curve or by a dynamic stiffness table, and not a mount of a ``symmetric``
-    block expanded for its elastomer keys."""
-    if name.startswith("mounts.symmetric.") and isinstance(mounts, SymmetricMountsSpec) \
-            and _extended(mounts.symmetric):
-        raise ProblemError(where, f"unknown parameter {name!r}: this symmetric block has "
-                                  "elastomer keys, so it is four mounts, mounts[0] to "
-                                  "mounts[3] (+x+y, +x-y, -x+y, -x-y), which cannot be "
-                                  "designed separately either; list the mounts "
-                                  "(mounts: [...]) to design them")
-    m = re.fullmatch(r"mounts\[(\d+)\]\.(\w+)\.([xyz])", name)
-    if m is None:
-        return
-    i, field, axis = int(m.group(1)), m.group(2), m.group(3)
-    if isinstance(mounts, SymmetricMountsSpec):
-        if not _extended(mounts.symmetric):
-            return
-        raise ProblemError(where, "the symmetric block with elastomer keys is four mounts "
-                                  "that cannot be written back separately; list the mounts "
-                                  "(mounts: [...]) to design one of them")
-    if i < len(mounts) and field == "stiffness" and mounts[i].curve is not None \
-            and getattr(mounts[i].curve, axis) is not None:
-        raise ProblemError(where, f"mounts[{i}].curve.{axis} sets this stiffness (its tangent "
-                                  f"at the operating point); it is not a design variable")
-    dynamic = None if i >= len(mounts) else mounts[i].dynamic
-    table = None if dynamic is None or field not in ("stiffness", "loss_factor") \
-        else getattr(dynamic, field)
-    if table is not None and (isinstance(table, list) or getattr(table, axis) is not None):
-        held = (f"the static stiffness.{axis} only holds the static load" if
-                field == "stiffness" else f"loss_factor.{axis} is not used")
-        raise ProblemError(where, f"mounts[{i}].dynamic.{field} sets this axis's {field} at "
-                                  f"every vibration frequency ({held}), so the forced "
-                                  "response would not see the design; it is not a design "
-                                  "variable")

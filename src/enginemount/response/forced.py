@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from enginemount.models.averaged import mean_coefficients
 from enginemount.monodromy.driver import floquet
 from enginemount.monodromy.result import FloquetResult
 from enginemount.periodic.system import PeriodicSystem
@@ -84,12 +85,11 @@ def default_method(mounts) -> str:
     return "harmonic_balance" if hysteretic else "collocation"
 
 
-def constant_system(system: PeriodicSystem, samples: int = 96) -> PeriodicSystem:
+def constant_system(system: PeriodicSystem) -> PeriodicSystem:
     """The constant-coefficient model: ``M``, ``D``, ``K`` replaced by their means over
-    the period (the time-invariant parts), the same forcing ``F(t)``."""
-    t = np.arange(samples) * (system.period / samples)
-    c = system.evaluate(t)
-    Mb, Db, Kb = c.M.mean(axis=0), c.D.mean(axis=0), c.K.mean(axis=0)
+    the period (the time-invariant parts, :func:`~enginemount.models.averaged.
+    mean_coefficients`), the same forcing ``F(t)``."""
+    Mb, Db, Kb = mean_coefficients(system)
     if system.backend == "casadi":
         ts = ca.SX.sym("t")
         p = ca.SX.sym("p", system.parameter_values.size)

@@ -28,6 +28,7 @@ from dataclasses import replace
 import numpy as np
 
 from enginemount.errors import ModelError
+from enginemount.models.averaged import mean_matrices
 from enginemount.plant.engine import Plant, Stiffness3
 from enginemount.plant.mounts import mount_element
 from enginemount.response.static import LoadCase, static_equilibrium
@@ -42,12 +43,6 @@ def _elastomers(plant: Plant):
 def needs_preparation(plant: Plant) -> bool:
     """Whether some mount has a curve or a hysteretic part."""
     return any(m.nonlinear or m.hysteretic for _, m in _elastomers(plant))
-
-
-def _mean(model, values, samples: int = 64):
-    system = model.system(values)
-    c = system.evaluate(np.arange(samples) * (system.period / samples))
-    return c.M.mean(axis=0), c.K.mean(axis=0)
 
 
 def standin_frequencies(M: np.ndarray, K: np.ndarray, mounts) -> dict:
@@ -97,7 +92,7 @@ def prepare_mounts(plant: Plant, model, case: LoadCase | None = None):
     case = case or LoadCase("gravity")
     values = model.values()
     mounts = list(model.parameters.describe(values).mount_list())
-    M_bar, K_bar = _mean(model, values)
+    M_bar, K_bar = mean_matrices(model, values)
     K_old = np.array(model.functions["K_mounts"](values), dtype=float)
     state = {"load_case": case.name}
     if any(getattr(m, "nonlinear", False) for m in mounts):

@@ -1,6 +1,6 @@
 """Floquet chunks on the processes of this machine, this process computing too.
 
-See :class:`LocalExecutor`; :func:`~enginemount.analyses.execution.run_points` drives it
+See :class:`LocalExecutor`; :func:`~enginemount.execution.points.run_points` drives it
 with :func:`_run_local`; :func:`run_lanes` is the lane scheduling it shares with the
 multi-start (:mod:`enginemount.analyses.starts`).
 """
@@ -13,8 +13,9 @@ import time
 from collections import deque
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 
-from enginemount.analyses.checkpoint import unpack_results
-from enginemount.analyses.chunks import (
+from enginemount.errors import EngineMountError
+from enginemount.execution.checkpoint import unpack_results
+from enginemount.execution.chunks import (
     WORKER_MODELS,
     _chunk,
     _compute,
@@ -23,7 +24,6 @@ from enginemount.analyses.chunks import (
     _worker_init,
     model_ref,
 )
-from enginemount.errors import EngineMountError
 
 __all__ = ["LocalExecutor", "PREFETCH", "default_workers", "run_lanes"]
 
@@ -84,7 +84,7 @@ class LocalExecutor(Executor):
 
     Examples
     --------
-    >>> from enginemount.analyses.execution import run_points
+    >>> from enginemount.execution.points import run_points
     >>> from enginemount.models.sdof import SdofModel
     >>> m = SdofModel.build(0.3, 0.4)
     >>> with LocalExecutor(2) as ex:

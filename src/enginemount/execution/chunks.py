@@ -1,5 +1,5 @@
 """What one chunk of Floquet points computes, and how the model reaches the process that
-computes it (see :func:`~enginemount.analyses.execution.run_points`).
+computes it (see :func:`~enginemount.execution.points.run_points`).
 
 A chunk carries a :class:`_ModelRef`: a key, the same for every chunk of the same model
 object, and, unless the worker already holds the model, its pickle (made once per model
@@ -8,7 +8,7 @@ one). A worker unpickles a model the first time it sees its key and keeps it in
 :data:`WORKER_MODELS`, so it builds its coefficient sampler once, not once per chunk (a fresh
 copy of the paper model costs 11 ms to unpickle and about 70 ms more on its first
 chunk, the consistent one 63 ms and 100 ms). Forked local workers inherit the model and
-are sent the key alone (:class:`~enginemount.analyses.local_executor.LocalExecutor`).
+are sent the key alone (:class:`~enginemount.execution.local.LocalExecutor`).
 """
 
 from __future__ import annotations
@@ -20,8 +20,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from enginemount.analyses.checkpoint import pack_results
 from enginemount.errors import EngineMountError
+from enginemount.execution.checkpoint import pack_results
 from enginemount.monodromy.driver import DEFAULT_METHOD, floquet, floquet_many
 
 __all__ = ["split_chunks", "chunk_count", "model_ref", "WORKER_MODELS"]   # for the executors
@@ -152,7 +152,7 @@ def _ready():
 
 def _worker_init():
     """Local workers leave Ctrl-C to the parent, which ends them (see
-    :meth:`~enginemount.analyses.local_executor.LocalExecutor._terminate`)."""
+    :meth:`~enginemount.execution.local.LocalExecutor._terminate`)."""
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)

@@ -13,8 +13,8 @@ from collections.abc import Sequence
 import numpy as np
 from tqdm import tqdm
 
-from enginemount.analyses.execution import executor_for, run_points
 from enginemount.errors import ProblemError
+from enginemount.execution.points import executor_for, run_points
 from enginemount.monodromy.integrators import DEFAULT_METHOD
 from enginemount.monodromy.result import FloquetResult
 from enginemount.plant.checks import check_plant
@@ -55,10 +55,10 @@ def evaluate_points(model, values: Sequence[np.ndarray], accuracy: float,
     """Floquet analysis of ``model`` at each parameter vector in ``values``.
 
     On ``executor`` (a ``concurrent.futures`` executor: a
-    :class:`~enginemount.analyses.execution.LocalExecutor`, a process pool, Dask's
+    :class:`~enginemount.execution.points.LocalExecutor`, a process pool, Dask's
     ``client.get_executor()``); without one, on ``workers`` local processes (default: all
     cores) or the Dask ``scheduler`` at that address, made for this call
-    (:func:`~enginemount.analyses.execution.executor_for`). Results do not depend on the
+    (:func:`~enginemount.execution.points.executor_for`). Results do not depend on the
     executor. ``progress=None`` shows a bar only on a terminal. With ``checkpoint`` (a
     folder), finished blocks of points are saved there and found again by a later call
     with the same inputs: an interrupted run resumes. ``keep_monodromy=False``: the

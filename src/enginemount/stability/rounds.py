@@ -2,7 +2,7 @@
 unstable intervals (:mod:`.refine`) and the peak of ``j`` between grid speeds.
 
 Every round's speeds, of every series, go out as one call of
-:func:`~enginemount.analyses.execution.run_points` (chunks of
+:func:`~enginemount.execution.points.run_points` (chunks of
 :func:`~enginemount.monodromy.driver.floquet_many` on the executor of the grid itself),
 so the refinement costs what the same number of grid points costs.
 """
@@ -13,15 +13,16 @@ import math
 
 import numpy as np
 
-from enginemount.analyses.branches import krein_signatures, line_matching
-from enginemount.analyses.execution import run_points
-from enginemount.analyses.refine import (
+from enginemount.execution.points import run_points
+from enginemount.models.averaged import mean_coefficients
+from enginemount.periodic.system import sample_many
+from enginemount.stability.branches import krein_signatures, line_matching
+from enginemount.stability.refine import (
     RefinedIntervals,
     RefineOptions,
     SeriesRefinement,
     refine_all,
 )
-from enginemount.periodic.system import sample_many
 
 __all__ = ["SpeedEvaluator", "refine_sweep", "peaks", "averaged_frequencies"]
 
@@ -43,8 +44,7 @@ class SpeedEvaluator:
     def __call__(self, asks: list[tuple[int, float]]) -> list:
         values = []
         for s, f in asks:
-            v = self.bases[s].copy()
-            v[self.idx] = f
+            v = self.model.parameters.at(self.bases[s], "speed_hz", f)
             values.append(v)
         self.points += len(values)
         return run_points(self.model, values, self.accuracy, self.steps, method=self.method,
@@ -66,8 +66,7 @@ class SpeedEvaluator:
             # the velocity matrix's gyroscopic part grows with the speed: at each one
             systems = []
             for f in speeds:
-                v = base.copy()
-                v[self.idx] = f
+                v = self.model.parameters.at(base, "speed_hz", f)
                 systems.append(self.model.system(v))
             flat, _ = sample_many(systems, [np.zeros(1)] * len(systems))
             n = M0.shape[0]
@@ -78,8 +77,7 @@ class SpeedEvaluator:
         return at
 
 
-def averaged_frequencies(model, base, idx: int, speeds, modes, samples: int = 32,
-                         nodes: int = 41):
+def averaged_frequencies(model, base, idx: int, speeds, modes, nodes: int = 41):
     """Natural frequencies (Hz) of the revolution-averaged system ``M_bar s^2 + D_bar s +
     K_bar`` at each speed (the zeroth-order Floquet frequencies: gyroscopic and inertial
     terms included), shape (m, len(modes)); each speed's matched to the previous
@@ -93,11 +91,8 @@ def averaged_frequencies(model, base, idx: int, speeds, modes, samples: int = 32
     out = np.full((at.size, modes.size), np.nan)
     ref = modes
     for i, f in enumerate(speeds[at]):
-        v = base.copy()
-        v[idx] = f
-        system = model.system(v)
-        c = system.evaluate(np.arange(samples) * (system.period / samples))
-        M, D, K = c.M.mean(axis=0), c.D.mean(axis=0), c.K.mean(axis=0)
+        v = model.parameters.at(base, "speed_hz", f)
+        M, D, K = mean_coefficients(model.system(v))
         n = M.shape[0]
         A = np.block([[np.zeros((n, n)), np.eye(n)],
                       [-np.linalg.solve(M, K), -np.linalg.solve(M, D)]])

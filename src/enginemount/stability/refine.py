@@ -36,8 +36,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from enginemount.analyses.branches import assign_branches, attach, track, unstable_pairs
-from enginemount.analyses.tongues import (
+from enginemount.stability.branches import assign_branches, attach, track, unstable_pairs
+from enginemount.stability.tongues import (
     Point,
     Resonance,
     Tongue,
@@ -135,7 +135,7 @@ class SeriesRefinement:
         Rigid-body frequencies (mean mass matrix): the branches, by ascending frequency.
     predicted : ndarray, shape (m, len(modes_hz)), optional
         Each branch's predicted Floquet frequency at each grid speed, Hz (the averaged
-        system's, :func:`~enginemount.analyses.rounds.averaged_frequencies`; default:
+        system's, :func:`~enginemount.stability.rounds.averaged_frequencies`; default:
         the modes). Each grid speed's multipliers take the branches nearest these.
     spectrum : callable, optional
         ``spectrum(speeds, results) -> [(multipliers, kappa), ...]``: the multipliers

@@ -1,7 +1,7 @@
 """Checkpoint folders: the finished blocks of a run of Floquet points, found again by a
 later run with the same inputs (resume).
 
-A block is one chunk of :func:`~enginemount.analyses.execution.run_points`, saved as an
+A block is one chunk of :func:`~enginemount.execution.points.run_points`, saved as an
 ``.npz`` file of one array per result field (:func:`pack_results`, no pickle) under a key that
 hashes everything that changes its results: the parameter vectors, the accuracy, fixed
 steps, integrator, ``keep_monodromy`` and the model's identity (:func:`model_identity`).
@@ -27,10 +27,10 @@ __all__ = ["Checkpoint", "block_key", "model_identity", "pack_results", "unpack_
 
 #: Version of the block format and of the meaning of its key: blocks of another version
 #: are never loaded.
-FORMAT = 2
+FORMAT = 3       # 3: a result's message and breakpoints are kept (issue 23)
 
 RESULT_FIELDS = ("multipliers", "monodromy", "period", "steps", "error_estimate",
-           "liouville_residual", "trace_integral", "converged", "method")
+                 "liouville_residual", "trace_integral", "converged", "method", "message")
 
 
 def pack_results(results) -> dict[str, np.ndarray]:
@@ -43,6 +43,9 @@ def pack_results(results) -> dict[str, np.ndarray]:
         arrays["monodromy"] = np.stack([r.monodromy for r in results])
     arrays["accuracy"] = np.array([np.nan if r.accuracy is None else r.accuracy
                                    for r in results])
+    # breakpoints: a ragged list, as their counts and one flat array
+    arrays["breakpoint_counts"] = np.array([len(r.breakpoints) for r in results], dtype=int)
+    arrays["breakpoints"] = np.array([t for r in results for t in r.breakpoints], dtype=float)
     return arrays
 
 
@@ -52,8 +55,13 @@ def unpack_results(arrays) -> list:
     cols = [[None] * n if f not in arrays else
             list(arrays[f]) if arrays[f].ndim > 1 else arrays[f].tolist() for f in RESULT_FIELDS]
     acc = [None if a != a else a for a in np.asarray(arrays["accuracy"]).tolist()]
-    return [FloquetResult(**dict(zip(RESULT_FIELDS, row, strict=True)), accuracy=a)
-            for *row, a in zip(*cols, acc, strict=True)]
+    counts = np.asarray(arrays["breakpoint_counts"], dtype=int)
+    flat = np.asarray(arrays["breakpoints"], dtype=float).tolist()
+    ends = np.cumsum(counts).tolist()
+    bps = [tuple(flat[e - c:e]) for c, e in zip(counts.tolist(), ends, strict=True)]
+    return [FloquetResult(**dict(zip(RESULT_FIELDS, row, strict=True)), accuracy=a,
+                          breakpoints=bp)
+            for *row, a, bp in zip(*cols, acc, bps, strict=True)]
 
 
 def model_identity(model) -> str:
@@ -87,7 +95,7 @@ def block_key(values: np.ndarray, accuracy: float, steps: int | None, method: st
     values : ndarray, shape (m, n_p)
         The block's parameter vectors, in order.
     accuracy, steps, method, keep_monodromy
-        As given to :func:`~enginemount.analyses.execution.run_points`.
+        As given to :func:`~enginemount.execution.points.run_points`.
     identity : str
         :func:`model_identity` of the model.
 

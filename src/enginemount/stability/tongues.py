@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from enginemount.analyses.branches import Attached
+from enginemount.stability.branches import Attached
 
 __all__ = ["Point", "Tongue", "Resonance", "crossing", "tongue", "grid_runs", "curvature_bound"]
 

@@ -1,5 +1,5 @@
 """Running many independent Floquet points: in this process, on the local cores
-(:class:`~enginemount.analyses.local_executor.LocalExecutor`) or on any
+(:class:`~enginemount.execution.local.LocalExecutor`) or on any
 :class:`concurrent.futures.Executor` (a ``ProcessPoolExecutor``, Dask's
 ``client.get_executor()``).
 
@@ -7,10 +7,10 @@ Points are grouped into chunks; each chunk is computed by the same function
 (:func:`~enginemount.monodromy.driver.floquet_many`, batched), and a point's result does
 not depend on the chunk it is in nor on the process computing it, so results are
 identical whatever the executor (tested). Chunks finish in any order and are put back in
-order. With a checkpoint folder (:mod:`~enginemount.analyses.checkpoint`) each chunk is
+order. With a checkpoint folder (:mod:`~enginemount.execution.checkpoint`) each chunk is
 saved as it finishes and found again by a later run with the same inputs, whatever its
 executor (the chunks do not depend on it). How the model reaches the workers:
-:mod:`~enginemount.analyses.chunks`.
+:mod:`~enginemount.execution.chunks`.
 """
 
 from __future__ import annotations
@@ -20,8 +20,9 @@ from concurrent.futures import Executor, as_completed
 
 import numpy as np
 
-from enginemount.analyses.checkpoint import Checkpoint, block_key, model_identity, unpack_results
-from enginemount.analyses.chunks import (
+from enginemount.errors import EngineMountError
+from enginemount.execution.checkpoint import Checkpoint, block_key, model_identity, unpack_results
+from enginemount.execution.chunks import (
     _chunk,
     _compute,
     _result,
@@ -30,8 +31,7 @@ from enginemount.analyses.chunks import (
     model_ref,
     split_chunks,
 )
-from enginemount.analyses.local_executor import LocalExecutor, _run_local, default_workers
-from enginemount.errors import EngineMountError
+from enginemount.execution.local import LocalExecutor, _run_local, default_workers
 from enginemount.monodromy.driver import DEFAULT_METHOD
 
 __all__ = ["run_points", "executor_for", "LocalExecutor", "Checkpoint", "default_workers"]

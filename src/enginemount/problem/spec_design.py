@@ -1,0 +1,134 @@
+"""The spec of ``kind: optimize`` and its parts (design variables, limits, ratios, mode
+windows)."""
+
+from __future__ import annotations
+
+from typing import Annotated, ClassVar, Literal
+
+from pydantic import Field
+
+from enginemount.errors import ProblemError
+from enginemount.problem.context import SpecContext, check_order
+from enginemount.problem.mount_rules import check_design_parameter
+from enginemount.problem.schema import Positive, Spec
+from enginemount.problem.spec_base import AnalysisSpec, LoadCaseSpec, RangeSpec, SpeedGrid, Speeds
+from enginemount.problem.units import unit_of_parameter, unit_text
+
+__all__ = ["DesignSpec", "AxesLimitSpec", "StaticLimitSpec", "RatioSpec", "ModeWindowSpec",
+           "FrequencyBoundsSpec", "OptimizeSpec"]
+
+
+class DesignSpec(Spec):
+    parameter: str | Annotated[list[str], Field(min_length=1)]
+    lower: float
+    upper: float
+    start: float
+    factors: Annotated[list[float], Field(min_length=1)] | None = None
+
+
+class AxesLimitSpec(Spec):
+    x: Positive | None = None
+    y: Positive | None = None
+    z: Positive | None = None
+
+
+class StaticLimitSpec(Spec):
+    load_case: str
+    max_deflection: AxesLimitSpec
+    mounts: Annotated[list[Annotated[int, Field(ge=1)]], Field(min_length=1)] | None = None
+
+
+class RatioSpec(Spec):
+    numerator: str
+    denominator: str
+    min: Positive | None = None
+    max: Positive | None = None
+
+
+class ModeWindowSpec(Spec):
+    mode: Literal["fore_aft", "lateral", "bounce", "roll", "pitch", "yaw"]
+    min_hz: Positive | None = None
+    max_hz: Positive | None = None
+    min_energy_fraction: Annotated[float, Field(gt=0, le=1)] | None = None
+
+
+class FrequencyBoundsSpec(Spec):
+    min: Positive | None = None
+    max: Positive | None = None
+
+
+class OptimizeSpec(SpeedGrid, AnalysisSpec):
+    """``kind: optimize``: the mount design of least transmitted force (Ipopt)."""
+
+    implementation: ClassVar[str] = "enginemount.analyses.optimize:OptimizeKind"
+    kind: Literal["optimize"]
+    design: Annotated[list[DesignSpec], Field(min_length=1)]
+    speeds_hz: RangeSpec | Speeds
+    weights: list[Positive] | None = None
+    objective: Literal["total_mean_square", "mount_rms_sum",
+                       "order_mean_square"] = "total_mean_square"
+    orders: list[Annotated[float, Field(gt=0, le=200)]] | None = None  # build: per cycle
+    include_static: bool = False       # the objective of orders >= 0 (default: > 0)
+    moment_length: Positive = 1.0
+    rho_max: Positive = 0.999
+    max_static_deflection: Positive | None = None
+    load_cases: list[LoadCaseSpec] | None = None
+    static_limits: list[StaticLimitSpec] = []
+    ratios: list[RatioSpec] = []
+    modes: list[ModeWindowSpec] = []
+    natural_frequencies_hz: FrequencyBoundsSpec | None = None
+    intervals: Annotated[int, Field(ge=2, le=512)] = 16
+    degree: Annotated[int, Field(ge=1, le=9)] = 4
+    #: hysteretic mounts: the NLP's harmonic balance of 2 N harmonics, as response's N
+    #: (at most 126 harmonics: below half the response's 256 samples, see hill.py)
+    harmonics: Annotated[int, Field(ge=1, le=63)] | None = None
+    integrator: Literal["gauss", "rk4"] = "gauss"
+    steps: list[Annotated[int, Field(ge=2)]] | None = None
+    max_iter: Annotated[int, Field(ge=1, le=10000)] = 100
+    rounds: Annotated[int, Field(ge=1, le=20)] = 4
+    lti_presolve: bool = False
+    starts: Annotated[int, Field(ge=1, le=200)] = 1
+    accuracy: Positive = 1e-9
+    workers: Annotated[int, Field(ge=1)] | None = None
+    scheduler: str | None = None
+
+    def check_against(self, ctx: SpecContext) -> None:
+        super().check_against(ctx)
+        count = self.speed_count()
+        if self.weights is not None and len(self.weights) != count:
+            raise ProblemError(ctx.key("weights"), f"must have one weight per speed "
+                                                   f"({count}), got {len(self.weights)}")
+        if self.steps is not None and len(self.steps) != count:
+            raise ProblemError(ctx.key("steps"), f"must have one step count per speed "
+                                                 f"({count}), got {len(self.steps)}")
+        for i, d in enumerate(self.design):
+            _check_design(d, ctx, ctx.key(f"design[{i}]"))
+        for i, order in enumerate(self.orders or []):
+            check_order(order, ctx.cycle, ctx.key(f"orders[{i}]"))
+
+    def nominal_speed(self) -> float | None:
+        return self.speed_bounds()[0]
+
+    def points(self, n_formulations: int) -> tuple[int, str]:
+        return self.speed_count(), "speeds_hz"
+
+
+def _check_design(d: DesignSpec, ctx: SpecContext, where: str) -> None:
+    """A design variable's bounds and start, and that each of its parameters may be
+    designed (:func:`~enginemount.problem.mounting.check_design_parameter`)."""
+    first = d.parameter if isinstance(d.parameter, str) else d.parameter[0]
+    unit = unit_of_parameter(first) if isinstance(first, str) else None
+    u = "" if unit is None else " " + unit_text(unit)      # SI, as the values
+    if not d.lower < d.upper:
+        raise ProblemError(f"{where}.upper", f"must be > lower ({d.lower:g}{u}), got "
+                                             f"{d.upper:g}{u}")
+    if not d.lower <= d.start <= d.upper:
+        raise ProblemError(f"{where}.start", f"must lie in [{d.lower:g}, {d.upper:g}]{u}, "
+                                             f"got {d.start:g}{u}")
+    for param in [d.parameter] if isinstance(d.parameter, str) else d.parameter:
+        if param == "speed_hz":
+            raise ProblemError(f"{where}.parameter", "speed_hz is the operating grid, not a "
+                                                     "design variable")
+        check_design_parameter(param, ctx.mounts, f"{where}.parameter")
+
+

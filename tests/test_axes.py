@@ -11,7 +11,7 @@ import pytest
 
 from enginemount.analyses.axes import elastic_centre, skew, torque_roll_line
 from enginemount.analyses.base import model_for
-from enginemount.analyses.matrices import mean_matrices
+from enginemount.models.averaged import mean_matrices
 from enginemount.problem import load_problem, parse_problem
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"

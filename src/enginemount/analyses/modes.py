@@ -27,13 +27,13 @@ from enginemount.analyses.axes import (
     elastic_centre,
     torque_roll_line,
 )
-from enginemount.analyses.base import AnalysisResult, RunContext, check_mass_at, header
-from enginemount.analyses.plausibility import mean_matrices
+from enginemount.analyses.base import AnalysisResult, Kind, RunContext, check_mass_at, header
 from enginemount.errors import ModelError
+from enginemount.models.averaged import mean_matrices
 from enginemount.problem.build import Problem
 from enginemount.report.tables import Table
 
-__all__ = ["RigidBodyModes", "ModesAnalysis", "rigid_body_modes", "torque_roll_axis",
+__all__ = ["ModesKind", "RigidBodyModes", "ModesAnalysis", "rigid_body_modes", "torque_roll_axis",
            "check", "run"]
 
 
@@ -249,3 +249,13 @@ def run(problem: Problem, model, context: RunContext) -> ModesAnalysis:
     K_m = np.array(model.functions["K_mounts"](values), dtype=float)
     return ModesAnalysis(header(problem, model), modes, torque_roll_line(M),
                          elastic_centre(K_m))
+
+
+class ModesKind(Kind):
+    """``kind: modes``: :func:`check` and :func:`run` of this module."""
+
+    def check(self, problem: Problem, model) -> list[str]:
+        return check(problem, model)
+
+    def run(self, problem: Problem, model, context: RunContext):
+        return run(problem, model, context)

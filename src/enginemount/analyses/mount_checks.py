@@ -23,8 +23,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from enginemount.analyses.matrices import mean_matrices
 from enginemount.errors import ModelError
+from enginemount.models.averaged import mean_matrices
 from enginemount.plant.mounts import mount_element
 from enginemount.problem.mounting import travel_limits
 from enginemount.problem.units import shown, speed_unit

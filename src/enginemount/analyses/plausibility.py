@@ -13,13 +13,13 @@ import numpy as np
 
 from enginemount.analyses.excited import excited_orders, mean_piston_speed
 from enginemount.analyses.gas_checks import gas_table_warnings
-from enginemount.analyses.matrices import mean_matrices, rigid_body_frequencies
 from enginemount.analyses.mount_checks import static_mount_warnings
+from enginemount.models.averaged import mean_matrices, natural_frequencies
 from enginemount.plant.mounts import mount_element
 from enginemount.problem.build import Problem
 from enginemount.problem.units import shown, speed_unit
 
-__all__ = ["rigid_body_frequencies", "mean_matrices", "warnings_for", "MAX_SPEED_HZ",
+__all__ = ["warnings_for", "MAX_SPEED_HZ",
            "MAX_PISTON_SPEED",
            "SAG_RANGE_M", "MIN_MODE_HZ", "MAX_RHO", "free_dof"]
 
@@ -99,7 +99,7 @@ def warnings_for(problem: Problem, model, values=None, found: bool = False) -> l
                    "direction (zero stiffness?)")
         return out
     M, K = mean_matrices(model, values)
-    f = rigid_body_frequencies(M, K)
+    f = natural_frequencies(M, K)
     if f.min() < MIN_MODE_HZ:
         out.append(f"the lowest rigid-body mode is at {f.min():.3g} Hz (< {MIN_MODE_HZ} Hz): "
                    f"the engine is all but free on its mounts")

@@ -13,6 +13,7 @@ from enginemount.errors import EngineMountError, ProblemError
 from enginemount.execution import chunks
 from enginemount.execution.checkpoint import RESULT_FIELDS, pack_results, unpack_results
 from enginemount.execution.points import LocalExecutor, executor_for, run_points
+from enginemount.execution.workers import REGISTRY
 from enginemount.models import PaperFormulation, build_model
 from enginemount.models.sdof import SdofModel
 from enginemount.plant.engine import table1_plant
@@ -111,7 +112,7 @@ def test_workers_that_cannot_start_fail_the_run(model, monkeypatch, start):
 
     from enginemount.execution import local as local_executor
 
-    monkeypatch.setattr(local_executor, "_worker_init", _fail_to_start)
+    monkeypatch.setattr(local_executor, "worker_init", _fail_to_start)
     outcome = []
 
     def run():
@@ -176,7 +177,7 @@ def test_foreign_process_pool_matches_serial(model, serial, start):
 
 
 def _held(key):
-    return key in chunks.WORKER_MODELS
+    return key in REGISTRY.models
 
 
 def test_dask_local_cluster_matches_local_run(model, serial):

@@ -4,7 +4,7 @@
 ``solve_starts`` that hands the first round's local Ipopt solves to an executor. A
 worker receives picklable inputs only: the model as a chunk of points carries it
 (:func:`~enginemount.execution.chunks.model_ref`: its key, and its pickle unless the
-worker holds it, kept in :data:`~enginemount.execution.chunks.WORKER_MODELS`) and the
+worker holds it, kept in :data:`~enginemount.execution.workers.REGISTRY`) and the
 pickled :class:`~enginemount.design.problem.DesignProblem`; it builds the NLP from them
 once and keeps it for the next start (:data:`WORKER_NLPS`). The results come back in
 the order of the starts whatever the order they finish in, and
@@ -31,7 +31,7 @@ from contextlib import contextmanager
 
 from enginemount.design.nlp import DesignNLP
 from enginemount.design.optimizer import solve_round, solve_starts_serially
-from enginemount.execution.chunks import _model_of, _Portable, _result, model_ref
+from enginemount.execution.chunks import PortableError, model_of, model_ref, result_of
 from enginemount.execution.local import LocalExecutor, run_lanes
 from enginemount.execution.points import executor_for
 
@@ -61,7 +61,7 @@ def _worker_nlp(ref, blob: bytes) -> DesignNLP:
     key = _nlp_key(ref.key, blob)
     nlp = WORKER_NLPS.get(key)
     if nlp is None:
-        nlp = DesignNLP(_model_of(ref), pickle.loads(blob))
+        nlp = DesignNLP(model_of(ref), pickle.loads(blob))
         while len(WORKER_NLPS) >= _KEEP:
             WORKER_NLPS.pop(next(iter(WORKER_NLPS)))
         WORKER_NLPS[key] = nlp
@@ -79,7 +79,7 @@ def _solve_start(ref, blob: bytes, speeds, weights, x0, f0):
         return (x, _portable_stats(stats), status,
                 {k: nlp.evaluations[k] - before[k] for k in before})
     except Exception as exc:
-        raise _Portable(exc) from None
+        raise PortableError(exc) from None
 
 
 def parallel_starts(executor: Executor | None, model):
@@ -110,7 +110,7 @@ def parallel_starts(executor: Executor | None, model):
         blob = pickle.dumps(nlp.problem, protocol=pickle.HIGHEST_PROTOCOL)
         args = (blob, list(map(float, speeds)), list(map(float, weights)))
         if isinstance(executor, LocalExecutor):
-            out = _run_local(executor, model, nlp, args, points, f0)
+            out = run_on_local(executor, model, nlp, args, points, f0)
         else:
             out = _run_foreign(executor, model, args, points, f0)
         for res in out:
@@ -158,14 +158,14 @@ def _run_foreign(executor: Executor, model, args, points, f0) -> list:
     ref = model_ref(model, payload=True)
     futures = [executor.submit(_solve_start, ref, *args, x0, f0) for x0 in points]
     try:
-        return [_result(fut) for fut in futures]
+        return [result_of(fut) for fut in futures]
     except BaseException:
         for fut in futures:
             fut.cancel()
         raise
 
 
-def _run_local(ex: LocalExecutor, model, nlp, args, points, f0) -> list:
+def run_on_local(ex: LocalExecutor, model, nlp, args, points, f0) -> list:
     """Starts on ``ex``'s worker processes, one each at a time (:func:`~enginemount.
     analyses.local_executor.run_lanes`), and on this process if it is a lane
     (``ex.parent_lane``)."""
@@ -175,7 +175,7 @@ def _run_local(ex: LocalExecutor, model, nlp, args, points, f0) -> list:
     if fresh:                  # workers forked now inherit this NLP: none builds its own
         WORKER_NLPS[key] = nlp
     try:
-        pool = ex._ensure_pool(model)
+        pool = ex.pool_for(model)
     finally:
         if fresh:
             WORKER_NLPS.pop(key, None)

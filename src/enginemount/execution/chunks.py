@@ -1,33 +1,32 @@
 """What one chunk of Floquet points computes, and how the model reaches the process that
 computes it (see :func:`~enginemount.execution.points.run_points`).
 
-A chunk carries a :class:`_ModelRef`: a key, the same for every chunk of the same model
-object, and, unless the worker already holds the model, its pickle (made once per model
-object: 17 ms and 250 kB for the 6-DOF paper model, 57 ms and 1.3 MB for the consistent
-one). A worker unpickles a model the first time it sees its key and keeps it in
-:data:`WORKER_MODELS`, so it builds its coefficient sampler once, not once per chunk (a fresh
-copy of the paper model costs 11 ms to unpickle and about 70 ms more on its first
-chunk, the consistent one 63 ms and 100 ms). Forked local workers inherit the model and
-are sent the key alone (:class:`~enginemount.execution.local.LocalExecutor`).
+A chunk carries a :class:`~enginemount.execution.workers.ModelRef`: a key, the same for
+every chunk of the same model object, and, unless the worker already holds the model,
+its pickle (made once per model object: 17 ms and 250 kB for the 6-DOF paper model,
+57 ms and 1.3 MB for the consistent one). A worker unpickles a model the first time it
+sees its key and keeps it in its registry (:data:`~enginemount.execution.workers.
+REGISTRY`), so it builds its coefficient sampler once, not once per chunk (a fresh copy
+of the paper model costs 11 ms to unpickle and about 70 ms more on its first chunk, the
+consistent one 63 ms and 100 ms). Forked local workers inherit the model and are sent
+the key alone (:class:`~enginemount.execution.local.LocalExecutor`).
 """
 
 from __future__ import annotations
 
-import pickle
-import uuid
-import weakref
 from dataclasses import dataclass, replace
 
 import numpy as np
 
-from enginemount.errors import EngineMountError
 from enginemount.execution.checkpoint import pack_results
+from enginemount.execution.workers import REGISTRY, ModelRef
 from enginemount.monodromy.driver import DEFAULT_METHOD, floquet, floquet_many
 
-__all__ = ["split_chunks", "chunk_count", "model_ref", "WORKER_MODELS"]   # for the executors
+__all__ = ["Task", "compute_chunk", "compute_in_worker", "split_chunks", "chunk_count",
+           "model_ref", "model_of", "PortableError", "result_of", "worker_init", "worker_ready"]
 
 @dataclass(frozen=True)
-class _Task:
+class Task:
     """What every chunk of a run computes (see :func:`run_points`)."""
 
     accuracy: float
@@ -36,7 +35,7 @@ class _Task:
     keep_monodromy: bool = True
 
 
-def _chunk(model, values, task: _Task):
+def compute_chunk(model, values, task: Task):
     systems = [model.system(v) for v in values]
     if task.steps is None:
         # batched: a point's result does not depend on the others in its chunk
@@ -61,62 +60,27 @@ def split_chunks(n: int, parts: int) -> list[slice]:
     return [slice(a, b) for a, b in zip(edges[:-1], edges[1:], strict=True) if b > a]
 
 
-#: Models this process holds for chunks sent by reference, by key (a cache: at most
-#: :data:`_KEEP`, the oldest dropped first).
-WORKER_MODELS: dict[str, object] = {}
-_KEEP = 4
-
-#: This process's references of the models it has sent: id -> (weakref, key, [pickle]).
-_SENT: dict[int, tuple] = {}
+def model_ref(model, payload: bool) -> ModelRef:
+    """The reference of ``model`` for a chunk (:meth:`Registry.reference
+    <enginemount.execution.workers.Registry.reference>`)."""
+    return REGISTRY.reference(model, payload)
 
 
-@dataclass(frozen=True)
-class _ModelRef:
-    """A model as a chunk carries it: its key, and its pickle unless the worker has it."""
-
-    key: str
-    payload: bytes | None = None
+def model_of(ref: ModelRef):
+    """The model a chunk refers to, in this process (:meth:`Registry.model_of
+    <enginemount.execution.workers.Registry.model_of>`)."""
+    return REGISTRY.model_of(ref)
 
 
-def model_ref(model, payload: bool) -> _ModelRef:
-    """The reference of ``model`` (the same key for the same object while it lives),
-    with its pickle (made once) if ``payload``."""
-    entry = _SENT.get(id(model))
-    if entry is None or entry[0]() is not model:
-        i = id(model)
-        try:
-            alive = weakref.ref(model, lambda _, i=i: _SENT.pop(i, None))
-        except TypeError:                  # not weak-referenceable: not remembered
-            alive = None
-        entry = (alive or (lambda: model), uuid.uuid4().hex, [None])
-        if alive is not None:
-            _SENT[i] = entry
-    if payload and entry[2][0] is None:
-        entry[2][0] = pickle.dumps(model, protocol=pickle.HIGHEST_PROTOCOL)
-    return _ModelRef(entry[1], entry[2][0] if payload else None)
-
-
-def _model_of(ref: _ModelRef):
-    model = WORKER_MODELS.get(ref.key)
-    if model is None:
-        if ref.payload is None:
-            raise EngineMountError("internal: a worker was sent a model it does not hold")
-        model = pickle.loads(ref.payload)
-        while len(WORKER_MODELS) >= _KEEP:
-            WORKER_MODELS.pop(next(iter(WORKER_MODELS)))
-        WORKER_MODELS[ref.key] = model
-    return model
-
-
-def _compute(ref: _ModelRef, values, task: _Task):
+def compute_in_worker(ref: ModelRef, values, task: Task):
     """A chunk in a worker: its results packed (:func:`~.checkpoint.pack_results`)."""
     try:
-        return pack_results(_chunk(_model_of(ref), values, task))
+        return pack_results(compute_chunk(model_of(ref), values, task))
     except Exception as exc:
-        raise _Portable(exc) from None
+        raise PortableError(exc) from None
 
 
-class _Portable(Exception):
+class PortableError(Exception):
     """Carries a worker's exception to the caller as itself: an exception whose
     ``__init__`` does not take its ``args`` back (``ProblemError(path, message)``) fails
     to unpickle, which a ``ProcessPoolExecutor`` reports as a broken pool instead."""
@@ -130,12 +94,12 @@ class _Portable(Exception):
         return _rebuild, (type(e), e.args, dict(getattr(e, "__dict__", {})))
 
 
-def _result(fut):
+def result_of(fut):
     """``fut.result()``, a worker's exception raised as itself (also where it was not
     pickled: a thread pool)."""
     try:
         return fut.result()
-    except _Portable as exc:
+    except PortableError as exc:
         raise exc.exc from None
 
 
@@ -146,11 +110,11 @@ def _rebuild(cls, args, state):
     return exc
 
 
-def _ready():
+def worker_ready():
     return True
 
 
-def _worker_init():
+def worker_init():
     """Local workers leave Ctrl-C to the parent, which ends them (see
     :meth:`~enginemount.execution.local.LocalExecutor._terminate`)."""
     import signal

@@ -1,7 +1,7 @@
 """Floquet chunks on the processes of this machine, this process computing too.
 
 See :class:`LocalExecutor`; :func:`~enginemount.execution.points.run_points` drives it
-with :func:`_run_local`; :func:`run_lanes` is the lane scheduling it shares with the
+with :func:`run_on_local`; :func:`run_lanes` is the lane scheduling it shares with the
 multi-start (:mod:`enginemount.analyses.starts`).
 """
 
@@ -16,14 +16,14 @@ from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from enginemount.errors import EngineMountError
 from enginemount.execution.checkpoint import unpack_results
 from enginemount.execution.chunks import (
-    WORKER_MODELS,
-    _chunk,
-    _compute,
-    _ready,
-    _result,
-    _worker_init,
+    compute_chunk,
+    compute_in_worker,
     model_ref,
+    result_of,
+    worker_init,
+    worker_ready,
 )
+from enginemount.execution.workers import REGISTRY
 
 __all__ = ["LocalExecutor", "PREFETCH", "default_workers", "run_lanes"]
 
@@ -120,7 +120,7 @@ class LocalExecutor(Executor):
         """Whether worker processes are up (they start at the first use)."""
         return self._pool is not None
 
-    def _ensure_pool(self, model=None):
+    def pool_for(self, model=None):
         """The worker processes, started now if needed; forked ones inherit ``model``."""
         import multiprocessing as mp
         from concurrent.futures import ProcessPoolExecutor
@@ -131,14 +131,14 @@ class LocalExecutor(Executor):
             if self._pool is None:
                 pool = ProcessPoolExecutor(self.processes,
                                            mp_context=mp.get_context(self.start_method),
-                                           initializer=_worker_init)
+                                           initializer=worker_init)
                 if self.start_method == "fork" and model is not None:
                     key = model_ref(model, payload=False).key
-                    WORKER_MODELS[key] = model
+                    REGISTRY.models[key] = model
                     try:
-                        pool.submit(_ready)       # forks every worker now
+                        pool.submit(worker_ready)       # forks every worker now
                     finally:
-                        WORKER_MODELS.pop(key, None)
+                        REGISTRY.models.pop(key, None)
                     self._inherited = {key}
                 self._pool = pool
             return self._pool
@@ -153,7 +153,7 @@ class LocalExecutor(Executor):
             except Exception as exc:       # noqa: BLE001 - handed to the caller
                 fut.set_exception(exc)
             return fut
-        return self._ensure_pool().submit(fn, *args, **kwargs)
+        return self.pool_for().submit(fn, *args, **kwargs)
 
     def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
         with self._lock:
@@ -190,7 +190,7 @@ class LocalExecutor(Executor):
                 f" parent_lane={self.parent_lane}, prefetch={self.prefetch})")
 
 
-def _run_local(ex: LocalExecutor, model, tasks, task, finished) -> None:
+def run_on_local(ex: LocalExecutor, model, tasks, task, finished) -> None:
     """The chunks ``tasks`` (``(index, values)`` pairs, in order) on ``ex``'s workers and,
     if it has a parent lane, this process; ``finished(index, results)`` as each ends.
 
@@ -203,15 +203,15 @@ def _run_local(ex: LocalExecutor, model, tasks, task, finished) -> None:
     not change its results. A failure or an interrupt (Ctrl-C) ends the workers at once
     (:meth:`LocalExecutor._terminate`); finished chunks stay finished.
     """
-    pool = ex._ensure_pool(model)
+    pool = ex.pool_for(model)
     ref = model_ref(model, payload=model_ref(model, payload=False).key not in ex._inherited)
-    run_lanes(ex, pool, tasks, lambda vals: pool.submit(_compute, ref, vals, task),
-              lambda vals: _chunk(model, vals, task), finished, prefetch=ex.prefetch,
-              fetch=lambda fut: unpack_results(_result(fut)))
+    run_lanes(ex, pool, tasks, lambda vals: pool.submit(compute_in_worker, ref, vals, task),
+              lambda vals: compute_chunk(model, vals, task), finished, prefetch=ex.prefetch,
+              fetch=lambda fut: unpack_results(result_of(fut)))
 
 
 def run_lanes(ex: LocalExecutor, pool, items, submit, here, finished, *, prefetch: int = 1,
-              fetch=_result) -> None:
+              fetch=result_of) -> None:
     """Work ``items`` on ``ex``'s worker processes (``pool``) and, if ``ex`` has a parent
     lane, on this process, each item once, in the order given as lanes free up.
 
@@ -219,7 +219,7 @@ def run_lanes(ex: LocalExecutor, pool, items, submit, here, finished, *, prefetc
     ----------
     ex : LocalExecutor
     pool : concurrent.futures.ProcessPoolExecutor
-        ``ex``'s workers (:meth:`LocalExecutor._ensure_pool`).
+        ``ex``'s workers (:meth:`LocalExecutor.pool_for`).
     items : iterable of (key, payload)
     submit : callable
         ``submit(payload) -> Future``: the item on a worker.
@@ -274,7 +274,7 @@ def run_lanes(ex: LocalExecutor, pool, items, submit, here, finished, *, prefetc
                 feed()
 
     try:
-        pings = [pool.submit(_ready) for _ in range(ex.processes)]
+        pings = [pool.submit(worker_ready) for _ in range(ex.processes)]
         for p in pings:
             p.add_done_callback(ready)
         while True:

@@ -23,15 +23,15 @@ import numpy as np
 from enginemount.errors import EngineMountError
 from enginemount.execution.checkpoint import Checkpoint, block_key, model_identity, unpack_results
 from enginemount.execution.chunks import (
-    _chunk,
-    _compute,
-    _result,
-    _Task,
+    Task,
     chunk_count,
+    compute_chunk,
+    compute_in_worker,
     model_ref,
+    result_of,
     split_chunks,
 )
-from enginemount.execution.local import LocalExecutor, _run_local, default_workers
+from enginemount.execution.local import LocalExecutor, default_workers, run_on_local
 from enginemount.monodromy.driver import DEFAULT_METHOD
 
 __all__ = ["run_points", "executor_for", "LocalExecutor", "Checkpoint", "default_workers"]
@@ -88,7 +88,7 @@ def run_points(model, values: Sequence[np.ndarray], accuracy: float,
     n = len(values)
     if n == 0:
         return []
-    task = _Task(float(accuracy), steps, method, bool(keep_monodromy))
+    task = Task(float(accuracy), steps, method, bool(keep_monodromy))
     store = Checkpoint.of(checkpoint)
     local = executor is None or isinstance(executor, LocalExecutor)
     if store is None and not local:
@@ -125,22 +125,22 @@ def run_points(model, values: Sequence[np.ndarray], accuracy: float,
         if executor is None or (isinstance(executor, LocalExecutor) and executor.parent_lane
                                 and (executor.workers <= 1 or n < 4)):
             for k, vals in tasks:
-                finished(k, _chunk(model, vals, task))
+                finished(k, compute_chunk(model, vals, task))
         elif isinstance(executor, LocalExecutor):
-            _run_local(executor, model, tasks, task, finished)
+            run_on_local(executor, model, tasks, task, finished)
         else:
             _run_foreign(executor, model, tasks, task, finished)
     return [r for k in range(len(chunks)) for r in done[k]]
 
 
-def _run_foreign(executor: Executor, model, tasks, task: _Task, finished) -> None:
+def _run_foreign(executor: Executor, model, tasks, task: Task, finished) -> None:
     """Every chunk submitted at once (the executor balances them), collected as they
     finish; on a failure or an interrupt the chunks not started are cancelled."""
     ref = model_ref(model, payload=True)
-    futures = {executor.submit(_compute, ref, vals, task): k for k, vals in tasks}
+    futures = {executor.submit(compute_in_worker, ref, vals, task): k for k, vals in tasks}
     try:
         for fut in as_completed(futures):
-            finished(futures[fut], unpack_results(_result(fut)))
+            finished(futures[fut], unpack_results(result_of(fut)))
     except BaseException:
         for fut in futures:
             fut.cancel()

@@ -30,7 +30,7 @@ def _paper_problem(**analysis):
     data = _paper_data()
     data["analysis"].pop("lti_presolve", None)
     data["analysis"].update({"speeds_hz": [5.35, 5.45], "intervals": 8, "degree": 3,
-                             **analysis})
+                             "starts": 1, **analysis})
     return parse_problem(data)
 
 

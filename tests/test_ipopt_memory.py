@@ -70,6 +70,6 @@ def test_the_optimiser_gives_ipopt_one_pair_per_design_variable(monkeypatch):
         seen.append(opts["ipopt.limited_memory_max_history"])
         return real(name, plugin, nlp, opts)
 
-    monkeypatch.setattr(optimizer.ca, "nlpsol", spy)
+    monkeypatch.setattr(ca, "nlpsol", spy)           # casadi itself: where Ipopt is built
     optimizer.optimize_mounts(model_for(problem), _design_problem(problem), verify=False)
     assert seen == [8]

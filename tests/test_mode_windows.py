@@ -185,15 +185,15 @@ def _vtwin_run(tmp_path, name):
 
 def test_the_blend_s_optimum_breaking_a_window_is_resolved_with_every_candidate(
         tmp_path, monkeypatch):
-    """Without the switch (design/optimizer.py) the blend's optimum puts the dominant roll
+    """Without the switch (design/rounds.py) the blend's optimum puts the dominant roll
     mode outside its window and the run fails (exit 3); with it, a second round holds
     every candidate mode to the window, the run is verified, and a `modes` analysis of
     optimized.yaml (independent of the NLP and of the verification) puts the mode with
     the largest roll fraction inside 3-12 Hz."""
-    from enginemount.design import optimizer
+    from enginemount.design import rounds
 
     with monkeypatch.context() as m:
-        m.setattr(optimizer, "_windows_break", lambda *a: False)
+        m.setattr(rounds, "_windows_break", lambda *a: False)
         code, out = _vtwin_run(tmp_path, "blend")
     s = json.loads((out / "summary.json").read_text())
     assert code == 3 and s["verification"]["mode_windows"][0]["ok"] is False

@@ -27,7 +27,7 @@ def small_problem(n_design=2, formulation="paper", **analysis):
                           .replace("e6", "e+6").replace("e5", "e+5").replace("e4", "e+4"))
     data["formulation"] = formulation
     data["analysis"].update({"speeds_hz": [5.35, 5.45], "intervals": 8, "degree": 3,
-                             "max_iter": 40, **analysis})
+                             "max_iter": 40, "starts": 1, **analysis})   # local by default
     data["analysis"]["design"] = data["analysis"]["design"][:n_design]
     for key in ("lti_presolve", "static_limits"):      # the bundled problem's extras
         if key not in analysis:

@@ -16,6 +16,7 @@ def problem():
     data = engine(mount_list(loss_factor={"x": 0.1, "y": 0.1, "z": 0.15}))
     data["analysis"] = {
         "kind": "optimize", "speeds_hz": [25.0, 30.0], "intervals": 8, "degree": 3,
+        "starts": 1,
         "design": [
             {"parameter": ["mounts[0].stiffness.z", "mounts[1].stiffness.z"],
              "lower": 5e4, "upper": 4e5, "start": 2e5},
@@ -66,6 +67,7 @@ def test_a_design_that_leaves_the_operating_state_alone_is_not_re_solved(tmp_pat
     data = engine(mounts)
     data["analysis"] = {
         "kind": "optimize", "speeds_hz": [25.0, 30.0], "intervals": 8, "degree": 3,
+        "starts": 1,
         "design": [{"parameter": [f"mounts[{i}].stiffness.{a}" for i in range(4)],
                     "lower": 3e4, "upper": 3e5, "start": 1e5} for a in "yx"]}
     f = tmp_path / "curve.yaml"

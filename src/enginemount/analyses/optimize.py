@@ -88,6 +88,7 @@ class OptimizeAnalysis(AnalysisResult):
         res = self.result
         return self.head | {
             "success": res.success,
+            "verdict": res.verdict,
             "message": res.message,
             "solver_status": res.solver_status,
             "iterations": res.iterations,
@@ -118,6 +119,8 @@ class OptimizeAnalysis(AnalysisResult):
             "local_optima": [{"design": dict(zip(res.names, map(float, d), strict=True)),
                               "objective": float(f), "solver_status": st}
                              for d, f, st in res.local_optima],
+            "search": res.search,
+            "better_known_designs": list(res.better_known),
             "units": {"objective": objective_unit(self.objective),
                       "speeds_hz": "Hz", "rho_max": "dimensionless"},
         }
@@ -160,7 +163,10 @@ class OptimizeAnalysis(AnalysisResult):
                     + ("" if res.j_initial_verified is None
                        else f"{np.max(res.j_initial_verified):.6f} -> ")
                     + f"{ver['max_instability_factor']:.6f}") if ver else ""
-        out = [f"optimisation {'succeeded' if res.success else 'FAILED'}: {res.message}",
+        head = {"success": "optimisation succeeded",
+                "not_best_known": "optimisation verified, but NOT the best design known",
+                "failed": "optimisation FAILED"}[res.verdict]
+        out = [f"{head}: {res.message}",
                f"  objective {res.objective_initial:.6g} -> {res.objective_final:.6g} "
                f"{objective_unit(self.objective)} "
                f"({abs(change):.1f} % {'lower' if change >= 0 else 'higher'}), "
@@ -176,6 +182,7 @@ class OptimizeAnalysis(AnalysisResult):
                        f"{res.lti['objective_lti']:.6g} {unit} under the LTI model, "
                        f"{res.lti['objective']:.6g} {unit} and max |multiplier| {j:.6f} "
                        f"under the time-varying one")
+        out += search_lines(res, objective_unit(self.objective))
         for d in self.design_rows():
             out.append(f"  {d['parameter']}: {d['initial']:.6g} -> {d['final']:.6g} "
                        f"{d['unit']}")
@@ -187,6 +194,26 @@ class OptimizeAnalysis(AnalysisResult):
     @property
     def exit_code(self) -> int:
         return EXIT_OK if self.result.success else EXIT_NOT_CONVERGED
+
+
+def search_lines(res, unit: str) -> list[str]:
+    """What the first round searched (``starts`` other than 1), one line."""
+    rec = res.search
+    if not rec:
+        return []
+    optima = f"{len(res.local_optima)} distinct local optima"
+    if rec["starts"] != "auto":
+        return [f"  multi-start: {rec['local_solves']} local solves, {optima}"]
+    parts = []
+    sub = rec.get("subspace")
+    if sub:
+        best = min((o["objective"] for o in sub["local_optima"]), default=float("nan"))
+        parts.append(f"the tied sub-space first ({sub['variables']} variables, every mount "
+                     f"equal: {sub['sample']} points screened, {sub['polished']} local solves, "
+                     f"best {best:.6g} {unit})")
+    parts.append(f"{rec['variables']} variables: {rec['sample']} points screened "
+                 f"({rec['feasible_in_sample']} feasible), {rec['polished']} local solves")
+    return ["  global search (starts: auto): " + "; ".join(parts) + f"; {optima}"]
 
 
 def _lti_fields(res) -> dict:

@@ -1,7 +1,13 @@
-"""The multi-start's local solves (``analysis.starts``) on the run's executor.
+"""The multi-start's local solves and the global search's screening (``analysis.starts``)
+on the run's executor.
 
 :func:`parallel_starts` gives :func:`~enginemount.design.optimizer.optimize_mounts` a
-``solve_starts`` that hands the first round's local Ipopt solves to an executor. A
+``solve_starts`` that hands the first round's local Ipopt solves to an executor, and
+whose ``screen`` hands it the NLP evaluations of the sample of ``starts: auto``
+(:mod:`enginemount.design.search`), in chunks. A local solve or a chunk of the tied
+sub-space carries the sub-space (:class:`~enginemount.design.search.TiedSpace`): the
+worker sees its full NLP through it (:class:`~enginemount.design.search.SubspaceNLP`),
+so it builds one NLP for both spaces. A
 worker receives picklable inputs only: the model as a chunk of points carries it
 (:func:`~enginemount.analyses.chunks.model_ref`: its key, and its pickle unless the
 worker holds it, kept in :data:`~enginemount.analyses.chunks.WORKER_MODELS`) and the
@@ -29,18 +35,23 @@ import threading
 from concurrent.futures import Executor
 from contextlib import contextmanager
 
-from enginemount.analyses.chunks import _model_of, _Portable, _result, model_ref
+import numpy as np
+
+from enginemount.analyses.chunks import _model_of, _Portable, _result, model_ref, split_chunks
 from enginemount.analyses.execution import executor_for
 from enginemount.analyses.local_executor import LocalExecutor, run_lanes
+from enginemount.design.ipopt import solve_round, solve_starts_serially
 from enginemount.design.nlp import DesignNLP
-from enginemount.design.optimizer import solve_round, solve_starts_serially
+from enginemount.design.search import SubspaceNLP, screen_serially
 
-__all__ = ["parallel_starts", "starts_for", "nlp_threads", "WORKER_NLPS"]
+__all__ = ["parallel_starts", "StartLanes", "starts_for", "nlp_threads", "WORKER_NLPS"]
 
 #: NLPs this process built for starts sent to it, by (model key, problem digest,
 #: thread); at most :data:`_KEEP`, the oldest dropped first.
 WORKER_NLPS: dict[tuple, DesignNLP] = {}
 _KEEP = 2
+#: Chunks of a screened sample per lane (balance at the end: the points cost alike).
+_CHUNKS_PER_LANE = 4
 
 
 def _portable_stats(stats: dict) -> dict:
@@ -68,11 +79,17 @@ def _worker_nlp(ref, blob: bytes) -> DesignNLP:
     return nlp
 
 
-def _solve_start(ref, blob: bytes, speeds, weights, x0, f0):
+def _view(ref, blob: bytes, sub: bytes | None):
+    """The worker's NLP of ``blob``, seen from the sub-space ``sub`` if given."""
+    nlp = _worker_nlp(ref, blob)
+    return nlp if sub is None else SubspaceNLP(nlp, pickle.loads(sub), _model_of(ref))
+
+
+def _solve_start(ref, blob: bytes, sub, speeds, weights, x0, f0):
     """One start in a worker: ``(x, stats, status, evaluations)``, the NLP term
     evaluations this solve made. SIGINT is left alone (the parent handles Ctrl-C)."""
     try:
-        nlp = _worker_nlp(ref, blob)
+        nlp = _view(ref, blob, sub)
         before = dict(nlp.evaluations)
         x, stats, status = solve_round(nlp, speeds, weights, x0, f0, nlp.problem.max_iter,
                                        interruptible=False)
@@ -80,6 +97,26 @@ def _solve_start(ref, blob: bytes, speeds, weights, x0, f0):
                 {k: nlp.evaluations[k] - before[k] for k in before})
     except Exception as exc:
         raise _Portable(exc) from None
+
+
+def _screen_chunk(ref, blob: bytes, sub, speeds, weights, points):
+    """A chunk of the screened sample in a worker: ``(values, evaluations)``, ``values``
+    the ``(f, g)`` of each point (:func:`~enginemount.design.search.screen_serially`)."""
+    try:
+        nlp = _view(ref, blob, sub)
+        before = dict(nlp.evaluations)
+        out = screen_serially(nlp, speeds, weights, points)
+        return out, {k: nlp.evaluations[k] - before[k] for k in before}
+    except Exception as exc:
+        raise _Portable(exc) from None
+
+
+def _parts(nlp):
+    """``(full NLP, pickled problem, pickled sub-space or None)`` of what a task is of."""
+    full = getattr(nlp, "full", nlp)
+    blob = pickle.dumps(full.problem, protocol=pickle.HIGHEST_PROTOCOL)
+    sub = None if full is nlp else pickle.dumps(nlp.space, protocol=pickle.HIGHEST_PROTOCOL)
+    return full, blob, sub
 
 
 def parallel_starts(executor: Executor | None, model):
@@ -98,36 +135,68 @@ def parallel_starts(executor: Executor | None, model):
     -------
     callable
         ``(nlp, speeds, weights, points, f0) -> [(x, stats, status), ...]`` in the order
-        of ``points``; the workers' NLP term evaluations are added to
+        of ``points``, with a method ``screen(nlp, speeds, weights, points) -> [(f, g),
+        ...]`` (:class:`StartLanes`); the workers' NLP term evaluations are added to
         ``nlp.evaluations``.
     """
     if executor is None or (isinstance(executor, LocalExecutor) and executor.processes == 0):
         return solve_starts_serially
+    return StartLanes(executor, model)
 
-    def solve(nlp, speeds, weights, points, f0):
+
+class StartLanes:
+    """The first round's local solves (a call) and screening (:meth:`screen`) on an
+    executor (:func:`parallel_starts`)."""
+
+    def __init__(self, executor: Executor, model):
+        self.executor, self.model = executor, model
+
+    def __call__(self, nlp, speeds, weights, points, f0):
         if len(points) < 2:
             return solve_starts_serially(nlp, speeds, weights, points, f0)
-        blob = pickle.dumps(nlp.problem, protocol=pickle.HIGHEST_PROTOCOL)
-        args = (blob, list(map(float, speeds)), list(map(float, weights)))
-        if isinstance(executor, LocalExecutor):
-            out = _run_local(executor, model, nlp, args, points, f0)
-        else:
-            out = _run_foreign(executor, model, args, points, f0)
-        for res in out:
-            for k, v in (res[3] if len(res) > 3 else {}).items():
-                nlp.evaluations[k] += v
+        full, blob, sub = _parts(nlp)
+        args = (blob, sub, list(map(float, speeds)), list(map(float, weights)))
+        items = [(x0, f0) for x0 in points]
+        out = self._run(full, nlp, _solve_start, args, items,
+                        lambda x0, f0: solve_round(nlp, speeds, weights, x0, f0,
+                                                   nlp.problem.max_iter))
         return [res[:3] for res in out]
 
-    return solve
+    def screen(self, nlp, speeds, weights, points):
+        """``(f, g)`` of the NLP's values at each row of ``points``, in order."""
+        points = np.asarray(points, dtype=float)
+        lanes = getattr(self.executor, "workers", None) or 2
+        parts = split_chunks(len(points), max(1, min(len(points), _CHUNKS_PER_LANE * lanes)))
+        if len(parts) < 2:
+            return screen_serially(nlp, speeds, weights, points)
+        full, blob, sub = _parts(nlp)
+        args = (blob, sub, list(map(float, speeds)), list(map(float, weights)))
+        out = self._run(full, nlp, _screen_chunk, args, [(points[p],) for p in parts],
+                        lambda chunk: (screen_serially(nlp, speeds, weights, chunk), {}))
+        return [v for values, _ in out for v in values]
+
+    def _run(self, full, nlp, task, args, items, here) -> list:
+        """``task(ref, *args, *item)`` for each item, on the executor (and on this process
+        where it is a lane, by ``here(*item)``), in order; the workers' term evaluations
+        are added to ``nlp.evaluations``."""
+        if isinstance(self.executor, LocalExecutor):
+            out = _run_local(self.executor, self.model, full, task, args, items, here)
+        else:
+            out = _run_foreign(self.executor, self.model, task, args, items)
+        for res in out:
+            for k, v in (res[-1] if isinstance(res[-1], dict) else {}).items():
+                nlp.evaluations[k] += v
+        return out
 
 
 @contextmanager
 def starts_for(context, spec, model, starts: int):
-    """The ``solve_starts`` of a run (None: the serial default): with ``starts > 1``,
+    """The ``solve_starts`` of a run (None: the serial default): with ``starts`` other
+    than 1 (``N > 1`` or ``auto``),
     on ``context.executor``, else on an executor made for the run from ``workers`` and
     ``scheduler`` (the context's, else the spec's; default all local cores), shut down
     when the block ends."""
-    if starts < 2:
+    if starts == 1:
         yield None
     elif context.executor is not None:
         yield parallel_starts(context.executor, model)
@@ -141,9 +210,9 @@ def starts_for(context, spec, model, starts: int):
 def nlp_threads(context, spec, starts: int) -> int:
     """Threads for the NLP's speeds (:class:`~enginemount.design.nlp.DesignNLP`; the
     result does not depend on them): ``workers`` (the context's, else the spec's), else
-    the cores this process may use; 1 with ``starts > 1``, whose local solves run in
-    parallel processes instead (one lane: one after another, on one thread)."""
-    if starts > 1:
+    the cores this process may use; 1 with ``starts`` other than 1, whose local solves
+    run in parallel processes instead (one lane: one after another, on one thread)."""
+    if starts != 1:
         return 1
     workers = context.workers if context.workers is not None else spec.workers
     if workers is not None:
@@ -154,9 +223,9 @@ def nlp_threads(context, spec, starts: int) -> int:
         return os.cpu_count() or 1
 
 
-def _run_foreign(executor: Executor, model, args, points, f0) -> list:
+def _run_foreign(executor: Executor, model, task, args, items) -> list:
     ref = model_ref(model, payload=True)
-    futures = [executor.submit(_solve_start, ref, *args, x0, f0) for x0 in points]
+    futures = [executor.submit(task, ref, *args, *item) for item in items]
     try:
         return [_result(fut) for fut in futures]
     except BaseException:
@@ -165,14 +234,15 @@ def _run_foreign(executor: Executor, model, args, points, f0) -> list:
         raise
 
 
-def _run_local(ex: LocalExecutor, model, nlp, args, points, f0) -> list:
-    """Starts on ``ex``'s worker processes, one each at a time (:func:`~enginemount.
+def _run_local(ex: LocalExecutor, model, nlp, task, args, items, here) -> list:
+    """``items`` on ``ex``'s worker processes, one each at a time (:func:`~enginemount.
     analyses.local_executor.run_lanes`), and on this process if it is a lane
-    (``ex.parent_lane``)."""
-    blob, speeds, weights = args
+    (``ex.parent_lane``), by ``here``. Forked fresh, the workers inherit ``nlp`` (the
+    full NLP): none builds its own."""
+    blob = args[0]
     key = _nlp_key(model_ref(model, payload=False).key, blob)
     fresh = not ex.running and ex.start_method == "fork"
-    if fresh:                  # workers forked now inherit this NLP: none builds its own
+    if fresh:
         WORKER_NLPS[key] = nlp
     try:
         pool = ex._ensure_pool(model)
@@ -181,8 +251,6 @@ def _run_local(ex: LocalExecutor, model, nlp, args, points, f0) -> list:
             WORKER_NLPS.pop(key, None)
     ref = model_ref(model, payload=model_ref(model, payload=False).key not in ex._inherited)
     done: dict[int, tuple] = {}
-    run_lanes(ex, pool, enumerate(points),
-              lambda x0: pool.submit(_solve_start, ref, blob, speeds, weights, x0, f0),
-              lambda x0: solve_round(nlp, speeds, weights, x0, f0, nlp.problem.max_iter),
-              done.__setitem__)
-    return [done[i] for i in range(len(points))]
+    run_lanes(ex, pool, enumerate(items), lambda item: pool.submit(task, ref, *args, *item),
+              lambda item: here(*item), done.__setitem__)
+    return [done[i] for i in range(len(items))]

@@ -165,11 +165,14 @@ class DesignProblem:
         Crank revolutions of the forced period (2 for a four-stroke cycle): the
         objective's response and mean squares cover them; the stability constraint stays
         on the one-revolution monodromy (the period of M, D, K).
-    starts : int
-        Local solves of the first round: the given start and ``starts - 1`` points of
-        a Latin hypercube in the scaled box (seeded, so reproducible); the best
-        successful one goes on (outer loop, verification), and every distinct local
-        optimum is reported.
+    starts : int or "auto"
+        The first round (:mod:`enginemount.design.rounds`): 1, a local solve from the
+        start; ``N``, local solves from the given start and ``N - 1`` points of a Latin
+        hypercube in the scaled box (seeded, so reproducible); ``"auto"``, the global
+        search (:mod:`enginemount.design.search`: the tied sub-space, a screened
+        space-filling sample, the best polished). The best feasible design goes on
+        (outer loop, verification), and every distinct local optimum is reported.
+        Default 1 here (a local solve); the problem file's default is ``auto``.
     window_candidates : bool
         Frequency windows on every mode that could be the window's
         (:mod:`enginemount.design.windows`: conservative) instead of the energy-weighted
@@ -201,7 +204,7 @@ class DesignProblem:
     rounds: int = 4
     sharpness: float | None = None
     lti_presolve: bool = False
-    starts: int = 1
+    starts: int | str = 1
     revolutions: int = 1
     window_candidates: bool = False
     extra_speeds_hz: tuple = field(default=())

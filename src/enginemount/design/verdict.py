@@ -9,6 +9,7 @@ from dataclasses import replace
 import numpy as np
 
 from enginemount.design.problem import DesignProblem, objective_unit
+from enginemount.design.search import FEASIBLE_TOL, SAME_OBJECTIVE, violation
 from enginemount.design.verify import (
     floquet_results,
     force_rms_by_speed,
@@ -18,11 +19,12 @@ from enginemount.design.verify import (
     natural_frequencies,
     objective_value,
     ratio_check,
+    stability_passes,
     static_limit_check,
     window_breaks,
 )
 
-__all__ = ["verify_optimum"]
+__all__ = ["verify_optimum", "better_known"]
 
 #: Largest relative difference between the optimiser's objective (collocation) and the
 #: verification's (shooting) that verifies: two discretisations of one periodic response,
@@ -59,7 +61,7 @@ def verify_optimum(model, problem: DesignProblem, result, nlp, stability_check, 
     if check is None:
         check = stability_check(values)
     dense, j, err = check
-    stable_ok = bool(np.all(j <= problem.rho_max + err + 1e-9))
+    stable_ok = stability_passes(check, problem.rho_max)
     # one Floquet result per speed for both responses; their error estimates are unused
     fls = floquet_results(model, values, problem.speeds_hz)
     obj_shoot = objective_value(model, values, problem, method="shooting", floquets=fls,
@@ -197,3 +199,71 @@ def _window_failure(row, win) -> str:
     return (f"the dominant {row['mode']} mode ({row['frequency_hz']:.4f} Hz, energy "
             f"fraction {row['energy_fraction']:.3f}) breaks its window "
             f"({' or '.join(window)}){split}")
+
+
+def better_known(result, problem: DesignProblem, nlp, candidates, settled, x_start):
+    """``result`` with :attr:`better_known` filled in: the designs the run knows (the
+    first round's, the end of every outer loop, the start design) that meet every
+    constraint of the NLP on the design speeds and whose objective is lower than the
+    final one by more than 1e-3 relative, each with why it is not the result (unstable
+    between the design speeds, or not checked there); a verified result that has some
+    says so in its message (not a plain success). A design that breaks a constraint on
+    the design speeds is no better design, whatever its objective.
+
+    ``candidates`` are the first round's :class:`~enginemount.design.search.Candidate`
+    designs, ``settled`` the :class:`~enginemount.design.rounds.Settled` outer loops,
+    ``x_start`` the scaled start design."""
+    dm = nlp.dmap
+    ver = result.verification
+    known = []                   # (source, scaled design, check or None, Ipopt's or None)
+    if not any(c.source == "the start design" for c in candidates):
+        j0 = ver.get("instability_factor_initial_design")
+        known.append(("the start design", x_start, None if j0 is None else
+                      (ver["speeds_hz"], j0, np.zeros_like(j0)), None))
+    checks = {id(s.candidate): s.first_check for s in settled}
+    known += [(_source(c), c.x, checks.get(id(c)), None) for c in candidates]
+    known += [(f"the design after {s.rounds} round(s) from {s.candidate.source}", s.x,
+               s.check, None if s.converged or s.note else s.status)
+              for s in settled if s.x is not s.candidate.x]
+    speeds, weights = nlp.grid()
+    rows = []
+    for source, x, check, unconverged in known:
+        d = np.clip(dm.to_d(x), dm.lower, dm.upper)
+        f, g = nlp.evaluate(dm.to_x(d), speeds, weights)
+        if (not f < result.objective_final * (1 - SAME_OBJECTIVE)
+                or violation(nlp, g, len(speeds)) > FEASIBLE_TOL
+                or np.array_equal(d, result.optimum)):
+            continue
+        reason = _why_not(check, problem.rho_max)
+        if unconverged is not None:
+            reason = f"no converged optimum (Ipopt: {unconverged}), {reason}"
+        rows.append({"source": source, "objective": float(f), "reason": reason})
+    rows.sort(key=lambda r: r["objective"])
+    out = replace(result, better_known=tuple(rows))
+    if not rows or not result.success:
+        return out
+    unit = objective_unit(problem.objective)
+    text = "; ".join(f"{r['source']} has {r['objective']:.6g} {unit} but is {r['reason']}"
+                     for r in rows[:2])
+    more = "" if len(rows) <= 2 else f" (and {len(rows) - 2} more)"
+    return replace(out, message=out.message + f"; NOT the best design known: {text}{more}")
+
+
+def _why_not(check, rho_max) -> str:
+    """Why a feasible design with a lower objective is not the result: its stability
+    between the design speeds."""
+    if check is None:
+        return "not checked between the design speeds"
+    sp, j, _ = check
+    i = int(np.argmax(j))
+    state = "stable" if stability_passes(check, rho_max) else "unstable"
+    return (f"{state} between the design speeds (max |multiplier| {j[i]:.6f} at "
+            f"{sp[i]:.4f} Hz)")
+
+
+def _source(c) -> str:
+    """How a first-round design is named in a message."""
+    if c.status == "point":
+        return c.source
+    return f"the local optimum {c.source}" if c.source.startswith("from ") else \
+        f"the local optimum of {c.source}"

@@ -25,7 +25,8 @@ from enginemount.response.forced import forced_response
 from enginemount.response.static import LoadCase, static_equilibrium
 
 __all__ = ["mode_window_check", "window_breaks", "added_speeds", "objective_value",
-           "verification_speeds", "instability_factors", "dense_stability_check", "floquet_results",
+           "verification_speeds", "stability_passes", "instability_factors",
+           "dense_stability_check", "floquet_results",
            "force_rms_by_speed", "mean_mass_stiffness", "natural_frequencies",
            "static_limit_check", "ratio_check"]
 
@@ -111,6 +112,13 @@ def added_speeds(speeds_hz, j, err, rho_max: float, present, most: int = 3) -> l
         if len(out) == most:
             break
     return out
+
+
+def stability_passes(check, rho_max: float) -> bool:
+    """Whether a stability check ``(speeds_hz, j, error_estimate)`` finds every ``j``
+    within ``rho_max`` (beyond its error estimate and a round-off floor of 1e-9)."""
+    _, j, err = check
+    return bool(np.all(np.asarray(j) <= rho_max + np.asarray(err) + 1e-9))
 
 
 def verification_speeds(problem: DesignProblem) -> np.ndarray:

@@ -8,7 +8,7 @@ from __future__ import annotations
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import AfterValidator, Field
+from pydantic import AfterValidator, Field, PlainValidator
 
 from enginemount.monodromy.integrators import check_method
 from enginemount.problem.schema import Positive, Spec, three
@@ -17,7 +17,7 @@ __all__ = ["Integrator", "RangeSpec", "SeriesSpec", "MultipliersSpec", "SweepSpe
            "ChartSpec", "InitialSpec", "TimeHistorySpec", "ResponseOptions", "SpeedOrGrid",
            "ResponseSpec", "CompareSpec", "DesignSpec", "AxesLimitSpec", "StaticLimitSpec",
            "RatioSpec", "ModeWindowSpec", "FrequencyBoundsSpec", "OptimizeSpec", "ModesSpec",
-           "LoadCaseSpec", "StaticSpec", "ANALYSIS_KINDS"]
+           "LoadCaseSpec", "StaticSpec", "Starts", "ANALYSIS_KINDS"]
 
 
 def _integrator(v):
@@ -28,6 +28,20 @@ def _integrator(v):
 #: Floquet integrator name: ``rk4``, ``gauss<even order>`` or ``hill`` (see
 #: :data:`enginemount.monodromy.integrators.INTEGRATORS`).
 Integrator = Annotated[str, AfterValidator(_integrator)]
+
+
+def _starts(v):
+    if isinstance(v, str) and v == "auto":
+        return v
+    if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= 200:
+        raise ValueError("must be 'auto' (the global search) or a number of local solves, "
+                         f"an integer from 1 to 200, got {v!r}")
+    return v
+
+
+#: ``starts``: ``auto`` or a number of local solves (1: the local solve), see
+#: :mod:`enginemount.design.rounds`.
+Starts = Annotated[str | int, PlainValidator(_starts)]
 
 
 class RangeSpec(Spec):
@@ -273,7 +287,7 @@ class OptimizeSpec(SpeedGrid, Spec):
     max_iter: Annotated[int, Field(ge=1, le=10000)] = 100
     rounds: Annotated[int, Field(ge=1, le=20)] = 4
     lti_presolve: bool = False
-    starts: Annotated[int, Field(ge=1, le=200)] = 1
+    starts: Starts = "auto"
     accuracy: Positive = 1e-9
     workers: Annotated[int, Field(ge=1)] | None = None
     scheduler: str | None = None

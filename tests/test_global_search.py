@@ -245,3 +245,23 @@ def test_auto_is_the_default_and_counts_stay_counts():
     del data["analysis"]["starts"]
     assert parse_problem(data).analysis.starts == "auto"
     assert design_problem(parse_problem(small_problem(2, starts=7)).analysis).starts == 7
+
+
+def test_the_benchmark_s_quick_path_prints_its_table(capsys):
+    """``benchmarks/global_search.py --quick``: a row per case and number of starts, the
+    search's local solves counted, the ratio to the local solve's time."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    import global_search
+
+    rows = global_search.table(quick=True, cases=(4, 24))
+    assert sorted(rows, key=str) == sorted([(n, s) for n in (4, 24) for s in (1, "auto")],
+                                           key=str)
+    for n in (4, 24):
+        assert rows[n, 1]["local_solves"] == 1 and rows[n, "auto"]["local_solves"] >= 4
+        assert np.isfinite(rows[n, "auto"]["objective"]) and rows[n, "auto"]["wall_s"] > 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].split()[:2] == ["variables", "starts"] and len(lines) == 5
+    assert lines[-1].split()[:2] == ["24", "auto"]

@@ -146,5 +146,6 @@ def _merged(runs, keep, start, first_model, note):
         wall_time_s=sum(r.wall_time_s for r in runs),
         objective_evaluations=sum(r.objective_evaluations for r in runs),
         evaluations=evaluations, history=sum((r.history for r in runs), ()),
-        lti=first.lti, local_optima=first.local_optima, history_solves=tuple(solves),
+        lti=first.lti, local_optima=first.local_optima, search=first.search,
+        history_solves=tuple(solves),
         message=result.message + note)

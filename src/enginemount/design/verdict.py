@@ -263,7 +263,7 @@ def _why_not(check, rho_max) -> str:
 
 def _source(c) -> str:
     """How a first-round design is named in a message."""
-    if c.status == "point":
+    if c.status == "point" or c.kept:
         return c.source
     return f"the local optimum {c.source}" if c.source.startswith("from ") else \
         f"the local optimum of {c.source}"

@@ -51,13 +51,14 @@ CASES = (4, 12, 24)
 
 
 def case_data(n_vars: int, quick: bool) -> dict:
-    data = problem_data(n_vars)
+    """The ``n_vars``-variable case; ``-12``: the symmetric design inside the 12-variable
+    space (k_z, k_y of the group, the damping at its start)."""
+    data = problem_data(4 if n_vars == -12 else n_vars)
+    if n_vars == -12:
+        data["analysis"]["design"] = data["analysis"]["design"][:2]
     if quick:
         data["analysis"].update({"speeds_hz": [5.6], "intervals": 4, "degree": 2,
                                  "max_iter": 8})
-    if n_vars == -12:              # the 12-variable space's symmetric design
-        data = problem_data(4)
-        data["analysis"]["design"] = data["analysis"]["design"][:2]
     return data
 
 

@@ -65,7 +65,8 @@ def problem_data(n_vars: int, sag_limit: bool = True) -> dict:
     text = (ROOT / "problems" / "optimize-paper-engine.yaml").read_text()
     data = yaml.safe_load(text.replace("e6", "e+6").replace("e5", "e+5").replace("e4", "e+4"))
     data["analysis"].update({"speeds_hz": {"start": 5.55, "stop": 5.7, "step": 0.05},
-                             "intervals": 8, "degree": 3, "max_iter": 200, "rounds": 1})
+                             "intervals": 8, "degree": 3, "max_iter": 200, "rounds": 1,
+                             "starts": 1})       # local solves: as SLSQP's
     if not sag_limit:
         data["analysis"].pop("static_limits")
     if n_vars == 4:

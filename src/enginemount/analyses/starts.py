@@ -190,12 +190,11 @@ class StartLanes:
 
 
 @contextmanager
-def starts_for(context, spec, model, starts: int):
+def starts_for(context, spec, model, starts):
     """The ``solve_starts`` of a run (None: the serial default): with ``starts`` other
-    than 1 (``N > 1`` or ``auto``),
-    on ``context.executor``, else on an executor made for the run from ``workers`` and
-    ``scheduler`` (the context's, else the spec's; default all local cores), shut down
-    when the block ends."""
+    than 1 (``N > 1`` or ``auto``), on ``context.executor``, else on an executor made for
+    the run from ``workers`` and ``scheduler`` (the context's, else the spec's; default
+    all local cores), shut down when the block ends."""
     if starts == 1:
         yield None
     elif context.executor is not None:
@@ -207,7 +206,7 @@ def starts_for(context, spec, model, starts: int):
             yield parallel_starts(ex, model)
 
 
-def nlp_threads(context, spec, starts: int) -> int:
+def nlp_threads(context, spec, starts) -> int:
     """Threads for the NLP's speeds (:class:`~enginemount.design.nlp.DesignNLP`; the
     result does not depend on them): ``workers`` (the context's, else the spec's), else
     the cores this process may use; 1 with ``starts`` other than 1, whose local solves

@@ -4,12 +4,14 @@ The design variables are named model parameters (mount stiffness, damping, posit
 with bounds; :mod:`enginemount.design.nlp` builds the NLP (collocated periodic response
 and mount forces, RK4 monodromy and its multiplier moduli per speed of the grid). Ipopt
 gets exact first derivatives by automatic differentiation (limited-memory Hessian).
-Every optimum is then verified without the optimiser's discretisation
-(:mod:`enginemount.design.verify`): the multipliers of the start and of the final design
-on a speed grid four times denser by the adaptive Floquet engine (its own step count, at
-``accuracy``), the objective by shooting, and the RMS of the total transmitted force
-per design speed before and after. Ctrl-C during the solve raises ``KeyboardInterrupt``
-(:mod:`enginemount.design.interrupt`), never a result.
+The first round is a local solve, ``N`` of them, or the global search of ``starts:
+auto`` (:mod:`enginemount.design.search`); the outer loop runs from its best designs
+(:mod:`enginemount.design.rounds`). Every optimum is then verified without the
+optimiser's discretisation (:mod:`enginemount.design.verify`): the multipliers of the
+start and of the final design on a speed grid four times denser by the adaptive Floquet
+engine (its own step count, at ``accuracy``), the objective by shooting, and the RMS of
+the total transmitted force per design speed before and after. Ctrl-C during the solve
+raises ``KeyboardInterrupt`` (:mod:`enginemount.design.interrupt`), never a result.
 """
 
 from __future__ import annotations

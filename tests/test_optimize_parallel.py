@@ -112,11 +112,11 @@ def test_ctrl_c_during_parallel_optimize_exits_130_and_writes_nothing(tmp_path, 
     assert "interrupted" in capsys.readouterr().err
 
 
-def test_the_global_search_on_local_workers_equals_the_serial_one():
+def test_the_global_search_on_workers_equals_the_serial_one():
     """``starts: auto`` with its tied sub-space: the screening chunks and the local
-    solves of both spaces go to the workers (no parent lane), which see their own NLP
-    through the sub-space; the optima, the best and the search's counts are the serial
-    ones."""
+    solves of both spaces go to the workers (local ones without a parent lane, and a
+    process pool), which see their own NLP through the sub-space; the optima, the best
+    and the search's counts are the serial ones."""
     from test_global_search import per_mount
 
     problem = parse_problem(per_mount("z", starts="auto", max_iter=8))   # equal, not converged
@@ -124,12 +124,15 @@ def test_the_global_search_on_local_workers_equals_the_serial_one():
     dp = design_problem(problem.analysis)
     serial = optimize_mounts(model, dp, verify=False)
     with LocalExecutor(2, parent_lane=False) as ex:
-        par = optimize_mounts(model, dp, verify=False, solve_starts=parallel_starts(ex, model))
-    _same_result(serial, par)
-    drop = ("wall_time_s",)
-    assert {k: v for k, v in par.search.items() if k not in drop + ("subspace",)} == \
-        {k: v for k, v in serial.search.items() if k not in drop + ("subspace",)}
-    assert [o["objective"] for o in par.search["subspace"]["local_optima"]] == \
-        pytest.approx([o["objective"] for o in serial.search["subspace"]["local_optima"]],
-                      rel=1e-12)
-    assert par.history_solves == serial.history_solves
+        local = optimize_mounts(model, dp, verify=False, solve_starts=parallel_starts(ex, model))
+    with ProcessPoolExecutor(1) as ex:      # unpickles the model, the problem, the sub-space
+        pool = optimize_mounts(model, dp, verify=False, solve_starts=parallel_starts(ex, model))
+    drop = ("wall_time_s", "subspace")
+    for par in (local, pool):
+        _same_result(serial, par)
+        assert {k: v for k, v in par.search.items() if k not in drop} == \
+            {k: v for k, v in serial.search.items() if k not in drop}
+        assert [o["objective"] for o in par.search["subspace"]["local_optima"]] == \
+            pytest.approx([o["objective"] for o in serial.search["subspace"]["local_optima"]],
+                          rel=1e-12)
+        assert par.history_solves == serial.history_solves

@@ -206,8 +206,8 @@ def search_lines(res, unit: str) -> list[str]:
         return [f"  multi-start: {rec['local_solves']} local solves, {optima}"]
     parts = []
     sub = rec.get("subspace")
-    if sub:
-        best = min((o["objective"] for o in sub["local_optima"]), default=float("nan"))
+    if sub:                  # its local optima are ranked: feasible first, best first
+        best = sub["local_optima"][0]["objective"] if sub["local_optima"] else float("nan")
         parts.append(f"the tied sub-space first ({sub['variables']} variables, every mount "
                      f"equal: {sub['sample']} points screened, {sub['polished']} local solves, "
                      f"best {best:.6g} {unit})")

@@ -1,6 +1,8 @@
 """The verdict on an optimum: every independent check of :mod:`enginemount.design.verify`
 run on the optimiser's result, and the result's ``success``, ``message`` and
-``verification`` from them (every failed check named, or what holds)."""
+``verification`` from them (every failed check named, or what holds); and
+(:func:`better_known`) the designs the run knows that are lower than the final one, which
+make a verified result no plain success."""
 
 from __future__ import annotations
 

@@ -29,6 +29,7 @@ from enginemount.problem.spec_design import (
     ModeWindowSpec,
     OptimizeSpec,
     RatioSpec,
+    Starts,
     StaticLimitSpec,
 )
 from enginemount.problem.spec_floquet import (
@@ -47,7 +48,7 @@ __all__ = ["AnalysisSpec", "Integrator", "RangeSpec", "Speeds", "SpeedGrid", "Se
            "TimeHistorySpec", "ResponseOptions", "SpeedOrGrid", "ResponseSpec", "CompareSpec",
            "DesignSpec", "AxesLimitSpec", "StaticLimitSpec", "RatioSpec", "ModeWindowSpec",
            "FrequencyBoundsSpec", "OptimizeSpec", "ModesSpec", "LoadCaseSpec", "StaticSpec",
-           "ANALYSIS_KINDS"]
+           "Starts", "ANALYSIS_KINDS"]
 
 #: Analysis kind (``analysis.kind``) -> its spec (which names the kind's implementation).
 ANALYSIS_KINDS = {"multipliers": MultipliersSpec, "sweep": SweepSpec, "chart": ChartSpec,

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from typing import Annotated, ClassVar, Literal
 
-from pydantic import Field
+from pydantic import Field, PlainValidator
 
 from enginemount.errors import ProblemError
 from enginemount.problem.context import SpecContext, check_order
@@ -14,7 +14,21 @@ from enginemount.problem.schema import Positive, Spec
 from enginemount.problem.spec_base import AnalysisSpec, LoadCaseSpec, RangeSpec, SpeedGrid, Speeds
 
 __all__ = ["DesignSpec", "AxesLimitSpec", "StaticLimitSpec", "RatioSpec", "ModeWindowSpec",
-           "FrequencyBoundsSpec", "OptimizeSpec"]
+           "FrequencyBoundsSpec", "OptimizeSpec", "Starts"]
+
+
+def _starts(v):
+    if isinstance(v, str) and v == "auto":
+        return v
+    if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= 200:
+        raise ValueError("must be 'auto' (the global search) or a number of local solves, "
+                         f"an integer from 1 to 200, got {v!r}")
+    return v
+
+
+#: ``starts``: ``auto`` or a number of local solves (1: the local solve), see
+#: :mod:`enginemount.design.rounds`.
+Starts = Annotated[str | int, PlainValidator(_starts)]
 
 
 class DesignSpec(Spec):
@@ -86,7 +100,7 @@ class OptimizeSpec(SpeedGrid, AnalysisSpec):
     max_iter: Annotated[int, Field(ge=1, le=10000)] = 100
     rounds: Annotated[int, Field(ge=1, le=20)] = 4
     lti_presolve: bool = False
-    starts: Annotated[int, Field(ge=1, le=200)] = 1
+    starts: Starts = "auto"
     accuracy: Positive = 1e-9
     workers: Annotated[int, Field(ge=1)] | None = None
     scheduler: str | None = None

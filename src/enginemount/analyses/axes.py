@@ -31,7 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["TorqueRollAxis", "ElasticCentre", "torque_roll_line", "elastic_centre", "skew"]
+__all__ = ["TorqueRollAxis", "ElasticCentre", "torque_roll_line", "elastic_centre", "skew",
+           "centre_of_mass"]
 
 
 def skew(r) -> np.ndarray:
@@ -82,11 +83,19 @@ def torque_roll_line(M: np.ndarray) -> TorqueRollAxis:
     alpha = a[3:] / np.linalg.norm(a[3:])
     if alpha[0] < 0:
         alpha = -alpha
-    m = float(np.trace(M[:3, :3]) / 3)
-    C = -M[:3, 3:] / m                           # [c]x
-    c = np.array([C[2, 1] - C[1, 2], C[0, 2] - C[2, 0], C[1, 0] - C[0, 1]]) / 2
+    c = centre_of_mass(M)
     angle = float(np.degrees(np.arccos(np.clip(alpha[0], -1.0, 1.0))))
     return TorqueRollAxis(c, alpha, angle)
+
+
+def centre_of_mass(M: np.ndarray) -> np.ndarray:
+    """The centre of mass (3,), m, of the (mean) mass matrix ``M`` (6, 6) about the
+    origin: ``M_ut = -m [c]x`` (module docstring), ``m`` the mean of ``M_uu``'s
+    diagonal."""
+    M = 0.5 * (M + M.T)
+    m = float(np.trace(M[:3, :3]) / 3)
+    C = -M[:3, 3:] / m                           # [c]x
+    return np.array([C[2, 1] - C[1, 2], C[0, 2] - C[2, 0], C[1, 0] - C[0, 1]]) / 2
 
 
 def elastic_centre(K: np.ndarray) -> ElasticCentre | None:

@@ -105,7 +105,10 @@ def balanced_forcing(plant, case: LoadCase):
     the forcing: the response is the deviation from the operating point, and its order 0
     holds only what ``T`` does not balance (``T`` minus the mean gas torque, zero when
     ``drive_torque_Nm`` is left out). Without gas ``F(t)`` has no drive torque to take
-    out, and a case without a drive torque balances none of ``F(t)``: None.
+    out, and a case without a drive torque balances none of ``F(t)``: None. With a
+    ``gear_ratio`` ``G`` the equilibrium holds the output torque's reaction ``-G T``, of
+    which ``-(G - 1) T`` is the gearbox's, a constant load both in the frame's load and in
+    the equilibrium: what is taken out of ``F(t)`` is still the engine's ``-T``.
     """
     from enginemount.models.gas import has_gas
 

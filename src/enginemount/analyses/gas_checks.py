@@ -23,7 +23,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from enginemount.models.gas import has_gas, mean_gas_torque, periodic_breakpoints
+from enginemount.models.gas import has_gas, map_speed_range, mean_gas_torque, periodic_breakpoints
+from enginemount.plant.engine import GasPressure
+from enginemount.problem.units import shown, speed_unit
 
 __all__ = ["gas_table_warnings", "imep", "tdc_step_deg", "MIN_PEAK_PA", "MAX_PEAK_PA",
            "MAX_IMEP_PA", "MIN_IMEP_PA", "MAX_TDC_STEP_DEG", "TDC_WINDOW_DEG"]
@@ -79,7 +81,7 @@ def tdc_step_deg(gas) -> float:
 
 def _peak(key: str, peak: float) -> str | None:
     bar = f"{peak / 1e5:.4g} bar"
-    head = f"{key}.pressure peaks at {peak:.4g} Pa ({bar})"
+    head = f"{key} peaks at {peak:.4g} Pa ({bar})"
     for factor, guess in ((1e5, "bar typed as Pa"), (1e3, "kPa typed as Pa")):
         if MIN_PEAK_PA <= peak * factor <= MAX_PEAK_PA:
             return (f"{head}, below any firing or motored cylinder's {MIN_PEAK_PA / 1e5:g} "
@@ -95,23 +97,53 @@ def _peak(key: str, peak: float) -> str | None:
     return None
 
 
-def gas_table_warnings(problem, plant) -> list[str]:
-    """The warnings of the pressure tables of a numeric ``plant`` (module docstring)."""
+def _each_table(key: str, gas) -> list:
+    """``(key path, single table)`` of a table, or of every table of a map."""
+    if not gas.map:
+        return [(f"{key}.pressure", gas)]
+    return [(f"{key}.map[{j}]", GasPressure(gas.bore, t.crank_angle_deg, t.pressure_Pa,
+                                            gas.period_deg)) for j, t in enumerate(gas.map)]
+
+
+def _map_range(problem, key: str, gas, speeds) -> str | None:
+    """A warning when the analysis runs at speeds outside the map's tables."""
+    span = map_speed_range(gas)
+    if span is None or not speeds:
+        return None
+    unit = speed_unit(problem.source)
+    lo, hi = min(speeds), max(speeds)
+    out = [f"down to {shown(lo, unit, 'Hz')}, below" if lo < span[0] else None,
+           f"up to {shown(hi, unit, 'Hz')}, above" if hi > span[1] else None]
+    out = [x for x in out if x]
+    if not out:
+        return None
+    return (f"the analysis runs {' and '.join(out)} the speeds of {key}.map "
+            f"({shown(span[0], unit, 'Hz')} to {shown(span[1], unit, 'Hz')}), where the "
+            f"map holds its end tables: add tables at those speeds")
+
+
+def gas_table_warnings(problem, plant, speeds=()) -> list[str]:
+    """The warnings of the pressure tables of a numeric ``plant`` (module docstring), and
+    of a pressure map read outside its speeds (the analysis' ``speeds``, Hz)."""
     if not has_gas(plant):
         return []
     out = []
     for key, (gas, _) in _tables(problem, plant).items():
-        peak = float(np.max(gas.pressure_Pa))
-        w = _peak(key, peak)
+        for where, table in _each_table(key, gas):
+            w = _peak(where, float(np.max(table.pressure_Pa)))
+            if w:
+                out.append(w)
+            step = tdc_step_deg(table)
+            if step > MAX_TDC_STEP_DEG:
+                lo, hi = TDC_WINDOW_DEG
+                out.append(f"{where} has points up to {step:.3g} deg apart near "
+                           f"firing TDC ({lo:g} to {hi:+g} deg), where the pressure peaks: "
+                           f"the straight lines between them cut the peak and shift the mean "
+                           f"torque and the orders; give points at most "
+                           f"{MAX_TDC_STEP_DEG:g} deg apart there")
+        w = _map_range(problem, key, gas, speeds)
         if w:
             out.append(w)
-        step = tdc_step_deg(gas)
-        if step > MAX_TDC_STEP_DEG:
-            lo, hi = TDC_WINDOW_DEG
-            out.append(f"{key}.pressure has points up to {step:.3g} deg apart near firing TDC "
-                       f"({lo:g} to {hi:+g} deg), where the pressure peaks: the straight "
-                       f"lines between them cut the peak and shift the mean torque and the "
-                       f"orders; give points at most {MAX_TDC_STEP_DEG:g} deg apart there")
     p, volume, torque = imep(plant)
     where = f"over the displacement {1e3 * volume:.4g} l (mean gas torque {torque:.4g} N m)"
     if p > MAX_IMEP_PA:

@@ -83,8 +83,11 @@ def mount_loads(problem, model, values) -> dict:
     gravity, cases = load_case_equilibria(problem, model, values)
     if gravity is not None and "gravity" not in {e.case.name for e in cases}:
         cases = [gravity, *cases]
-    out = {"load_cases": [{"name": e.case.name, "drive_torque_Nm": e.case.drive_torque_Nm,
-                           "force_N": e.force, "deflection_m": e.deflection} for e in cases],
+    out = {"load_cases": [{"name": e.case.name, "drive_torque_Nm": e.case.drive_torque_Nm}
+                          | ({"gear_ratio": e.case.gear_ratio,
+                              "output_torque_Nm": e.case.reaction_torque_Nm}
+                             if e.case.gear_ratio != 1 else {})
+                          | {"force_N": e.force, "deflection_m": e.deflection} for e in cases],
            "mounts": mount_names(problem, len(model.parameters.describe(values).mount_list())),
            "units": {"force_N": "N, transmitted to the support, [mount][axis]",
                      "deflection_m": "m, [mount][axis]"}}

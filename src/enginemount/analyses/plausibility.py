@@ -81,7 +81,7 @@ def warnings_for(problem: Problem, model, values=None, found: bool = False) -> l
     out = [] if problem.kind in ("static", "modes") else list(getattr(model, "notes", ()))
     speeds = _speeds(problem)
     plant = model.parameters.describe(model.values() if values is None else values)
-    out += _speed_warnings(problem, speeds, plant) + gas_table_warnings(problem, plant)
+    out += _speed_warnings(problem, speeds, plant) + gas_table_warnings(problem, plant, speeds)
     rho = getattr(problem.analysis, "rho_max", None) if problem.kind == "optimize" else None
     if rho is not None and rho > MAX_RHO:
         out.append(f"rho_max = {rho:g} lets a free vibration grow by {100 * (rho - 1):.3g} % "

@@ -32,6 +32,9 @@ class StaticAnalysis(AnalysisResult):
         out = {"name": e.case.name, "q": e.q}
         if self.gas:        # the torque may be mean_gas: say which was used
             out["drive_torque_Nm"] = e.case.drive_torque_Nm
+        if e.case.gear_ratio != 1:
+            out |= {"drive_torque_Nm": e.case.drive_torque_Nm, "gear_ratio": e.case.gear_ratio,
+                    "output_torque_Nm": e.case.reaction_torque_Nm}
         out["mounts"] = [{"deflection_m": d, "force_N": f}
                          for d, f in zip(e.deflection, e.force, strict=True)]
         return out
@@ -65,7 +68,9 @@ class StaticAnalysis(AnalysisResult):
             out.append(f"load case {e.case.name!r}: largest mount deflection "
                        f"{1e3 * worst:.3g} mm, largest mount force "
                        f"{np.abs(e.force).max():.4g} N"
-                       + (f", drive torque {e.case.drive_torque_Nm:.6g} N m" if self.gas else ""))
+                       + (f", drive torque {e.case.drive_torque_Nm:.6g} N m" if self.gas else "")
+                       + (f", output torque {e.case.reaction_torque_Nm:.6g} N m (gear ratio "
+                          f"{e.case.gear_ratio:g})" if e.case.gear_ratio != 1 else ""))
         return gas_lines(self.gas) + out
 
 

@@ -228,7 +228,7 @@ def static_functions(model, dmap: DesignMap, problem: DesignProblem):
     for lim in limits:
         case = lim.case
         Q = model.functions["F_static"](p) if case.gravity else ca.DM.zeros(6)
-        Q = Q - ca.DM(np.r_[0, 0, 0, case.drive_torque_Nm, 0, 0])
+        Q = Q - ca.DM(np.r_[0, 0, 0, case.reaction_torque_Nm, 0, 0])
         a = STANDARD_GRAVITY * np.asarray(case.acceleration_g, dtype=float)
         if np.any(a):
             Q = Q - ca.mtimes(Mbar, ca.DM(np.r_[a, 0.0, 0.0, 0.0]))

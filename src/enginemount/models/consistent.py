@@ -29,11 +29,14 @@ Kinematics and assumptions:
   angle in the plane normal to e1), at the exact slider-crank position;
 * con-rods: split into the crank-pin mass ``m1_i`` (turning with the crank) and the piston
   mass ``m2_i``, with ``m1 L1 = m2 L2``;
+* counterweights: point masses on the crank opposite a cylinder's crank pin, at their
+  ``radius`` from the crank axis in the cylinder's plane;
 * further rotors: rigid bodies turning at ``speed_ratio * gamma + phase`` about a
   frame-fixed axis through ``position``; an ``unbalance`` is a point mass ``radius``
   from that axis, at ``unbalance.phase_deg`` in the rotor's angle measured from
-  :func:`rotor_reference` (so it is in ``M(t)``, ``D(t)``, ``K`` and ``F``, and in the
-  gravity load).
+  :func:`rotor_reference` and ``axial`` along the axis from ``position`` (so it is in
+  ``M(t)``, ``D(t)``, ``K`` and ``F``, and in the gravity load); several of them in
+  several planes make a couple unbalance.
 """
 
 from __future__ import annotations
@@ -45,7 +48,7 @@ from enginemount.plant.engine import Plant, crank_angle
 from enginemount.plant.mounts import assemble, displacement_map
 
 __all__ = ["ConsistentFormulation", "kinetic_energy", "rot_x", "rot_axis", "frame_rotation",
-           "rotor_reference", "unbalance_offset"]
+           "rotor_reference", "unbalance_offset", "counterweight_offset"]
 
 DEG = np.pi / 180
 
@@ -145,15 +148,22 @@ def rotor_reference(axis):
     return ref / ca.norm_2(ref)
 
 
-def unbalance_offset(rot, gamma):
-    """Frame-axes vector from a rotor's axis point to its unbalance mass at crank angle
-    ``gamma``: ``radius`` along :func:`rotor_reference` turned by the rotor's angle plus
-    ``unbalance.phase_deg`` about its axis."""
+def unbalance_offset(rot, ub, gamma):
+    """Frame-axes vector from a rotor's ``position`` to its unbalance mass ``ub`` (one of
+    :meth:`~enginemount.plant.engine.Rotor.unbalances`) at crank angle ``gamma``:
+    ``axial`` along the axis plus ``radius`` along :func:`rotor_reference` turned by the
+    rotor's angle plus ``ub.phase_deg`` about its axis."""
     a = _vec(rot.axis)
     a = a / ca.norm_2(a)
-    ub = rot.unbalance
     angle = rot.speed_ratio * gamma + (rot.phase_deg + ub.phase_deg) * DEG
-    return ub.radius * ca.mtimes(rot_axis(a, angle), rotor_reference(a))
+    return ub.axial * a + ub.radius * ca.mtimes(rot_axis(a, angle), rotor_reference(a))
+
+
+def counterweight_offset(cyl, gamma):
+    """Frame-axes vector from D (without the axial offset) to a cylinder's counterweight:
+    its ``radius`` opposite the crank pin of :func:`piston_travel`."""
+    gp = gamma + cyl.phase_deg * DEG
+    return -cyl.counterweight.radius * ca.vertcat(0, ca.cos(gp), ca.sin(gp))
 
 
 def kinetic_energy(plant: Plant, q, qd, t):
@@ -177,6 +187,9 @@ def kinetic_energy(plant: Plant, q, qd, t):
         m1, m2 = cyl.rod_split()
         T += _point(m1, u + ca.mtimes(R, s + axial + pin), q, qd, t)
         T += _point(cyl.piston_mass + m2, u + ca.mtimes(R, s + axial + x * n), q, qd, t)
+        if cyl.counterweight is not None:
+            r_cw = s + axial + counterweight_offset(cyl, gamma)
+            T += _point(cyl.counterweight.mass, u + ca.mtimes(R, r_cw), q, qd, t)
 
     for rot in e.rotors:
         a = _vec(rot.axis)
@@ -184,9 +197,9 @@ def kinetic_energy(plant: Plant, q, qd, t):
         Rr = ca.mtimes(R, rot_axis(a, rot.speed_ratio * gamma + rot.phase_deg * DEG))
         T += _rigid_body(rot.mass, _inertia(rot.inertia), Rr, u + ca.mtimes(R, _vec(rot.position)),
                          q, qd, t)
-        if rot.unbalance is not None:
-            r_u = _vec(rot.position) + unbalance_offset(rot, gamma)
-            T += _point(rot.unbalance.mass, u + ca.mtimes(R, r_u), q, qd, t)
+        for ub in rot.unbalances():
+            r_u = _vec(rot.position) + unbalance_offset(rot, ub, gamma)
+            T += _point(ub.mass, u + ca.mtimes(R, r_u), q, qd, t)
     return T
 
 
@@ -214,11 +227,14 @@ def potential_energy_gravity(plant: Plant, q, t):
         m1, m2 = cyl.rod_split()
         V += m1 * g * z(u + ca.mtimes(R, s + axial + pin))
         V += (cyl.piston_mass + m2) * g * z(u + ca.mtimes(R, s + axial + x * n))
+        if cyl.counterweight is not None:
+            r_cw = s + axial + counterweight_offset(cyl, gamma)
+            V += cyl.counterweight.mass * g * z(u + ca.mtimes(R, r_cw))
     for rot in e.rotors:
         V += rot.mass * g * z(u + ca.mtimes(R, _vec(rot.position)))
-        if rot.unbalance is not None:
-            r_u = _vec(rot.position) + unbalance_offset(rot, gamma)
-            V += rot.unbalance.mass * g * z(u + ca.mtimes(R, r_u))
+        for ub in rot.unbalances():
+            r_u = _vec(rot.position) + unbalance_offset(rot, ub, gamma)
+            V += ub.mass * g * z(u + ca.mtimes(R, r_u))
     return V
 
 

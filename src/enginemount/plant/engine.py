@@ -16,7 +16,8 @@ import numpy as np
 
 from enginemount.plant.parameters import fixed, quantity
 
-__all__ = ["Vector3", "Inertia", "Frame", "Crankshaft", "GasPressure", "Cylinder", "Unbalance",
+__all__ = ["Vector3", "Inertia", "Frame", "Crankshaft", "GasPressure", "GasTable", "Cylinder",
+           "Counterweight", "Unbalance",
            "Rotor", "Engine", "Mount",
            "ForceLoad", "MomentLoad",
            "SymmetricMounts", "Plant", "DOF_NAMES", "DOF_UNITS", "table1_plant"]
@@ -106,23 +107,53 @@ class Crankshaft:
 
 
 @dataclass(frozen=True)
+class GasTable:
+    """One table of a pressure map: the pressure (Pa) at crank angles (deg after firing
+    TDC) measured at ``speed_hz`` and ``load`` (in the map's own measure of load)."""
+
+    speed_hz: float
+    load: float
+    crank_angle_deg: tuple
+    pressure_Pa: tuple
+
+
+@dataclass(frozen=True)
 class GasPressure:
     """Cylinder pressure above the crankcase against the cylinder's own crank angle.
 
     ``pressure_Pa[k]`` (Pa) at ``crank_angle_deg[k]`` degrees after the cylinder's firing
     TDC, interpolated linearly and periodically with period ``period_deg`` (720 for a
-    four-stroke cycle, 360 for a two-stroke one). The table is data, not a parameter;
-    the bore is a parameter.
+    four-stroke cycle, 360 for a two-stroke one). Or, with ``map``, tables by speed and
+    load, read at ``load`` and at the engine speed (:mod:`enginemount.models.gas`); the
+    single table's fields are then empty. The tables are data, not parameters; the bore
+    is a parameter.
     """
 
     bore: object = quantity("m", "cylinder bore")
     crank_angle_deg: tuple = fixed(())
     pressure_Pa: tuple = fixed(())
     period_deg: float = fixed(720.0)
+    map: tuple = fixed(())
+    load: float = fixed(0.0)
 
     def area(self):
         """Piston area ``pi bore^2 / 4``, m^2."""
         return np.pi * self.bore**2 / 4
+
+    def all_pressures(self) -> tuple:
+        """Every pressure of the table, or of every table of the map, Pa."""
+        if self.map:
+            return tuple(p for t in self.map for p in t.pressure_Pa)
+        return tuple(self.pressure_Pa)
+
+
+@dataclass(frozen=True)
+class Counterweight:
+    """A point mass on the crank opposite a cylinder's crank pin: ``radius`` from the crank
+    axis at the pin's angle plus 180 deg, in the cylinder's plane (its axial offset)."""
+
+    mass: object = quantity("kg")
+    radius: object = quantity("m")
 
 
 @dataclass(frozen=True)
@@ -145,6 +176,7 @@ class Cylinder:
     conrod_cg: object = quantity("m", "L1")
     gas: GasPressure | None = None
     firing_tdc_deg: float = fixed(0.0)
+    counterweight: Counterweight | None = None
 
     def rod_split(self):
         """``(m1, m2)``: crank-pin and piston shares of the con-rod mass, kg."""
@@ -155,11 +187,14 @@ class Cylinder:
 @dataclass(frozen=True)
 class Unbalance:
     """A point mass on a rotor, ``radius`` from its axis at angle ``phase_deg`` in the
-    rotor's own angle (see :func:`enginemount.models.consistent.rotor_reference`)."""
+    rotor's own angle (see :func:`enginemount.models.consistent.rotor_reference`), at
+    ``axial`` along the axis from the rotor's ``position`` (two of them in two planes
+    make a couple unbalance: a two-plane shaft)."""
 
     mass: object = quantity("kg")
     radius: object = quantity("m")
     phase_deg: object = quantity("deg")
+    axial: object = quantity("m")
 
 
 @dataclass(frozen=True)
@@ -169,7 +204,8 @@ class Rotor:
     Its body's centre of mass ``position`` (relative to A) lies on its ``axis``
     (frame-fixed unit vector); it turns by ``speed_ratio * gamma + phase`` about that
     axis. ``inertia`` is about its centre of mass, in axes that coincide with the
-    frame's at zero angle. An ``unbalance`` adds a point mass off the axis.
+    frame's at zero angle. An ``unbalance`` adds a point mass off the axis, a tuple of
+    them several (in several planes: :meth:`unbalances`).
     """
 
     mass: object = quantity("kg")
@@ -178,7 +214,13 @@ class Rotor:
     axis: Vector3
     speed_ratio: object = quantity("1")
     phase_deg: object = quantity("deg")
-    unbalance: Unbalance | None = None
+    unbalance: Unbalance | tuple | None = None
+
+    def unbalances(self) -> tuple:
+        """The rotor's unbalance masses (none, one or several)."""
+        if self.unbalance is None:
+            return ()
+        return tuple(self.unbalance) if isinstance(self.unbalance, tuple) else (self.unbalance,)
 
 
 @dataclass(frozen=True)

@@ -12,6 +12,7 @@ with a subclass of :class:`enginemount.analyses.base.Kind`, (3) its line in
 
 from __future__ import annotations
 
+from enginemount.problem.spec_balance import BalanceSpec
 from enginemount.problem.spec_base import (
     AnalysisSpec,
     Integrator,
@@ -48,10 +49,10 @@ __all__ = ["AnalysisSpec", "Integrator", "RangeSpec", "Speeds", "SpeedGrid", "Se
            "TimeHistorySpec", "ResponseOptions", "SpeedOrGrid", "ResponseSpec", "CompareSpec",
            "DesignSpec", "AxesLimitSpec", "StaticLimitSpec", "RatioSpec", "ModeWindowSpec",
            "FrequencyBoundsSpec", "OptimizeSpec", "ModesSpec", "LoadCaseSpec", "StaticSpec",
-           "Starts", "ANALYSIS_KINDS"]
+           "Starts", "BalanceSpec", "ANALYSIS_KINDS"]
 
 #: Analysis kind (``analysis.kind``) -> its spec (which names the kind's implementation).
 ANALYSIS_KINDS = {"multipliers": MultipliersSpec, "sweep": SweepSpec, "chart": ChartSpec,
                   "time_history": TimeHistorySpec, "response": ResponseSpec,
                   "compare": CompareSpec, "optimize": OptimizeSpec, "modes": ModesSpec,
-                  "static": StaticSpec}
+                  "static": StaticSpec, "balance": BalanceSpec}

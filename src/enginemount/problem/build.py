@@ -49,6 +49,7 @@ from enginemount.problem.mounting import (
     operating_point_name,
     plant_mounts,
 )
+from enginemount.problem.powertrain import cylinder_counterweight
 from enginemount.problem.schema import (
     EngineSpec,
     LoadSpec,
@@ -154,12 +155,12 @@ def _check_cylinder_lengths(engine: EngineSpec) -> None:
 def _plant(engine: EngineSpec, mounts, speed_hz: float, gravity: float) -> Plant:
     fr, cr = engine.frame, engine.crankshaft
     _check_cylinder_lengths(engine)
-    cyls = tuple(Cylinder(c.piston_mass, c.offset, c.phase_deg,
-                          _cylinder_length(engine, i, "crank_radius"),
-                          _cylinder_length(engine, i, "conrod_length"),
-                          c.bank_deg, c.conrod_mass, c.conrod_cg,
-                          *cylinder_gas(engine, i, c, c.bank_deg))
-                 for i, c in enumerate(engine.cylinders))
+    cyls = []
+    for i, c in enumerate(engine.cylinders):
+        l, l2 = (_cylinder_length(engine, i, k) for k in ("crank_radius", "conrod_length"))
+        cyls.append(Cylinder(c.piston_mass, c.offset, c.phase_deg, l, l2, c.bank_deg,
+                             c.conrod_mass, c.conrod_cg, *cylinder_gas(engine, i, c, c.bank_deg),
+                             cylinder_counterweight(c, i, l, l2)))
     rotors = tuple(Rotor(r.mass, Inertia.from_matrix(r.inertia), Vector3(*r.position),
                          Direction3(*r.axis), r.speed_ratio, r.phase_deg,
                          rotor_unbalance(r, i)) for i, r in enumerate(engine.rotors))
@@ -167,7 +168,7 @@ def _plant(engine: EngineSpec, mounts, speed_hz: float, gravity: float) -> Plant
         frame=Frame(fr.mass, Inertia.from_matrix(fr.inertia)),
         crankshaft=Crankshaft(cr.mass, Inertia.from_matrix(cr.inertia), Vector3(*cr.axis_offset),
                               cr.unbalance_radius, cr.initial_angle_deg),
-        cylinders=cyls, rotors=rotors)
+        cylinders=tuple(cyls), rotors=rotors)
     return Plant(eng, plant_mounts(mounts), float(speed_hz), float(gravity))
 
 

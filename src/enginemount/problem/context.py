@@ -85,6 +85,11 @@ def check_paper_layout(engine) -> None:
                                                                   "vertical cylinders only; "
                                                                   "use formulation: "
                                                                   "consistent")
+        if c.counterweight is not None:
+            raise ProblemError(f"engine.cylinders[{i}].counterweight", "formulation paper has "
+                                                                       "no counterweights; "
+                                                                       "use formulation: "
+                                                                       "consistent")
         if c.conrod_mass != 0:
             raise ProblemError(f"engine.cylinders[{i}].conrod_mass", "formulation paper lumps "
                                "the con-rod into piston_mass and the crankshaft (set 0), or "

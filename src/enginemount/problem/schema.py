@@ -15,7 +15,7 @@ __all__ = ["Spec", "Positive", "Vec3", "three", "Tensor", "FrameSpec", "Cranksha
            "PressureSpec", "GasSpec", "CylinderSpec", "UnbalanceSpec", "RotorSpec", "EngineSpec",
            "AxesSpec", "SymmetricSpec", "SymmetricMountsSpec", "MountSpec", "SdofSpec", "LoadSpec",
            "OptionalAxesSpec", "LossAxesSpec", "CurveSpec", "CurvesSpec", "AxisTablesSpec",
-           "DynamicSpec", "TravelSpec"]
+           "DynamicSpec", "TravelSpec", "CounterweightSpec", "MapTableSpec"]
 
 Positive = Annotated[float, Field(gt=0)]
 
@@ -79,9 +79,31 @@ class PressureSpec(Spec):
     pressure_Pa: Annotated[list[float], Field(min_length=2)]
 
 
+class MapTableSpec(PressureSpec):
+    """One table of a pressure map: measured at ``speed_hz`` and ``load``."""
+
+    speed_hz: Positive
+    load: float | None = None
+
+
 class GasSpec(Spec):
+    """A pressure table (``pressure``), or a map of tables by speed and load (``map``,
+    read at ``load``); the cross-checks are in :mod:`enginemount.problem.excitation`."""
+
     bore: float
-    pressure: PressureSpec
+    pressure: PressureSpec | None = None
+    map: Annotated[list[MapTableSpec], Field(min_length=1)] | None = None
+    load: float | None = None
+
+
+class CounterweightSpec(Spec):
+    """A crank counterweight opposite a cylinder's pin: ``balance_ratio`` (with an
+    optional ``radius``, default the crank radius) or ``mass`` and ``radius``; resolved
+    by :mod:`enginemount.problem.excitation`."""
+
+    balance_ratio: float | None = None
+    mass: float | None = None
+    radius: float | None = None
 
 
 class CylinderSpec(Spec):
@@ -95,12 +117,14 @@ class CylinderSpec(Spec):
     conrod_cg: float = 0.0
     gas: GasSpec | None = None
     firing_tdc_deg: float | None = None
+    counterweight: CounterweightSpec | None = None
 
 
 class UnbalanceSpec(Spec):
     mass: float
     radius: float
     phase_deg: float = 0.0
+    axial: float = 0.0
 
 
 class RotorSpec(Spec):
@@ -110,7 +134,7 @@ class RotorSpec(Spec):
     axis: Vec3
     speed_ratio: float
     phase_deg: float = 0.0
-    unbalance: UnbalanceSpec | None = None
+    unbalance: UnbalanceSpec | Annotated[list[UnbalanceSpec], Field(min_length=1)] | None = None
     _m = field_validator("inertia")(lambda cls, v: _matrix3(v))
 
 

@@ -124,6 +124,13 @@ class SeriesSpec(Spec):
     set: dict[str, float] = {}
 
 
+def _gear_ratio(v):
+    if v == 0:
+        raise ValueError("must not be 0 (the output torque is the drive torque times the "
+                         "ratio; a case without drive torque leaves drive_torque_Nm out)")
+    return v
+
+
 class LoadCaseSpec(Spec):
     name: str
     gravity: bool = True
@@ -131,6 +138,10 @@ class LoadCaseSpec(Spec):
     #: engine (a load case holds what it names; until issue 23 it defaulted to the mean
     #: gas torque on an engine with gas forces).
     drive_torque_Nm: float | Literal["mean_gas"] = 0.0
+    #: Output torque over the drive torque of the powertrain the mounts hold (gearbox and
+    #: final drive), its output shaft parallel to e1; negative where the output turns
+    #: against the crank. The frame receives ``-gear_ratio * drive_torque_Nm`` about e1.
+    gear_ratio: Annotated[float, AfterValidator(_gear_ratio)] = 1.0
     acceleration_g: Annotated[list[float], AfterValidator(three)] = [0.0, 0.0, 0.0]
 
 

@@ -51,7 +51,7 @@ UNITS = {
     "crank_angle_deg": ("deg", "angle"), "pressure_Pa": ("Pa", "pressure"),
     "deflection": ("m", "length"), "force": ("N", "force"),
     "natural_frequencies_hz": ("Hz", "frequency"), "edge_tolerance_hz": ("Hz", "frequency"),
-    "travel": ("m", "length"),
+    "travel": ("m", "length"), "axial": ("m", "length"),
 }
 _ANGLE_WORDS = re.compile(r"rpm|rps|rev|turn|rad|deg|°|cycle", re.I)
 _REGISTRY = None

@@ -2,7 +2,8 @@
 of ``summary.json``, so the page and the file cannot disagree): the mounts (static load
 per load case, dynamic RMS and peak per axis, top three orders), the modes with their
 decoupling, the torque-roll axis and the elastic centre, stability and its unstable
-intervals, the optimisation's before and after. Every number carries its unit; speeds
+intervals, the optimisation's before and after, the free forces and moments by order.
+Every number carries its unit; speeds
 are in the unit the user typed them (rpm or Hz)."""
 
 from __future__ import annotations
@@ -195,7 +196,33 @@ def _active(value: float, limit: float) -> str:
     return "active" if limit is not None and value >= (1 - 1e-4) * limit else ""
 
 
+def _balance(s: dict) -> str:
+    if s.get("kind") != "balance" or "free_force_N" not in s:
+        return ""
+    unit = s.get("speed_unit")
+    force, moment = np.asarray(s["free_force_N"]), np.asarray(s["free_moment_cm_N_m"])
+    phase = np.asarray(s["free_force_phase_deg"])
+    if force.ndim == 3:             # a grid: the highest speed
+        k = int(np.argmax(s["speeds_hz"]))
+        force, moment, phase, at = force[k], moment[k], phase[k], s["speeds_hz"][k]
+        what = f"at {speed_text(at, unit)}, the highest speed of the grid"
+    else:
+        what = f"at {speed_text(s['speed_hz'], unit)}"
+    rows = [[num(o), *(num(x) for x in f), *(num(x, 3) for x in p), *(num(x) for x in m)]
+            for o, f, p, m in zip(s["orders"], force, phase, moment, strict=True)]
+    cols = ["order", "force x (N)", "force y (N)", "force z (N)", "phase x (deg)",
+            "phase y (deg)", "phase z (deg)", "moment x (N m)", "moment y (N m)",
+            "moment z (N m)"]
+    c = s.get("centre_of_mass_m")
+    where = f" about the centre of mass {_triple(c, 1e3, 4)} mm" if c is not None else ""
+    return (f"<h3>Free forces and moments</h3><p>What the engine exerts on rigid supports "
+            f"{what}, by order (amplitude, and phase: amplitude cos(order &gamma; + phase)); "
+            f"moments{where}, the moments about the origin in "
+            f"<code>summary.json</code>. 0: below round-off.</p>"
+            + table_html("free forces and moments by order", cols, rows))
+
+
 def kind_tables(summary: dict) -> str:
     """The engineer's tables of one analysis (module docstring), as HTML."""
     return "".join(f(summary) for f in (_mounts_static, _mounts_dynamic, _modes, _stability,
-                                        _optimisation))
+                                        _optimisation, _balance))

@@ -3,7 +3,10 @@ equilibrium on the mounts is solved.
 
 A load case combines gravity (the model's ``F_static``: the gravity load averaged over
 one revolution), a drive torque ``T`` (the crank turns positively about e1 and delivers
-``T`` to the driveline, so the frame receives ``-T`` about e1) and a steady vehicle
+``T`` to the driveline, so the frame receives ``-T`` about e1; where the mounts hold a
+powertrain with a gearbox of ``gear_ratio`` ``G``, output torque over input torque with
+the output shaft parallel to e1, the frame receives the output torque's reaction ``-G T``)
+and a steady vehicle
 acceleration ``a`` in g along e1, e2, e3 (the engine receives ``-m a`` at its centre of
 mass averaged over one revolution: the generalised force ``-M_bar [a; 0]`` with
 ``M_bar`` the mean mass matrix). 1 g is standard gravity, 9.80665 m/s^2.
@@ -44,16 +47,24 @@ class LoadCase:
     gravity: bool = True
     drive_torque_Nm: float = 0.0
     acceleration_g: tuple = (0.0, 0.0, 0.0)
+    gear_ratio: float = 1.0
+
+    @property
+    def reaction_torque_Nm(self) -> float:
+        """The torque the powertrain delivers at its output, ``gear_ratio * T`` (N m): the
+        frame receives its negative about e1."""
+        return self.gear_ratio * self.drive_torque_Nm
 
 
 def load_case(spec, mean_gas_torque_Nm: float = 0.0) -> LoadCase:
     """The :class:`LoadCase` of a load-case spec (``name``, ``gravity``,
-    ``drive_torque_Nm``, ``acceleration_g``): it holds what it names, its
+    ``drive_torque_Nm``, ``acceleration_g``, ``gear_ratio``): it holds what it names, its
     ``drive_torque_Nm`` (0 when left out), or ``mean_gas_torque_Nm`` (N m) where it says
     ``mean_gas``."""
     torque = (mean_gas_torque_Nm if spec.drive_torque_Nm == "mean_gas"
               else spec.drive_torque_Nm)
-    return LoadCase(spec.name, spec.gravity, float(torque), tuple(spec.acceleration_g))
+    return LoadCase(spec.name, spec.gravity, float(torque), tuple(spec.acceleration_g),
+                    float(getattr(spec, "gear_ratio", 1.0)))
 
 
 @dataclass(frozen=True)
@@ -85,7 +96,7 @@ def static_load(case: LoadCase, F_static: np.ndarray, M_bar: np.ndarray) -> np.n
     Q = np.zeros(6)
     if case.gravity:
         Q += np.asarray(F_static, dtype=float).ravel()
-    Q[3] -= case.drive_torque_Nm
+    Q[3] -= case.reaction_torque_Nm
     a = STANDARD_GRAVITY * np.asarray(case.acceleration_g, dtype=float)
     Q -= M_bar @ np.r_[a, 0.0, 0.0, 0.0]
     return Q

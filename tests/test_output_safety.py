@@ -184,13 +184,13 @@ def test_files_added_during_the_run_keep_the_new_results_aside(tmp_path, monkeyp
     out = tmp_path / "o"
     assert main(["run", str(PROBLEM), "--out", str(out)]) == 0
     (out / ".DS_Store").write_bytes(b"\0")
-    real = writing._write_into
+    real = writing.write_into
 
     def write_and_meddle(stage, result, problem_text):
         real(stage, result, problem_text)
         (out / "notes.txt").write_text("mine")
 
-    monkeypatch.setattr(writing, "_write_into", write_and_meddle)
+    monkeypatch.setattr(writing, "write_into", write_and_meddle)
     assert main(["run", str(PROBLEM), "--out", str(out)]) == 2
     assert (out / "notes.txt").read_text() == "mine"
     kept = tmp_path / "o.results-1"

@@ -5,6 +5,8 @@ analysis."""
 from __future__ import annotations
 
 import copy
+import functools
+import json
 
 import numpy as np
 import pytest
@@ -104,13 +106,18 @@ def test_a_gear_ratio_of_zero_is_refused():
 # ---- pressure maps ------------------------------------------------------------------
 
 
+@functools.lru_cache(maxsize=16)
+def _model(text: str):
+    return model_for(parse_problem(json.loads(text)))
+
+
 def gas_torque(data, speed_hz, samples=1440):
     """The gas part of the model's roll forcing at ``speed_hz`` over a cycle: the
-    forcing with gas minus the same engine's without."""
+    forcing with gas minus the same engine's without (each model built once)."""
     out = []
     for d in (data, {**data, "engine": {k: v for k, v in data["engine"].items()
                                         if k != "gas"}}):
-        model = model_for(parse_problem(d))
+        model = _model(json.dumps(d, sort_keys=True))
         t = 2 * np.arange(samples) / (samples * speed_hz)
         F = np.array(model.functions["F"].map(samples)(t, model.values({"speed_hz":
                                                                          speed_hz})))

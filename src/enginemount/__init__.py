@@ -16,6 +16,7 @@ _PUBLIC = {
     "run": "enginemount.api",
     "check": "enginemount.api",
     "write": "enginemount.api",
+    "Study": "enginemount.api",
     "PeriodicSystem": "enginemount.periodic.system",
     "floquet": "enginemount.monodromy.driver",
     "FloquetResult": "enginemount.monodromy.result",

@@ -44,9 +44,14 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--scheduler", default=None,
                      help="Dask scheduler address (tcp://host:8786) for sweeps, charts "
                      "and multi-start optimisation")
+    run.add_argument("--only", default=None, metavar="NAME",
+                     help="run one analysis of a study (the others' earlier results are "
+                          "kept)")
     run.add_argument("--debug", action="store_true", help="show tracebacks")
     chk = sub.add_parser("check", help="validate a problem file without running it")
     chk.add_argument("problem", type=Path, help="problem YAML file")
+    chk.add_argument("--only", default=None, metavar="NAME",
+                     help="check one analysis of a study")
     chk.add_argument("--debug", action="store_true", help="show tracebacks")
     return p
 
@@ -58,6 +63,13 @@ def _run(args) -> int:
     from enginemount.problem.loader import load_problem
 
     problem = load_problem(args.problem)
+    if hasattr(problem, "problems"):            # a study (analyses:)
+        from enginemount.cli_study import run_study_command
+
+        return run_study_command(args, problem)
+    if args.only is not None:
+        raise ProblemError("--only", f"names an analysis of a study (a file with analyses:); "
+                                     f"{args.problem} has one analysis")
     if args.command == "check":
         _, lines = check_problem(problem)
         for line in lines:

@@ -140,6 +140,8 @@ def header(problem: Problem, model) -> dict:
             "dof": [f"{n} ({u})" for n, u in zip(model.dof_names, model.dof_units,
                                                   strict=True)],
             "speed_unit": speed_unit(problem.source) or "Hz"}
+    if problem.analysis_name is not None:         # one analysis of a study
+        head["analysis_name"] = problem.analysis_name
     if getattr(model, "operating_point", None):
         head["mount_operating_point"] = model.operating_point
     return head

@@ -44,7 +44,9 @@ def check_problem(problem: Problem, model=None) -> tuple[object, list[str]]:
     """:func:`checked_model` and the plausibility warnings, without running the
     analysis. Returns the model and the lines that ``enginemount check`` prints."""
     model, extra = checked_model(problem, model)
-    lines = [f"ok: {problem.name} ({problem.kind}, formulation {problem.formulation}, "
+    label = problem.name if problem.analysis_name is None else \
+        f"{problem.name}/{problem.analysis_name}"
+    lines = [f"ok: {label} ({problem.kind}, formulation {problem.formulation}, "
              f"{len(model.parameters)} parameters, {len(model.dof_names)} DOF)"]
     lines += [f"warning: {w}" for w in _start_warnings(problem, model)
               + _kind_warnings(problem, model)]

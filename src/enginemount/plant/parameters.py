@@ -12,6 +12,7 @@ neither listed nor replaced.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 from dataclasses import dataclass, field
 
@@ -154,6 +155,13 @@ class ParameterVector:
         for name, value in (overrides or {}).items():
             v[self.index(name)] = float(value)
         return v
+
+    def with_values(self, values) -> ParameterVector:
+        """A copy whose default values are ``values``, sharing the names and symbols (so
+        that Functions built on this vector take the copy's values as well)."""
+        out = copy.copy(self)
+        out.values = np.asarray(values, dtype=float).copy()
+        return out
 
     def describe(self, values) -> object:
         """Description tree with the given numeric values."""

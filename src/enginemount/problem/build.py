@@ -101,6 +101,12 @@ class Problem:
     operating_point : str or None
         The load case whose equilibrium the mounts are linearised at (None: gravity
         alone).
+    analysis_name : str or None
+        The analysis' name in a study (``analyses[i].name``), None for a file with one
+        ``analysis``.
+    where : str
+        Key path of the analysis in the file: ``analysis``, or ``analyses[i]`` in a
+        study (whose ``source`` is then the single-analysis view of that analysis).
     """
 
     name: str
@@ -116,6 +122,8 @@ class Problem:
     revolutions: int = 1
     load_cases: tuple = ()
     operating_point: str | None = None
+    analysis_name: str | None = None
+    where: str = "analysis"
 
     @property
     def kind(self) -> str:
@@ -245,6 +253,10 @@ def _parse_problem(data) -> Problem:
     if not isinstance(data, dict):
         raise ProblemError("", f"a problem file must be a mapping of keys, got "
                                f"{type(data).__name__}")
+    if "analyses" in data:
+        raise ProblemError("analyses", "a study (several analyses in one file): read it with "
+                                       "enginemount.load_problem or "
+                                       "enginemount.problem.study.parse_study")
     source, data = data, to_si(data)
     for key in data:
         if key not in TOP_KEYS:

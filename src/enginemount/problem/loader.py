@@ -8,7 +8,7 @@ from pathlib import Path
 import yaml
 
 from enginemount.errors import ProblemError
-from enginemount.problem.build import Problem, parse_problem
+from enginemount.problem.build import parse_problem
 
 __all__ = ["load_problem", "read_problem_data"]
 
@@ -54,9 +54,22 @@ def _int_or_float(loader, node):
 _Loader.add_constructor("tag:yaml.org,2002:float", _int_or_float)
 
 
-def load_problem(path: str | Path) -> Problem:
-    """Read and validate a problem file; :class:`ProblemError` on any mistake."""
-    return parse_problem(read_problem_data(path))
+def load_problem(path: str | Path, analysis: str | None = None):
+    """Read and validate a problem file; :class:`ProblemError` on any mistake.
+
+    Returns a :class:`Problem` for a file with one ``analysis``, and a
+    :class:`~enginemount.problem.study.Study` for a study (``analyses:``), or with
+    ``analysis`` the :class:`Problem` of its analysis of that name."""
+    data = read_problem_data(path)
+    if isinstance(data, dict) and "analyses" in data:
+        from enginemount.problem.study import parse_study
+
+        study = parse_study(data)
+        return study if analysis is None else study.problem(analysis)
+    if analysis is not None:
+        raise ProblemError("analysis", f"{path} has one analysis, not a study of named "
+                                       f"analyses: leave the analysis name out")
+    return parse_problem(data)
 
 
 def read_problem_data(path: str | Path):

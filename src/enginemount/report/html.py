@@ -43,6 +43,7 @@ th { background: #f2f2f2; position: sticky; top: 2em; }
 pre { background: #f6f6f6; padding: 0.5em; overflow-x: auto; font-size: 0.8em; }
 img { max-width: 100%; border: 1px solid #eee; } .scroll { max-height: 30em; overflow: auto; }
 figure { margin: 1em 0; } figcaption { font-size: 0.85em; color: #555; }
+table.text td { text-align: left; }
 """
 
 _ACCURACY_KEYS = ("accuracy_requested", "error_estimate", "liouville_residual", "steps",
@@ -86,13 +87,15 @@ def _verdict(lines: list[str], warnings: list[str]) -> str:
 
 def render_section(summary: dict, lines: list[str], warnings: list[str],
                    figures_png: dict[str, bytes], tables: dict, anchor: str,
-                   problem_text: str | None = None) -> str:
+                   problem_text: str | None = None, title: str | None = None) -> str:
     """One analysis as a ``<section id=anchor>``: verdict and warnings, the engineer's
     tables, figures, accuracy, and folded away the data tables, the summary and the
-    problem file. ``summary`` is JSON-ready (:func:`~enginemount.report.tables.jsonable`)."""
+    problem file. ``summary`` is JSON-ready (:func:`~enginemount.report.tables.jsonable`);
+    ``title`` the heading (default ``name: kind``)."""
     name = summary.get("name", "results")
+    title = title or f"{name}: {summary.get('kind', '')}"
     parts = [f"<section id='{html.escape(anchor)}'>",
-             f"<h2>{html.escape(name)}: {html.escape(summary.get('kind', ''))}</h2>",
+             f"<h2>{html.escape(title)}</h2>",
              f"<p>{html.escape(summary.get('description', ''))}</p>",
              f"<p>Formulation <b>{html.escape(str(summary.get('formulation', '')))}</b>, "
              f"model {html.escape(str(summary.get('model', '')))}, enginemount "

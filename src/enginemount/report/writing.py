@@ -29,8 +29,8 @@ from enginemount.report.figure import speed_axes_in
 from enginemount.report.html import render_report
 from enginemount.report.tables import jsonable
 
-__all__ = ["write_outputs", "check_target", "OutputError", "MANIFEST", "REPORT",
-           "OS_METADATA"]
+__all__ = ["write_outputs", "write_staged", "write_into", "write_manifest", "check_target",
+           "OutputError", "MANIFEST", "REPORT", "OS_METADATA"]
 
 #: Name of the manifest file that marks a folder as this tool's results.
 MANIFEST = "manifest.json"
@@ -109,6 +109,7 @@ def check_target(target: str | Path, option: str = "--out") -> Path:
                 raise OutputError(f"{shown}: earlier results with files enginemount did not "
                                   f"write ({shown_names}), which replacing them would "
                                   f"delete; move those away or give another folder")
+            _check_folders(target, entries, shown)
         _check_writable(target.parent if target.parent != target else target, shown)
         if entries and not os.access(target, os.W_OK | os.X_OK):
             raise OutputError(f"{shown}: cannot replace the earlier results (no write "
@@ -124,6 +125,27 @@ def check_target(target: str | Path, option: str = "--out") -> Path:
         raise OutputError(f"{shown}: {probe} is a file, so no folder can be made under it")
     _check_writable(probe, shown)
     return target
+
+
+def _check_folders(target: Path, entries, shown: str) -> None:
+    """The folders a study's results list (one per analysis) hold only what their own
+    manifests list, and have one."""
+    for name in entries:
+        sub = target / name
+        if name in OS_METADATA or sub.is_symlink() or not sub.is_dir():
+            continue
+        state, listed = _manifest(sub)
+        try:
+            inside = {p.name for p in sub.iterdir()}
+        except OSError as exc:
+            raise OutputError(f"{shown}: cannot read {name}/ ({exc.strerror})") from None
+        foreign = sorted(inside - listed - OS_METADATA) if state == "ours" else sorted(inside)
+        if state != "ours" or foreign:
+            what = ", ".join(foreign[:5]) + (", ..." if len(foreign) > 5 else "")
+            raise OutputError(f"{shown}: its folder {name}/ holds files enginemount did not "
+                              f"write ({what or 'no ' + MANIFEST}), which replacing the "
+                              f"results would delete; move those away or give another folder")
+        _check_folders(sub, inside, shown)
 
 
 def _check_writable(folder: Path, shown: str) -> None:
@@ -145,6 +167,13 @@ def write_outputs(result, target: Path, problem_text: str | None = None,
     is refused then (something was added to it during the run) or cannot be replaced,
     the results are kept in a new folder beside it, named in the :class:`OutputError`.
     """
+    return write_staged(target, lambda stage: write_into(stage, result, problem_text), option)
+
+
+def write_staged(target: Path, fill, option: str = "--out") -> list[Path]:
+    """Check ``target``, let ``fill(stage)`` write into a hidden staging folder beside it,
+    and put the stage in its place (:func:`write_outputs`); return the files and folders
+    at the top of the new ``target``."""
     target = check_target(target, option)
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
@@ -156,7 +185,7 @@ def write_outputs(result, target: Path, problem_text: str | None = None,
         raise OutputError(f"{option} {target}: cannot create the folder "
                           f"({exc.strerror})") from None
     try:
-        _write_into(stage, result, problem_text)
+        fill(stage)
         written = sorted(p.name for p in stage.iterdir())
     except BaseException:
         shutil.rmtree(stage, ignore_errors=True)
@@ -178,7 +207,8 @@ def write_outputs(result, target: Path, problem_text: str | None = None,
     return [target / name for name in written]
 
 
-def _write_into(stage: Path, result, problem_text: str | None) -> None:
+def write_into(stage: Path, result, problem_text: str | None) -> None:
+    """Every file of one analysis result, with its report and manifest, into ``stage``."""
     summary = result.summary()
     with open(stage / "summary.json", "w") as fh:
         json.dump(jsonable(summary), fh, indent=2)
@@ -200,6 +230,11 @@ def _write_into(stage: Path, result, problem_text: str | None) -> None:
     for fname, text in result.files().items():
         (stage / fname).write_text(text)
     (stage / REPORT).write_text(render_report(result, pngs, problem_text, summary, tables))
+    write_manifest(stage)
+
+
+def write_manifest(stage: Path) -> None:
+    """The :data:`MANIFEST` of ``stage``, listing everything in it (files and folders)."""
     files = sorted(p.name for p in stage.iterdir()) + [MANIFEST]
     (stage / MANIFEST).write_text(json.dumps(
         {"tool": "enginemount", "version": __version__, "files": sorted(files)}, indent=2) + "\n")

@@ -33,7 +33,8 @@ import time
 import numpy as np
 
 from enginemount import floquet
-from enginemount.analyses.chart import chart
+from enginemount.execution.chunks import Task
+from enginemount.execution.context import RunContext
 from enginemount.execution.points import LocalExecutor, run_points
 from enginemount.models import PaperFormulation, build_model
 from enginemount.monodromy.driver import match_multipliers
@@ -44,6 +45,7 @@ from enginemount.monodromy.integrators.gauss import (
 )
 from enginemount.monodromy.integrators.rk4 import monodromy_rk4
 from enginemount.plant.engine import table1_plant
+from enginemount.stability.charts import ChartOptions, chart
 from reference_adaptive import monodromy_adaptive
 
 ALLOW = frozenset({"engine.crankshaft"})
@@ -63,9 +65,9 @@ def _points(model, points, workers, method="gauss16"):
     ``workers`` local lanes (an executor made and shut down inside the timing, as a
     command-line run does)."""
     if workers == 1:
-        return run_points(model, points, 1e-8, method=method)
+        return run_points(model, points, Task(1e-8, method=method))
     with LocalExecutor(workers) as ex:
-        return run_points(model, points, 1e-8, method=method, executor=ex)
+        return run_points(model, points, Task(1e-8, method=method), executor=ex)
 
 
 def figure7(quick: bool):
@@ -134,11 +136,10 @@ def chart_bench(quick: bool):
     for _ in range(3):
         for w in (1, 2):
             t0 = time.perf_counter()
-            # (chart's workers= makes a LocalExecutor(w) per call; pass executor= here
-            # once execution/evaluate.py takes it)
-            results[w] = chart(model, "speed_hz", x, "engine.crankshaft.inertia.zz", y,
-                               accuracy=1e-8, progress=False, allow_nonphysical=ALLOW,
-                               workers=w)
+            # (a context with workers makes a LocalExecutor(w) per call, as the CLI)
+            results[w] = chart(model, ("speed_hz", x), ("engine.crankshaft.inertia.zz", y),
+                               ChartOptions(task=Task(1e-8), allow_nonphysical=ALLOW),
+                               RunContext(workers=w, progress=False))
             times[w] = min(times[w], time.perf_counter() - t0)
     n = nx * ny
     same = np.array_equal(results[1].instability_factor, results[2].instability_factor)

@@ -21,6 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
+from enginemount.execution.chunks import Task
+from enginemount.execution.context import RunContext
 from enginemount.execution.evaluate import evaluate_points
 from enginemount.models.sdof import SdofModel
 
@@ -41,7 +43,8 @@ def main(quick: bool = False) -> int:
         est = np.array([float(r["error_estimate_dimless"]) for r in rows])
         model = SdofModel.build(1.0, 0.0, formulation)
         t0 = time.perf_counter()
-        ref = evaluate_points(model, pts, 1e-12, progress=False, method="gauss24")
+        ref = evaluate_points(model, pts, Task(1e-12, method="gauss24"),
+                              RunContext(progress=False))
         jr = np.array([r.instability_factor for r in ref])
         er = np.array([r.error_estimate for r in ref])
         acc = json.loads((ROOT / "results" / name / "summary.json").read_text())[

@@ -5,13 +5,13 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from enginemount import floquet
-from enginemount.analyses.chart import chart
 from enginemount.analyses.multipliers import multipliers_at
 from enginemount.analyses.time_history import time_history
 from enginemount.execution.context import RunContext
 from enginemount.models import PaperFormulation, build_model
 from enginemount.models.sdof import SdofModel
 from enginemount.plant.engine import table1_plant
+from enginemount.stability.charts import ChartOptions, chart
 from enginemount.stability.sweeps import SweepOptions, sweep
 
 
@@ -65,7 +65,8 @@ def test_multipliers_at_reports_speed(model):
 
 def test_sdof_chart_against_direct_floquet():
     m = SdofModel.build(1.0, 0.0)
-    res = chart(m, "delta", [0.5, 0.9, 1.1, 2.0], "eps", [-0.4, 0.0, 0.4], progress=False)
+    res = chart(m, ("delta", [0.5, 0.9, 1.1, 2.0]), ("eps", [-0.4, 0.0, 0.4]),
+                context=RunContext(progress=False))
     assert res.instability_factor.shape == (3, 4)
     from enginemount.models.sdof import sdof_system
     for iy, e in enumerate(res.y):
@@ -76,7 +77,9 @@ def test_sdof_chart_against_direct_floquet():
 
 
 def test_engine_chart_over_speed_and_inertia(model):
-    res = chart(model, "speed_hz", [5.0, 5.35], "engine.crankshaft.inertia.zz", [5667.0, 8500.0],
-                progress=False, allow_nonphysical=frozenset({"engine.crankshaft"}))
+    res = chart(model, ("speed_hz", [5.0, 5.35]),
+                ("engine.crankshaft.inertia.zz", [5667.0, 8500.0]),
+                ChartOptions(allow_nonphysical=frozenset({"engine.crankshaft"})),
+                RunContext(progress=False))
     assert res.x_unit == "Hz" and res.y_unit == "kg*m^2"
     assert res.unstable[0, 1] and not res.unstable[1].any()

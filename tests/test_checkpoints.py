@@ -16,7 +16,7 @@ import pytest
 from enginemount.errors import ProblemError
 from enginemount.execution import checkpoint as ckpt
 from enginemount.execution.checkpoint import Checkpoint, block_key, model_identity
-from enginemount.execution.points import LocalExecutor, run_points
+from enginemount.execution.points import LocalExecutor, Task, run_points
 from enginemount.models import ConsistentFormulation, PaperFormulation, build_model
 from enginemount.models.sdof import SdofModel
 from enginemount.plant.engine import table1_plant
@@ -83,19 +83,20 @@ def test_a_block_of_another_run_is_never_reused(model, tmp_path, changed):
         pts = [m1.values({"delta": d, "eps": 0.4}) for d in np.linspace(0.5, 1.5, 20)]
     else:
         pts = points(model, SPEEDS)
-    fresh1, fresh2 = run_points(m1, pts, **first), run_points(m2, pts, **second)
+    first, second = Task(**first), Task(**second)
+    fresh1, fresh2 = run_points(m1, pts, first), run_points(m2, pts, second)
     with pytest.raises(AssertionError):
         assert_same(fresh1, fresh2)
     ck = tmp_path / "ck"
-    assert_same(fresh1, run_points(m1, pts, checkpoint=ck, **first))
+    assert_same(fresh1, run_points(m1, pts, first, checkpoint=ck))
     blocks = len(Checkpoint(ck).files())
     bar = _Bar()
-    again = run_points(m2, pts, checkpoint=ck, bar=bar, **second)
+    again = run_points(m2, pts, second, checkpoint=ck, bar=bar)
     assert_same(fresh2, again)
     assert bar.n == len(pts)              # each point once: computed, none loaded
     assert len(Checkpoint(ck).files()) == 2 * blocks
     bar = _Bar()                          # the same run again: everything loaded
-    assert_same(fresh2, run_points(m2, pts, checkpoint=ck, bar=bar, **second))
+    assert_same(fresh2, run_points(m2, pts, second, checkpoint=ck, bar=bar))
     assert bar.n == len(pts) and len(Checkpoint(ck).files()) == 2 * blocks
 
 
@@ -160,7 +161,7 @@ def test_blocks_are_written_atomically(model, tmp_path, monkeypatch, fsync):
 SCRIPT = textwrap.dedent("""
     import sys
     import numpy as np
-    from enginemount.execution.points import LocalExecutor, run_points
+    from enginemount.execution.points import LocalExecutor, Task, run_points
     from enginemount.models import PaperFormulation, build_model
     from enginemount.plant.engine import table1_plant
 
@@ -170,7 +171,7 @@ SCRIPT = textwrap.dedent("""
     pts = [model.values({"speed_hz": f}) for f in speeds]
     try:
         with LocalExecutor(2) as ex:        # {marker}
-            run_points(model, pts, 1e-12, keep_monodromy=False, executor=ex,
+            run_points(model, pts, Task(1e-12, keep_monodromy=False), executor=ex,
                        checkpoint=sys.argv[1])
     except KeyboardInterrupt:
         sys.exit(130)

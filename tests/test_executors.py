@@ -12,7 +12,7 @@ import pytest
 from enginemount.errors import EngineMountError, ProblemError
 from enginemount.execution import chunks
 from enginemount.execution.checkpoint import RESULT_FIELDS, pack_results, unpack_results
-from enginemount.execution.points import LocalExecutor, executor_for, run_points
+from enginemount.execution.points import LocalExecutor, Task, executor_for, run_points
 from enginemount.execution.workers import REGISTRY
 from enginemount.models import PaperFormulation, build_model
 from enginemount.models.sdof import SdofModel
@@ -247,7 +247,7 @@ def test_sweeps_keep_no_monodromy_and_lose_nothing_else(model, serial):
     vals = points(model, np.linspace(4.0, 8.0, 130))
     with LocalExecutor(2, parent_lane=False) as ex:
         for executor in (None, ex):
-            lean = run_points(model, vals, 1e-6, keep_monodromy=False, executor=executor)
+            lean = run_points(model, vals, Task(1e-6, keep_monodromy=False), executor=executor)
             assert all(r.monodromy is None for r in lean)
             assert_same(serial[130], lean, monodromy=False)
     back = unpack_results(pack_results(lean))

@@ -5,97 +5,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
 from enginemount.analyses.base import AnalysisResult, Kind, RunContext, check_mass_at, header
-from enginemount.errors import ProblemError
-from enginemount.execution.evaluate import check_overrides, evaluate_points, stack_results
-from enginemount.monodromy.integrators import DEFAULT_METHOD
+from enginemount.execution.chunks import Task
 from enginemount.problem.build import Problem
 from enginemount.report.tables import Table, unit_suffix
+from enginemount.stability.charts import ChartOptions, ChartResult, chart, check_axes
 
 __all__ = ["ChartKind", "ChartResult", "ChartAnalysis", "chart", "check_axes", "check", "run"]
-
-
-@dataclass(frozen=True)
-class ChartResult:
-    """Instability factor over a grid of two parameters.
-
-    Attributes
-    ----------
-    x_name, y_name : str
-    x_unit, y_unit : str
-    x : ndarray, shape (nx,)
-    y : ndarray, shape (ny,)
-    instability_factor, error_estimate : ndarray, shape (ny, nx)
-    steps : ndarray of int, shape (ny, nx)
-    unstable : ndarray of bool, shape (ny, nx)
-    """
-
-    x_name: str
-    x_unit: str
-    x: np.ndarray
-    y_name: str
-    y_unit: str
-    y: np.ndarray
-    instability_factor: np.ndarray
-    error_estimate: np.ndarray
-    steps: np.ndarray
-    unstable: np.ndarray
-
-    def plot(self, ax=None, title: str | None = None):
-        """j on a colour scale (:func:`~enginemount.report.plotting.plot_chart`)."""
-        from enginemount.report.plotting import plot_chart  # matplotlib on demand
-
-        return plot_chart(self, ax=ax, title=title)
-
-
-def check_axes(model, x_name, x, y_name, y, base, allow_nonphysical=frozenset()) -> None:
-    """Chart axes name known parameters, and the extreme values are physical.
-
-    ``x`` and ``y`` are the axis values, or just their two ends.
-    """
-    if x_name == y_name:
-        raise ProblemError("analysis.y.parameter", f"must differ from analysis.x.parameter "
-                                                   f"({x_name!r})")
-    for axis, name, vals in (("x", x_name, x), ("y", y_name, y)):
-        try:
-            model.parameters.index(name)
-        except ProblemError as exc:
-            raise ProblemError(f"analysis.{axis}.parameter",
-                               f"{name!r}: {exc.message}") from None
-        for value in (np.min(vals), np.max(vals)):
-            check_overrides(model, {**base, name: value}, f"analysis.{axis}",
-                            allow_nonphysical)
-
-
-def chart(model, x_name: str, x_values, y_name: str, y_values,
-          base: dict[str, float] | None = None, accuracy: float = 1e-6,
-          steps: int | None = None, progress: bool | None = None,
-          allow_nonphysical: frozenset = frozenset(), workers: int | None = None,
-          scheduler: str | None = None, checkpoint=None,
-          method: str = DEFAULT_METHOD, executor=None) -> ChartResult:
-    """Instability factor over the grid ``x_values`` x ``y_values`` of two parameters,
-    the points run on ``executor`` (or ``workers`` / ``scheduler``, see
-    :func:`~enginemount.execution.evaluate.evaluate_points`)."""
-    x = np.asarray(x_values, dtype=float)
-    y = np.asarray(y_values, dtype=float)
-    base = dict(base or {})
-    check_axes(model, x_name, x, y_name, y, base, allow_nonphysical)
-    ix, iy = model.parameters.index(x_name), model.parameters.index(y_name)
-    v0 = model.values(base)
-    points = []
-    for yv in y:
-        for xv in x:
-            v = v0.copy()
-            v[ix], v[iy] = xv, yv
-            points.append(v)
-    res = evaluate_points(model, points, accuracy, steps, progress, desc="chart",
-                          workers=workers, scheduler=scheduler, checkpoint=checkpoint,
-                          method=method, keep_monodromy=False, executor=executor)
-    j, err, _, st, _, unst = stack_results(res, (y.size, x.size))
-    return ChartResult(x_name, model.parameters.unit(x_name), x, y_name,
-                       model.parameters.unit(y_name), y, j, err, st, unst)
 
 
 @dataclass(frozen=True)
@@ -172,13 +88,10 @@ def run(problem: Problem, model, context: RunContext) -> ChartAnalysis:
     """The chart on ``analysis.x`` x ``analysis.y``."""
     spec = problem.analysis
     base = _base(problem)
-    res = chart(model, spec.x.parameter, spec.x.values(), spec.y.parameter, spec.y.values(),
-                base, spec.accuracy, spec.steps, context.progress, problem.allow_nonphysical,
-                workers=context.workers if context.workers is not None else spec.workers,
-                scheduler=context.scheduler if context.scheduler is not None
-                else spec.scheduler,
-                checkpoint=context.checkpoint, method=spec.integrator,
-                executor=context.executor)
+    options = ChartOptions(base, Task(spec.accuracy, spec.steps, spec.integrator),
+                           problem.allow_nonphysical)
+    res = chart(model, (spec.x.parameter, spec.x.values()), (spec.y.parameter, spec.y.values()),
+                options, context.defaulted(spec))
     return ChartAnalysis(header(problem, model), res, base.get("speed_hz"), spec.accuracy,
                          spec.integrator)
 

@@ -27,10 +27,13 @@ __all__ = ["Task", "compute_chunk", "compute_in_worker", "split_chunks", "chunk_
 
 @dataclass(frozen=True)
 class Task:
-    """What every chunk of a run computes (see :func:`run_points`)."""
+    """What every point of a run computes (see :func:`~enginemount.execution.points.
+    run_points`): the requested accuracy of the multipliers, fixed ``steps`` per period
+    (None: the automatic selection), the integrator, and whether the results keep their
+    monodromy."""
 
-    accuracy: float
-    steps: int | None
+    accuracy: float = 1e-8
+    steps: int | None = None
     method: str = DEFAULT_METHOD
     keep_monodromy: bool = True
 

@@ -14,8 +14,8 @@ import numpy as np
 from tqdm import tqdm
 
 from enginemount.errors import ProblemError
-from enginemount.execution.points import executor_for, run_points
-from enginemount.monodromy.integrators import DEFAULT_METHOD
+from enginemount.execution.context import RunContext
+from enginemount.execution.points import Task, executor_for, run_points
 from enginemount.monodromy.result import FloquetResult
 from enginemount.plant.checks import check_plant
 
@@ -46,35 +46,32 @@ def check_overrides(model, overrides: dict[str, float], where: str,
     return values
 
 
-def evaluate_points(model, values: Sequence[np.ndarray], accuracy: float,
-                    steps: int | None = None, progress: bool | None = None,
-                    desc: str = "points", workers: int | None = None,
-                    scheduler: str | None = None, checkpoint=None,
-                    method: str = DEFAULT_METHOD, keep_monodromy: bool = True,
-                    executor=None) -> list[FloquetResult]:
-    """Floquet analysis of ``model`` at each parameter vector in ``values``.
+def evaluate_points(model, values: Sequence[np.ndarray], task: Task | float,
+                    context: RunContext | None = None,
+                    desc: str = "points") -> list[FloquetResult]:
+    """Floquet analysis of ``model`` at each parameter vector in ``values``
+    (:func:`~enginemount.execution.points.run_points` with a progress bar).
 
-    On ``executor`` (a ``concurrent.futures`` executor: a
+    On the context's executor (a ``concurrent.futures`` executor: a
     :class:`~enginemount.execution.points.LocalExecutor`, a process pool, Dask's
-    ``client.get_executor()``); without one, on ``workers`` local processes (default: all
-    cores) or the Dask ``scheduler`` at that address, made for this call
+    ``client.get_executor()``); without one, on its ``workers`` local processes
+    (default: all cores) or the Dask ``scheduler`` at that address, made for this call
     (:func:`~enginemount.execution.points.executor_for`). Results do not depend on the
-    executor. ``progress=None`` shows a bar only on a terminal. With ``checkpoint`` (a
-    folder), finished blocks of points are saved there and found again by a later call
-    with the same inputs: an interrupted run resumes. ``keep_monodromy=False``: the
-    results carry no monodromy matrix (sweeps, charts).
+    executor. ``context.progress=None`` shows a bar only on a terminal. With
+    ``context.checkpoint`` (a folder), finished blocks of points are saved there and
+    found again by a later call with the same inputs: an interrupted run resumes.
     """
+    context = RunContext() if context is None else context
+    progress = context.progress
     bar = tqdm(total=len(values), desc=desc, unit="pt",
                disable=None if progress is None else not progress, leave=False)
     try:
-        if executor is not None:
-            return run_points(model, values, accuracy, steps, method=method,
-                              keep_monodromy=keep_monodromy, executor=executor, bar=bar,
-                              checkpoint=checkpoint)
-        with executor_for(workers, scheduler) as ex:
-            return run_points(model, values, accuracy, steps, method=method,
-                              keep_monodromy=keep_monodromy, executor=ex, bar=bar,
-                              checkpoint=checkpoint)
+        if context.executor is not None:
+            return run_points(model, values, task, executor=context.executor, bar=bar,
+                              checkpoint=context.checkpoint)
+        with executor_for(context.workers, context.scheduler) as ex:
+            return run_points(model, values, task, executor=ex, bar=bar,
+                              checkpoint=context.checkpoint)
     finally:
         bar.close()
 

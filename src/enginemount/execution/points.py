@@ -32,15 +32,12 @@ from enginemount.execution.chunks import (
     split_chunks,
 )
 from enginemount.execution.local import LocalExecutor, default_workers, run_on_local
-from enginemount.monodromy.driver import DEFAULT_METHOD
 
-__all__ = ["run_points", "executor_for", "LocalExecutor", "Checkpoint", "default_workers"]
+__all__ = ["run_points", "executor_for", "LocalExecutor", "Checkpoint", "Task", "default_workers"]
 
 
-def run_points(model, values: Sequence[np.ndarray], accuracy: float,
-               steps: int | None = None, *, method: str = DEFAULT_METHOD,
-               keep_monodromy: bool = True, executor: Executor | None = None, bar=None,
-               checkpoint=None) -> list:
+def run_points(model, values: Sequence[np.ndarray], task: Task | float, *,
+               executor: Executor | None = None, bar=None, checkpoint=None) -> list:
     """Floquet results for every parameter vector in ``values``, in order.
 
     Parameters
@@ -48,16 +45,12 @@ def run_points(model, values: Sequence[np.ndarray], accuracy: float,
     model : EngineModel or SdofModel
         Its ``system(v)`` is analysed at each ``v``.
     values : sequence of ndarray, each shape (n_p,)
-    accuracy : float
-        Requested absolute accuracy of the multipliers.
-    steps : int, optional
-        Fixed steps per period instead of the automatic selection.
-    method : str
-        Integrator, see :func:`~enginemount.monodromy.driver.floquet`.
-    keep_monodromy : bool
-        False: the results' ``monodromy`` is None (sweeps and charts need only the
-        multipliers; a chart of 40,000 points would otherwise keep 46 MB of matrices
-        and ship them from the workers).
+    task : Task or float
+        What every point computes (:class:`~enginemount.execution.chunks.Task`: the
+        requested accuracy of the multipliers, fixed steps or the automatic selection,
+        the integrator, whether the monodromy is kept: sweeps and charts need only the
+        multipliers, and a chart of 40,000 points would otherwise keep 46 MB of matrices
+        and ship them from the workers); a float is ``Task(accuracy)``.
     executor : concurrent.futures.Executor, optional
         None: in this process. A :class:`LocalExecutor` (see :func:`executor_for`), or
         any executor whose workers can import enginemount: a ``ProcessPoolExecutor``,
@@ -88,30 +81,13 @@ def run_points(model, values: Sequence[np.ndarray], accuracy: float,
     n = len(values)
     if n == 0:
         return []
-    task = Task(float(accuracy), steps, method, bool(keep_monodromy))
+    task = task if isinstance(task, Task) else Task(float(task))
     store = Checkpoint.of(checkpoint)
-    local = executor is None or isinstance(executor, LocalExecutor)
-    if store is None and not local:
-        # another executor (a cluster, maybe large): up to 256 chunks of >= 16 points,
-        # balanced by its scheduler; never fewer than a local run has
-        chunks = split_chunks(n, max(chunk_count(n, default_workers()), min(256, n // 16)))
-    else:
-        # local runs and checkpoint blocks: the same chunks whatever the executor and
-        # its number of workers (a run resumes with any)
-        chunks = split_chunks(n, chunk_count(n, default_workers()))
-    blocks = [np.stack(values[c]) for c in chunks]
-    done: dict[int, list] = {}
-    keys: list[str] = []
-    if store is not None:
-        identity = model_identity(model)
-        keys = [block_key(b, task.accuracy, task.steps, task.method, task.keep_monodromy,
-                          identity) for b in blocks]
-        for k, (key, b) in enumerate(zip(keys, blocks, strict=True)):
-            loaded = store.load(key, len(b))
-            if loaded is not None:
-                done[k] = loaded
-        if bar is not None and done:
-            bar.update(sum(len(r) for r in done.values()))
+    blocks = [np.stack(values[c]) for c in _chunks_of(n, store, executor)]
+    keys = [] if store is None else [
+        block_key(b, task.accuracy, task.steps, task.method, task.keep_monodromy,
+                  model_identity(model)) for b in blocks]
+    done = _loaded(store, keys, blocks, bar)
 
     def finished(k, res):
         done[k] = res
@@ -120,7 +96,7 @@ def run_points(model, values: Sequence[np.ndarray], accuracy: float,
         if bar is not None:
             bar.update(len(res))
 
-    tasks = [(k, blocks[k]) for k in range(len(chunks)) if k not in done]
+    tasks = [(k, blocks[k]) for k in range(len(blocks)) if k not in done]
     if tasks:
         if executor is None or (isinstance(executor, LocalExecutor) and executor.parent_lane
                                 and (executor.workers <= 1 or n < 4)):
@@ -130,7 +106,32 @@ def run_points(model, values: Sequence[np.ndarray], accuracy: float,
             run_on_local(executor, model, tasks, task, finished)
         else:
             _run_foreign(executor, model, tasks, task, finished)
-    return [r for k in range(len(chunks)) for r in done[k]]
+    return [r for k in range(len(blocks)) for r in done[k]]
+
+
+def _chunks_of(n: int, store, executor) -> list[slice]:
+    """The chunks of ``n`` points: for another executor (a cluster, maybe large) and no
+    checkpoint, up to 256 chunks of >= 16 points, balanced by its scheduler, never fewer
+    than a local run has; for local runs and checkpoint blocks the same chunks whatever
+    the executor and its number of workers (a run resumes with any)."""
+    local = executor is None or isinstance(executor, LocalExecutor)
+    if store is None and not local:
+        return split_chunks(n, max(chunk_count(n, default_workers()), min(256, n // 16)))
+    return split_chunks(n, chunk_count(n, default_workers()))
+
+
+def _loaded(store, keys, blocks, bar) -> dict[int, list]:
+    """The blocks a checkpoint already holds, by chunk index (the bar updated)."""
+    done: dict[int, list] = {}
+    if store is None:
+        return done
+    for k, (key, b) in enumerate(zip(keys, blocks, strict=True)):
+        loaded = store.load(key, len(b))
+        if loaded is not None:
+            done[k] = loaded
+    if bar is not None and done:
+        bar.update(sum(len(r) for r in done.values()))
+    return done
 
 
 def _run_foreign(executor: Executor, model, tasks, task: Task, finished) -> None:

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from enginemount.execution.points import run_points
+from enginemount.execution.points import Task, run_points
 from enginemount.models.averaged import mean_coefficients
 from enginemount.periodic.system import sample_many
 from enginemount.stability.branches import krein_signatures, line_matching
@@ -47,8 +47,8 @@ class SpeedEvaluator:
             v = self.model.parameters.at(self.bases[s], "speed_hz", f)
             values.append(v)
         self.points += len(values)
-        return run_points(self.model, values, self.accuracy, self.steps, method=self.method,
-                          keep_monodromy=self.keep_monodromy, executor=self.executor,
+        task = Task(self.accuracy, self.steps, self.method, self.keep_monodromy)
+        return run_points(self.model, values, task, executor=self.executor,
                           checkpoint=self.checkpoint)
 
     def spectrum(self, s: int):

@@ -12,7 +12,7 @@ import numpy as np
 from enginemount.errors import ProblemError
 from enginemount.execution.context import RunContext
 from enginemount.execution.evaluate import check_overrides, evaluate_points, stack_results
-from enginemount.execution.points import executor_for
+from enginemount.execution.points import Task, executor_for
 from enginemount.models.averaged import mean_matrices, natural_frequencies
 from enginemount.monodromy.integrators import DEFAULT_METHOD
 from enginemount.stability.branches import assign_branches
@@ -184,9 +184,9 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
     own = context.executor is None
     ex = executor_for(context.workers, context.scheduler) if own else context.executor
     try:
-        res = evaluate_points(model, points, o.accuracy, o.steps, context.progress,
-                              desc="sweep", checkpoint=context.checkpoint, method=o.method,
-                              keep_monodromy=o.refine is not None, executor=ex)
+        res = evaluate_points(model, points,
+                              Task(o.accuracy, o.steps, o.method, o.refine is not None),
+                              replace(context, executor=ex), desc="sweep")
         j, err, liou, st, conv, unst = stack_results(res, (len(bases), speeds.size))
         mult = np.stack([r.multipliers for r in res]).reshape(len(bases), speeds.size, -1)
         extra = SpeedEvaluator(model, bases, idx, o.accuracy, o.steps, o.method, ex,

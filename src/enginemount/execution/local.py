@@ -239,74 +239,96 @@ def run_lanes(ex: LocalExecutor, pool, items, submit, here, finished, *, prefetc
     A failure or an interrupt (Ctrl-C) drops the queued items and ends the workers at once
     (:meth:`LocalExecutor._terminate`), and propagates.
     """
-    queue, inflight, lock = deque(items), {}, threading.Lock()
-    refused: list[BaseException] = []
-
-    def feed(_=None):
-        # runs in the pool's thread when a worker is ready or has finished an item
-        with lock:
-            if not queue:
-                return
-            key, payload = queue.popleft()
-            try:
-                fut = submit(payload)
-            except RuntimeError as exc:   # the pool is broken or shutting down
-                queue.appendleft((key, payload))
-                refused.append(exc)
-                return
-            inflight[fut] = key
-        fut.add_done_callback(feed)
-
-    def take():
-        with lock:
-            return queue.popleft() if queue else None
-
-    def collect():
-        with lock:
-            done = [f for f in inflight if f.done()]
-            keys = [inflight.pop(f) for f in done]
-        for fut, key in zip(done, keys, strict=True):
-            finished(key, fetch(fut))
-
-    def ready(fut):
-        if not fut.cancelled() and fut.exception() is None:
-            for _ in range(prefetch):
-                feed()
-
+    lanes = _Lanes(items, submit, finished, prefetch, fetch)
     try:
+        lanes.run(ex, pool, here)
+    except BaseException:
+        # interrupted or failed: queued items dropped, workers ended
+        lanes.drop()
+        ex._terminate()
+        raise
+
+
+class _Lanes:
+    """The state of :func:`run_lanes`: the queue of items, those in flight on workers,
+    and the items a broken pool refused."""
+
+    def __init__(self, items, submit, finished, prefetch: int, fetch):
+        self.queue, self.inflight, self.lock = deque(items), {}, threading.Lock()
+        self.refused: list[BaseException] = []
+        self.submit, self.finished, self.prefetch, self.fetch = submit, finished, prefetch, fetch
+
+    def feed(self, _=None) -> None:
+        """The next item to a worker; runs in the pool's thread when a worker is ready or
+        has finished an item."""
+        with self.lock:
+            if not self.queue:
+                return
+            key, payload = self.queue.popleft()
+            try:
+                fut = self.submit(payload)
+            except RuntimeError as exc:   # the pool is broken or shutting down
+                self.queue.appendleft((key, payload))
+                self.refused.append(exc)
+                return
+            self.inflight[fut] = key
+        fut.add_done_callback(self.feed)
+
+    def take(self):
+        with self.lock:
+            return self.queue.popleft() if self.queue else None
+
+    def collect(self) -> None:
+        """Every finished worker item handed to ``finished``."""
+        with self.lock:
+            done = [f for f in self.inflight if f.done()]
+            keys = [self.inflight.pop(f) for f in done]
+        for fut, key in zip(done, keys, strict=True):
+            self.finished(key, self.fetch(fut))
+
+    def ready(self, fut) -> None:
+        """A worker answered its empty task: ``prefetch`` items for it."""
+        if not fut.cancelled() and fut.exception() is None:
+            for _ in range(self.prefetch):
+                self.feed()
+
+    def drop(self) -> None:
+        with self.lock:
+            self.queue.clear()
+
+    def run(self, ex: LocalExecutor, pool, here) -> None:
+        """Until every item is done: this process takes the next item when it is a lane,
+        else waits for the workers."""
         pings = [pool.submit(worker_ready) for _ in range(ex.processes)]
         for p in pings:
-            p.add_done_callback(ready)
+            p.add_done_callback(self.ready)
         while True:
-            collect()
-            item = take() if ex.parent_lane else None
+            self.collect()
+            item = self.take() if ex.parent_lane else None
             if item is not None:
-                finished(item[0], here(item[1]))
+                self.finished(item[0], here(item[1]))
                 continue
-            with lock:
-                pending, left = list(inflight), bool(queue)
+            with self.lock:
+                pending, left = list(self.inflight), bool(self.queue)
             if not pending and not left:
-                break
+                return
             if pending:
                 wait(pending, return_when=FIRST_COMPLETED)
                 continue
-            # items left, none in flight: workers starting (spawn), about to be fed by a
-            # callback, or unable to start (then no item would ever be taken)
-            for p in pings:
-                if p.cancelled():
-                    raise RuntimeError("local workers did not start")
-                if p.done() and p.exception() is not None:
-                    raise p.exception()
-            if refused:
-                raise refused[0]
-            starting = [p for p in pings if not p.done()]
-            if starting:
-                wait(starting, timeout=0.05, return_when=FIRST_COMPLETED)
-            else:
-                time.sleep(0.005)
-    except BaseException:
-        # interrupted or failed: queued items dropped, workers ended
-        with lock:
-            queue.clear()
-        ex._terminate()
-        raise
+            self._starting(pings)
+
+    def _starting(self, pings) -> None:
+        """Items left, none in flight: workers starting (spawn), about to be fed by a
+        callback, or unable to start (then no item would ever be taken: raise)."""
+        for p in pings:
+            if p.cancelled():
+                raise RuntimeError("local workers did not start")
+            if p.done() and p.exception() is not None:
+                raise p.exception()
+        if self.refused:
+            raise self.refused[0]
+        starting = [p for p in pings if not p.done()]
+        if starting:
+            wait(starting, timeout=0.05, return_when=FIRST_COMPLETED)
+        else:
+            time.sleep(0.005)

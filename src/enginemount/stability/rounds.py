@@ -10,6 +10,7 @@ so the refinement costs what the same number of grid points costs.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -33,13 +34,15 @@ class SpeedEvaluator:
     """Floquet results at ``(series, speed)`` pairs: each series' parameter vector with
     its speed replaced, all pairs of a call in one :func:`run_points` batch."""
 
-    def __init__(self, model, bases, idx: int, accuracy: float, steps, method: str,
-                 executor, checkpoint=None):
-        self.model, self.bases, self.idx = model, bases, idx
-        self.accuracy, self.steps, self.method = accuracy, steps, method
+    def __init__(self, model, bases, task: Task, executor, checkpoint=None):
+        self.model, self.bases, self.task = model, bases, task
         self.executor, self.checkpoint = executor, checkpoint
-        self.points = 0
-        self.keep_monodromy = False
+        self.points = 0                 # points evaluated so far
+
+    def keeping_monodromy(self) -> SpeedEvaluator:
+        """The same evaluator, its results keeping their monodromy."""
+        return SpeedEvaluator(self.model, self.bases, replace(self.task, keep_monodromy=True),
+                              self.executor, self.checkpoint)
 
     def __call__(self, asks: list[tuple[int, float]]) -> list:
         values = []
@@ -47,8 +50,7 @@ class SpeedEvaluator:
             v = self.model.parameters.at(self.bases[s], "speed_hz", f)
             values.append(v)
         self.points += len(values)
-        task = Task(self.accuracy, self.steps, self.method, self.keep_monodromy)
-        return run_points(self.model, values, task, executor=self.executor,
+        return run_points(self.model, values, self.task, executor=self.executor,
                           checkpoint=self.checkpoint)
 
     def spectrum(self, s: int):
@@ -77,7 +79,7 @@ class SpeedEvaluator:
         return at
 
 
-def averaged_frequencies(model, base, idx: int, speeds, modes, nodes: int = 41):
+def averaged_frequencies(model, base, speeds, modes, nodes: int = 41):
     """Natural frequencies (Hz) of the revolution-averaged system ``M_bar s^2 + D_bar s +
     K_bar`` at each speed (the zeroth-order Floquet frequencies: gyroscopic and inertial
     terms included), shape (m, len(modes)); each speed's matched to the previous
@@ -114,7 +116,7 @@ def refine_sweep(evaluate: SpeedEvaluator, speeds, grid, errors, modes, predicte
     ``s``, with their monodromies; ``errors[s]``, ``modes[s]``, ``predicted[s]``: their
     error estimates, the rigid-body modes and the averaged frequencies). Every result
     keeps its monodromy, for the Krein signatures."""
-    evaluate.keep_monodromy = True
+    evaluate = evaluate.keeping_monodromy()
     series = [SeriesRefinement(speeds, grid[s], errors[s], modes[s], predicted=predicted[s],
                                spectrum=evaluate.spectrum(s), options=options)
               for s in range(len(modes))]

@@ -179,7 +179,6 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
     o = options
     bases = [check_overrides(model, dict(ov), o.where(i), o.allow_nonphysical)
              for i, (_, ov) in enumerate(series)]
-    idx = model.parameters.index("speed_hz")
     points = [model.parameters.at(base, "speed_hz", f) for base in bases for f in speeds]
     own = context.executor is None
     ex = executor_for(context.workers, context.scheduler) if own else context.executor
@@ -189,11 +188,11 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
                               replace(context, executor=ex), desc="sweep")
         j, err, liou, st, conv, unst = stack_results(res, (len(bases), speeds.size))
         mult = np.stack([r.multipliers for r in res]).reshape(len(bases), speeds.size, -1)
-        extra = SpeedEvaluator(model, bases, idx, o.accuracy, o.steps, o.method, ex,
+        extra = SpeedEvaluator(model, bases, Task(o.accuracy, o.steps, o.method, False), ex,
                                context.checkpoint)
         pk = peaks(extra, speeds, j, unst) if o.refine_peaks else (None,) * len(bases)
         refined = None if o.refine is None else _refined(
-            model, bases, idx, speeds, res, err, extra, o.refine)
+            model, bases, speeds, res, err, extra, o.refine)
     finally:
         if own:
             ex.shutdown()
@@ -201,14 +200,14 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
                        tuple(pk), mult, refined)
 
 
-def _refined(model, bases, idx, speeds, res, err, extra, refine: RefineOptions):
+def _refined(model, bases, speeds, res, err, extra, refine: RefineOptions):
     """The refinement of every series, from the rigid-body modes of its averaged
     system."""
     modes, predicted = [], []
     for base in bases:
         M, K = mean_matrices(model, base)
         modes.append(sorted(float(f) for f in natural_frequencies(M, K) if f > 0))
-        predicted.append(averaged_frequencies(model, base, idx, speeds, modes[-1]))
+        predicted.append(averaged_frequencies(model, base, speeds, modes[-1]))
     grid = [res[s * speeds.size:(s + 1) * speeds.size] for s in range(len(bases))]
     return refine_sweep(extra, speeds, grid, err, modes, predicted, refine)
 

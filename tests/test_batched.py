@@ -86,7 +86,10 @@ def test_fallback_without_compiler_agrees():
 def test_a_bad_point_in_a_batch_names_its_own_problem():
     t = ca.SX.sym("t")
     good = PeriodicSystem(M=1.0, D=0.0, K=1.0, period=1.0)
-    bad = PeriodicSystem(M=ca.cos(t), D=0.0, K=1.0, period=2 * np.pi, time=t)
+    # a model's system is not checked when built (a user's would be refused then)
+    fun = ca.Function("coefficients", [t, ca.SX.sym("p", 0)],
+                      [ca.cos(t), ca.SX(0), ca.SX(1), ca.SX(0)])
+    bad = PeriodicSystem.from_function(fun, 2 * np.pi, [])
     with pytest.raises(ModelError, match="singular"):
         floquet_many([good, bad, good])
 

@@ -1,6 +1,8 @@
 """Floquet engine against independent references: expm, scipy Mathieu, Liouville,
 an adaptive integrator, and the structure of Hamiltonian systems."""
 
+import math
+
 import casadi as ca
 import numpy as np
 import pytest
@@ -126,13 +128,19 @@ def test_automatic_steps_meet_accuracy_against_adaptive_integrator():
 
 
 def test_callable_and_casadi_backends_agree():
+    """A numpy callable traces into CasADi; one written with ``math`` does not (a
+    ``math`` function turns a symbol into a number) and is evaluated sample by sample.
+    All three give the same monodromy."""
     t = ca.SX.sym("t")
     sym = PeriodicSystem(M=1 + 0.3 * ca.sin(t), D=0.05, K=4 + ca.cos(t), period=2 * np.pi, time=t)
-    num = PeriodicSystem(M=lambda t: [[1 + 0.3 * np.sin(t)]], D=lambda t: [[0.05]],
-                         K=lambda t: [[4 + np.cos(t)]], period=2 * np.pi)
-    assert sym.backend == "casadi" and num.backend == "numpy"
-    a, b = floquet(sym, steps=500), floquet(num, steps=500)
+    traced = PeriodicSystem(M=lambda t: [[1 + 0.3 * np.sin(t)]], D=lambda t: [[0.05]],
+                            K=lambda t: [[4 + np.cos(t)]], period=2 * np.pi)
+    num = PeriodicSystem(M=lambda t: [[1 + 0.3 * math.sin(t)]], D=lambda t: [[0.05]],
+                         K=lambda t: [[4 + math.cos(t)]], period=2 * np.pi)
+    assert sym.backend == "casadi" and traced.backend == "casadi" and num.backend == "numpy"
+    a, b, c = (floquet(s, steps=500) for s in (sym, traced, num))
     assert np.allclose(a.monodromy, b.monodromy, rtol=0, atol=1e-13)
+    assert np.allclose(a.monodromy, c.monodromy, rtol=0, atol=1e-13)
 
 
 def test_casadi_function_input():
@@ -149,16 +157,21 @@ def test_fixed_steps_reported():
 
 
 def test_singular_mass_matrix_is_reported():
+    """A user's M(t) that changes sign is refused when the system is built; a model's
+    system (built from its Function, not checked then) by the engine."""
     t = ca.SX.sym("t")
-    s = PeriodicSystem(M=ca.cos(t), D=0.0, K=1.0, period=2 * np.pi, time=t)
+    with pytest.raises(ValueError, match="`M` must be positive definite"):
+        PeriodicSystem(M=ca.cos(t), D=0.0, K=1.0, period=2 * np.pi, time=t)
+    p = ca.SX.sym("p", 0)
+    fun = ca.Function("coefficients", [t, p], [ca.cos(t), ca.SX(0), ca.SX(1), ca.SX(0)])
     with pytest.raises(ModelError, match="singular"):
-        floquet(s)
+        floquet(PeriodicSystem.from_function(fun, 2 * np.pi, []))
 
 
 @pytest.mark.parametrize("kwargs, match", [
     ({"period": 0.0}, "period"),
     ({"period": float("nan")}, "period"),
-    ({"period": 1.0, "K": np.eye(2)}, "K"),
+    ({"period": 1.0, "M": np.eye(2), "K": np.ones((2, 3))}, "`K` must be of shape"),
 ])
 def test_bad_system_arguments(kwargs, match):
     args = {"M": 1.0, "D": 0.0, "K": 1.0, **kwargs}

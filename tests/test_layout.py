@@ -72,7 +72,8 @@ def test_no_import_cycle():
             visit(m)
 
 
-#: Stage -> the stages it may import (besides itself, errors and the package root).
+#: Stage -> the stages it may import (besides itself, the floor modules errors and
+#: quantities, and the package root).
 #: ``report`` imports no other stage (results are duck-typed), so a result's ``plot()``
 #: may hand off to it.
 ALLOWED = {
@@ -98,7 +99,8 @@ def stage(m: str) -> str:
 @pytest.mark.parametrize("m", sorted(m for m in MODULES if stage(m) in ALLOWED))
 def test_no_module_imports_a_stage_above_it(m):
     own = stage(m)
-    bad = [n for n in GRAPH[m] if stage(n) not in ALLOWED[own] | {own, "errors", ""}]
+    bad = [n for n in GRAPH[m]
+           if stage(n) not in ALLOWED[own] | {own, "errors", "quantities", ""}]
     assert not bad, f"{m} imports {bad}"
 
 

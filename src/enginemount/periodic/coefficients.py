@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Coefficients", "split_flat", "state_matrices"]
+__all__ = ["Coefficients", "split_flat", "state_matrices", "forcing_terms"]
 
 
 @dataclass(frozen=True)
@@ -45,8 +45,12 @@ def split_flat(flat: np.ndarray, n: int, t: np.ndarray) -> Coefficients:
                         flat[:, 2 * nn:3 * nn].reshape(m, n, n), flat[:, 3 * nn:], flat=flat)
 
 
-def state_matrices(c: Coefficients) -> np.ndarray:
-    """``P(t)`` stacks from sampled coefficients (see :meth:`PeriodicSystem.state_matrix`)."""
+def state_matrices(c: Coefficients, order: int = 2) -> np.ndarray:
+    """``P(t)`` stacks from sampled coefficients (see :meth:`PeriodicSystem.state_matrix`):
+    ``[[0, I], [-M^-1 K, -M^-1 D]]``, or for a first-order system (``M = I``, ``D = -A``)
+    ``A = -D``."""
+    if order == 1:
+        return -c.D
     m, n = c.M.shape[0], c.M.shape[1]
     rhs = np.concatenate([c.K, c.D], axis=2)
     sol = np.linalg.solve(c.M, rhs)
@@ -54,3 +58,14 @@ def state_matrices(c: Coefficients) -> np.ndarray:
     P[:, :n, n:] = np.eye(n)
     P[:, n:, :] = -sol
     return P
+
+
+def forcing_terms(c: Coefficients, order: int = 2) -> np.ndarray:
+    """The forcing of the first-order form ``x' = P x + g`` at each sample, shape
+    (m, states): ``g = [0; M^-1 F]``, or ``f`` itself for a first-order system."""
+    if order == 1:
+        return np.array(c.F, dtype=float)
+    n = c.M.shape[1]
+    g = np.zeros((c.M.shape[0], 2 * n))
+    g[:, n:] = np.linalg.solve(c.M, c.F[..., None])[..., 0]
+    return g

@@ -69,15 +69,18 @@ class CoefficientSampler:
             if key == "F":
                 o = ca.reshape(o, self.n, 1)
             rows, cols = (np.array(a, dtype=int) for a in o.sparsity().get_triplet())
-            nz = [o.nz[i] for i in range(o.nnz())]
-            moving = np.array([bool(ca.depends_on(e, t)) for e in nz], dtype=bool)
+            nnz = o.nnz()
+            nz = o.nz[list(range(nnz))] if nnz else o.zeros(0, 1)
+            # which entries move with t: one symbolic query for the whole output
+            moving = np.array(ca.which_depends(nz, t, 1, True) if nnz else [], dtype=bool)
             # Constant part (zero where the entry moves with t), once per p.
             still = o.zeros(o.sparsity())
-            for i in np.flatnonzero(~moving):
-                still.nz[int(i)] = nz[i]
+            keep = [int(i) for i in np.flatnonzero(~moving)]
+            if keep:
+                still.nz[keep] = nz[keep]
             constant.append((key, ca.densify(still)))
             if moving.any():
-                packed.extend(nz[i] for i in np.flatnonzero(moving))
+                packed.append(nz[[int(i) for i in np.flatnonzero(moving)]])
                 k = int(moving.sum())
                 self.varying.append((key, rows[moving], cols[moving], offset, k))
                 offset += k

@@ -1,21 +1,32 @@
-"""Linear second-order systems with time-periodic coefficients.
+"""Linear systems with time-periodic coefficients, of second or first order.
 
-``M(t) q'' + D(t) q' + K(t) q = F(t)``, all coefficients of period ``T``.
+``M(t) q'' + D(t) q' + K(t) q = F(t)`` (:class:`PeriodicSystem`), or
+``x' = A(t) x + f(t)`` (:meth:`PeriodicSystem.first_order`), all coefficients of period
+``T``.
 
 A :class:`PeriodicSystem` is the one object every analysis consumes. It has two
 backends:
 
 * ``casadi``: the coefficients are CasADi expressions or Functions of ``t`` and,
-  optionally, of a parameter vector ``p``. They are frozen once into a single
-  Function ``coefficients(t, p) -> (M, D, K, F)``, which the Floquet engine turns into
-  an RK4 step map and the optimiser can differentiate. It is sampled by the Function's
+  optionally, of a parameter vector ``p``, or Python callables that trace into CasADi
+  (:mod:`enginemount.periodic.building`). They are frozen once into a single
+  Function ``coefficients(t, p) -> (M, D, K, F)``, which the Floquet engine steps and
+  the optimiser can differentiate. It is sampled by the Function's
   :class:`~enginemount.periodic.sampling.CoefficientSampler` (:attr:`PeriodicSystem.sampler`),
-  shared by every system built on the same Function.
-* ``numpy``: any of the coefficients is a plain Python callable of ``t``; evaluation
-  is numeric.
+  shared by every system built on the same Function
+  (:meth:`PeriodicSystem.with_parameters`).
+* ``numpy``: a coefficient is a Python callable that does not trace; evaluation is
+  numeric, sample by sample.
+
+A first-order system is held in the same form, ``M = I``, ``D = -A``, ``K = 0``,
+``F = f``, with :attr:`PeriodicSystem.order` 1: its state is ``x`` itself (``n``
+entries, where a second-order system has ``[q; q']``, ``2 n``), and every analysis
+(the Floquet engine, the responses, the simulation) takes the first-order form of its
+equations from ``order``.
 
 Sampled values are :class:`~enginemount.periodic.coefficients.Coefficients`; the checks
-of the samples are in :mod:`enginemount.periodic.checks`.
+of the samples are in :mod:`enginemount.periodic.checks`, those of the user's input in
+:mod:`enginemount.periodic.validation`.
 """
 
 from __future__ import annotations
@@ -25,53 +36,46 @@ import copy
 import casadi as ca
 import numpy as np
 
+from enginemount.periodic.building import (
+    evaluate_one,
+    n_parameters,
+    negated,
+    period_of,
+    sample_python,
+    size_of,
+    times_of,
+    to_function,
+)
 from enginemount.periodic.checks import check_mass
 from enginemount.periodic.coefficients import Coefficients, split_flat, state_matrices
 from enginemount.periodic.grid import StepRun, check_breakpoints, step_runs
+from enginemount.periodic.samples import sample_many
 from enginemount.periodic.sampling import CoefficientSampler, sampler_for
+from enginemount.periodic.validation import check_coefficients
 
-__all__ = ["PeriodicSystem", "sample_many"]
+__all__ = ["PeriodicSystem", "sample_many", "check_system", "check_forced"]
+
+_KEYS = ("M", "D", "K", "F")
 
 
-def _is_casadi_expr(obj) -> bool:
-    return isinstance(obj, (ca.SX, ca.MX, ca.DM))
+def check_system(system, name: str = "system"):
+    """TypeError unless ``system`` is a :class:`PeriodicSystem`; returns it."""
+    if isinstance(system, PeriodicSystem):
+        return system
+    hint = ""
+    if callable(system):
+        hint = (": build one first, e.g. PeriodicSystem(M, D, K, period=T) or "
+                "PeriodicSystem.first_order(A, period=T)")
+    raise TypeError(f"`{name}` must be a PeriodicSystem, got {type(system).__name__}{hint}")
 
 
-def _to_function(name: str, obj, time, params, n_params: int) -> ca.Function | None:
-    """Return ``obj`` as a Function ``(t, p) -> value``, or None if it is a callable."""
-    if isinstance(obj, ca.Function):
-        if obj.n_in() == 1:
-            t = ca.MX.sym("t")
-            p = ca.MX.sym("p", n_params)
-            return ca.Function(name, [t, p], [obj(t)])
-        if obj.n_in() == 2:
-            return obj
-        raise ValueError(f"`{name}`: a CasADi Function must take (t) or (t, p), "
-                         f"got {obj.n_in()} inputs")
-    if _is_casadi_expr(obj) and not isinstance(obj, ca.DM):
-        symbols = ca.symvar(obj)
-        psyms = [] if params is None else ca.symvar(params)
-        free = [s for s in symbols if not any(ca.is_equal(s, q) for q in psyms)]
-        if time is None:
-            if len(free) > 1:
-                raise ValueError(f"`{name}` depends on several symbols; pass `time=` "
-                                 f"to say which one is t")
-            time_sym = free[0] if free else type(obj).sym("t")
-        else:
-            time_sym = time
-            extra = [s for s in free if not ca.is_equal(s, time_sym)]
-            if extra:
-                raise ValueError(f"`{name}` depends on symbols other than `time` and "
-                                 f"`parameters`: {[str(s) for s in extra]}")
-        p_sym = params if params is not None else type(obj).sym("p", n_params)
-        return ca.Function(name, [time_sym, p_sym], [obj])
-    if callable(obj):
-        return None
-    value = np.asarray(obj, dtype=float)
-    t = ca.SX.sym("t")
-    p = ca.SX.sym("p", n_params)
-    return ca.Function(name, [t, p], [ca.DM(np.atleast_1d(value) if value.ndim == 0
-                                             else value)])
+def check_forced(system, name: str = "system") -> None:
+    """ValueError when ``system`` was built without forcing: its periodic response is
+    zero."""
+    if not system.forced:
+        f = "f" if system.order == 1 else "F"
+        raise ValueError(f"`{name}` has no forcing, so its periodic response is zero: give "
+                         f"the forcing as `{f}=` when building the system")
 
 
 class PeriodicSystem:
@@ -79,14 +83,17 @@ class PeriodicSystem:
 
     Parameters
     ----------
-    M, D, K : callable, array_like, CasADi expression or casadi.Function
-        Coefficient matrices, each (n, n). A callable takes ``t`` (s) and returns an
-        array; a CasADi expression depends on the symbol ``time`` (and on
-        ``parameters``); a Function takes ``(t)`` or ``(t, p)``; an array is constant.
-    period : float
-        Period ``T`` of the coefficients, s. Must be > 0.
+    M, D, K : number, array_like, callable, CasADi expression or casadi.Function
+        Coefficient matrices, each (n, n) (a number is that times the identity). A
+        callable takes ``t`` (s), or ``(t, p)``, and returns an array; a CasADi
+        expression depends on the symbol ``time`` (and on ``parameters``); a Function
+        takes ``(t)`` or ``(t, p)``; an array is constant. Real values only.
+    period : float, str or pint quantity
+        Period ``T`` of the coefficients, s (``"20 ms"`` is read with its unit). Must be
+        > 0. Each coefficient is checked to be periodic with it at a few times.
     F : same kinds as above, optional
-        Forcing, shape (n,). Zero when omitted.
+        Forcing, shape (n,). None: no forcing (its periodic response is zero and is
+        refused).
     time : casadi.SX or casadi.MX, optional
         The time symbol used in expression coefficients. Needed only when an
         expression has several free symbols.
@@ -97,13 +104,22 @@ class PeriodicSystem:
         Numeric value of ``p``; defaults to zeros.
     name : str, optional
         Label used in messages and plots.
-    breakpoints : sequence of float, optional
-        Times (s, taken modulo the period) where a coefficient jumps or kinks, e.g. the
+    breakpoints : sequence of float (s), optional
+        Times (taken modulo the period) where a coefficient jumps or kinks, e.g. the
         switching times of a square wave. Every step grid of the Floquet engine and of
         the forced response is aligned to them, so that each step sees smooth
         coefficients and the method keeps its order. Breakpoints that are not declared
         are searched for by :func:`~enginemount.monodromy.driver.floquet` when the step
         control sees the coefficients converge at low order.
+
+    Raises
+    ------
+    ValueError
+        For a wrong shape, a coefficient that is not periodic with ``period``, or a mass
+        matrix that is not positive definite at a check time (one line naming the
+        argument).
+    TypeError
+        For a complex or non-numeric coefficient.
 
     Examples
     --------
@@ -113,97 +129,197 @@ class PeriodicSystem:
     >>> t = ca.SX.sym("t")
     >>> mathieu = PeriodicSystem(M=1.0, D=0.0, K=2.0 - 2 * 0.5 * ca.cos(2 * t),
     ...                          period=np.pi, time=t)
-    >>> mathieu.n, mathieu.backend
-    (1, 'casadi')
+    >>> mathieu.n, mathieu.order, mathieu.states, mathieu.backend
+    (1, 2, 2, 'casadi')
     """
+
+    #: 2: ``M q'' + D q' + K q = F``; 1: ``x' = A x + f`` (:meth:`first_order`).
+    order: int = 2
+    #: False when built without forcing.
+    forced: bool = True
 
     def __init__(self, M, D, K, period: float, F=None, *, time=None, parameters=None,
                  parameter_values=None, name: str = "system", breakpoints=None):
-        period = float(period)
-        if not np.isfinite(period) or period <= 0:
-            raise ValueError(f"`period` must be a finite number > 0, got {period}")
-        self.period = period
-        self.name = name
-        self.breakpoints = check_breakpoints(breakpoints, period)
-        n_params = 0 if parameters is None else int(parameters.numel())
-        for fun in (M, D, K):
-            if isinstance(fun, ca.Function) and fun.n_in() == 2:
-                n_params = max(n_params, int(fun.size1_in(1) * fun.size2_in(1)))
+        options = {"time": time, "parameters": parameters, "name": name,
+                   "parameter_values": parameter_values, "breakpoints": breakpoints}
+        self._setup({"M": M, "D": D, "K": K, "F": F}, period, options, 2)
+        check_coefficients(self, {k: k for k in _KEYS if k != "F" or F is not None})
+
+    @classmethod
+    def first_order(cls, A, f=None, period=None, *, time=None, parameters=None,
+                    parameter_values=None, name: str = "system",
+                    breakpoints=None) -> PeriodicSystem:
+        """``x' = A(t) x + f(t)``, ``A`` of period ``period``.
+
+        Parameters
+        ----------
+        A : same kinds as the coefficients of :class:`PeriodicSystem`
+            The (n, n) matrix of the homogeneous system (a number for ``n = 1``).
+        f : same kinds, optional
+            Forcing, shape (n,). None: no forcing.
+        period, time, parameters, parameter_values, name, breakpoints
+            As for :class:`PeriodicSystem`.
+
+        Returns
+        -------
+        PeriodicSystem
+            With :attr:`order` 1 and :attr:`states` ``n``: the Floquet multipliers are the
+            ``n`` eigenvalues of the monodromy of ``x``, responses and simulations give
+            ``x`` (as ``q``) and ``x'`` (as ``qdot``).
+
+        Examples
+        --------
+        ``x' = (cos t) x`` has the monodromy ``exp(integral of cos t over 2 pi) = 1``:
+
+        >>> import numpy as np
+        >>> from enginemount import floquet
+        >>> s = PeriodicSystem.first_order(lambda t: np.cos(t), period=2 * np.pi)
+        >>> round(float(floquet(s).multipliers[0].real), 12), s.backend
+        (1.0, 'casadi')
+        """
+        if period is None:
+            raise TypeError("`period` is required: first_order(A, f=None, period=T)")
+        self = cls.__new__(cls)
+        options = {"time": time, "parameters": parameters, "name": name,
+                   "parameter_values": parameter_values, "breakpoints": breakpoints}
+        self._setup({"A": A, "F": f}, period, options, 1)
+        check_coefficients(self, {"D": "A", **({"F": "f"} if f is not None else {})})
+        return self
+
+    # ------------------------------------------------------------------ build
+    def _setup(self, raw: dict, period, options: dict, order: int) -> None:
+        """Build the coefficients from the user's ``raw`` ones (module docstring)."""
+        self.period = period_of(period)
+        self.name = options["name"]
+        self.order = order
+        self.breakpoints = check_breakpoints(times_of(options["breakpoints"], "breakpoints"),
+                                             self.period)
+        given = [v for k, v in raw.items() if k != "F"]
+        n_params = n_parameters(given, options["parameters"], options["parameter_values"])
         self._n_params = n_params
-        if parameter_values is None:
-            parameter_values = np.zeros(n_params)
-        self.parameter_values = np.asarray(parameter_values, dtype=float).reshape(-1)
-        if self.parameter_values.size != n_params:
-            raise ValueError(f"`parameter_values` has {self.parameter_values.size} entries, "
-                             f"the parameters have {n_params}")
-        funs = {k: _to_function(k, v, time, parameters, n_params)
-                for k, v in (("M", M), ("D", D), ("K", K))}
-        funs["F"] = None if F is None else _to_function("F", F, time, parameters, n_params)
-        self._raw = {"M": M, "D": D, "K": K, "F": F}
-        if all(f is not None for k, f in funs.items() if not (k == "F" and F is None)):
+        pv = options["parameter_values"]
+        pv = np.zeros(n_params) if pv is None else np.asarray(pv, dtype=float).reshape(-1)
+        if pv.size != n_params:
+            raise ValueError(f"`parameter_values` has {pv.size} entries, the parameters "
+                             f"have {n_params}")
+        self.parameter_values = pv
+        context = {"time": options["time"], "parameters": options["parameters"],
+                   "n_params": n_params, "parameter_values": pv, "period": self.period}
+        funs = {k: to_function("f" if (k == "F" and order == 1) else k, v, context)
+                for k, v in raw.items() if v is not None}
+        if order == 1:
+            n = self._size({"A": funs["A"]}, pv)
+            funs["D"] = negated("A", funs.pop("A"))
+            funs["M"] = to_function("M", np.eye(n), context)
+            funs["K"] = to_function("K", np.zeros((n, n)), context)
+        self.forced = raw.get("F") is not None
+        self.n = self._size({k: funs[k] for k in ("M", "D", "K")}, pv)
+        self._funs = funs
+        if all(isinstance(f, ca.Function) for f in funs.values()):
             self.backend = "casadi"
             self._build_casadi(funs)
         else:
             self.backend = "numpy"
-            self._funs = funs
-            M0 = np.atleast_2d(np.asarray(self._eval_one("M", 0.0), dtype=float))
-            self.n = M0.shape[0]
         self._check_shapes()
 
-    # ------------------------------------------------------------------ build
+    @staticmethod
+    def _size(funs: dict, p0) -> int:
+        """``n``: the largest first dimension of the matrix coefficients (a 1 x 1 one is a
+        multiple of the identity)."""
+        sizes = {k: size_of(f, p0) for k, f in funs.items()}
+        return max([1] + [int(sh[0]) for sh in sizes.values() if len(sh) >= 1])
+
     def _build_casadi(self, funs):
         t = ca.MX.sym("t")
         p = ca.MX.sym("p", self._n_params)
-        Mx = funs["M"](t, p)
-        n = Mx.shape[0]
-        out = [Mx, funs["D"](t, p), funs["K"](t, p)]
+        n = self.n
+        out = [funs[k](t, p) for k in ("M", "D", "K")]
         out = [o * ca.MX.eye(n) if o.shape == (1, 1) and n > 1 else o for o in out]
-        out.append(ca.MX.zeros(n, 1) if funs["F"] is None else ca.reshape(funs["F"](t, p), n, 1))
+        if "F" in funs:
+            Fx = funs["F"](t, p)
+            if Fx.numel() != n or min(Fx.shape) != 1:
+                name = "f" if self.order == 1 else "F"
+                raise ValueError(f"`{name}` must be of shape ({n},), got {Fx.shape}")
+            out.append(ca.reshape(Fx, n, 1))
+        else:
+            out.append(ca.MX.zeros(n, 1))
+        for k, o in zip(("M", "D", "K"), out, strict=False):
+            if o.shape != (n, n):
+                raise ValueError(f"`{self._user_name(k)}` must be of shape ({n}, {n}), got "
+                                 f"{o.shape}")
         fun = ca.Function("coefficients", [t, p], out, ["t", "p"], ["M", "D", "K", "F"])
         try:
             fun = fun.expand()
         except RuntimeError:
             pass
         self.coefficients = fun
-        self.n = n
+
+    def _user_name(self, key: str) -> str:
+        if self.order == 1:
+            return {"D": "A", "F": "f"}.get(key, key)
+        return key
 
     @classmethod
     def from_function(cls, coefficients: ca.Function, period: float, parameter_values,
-                      name: str = "system", breakpoints=None) -> PeriodicSystem:
+                      name: str = "system", breakpoints=None,
+                      order: int = 2) -> PeriodicSystem:
         """Wrap a Function ``(t, p) -> (M, D, K, F)`` without rebuilding it.
 
         Many systems that differ only in ``p`` (a sweep) share one Function, so they
-        share its sampler and the Floquet engine builds their step map once.
+        share its sampler and the Floquet engine builds their step map once. ``order``
+        1: a first-order system, ``M = I``, ``D = -A``, ``K = 0``, ``F = f``. Not
+        checked (a model checks its own systems).
         """
         self = cls.__new__(cls)
-        self.period = float(period)
-        if not np.isfinite(self.period) or self.period <= 0:
-            raise ValueError(f"`period` must be a finite number > 0, got {period}")
+        self.period = period_of(period)
         self.name = name
-        self.breakpoints = check_breakpoints(breakpoints, self.period)
+        self.order = int(order)
+        self.breakpoints = check_breakpoints(times_of(breakpoints, "breakpoints"),
+                                             self.period)
         self.backend = "casadi"
         self.coefficients = coefficients
         self.parameter_values = np.asarray(parameter_values, dtype=float).reshape(-1)
         self._n_params = self.parameter_values.size
         self.n = coefficients.size1_out(0)
-        self._raw = None
+        self._funs = None
         self._check_shapes()
         return self
 
+    def with_parameters(self, parameter_values) -> PeriodicSystem:
+        """This system at other parameter values, sharing its coefficients (their
+        Function, sampler and compiled twin: a family of systems in one batch of
+        :func:`~enginemount.monodromy.driver.floquet_many`). Not checked again."""
+        pv = np.asarray(parameter_values, dtype=float).reshape(-1)
+        if pv.size != self._n_params:
+            raise ValueError(f"`parameter_values` has {pv.size} entries, the parameters "
+                             f"have {self._n_params}")
+        other = copy.copy(self)
+        other.parameter_values = pv
+        other.__dict__.pop("_constants", None)
+        return other
+
     def _check_shapes(self):
         n = self.n
-        for i, key in enumerate(("M", "D", "K", "F")):
+        for i, key in enumerate(_KEYS):
             if self.backend == "casadi":
                 shape = tuple(self.coefficients.size_out(i))
+            elif key == "F" and "F" not in self._funs:
+                shape = (n,)
             else:
-                shape = np.shape(self._eval_one(key, 0.0)) if key != "F" or self._raw["F"] \
-                    is not None else (n,)
+                shape = np.shape(self._eval_one(key, 0.0))
             want = (n,) if key == "F" else (n, n)
             ok = (shape == want or (key == "F" and shape in ((n, 1), (1, n)))
                   or (self.backend == "numpy" and int(np.prod(shape)) == 1
                       and (n == 1 or key != "F")))
             if not ok:
-                raise ValueError(f"`{key}` must be of shape {want}, got {shape}")
+                raise ValueError(f"`{self._user_name(key)}` must be of shape {want}, got "
+                                 f"{shape}")
+
+    @property
+    def states(self) -> int:
+        """Entries of the state: ``2 n`` (``[q; q']``), or ``n`` for a first-order
+        system."""
+        return self.n if self.order == 1 else 2 * self.n
 
     # ------------------------------------------------------------ step grid
     def with_breakpoints(self, breakpoints) -> PeriodicSystem:
@@ -221,13 +337,7 @@ class PeriodicSystem:
 
     # ------------------------------------------------------------- evaluation
     def _eval_one(self, key: str, t: float):
-        obj = self._raw[key]
-        f = self._funs[key]
-        value = obj(t) if f is None else np.asarray(f(t, self.parameter_values))
-        value = np.asarray(value, dtype=float)
-        if key != "F" and value.size == 1 and getattr(self, "n", 1) > 1:
-            value = value.reshape(()) * np.eye(self.n)
-        return value
+        return evaluate_one(self._funs[key], key, t, self.parameter_values, self.n)
 
     def evaluate(self, t) -> Coefficients:
         """Sample the coefficients.
@@ -242,19 +352,12 @@ class PeriodicSystem:
         Coefficients
         """
         t = np.atleast_1d(np.asarray(t, dtype=float))
-        m, n = t.size, self.n
+        n = self.n
         if self.backend == "casadi":
             sampler = self.sampler
             return split_flat(sampler.sample_flat(t, self.parameter_values,
                                                   self.constant_row()), n, t)
-        out = {k: np.empty((m, n, n)) for k in ("M", "D", "K")}
-        Fv = np.zeros((m, n))
-        for i, ti in enumerate(t):
-            for k in ("M", "D", "K"):
-                out[k][i] = np.asarray(self._eval_one(k, ti), dtype=float).reshape(n, n)
-            if self._raw["F"] is not None:
-                Fv[i] = np.asarray(self._eval_one("F", ti), dtype=float).reshape(n)
-        return Coefficients(t, out["M"], out["D"], out["K"], Fv)
+        return Coefficients(t, *sample_python(self._funs, t, self.parameter_values, n))
 
     @property
     def sampler(self) -> CoefficientSampler:
@@ -275,63 +378,19 @@ class PeriodicSystem:
         return row
 
     def state_matrix(self, t) -> np.ndarray:
-        """First-order form ``X' = P(t) X`` with ``X = [q; q']``.
+        """First-order form ``X' = P(t) X``: ``X = [q; q']``, or ``x`` for a first-order
+        system.
 
         Returns
         -------
-        ndarray, shape (m, 2n, 2n)
-            ``P = [[0, I], [-M^-1 K, -M^-1 D]]`` at each time.
+        ndarray, shape (m, states, states)
+            ``P = [[0, I], [-M^-1 K, -M^-1 D]]`` at each time, or ``A`` (first order).
         """
         c = self.evaluate(t)
         check_mass(c)
-        return state_matrices(c)
+        return state_matrices(c, self.order)
 
     def __repr__(self) -> str:
-        return (f"PeriodicSystem(name={self.name!r}, n={self.n}, period={self.period:.6g} s, "
-                f"backend={self.backend!r})")
-
-
-def sample_many(systems, times) -> tuple[np.ndarray, np.ndarray]:
-    """Coefficients of several systems at their own times, in one buffer.
-
-    Parameters
-    ----------
-    systems : sequence of PeriodicSystem
-    times : sequence of array_like
-        ``times[g]``, s, for system ``g``.
-
-    Returns
-    -------
-    flat : ndarray, shape (m, 3 n^2 + n)
-        Rows ``[M, D, K, F]`` flattened (row-major), the samples of system 0 first.
-    which : ndarray of int, shape (m,)
-        The system of each row.
-
-    Systems that share one CasADi coefficient Function are sampled together
-    (:meth:`~enginemount.periodic.sampling.CoefficientSampler.sample_rows`), with the same
-    arithmetic per sample as :meth:`PeriodicSystem.evaluate`; others one by one.
-    """
-    systems = list(systems)
-    times = [np.atleast_1d(np.asarray(t, dtype=float)) for t in times]
-    which = np.repeat(np.arange(len(systems)), [t.size for t in times])
-    t = np.concatenate(times) if times else np.zeros(0)
-    first = systems[0] if systems else None
-    if first is not None and all(s.backend == "casadi" and s.coefficients is first.coefficients
-                                 for s in systems):
-        sampler = first.sampler
-        missing = [s for s in systems if getattr(s, "_constants", None) is None]
-        if missing:
-            rows = sampler.constants_many(np.stack([s.parameter_values for s in missing]))
-            for s, row in zip(missing, rows, strict=True):
-                s._constants = row
-        out = sampler.sample_rows(t, which, np.stack([s.parameter_values for s in systems]),
-                                  np.stack([s._constants for s in systems]))
-        return out, which
-    parts = []
-    for s, tg in zip(systems, times, strict=True):
-        c = s.evaluate(tg)
-        parts.append(c.flat if c.flat is not None else np.concatenate(
-            [c.M.reshape(tg.size, -1), c.D.reshape(tg.size, -1), c.K.reshape(tg.size, -1),
-             c.F.reshape(tg.size, -1)], axis=1))
-    n = first.n if first is not None else 0
-    return (np.concatenate(parts) if parts else np.zeros((0, 3 * n * n + n))), which
+        kind = "" if self.order == 2 else ", order=1"
+        return (f"PeriodicSystem(name={self.name!r}, n={self.n}{kind}, "
+                f"period={self.period:.6g} s, backend={self.backend!r})")

@@ -20,99 +20,26 @@ from __future__ import annotations
 
 import copy
 import difflib
-import math
 import re
 
 from enginemount.errors import ProblemError
+from enginemount.quantities import UNITS, QuantityError, convert, unit_of_parameter
 
 __all__ = ["UNITS", "to_si", "unit_of_parameter", "unit_text", "parse_quantity"]
 
-#: Leaf key -> (SI unit for pint, what it is). Vector and matrix entries of a key take
-#: its unit; ``stiffness``/``damping`` are the parents of ``x``, ``y``, ``z``.
-UNITS = {
-    "speed_hz": ("Hz", "speed"), "speeds_hz": ("Hz", "speed"),
-    "frequency_hz": ("Hz", "frequency"),
-    "mass": ("kg", "mass"), "piston_mass": ("kg", "mass"), "conrod_mass": ("kg", "mass"),
-    "inertia": ("kg * m ** 2", "moment of inertia"),
-    "position": ("m", "length"), "axis_offset": ("m", "length"), "offset": ("m", "length"),
-    "crank_radius": ("m", "length"), "conrod_length": ("m", "length"),
-    "conrod_cg": ("m", "length"), "half_length": ("m", "length"),
-    "half_width": ("m", "length"), "height": ("m", "length"),
-    "unbalance_radius": ("m", "length"), "point": ("m", "length"),
-    "max_static_deflection": ("m", "length"), "radius": ("m", "length"),
-    "bore": ("m", "length"),
-    "stiffness": ("N / m", "stiffness"), "damping": ("N * s / m", "damping coefficient"),
-    "phase_deg": ("deg", "angle"), "bank_deg": ("deg", "angle"),
-    "initial_angle_deg": ("deg", "angle"), "firing_tdc_deg": ("deg", "angle"),
-    "duration_s": ("s", "time"), "gravity": ("m / s ** 2", "acceleration"),
-    "drive_torque_Nm": ("N * m", "torque"), "moment_length": ("m", "length"),
-    "max_deflection": ("m", "length"), "min_hz": ("Hz", "frequency"),
-    "max_hz": ("Hz", "frequency"),
-    "crank_angle_deg": ("deg", "angle"), "pressure_Pa": ("Pa", "pressure"),
-    "deflection": ("m", "length"), "force": ("N", "force"),
-    "natural_frequencies_hz": ("Hz", "frequency"), "edge_tolerance_hz": ("Hz", "frequency"),
-}
-_ANGLE_WORDS = re.compile(r"rpm|rps|rev|turn|rad|deg|°|cycle", re.I)
-_REGISTRY = None
-
-
-def _registry():
-    global _REGISTRY
-    if _REGISTRY is None:
-        import pint  # imported only when a problem file writes a unit (0.2-0.4 s)
-
-        _REGISTRY = pint.UnitRegistry()
-    return _REGISTRY
-
 
 def parse_quantity(text: str, unit: str, what: str, path: str) -> float:
-    """The number of SI ``unit`` that ``text`` (``"VALUE UNIT"``) means, at key ``path``."""
-    ureg = _registry()
+    """The number of SI ``unit`` that ``text`` (``"VALUE UNIT"``) means, at key ``path``
+    (:func:`enginemount.quantities.convert`, with the key named)."""
     try:
-        q = ureg.Quantity(text.strip())
-    except Exception:   # pint raises many types (tokenizer, undefined unit, syntax)
-        raise ProblemError(path, f"must be a number, or 'VALUE UNIT' such as '{_example(unit)}'; "
-                                 f"cannot read {text!r}") from None
-    if not isinstance(q, ureg.Quantity) or not isinstance(q.magnitude, (int, float)):
-        raise ProblemError(path, f"must be a number, or 'VALUE UNIT' such as "
-                                 f"'{_example(unit)}'; cannot read {text!r}")
-    target = ureg.Unit(unit)
-    if unit == "Hz" and q.dimensionality == target.dimensionality \
-            and _ANGLE_WORDS.search(str(q.units)):
-        value = q.to_root_units().magnitude / (2 * math.pi)     # rad/s -> rev/s
-    elif unit == "deg" and q.dimensionless:
-        value = q.to("deg").magnitude
-    else:
-        if q.dimensionality != target.dimensionality:
-            got = "dimensionless" if q.dimensionless else str(q.dimensionality)
-            article = "an" if what[0] in "aeiou" else "a"
-            raise ProblemError(path, f"expected {article} {what} ({unit.replace(' ', '')}), got "
-                                     f"{text!r}, which is {got}")
-        value = q.to(target).magnitude
-    value = float(value)
-    if not math.isfinite(value):
-        raise ProblemError(path, f"must be finite, got {text!r}")
-    return value
-
-
-def _example(unit: str) -> str:
-    return {"Hz": "1800 rpm", "kg": "1.2 t", "m": "12 mm", "N / m": "150 N/mm",
-            "deg": "0.5 rad", "N * m": "150 N m"}.get(unit, f"1 {unit.replace(' ', '')}")
+        return convert(text, unit, what)
+    except QuantityError as exc:
+        raise ProblemError(path, str(exc)) from None
 
 
 def unit_text(unit: tuple[str, str] | None) -> str:
     """A :data:`UNITS` entry (or None) as written in messages: ``N/m``, ``dimensionless``."""
     return "dimensionless" if unit is None else unit[0].replace(" ", "")
-
-
-def unit_of_parameter(name: str) -> tuple[str, str] | None:
-    """The unit of a parameter named by its path (``mounts[0].stiffness.z``,
-    ``engine.crankshaft.inertia.zz``, ``speed_hz``), or None (dimensionless)."""
-    parts = [re.sub(r"\[\d+\]$", "", p) for p in name.split(".")]
-    for key in reversed(parts):
-        if key in UNITS:
-            return UNITS[key]
-    return None
 
 
 def _convert(node, unit, path: str):

@@ -25,13 +25,17 @@ from enginemount.monodromy.ladder import initial_steps, initial_steps_many, step
 from enginemount.monodromy.result import FloquetResult, sort_multipliers
 from enginemount.monodromy.smoothness import find_breaks
 from enginemount.monodromy.spectra import conditioning_error, match_multipliers
-from enginemount.periodic.system import PeriodicSystem
+from enginemount.periodic.system import PeriodicSystem, check_system
 
 __all__ = ["floquet", "floquet_many"]
 
 
 def _check_accuracy(accuracy: float) -> None:
-    if not (np.isfinite(accuracy) and accuracy > 0):
+    try:
+        value = float(accuracy)
+    except (TypeError, ValueError):
+        raise TypeError(f"`accuracy` must be a number, got {accuracy!r}") from None
+    if not (np.isfinite(value) and value > 0):
         raise ValueError(f"`accuracy` must be > 0, got {accuracy}")
 
 
@@ -87,6 +91,7 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
     >>> r.stability
     'marginally stable'
     """
+    check_system(system)
     _check_accuracy(accuracy)
     integrator = integrator_for(method)
     if extrapolate and not integrator.richardson:
@@ -125,14 +130,37 @@ def floquet_many(systems, accuracy: float = 1e-8, method=DEFAULT_METHOD,
     :func:`~enginemount.monodromy.integrators.gauss.monodromy_gauss_many` call and one
     batched eigenvalue call): the per-call overhead that dominates a fast point is paid
     once per round instead of once per point. Each point's result does not depend on the
-    other points (tested), and ``floquet(s)`` is ``floquet_many([s])[0]``.
+    other points (tested), and ``floquet(s)`` is ``floquet_many([s])[0]``. Systems of
+    different sizes or orders may be mixed: each kind is one batch.
     ``keep_monodromy=False``: the results' ``monodromy`` is None (everything else the
     same). When a point fails (a singular mass matrix, say), the points are rerun one by
     one so that the first failing point raises its own message.
     """
-    systems = list(systems)
+    systems = [check_system(sy, f"systems[{g}]") for g, sy in enumerate(_listed(systems))]
     _check_accuracy(accuracy)
     integrator = integrator_for(method)
+    shapes: dict[tuple, list[int]] = {}
+    for g, sy in enumerate(systems):
+        shapes.setdefault((sy.n, sy.order), []).append(g)
+    out: list = [None] * len(systems)
+    for members in shapes.values():        # one batch per size and order
+        part = [systems[g] for g in members]
+        for g, r in zip(members, _run_or_name(part, accuracy, integrator, max_steps,
+                                              keep_monodromy), strict=True):
+            out[g] = r
+    return out
+
+
+def _listed(systems) -> list:
+    if isinstance(systems, PeriodicSystem) or not hasattr(systems, "__iter__"):
+        raise TypeError(f"`systems` must be a sequence of PeriodicSystem, got "
+                        f"{type(systems).__name__} (for one system, call floquet)")
+    return list(systems)
+
+
+def _run_or_name(systems, accuracy, integrator, max_steps, keep_monodromy):
+    """:func:`_run`; when a point fails, the points one by one, so that the first failing
+    point raises its own message."""
     if len(systems) > 1:
         try:
             return _run(systems, accuracy, integrator, max_steps, keep_monodromy)

@@ -43,7 +43,8 @@ def spectral_radii(systems, samples: int) -> np.ndarray:
     flat, which = sample_many(systems, t)
     tt = np.concatenate(t)
     check_samples(flat, n, tt, which)   # these too: equispaced times may hit a singular M
-    P = state_matrices(split_flat(flat, n, tt))
+    order = systems[0].order
+    P = state_matrices(split_flat(flat, n, tt), order)
     # Group by group where a system's DOFs split (its own samples, as the stepping
     # does): each group's state matrix has the group's eigenvalues.
     G = len(systems)
@@ -56,7 +57,7 @@ def spectral_radii(systems, samples: int) -> np.ndarray:
         sub = P[rows[members].ravel()]
         r = np.zeros(len(sub))
         for grp in groups:
-            idx = list(grp) + [n + i for i in grp]
+            idx = list(grp) + ([] if order == 1 else [n + i for i in grp])
             block = sub if len(groups) == 1 else sub[:, idx][:, :, idx]
             r = np.maximum(r, np.abs(np.linalg.eigvals(block)).max(axis=1))
         rho[members] = r.reshape(len(members), samples).max(axis=1)

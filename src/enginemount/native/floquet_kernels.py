@@ -42,9 +42,9 @@ def _library():
         return None
     P, I = ctypes.c_void_p, ctypes.c_int
     lib.gauss_steps.restype = I
-    lib.gauss_steps.argtypes = [I, I, I, I, P, P, I, P, ctypes.c_double, P, P, P]
+    lib.gauss_steps.argtypes = [I, I, I, I, P, P, I, P, ctypes.c_double, P, P, P, I]
     lib.gauss_segments.restype = I
-    lib.gauss_segments.argtypes = [I, P, P, I, I, I, P, P, I, P, P, P, P]
+    lib.gauss_segments.argtypes = [I, P, P, I, I, I, P, P, I, P, P, P, P, I]
     lib.segment_peaks.restype = None
     lib.segment_peaks.argtypes = [I, P, I, P, I, P, P]
     lib.mass_screen.restype = None
@@ -71,8 +71,8 @@ def _stages(size: int) -> int:
 
 @cache
 def segments_kernel():
-    """``segments(C, tableau, steps, h, X, dofs=None, peak=None) -> bad``, or None
-    without a compiler.
+    """``segments(C, tableau, steps, h, X, dofs=None, peak=None, first=False) -> bad``, or
+    None without a compiler.
 
     ``tableau``: the ``s``-stage method packed as ``[A, A^2, c, bA, b]`` (float64,
     ``2 s^2 + 3 s`` entries, C-contiguous); ``n`` is ``X.shape[1] // 2``. Several
@@ -84,6 +84,8 @@ def segments_kernel():
     involve the other DOFs), updating the rows ``[dofs, n + dofs]`` of each ``X[g]``.
     ``peak`` (float64, ``(G,)``, in/out): raised to the largest sum of squares of those
     rows of ``X[g]`` after any step (the running product's size).
+    ``first``: the first-order system ``M x' + D x = 0`` (``K`` not read), state ``x``:
+    ``X`` of shape ``(G, n, n)``, rows ``dofs`` updated.
     Returns 0, or the 1-based index (over all segments) of the first step with an
     exactly zero pivot.
     """
@@ -91,14 +93,15 @@ def segments_kernel():
     if lib is None:
         return None
 
-    def segments(C, tableau, steps, h, X, dofs=None, peak=None):
+    def segments(C, tableau, steps, h, X, dofs=None, peak=None, first=False):
         s = _stages(tableau.size)
-        n = X.shape[-1] // 2
+        m = X.shape[-1]
+        n = m if first else m // 2
         steps = np.ascontiguousarray(steps, dtype=np.intc)
         h = np.ascontiguousarray(h, dtype=float)
         idx = np.ascontiguousarray(np.arange(n) if dofs is None else dofs, dtype=np.intc)
         _check(C, n, s)
-        if C.shape[0] != int(steps.sum()) * s or X.shape != (steps.size, 2 * n, 2 * n) \
+        if C.shape[0] != int(steps.sum()) * s or X.shape != (steps.size, m, m) \
                 or not X.flags.c_contiguous or h.shape != steps.shape \
                 or not (idx.size and idx.min() >= 0 and idx.max() < n) \
                 or not (tableau.dtype == np.float64 and tableau.flags.c_contiguous
@@ -109,10 +112,10 @@ def segments_kernel():
         elif not (peak.dtype == np.float64 and peak.shape == steps.shape):
             raise ValueError("inconsistent peak array")
         nb = idx.size
-        N, mb = s * nb, 2 * nb
-        work = np.empty(N * (N + mb) + mb * mb + mb * 2 * n)
+        N, mb = s * nb, (1 if first else 2) * nb
+        work = np.empty(N * (N + mb) + mb * mb + mb * m)
         return int(call_with_arrays(lib.gauss_segments, steps.size, steps, h, s, n, nb, idx,
-                                    C, C.shape[1], tableau, X, work, peak))
+                                    C, C.shape[1], tableau, X, work, peak, int(bool(first))))
 
     return segments
 

@@ -29,7 +29,7 @@ import numpy as np
 from enginemount.errors import ModelError
 from enginemount.monodromy.driver import floquet
 from enginemount.periodic.checks import check_mass
-from enginemount.periodic.system import PeriodicSystem
+from enginemount.periodic.system import PeriodicSystem, check_forced, check_system
 from enginemount.plant.mounts import mount_element
 from enginemount.response.periodic import PeriodicResponse, verdicts
 
@@ -40,10 +40,10 @@ __all__ = ["harmonic_balance", "harmonic_truncation", "hill_solve", "MAX_HARMONI
 MAX_HARMONICS = 128
 
 
-def _mount_corrections(mounts):
-    """The hysteretic elements, their summed storage stiffness and stand-in damping."""
+def _mount_corrections(mounts, n: int):
+    """The hysteretic elements and their summed stand-in damping (n x n)."""
     hyst = [el for el in (mount_element(m) for m in mounts) if getattr(el, "hysteretic", False)]
-    C_eq = np.zeros((6, 6))
+    C_eq = np.zeros((n, n))
     for el in hyst:
         T = np.asarray(el.T(), dtype=float)
         C_eq += np.asarray(el.C(), dtype=float) - T.T @ (el.viscous_damping()[:, None] * T)
@@ -52,7 +52,8 @@ def _mount_corrections(mounts):
 
 def hill_solve(system: PeriodicSystem, N: int, mounts=()) -> np.ndarray:
     """The harmonics ``Q`` (n, 2 N + 1), ``l = -N..N``, of the periodic response of
-    ``system`` over its period, with the hysteretic ``mounts`` in the frequency domain."""
+    ``system`` over its period (of ``q``, or of ``x`` for a first-order system), with
+    the hysteretic ``mounts`` in the frequency domain."""
     n, T = system.n, system.period
     S = max(8 * N, 64)
     c = system.evaluate(np.arange(S) * (T / S))
@@ -63,8 +64,11 @@ def hill_solve(system: PeriodicSystem, N: int, mounts=()) -> np.ndarray:
     W = 2 * np.pi / T
     idx = (ls[:, None] - ls[None, :]) % S                       # (L, L): j - l
     lw = (ls * W)[None, :, None, None]
-    H = -lw**2 * Mh[idx] + 1j * lw * Dh[idx] + Kh[idx]          # (L, L, n, n)
-    hyst, C_eq = _mount_corrections(mounts)
+    if system.order == 1:                                       # M x' + D x = F
+        H = 1j * lw * Mh[idx] + Dh[idx]
+    else:
+        H = -lw**2 * Mh[idx] + 1j * lw * Dh[idx] + Kh[idx]      # (L, L, n, n)
+    hyst, C_eq = _mount_corrections(mounts, n)
     f_hz = ls / T
     diag = np.zeros((ls.size, n, n), dtype=complex)
     for el in hyst:
@@ -129,8 +133,10 @@ def harmonic_balance(system: PeriodicSystem, mounts=(), revolutions: int = 1, *,
         With forcing ``F``, over the forced period (see
         :func:`~enginemount.response.forced.over_revolutions`); its ``D`` holds the
         mounts' time-domain stand-in, which is taken out again for hysteretic mounts.
+        Any size ``n``; a first-order system ``x' = A x + f`` too (``q`` is then ``x``,
+        ``qdot`` its derivative, ``harmonics`` those of ``x``).
     mounts : sequence of mount descriptions or elements
-        Numeric mounts of the model.
+        Numeric mounts of the model (second-order systems of the mounts' 6 DOFs).
     revolutions : int
         Crank revolutions in the period (sets the default truncation).
     harmonics : int, optional
@@ -149,6 +155,11 @@ def harmonic_balance(system: PeriodicSystem, mounts=(), revolutions: int = 1, *,
         ``method = "harmonic_balance"``, ``resolution = {"harmonics": 2 N}``,
         ``harmonics`` the ``2 N`` harmonics.
     """
+    check_system(system)
+    check_forced(system)
+    if mounts and system.order == 1:
+        raise ValueError("`mounts` apply to second-order systems (M, D, K), not to a "
+                         "first-order one")
     if multipliers is None:
         multipliers = floquet(system, accuracy=accuracy).multipliers
     multipliers, cond, stable, warnings = verdicts(multipliers)

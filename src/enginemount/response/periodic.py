@@ -1,7 +1,9 @@
-"""Forced periodic steady state of ``M(t) q'' + D(t) q' + K(t) q = F(t)``.
+"""Forced periodic steady state of ``M(t) q'' + D(t) q' + K(t) q = F(t)``, or of a
+first-order system ``x' = A(t) x + f(t)``.
 
-In first-order form ``x' = P(t) x + g(t)``, ``x = [q; q']``, ``g = [0; M^-1 F]``, the
-``T``-periodic solution solves a linear problem. Two methods, behind one name each:
+In first-order form ``x' = P(t) x + g(t)``, ``x = [q; q']``, ``g = [0; M^-1 F]`` (or
+``x`` itself, ``P = A``, ``g = f``), the ``T``-periodic solution solves a linear
+problem. Two methods, behind one name each:
 
 * ``"collocation"``: orthogonal collocation (Gauss-Legendre or Radau IIA points of a
   given degree, from ``casadi.collocation_points``) on equal intervals, with continuity
@@ -31,8 +33,8 @@ from enginemount.monodromy.driver import floquet
 from enginemount.monodromy.integrators.rk4 import step_matrices
 from enginemount.monodromy.ladder import initial_steps
 from enginemount.periodic.checks import check_mass
-from enginemount.periodic.coefficients import state_matrices
-from enginemount.periodic.system import PeriodicSystem
+from enginemount.periodic.coefficients import forcing_terms, state_matrices
+from enginemount.periodic.system import PeriodicSystem, check_forced, check_system
 from enginemount.response.collocation import collocation_weights, lagrange_coefficients
 
 __all__ = ["PeriodicResponse", "periodic_response", "verdicts", "METHODS"]
@@ -50,6 +52,8 @@ class PeriodicResponse:
     t : ndarray, shape (m,)
         Times ``k T / m``, s (the model's time unit).
     q, qdot : ndarray, shape (n, m)
+        Displacements and velocities; for a first-order system the states ``x`` and
+        their derivatives ``x'``.
     method : str
     error_estimate : float
         Estimated error, relative to ``max |x|`` (mesh refinement or step doubling).
@@ -89,14 +93,6 @@ def _uniform(period: float, samples: int) -> np.ndarray:
 
 
 # ------------------------------------------------------------------ collocation
-def _forcing_rhs(c):
-    """``g = [0; M^-1 F]`` at each sample, shape (m, 2n)."""
-    n = c.M.shape[1]
-    g = np.zeros((c.M.shape[0], 2 * n))
-    g[:, n:] = np.linalg.solve(c.M, c.F[..., None])[..., 0]
-    return g
-
-
 def _polyvals(coeffs: np.ndarray, s) -> np.ndarray:
     """Every row of ``coeffs`` (polynomials, highest power first) at ``s``: shape
     ``(rows,) + shape(s)``; Horner's scheme, the arithmetic of ``numpy.polyval``."""
@@ -147,13 +143,13 @@ def _collocate(system: PeriodicSystem, intervals: int, degree: int, scheme: str,
     tau, C, _ = collocation_weights(degree, scheme)
     coeffs = lagrange_coefficients(degree, scheme)
     end = _polyvals(coeffs, 1.0)
-    N, d1, n2 = intervals, degree + 1, 2 * system.n
+    N, d1, n2 = intervals, degree + 1, system.states
     h = system.period / N
     tk = (np.arange(N)[:, None] + tau[None, 1:]) * h          # (N, d) collocation times
     c = system.evaluate(tk.ravel())
     check_mass(c)
-    P = state_matrices(c).reshape(N, degree, n2, n2)
-    g = _forcing_rhs(c).reshape(N, degree, n2)
+    P = state_matrices(c, system.order).reshape(N, degree, n2, n2)
+    g = forcing_terms(c, system.order).reshape(N, degree, n2)
     b = np.zeros((N, d1, n2))
     b[:, :degree] = h * g
     A = _collocation_matrix(N, degree, n2, C, end, -h * P)
@@ -181,7 +177,7 @@ def _half_steps(system: PeriodicSystem, steps: int):
     h = system.period / steps
     c = system.evaluate(np.arange(2 * steps + 1) * (h / 2))
     check_mass(c)
-    return state_matrices(c), _forcing_rhs(c)
+    return state_matrices(c, system.order), forcing_terms(c, system.order)
 
 
 def _every_other(a: np.ndarray) -> np.ndarray:
@@ -330,6 +326,8 @@ def periodic_response(system: PeriodicSystem, method: str = "collocation", *,
     >>> round(float(amplitude), 8), round(1 / abs(4 - 1 + 0.1j), 8)
     (0.3331483, 0.3331483)
     """
+    check_system(system)
+    check_forced(system)
     if method not in METHODS:
         raise ValueError(f"`method` must be one of {sorted(METHODS)}, got {method!r}")
     if multipliers is None:
@@ -355,9 +353,20 @@ def periodic_response(system: PeriodicSystem, method: str = "collocation", *,
             err = _rel_diff(x, x2) / 15.0
         x = x2
         resolution = {"steps": 2 * steps}
+    q, qdot = _split(system, t, x)
+    return PeriodicResponse(t, q, qdot, method, err, system.period, resolution, multipliers,
+                            stable, cond, tuple(warnings))
+
+
+def _split(system: PeriodicSystem, t: np.ndarray, x: np.ndarray):
+    """``q, qdot`` (n, m) of the states ``x`` (m, states) at the times ``t``: the halves
+    of ``[q; q']``, or for a first-order system ``x`` and ``x' = A x + f``."""
     n = system.n
-    return PeriodicResponse(t, x[:, :n].T.copy(), x[:, n:].T.copy(), method, err, system.period,
-                            resolution, multipliers, stable, cond, tuple(warnings))
+    if system.order == 2:
+        return x[:, :n].T.copy(), x[:, n:].T.copy()
+    c = system.evaluate(t)
+    xdot = np.einsum("kij,kj->ki", state_matrices(c, 1), x) + forcing_terms(c, 1)
+    return x.T.copy(), xdot.T.copy()
 
 
 METHODS = ("collocation", "shooting")

@@ -12,6 +12,15 @@ one ``sn x sn`` solve per step with the ``2n`` columns of ``[q0, v0] = I``, and
 This is algebraically the same step as the first-order collocation (``2sn`` unknowns)
 at a quarter of its unknowns' cube (tested against it).
 
+A first-order system ``M x' + D x = 0`` (:meth:`PeriodicSystem.first_order
+<enginemount.periodic.system.PeriodicSystem.first_order>`: ``M = I``, ``D = -A``) is
+stepped in its own form, the stage derivatives ``k_i`` from
+
+    M_i k_i + sum_k h a_ik D_i k_k = -D_i x0,      x1 = x0 + h sum_i b_i k_i,
+
+one ``sn x sn`` solve with ``n`` columns (the velocity block of the second-order step
+with ``K = 0``).
+
 The steps are equal between the system's breakpoints
 (:meth:`~enginemount.periodic.system.PeriodicSystem.runs`). Besides the monodromy, each
 computation reports what it saw (a :class:`Product`): the largest norm of the running
@@ -101,7 +110,23 @@ def _numpy_steps(M, D, K, CC, hc, wq, wv, E):
     return Phi
 
 
-def _step_constants(A, b, c, h, n):
+def _numpy_steps_first(M, D, hA, wv, E):
+    """First-order step matrices of a chunk of steps in numpy (module docstring)."""
+    B, s, n, _ = M.shape
+    # G[b, i, p, k, q] = h A_ik D_i[p, q] (+ M_i on i = k)
+    G = hA[None, :, None, :, None] * D[:, :, :, None, :]
+    for i in range(s):
+        G[:, i, :, i, :] += M[:, i]
+    try:
+        acc = np.linalg.solve(G.reshape(B, s * n, s * n), -D.reshape(B, s * n, n))
+    except np.linalg.LinAlgError as exc:
+        raise ModelError(f"Gauss-Legendre stage system is singular ({exc})") from None
+    return E + np.einsum("i,kipq->kpq", wv, acc.reshape(B, s, n, n))
+
+
+def _step_constants(A, b, c, h, n, order: int = 2):
+    if order == 1:
+        return h * A, h * b, np.eye(n)
     CC = np.stack([h * A, h * h * (A @ A)], axis=-1)[None, :, None, :, :]
     E = np.eye(2 * n)
     E[:n, n:] = h * np.eye(n)
@@ -112,19 +137,20 @@ def _numpy_product(system: PeriodicSystem, steps: int, stages: int, trace: bool,
                    check: bool) -> Product:
     """The numpy path of :func:`gauss_product`, chunk by chunk."""
     A, b, c = gauss_tableau(stages)
-    s, n = len(c), system.n
-    X, peak2 = np.eye(2 * n), float(2 * n)
+    s, n, order = len(c), system.n, system.order
+    X, peak2 = np.eye(system.states), float(system.states)
     meter = RoughnessMeter(1, n, c)
     trace_int = 0.0
+    step = _numpy_steps_first if order == 1 else _numpy_steps
     for run in system.runs(steps):
-        consts = _step_constants(A, b, c, run.h, n)
+        consts = _step_constants(A, b, c, run.h, n, order)
         for first in range(0, run.count, _chunk(s)):
             cnt = min(_chunk(s), run.count - first)
             coef = system.evaluate(run.node_times(c, first, cnt))
             if check:
                 check_mass(coef)
             M, D, K = (a.reshape(cnt, s, n, n) for a in (coef.M, coef.D, coef.K))
-            Phi = _numpy_steps(M, D, K, *consts)
+            Phi = step(M, D, *consts) if order == 1 else step(M, D, K, *consts)
             if not np.isfinite(Phi).all():
                 check_mass(coef)   # names a non-finite coefficient, if that is the cause
                 raise ModelError("Gauss-Legendre step matrices are not finite")
@@ -185,7 +211,8 @@ def monodromy_gauss(system: PeriodicSystem, steps: int, stages: int = 8,
 
     Returns
     -------
-    X : ndarray, shape (2n, 2n)
+    X : ndarray, shape (states, states)
+        ``2n`` states ``[q; q']``, or ``n`` for a first-order system.
     trace_integral : float or None
         Gauss quadrature (same nodes) of ``tr P = -tr(M^-1 D)`` over the period, for
         Liouville's formula.
@@ -213,9 +240,10 @@ def _batches(items, batch_steps: int):
         yield batch
 
 
-def _step_batch(seg, flat, batch, Xb, c, n, split_dofs):
+def _step_batch(seg, flat, batch, Xb, c, n, split_dofs, first=False):
     """One batch through the compiled kernel: ``Xb`` updated in place; returns the
-    pieces' squared running-product peaks and the largest entries of their M, D, K."""
+    pieces' squared running-product peaks and the largest entries of their M, D, K.
+    ``first``: first-order systems."""
     s = len(c)
     tableau = kernel_tableau(s)
     counts = np.array([cnt for _, _, _, cnt in batch])
@@ -236,7 +264,7 @@ def _step_batch(seg, flat, batch, Xb, c, n, split_dofs):
         Xs = Xb if whole else np.ascontiguousarray(Xb[js])
         for dofs in groups_:
             pg = np.zeros(len(js))
-            bad = seg(sub, tableau, counts[js], hs[js], Xs, dofs, pg)
+            bad = seg(sub, tableau, counts[js], hs[js], Xs, dofs, pg, first)
             if bad:
                 raise ModelError(f"Gauss-Legendre stage system is singular (step "
                                  f"{bad - 1} of a batch of {counts.sum()})")
@@ -273,15 +301,16 @@ def monodromy_gauss_many(systems, steps, stages: int = 8, check: bool = True,
     for g, sy in enumerate(systems):
         if native and _batchable(sy):
             # by identity within this call (the systems are alive while it runs)
-            groups.setdefault(id(sy.coefficients), []).append(g)
+            groups.setdefault((id(sy.coefficients), sy.order), []).append(g)
         else:
             out[g] = _numpy_product(sy, steps[g], stages, False, check)
     c = gauss_tableau(stages)[2]
     seg = segments_kernel()
     for members in groups.values():
-        n = systems[members[0]].n
-        X = {g: np.eye(2 * n) for g in members}
-        peak2 = {g: float(2 * n) for g in members}
+        n, first = systems[members[0]].n, systems[members[0]].order == 1
+        m = systems[members[0]].states
+        X = {g: np.eye(m) for g in members}
+        peak2 = {g: float(m) for g in members}
         meter = RoughnessMeter(len(systems), n, c)
         items = [(g, systems[g].runs(steps[g])) for g in members]
         for batch in _batches(items, batch_steps):
@@ -291,7 +320,7 @@ def monodromy_gauss_many(systems, steps, stages: int = 8, check: bool = True,
             if check:
                 check_samples(flat, n, np.concatenate(t), which)
             Xb = np.stack([X[g] for g, _, _, _ in batch])
-            pk, scales = _step_batch(seg, flat, batch, Xb, c, n, split_dofs)
+            pk, scales = _step_batch(seg, flat, batch, Xb, c, n, split_dofs, first)
             if not np.isfinite(Xb).all():
                 check_samples(flat, n, np.concatenate(t), which)   # a non-finite value?
                 raise ModelError("Gauss-Legendre step matrices (or their product) are "

@@ -43,18 +43,19 @@ __all__ = ["Hill", "hill_multipliers"]
 
 
 def _fourier(system: PeriodicSystem, K: int) -> np.ndarray:
-    """Coefficients ``P_k``, ``k = -K..K`` (shape (2K+1, 2n, 2n)) by FFT of samples."""
+    """Coefficients ``P_k``, ``k = -K..K`` (shape (2K+1, states, states)) by FFT of
+    samples."""
     m = max(8 * K + 8, 64)
     t = np.arange(m) * (system.period / m)
     c = system.evaluate(t)
     check_mass(c)
-    P = state_matrices(c)
+    P = state_matrices(c, system.order)
     Pk = np.fft.fft(P, axis=0) / m
     return np.concatenate([Pk[-K:], Pk[:K + 1]], axis=0) if K > 0 else Pk[:1]
 
 
 def hill_multipliers(system: PeriodicSystem, N: int, floor: bool = False):
-    """Multipliers ``exp(mu T)`` and exponents ``mu`` (``2n`` each) of ``system`` by Hill's
+    """Multipliers ``exp(mu T)`` and exponents ``mu`` (``states`` each) of ``system`` by Hill's
     method with ``N`` harmonics each side (see the module docstring).
 
     ``floor=True``: also the round-off floor of the multipliers,
@@ -64,7 +65,7 @@ def hill_multipliers(system: PeriodicSystem, N: int, floor: bool = False):
     double exponent):
     what round-off in the eigenproblem leaves, whatever the harmonics.
     """
-    n2 = 2 * system.n
+    n2 = system.states
     W = 2 * np.pi / system.period
     Pk = _fourier(system, 2 * N)                 # P_{-2N..2N}
     size = (2 * N + 1) * n2

@@ -90,8 +90,9 @@ def ordered_product(Phi: np.ndarray) -> np.ndarray:
     return A[0]
 
 
-def rk4_step_function(coefficients: ca.Function) -> ca.Function:
-    """CasADi Function ``rk4_step(t, h, p) -> (Phi, trace_integral)``.
+def rk4_step_function(coefficients: ca.Function, order: int = 2) -> ca.Function:
+    """CasADi Function ``rk4_step(t, h, p) -> (Phi, trace_integral)`` (``order`` 1: of the
+    first-order system ``x' = -D x``, ``M = I``).
 
     ``trace_integral`` is Simpson's rule for the integral of ``tr P`` over the step
     (the same three nodes as RK4), used for Liouville's formula. Built once per
@@ -99,7 +100,8 @@ def rk4_step_function(coefficients: ca.Function) -> ca.Function:
     (:func:`~enginemount.periodic.sampling.function_cache`).
     """
     store = function_cache(coefficients)
-    cached = store.get("rk4_step")
+    key = "rk4_step" if order == 2 else "rk4_step_first"
+    cached = store.get(key)
     if cached is not None:
         return cached
     np_ = coefficients.size1_in(1) * coefficients.size2_in(1)
@@ -111,12 +113,14 @@ def rk4_step_function(coefficients: ca.Function) -> ca.Function:
 
     def P(tt):
         M, D, K, _ = coefficients(tt, p)
+        if order == 1:
+            return -D
         sol = ca.solve(M, ca.horzcat(K, D))
         top = ca.horzcat(sym.zeros(n, n), sym.eye(n))
         return ca.vertcat(top, -sol)
 
     P1, P2, P4 = P(t), P(t + h / 2), P(t + h)
-    eye = sym.eye(2 * n)
+    eye = sym.eye(n if order == 1 else 2 * n)
     K1 = P1
     K2 = P2 + 0.5 * h * ca.mtimes(P2, K1)
     K3 = P2 + 0.5 * h * ca.mtimes(P2, K2)
@@ -124,7 +128,7 @@ def rk4_step_function(coefficients: ca.Function) -> ca.Function:
     Phi = eye + (h / 6) * (K1 + 2 * K2 + 2 * K3 + K4)
     tr = (h / 6) * (ca.trace(P1) + 4 * ca.trace(P2) + ca.trace(P4))
     fun = ca.Function("rk4_step", [t, h, p], [Phi, tr], ["t", "h", "p"], ["Phi", "trace_integral"])
-    store["rk4_step"] = fun
+    store[key] = fun
     return fun
 
 
@@ -134,7 +138,7 @@ def _chunk_numpy(system: PeriodicSystem, t0: np.ndarray, h: float):
     nodes[1::2] = t0 + 0.5 * h
     c = system.evaluate(nodes)
     check_mass(c)
-    P = state_matrices(c)
+    P = state_matrices(c, system.order)
     P1, P2, P4 = P[0:-1:2], P[1::2], P[2::2]
     tr = np.trace(P, axis1=1, axis2=2)
     trace_int = (h / 6.0) * float(np.sum(tr[0:-1:2] + 4.0 * tr[1::2] + tr[2::2]))
@@ -170,7 +174,7 @@ class _StepEvaluator:
 
 
 def _chunk_casadi(system: PeriodicSystem, t0: np.ndarray, h: float):
-    step = rk4_step_function(system.coefficients)
+    step = rk4_step_function(system.coefficients, system.order)
     # the step's mapped evaluators by size, kept on the step Function
     evaluators = function_cache(step).setdefault("evaluators", {})
     evaluator = evaluators.get(t0.size)
@@ -187,7 +191,7 @@ def _chunk_casadi(system: PeriodicSystem, t0: np.ndarray, h: float):
 
 
 def period_step_matrices(system: PeriodicSystem, steps: int, kernel: str = "numpy"):
-    """All step matrices ``Phi_k`` of one period, shape (steps, 2n, 2n), and the
+    """All step matrices ``Phi_k`` of one period, shape (steps, states, states), and the
     trace integral (see :func:`monodromy_rk4`)."""
     out, trace_int = [], 0.0
     for Phi, tr in _chunks(system, steps, kernel):
@@ -218,7 +222,7 @@ def rk4_product(system: PeriodicSystem, steps: int, kernel: str = "numpy") -> Pr
     its ``peak`` is the largest norm of the running product at the chunk
     boundaries (every :data:`CHUNK` steps) and at the end, a lower bound of the largest
     over all steps (RK4's floors are rarely what limits it)."""
-    X = np.eye(2 * system.n)
+    X = np.eye(system.states)
     peak = float(np.linalg.norm(X))
     trace_int = 0.0
     for Phi, tr in _chunks(system, steps, kernel):
@@ -242,7 +246,7 @@ def monodromy_rk4(system: PeriodicSystem, steps: int, kernel: str = "numpy"):
 
     Returns
     -------
-    X : ndarray, shape (2n, 2n)
+    X : ndarray, shape (states, states)
     trace_integral : float
         Simpson approximation of the integral of ``tr P`` over the period.
     """

@@ -39,6 +39,8 @@ FAMILIES = {
 
 #: Test functions (all their parameters) that take a second or more.
 SLOW = {
+    "test_any_size": {"test_constant_systems_against_the_complex_solve",
+                      "test_forced_responses_at_any_size", "test_rk4_and_hill_at_any_size"},
     "test_benchmarks": {"test_the_quick_path_runs"},
     "test_checkpoints": {"test_interrupt_stops_promptly_and_keeps_finished_blocks"},
     "test_cli": {"test_run_response_and_compare", "test_run_sweep_small"},

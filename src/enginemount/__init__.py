@@ -18,6 +18,7 @@ _PUBLIC = {
     "write": "enginemount.api",
     "PeriodicSystem": "enginemount.periodic.system",
     "floquet": "enginemount.monodromy.driver",
+    "floquet_many": "enginemount.monodromy.driver",
     "FloquetResult": "enginemount.monodromy.result",
     "mathieu_system": "enginemount.models.mathieu",
     "sdof_system": "enginemount.models.sdof",

@@ -18,8 +18,8 @@ import math
 import numbers
 import re
 
-__all__ = ["UNITS", "QuantityError", "convert", "value_of", "values_of", "unit_of_parameter",
-           "is_quantity"]
+__all__ = ["UNITS", "QuantityError", "convert", "value_of", "values_of", "array_of",
+           "unit_of_parameter", "is_quantity"]
 
 #: Leaf key -> (SI unit for pint, what it is). Vector and matrix entries of a key take
 #: its unit; ``stiffness``/``damping`` are the parents of ``x``, ``y``, ``z``.
@@ -152,6 +152,23 @@ def values_of(values, unit: str, what: str, name: str) -> list[float]:
     if isinstance(values, (str, numbers.Real)) or is_quantity(values):
         return [value_of(values, unit, what, name)]
     return [value_of(v, unit, what, f"{name}[{i}]") for i, v in enumerate(values)]
+
+
+def array_of(values, unit: str, what: str, name: str):
+    """``values`` as a float ndarray in ``unit``: plain numbers as they are (no copy of a
+    float array), strings and pint quantities converted (:func:`values_of`). A scalar
+    stays a 0-d array."""
+    import numpy as np  # numpy only where arrays are asked for
+
+    if not is_quantity(values):
+        try:
+            return np.asarray(values, dtype=float)
+        except (TypeError, ValueError):
+            pass          # strings or quantities among the entries
+    if isinstance(values, str) or (is_quantity(values)
+                                   and isinstance(values.magnitude, numbers.Real)):
+        return np.asarray(value_of(values, unit, what, name))
+    return np.asarray(values_of(values, unit, what, name), dtype=float)
 
 
 def unit_of_parameter(name: str) -> tuple[str, str] | None:

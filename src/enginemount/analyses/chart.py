@@ -12,6 +12,7 @@ from enginemount.analyses.points import check_overrides, evaluate_points, stack_
 from enginemount.errors import ProblemError
 from enginemount.monodromy.integrators import DEFAULT_METHOD
 from enginemount.problem.build import Problem
+from enginemount.quantities import array_of, unit_of_parameter
 from enginemount.report.tables import Table, unit_suffix
 
 __all__ = ["ChartResult", "ChartAnalysis", "chart", "check_axes", "check", "run"]
@@ -69,6 +70,13 @@ def check_axes(model, x_name, x, y_name, y, base, allow_nonphysical=frozenset())
                             allow_nonphysical)
 
 
+def _axis(values, name: str, argument: str) -> np.ndarray:
+    """An axis' values in its parameter's SI unit (strings and pint quantities read as in
+    a problem file)."""
+    unit = unit_of_parameter(name) or ("dimensionless", "dimensionless number")
+    return array_of(values, *unit, argument)
+
+
 def chart(model, x_name: str, x_values, y_name: str, y_values,
           base: dict[str, float] | None = None, accuracy: float = 1e-6,
           steps: int | None = None, progress: bool | None = None,
@@ -78,8 +86,8 @@ def chart(model, x_name: str, x_values, y_name: str, y_values,
     """Instability factor over the grid ``x_values`` x ``y_values`` of two parameters,
     the points run on ``executor`` (or ``workers`` / ``scheduler``, see
     :func:`~enginemount.analyses.points.evaluate_points`)."""
-    x = np.asarray(x_values, dtype=float)
-    y = np.asarray(y_values, dtype=float)
+    x = _axis(x_values, x_name, "x_values")
+    y = _axis(y_values, y_name, "y_values")
     base = dict(base or {})
     check_axes(model, x_name, x, y_name, y, base, allow_nonphysical)
     ix, iy = model.parameters.index(x_name), model.parameters.index(y_name)

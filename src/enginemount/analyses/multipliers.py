@@ -18,6 +18,7 @@ from enginemount.monodromy.driver import floquet
 from enginemount.monodromy.integrators import DEFAULT_METHOD
 from enginemount.monodromy.result import FloquetResult
 from enginemount.problem.build import Problem
+from enginemount.quantities import value_of
 from enginemount.report.tables import Table
 
 __all__ = ["MultipliersResult", "MultipliersAnalysis", "multipliers_at", "check", "run"]
@@ -47,7 +48,10 @@ class MultipliersResult:
 
 def multipliers_at(model, speed_hz: float | None, accuracy: float = 1e-8,
                    steps: int | None = None, method: str = DEFAULT_METHOD) -> MultipliersResult:
-    """Floquet multipliers at one speed (``None`` for the SDOF system)."""
+    """Floquet multipliers at one speed (Hz, or ``"1800 rpm"``; ``None`` for the SDOF
+    system)."""
+    if speed_hz is not None:
+        speed_hz = value_of(speed_hz, "Hz", "speed", "speed_hz")
     overrides = {} if speed_hz is None else {"speed_hz": speed_hz}
     r = floquet(model.system(model.values(overrides)), accuracy=accuracy, steps=steps,
                 method=method)

@@ -24,6 +24,7 @@ from enginemount.errors import ProblemError
 from enginemount.monodromy.driver import floquet
 from enginemount.monodromy.integrators import DEFAULT_METHOD
 from enginemount.problem.build import Problem
+from enginemount.quantities import array_of
 from enginemount.report.tables import Table
 
 __all__ = ["SweepResult", "SweepAnalysis", "sweep", "join_sweeps", "check", "run"]
@@ -149,7 +150,7 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
         ``edge_tolerance_hz``; an interval found between grid speeds is kept when its
         peak ``j - 1`` exceeds ``min_growth``.
     """
-    speeds = np.asarray(speeds_hz, dtype=float).reshape(-1)
+    speeds = array_of(speeds_hz, "Hz", "speed", "speeds_hz").reshape(-1)
     if speeds.size == 0 or not np.all(speeds > 0):
         raise ProblemError("analysis.speeds_hz", "speeds must be > 0 Hz")
     bases = [check_overrides(model, dict(ov), where(i), allow_nonphysical)

@@ -15,6 +15,7 @@ from enginemount.monodromy.integrators.rk4 import period_step_matrices
 from enginemount.monodromy.ladder import initial_steps
 from enginemount.monodromy.result import FloquetResult
 from enginemount.problem.build import Problem
+from enginemount.quantities import value_of
 from enginemount.report.tables import Table
 
 __all__ = ["TimeHistoryResult", "TimeHistoryAnalysis", "time_history", "initial_state",
@@ -79,6 +80,10 @@ def time_history(model, speed_hz: float | None, q0=None, qdot0=None,
     ``accuracy``) are applied period after period. ``duration`` is in the model's
     time unit; default 20 periods.
     """
+    if speed_hz is not None:
+        speed_hz = value_of(speed_hz, "Hz", "speed", "speed_hz")
+    if duration is not None:
+        duration = value_of(duration, "s", "time", "duration")
     overrides = {} if speed_hz is None else {"speed_hz": speed_hz}
     system = model.system(model.values(overrides))
     n = system.n

@@ -86,12 +86,12 @@ def _check_definite(M: np.ndarray, t: np.ndarray) -> None:
     if bad.any():
         k = int(np.argmax(bad))
         if big[k] == 0:
-            what = "zero"
+            what = "a zero"
         elif lam[k, -1] < 0:
-            what = "negative"
+            what = "a negative"
         elif lam[k, 0] < 0:
-            what = "indefinite"
+            what = "an indefinite"
         else:
-            what = "singular"
+            what = "a singular"
         raise ValueError(f"`M` must be positive definite: at t = {t[k]:.6g} s its smallest "
-                         f"eigenvalue is {lam[k, 0]:.6g} (a {what} mass matrix)")
+                         f"eigenvalue is {lam[k, 0]:.6g} ({what} mass matrix)")

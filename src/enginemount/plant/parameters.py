@@ -19,6 +19,7 @@ import casadi as ca
 import numpy as np
 
 from enginemount.errors import ProblemError
+from enginemount.quantities import QuantityError, convert, is_quantity, unit_of_parameter
 
 __all__ = ["quantity", "fixed", "flatten", "rebuild", "Parameter", "ParameterVector"]
 
@@ -142,10 +143,20 @@ class ParameterVector:
         return self.parameters[self.index(name)].unit
 
     def values_with(self, overrides: dict[str, float] | None = None) -> np.ndarray:
-        """Values with some parameters replaced by name."""
+        """Values with some parameters replaced by name: numbers in the parameter's SI
+        unit, or, as in a problem file, ``"VALUE UNIT"`` strings and pint quantities
+        (``{"speed_hz": "1800 rpm"}``; a wrong unit is a :class:`ProblemError` naming the
+        parameter)."""
         v = self.values.copy()
         for name, value in (overrides or {}).items():
-            v[self.index(name)] = float(value)
+            i = self.index(name)
+            if isinstance(value, str) or is_quantity(value):
+                unit = unit_of_parameter(name) or ("dimensionless", "dimensionless number")
+                try:
+                    value = convert(value, *unit)
+                except QuantityError as exc:
+                    raise ProblemError(name, str(exc)) from None
+            v[i] = float(value)
         return v
 
     def describe(self, values) -> object:

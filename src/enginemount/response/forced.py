@@ -13,6 +13,7 @@ from enginemount.monodromy.driver import floquet
 from enginemount.monodromy.result import FloquetResult
 from enginemount.periodic.system import PeriodicSystem
 from enginemount.plant.mounts import mount_element
+from enginemount.quantities import array_of, value_of
 from enginemount.response.harmonic import harmonic_balance
 from enginemount.response.periodic import PeriodicResponse, periodic_response
 from enginemount.response.transmitted import (
@@ -191,8 +192,9 @@ def response_at(model, speed_hz: float, method: str = "collocation", orders: int
     """:func:`forced_response` at the model's default parameters with ``speed_hz``.
 
     Parameters are those of :func:`forced_response`; ``ResponseResult.speed_hz`` is
-    ``speed_hz`` as given.
+    ``speed_hz`` as given, in Hz (``"1800 rpm"`` is read as in a problem file).
     """
+    speed_hz = value_of(speed_hz, "Hz", "speed", "speed_hz")
     values = model.values({"speed_hz": speed_hz})
     return _solve(model, model.system(values), values, speed_hz, method, options, orders,
                   accuracy, revolutions)
@@ -223,7 +225,7 @@ def compare(model, speeds_hz, method: str = "collocation", orders: int = 12,
     -------
     CompareResult
     """
-    speeds = np.atleast_1d(np.asarray(speeds_hz, dtype=float))
+    speeds = np.atleast_1d(array_of(speeds_hz, "Hz", "speed", "speeds_hz"))
     var, con = [], []
     for f in speeds:
         values = model.values({"speed_hz": f})

@@ -24,6 +24,8 @@ _PUBLIC = {
     "sdof_system": "enginemount.models.sdof",
     "periodic_response": "enginemount.response.periodic",
     "PeriodicResponse": "enginemount.response.periodic",
+    "simulate": "enginemount.response.simulate",
+    "SimulationResult": "enginemount.response.simulate",
     "EngineMountError": "enginemount.errors",
     "ModelError": "enginemount.errors",
     "ProblemError": "enginemount.errors",

@@ -4,6 +4,7 @@ multipliers used everywhere (:func:`sort_multipliers`)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -16,10 +17,12 @@ class FloquetResult:
 
     Attributes
     ----------
-    multipliers : ndarray, shape (2n,), complex
-        Eigenvalues ``b_i`` of the monodromy matrix, by decreasing modulus.
-    monodromy : ndarray, shape (2n, 2n), or None
-        ``X(T)`` from ``X(0) = I``, state ``[q; q']``. None where the caller asked for
+    multipliers : ndarray, shape (states,), complex
+        Eigenvalues ``b_i`` of the monodromy matrix, in the canonical order of
+        :func:`multiplier_order` (by decreasing modulus).
+    monodromy : ndarray, shape (states, states), or None
+        ``X(T)`` from ``X(0) = I``, state ``[q; q']`` (``x`` for a first-order system,
+        ``states = n``). None where the caller asked for
         the multipliers only (``keep_monodromy=False``: sweeps and charts, which would
         otherwise hold and ship a 2n x 2n matrix per point for nothing).
     period : float
@@ -74,8 +77,45 @@ class FloquetResult:
 
     @property
     def exponents(self) -> np.ndarray:
-        """Characteristic exponents ``a_i = log(b_i) / T`` (principal log), 1/s."""
-        return np.log(self.multipliers.astype(complex)) / self.period
+        """Characteristic (Floquet) exponents ``a_i = log(b_i) / T``, 1/s, in the order of
+        :attr:`multipliers`.
+
+        The principal branch of the logarithm: ``Im a_i`` in ``(-pi/T, pi/T]``, so an
+        exponent is defined up to multiples of ``2 pi i / T`` (the frequency of the
+        coefficients), and a solution ``x_i(t) = exp(a_i t) p_i(t)`` has a
+        ``T``-periodic ``p_i``. A real negative multiplier (its imaginary part within
+        :data:`TIE_TOLERANCE` of zero, relative) gives ``Im a_i = +pi/T``: ``p_i`` is then
+        ``2T``-periodic up to sign (``T``-antiperiodic). ``Re a_i = log|b_i| / T`` does not
+        depend on the branch.
+        """
+        b = np.asarray(self.multipliers, dtype=complex)
+        real = np.abs(b.imag) <= TIE_TOLERANCE * np.maximum(1.0, np.abs(b))
+        b = np.where(real, b.real + 0j, b)
+        return np.log(b) / self.period
+
+    @cached_property
+    def _modes(self) -> tuple[np.ndarray, np.ndarray]:
+        if self.monodromy is None:
+            raise ValueError(f"this result keeps no monodromy (method {self.method!r}, or "
+                             f"keep_monodromy=False): its eigenvectors are not known; run "
+                             f"floquet with a time-stepping method (gauss16, rk4)")
+        return eigenvectors(self.monodromy, self.multipliers)
+
+    @property
+    def right_eigenvectors(self) -> np.ndarray:
+        """Right eigenvectors ``x_i`` of :attr:`monodromy` (``X x_i = b_i x_i``), column
+        ``i`` for ``multipliers[i]``: unit 2-norm, the largest entry real and positive
+        (so a conjugate pair of multipliers has conjugate vectors). The initial states of
+        the Floquet solutions ``X(t) x_i = exp(a_i t) p_i(t)``."""
+        return self._modes[0]
+
+    @property
+    def left_eigenvectors(self) -> np.ndarray:
+        """Left eigenvectors ``y_i`` (``y_i^H X = b_i y_i^H``), column ``i`` for
+        ``multipliers[i]``, scaled so that ``y_i^H x_j = delta_ij`` with
+        :attr:`right_eigenvectors`: ``y_i^H x0`` is the weight of mode ``i`` in an
+        initial state ``x0``."""
+        return self._modes[1]
 
     @property
     def tolerance(self) -> float:
@@ -106,6 +146,34 @@ class FloquetResult:
         from enginemount.report.plotting import plot_multipliers
 
         return plot_multipliers(self, ax=ax)
+
+    def __repr__(self) -> str:
+        note = "" if not self.message else ", message=..."
+        return (f"FloquetResult(j={self.instability_factor:.9g}, {self.stability}, "
+                f"{self.multipliers.size} multipliers, method={self.method!r}, "
+                f"steps={self.steps}, error_estimate={self.error_estimate:.2g}, "
+                f"converged={self.converged}{note})")
+
+
+def eigenvectors(X: np.ndarray, multipliers: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Right and left eigenvectors of ``X`` (columns), column ``i`` for ``multipliers[i]``
+    (the eigenvalues of ``X`` as reported: each is paired with the nearest eigenvalue of
+    this decomposition, one to one); normalised as :attr:`FloquetResult.
+    right_eigenvectors` and :attr:`FloquetResult.left_eigenvectors` say."""
+    from scipy.linalg import eig  # scipy only where modes are asked
+    from scipy.optimize import linear_sum_assignment  # (0.5 s of start-up otherwise)
+
+    w, vl, vr = eig(np.asarray(X, dtype=float), left=True, right=True)
+    b = np.asarray(multipliers, dtype=complex)
+    _, cols = linear_sum_assignment(np.abs(b[:, None] - w[None, :]))
+    vr, vl = vr[:, cols], vl[:, cols]
+    vr = vr / np.linalg.norm(vr, axis=0)
+    big = vr[np.argmax(np.abs(vr), axis=0), np.arange(vr.shape[1])]
+    vr = vr * (np.abs(big) / big)[None, :]             # largest entry real, positive
+    dots = np.einsum("ij,ij->j", vl.conj(), vr)         # y_i^H x_i
+    with np.errstate(divide="ignore", invalid="ignore"):
+        vl = vl / dots.conj()[None, :]
+    return vr, vl
 
 
 #: Relative tolerance (of ``max(1, max |b|)``) within which two moduli, real parts or

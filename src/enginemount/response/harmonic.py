@@ -180,7 +180,7 @@ def harmonic_balance(system: PeriodicSystem, mounts=(), revolutions: int = 1, *,
     n = system.n
     return PeriodicResponse(t, x2[:n], x2[n:], "harmonic_balance", err, system.period,
                             {"harmonics": 2 * N}, multipliers, stable, cond, tuple(warnings),
-                            Q2)
+                            Q2, order=system.order)
 
 
 def _table_warnings(mounts, Q: np.ndarray, period: float) -> list[str]:

@@ -72,6 +72,8 @@ class PeriodicResponse:
         Harmonic balance only: the displacement harmonics ``Q_l``, ``l = -N..N``, of
         ``q(t) = sum_l Q_l exp(2 pi i l t / period)`` (the transmitted forces of
         hysteretic mounts are computed from them).
+    order : int
+        2, or 1 for a first-order system (``q`` holds ``x``).
     """
 
     t: np.ndarray
@@ -86,6 +88,21 @@ class PeriodicResponse:
     condition: float
     warnings: tuple
     harmonics: np.ndarray | None = None
+    order: int = 2
+
+    def plot(self, which=None, ax=None, title: str | None = None):
+        """``q`` and ``q'`` over the period (:func:`enginemount.report.systems.
+        plot_states`); ``which``: indices of the entries drawn."""
+        from enginemount.report.systems import plot_states  # matplotlib on demand
+
+        return plot_states(self, which=which, ax=ax, title=title or
+                           f"Periodic response ({self.method})")
+
+    def __repr__(self) -> str:
+        return (f"PeriodicResponse(n={self.q.shape[0]}, method={self.method!r}, "
+                f"period={self.period:.6g} s, {self.t.size} samples, "
+                f"error_estimate={self.error_estimate:.2g}, stable={self.stable}, "
+                f"warnings={len(self.warnings)})")
 
 
 def _uniform(period: float, samples: int) -> np.ndarray:
@@ -355,7 +372,7 @@ def periodic_response(system: PeriodicSystem, method: str = "collocation", *,
         resolution = {"steps": 2 * steps}
     q, qdot = _split(system, t, x)
     return PeriodicResponse(t, q, qdot, method, err, system.period, resolution, multipliers,
-                            stable, cond, tuple(warnings))
+                            stable, cond, tuple(warnings), order=system.order)
 
 
 def _split(system: PeriodicSystem, t: np.ndarray, x: np.ndarray):

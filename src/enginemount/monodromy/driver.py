@@ -22,7 +22,7 @@ import numpy as np
 from enginemount.errors import ModelError
 from enginemount.monodromy.integrators import DEFAULT_METHOD, MAX_STEPS, integrator_for
 from enginemount.monodromy.ladder import initial_steps, initial_steps_many, step_ladder
-from enginemount.monodromy.result import FloquetResult, sort_multipliers
+from enginemount.monodromy.result import FloquetResult, multiplier_orders, sort_multipliers
 from enginemount.monodromy.smoothness import find_breaks
 from enginemount.monodromy.spectra import conditioning_error, match_multipliers
 from enginemount.periodic.system import PeriodicSystem, check_system
@@ -226,8 +226,25 @@ def _run(systems, accuracy, integrator, max_steps, keep_monodromy=True):
             outcomes[g] = o
     traces = [o.level.trace for o in outcomes]
     integrals = integrator.trace_integrals(systems, traces)
-    return [_result(sy, o, tr, accuracy, integrator.name, keep_monodromy, max_steps, f)
-            for sy, o, tr, f in zip(systems, outcomes, integrals, found, strict=True)]
+    # the canonical order and det X of all points at once (one size here: see floquet_many)
+    b = np.stack([o.level.multipliers for o in outcomes])
+    b = np.take_along_axis(b, multiplier_orders(b), axis=1)
+    dets = _determinants([o.level for o in outcomes], b)
+    return [_result(sy, o, tr, accuracy, integrator.name, keep_monodromy, max_steps, f,
+                    (bg, d))
+            for sy, o, tr, f, bg, d in zip(systems, outcomes, integrals, found, b, dets,
+                                           strict=True)]
+
+
+def _determinants(levels, b: np.ndarray) -> np.ndarray:
+    """``det X(T)`` of each level: batched, or the product of the multipliers where
+    there is no monodromy (Hill's method)."""
+    out = np.prod(b, axis=1).real
+    have = [g for g, lv in enumerate(levels) if lv.X is not None]
+    if have:
+        with np.errstate(over="ignore", invalid="ignore"):
+            out[have] = np.linalg.det(np.stack([levels[g].X for g in have]))
+    return out
 
 
 def _extrapolated(system, accuracy, integrator, max_steps) -> FloquetResult:
@@ -277,15 +294,15 @@ def _message(outcome, accuracy, err, max_steps, found) -> str:
 
 
 def _result(system, outcome, tr, accuracy, method, keep_monodromy=True,
-            max_steps=MAX_STEPS, found=()) -> FloquetResult:
+            max_steps=MAX_STEPS, found=(), ordered=None) -> FloquetResult:
     """The :class:`FloquetResult` of a ladder's :class:`~enginemount.monodromy.ladder.
-    Outcome`."""
+    Outcome`; ``ordered``: its multipliers in canonical order and ``det X``, if known."""
     level = outcome.level
     floor = float(level.floor)
     err = max(float(outcome.error), floor if floor == floor else 0.0)   # NaN: not asked
     computed = _Computed(level.X, tr, level.multipliers, level.steps, err,
                          outcome.converged, _message(outcome, accuracy, err, max_steps, found))
-    return _assemble(system, computed, accuracy, method, keep_monodromy)
+    return _assemble(system, computed, accuracy, method, keep_monodromy, ordered)
 
 
 @dataclass(frozen=True)
@@ -301,15 +318,16 @@ class _Computed:
     message: str = ""
 
 
-def _assemble(system, c: _Computed, accuracy, method, keep_monodromy=True) -> FloquetResult:
-    X, tr, b = c.X, c.trace, c.multipliers
-    if X is None:                 # no monodromy (Hill's method): det X(T) = prod b
-        det = float(np.prod(b).real)
+def _assemble(system, c: _Computed, accuracy, method, keep_monodromy=True,
+              ordered=None) -> FloquetResult:
+    X, tr = c.X, c.trace
+    if ordered is not None:
+        b, det = ordered
     else:
-        with np.errstate(over="ignore", invalid="ignore"):
-            det = float(np.linalg.det(X))
-    liouville = abs(det - math.exp(tr)) if tr < 700 else math.inf
-    return FloquetResult(multipliers=sort_multipliers(b),
+        b = sort_multipliers(c.multipliers)
+        det = _determinants([c], b[None])[0]
+    liouville = abs(float(det) - math.exp(tr)) if tr < 700 else math.inf
+    return FloquetResult(multipliers=b,
                          monodromy=X if keep_monodromy else None, period=system.period,
                          steps=int(c.steps), error_estimate=float(c.error),
                          liouville_residual=float(liouville), trace_integral=float(tr),

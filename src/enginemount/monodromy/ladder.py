@@ -39,7 +39,9 @@ def spectral_radii(systems, samples: int) -> np.ndarray:
     """Largest ``|eigenvalue|`` of ``P(t)`` over ``samples`` equispaced times, per system."""
     systems = list(systems)
     n = systems[0].n
-    t = [np.linspace(0.0, sy.period, samples, endpoint=False) for sy in systems]
+    # as numpy's linspace(0, T, samples, endpoint=False), for all systems at once
+    T = np.array([sy.period for sy in systems])
+    t = list(np.arange(samples)[None, :] * (T[:, None] / samples))
     flat, which = sample_many(systems, t)
     tt = np.concatenate(t)
     check_samples(flat, n, tt, which)   # these too: equispaced times may hit a singular M
@@ -57,11 +59,32 @@ def spectral_radii(systems, samples: int) -> np.ndarray:
         sub = P[rows[members].ravel()]
         r = np.zeros(len(sub))
         for grp in groups:
-            idx = list(grp) + ([] if order == 1 else [n + i for i in grp])
-            block = sub if len(groups) == 1 else sub[:, idx][:, :, idx]
-            r = np.maximum(r, np.abs(np.linalg.eigvals(block)).max(axis=1))
+            r = np.maximum(r, _group_radius(sub, list(grp), n, order, len(groups) == 1))
         rho[members] = r.reshape(len(members), samples).max(axis=1)
     return np.maximum(rho, 1e-12 / np.array([sy.period for sy in systems]))
+
+
+#: DOF groups of this many DOFs or more take :func:`_group_radius`'s estimate from
+#: ``n x n`` eigenvalues rather than those of the ``2n x 2n`` state matrix (8 times the
+#: work: 90 ms of a 100-DOF system's first guess).
+ESTIMATE_FROM = 24
+
+
+def _group_radius(P: np.ndarray, grp: list, n: int, order: int, whole: bool) -> np.ndarray:
+    """The spectral radius of the DOF group ``grp`` of the state matrices ``P`` (m, ...):
+    exactly, or from ``k = rho(M^-1 K)`` and ``d = rho(M^-1 D)`` as
+    ``d / 2 + sqrt(d^2 / 4 + k)`` (exact for one DOF and for damping proportional to the
+    stiffness's modes) for :data:`ESTIMATE_FROM` DOFs or more of a second-order system."""
+    if order == 2 and len(grp) >= ESTIMATE_FROM:
+        rows = [n + i for i in grp]
+        MK = P[:, rows][:, :, grp]
+        MD = P[:, rows][:, :, rows]
+        k = np.abs(np.linalg.eigvals(MK)).max(axis=1)
+        d = np.abs(np.linalg.eigvals(MD)).max(axis=1)
+        return 0.5 * d + np.sqrt(0.25 * d * d + k)
+    idx = grp + ([] if order == 1 else [n + i for i in grp])
+    block = P if whole else P[:, idx][:, :, idx]
+    return np.abs(np.linalg.eigvals(block)).max(axis=1)
 
 
 def initial_steps(system: PeriodicSystem, accuracy: float, samples: int = 32,

@@ -8,7 +8,8 @@ from functools import cached_property
 
 import numpy as np
 
-__all__ = ["FloquetResult", "sort_multipliers", "multiplier_order", "TIE_TOLERANCE"]
+__all__ = ["FloquetResult", "sort_multipliers", "multiplier_order", "multiplier_orders",
+           "eigenvectors", "TIE_TOLERANCE"]
 
 
 @dataclass(frozen=True)
@@ -183,11 +184,12 @@ def eigenvectors(X: np.ndarray, multipliers: np.ndarray) -> tuple[np.ndarray, np
 TIE_TOLERANCE = 1e-9
 
 
-def _clusters(keys: np.ndarray, groups: np.ndarray, tol: float) -> tuple[np.ndarray,
-                                                                          np.ndarray]:
+def _clusters(keys: np.ndarray, groups: np.ndarray, tol) -> tuple[np.ndarray, np.ndarray]:
     """Order by ``(groups, keys)`` and the cluster of each item in that order: a new
-    cluster where the group changes or the key steps by more than ``tol``."""
+    cluster where the group changes or the key steps by more than ``tol`` (a number, or
+    one per item: the same within a group)."""
     order = np.lexsort((keys, groups))
+    tol = tol if np.ndim(tol) == 0 else np.asarray(tol)[order][1:]
     step = (np.diff(groups[order]) != 0) | (np.diff(keys[order]) > tol)
     return order, np.concatenate([[0], np.cumsum(step)])
 
@@ -199,20 +201,30 @@ def multiplier_order(b: np.ndarray) -> np.ndarray:
     part. So a conjugate pair comes with its positive imaginary part first whatever
     round-off separates the two real parts, and the order (of multipliers, of their
     eigenvectors, of ``multipliers.csv``) does not depend on the BLAS kernel. The one
-    ordering of multipliers."""
+    ordering of multipliers (:func:`multiplier_orders` for many rows at once)."""
     b = np.asarray(b, dtype=complex).ravel()
-    if b.size == 0:
-        return np.zeros(0, dtype=np.int64)
+    return multiplier_orders(b[None, :])[0]
+
+
+def multiplier_orders(B: np.ndarray) -> np.ndarray:
+    """:func:`multiplier_order` of each row of ``B`` (G, m), in one pass: the row is the
+    outermost key of every sort, so each row is ordered exactly as alone."""
+    B = np.asarray(B, dtype=complex)
+    G, m = B.shape
+    if B.size == 0:
+        return np.zeros((G, m), dtype=np.int64)
+    b = B.ravel()
     modulus = np.abs(b)
-    tol = TIE_TOLERANCE * max(1.0, float(modulus.max()))
-    zero = np.zeros(b.size, dtype=np.int64)
-    order, cluster = _clusters(-modulus, zero, tol)
+    tol = np.repeat(TIE_TOLERANCE * np.maximum(1.0, np.abs(B).max(axis=1)), m)
+    rows = np.repeat(np.arange(G, dtype=np.int64), m)
+    order, cluster = _clusters(-modulus, rows, tol)
     by_modulus = np.empty(b.size, dtype=np.int64)
     by_modulus[order] = cluster
     order, cluster = _clusters(-b.real, by_modulus, tol)
     by_real = np.empty(b.size, dtype=np.int64)
     by_real[order] = cluster
-    return np.lexsort((-b.imag, by_real))
+    flat = np.lexsort((-b.imag, by_real))    # rows stay apart: the outermost key
+    return flat.reshape(G, m) - (np.arange(G, dtype=np.int64) * m)[:, None]
 
 
 def sort_multipliers(b: np.ndarray) -> np.ndarray:

@@ -83,9 +83,15 @@ def block_spectra(Xs: np.ndarray, steps=None, peaks=None, with_kappa: bool = Fal
     cond = None if steps is None else np.empty(len(Xs))
     kappas = np.full(len(Xs), np.nan)
     patterns: dict[tuple, list[int]] = {}
-    for k, X in enumerate(Xs):
-        nz = X != 0
-        patterns.setdefault(components(nz | nz.T), []).append(k)
+    nz = Xs != 0
+    nz |= nz.transpose(0, 2, 1)
+    seen: dict[bytes, tuple] = {}           # one component search per distinct pattern
+    for k, key in enumerate(np.packbits(nz.reshape(len(Xs), -1), axis=1)):
+        kb = key.tobytes()
+        blocks = seen.get(kb)
+        if blocks is None:
+            blocks = seen[kb] = components(nz[k])
+        patterns.setdefault(blocks, []).append(k)
     for blocks, sel in patterns.items():
         sub = Xs[sel]
         parts, kappa = [], np.zeros(len(sel))
@@ -223,15 +229,32 @@ def piecewise_trace_integral(system: PeriodicSystem, nodes: int = 16,
     return value
 
 
+def _constant_trace(system) -> bool:
+    """True when ``M`` and ``D`` do not depend on ``t`` (known from the coefficient
+    Function's structure): ``tr P`` is then constant."""
+    if system.backend != "casadi":
+        return False
+    return not any(key in ("M", "D") for key, *_ in system.sampler.varying)
+
+
 def trace_integrals_of(systems, native: bool = True) -> np.ndarray:
-    """Integrals of ``tr P`` over the period: :func:`periodic_trace_integrals` for
-    smooth systems, :func:`piecewise_trace_integral` for systems with breakpoints."""
+    """Integrals of ``tr P`` over the period: ``T tr P`` from one sample where ``M`` and
+    ``D`` are constant, else :func:`periodic_trace_integrals` for smooth systems and
+    :func:`piecewise_trace_integral` for systems with breakpoints."""
     systems = list(systems)
     out = np.zeros(len(systems))
-    smooth = [g for g, sy in enumerate(systems) if not sy.breakpoints]
+    constant = [g for g, sy in enumerate(systems) if _constant_trace(sy)]
+    if constant:
+        group = [systems[g] for g in constant]
+        flat, _ = sample_many(group, [np.zeros(1)] * len(group))
+        c = split_flat(flat, group[0].n, np.zeros(len(group)))
+        tr = np.trace(np.linalg.solve(c.M, c.D), axis1=1, axis2=2)
+        out[constant] = -tr * np.array([sy.period for sy in group])
+    done = set(constant)
+    smooth = [g for g, sy in enumerate(systems) if not sy.breakpoints and g not in done]
     if smooth:
         out[smooth] = periodic_trace_integrals([systems[g] for g in smooth], native=native)
     for g, sy in enumerate(systems):
-        if sy.breakpoints:
+        if sy.breakpoints and g not in done:
             out[g] = piecewise_trace_integral(sy)
     return out

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -55,6 +56,22 @@ def check_breakpoints(breakpoints, period: float) -> tuple[float, ...]:
     return tuple(out)
 
 
+@lru_cache(maxsize=4096)
+def _runs(period: float, breakpoints: tuple[float, ...], steps: int) -> tuple[StepRun, ...]:
+    edges = np.array([0.0, *breakpoints, period])
+    if len(edges) == 2:
+        return (StepRun(0.0, period / steps, steps),)
+    lengths = np.diff(edges)
+    ideal = steps * lengths / period
+    counts = np.maximum(1, np.floor(ideal)).astype(int)
+    spare = steps - int(counts.sum())
+    if spare > 0:
+        order = np.argsort(-(ideal - np.floor(ideal)), kind="stable")
+        counts[order[:spare]] += 1
+    return tuple(StepRun(float(a), float(L / k), int(k))
+                 for a, L, k in zip(edges[:-1], lengths, counts, strict=True))
+
+
 def step_runs(period: float, breakpoints: tuple[float, ...], steps: int) -> list[StepRun]:
     """``steps`` steps over ``[0, period]``, cut at ``breakpoints`` (sorted, in
     ``(0, period)``): one :class:`StepRun` per piece, its count the piece's share of
@@ -67,18 +84,7 @@ def step_runs(period: float, breakpoints: tuple[float, ...], steps: int) -> list
     steps = int(steps)
     if steps < 1:
         raise ValueError(f"`steps` must be >= 1, got {steps}")
-    edges = np.array([0.0, *breakpoints, period])
-    if len(edges) == 2:
-        return [StepRun(0.0, period / steps, steps)]
-    lengths = np.diff(edges)
-    ideal = steps * lengths / period
-    counts = np.maximum(1, np.floor(ideal)).astype(int)
-    spare = steps - int(counts.sum())
-    if spare > 0:
-        order = np.argsort(-(ideal - np.floor(ideal)), kind="stable")
-        counts[order[:spare]] += 1
-    return [StepRun(float(a), float(L / k), int(k))
-            for a, L, k in zip(edges[:-1], lengths, counts, strict=True)]
+    return list(_runs(float(period), tuple(breakpoints), steps))   # cached: pure
 
 
 def total_steps(runs: list[StepRun]) -> int:

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["sample_many"]
+__all__ = ["sample_many", "sample_at"]
 
 
 def sample_many(systems, times) -> tuple[np.ndarray, np.ndarray]:
@@ -32,6 +32,12 @@ def sample_many(systems, times) -> tuple[np.ndarray, np.ndarray]:
     times = [np.atleast_1d(np.asarray(t, dtype=float)) for t in times]
     which = np.repeat(np.arange(len(systems)), [t.size for t in times])
     t = np.concatenate(times) if times else np.zeros(0)
+    return sample_at(systems, t, which), which
+
+
+def sample_at(systems, t: np.ndarray, which: np.ndarray) -> np.ndarray:
+    """:func:`sample_many` with the times flat: row ``i`` at ``t[i]`` for the system
+    ``which[i]`` (the rows of each system consecutive, in the order of ``systems``)."""
     first = systems[0] if systems else None
     if first is not None and all(s.backend == "casadi" and s.coefficients is first.coefficients
                                  for s in systems):
@@ -41,14 +47,14 @@ def sample_many(systems, times) -> tuple[np.ndarray, np.ndarray]:
             rows = sampler.constants_many(np.stack([s.parameter_values for s in missing]))
             for s, row in zip(missing, rows, strict=True):
                 s._constants = row
-        out = sampler.sample_rows(t, which, np.stack([s.parameter_values for s in systems]),
-                                  np.stack([s._constants for s in systems]))
-        return out, which
+        return sampler.sample_rows(t, which, np.stack([s.parameter_values for s in systems]),
+                                   np.stack([s._constants for s in systems]))
     parts = []
-    for s, tg in zip(systems, times, strict=True):
+    for g, s in enumerate(systems):
+        tg = t[which == g]
         c = s.evaluate(tg)
         parts.append(c.flat if c.flat is not None else np.concatenate(
             [c.M.reshape(tg.size, -1), c.D.reshape(tg.size, -1), c.K.reshape(tg.size, -1),
              c.F.reshape(tg.size, -1)], axis=1))
     n = first.n if first is not None else 0
-    return (np.concatenate(parts) if parts else np.zeros((0, 3 * n * n + n))), which
+    return np.concatenate(parts) if parts else np.zeros((0, 3 * n * n + n))

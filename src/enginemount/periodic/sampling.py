@@ -15,9 +15,10 @@ other objects derived from the Function (the RK4 step Function).
 The compiled twin comes from :func:`~enginemount.native.build.compile_twin`, which
 returns None without a compiler; the sampler then evaluates in CasADi's virtual machine.
 A twin already in the compile cache is used at once; a new one is compiled only once the
-sampler has evaluated :data:`COMPILE_AFTER_SAMPLES` samples in the virtual machine: a
-compile costs 0.5-2 s, which a small job (one response, a check, most tests) never earns
-back, while a sweep passes the threshold within its first points. The twin and the
+sampler has evaluated :data:`COMPILE_AFTER_SAMPLES` samples in the virtual machine (ten
+times as many for a small Function): a compile costs 0.1-2 s, which a small job (one
+response, a check, most tests) never earns back, while a sweep passes the threshold
+within its first points. The twin and the
 virtual machine give bit-identical values (no FMA contraction, tested), so results do
 not depend on when the switch happens.
 """
@@ -31,11 +32,17 @@ from enginemount.native.build import compile_twin
 from enginemount.native.rows import row_sampler
 
 __all__ = ["CoefficientSampler", "sampler_for", "function_cache", "COMPILE_MIN_INSTRUCTIONS",
-           "COMPILE_AFTER_SAMPLES"]
+           "COMPILE_AFTER_SAMPLES", "SMALL_FACTOR"]
 
-#: Packed Functions with at least this many instructions are evaluated by a compiled twin
-#: (:mod:`enginemount.native.build`) when one can be built; smaller ones stay in the VM.
+#: Packed Functions with fewer instructions than this are compiled only after
+#: :data:`SMALL_FACTOR` times :data:`COMPILE_AFTER_SAMPLES` samples (a twin in the compile
+#: cache is used at once whatever the size).
 COMPILE_MIN_INSTRUCTIONS = 200
+
+#: A small Function costs 0.3 us a sample in the VM against 0.07 us compiled (with the
+#: row loop), and about 0.1 s to compile (a two-DOF system, measured): worth it after
+#: some 400,000 samples, ten times the threshold of a large one.
+SMALL_FACTOR = 10
 
 #: Samples evaluated in the virtual machine before a twin that is not in the compile cache
 #: is compiled: at 1-13 us a sample in the VM against 0.35 us compiled, 50,000 samples
@@ -101,16 +108,14 @@ class CoefficientSampler:
     @property
     def twin(self):
         """The compiled twin of the packed Function
-        (:class:`~enginemount.native.build.Twin`), or None: too small to be worth
-        compiling (:data:`COMPILE_MIN_INSTRUCTIONS`), not compiled yet (not in the
-        compile cache and fewer than :attr:`compile_after` samples so far), or no
-        compiler."""
+        (:class:`~enginemount.native.build.Twin`), or None: not compiled yet (not in the
+        compile cache and fewer than :attr:`compile_after` samples so far, or
+        :data:`SMALL_FACTOR` times as many for a Function of fewer than
+        :data:`COMPILE_MIN_INSTRUCTIONS` instructions), or no compiler."""
         if self._twin is not False:
             return self._twin
-        if self.packed.n_instructions() < COMPILE_MIN_INSTRUCTIONS:
-            self._twin = None
-            return None
-        due = self.samples >= self.compile_after
+        small = self.packed.n_instructions() < COMPILE_MIN_INSTRUCTIONS
+        due = self.samples >= self.compile_after * (SMALL_FACTOR if small else 1)
         if not (due or not self._cached_checked):
             return None                                  # deferred, looked already
         self._cached_checked = True

@@ -285,10 +285,11 @@ class PeriodicSystem:
         self._check_shapes()
         return self
 
-    def with_parameters(self, parameter_values) -> PeriodicSystem:
-        """This system at other parameter values, sharing its coefficients (their
-        Function, sampler and compiled twin: a family of systems in one batch of
-        :func:`~enginemount.monodromy.driver.floquet_many`). Not checked again."""
+    def with_parameters(self, parameter_values, period=None) -> PeriodicSystem:
+        """This system at other parameter values (and ``period``, s, if given), sharing
+        its coefficients (their Function, sampler and compiled twin: a family of systems
+        in one batch of :func:`~enginemount.monodromy.driver.floquet_many`). Not checked
+        again."""
         pv = np.asarray(parameter_values, dtype=float).reshape(-1)
         if pv.size != self._n_params:
             raise ValueError(f"`parameter_values` has {pv.size} entries, the parameters "
@@ -296,6 +297,9 @@ class PeriodicSystem:
         other = copy.copy(self)
         other.parameter_values = pv
         other.__dict__.pop("_constants", None)
+        if period is not None:
+            other.period = period_of(period)
+            other.breakpoints = check_breakpoints(self.breakpoints, other.period)
         return other
 
     def _check_shapes(self):

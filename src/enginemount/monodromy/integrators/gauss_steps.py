@@ -38,12 +38,18 @@ import numpy as np
 
 from enginemount.errors import ModelError
 from enginemount.monodromy.integrators.base import Product
+from enginemount.monodromy.integrators.gauss_large import (
+    LARGE_STAGE_SIZE,
+    is_large,
+    large_product,
+)
 from enginemount.monodromy.integrators.gauss_tableau import gauss_tableau, kernel_tableau
 from enginemount.monodromy.smoothness import RoughnessMeter
 from enginemount.native.floquet_kernels import segments_kernel
 from enginemount.periodic.checks import check_mass, check_samples
+from enginemount.periodic.samples import sample_at
 from enginemount.periodic.structure import segment_groups, segment_peaks
-from enginemount.periodic.system import PeriodicSystem, sample_many
+from enginemount.periodic.system import PeriodicSystem
 
 __all__ = ["Product", "monodromy_gauss", "gauss_product", "monodromy_gauss_many",
            "running_product", "BATCH_STEPS"]
@@ -57,9 +63,11 @@ BATCH_STEPS = 256
 _NODES_PER_CHUNK = 2048
 
 
-def _chunk(stages: int) -> int:
-    """Steps per vectorised chunk for ``stages`` stages."""
-    return max(64, _NODES_PER_CHUNK // stages)
+def _chunk(stages: int, n: int = 1) -> int:
+    """Steps per vectorised chunk for ``stages`` stages and ``n`` DOFs: at least 64, or
+    fewer where their stage matrices would pass 32 MB."""
+    return max(1, min(max(64, _NODES_PER_CHUNK // stages),
+                      (32 * 2**20) // (8 * (stages * n) ** 2)))
 
 
 def running_product(Phi: np.ndarray, X: np.ndarray) -> tuple[np.ndarray, float]:
@@ -144,8 +152,8 @@ def _numpy_product(system: PeriodicSystem, steps: int, stages: int, trace: bool,
     step = _numpy_steps_first if order == 1 else _numpy_steps
     for run in system.runs(steps):
         consts = _step_constants(A, b, c, run.h, n, order)
-        for first in range(0, run.count, _chunk(s)):
-            cnt = min(_chunk(s), run.count - first)
+        for first in range(0, run.count, _chunk(s, n)):
+            cnt = min(_chunk(s, n), run.count - first)
             coef = system.evaluate(run.node_times(c, first, cnt))
             if check:
                 check_mass(coef)
@@ -167,13 +175,27 @@ def _batchable(system: PeriodicSystem) -> bool:
     return system.backend == "casadi" and segments_kernel() is not None
 
 
+def _large(system: PeriodicSystem, stages: int) -> bool:
+    """Whether ``system`` has a DOF group of :data:`~enginemount.monodromy.integrators.
+    gauss_large.LARGE_STAGE_SIZE` stage unknowns or more (its coupling seen at three
+    times): stepped by LAPACK (:func:`~enginemount.monodromy.integrators.gauss_large.
+    large_product`)."""
+    if stages * system.n < LARGE_STAGE_SIZE:
+        return False
+    t = np.array([0.1234, 0.4321, 0.7777]) * system.period
+    c = system.evaluate(t)
+    flat = c.flat if c.flat is not None else np.concatenate(
+        [a.reshape(t.size, -1) for a in (c.M, c.D, c.K, c.F)], axis=1)
+    return is_large(flat, system.n, t.size, stages)
+
+
 def gauss_product(system: PeriodicSystem, steps: int, stages: int = 8,
                   trace: bool = False, check: bool = True, native: bool = True) -> Product:
     """:func:`monodromy_gauss` as a :class:`Product` (with the trace where asked)."""
     steps = int(steps)
     if steps < 1:
         raise ValueError(f"`steps` must be >= 1, got {steps}")
-    if not (native and _batchable(system)):
+    if not (native and _batchable(system)) and not _large(system, stages):
         return _numpy_product(system, steps, stages, trace, check)
     prod = monodromy_gauss_many([system], [steps], stages, check=check, details=True)[0]
     if not trace:
@@ -240,6 +262,20 @@ def _batches(items, batch_steps: int):
         yield batch
 
 
+def _node_times(batch, c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The node times of a batch's pieces ``(g, run, first, count)``, piece after piece
+    (:meth:`StepRun.node_times <enginemount.periodic.grid.StepRun.node_times>` of each,
+    the same arithmetic), and the piece of each time."""
+    counts = np.array([cnt for _, _, _, cnt in batch])
+    piece = np.repeat(np.arange(len(batch)), counts)
+    firsts = np.array([first for _, _, first, _ in batch])
+    k = np.arange(int(counts.sum())) - np.repeat(np.cumsum(counts) - counts - firsts, counts)
+    start = np.array([run.start for _, run, _, _ in batch])[piece]
+    h = np.array([run.h for _, run, _, _ in batch])[piece]
+    t = (start[:, None] + (k[:, None] + c[None, :]) * h[:, None]).ravel()
+    return t, np.repeat(piece, c.size)
+
+
 def _step_batch(seg, flat, batch, Xb, c, n, split_dofs, first=False):
     """One batch through the compiled kernel: ``Xb`` updated in place; returns the
     pieces' squared running-product peaks and the largest entries of their M, D, K.
@@ -299,7 +335,9 @@ def monodromy_gauss_many(systems, steps, stages: int = 8, check: bool = True,
     out: list = [None] * len(systems)
     groups: dict[int, list[int]] = {}
     for g, sy in enumerate(systems):
-        if native and _batchable(sy):
+        if _large(sy, stages):
+            out[g] = large_product(sy, steps[g], stages, check)
+        elif native and _batchable(sy):
             # by identity within this call (the systems are alive while it runs)
             groups.setdefault((id(sy.coefficients), sy.order), []).append(g)
         else:
@@ -309,20 +347,21 @@ def monodromy_gauss_many(systems, steps, stages: int = 8, check: bool = True,
     for members in groups.values():
         n, first = systems[members[0]].n, systems[members[0]].order == 1
         m = systems[members[0]].states
-        X = {g: np.eye(m) for g in members}
+        X = dict(zip(members, np.broadcast_to(np.eye(m), (len(members), m, m)).copy(),
+                     strict=True))
         peak2 = {g: float(m) for g in members}
         meter = RoughnessMeter(len(systems), n, c)
         items = [(g, systems[g].runs(steps[g])) for g in members]
         for batch in _batches(items, batch_steps):
             group = [systems[g] for g, _, _, _ in batch]
-            t = [run.node_times(c, first, cnt) for _, run, first, cnt in batch]
-            flat, which = sample_many(group, t)
+            t, which = _node_times(batch, c)
+            flat = sample_at(group, t, which)
             if check:
-                check_samples(flat, n, np.concatenate(t), which)
+                check_samples(flat, n, t, which)
             Xb = np.stack([X[g] for g, _, _, _ in batch])
             pk, scales = _step_batch(seg, flat, batch, Xb, c, n, split_dofs, first)
             if not np.isfinite(Xb).all():
-                check_samples(flat, n, np.concatenate(t), which)   # a non-finite value?
+                check_samples(flat, n, t, which)   # a non-finite value?
                 raise ModelError("Gauss-Legendre step matrices (or their product) are "
                                  "not finite")
             meter.feed(flat, [(g, cnt, first > 0) for g, _, first, cnt in batch], scales)

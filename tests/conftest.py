@@ -59,6 +59,7 @@ SLOW = {
         "test_an_optimum_that_breaks_a_static_limit_fails_verification",
         "test_threaded_speeds_give_the_same_optimum",
         "test_threaded_speeds_give_the_serial_values_and_gradients"},
+    "test_docs_general": {"test_every_block_of_the_chapter_runs_and_checks"},
     "test_error_bounds": {"test_a_python_coefficient_with_a_jump_is_found_too",
                           "test_on_a_transition_curve_the_floor_is_found_and_holds"},
     "test_executors": {"test_dask_local_cluster_matches_local_run",

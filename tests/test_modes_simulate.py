@@ -195,3 +195,24 @@ def test_results_have_a_one_line_repr_and_a_plot():
         assert fig.axes[-1].get_xlabel() == "time (s)"
         assert len(fig.axes[0].lines) == 1
     assert fl.plot().axes[0].get_xlabel().startswith("Re b")
+
+
+def test_a_family_shares_its_coefficients_and_matches_its_points():
+    """The seam of a user's sweeps: a parametrised system at many values equals each
+    point built alone (scipy's Mathieu convention: mathieu_system)."""
+    from enginemount.periodic.family import family_systems
+
+    base = PeriodicSystem(M=1.0, D=lambda t, p: p[2],
+                          K=lambda t, p: p[0] - 2 * p[1] * np.cos(2 * t), period=np.pi,
+                          parameter_values=[1.0, 0.0, 0.0])
+    grid = [[1.0, 0.1, 0.0], [2.3, 0.7, 0.2], [5.0, 2.0, 0.05]]
+    systems = family_systems(base, grid)
+    assert all(s.coefficients is base.coefficients for s in systems)
+    many = floquet_many(systems, accuracy=1e-10)
+    for (a, q, c), r in zip(grid, many, strict=True):
+        alone = floquet(mathieu_system(a, q, c), accuracy=1e-10)
+        assert np.abs(r.multipliers - alone.multipliers).max() <= 1e-10
+    built = family_systems(lambda a, q: mathieu_system(a, q), {"a": [1.0, 2.3], "q": 0.7})
+    assert [s.parameter_values.tolist() for s in built] == [[1.0, 0.7, 0.0], [2.3, 0.7, 0.0]]
+    with pytest.raises(ValueError, match="`values` must have 3 columns"):
+        family_systems(base, [[1.0, 2.0]])

@@ -22,12 +22,6 @@
  * running product's size, for the round-off floor of the caller).
  *
  * Returns 0, or b + 1 for the first step whose stage matrix has an exactly zero pivot.
- *
- * first = 1: the first-order system M x' + D x = 0 (K is not read), state x (m = n):
- *   G[(i,p),(k,q)] = [i==k] M_i[p,q] + h A[i,k] D_i[p,q],   R[(i,p), :] = -D_i[p,:]
- *   acc = G^-1 R (s*n x n),   Phi = I + h sum_i b[i] acc_i,
- * the rows I = idx of the n x n product X updated (the v-block of the second-order step
- * with K = 0). Workspace N x (N + nb) + nb^2 + nb n doubles.
  */
 #include <math.h>
 #include <string.h>
@@ -81,11 +75,10 @@ solve_stage(double *restrict W, const int N, const int L, const int mb)
 static inline __attribute__((always_inline)) int
 steps_impl(const int B, const int s, const int n, const int nb, const int *restrict idx,
            const double *restrict C, const int ld, const double *restrict T, const double h,
-           double *restrict X, double *restrict W, double *restrict peak, const int first)
+           double *restrict X, double *restrict W, double *restrict peak)
 {
     /* the DOFs idx[0..nb) of the n: their equations do not involve the other DOFs */
-    const int N = s * nb, mb = first ? nb : 2 * nb, L = N + mb, nn = n * n;
-    const int m = first ? n : 2 * n;
+    const int N = s * nb, mb = 2 * nb, L = N + mb, nn = n * n, m = 2 * n;
     const double *A = T, *A2 = T + s * s, *cn = T + 2 * s * s, *bA = cn + s, *bw = bA + s;
     double *restrict P = W + (long)N * L, *restrict Y = P + mb * mb;
     for (int b = 0; b < B; ++b) {
@@ -98,20 +91,13 @@ steps_impl(const int B, const int s, const int n, const int nb, const int *restr
                 for (int k = 0; k < s; ++k) {
                     const double a = h * A[i * s + k], a2 = h * h * A2[i * s + k];
                     double *dst = row + k * nb;
-                    if (first)
-                        for (int q = 0; q < nb; ++q) dst[q] = a * Di[pr + idx[q]];
-                    else
-                        for (int q = 0; q < nb; ++q)
-                            dst[q] = a * Di[pr + idx[q]] + a2 * Ki[pr + idx[q]];
+                    for (int q = 0; q < nb; ++q)
+                        dst[q] = a * Di[pr + idx[q]] + a2 * Ki[pr + idx[q]];
                 }
                 for (int q = 0; q < nb; ++q) {
                     row[i * nb + q] += Mi[pr + idx[q]];
-                    if (first) {
-                        row[N + q] = -Di[pr + idx[q]];
-                    } else {
-                        row[N + q] = -Ki[pr + idx[q]];
-                        row[N + nb + q] = -(Di[pr + idx[q]] + h * cn[i] * Ki[pr + idx[q]]);
-                    }
+                    row[N + q] = -Ki[pr + idx[q]];
+                    row[N + nb + q] = -(Di[pr + idx[q]] + h * cn[i] * Ki[pr + idx[q]]);
                 }
             }
         }
@@ -122,31 +108,19 @@ steps_impl(const int B, const int s, const int n, const int nb, const int *restr
         if (!ok) return b + 1;
         /* Phi = E + weighted sums of the stage accelerations (mb x mb) */
         memset(P, 0, sizeof(double) * mb * mb);
-        if (first) {
-            for (int p = 0; p < nb; ++p) P[p * mb + p] = 1.0;
-            for (int i = 0; i < s; ++i) {
-                const double wv = h * bw[i];
-                for (int p = 0; p < nb; ++p) {
-                    const double *restrict x = W + (long)(i * nb + p) * L + N;
-                    double *restrict row = P + p * mb;
-                    for (int c = 0; c < mb; ++c) row[c] += wv * x[c];
-                }
-            }
-        } else {
+        for (int p = 0; p < nb; ++p) {
+            P[p * mb + p] = 1.0;
+            P[p * mb + nb + p] = h;
+            P[(nb + p) * mb + nb + p] = 1.0;
+        }
+        for (int i = 0; i < s; ++i) {
+            const double wq = h * h * bA[i], wv = h * bw[i];
             for (int p = 0; p < nb; ++p) {
-                P[p * mb + p] = 1.0;
-                P[p * mb + nb + p] = h;
-                P[(nb + p) * mb + nb + p] = 1.0;
-            }
-            for (int i = 0; i < s; ++i) {
-                const double wq = h * h * bA[i], wv = h * bw[i];
-                for (int p = 0; p < nb; ++p) {
-                    const double *restrict x = W + (long)(i * nb + p) * L + N;
-                    double *restrict top = P + p * mb, *restrict bot = P + (nb + p) * mb;
-                    for (int c = 0; c < mb; ++c) {
-                        top[c] += wq * x[c];
-                        bot[c] += wv * x[c];
-                    }
+                const double *restrict x = W + (long)(i * nb + p) * L + N;
+                double *restrict top = P + p * mb, *restrict bot = P + (nb + p) * mb;
+                for (int c = 0; c < mb; ++c) {
+                    top[c] += wq * x[c];
+                    bot[c] += wv * x[c];
                 }
             }
         }
@@ -156,14 +130,14 @@ steps_impl(const int B, const int s, const int n, const int nb, const int *restr
             for (int c = 0; c < m; ++c) y[c] = 0.0;
             for (int k = 0; k < mb; ++k) {
                 const double a = P[r * mb + k];
-                const int xr = (first || k < nb) ? idx[k] : n + idx[k - nb];
+                const int xr = k < nb ? idx[k] : n + idx[k - nb];
                 const double *restrict x = X + xr * m;
                 for (int c = 0; c < m; ++c) y[c] += a * x[c];
             }
         }
         double size = 0.0;
         for (int r = 0; r < mb; ++r) {
-            const int xr = (first || r < nb) ? idx[r] : n + idx[r - nb];
+            const int xr = r < nb ? idx[r] : n + idx[r - nb];
             memcpy(X + xr * m, Y + r * m, sizeof(double) * m);
             for (int c = 0; c < m; ++c) size += Y[r * m + c] * Y[r * m + c];
         }
@@ -174,30 +148,29 @@ steps_impl(const int B, const int s, const int n, const int nb, const int *restr
 
 int gauss_steps(int B, int s, int n, int nb, const int *restrict idx,
                 const double *restrict C, int ld, const double *restrict T, double h,
-                double *restrict X, double *restrict W, double *restrict peak, int first)
+                double *restrict X, double *restrict W, double *restrict peak)
 {
-    if (first) return steps_impl(B, s, n, nb, idx, C, ld, T, h, X, W, peak, 1);
     /* constant sizes for the common cases (8 stages, the 6-DOF engine and its groups of
      * 6, 3, 2 and 1 DOFs) let the compiler unroll the small loops and keep rows in
      * registers: 35-40 % less time per step than the same code with run-time sizes,
      * bit-identical results (measured A/B in one process) */
     if (s == 8 && n == 6) {
         switch (nb) {
-        case 6: return steps_impl(B, 8, 6, 6, idx, C, ld, T, h, X, W, peak, 0);
-        case 3: return steps_impl(B, 8, 6, 3, idx, C, ld, T, h, X, W, peak, 0);
-        case 2: return steps_impl(B, 8, 6, 2, idx, C, ld, T, h, X, W, peak, 0);
-        case 1: return steps_impl(B, 8, 6, 1, idx, C, ld, T, h, X, W, peak, 0);
+        case 6: return steps_impl(B, 8, 6, 6, idx, C, ld, T, h, X, W, peak);
+        case 3: return steps_impl(B, 8, 6, 3, idx, C, ld, T, h, X, W, peak);
+        case 2: return steps_impl(B, 8, 6, 2, idx, C, ld, T, h, X, W, peak);
+        case 1: return steps_impl(B, 8, 6, 1, idx, C, ld, T, h, X, W, peak);
         }
     }
     if (s == 8) {
         switch (nb) {
-        case 6: return steps_impl(B, 8, n, 6, idx, C, ld, T, h, X, W, peak, 0);
-        case 3: return steps_impl(B, 8, n, 3, idx, C, ld, T, h, X, W, peak, 0);
-        case 2: return steps_impl(B, 8, n, 2, idx, C, ld, T, h, X, W, peak, 0);
-        case 1: return steps_impl(B, 8, n, 1, idx, C, ld, T, h, X, W, peak, 0);
+        case 6: return steps_impl(B, 8, n, 6, idx, C, ld, T, h, X, W, peak);
+        case 3: return steps_impl(B, 8, n, 3, idx, C, ld, T, h, X, W, peak);
+        case 2: return steps_impl(B, 8, n, 2, idx, C, ld, T, h, X, W, peak);
+        case 1: return steps_impl(B, 8, n, 1, idx, C, ld, T, h, X, W, peak);
         }
     }
-    return steps_impl(B, s, n, nb, idx, C, ld, T, h, X, W, peak, 0);
+    return steps_impl(B, s, n, nb, idx, C, ld, T, h, X, W, peak);
 }
 
 /* out[r] = tr(M_r^-1 D_r) for each row r of C, by Gaussian elimination with partial
@@ -250,19 +223,19 @@ int trace_md(int rows, int n, const double *restrict C, int ld, double *restrict
 }
 
 /* Several monodromies at once: segment g has steps[g] steps of length h[g], its nodes the
- * next steps[g] * s rows of C, and its running product X + g * m * m (in/out, m = 2n, or
- * n for first = 1); peak[g] (in/out) is raised as in steps_impl. Returns 0, or the
- * 1-based global step index of the first zero pivot. */
+ * next steps[g] * s rows of C, and its running product X + g * m * m (in/out); peak[g]
+ * (in/out) is raised as in steps_impl. Returns 0, or the 1-based global step index of the
+ * first zero pivot. */
 int gauss_segments(int nseg, const int *restrict steps, const double *restrict h, int s,
                    int n, int nb, const int *restrict idx, const double *restrict C, int ld,
                    const double *restrict T, double *restrict X, double *restrict W,
-                   double *restrict peak, int first)
+                   double *restrict peak)
 {
-    const int m = first ? n : 2 * n;
+    const int m = 2 * n;
     long row = 0, done = 0;
     for (int g = 0; g < nseg; ++g) {
         const int bad = gauss_steps(steps[g], s, n, nb, idx, C + row * ld, ld, T, h[g],
-                                    X + (long)g * m * m, W, peak + g, first);
+                                    X + (long)g * m * m, W, peak + g);
         if (bad) return (int)(done + bad);
         row += (long)steps[g] * s;
         done += steps[g];

@@ -1,4 +1,5 @@
-"""The compiled Gauss-Legendre step (``floquet_kernels.c``), loaded through ctypes.
+"""The compiled Gauss-Legendre step (``floquet_kernels.c``, and ``first_order.c`` for
+first-order systems), loaded through ctypes.
 
 A Gauss step of the 6-DOF model is one 48 x 48 stage solve with 12 right-hand sides,
 and numpy spends more on calling LAPACK for such small matrices (and on the assembly
@@ -42,9 +43,9 @@ def _library():
         return None
     P, I = ctypes.c_void_p, ctypes.c_int
     lib.gauss_steps.restype = I
-    lib.gauss_steps.argtypes = [I, I, I, I, P, P, I, P, ctypes.c_double, P, P, P, I]
+    lib.gauss_steps.argtypes = [I, I, I, I, P, P, I, P, ctypes.c_double, P, P, P]
     lib.gauss_segments.restype = I
-    lib.gauss_segments.argtypes = [I, P, P, I, I, I, P, P, I, P, P, P, P, I]
+    lib.gauss_segments.argtypes = [I, P, P, I, I, I, P, P, I, P, P, P, P]
     lib.segment_peaks.restype = None
     lib.segment_peaks.argtypes = [I, P, I, P, I, P, P]
     lib.mass_screen.restype = None
@@ -70,6 +71,17 @@ def _stages(size: int) -> int:
 
 
 @cache
+def _first_order_library():
+    lib = load_package_library("first_order", FLAGS)
+    if lib is None:
+        return None
+    P, I = ctypes.c_void_p, ctypes.c_int
+    lib.gauss_first_segments.restype = I
+    lib.gauss_first_segments.argtypes = [I, P, P, I, I, I, P, P, I, P, P, P, P]
+    return lib
+
+
+@cache
 def segments_kernel():
     """``segments(C, tableau, steps, h, X, dofs=None, peak=None, first=False) -> bad``, or
     None without a compiler.
@@ -89,8 +101,8 @@ def segments_kernel():
     Returns 0, or the 1-based index (over all segments) of the first step with an
     exactly zero pivot.
     """
-    lib = _library()
-    if lib is None:
+    lib, first_lib = _library(), _first_order_library()
+    if lib is None or first_lib is None:
         return None
 
     def segments(C, tableau, steps, h, X, dofs=None, peak=None, first=False):
@@ -114,8 +126,9 @@ def segments_kernel():
         nb = idx.size
         N, mb = s * nb, (1 if first else 2) * nb
         work = np.empty(N * (N + mb) + mb * mb + mb * m)
-        return int(call_with_arrays(lib.gauss_segments, steps.size, steps, h, s, n, nb, idx,
-                                    C, C.shape[1], tableau, X, work, peak, int(bool(first))))
+        fun = first_lib.gauss_first_segments if first else lib.gauss_segments
+        return int(call_with_arrays(fun, steps.size, steps, h, s, n, nb, idx, C, C.shape[1],
+                                    tableau, X, work, peak))
 
     return segments
 

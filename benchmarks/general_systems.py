@@ -85,14 +85,15 @@ def family(quick: bool):
                  for e, o in grid]
         return floquet_many(built, accuracy=1e-8)
 
-    times = {label: np.inf for label in ("many", "loop", "naive")}
+    times = {label: np.inf for label in ("many", "loop", "naive", "dop853")}
     for _ in range(2 if quick else 3):              # alternating, the fastest kept
         tm, many = _best(lambda: floquet_many(systems, accuracy=1e-8), 1)
         tl, loop = _best(lambda: [floquet(s, accuracy=1e-8) for s in systems], 1)
         tn, _ = _best(naive, 1)
-        times["many"], times["loop"] = min(times["many"], tm), min(times["loop"], tl)
-        times["naive"] = min(times["naive"], tn)
-    td, dop = _best(lambda: [two_dof_dop853(e, o, 1e-10) for e, o in grid], 1)
+        td, dop = _best(lambda: [two_dof_dop853(e, o, 1e-10) for e, o in grid], 1)
+        for key, value in (("many", tm), ("loop", tl), ("naive", tn), ("dop853", td)):
+            times[key] = min(times[key], value)
+    td = times["dop853"]
     ta, _ = _best(lambda: [monodromy_adaptive(s, rtol=1e-10, atol=1e-12) for s in systems], 1)
     ref = [np.linalg.eigvals(two_dof_dop853(e, o, 1e-13)) for e, o in grid]
     e_ours = max(_err(r, m.multipliers) for r, m in zip(ref, many, strict=True))

@@ -47,6 +47,11 @@ class TimeHistoryResult:
     speed_hz: float | None
     floquet: FloquetResult
 
+    def __repr__(self) -> str:
+        return (f"TimeHistoryResult({len(self.dof_names)} DOFs, t={self.t[0]:.6g}.."
+                f"{self.t[-1]:.6g} {self.time_unit}, {self.t.size} samples, "
+                f"j={self.floquet.instability_factor:.6g})")
+
     def plot(self, dofs=None, ax=None, title: str | None = None):
         """Chosen DOFs (indices; default the last) over time
         (:func:`~enginemount.report.plotting.plot_time_history`)."""

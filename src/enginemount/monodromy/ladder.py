@@ -156,7 +156,8 @@ def _matrix_difference(a: Level, b: Level) -> float:
     """``||X_b - X_a||_F``, NaN without monodromies."""
     if a.X is None or b.X is None:
         return math.nan
-    return float(np.linalg.norm(b.X - a.X))
+    d = (b.X - a.X).ravel()
+    return math.sqrt(float(d @ d))
 
 
 #: The most by which the monodromies' round-off may exceed their model

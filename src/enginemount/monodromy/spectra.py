@@ -36,7 +36,7 @@ def match_multipliers(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """
     cost = np.abs(a[:, None] - b[None, :])
     cols = np.argmin(cost, axis=1)
-    if np.unique(cols).size == cols.size:
+    if len(set(cols.tolist())) == cols.size:     # (a set: np.unique costs 5 us a call)
         return b[cols]
     from scipy.optimize import linear_sum_assignment  # only for a contested pairing
 

@@ -265,6 +265,8 @@ class CoefficientSampler:
         mapped call (the same arithmetic per row)."""
         P = np.atleast_2d(np.asarray(P, dtype=float))
         G = P.shape[0]
+        if G == 1:                  # one row: no mapped Function (padded to 16 rows)
+            return self.constants(P[0])[None].copy()
         size = self.bucket(G)
         f = self._constant_maps.get(size)
         if f is None:

@@ -79,20 +79,18 @@ def components(nz: np.ndarray) -> tuple[tuple[int, ...], ...]:
     groups = _GROUPS.get(key)
     if groups is None:
         n = nz.shape[0]
-        label = list(range(n))
-
-        def root(i):
-            while label[i] != i:
-                label[i] = label[label[i]]
-                i = label[i]
-            return i
-
-        for p, q in zip(*np.nonzero(nz), strict=True):
-            ra, rb = root(int(p)), root(int(q))
-            if ra != rb:
-                label[max(ra, rb)] = min(ra, rb)
+        # label propagation with pointer jumping: each DOF takes the smallest label among
+        # its neighbours (numpy, a few passes) until no label changes; a component's
+        # label is then its smallest index
+        labels = np.arange(n)
+        while True:
+            new = np.minimum(labels, np.where(nz, labels[None, :], n).min(axis=1))
+            new = new[new]
+            if np.array_equal(new, labels):
+                break
+            labels = new
         found: dict[int, list[int]] = {}
-        for i in range(n):
-            found.setdefault(root(i), []).append(i)
+        for i, lab in enumerate(labels.tolist()):
+            found.setdefault(lab, []).append(i)
         groups = _GROUPS[key] = tuple(tuple(g) for g in found.values())
     return groups

@@ -12,6 +12,7 @@ construction and checked by the model.
 from __future__ import annotations
 
 import warnings
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -40,6 +41,20 @@ def _check_times(system) -> np.ndarray:
     return t
 
 
+def _samples(system, t: np.ndarray) -> SimpleNamespace:
+    """``M, D, K`` (m, n, n) and ``F`` (m, n) at ``t``: the coefficient Function called
+    directly (building its sampler here would cost a few ms per system, for ten
+    samples), or the numpy backend's evaluation."""
+    if system.backend != "casadi":
+        c = system.evaluate(t)
+        return SimpleNamespace(M=c.M, D=c.D, K=c.K, F=c.F)
+    n, p = system.n, system.parameter_values
+    out = [system.coefficients(ti, p) for ti in t]
+    arr = [np.stack([np.asarray(o[k], dtype=float).reshape(n, -1) for o in out])
+           for k in range(4)]
+    return SimpleNamespace(M=arr[0], D=arr[1], K=arr[2], F=arr[3][..., 0])
+
+
 def check_coefficients(system, keys: dict[str, str]) -> None:
     """Periodicity of every coefficient and a positive definite mass (module docstring).
 
@@ -48,8 +63,7 @@ def check_coefficients(system, keys: dict[str, str]) -> None:
     ``{"D": "A", "F": "f"}``); a missing key is not checked.
     """
     t = _check_times(system)
-    here = system.evaluate(t)
-    later = system.evaluate(t + system.period)
+    here, later = _samples(system, t), _samples(system, t + system.period)
     worst = (0.0, "", 0.0, 0.0)
     for key, user in keys.items():
         a, b = getattr(here, key), getattr(later, key)

@@ -27,7 +27,7 @@ def small_problem(n_design=2, formulation="paper", **analysis):
                           .replace("e6", "e+6").replace("e5", "e+5").replace("e4", "e+4"))
     data["formulation"] = formulation
     data["analysis"].update({"speeds_hz": [5.35, 5.45], "intervals": 8, "degree": 3,
-                             "max_iter": 40, **analysis})
+                             "max_iter": 40, "starts": 1, **analysis})   # local by default
     data["analysis"]["design"] = data["analysis"]["design"][:n_design]
     for key in ("lti_presolve", "static_limits"):      # the bundled problem's extras
         if key not in analysis:
@@ -156,7 +156,8 @@ def test_infeasible_problem_is_reported_with_nonzero_exit(tmp_path):
                   "start": 1.5}]}, "analysis.design[0].upper", "must be > lower (2 N/m), got "
                                                                "1 N/m"),
     ({"design": [{"parameter": "mounts.symmetric.stiffness.z", "lower": 1, "upper": 2,
-                  "start": 3}]}, "analysis.design[0].start", "must lie in [1, 2] N/m, got 3 N/m"),
+                  "start": 3}]}, "analysis.design[0].start",
+     "must lie in [1 N/m, 2 N/m], got 3 N/m"),
     ({"design": [{"parameter": "mounts.symmetric.stiffness.z", "lower": -1, "upper": 2,
                   "start": 1}]}, "analysis.design[0].lower: mounts.symmetric.stiffness.z",
      ">= 0"),

@@ -9,13 +9,13 @@ import numpy as np
 import pytest
 import yaml
 
-from enginemount.analyses import local_executor as lanes
 from enginemount.analyses.base import model_for
-from enginemount.analyses.execution import LocalExecutor, executor_for
 from enginemount.analyses.optimize import design_problem
 from enginemount.analyses.starts import parallel_starts
 from enginemount.cli import main
 from enginemount.design.optimizer import optimize_mounts, solve_starts_serially
+from enginemount.execution import local as lanes
+from enginemount.execution.points import LocalExecutor, executor_for
 from enginemount.problem import parse_problem
 from test_optimize import _sigint_inside_solve, small_problem
 
@@ -110,3 +110,29 @@ def test_ctrl_c_during_parallel_optimize_exits_130_and_writes_nothing(tmp_path, 
     assert main(["run", str(f), "--out", str(out), "--no-progress", "--workers", "2"]) == 130
     assert not out.exists()
     assert "interrupted" in capsys.readouterr().err
+
+
+def test_the_global_search_on_workers_equals_the_serial_one():
+    """``starts: auto`` with its tied sub-space: the screening chunks and the local
+    solves of both spaces go to the workers (local ones without a parent lane, and a
+    process pool), which see their own NLP through the sub-space; the optima, the best
+    and the search's counts are the serial ones."""
+    from test_global_search import per_mount
+
+    problem = parse_problem(per_mount("z", starts="auto", max_iter=8))   # equal, not converged
+    model = model_for(problem)
+    dp = design_problem(problem.analysis)
+    serial = optimize_mounts(model, dp, verify=False)
+    with LocalExecutor(2, parent_lane=False) as ex:
+        local = optimize_mounts(model, dp, verify=False, solve_starts=parallel_starts(ex, model))
+    with ProcessPoolExecutor(1) as ex:      # unpickles the model, the problem, the sub-space
+        pool = optimize_mounts(model, dp, verify=False, solve_starts=parallel_starts(ex, model))
+    drop = ("wall_time_s", "subspace")
+    for par in (local, pool):
+        _same_result(serial, par)
+        assert {k: v for k, v in par.search.items() if k not in drop} == \
+            {k: v for k, v in serial.search.items() if k not in drop}
+        assert [o["objective"] for o in par.search["subspace"]["local_optima"]] == \
+            pytest.approx([o["objective"] for o in serial.search["subspace"]["local_optima"]],
+                          rel=1e-12)
+        assert par.history_solves == serial.history_solves

@@ -19,7 +19,7 @@ import numbers
 import re
 
 __all__ = ["UNITS", "QuantityError", "convert", "value_of", "values_of", "array_of",
-           "unit_of_parameter", "is_quantity"]
+           "unit_of_parameter", "is_quantity", "registry", "ANGLE_WORDS"]
 
 #: Leaf key -> (SI unit for pint, what it is). Vector and matrix entries of a key take
 #: its unit; ``stiffness``/``damping`` are the parents of ``x``, ``y``, ``z``.
@@ -45,14 +45,22 @@ UNITS = {
     "crank_angle_deg": ("deg", "angle"), "pressure_Pa": ("Pa", "pressure"),
     "deflection": ("m", "length"), "force": ("N", "force"),
     "natural_frequencies_hz": ("Hz", "frequency"), "edge_tolerance_hz": ("Hz", "frequency"),
+    "travel": ("m", "length"),
 }
-_ANGLE_WORDS = re.compile(r"rpm|rps|rev|turn|rad|deg|°|cycle", re.I)
+#: Units whose speeds count angles: converted to revolutions per second.
+ANGLE_WORDS = re.compile(r"rpm|rps|rev|turn|rad|deg|°|cycle", re.I)
+_ANGLE_WORDS = ANGLE_WORDS
 _REGISTRY = None
 
 
 class QuantityError(ValueError):
     """A value that is not a quantity of the expected dimension (the message says why;
     the caller adds the key or argument)."""
+
+
+def registry():
+    """The pint registry of this package (made on first use)."""
+    return _registry()
 
 
 def _registry():

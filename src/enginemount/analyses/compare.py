@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from enginemount.analyses.base import AnalysisResult, RunContext, check_mass_at, header
+from enginemount.analyses.base import AnalysisResult, Kind, RunContext, check_mass_at, header
 from enginemount.analyses.forced import (
     axes_names,
     force_table,
@@ -21,7 +21,7 @@ from enginemount.problem.build import Problem
 from enginemount.report.tables import Table
 from enginemount.response.forced import CompareResult, compare
 
-__all__ = ["CompareAnalysis", "check", "run"]
+__all__ = ["CompareKind", "CompareAnalysis", "check", "run"]
 
 
 @dataclass(frozen=True)
@@ -106,6 +106,9 @@ class CompareAnalysis(AnalysisResult):
             figures["orders_by_speed"] = plot_orders_by_speed(
                 res.speeds_hz, res.varying, res.constant,
                 title=self.title("mount force by engine order over speed"))
+            figures["orders_by_speed_db"] = plot_orders_by_speed(
+                res.speeds_hz, res.varying, res.constant, db=True,
+                title=self.title("mount force by engine order over speed, dB re 1 N"))
         return figures
 
     def lines(self) -> list[str]:
@@ -116,6 +119,9 @@ class CompareAnalysis(AnalysisResult):
                f"{res.total_force_difference.max():.3e} at {res.speeds_hz[w]:g} Hz, "
                f"mount force {res.mount_difference.max():.3e}"] + gas_lines(self.gas)
         return out
+
+    def forced_responses(self) -> tuple:
+        return tuple(self.compare.varying)
 
     def result_warnings(self) -> list[str]:
         res = self.compare
@@ -136,3 +142,13 @@ def run(problem: Problem, model, context: RunContext) -> CompareAnalysis:
                   problem.revolutions, **response_options(spec))
     return CompareAnalysis(header(problem, model), res, tuple(model.dof_names),
                            gas_fields(model))
+
+
+class CompareKind(Kind):
+    """``kind: compare``: :func:`check` and :func:`run` of this module."""
+
+    def check(self, problem: Problem, model) -> list[str]:
+        return check(problem, model)
+
+    def run(self, problem: Problem, model, context: RunContext):
+        return run(problem, model, context)

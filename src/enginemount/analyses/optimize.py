@@ -10,6 +10,7 @@ import numpy as np
 
 from enginemount.analyses.base import (
     AnalysisResult,
+    Kind,
     RunContext,
     header,
 )
@@ -30,8 +31,8 @@ from enginemount.problem.build import Problem
 from enginemount.problem.dump import dump_problem
 from enginemount.report.tables import Table
 
-__all__ = ["OptimizeAnalysis", "design_problem", "check", "start_values", "start_warnings",
-           "run"]
+__all__ = ["OptimizeKind", "OptimizeAnalysis", "design_problem", "check", "start_values",
+           "start_warnings", "run"]
 
 
 @dataclass(frozen=True)
@@ -115,6 +116,7 @@ class OptimizeAnalysis(AnalysisResult):
                       1 - res.objective_final / res.objective_initial} if self.dynamic else {}
         return self.head | self.gas | {
             "success": res.success,
+            "verdict": res.verdict,
             "message": res.message,
             "solver_status": res.solver_status,
             "iterations": res.iterations,
@@ -150,6 +152,8 @@ class OptimizeAnalysis(AnalysisResult):
             "local_optima": [{"design": dict(zip(res.names, map(float, d), strict=True)),
                               "objective": float(f), "solver_status": st}
                              for d, f, st in res.local_optima],
+            "search": res.search,
+            "better_known_designs": list(res.better_known),
             "units": {"objective": objective_unit(self.objective),
                       "objective_part": "orders >= 0 (the static part included)"
                       if self.dynamic else "the dynamic part, orders > 0",
@@ -207,7 +211,10 @@ class OptimizeAnalysis(AnalysisResult):
                     f"which the design changes, {start:.6g} -> {end:.6g} {unit} ({lower})")
         else:
             what = f"(dynamic part, orders > 0; {lower})"
-        out = [f"optimisation {'succeeded' if res.success else 'FAILED'}: {res.message}",
+        head = {"success": "optimisation succeeded",
+                "not_best_known": "optimisation verified, but NOT the best design known",
+                "failed": "optimisation FAILED"}[res.verdict]
+        out = [f"{head}: {res.message}",
                f"  objective {res.objective_initial:.6g} -> {res.objective_final:.6g} "
                f"{unit} {what}, "
                f"{res.iterations} Ipopt iterations in {res.rounds} round(s), "
@@ -221,6 +228,7 @@ class OptimizeAnalysis(AnalysisResult):
                        f"{res.lti['objective_lti']:.6g} {unit} under the LTI model, "
                        f"{res.lti['objective']:.6g} {unit} and max |multiplier| {j:.6f} "
                        f"under the time-varying one")
+        out += search_lines(res, objective_unit(self.objective))
         for d in self.design_rows():
             out.append(f"  {d['parameter']}: {d['initial']:.6g} -> {d['final']:.6g} "
                        f"{d['unit']}")
@@ -232,6 +240,26 @@ class OptimizeAnalysis(AnalysisResult):
     @property
     def exit_code(self) -> int:
         return EXIT_OK if self.result.success else EXIT_NOT_CONVERGED
+
+
+def search_lines(res, unit: str) -> list[str]:
+    """What the first round searched (``starts`` other than 1), one line."""
+    rec = res.search
+    if not rec:
+        return []
+    optima = f"{len(res.local_optima)} distinct local optima"
+    if rec["starts"] != "auto":
+        return [f"  multi-start: {rec['local_solves']} local solves, {optima}"]
+    parts = []
+    sub = rec.get("subspace")
+    if sub:                  # its local optima are ranked: feasible first, best first
+        best = sub["local_optima"][0]["objective"] if sub["local_optima"] else float("nan")
+        parts.append(f"the tied sub-space first ({sub['variables']} variables, every mount "
+                     f"equal: {sub['sample']} points screened, {sub['polished']} local solves, "
+                     f"best {best:.6g} {unit})")
+    parts.append(f"{rec['variables']} variables: {rec['sample']} points screened "
+                 f"({rec['feasible_in_sample']} feasible), {rec['polished']} local solves")
+    return ["  global search (starts: auto): " + "; ".join(parts) + f"; {optima}"]
 
 
 def _lti_fields(res) -> dict:
@@ -257,53 +285,47 @@ def _optimized_yaml(problem: Problem, res, design) -> str:
 def stability_check(model, dp: DesignProblem, accuracy: float, budget: int = 200):
     """The outer loop's and the verification's stability test of a design: the adaptive
     Floquet engine on the 4x denser grid, then the sweep's refinement between those
-    speeds (:mod:`enginemount.analyses.refine`: edges, and the parametric resonances a
+    speeds (:mod:`enginemount.stability.refine`: edges, and the parametric resonances a
     grid steps over) with "unstable" meaning ``j > rho_max``; the midpoint of every
     interval found between grid speeds joins the returned speeds with its own ``j``.
 
     Returns a callable ``values -> (speeds_hz, j, error_estimate)`` (sorted speeds).
     """
-    from enginemount.analyses.plausibility import mean_matrices, rigid_body_frequencies
-    from enginemount.analyses.refine import refine_intervals
     from enginemount.design.verify import verification_speeds
-    from enginemount.monodromy.driver import floquet
+    from enginemount.models.averaged import mean_matrices, natural_frequencies
+    from enginemount.monodromy.driver import floquet_many
+    from enginemount.stability.refine import refine_intervals
 
     dense = verification_speeds(dp)
-    i_speed = model.parameters.index("speed_hz")
 
     def check(values):
-        def at(f):
-            v = np.asarray(values, dtype=float).copy()
-            v[i_speed] = f
-            r = floquet(model.system(v), accuracy=accuracy)
-            return r.instability_factor, r.error_estimate, r.multipliers
+        def at(speeds):
+            vs = []
+            for f in speeds:
+                v = model.parameters.at(values, "speed_hz", f)
+                vs.append(v)
+            return floquet_many([model.system(v) for v in vs], accuracy,
+                                keep_monodromy=False)
 
-        res = [at(f) for f in dense]
-        j = np.array([r[0] for r in res])
-        err = np.array([r[1] for r in res])
+        res = at(dense)
+        j = np.array([r.instability_factor for r in res])
+        err = np.array([r.error_estimate for r in res])
         if dense.size < 2:
             return dense, j, err
-        v0 = np.asarray(values, dtype=float).copy()
-        v0[i_speed] = float(dense[0])
+        v0 = model.parameters.at(values, "speed_hz", float(dense[0]))
         M, K = mean_matrices(model, v0)
-        modes = [float(f) for f in rigid_body_frequencies(M, K) if f > 0]
-
-        def evaluate(f):
-            jf, ef, b = at(f)
-            return jf, jf > dp.rho_max + ef, b
-
-        refined = refine_intervals(evaluate, dense, j, j > dp.rho_max + err,
-                                   np.array([r[2] for r in res]), modes, budget=budget,
-                                   min_growth=0.0)
+        modes = [float(f) for f in natural_frequencies(M, K) if f > 0]
+        refined = refine_intervals(at, dense, [r.multipliers for r in res], err, modes,
+                                   threshold=dp.rho_max, budget=budget, min_growth=0.0)
         extra = [0.5 * (lo + hi) for lo, hi, _ in refined.intervals
                  if not np.any((dense >= lo) & (dense <= hi))]
         if not extra:
             return dense, j, err
-        more = [at(f) for f in extra]
+        more = at(extra)
         sp = np.r_[dense, extra]
         order = np.argsort(sp)
-        return (sp[order], np.r_[j, [m[0] for m in more]][order],
-                np.r_[err, [m[1] for m in more]][order])
+        return (sp[order], np.r_[j, [m.instability_factor for m in more]][order],
+                np.r_[err, [m.error_estimate for m in more]][order])
 
     return check
 
@@ -344,3 +366,20 @@ def _dynamic_part(res, dp: DesignProblem) -> dict:
         return {}
     return {"initial": ver["objective_dynamic_initial"],
             "final": ver["objective_dynamic_final"]}
+
+
+class OptimizeKind(Kind):
+    """``kind: optimize``: the checks, start design and start warnings of
+    :mod:`enginemount.analyses.optimize_check`, and :func:`run`."""
+
+    def check(self, problem: Problem, model) -> list[str]:
+        return check(problem, model)
+
+    def run(self, problem: Problem, model, context: RunContext):
+        return run(problem, model, context)
+
+    def start_values(self, problem: Problem, model):
+        return start_values(problem, model)
+
+    def start_warnings(self, problem: Problem, model) -> list[str]:
+        return start_warnings(problem, model)

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from enginemount.analyses.base import AnalysisResult, RunContext, check_mass_at, header
+from enginemount.analyses.base import AnalysisResult, Kind, RunContext, check_mass_at, header
 from enginemount.analyses.forced import (
     axes_names,
     force_table,
@@ -24,7 +24,7 @@ from enginemount.problem.build import Problem
 from enginemount.report.tables import Table
 from enginemount.response.forced import ResponseResult, response_at
 
-__all__ = ["ResponseAnalysis", "check", "run"]
+__all__ = ["ResponseKind", "ResponseAnalysis", "check", "run"]
 
 
 @dataclass(frozen=True)
@@ -47,6 +47,9 @@ class ResponseAnalysis(AnalysisResult):
         """The solver's warnings (each once, over a sweep's speeds)."""
         rs = self.sweep or (self.response,)
         return list(dict.fromkeys(w for r in rs for w in r.response.warnings))
+
+    def forced_responses(self) -> tuple:
+        return self.sweep or (self.response,)
 
     def _all_warnings(self) -> list[str]:
         # the run's (plausibility, the mounts' stand-in; the runner adds the solver's),
@@ -105,9 +108,12 @@ class ResponseAnalysis(AnalysisResult):
                "orders": plot_orders({"time-varying": r}, title=self.title(
                    "transmitted force and moment by engine order", r.speed_hz))}
         if self.sweep:
+            speeds = [x.speed_hz for x in self.sweep]
             out["orders_by_speed"] = plot_orders_by_speed(
-                [x.speed_hz for x in self.sweep], self.sweep,
-                title=self.title("mount force by engine order over speed"))
+                speeds, self.sweep, title=self.title("mount force by engine order over speed"))
+            out["orders_by_speed_db"] = plot_orders_by_speed(
+                speeds, self.sweep, db=True,
+                title=self.title("mount force by engine order over speed, dB re 1 N"))
         return out
 
     def lines(self) -> list[str]:
@@ -191,3 +197,13 @@ def _resolution_text(resolution) -> str:
     if isinstance(resolution, dict):
         return ", ".join(f"{k.replace('_', ' ')} {v}" for k, v in resolution.items())
     return str(resolution)
+
+
+class ResponseKind(Kind):
+    """``kind: response``: :func:`check` and :func:`run` of this module."""
+
+    def check(self, problem: Problem, model) -> list[str]:
+        return check(problem, model)
+
+    def run(self, problem: Problem, model, context: RunContext):
+        return run(problem, model, context)

@@ -6,6 +6,7 @@ from dataclasses import replace
 
 from enginemount.analyses import analysis
 from enginemount.analyses.base import AnalysisResult, RunContext, model_for
+from enginemount.analyses.mount_checks import mount_result_warnings, mount_summary
 from enginemount.analyses.plausibility import warnings_for
 from enginemount.problem.build import Problem
 
@@ -15,8 +16,7 @@ __all__ = ["checked_model", "check_problem", "run_problem"]
 def _start_values(problem: Problem, model):
     """The parameter values the run starts from where its kind has its own (the start
     design of an optimisation), else None (the problem's own values)."""
-    start = getattr(analysis(problem.kind), "start_values", None)
-    return None if start is None else start(problem, model)
+    return analysis(problem.kind).start_values(problem, model)
 
 
 def _start_warnings(problem: Problem, model) -> list[str]:
@@ -28,8 +28,7 @@ def _start_warnings(problem: Problem, model) -> list[str]:
 def _kind_warnings(problem: Problem, model) -> list[str]:
     """The kind's own warnings about the problem before it runs, where it has some
     (``start_warnings``: an optimisation's infeasible-looking static limits)."""
-    own = getattr(analysis(problem.kind), "start_warnings", None)
-    return [] if own is None else own(problem, model)
+    return analysis(problem.kind).start_warnings(problem, model)
 
 
 def checked_model(problem: Problem, model=None) -> tuple[object, list[str]]:
@@ -77,6 +76,8 @@ def run_problem(problem: Problem, context: RunContext | None = None,
                              if w not in at_result]
     # the kind's warnings about the problem stand as they are, unless the run proved
     # them wrong (limits that looked infeasible and were met)
-    found += [w for w in ahead if result.exit_code() != 0]
+    found += [w for w in ahead if result.exit_code != 0]
     found += [w for w in result.result_warnings() if w not in found]
-    return replace(result, head=result.head | {"warnings": found})
+    found += [w for w in mount_result_warnings(problem, at, result) if w not in found]
+    return replace(result, head=result.head | {"warnings": found}
+                   | mount_summary(problem, at, values))

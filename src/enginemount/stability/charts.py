@@ -11,6 +11,7 @@ from enginemount.errors import ProblemError
 from enginemount.execution.chunks import Task
 from enginemount.execution.context import RunContext
 from enginemount.execution.evaluate import check_overrides, evaluate_points, stack_results
+from enginemount.quantities import array_of, unit_of_parameter
 
 __all__ = ["ChartResult", "ChartOptions", "chart", "check_axes"]
 
@@ -87,6 +88,13 @@ class ChartOptions:
     allow_nonphysical: frozenset = frozenset()
 
 
+def _axis(values, name: str, argument: str) -> np.ndarray:
+    """An axis' values in its parameter's SI unit (strings and pint quantities read as in
+    a problem file)."""
+    unit = unit_of_parameter(name) or ("dimensionless", "dimensionless number")
+    return array_of(values, *unit, argument)
+
+
 def chart(model, x: tuple[str, object], y: tuple[str, object],
           options: ChartOptions | None = None,
           context: RunContext | None = None) -> ChartResult:
@@ -95,8 +103,8 @@ def chart(model, x: tuple[str, object], y: tuple[str, object],
     (:func:`~enginemount.execution.evaluate.evaluate_points`)."""
     options = ChartOptions() if options is None else options
     (x_name, x_values), (y_name, y_values) = x, y
-    xs = np.asarray(x_values, dtype=float)
-    ys = np.asarray(y_values, dtype=float)
+    xs = _axis(x_values, x_name, "x")
+    ys = _axis(y_values, y_name, "y")
     base = dict(options.base)
     check_axes(model, x_name, xs, y_name, ys, base, options.allow_nonphysical)
     v0 = model.values(base)

@@ -15,6 +15,7 @@ from enginemount.execution.evaluate import check_overrides, evaluate_points, sta
 from enginemount.execution.points import Task, executor_for
 from enginemount.models.averaged import mean_matrices, natural_frequencies
 from enginemount.monodromy.integrators import DEFAULT_METHOD
+from enginemount.quantities import array_of
 from enginemount.stability.branches import assign_branches
 from enginemount.stability.refine import RefineOptions
 from enginemount.stability.rounds import (
@@ -173,7 +174,7 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
         progress bar and the checkpoints; default: in this process.
     """
     context = RunContext() if context is None else context
-    speeds = np.asarray(speeds_hz, dtype=float).reshape(-1)
+    speeds = array_of(speeds_hz, "Hz", "speed", "speeds_hz").reshape(-1)   # "1800 rpm"
     if speeds.size == 0 or not np.all(speeds > 0):
         raise ProblemError("analysis.speeds_hz", "speeds must be > 0 Hz")
     o = options

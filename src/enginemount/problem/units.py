@@ -176,7 +176,10 @@ def typed_unit(raw) -> str | None:
 
 def from_si(value: float, si_unit: str, unit: str) -> float:
     """``value`` in ``si_unit`` (a :data:`UNITS` unit) expressed in the user's ``unit``;
-    a speed in Hz counts revolutions per second, as :func:`parse_quantity` reads it."""
+    a speed in Hz counts revolutions per second, as :func:`parse_quantity` reads it.
+    The same unit back needs no unit registry (pint, and with it scipy, stay unloaded)."""
+    if unit.strip() == si_unit:
+        return float(value)
     ureg = _registry()
     if si_unit == "Hz" and _ANGLE_WORDS.search(unit):
         return float(ureg.Quantity(value * 2 * math.pi, "rad / s").to(unit).magnitude)

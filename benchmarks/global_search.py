@@ -38,9 +38,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from enginemount.analyses.base import model_for  # noqa: E402
-from enginemount.analyses.optimize import design_problem  # noqa: E402
-from enginemount.analyses.starts import parallel_starts  # noqa: E402
 from enginemount.design.optimizer import optimize_mounts  # noqa: E402
+from enginemount.design.spec import design_problem  # noqa: E402
+from enginemount.design.starts import parallel_starts  # noqa: E402
 from enginemount.execution.local import LocalExecutor  # noqa: E402
 from enginemount.problem import load_problem, parse_problem  # noqa: E402
 from optimize_vs_slsqp import problem_data  # noqa: E402
@@ -75,10 +75,9 @@ def solve(data: dict, starts, workers: int, verify: bool) -> dict:
             res = optimize_mounts(model, dp, verify=verify,
                                   solve_starts=parallel_starts(ex, model))
     wall = time.perf_counter() - t0
-    search = res.search or {}
     return {"objective": res.objective_final, "verified": res.success,
             "verdict": res.verdict, "wall_s": wall,
-            "local_solves": search.get("local_solves", 1),
+            "local_solves": 1 if res.search is None else res.search.local_solves,
             "optima": len(res.local_optima) or 1}
 
 

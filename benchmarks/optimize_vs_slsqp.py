@@ -47,11 +47,12 @@ import yaml
 from scipy.optimize import minimize
 
 from enginemount.analyses.base import model_for
-from enginemount.analyses.optimize import design_problem
 from enginemount.design.nlp import DesignNLP
-from enginemount.design.optimizer import OptimizationResult, optimize_mounts
+from enginemount.design.optimizer import optimize_mounts
+from enginemount.design.result import OptimizationResult
+from enginemount.design.spec import design_problem
+from enginemount.design.stability_test import StabilityTest
 from enginemount.design.verdict import verify_optimum
-from enginemount.design.verify import dense_stability_check
 from enginemount.problem import parse_problem
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -140,8 +141,8 @@ def slsqp(model, dp, accuracy=1e-9):
     j1 = nlp.instability_factors(dm.to_x(d), dp.speeds_hz)
     res = OptimizationResult(bool(base.success), "SLSQP: " + str(base.message),
                              str(base.message), int(base.nit), wall, dm.names, dm.start, d,
-                             f0, f, (), j1, j1, {}, count["f"], accuracy=accuracy)
-    check = dense_stability_check(model, dp, accuracy)
+                             f0, f, (), j1, j1, None, count["f"], accuracy=accuracy)
+    check = StabilityTest(model, dp, accuracy, refine=False)    # optimize_mounts' default
     return verify_optimum(model, dp, res, nlp, check, None), count
 
 
@@ -253,10 +254,10 @@ def print_case(row):
     line("objective at optimum (N^2)", res.objective_final,
          None if base is None else base.objective_final, ".6g",
          None if base is None else base.objective_final / res.objective_final)
-    line("objective by shooting (N^2)", ver["objective_by_shooting"],
-         None if vb is None else vb["objective_by_shooting"], ".6g")
-    line("max |multiplier|, 4x denser grid", ver["max_instability_factor"],
-         None if vb is None else vb["max_instability_factor"], ".6f")
+    line("objective by shooting (N^2)", ver.objective_by_shooting,
+         None if vb is None else vb.objective_by_shooting, ".6g")
+    line("max |multiplier|, 4x denser grid", ver.max_instability_factor,
+         None if vb is None else vb.max_instability_factor, ".6f")
     print(f"{'verified (<= rho_max)':36s} {str(res.success):>16s} "
           f"{'' if base is None else str(base.success):>16s}")
     print(f"{'solver status':36s} {res.solver_status:>16s} "
@@ -264,8 +265,8 @@ def print_case(row):
     print(f"{'iterations (time-varying NLP)':36s} {res.iterations:16d} "
           f"{'' if base is None else str(base.iterations):>16s}")
     if res.lti is not None:
-        print(f"{'  and of the LTI pre-solve':36s} {res.lti['iterations']:16d}")
-    evals = res.evaluations["values"] + res.evaluations["gradients"]
+        print(f"{'  and of the LTI pre-solve':36s} {res.lti.iterations:16d}")
+    evals = res.evaluations.total
     print(f"{'NLP evaluations (per speed; no LTI)':36s} {evals:16d} "
           f"{'' if count is None else str((count['f'] + count['g']) * len(res.j_initial)):>16s}")
     line("wall time (s)", t_ipopt, None if base is None else t_slsqp, ".1f",

@@ -16,16 +16,12 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from enginemount.analyses.base import model_for
-from enginemount.analyses.optimize import design_problem
-from enginemount.design.blocks import (
-    aggregate_gradient,
-    collocation_graph,
-    ks_overestimate,
-    ks_value,
-    monodromy_graph,
-)
+from enginemount.design.aggregate import aggregate_gradient, ks_overestimate, ks_value
+from enginemount.design.collocation import collocation_graph
 from enginemount.design.modal import blended_modes, blended_modes_jacobian, identified_modes
+from enginemount.design.monodromy_block import monodromy_graph
 from enginemount.design.nlp import DesignNLP, default_sharpness
+from enginemount.design.spec import design_problem
 from enginemount.monodromy.driver import floquet
 from enginemount.monodromy.integrators.rk4 import monodromy_rk4
 from enginemount.problem import parse_problem
@@ -92,7 +88,7 @@ def test_monodromy_graphs_match_the_floquet_engine(paper_model):
     p0, p, f, pf = _symbols(model, 5.6)
     ref = floquet(model.system(p0), accuracy=1e-12, method="gauss16")
     Xg = np.array(ca.Function("X", [p, f], [monodromy_graph(model.coefficients, pf, f, 8,
-                                                            "gauss", 8)])(p0, 5.6))
+                                                            "gauss16")])(p0, 5.6))
     mod = np.sort(np.abs(np.linalg.eigvals(Xg)))
     assert np.abs(mod - np.sort(np.abs(ref.multipliers))).max() < 1e-10
     # RK4 graph = the numpy RK4 kernel with the same steps (the same method, to round-off)
@@ -270,7 +266,7 @@ def test_lti_graphs_equal_the_averaged_constant_system(paper_model):
     n = M.shape[0]
     A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, D)]])
     X = np.array(ca.Function("X", [p, f], [monodromy_graph(model.coefficients, pf, f, 12,
-                                                           "gauss", 8, constant=True)])(p0, f0))
+                                                           "gauss16", constant=True)])(p0, f0))
     np.testing.assert_allclose(X, sl.expm(A / f0), atol=1e-9 * np.abs(X).max())
     q, _, frac, _ = collocation_graph(model.coefficients, pf, f, 24, 4, constant=True)
     qn = np.array(ca.Function("q", [p, f], [q])(p0, f0))

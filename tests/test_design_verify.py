@@ -9,11 +9,20 @@ import numpy as np
 import yaml
 
 from enginemount.analyses.base import model_for
-from enginemount.analyses.optimize import design_problem
+from enginemount.design.messages import OBJECTIVE_RTOL, verdict_text
 from enginemount.design.nlp import DesignNLP, threads_supported
-from enginemount.design.optimizer import OptimizationResult, optimize_mounts
+from enginemount.design.optimizer import optimize_mounts
 from enginemount.design.problem import RatioBound
+from enginemount.design.result import OptimizationResult
+from enginemount.design.spec import design_problem
 from enginemount.design.verdict import verify_optimum
+from enginemount.design.verification import (
+    ModeRow,
+    RatioRow,
+    StabilityCheck,
+    StaticRow,
+    Verification,
+)
 from enginemount.design.verify import instability_factors, ratio_check, static_limit_check
 from enginemount.problem import parse_problem
 
@@ -51,13 +60,13 @@ def test_gravity_sag_of_four_equal_mounts_is_weight_over_four_k():
     g = values[model.parameters.index("gravity")]
     sag = _total_mass(_paper_data()) * g / (4 * k_z)
     rows, ok = static_limit_check(model, values, dp)
-    z = [r for r in rows if r["axis"] == "z"]
-    assert len(z) == 4 and all(r["load_case"] == "gravity" for r in z)
-    np.testing.assert_allclose([r["deflection_m"] for r in z], -sag, rtol=1e-9)
-    assert ok == (sag <= z[0]["max_m"] * (1 + 1e-6))
+    z = [r for r in rows if r.axis == "z"]
+    assert len(z) == 4 and all(r.load_case == "gravity" for r in z)
+    np.testing.assert_allclose([r.deflection_m for r in z], -sag, rtol=1e-9)
+    assert ok == (sag <= z[0].max_m * (1 + 1e-6))
     tight = replace(dp, static_limits=(), max_static_deflection=0.99 * sag)
     rows, ok = static_limit_check(model, values, tight)
-    assert not ok and sum(not r["ok"] for r in rows) == 4      # the four z rows only
+    assert not ok and sum(not r.ok for r in rows) == 4      # the four z rows only
     loose = replace(dp, static_limits=(), max_static_deflection=1.01 * sag)
     assert static_limit_check(model, values, loose)[1]
 
@@ -72,7 +81,7 @@ def test_ratio_check_reads_the_design_values():
     dp = design_problem(problem.analysis)
     rows, ok = ratio_check(model, values, replace(dp, ratios=(RatioBound(ky, kz, 0.5 * q,
                                                                            2 * q),)))
-    assert ok and rows[0]["ratio"] == q
+    assert ok and rows[0].ratio == q
     assert not ratio_check(model, values, replace(dp, ratios=(RatioBound(ky, kz, 1.1 * q),)))[1]
 
 
@@ -93,11 +102,11 @@ def _start_case():
 
     def result(claimed=f):
         return OptimizationResult(True, "test", "Solve_Succeeded", 0, 0.0, dm.names, d, d,
-                                  f, claimed, (), j, j, {}, 0, accuracy=1e-9)
+                                  f, claimed, (), j, j, None, 0, accuracy=1e-9)
 
     def check(v):
         jj, err = instability_factors(model, v, dense, 1e-9)
-        return dense, jj, err
+        return StabilityCheck(dense, jj, err)
 
     return model, dp, nlp, result, check
 
@@ -107,13 +116,13 @@ def test_an_optimum_that_breaks_a_static_limit_fails_verification():
     than the limit: success false, and the message names the mount and the limit."""
     model, dp, nlp, result, check = _start_case()
     values = nlp.dmap.values(nlp.dmap.start)
-    sag = -min(r["deflection_m"] for r in static_limit_check(model, values, replace(
+    sag = -min(r.deflection_m for r in static_limit_check(model, values, replace(
         dp, static_limits=(), max_static_deflection=1.0))[0])
     for limit, broken in ((0.9 * sag, True), (1.1 * sag, False)):
         dpl = replace(dp, static_limits=(), max_static_deflection=limit)
         out = verify_optimum(model, dpl, result(), nlp, check, None)
-        rows = out.verification["static_limits"]
-        assert [r["ok"] for r in rows if r["axis"] == "z"] == [not broken] * 4
+        rows = out.verification.static_limits
+        assert [r.ok for r in rows if r.axis == "z"] == [not broken] * 4
         assert ("static deflection of mount" in out.message) == broken
         if broken:
             assert not out.success and f"limit {1e3 * limit:.3f} mm" in out.message
@@ -123,36 +132,31 @@ def test_an_objective_the_analysis_path_does_not_reproduce_fails_verification():
     """The optimiser's objective against shooting's: a result whose objective is 10 %
     off (as the mount_rms_sum objective was by half until 2026-12-17) fails, naming both
     values; the true value verifies."""
-    from enginemount.design.verdict import OBJECTIVE_RTOL
-
     model, dp, nlp, result, check = _start_case()
     f = result().objective_final
     dpl = replace(dp, static_limits=(), max_static_deflection=None)
     for claimed, agrees in ((f, True), (1.1 * f, False)):
         out = verify_optimum(model, dpl, result(claimed), nlp, check, None)
         ver = out.verification
-        assert ver["objective_agrees"] == agrees
-        assert (ver["objective_relative_difference"] <= OBJECTIVE_RTOL) == agrees
+        assert ver.objective_agrees == agrees
+        assert (ver.objective_relative_difference <= OBJECTIVE_RTOL) == agrees
         assert ("objective by shooting," in out.message) == (not agrees)
         if agrees:
             assert out.success and "; verified:" in out.message
         else:
             assert not out.success
             assert f"{claimed:.6g} N^2" in out.message
-            assert f"{ver['objective_by_shooting']:.6g} N^2" in out.message
+            assert f"{ver.objective_by_shooting:.6g} N^2" in out.message
 
 
 def test_verdict_on_a_mode_window_names_the_mode_its_numbers_and_the_window():
     from enginemount.design.problem import ModeWindow
-    from enginemount.design.verdict import _verdict
 
     problem = replace(_design_problem_for_verdict(),
                       mode_windows=(ModeWindow("roll", 3.0, 12.0),
                                     ModeWindow("bounce", None, None, 0.9)))
-    rows = [{"mode": "roll", "frequency_hz": 1.44, "energy_fraction": 0.436, "ok": False},
-            {"mode": "bounce", "frequency_hz": 8.0, "energy_fraction": 0.8, "ok": False}]
-    text = _verdict(problem, _ver([0.9] * 3, [0.0] * 3, mode_windows=rows), 1.0, True,
-                    True, True, False, True, True)
+    rows = [ModeRow("roll", 1.44, 0.436, False), ModeRow("bounce", 8.0, 0.8, False)]
+    text = verdict_text(problem, _ver([0.9] * 3, [0.0] * 3, mode_windows=rows))
     # both broken windows, the count first
     assert text.startswith("; verification FAILED (2 checks): the dominant roll mode "
                            "(1.4400 Hz, energy fraction 0.436) breaks its window "
@@ -161,17 +165,15 @@ def test_verdict_on_a_mode_window_names_the_mode_its_numbers_and_the_window():
     assert ("min_energy_fraction (e.g. 0.6) to decouple it; the dominant bounce mode "
             "(8.0000 Hz, energy fraction 0.800) breaks its window (energy fraction below "
             "0.9)") in text
-    rows[0] = dict(rows[0], frequency_hz=5.0, ok=True)
-    text = _verdict(problem, _ver([0.9] * 3, [0.0] * 3, mode_windows=rows), 1.0, True,
-                    True, True, False, True, True)
+    rows[0] = replace(rows[0], frequency_hz=5.0, ok=True)
+    text = verdict_text(problem, _ver([0.9] * 3, [0.0] * 3, mode_windows=rows))
     assert text.endswith("the dominant bounce mode (8.0000 Hz, energy fraction 0.800) breaks "
                          "its window (energy fraction below 0.9)")
     # only the broken condition is named; a window that already asks for decoupling
     # gets no advice to add it
     both = replace(problem, mode_windows=(ModeWindow("roll", 1.0, 12.0, 0.6),))
-    row = [{"mode": "roll", "frequency_hz": 1.44, "energy_fraction": 0.45, "ok": False}]
-    text = _verdict(both, _ver([0.9] * 3, [0.0] * 3, mode_windows=row), 1.0, True, True,
-                    True, False, True, True)
+    row = [ModeRow("roll", 1.44, 0.45, False)]
+    text = verdict_text(both, _ver([0.9] * 3, [0.0] * 3, mode_windows=row))
     assert "breaks its window (energy fraction below 0.6)" in text
     assert "frequency" not in text.split("breaks")[1] and "give its window" not in text
 
@@ -219,84 +221,77 @@ def test_a_singular_mount_stiffness_is_a_failed_row_not_an_exception():
     for axis in "xyz":
         values[model.parameters.index(f"mounts.symmetric.stiffness.{axis}")] = 0.0
     rows, ok = static_limit_check(model, values, dp)
-    assert not ok and rows == [{"load_case": "gravity", "ok": False,
-                                "error": "the mount stiffness matrix is singular: no static "
-                                         "equilibrium (the engine floats free in some "
-                                         "direction)"}]
+    assert not ok and [r.summary() for r in rows] == [
+        {"load_case": "gravity", "ok": False,
+         "error": "the mount stiffness matrix is singular: no static equilibrium (the engine "
+                  "floats free in some direction)"}]
 
 
-def _ver(j, err, **more):
-    base = {"speeds_hz": np.array([5.0, 5.1, 5.2]), "instability_factor": np.array(j),
-            "error_estimate": np.array(err), "natural_frequencies_hz": None,
-            "mode_windows": [], "static_limits": [], "ratios": [],
-            "objective_relative_difference": 1e-9}
-    return base | more
+def _ver(j, err, stable=True, **more):
+    """A :class:`Verification` of three speeds (its stability flag ``stable``; the
+    objective agreeing within 1e-9 unless ``more`` says otherwise)."""
+    base = {"natural_frequencies_hz": None, "natural_frequencies_satisfied": True,
+            "objective_optimizer": 1.0, "objective_optimizer_initial": 2.0,
+            "objective_method": "collocation", "objective_by_shooting": 1.0,
+            "objective_reference": 1.0,
+            "objective_reference_label": "the objective by shooting",
+            "objective_relative_difference": 1e-9,
+            "instability_factor_initial_design": np.ones(3)}
+    j = np.array(j)
+    return Verification(np.array([5.0, 5.1, 5.2]), j, np.array(err), float(j.max()), stable,
+                        **(base | more))
 
 
 def test_verdict_names_the_speed_that_breaks_rho_max_whatever_the_other_estimates():
     """j exceeds rho_max + its own error estimate at one speed while a larger estimate
     elsewhere would cover it: a stability failure at that speed (this branch once fell
     into the natural-frequency message and raised on a problem without those bounds)."""
-    from enginemount.design.verdict import _verdict
-
     problem = _design_problem_for_verdict()
-    ver = _ver([0.9, 0.9995, 0.9], [1e-9, 1e-9, 1e-2])
-    stable_ok = bool(np.all(ver["instability_factor"]
-                            <= problem.rho_max + ver["error_estimate"] + 1e-9))
+    j, err = [0.9, 0.9995, 0.9], [1e-9, 1e-9, 1e-2]
+    stable_ok = StabilityCheck(np.array([5.0, 5.1, 5.2]), np.array(j),
+                               np.array(err)).passes(problem.rho_max)
     assert not stable_ok
-    text = _verdict(problem, ver, 1.0, stable_ok, True, True, True, True, True)
+    text = verdict_text(problem, _ver(j, err, stable_ok))
     assert "max |multiplier| = 0.999500" in text and "5.1000 Hz" in text
 
 
 def test_verdict_on_a_one_sided_ratio_and_on_what_holds():
-    from enginemount.design.verdict import _verdict
-
     problem = _design_problem_for_verdict()
-    row = {"numerator": "a", "denominator": "b", "ratio": 2.5, "min": None, "max": 2.0,
-           "ok": False}
-    text = _verdict(problem, _ver([0.9] * 3, [0.0] * 3, ratios=[row]), 1.0, True, True,
-                    True, True, True, False)
+    row = RatioRow("a", "b", 2.5, None, 2.0, False)
+    text = verdict_text(problem, _ver([0.9] * 3, [0.0] * 3, ratios=[row]))
     assert text.endswith("a / b = 2.5 above its maximum 2.0")
-    held = dict(row, ratio=1.5, ok=True)
-    text = _verdict(problem, _ver([0.9] * 3, [0.0] * 3, ratios=[held]), 1.0, True, True,
-                    True, True, True, True)
+    held = replace(row, ratio=1.5, ok=True)
+    text = verdict_text(problem, _ver([0.9] * 3, [0.0] * 3, ratios=[held]))
     assert text.startswith("; verified:") and text.endswith("within 1.0e-09, ratios hold")
     # what holds names the checks the problem has, no others
     both = replace(problem, natural_frequency_bounds_hz=(None, 9.0))
-    text = _verdict(both, _ver([0.9] * 3, [0.0] * 3, ratios=[held],
-                               static_limits=[{"ok": True}]), 1.0, True, True, True, True,
-                    True, True)
+    text = verdict_text(both, _ver([0.9] * 3, [0.0] * 3, ratios=[held],
+                                   static_limits=[StaticRow("gravity", True)]))
     assert text.endswith(", static limits, ratios and natural frequency bounds hold")
-    text = _verdict(problem, _ver([0.9] * 3, [0.0] * 3), 1.0, True, True, True, True, True,
-                    True)
+    text = verdict_text(problem, _ver([0.9] * 3, [0.0] * 3))
     assert text.endswith("within 1.0e-09")
     # an agreement inside the gate but within a decade of it says so
-    text = _verdict(problem, _ver([0.9] * 3, [0.0] * 3, objective_relative_difference=4e-4),
-                    1.0, True, True, True, True, True, True)
+    text = verdict_text(problem, _ver([0.9] * 3, [0.0] * 3,
+                                      objective_relative_difference=4e-4))
     assert text.endswith("within 4.0e-04 (near the 0.001 limit: more collocation intervals "
                          "would give margin)")
 
 
 def test_verdict_lists_every_failed_check_stability_first():
-    from enginemount.design.verdict import _verdict
-
     problem = _design_problem_for_verdict()
-    ratio = {"numerator": "a", "denominator": "b", "ratio": 0.1, "min": 0.3, "max": None,
-             "ok": False}
-    statics = [{"load_case": "gravity", "mount": m, "axis": "z", "deflection_m": -d,
-                "max_m": 3e-4, "ok": d <= 3e-4} for m, d in ((1, 7.8e-4), (2, 7.9e-4),
-                                                              (3, 2e-4))]
-    ver = _ver([0.9, 1.2, 0.9], [0.0] * 3, ratios=[ratio], static_limits=statics)
-    text = _verdict(problem, ver, 1.0, False, True, True, True, False, False)
+    ratio = RatioRow("a", "b", 0.1, 0.3, None, False)
+    statics = [StaticRow("gravity", d <= 3e-4, m, "z", -d, 3e-4)
+               for m, d in ((1, 7.8e-4), (2, 7.9e-4), (3, 2e-4))]
+    ver = _ver([0.9, 1.2, 0.9], [0.0] * 3, False, ratios=[ratio], static_limits=statics)
+    text = verdict_text(problem, ver)
     assert text.startswith("; verification FAILED (3 checks): max |multiplier| = 1.200000")
     assert ("; static deflection of mount 2 along z under 'gravity' is -0.790 mm, limit "
             "0.300 mm (the worst of 2 broken static limits); a / b = 0.1 below its minimum "
             "0.3") in text
     # a load case without an equilibrium does not hide the limits broken in others
-    statics.append({"load_case": "brake", "ok": False, "error": "the mount stiffness is "
-                                                                "singular"})
+    statics.append(StaticRow("brake", False, error="the mount stiffness is singular"))
     ver = _ver([0.9] * 3, [0.0] * 3, static_limits=statics)
-    text = _verdict(problem, ver, 1.0, True, True, True, True, False, True)
+    text = verdict_text(problem, ver)
     assert text == ("; verification FAILED: static load case 'brake': the mount stiffness "
                     "is singular; static deflection of mount 2 along z under 'gravity' is "
                     "-0.790 mm, limit 0.300 mm (the worst of 2 broken static limits)")

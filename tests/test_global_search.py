@@ -11,10 +11,10 @@ import pytest
 import yaml
 
 from enginemount.analyses.base import model_for
-from enginemount.analyses.optimize import design_problem
 from enginemount.cli import main
 from enginemount.design.nlp import DesignNLP
-from enginemount.design.optimizer import DesignProblem, DesignVariable, optimize_mounts
+from enginemount.design.optimizer import optimize_mounts
+from enginemount.design.problem import DesignProblem, DesignVariable
 from enginemount.design.search import (
     Candidate,
     SubspaceNLP,
@@ -22,6 +22,7 @@ from enginemount.design.search import (
     space_filling,
     tied_space,
 )
+from enginemount.design.spec import design_problem
 from enginemount.errors import ProblemError
 from enginemount.problem import parse_problem
 from test_optimize import small_problem
@@ -143,11 +144,11 @@ def test_auto_never_ends_worse_than_the_tied_space_solved_on_its_own(eight, eigh
     assert res.objective_final <= alone.objective_final * (1 + 1e-3)
     local = optimize_mounts(model, replace(dp, starts=1), verify=False)
     assert res.objective_final <= local.objective_final * (1 + 1e-9)
-    sub = res.search["subspace"]
-    assert sub["variables"] == 2 and sub["local_optima"]
-    assert res.search["variables"] == 8 and res.search["sample"] == 64
-    assert res.local_optima and all(np.all((d >= 5.0e5) & (d <= 6.0e6))
-                                    for d, _, _ in res.local_optima)
+    sub = res.search.subspace
+    assert sub.variables == 2 and sub.local_optima
+    assert res.search.variables == 8 and res.search.sample == 64
+    assert res.local_optima and all(np.all((o.design >= 5.0e5) & (o.design <= 6.0e6))
+                                    for o in res.local_optima)
     assert res.history_solves[0][0] == "sub-space from start"
     assert sum(n for _, n in res.history_solves) == len(res.history)
 
@@ -186,9 +187,10 @@ def test_auto_finds_a_verified_design_where_the_local_solve_fails(tmp_path):
 def test_a_verified_design_higher_than_a_known_one_is_not_a_plain_success():
     """A first-round design lower than the final one that is unstable between the
     design speeds is named, and the verdict is ``not_best_known``."""
-    from enginemount.design.optimizer import OptimizationResult
+    from enginemount.design.result import OptimizationResult
     from enginemount.design.rounds import Settled
     from enginemount.design.verdict import better_known
+    from enginemount.design.verification import StabilityCheck
 
     class _NLP:                                # two design speeds, no static rows
         dmap = DesignNLP.__new__(DesignNLP)
@@ -210,17 +212,18 @@ def test_a_verified_design_higher_than_a_known_one_is_not_a_plain_success():
     nlp.dmap = dm
     low = Candidate(np.array([82260.0]), 82260.0, 0.0, "Solve_Succeeded", True,
                     "round 1")
-    unstable = (np.array([5.0, 5.5, 6.0]), np.array([0.99, 1.0012, 0.99]), np.zeros(3))
+    unstable = StabilityCheck(np.array([5.0, 5.5, 6.0]), np.array([0.99, 1.0012, 0.99]),
+                              np.zeros(3))
     final = np.array([1.354e6])
     settled = [Settled(low, final, {"success": True}, "Solve_Succeeded", True, 3, None, True,
                        1.354e6, (5.5,), unstable)]
     res = OptimizationResult(True, "Ipopt: Solve_Succeeded; verified", "Solve_Succeeded", 1,
                              0.0, ("k",), np.array([1e5]), final, 9e6, 1.354e6, (),
-                             np.ones(2), np.ones(2), {"speeds_hz": unstable[0]})
+                             np.ones(2), np.ones(2), None)
     out = better_known(res, DesignProblem((), (5.0, 6.0)), nlp, [low], settled,
                        np.array([9e6]))
     assert out.verdict == "not_best_known" and len(out.better_known) == 1
-    assert out.better_known[0] == {
+    assert out.better_known[0].summary() == {
         "source": "the local optimum of round 1", "objective": 82260.0,
         "reason": "unstable between the design speeds (max |multiplier| 1.001200 at "
                   "5.5000 Hz)"}

@@ -84,7 +84,8 @@ ALLOWED = {
     "response": {"periodic", "monodromy", "plant", "models", "report"},
     "execution": {"monodromy", "periodic", "plant"},
     "stability": {"execution", "models", "monodromy", "periodic", "report"},
-    "design": {"response", "monodromy", "periodic", "plant", "models", "execution"},
+    "design": {"response", "monodromy", "periodic", "plant", "models", "execution", "stability",
+               "problem"},
     "problem": {"plant", "models", "monodromy"},
     "report": set(),
     "analyses": {"problem", "plant", "models", "periodic", "monodromy", "native", "response",
@@ -111,6 +112,16 @@ def test_problem_imports_only_registries_of_the_numerics():
                 if stage(n) in ("models", "monodromy"):
                     assert n in ("enginemount.models", "enginemount.monodromy.integrators"), \
                         f"{m} imports {n}"
+
+
+def test_design_imports_only_the_units_of_problem():
+    """design/ reads a spec by its attributes; its checks' messages name the file's units
+    (problem/units.py, which imports nothing of ours but errors)."""
+    for m in MODULES:
+        if stage(m) == "design":
+            for n in GRAPH[m]:
+                if stage(n) == "problem":
+                    assert n == "enginemount.problem.units", f"{m} imports {n}"
 
 
 def test_modules_are_small():

@@ -133,4 +133,4 @@ def test_verification_accepts_a_fraction_met_to_ipopt_s_tolerance_and_no_worse()
     for excess, ok in ((5e-7, True), (2e-6, False)):
         p = replace(base, mode_windows=(ModeWindow("pitch", min_fraction=e[0] + excess),))
         rows, all_ok = mode_window_check(model, values, p)
-        assert bool(all_ok) is ok and rows[0]["energy_fraction"] == pytest.approx(e[0], abs=1e-12)
+        assert bool(all_ok) is ok and rows[0].energy_fraction == pytest.approx(e[0], abs=1e-12)

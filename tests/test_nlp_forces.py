@@ -20,12 +20,12 @@ import yaml
 
 from enginemount import ProblemError
 from enginemount.analyses.base import model_for
-from enginemount.analyses.design_spec import design_problem_of
 from enginemount.analyses.runner import check_problem, run_problem
 from enginemount.cli import main
-from enginemount.design.blocks import averaged_matrices
+from enginemount.design.averaged import averaged_matrices
 from enginemount.design.hill import hill_graph, hill_maps, hill_matrix
 from enginemount.design.nlp import DesignNLP
+from enginemount.design.spec import design_problem_of
 from enginemount.design.verify import objective_value
 from enginemount.problem import parse_problem
 from enginemount.response.forced import over_revolutions
@@ -285,8 +285,9 @@ def test_summary_objectives_are_kind_response_on_the_start_and_on_optimized_yaml
 def test_a_wrong_harmonic_balance_objective_fails_the_verification():
     """The optimiser's objective against the response's harmonic balance: 10 % off fails
     and names both values and the truncation to raise."""
-    from enginemount.design.optimizer import OptimizationResult
+    from enginemount.design.result import OptimizationResult
     from enginemount.design.verdict import verify_optimum
+    from enginemount.design.verification import StabilityCheck
     from enginemount.design.verify import instability_factors
 
     problem = parse_problem(optimize_data("loss"))
@@ -299,13 +300,13 @@ def test_a_wrong_harmonic_balance_objective_fails_the_verification():
 
     def check(v):
         j, err = instability_factors(model, v, dense, 1e-9)
-        return dense, j, err
+        return StabilityCheck(dense, j, err)
 
     for claimed, ok in ((f, True), (1.1 * f, False)):
         res = OptimizationResult(True, "test", "Solve_Succeeded", 0, 0.0, nlp.dmap.names, d,
-                                 d, f, claimed, (), np.zeros(2), np.zeros(2), {}, 0)
+                                 d, f, claimed, (), np.zeros(2), np.zeros(2), None, 0)
         out = verify_optimum(model, dp, res, nlp, check, None)
-        assert out.verification["objective_agrees"] == ok and out.success == ok
+        assert out.verification.objective_agrees == ok and out.success == ok
         assert out.objective_final == pytest.approx(f, rel=1e-12)   # kind: response's
         if not ok:
             assert ("the objective by the response's harmonic balance (24 harmonics), "

@@ -13,8 +13,9 @@ import yaml
 
 from enginemount.analyses.base import model_for
 from enginemount.cli import main
-from enginemount.design import blocks
-from enginemount.design.optimizer import DesignProblem, DesignVariable, optimize_mounts
+from enginemount.design import aggregate
+from enginemount.design.optimizer import optimize_mounts
+from enginemount.design.problem import DesignProblem, DesignVariable
 from enginemount.design.symbolic import moduli_jacobian
 from enginemount.problem import load_problem, parse_problem
 
@@ -230,7 +231,7 @@ def _sigint_inside_solve(monkeypatch, evaluations_before):
     """Send SIGINT to this process from inside a multiplier evaluation of Ipopt's solve
     (the model's Python callback: where a KeyboardInterrupt used to be swallowed)."""
     calls = {"n": 0}
-    original = blocks.StabilityAggregate.eval
+    original = aggregate.StabilityAggregate.eval
 
     def eval_then_interrupt(self, arg):
         calls["n"] += 1
@@ -238,7 +239,7 @@ def _sigint_inside_solve(monkeypatch, evaluations_before):
             os.kill(os.getpid(), signal.SIGINT)
         return original(self, arg)
 
-    monkeypatch.setattr(blocks.StabilityAggregate, "eval", eval_then_interrupt)
+    monkeypatch.setattr(aggregate.StabilityAggregate, "eval", eval_then_interrupt)
     return calls
 
 
@@ -268,7 +269,7 @@ def test_ctrl_c_during_optimize_exits_130_and_writes_nothing(tmp_path, monkeypat
 def test_lti_presolve_reports_its_design_under_the_time_varying_model():
     """The LTI pre-solve's design is re-evaluated under the time-varying model: its
     reported instability factors equal independent Floquet computations there."""
-    from enginemount.analyses.optimize import design_problem
+    from enginemount.design.spec import design_problem
     from enginemount.design.verify import instability_factors
 
     problem = parse_problem(small_problem(2, lti_presolve=True, rounds=1))
@@ -276,18 +277,18 @@ def test_lti_presolve_reports_its_design_under_the_time_varying_model():
     dp = design_problem(problem.analysis)
     res = optimize_mounts(model, dp, verify=False)
     lti = res.lti
-    assert lti["solver_status"] == "Solve_Succeeded"
+    assert lti.solver_status == "Solve_Succeeded"
     pv = model.parameters
     values = pv.values.copy()
-    for name, v in zip(res.names, lti["design"], strict=True):
+    for name, v in zip(res.names, lti.design, strict=True):
         values[pv.index(name)] = v
     j, _ = instability_factors(model, values, dp.speeds_hz, 1e-10)
-    np.testing.assert_allclose(lti["j_nlp"], j, atol=1e-7)
-    assert lti["objective_lti"] > 0 and lti["objective"] > 0
+    np.testing.assert_allclose(lti.j_nlp, j, atol=1e-7)
+    assert lti.objective_lti > 0 and lti.objective > 0
 
 
 def test_latin_hypercube_has_one_point_per_stratum():
-    from enginemount.design.optimizer import latin_hypercube
+    from enginemount.design.rounds import latin_hypercube
 
     pts = latin_hypercube([0.0, -1.0], [1.0, 1.0], 8, seed=3)
     assert pts.shape == (8, 2)
@@ -297,17 +298,17 @@ def test_latin_hypercube_has_one_point_per_stratum():
 
 
 def test_multi_start_reports_distinct_optima_and_keeps_the_best():
-    from enginemount.analyses.optimize import design_problem
+    from enginemount.design.spec import design_problem
 
     problem = parse_problem(small_problem(2, rounds=1, starts=4))
     model = model_for(problem)
     dp = design_problem(problem.analysis)
     res = optimize_mounts(model, dp, verify=False)
     single = optimize_mounts(model, replace(dp, starts=1), verify=False)
-    objectives = [f for _, f, _ in res.local_optima]
+    objectives = [o.objective for o in res.local_optima]
     assert 1 <= len(objectives) <= 4
     assert res.objective_final <= single.objective_final * (1 + 1e-9)
-    best = [f for _, f, st in res.local_optima if st == "Solve_Succeeded"]
+    best = [o.objective for o in res.local_optima if o.solver_status == "Solve_Succeeded"]
     assert res.objective_final == pytest.approx(min(best), rel=1e-9)
 
 
@@ -315,7 +316,7 @@ def test_the_history_is_split_into_its_solves():
     """Multi-start: one history part per start, in order, their lengths adding up to the
     history; the first start's part begins at the start design's objective and equals
     the single-start solve's history (the same solve)."""
-    from enginemount.analyses.optimize import design_problem
+    from enginemount.design.spec import design_problem
     from enginemount.report.plotting import plot_convergence
 
     problem = parse_problem(small_problem(2, rounds=1, starts=3))

@@ -10,10 +10,11 @@ import pytest
 import yaml
 
 from enginemount.analyses.base import model_for
-from enginemount.analyses.optimize import design_problem
-from enginemount.analyses.starts import parallel_starts
 from enginemount.cli import main
-from enginemount.design.optimizer import optimize_mounts, solve_starts_serially
+from enginemount.design.optimizer import optimize_mounts
+from enginemount.design.search import SERIAL_STARTS
+from enginemount.design.spec import design_problem
+from enginemount.design.starts import StartLanes, parallel_starts
 from enginemount.execution import local as lanes
 from enginemount.execution.points import LocalExecutor, executor_for
 from enginemount.problem import parse_problem
@@ -30,10 +31,10 @@ def three_starts():
 
 def _same_result(a, b):
     assert len(a.local_optima) == len(b.local_optima)
-    for (da, fa, sa), (db, fb, sb) in zip(a.local_optima, b.local_optima, strict=True):
-        np.testing.assert_allclose(db, da, rtol=1e-9)
-        assert fb == pytest.approx(fa, rel=1e-12)
-        assert sb == sa
+    for oa, ob in zip(a.local_optima, b.local_optima, strict=True):
+        np.testing.assert_allclose(ob.design, oa.design, rtol=1e-9)
+        assert ob.objective == pytest.approx(oa.objective, rel=1e-12)
+        assert ob.solver_status == oa.solver_status
     np.testing.assert_allclose(b.optimum, a.optimum, rtol=1e-9)
     assert b.objective_final == pytest.approx(a.objective_final, rel=1e-12)
     assert b.iterations == a.iterations
@@ -42,8 +43,10 @@ def _same_result(a, b):
 
 def test_serial_runner_is_the_default_and_one_lane_stays_serial(three_starts):
     model, _, _ = three_starts
-    assert parallel_starts(None, model) is solve_starts_serially
-    assert parallel_starts(LocalExecutor(1), model) is solve_starts_serially
+    assert parallel_starts(None, model) is SERIAL_STARTS
+    assert parallel_starts(LocalExecutor(1), model) is SERIAL_STARTS
+    with LocalExecutor(2) as ex:
+        assert isinstance(parallel_starts(ex, model), StartLanes)
 
 
 def test_parallel_multi_start_equals_serial_on_local_workers(three_starts):
@@ -52,7 +55,7 @@ def test_parallel_multi_start_equals_serial_on_local_workers(three_starts):
     with LocalExecutor(2, parent_lane=False) as ex:
         par = optimize_mounts(model, dp, verify=False, solve_starts=parallel_starts(ex, model))
     _same_result(serial, par)
-    assert par.evaluations["gradients"] == serial.evaluations["gradients"]
+    assert par.evaluations.gradients == serial.evaluations.gradients
 
 
 def test_parallel_multi_start_equals_serial_on_a_process_pool(three_starts):
@@ -130,9 +133,9 @@ def test_the_global_search_on_workers_equals_the_serial_one():
     drop = ("wall_time_s", "subspace")
     for par in (local, pool):
         _same_result(serial, par)
-        assert {k: v for k, v in par.search.items() if k not in drop} == \
-            {k: v for k, v in serial.search.items() if k not in drop}
-        assert [o["objective"] for o in par.search["subspace"]["local_optima"]] == \
-            pytest.approx([o["objective"] for o in serial.search["subspace"]["local_optima"]],
+        assert {k: v for k, v in par.search.summary().items() if k not in drop} == \
+            {k: v for k, v in serial.search.summary().items() if k not in drop}
+        assert [o.objective for o in par.search.subspace.local_optima] == \
+            pytest.approx([o.objective for o in serial.search.subspace.local_optima],
                           rel=1e-12)
         assert par.history_solves == serial.history_solves

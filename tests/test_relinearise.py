@@ -1,5 +1,5 @@
 """An optimum of hysteretic mounts is found and verified on the model made at the optimum
-(:mod:`enginemount.analyses.relinearise`): re-running its optimized.yaml, which makes that
+(:mod:`enginemount.design.relinearise`): re-running its optimized.yaml, which makes that
 model afresh from the file, starts where the first run ended."""
 
 import json
@@ -56,7 +56,7 @@ def test_a_design_that_leaves_the_operating_state_alone_is_not_re_solved(tmp_pat
     optimum is the model of the start, and one solve is all (the stiffness of an axis
     without a curve is a parameter, not operating-state data)."""
     from enginemount.analyses.base import model_for
-    from enginemount.analyses.relinearise import operating_state
+    from enginemount.design.relinearise import operating_state
     from enginemount.problem import load_problem
 
     mounts = [{"position": [sx * 0.3, sy * 0.2, -0.1], "stiffness": {"x": 1e5, "y": 1e5},

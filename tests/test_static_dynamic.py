@@ -20,9 +20,9 @@ import pytest
 import yaml
 
 from enginemount.analyses.base import model_for
-from enginemount.analyses.optimize import design_problem
 from enginemount.cli import main
 from enginemount.design.nlp import DesignNLP
+from enginemount.design.spec import design_problem
 from enginemount.design.verify import objective_value
 from enginemount.models import formulation as make_formulation
 from enginemount.models.base import build_model

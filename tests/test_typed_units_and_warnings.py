@@ -118,8 +118,8 @@ def test_optimized_yaml_keeps_the_units_typed():
     """An optimum written back where the user typed N/mm (and N s/mm, and a start in
     N/mm) stays in those units, and reads back as the same SI values; plain numbers stay
     plain."""
-    from enginemount.analyses.design_spec import design_problem
-    from enginemount.analyses.relinearise import optimized_data
+    from enginemount.analyses.optimize import optimized_data
+    from enginemount.design.spec import design_problem
 
     d = source("inline4-optimize")
     d["mounts"][0]["stiffness"]["x"] = "120 N/mm"

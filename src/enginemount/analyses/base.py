@@ -199,7 +199,7 @@ class AnalysisResult:
     def design_model(self, model):
         """The model the result's design is analysed on: ``model``, the run's, unless
         the analysis made another (an optimum re-linearised at its mounts' operating
-        point, :mod:`enginemount.analyses.relinearise`)."""
+        point, :mod:`enginemount.design.relinearise`)."""
         return model
 
     @property

@@ -4,6 +4,7 @@ NLP, and an ``optimized.yaml`` to run again."""
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -12,27 +13,30 @@ from enginemount.analyses.base import (
     AnalysisResult,
     Kind,
     RunContext,
+    check_mass_at,
     header,
+    model_for,
 )
-from enginemount.analyses.design_spec import design_problem, design_problem_of
 from enginemount.analyses.forced import gas_fields, gas_lines
-from enginemount.analyses.optimize_check import (
-    check,
+from enginemount.design.checks import (
+    check_design,
     parameter_values,
     start_values,
+    stiffest_static_warnings,
 )
-from enginemount.analyses.optimize_check import stiffest_static_warnings as start_warnings
-from enginemount.analyses.relinearise import optimized_data, relinearised
-from enginemount.analyses.starts import nlp_threads, starts_for
 from enginemount.design.optimizer import optimize_mounts
 from enginemount.design.problem import DesignProblem, objective_unit
+from enginemount.design.relinearise import relinearised
+from enginemount.design.spec import design_problem_of
+from enginemount.design.stability_test import StabilityTest
+from enginemount.design.starts import nlp_threads, starts_for
 from enginemount.errors import EXIT_NOT_CONVERGED, EXIT_OK
-from enginemount.problem.build import Problem
-from enginemount.problem.dump import dump_problem
+from enginemount.problem.build import Problem, parse_problem
+from enginemount.problem.dump import dump_problem, set_parameter, typed_like
+from enginemount.problem.units import unit_of_parameter
 from enginemount.report.tables import Table
 
-__all__ = ["OptimizeKind", "OptimizeAnalysis", "design_problem", "check", "start_values",
-           "start_warnings", "run"]
+__all__ = ["OptimizeKind", "OptimizeAnalysis", "optimized_data", "run"]
 
 
 @dataclass(frozen=True)
@@ -56,7 +60,7 @@ class OptimizeAnalysis(AnalysisResult):
     optimized_yaml : str
     model : EngineModel or None
         The model the optimum was found and verified on, where it is not the run's (the
-        optimum re-linearised, :mod:`enginemount.analyses.relinearise`).
+        optimum re-linearised, :mod:`enginemount.design.relinearise`).
     gas : dict
         ``{"mean_gas_torque_Nm": T}`` when the engine has gas forces.
     dynamic : dict
@@ -137,7 +141,7 @@ class OptimizeAnalysis(AnalysisResult):
             "history": list(res.history),
             "history_solves": [{"solve": label, "entries": n}      # iteration 0 included
                                for label, n in res.history_solves],
-            "verification": res.verification,
+            "verification": {} if res.verification is None else res.verification.summary(),
             "objective_by_speed_initial": res.objective_by_speed_initial,
             "objective_by_speed_final": res.objective_by_speed_final,
             "total_force_rms_N_initial": self.rms_before,
@@ -147,13 +151,11 @@ class OptimizeAnalysis(AnalysisResult):
             "integrator": res.integrator,
             "monodromy_steps_per_revolution": res.steps,
             "harmonic_balance_harmonics": res.harmonics,
-            "term_evaluations": res.evaluations,
-            "lti_presolve": None if res.lti is None else _lti_fields(res),
-            "local_optima": [{"design": dict(zip(res.names, map(float, d), strict=True)),
-                              "objective": float(f), "solver_status": st}
-                             for d, f, st in res.local_optima],
-            "search": res.search,
-            "better_known_designs": list(res.better_known),
+            "term_evaluations": res.evaluations.summary(),
+            "lti_presolve": None if res.lti is None else res.lti.summary(res.names),
+            "local_optima": [o.summary(res.names) for o in res.local_optima],
+            "search": None if res.search is None else res.search.summary(),
+            "better_known_designs": [k.summary() for k in res.better_known],
             "units": {"objective": objective_unit(self.objective),
                       "objective_part": "orders >= 0 (the static part included)"
                       if self.dynamic else "the dynamic part, orders > 0",
@@ -174,9 +176,9 @@ class OptimizeAnalysis(AnalysisResult):
                 "verification": Table(("speed_hz", "instability_factor_initial_dimless",
                                        "instability_factor_final_dimless",
                                        "error_estimate_dimless"),
-                                      list(zip(np.asarray(ver["speeds_hz"]), self.j_before,
-                                               ver["instability_factor"],
-                                               ver["error_estimate"], strict=True)))}
+                                      list(zip(np.asarray(ver.speeds_hz), self.j_before,
+                                               ver.instability_factor,
+                                               ver.error_estimate, strict=True)))}
 
     def figures(self) -> dict:
         from enginemount.report.plotting import (  # matplotlib on demand
@@ -190,7 +192,7 @@ class OptimizeAnalysis(AnalysisResult):
         return {"convergence": plot_convergence(res.history, self.title("Ipopt convergence"),
                                                 unit, res.history_solves),
                 "stability": plot_design_stability(
-                    np.asarray(ver["speeds_hz"]), self.j_before, ver["instability_factor"],
+                    np.asarray(ver.speeds_hz), self.j_before, ver.instability_factor,
                     self.rho_max, self.title("stability on the verification grid")),
                 "forces": plot_design_forces(self.speeds_hz, self.rms_before,
                                              self.rms_after,
@@ -201,10 +203,10 @@ class OptimizeAnalysis(AnalysisResult):
         unit = objective_unit(self.objective)
         start, end = self.dynamic_objective()
         change = 100 * (1 - end / start)
-        verified = (f"; on the {len(ver['speeds_hz'])} verification speeds: "
+        verified = (f"; on the {len(ver.speeds_hz)} verification speeds: "
                     + ("" if res.j_initial_verified is None
                        else f"{np.max(res.j_initial_verified):.6f} -> ")
-                    + f"{ver['max_instability_factor']:.6f}") if ver else ""
+                    + f"{ver.max_instability_factor:.6f}") if ver is not None else ""
         lower = f"{abs(change):.1f} % {'lower' if change >= 0 else 'higher'}"
         if self.dynamic:
             what = (f"(with the static part, order 0); its dynamic part (orders > 0), "
@@ -223,10 +225,12 @@ class OptimizeAnalysis(AnalysisResult):
                f"{res.j_initial.max():.6f} -> {res.j_final.max():.6f} "
                f"(rho_max {self.rho_max}){verified}"]
         if res.lti is not None:
-            j = res.lti.get("max_instability_factor", float(np.max(res.lti["j_nlp"])))
-            out.append(f"  LTI pre-solve ({res.lti['solver_status']}): objective "
-                       f"{res.lti['objective_lti']:.6g} {unit} under the LTI model, "
-                       f"{res.lti['objective']:.6g} {unit} and max |multiplier| {j:.6f} "
+            lti = res.lti
+            j = (float(np.max(lti.j_nlp)) if lti.max_instability_factor is None
+                 else lti.max_instability_factor)
+            out.append(f"  LTI pre-solve ({lti.solver_status}): objective "
+                       f"{lti.objective_lti:.6g} {unit} under the LTI model, "
+                       f"{lti.objective:.6g} {unit} and max |multiplier| {j:.6f} "
                        f"under the time-varying one")
         out += search_lines(res, objective_unit(self.objective))
         for d in self.design_rows():
@@ -245,33 +249,33 @@ class OptimizeAnalysis(AnalysisResult):
 def search_lines(res, unit: str) -> list[str]:
     """What the first round searched (``starts`` other than 1), one line."""
     rec = res.search
-    if not rec:
+    if rec is None:
         return []
     optima = f"{len(res.local_optima)} distinct local optima"
-    if rec["starts"] != "auto":
-        return [f"  multi-start: {rec['local_solves']} local solves, {optima}"]
+    if rec.starts != "auto":
+        return [f"  multi-start: {rec.local_solves} local solves, {optima}"]
     parts = []
-    sub = rec.get("subspace")
-    if sub:                  # its local optima are ranked: feasible first, best first
-        best = sub["local_optima"][0]["objective"] if sub["local_optima"] else float("nan")
-        parts.append(f"the tied sub-space first ({sub['variables']} variables, every mount "
-                     f"equal: {sub['sample']} points screened, {sub['polished']} local solves, "
+    sub = rec.subspace
+    if sub is not None:          # its local optima are ranked: feasible first, best first
+        best = sub.local_optima[0].objective if sub.local_optima else float("nan")
+        parts.append(f"the tied sub-space first ({sub.variables} variables, every mount "
+                     f"equal: {sub.sample} points screened, {sub.polished} local solves, "
                      f"best {best:.6g} {unit})")
-    parts.append(f"{rec['variables']} variables: {rec['sample']} points screened "
-                 f"({rec['feasible_in_sample']} feasible), {rec['polished']} local solves")
+    parts.append(f"{rec.variables} variables: {rec.sample} points screened "
+                 f"({rec.feasible_in_sample} feasible), {rec.polished} local solves")
     return ["  global search (starts: auto): " + "; ".join(parts) + f"; {optima}"]
 
 
-def _lti_fields(res) -> dict:
-    lti = res.lti
-    out = {"design": dict(zip(res.names, map(float, lti["design"]), strict=True)),
-           "solver_status": lti["solver_status"], "iterations": lti["iterations"],
-           "objective_lti_model": float(lti["objective_lti"]),
-           "objective_time_varying_model": float(lti["objective"]),
-           "instability_factor_time_varying_nlp": lti["j_nlp"]}
-    if "max_instability_factor" in lti:
-        out["max_instability_factor_time_varying_verified"] = lti["max_instability_factor"]
-    return out
+def optimized_data(problem: Problem, optimum, design) -> dict:
+    """The problem's mapping with the optimum written in and each design variable
+    starting there (what ``optimized.yaml`` holds)."""
+    data = copy.deepcopy(problem.source)
+    for var, value, d in zip(design, optimum, data["analysis"]["design"], strict=True):
+        for name, w in zip(var.parameters, var.weights, strict=True):
+            set_parameter(data, name, float(w * value))
+        unit = unit_of_parameter(var.parameters[0])      # the start as the user typed it
+        d["start"] = typed_like(d.get("start"), float(value), unit and unit[0])
+    return data
 
 
 def _optimized_yaml(problem: Problem, res, design) -> str:
@@ -282,69 +286,29 @@ def _optimized_yaml(problem: Problem, res, design) -> str:
     return dump_problem(data, head)
 
 
-def stability_check(model, dp: DesignProblem, accuracy: float, budget: int = 200):
-    """The outer loop's and the verification's stability test of a design: the adaptive
-    Floquet engine on the 4x denser grid, then the sweep's refinement between those
-    speeds (:mod:`enginemount.stability.refine`: edges, and the parametric resonances a
-    grid steps over) with "unstable" meaning ``j > rho_max``; the midpoint of every
-    interval found between grid speeds joins the returned speeds with its own ``j``.
-
-    Returns a callable ``values -> (speeds_hz, j, error_estimate)`` (sorted speeds).
-    """
-    from enginemount.design.verify import verification_speeds
-    from enginemount.models.averaged import mean_matrices, natural_frequencies
-    from enginemount.monodromy.driver import floquet_many
-    from enginemount.stability.refine import refine_intervals
-
-    dense = verification_speeds(dp)
-
-    def check(values):
-        def at(speeds):
-            vs = []
-            for f in speeds:
-                v = model.parameters.at(values, "speed_hz", f)
-                vs.append(v)
-            return floquet_many([model.system(v) for v in vs], accuracy,
-                                keep_monodromy=False)
-
-        res = at(dense)
-        j = np.array([r.instability_factor for r in res])
-        err = np.array([r.error_estimate for r in res])
-        if dense.size < 2:
-            return dense, j, err
-        v0 = model.parameters.at(values, "speed_hz", float(dense[0]))
-        M, K = mean_matrices(model, v0)
-        modes = [float(f) for f in natural_frequencies(M, K) if f > 0]
-        refined = refine_intervals(at, dense, [r.multipliers for r in res], err, modes,
-                                   threshold=dp.rho_max, budget=budget, min_growth=0.0)
-        extra = [0.5 * (lo + hi) for lo, hi, _ in refined.intervals
-                 if not np.any((dense >= lo) & (dense <= hi))]
-        if not extra:
-            return dense, j, err
-        more = at(extra)
-        sp = np.r_[dense, extra]
-        order = np.argsort(sp)
-        return (sp[order], np.r_[j, [m.instability_factor for m in more]][order],
-                np.r_[err, [m.error_estimate for m in more]][order])
-
-    return check
-
-
 def run(problem: Problem, model, context: RunContext) -> OptimizeAnalysis:
-    """Ipopt on the design problem, then the independent verification. With
-    ``starts > 1`` the first round's local solves run on the run's executor
-    (:mod:`enginemount.analyses.starts`): ``context.executor``, else local processes
-    (``workers``, default all cores) or the Dask ``scheduler``, made for this run."""
+    """Ipopt on the design problem, then the independent verification, with the
+    stability test refined between the dense speeds
+    (:class:`~enginemount.design.stability_test.StabilityTest`), the optimum
+    re-linearised where the model depends on it (:mod:`enginemount.design.relinearise`:
+    the model of ``optimized.yaml``). With ``starts`` other than 1 the first round's
+    local solves run on the run's executor (:mod:`enginemount.design.starts`):
+    ``context.executor``, else local processes (``workers``, default all cores) or the
+    Dask ``scheduler``, made for this run."""
     spec = problem.analysis
     dp = design_problem_of(problem, model)
     threads = nlp_threads(context, spec, dp.starts)
     with starts_for(context, spec, model, dp.starts) as solve_starts:
         def solve(m, p):
             return optimize_mounts(m, p, accuracy=spec.accuracy,
-                                   stability_check=stability_check(m, p, spec.accuracy),
+                                   stability=StabilityTest(m, p, spec.accuracy),
                                    solve_starts=solve_starts, threads=threads)
 
-        res, final, count = relinearised(problem, model, solve(model, dp), dp, solve)
+        def model_at(optimum):
+            return model_for(parse_problem(optimized_data(problem, optimum, dp.design)))
+
+        res, final, count = relinearised(problem, model, solve(model, dp), dp, solve,
+                                         model_at)
     pv = model.parameters
     return OptimizeAnalysis(header(problem, final), res, dp.design,
                             tuple(pv.unit(d.parameters[0]) for d in dp.design), dp.speeds_hz,
@@ -361,19 +325,22 @@ def _dynamic_part(res, dp: DesignProblem) -> dict:
     ``objective_initial`` and ``objective_final`` (so that their difference is the static
     part; :mod:`enginemount.design.verdict`); ``{}`` otherwise, or without a
     verification."""
-    ver = res.verification or {}
-    if not dp.include_static or "objective_dynamic_initial" not in ver:
+    ver = res.verification
+    if not dp.include_static or ver is None or ver.objective_dynamic_initial is None:
         return {}
-    return {"initial": ver["objective_dynamic_initial"],
-            "final": ver["objective_dynamic_final"]}
+    return {"initial": ver.objective_dynamic_initial, "final": ver.objective_dynamic_final}
 
 
 class OptimizeKind(Kind):
-    """``kind: optimize``: the checks, start design and start warnings of
-    :mod:`enginemount.analyses.optimize_check`, and :func:`run`."""
+    """``kind: optimize``: the checks of :mod:`enginemount.design.checks` and the mass
+    matrix at the lowest and highest operating speed, the start design and its warnings
+    (:func:`~enginemount.design.checks.start_values`,
+    :func:`~enginemount.design.checks.stiffest_static_warnings`), and :func:`run`."""
 
     def check(self, problem: Problem, model) -> list[str]:
-        return check(problem, model)
+        check_design(problem, model)
+        check_mass_at(model, problem.analysis.speed_bounds())
+        return []
 
     def run(self, problem: Problem, model, context: RunContext):
         return run(problem, model, context)
@@ -382,4 +349,4 @@ class OptimizeKind(Kind):
         return start_values(problem, model)
 
     def start_warnings(self, problem: Problem, model) -> list[str]:
-        return start_warnings(problem, model)
+        return stiffest_static_warnings(problem, model)

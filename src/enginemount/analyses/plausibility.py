@@ -18,10 +18,11 @@ from enginemount.models.averaged import mean_matrices, natural_frequencies
 from enginemount.plant.mounts import mount_element
 from enginemount.problem.build import Problem
 from enginemount.problem.units import shown, speed_unit
+from enginemount.response.static import free_dof
 
 __all__ = ["warnings_for", "MAX_SPEED_HZ",
            "MAX_PISTON_SPEED",
-           "SAG_RANGE_M", "MIN_MODE_HZ", "MAX_RHO", "free_dof"]
+           "SAG_RANGE_M", "MIN_MODE_HZ", "MAX_RHO"]
 
 #: Speeds above this (Hz) are probably rpm typed as Hz (when typed as plain numbers).
 MAX_SPEED_HZ = 400.0
@@ -59,16 +60,6 @@ def _layout(positions: np.ndarray) -> str | None:
     if s[1] <= 1e-9 * s[0]:
         return "all mounts lie on one line"
     return None
-
-
-def free_dof(K: np.ndarray) -> int | None:
-    """None if the mount stiffness ``K`` holds the engine in every direction; else the
-    DOF that dominates a direction it does not hold (its rank, at a tolerance of 1e-12
-    times its largest entry, is below full)."""
-    scale = np.abs(K).max()
-    if scale > 0 and np.linalg.matrix_rank(K, tol=1e-12 * scale) == K.shape[0]:
-        return None
-    return int(np.argmax(np.abs(np.linalg.svd(K)[2][-1])))
 
 
 def warnings_for(problem: Problem, model, values=None, found: bool = False) -> list[str]:

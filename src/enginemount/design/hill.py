@@ -35,14 +35,14 @@ import casadi as ca
 import numpy as np
 import scipy.sparse as sps
 
-from enginemount.design.blocks import averaged_matrices
+from enginemount.design.averaged import averaged_matrices
 from enginemount.plant.mounts import CASADI, mount_element
 from enginemount.response.forced import default_method, over_revolutions
 from enginemount.response.harmonic import harmonic_truncation
 
-__all__ = ["RESPONSE_ACCURACY", "default_harmonics", "harmonic_objective", "harmonic_weights",
-           "hill_graph", "hill_maps", "hill_matrix", "mount_harmonics", "parseval_weights",
-           "uses_harmonic_balance"]
+__all__ = ["HarmonicBalance", "RESPONSE_ACCURACY", "default_harmonics", "harmonic_objective",
+           "harmonic_weights", "hill_graph", "hill_maps", "hill_matrix", "mount_harmonics",
+           "parseval_weights", "uses_harmonic_balance"]
 
 #: ``accuracy`` of ``kind: response`` by default: the target of the adaptive truncation of
 #: its harmonic balance, which the NLP's default truncation repeats.
@@ -314,6 +314,20 @@ def hill_graph(model, p: ca.MX, f: ca.MX, H: int, revolutions: int = 1,
     loads = harmonic_load_function(model).map(H + 1)(
         a, b, W * ca.DM(np.arange(H + 1)).T, dr, di, ca.repmat(p, 1, H + 1))
     return a, b, tuple(loads)
+
+
+class HarmonicBalance:
+    """The response of one speed by harmonic balance with ``harmonics`` harmonics
+    (hysteretic mounts: ``kind: response``'s model) and its objective; the block the
+    NLP's speed terms are built from where :class:`~enginemount.design.collocation.
+    Collocation` would integrate the time-domain stand-in."""
+
+    def __init__(self, harmonics: int):
+        self.harmonics = int(harmonics)
+
+    def objective(self, problem, model, p: ca.MX, f: ca.MX, constant: bool = False) -> ca.MX:
+        """:func:`harmonic_objective` at parameters ``p`` and speed ``f`` (symbols)."""
+        return harmonic_objective(problem, model, p, f, self.harmonics, constant)
 
 
 def harmonic_objective(problem, model, p: ca.MX, f: ca.MX, H: int,

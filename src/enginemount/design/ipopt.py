@@ -1,6 +1,7 @@
 """One local Ipopt solve of the mount-design NLP (:func:`solve_round`), and the
 multi-start's local solves one after another in this process
-(:func:`solve_starts_serially`; on an executor: :mod:`enginemount.analyses.starts`)."""
+(:func:`solve_starts_serially`, :class:`~enginemount.design.search.SerialStarts`; on an
+executor: :mod:`enginemount.design.starts`)."""
 
 from __future__ import annotations
 
@@ -64,8 +65,8 @@ def solve_round(nlp: DesignNLP, speeds, weights, x0, f0, max_iter, interruptible
 
 def solve_starts_serially(nlp: DesignNLP, speeds, weights, points, f0) -> list:
     """The multi-start's local solves in this process, one after another: one
-    ``(x, stats, status)`` of :func:`solve_round` per row of ``points``, in order (the
-    default of :func:`~enginemount.design.optimizer.optimize_mounts`;
-    ``analyses.starts.parallel_starts``: on an executor)."""
+    ``(x, stats, status)`` of :func:`solve_round` per row of ``points``, in order
+    (:meth:`~enginemount.design.search.SerialStarts.solve`, the default of
+    :func:`~enginemount.design.optimizer.optimize_mounts`)."""
     return [solve_round(nlp, speeds, weights, xi, f0, nlp.problem.max_iter)
             for xi in points]

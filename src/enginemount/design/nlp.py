@@ -1,12 +1,13 @@
 """The mount-design NLP: built once, evaluated for any set of speeds.
 
-Per speed the NLP holds two smooth scalars of the scaled design ``x``
-(:mod:`enginemount.design.terms`): the objective's contribution and the stability
-aggregate. Their gradients come from one reverse (adjoint) sweep each, so a gradient
-costs a fixed multiple of a function value whatever the number of design variables
-(measured in ``benchmarks/optimize_vs_slsqp.py``). The speed is an input of one CasADi
-Function, so adding a speed (the outer loop of :mod:`enginemount.design.optimizer`)
-builds nothing.
+Per speed the NLP holds smooth scalars of the scaled design ``x``
+(:mod:`enginemount.design.terms`): the objective's contribution and the rows of the
+per-speed constraint families (the stability aggregate). Their gradients come from one
+reverse (adjoint) sweep each, so a gradient costs a fixed multiple of a function value
+whatever the number of design variables (measured in
+``benchmarks/optimize_vs_slsqp.py``). The speed is an input of one CasADi Function, so
+adding a speed (the outer loop of :mod:`enginemount.design.rounds`) builds nothing. The
+constraint vector is the rows of each speed in turn, then the speed-independent rows.
 
 Ipopt sees the NLP through a ``casadi.Callback`` whose Jacobian callback stacks the
 per-speed gradients; values and gradients at the same ``x`` are computed once.
@@ -95,8 +96,13 @@ class DesignNLP:
     steps : int
         Monodromy steps per revolution inside the NLP.
     sharpness : float
+    rows_per_speed : int
+        Rows of the per-speed constraint families at each speed
+        (:func:`~enginemount.design.constraints.speed_families`: 1, the stability
+        aggregate); ``speed_lower``, ``speed_upper`` their bounds.
     bounds : StaticBounds
-        Of the speed-independent constraints.
+        Of the speed-independent constraints
+        (:func:`~enginemount.design.constraints.static_families`).
     evaluations : dict
         Counts of ``values`` and ``gradients`` evaluations (per speed).
     constant : bool
@@ -122,10 +128,14 @@ class DesignNLP:
         self.harmonics = (default_harmonics(model, self.dmap, problem)
                           if uses_harmonic_balance(model, self.dmap.values(self.dmap.start))
                           else None)
-        self.terms, self.reverse, self.monodromy, keep = speed_functions(
-            model, self.dmap, problem, self.steps, self.sharpness, constant, self.harmonics)
-        self.static, self.bounds, keep2 = static_functions(model, self.dmap, problem)
-        self._keep = keep + keep2          # Callbacks must outlive the Functions
+        speed = speed_functions(model, self.dmap, problem, self.steps, self.sharpness,
+                                constant, self.harmonics)
+        self.terms, self.reverse, self.monodromy = speed.terms, speed.reverse, speed.monodromy
+        self.speed_lower, self.speed_upper = speed.lower, speed.upper
+        self.rows_per_speed = speed.rows
+        static = static_functions(model, self.dmap, problem)
+        self.static, self.bounds = static.function, static.bounds
+        self._keep = speed.callbacks + static.callbacks    # Callbacks outlive the Functions
         self.evaluations = {"values": 0, "gradients": 0}
         self._cache = {}
         self.threads = max(1, int(threads)) if threads_supported() else 1
@@ -136,8 +146,9 @@ class DesignNLP:
         return (np.asarray(x, float).tobytes(), np.asarray(speeds, float).tobytes())
 
     def speed_values(self, x, speeds, gradients: bool = False):
-        """Per speed: ``obj (s,), stab (s,)`` and, with ``gradients``, their
-        gradients ``(s, n)`` each."""
+        """Per speed: ``obj (s,), rows (s, r)`` (the rows of the per-speed families,
+        :attr:`rows_per_speed` of them) and, with ``gradients``, their gradients
+        ``(s, n)`` and ``(s, r, n)``."""
         key = self._key(x, speeds) + (gradients,)
         hit = self._cache.get(key)
         if hit is None and not gradients:
@@ -147,15 +158,16 @@ class DesignNLP:
         if self.threads > 1 and len(speeds) > 1:
             res = self._mapped(x, speeds, gradients)
         else:
-            out = []
+            r, out = self.rows_per_speed, []
             for f in speeds:
                 if gradients:
-                    o, s, go, gs = self.reverse(x, f)
-                    out.append((float(o), float(s), np.array(go).ravel(),
-                                np.array(gs).ravel()))
+                    v = self.reverse(x, f)
+                    out.append((float(v[0]), [float(g) for g in v[1:1 + r]],
+                                np.array(v[1 + r]).ravel(),
+                                [np.array(d).ravel() for d in v[2 + r:]]))
                 else:
-                    o, s = self.terms(x, f)
-                    out.append((float(o), float(s)))
+                    v = self.terms(x, f)
+                    out.append((float(v[0]), [float(g) for g in v[1:]]))
             res = tuple(np.array(a) for a in zip(*out, strict=True))
         self.evaluations["gradients" if gradients else "values"] += len(speeds)
         if len(self._cache) > 8:
@@ -173,12 +185,15 @@ class DesignNLP:
             fn = self._maps[key] = base.map(count, "thread", min(self.threads, count))
         x = np.asarray(x, dtype=float)
         out = fn(np.repeat(x[:, None], count, axis=1), np.asarray(speeds, float)[None, :])
-        res = [np.array(out[0]).ravel(), np.array(out[1]).ravel()]
+        r = self.rows_per_speed
+        res = [np.array(out[0]).ravel(),
+               np.stack([np.array(g).ravel() for g in out[1:1 + r]], axis=1)]
         if gradients:
             # C order, as the one-speed-at-a-time rows are: a product with a transposed
             # view takes another BLAS path and differs in the last bits
-            res += [np.ascontiguousarray(np.array(out[2]).T),
-                    np.ascontiguousarray(np.array(out[3]).T)]
+            res += [np.ascontiguousarray(np.array(out[1 + r]).T),
+                    np.ascontiguousarray(np.stack([np.array(d).T for d in out[2 + r:]],
+                                                  axis=1))]
         return tuple(res)
 
     def instability_factors(self, x, speeds) -> np.ndarray:
@@ -201,10 +216,11 @@ class DesignNLP:
         vals = self.speed_values(x, speeds, gradients)
         gs, Js = self.static_values(x)
         f = float(w @ vals[0])
-        g = np.r_[vals[1], gs]
+        g = np.r_[vals[1].ravel(), gs]          # speed-major: the rows of each speed
         if not gradients:
             return f, g
-        return f, g, w @ vals[2], np.vstack([vals[3], Js])
+        n = len(self.dmap.names)
+        return f, g, w @ vals[2], np.vstack([vals[3].reshape(-1, n), Js])
 
     # -- physical-unit views --------------------------------------------------------------
     def objective(self, d, speeds=None) -> float:
@@ -235,9 +251,20 @@ class DesignNLP:
         return sp, np.r_[speed_weights(self.problem), np.zeros(len(extra))]
 
     def bounds_g(self, count: int):
-        """``(lbg, ubg)`` for ``count`` speeds and the static constraints."""
-        return (np.r_[np.full(count, -np.inf), self.bounds.lower],
-                np.r_[np.zeros(count), self.bounds.upper])
+        """``(lbg, ubg)`` for ``count`` speeds (their rows, speed-major) and the static
+        constraints."""
+        return (np.r_[np.tile(self.speed_lower, count), self.bounds.lower],
+                np.r_[np.tile(self.speed_upper, count), self.bounds.upper])
+
+    def constraint_count(self, count: int) -> int:
+        """Rows of the NLP on ``count`` speeds."""
+        return count * self.rows_per_speed + self.bounds.lower.size
+
+    @property
+    def full(self) -> DesignNLP:
+        """The NLP of the whole design space: this one (a
+        :class:`~enginemount.design.search.SubspaceNLP` gives the NLP it is a view of)."""
+        return self
 
 
 class _Jacobian(ca.Callback):
@@ -276,7 +303,7 @@ class NLPCallback(ca.Callback):
         ca.Callback.__init__(self)
         self.nlp, self.speeds, self.weights, self.f0 = nlp, speeds, weights, f0
         self.n = len(nlp.dmap.names)
-        self.m = len(speeds) + nlp.bounds.lower.size
+        self.m = nlp.constraint_count(len(speeds))
         self._jac = None
         self.construct("design_nlp", {})
 

@@ -12,8 +12,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["OBJECTIVES", "objective_unit", "INTEGRATORS", "MODE_DOFS", "DesignVariable",
-           "StaticLimit", "RatioBound", "ModeWindow", "DesignProblem", "speed_weights"]
+from enginemount.response.static import LoadCase
+
+__all__ = ["OBJECTIVES", "objective_unit", "INTEGRATORS", "NLP_INTEGRATORS", "MODE_DOFS",
+           "DesignVariable", "StaticLimit", "RatioBound", "ModeWindow", "DesignProblem",
+           "speed_weights", "static_limits"]
 
 #: ``total_mean_square``: mean |F_total|^2 + mean |M_total|^2 / L^2 (N^2);
 #: ``mount_rms_sum``: sum over mounts and axes of the force RMS (N);
@@ -31,6 +34,10 @@ def objective_unit(objective: str) -> str:
 
 #: Monodromy inside the NLP: ``rk4`` (the reference) or ``gauss`` (Gauss-Legendre).
 INTEGRATORS = ("gauss", "rk4")
+#: The integrator of :mod:`enginemount.monodromy.integrators` each of :data:`INTEGRATORS`
+#: names: its object sets the NLP's step graph (:mod:`enginemount.design.monodromy_block`)
+#: and, through the Floquet engine, its default step count.
+NLP_INTEGRATORS = {"gauss": "gauss16", "rk4": "rk4"}
 
 #: Mode names of the rigid-body modes, by the DOF that dominates their kinetic energy.
 MODE_DOFS = {"fore_aft": 0, "lateral": 1, "bounce": 2, "roll": 3, "pitch": 4, "yaw": 5}
@@ -235,3 +242,15 @@ def speed_weights(problem: DesignProblem) -> np.ndarray:
         return np.full(len(problem.speeds_hz), 1.0 / len(problem.speeds_hz))
     w = np.asarray(problem.weights, dtype=float)
     return w / w.sum()
+
+
+def static_limits(problem: DesignProblem) -> tuple:
+    """The problem's static limits, ``max_static_deflection`` first (every mount and
+    axis under gravity), as the NLP (:class:`~enginemount.design.constraints.
+    StaticDeflections`) and the verification (:func:`~enginemount.design.verify.
+    static_limit_check`) pose them."""
+    limits = list(problem.static_limits)
+    if problem.max_static_deflection is not None:
+        dm = problem.max_static_deflection
+        limits.insert(0, StaticLimit(LoadCase("gravity"), (dm, dm, dm)))
+    return tuple(limits)

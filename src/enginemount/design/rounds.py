@@ -28,25 +28,23 @@ import numpy as np
 
 from enginemount.design.ipopt import solve_round
 from enginemount.design.nlp import DesignNLP
+from enginemount.design.result import LocalOptimum, SearchRecord, SubspaceRecord
 from enginemount.design.search import (
     FEASIBLE_TOL,
     POLISH,
     POLISH_AFTER_SUBSPACE,
     SAME_OBJECTIVE,
     Candidate,
+    SerialStarts,
+    Space,
     SubspaceNLP,
     distinct,
-    kept,
     search_space,
     tied_space,
     violation,
 )
-from enginemount.design.verify import (
-    added_speeds,
-    mode_window_check,
-    stability_passes,
-    window_breaks,
-)
+from enginemount.design.verification import StabilityCheck
+from enginemount.design.verify import added_speeds, mode_window_check, window_breaks
 
 __all__ = ["Run", "Settled", "first_round", "settle", "latin_hypercube", "MAX_SETTLED"]
 
@@ -64,14 +62,25 @@ def latin_hypercube(lower, upper, count: int, seed: int = 0) -> np.ndarray:
 
 
 class Run:
-    """What the solves of one optimisation share: the model, the problem, the NLP (which
-    may switch to the windows on every candidate mode), the start, and the iterations,
-    history and labelled solves of every solve so far."""
+    """What the solves of one optimisation share (the context of its steps): the model,
+    the problem, the NLP (which may switch to the windows on every candidate mode), the
+    scaled start design ``x0``, its objective ``f0`` (the scale of the solves; 1 where it
+    is not positive) and multipliers ``j0`` (per design speed, the NLP's discretisation),
+    how the first round's solves run (``starts``, a
+    :class:`~enginemount.design.search.SerialStarts`), the stability test
+    (``stability``, a :class:`~enginemount.design.stability_test.StabilityTest`), and the
+    iterations, history, labelled solves and wall time of every solve so far."""
 
-    def __init__(self, model, problem, nlp, f0, threads, stability_check, verify):
-        self.model, self.problem, self.nlp, self.f0 = model, problem, nlp, f0
-        self.threads, self.stability_check, self.verify = threads, stability_check, verify
+    def __init__(self, model, problem, nlp, *, threads: int = 1, stability=None,
+                 verify: bool = True, starts: SerialStarts | None = None):
+        self.model, self.problem, self.nlp = model, problem, nlp
+        self.threads, self.stability, self.verify = threads, stability, verify
+        self.starts = starts or SerialStarts()
+        speeds, weights = nlp.grid()
         self.x0 = nlp.dmap.to_x(nlp.dmap.start)
+        f0 = nlp.evaluate(self.x0, speeds, weights)[0]
+        self.f0 = f0 if np.isfinite(f0) and f0 > 0 else 1.0
+        self.j0 = nlp.instability_factors(self.x0, problem.speeds_hz)
         self.iterations, self.history, self.solves = 0, [], []
         self.label = None                 # of the solves after a switch of the windows
         self.wall = 0.0
@@ -115,18 +124,19 @@ class Run:
         self.label = "windows on every candidate mode"
 
 
-def first_round(run: Run, x_first, solve_starts, screen):
+def first_round(run: Run, x_first):
     """The first round's designs, distinct, best first, and the search's record.
 
     Returns ``(candidates, local_optima, search)``: ``local_optima`` as
-    :attr:`~enginemount.design.optimizer.OptimizationResult.local_optima` (with
-    ``starts > 1`` or ``auto``), ``search`` a dict for the summary (None for one start).
+    :attr:`~enginemount.design.result.OptimizationResult.local_optima` (with ``starts >
+    1`` or ``auto``), ``search`` a :class:`~enginemount.design.result.SearchRecord`
+    (None for one start).
     """
     starts = run.problem.starts
     if starts == "auto":
-        return _global(run, x_first, solve_starts, screen)
+        return _global(run, x_first)
     if starts > 1:
-        return _multi(run, x_first, solve_starts)
+        return _multi(run, x_first)
     inits = (x_first, run.x0) if run.problem.lti_presolve else (x_first,)
     for i, x_init in enumerate(inits):
         # from the LTI optimum; if that fails, once more from the start
@@ -137,67 +147,78 @@ def first_round(run: Run, x_first, solve_starts, screen):
 
 
 def _optima(dm, candidates) -> tuple:
-    """``(design, objective, solver_status)`` of each candidate that a solve ended at."""
-    return tuple((np.clip(dm.to_d(c.x), dm.lower, dm.upper), c.objective, c.status)
+    """The :class:`~enginemount.design.result.LocalOptimum` of each candidate that a
+    solve ended at."""
+    return tuple(LocalOptimum(np.clip(dm.to_d(c.x), dm.lower, dm.upper), c.objective,
+                              c.status)
                  for c in candidates if c.status != "point" and not c.kept)
 
 
-def _multi(run, x_first, solve_starts):
+def _multi(run, x_first):
     """``starts: N``: the start and ``N - 1`` Latin-hypercube points, each solved."""
     dm = run.nlp.dmap
     lo, hi = dm.to_x(dm.lower), dm.to_x(dm.upper)
     points = [x_first] + list(latin_hypercube(lo, hi, run.problem.starts - 1))
     speeds, weights = run.nlp.grid()
     t0 = time.perf_counter()
-    out = solve_starts(run.nlp, speeds, weights, points, run.f0)
+    out = run.starts.solve(run.nlp, speeds, weights, points, run.f0)
     run.wall += time.perf_counter() - t0
     found = []
     for k, (x, stats, status) in enumerate(out):
         run.record(stats, f"start {k + 1}")
         found.append(run.candidate(x, stats, status, f"start {k + 1}"))
     cands = distinct(found, lo, hi)
-    return cands, _optima(dm, cands), {"starts": run.problem.starts,
-                                        "local_solves": len(points)}
+    return cands, _optima(dm, cands), SearchRecord(run.problem.starts, len(points))
 
 
-def _global(run, x_first, solve_starts, screen):
+def _subspace(run, t0):
+    """The tied sub-space searched first (:func:`~enginemount.design.search.
+    tied_space`): ``(record, pool)``, its :class:`~enginemount.design.result.
+    SubspaceRecord` and its optima as designs of the full space; ``(None, [])`` where
+    the design is not per mount."""
+    space = tied_space(run.problem)
+    if space is None:
+        return None, []
+    speeds, weights = run.nlp.grid()
+    sub = SubspaceNLP(run.nlp, space, run.model)
+    found, rec, runs = search_space(Space(sub, speeds, weights, run.f0, run.starts),
+                                    sub.dmap.to_x(sub.dmap.start), polish=POLISH,
+                                    label="sub-space ")
+    for label, stats, _ in runs:
+        run.record(stats, label)
+    optima = [c for c in found if c.status != "point" and not c.kept]
+    record = SubspaceRecord(rec["variables"], rec["sample"], rec["feasible_in_sample"],
+                            rec["polished"], tuple(sub.dmap.names), time.perf_counter() - t0,
+                            _optima(sub.dmap, optima))
+    pool = [Candidate(sub.to_full(c.x), c.objective, c.violation, "point", False,
+                      f"sub-space optimum {k + 1} (every mount equal)")
+            for k, c in enumerate(optima)]
+    return record, pool
+
+
+def _global(run, x_first):
     """``starts: auto`` (:mod:`enginemount.design.search`)."""
     nlp = run.nlp
     dm = nlp.dmap
     speeds, weights = nlp.grid()
     t0 = time.perf_counter()
-    pool, record = [], {"starts": "auto", "subspace": None}
-    space = tied_space(run.problem)
-    if space is not None:
-        sub = SubspaceNLP(nlp, space, run.model)
-        found, rec, runs = search_space(sub, speeds, weights, sub.dmap.to_x(sub.dmap.start),
-                                        run.f0, solve_starts, screen, polish=POLISH,
-                                        label="sub-space ")
-        for label, stats, _ in runs:
-            run.record(stats, label)
-        optima = [c for c in found if c.status != "point" and not c.kept]
-        record["subspace"] = rec | {
-            "design": list(sub.dmap.names), "wall_time_s": time.perf_counter() - t0,
-            "local_optima": [{"design": dict(zip(sub.dmap.names, map(float, d), strict=True)),
-                              "objective": f, "solver_status": st}
-                             for d, f, st in _optima(sub.dmap, optima)]}
-        pool = [Candidate(sub.to_full(c.x), c.objective, c.violation, "point", False,
-                          f"sub-space optimum {k + 1} (every mount equal)")
-                for k, c in enumerate(optima)]
+    subspace, pool = _subspace(run, t0)
     t1 = time.perf_counter()
-    found, rec, runs = search_space(nlp, speeds, weights, x_first, run.f0, solve_starts,
-                                    screen, pool=pool,
+    found, rec, runs = search_space(Space(nlp, speeds, weights, run.f0, run.starts), x_first,
+                                    pool=pool,
                                     polish=POLISH_AFTER_SUBSPACE if pool else POLISH)
     for label, stats, _ in runs:
         run.record(stats, label)
     f_start, v_start = run.measure(run.x0)
+    # the start design is a candidate of its own, never marked polished (as Ipopt from
+    # it is the first local solve where x_first is the start: the outer loop may solve
+    # from it once more, to the same end)
     start = Candidate(run.x0, f_start, v_start, "point", False, "the start design")
-    if x_first is run.x0:                # polished: the first local solve started there
-        start = kept(start, runs[0][2])
     cands = distinct(found + [start], dm.to_x(dm.lower), dm.to_x(dm.upper))
-    record |= rec | {"wall_time_s": time.perf_counter() - t1,
-                     "local_solves": rec["polished"] + (record["subspace"] or {}).get(
-                         "polished", 0)}
+    record = SearchRecord("auto", rec["polished"] + (0 if subspace is None
+                                                     else subspace.polished),
+                          rec["variables"], rec["sample"], rec["feasible_in_sample"],
+                          rec["polished"], time.perf_counter() - t1, subspace)
     run.wall += time.perf_counter() - t0
     return cands, _optima(dm, found), record
 
@@ -220,11 +241,11 @@ class Settled:
     status: str
     ok: bool
     rounds: int
-    check: tuple | None
+    check: StabilityCheck | None
     passed: bool
     objective: float
     extra: tuple
-    first_check: tuple | None = None
+    first_check: StabilityCheck | None = None
     note: str = ""
 
     def rank(self) -> tuple:
@@ -281,7 +302,7 @@ def _windows_break(model, values, problem) -> bool:
     if not any(w.framed for w in problem.mode_windows):
         return False
     rows = mode_window_check(model, values, problem)[0]
-    return any(window_breaks(w, r["frequency_hz"], r["energy_fraction"])[0]
+    return any(window_breaks(w, r.frequency_hz, r.energy_fraction)[0]
                for w, r in zip(problem.mode_windows, rows, strict=True))
 
 
@@ -304,9 +325,9 @@ def _outer_loop(run: Run, c: Candidate, extra: list) -> Settled:
         elif rounds >= run.problem.rounds:
             break
         else:
-            check = run.stability_check(values)
+            check = run.stability(values)
             first = check if at_start else first
-            new = added_speeds(*check, run.problem.rho_max, run.nlp.grid(extra)[0])
+            new = added_speeds(check, run.problem.rho_max, run.nlp.grid(extra)[0])
             if not new:
                 break
             extra += new
@@ -324,8 +345,8 @@ def _outer_loop(run: Run, c: Candidate, extra: list) -> Settled:
         ok, note, at_start = bool(stats.get("success", False)), "", False
     values = dm.values(np.clip(dm.to_d(x), dm.lower, dm.upper))
     if run.verify and check is None:
-        check = run.stability_check(values)
+        check = run.stability(values)
         first = check if at_start else first
-    passed = ok and (check is None or stability_passes(check, run.problem.rho_max))
+    passed = ok and (check is None or check.passes(run.problem.rho_max))
     return Settled(c, x, stats, status, ok, rounds, check, passed, run.measure(x)[0],
                    tuple(extra), first, note)

@@ -33,13 +33,14 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from enginemount.design.ipopt import solve_starts_serially
 from enginemount.design.problem import DesignProblem, DesignVariable
 from enginemount.design.terms import design_map
 
 __all__ = ["TiedSpace", "tied_space", "SubspaceNLP", "Candidate", "sample_size",
-           "space_filling", "violation", "screen_serially", "distinct", "search_space", "kept",
-           "POLISH", "POLISH_AFTER_SUBSPACE", "FEASIBLE_TOL", "SAME_DESIGN",
-           "SAME_OBJECTIVE"]
+           "space_filling", "violation", "screen_serially", "SerialStarts", "SERIAL_STARTS",
+           "Space", "distinct", "search_space", "kept", "POLISH", "POLISH_AFTER_SUBSPACE",
+           "FEASIBLE_TOL", "SAME_DESIGN", "SAME_OBJECTIVE"]
 
 #: Screened points polished by Ipopt besides the given start, in a space searched
 #: without a sub-space (the sub-space itself, or a design that is not per mount).
@@ -143,6 +144,7 @@ class SubspaceNLP:
         self.bounds = nlp.bounds
         self.steps = nlp.steps
         self.evaluations = nlp.evaluations
+        self.rows_per_speed = nlp.rows_per_speed
 
     def to_full(self, x) -> np.ndarray:
         return self.A @ np.asarray(x, dtype=float)
@@ -156,6 +158,9 @@ class SubspaceNLP:
 
     def bounds_g(self, count: int):
         return self.full.bounds_g(count)
+
+    def constraint_count(self, count: int) -> int:
+        return self.full.constraint_count(count)
 
 
 @dataclass(frozen=True)
@@ -205,6 +210,41 @@ def screen_serially(nlp, speeds, weights, points) -> list:
     return out
 
 
+class SerialStarts:
+    """How the first round's work runs: its local solves (:meth:`solve`) and the
+    screening of ``starts: auto`` (:meth:`screen`), here in this process, one after
+    another (the default of :func:`~enginemount.design.optimizer.optimize_mounts`).
+    :class:`~enginemount.design.starts.StartLanes` runs the same on an executor, with the
+    same results."""
+
+    def solve(self, nlp, speeds, weights, points, f0) -> list:
+        """One ``(x, stats, status)`` of a local solve
+        (:func:`~enginemount.design.ipopt.solve_round`) per row of ``points``, in order."""
+        return solve_starts_serially(nlp, speeds, weights, points, f0)
+
+    def screen(self, nlp, speeds, weights, points) -> list:
+        """``(f, g)`` of the NLP's values at each row of ``points``, in order."""
+        return screen_serially(nlp, speeds, weights, points)
+
+
+#: The serial first round (:class:`SerialStarts`).
+SERIAL_STARTS = SerialStarts()
+
+
+@dataclass(frozen=True)
+class Space:
+    """A design space as the search sees it: its NLP (:class:`~enginemount.design.nlp.
+    DesignNLP` or :class:`SubspaceNLP`), the speeds and objective weights searched on,
+    the objective scale ``f0`` of the local solves and how they run (``starts``, a
+    :class:`SerialStarts`)."""
+
+    nlp: object
+    speeds: np.ndarray
+    weights: np.ndarray
+    f0: float
+    starts: SerialStarts = SERIAL_STARTS
+
+
 def distinct(candidates, lower, upper) -> list:
     """The candidates, best first (:meth:`Candidate.rank`), without repeats (designs
     within :data:`SAME_DESIGN` of the box in every variable)."""
@@ -229,26 +269,23 @@ def kept(point: Candidate, polish: Candidate) -> Candidate:
                    kept=f"; the design is {point.source} itself: Ipopt from it {how}")
 
 
-def search_space(nlp, speeds, weights, x_first, f0, solve, screen, *, polish=POLISH,
-                 pool=(), seed=0, label=""):
+def search_space(space: Space, x_first, *, polish=POLISH, pool=(), seed=0, label=""):
     """Steps 1-3 of the module docstring in one space.
 
     Parameters
     ----------
-    nlp : DesignNLP or SubspaceNLP
-    speeds, weights : array_like
+    space : Space
     x_first : ndarray
         The given start (scaled), always polished.
-    f0 : float
-        Objective scale of the local solves.
-    solve, screen : callable
-        ``solve(nlp, speeds, weights, points, f0) -> [(x, stats, status), ...]`` and
-        ``screen(nlp, speeds, weights, points) -> [(f, g), ...]``, in order.
     polish : int
         Best screened points polished besides ``x_first``.
     pool : sequence of Candidate
         Designs of this space known before (a sub-space's optima), screened with the
         sample and kept as candidates themselves.
+    seed : int
+        Of the scrambled Sobol' sample.
+    label : str
+        Put before each candidate's source (``"sub-space "``).
 
     Returns
     -------
@@ -260,17 +297,18 @@ def search_space(nlp, speeds, weights, x_first, f0, solve, screen, *, polish=POL
         The label, Ipopt statistics and end of each local solve, in order (the first
         from ``x_first``).
     """
+    nlp, speeds, weights = space.nlp, space.speeds, space.weights
     dm = nlp.dmap
     lo, hi = dm.to_x(dm.lower), dm.to_x(dm.upper)
     count = sample_size(len(lo))
     sample = space_filling(lo, hi, count, seed)
-    values = screen(nlp, speeds, weights, sample)
+    values = space.starts.screen(nlp, speeds, weights, sample)
     screened = [Candidate(x, f, violation(nlp, g, len(speeds)), "point", False,
                           f"{label}sample {k + 1}") for k, (x, (f, g)) in
                 enumerate(zip(sample, values, strict=True))]
     ranked = sorted(list(pool) + screened, key=Candidate.rank)[:polish]
     chosen = [("start", np.asarray(x_first, float))] + [(c.source, c.x) for c in ranked]
-    out = solve(nlp, speeds, weights, [x for _, x in chosen], f0)
+    out = space.starts.solve(nlp, speeds, weights, [x for _, x in chosen], space.f0)
     found, runs = [], []
     for (source, _), (x, stats, status) in zip(chosen, out, strict=True):
         f, g = nlp.evaluate(np.clip(x, lo, hi), speeds, weights)

@@ -1,16 +1,21 @@
-"""The NLP's terms as CasADi Functions of the scaled design ``x``, built once.
+"""The NLP's terms as CasADi Functions of the scaled design ``x``, built once from its
+blocks and constraint families.
 
-* ``speed_terms(x, f) -> (objective_f, stability_f)``: at speed ``f`` (Hz, a symbol:
-  the same Function serves every speed), the objective's contribution (the collocated
-  periodic response, its mount forces and their mean squares) and the stability
-  aggregate ``(KS(log|b|) - log rho_max) / |log rho_max|`` (<= 0 when stable, see
-  :mod:`enginemount.design.blocks`);
-* ``speed_terms_reverse``: the values and their two gradients, each by one reverse
+* ``speed_terms(x, f) -> (objective_f, rows_f...)``: at speed ``f`` (Hz, a symbol: the
+  same Function serves every speed), the objective's contribution (the response block:
+  :class:`~enginemount.design.collocation.Collocation` or
+  :class:`~enginemount.design.hill.HarmonicBalance`) and the rows of the per-speed
+  families (:func:`~enginemount.design.constraints.speed_families`: the stability
+  aggregate of the monodromy block, :mod:`enginemount.design.monodromy_block`);
+* ``speed_terms_reverse``: the values and their gradients, each by one reverse
   (adjoint) sweep through its own subgraph, whose cost does not grow with the number of
   design variables;
-* ``static_terms(x) -> g``: the speed-independent constraints (static deflections per
-  load case, mount and axis; stiffness ratios; natural frequencies of the time-averaged
-  system; identified-mode frequencies and energy fractions), with a dense Jacobian.
+* ``static_terms(x) -> g``: the rows of the speed-independent families
+  (:func:`~enginemount.design.constraints.static_families`: static deflections per
+  load case, mount and axis; ratios; natural frequencies of the time-averaged system;
+  identified-mode frequencies and energy fractions), with a dense Jacobian.
+
+Besides, :class:`DesignMap`: the scaled design and the parameters it sets.
 """
 
 from __future__ import annotations
@@ -20,22 +25,21 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from enginemount.design.blocks import (
-    StabilityAggregate,
-    averaged_matrices,
-    collocation_graph,
-    monodromy_graph,
+from enginemount.design.collocation import Collocation
+from enginemount.design.constraints import (
+    Rows,
+    SpeedPoint,
+    StaticPoint,
+    speed_families,
+    static_families,
 )
-from enginemount.design.hill import harmonic_objective
-from enginemount.design.modal import ModeCallback
-from enginemount.design.problem import DesignProblem, StaticLimit
-from enginemount.design.symbolic import GeneralizedEigenvalues
-from enginemount.design.windows import WindowCallback
-from enginemount.plant.mounts import CASADI, mount_element
-from enginemount.response.static import STANDARD_GRAVITY, LoadCase
+from enginemount.design.hill import HarmonicBalance
+from enginemount.design.monodromy_block import block_type, monodromy_block
+from enginemount.design.problem import NLP_INTEGRATORS, DesignProblem
+from enginemount.monodromy.driver import floquet
 
-__all__ = ["DesignMap", "design_map", "ground_loads_function", "speed_functions",
-           "static_functions", "StaticBounds"]
+__all__ = ["DesignMap", "design_map", "default_steps", "speed_functions", "SpeedTerms",
+           "static_functions", "StaticBounds", "StaticTerms", "response_block"]
 
 
 @dataclass(frozen=True)
@@ -104,57 +108,14 @@ def design_map(model, problem: DesignProblem) -> DesignMap:
                      lower, upper, pv.index("speed_hz"))
 
 
-def ground_loads_function(model) -> ca.Function:
-    """SX Function ``(q, v, p) -> (F_total (3), M_total (3), f_mounts (3 x n_m))``."""
-    pv = model.parameters
-    q, v = ca.SX.sym("q", 6), ca.SX.sym("v", 6)
-    mounts = [mount_element(m) for m in pv.symbolic.mount_list()]
-    f = [m.force(q, v) for m in mounts]
-    F = sum(f[1:], f[0])
-    Mo = sum((m.moment(fm) for m, fm in zip(mounts, f, strict=True)), ca.SX.zeros(3))
-    return ca.Function("ground_loads", [q, v, pv.symbols], [F, Mo, ca.horzcat(*f)])
-
-
-def _objective(problem, loads, q, v, p, frac, w):
-    n = q.shape[1]
-    F, Mo, fm = loads.map(n)(q, v, ca.repmat(p, 1, n))
-    wr = ca.DM(w).T
-    wr3 = ca.repmat(wr, 3, 1)
-    L = problem.moment_length
-
-    def part(X):
-        # the dynamic part (orders > 0): X minus its mean over the period, unless the
-        # objective includes the static part (order 0)
-        return X if problem.include_static else X - ca.repmat(ca.sum2(wr3 * X), 1, n)
-
-    if problem.objective == "total_mean_square":
-        return ca.sum2(wr * ca.sum1(part(F)**2)) + ca.sum2(wr * ca.sum1(part(Mo)**2)) / L**2
-    if problem.objective == "mount_rms_sum":
-        # fm is 3 x (n_mounts * n), node-major (the map's outputs side by side): the
-        # columns of mount k are k, k + n_mounts, ...
-        n_m = fm.shape[1] // n
-        return sum(ca.sum1(ca.sqrt(ca.sum2(wr3 * part(fm[:, k::n_m]) ** 2) + 1e-12))
-                   for k in range(n_m))
-    total = 0
-    R = problem.revolutions        # order k: c_k = mean(x e^{-2 pi i k R tau}), ms = 2 |c_k|^2
-    for k in (0, *problem.orders) if problem.include_static else problem.orders:
-        c = ca.DM(w * np.cos(2 * np.pi * k * R * frac)).T
-        s = ca.DM(w * np.sin(2 * np.pi * k * R * frac)).T
-        for X, scale in ((F, 1.0), (Mo, 1.0 / L**2)):
-            re, im = ca.sum2(ca.repmat(c, 3, 1) * X), ca.sum2(ca.repmat(s, 3, 1) * X)
-            # order 0 (the mean, static part) has the mean square c_0^2
-            total = total + (2 if k else 1) * scale * ca.sum1(re**2 + im**2)
-    return total
-
-
-def default_steps(model, dmap: DesignMap, problem: DesignProblem, speeds) -> tuple:
+def default_steps(model, dmap: DesignMap, problem: DesignProblem, speeds) -> int:
     """Steps per revolution inside the NLP: 1.5 times (rounded up) what the adaptive
-    Floquet engine needs at the start design, accuracy 1e-9, at the fastest-needing
-    speed (Gauss-Legendre of order 16 or RK4)."""
-    from enginemount.monodromy.driver import floquet
-
-    method = "gauss16" if problem.integrator == "gauss" else "rk4"
-    accuracy = 1e-9 if problem.integrator == "gauss" else 1e-7
+    Floquet engine needs at the start design, with the NLP's integrator
+    (:data:`~enginemount.design.problem.NLP_INTEGRATORS`) at its block's accuracy
+    (:attr:`~enginemount.design.monodromy_block.MonodromyBlock.steps_accuracy`), at the
+    fastest-needing speed."""
+    method = NLP_INTEGRATORS[problem.integrator]
+    accuracy = block_type(method).steps_accuracy
     need = 1
     for f in speeds:
         v = dmap.values(dmap.start)
@@ -163,39 +124,66 @@ def default_steps(model, dmap: DesignMap, problem: DesignProblem, speeds) -> tup
     return int(np.ceil(1.5 * need))
 
 
+def response_block(problem: DesignProblem, harmonics: int | None):
+    """The objective's response: harmonic balance with ``harmonics`` (hysteretic mounts),
+    else collocation on the problem's mesh."""
+    if harmonics is not None:
+        return HarmonicBalance(harmonics)
+    return Collocation(problem.intervals, problem.degree, problem.revolutions)
+
+
+@dataclass(frozen=True)
+class SpeedTerms:
+    """The per-speed Functions (module docstring): ``terms(x, f) -> (obj, rows...)``,
+    ``reverse(x, f) -> (obj, rows..., d obj / dx, d rows / dx...)``, ``monodromy(x, f) ->
+    X``; ``lower``, ``upper`` the bounds of the rows at one speed; ``families`` the
+    :class:`~enginemount.design.constraints.SpeedFamily` objects; ``callbacks`` the
+    CasADi Callbacks inside (they must outlive the Functions)."""
+
+    terms: ca.Function
+    reverse: ca.Function
+    monodromy: ca.Function
+    lower: np.ndarray
+    upper: np.ndarray
+    families: tuple
+    callbacks: tuple
+
+    @property
+    def rows(self) -> int:
+        """Rows per speed."""
+        return int(self.lower.size)
+
+
 def speed_functions(model, dmap: DesignMap, problem: DesignProblem, steps: int,
-                    sharpness: float, constant: bool = False, harmonics: int | None = None):
-    """``(speed_terms, speed_terms_reverse, monodromy, callbacks)`` (module docstring;
-    ``monodromy(x, f)`` is the NLP's ``X(T)``); ``constant``: of the LTI model (the
-    coefficients averaged over a revolution, :func:`~enginemount.design.blocks.
-    averaged_matrices`). The objective's response is the collocation of
-    :func:`~enginemount.design.blocks.collocation_graph`, or with ``harmonics`` the
-    harmonic balance of :func:`~enginemount.design.hill.hill_graph` with that many
-    harmonics (hysteretic mounts: the response's model); the stability aggregate is of
-    the time-domain model either way (the stand-in dashpots)."""
+                    sharpness: float, constant: bool = False,
+                    harmonics: int | None = None) -> SpeedTerms:
+    """The :class:`SpeedTerms` (module docstring); ``constant``: of the LTI model (the
+    coefficients averaged over a revolution). The objective's response is
+    :func:`response_block`'s (with ``harmonics`` the harmonic balance of hysteretic
+    mounts, the response's model); the stability aggregate is of the time-domain model
+    either way (the stand-in dashpots)."""
     x = ca.MX.sym("x", len(dmap.names))
     f = ca.MX.sym("f")
     p = dmap.symbolic(x, f)
-    if harmonics is not None:
-        obj = harmonic_objective(problem, model, p, f, harmonics, constant)
-    else:
-        q, v, frac, w = collocation_graph(model.coefficients, p, f, problem.intervals,
-                                          problem.degree, constant=constant,
-                                          revolutions=problem.revolutions)
-        obj = _objective(problem, ground_loads_function(model), q, v, p, frac, w)
-    n2 = 2 * len(model.dof_names)
-    agg = StabilityAggregate("stability", n2, sharpness)
-    X = monodromy_graph(model.coefficients, p, f, steps, problem.integrator, 8,
-                        constant=constant)
-    margin = abs(np.log(problem.rho_max))
-    stab = (agg(ca.vec(X)) - np.log(problem.rho_max)) / margin
-    terms = ca.Function("speed_terms", [x, f], [obj, stab], ["x", "f"], ["obj", "stab"])
+    obj = response_block(problem, harmonics).objective(problem, model, p, f, constant)
+    block = monodromy_block(NLP_INTEGRATORS[problem.integrator], steps, constant)
+    X = block.graph(model.coefficients, p, f)
+    at = SpeedPoint(model, problem, p, f, X)
+    families = speed_families(problem, sharpness)
+    keep, rows, names = [], [], []
+    for fam in families:
+        rows += fam.rows(at, keep)
+        names += list(fam.names)
+    terms = ca.Function("speed_terms", [x, f], [obj, *rows], ["x", "f"], ["obj", *names])
     # one reverse (adjoint) sweep per scalar, each through its own subgraph only: the
-    # objective's through the collocation solve, the aggregate's through the monodromy
+    # objective's through the response, each row's through its own (the aggregate's
+    # through the monodromy)
     both = ca.Function("speed_terms_reverse", [x, f],
-                       [obj, stab, ca.gradient(obj, x), ca.gradient(stab, x)])
+                       [obj, *rows, ca.gradient(obj, x), *(ca.gradient(g, x) for g in rows)])
     mono = ca.Function("monodromy", [x, f], [X])
-    return terms, both, mono, (agg,)
+    lower = np.array([v for fam in families for v in fam.lower], dtype=float)
+    upper = np.array([v for fam in families for v in fam.upper], dtype=float)
+    return SpeedTerms(terms, both, mono, lower, upper, families, tuple(keep))
 
 
 @dataclass(frozen=True)
@@ -209,101 +197,36 @@ class StaticBounds:
     scale: np.ndarray
 
 
-def static_functions(model, dmap: DesignMap, problem: DesignProblem):
-    """``(static_terms or None, StaticBounds, callbacks)`` (module docstring)."""
-    pv = model.parameters
+@dataclass(frozen=True)
+class StaticTerms:
+    """``function(x) -> (g, dg/dx)`` of the speed-independent rows, scaled (None without
+    rows), their :class:`StaticBounds`, and the CasADi Callbacks inside."""
+
+    function: ca.Function | None
+    bounds: StaticBounds
+    callbacks: tuple
+
+
+def static_functions(model, dmap: DesignMap, problem: DesignProblem) -> StaticTerms:
+    """The :class:`StaticTerms` of the problem's speed-independent families, written at
+    the lowest design speed (module docstring)."""
     x = ca.MX.sym("x", len(dmap.names))
     f_low = float(min(problem.speeds_hz))
     p = dmap.symbolic(x, ca.DM(f_low))
-    g, lo, hi, labels, keep = [], [], [], [], []
-    limits = list(problem.static_limits)
-    if problem.max_static_deflection is not None:
-        dm = problem.max_static_deflection
-        limits.insert(0, StaticLimit(LoadCase("gravity"), (dm, dm, dm)))
-    mounts = pv.symbolic.mount_list()
-    need_mean = bool(limits) or problem.natural_frequency_bounds_hz or problem.mode_windows
-    Mbar = Kbar = None
-    if need_mean:
-        Mbar, _, Kbar = averaged_matrices(model.coefficients, p, f_low)
-    for lim in limits:
-        case = lim.case
-        Q = model.functions["F_static"](p) if case.gravity else ca.DM.zeros(6)
-        Q = Q - ca.DM(np.r_[0, 0, 0, case.drive_torque_Nm, 0, 0])
-        a = STANDARD_GRAVITY * np.asarray(case.acceleration_g, dtype=float)
-        if np.any(a):
-            Q = Q - ca.mtimes(Mbar, ca.DM(np.r_[a, 0.0, 0.0, 0.0]))
-        qs = ca.solve(model.functions["K_mounts"](p), Q)
-        chosen = range(len(mounts)) if lim.mounts is None else lim.mounts
-        for k in chosen:
-            T = ca.Function(f"T{k}", [pv.symbols], [mount_element(mounts[k]).T(CASADI)])
-            d = ca.mtimes(T(p), qs)
-            for ax, dmax in enumerate(lim.max_m):
-                if dmax is None:
-                    continue
-                g.append(d[ax])
-                lo.append(-dmax)
-                hi.append(dmax)
-                labels.append(f"static {case.name}: mount {k + 1} {'xyz'[ax]} (m)")
-    for r in problem.ratios:
-        num = p[pv.index(r.numerator)]
-        den = p[pv.index(r.denominator)]
-        g.append(num / den)
-        lo.append(-np.inf if r.lower is None else r.lower)
-        hi.append(np.inf if r.upper is None else r.upper)
-        labels.append(f"ratio {r.numerator} / {r.denominator}")
-    if problem.natural_frequency_bounds_hz is not None:
-        n = len(model.dof_names)
-        geig = GeneralizedEigenvalues("natural", n)
-        keep.append(geig)
-        lam = geig(ca.vec(Kbar), ca.vec(Mbar))
-        lo_hz, hi_hz = problem.natural_frequency_bounds_hz
-        for i in range(n):
-            g.append(lam[i])
-            lo.append(0.0 if lo_hz is None else (2 * np.pi * lo_hz) ** 2)
-            hi.append(np.inf if hi_hz is None else (2 * np.pi * hi_hz) ** 2)
-            labels.append(f"natural frequency {i + 1} (rad^2/s^2)")
-    framed = [w for w in problem.mode_windows if w.framed]
-    if problem.mode_windows:
-        n = len(model.dof_names)
-        cb = ModeCallback("modes", n, [w.dof for w in problem.mode_windows])
-        keep.append(cb)
-        lam, e = cb(ca.vec(Kbar), ca.vec(Mbar))
-        for i, w in enumerate(problem.mode_windows):
-            if w.framed and not problem.window_candidates:
-                low, high = w.eigenvalue_bounds
-                g.append(lam[i])
-                lo.append(low)
-                hi.append(high)
-                labels.append(f"{w.mode} mode frequency (rad^2/s^2)")
-            if w.min_fraction is not None:
-                g.append(e[i])
-                lo.append(w.min_fraction)
-                hi.append(1.0 + 1e-12)
-                labels.append(f"{w.mode} mode energy fraction")
-    if framed and problem.window_candidates:
-        # every mode that could be the window's, one row each (design/windows.py)
-        n = len(model.dof_names)
-        cb = WindowCallback("mode_candidates", n, [w.dof for w in framed])
-        keep.append(cb)
-        lam, H = cb(ca.vec(Kbar), ca.vec(Mbar))
-        for r, w in enumerate(framed):
-            low, high = w.eigenvalue_bounds
-            inside = 2 * low if w.max_hz is None else 0.5 * (low + high)
-            for i in range(n):
-                g.append(H[r, i] * lam[i] + (1 - H[r, i]) * inside)
-                lo.append(low)
-                hi.append(high)
-                labels.append(f"{w.mode} mode frequency (rad^2/s^2), mode {i + 1} if a "
-                              "candidate")
-    lo, hi = np.array(lo, float), np.array(hi, float)
+    families = static_families(problem)
+    at = StaticPoint.at(model, p, f_low, families)
+    rows = Rows()
+    for fam in families:
+        fam.add(rows, at)
+    lo, hi = np.array(rows.lower, float), np.array(rows.upper, float)
     # each row scaled by its largest finite bound, so that Ipopt sees O(1) constraints
     # (deflections of millimetres and frequencies in rad^2/s^2 alike)
     both = np.where(np.isfinite(np.c_[lo, hi]), np.abs(np.c_[lo, hi]), 0.0)
     row_scale = np.where(both.max(axis=1, initial=0.0) > 0, both.max(axis=1, initial=0.0),
                          1.0) if lo.size else np.ones(0)
-    bounds = StaticBounds(lo / row_scale, hi / row_scale, tuple(labels), row_scale)
-    if not g:
-        return None, bounds, tuple(keep)
-    G = ca.vertcat(*g) / ca.DM(row_scale)
+    bounds = StaticBounds(lo / row_scale, hi / row_scale, tuple(rows.labels), row_scale)
+    if not rows.g:
+        return StaticTerms(None, bounds, tuple(rows.callbacks))
+    G = ca.vertcat(*rows.g) / ca.DM(row_scale)
     fun = ca.Function("static_terms", [x], [G, ca.jacobian(G, x)])
-    return fun, bounds, tuple(keep)
+    return StaticTerms(fun, bounds, tuple(rows.callbacks))

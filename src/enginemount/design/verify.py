@@ -20,18 +20,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from enginemount.design.problem import DesignProblem, StaticLimit, speed_weights
+from enginemount.design.modal import identified_modes
+from enginemount.design.problem import DesignProblem, speed_weights, static_limits
+from enginemount.design.verification import ModeRow, RatioRow, StabilityCheck, StaticRow
 from enginemount.errors import ModelError
 from enginemount.models.averaged import mean_matrices
 from enginemount.models.averaged import natural_frequencies as averaged_natural_frequencies
 from enginemount.monodromy.driver import floquet
 from enginemount.response.forced import default_method, forced_response
-from enginemount.response.static import LoadCase, static_equilibrium
+from enginemount.response.static import static_equilibrium
 
 __all__ = ["mode_window_check", "window_breaks", "added_speeds", "objective_value",
            "objective_of_forces", "design_responses", "response_method",
-           "verification_speeds", "stability_passes", "instability_factors",
-           "dense_stability_check", "floquet_results",
+           "verification_speeds", "instability_factors", "floquet_results",
            "mean_mass_stiffness", "natural_frequencies", "static_limit_check", "ratio_check"]
 
 #: Relative slack of the static and ratio checks (the NLP's own tolerance is 1e-8 on
@@ -126,11 +127,12 @@ def _order_mean_square(x: np.ndarray, orders, revolutions: int = 1) -> float:
                      for k in orders))
 
 
-def added_speeds(speeds_hz, j, err, rho_max: float, present, most: int = 3) -> list:
-    """The outer loop's new constraint speeds: the local maxima of ``j`` that violate
-    ``rho_max`` (beyond the error estimate), worst first, at most ``most``, skipping
-    speeds already in ``present``."""
-    sp, j, err = (np.asarray(a, dtype=float) for a in (speeds_hz, j, err))
+def added_speeds(check: StabilityCheck, rho_max: float, present, most: int = 3) -> list:
+    """The outer loop's new constraint speeds: the local maxima of the check's
+    instability factor ``j`` that violate ``rho_max`` (beyond the error estimate), worst
+    first, at most ``most``, skipping speeds already in ``present``."""
+    sp, j, err = (np.asarray(a, dtype=float) for a in (
+        check.speeds_hz, check.instability_factor, check.error_estimate))
     bad = j > rho_max + err + 1e-9
     cand = []
     for i in np.flatnonzero(bad):
@@ -150,13 +152,6 @@ def added_speeds(speeds_hz, j, err, rho_max: float, present, most: int = 3) -> l
     return out
 
 
-def stability_passes(check, rho_max: float) -> bool:
-    """Whether a stability check ``(speeds_hz, j, error_estimate)`` finds every ``j``
-    within ``rho_max`` (beyond its error estimate and a round-off floor of 1e-9)."""
-    _, j, err = check
-    return bool(np.all(np.asarray(j) <= rho_max + np.asarray(err) + 1e-9))
-
-
 def verification_speeds(problem: DesignProblem) -> np.ndarray:
     """The design grid four times denser (the grid itself if it has one speed), Hz."""
     sp = np.asarray(problem.speeds_hz, dtype=float)
@@ -172,20 +167,6 @@ def instability_factors(model, values, speeds_hz, accuracy: float = 1e-9):
         j.append(r.instability_factor)
         err.append(r.error_estimate)
     return np.array(j), np.array(err)
-
-
-def dense_stability_check(model, problem: DesignProblem, accuracy: float = 1e-9):
-    """``stability_check(values) -> (speeds_hz, j, error_estimate)``:
-    :func:`instability_factors` on :func:`verification_speeds` (the default stability
-    test of :func:`~enginemount.design.optimizer.optimize_mounts`; the analysis adds the
-    sweep's refinement between those speeds)."""
-    dense = verification_speeds(problem)
-
-    def check(values):
-        j, err = instability_factors(model, values, dense, accuracy)
-        return dense, j, err
-
-    return check
 
 
 def mean_mass_stiffness(model, values, speed_hz: float):
@@ -219,12 +200,10 @@ def mode_window_check(model, values, problem: DesignProblem,
                       mean=None) -> tuple[list, bool]:
     """The dominant mode of each window's DOF (largest kinetic-energy fraction, mean M
     and K over 256 samples of a revolution at the lowest speed): a list of
-    ``{mode, frequency_hz, energy_fraction, ok}`` and whether all hold, within 1e-6
+    :class:`~enginemount.design.result.ModeRow` and whether all hold, within 1e-6
     (relative on the frequency, absolute on the fraction: the NLP's mean M and K sample
     24 angles and these 256, and Ipopt meets a bound to its tolerance, ~1e-8). ``mean``:
     :func:`mean_mass_stiffness` at the lowest speed, if already computed."""
-    from enginemount.design.modal import identified_modes
-
     f_low = min(problem.speeds_hz)
     M, K = mean if mean is not None else mean_mass_stiffness(model, values, f_low)
     wins = problem.mode_windows
@@ -234,8 +213,7 @@ def mode_window_check(model, values, problem: DesignProblem,
         f = float(np.sqrt(max(li, 0.0)) / (2 * np.pi))
         ok = not any(window_breaks(w, f, float(ei)))
         ok_all &= ok
-        rows.append({"mode": w.mode, "frequency_hz": f, "energy_fraction": float(ei),
-                     "ok": bool(ok)})
+        rows.append(ModeRow(w.mode, f, float(ei), bool(ok)))
     return rows, ok_all
 
 
@@ -256,10 +234,10 @@ def static_limit_check(model, values, problem: DesignProblem,
 
     Returns
     -------
-    rows : list of dict
-        ``{load_case, mount, axis, deflection_m, max_m, ok}`` per bounded deflection
-        (mount numbered from 1), or ``{load_case, ok: False, error}`` for a load case
-        without an equilibrium (the :class:`~enginemount.errors.ModelError`'s text).
+    rows : list of StaticRow
+        One per bounded deflection (mount numbered from 1), or one with ``ok`` False and
+        ``error`` for a load case without an equilibrium (the
+        :class:`~enginemount.errors.ModelError`'s text).
     ok : bool
         Whether all hold (within :data:`STATIC_RTOL` relative).
 
@@ -272,10 +250,7 @@ def static_limit_check(model, values, problem: DesignProblem,
     force-deflection curves that stiffness is their tangent at the operating point, as in
     the NLP; the equilibrium on the curves themselves is ``kind: static``'s.
     """
-    limits = list(problem.static_limits)
-    if problem.max_static_deflection is not None:
-        dm = problem.max_static_deflection
-        limits.insert(0, StaticLimit(LoadCase("gravity"), (dm, dm, dm)))
+    limits = static_limits(problem)
     if not limits:
         return [], True
     f_low = float(min(problem.speeds_hz))
@@ -289,7 +264,7 @@ def static_limit_check(model, values, problem: DesignProblem,
         try:
             eq = static_equilibrium(lim.case, K, F_s, M_bar, mounts, on_curves=False)
         except ModelError as exc:
-            rows.append({"load_case": lim.case.name, "ok": False, "error": str(exc)})
+            rows.append(StaticRow(lim.case.name, False, error=str(exc)))
             ok_all = False
             continue
         chosen = range(len(mounts)) if lim.mounts is None else lim.mounts
@@ -300,8 +275,8 @@ def static_limit_check(model, values, problem: DesignProblem,
                 d = float(eq.deflection[k, ax])
                 ok = abs(d) <= dmax * (1 + STATIC_RTOL)
                 ok_all &= ok
-                rows.append({"load_case": lim.case.name, "mount": k + 1, "axis": "xyz"[ax],
-                             "deflection_m": d, "max_m": float(dmax), "ok": bool(ok)})
+                rows.append(StaticRow(lim.case.name, bool(ok), k + 1, "xyz"[ax], d,
+                                      float(dmax)))
     return rows, ok_all
 
 
@@ -318,9 +293,8 @@ def ratio_check(model, values, problem: DesignProblem) -> tuple[list, bool]:
 
     Returns
     -------
-    rows : list of dict
-        ``{numerator, denominator, ratio, min, max, ok}`` per ratio (``min``, ``max``
-        None where free).
+    rows : list of RatioRow
+        One per ratio (``min``, ``max`` None where free).
     ok : bool
         Whether all hold (within :data:`STATIC_RTOL` relative).
     """
@@ -332,6 +306,5 @@ def ratio_check(model, values, problem: DesignProblem) -> tuple[list, bool]:
         ok = ((r.lower is None or q >= r.lower - STATIC_RTOL * abs(r.lower))
               and (r.upper is None or q <= r.upper + STATIC_RTOL * abs(r.upper)))
         ok_all &= ok
-        rows.append({"numerator": r.numerator, "denominator": r.denominator, "ratio": q,
-                     "min": r.lower, "max": r.upper, "ok": bool(ok)})
+        rows.append(RatioRow(r.numerator, r.denominator, q, r.lower, r.upper, bool(ok)))
     return rows, ok_all

@@ -2,7 +2,7 @@
 
 See :class:`LocalExecutor`; :func:`~enginemount.execution.points.run_points` drives it
 with :func:`run_on_local`; :func:`run_lanes` is the lane scheduling it shares with the
-multi-start (:mod:`enginemount.analyses.starts`).
+multi-start (:mod:`enginemount.design.starts`).
 """
 
 from __future__ import annotations
@@ -120,6 +120,11 @@ class LocalExecutor(Executor):
         """Whether worker processes are up (they start at the first use)."""
         return self._pool is not None
 
+    def inherits(self, model) -> bool:
+        """Whether the running workers were forked holding ``model`` (a task need not
+        carry its pickle, :func:`~enginemount.execution.chunks.model_ref`)."""
+        return model_ref(model, payload=False).key in self._inherited
+
     def pool_for(self, model=None):
         """The worker processes, started now if needed; forked ones inherit ``model``."""
         import multiprocessing as mp
@@ -204,7 +209,7 @@ def run_on_local(ex: LocalExecutor, model, tasks, task, finished) -> None:
     (:meth:`LocalExecutor._terminate`); finished chunks stay finished.
     """
     pool = ex.pool_for(model)
-    ref = model_ref(model, payload=model_ref(model, payload=False).key not in ex._inherited)
+    ref = model_ref(model, payload=not ex.inherits(model))
     run_lanes(ex, pool, tasks, lambda vals: pool.submit(compute_in_worker, ref, vals, task),
               lambda vals: compute_chunk(model, vals, task), finished, prefetch=ex.prefetch,
               fetch=lambda fut: unpack_results(result_of(fut)))

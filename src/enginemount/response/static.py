@@ -28,7 +28,7 @@ from enginemount.errors import ModelError
 from enginemount.plant.mounts import mount_element
 
 __all__ = ["LoadCase", "load_case", "StaticEquilibrium", "static_load", "static_equilibrium",
-           "STANDARD_GRAVITY", "NEWTON_MAX_ITER"]
+           "STANDARD_GRAVITY", "NEWTON_MAX_ITER", "free_dof"]
 
 #: 1 g, m/s^2.
 STANDARD_GRAVITY = 9.80665
@@ -78,6 +78,16 @@ class StaticEquilibrium:
     q: np.ndarray
     deflection: np.ndarray
     force: np.ndarray
+
+
+def free_dof(K: np.ndarray) -> int | None:
+    """None if the mount stiffness ``K`` holds the engine in every direction; else the
+    DOF that dominates a direction it does not hold (its rank, at a tolerance of 1e-12
+    times its largest entry, is below full)."""
+    scale = np.abs(K).max()
+    if scale > 0 and np.linalg.matrix_rank(K, tol=1e-12 * scale) == K.shape[0]:
+        return None
+    return int(np.argmax(np.abs(np.linalg.svd(K)[2][-1])))
 
 
 def static_load(case: LoadCase, F_static: np.ndarray, M_bar: np.ndarray) -> np.ndarray:

@@ -1,6 +1,14 @@
-"""The checks of ``kind: optimize`` before anything runs (:func:`check`): design variables,
-bounds, tied and mirrored parameters, load cases, static limits, ratios, mode and
-frequency windows, and the start design the static limits need."""
+"""The checks of ``kind: optimize`` against the model before anything runs
+(:func:`check_design`): design variables, bounds, tied and mirrored parameters, load
+cases, static limits, ratios, mode and frequency windows, and the start design the
+static limits need; one small validator each, in this order (the first error found is
+the one reported). The kind adds the mass-matrix check of every kind
+(:meth:`enginemount.analyses.optimize.OptimizeKind.check`).
+
+Also the start design's parameter values (:func:`start_values`) and the warning that the
+static limits look infeasible (:func:`stiffest_static_warnings`). The messages name the
+problem file's keys and units (:mod:`enginemount.problem.units`, the one module of
+``problem/`` that ``design/`` imports)."""
 
 from __future__ import annotations
 
@@ -8,15 +16,15 @@ import re
 
 import numpy as np
 
-from enginemount.analyses.base import check_mass_at
-from enginemount.analyses.plausibility import free_dof
 from enginemount.design.hill import uses_harmonic_balance
+from enginemount.design.spec import design_problem_of
+from enginemount.design.verify import static_limit_check
 from enginemount.errors import ProblemError
 from enginemount.execution.evaluate import check_overrides
-from enginemount.problem.build import Problem
 from enginemount.problem.units import unit_of_parameter, unit_text
+from enginemount.response.static import free_dof
 
-__all__ = ["check", "parameter_values", "start_values", "stiffest_static_warnings"]
+__all__ = ["check_design", "parameter_values", "start_values", "stiffest_static_warnings"]
 
 
 def _index(model, name, where):
@@ -26,11 +34,32 @@ def _index(model, name, where):
         raise ProblemError(where, f"{name!r}: {exc.message}") from None
 
 
-def check(problem: Problem, model) -> list[str]:
+def check_design(problem, model) -> None:
     """Design variables name parameters, their bounds are physical, tied parameters
     have one factor each, the constraints name known load cases, mounts and
-    parameters; the mass matrix at the lowest and highest operating speed."""
+    parameters (each a :class:`~enginemount.errors.ProblemError` naming the key)."""
     spec = problem.analysis
+    _check_variables(spec, model, problem.allow_nonphysical)
+    _check_orders(spec)
+    _check_static_limits(spec, _load_case_names(spec, problem.load_cases),
+                         len(model.parameters.symbolic.mount_list()))
+    start = start_values(problem, model)
+    _check_ratios(spec, model, start)
+    _check_windows(spec)
+    if spec.harmonics is not None and not uses_harmonic_balance(model, start):
+        raise ProblemError("analysis.harmonics", "is the truncation of the harmonic balance, "
+                                                 "which the optimiser uses where a mount has "
+                                                 "a loss factor or dynamic tables; these "
+                                                 "mounts are viscous (their mesh is "
+                                                 "intervals and degree)")
+    if spec.static_limits or spec.max_static_deflection is not None:
+        _check_start_stiffness(model, start, "analysis.static_limits" if spec.static_limits
+                               else "analysis.max_static_deflection")
+
+
+def _check_variables(spec, model, allow_nonphysical: bool) -> None:
+    """Each variable's parameters exist, share one unit, are set once, and its factors
+    (one per parameter, none 0) times its bounds are physical values."""
     seen = {}
     for i, d in enumerate(spec.design):
         names = _names(d)
@@ -38,7 +67,6 @@ def check(problem: Problem, model) -> list[str]:
             raise ProblemError(f"analysis.design[{i}].factors",
                                f"needs one factor per parameter ({len(names)}), got "
                                f"{len(d.factors)}")
-        factors = _factors(d)
         for name in names:                   # a misspelt name first, not as a unit clash
             _index(model, name, f"analysis.design[{i}].parameter")
         other = next((n for n in names[1:]
@@ -48,7 +76,7 @@ def check(problem: Problem, model) -> list[str]:
                                f"tied parameters must share one unit: {names[0]!r} is "
                                f"{unit_text(unit_of_parameter(names[0]))}, {other!r} is "
                                f"{unit_text(unit_of_parameter(other))}")
-        for name, w in zip(names, factors, strict=True):
+        for name, w in zip(names, _factors(d), strict=True):
             if name in seen:
                 raise ProblemError(f"analysis.design[{i}].parameter",
                                    f"{name!r} is already set by analysis.design[{seen[name]}]")
@@ -57,22 +85,31 @@ def check(problem: Problem, model) -> list[str]:
                 raise ProblemError(f"analysis.design[{i}].factors", "must not be 0")
             for key in ("lower", "upper"):
                 check_overrides(model, {name: w * getattr(d, key)},
-                                f"analysis.design[{i}].{key}", problem.allow_nonphysical)
+                                f"analysis.design[{i}].{key}", allow_nonphysical)
+
+
+def _check_orders(spec) -> None:
     if spec.objective == "order_mean_square" and not spec.orders:
         raise ProblemError("analysis.orders",
                            "objective 'order_mean_square' needs a list of engine orders")
     if spec.orders and spec.objective != "order_mean_square":
         raise ProblemError("analysis.orders", f"only the objective 'order_mean_square' uses "
                                               f"engine orders; this one is {spec.objective!r}")
-    top = [c.name for c in problem.load_cases]
-    names = ["gravity"] + top
+
+
+def _load_case_names(spec, problem_cases) -> list[str]:
+    """``gravity``, the problem-level load cases and the analysis' own, each once."""
+    names = ["gravity"] + [c.name for c in problem_cases]
     for i, c in enumerate(spec.load_cases or []):
         if c.name in names:
             raise ProblemError(f"analysis.load_cases[{i}].name",
                                f"{c.name!r} is defined twice (problem-level load_cases, or "
                                f"the built-in 'gravity')")
         names.append(c.name)
-    n_mounts = len(model.parameters.symbolic.mount_list())
+    return names
+
+
+def _check_static_limits(spec, names, n_mounts: int) -> None:
     for i, lim in enumerate(spec.static_limits):
         md = lim.max_deflection
         if md.x is None and md.y is None and md.z is None:
@@ -85,7 +122,9 @@ def check(problem: Problem, model) -> list[str]:
             if k > n_mounts:
                 raise ProblemError(f"analysis.static_limits[{i}].mounts",
                                    f"mount {k} does not exist (mounts 1 to {n_mounts})")
-    start = start_values(problem, model)
+
+
+def _check_ratios(spec, model, start) -> None:
     for i, r in enumerate(spec.ratios):
         for key in ("numerator", "denominator"):
             _index(model, getattr(r, key), f"analysis.ratios[{i}].{key}")
@@ -97,6 +136,10 @@ def check(problem: Problem, model) -> list[str]:
                                f"undefined there")
         if r.min is not None and r.max is not None and r.min > r.max:
             raise ProblemError(f"analysis.ratios[{i}].max", f"must be >= min ({r.min})")
+
+
+def _check_windows(spec) -> None:
+    """The mode windows and the natural-frequency bounds bound something, in order."""
     for i, m in enumerate(spec.modes):
         if m.min_hz is None and m.max_hz is None and m.min_energy_fraction is None:
             raise ProblemError(f"analysis.modes[{i}]", "bounds nothing: give min_hz, max_hz "
@@ -109,17 +152,6 @@ def check(problem: Problem, model) -> list[str]:
                                                               "or both")
     if nf is not None and nf.min is not None and nf.max is not None and nf.min > nf.max:
         raise ProblemError("analysis.natural_frequencies_hz.max", f"must be >= min ({nf.min})")
-    if spec.harmonics is not None and not uses_harmonic_balance(model, start):
-        raise ProblemError("analysis.harmonics", "is the truncation of the harmonic balance, "
-                                                 "which the optimiser uses where a mount has "
-                                                 "a loss factor or dynamic tables; these "
-                                                 "mounts are viscous (their mesh is "
-                                                 "intervals and degree)")
-    if spec.static_limits or spec.max_static_deflection is not None:
-        _check_start_stiffness(model, start, "analysis.static_limits" if spec.static_limits
-                               else "analysis.max_static_deflection")
-    check_mass_at(model, spec.speed_bounds())
-    return []
 
 
 def _names(d) -> list[str]:
@@ -142,9 +174,6 @@ def stiffest_static_warnings(problem, model) -> list[str]:
     spec = problem.analysis
     if not spec.static_limits and spec.max_static_deflection is None:
         return []
-    from enginemount.analyses.design_spec import design_problem_of
-    from enginemount.design.verify import static_limit_check
-
     variables, stiff = [], False
     for d in spec.design:
         names, w = _names(d), _factors(d)
@@ -155,14 +184,14 @@ def stiffest_static_warnings(problem, model) -> list[str]:
         return []
     dp = design_problem_of(problem, model)
     rows, ok = static_limit_check(model, parameter_values(model, variables), dp)
-    bad = [r for r in rows if not r["ok"] and "error" not in r]
+    bad = [r for r in rows if not r.ok and r.error is None]
     if ok or not bad:
         return []
-    w = max(bad, key=lambda r: abs(r["deflection_m"]) / r["max_m"])
+    w = max(bad, key=lambda r: abs(r.deflection_m) / r.max_m)
     return [f"the static limits look infeasible: with every stiffness variable on its upper "
-            f"bound (the other variables at their start), mount {w['mount']} still deflects "
-            f"{1e3 * abs(w['deflection_m']):.3g} mm along {w['axis']} under "
-            f"'{w['load_case']}' (limit {1e3 * w['max_m']:.3g} mm; {len(bad)} of "
+            f"bound (the other variables at their start), mount {w.mount} still deflects "
+            f"{1e3 * abs(w.deflection_m):.3g} mm along {w.axis} under "
+            f"'{w.load_case}' (limit {1e3 * w.max_m:.3g} mm; {len(bad)} of "
             f"{len(rows)} limits broken there)"]
 
 

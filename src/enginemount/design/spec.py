@@ -1,7 +1,8 @@
 """The :class:`~enginemount.design.problem.DesignProblem` of an ``analysis: {kind:
 optimize}`` spec: its variables, load cases, static limits, ratios and mode windows.
-Shared by the analysis (:mod:`enginemount.analyses.optimize`) and its checks
-(:mod:`enginemount.analyses.optimize_check`)."""
+Shared by the kind (:mod:`enginemount.analyses.optimize`) and its checks
+(:mod:`enginemount.design.checks`). The spec is read by its attributes (the keys of
+``problem/spec_design.py``); nothing of ``problem/`` is imported."""
 
 from __future__ import annotations
 
@@ -12,6 +13,8 @@ from enginemount.design.problem import (
     RatioBound,
     StaticLimit,
 )
+from enginemount.models.gas import has_gas, mean_gas_torque
+from enginemount.response.static import LoadCase, load_case
 
 __all__ = ["design_problem", "design_problem_of"]
 
@@ -19,9 +22,6 @@ __all__ = ["design_problem", "design_problem_of"]
 def _load_cases(spec, mean_gas_torque_Nm: float, problem_cases=()) -> dict:
     """Name -> LoadCase: the built-in ``gravity``, the problem-level ``load_cases`` and
     the analysis' own."""
-    from enginemount.analyses.static import load_case
-    from enginemount.response.static import LoadCase
-
     specs = list(problem_cases) + list(spec.load_cases or [])
     return {"gravity": LoadCase("gravity")} | {c.name: load_case(c, mean_gas_torque_Nm)
                                               for c in specs}
@@ -63,8 +63,7 @@ def design_problem(spec, mean_gas_torque_Nm: float = 0.0, problem_cases=(),
 def design_problem_of(problem, model) -> DesignProblem:
     """:func:`design_problem` of a problem's analysis, with its load cases, engine cycle
     and, for a load case with ``drive_torque_Nm: mean_gas``, the model's mean gas
-    torque."""
-    from enginemount.analyses.forced import gas_fields
-
-    return design_problem(problem.analysis, gas_fields(model).get("mean_gas_torque_Nm", 0.0),
-                          problem.load_cases, problem.revolutions)
+    torque (the ``mean_gas_torque_Nm`` of the kind's summary)."""
+    plant = model.parameters.describe(model.values())
+    torque = mean_gas_torque(plant) if has_gas(plant) else 0.0
+    return design_problem(problem.analysis, torque, problem.load_cases, problem.revolutions)

@@ -2,9 +2,11 @@
 on the run's executor.
 
 :func:`parallel_starts` gives :func:`~enginemount.design.optimizer.optimize_mounts` a
-``solve_starts`` that hands the first round's local Ipopt solves to an executor, and
-whose ``screen`` hands it the NLP evaluations of the sample of ``starts: auto``
-(:mod:`enginemount.design.search`), in chunks. A local solve or a chunk of the tied
+:class:`StartLanes`, whose :meth:`~StartLanes.solve` hands the first round's local Ipopt
+solves to an executor, and whose :meth:`~StartLanes.screen` hands it the NLP evaluations
+of the sample of ``starts: auto`` (:mod:`enginemount.design.search`), in chunks: the two
+methods of :class:`~enginemount.design.search.SerialStarts`, which runs them in this
+process. A local solve or a chunk of the tied
 sub-space carries the sub-space (:class:`~enginemount.design.search.TiedSpace`): the
 worker sees its full NLP through it (:class:`~enginemount.design.search.SubspaceNLP`),
 so it builds one NLP for both spaces. A
@@ -39,7 +41,7 @@ import numpy as np
 
 from enginemount.design.ipopt import solve_round, solve_starts_serially
 from enginemount.design.nlp import DesignNLP
-from enginemount.design.search import SubspaceNLP, screen_serially
+from enginemount.design.search import SERIAL_STARTS, SerialStarts, SubspaceNLP, screen_serially
 from enginemount.execution.chunks import PortableError, model_of, model_ref, result_of, split_chunks
 from enginemount.execution.local import LocalExecutor, run_lanes
 from enginemount.execution.points import executor_for
@@ -108,45 +110,46 @@ def _screen_chunk(ref, blob: bytes, sub, speeds, weights, points):
 
 def _parts(nlp):
     """``(full NLP, pickled problem, pickled sub-space or None)`` of what a task is of."""
-    full = getattr(nlp, "full", nlp)
+    full = nlp.full
     blob = pickle.dumps(full.problem, protocol=pickle.HIGHEST_PROTOCOL)
     sub = None if full is nlp else pickle.dumps(nlp.space, protocol=pickle.HIGHEST_PROTOCOL)
     return full, blob, sub
 
 
 def parallel_starts(executor: Executor | None, model):
-    """``solve_starts`` for :func:`~enginemount.design.optimizer.optimize_mounts` on
-    ``executor`` (module docstring).
+    """How the first round runs on ``executor`` (module docstring): the ``solve_starts``
+    of :func:`~enginemount.design.optimizer.optimize_mounts`.
 
     Parameters
     ----------
     executor : concurrent.futures.Executor or None
         None, or a :class:`LocalExecutor` with one lane: the serial solves
-        (:func:`~enginemount.design.optimizer.solve_starts_serially`).
+        (:data:`~enginemount.design.search.SERIAL_STARTS`).
     model : EngineModel
         The model ``optimize_mounts`` is given (sent to the workers).
 
     Returns
     -------
-    callable
-        ``(nlp, speeds, weights, points, f0) -> [(x, stats, status), ...]`` in the order
-        of ``points``, with a method ``screen(nlp, speeds, weights, points) -> [(f, g),
-        ...]`` (:class:`StartLanes`); the workers' NLP term evaluations are added to
-        ``nlp.evaluations``.
+    SerialStarts
+        Its ``solve(nlp, speeds, weights, points, f0) -> [(x, stats, status), ...]`` and
+        ``screen(nlp, speeds, weights, points) -> [(f, g), ...]``, in the order of
+        ``points`` (a :class:`StartLanes` on an executor); the workers' NLP term
+        evaluations are added to ``nlp.evaluations``.
     """
     if executor is None or (isinstance(executor, LocalExecutor) and executor.processes == 0):
-        return solve_starts_serially
+        return SERIAL_STARTS
     return StartLanes(executor, model)
 
 
-class StartLanes:
-    """The first round's local solves (a call) and screening (:meth:`screen`) on an
-    executor (:func:`parallel_starts`)."""
+class StartLanes(SerialStarts):
+    """The first round's local solves (:meth:`solve`) and screening (:meth:`screen`) on
+    an executor (:func:`parallel_starts`)."""
 
     def __init__(self, executor: Executor, model):
         self.executor, self.model = executor, model
 
-    def __call__(self, nlp, speeds, weights, points, f0):
+    def solve(self, nlp, speeds, weights, points, f0):
+        """One ``(x, stats, status)`` of a local solve per row of ``points``, in order."""
         if len(points) < 2:
             return solve_starts_serially(nlp, speeds, weights, points, f0)
         full, blob, sub = _parts(nlp)
@@ -175,7 +178,7 @@ class StartLanes:
         where it is a lane, by ``here(*item)``), in order; the workers' term evaluations
         are added to ``nlp.evaluations``."""
         if isinstance(self.executor, LocalExecutor):
-            out = run_on_local(self.executor, self.model, full, task, args, items, here)
+            out = _run_local(self.executor, self.model, full, task, args, items, here)
         else:
             out = _run_foreign(self.executor, self.model, task, args, items)
         for res in out:
@@ -186,12 +189,13 @@ class StartLanes:
 
 @contextmanager
 def starts_for(context, spec, model, starts):
-    """The ``solve_starts`` of a run (None: the serial default): with ``starts`` other
-    than 1 (``N > 1`` or ``auto``), on ``context.executor``, else on an executor made for
-    the run from ``workers`` and ``scheduler`` (the context's, else the spec's; default
-    all local cores), shut down when the block ends."""
+    """The ``solve_starts`` of a run: with ``starts`` other than 1 (``N > 1`` or
+    ``auto``), on ``context.executor``, else on an executor made for the run from
+    ``workers`` and ``scheduler`` (the context's, else the spec's; default all local
+    cores), shut down when the block ends; with ``starts: 1``
+    :data:`~enginemount.design.search.SERIAL_STARTS`."""
     if starts == 1:
-        yield None
+        yield SERIAL_STARTS
     elif context.executor is not None:
         yield parallel_starts(context.executor, model)
     else:
@@ -228,7 +232,7 @@ def _run_foreign(executor: Executor, model, task, args, items) -> list:
         raise
 
 
-def run_on_local(ex: LocalExecutor, model, nlp, task, args, items, here) -> list:
+def _run_local(ex: LocalExecutor, model, nlp, task, args, items, here) -> list:
     """``items`` on ``ex``'s worker processes, one each at a time (:func:`~enginemount.
     execution.local.run_lanes`), and on this process if it is a lane
     (``ex.parent_lane``), by ``here``. Forked fresh, the workers inherit ``nlp`` (the
@@ -243,7 +247,7 @@ def run_on_local(ex: LocalExecutor, model, nlp, task, args, items, here) -> list
     finally:
         if fresh:
             REGISTRY.nlps.pop(key, None)
-    ref = model_ref(model, payload=model_ref(model, payload=False).key not in ex._inherited)
+    ref = model_ref(model, payload=not ex.inherits(model))
     done: dict[int, tuple] = {}
     run_lanes(ex, pool, enumerate(items), lambda item: pool.submit(task, ref, *args, *item),
               lambda item: here(*item), done.__setitem__)

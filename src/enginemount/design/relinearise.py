@@ -21,35 +21,19 @@ stay those of the first model, the model of the problem file.
 
 from __future__ import annotations
 
-import copy
 from dataclasses import replace
 
 import numpy as np
 
-from enginemount.analyses.base import model_for
-from enginemount.analyses.optimize_check import start_values
-from enginemount.problem.dump import set_parameter, typed_like
-from enginemount.problem.units import unit_of_parameter
+from enginemount.design.checks import start_values
+from enginemount.design.verify import instability_factors
 
-__all__ = ["MAX_RELINEARISATIONS", "STATE_RTOL", "optimized_data", "operating_state",
-           "relinearised"]
+__all__ = ["MAX_RELINEARISATIONS", "STATE_RTOL", "operating_state", "relinearised"]
 
 #: Most re-solves at a re-linearised optimum.
 MAX_RELINEARISATIONS = 4
 #: Tangents and stand-in frequencies that agree this closely (relative) are the same.
 STATE_RTOL = 1e-6
-
-
-def optimized_data(problem, optimum, design) -> dict:
-    """The problem's mapping with the optimum written in and each design variable
-    starting there (what ``optimized.yaml`` holds)."""
-    data = copy.deepcopy(problem.source)
-    for var, value, d in zip(design, optimum, data["analysis"]["design"], strict=True):
-        for name, w in zip(var.parameters, var.weights, strict=True):
-            set_parameter(data, name, float(w * value))
-        unit = unit_of_parameter(var.parameters[0])      # the start as the user typed it
-        d["start"] = typed_like(d.get("start"), float(value), unit and unit[0])
-    return data
 
 
 def operating_state(model, plant) -> np.ndarray:
@@ -73,22 +57,26 @@ def _same(a: np.ndarray, b: np.ndarray) -> bool:
         np.abs(a), np.abs(b))))
 
 
-def relinearised(problem, model, result, dp, solve):
+def relinearised(problem, model, result, dp, solve, model_at):
     """``(result, model, count)``: ``result`` (of ``solve(model, dp)``) re-solved on the
     model made at its optimum until that model's operating state holds still (module
     docstring); ``count`` re-solves were made (0: the model of the optimum is the model
     it was found on, always so without elastomer mounts). Where a re-solve fails, the
     last verified optimum is kept, with the model it was found on, and the message says
-    so."""
-    from enginemount.problem import parse_problem
+    so.
 
+    ``model_at(optimum)`` is the model the problem describes with the optimum written
+    into it (its ``optimized.yaml``: its own operating point, tangents and stand-in
+    frequencies); the kind makes it (:mod:`enginemount.analyses.optimize`), as it writes
+    that file.
+    """
     plant = problem.plant
     if not operating_state(model, plant).size:
         return result, model, 0
     first_model = model
     runs, models, settled = [result], [model], False
     while result.success:
-        again = model_for(parse_problem(optimized_data(problem, result.optimum, dp.design)))
+        again = model_at(result.optimum)
         if _same(operating_state(again, plant), operating_state(model, plant)):
             settled = True
             break
@@ -104,44 +92,42 @@ def relinearised(problem, model, result, dp, solve):
     count = len(runs) - 1
     if count == 0:
         return result, model, 0
-    note = f"; re-linearised at the optimum {count} time(s)"
     keep = len(runs) - 1
     if not runs[-1].success and runs[0].success:
         keep = max(k for k, r in enumerate(runs) if r.success)
+    note = _note(runs, count, settled)
+    return _merged(runs, keep, start_values(problem, first_model), first_model, note), \
+        models[keep], count
+
+
+def _note(runs, count: int, settled: bool) -> str:
+    """What the message adds about the re-linearisation."""
+    note = f"; re-linearised at the optimum {count} time(s)"
+    if not runs[-1].success and runs[0].success:
         note += (f", and the re-solve on the model made at this optimum failed "
                  f"({runs[-1].solver_status}): this optimum and its verification are of "
                  f"the model it was found on, which optimized.yaml's differs from")
     elif runs[-1].success and not settled:
         note += (f", and its mounts' operating state still moved (more than {STATE_RTOL:g} "
                  f"relative) after the last: optimized.yaml's model differs slightly")
-    return _merged(runs, keep, start_values(problem, first_model), first_model, note), \
-        models[keep], count
+    return note
 
 
 def _merged(runs, keep, start, first_model, note):
     """Run ``keep`` with the start design's fields of the first run (on its own model,
     ``start`` its parameter values; its multipliers recomputed on the kept run's
     verification grid where that differs) and the counters of every run."""
-    from enginemount.design.verify import instability_factors
-
     first, result = runs[0], runs[keep]
-    ver = dict(result.verification)
-    j_start = first.j_initial_verified
-    if "speeds_hz" in ver and "speeds_hz" in first.verification and not np.array_equal(
-            ver["speeds_hz"], first.verification["speeds_hz"]):
-        j_start, _ = instability_factors(first_model, start, ver["speeds_hz"],
-                                         first.accuracy)
-    if "instability_factor_initial_design" in first.verification:
-        ver["instability_factor_initial_design"] = j_start
-    if "objective_optimizer_initial" in first.verification:
-        ver["objective_optimizer_initial"] = first.verification["objective_optimizer_initial"]
+    ver, j_start = result.verification, first.j_initial_verified
+    if ver is not None and first.verification is not None:
+        if not np.array_equal(ver.speeds_hz, first.verification.speeds_hz):
+            j_start, _ = instability_factors(first_model, start, ver.speeds_hz,
+                                             first.accuracy)
+        ver = replace(ver, instability_factor_initial_design=j_start,
+                      objective_optimizer_initial=first.verification.objective_optimizer_initial)
     solves = list(first.history_solves)
     for k, r in enumerate(runs[1:], start=1):
         solves += [(f"re-linearised {k}: {label}", n) for label, n in r.history_solves]
-    evaluations = {}
-    for r in runs:
-        for key, v in r.evaluations.items():
-            evaluations[key] = evaluations.get(key, 0) + v
     return replace(
         result, start=first.start, objective_initial=first.objective_initial,
         objective_by_speed_initial=first.objective_by_speed_initial,
@@ -150,7 +136,8 @@ def _merged(runs, keep, start, first_model, note):
         iterations=sum(r.iterations for r in runs),
         wall_time_s=sum(r.wall_time_s for r in runs),
         objective_evaluations=sum(r.objective_evaluations for r in runs),
-        evaluations=evaluations, history=sum((r.history for r in runs), ()),
+        evaluations=sum((r.evaluations for r in runs[1:]), runs[0].evaluations),
+        history=sum((r.history for r in runs), ()),
         lti=first.lti, local_optima=first.local_optima, search=first.search,
         history_solves=tuple(solves),
         message=result.message + note)

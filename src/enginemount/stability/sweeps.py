@@ -12,9 +12,10 @@ import numpy as np
 from enginemount.errors import ProblemError
 from enginemount.execution.context import RunContext
 from enginemount.execution.evaluate import check_overrides, evaluate_points, stack_results
-from enginemount.execution.points import executor_for
+from enginemount.execution.points import Task, executor_for
 from enginemount.models.averaged import mean_matrices, natural_frequencies
 from enginemount.monodromy.integrators import DEFAULT_METHOD
+from enginemount.quantities import array_of
 from enginemount.stability.branches import assign_branches
 from enginemount.stability.refine import RefineOptions
 from enginemount.stability.rounds import (
@@ -173,27 +174,26 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
         progress bar and the checkpoints; default: in this process.
     """
     context = RunContext() if context is None else context
-    speeds = np.asarray(speeds_hz, dtype=float).reshape(-1)
+    speeds = array_of(speeds_hz, "Hz", "speed", "speeds_hz").reshape(-1)   # "1800 rpm"
     if speeds.size == 0 or not np.all(speeds > 0):
         raise ProblemError("analysis.speeds_hz", "speeds must be > 0 Hz")
     o = options
     bases = [check_overrides(model, dict(ov), o.where(i), o.allow_nonphysical)
              for i, (_, ov) in enumerate(series)]
-    idx = model.parameters.index("speed_hz")
     points = [model.parameters.at(base, "speed_hz", f) for base in bases for f in speeds]
     own = context.executor is None
     ex = executor_for(context.workers, context.scheduler) if own else context.executor
     try:
-        res = evaluate_points(model, points, o.accuracy, o.steps, context.progress,
-                              desc="sweep", checkpoint=context.checkpoint, method=o.method,
-                              keep_monodromy=o.refine is not None, executor=ex)
+        res = evaluate_points(model, points,
+                              Task(o.accuracy, o.steps, o.method, o.refine is not None),
+                              replace(context, executor=ex), desc="sweep")
         j, err, liou, st, conv, unst = stack_results(res, (len(bases), speeds.size))
         mult = np.stack([r.multipliers for r in res]).reshape(len(bases), speeds.size, -1)
-        extra = SpeedEvaluator(model, bases, idx, o.accuracy, o.steps, o.method, ex,
+        extra = SpeedEvaluator(model, bases, Task(o.accuracy, o.steps, o.method, False), ex,
                                context.checkpoint)
         pk = peaks(extra, speeds, j, unst) if o.refine_peaks else (None,) * len(bases)
         refined = None if o.refine is None else _refined(
-            model, bases, idx, speeds, res, err, extra, o.refine)
+            model, bases, speeds, res, err, extra, o.refine)
     finally:
         if own:
             ex.shutdown()
@@ -201,14 +201,14 @@ def sweep(model, speeds_hz, series: Sequence[tuple[str, dict]] = (("base", {}),)
                        tuple(pk), mult, refined)
 
 
-def _refined(model, bases, idx, speeds, res, err, extra, refine: RefineOptions):
+def _refined(model, bases, speeds, res, err, extra, refine: RefineOptions):
     """The refinement of every series, from the rigid-body modes of its averaged
     system."""
     modes, predicted = [], []
     for base in bases:
         M, K = mean_matrices(model, base)
         modes.append(sorted(float(f) for f in natural_frequencies(M, K) if f > 0))
-        predicted.append(averaged_frequencies(model, base, idx, speeds, modes[-1]))
+        predicted.append(averaged_frequencies(model, base, speeds, modes[-1]))
     grid = [res[s * speeds.size:(s + 1) * speeds.size] for s in range(len(bases))]
     return refine_sweep(extra, speeds, grid, err, modes, predicted, refine)
 

@@ -234,3 +234,49 @@ def test_the_optimisation_table_marks_active_bounds_and_constraints():
     stab = tables["constraints at the optimum (verified)"][1]
     j = s["verification"]["max_instability_factor"]
     assert stab[3] == ("active" if j >= (1 - 1e-4) * s["rho_max"] else "")
+
+
+@pytest.fixture(scope="module")
+def study_report(tmp_path_factory):
+    """The bundled inline-4 study cut to three cheap analyses (modes, static, balance)."""
+    import yaml
+
+    d = yaml.safe_load((PROBLEMS / "inline4-study.yaml").read_text())
+    d["analyses"] = [a for a in d["analyses"] if a["name"] in ("modes", "static", "balance")]
+    root = tmp_path_factory.mktemp("s")
+    f = root / "study.yaml"
+    f.write_text(yaml.safe_dump(d, sort_keys=False))
+    assert main(["run", str(f), "--out", str(root / "out")]) == 0
+    return root / "out"
+
+
+@pytest.mark.skipif(BROWSER is None, reason="no chromium on this machine (Debian package "
+                                            "'chromium'; .ci/run installs it)")
+def test_a_study_report_in_headless_chromium(study_report, tmp_path):
+    """The study's one page loads with no request of its own, its overview table lists
+    the study summary's analyses with their verdicts, every analysis has its section and
+    a link to it, the free-force table holds the balance summary's numbers, and its
+    screenshot is not blank."""
+    page = study_report / "report.html"
+    top = json.loads((study_report / "summary.json").read_text())
+    net = tmp_path / "net.json"
+    r = _chromium(page, tmp_path, f"--log-net-log={net}", "--dump-dom")
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert _requests(net) == set()
+    tables = _Tables(r.stdout).tables
+    overview = tables["the analyses of the study and their verdicts"]
+    assert [row[:3] for row in overview[1:]] == [[e["name"], e["kind"], e["verdict"]]
+                                                 for e in top["analyses"]]
+    for e in top["analyses"]:
+        assert f'href="#a-{e["name"]}"' in r.stdout and f'id="a-{e["name"]}"' in r.stdout
+    force = json.loads((study_report / "balance" / "summary.json").read_text())
+    shown = [float(x) for t, rows in tables.items() if "free force" in t
+             for row in rows[1:] for x in row[1:4]]      # force x, y, z (N)
+    largest = max(max(max(a) for a in s) for s in force["free_force_N"])
+    assert shown and max(shown) == pytest.approx(largest, rel=5e-4)
+    shot = tmp_path / "shot.png"
+    _chromium(page, tmp_path, "--window-size=1200,1600", f"--screenshot={shot}")
+    from matplotlib.image import imread
+
+    img = imread(shot)
+    assert img.shape[0] > 100 and np.std(img[..., :3]) > 0.05        # not a blank page

@@ -197,6 +197,8 @@ def test_an_analysis_folder_s_problem_file_runs_alone_to_the_same_numbers(writte
     again = json.loads((tmp_path / "b" / "summary.json").read_text())
     study_run = json.loads((out / "balance" / "summary.json").read_text())
     assert again["free_force_N"] == study_run["free_force_N"]
+    # named <study>-<analysis>: run alone without --out it does not replace the study
+    assert again["name"] == "s1-balance"
 
 
 def test_the_study_report_has_every_analysis_and_links_between_them(written):

@@ -193,8 +193,12 @@ class ModesAnalysis(AnalysisResult):
 
     def lines(self) -> list[str]:
         m = self.modes
-        out = [f"rigid-body modes (mean M over a revolution, no gyroscopic terms); "
-               f"torque-roll axis {np.array2string(m.torque_roll_axis, precision=3)}"]
+        f = [d["frequency_hz"] for d in self.rows()]
+        span = f"{min(f):.4g} to {max(f):.4g} Hz" if f else "none"
+        axis = "" if self.tra_line is None else \
+            f"; torque-roll axis {self.tra_line.angle_to_crank_deg:.2f} deg from the crank axis"
+        out = [f"{len(f)} rigid-body modes from {span} (mean M over a revolution, no "
+               f"gyroscopic terms){axis}"]
         for i, d in enumerate(self.rows()):
             angle = d["angle_to_torque_roll_axis_deg"]
             tra = "" if angle is None else f", {angle:.1f} deg from the torque-roll axis"

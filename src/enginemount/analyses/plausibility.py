@@ -68,8 +68,10 @@ def warnings_for(problem: Problem, model, values=None, found: bool = False) -> l
     ``found``, a design the run found (whose sag is then not put down to a units slip)."""
     if problem.sdof is not None:
         return []
-    # The mounts' time-domain stand-in (a note of the model) matters where damping does.
-    out = [] if problem.kind in ("static", "modes") else list(getattr(model, "notes", ()))
+    # The mounts' time-domain stand-in (a note of the model) matters where damping does:
+    # not in the statics, the undamped modes or the free forces on rigid supports.
+    out = [] if problem.kind in ("static", "modes", "balance") else \
+        list(getattr(model, "notes", ()))
     speeds = _speeds(problem)
     plant = model.parameters.describe(model.values() if values is None else values)
     out += _speed_warnings(problem, speeds, plant) + gas_table_warnings(problem, plant, speeds)

@@ -71,7 +71,7 @@ class StaticAnalysis(AnalysisResult):
                        + (f", drive torque {e.case.drive_torque_Nm:.6g} N m" if self.gas else "")
                        + (f", output torque {e.case.reaction_torque_Nm:.6g} N m (gear ratio "
                           f"{e.case.gear_ratio:g})" if e.case.gear_ratio != 1 else ""))
-        return gas_lines(self.gas) + out
+        return out + gas_lines(self.gas)      # the first line is the verdict
 
 
 def load_cases(spec, mean_gas_torque_Nm: float = 0.0, problem_cases=()) -> tuple[LoadCase, ...]:

@@ -184,13 +184,18 @@ class StudyResult:
 
     def problem_texts(self) -> dict[str, str]:
         """Each analysis' own problem file (its single-analysis view, as YAML): what its
-        folder's ``problem.yaml`` holds, runnable alone."""
+        folder's ``problem.yaml`` holds, runnable alone. Its ``name`` is
+        ``<study>-<analysis>``, so that running it alone writes ``results/<study>-<analysis>/``
+        and never replaces the study's folder."""
         out = {}
         for p in self.study.problems:
+            name = f"{self.study.name}-{p.analysis_name}"
             head = (f"# analysis {p.analysis_name!r} of study {self.study.name!r} "
-                    f"({p.where}), as a file of its own\n")
-            out[p.analysis_name] = head + yaml.safe_dump(p.source, sort_keys=False,
-                                                         allow_unicode=True)
+                    f"({p.where}), as a file of its own (results/{name}/)\n")
+            view = {"name": name} | {k: v for k, v in p.source.items() if k != "name"}
+            out[p.analysis_name] = head + yaml.safe_dump(
+                view, sort_keys=False, allow_unicode=True, default_flow_style=None,
+                width=100)
         return out
 
 

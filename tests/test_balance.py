@@ -310,3 +310,30 @@ def test_bad_counterweights_name_the_key(counterweight, match):
     data = engine([cyl(0.0, 0.0, rod=0.0, cg=0.0, counterweight=counterweight)])
     with pytest.raises(ProblemError, match=r"engine\.cylinders\[0\]\." + match):
         parse_problem(data)
+
+
+def test_the_free_forces_by_speed_come_in_dB_beside_the_linear_figure():
+    """Over a grid: balance_by_speed_db.png's curves are 20 log10 of the linear figure's
+    (dB re 1 N and re 1 N m), the speed axis in rpm where the speeds were typed in rpm."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from enginemount.report.figure import speed_axes_in
+
+    data = engine(INLINE4, speed_hz=None, orders=4,
+                  speeds_hz={"start": "1200 rpm", "stop": "3600 rpm", "step": "1200 rpm"})
+    result = enginemount.run(parse_problem(data))
+    figs = result.figures()
+    assert {"balance_by_speed", "balance_by_speed_db"} <= set(figs)
+    lin, db = figs["balance_by_speed"], figs["balance_by_speed_db"]
+    for fig in (lin, db):
+        speed_axes_in(fig, "rpm")
+        assert fig.axes[-1].get_xlabel() == "speed (rpm)"
+    for a_lin, a_db in zip(lin.axes, db.axes, strict=True):
+        assert "dB re 1 N" in a_db.get_ylabel() and "dB" not in a_lin.get_ylabel()
+        lines = list(zip(a_lin.get_lines(), a_db.get_lines(), strict=True))
+        assert lines
+        for l_lin, l_db in lines:
+            np.testing.assert_allclose(l_db.get_xdata(), l_lin.get_xdata())
+            np.testing.assert_allclose(l_db.get_ydata(), 20 * np.log10(l_lin.get_ydata()),
+                                       rtol=1e-12)

@@ -121,9 +121,11 @@ class BalanceAnalysis(AnalysisResult):
                                         title=self.title("free forces and moments",
                                                          fr.speeds_hz[s]))}
         if not self.single:
-            figs["balance_by_speed"] = plot_balance_by_speed(
-                fr.speeds_hz, fr.orders, force, moment,
-                title=self.title("free forces and moments by speed"))
+            for stem, db in (("balance_by_speed", False), ("balance_by_speed_db", True)):
+                figs[stem] = plot_balance_by_speed(
+                    fr.speeds_hz, fr.orders, force, moment, db=db,
+                    title=self.title("free forces and moments by speed"
+                                     + (" (dB)" if db else "")))
         return figs
 
     def _largest(self, stem: str, s: int) -> str:

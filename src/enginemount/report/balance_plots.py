@@ -42,20 +42,31 @@ def top_orders(amplitude, count: int = 4) -> list[int]:
     return [int(k) for k in np.argsort(-peak, kind="stable")[:count] if peak[k] > 0]
 
 
-def plot_balance_by_speed(speeds_hz, orders, force, moment, title: str | None = None):
+def _db(x: np.ndarray) -> np.ndarray:
+    """``20 log10(x / 1)``; NaN (not drawn) where ``x`` is 0."""
+    with np.errstate(divide="ignore"):
+        return np.where(x > 0, 20 * np.log10(np.where(x > 0, x, 1.0)), np.nan)
+
+
+def plot_balance_by_speed(speeds_hz, orders, force, moment, title: str | None = None,
+                          db: bool = False):
     """The norm over x, y, z of the free force (N) and of the free moment about the
-    centre of mass (N m) of the largest orders, against speed."""
+    centre of mass (N m) of the largest orders, against speed; with ``db`` in dB re 1 N
+    and re 1 N m (``20 log10``; a zero amplitude is not drawn)."""
     fig, axes = subplots(2, 1, figsize=(8, 6), layout="constrained", sharex=True)
-    for ax, data, what in ((axes[0], force, "free force (N)"),
-                           (axes[1], moment, "free moment about the centre of mass (N m)")):
+    labels = (("free force (dB re 1 N)", "free moment about the centre of mass (dB re 1 N m)")
+              if db else ("free force (N)", "free moment about the centre of mass (N m)"))
+    for ax, data, what in zip(axes, (force, moment), labels, strict=True):
         norm = np.linalg.norm(np.asarray(data), axis=2)          # (s, k)
         shown = top_orders(data)
         for k in shown:
-            ax.plot(speeds_hz, norm[:, k], marker="o", ms=3, label=f"order {orders[k]:g}")
+            ax.plot(speeds_hz, _db(norm[:, k]) if db else norm[:, k], marker="o", ms=3,
+                    label=f"order {orders[k]:g}")
         if not shown:
             ax.text(0.5, 0.5, "0 at every order (within round-off)", ha="center",
                     transform=ax.transAxes)
-        ax.set_ylim(bottom=0)
+        if not db:
+            ax.set_ylim(bottom=0)
         ax.set_ylabel(what)
         if shown:
             ax.legend(fontsize=8)

@@ -15,6 +15,7 @@ import pytest
 import yaml
 
 import enginemount
+from enginemount.analyses.base import model_for
 from enginemount.analyses.study import ModelCache, run_study
 from enginemount.cli import main
 from enginemount.errors import ProblemError
@@ -128,16 +129,54 @@ def test_one_model_per_distinct_operating_point():
     for p, m in zip(s.problems, models, strict=True):
         assert m.values()[m.parameters.index("speed_hz")] == pytest.approx(p.plant.speed_hz)
         assert m.coefficients is models[0].coefficients          # the Functions shared
-    # mounts prepared at the operating point (a curve): one model per nominal speed
+    # a curve linearised at the operating point: one model for the one operating point
+    cache = ModelCache()
+    for p in parse_study(curved()).problems:
+        cache.model(p)
+    assert cache.built == 1
+    # hysteretic mounts: the stand-in dashpots sit at the modes of the nominal speed
+    cache = ModelCache()
+    for p in parse_study(curved(loss=True)).problems:
+        cache.model(p)
+    assert cache.built == 3             # 1 Hz (modes), 50 Hz (twice), 16.7 Hz
+
+
+def curved(loss: bool = False) -> dict:
+    """The study with mounts[0] on a progressive z curve (and every mount with a loss
+    factor), linearised at full load."""
     data = study(MODES, BALANCE, BALANCE | {"name": "b2"}, BY_SPEED,
                  operating_point="full load")
     data["mounts"][0]["stiffness"].pop("z")
     data["mounts"][0]["curve"] = {"z": {"deflection": [-0.01, 0.0, 0.01],
-                                        "force": [-3000.0, 0.0, 3000.0]}}
+                                        "force": [-4000.0, 0.0, 2500.0]}}
+    if loss:
+        for m in data["mounts"]:
+            m.pop("damping")
+            m["loss_factor"] = {"x": 0.1, "y": 0.1, "z": 0.15}
+    return data
+
+
+@pytest.mark.parametrize("loss", [False, True])
+def test_prepared_mounts_give_each_analysis_the_model_it_has_alone(loss):
+    """Shared or not, every analysis' model has the coefficients its single-analysis
+    file builds: the mean stiffness at its own nominal speed and the forcing."""
+    s = parse_study(curved(loss))
     cache = ModelCache()
-    for p in parse_study(data).problems:
-        cache.model(p)
-    assert cache.built == 3             # 1 Hz (modes), 50 Hz (twice), 16.7 Hz
+    for p in s.problems:
+        shared = cache.model(p)
+        alone = model_for(parse_problem(p.source))
+        v_s, v_a = shared.values(), alone.values()
+        np.testing.assert_allclose(v_s, v_a, rtol=1e-14, atol=0)
+        for name in ("K_mounts", "F_static"):
+            np.testing.assert_allclose(np.array(shared.functions[name](v_s)),
+                                       np.array(alone.functions[name](v_a)),
+                                       rtol=1e-12, atol=1e-9)
+        t = np.linspace(0.0, 0.05, 5)
+        for name in ("D", "F"):
+            for x in t:
+                np.testing.assert_allclose(np.array(shared.functions[name](x, v_s)),
+                                           np.array(alone.functions[name](x, v_a)),
+                                           rtol=1e-12, atol=1e-9)
 
 
 def test_a_study_runs_each_analysis_as_it_runs_alone():
@@ -314,8 +353,8 @@ def test_bad_input_in_one_analysis_exits_2_naming_the_key_and_writes_nothing(
 
 def test_the_builder_is_called_once_per_distinct_operating_point(monkeypatch):
     """A spy on the model builder the study calls (not the cache's own count): four
-    analyses on linear mounts build one model; the same four prepared at a load case
-    (a curve) build one per nominal speed."""
+    analyses on linear mounts build one model; on hysteretic mounts, whose stand-in
+    dashpots depend on the nominal speed, one per nominal speed."""
     import enginemount.analyses.study as study_module
 
     calls = []
@@ -328,11 +367,35 @@ def test_the_builder_is_called_once_per_distinct_operating_point(monkeypatch):
     monkeypatch.setattr(study_module, "model_for", spy)
     result = run_study(parse_study(study(MODES, STATIC, BALANCE, BY_SPEED)))
     assert calls == ["modes"] and result.models_built == 1
-    data = study(MODES, BALANCE, BALANCE | {"name": "b2"}, operating_point="full load")
-    data["mounts"][0]["stiffness"].pop("z")
-    data["mounts"][0]["curve"] = {"z": {"deflection": [-0.01, 0.0, 0.01],
-                                        "force": [-3000.0, 0.0, 3000.0]}}
     calls.clear()
-    check = enginemount.check(parse_study(data))
-    assert calls == ["modes", "balance"]         # b2 shares balance's 3000 rpm
-    assert check[0] == "ok: study s1 (3 analyses, 2 models)"
+    check = enginemount.check(parse_study(curved(loss=True)))
+    assert calls == ["modes", "balance", "by-speed"]      # b2 shares balance's 3000 rpm
+    assert check[0] == "ok: study s1 (4 analyses, 3 models)"
+
+
+def test_a_pressure_map_s_mean_torque_makes_one_operating_point_per_speed():
+    """A full-load case with drive_torque_Nm: mean_gas on a map of two tables: its mean
+    torque, and so the curve mounts' operating point, is read at each analysis' nominal
+    speed; analyses at one speed, or held at the same end table, share a model."""
+    from test_powertrain import table
+
+    data = curved()
+    del data["load_cases"][1]
+    data["load_cases"][0]["drive_torque_Nm"] = "mean_gas"
+    data["engine"]["cycle"] = "four_stroke"
+    for c, tdc in zip(data["engine"]["cylinders"], (90, 630, 270, 450), strict=True):
+        c["firing_tdc_deg"] = tdc
+    data["engine"]["gas"] = {"bore": 0.086, "map": [{"speed_hz": 20.0, **table(4e6)},
+                                                   {"speed_hz": 60.0, **table(7e6)}]}
+    data["analyses"] = [MODES, BALANCE | {"speed_hz": 10.0}, BALANCE | {"name": "b2",
+                                                                       "speed_hz": 40.0},
+                        BALANCE | {"name": "b3", "speed_hz": 40.0}]
+    s = parse_study(data)
+    cache = ModelCache()
+    models = [cache.model(p) for p in s.problems]
+    assert cache.built == 2        # 1 Hz and 10 Hz hold the 20 Hz table; 40 Hz twice
+    torques = [m.operating_point["balanced_drive_torque_Nm"] for m in models]
+    alone = [model_for(parse_problem(p.source)).operating_point["balanced_drive_torque_Nm"]
+             for p in s.problems]
+    np.testing.assert_allclose(torques, alone, rtol=1e-12)
+    assert torques[0] == torques[1] != torques[2] == torques[3]

@@ -5,9 +5,11 @@ distinct operating point (:class:`ModelCache`).
 What makes two analyses' models differ is what :func:`~enginemount.analyses.base.
 model_for` reads: the formulation, the geometric stiffness and the plant, and, where the
 mounts are prepared at the operating point (curves, hysteretic mounts), the operating
-load case and the nominal speed (the stand-in dashpots are at the rigid-body modes with
-the speed's inertial stiffness, and a pressure map's mean torque is read at that speed).
-Without that preparation the nominal speed is only the model's default speed value: one
+load case, its drive torque as a number (a pressure map's mean torque is read at the
+nominal speed: with a map and ``mean_gas`` it differs by speed). The nominal speed
+enters the preparation itself only for hysteretic mounts: their stand-in dashpots sit at
+the rigid-body modes of the mean stiffness at that speed, so those models are one per
+nominal speed. Elsewhere the nominal speed is only the model's default speed value: one
 model serves every such analysis, each with its own default speed
 (:meth:`~enginemount.plant.parameters.ParameterVector.with_values`), so that it runs as
 it would alone.
@@ -37,11 +39,14 @@ def _key(problem: Problem) -> tuple:
     if problem.plant is None:
         return ("sdof", problem.formulation, problem.sdof)
     plant = problem.plant
-    if needs_preparation(plant):
-        return (problem.formulation, problem.geometric_stiffness, plant,
-                operating_case(problem))
-    return (problem.formulation, problem.geometric_stiffness, replace(plant, speed_hz=0.0),
-            None)
+    case = operating_case(problem) if needs_preparation(plant) else None
+    speed = plant.speed_hz if _hysteretic(plant) else 0.0
+    return (problem.formulation, problem.geometric_stiffness,
+            replace(plant, speed_hz=speed), case)
+
+
+def _hysteretic(plant) -> bool:
+    return any(getattr(m, "hysteretic", False) for m in plant.mount_list())
 
 
 def _same(a: tuple, b: tuple) -> bool:

@@ -131,6 +131,38 @@ def test_modules_are_small():
     assert max(big.values()) <= 400, sorted(big.items(), key=lambda kv: -kv[1])[:3]
 
 
+#: Functions allowed more than 8 parameters, each for a reason written in its docstring's
+#: place: the public constructor of a periodic system takes each coefficient and each
+#: option by name, as users' scripts call it.
+WIDE = {"enginemount.periodic.system.PeriodicSystem.__init__"}
+CONTEXT = {"self", "cls", "ctx", "context", "run"}
+
+
+def _functions(tree, prefix):
+    """``(qualified name, node)`` of every function in ``tree``."""
+    for node in ast.iter_child_nodes(tree):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            yield f"{prefix}.{node.name}", node
+            yield from _functions(node, f"{prefix}.{node.name}")
+        elif isinstance(node, ast.ClassDef):
+            yield from _functions(node, f"{prefix}.{node.name}")
+
+
+def test_functions_are_short_and_narrow():
+    """docs/architecture.md: no function longer than 80 lines, none with more than 8
+    parameters besides a context object (and ``self``)."""
+    long, wide = [], []
+    for m, p in MODULES.items():
+        for name, f in _functions(ast.parse(p.read_text()), m):
+            a = f.args
+            params = [x.arg for x in a.posonlyargs + a.args + a.kwonlyargs]
+            if f.end_lineno - f.lineno + 1 > 80:
+                long.append(name)
+            if len([x for x in params if x not in CONTEXT]) > 8 and name not in WIDE:
+                wide.append(name)
+    assert not long and not wide, (long, wide)
+
+
 def test_the_schema_imports_no_numerics():
     code = ("import sys; import enginemount.problem.schema, enginemount.problem.analysis; "
             "heavy = [m for m in ('casadi', 'scipy', 'matplotlib', 'pint') if m in sys.modules];"

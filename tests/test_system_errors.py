@@ -97,6 +97,18 @@ def test_a_response_without_forcing_is_refused():
             call(_system())
 
 
+@pytest.mark.parametrize("method, option, known", [
+    ("collocation", "steps", "intervals, degree, scheme"),
+    ("shooting", "intervals", "steps"),
+    ("collocation", "interval", "intervals, degree, scheme"),
+])
+def test_an_option_of_another_method_is_refused(method, option, known):
+    forced = _system(F=ca.cos(2 * np.pi * t), time=t)
+    with pytest.raises(TypeError, match=rf"the option `{option}`, which method "
+                                        rf"'{method}' does not take \(its options: {known}\)$"):
+        periodic_response(forced, method, **{option: 8})
+
+
 def test_times_with_units():
     ureg = pint.UnitRegistry()
     a = _system(period="500 ms", breakpoints=["100 ms"])

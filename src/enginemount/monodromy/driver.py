@@ -230,8 +230,8 @@ def _run(systems, accuracy, integrator, max_steps, keep_monodromy=True):
     b = np.stack([o.level.multipliers for o in outcomes])
     b = np.take_along_axis(b, multiplier_orders(b), axis=1)
     dets = _determinants([o.level for o in outcomes], b)
-    return [_result(sy, o, tr, accuracy, integrator.name, keep_monodromy, max_steps, f,
-                    (bg, d))
+    asked = _Asked(accuracy, integrator.name, keep_monodromy, max_steps)
+    return [_result(sy, o, asked, tr, f, (bg, d))
             for sy, o, tr, f, bg, d in zip(systems, outcomes, integrals, found, b, dets,
                                            strict=True)]
 
@@ -293,16 +293,28 @@ def _message(outcome, accuracy, err, max_steps, found) -> str:
     return "; ".join(parts)
 
 
-def _result(system, outcome, tr, accuracy, method, keep_monodromy=True,
-            max_steps=MAX_STEPS, found=(), ordered=None) -> FloquetResult:
+@dataclass(frozen=True)
+class _Asked:
+    """What a call asked for: accuracy, the integrator's name, whether to keep the
+    monodromy, the step limit."""
+
+    accuracy: float
+    method: str
+    keep_monodromy: bool = True
+    max_steps: int = MAX_STEPS
+
+
+def _result(system, outcome, asked: _Asked, tr, found=(), ordered=None) -> FloquetResult:
     """The :class:`FloquetResult` of a ladder's :class:`~enginemount.monodromy.ladder.
-    Outcome`; ``ordered``: its multipliers in canonical order and ``det X``, if known."""
+    Outcome`; ``found``: breakpoints located on the way; ``ordered``: its multipliers in
+    canonical order and ``det X``, if known."""
+    accuracy, max_steps = asked.accuracy, asked.max_steps
     level = outcome.level
     floor = float(level.floor)
     err = max(float(outcome.error), floor if floor == floor else 0.0)   # NaN: not asked
     computed = _Computed(level.X, tr, level.multipliers, level.steps, err,
                          outcome.converged, _message(outcome, accuracy, err, max_steps, found))
-    return _assemble(system, computed, accuracy, method, keep_monodromy, ordered)
+    return _assemble(system, computed, accuracy, asked.method, asked.keep_monodromy, ordered)
 
 
 @dataclass(frozen=True)

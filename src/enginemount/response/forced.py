@@ -153,8 +153,8 @@ def forced_response(model, values, method: str = "collocation", orders: int = 12
     speed_hz = float(values[model.parameters.index("speed_hz")])
     if system is None:
         system = model.system(values)
-    return _solve(model, system, values, speed_hz, method, options, orders, accuracy,
-                  revolutions, floquet_result)
+    how = _How(method, options, orders, accuracy, revolutions)
+    return _solve(model, system, values, speed_hz, how, floquet_result)
 
 
 def over_revolutions(system: PeriodicSystem, revolutions: int) -> PeriodicSystem:
@@ -168,8 +168,22 @@ def over_revolutions(system: PeriodicSystem, revolutions: int) -> PeriodicSystem
                                         system.parameter_values, name=system.name)
 
 
-def _solve(model, system, values, speed, method, options, orders, accuracy,
-           revolutions=1, fl: FloquetResult | None = None) -> ResponseResult:
+@dataclass(frozen=True)
+class _How:
+    """How a response is solved: the solver, its options, the force tables' highest
+    order, the Floquet accuracy and the forcing's revolutions (:func:`forced_response`)."""
+
+    method: str
+    options: dict
+    orders: int
+    accuracy: float
+    revolutions: int = 1
+
+
+def _solve(model, system, values, speed, how: _How,
+           fl: FloquetResult | None = None) -> ResponseResult:
+    method, options, orders = how.method, how.options, how.orders
+    accuracy, revolutions = how.accuracy, how.revolutions
     if fl is None:
         fl = floquet(system, accuracy=accuracy)
     mounts = model.parameters.describe(values).mount_list()
@@ -196,8 +210,8 @@ def response_at(model, speed_hz: float, method: str = "collocation", orders: int
     """
     speed_hz = value_of(speed_hz, "Hz", "speed", "speed_hz")
     values = model.values({"speed_hz": speed_hz})
-    return _solve(model, model.system(values), values, speed_hz, method, options, orders,
-                  accuracy, revolutions)
+    how = _How(method, options, orders, accuracy, revolutions)
+    return _solve(model, model.system(values), values, speed_hz, how)
 
 
 def _rel_rms(a: np.ndarray, b: np.ndarray, axis) -> np.ndarray:
@@ -227,13 +241,12 @@ def compare(model, speeds_hz, method: str = "collocation", orders: int = 12,
     """
     speeds = np.atleast_1d(array_of(speeds_hz, "Hz", "speed", "speeds_hz"))
     var, con = [], []
+    how = _How(method, options, orders, accuracy, revolutions)
     for f in speeds:
         values = model.values({"speed_hz": f})
         s = model.system(values)
-        var.append(_solve(model, s, values, f, method, options, orders, accuracy,
-                          revolutions))
-        con.append(_solve(model, constant_system(s), values, f, method, options, orders,
-                          accuracy, revolutions))
+        var.append(_solve(model, s, values, f, how))
+        con.append(_solve(model, constant_system(s), values, f, how))
     dof = np.array([_rel_rms(a.response.q, b.response.q, axis=1) for a, b in zip(var, con,
                                                                                  strict=True)])
     # the force differences of the dynamic parts (orders > 0), all three axes together

@@ -22,8 +22,6 @@ the result says that too.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import scipy.sparse as sps
 from scipy.sparse.linalg import splu
@@ -36,73 +34,12 @@ from enginemount.periodic.checks import check_mass
 from enginemount.periodic.coefficients import forcing_terms, state_matrices
 from enginemount.periodic.system import PeriodicSystem, check_forced, check_system
 from enginemount.response.collocation import collocation_weights, lagrange_coefficients
+from enginemount.response.periodic_result import PeriodicResponse
 
 __all__ = ["PeriodicResponse", "periodic_response", "verdicts", "METHODS"]
 
 #: |1 - b| below this for some multiplier b: the periodic problem is called singular.
 NEAR_ONE = 1e-6
-
-
-@dataclass(frozen=True)
-class PeriodicResponse:
-    """A periodic solution over one period, on a uniform grid.
-
-    Attributes
-    ----------
-    t : ndarray, shape (m,)
-        Times ``k T / m``, s (the model's time unit).
-    q, qdot : ndarray, shape (n, m)
-        Displacements and velocities; for a first-order system the states ``x`` and
-        their derivatives ``x'``.
-    method : str
-    error_estimate : float
-        Estimated error, relative to ``max |x|`` (mesh refinement or step doubling).
-    period : float
-    resolution : dict
-        ``{"intervals", "degree", "scheme"}`` or ``{"steps"}`` of the reported solution.
-    multipliers : ndarray
-        Floquet multipliers of the homogeneous system (for the verdicts below).
-    stable : bool
-        False if the homogeneous system is unstable: the periodic solution exists but
-        is not what the system settles to.
-    condition : float
-        ``min_i |1 - b_i|``; near 0 means not unique or ill-conditioned.
-    warnings : tuple of str
-    harmonics : ndarray, shape (n, 2 N + 1), complex, or None
-        Harmonic balance only: the displacement harmonics ``Q_l``, ``l = -N..N``, of
-        ``q(t) = sum_l Q_l exp(2 pi i l t / period)`` (the transmitted forces of
-        hysteretic mounts are computed from them).
-    order : int
-        2, or 1 for a first-order system (``q`` holds ``x``).
-    """
-
-    t: np.ndarray
-    q: np.ndarray
-    qdot: np.ndarray
-    method: str
-    error_estimate: float
-    period: float
-    resolution: dict
-    multipliers: np.ndarray
-    stable: bool
-    condition: float
-    warnings: tuple
-    harmonics: np.ndarray | None = None
-    order: int = 2
-
-    def plot(self, which=None, ax=None, title: str | None = None):
-        """``q`` and ``q'`` over the period (:func:`enginemount.report.systems.
-        plot_states`); ``which``: indices of the entries drawn."""
-        from enginemount.report.systems import plot_states  # matplotlib on demand
-
-        return plot_states(self, which=which, ax=ax, title=title or
-                           f"Periodic response ({self.method})")
-
-    def __repr__(self) -> str:
-        return (f"PeriodicResponse(n={self.q.shape[0]}, method={self.method!r}, "
-                f"period={self.period:.6g} s, {self.t.size} samples, "
-                f"error_estimate={self.error_estimate:.2g}, stable={self.stable}, "
-                f"warnings={len(self.warnings)})")
 
 
 def _uniform(period: float, samples: int) -> np.ndarray:
@@ -295,11 +232,29 @@ def verdicts(multipliers) -> tuple[np.ndarray, float, bool, list[str]]:
     return multipliers, cond, stable, warnings
 
 
+#: Each method's own options and their defaults (``**options`` of
+#: :func:`periodic_response`, as ``scipy.integrate.solve_ivp`` takes a method's options).
+METHOD_OPTIONS = {"collocation": {"intervals": 64, "degree": 4, "scheme": "legendre"},
+                  "shooting": {"steps": None}}
+
+
+def _method_options(method: str, options: dict) -> dict:
+    """``options`` over the defaults of ``method``; TypeError naming an option that the
+    method does not take."""
+    if method not in METHODS:
+        raise ValueError(f"`method` must be one of {sorted(METHODS)}, got {method!r}")
+    known = METHOD_OPTIONS[method]
+    for key in options:
+        if key not in known:
+            raise TypeError(f"periodic_response() got the option `{key}`, which method "
+                            f"{method!r} does not take (its options: {', '.join(known)})")
+    return {**known, **options}
+
+
 def periodic_response(system: PeriodicSystem, method: str = "collocation", *,
-                      intervals: int = 64, degree: int = 4, scheme: str = "legendre",
-                      steps: int | None = None, samples: int = 256,
-                      multipliers: np.ndarray | None = None,
-                      accuracy: float = 1e-8, estimate: bool = True) -> PeriodicResponse:
+                      samples: int = 256, multipliers: np.ndarray | None = None,
+                      accuracy: float = 1e-8, estimate: bool = True,
+                      **options) -> PeriodicResponse:
     """The ``T``-periodic forced response of ``system``.
 
     Parameters
@@ -307,11 +262,6 @@ def periodic_response(system: PeriodicSystem, method: str = "collocation", *,
     system : PeriodicSystem
         With forcing ``F``.
     method : {"collocation", "shooting"}
-    intervals, degree, scheme
-        Collocation mesh: equal intervals, polynomial degree, ``"legendre"`` or
-        ``"radau"`` points.
-    steps : int, optional
-        RK4 steps per period for shooting (default: from :func:`initial_steps` at 1e-10).
     samples : int
         Points of the uniform output grid over one period.
     multipliers : array, optional
@@ -325,6 +275,11 @@ def periodic_response(system: PeriodicSystem, method: str = "collocation", *,
         or steps). False: only the reported solution is computed (the same values) and
         ``error_estimate`` is NaN; for callers that do not use it (the verification of
         an optimum), a third to a half less work.
+    **options
+        The method's own options (:data:`METHOD_OPTIONS`; another is a TypeError).
+        Collocation: ``intervals`` (64 equal intervals), ``degree`` (4) and ``scheme``
+        (``"legendre"`` or ``"radau"`` points). Shooting: ``steps``, RK4 steps per period
+        (default: from :func:`initial_steps` at 1e-10).
 
     Returns
     -------
@@ -345,13 +300,13 @@ def periodic_response(system: PeriodicSystem, method: str = "collocation", *,
     """
     check_system(system)
     check_forced(system)
-    if method not in METHODS:
-        raise ValueError(f"`method` must be one of {sorted(METHODS)}, got {method!r}")
+    opts = _method_options(method, options)
     if multipliers is None:
         multipliers = floquet(system, accuracy=accuracy).multipliers
     multipliers, cond, stable, warnings = verdicts(multipliers)
     err = float("nan")
     if method == "collocation":
+        intervals, degree, scheme = opts["intervals"], opts["degree"], opts["scheme"]
         if scheme not in ("legendre", "radau"):
             raise ValueError(f"`scheme` must be 'legendre' or 'radau', got {scheme!r}")
         t, x2 = _collocate(system, 2 * intervals, degree, scheme, samples)
@@ -361,6 +316,7 @@ def periodic_response(system: PeriodicSystem, method: str = "collocation", *,
         x = x2
         resolution = {"intervals": 2 * intervals, "degree": degree, "scheme": scheme}
     else:
+        steps = opts["steps"]
         if steps is None:
             steps = initial_steps(system, 1e-10)
         P, g = _half_steps(system, 2 * steps)

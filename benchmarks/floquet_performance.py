@@ -33,10 +33,10 @@ import time
 import numpy as np
 
 from enginemount import floquet
+from enginemount.examples import paper_engine_example
 from enginemount.execution.chunks import Task
 from enginemount.execution.context import RunContext
 from enginemount.execution.points import LocalExecutor, run_points
-from enginemount.models import PaperFormulation, build_model
 from enginemount.monodromy.driver import match_multipliers
 from enginemount.monodromy.integrators.gauss import (
     GaussLegendre,
@@ -44,7 +44,6 @@ from enginemount.monodromy.integrators.gauss import (
     monodromy_gauss_many,
 )
 from enginemount.monodromy.integrators.rk4 import monodromy_rk4
-from enginemount.plant.engine import table1_plant
 from enginemount.stability.charts import ChartOptions, chart
 from reference_adaptive import monodromy_adaptive
 
@@ -71,7 +70,7 @@ def _points(model, points, workers, method="gauss16"):
 
 
 def figure7(quick: bool):
-    model = build_model(table1_plant(8500.0), PaperFormulation())
+    model = paper_engine_example(8500.0)
     speeds = np.arange(1, 401) * 0.025
     if quick:
         speeds = speeds[200::100]        # 5.0 and 7.5 Hz: DOP853 is quick there
@@ -126,7 +125,7 @@ def figure7(quick: bool):
 
 
 def chart_bench(quick: bool):
-    model = build_model(table1_plant(8500.0), PaperFormulation())
+    model = paper_engine_example(8500.0)
     nx = ny = 8 if quick else 200
     x = np.linspace(3.0, 8.0, nx)
     y = np.linspace(5500.0, 8500.0, ny)
@@ -162,7 +161,7 @@ def _gauss_flops(s: int, n: int, groups=None) -> int:
 
 
 def kernel(quick: bool):
-    model = build_model(table1_plant(5666.667), PaperFormulation())
+    model = paper_engine_example(5666.667)
     s = model.system(model.values({"speed_hz": 1.0}))
     steps = 1024 if quick else 16384
     A = np.random.default_rng(0).normal(size=(1500, 1500))

@@ -31,6 +31,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from enginemount import PeriodicSystem, floquet, floquet_many
+from enginemount.examples import spring_chain_example
 from reference_adaptive import monodromy_adaptive
 
 W1, W2, KAPPA, C = 1.0, 1.7, 0.3, 0.01
@@ -115,15 +116,10 @@ def family(quick: bool):
 
 
 def chain(n: int, every: bool, eps: float = 0.3, omega: float = 2.6):
-    """``n`` unit masses between fixed ends, damping 0.002; the first spring (or every
-    spring) modulated by ``1 + eps cos(omega t)``."""
-    t = ca.SX.sym("t")
-    K0 = 2 * np.eye(n) - np.eye(n, k=1) - np.eye(n, k=-1)
-    K1 = K0 if every else np.eye(n)[:, :1] @ np.eye(n)[:1]
-    K = ca.DM(K0) + eps * ca.cos(omega * t) * ca.DM(K1)
-    s = PeriodicSystem(M=np.eye(n), D=0.002 * np.eye(n), K=K, period=2 * np.pi / omega,
-                       time=t)
-    return s, K0, K1
+    """The spring chain of :func:`enginemount.examples.spring_chain_example` (the tests'
+    chain), its first spring (or every spring) modulated."""
+    c = spring_chain_example(n, eps, every=every, omega=omega)
+    return c.system, c.K0, c.K1
 
 
 def chain_dop853(n, K0, K1, rtol, eps=0.3, omega=2.6):

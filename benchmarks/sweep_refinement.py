@@ -29,8 +29,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
 
-from enginemount.models import PaperFormulation, build_model  # noqa: E402
-from enginemount.plant.engine import table1_plant  # noqa: E402
+from enginemount.examples import paper_engine_example
 from floquet_performance import baseline  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -48,7 +47,7 @@ def cli_run(problem: Path, out: Path) -> float:
 def dop853(quick: bool) -> tuple[float, int]:
     """Seconds DOP853 takes for the Figure 7 set one speed at a time (scaled up from every
     10th speed with ``quick``), and the points actually run."""
-    model = build_model(table1_plant(8500.0), PaperFormulation())
+    model = paper_engine_example(8500.0)
     speeds = np.arange(1, 401) * 0.025
     step = 10 if quick else 1
     run = speeds[step // 2::step] if quick else speeds

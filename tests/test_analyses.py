@@ -7,17 +7,16 @@ from scipy.integrate import solve_ivp
 from enginemount import floquet
 from enginemount.analyses.multipliers import multipliers_at
 from enginemount.analyses.time_history import time_history
+from enginemount.examples import paper_engine_example
 from enginemount.execution.context import RunContext
-from enginemount.models import PaperFormulation, build_model
 from enginemount.models.sdof import SdofModel
-from enginemount.plant.engine import table1_plant
 from enginemount.stability.charts import ChartOptions, chart
 from enginemount.stability.sweeps import SweepOptions, sweep
 
 
 @pytest.fixture(scope="module")
 def model():
-    return build_model(table1_plant(5667.0), PaperFormulation())
+    return paper_engine_example(5667.0)
 
 
 def test_time_history_matches_adaptive_integration_and_monodromy(model):

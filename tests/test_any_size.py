@@ -18,11 +18,12 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from enginemount import PeriodicSystem, floquet, periodic_response
+from enginemount.examples import spring_chain_example
 from enginemount.monodromy.driver import floquet_many
 from enginemount.monodromy.integrators.hill import hill_multipliers
 from enginemount.monodromy.spectra import match_multipliers
 from enginemount.response.harmonic import harmonic_balance
-from test_native_memory import chain, dop853_monodromy
+from fixtures import chain, dop853_monodromy
 
 SIZES = [1, 2, 7, 60]
 W, DAMPING = 2.6, 0.05
@@ -60,16 +61,10 @@ def test_floquet_many_mixes_sizes():
 
 
 def forced_chain(n: int, eps: float = 0.3):
-    """:func:`test_native_memory.chain` with damping 0.05 and ``F = cos(2.6 t) e1``."""
-    t = ca.SX.sym("t")
-    K0 = 2 * np.eye(n) - np.eye(n, k=1) - np.eye(n, k=-1)
-    K1 = np.zeros((n, n))
-    K1[0, 0] = 1.0
-    K = ca.DM(K0) + eps * ca.cos(W * t) * ca.DM(K1)
-    F = ca.vertcat(ca.cos(W * t), ca.DM.zeros(n - 1, 1))
-    system = PeriodicSystem(M=np.eye(n), D=DAMPING * np.eye(n), K=K, F=F, period=2 * np.pi / W,
-                            time=t)
-    return system, K0, K1
+    """The spring chain (:func:`enginemount.examples.spring_chain_example`) with damping
+    0.05 and ``F = cos(2.6 t) e1``."""
+    c = spring_chain_example(n, eps, omega=W, damping=DAMPING, forced=True)
+    return c.system, c.K0, c.K1
 
 
 def periodic_reference(n, K0, K1, eps, t_eval) -> np.ndarray:

@@ -14,20 +14,21 @@ import numpy as np
 import pytest
 
 from enginemount.errors import ProblemError
+from enginemount.examples import paper_engine_example
 from enginemount.execution import checkpoint as ckpt
 from enginemount.execution.checkpoint import Checkpoint, block_key, model_identity
 from enginemount.execution.points import LocalExecutor, Task, run_points
-from enginemount.models import ConsistentFormulation, PaperFormulation, build_model
+from enginemount.models import ConsistentFormulation, build_model
 from enginemount.models.sdof import SdofModel
 from enginemount.plant.engine import table1_plant
-from test_executors import assert_same, points
+from fixtures import assert_same, points
 
 SPEEDS = np.linspace(3.0, 8.0, 130)          # two chunks
 
 
 @pytest.fixture(scope="module")
 def model():
-    return build_model(table1_plant(5666.667), PaperFormulation())
+    return paper_engine_example(5666.667)
 
 
 def test_interrupted_run_resumes_from_checkpoint(model, tmp_path):
@@ -114,8 +115,8 @@ def test_block_key_covers_every_input():
 
 
 def test_model_identity():
-    paper = build_model(table1_plant(5666.667), PaperFormulation())
-    again = build_model(table1_plant(8500.0), PaperFormulation())   # other defaults only
+    paper = paper_engine_example(5666.667)
+    again = paper_engine_example(8500.0)   # other defaults only
     consistent = build_model(table1_plant(5666.667), ConsistentFormulation())
     assert model_identity(paper) == model_identity(again)
     assert model_identity(paper) != model_identity(consistent)
@@ -165,7 +166,7 @@ SCRIPT = textwrap.dedent("""
     from enginemount.models import PaperFormulation, build_model
     from enginemount.plant.engine import table1_plant
 
-    model = build_model(table1_plant(8500.0), PaperFormulation())
+    model = paper_engine_example(8500.0)
     # two fast chunks, then 29 of several seconds each
     speeds = np.concatenate([np.linspace(3.0, 4.0, 130), np.linspace(0.01, 0.02, 1885)])
     pts = [model.values({"speed_hz": f}) for f in speeds]

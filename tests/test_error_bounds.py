@@ -16,34 +16,12 @@ import casadi as ca
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
-from scipy.linalg import expm
 from scipy.special import mathieu_a, mathieu_b
 
 from enginemount import PeriodicSystem, floquet, mathieu_system
 from enginemount.monodromy.driver import floquet_many
 from enginemount.monodromy.spectra import match_multipliers
-
-T_MEISSNER = np.pi
-
-
-def meissner(a: float, b: float, d: float, breakpoints=None, callable_k: bool = False):
-    """``x'' + K(t) x = 0``, ``K = a + b`` for ``t mod T < d T``, ``a - b`` after."""
-    T = T_MEISSNER
-    if callable_k:
-        def K(t):
-            return a + b if np.mod(t, T) < d * T else a - b
-
-        return PeriodicSystem(M=1.0, D=0.0, K=K, period=T, breakpoints=breakpoints)
-    t = ca.SX.sym("t")
-    K = ca.if_else(ca.fmod(t, T) < d * T, a + b, a - b)
-    return PeriodicSystem(M=1.0, D=0.0, K=K, period=T, time=t, breakpoints=breakpoints)
-
-
-def meissner_exact(a: float, b: float, d: float) -> np.ndarray:
-    """The monodromy as the product of the two pieces' ``expm``."""
-    A1 = np.array([[0.0, 1.0], [-(a + b), 0.0]])
-    A2 = np.array([[0.0, 1.0], [-(a - b), 0.0]])
-    return expm(A2 * (1 - d) * T_MEISSNER) @ expm(A1 * d * T_MEISSNER)
+from fixtures import T_MEISSNER, meissner, meissner_exact
 
 
 def test_the_expm_reference_agrees_with_mpmath():

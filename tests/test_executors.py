@@ -10,13 +10,13 @@ import numpy as np
 import pytest
 
 from enginemount.errors import EngineMountError, ProblemError
+from enginemount.examples import paper_engine_example
 from enginemount.execution import chunks
-from enginemount.execution.checkpoint import RESULT_FIELDS, pack_results, unpack_results
+from enginemount.execution.checkpoint import pack_results, unpack_results
 from enginemount.execution.points import LocalExecutor, Task, executor_for, run_points
 from enginemount.execution.workers import REGISTRY
-from enginemount.models import PaperFormulation, build_model
 from enginemount.models.sdof import SdofModel
-from enginemount.plant.engine import table1_plant
+from fixtures import assert_same, points
 
 SPEEDS = np.array([4.0, 4.8, 5.3, 5.36, 5.45, 6.1, 7.25, 8.0])
 STARTS = [s for s in ("fork", "spawn") if s in mp.get_all_start_methods()]
@@ -24,29 +24,12 @@ STARTS = [s for s in ("fork", "spawn") if s in mp.get_all_start_methods()]
 
 @pytest.fixture(scope="module")
 def model():
-    return build_model(table1_plant(5666.667), PaperFormulation())
-
-
-def points(model, speeds):
-    return [model.values({"speed_hz": f}) for f in speeds]
+    return paper_engine_example(5666.667)
 
 
 def sdof_points(m):
     return [m.values({"delta": d, "eps": e}) for d in np.linspace(0.5, 1.5, 6)
             for e in (0.0, 0.4, 0.8)]
-
-
-def assert_same(a, b, monodromy=True):
-    """Every field of every result the same, bit for bit (and of the same type)."""
-    assert len(a) == len(b)
-    for x, y in zip(a, b, strict=True):
-        for f in RESULT_FIELDS + ("accuracy",):
-            if f == "monodromy" and not monodromy:
-                continue
-            u, v = getattr(x, f), getattr(y, f)
-            assert np.array_equal(u, v), f
-            if u is not None:
-                assert type(np.asarray(u).item(0)) is type(np.asarray(v).item(0)), f
 
 
 @pytest.fixture(scope="module")

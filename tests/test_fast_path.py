@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from enginemount import floquet
+from enginemount.examples import paper_engine_example
 from enginemount.models import ConsistentFormulation, PaperFormulation, build_model
 from enginemount.monodromy.integrators import DEFAULT_METHOD
 from enginemount.monodromy.spectra import match_multipliers
@@ -49,7 +50,7 @@ def test_weak_instability_is_not_hidden_by_the_integrator():
     """Near the edge of a parametric resonance j - 1 is small: RK4 damps an undamped
     system by its truncation error, the symplectic Gauss path does not, and both call
     the point unstable only beyond their error estimates."""
-    model = build_model(table1_plant(5666.667), PaperFormulation())
+    model = paper_engine_example(5666.667)
     system = model.system(model.values({"speed_hz": 5.5}))
     for method in ("gauss16", "rk4"):
         r = floquet(system, accuracy=1e-10, method=method)

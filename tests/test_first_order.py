@@ -25,14 +25,13 @@ from enginemount import PeriodicSystem, floquet, mathieu_system, periodic_respon
 from enginemount.monodromy.driver import floquet_many
 from enginemount.monodromy.integrators.gauss import GaussLegendre
 from enginemount.response.harmonic import harmonic_balance
-from test_error_bounds import T_MEISSNER, meissner_exact
+from fixtures import (
+    T_MEISSNER,
+    markus_yamabe,
+    meissner_exact,
+)
 
 MY_EXACT = np.diag([-np.exp(np.pi / 2), -np.exp(-np.pi)])
-
-
-def markus_yamabe(t):
-    c, s = np.cos(t), np.sin(t)
-    return np.array([[-1 + 1.5 * c * c, 1 - 1.5 * s * c], [-1 - 1.5 * s * c, -1 + 1.5 * s * s]])
 
 
 def mathieu_matrix(a, q, c):

@@ -25,7 +25,7 @@ from enginemount.design.search import (
 from enginemount.design.spec import design_problem
 from enginemount.errors import ProblemError
 from enginemount.problem import parse_problem
-from test_optimize import small_problem
+from fixtures import small_problem
 
 
 def per_mount(axes="zy", **analysis):

@@ -12,8 +12,8 @@ from enginemount.analyses.base import model_for
 from enginemount.design import optimizer
 from enginemount.design.nlp import IPOPT_DEFAULT_MEMORY, lbfgs_memory
 from enginemount.problem import parse_problem
+from fixtures import design_problem, small_problem
 from ipopt_memory import ill_conditioned_problem, solve_with_ipopt
-from test_optimize import _design_problem, small_problem
 
 
 def test_memory_is_the_default_below_seven_variables_and_one_pair_per_variable_above():
@@ -68,5 +68,5 @@ def test_the_optimiser_gives_ipopt_one_pair_per_design_variable(monkeypatch):
         return real(name, plugin, nlp, opts)
 
     monkeypatch.setattr(ca, "nlpsol", spy)           # casadi itself: where Ipopt is built
-    optimizer.optimize_mounts(model_for(problem), _design_problem(problem), verify=False)
+    optimizer.optimize_mounts(model_for(problem), design_problem(problem), verify=False)
     assert seen == [8]

@@ -4,12 +4,12 @@ identity where few rows of the coefficients vary. Each against the dense numpy s
 
 from __future__ import annotations
 
-import casadi as ca
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
 from enginemount import PeriodicSystem, floquet
+from enginemount.examples import spring_chain_example
 from enginemount.monodromy.integrators.gauss_large import (
     _woodbury_pays,
     large_product,
@@ -18,12 +18,8 @@ from enginemount.monodromy.integrators.gauss_steps import _numpy_product
 
 
 def chain(n: int, every: bool, eps: float = 0.3):
-    t = ca.SX.sym("t")
-    K0 = 2 * np.eye(n) - np.eye(n, k=1) - np.eye(n, k=-1)
-    K1 = K0 if every else np.eye(n)[:, :1] @ np.eye(n)[:1]
-    K = ca.DM(K0) + eps * ca.cos(2.6 * t) * ca.DM(K1)
-    return PeriodicSystem(M=np.eye(n), D=0.002 * np.eye(n), K=K, period=2 * np.pi / 2.6,
-                          time=t), K0, K1
+    c = spring_chain_example(n, eps, every=every)
+    return c.system, c.K0, c.K1
 
 
 def dop853(n, K0, K1, eps, steps_back=None):

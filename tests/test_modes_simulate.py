@@ -23,9 +23,7 @@ from enginemount import (
     periodic_response,
     simulate,
 )
-from test_error_bounds import T_MEISSNER, meissner
-from test_first_order import markus_yamabe
-from test_native_memory import chain
+from fixtures import T_MEISSNER, chain, markus_yamabe, meissner
 
 A_, Q_, C_ = 2.3, 0.7, 0.2
 

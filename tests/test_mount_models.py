@@ -18,30 +18,10 @@ from enginemount.plant.curves import DynamicTable, MountCurve
 from enginemount.plant.elastomer import ElastomerMount
 from enginemount.problem import parse_problem
 from enginemount.response.static import LoadCase, static_equilibrium
+from fixtures import K1, K2, NODES, bilinear, engine, mount_list
 
 G = 9.81
 MASS = 100.0 + 10.0 + 2 * 0.4          # frame, crank, two pistons, kg
-K1, K2, KINK = 2e5, 4e5, -0.0005       # bilinear: soft near rest, progressive beyond the kink
-NODES = [-0.003, -0.002, -0.0012, -0.0007, KINK, 0.0, 0.001]
-
-
-def bilinear(u):
-    """The bilinear curve written out, N: K1 above the kink, K2 below."""
-    return np.where(u >= KINK, K1 * u, K1 * KINK + K2 * (u - KINK))
-
-
-def engine(mounts, kind="modes", **top):
-    """A principal-axis engine (crank on the CoM line, pistons symmetric): gravity is a
-    vertical force on the e3 axis, so on symmetric mounts it only heaves."""
-    return {
-        "name": "mm", "formulation": "consistent",
-        "engine": {"frame": {"mass": 100.0, "inertia": [[4.0, 0, 0], [0, 7.0, 0], [0, 0, 6.0]]},
-                   "crankshaft": {"mass": 10.0,
-                                  "inertia": [[0.02, 0, 0], [0, 0.2, 0], [0, 0, 0.2]]},
-                   "crank_radius": 0.04, "conrod_length": 0.14,
-                   "cylinders": [{"piston_mass": 0.4, "offset": 0.1, "phase_deg": 0},
-                                 {"piston_mass": 0.4, "offset": -0.1, "phase_deg": 180}]},
-        "mounts": mounts, "analysis": {"kind": kind}, **top}
 
 
 def curved(**extra):
@@ -193,10 +173,6 @@ def test_standin_damping_is_k_eta_over_the_mode_frequency_and_is_warned():
 
 
 # ------------------------------------------------------------------ input errors
-def mount_list(**extra):
-    return [{"position": [sx * 0.3, sy * 0.2, -0.1], "stiffness": {"x": 1e5, "y": 1e5,
-                                                                  "z": 2e5}, **extra}
-            for sx in (1, -1) for sy in (1, -1)]
 
 
 CURVE = {"deflection": [-0.001, 0.0, 0.001], "force": [-200.0, 0.0, 200.0]}

@@ -10,12 +10,10 @@ from __future__ import annotations
 
 import shutil
 
-import casadi as ca
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
-from enginemount import PeriodicSystem, floquet
+from enginemount import floquet
 from enginemount.monodromy.driver import floquet_many
 from enginemount.native.floquet_kernels import (
     mass_screen_kernel,
@@ -23,39 +21,13 @@ from enginemount.native.floquet_kernels import (
     segments_kernel,
     trace_kernel,
 )
+from fixtures import chain, dop853_monodromy
 
 SIZES = [1, 2, 6, 7, 8, 12, 30, 60]
-OMEGA, DAMPING = 2.6, 0.002
 
 
 def _kernels_expected() -> bool:
     return shutil.which("gcc") is not None
-
-
-def chain(n: int, eps: float = 0.3):
-    """A spring chain of ``n`` unit masses with fixed ends, its first spring periodic:
-    ``M = I``, ``D = 0.002 I``, ``K = K0 + eps cos(2.6 t) e1 e1^T``."""
-    t = ca.SX.sym("t")
-    K0 = 2 * np.eye(n) - np.eye(n, k=1) - np.eye(n, k=-1)
-    K1 = np.zeros((n, n))
-    K1[0, 0] = 1.0
-    K = ca.DM(K0) + eps * ca.cos(OMEGA * t) * ca.DM(K1)
-    system = PeriodicSystem(M=np.eye(n), D=DAMPING * np.eye(n), K=K,
-                            period=2 * np.pi / OMEGA, time=t)
-    return system, K0, K1
-
-
-def dop853_monodromy(n: int, K0, K1, eps: float) -> np.ndarray:
-    def rhs(t, x):
-        X = x.reshape(2 * n, 2 * n)
-        q, v = X[:n], X[n:]
-        K = K0 + eps * np.cos(OMEGA * t) * K1
-        return np.vstack([v, -DAMPING * v - K @ q]).ravel()
-
-    sol = solve_ivp(rhs, (0.0, 2 * np.pi / OMEGA), np.eye(2 * n).ravel(), method="DOP853",
-                    rtol=1e-12, atol=1e-13)
-    assert sol.success
-    return sol.y[:, -1].reshape(2 * n, 2 * n)
 
 
 def test_compiled_kernels_are_on_where_a_compiler_is():

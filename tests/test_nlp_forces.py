@@ -30,7 +30,7 @@ from enginemount.design.verify import objective_value
 from enginemount.problem import parse_problem
 from enginemount.response.forced import over_revolutions
 from enginemount.response.harmonic import harmonic_balance, harmonic_truncation, hill_solve
-from test_mount_models import NODES, bilinear, engine, mount_list
+from fixtures import NODES, bilinear, engine, mount_list
 
 DAMPING = {"x": 150.0, "y": 150.0, "z": 250.0}
 TABLE = {"frequency_hz": [20.0, 60.0, 120.0], "stiffness": {"z": [2.2e5, 2.6e5, 3.1e5]},

@@ -2,7 +2,6 @@
 parametric resonance and is verified independently, and an infeasible problem."""
 
 import json
-import os
 import signal
 from dataclasses import replace
 from pathlib import Path
@@ -13,27 +12,12 @@ import yaml
 
 from enginemount.analyses.base import model_for
 from enginemount.cli import main
-from enginemount.design import aggregate
 from enginemount.design.optimizer import optimize_mounts
-from enginemount.design.problem import DesignProblem, DesignVariable
 from enginemount.design.symbolic import moduli_jacobian
 from enginemount.problem import load_problem, parse_problem
+from fixtures import design_problem, sigint_inside_solve, small_problem
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
-
-
-def small_problem(n_design=2, formulation="paper", **analysis):
-    """The paper engine (eps = 1/3), lightly damped, on a small grid and mesh."""
-    data = yaml.safe_load((PROBLEMS / "optimize-paper-engine.yaml").read_text()
-                          .replace("e6", "e+6").replace("e5", "e+5").replace("e4", "e+4"))
-    data["formulation"] = formulation
-    data["analysis"].update({"speeds_hz": [5.35, 5.45], "intervals": 8, "degree": 3,
-                             "max_iter": 40, "starts": 1, **analysis})   # local by default
-    data["analysis"]["design"] = data["analysis"]["design"][:n_design]
-    for key in ("lti_presolve", "static_limits"):      # the bundled problem's extras
-        if key not in analysis:
-            data["analysis"].pop(key, None)
-    return data
 
 
 def test_moduli_jacobian_against_finite_differences():
@@ -219,36 +203,12 @@ def test_bad_optimize_input(change, where, words):
     assert words in info.value.message
 
 
-def _design_problem(problem, **kw):
-    spec = problem.analysis
-    return DesignProblem(tuple(DesignVariable(d.parameter, d.lower, d.upper, d.start)
-                               for d in spec.design), tuple(spec.speeds()),
-                         intervals=spec.intervals, degree=spec.degree, max_iter=spec.max_iter,
-                         **kw)
-
-
-def _sigint_inside_solve(monkeypatch, evaluations_before):
-    """Send SIGINT to this process from inside a multiplier evaluation of Ipopt's solve
-    (the model's Python callback: where a KeyboardInterrupt used to be swallowed)."""
-    calls = {"n": 0}
-    original = aggregate.StabilityAggregate.eval
-
-    def eval_then_interrupt(self, arg):
-        calls["n"] += 1
-        if calls["n"] == evaluations_before + 1:
-            os.kill(os.getpid(), signal.SIGINT)
-        return original(self, arg)
-
-    monkeypatch.setattr(aggregate.StabilityAggregate, "eval", eval_then_interrupt)
-    return calls
-
-
 def test_ctrl_c_during_solve_raises_instead_of_reporting_an_optimum(monkeypatch):
     problem = parse_problem(small_problem(1))
-    dp = _design_problem(problem)
+    dp = design_problem(problem)
     handler = signal.getsignal(signal.SIGINT)
     # before the solve, optimize_mounts evaluates the aggregate once per speed (f0)
-    calls = _sigint_inside_solve(monkeypatch, len(dp.speeds_hz))
+    calls = sigint_inside_solve(monkeypatch, len(dp.speeds_hz))
     with pytest.raises(KeyboardInterrupt):
         optimize_mounts(model_for(problem), dp, verify=False)
     assert calls["n"] > len(dp.speeds_hz)                  # the signal was sent
@@ -260,7 +220,7 @@ def test_ctrl_c_during_optimize_exits_130_and_writes_nothing(tmp_path, monkeypat
     f = tmp_path / "opt.yaml"
     f.write_text(yaml.safe_dump(data))
     out = tmp_path / "out"
-    _sigint_inside_solve(monkeypatch, len(data["analysis"]["speeds_hz"]))
+    sigint_inside_solve(monkeypatch, len(data["analysis"]["speeds_hz"]))
     assert main(["run", str(f), "--out", str(out), "--no-progress"]) == 130
     assert not out.exists()
     assert "interrupted" in capsys.readouterr().err
@@ -364,7 +324,7 @@ def test_speed_weights_are_relative():
 
     problem = parse_problem(small_problem())
     model = model_for(problem)
-    dp = _design_problem(problem)
+    dp = design_problem(problem)
     d0 = np.array([d.start for d in dp.design])
     alone = [DesignNLP(model, replace(dp, speeds_hz=(f,))).objective(d0)
              for f in dp.speeds_hz]

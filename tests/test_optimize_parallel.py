@@ -18,7 +18,7 @@ from enginemount.design.starts import StartLanes, parallel_starts
 from enginemount.execution import local as lanes
 from enginemount.execution.points import LocalExecutor, executor_for
 from enginemount.problem import parse_problem
-from test_optimize import _sigint_inside_solve, small_problem
+from fixtures import sigint_inside_solve, small_problem
 
 
 @pytest.fixture(scope="module")
@@ -109,7 +109,7 @@ def test_ctrl_c_during_parallel_optimize_exits_130_and_writes_nothing(tmp_path, 
     out = tmp_path / "out"
     # SIGINT from inside this process's own solve (it is a lane); the forked worker's
     # copy of the patch signals the worker itself, which ignores it
-    _sigint_inside_solve(monkeypatch, len(data["analysis"]["speeds_hz"]))
+    sigint_inside_solve(monkeypatch, len(data["analysis"]["speeds_hz"]))
     assert main(["run", str(f), "--out", str(out), "--no-progress", "--workers", "2"]) == 130
     assert not out.exists()
     assert "interrupted" in capsys.readouterr().err

@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 from enginemount.cli import main
-from test_mount_models import engine, mount_list
+from fixtures import engine, mount_list
 
 
 def problem():

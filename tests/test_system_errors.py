@@ -13,8 +13,7 @@ import pytest
 import enginemount
 from enginemount import PeriodicSystem, floquet, periodic_response
 from enginemount.errors import ProblemError
-from enginemount.models import PaperFormulation, build_model
-from enginemount.plant.engine import table1_plant
+from enginemount.examples import paper_engine_example
 from enginemount.response.harmonic import harmonic_balance
 
 t = ca.SX.sym("t")
@@ -125,7 +124,7 @@ def test_engine_analyses_take_speeds_with_units():
     """What a problem file accepts: ``"1800 rpm"`` is 30 Hz, a stiffness in N/mm."""
     from enginemount.analyses.multipliers import multipliers_at
 
-    model = build_model(table1_plant(8500.0), PaperFormulation())
+    model = paper_engine_example(8500.0)
     v = model.values({"speed_hz": "1800 rpm", "mounts.symmetric.stiffness.z": "150 N/mm"})
     w = model.values({"speed_hz": 30.0, "mounts.symmetric.stiffness.z": 1.5e5})
     np.testing.assert_allclose(v, w, rtol=1e-15, atol=0)

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from enginemount.analyses.base import model_for
+from enginemount.preparation.model import model_for
 from enginemount.problem import load_problem
 from enginemount.response.periodic import periodic_response
 

@@ -37,11 +37,11 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from enginemount.analyses.base import model_for  # noqa: E402
 from enginemount.design.optimizer import optimize_mounts  # noqa: E402
 from enginemount.design.spec import design_problem  # noqa: E402
 from enginemount.design.starts import parallel_starts  # noqa: E402
 from enginemount.execution.local import LocalExecutor  # noqa: E402
+from enginemount.preparation.model import model_for  # noqa: E402
 from enginemount.problem import load_problem, parse_problem  # noqa: E402
 from optimize_vs_slsqp import problem_data  # noqa: E402
 

@@ -46,13 +46,13 @@ import numpy as np
 import yaml
 from scipy.optimize import minimize
 
-from enginemount.analyses.base import model_for
 from enginemount.design.nlp import DesignNLP
 from enginemount.design.optimizer import optimize_mounts
 from enginemount.design.result import OptimizationResult
 from enginemount.design.spec import design_problem
 from enginemount.design.stability_test import StabilityTest
 from enginemount.design.verdict import verify_optimum
+from enginemount.preparation.model import model_for
 from enginemount.problem import parse_problem
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -1,4 +1,4 @@
-"""The torque-roll axis as a line and the elastic centre (analyses/axes.py) against
+"""The torque-roll axis as a line and the elastic centre (preparation/axes.py) against
 closed forms: a rigid body built from its mass, centre of mass and a rotated inertia
 tensor; mounts whose stiffnesses are proportional (the elastic centre is their
 stiffness-weighted centroid); four inclined mounts in a square (the focal formula)."""
@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from enginemount.analyses.axes import elastic_centre, skew, torque_roll_line
-from enginemount.analyses.base import model_for
 from enginemount.models.averaged import mean_matrices
+from enginemount.preparation.axes import elastic_centre, skew, torque_roll_line
+from enginemount.preparation.model import model_for
 from enginemount.problem import load_problem, parse_problem
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"

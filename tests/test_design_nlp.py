@@ -15,7 +15,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from enginemount.analyses.base import model_for
 from enginemount.design.aggregate import aggregate_gradient, ks_overestimate, ks_value
 from enginemount.design.collocation import collocation_graph
 from enginemount.design.modal import blended_modes, blended_modes_jacobian, identified_modes
@@ -24,6 +23,7 @@ from enginemount.design.nlp import DesignNLP, default_sharpness
 from enginemount.design.spec import design_problem
 from enginemount.monodromy.driver import floquet
 from enginemount.monodromy.integrators.rk4 import monodromy_rk4
+from enginemount.preparation.model import model_for
 from enginemount.problem import parse_problem
 from enginemount.response.periodic import periodic_response
 

@@ -8,7 +8,6 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from enginemount.analyses.base import model_for
 from enginemount.design.messages import OBJECTIVE_RTOL, verdict_text
 from enginemount.design.nlp import DesignNLP, threads_supported
 from enginemount.design.optimizer import optimize_mounts
@@ -24,6 +23,7 @@ from enginemount.design.verification import (
     Verification,
 )
 from enginemount.design.verify import instability_factors, ratio_check, static_limit_check
+from enginemount.preparation.model import model_for
 from enginemount.problem import parse_problem
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"

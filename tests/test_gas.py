@@ -15,11 +15,11 @@ import numpy as np
 import pytest
 import yaml
 
-from enginemount.analyses.base import model_for
 from enginemount.cli import main
 from enginemount.errors import ProblemError
 from enginemount.models.gas import mean_gas_torque, pressure_expr
 from enginemount.plant.engine import GasPressure
+from enginemount.preparation.model import model_for
 from enginemount.problem import load_problem, parse_problem
 from enginemount.response.forced import constant_system, forced_response
 from enginemount.response.static import LoadCase, static_load

@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from enginemount.analyses.base import model_for
-from enginemount.analyses.gas_checks import imep, tdc_step_deg
-from enginemount.analyses.plausibility import warnings_for
+from enginemount.preparation.gas_checks import imep, tdc_step_deg
+from enginemount.preparation.model import model_for
+from enginemount.preparation.plausibility import warnings_for
 from enginemount.problem import load_problem, parse_problem
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"

@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 import yaml
 
-from enginemount.analyses.base import model_for
 from enginemount.cli import main
 from enginemount.design.nlp import DesignNLP
 from enginemount.design.optimizer import optimize_mounts
@@ -24,6 +23,7 @@ from enginemount.design.search import (
 )
 from enginemount.design.spec import design_problem
 from enginemount.errors import ProblemError
+from enginemount.preparation.model import model_for
 from enginemount.problem import parse_problem
 from fixtures import small_problem
 

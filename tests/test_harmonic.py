@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from enginemount.analyses.base import model_for
 from enginemount.analyses.runner import run_problem
+from enginemount.preparation.model import model_for
 from enginemount.problem import load_problem, parse_problem
 from enginemount.response.forced import compare, response_at
 

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from scipy.optimize import Bounds, LinearConstraint, minimize
 
-from enginemount.analyses.base import model_for
 from enginemount.design import optimizer
 from enginemount.design.nlp import IPOPT_DEFAULT_MEMORY, lbfgs_memory
+from enginemount.preparation.model import model_for
 from enginemount.problem import parse_problem
 from fixtures import design_problem, small_problem
 from ipopt_memory import ill_conditioned_problem, solve_with_ipopt

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 import yaml
 
-from enginemount.analyses.base import model_for
 from enginemount.cli import main
 from enginemount.monodromy.driver import floquet
+from enginemount.preparation.model import model_for
 from enginemount.problem import load_problem
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"

@@ -89,8 +89,9 @@ ALLOWED = {
                "problem"},
     "problem": {"plant", "models", "monodromy"},
     "report": set(),
+    "preparation": {"problem", "plant", "models", "periodic", "response"},
     "analyses": {"problem", "plant", "models", "periodic", "monodromy", "native", "response",
-                 "design", "report", "execution", "stability"},
+                 "design", "report", "execution", "stability", "preparation"},
 }
 
 

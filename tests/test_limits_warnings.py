@@ -98,7 +98,8 @@ def test_warnings_of_an_optimisation_describe_the_optimum(tmp_path, monkeypatch)
     import numpy as np
 
     from enginemount.analyses import runner
-    from enginemount.analyses.base import AnalysisResult, Kind, model_for
+    from enginemount.analyses.base import AnalysisResult, Kind
+    from enginemount.preparation.model import model_for
 
     f = variant(tmp_path, "table2-example1", lambda d: d["mounts"]["symmetric"].update(
         stiffness={"x": 2.06e3, "y": 2.06e3, "z": 2.06e3}))
@@ -149,8 +150,8 @@ def test_each_sweep_series_has_its_own_rigid_body_modes(tmp_path):
     series' (M unchanged, K scaled by 4): the Campbell diagram matches each series to
     its own modes and its scale covers the stiff series (it matched every series to the
     first one's modes and cut the plot at 1.3 times its highest)."""
-    from enginemount.analyses.base import model_for
     from enginemount.analyses.runner import run_problem
+    from enginemount.preparation.model import model_for
 
     k = 2.06e6
     stiff = {f"mounts.symmetric.stiffness.{a}": 4 * k for a in "xyz"}
@@ -193,8 +194,8 @@ def test_a_found_design_that_sags_is_told_of_static_limits_not_of_units(tmp_path
     static limit, since the optimiser chose those values."""
     import numpy as np
 
-    from enginemount.analyses.base import model_for
-    from enginemount.analyses.plausibility import warnings_for
+    from enginemount.preparation.model import model_for
+    from enginemount.preparation.plausibility import warnings_for
 
     problem = load_problem(variant(tmp_path, "table2-example1", lambda d: None))
     model = model_for(problem)
@@ -276,7 +277,8 @@ def test_a_kinds_warning_about_the_problem_stays_unless_the_run_proved_it_wrong(
     from dataclasses import dataclass
 
     from enginemount.analyses import runner
-    from enginemount.analyses.base import AnalysisResult, Kind, model_for
+    from enginemount.analyses.base import AnalysisResult, Kind
+    from enginemount.preparation.model import model_for
 
     problem = load_problem(variant(tmp_path, "table2-example1", lambda d: None))
 

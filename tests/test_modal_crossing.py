@@ -119,9 +119,9 @@ def test_verification_accepts_a_fraction_met_to_ipopt_s_tolerance_and_no_worse()
     verification's 256, and Ipopt's own tolerance), not more."""
     from dataclasses import replace
 
-    from enginemount.analyses.base import model_for
     from enginemount.design.problem import DesignProblem, ModeWindow
     from enginemount.design.verify import mean_mass_stiffness, mode_window_check
+    from enginemount.preparation.model import model_for
     from test_modes_static import symmetric_engine
 
     model = model_for(symmetric_engine())

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from enginemount.analyses.base import model_for
 from enginemount.analyses.modes import rigid_body_modes
 from enginemount.cli import main
+from enginemount.preparation.model import model_for
 from enginemount.problem import load_problem, parse_problem
 from enginemount.response.static import STANDARD_GRAVITY, LoadCase, static_equilibrium
 

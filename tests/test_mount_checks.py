@@ -8,12 +8,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from enginemount.analyses.base import model_for
-from enginemount.analyses.mount_checks import UNLOAD_FRACTION, load_case_equilibria
-from enginemount.analyses.plausibility import warnings_for
 from enginemount.analyses.runner import run_problem
 from enginemount.errors import ProblemError
 from enginemount.plant.mounts import mount_element
+from enginemount.preparation.model import model_for
+from enginemount.preparation.mount_checks import UNLOAD_FRACTION, load_case_equilibria
+from enginemount.preparation.plausibility import warnings_for
 from enginemount.problem import load_problem, parse_problem
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"

@@ -9,13 +9,13 @@ import pytest
 import scipy.optimize
 
 from enginemount import ProblemError
-from enginemount.analyses.base import model_for
 from enginemount.analyses.runner import run_problem
 from enginemount.errors import ModelError
 from enginemount.models.averaged import mean_matrices
 from enginemount.models.averaged import natural_frequencies as rigid_body_frequencies
 from enginemount.plant.curves import DynamicTable, MountCurve
 from enginemount.plant.elastomer import ElastomerMount
+from enginemount.preparation.model import model_for
 from enginemount.problem import parse_problem
 from enginemount.response.static import LoadCase, static_equilibrium
 from fixtures import K1, K2, NODES, bilinear, engine, mount_list

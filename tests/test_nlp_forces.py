@@ -19,7 +19,6 @@ import pytest
 import yaml
 
 from enginemount import ProblemError
-from enginemount.analyses.base import model_for
 from enginemount.analyses.runner import check_problem, run_problem
 from enginemount.cli import main
 from enginemount.design.averaged import averaged_matrices
@@ -27,6 +26,7 @@ from enginemount.design.hill import hill_graph, hill_maps, hill_matrix
 from enginemount.design.nlp import DesignNLP
 from enginemount.design.spec import design_problem_of
 from enginemount.design.verify import objective_value
+from enginemount.preparation.model import model_for
 from enginemount.problem import parse_problem
 from enginemount.response.forced import over_revolutions
 from enginemount.response.harmonic import harmonic_balance, harmonic_truncation, hill_solve

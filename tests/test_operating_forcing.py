@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 import enginemount.analyses.base as base
-from enginemount.analyses.base import balanced_forcing, model_for, operating_case
 from enginemount.models.gas import mean_gas_torque
+from enginemount.preparation.model import balanced_forcing, model_for, operating_case
 from enginemount.problem import load_problem, parse_problem
 from enginemount.response.forced import response_at
 from enginemount.response.static import LoadCase

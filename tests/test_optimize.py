@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 import yaml
 
-from enginemount.analyses.base import model_for
 from enginemount.cli import main
 from enginemount.design.optimizer import optimize_mounts
 from enginemount.design.symbolic import moduli_jacobian
+from enginemount.preparation.model import model_for
 from enginemount.problem import load_problem, parse_problem
 from fixtures import design_problem, sigint_inside_solve, small_problem
 

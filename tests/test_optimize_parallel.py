@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 import yaml
 
-from enginemount.analyses.base import model_for
 from enginemount.cli import main
 from enginemount.design.optimizer import optimize_mounts
 from enginemount.design.search import SERIAL_STARTS
@@ -17,6 +16,7 @@ from enginemount.design.spec import design_problem
 from enginemount.design.starts import StartLanes, parallel_starts
 from enginemount.execution import local as lanes
 from enginemount.execution.points import LocalExecutor, executor_for
+from enginemount.preparation.model import model_for
 from enginemount.problem import parse_problem
 from fixtures import sigint_inside_solve, small_problem
 

@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from enginemount.analyses.base import model_for
 from enginemount.cli import main
 from enginemount.errors import ProblemError
+from enginemount.preparation.model import model_for
 from enginemount.problem import load_problem, parse_problem
 from enginemount.response.forced import constant_system, forced_response
 

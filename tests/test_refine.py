@@ -7,11 +7,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from enginemount.analyses.base import model_for
 from enginemount.execution.context import RunContext
 from enginemount.models import PaperFormulation, build_model
 from enginemount.monodromy.driver import floquet
 from enginemount.plant.engine import table1_plant
+from enginemount.preparation.model import model_for
 from enginemount.problem.loader import load_problem
 from enginemount.stability.refine import RefineOptions
 from enginemount.stability.sweeps import SweepOptions, sweep

@@ -55,8 +55,8 @@ def test_a_design_that_leaves_the_operating_state_alone_is_not_re_solved(tmp_pat
     tangents at the gravity equilibrium do not depend on x and y, so the model of the
     optimum is the model of the start, and one solve is all (the stiffness of an axis
     without a curve is a parameter, not operating-state data)."""
-    from enginemount.analyses.base import model_for
     from enginemount.design.relinearise import operating_state
+    from enginemount.preparation.model import model_for
     from enginemount.problem import load_problem
 
     mounts = [{"position": [sx * 0.3, sy * 0.2, -0.1], "stiffness": {"x": 1e5, "y": 1e5},

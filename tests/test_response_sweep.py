@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 import yaml
 
-from enginemount.analyses.base import model_for
 from enginemount.analyses.forced import response_options
 from enginemount.analyses.runner import run_problem
 from enginemount.cli import main
+from enginemount.preparation.model import model_for
 from enginemount.problem import load_problem
 from enginemount.report.plotting import dominant_orders
 from enginemount.response.forced import response_at

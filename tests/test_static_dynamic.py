@@ -19,7 +19,6 @@ import numpy as np
 import pytest
 import yaml
 
-from enginemount.analyses.base import model_for
 from enginemount.cli import main
 from enginemount.design.nlp import DesignNLP
 from enginemount.design.spec import design_problem
@@ -27,6 +26,7 @@ from enginemount.design.verify import objective_value
 from enginemount.models import formulation as make_formulation
 from enginemount.models.base import build_model
 from enginemount.periodic.system import PeriodicSystem
+from enginemount.preparation.model import model_for
 from enginemount.problem import load_problem, parse_problem
 from enginemount.response.forced import compare, forced_response
 

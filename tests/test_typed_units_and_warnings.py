@@ -9,10 +9,10 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from enginemount.analyses.base import model_for
-from enginemount.analyses.excited import excited_orders
-from enginemount.analyses.plausibility import warnings_for
 from enginemount.errors import ProblemError
+from enginemount.preparation.excited import excited_orders
+from enginemount.preparation.model import model_for
+from enginemount.preparation.plausibility import warnings_for
 from enginemount.problem import load_problem, parse_problem
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from enginemount.analyses.base import model_for
 from enginemount.errors import ProblemError
+from enginemount.preparation.model import model_for
 from enginemount.problem import load_problem, parse_problem
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"

@@ -5,8 +5,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from enginemount.analyses.base import AnalysisResult, Kind, RunContext, check_mass_at, header
+from enginemount.analyses.base import AnalysisResult, Kind, RunContext, header
 from enginemount.execution.chunks import Task
+from enginemount.preparation.model import check_mass_at
 from enginemount.problem.build import Problem
 from enginemount.report.tables import Table, unit_suffix
 from enginemount.stability.charts import ChartOptions, ChartResult, chart, check_axes

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from enginemount.analyses.base import AnalysisResult, Kind, RunContext, check_mass_at, header
+from enginemount.analyses.base import AnalysisResult, Kind, RunContext, header
 from enginemount.analyses.forced import (
     axes_names,
     force_table,
@@ -17,6 +17,7 @@ from enginemount.analyses.forced import (
     response_fields,
     response_options,
 )
+from enginemount.preparation.model import check_mass_at
 from enginemount.problem.build import Problem
 from enginemount.report.tables import Table
 from enginemount.response.forced import CompareResult, compare

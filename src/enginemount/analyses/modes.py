@@ -21,15 +21,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from enginemount.analyses.axes import (
+from enginemount.analyses.base import AnalysisResult, Kind, RunContext, header
+from enginemount.errors import ModelError
+from enginemount.models.averaged import mean_matrices
+from enginemount.preparation.axes import (
     ElasticCentre,
     TorqueRollAxis,
     elastic_centre,
     torque_roll_line,
 )
-from enginemount.analyses.base import AnalysisResult, Kind, RunContext, check_mass_at, header
-from enginemount.errors import ModelError
-from enginemount.models.averaged import mean_matrices
+from enginemount.preparation.model import check_mass_at
 from enginemount.problem.build import Problem
 from enginemount.report.tables import Table
 
@@ -127,7 +128,7 @@ class ModesAnalysis(AnalysisResult):
     """Result of ``kind: modes``."""
 
     modes: RigidBodyModes
-    #: the torque-roll axis as a line and the mounts' elastic centre (analyses/axes.py)
+    #: the torque-roll axis as a line and the mounts' elastic centre (preparation/axes.py)
     tra_line: TorqueRollAxis | None = None
     centre: ElasticCentre | None = None
 

@@ -5,19 +5,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from enginemount.analyses.base import (
-    AnalysisResult,
-    Kind,
-    RunContext,
-    check_mass_at,
-    formulations_of,
-    header,
-    model_for,
-)
+from enginemount.analyses.base import AnalysisResult, Kind, RunContext, header
 from enginemount.analyses.fields import floquet_fields, integrator_label, multipliers_table
 from enginemount.monodromy.driver import floquet
 from enginemount.monodromy.integrators import DEFAULT_METHOD
 from enginemount.monodromy.result import FloquetResult
+from enginemount.preparation.model import check_mass_at, formulations_of, model_for
 from enginemount.problem.build import Problem
 from enginemount.quantities import value_of
 from enginemount.report.tables import Table

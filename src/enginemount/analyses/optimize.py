@@ -9,14 +9,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from enginemount.analyses.base import (
-    AnalysisResult,
-    Kind,
-    RunContext,
-    check_mass_at,
-    header,
-    model_for,
-)
+from enginemount.analyses.base import AnalysisResult, Kind, RunContext, header
 from enginemount.analyses.forced import gas_fields, gas_lines
 from enginemount.design.checks import (
     check_design,
@@ -31,6 +24,7 @@ from enginemount.design.spec import design_problem_of
 from enginemount.design.stability_test import StabilityTest
 from enginemount.design.starts import nlp_threads, starts_for
 from enginemount.errors import EXIT_NOT_CONVERGED, EXIT_OK
+from enginemount.preparation.model import check_mass_at, model_for
 from enginemount.problem.build import Problem, parse_problem
 from enginemount.problem.dump import dump_problem, set_parameter, typed_like
 from enginemount.problem.units import unit_of_parameter

@@ -5,9 +5,10 @@ from __future__ import annotations
 from dataclasses import replace
 
 from enginemount.analyses import analysis
-from enginemount.analyses.base import AnalysisResult, RunContext, model_for
-from enginemount.analyses.mount_checks import mount_result_warnings, mount_summary
-from enginemount.analyses.plausibility import warnings_for
+from enginemount.analyses.base import AnalysisResult, RunContext
+from enginemount.preparation.model import model_for
+from enginemount.preparation.mount_checks import mount_result_warnings, mount_summary
+from enginemount.preparation.plausibility import warnings_for
 from enginemount.problem.build import Problem
 
 __all__ = ["checked_model", "check_problem", "run_problem"]

@@ -10,9 +10,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from enginemount.analyses.base import AnalysisResult, Kind, RunContext, check_mass_at, header
+from enginemount.analyses.base import AnalysisResult, Kind, RunContext, header
 from enginemount.analyses.forced import gas_fields, gas_lines
 from enginemount.models.averaged import mean_matrices
+from enginemount.preparation.model import check_mass_at
 from enginemount.problem.build import Problem
 from enginemount.report.tables import Table
 from enginemount.response.static import LoadCase, load_case, static_equilibrium

@@ -7,18 +7,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from enginemount.analyses.base import (
-    AnalysisResult,
-    Kind,
-    RunContext,
-    check_mass_at,
-    formulations_of,
-    header,
-    model_for,
-)
+from enginemount.analyses.base import AnalysisResult, Kind, RunContext, header
 from enginemount.errors import ProblemError
 from enginemount.execution.evaluate import check_overrides
 from enginemount.models.averaged import mean_matrices, natural_frequencies
+from enginemount.preparation.model import check_mass_at, formulations_of, model_for
 from enginemount.problem.build import Problem
 from enginemount.report.tables import Table
 from enginemount.stability.refine import RefineOptions

@@ -8,12 +8,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from enginemount.analyses.base import AnalysisResult, Kind, RunContext, check_mass_at, header
+from enginemount.analyses.base import AnalysisResult, Kind, RunContext, header
 from enginemount.errors import ProblemError
 from enginemount.monodromy.driver import floquet
 from enginemount.monodromy.integrators.rk4 import period_step_matrices
 from enginemount.monodromy.ladder import initial_steps
 from enginemount.monodromy.result import FloquetResult
+from enginemount.preparation.model import check_mass_at
 from enginemount.problem.build import Problem
 from enginemount.quantities import value_of
 from enginemount.report.tables import Table

@@ -106,7 +106,7 @@ def build_model(plant: Plant, formulation, balanced=None) -> EngineModel:
         A constant generalised load (N, N m) that ``F`` carries but that the equilibrium
         the mounts are linearised about already balances (the operating point's drive
         torque held by the gas forcing's mean; see
-        :func:`enginemount.analyses.base.balanced_forcing`): subtracted from ``F``, so
+        :func:`enginemount.preparation.model.balanced_forcing`): subtracted from ``F``, so
         that the response is the deviation from that equilibrium. None: nothing.
     """
     pv = ParameterVector(plant)

@@ -1,5 +1,5 @@
 """Which engine orders the forcing excites, and the engine's mean piston speed: the
-physics behind two plausibility warnings (:mod:`enginemount.analyses.plausibility`).
+physics behind two plausibility warnings (:mod:`enginemount.preparation.plausibility`).
 
 The forcing ``F(t)`` of the model (the generalised force on the frame held at q = 0:
 the shaking forces and moments of the moving parts, the gas torque's reaction, the

@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from enginemount.analyses.excited import excited_orders, mean_piston_speed
-from enginemount.analyses.gas_checks import gas_table_warnings
-from enginemount.analyses.mount_checks import static_mount_warnings
 from enginemount.models.averaged import mean_matrices, natural_frequencies
 from enginemount.plant.mounts import mount_element
+from enginemount.preparation.excited import excited_orders, mean_piston_speed
+from enginemount.preparation.gas_checks import gas_table_warnings
+from enginemount.preparation.mount_checks import static_mount_warnings
 from enginemount.problem.build import Problem
 from enginemount.problem.units import shown, speed_unit
 from enginemount.response.static import free_dof
@@ -142,8 +142,8 @@ def _isolation(problem: Problem, model, values, f_top: float, speed: float,
     """The highest rigid-body mode against the lowest excited order at the lowest
     speed: the mounts isolate only above their modes."""
     radius = float(np.linalg.norm(positions, axis=1).max()) if len(positions) else 1.0
-    at = model.values({"speed_hz": speed}) if values is None else _at_speed(model, values,
-                                                                            speed)
+    at = model.values({"speed_hz": speed}) if values is None else \
+        model.parameters.at(values, "speed_hz", speed)
     orders = excited_orders(model, at, problem.revolutions, radius)
     if not orders.size or f_top <= orders[0] * speed:
         return []
@@ -151,11 +151,3 @@ def _isolation(problem: Problem, model, values, f_top: float, speed: float,
     return [f"the highest rigid-body mode ({f_top:.3g} Hz) is above the lowest excited "
             f"order ({orders[0]:g} at the lowest speed {shown(speed, unit, 'Hz')}: "
             f"{orders[0] * speed:.4g} Hz): no isolation there"]
-
-
-def _at_speed(model, values, speed: float):
-    """``values`` with the speed set to ``speed``."""
-    v = np.array(values, dtype=float).copy()
-    v[model.parameters.index("speed_hz")] = speed
-    return v
-

@@ -1,6 +1,6 @@
 """Plausibility of the cylinder pressure tables (``engine.gas``, ``cylinders[i].gas``):
 inputs that run but are probably a slip. Each is warned with its figure; the run goes
-on (:mod:`enginemount.analyses.plausibility` collects the warnings).
+on (:mod:`enginemount.preparation.plausibility` collects the warnings).
 
 - **Peak pressure** outside [:data:`MIN_PEAK_PA`, :data:`MAX_PEAK_PA`] (5 to 350 bar: a
   cylinder compresses its charge to more than 5 bar even motored, and no engine fires

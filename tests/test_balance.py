@@ -21,9 +21,9 @@ import numpy as np
 import pytest
 
 import enginemount
-from enginemount.analyses.base import model_for
-from enginemount.analyses.free_forces import ROUND_OFF, free_forces, gross_scales
 from enginemount.errors import ProblemError
+from enginemount.preparation.free_forces import ROUND_OFF, free_forces, gross_scales
+from enginemount.preparation.model import model_for
 from enginemount.problem import parse_problem
 
 F_HZ = 50.0

@@ -19,7 +19,6 @@ import pytest
 import yaml
 
 from enginemount import ProblemError
-from enginemount.analyses.base import model_for
 from enginemount.analyses.runner import check_problem, run_problem
 from enginemount.cli import main
 from enginemount.design.averaged import averaged_matrices
@@ -27,10 +26,11 @@ from enginemount.design.hill import hill_graph, hill_maps, hill_matrix
 from enginemount.design.nlp import DesignNLP
 from enginemount.design.spec import design_problem_of
 from enginemount.design.verify import objective_value
+from enginemount.preparation.model import model_for
 from enginemount.problem import parse_problem
 from enginemount.response.forced import over_revolutions
 from enginemount.response.harmonic import harmonic_balance, harmonic_truncation, hill_solve
-from test_mount_models import NODES, bilinear, engine, mount_list
+from fixtures import NODES, bilinear, engine, mount_list
 
 DAMPING = {"x": 150.0, "y": 150.0, "z": 250.0}
 TABLE = {"frequency_hz": [20.0, 60.0, 120.0], "stiffness": {"z": [2.2e5, 2.6e5, 3.1e5]},

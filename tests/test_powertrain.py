@@ -11,13 +11,14 @@ import json
 import numpy as np
 import pytest
 
-from enginemount.analyses.base import model_for, operating_case
-from enginemount.analyses.plausibility import warnings_for
 from enginemount.analyses.static import load_cases
 from enginemount.errors import ProblemError
 from enginemount.models.gas import mean_gas_torque
+from enginemount.preparation.model import model_for, operating_case
+from enginemount.preparation.plausibility import warnings_for
 from enginemount.problem import parse_problem
 from enginemount.response.static import LoadCase, static_load
+from fixtures import pressure_table as table
 
 R, L2 = 0.043, 0.145
 
@@ -38,15 +39,6 @@ def inline4(gas=None, **top):
     if gas is not None:
         data["engine"]["gas"] = gas
     return data
-
-
-def table(peak):
-    """A plausible four-stroke table (peak ``peak`` Pa a little after firing TDC) on
-    a 2 deg grid near TDC."""
-    a = np.r_[np.arange(0, 62, 2), np.arange(70, 720, 30), np.arange(660, 722, 2)]
-    a = np.unique(a)
-    p = 1e5 + (peak - 1e5) * np.exp(-(((a + 360) % 720 - 375) / 25.0) ** 2)
-    return {"crank_angle_deg": a.tolist(), "pressure_Pa": p.tolist()}
 
 
 # ---- gear ratio ---------------------------------------------------------------------

@@ -15,10 +15,10 @@ import pytest
 import yaml
 
 import enginemount
-from enginemount.analyses.base import model_for
 from enginemount.analyses.study import ModelCache, run_study
 from enginemount.cli import main
 from enginemount.errors import ProblemError
+from enginemount.preparation.model import model_for
 from enginemount.problem import parse_problem
 from enginemount.problem.study import at_analysis, parse_study
 
@@ -377,7 +377,7 @@ def test_a_pressure_map_s_mean_torque_makes_one_operating_point_per_speed():
     """A full-load case with drive_torque_Nm: mean_gas on a map of two tables: its mean
     torque, and so the curve mounts' operating point, is read at each analysis' nominal
     speed; analyses at one speed, or held at the same end table, share a model."""
-    from test_powertrain import table
+    from fixtures import pressure_table as table
 
     data = curved()
     del data["load_cases"][1]

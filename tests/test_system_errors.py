@@ -13,8 +13,7 @@ import pytest
 import enginemount
 from enginemount import PeriodicSystem, floquet, periodic_response
 from enginemount.errors import ProblemError
-from enginemount.models import PaperFormulation, build_model
-from enginemount.plant.engine import table1_plant
+from enginemount.examples import paper_engine_example
 from enginemount.response.harmonic import harmonic_balance
 
 t = ca.SX.sym("t")
@@ -97,6 +96,18 @@ def test_a_response_without_forcing_is_refused():
             call(_system())
 
 
+@pytest.mark.parametrize("method, option, known", [
+    ("collocation", "steps", "intervals, degree, scheme"),
+    ("shooting", "intervals", "steps"),
+    ("collocation", "interval", "intervals, degree, scheme"),
+])
+def test_an_option_of_another_method_is_refused(method, option, known):
+    forced = _system(F=ca.cos(2 * np.pi * t), time=t)
+    with pytest.raises(TypeError, match=rf"the option `{option}`, which method "
+                                        rf"'{method}' does not take \(its options: {known}\)$"):
+        periodic_response(forced, method, **{option: 8})
+
+
 def test_times_with_units():
     ureg = pint.UnitRegistry()
     a = _system(period="500 ms", breakpoints=["100 ms"])
@@ -113,7 +124,7 @@ def test_engine_analyses_take_speeds_with_units():
     """What a problem file accepts: ``"1800 rpm"`` is 30 Hz, a stiffness in N/mm."""
     from enginemount.analyses.multipliers import multipliers_at
 
-    model = build_model(table1_plant(8500.0), PaperFormulation())
+    model = paper_engine_example(8500.0)
     v = model.values({"speed_hz": "1800 rpm", "mounts.symmetric.stiffness.z": "150 N/mm"})
     w = model.values({"speed_hz": 30.0, "mounts.symmetric.stiffness.z": 1.5e5})
     np.testing.assert_allclose(v, w, rtol=1e-15, atol=0)

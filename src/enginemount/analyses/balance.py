@@ -1,6 +1,6 @@
 """``kind: balance``: the engine's free forces and moments on rigid supports by engine
 order, at ``speed_hz`` or over ``speeds_hz`` (the physics and the accuracy are in
-:mod:`enginemount.analyses.free_forces`; the keys in ``docs/problem-format.md``).
+:mod:`enginemount.preparation.free_forces`; the keys in ``docs/problem-format.md``).
 
 The summary gives, per order (``orders``, > 0) and axis (x, y, z): ``free_force_N``,
 ``free_moment_N_m`` (about the frame's origin A, the coordinates' origin) and
@@ -15,8 +15,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from enginemount.analyses.base import AnalysisResult, Kind, RunContext, check_mass_at, header
-from enginemount.analyses.free_forces import FreeForces, free_forces
+from enginemount.analyses.base import AnalysisResult, Kind, RunContext, header
+from enginemount.preparation.free_forces import FreeForces, free_forces
+from enginemount.preparation.model import check_mass_at
 from enginemount.problem.build import Problem
 from enginemount.problem.units import shown
 from enginemount.report.tables import Table

@@ -23,9 +23,10 @@ import numpy as np
 import yaml
 
 from enginemount import __version__
-from enginemount.analyses.base import RunContext, model_for, operating_case
+from enginemount.analyses.base import RunContext
 from enginemount.analyses.runner import check_problem, checked_model, run_problem
 from enginemount.errors import EXIT_OK, ModelError, ProblemError
+from enginemount.preparation.model import model_for, operating_case
 from enginemount.problem.build import Problem
 from enginemount.problem.study import Study, at_analysis
 from enginemount.report.study import grouped_warnings

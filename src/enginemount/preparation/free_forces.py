@@ -43,9 +43,9 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from enginemount.analyses.axes import centre_of_mass
 from enginemount.models.averaged import mean_matrices
 from enginemount.models.consistent import piston_travel
+from enginemount.preparation.axes import centre_of_mass
 from enginemount.response.transmitted import order_spectrum
 
 __all__ = ["FreeForces", "free_forces", "gross_scales", "ROUND_OFF"]

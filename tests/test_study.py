@@ -399,3 +399,46 @@ def test_a_pressure_map_s_mean_torque_makes_one_operating_point_per_speed():
              for p in s.problems]
     np.testing.assert_allclose(torques, alone, rtol=1e-12)
     assert torques[0] == torques[1] != torques[2] == torques[3]
+
+
+def test_an_interrupt_in_a_later_analysis_writes_nothing(tmp_path, monkeypatch, capsys):
+    """Ctrl-C while the second analysis runs: exit 130, one line, no results folder
+    (the first analysis' results are not written alone either)."""
+    import enginemount.analyses.study as study_module
+
+    real = study_module.run_problem
+
+    def interrupted(problem, context, model):
+        if problem.analysis_name == "balance":
+            raise KeyboardInterrupt
+        return real(problem, context, model)
+
+    monkeypatch.setattr(study_module, "run_problem", interrupted)
+    path = tmp_path / "s.yaml"
+    path.write_text(yaml.safe_dump(study(MODES, BALANCE, STATIC)))
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out), "--no-progress"]) == 130
+    err = [x for x in capsys.readouterr().err.splitlines() if not x.startswith("[")]
+    assert err == ["interrupted; nothing written"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.yaml"]
+
+
+def test_an_analysis_not_to_be_trusted_is_written_and_gives_the_study_exit_3(
+        tmp_path, monkeypatch, capsys):
+    """One analysis whose result says exit 3 (as an optimisation that did not converge):
+    every folder is written, the study's summary and the line on stderr name it, exit 3."""
+    from enginemount.analyses.balance import BalanceAnalysis
+
+    monkeypatch.setattr(BalanceAnalysis, "exit_code", property(lambda self: 3))
+    path = tmp_path / "s.yaml"
+    path.write_text(yaml.safe_dump(study(MODES, BALANCE)))
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out), "--no-progress"]) == 3
+    top = json.loads((out / "summary.json").read_text())
+    assert top["exit_code"] == 3
+    assert [(e["name"], e["exit_code"]) for e in top["analyses"]] == [("modes", 0),
+                                                                      ("balance", 3)]
+    assert (out / "modes" / "summary.json").is_file()
+    assert (out / "balance" / "summary.json").is_file()
+    err = capsys.readouterr().err
+    assert f"error: {path}: balance: free forces on rigid supports" in err

@@ -118,3 +118,30 @@ def test_a_response_checks_static_plus_dynamic_deflection_against_the_travel():
                  f"the response reaches {1e3 * lo:.3g} mm to {1e3 * hi:.3g} mm at 300 rpm, "
                  f"beyond its travel ({1e3 * 0.999 * lo:.3g} mm to +1e+03 mm): it would run "
                  f"into its snubber"]
+
+
+def test_a_deflection_beyond_any_snubber_without_a_travel_is_warned():
+    """With no travel given: the linear mounts' deflection is affine in the drive torque;
+    at the torque T20 where the largest deflection of any mount and axis reaches 20 mm
+    (UNCHECKED_TRAVEL_M, from two equilibria), 1.05 T20 is warned for that mount and
+    axis, 0.95 T20 is not; a travel on that axis replaces the warning by its own."""
+    from enginemount.preparation.mount_checks import UNCHECKED_TRAVEL_M
+
+    problem = parse_problem(static_data(100.0))
+    model = model_for(problem)
+    g, (_, e100) = load_case_equilibria(problem, model, model.values())
+    slope = (e100.deflection - g.deflection) / 100.0              # m per N m
+    t20 = np.min((UNCHECKED_TRAVEL_M - np.sign(slope) * g.deflection) / np.abs(slope))
+    i, a = np.unravel_index(np.argmin((UNCHECKED_TRAVEL_M - np.sign(slope) * g.deflection)
+                                      / np.abs(slope)), slope.shape)
+    d = g.deflection[i, a] + 1.05 * t20 * slope[i, a]
+    snub = [w for w in mount_warnings(static_data(1.05 * t20)) if "snubbers" in w]
+    assert snub == [f"mounts[{i}] deflects {1e3 * d:.4g} mm along {'xyz'[a]} in load case "
+                    f"'drive', more than the 20 mm within which engine mounts and torque rods "
+                    f"meet their snubbers, and no travel is given: give mounts[{i}].travel to "
+                    f"check it against the mount's own, or stiffen it (is its stiffness in "
+                    f"the unit meant?)"]
+    assert not [w for w in mount_warnings(static_data(0.95 * t20)) if "snubbers" in w]
+    data = static_data(1.05 * t20)
+    data["mounts"][i]["travel"] = {"xyz"[a]: "30 mm"}
+    assert not [w for w in mount_warnings(data) if "snubbers" in w or "travel (" in w]

@@ -30,11 +30,18 @@ from enginemount.problem.mounting import travel_limits
 from enginemount.problem.units import shown, speed_unit
 from enginemount.response.static import LoadCase, load_case, static_equilibrium
 
-__all__ = ["UNLOAD_FRACTION", "load_case_equilibria", "mount_loads", "static_mount_warnings",
-           "dynamic_travel_warnings", "mount_names", "mount_summary", "mount_result_warnings"]
+__all__ = ["UNLOAD_FRACTION", "UNCHECKED_TRAVEL_M", "load_case_equilibria", "mount_loads",
+           "static_mount_warnings", "dynamic_travel_warnings", "mount_names", "mount_summary",
+           "mount_result_warnings"]
 
 #: A compressed mount whose load falls below this share of its gravity load unloads.
 UNLOAD_FRACTION = 0.2
+
+#: A static deflection beyond this (m) along an axis without a ``travel`` is warned:
+#: elastomer and hydraulic engine mounts and torque rods meet their snubbers within
+#: about 5 to 20 mm, so a larger deflection is a mount that would snub, or a stiffness
+#: typed in the wrong unit.
+UNCHECKED_TRAVEL_M = 0.02
 
 
 def mount_names(problem, count: int) -> list[str]:
@@ -126,7 +133,30 @@ def static_mount_warnings(problem, model, values) -> list[str]:
                                f"{e.case.name!r}, beyond its travel ({_limit(t)}): it would "
                                f"run into its snubber; stiffen it, move it, or give it more "
                                f"travel")
+    for e in cases:         # gravity alone has its own sag check (plausibility.py)
+        out += _unchecked_travel(names, travel, e)
     return list(dict.fromkeys(out))
+
+
+def _unchecked_travel(names, travel, e) -> list[str]:
+    """Deflections beyond :data:`UNCHECKED_TRAVEL_M` along axes without a travel: the
+    largest such axis of each mount."""
+    out = []
+    for i, name in enumerate(names):
+        limits = (travel[i] if i < len(travel) else None) or (None, None, None)
+        free = [a for a in range(3) if limits[a] is None
+                and abs(e.deflection[i, a]) > UNCHECKED_TRAVEL_M]
+        if free:
+            a = max(free, key=lambda k: abs(e.deflection[i, k]))
+            key = "mounts.symmetric.travel" if name.startswith("mounts.symmetric") else \
+                f"{name}.travel"
+            d = 1e3 * e.deflection[i, a]
+            out.append(f"{name} deflects {d:.4g} mm along {'xyz'[a]} in load case "
+                       f"{e.case.name!r}, more than the {_mm(UNCHECKED_TRAVEL_M)} within "
+                       f"which engine mounts and torque rods meet their snubbers, and no "
+                       f"travel is given: give {key} to check it against the mount's own, "
+                       f"or stiffen it (is its stiffness in the unit meant?)")
+    return out
 
 
 def _unloading(names, gravity, e) -> list[str]:

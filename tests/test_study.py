@@ -9,6 +9,7 @@ import copy
 import html
 import json
 import re
+import shutil
 
 import numpy as np
 import pytest
@@ -254,7 +255,7 @@ def test_the_study_report_has_every_analysis_and_links_between_them(written):
     assert f"{max(max(r) for r in force):.4g}" in page       # the free-force table
 
 
-def test_only_runs_one_and_keeps_the_others(written, tmp_path):
+def test_only_runs_one_and_keeps_the_others(written, tmp_path, capsys):
     path, out = written
     before = (out / "modes" / "modes.csv").read_text()
     stamp = json.loads((out / "static" / "summary.json").read_text())
@@ -262,9 +263,33 @@ def test_only_runs_one_and_keeps_the_others(written, tmp_path):
     top = json.loads((out / "summary.json").read_text())
     assert [(e["name"], e["this_run"]) for e in top["analyses"]] == [
         ("modes", False), ("static", False), ("balance", True)]
+    assert not any(e.get("stale") for e in top["analyses"])      # the same study file
     assert (out / "modes" / "modes.csv").read_text() == before
     assert json.loads((out / "static" / "summary.json").read_text()) == stamp
     assert "from an earlier run of the study" in (out / "report.html").read_text()
+    # the shared engine changed since: the kept analyses are marked stale and warned
+    changed = study(MODES, STATIC, BALANCE)
+    changed["engine"]["frame"]["mass"] = 140.0
+    moved = tmp_path / "changed.yaml"
+    moved.write_text(yaml.safe_dump(changed, sort_keys=False))
+    copy_out = tmp_path / "copy"
+    shutil.copytree(out, copy_out)
+    capsys.readouterr()
+    assert main(["run", str(moved), "--out", str(copy_out), "--only", "balance"]) == 0
+    top = json.loads((copy_out / "summary.json").read_text())
+    assert [(e["name"], e.get("stale", False)) for e in top["analyses"]] == [
+        ("modes", True), ("static", True), ("balance", False)]
+    err = capsys.readouterr().err
+    for name in ("modes", "static"):
+        assert (f"warning: {name}: kept from an earlier run of the study on other inputs"
+                in err)
+    # another study's results in the folder: nothing of them is kept
+    other = tmp_path / "other.yaml"
+    other.write_text(yaml.safe_dump(study(MODES, STATIC, BALANCE) | {"name": "s2"}))
+    mixed = tmp_path / "mixed"
+    shutil.copytree(out, mixed)
+    assert main(["run", str(other), "--out", str(mixed), "--only", "balance"]) == 0
+    assert sorted(p.name for p in mixed.iterdir() if p.is_dir()) == ["balance"]
     # into a new folder there is nothing to keep
     fresh = tmp_path / "fresh"
     assert main(["run", str(path), "--out", str(fresh), "--only", "static"]) == 0

@@ -24,9 +24,18 @@ def _progress(i: int, n: int, problem) -> None:
           flush=True)
 
 
+def _stale_warnings(target: Path) -> list[str]:
+    """The warnings of the analyses kept from an earlier run on other inputs, from the
+    study summary just written."""
+    import json
+
+    top = json.loads((target / "summary.json").read_text())
+    return [f"{e['name']}: {e['warnings'][-1]}" for e in top["analyses"] if e.get("stale")]
+
+
 def run_study_command(args, study) -> int:
     """``run`` or ``check`` of the study read from ``args.problem``."""
-    from enginemount.analyses.study import ModelCache, check_study, run_study
+    from enginemount.analyses.study import ModelCache, check_study, run_study, view_texts
 
     full = study
     study = study.only(args.only)
@@ -63,11 +72,11 @@ def run_study_command(args, study) -> int:
         shutil.rmtree(checkpoint, ignore_errors=True)
         raise
     files = write_study(result, target, args.problem.read_text(), option, full.names,
-                        keep_earlier=args.only is not None)
+                        keep_earlier=args.only is not None, views=view_texts(full))
     shutil.rmtree(checkpoint, ignore_errors=True)
     for line in result.lines():
         print(line)
-    for warning in result.warnings:
+    for warning in result.warnings + _stale_warnings(target):
         print(f"warning: {warning}", file=sys.stderr)
     folders = [f for f in files if f.is_dir()]
     kept = len(folders) - len(result.results)

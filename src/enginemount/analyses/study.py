@@ -32,7 +32,7 @@ from enginemount.problem.study import Study, at_analysis
 from enginemount.report.study import grouped_warnings
 from enginemount.response.operating import needs_preparation
 
-__all__ = ["ModelCache", "StudyResult", "check_study", "run_study"]
+__all__ = ["ModelCache", "StudyResult", "check_study", "run_study", "view_texts"]
 
 
 def _key(problem: Problem) -> tuple:
@@ -189,20 +189,24 @@ class StudyResult:
         return out
 
     def problem_texts(self) -> dict[str, str]:
-        """Each analysis' own problem file (its single-analysis view, as YAML): what its
-        folder's ``problem.yaml`` holds, runnable alone. Its ``name`` is
-        ``<study>-<analysis>``, so that running it alone writes ``results/<study>-<analysis>/``
-        and never replaces the study's folder."""
-        out = {}
-        for p in self.study.problems:
-            name = f"{self.study.name}-{p.analysis_name}"
-            head = (f"# analysis {p.analysis_name!r} of study {self.study.name!r} "
-                    f"({p.where}), as a file of its own (results/{name}/)\n")
-            view = {"name": name} | {k: v for k, v in p.source.items() if k != "name"}
-            out[p.analysis_name] = head + yaml.safe_dump(
-                view, sort_keys=False, allow_unicode=True, default_flow_style=None,
-                width=100)
-        return out
+        """Each analysis' own problem file (:func:`view_texts`)."""
+        return view_texts(self.study)
+
+
+def view_texts(study: Study) -> dict[str, str]:
+    """Each analysis' own problem file (its single-analysis view, as YAML): what its
+    folder's ``problem.yaml`` holds, runnable alone. Its ``name`` is
+    ``<study>-<analysis>``, so that running it alone writes ``results/<study>-<analysis>/``
+    and never replaces the study's folder."""
+    out = {}
+    for p in study.problems:
+        name = f"{study.name}-{p.analysis_name}"
+        head = (f"# analysis {p.analysis_name!r} of study {study.name!r} "
+                f"({p.where}), as a file of its own (results/{name}/)\n")
+        view = {"name": name} | {k: v for k, v in p.source.items() if k != "name"}
+        out[p.analysis_name] = head + yaml.safe_dump(
+            view, sort_keys=False, allow_unicode=True, default_flow_style=None, width=100)
+    return out
 
 
 def run_study(study: Study, context: RunContext | None = None,

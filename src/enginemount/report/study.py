@@ -35,14 +35,15 @@ __all__ = ["write_study", "grouped_warnings", "STUDY_KIND"]
 #: ``kind`` of a study's own ``summary.json``.
 STUDY_KIND = "study"
 
-def _earlier(target: Path, names) -> dict:
+def _earlier(target: Path, names, study_name: str) -> dict:
     """``{name: (entry, folder)}`` of the analyses ``names`` in earlier results of the
-    study at ``target`` (none when it holds none)."""
+    study ``study_name`` at ``target`` (none when it holds none, or another study's)."""
     try:
         old = json.loads((target / "summary.json").read_text())
     except (OSError, ValueError):
         return {}
-    if not isinstance(old, dict) or old.get("kind") != STUDY_KIND:
+    if not isinstance(old, dict) or old.get("kind") != STUDY_KIND \
+            or old.get("name") != study_name:
         return {}
     entries = {e.get("name"): e for e in old.get("analyses", ()) if isinstance(e, dict)}
     return {n: (entries[n], target / n) for n in names
@@ -114,8 +115,28 @@ def grouped_warnings(found, names) -> list[str]:
             + f": {w}" for w, who in by.items()]
 
 
+def _stale(kept: dict, views) -> dict:
+    """The kept analyses' entries, each marked ``stale`` (with a warning) where its
+    folder's ``problem.yaml`` is not the view the study file gives it now."""
+    out = {}
+    for name, (entry, folder) in kept.items():
+        entry = entry | {"this_run": False}
+        try:
+            was = (folder / "problem.yaml").read_text()
+        except OSError:
+            was = None
+        if views is not None and name in views and was != views[name]:
+            entry = entry | {"stale": True, "warnings": list(entry.get("warnings") or ()) + [
+                f"kept from an earlier run of the study on other inputs (the study file's "
+                f"engine, mounts, load cases or this analysis' keys have changed since): "
+                f"run it again (--only {name}) or the whole study"]}
+        out[name] = entry
+    return out
+
+
 def write_study(result, target: Path, problem_text: str | None = None,
-                option: str = "--out", order=None, keep_earlier: bool = False) -> list[Path]:
+                option: str = "--out", order=None, keep_earlier: bool = False,
+                views=None) -> list[Path]:
     """Write a study's results (a ``StudyResult``: ``names``, ``results``, ``entries()``,
     ``problem_texts()``, ``models_built``, ``study``) to ``target``; return the files and
     folders at its top.
@@ -127,11 +148,15 @@ def write_study(result, target: Path, problem_text: str | None = None,
     keep_earlier : bool
         Keep the folders of the analyses of ``order`` that ``result`` did not run from an
         earlier run of the study at ``target`` (``--only``).
+    views : dict, optional
+        Every analysis' view as the study file gives it now (``view_texts``): a kept
+        folder whose ``problem.yaml`` differs is marked ``stale`` and warned.
     """
     target = Path(target)
     order = list(order or result.names)
     fresh = {e["name"]: e | {"this_run": True} for e in result.entries()}
-    kept = _earlier(target, [n for n in order if n not in fresh]) if keep_earlier else {}
+    kept = (_earlier(target, [n for n in order if n not in fresh], result.study.name)
+            if keep_earlier else {})
     texts = result.problem_texts()
 
     def fill(stage: Path) -> None:
@@ -140,8 +165,9 @@ def write_study(result, target: Path, problem_text: str | None = None,
             write_into(stage / name, r, texts.get(name))
         for name, (_, folder) in kept.items():
             shutil.copytree(folder, stage / name)
-        entries = [fresh[n] if n in fresh else kept[n][0] | {"this_run": False}
-                   for n in order if n in fresh or n in kept]
+        old = _stale(kept, views)
+        entries = [fresh[n] if n in fresh else old[n] for n in order
+                   if n in fresh or n in old]
         summary = {"name": result.study.name, "description": result.study.description,
                    "kind": STUDY_KIND, "enginemount_version": __version__,
                    "analyses": entries, "models_built": result.models_built,

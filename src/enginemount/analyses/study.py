@@ -121,7 +121,8 @@ def check_study(study: Study, cache: ModelCache | None = None) -> list[str]:
         lines += [x for x in out if not x.startswith("warning: ")]
         found += [(p.analysis_name, x[len("warning: "):]) for x in out
                   if x.startswith("warning: ")]
-    head = (f"ok: study {study.name} ({len(study.problems)} analyses, {cache.built} "
+    n = len(study.problems)
+    head = (f"ok: study {study.name} ({n} analys{'es' if n != 1 else 'is'}, {cache.built} "
             f"model{'s' if cache.built != 1 else ''})")
     return [head] + lines + [f"warning: {w}" for w in grouped_warnings(found, study.names)]
 

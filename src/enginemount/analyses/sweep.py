@@ -13,6 +13,7 @@ from enginemount.execution.evaluate import check_overrides
 from enginemount.models.averaged import mean_matrices, natural_frequencies
 from enginemount.preparation.model import check_mass_at, formulations_of, model_for
 from enginemount.problem.build import Problem
+from enginemount.problem.units import shown
 from enginemount.report.tables import Table
 from enginemount.stability.refine import RefineOptions
 from enginemount.stability.sweeps import SweepOptions, SweepResult, join_sweeps, sweep
@@ -119,9 +120,16 @@ class SweepAnalysis(AnalysisResult):
 
     def lines(self) -> list[str]:
         res = self.sweep
-        out = [f"sweep over {res.speeds_hz.size} speeds, {res.speeds_hz[0]:g} to "
-               f"{res.speeds_hz[-1]:g} Hz"]
-        for d in self.per_series():
+        unit = self.head.get("speed_unit")
+        unit = None if unit in (None, "Hz") else unit
+        series = self.per_series()
+        unstable = [d["label"] for d in series if d["unstable_intervals_hz"]]
+        verdict = ("stable at every speed" if not unstable else
+                   f"UNSTABLE in {sum(len(d['unstable_intervals_hz']) for d in series)} "
+                   f"interval(s) ({', '.join(unstable)})")
+        out = [f"sweep over {res.speeds_hz.size} speeds, {shown(res.speeds_hz[0], unit, 'Hz')}"
+               f" to {shown(res.speeds_hz[-1], unit, 'Hz')}: {verdict}"]
+        for d in series:
             iv = ", ".join(f"[{a:.3f}, {b:.3f}] Hz"
                            for a, b in d["unstable_intervals_hz"]) or "none"
             pk = d["peak"]

@@ -177,3 +177,14 @@ def test_the_schema_imports_no_numerics():
 def test_at_least_five_stage_folders():
     folders = [p for p in PKG.iterdir() if p.is_dir() and (p / "__init__.py").exists()]
     assert len(folders) >= 5
+
+
+def test_no_module_imports_a_private_name_of_another():
+    """docs/architecture.md: public names only across modules."""
+    bad = []
+    for m, p in MODULES.items():
+        for node in ast.walk(ast.parse(p.read_text())):
+            if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("enginemount"):
+                bad += [f"{m} <- {node.module}.{a.name}" for a in node.names
+                        if a.name.startswith("_") and not a.name.startswith("__")]
+    assert not bad, bad

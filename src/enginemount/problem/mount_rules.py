@@ -9,7 +9,7 @@ from enginemount.errors import ProblemError
 from enginemount.problem.schema import SymmetricMountsSpec
 from enginemount.problem.units import shown_at, unit_of_parameter
 
-__all__ = ["is_hysteretic", "check_design_parameter", "check_design_bounds"]
+__all__ = ["is_hysteretic", "is_extended", "check_design_parameter", "check_design_bounds"]
 
 AXES = "xyz"
 
@@ -20,7 +20,9 @@ def is_hysteretic(spec) -> bool:
     return spec.dynamic is not None or (lf is not None and any(getattr(lf, a) for a in AXES))
 
 
-def _extended(spec) -> bool:
+def is_extended(spec) -> bool:
+    """Whether a mount spec has more than rates and dampers: a loss factor, a dynamic
+    stiffness table or a force-deflection curve."""
     return spec.loss_factor is not None or spec.dynamic is not None or spec.curve is not None
 
 
@@ -30,7 +32,7 @@ def check_design_parameter(name: str, mounts, where: str) -> None:
     set by its curve or by a dynamic stiffness table, and not a mount of a ``symmetric``
     block expanded for its elastomer keys."""
     if name.startswith("mounts.symmetric.") and isinstance(mounts, SymmetricMountsSpec) \
-            and _extended(mounts.symmetric):
+            and is_extended(mounts.symmetric):
         raise ProblemError(where, f"unknown parameter {name!r}: this symmetric block has "
                                   "elastomer keys, so it is four mounts, mounts[0] to "
                                   "mounts[3] (+x+y, +x-y, -x+y, -x-y), which cannot be "
@@ -41,7 +43,7 @@ def check_design_parameter(name: str, mounts, where: str) -> None:
         return
     i, field, axis = int(m.group(1)), m.group(2), m.group(3)
     if isinstance(mounts, SymmetricMountsSpec):
-        if not _extended(mounts.symmetric):
+        if not is_extended(mounts.symmetric):
             return
         raise ProblemError(where, "the symmetric block with elastomer keys is four mounts "
                                   "that cannot be written back separately; list the mounts "

@@ -18,9 +18,9 @@ from enginemount.plant.elastomer import ElastomerMount, LossFactor3
 from enginemount.plant.engine import Damping3, Mount, Stiffness3, SymmetricMounts, Vector3
 from enginemount.problem.messages import validate
 from enginemount.problem.mount_rules import (
-    _extended,
     check_design_bounds,
     check_design_parameter,
+    is_extended,
     is_hysteretic,
 )
 from enginemount.problem.schema import MountSpec, SymmetricMountsSpec
@@ -94,7 +94,7 @@ def plant_mounts(mounts):
     of mount specs)."""
     if isinstance(mounts, SymmetricMountsSpec):
         s = mounts.symmetric
-        if not _extended(s):
+        if not is_extended(s):
             k = _stiffness(s, "mounts.symmetric")
             return SymmetricMounts(s.half_length, s.half_width, s.height, Stiffness3(*k),
                                    Damping3(s.damping.x, s.damping.y, s.damping.z))
@@ -104,7 +104,7 @@ def plant_mounts(mounts):
     out = []
     for i, x in enumerate(mounts):
         where = f"mounts[{i}]"
-        if _extended(x):
+        if is_extended(x):
             out.append(_elastomer(x, Vector3(*x.position), where))
         else:
             out.append(Mount(Vector3(*x.position), Stiffness3(*_stiffness(x, where)),

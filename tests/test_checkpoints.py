@@ -162,9 +162,8 @@ def test_blocks_are_written_atomically(model, tmp_path, monkeypatch, fsync):
 SCRIPT = textwrap.dedent("""
     import sys
     import numpy as np
+    from enginemount.examples import paper_engine_example
     from enginemount.execution.points import LocalExecutor, Task, run_points
-    from enginemount.models import PaperFormulation, build_model
-    from enginemount.plant.engine import table1_plant
 
     model = paper_engine_example(8500.0)
     # two fast chunks, then 29 of several seconds each

@@ -117,9 +117,14 @@ def worker_ready():
     return True
 
 
-def worker_init():
+def worker_init(pids=None):
     """Local workers leave Ctrl-C to the parent, which ends them (see
-    :meth:`~enginemount.execution.local.LocalExecutor._terminate`)."""
+    :meth:`~enginemount.execution.local.LocalExecutor._terminate`); each tells the parent
+    its process id through ``pids`` (a ``multiprocessing.SimpleQueue``), so that the
+    parent can end it through public APIs only."""
+    import os
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if pids is not None:
+        pids.put(os.getpid())

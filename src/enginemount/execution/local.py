@@ -106,6 +106,7 @@ class LocalExecutor(Executor):
         self.parent_lane = bool(parent_lane)
         self.prefetch = prefetch
         self._pool = None
+        self._pids = None
         self._inherited: set[str] = set()       # model keys the workers were forked with
         self._closed = False
         self._lock = threading.Lock()
@@ -134,9 +135,10 @@ class LocalExecutor(Executor):
             if self._closed:
                 raise RuntimeError("cannot schedule new futures after shutdown")
             if self._pool is None:
-                pool = ProcessPoolExecutor(self.processes,
-                                           mp_context=mp.get_context(self.start_method),
-                                           initializer=worker_init)
+                context = mp.get_context(self.start_method)
+                self._pids = context.SimpleQueue()
+                pool = ProcessPoolExecutor(self.processes, mp_context=context,
+                                           initializer=worker_init, initargs=(self._pids,))
                 if self.start_method == "fork" and model is not None:
                     key = model_ref(model, payload=False).key
                     REGISTRY.models[key] = model
@@ -169,20 +171,25 @@ class LocalExecutor(Executor):
 
     def _terminate(self) -> None:
         """End the workers now (a failed or interrupted run): queued chunks are
-        cancelled, running ones killed; the next use starts new workers."""
+        cancelled, running ones killed; the next use starts new workers.
+
+        Public APIs only: ``ProcessPoolExecutor.terminate_workers`` where Python has it
+        (3.14), else the workers' own process ids (sent by :func:`~enginemount.execution.
+        chunks.worker_init`), ended by ``SIGTERM`` and reaped by ``multiprocessing.
+        active_children``."""
         with self._lock:
             pool, self._pool, self._inherited = self._pool, None, set()
+            pids, self._pids = self._pids, None
         if pool is None:
             return
-        processes = list((getattr(pool, "_processes", None) or {}).values())
+        if hasattr(pool, "terminate_workers"):
+            pool.terminate_workers()
+            return
+        started = set()
+        while pids is not None and not pids.empty():
+            started.add(pids.get())
         pool.shutdown(wait=False, cancel_futures=True)
-        for p in processes:
-            try:
-                p.terminate()
-            except (OSError, ValueError, AttributeError):   # already gone
-                pass
-        for p in processes:
-            p.join(timeout=1.0)
+        _end(started)
 
     def __exit__(self, exc_type, exc, tb):
         if exc_type is not None:
@@ -337,3 +344,19 @@ class _Lanes:
             wait(starting, timeout=0.05, return_when=FIRST_COMPLETED)
         else:
             time.sleep(0.005)
+
+
+def _end(pids: set[int], timeout: float = 1.0) -> None:
+    """``SIGTERM`` to the worker processes ``pids`` (children of this process), then
+    wait up to ``timeout`` s while ``multiprocessing.active_children`` reaps them."""
+    import multiprocessing as mp
+    import signal
+
+    for pid in pids:
+        try:
+            os.kill(pid, signal.SIGTERM)
+        except (ProcessLookupError, PermissionError):   # already gone
+            pass
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and {c.pid for c in mp.active_children()} & pids:
+        time.sleep(0.01)

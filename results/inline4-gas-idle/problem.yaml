@@ -64,8 +64,8 @@ mounts:                                      # N/m per axis; z on a progressive 
       z:
         deflection: ["-10 mm", "-8 mm", "-6 mm", "-5 mm", "-4 mm", "-3 mm", "-2 mm", "-1 mm", "0 mm", "1 mm", "2 mm", "3 mm", "4 mm", "6 mm", "8 mm"]
         force: [-7055.6, -4044.4, -2100.0, -1444.4, -955.6, -600.0, -344.4, -155.6, 0.0, 155.6, 344.4, 600.0, 955.6, 2100.0, 4044.4]
-load_cases:                                  # drive torque left out: the mean gas torque
-  - {name: idle, gravity: true}
+load_cases:                                  # the operating point holds the mean gas torque
+  - {name: idle, gravity: true, drive_torque_Nm: mean_gas}
 operating_point: idle
 analysis:
   kind: response

@@ -27,44 +27,44 @@ engine:
   - {piston_mass: 0.38, offset: -0.135, phase_deg: 0, conrod_mass: 0.52, conrod_cg: 0.038}
 mounts:
 - position: [0.26, 0.21, 0.05]
-  stiffness: {x: 50000.01792270121, y: 50000.0013905602, z: 95154.40949196006}
-  damping: {x: 2999.9989053710246, y: 2.4574801324033073, z: 0.5073487968614973}
+  stiffness: {x: 50000.017923001076, y: 50000.00139056013, z: 95154.411148243}
+  damping: {x: 2999.9989053411073, y: 2.457613780550223, z: 0.5071572110493597}
 - position: [0.26, -0.21, 0.05]
-  stiffness: {x: 50000.017612538635, y: 50000.0013905602, z: 92855.99041682795}
-  damping: {x: 2999.9988588536944, y: 2.4574801324030453, z: 2.1686928973263817}
+  stiffness: {x: 50000.01761278628, y: 50000.00139056013, z: 92855.98876056714}
+  damping: {x: 2999.9988588311953, y: 2.4576137805502354, z: 2.169251013326497}
 - position: [-0.3, 0.18, -0.12]
-  stiffness: {x: 50000.02467999136, y: 50000.0, z: 82596.55380838456}
-  damping: {x: 2999.998481706279, y: 0.5000747977764761, z: 0.5512507593870162}
+  stiffness: {x: 50000.02468072838, y: 50000.0, z: 82596.55187590078}
+  damping: {x: 2999.9984816378087, y: 0.5000747719234511, z: 0.5513911108940146}
 - position: [-0.3, -0.18, -0.12]
-  stiffness: {x: 50000.02410531803, y: 50000.0, z: 80345.79277964823}
-  damping: {x: 2999.9983771598745, y: 0.500074797776477, z: 1.7113866838590117}
+  stiffness: {x: 50000.02410598774, y: 50000.0, z: 80345.79471194565}
+  damping: {x: 2999.9983771582865, y: 0.5000747718440322, z: 1.710862792912274}
 analysis:
   kind: optimize
   design:
-  - {parameter: 'mounts[0].stiffness.x', lower: 50000.0, upper: 500000.0, start: 50000.01792270121}
-  - {parameter: 'mounts[0].stiffness.y', lower: 50000.0, upper: 500000.0, start: 50000.0013905602}
-  - {parameter: 'mounts[0].stiffness.z', lower: 50000.0, upper: 500000.0, start: 95154.40949196006}
-  - {parameter: 'mounts[0].damping.x', lower: 0.5, upper: 3000, start: 2999.9989053710246}
-  - {parameter: 'mounts[0].damping.y', lower: 0.5, upper: 3000, start: 2.4574801324033073}
-  - {parameter: 'mounts[0].damping.z', lower: 0.5, upper: 3000, start: 0.5073487968614973}
-  - {parameter: 'mounts[1].stiffness.x', lower: 50000.0, upper: 500000.0, start: 50000.017612538635}
-  - {parameter: 'mounts[1].stiffness.y', lower: 50000.0, upper: 500000.0, start: 50000.0013905602}
-  - {parameter: 'mounts[1].stiffness.z', lower: 50000.0, upper: 500000.0, start: 92855.99041682795}
-  - {parameter: 'mounts[1].damping.x', lower: 0.5, upper: 3000, start: 2999.9988588536944}
-  - {parameter: 'mounts[1].damping.y', lower: 0.5, upper: 3000, start: 2.4574801324030453}
-  - {parameter: 'mounts[1].damping.z', lower: 0.5, upper: 3000, start: 2.1686928973263817}
-  - {parameter: 'mounts[2].stiffness.x', lower: 50000.0, upper: 500000.0, start: 50000.02467999136}
+  - {parameter: 'mounts[0].stiffness.x', lower: 50000.0, upper: 500000.0, start: 50000.017923001076}
+  - {parameter: 'mounts[0].stiffness.y', lower: 50000.0, upper: 500000.0, start: 50000.00139056013}
+  - {parameter: 'mounts[0].stiffness.z', lower: 50000.0, upper: 500000.0, start: 95154.411148243}
+  - {parameter: 'mounts[0].damping.x', lower: 0.5, upper: 3000, start: 2999.9989053411073}
+  - {parameter: 'mounts[0].damping.y', lower: 0.5, upper: 3000, start: 2.457613780550223}
+  - {parameter: 'mounts[0].damping.z', lower: 0.5, upper: 3000, start: 0.5071572110493597}
+  - {parameter: 'mounts[1].stiffness.x', lower: 50000.0, upper: 500000.0, start: 50000.01761278628}
+  - {parameter: 'mounts[1].stiffness.y', lower: 50000.0, upper: 500000.0, start: 50000.00139056013}
+  - {parameter: 'mounts[1].stiffness.z', lower: 50000.0, upper: 500000.0, start: 92855.98876056714}
+  - {parameter: 'mounts[1].damping.x', lower: 0.5, upper: 3000, start: 2999.9988588311953}
+  - {parameter: 'mounts[1].damping.y', lower: 0.5, upper: 3000, start: 2.4576137805502354}
+  - {parameter: 'mounts[1].damping.z', lower: 0.5, upper: 3000, start: 2.169251013326497}
+  - {parameter: 'mounts[2].stiffness.x', lower: 50000.0, upper: 500000.0, start: 50000.02468072838}
   - {parameter: 'mounts[2].stiffness.y', lower: 50000.0, upper: 500000.0, start: 50000.0}
-  - {parameter: 'mounts[2].stiffness.z', lower: 50000.0, upper: 500000.0, start: 82596.55380838456}
-  - {parameter: 'mounts[2].damping.x', lower: 0.5, upper: 3000, start: 2999.998481706279}
-  - {parameter: 'mounts[2].damping.y', lower: 0.5, upper: 3000, start: 0.5000747977764761}
-  - {parameter: 'mounts[2].damping.z', lower: 0.5, upper: 3000, start: 0.5512507593870162}
-  - {parameter: 'mounts[3].stiffness.x', lower: 50000.0, upper: 500000.0, start: 50000.02410531803}
+  - {parameter: 'mounts[2].stiffness.z', lower: 50000.0, upper: 500000.0, start: 82596.55187590078}
+  - {parameter: 'mounts[2].damping.x', lower: 0.5, upper: 3000, start: 2999.9984816378087}
+  - {parameter: 'mounts[2].damping.y', lower: 0.5, upper: 3000, start: 0.5000747719234511}
+  - {parameter: 'mounts[2].damping.z', lower: 0.5, upper: 3000, start: 0.5513911108940146}
+  - {parameter: 'mounts[3].stiffness.x', lower: 50000.0, upper: 500000.0, start: 50000.02410598774}
   - {parameter: 'mounts[3].stiffness.y', lower: 50000.0, upper: 500000.0, start: 50000.0}
-  - {parameter: 'mounts[3].stiffness.z', lower: 50000.0, upper: 500000.0, start: 80345.79277964823}
-  - {parameter: 'mounts[3].damping.x', lower: 0.5, upper: 3000, start: 2999.9983771598745}
-  - {parameter: 'mounts[3].damping.y', lower: 0.5, upper: 3000, start: 0.500074797776477}
-  - {parameter: 'mounts[3].damping.z', lower: 0.5, upper: 3000, start: 1.7113866838590117}
+  - {parameter: 'mounts[3].stiffness.z', lower: 50000.0, upper: 500000.0, start: 80345.79471194565}
+  - {parameter: 'mounts[3].damping.x', lower: 0.5, upper: 3000, start: 2999.9983771582865}
+  - {parameter: 'mounts[3].damping.y', lower: 0.5, upper: 3000, start: 0.5000747718440322}
+  - {parameter: 'mounts[3].damping.z', lower: 0.5, upper: 3000, start: 1.710862792912274}
   speeds_hz: {start: 9.0, stop: 16.0, step: 1.0}
   objective: total_mean_square
   moment_length: 0.3

@@ -1,4 +1,4 @@
-# Optimised by enginemount from problem 'optimize-multivariable': Ipopt: Solve_Succeeded; verified: max |multiplier| = 0.995913 <= 0.999 on 9 speeds, objective by shooting within 9.4e-11, static limits and natural frequency bounds hold
+# Optimised by enginemount from problem 'optimize-multivariable': Ipopt: Solve_Succeeded; verified: max |multiplier| = 0.995913 <= 0.999 on 9 speeds, objective by shooting within 8.8e-11, static limits and natural frequency bounds hold
 # Re-run with: enginemount run optimized.yaml
 name: optimize-multivariable-optimized
 description: Paper engine (eps = 1/3), stiffness per axis and mount positions
@@ -31,18 +31,18 @@ engine:
   - {piston_mass: 81, offset: -1.6, phase_deg: 0}
 mounts:
   symmetric:
-    half_length: 1.7727814170921021
+    half_length: 1.6922981570276205
     half_width: 0.5
     height: 0.6
-    stiffness: {x: 1034742.9467840854, y: 500000.0, z: 686127.7431601437}
+    stiffness: {x: 749069.9207279795, y: 500000.0, z: 686127.7431601437}
     damping: {x: 1000, y: 1000, z: 1000}
 analysis:
   kind: optimize
   design:
-  - {parameter: mounts.symmetric.stiffness.x, lower: 500000.0, upper: 6000000.0, start: 1034742.9467840854}
+  - {parameter: mounts.symmetric.stiffness.x, lower: 500000.0, upper: 6000000.0, start: 749069.9207279795}
   - {parameter: mounts.symmetric.stiffness.y, lower: 500000.0, upper: 6000000.0, start: 500000.0}
   - {parameter: mounts.symmetric.stiffness.z, lower: 500000.0, upper: 6000000.0, start: 686127.7431601437}
-  - {parameter: mounts.symmetric.half_length, lower: 1.2, upper: 2.2, start: 1.7727814170921021}
+  - {parameter: mounts.symmetric.half_length, lower: 1.2, upper: 2.2, start: 1.6922981570276205}
   - {parameter: mounts.symmetric.half_width, lower: 0.5, upper: 0.9, start: 0.5}
   - {parameter: mounts.symmetric.height, lower: 0.6, upper: 1.4, start: 0.6}
   speeds_hz: [5.4, 5.6, 5.8]

@@ -1,4 +1,4 @@
-# Optimised by enginemount from problem 'optimize-paper-engine': Ipopt: Solve_Succeeded; verified: max |multiplier| = 0.992918 <= 0.999 on 21 speeds, objective by shooting within 6.4e-12, static limits hold
+# Optimised by enginemount from problem 'optimize-paper-engine': Ipopt: Solve_Succeeded; verified: max |multiplier| = 0.998930 <= 0.999 on 21 speeds, objective by shooting within 1.3e-10, static limits hold
 # Re-run with: enginemount run optimized.yaml
 name: optimize-paper-engine-optimized
 description: Paper engine (eps = 1/3), lightly damped mounts, out of parametric resonance with least transmitted
@@ -35,15 +35,15 @@ mounts:
     half_length: 1.8
     half_width: 0.72
     height: 1.2
-    stiffness: {x: 2060000.0, y: 6000000.0, z: 1372255.4864119715}
-    damping: {x: 1000, y: 20000.0, z: 1504.973179466123}
+    stiffness: {x: 2060000.0, y: 500000.0, z: 1372255.4863064154}
+    damping: {x: 1000, y: 138.71934186013456, z: 327.6983311335281}
 analysis:
   kind: optimize
   design:
-  - {parameter: mounts.symmetric.stiffness.z, lower: 500000.0, upper: 6000000.0, start: 1372255.4864119715}
-  - {parameter: mounts.symmetric.stiffness.y, lower: 500000.0, upper: 6000000.0, start: 6000000.0}
-  - {parameter: mounts.symmetric.damping.z, lower: 100, upper: 20000.0, start: 1504.973179466123}
-  - {parameter: mounts.symmetric.damping.y, lower: 100, upper: 20000.0, start: 20000.0}
+  - {parameter: mounts.symmetric.stiffness.z, lower: 500000.0, upper: 6000000.0, start: 1372255.4863064154}
+  - {parameter: mounts.symmetric.stiffness.y, lower: 500000.0, upper: 6000000.0, start: 500000.0}
+  - {parameter: mounts.symmetric.damping.z, lower: 100, upper: 20000.0, start: 327.6983311335281}
+  - {parameter: mounts.symmetric.damping.y, lower: 100, upper: 20000.0, start: 138.71934186013456}
   speeds_hz: {start: 5.4, stop: 5.9, step: 0.1}
   objective: total_mean_square
   moment_length: 1.0

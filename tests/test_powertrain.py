@@ -89,6 +89,20 @@ def test_the_operating_point_holds_the_output_torque_and_the_forcing_its_engine_
     assert abs(F[3].mean()) < 1e-3 * abs(T)
 
 
+def test_an_output_turning_against_the_crank_loads_the_mounts_the_other_way():
+    """gear_ratio -3.5 (a countershaft transaxle): the frame receives +3.5 T about e1, the
+    load of a drive torque of -700 N m on the engine alone."""
+    data = inline4(load_cases=[{"name": "transaxle", "drive_torque_Nm": 200,
+                                "gear_ratio": -3.5},
+                               {"name": "same", "drive_torque_Nm": -700}],
+                   analysis={"kind": "static"})
+    problem = parse_problem(data)
+    first, same = load_cases(problem.analysis, 0.0, problem.load_cases)
+    F_s, M = np.zeros(6), np.eye(6)
+    assert static_load(first, F_s, M)[3] == 700.0
+    np.testing.assert_array_equal(static_load(first, F_s, M), static_load(same, F_s, M))
+
+
 def test_a_gear_ratio_of_zero_is_refused():
     with pytest.raises(ProblemError, match=r"load_cases\[0\]\.gear_ratio: must not be 0"):
         parse_problem(inline4(load_cases=[{"name": "n", "drive_torque_Nm": 1,

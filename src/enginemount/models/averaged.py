@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["AVERAGE_SAMPLES", "mean_coefficients", "mean_matrices", "natural_frequencies"]
+__all__ = ["AVERAGE_SAMPLES", "mean_coefficients", "mean_matrices", "mean_state_matrix",
+           "natural_frequencies"]
 
 #: Samples of one period for the means. The engine's coefficients are trigonometric
 #: polynomials in the crank angle (orders up to 2 from the crank and the rotors, the
@@ -26,6 +27,18 @@ def mean_coefficients(system, samples: int = AVERAGE_SAMPLES):
     equispaced points of its period."""
     c = system.evaluate(np.arange(samples) * (system.period / samples))
     return c.M.mean(axis=0), c.D.mean(axis=0), c.K.mean(axis=0)
+
+
+def mean_state_matrix(system, samples: int = AVERAGE_SAMPLES) -> np.ndarray:
+    """The state matrix of the averaged system: ``[[0, I], [-M_bar^-1 K_bar,
+    -M_bar^-1 D_bar]]`` of a second-order system, ``A_bar`` (``-D_bar``) of a first-order
+    one (:attr:`~enginemount.periodic.system.PeriodicSystem.order`)."""
+    M, D, K = mean_coefficients(system, samples)
+    if getattr(system, "order", 2) == 1:
+        return -D
+    n = M.shape[0]
+    return np.block([[np.zeros((n, n)), np.eye(n)],
+                     [-np.linalg.solve(M, K), -np.linalg.solve(M, D)]])
 
 
 def mean_matrices(model, values, samples: int = AVERAGE_SAMPLES) -> tuple[np.ndarray,

@@ -103,6 +103,8 @@ def parameter_label(name: str, unit: str) -> str:
         parts = [p for p in name.replace("[", " ").replace("]", "").split(".")
                  if p not in ("engine", "symmetric")]
         text = " ".join(parts).replace("_", " ")
+    if unit is None:                  # a family's parameter: its unit is the user's
+        return text
     u = {"1": "dimensionless", "": "dimensionless"}.get(unit, unit.replace("*", " "))
     return f"{text} ({u})"
 

@@ -44,6 +44,7 @@ from enginemount.stability.tongues import (
     crossing,
     curvature_bound,
     grid_runs,
+    runs_by_order,
     tongue,
 )
 
@@ -143,11 +144,20 @@ class SeriesRefinement:
         which fix the sign of each one's frequency. Without it, each takes the value
         nearest its branch.
     options : RefineOptions
+    frequency : callable, optional
+        ``frequency(x) -> Hz``: the frequency of the coefficients (one over their period)
+        at the coordinate ``x`` searched along; default ``x`` itself (the coordinate is
+        the engine speed). A family of systems swept over another parameter
+        (:mod:`enginemount.stability.family`) gives its own; every "Hz" above is then in
+        the coordinate's unit, and the orders ``k`` count this frequency.
     """
 
     def __init__(self, speeds, multipliers, errors, modes_hz, *, predicted=None,
-                 spectrum=None, options: RefineOptions = RefineOptions()):
+                 spectrum=None, options: RefineOptions = RefineOptions(), frequency=None):
         self.speeds = np.asarray(speeds, dtype=float)
+        self.frequency = frequency
+        self.rates = self.speeds if frequency is None else \
+            np.array([float(frequency(x)) for x in self.speeds])
         self.modes = np.asarray(sorted(modes_hz), dtype=float)
         self.limit, self.tol = float(options.threshold), options.edge_tolerance_hz
         self.budget, self.min_growth = options.budget, options.min_growth
@@ -170,10 +180,10 @@ class SeriesRefinement:
         if spectrum is not None:
             pairs = spectrum(self.speeds, list(multipliers))
             multipliers, kap = [b for b, _ in pairs], [k for _, k in pairs]
-        att = track(multipliers, self.speeds, pred, kap)
+        att = track(multipliers, self.rates, pred, kap)
         self.nu = np.array([np.where(np.isfinite(a.nu), a.nu, self.modes) for a in att])
-        self.grid = [self._make(float(f), a, float(e))
-                     for f, a, e in zip(self.speeds, att, errors, strict=True)]
+        self.grid = [self._make(float(f), a, float(e), float(r))
+                     for f, a, e, r in zip(self.speeds, att, errors, self.rates, strict=True)]
         for p in self.grid:
             self.cache[p.f] = p
         inside = self._runs()
@@ -193,24 +203,18 @@ class SeriesRefinement:
         for p, q in sorted(pairs):
             probe = Resonance(p, q, 0, self.limit)
             flags = [probe.unstable(pt) for pt in self.grid]
-            i = 0
-            while i < m:
-                if not flags[i]:
-                    i += 1
-                    continue
-                i1 = i
-                while i1 + 1 < m and flags[i1 + 1]:
-                    i1 += 1
+            for i, i1, strict in runs_by_order(flags, [probe.order(pt) if flags[j] else 0
+                                                        for j, pt in enumerate(self.grid)]):
                 inside.update(range(i, i1))
                 top = max(range(i, i1 + 1), key=lambda j: probe.growth(self.grid[j]))
-                k = int(round((self.nu[top, p] + self.nu[top, q]) / self.speeds[top]))
-                res = Resonance(p, q, k, self.limit)
+                k = probe.order(self.grid[i]) if strict else \
+                    int(round((self.nu[top, p] + self.nu[top, q]) / self.rates[top]))
+                res = Resonance(p, q, k, self.limit, strict)
                 gen = tongue(res, self.grid[i - 1] if i > 0 else None, self.grid[i],
                              self.grid[i1], self.grid[i1 + 1] if i1 + 1 < m else None,
                              self.tol, probe.growth(self.grid[top]))
                 self.tasks.append(_Task(gen, False, (p, q), (self.grid[max(i - 1, 0)].f,
                                                              self.grid[min(i1 + 1, m - 1)].f)))
-                i = i1 + 1
         return inside
 
     def _crossings(self, inside: set) -> None:
@@ -221,13 +225,14 @@ class SeriesRefinement:
                 for p in range(nb) for q in range(p, nb)}
         for i in range(len(self.grid) - 1):
             a, b = self.grid[i], self.grid[i + 1]
-            floor = 16 * max(a.err, b.err, 1e-13) * b.f / (2 * np.pi)
+            floor = 16 * max(a.err, b.err, 1e-13) * b.rate / (2 * np.pi)
+            d_rate = (b.rate - a.rate) / (b.f - a.f)     # 1 where the coordinate is it
             for p in range(nb):
                 for q in range(p, nb):
                     s_a, s_b = self.nu[i, p] + self.nu[i, q], self.nu[i + 1, p] + self.nu[i + 1, q]
                     error = 4 * max(curv[p, q][i], curv[p, q][i + 1]) * (b.f - a.f) ** 2 / 8 \
                         + floor
-                    g = sorted((s_a / a.f, s_b / b.f))
+                    g = sorted((s_a / a.rate, s_b / b.rate))
                     ks = range(max(1, math.ceil(g[0])), min(self.max_order, math.floor(g[1])) + 1)
                     if not ks:
                         continue
@@ -235,8 +240,8 @@ class SeriesRefinement:
                         self.covered += len(ks)
                         continue
                     slope_s = (s_b - s_a) / (b.f - a.f)
-                    slope = 1.5 * max(abs(slope_s / f - s / f ** 2)
-                                      for f, s in ((a.f, s_a), (b.f, s_b)))
+                    slope = 1.5 * max(abs(slope_s / r - s * d_rate / r ** 2)
+                                      for r, s in ((a.rate, s_a), (b.rate, s_b)))
                     for k in ks:
                         res = Resonance(p, q, k, self.limit)
                         if res.unstable(a) or res.unstable(b):
@@ -260,7 +265,7 @@ class SeriesRefinement:
                        for t in self.tasks):
                     continue
                 res = Resonance(*pair, int(round((pt.att.nu[pair[0]] + pt.att.nu[pair[1]])
-                                                 / pt.f)), self.limit)
+                                                 / pt.rate)), self.limit)
                 i = known.index(pt.f)
                 left = next((self.cache[f] for f in reversed(known[:i])
                              if not res.unstable(self.cache[f])), None)
@@ -280,11 +285,13 @@ class SeriesRefinement:
         speeds)."""
         pred = np.array([np.interp(f, self.speeds, self.nu[:, c])
                          for c in range(self.modes.size)])
-        return self._make(float(f), attach(np.asarray(multipliers), float(f), pred, kappa),
-                          float(error))
+        rate = float(f) if self.frequency is None else float(self.frequency(f))
+        return self._make(float(f), attach(np.asarray(multipliers), rate, pred, kappa),
+                          float(error), rate)
 
-    def _make(self, f: float, att, err: float) -> Point:
-        return Point(f, att, err, tuple(unstable_pairs(att, self.limit + max(err, 1e-10))))
+    def _make(self, f: float, att, err: float, rate: float) -> Point:
+        return Point(f, att, err, tuple(unstable_pairs(att, self.limit + max(err, 1e-10))),
+                     None if self.frequency is None else rate)
 
     def _step(self, task: _Task, pts, first: bool = False) -> None:
         try:

@@ -15,7 +15,7 @@ from dataclasses import replace
 import numpy as np
 
 from enginemount.execution.points import Task, run_points
-from enginemount.models.averaged import mean_coefficients
+from enginemount.models.averaged import mean_state_matrix
 from enginemount.periodic.system import sample_many
 from enginemount.stability.branches import krein_signatures, line_matching
 from enginemount.stability.refine import (
@@ -25,7 +25,8 @@ from enginemount.stability.refine import (
     refine_all,
 )
 
-__all__ = ["SpeedEvaluator", "refine_sweep", "peaks", "averaged_frequencies"]
+__all__ = ["SpeedEvaluator", "refine_sweep", "peaks", "averaged_frequencies",
+           "branch_frequencies"]
 
 _GOLD = (math.sqrt(5.0) - 1.0) / 2.0
 
@@ -86,28 +87,39 @@ def averaged_frequencies(model, base, speeds, modes, nodes: int = 41):
     speed's (the first to ``modes``), NaN where a mode is overdamped. Computed at
     ``nodes`` speeds spread over the grid and interpolated linearly between them (they
     vary smoothly with speed; 1 ms a speed for the 6-DOF model)."""
-    speeds = np.asarray(speeds, dtype=float)
-    at = np.unique(np.linspace(0, speeds.size - 1, min(nodes, speeds.size)).round()
-                   .astype(int))
+    return branch_frequencies(
+        lambda f: model.system(model.parameters.at(base, "speed_hz", f)), speeds, modes,
+        nodes)[1]
+
+
+def branch_frequencies(system_at, xs, modes=None, nodes: int = 41):
+    """``(modes, predicted)``: the frequencies (Hz) of the averaged system
+    :func:`~enginemount.models.averaged.mean_state_matrix` of ``system_at(x)`` (the
+    upper-half-plane eigenvalues' imaginary parts over 2 pi), at ``nodes`` of the
+    coordinates ``xs`` and interpolated between them, shape (m, len(modes)); each
+    node's matched to the previous node's, the first to ``modes`` (None: the
+    frequencies of the first node that has the most); NaN where a branch has none."""
+    xs = np.asarray(xs, dtype=float)
+    at = np.unique(np.linspace(0, xs.size - 1, min(nodes, xs.size)).round().astype(int))
+    found = []
+    for x in xs[at]:
+        lam = np.linalg.eigvals(mean_state_matrix(system_at(x)))
+        found.append(np.sort(lam[lam.imag > 0].imag) / (2 * np.pi))
+    if modes is None:
+        modes = found[int(np.argmax([nu.size for nu in found]))] if found else np.zeros(0)
     modes = np.asarray(modes, dtype=float)
     out = np.full((at.size, modes.size), np.nan)
     ref = modes
-    for i, f in enumerate(speeds[at]):
-        v = model.parameters.at(base, "speed_hz", f)
-        M, D, K = mean_coefficients(model.system(v))
-        n = M.shape[0]
-        A = np.block([[np.zeros((n, n)), np.eye(n)],
-                      [-np.linalg.solve(M, K), -np.linalg.solve(M, D)]])
-        lam = np.linalg.eigvals(A)
-        nu = np.sort(lam[lam.imag > 0].imag) / (2 * np.pi)
+    for i, nu in enumerate(found):
         if nu.size and modes.size:
             rows, cols = line_matching(nu, ref)
             out[i, cols] = nu[rows]
         ref = np.where(np.isfinite(out[i]), out[i], ref)
-    if at.size == speeds.size:
-        return out
-    return np.column_stack([np.interp(speeds, speeds[at], out[:, c]) for c in
-                            range(modes.size)]) if modes.size else np.zeros((speeds.size, 0))
+    if at.size == xs.size:
+        return modes, out
+    return modes, (np.column_stack([np.interp(xs, xs[at], out[:, c]) for c in
+                                    range(modes.size)]) if modes.size
+                   else np.zeros((xs.size, 0)))
 
 
 def refine_sweep(evaluate: SpeedEvaluator, speeds, grid, errors, modes, predicted,

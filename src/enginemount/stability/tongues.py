@@ -33,7 +33,8 @@ import numpy as np
 
 from enginemount.stability.branches import Attached
 
-__all__ = ["Point", "Tongue", "Resonance", "crossing", "tongue", "grid_runs", "curvature_bound"]
+__all__ = ["Point", "Tongue", "Resonance", "crossing", "tongue", "grid_runs", "runs_by_order",
+           "curvature_bound"]
 
 #: Rounds a crossing search may take before it is given up as unresolved.
 MAX_ROUNDS = 24
@@ -42,38 +43,63 @@ MAX_ROUNDS = 24
 @dataclass(frozen=True)
 class Point:
     """A speed's multipliers on the branches: ``f`` (Hz), its error estimate, and the
-    resonances it is unstable by (:func:`~.branches.unstable_pairs`)."""
+    resonances it is unstable by (:func:`~.branches.unstable_pairs`).
+
+    ``f`` is the coordinate searched along; ``rate``, the frequency of the
+    coefficients there (Hz, one over the period), is ``f`` itself for an engine speed
+    and differs for a family of systems swept over another parameter
+    (:mod:`enginemount.stability.family`): Mathieu's ``a`` at the period pi."""
 
     f: float
     att: Attached
     err: float
     pairs: tuple = ()
+    excitation: float | None = None
+
+    @property
+    def rate(self) -> float:
+        """The frequency of the coefficients at this point, Hz."""
+        return self.f if self.excitation is None else self.excitation
 
 
 @dataclass(frozen=True)
 class Resonance:
-    """Branches ``p <= q`` and order ``k``; ``limit``: the instability threshold."""
+    """Branches ``p <= q`` and order ``k``; ``limit``: the instability threshold.
+
+    ``strict``: a point is unstable by this resonance only at its own order ``k``
+    (:meth:`order`), so that two tongues of the same branches and neighbouring orders
+    that the grid sees as one run (Mathieu's tongues ``k = 0`` and ``1`` at ``q = 1``,
+    0.34 apart) are told apart, and the stable gap between them kept."""
 
     p: int
     q: int
     k: int
     limit: float
+    strict: bool = False
+
+    def order(self, pt: Point) -> int:
+        """The order ``k`` the point's branches ``p, q`` stand at: ``(nu_p + nu_q) / f``
+        rounded (inside a tongue the two are locked there)."""
+        a = pt.att
+        k = (a.nu[self.p] + a.nu[self.q]) / pt.rate
+        return int(round(k)) if np.isfinite(k) else -1
 
     def growth(self, pt: Point) -> float:
         return float(np.nanmax([pt.att.growth[self.p], pt.att.growth[self.q]]))
 
     def unstable(self, pt: Point) -> bool:
-        """Unstable by this resonance: its branches are the pair that left the circle."""
-        return (self.p, self.q) in pt.pairs
+        """Unstable by this resonance: its branches are the pair that left the circle
+        (at the order ``k``, if :attr:`strict`)."""
+        return (self.p, self.q) in pt.pairs and (not self.strict or self.order(pt) == self.k)
 
     def detuning(self, pt: Point) -> float:
         """``nu_p + nu_q - k f``, Hz; 0 where the two are locked (within accuracy)."""
         a = pt.att
         if self.p == self.q and a.size[self.p] > 1:
             return 0.0
-        h = a.nu[self.p] + a.nu[self.q] - self.k * pt.f
+        h = a.nu[self.p] + a.nu[self.q] - self.k * pt.rate
         low = max(min(a.modulus[self.p], a.modulus[self.q]), 1e-300)
-        tol = pt.f / (2 * np.pi) * 8 * max(pt.err, 1e-13) / low + 1e-13 * pt.f
+        tol = pt.rate / (2 * np.pi) * 8 * max(pt.err, 1e-13) / low + 1e-13 * pt.rate
         return 0.0 if abs(h) <= tol else float(h)
 
 
@@ -116,14 +142,14 @@ def crossing(res: Resonance, lo: Point, hi: Point, slope: float, target: float,
         if res.unstable(pt):
             return (yield from tongue(res, a, pt, pt, b, tol_hz))
         h = res.detuning(pt)
-        if (math.log(max(res.growth(pt), 1e-300)) + math.pi * error_hz / pt.f < target
+        if (math.log(max(res.growth(pt), 1e-300)) + math.pi * error_hz / pt.rate < target
                 and abs(h) <= error_hz):
             return "dismissed"
         if h != 0.0:
             a, ha, b, hb = (a, ha, pt, h) if np.sign(h) != np.sign(ha) else (pt, h, b, hb)
     for _ in range(MAX_ROUNDS):
         width = b.f - a.f
-        if _bound(res, (a, b), slope, width) < target or width <= 1e-12 * b.f:
+        if _bound(res, (a, b), slope, width) < target or width <= 1e-12 * max(abs(a.f), abs(b.f)):
             return "dismissed"
         if width < tol_hz and a.pairs and b.pairs:
             return "covered"       # between two points inside other tongues
@@ -238,6 +264,27 @@ def grid_runs(speeds, results, errors, limit: float) -> list[Tongue]:
             i = i1 + 1
         else:
             i += 1
+    return out
+
+
+def runs_by_order(flags, orders) -> list[tuple[int, int, bool]]:
+    """Runs ``(first, last, strict)`` of consecutive flagged grid indices. A run whose
+    order changes is two or more tongues of neighbouring orders that the grid does not
+    separate: it is split where the order changes, each part ``strict`` (told apart from
+    the others by its order, :class:`Resonance`), so the stable gap between
+    them is searched for."""
+    out, m, i = [], len(flags), 0
+    while i < m:
+        if not flags[i]:
+            i += 1
+            continue
+        i1 = i
+        while i1 + 1 < m and flags[i1 + 1]:
+            i1 += 1
+        cuts = [j for j in range(i + 1, i1 + 1) if orders[j] != orders[j - 1]]
+        edges = [i, *cuts, i1 + 1]
+        out += [(a, b - 1, bool(cuts)) for a, b in zip(edges[:-1], edges[1:], strict=True)]
+        i = i1 + 1
     return out
 
 

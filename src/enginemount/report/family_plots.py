@@ -1,0 +1,66 @@
+"""Plots of the sweeps and charts of a user's family
+(:mod:`enginemount.stability.family`): each takes a result and an optional ``ax`` and
+returns the figure (no pyplot)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from enginemount.report.plotting import _axes, plot_chart
+
+__all__ = ["plot_family_sweep", "plot_family_chart"]
+
+#: A sweep whose j all lie within this of 1 (and are stable) is drawn as its margin.
+FLAT = 1e-6
+
+
+def plot_family_sweep(result, ax=None, title: str | None = None):
+    """j over the swept parameter, the refined unstable intervals shaded. A sweep stable
+    everywhere with every j within :data:`FLAT` of 1 (undamped) would show only
+    round-off: its figure draws ``1 - j`` (the margin, on a log scale where it is above
+    round-off) and says so."""
+    fig, ax = _axes(ax, (7, 4))
+    x, j = result.values, np.asarray(result.instability_factor, dtype=float)
+    flat = not result.intervals and not result.unstable.any() and np.all(np.abs(j - 1) <= FLAT)
+    if flat:
+        margin = 1.0 - j
+        if np.all(margin <= 1e-12):
+            ax.plot(x, np.zeros_like(x), "-", lw=1.2, color="C0")
+            ax.set_ylim(-1.0, 1.0)
+            ax.set_ylabel("margin 1 - j (dimensionless)")
+            text = "stable at every value: j = 1 within round-off (undamped)"
+        else:
+            ax.semilogy(x, np.maximum(margin, 1e-16), "-", lw=1.2, color="C0")
+            ax.set_ylabel("margin 1 - j (dimensionless, log)")
+            text = f"stable at every value: j within {FLAT:g} of 1, margin drawn"
+        ax.text(0.5, 0.9, text, transform=ax.transAxes, ha="center", va="top", fontsize=9,
+                bbox={"facecolor": "white", "edgecolor": "0.6"})
+    else:
+        ax.plot(x, j, "-", lw=1.2, color="C0", label="j at the grid values")
+        for i, (lo, hi, _) in enumerate(result.intervals):
+            ax.axvspan(lo, hi, color="C3", alpha=0.18, lw=0,
+                       label="unstable (refined)" if i == 0 else None)
+        ax.axhline(1.0, color="0.6", lw=0.8)
+        ax.set_ylabel("instability factor j = max |b| (dimensionless)")
+        ax.yaxis.get_major_formatter().set_useOffset(False)
+        ax.legend(fontsize=8)
+    ax.set_xlabel(result.parameter)
+    fixed = ", ".join(f"{k} = {v:g}" for k, v in result.fixed.items())
+    ax.set_title(title or f"Instability factor over {result.parameter}"
+                 + (f" ({fixed})" if fixed else ""))
+    return fig
+
+
+def plot_family_chart(result, ax=None, title: str | None = None):
+    """:func:`~enginemount.report.plotting.plot_chart` (j on a colour scale, or in words
+    where it takes one value) with the refined edges of every row marked: points of the
+    transition curves."""
+    fig = plot_chart(result, ax=ax, title=title or "Instability factor (j = 1: stable), "
+                                                   "refined edges marked")
+    edges = result.edges()
+    if edges:
+        ax = ax if ax is not None else fig.axes[0]
+        ex, ey = np.array(edges).T
+        ax.plot(ex, ey, "k.", ms=2.5, label="refined edges")
+        ax.legend(fontsize=8, loc="upper left")
+    return fig

@@ -42,6 +42,10 @@ SLOW = {
     "test_any_size": {"test_constant_systems_against_the_complex_solve",
                       "test_forced_responses_at_any_size", "test_rk4_and_hill_at_any_size"},
     "test_benchmarks": {"test_the_quick_path_runs"},
+    "test_family_sweep": {"test_ince_strutt_edges_agree_with_scipy_to_1e_9",
+                          "test_two_dof_sweep_of_the_forcing_frequency_against_a_fine_sweep",
+                          "test_callable_family_keeps_the_stable_gap_between_tongues_of_one_"
+                          "grid_interval", "test_local_workers_give_the_serial_results"},
     "test_checkpoints": {"test_interrupt_stops_promptly_and_keeps_finished_blocks"},
     "test_cli": {"test_run_response_and_compare", "test_run_sweep_small"},
     "test_consistent_sympy": {"test_matrices_match_sympy_mechanics",

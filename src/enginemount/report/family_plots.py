@@ -10,6 +10,8 @@ from enginemount.report.plotting import _axes, plot_chart
 
 __all__ = ["plot_family_sweep", "plot_family_chart"]
 
+#: A chart whose largest j exceeds this is coloured on a log scale.
+LOG_FROM = 10.0
 #: A sweep whose j all lie within this of 1 (and are stable) is drawn as its margin.
 FLAT = 1e-6
 
@@ -55,12 +57,45 @@ def plot_family_chart(result, ax=None, title: str | None = None):
     """:func:`~enginemount.report.plotting.plot_chart` (j on a colour scale, or in words
     where it takes one value) with the refined edges of every row marked: points of the
     transition curves."""
+    if not result.unstable.any() and not result.edges():
+        return _stable_chart(result, ax, title)
     fig = plot_chart(result, ax=ax, title=title or "Instability factor (j = 1: stable), "
                                                    "refined edges marked")
+    ax = ax if ax is not None else fig.axes[0]
+    hi = float(np.nanmax(result.instability_factor))
+    meshes = [c for c in ax.collections if hasattr(c, "colorbar") and c.colorbar is not None]
+    if meshes and hi > LOG_FROM:
+        # j from 1 to a hundred and more (Mathieu's a < 0): a log scale shows the tongues
+        from matplotlib.colors import LogNorm
+
+        meshes[0].set_norm(LogNorm(vmin=1.0, vmax=hi))
     edges = result.edges()
     if edges:
-        ax = ax if ax is not None else fig.axes[0]
         ex, ey = np.array(edges).T
         ax.plot(ex, ey, "k.", ms=2.5, label="refined edges")
         ax.legend(fontsize=8, loc="upper left")
+    return fig
+
+
+def _stable_chart(result, ax, title):
+    """A chart stable at every point: its margin ``1 - j`` on a colour scale where it
+    varies (damped), else the words (undamped: ``j = 1`` within round-off)."""
+    fig, ax = _axes(ax, (6.6, 4.8))
+    margin = 1.0 - np.asarray(result.instability_factor, dtype=float)
+    lo, hi = float(margin.min()), float(margin.max())
+    if hi - lo <= FLAT:
+        ax.pcolormesh(result.x, result.y, np.zeros_like(margin), cmap="Greys", vmin=0, vmax=4,
+                      shading="nearest", rasterized=True)
+        text = ("stable at every point: j = 1 within round-off (undamped)" if hi <= FLAT
+                else f"stable at every point: margin 1 - j = {hi:.6g} everywhere")
+        ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center",
+                fontsize=10, bbox={"facecolor": "white", "edgecolor": "0.6"})
+    else:
+        mesh = ax.pcolormesh(result.x, result.y, margin, cmap="viridis", vmin=max(lo, 0.0),
+                             vmax=hi, shading="nearest", rasterized=True)
+        bar = fig.colorbar(mesh, ax=ax, label="stability margin 1 - j (dimensionless)")
+        bar.formatter.set_useOffset(False)
+    ax.set_xlabel(result.x_name)
+    ax.set_ylabel(result.y_name)
+    ax.set_title(title or "Stable at every point: the margin 1 - j")
     return fig

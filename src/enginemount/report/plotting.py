@@ -97,14 +97,14 @@ def parameter_label(name: str, unit: str) -> str:
     ``crankshaft inertia zz (kg m^2)``, ``speed_hz`` -> ``speed (Hz)``, ``delta`` ->
     ``delta (dimensionless)``."""
     words = {"speed_hz": "speed", "delta": "delta", "eps": "eps"}
+    if unit is None:                  # a family's parameter: its name, its unit the user's
+        return name
     if name in words:
         text = words[name]
     else:
         parts = [p for p in name.replace("[", " ").replace("]", "").split(".")
                  if p not in ("engine", "symmetric")]
         text = " ".join(parts).replace("_", " ")
-    if unit is None:                  # a family's parameter: its unit is the user's
-        return text
     u = {"1": "dimensionless", "": "dimensionless"}.get(unit, unit.replace("*", " "))
     return f"{text} ({u})"
 

@@ -37,11 +37,15 @@ class FamilyModel:
     names : tuple of str
         The names of the entries of a value vector, in order.
     base : ndarray
-        The value vector of the parameters not swept (the swept ones are replaced).
+        The value vector (of a system family: every parameter, the swept ones replaced;
+        of a callable: the swept ones).
+    fixed : dict, optional
+        Keyword arguments of a callable family besides the swept ones, passed as given.
     """
 
-    def __init__(self, family, names: tuple, base: np.ndarray):
+    def __init__(self, family, names: tuple, base: np.ndarray, fixed: dict | None = None):
         self.family, self.names, self.base = family, tuple(names), np.asarray(base, float)
+        self.fixed = {} if fixed is None else dict(fixed)
         self._memo: dict = {}
 
     def __getstate__(self):
@@ -66,7 +70,7 @@ class FamilyModel:
             got = self.family.with_parameters(np.array(key))
         else:
             point = dict(zip(self.names, key, strict=True))
-            got = self.family(**point)
+            got = self.family(**self.fixed, **point)
             if not isinstance(got, PeriodicSystem):
                 where = ", ".join(f"{k}={v:g}" for k, v in point.items())
                 raise TypeError(f"`family` must return a PeriodicSystem, got "
@@ -153,12 +157,12 @@ def family_model(family, swept: Mapping[str, str], fixed) -> FamilyModel:
         if name not in swept and name not in fixed and name not in defaults:
             raise ValueError(f"`fixed`: the family's parameter {name!r} has no value: give "
                              f"it in `fixed` or sweep it")
-    given = [*swept, *fixed]
-    # a callable's own defaults stay its own: only the values given are passed
-    order = list(names) if system else [n for n in names if n in given]
-    order += [n for n in given if n not in order]
+    if not system:
+        # a callable gets the values fixed as they were given (an int stays an int, an
+        # array an array), its own defaults stay its own
+        return FamilyModel(family, tuple(swept), np.zeros(len(swept)), dict(fixed))
     base = []
-    for name in order:
+    for name in names:
         if name in fixed:
             try:
                 base.append(float(fixed[name]))
@@ -166,5 +170,5 @@ def family_model(family, swept: Mapping[str, str], fixed) -> FamilyModel:
                 raise TypeError(f"`fixed`: {name!r} must be a number, got "
                                 f"{type(fixed[name]).__name__}") from None
         else:
-            base.append(float(defaults.get(name, 0.0)))
-    return FamilyModel(family, tuple(order), np.array(base))
+            base.append(float(defaults[name]))
+    return FamilyModel(family, names, np.array(base))

@@ -42,10 +42,6 @@ SLOW = {
     "test_any_size": {"test_constant_systems_against_the_complex_solve",
                       "test_forced_responses_at_any_size", "test_rk4_and_hill_at_any_size"},
     "test_benchmarks": {"test_the_quick_path_runs"},
-    "test_family_sweep": {"test_ince_strutt_edges_agree_with_scipy_to_1e_9",
-                          "test_two_dof_sweep_of_the_forcing_frequency_against_a_fine_sweep",
-                          "test_callable_family_keeps_the_stable_gap_between_tongues_of_one_"
-                          "grid_interval", "test_local_workers_give_the_serial_results"},
     "test_checkpoints": {"test_interrupt_stops_promptly_and_keeps_finished_blocks"},
     "test_cli": {"test_run_response_and_compare", "test_run_sweep_small"},
     "test_consistent_sympy": {"test_matrices_match_sympy_mechanics",
@@ -70,6 +66,10 @@ SLOW = {
                        "test_foreign_process_pool_matches_serial",
                        "test_local_lanes_match_serial", "test_workers_alone_match_serial",
                        "test_workers_that_cannot_start_fail_the_run"},
+    "test_family_sweep": {"test_ince_strutt_edges_agree_with_scipy_to_1e_9",
+                          "test_two_dof_sweep_of_the_forcing_frequency_against_a_fine_sweep",
+                          "test_callable_family_keeps_the_stable_gap_between_tongues_of_one_"
+                          "grid_interval", "test_local_workers_give_the_serial_results"},
     "test_fast_path": {"test_fast_path_matches_rk4_and_dop853"},
     "test_floquet": {"test_input_kinds_agree"},
     "test_fuzz_problems": {"test_mutated_problems_check_cleanly",

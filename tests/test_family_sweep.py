@@ -113,6 +113,21 @@ def test_sweep_at_any_n_is_a_loop_of_floquet(n):
         assert u == any(lo <= e <= hi for lo, hi, _ in s.intervals)
 
 
+def test_a_system_with_free_casadi_symbols_is_a_family_of_their_names():
+    import casadi as ca
+
+    t, a, q = ca.SX.sym("t"), ca.SX.sym("a"), ca.SX.sym("q")
+    system = PeriodicSystem(1.0, 0.0, a - 2 * q * ca.cos(2 * t), period=np.pi, time=t,
+                            parameters=ca.vertcat(a, q))
+    assert system.parameter_names == ("a", "q")
+    s = sweep(system, "a", np.linspace(0.5, 1.5, 6), {"q": 0.3}, accuracy=1e-12,
+              tolerance=1e-11, workers=1)
+    (lo, hi, _), = s.intervals
+    assert abs(lo - mathieu_b(1, 0.3)) <= 1e-9 and abs(hi - mathieu_a(1, 0.3)) <= 1e-9
+    with pytest.raises(ValueError, match=r"^`parameter`: 'p\[0\]' is not a parameter"):
+        sweep(system, "p[0]", [1.0], {"q": 0.3})
+
+
 def test_local_workers_give_the_serial_results():
     values = np.linspace(0.5, 5.0, 10)
     one = sweep(mathieu, "a", values, {"q": 0.8}, accuracy=1e-10, workers=1)

@@ -237,6 +237,25 @@ def period_of(value) -> float:
     return period
 
 
+def parameter_names(parameters, count: int) -> tuple:
+    """The names of the ``count`` parameters: each symbol's own where ``parameters`` is a
+    column of scalar symbols (``ca.vertcat(a, q)``, ``ca.SX.sym("p", 2)``: ``p_0``,
+    ``p_1``), ``name[i]`` for an MX vector symbol, else ``p[0]``, ``p[1]``, ... (names
+    that repeat fall back to these)."""
+    default = tuple(f"p[{i}]" for i in range(count))
+    if not isinstance(parameters, ca.SX | ca.MX) or parameters.numel() != count:
+        return default
+    if isinstance(parameters, ca.MX) and parameters.is_symbolic():
+        return tuple(f"{parameters.name()}[{i}]" for i in range(count)) if count > 1 \
+            else (parameters.name(),)
+    parts = [parameters[i] for i in range(count)] if isinstance(parameters, ca.SX) else \
+        ca.vertsplit(ca.vec(parameters), 1)
+    if not all(x.is_symbolic() for x in parts):
+        return default
+    names = tuple(x.name() for x in parts)
+    return names if len(set(names)) == count else default
+
+
 def times_of(values, name: str):
     """A time or times (numbers in s, strings or pint quantities) as floats, or None."""
     if values is None:

@@ -40,6 +40,7 @@ from enginemount.periodic.building import (
     evaluate_one,
     n_parameters,
     negated,
+    parameter_names,
     period_of,
     sample_python,
     size_of,
@@ -98,8 +99,8 @@ class PeriodicSystem:
         The time symbol used in expression coefficients. Needed only when an
         expression has several free symbols.
     parameters : casadi.SX or casadi.MX, optional
-        Parameter symbol vector ``p`` used by expression or ``(t, p)`` Function
-        coefficients.
+        Parameter symbols ``p`` of expression or ``(t, p)`` Function coefficients;
+        their names are :attr:`parameter_names` (``p[0]``, ... where they have none).
     parameter_values : array_like, optional
         Numeric value of ``p``; defaults to zeros.
     name : str, optional
@@ -197,6 +198,7 @@ class PeriodicSystem:
         given = [v for k, v in raw.items() if k != "F"]
         n_params = n_parameters(given, options["parameters"], options["parameter_values"])
         self._n_params = n_params
+        self.parameter_names = parameter_names(options["parameters"], n_params)
         pv = options["parameter_values"]
         pv = np.zeros(n_params) if pv is None else np.asarray(pv, dtype=float).reshape(-1)
         if pv.size != n_params:
@@ -271,15 +273,13 @@ class PeriodicSystem:
         checked (a model checks its own systems).
         """
         self = cls.__new__(cls)
-        self.period = period_of(period)
-        self.name = name
-        self.order = int(order)
+        self.period, self.name, self.order = period_of(period), name, int(order)
         self.breakpoints = check_breakpoints(times_of(breakpoints, "breakpoints"),
                                              self.period)
-        self.backend = "casadi"
-        self.coefficients = coefficients
+        self.backend, self.coefficients = "casadi", coefficients
         self.parameter_values = np.asarray(parameter_values, dtype=float).reshape(-1)
         self._n_params = self.parameter_values.size
+        self.parameter_names = parameter_names(None, self._n_params)
         self.n = coefficients.size1_out(0)
         self._funs = None
         self._check_shapes()

@@ -199,7 +199,10 @@ def sweep(family, parameter: str, values, fixed=None, *, accuracy: float = 1e-8,
     ...     return PeriodicSystem(1.0, 0.0, lambda t: a - 2 * q * np.cos(2 * t), period=np.pi)
     >>> s = sweep(mathieu, "a", np.linspace(0.5, 1.5, 6), {"q": 0.3}, workers=1)
     >>> [(round(lo, 5), round(hi, 5)) for lo, hi, _ in s.intervals]
-    [(0.68382, 1.28382)]
+    [(0.68917, 1.28832)]
+
+    (edges to 1e-6 of the span: scipy's ``mathieu_b(1, 0.3)`` = 0.6891659,
+    ``mathieu_a(1, 0.3)`` = 1.2883236.)
     """
     if not isinstance(parameter, str):
         raise TypeError(f"`parameter` must be a parameter name (a string), got "

@@ -4,8 +4,10 @@ checks of what a sweep or a chart of it is given (:mod:`.family`).
 A family is a callable of named parameters returning a
 :class:`~enginemount.periodic.system.PeriodicSystem` (``lambda a, q: ...``), or a
 :class:`PeriodicSystem` whose coefficients depend on a parameter vector (CasADi symbols
-left free as ``parameters=``, or callables of ``(t, p)``), its parameters named
-``p[0]``, ``p[1]``, ... . :class:`FamilyModel` holds either with the values of the
+left free as ``parameters=``, or callables of ``(t, p)``), its parameters named by
+its symbols (:attr:`~enginemount.periodic.system.PeriodicSystem.parameter_names`:
+``a`` and ``q`` for ``parameters=ca.vertcat(a, q)``; ``p[0]``, ``p[1]``, ... for a
+callable of ``(t, p)``). :class:`FamilyModel` holds either with the values of the
 parameters not swept, and gives the system at a full vector of values,
 ``system(values)``: the one method :func:`~enginemount.execution.points.run_points`
 asks of a model.
@@ -92,7 +94,8 @@ def _named(family) -> tuple[tuple, dict, bool]:
         if size == 0:
             raise ValueError("`family`: this PeriodicSystem has no parameters (give "
                              "`parameters=` symbols, or coefficients of (t, p))")
-        names = tuple(f"p[{i}]" for i in range(size))
+        names = tuple(getattr(family, "parameter_names", None)
+                      or (f"p[{i}]" for i in range(size)))
         return names, dict(zip(names, family.parameter_values.tolist(), strict=True)), False
     if not callable(family):
         raise TypeError(f"`family` must be a callable of named parameters returning a "

@@ -128,6 +128,31 @@ def test_a_system_with_free_casadi_symbols_is_a_family_of_their_names():
         sweep(system, "p[0]", [1.0], {"q": 0.3})
 
 
+def test_a_first_order_family_gives_the_second_order_edges():
+    """Mathieu's equation written x' = A(t) x (no Krein quantities: each multiplier
+    takes its nearest branch) has the same transition curves."""
+    def first(a, q):
+        return PeriodicSystem.first_order(
+            lambda t: np.array([[0.0, 1.0], [-(a - 2 * q * np.cos(2 * t)), 0.0]]),
+            period=np.pi)
+
+    s = sweep(first, "a", np.linspace(0.0, 5.0, 11), {"q": 1.0}, accuracy=1e-12,
+              tolerance=1e-11, workers=1)
+    edges = np.array([e for lo, hi, _ in s.intervals for e in (lo, hi) if 0.0 < e < 5.0])
+    ref = curves(1.0)
+    ref = ref[(ref > 0.0) & (ref < 5.0)]
+    assert edges.size == ref.size == 3
+    assert np.abs(edges - ref).max() <= 1e-9
+
+
+def test_an_error_of_the_family_names_the_values_it_was_called_at():
+    def bad(m):
+        return PeriodicSystem(m, 0.0, 1.0, period=1.0)       # m <= 0: not a mass
+
+    with pytest.raises(ValueError, match=r"^`family` at m = -1: `M`"):
+        sweep(bad, "m", [-1.0, 1.0], workers=1)
+
+
 def test_local_workers_give_the_serial_results():
     values = np.linspace(0.5, 5.0, 10)
     one = sweep(mathieu, "a", values, {"q": 0.8}, accuracy=1e-10, workers=1)

@@ -24,10 +24,10 @@ from enginemount.periodic.system import PeriodicSystem
 
 __all__ = ["FamilyModel", "family_model", "axis_values"]
 
-#: Systems a :class:`FamilyModel` keeps, by value vector: the grid's systems are built
-#: once in this process for their branch predictions and Krein quantities, and reused
-#: by the points computed here (``workers=1``, or the parent's lane).
-MEMO = 20000
+#: Systems a :class:`FamilyModel` keeps, by value vector, the oldest dropped first: a
+#: point's system is built once in this process for its Krein quantities and its period,
+#: and reused by the point computed here (``workers=1``, or the parent's lane).
+MEMO = 4096
 
 
 class FamilyModel:
@@ -72,13 +72,17 @@ class FamilyModel:
             got = self.family.with_parameters(np.array(key))
         else:
             point = dict(zip(self.names, key, strict=True))
-            got = self.family(**self.fixed, **point)
+            where = ", ".join(f"{k} = {v:g}" for k, v in point.items())
+            try:
+                got = self.family(**self.fixed, **point)
+            except (TypeError, ValueError) as exc:    # the system's own one-line message
+                raise type(exc)(f"`family` at {where}: {exc}") from None
             if not isinstance(got, PeriodicSystem):
-                where = ", ".join(f"{k}={v:g}" for k, v in point.items())
                 raise TypeError(f"`family` must return a PeriodicSystem, got "
                                 f"{type(got).__name__} at {where}")
-        if len(self._memo) < MEMO:
-            self._memo[key] = got
+        if len(self._memo) >= MEMO:                 # the oldest first: used soonest after
+            self._memo.pop(next(iter(self._memo)))
+        self._memo[key] = got
         return got
 
     def forget(self) -> None:

@@ -69,7 +69,11 @@ SLOW = {
     "test_family_sweep": {"test_ince_strutt_edges_agree_with_scipy_to_1e_9",
                           "test_two_dof_sweep_of_the_forcing_frequency_against_a_fine_sweep",
                           "test_callable_family_keeps_the_stable_gap_between_tongues_of_one_"
-                          "grid_interval", "test_local_workers_give_the_serial_results"},
+                          "grid_interval", "test_local_workers_give_the_serial_results",
+                          "test_close_tongues_of_a_family_against_a_fine_sweep",
+                          "test_a_process_pool_gives_the_serial_results_and_a_lambda_is_"
+                          "refused_there",
+                          "test_a_first_order_family_gives_the_second_order_edges"},
     "test_fast_path": {"test_fast_path_matches_rk4_and_dop853"},
     "test_floquet": {"test_input_kinds_agree"},
     "test_fuzz_problems": {"test_mutated_problems_check_cleanly",

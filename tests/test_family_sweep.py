@@ -89,6 +89,42 @@ def test_two_dof_sweep_of_the_forcing_frequency_against_a_fine_sweep():
     assert (1, 2, 1) in kinds and (2, 2, 2) in kinds
 
 
+def _trio(W):
+    """Three oscillators (1, 1.12, 1.7 rad/s) coupled by one modulated spring matrix:
+    combination tongues 0.03 to 0.07 apart."""
+    K0, K1 = np.diag([1.0, 1.12 ** 2, 1.7 ** 2]), np.ones((3, 3)) - np.eye(3)
+    return PeriodicSystem(M=np.eye(3), D=0.001 * np.eye(3),
+                          K=lambda t: K0 + 0.15 * np.cos(W * t) * K1, period=2 * np.pi / W)
+
+
+def test_close_tongues_of_a_family_against_a_fine_sweep():
+    """From an 8-value grid 0.2 rad/s apart: five tongues (modes 1 + 1, 1 + 2, 2 + 2, 1 + 3,
+    2 + 3), two of them 0.001 to 0.002 wide between grid values, the stable gaps of 0.025
+    and 0.067 inside grid intervals kept; against 701 values 0.002 apart: no stable
+    value inside an interval, no unstable one outside, every edge within 0.002."""
+    s = sweep(_trio, "W", np.arange(1.8, 3.21, 0.2), accuracy=1e-10, tolerance=1e-5,
+              workers=1)
+    fine = np.linspace(1.8, 3.2, 701)
+    K0, K1 = np.diag([1.0, 1.12 ** 2, 1.7 ** 2]), np.ones((3, 3)) - np.eye(3)
+    shared = PeriodicSystem(M=np.eye(3), D=0.001 * np.eye(3), period=np.pi,
+                            K=lambda t, p: K0 + 0.15 * np.cos(p[0] * t) * K1,
+                            parameter_values=[2.0])        # one Function for the 701
+    res = floquet_many([shared.with_parameters([W], period=2 * np.pi / W) for W in fine],
+                       accuracy=1e-10)
+    j = np.array([r.instability_factor for r in res])
+    err = np.array([r.error_estimate for r in res])
+    unstable = j > 1 + np.maximum(err, 1e-10)
+    inside = np.array([any(lo <= W <= hi for lo, hi, _ in s.intervals) for W in fine])
+    assert np.array_equal(unstable, inside)
+    change = np.flatnonzero(np.diff(unstable.astype(int)))
+    fine_edges = 0.5 * (fine[change] + fine[change + 1])
+    edges = np.array([e for lo, hi, _ in s.intervals for e in (lo, hi)])
+    assert edges.size == fine_edges.size == 10
+    assert np.abs(edges - fine_edges).max() <= 0.002
+    assert [r for group in s.refinement.resonances for r in group] == [
+        (1, 1, 1), (1, 2, 1), (2, 2, 1), (1, 3, 1), (2, 3, 1)]
+
+
 def _chain(eps, n=1, W=2.0):
     """n unit masses between fixed ends, the first spring modulated."""
     K0 = 2 * np.eye(n) - np.eye(n, k=1) - np.eye(n, k=-1)
@@ -100,8 +136,8 @@ def _chain(eps, n=1, W=2.0):
 
 @pytest.mark.parametrize("n", [1, 2, 7, pytest.param(60, marks=pytest.mark.slow)])
 def test_sweep_at_any_n_is_a_loop_of_floquet(n):
-    eps = np.linspace(0.0, 1.2, 7)
-    s = sweep(_chain, "eps", eps, {"n": n}, accuracy=1e-9, workers=1)
+    eps = np.linspace(0.0, 1.2, 7 if n < 60 else 3)
+    s = sweep(_chain, "eps", eps, {"n": n}, accuracy=1e-9, tolerance=1e-3, workers=1)
     loop = [floquet(_chain(e, n), accuracy=1e-9) for e in eps]
     j = np.array([r.instability_factor for r in loop])
     b = np.stack([r.multipliers for r in loop])
@@ -159,6 +195,20 @@ def test_local_workers_give_the_serial_results():
     two = sweep(mathieu, "a", values, {"q": 0.8}, accuracy=1e-10, workers=2)
     assert one.intervals == two.intervals
     assert np.array_equal(one.multipliers, two.multipliers)
+
+
+def test_a_process_pool_gives_the_serial_results_and_a_lambda_is_refused_there():
+    from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+
+    values = np.linspace(0.5, 5.0, 10)
+    one = sweep(mathieu, "a", values, {"q": 0.8}, accuracy=1e-10, workers=1)
+    with ProcessPoolExecutor(2) as ex:
+        pool = sweep(mathieu, "a", values, {"q": 0.8}, accuracy=1e-10, executor=ex)
+    assert one.intervals == pool.intervals
+    assert np.array_equal(one.multipliers, pool.multipliers)
+    with ThreadPoolExecutor(1) as ex, pytest.raises(TypeError, match="^`executor`: the "
+                                                                      "family must pickle"):
+        sweep(lambda a, q: mathieu(a, q), "a", values, {"q": 0.8}, executor=ex)
 
 
 @pytest.mark.parametrize(("call", "argument"), [

@@ -35,14 +35,16 @@ of unstable grid values as its intervals, unrefined.
 
 from __future__ import annotations
 
+import pickle
 from concurrent.futures import Executor
 from dataclasses import dataclass
 
 import numpy as np
 
+from enginemount.execution.chunks import model_ref
 from enginemount.execution.context import RunContext
 from enginemount.execution.evaluate import evaluate_points
-from enginemount.execution.points import Task, executor_for, run_points
+from enginemount.execution.points import LocalExecutor, Task, executor_for, run_points
 from enginemount.monodromy.driver import _check_accuracy
 from enginemount.stability.branches import krein_signatures
 from enginemount.stability.family_inputs import axis_values, family_model
@@ -140,6 +142,17 @@ def _tolerance(tolerance, xs: np.ndarray) -> float:
     return float(tolerance)
 
 
+def _check_pickles(model) -> None:
+    """A family sent to another executor's workers must pickle (its pickle is made once,
+    here, and kept for the chunks: :func:`~enginemount.execution.chunks.model_ref`)."""
+    try:
+        model_ref(model, payload=True)
+    except (pickle.PicklingError, AttributeError, TypeError) as exc:
+        raise TypeError(f"`executor`: the family must pickle to reach its workers (a "
+                        f"module-level function, not a lambda or a local function): "
+                        f"{exc}") from None
+
+
 def _run(model, xname, xs, rows, accuracy, tolerance: float, executor, workers) -> _Scan:
     _check_accuracy(accuracy)
     if workers is not None and not (isinstance(workers, int) and workers >= 1):
@@ -147,6 +160,8 @@ def _run(model, xname, xs, rows, accuracy, tolerance: float, executor, workers) 
     if executor is not None and not isinstance(executor, Executor):
         raise TypeError(f"`executor` must be a concurrent.futures.Executor, got "
                         f"{type(executor).__name__}")
+    if executor is not None and not isinstance(executor, LocalExecutor):
+        _check_pickles(model)
     ex = executor_for(workers) if executor is None else executor
     context = RunContext(executor=ex, progress=False)
     try:

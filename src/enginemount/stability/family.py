@@ -166,6 +166,14 @@ def _run(model, xname, xs, rows, accuracy, tolerance: float, executor, workers) 
     context = RunContext(executor=ex, progress=False)
     try:
         return _scan(model, xname, xs, rows, Task(float(accuracy)), tolerance, ex, context)
+    except (pickle.PicklingError, AttributeError) as exc:
+        if "pickle" not in str(exc):
+            raise
+        # a LocalExecutor already running when the family was made: its workers need
+        # the family's pickle too
+        raise TypeError(f"`executor`: the family must pickle to reach its workers (a "
+                        f"module-level function, not a lambda or a local function): "
+                        f"{exc}") from None
     finally:
         if executor is None:
             ex.shutdown()

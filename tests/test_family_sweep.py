@@ -64,6 +64,20 @@ def test_callable_family_keeps_the_stable_gap_between_tongues_of_one_grid_interv
         ((1, 1, 1),)
 
 
+def test_a_narrow_tongue_between_grid_values_is_found_and_refined():
+    """Mathieu's tongue m = 3 at q = 0.1 is 3.1e-5 wide (peak j - 1 = 8e-6), 0.025 from
+    the nearest grid value: found by the search between grid values, its edges within
+    1e-9 of scipy's, and drawn (its peak marked: narrower than a pixel)."""
+    s = sweep(mathieu, "a", np.linspace(8.9, 9.2, 13), {"q": 0.1}, accuracy=1e-12,
+              tolerance=1e-10, workers=1)
+    assert not s.unstable.any()
+    (lo, hi, peak), = s.intervals
+    assert abs(lo - mathieu_b(3, 0.1)) <= 1e-9 and abs(hi - mathieu_a(3, 0.1)) <= 1e-9
+    assert s.refinement.resonances == (((1, 1, 3),),)
+    ax = s.plot().axes[0]
+    assert ax.get_ylabel().startswith("j - 1") and "j - 1 up to 8.18e-06" in repr(s)
+
+
 def _pair(W, c=0.002):
     K0, K1 = np.diag([1.0, 1.7 ** 2]), np.array([[0.0, 1.0], [1.0, 0.0]])
     return PeriodicSystem(M=np.eye(2), D=c * np.eye(2),

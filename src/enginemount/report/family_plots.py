@@ -10,6 +10,10 @@ from enginemount.report.plotting import _axes, plot_chart
 
 __all__ = ["plot_family_sweep", "plot_family_chart"]
 
+#: A sweep whose j all lie within this of 1 draws ``j - 1``.
+WEAK = 1e-3
+#: |j - 1| below this is round-off (a weak sweep draws it as 0).
+ROUND_OFF = 1e-12
 #: A chart whose largest j exceeds this is coloured on a log scale.
 LOG_FROM = 10.0
 #: A sweep whose j all lie within this of 1 (and are stable) is drawn as its margin.
@@ -38,12 +42,22 @@ def plot_family_sweep(result, ax=None, title: str | None = None):
         ax.text(0.5, 0.9, text, transform=ax.transAxes, ha="center", va="top", fontsize=9,
                 bbox={"facecolor": "white", "edgecolor": "0.6"})
     else:
-        ax.plot(x, j, "-", lw=1.2, color="C0", label="j at the grid values")
-        for i, (lo, hi, _) in enumerate(result.intervals):
+        # growth and decay within 1e-3 of 1: j - 1 itself, not 1.000001 on every tick
+        weak = float(np.abs(j - 1).max()) <= WEAK and all(
+            pk - 1 <= WEAK for *_, pk in result.intervals)
+        shift = 1.0 if weak else 0.0
+        shown = np.where(np.abs(j - 1) <= ROUND_OFF, 1.0, j) - shift if weak else j
+        ax.plot(x, shown, "-", lw=1.2, color="C0", label="j at the grid values"
+                + (f" (|j - 1| <= {ROUND_OFF:g} drawn as 0)" if weak else ""))
+        for i, (lo, hi, peak) in enumerate(result.intervals):
             ax.axvspan(lo, hi, color="C3", alpha=0.18, lw=0,
                        label="unstable (refined)" if i == 0 else None)
-        ax.axhline(1.0, color="0.6", lw=0.8)
-        ax.set_ylabel("instability factor j = max |b| (dimensionless)")
+            # a tongue narrower than a pixel is still seen: its peak, at its centre
+            ax.plot([0.5 * (lo + hi)], [peak - shift], "v", color="C3", ms=5,
+                    label="peak of each interval" if i == 0 else None)
+        ax.axhline(0.0 if weak else 1.0, color="0.6", lw=0.8)
+        ax.set_ylabel("j - 1 (dimensionless)" if weak else
+                      "instability factor j = max |b| (dimensionless)")
         ax.yaxis.get_major_formatter().set_useOffset(False)
         ax.legend(fontsize=8)
     ax.set_xlabel(result.parameter)

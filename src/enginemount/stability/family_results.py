@@ -63,9 +63,10 @@ class FamilySweep:
 
     def __repr__(self) -> str:
         n = len(self.intervals)
+        top = max([float(self.instability_factor.max())] + [c for *_, c in self.intervals])
         state = "stable at every value" if self.stable else \
-            f"unstable on {n} interval{'s' * (n != 1)}, j up to " \
-            f"{max([float(self.instability_factor.max())] + [c for *_, c in self.intervals]):.6g}"
+            f"unstable on {n} interval{'s' * (n != 1)}, " + (
+                f"j up to {top:.6g}" if top - 1 > 1e-4 else f"j - 1 up to {top - 1:.3g}")
         return (f"FamilySweep({self.parameter} = {_span(self.values)}, {self.values.size} "
                 f"values: {state}; edges to {self.tolerance:.3g}, "
                 f"{self.refinement.points} refinement points)")

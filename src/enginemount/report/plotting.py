@@ -97,6 +97,8 @@ def parameter_label(name: str, unit: str) -> str:
     ``crankshaft inertia zz (kg m^2)``, ``speed_hz`` -> ``speed (Hz)``, ``delta`` ->
     ``delta (dimensionless)``."""
     words = {"speed_hz": "speed", "delta": "delta", "eps": "eps"}
+    if unit is None:                  # a family's parameter: its name, its unit the user's
+        return name
     if name in words:
         text = words[name]
     else:

@@ -30,7 +30,8 @@ from enginemount.periodic.system import PeriodicSystem, check_system
 __all__ = ["floquet", "floquet_many"]
 
 
-def _check_accuracy(accuracy: float) -> None:
+def check_accuracy(accuracy: float) -> None:
+    """TypeError unless ``accuracy`` is a number, ValueError unless it is finite and > 0."""
     try:
         value = float(accuracy)
     except (TypeError, ValueError):
@@ -92,7 +93,7 @@ def floquet(system: PeriodicSystem, accuracy: float = 1e-8, steps: int | None = 
     'marginally stable'
     """
     check_system(system)
-    _check_accuracy(accuracy)
+    check_accuracy(accuracy)
     integrator = integrator_for(method)
     if extrapolate and not integrator.richardson:
         raise ValueError("`extrapolate` applies to method 'rk4' only")
@@ -137,7 +138,7 @@ def floquet_many(systems, accuracy: float = 1e-8, method=DEFAULT_METHOD,
     one so that the first failing point raises its own message.
     """
     systems = [check_system(sy, f"systems[{g}]") for g, sy in enumerate(_listed(systems))]
-    _check_accuracy(accuracy)
+    check_accuracy(accuracy)
     integrator = integrator_for(method)
     shapes: dict[tuple, list[int]] = {}
     for g, sy in enumerate(systems):

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from enginemount.report.plotting import _axes, plot_chart
+from enginemount.report.plotting import figure_axes, plot_chart
 
 __all__ = ["plot_family_sweep", "plot_family_chart"]
 
@@ -25,7 +25,7 @@ def plot_family_sweep(result, ax=None, title: str | None = None):
     everywhere with every j within :data:`FLAT` of 1 (undamped) would show only
     round-off: its figure draws ``1 - j`` (the margin, on a log scale where it is above
     round-off) and says so."""
-    fig, ax = _axes(ax, (7, 4))
+    fig, ax = figure_axes(ax, (7, 4))
     x, j = result.values, np.asarray(result.instability_factor, dtype=float)
     flat = not result.intervals and not result.unstable.any() and np.all(np.abs(j - 1) <= FLAT)
     if flat:
@@ -94,7 +94,7 @@ def plot_family_chart(result, ax=None, title: str | None = None):
 def _stable_chart(result, ax, title):
     """A chart stable at every point: its margin ``1 - j`` on a colour scale where it
     varies (damped), else the words (undamped: ``j = 1`` within round-off)."""
-    fig, ax = _axes(ax, (6.6, 4.8))
+    fig, ax = figure_axes(ax, (6.6, 4.8))
     margin = 1.0 - np.asarray(result.instability_factor, dtype=float)
     lo, hi = float(margin.min()), float(margin.max())
     if hi - lo <= FLAT:

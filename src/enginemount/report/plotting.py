@@ -13,7 +13,9 @@ __all__ = ["plot_multipliers", "plot_multipliers_compare", "plot_sweep", "plot_c
            "plot_static", "plot_orders_by_speed", "dominant_orders", "parameter_label"]
 
 
-def _axes(ax, figsize=(6, 4.5)):
+def figure_axes(ax, figsize=(6, 4.5)):
+    """``(figure, axes)``: a new figure of ``figsize`` (inches) when ``ax`` is None, else
+    ``ax`` and its figure."""
     if ax is None:
         fig, ax = subplots(figsize=figsize, layout="constrained")
         return fig, ax
@@ -22,7 +24,7 @@ def _axes(ax, figsize=(6, 4.5)):
 
 def plot_multipliers(result, ax=None, title: str | None = None):
     """Multipliers in the complex plane with the unit circle."""
-    fig, ax = _axes(ax, (5, 5))
+    fig, ax = figure_axes(ax, (5, 5))
     th = np.linspace(0, 2 * np.pi, 400)
     ax.plot(np.cos(th), np.sin(th), color="0.6", lw=1, label="unit circle")
     b = result.multipliers
@@ -45,7 +47,7 @@ def plot_multipliers(result, ax=None, title: str | None = None):
 
 def plot_multipliers_compare(results: dict, ax=None, title: str | None = None):
     """Multipliers of several formulations on one unit circle."""
-    fig, ax = _axes(ax, (5, 5))
+    fig, ax = figure_axes(ax, (5, 5))
     th = np.linspace(0, 2 * np.pi, 400)
     ax.plot(np.cos(th), np.sin(th), color="0.6", lw=1)
     markers = ["o", "x", "+", "s"]
@@ -67,7 +69,7 @@ def plot_multipliers_compare(results: dict, ax=None, title: str | None = None):
 
 def plot_sweep(result, ax=None, title: str | None = None):
     """Instability factor j against speed, one line per series."""
-    fig, ax = _axes(ax, (7, 4))
+    fig, ax = figure_axes(ax, (7, 4))
     styles = ["-", "--", "-.", ":"]
     for s, label in enumerate(result.labels):
         ax.plot(result.speeds_hz, result.instability_factor[s], styles[s % 4], lw=1.2,
@@ -112,7 +114,7 @@ def parameter_label(name: str, unit: str) -> str:
 def plot_chart(result, ax=None, title: str | None = None):
     """Instability factor j over the plane of two parameters, on a colour scale (j <= 1
     in one colour), the unstable region outlined."""
-    fig, ax = _axes(ax, (6.6, 4.8))
+    fig, ax = figure_axes(ax, (6.6, 4.8))
     j = np.clip(np.asarray(result.instability_factor, dtype=float), 1.0, None)
     lo, hi = float(np.nanmin(j)), float(np.nanmax(j))
     if not result.unstable.any() or hi - lo <= 1e-6 * hi:
@@ -283,7 +285,7 @@ def plot_design_forces(speeds, rms_before, rms_after, title: str | None = None):
 
 def plot_mode_energy(modes, title: str | None = None):
     """Kinetic-energy fraction of each DOF in each rigid-body mode, stacked bars."""
-    fig, ax = _axes(None, (7, 4.5))
+    fig, ax = figure_axes(None, (7, 4.5))
     energy = np.clip(modes.energy, 0.0, None)
     x = np.arange(len(modes.frequency_hz))
     bottom = np.zeros(len(x))

@@ -45,7 +45,7 @@ from enginemount.execution.chunks import model_ref
 from enginemount.execution.context import RunContext
 from enginemount.execution.evaluate import evaluate_points
 from enginemount.execution.points import LocalExecutor, Task, executor_for, run_points
-from enginemount.monodromy.driver import _check_accuracy
+from enginemount.monodromy.driver import check_accuracy
 from enginemount.stability.branches import krein_signatures
 from enginemount.stability.family_inputs import axis_values, family_model
 from enginemount.stability.family_results import FamilyChart, FamilySweep
@@ -154,7 +154,7 @@ def _check_pickles(model) -> None:
 
 
 def _run(model, xname, xs, rows, accuracy, tolerance: float, executor, workers) -> _Scan:
-    _check_accuracy(accuracy)
+    check_accuracy(accuracy)
     if workers is not None and not (isinstance(workers, int) and workers >= 1):
         raise ValueError(f"`workers` must be a whole number >= 1, got {workers!r}")
     if executor is not None and not isinstance(executor, Executor):

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import enginemount.analyses.base as base
+import enginemount.preparation.model as preparation
 from enginemount.models.gas import mean_gas_torque
 from enginemount.preparation.model import balanced_forcing, model_for, operating_case
 from enginemount.problem import load_problem, parse_problem
@@ -44,7 +44,7 @@ def solve(problem, monkeypatch=None):
     balance (the forcing as before the fix)."""
     if monkeypatch is not None:
         with monkeypatch.context() as m:
-            m.setattr(base, "balanced_forcing", lambda plant, case: None)
+            m.setattr(preparation, "balanced_forcing", lambda plant, case: None)
             model = model_for(problem)
     else:
         model = model_for(problem)

@@ -7,6 +7,9 @@ grid, objective by shooting).
 
     python benchmarks/optimize_vs_slsqp.py [--quick | --multistart | --as-issued]
 
+``--quick`` (the suite's check that the script runs) solves the 4-variable case only,
+with Ipopt alone.
+
 ``--as-issued`` runs Ipopt alone on the cases as the issue measured them, before the
 paper-engine problem got its 30 mm sag limit (the ``static_limits`` entry dropped), and
 compares each optimum with the 4-variable one.
@@ -148,7 +151,7 @@ def slsqp(model, dp, accuracy=1e-9):
 
 def main(quick: bool = False):
     rows = []
-    for n in CASES:
+    for n in CASES[:1] if quick else CASES:      # --quick: the smallest case, every step
         problem = parse_problem(problem_data(n))
         model = model_for(problem)
         dp = design_problem(problem.analysis)

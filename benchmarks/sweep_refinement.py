@@ -5,10 +5,10 @@ measured in the same run, and the cost of its refinement.
 
 1. ``enginemount run problems/figure7.yaml --out DIR`` (400 speeds x 3 series, refined
    between grid speeds, figures and report written), wall-clock time of the process,
-   start-up included; the fastest of three runs (``--quick``: one).
+   start-up included; the fastest of three runs after a warm-up (``--quick``: one, cold).
 2. The baseline a user would write (as in ``floquet_performance.py``): scipy solve_ivp
    (DOP853, rtol 1e-10, atol 1e-12) on the matrix ODE X' = P(t) X, one speed at a time,
-   one core, at the same 1200 points (``--quick``: every 10th speed, and the whole set's
+   one core, at the same 1200 points (``--quick``: every 40th speed, and the whole set's
    time from a cost of ``c / f`` a point fitted to them). Printed: the ratio (target >=
    30).
 3. The same problem with ``refine: false`` and the refinement's own counts: extra
@@ -46,10 +46,10 @@ def cli_run(problem: Path, out: Path) -> float:
 
 def dop853(quick: bool) -> tuple[float, int]:
     """Seconds DOP853 takes for the Figure 7 set one speed at a time (scaled up from every
-    10th speed with ``quick``), and the points actually run."""
+    40th speed with ``quick``), and the points actually run."""
     model = paper_engine_example(8500.0)
     speeds = np.arange(1, 401) * 0.025
-    step = 10 if quick else 1
+    step = 40 if quick else 1
     run = speeds[step // 2::step] if quick else speeds
     points = [model.values({"speed_hz": f, "engine.crankshaft.inertia.zz": z})
               for z in (8500.0, 6800.0, 5666.666667) for f in run]
@@ -74,7 +74,8 @@ def main() -> None:
         plain = tmp / "plain.yaml"
         plain.write_text(FIGURE7.read_text().replace("  accuracy: 1.0e-6",
                                                      "  refine: false\n  accuracy: 1.0e-6", 1))
-        cli_run(FIGURE7, tmp / "warm")               # compile cache, page cache
+        if not quick:
+            cli_run(FIGURE7, tmp / "warm")           # compile cache, page cache
         runs = 1 if quick else 3
         t_cli = min(cli_run(FIGURE7, tmp / f"r{k}") for k in range(runs))
         t_plain = min(cli_run(plain, tmp / f"p{k}") for k in range(runs))
@@ -84,7 +85,7 @@ def main() -> None:
     print(f"   enginemount run problems/figure7.yaml     {t_cli:7.2f} s")
     print(f"   the same with refine: false               {t_plain:7.2f} s "
           f"(refinement {t_cli - t_plain:+.2f} s)")
-    scaled = " (every 10th speed, c/f fit)" if quick else ""
+    scaled = " (every 40th speed, c/f fit)" if quick else ""
     print(f"   DOP853 one speed at a time, 1 core{scaled}: {t_dop:7.2f} s ({n_dop} points run)")
     print(f"   ratio DOP853 / enginemount run: {t_dop / t_cli:.1f}x (target >= 30x)")
     for s in summary["series"]:

@@ -104,7 +104,8 @@ SLOW = {
                    "test_the_api_loads_runs_and_writes_a_study",
                    "test_a_study_runs_each_analysis_as_it_runs_alone",
                    "test_a_pressure_map_s_mean_torque_makes_one_operating_point_per_speed",
-                   "test_prepared_mounts_give_each_analysis_the_model_it_has_alone"},
+                   "test_prepared_mounts_give_each_analysis_the_model_it_has_alone",
+                   "test_a_study_s_optimisation_writes_its_optimized_yaml_and_design_table"},
     "test_powertrain": {
         "test_a_map_is_read_linearly_in_speed_between_its_tables_and_held_outside",
         "test_the_operating_point_holds_the_output_torque_and_the_forcing_its_engine_torque",

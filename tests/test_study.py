@@ -467,3 +467,29 @@ def test_an_analysis_not_to_be_trusted_is_written_and_gives_the_study_exit_3(
     assert (out / "balance" / "summary.json").is_file()
     err = capsys.readouterr().err
     assert f"error: {path}: balance: free forces on rigid supports" in err
+
+
+def test_a_study_s_optimisation_writes_its_optimized_yaml_and_design_table(tmp_path):
+    """The small paper-engine design problem as one analysis of a study: its folder has
+    the optimize kind's files with optimized.yaml (a valid problem of its own, in the
+    units typed), and the study page its design-variable table."""
+    from fixtures import small_problem
+
+    d = small_problem()
+    d["name"] = "opt-small"
+    d["analyses"] = [MODES, {"name": "design"} | d.pop("analysis")]
+    path = tmp_path / "s.yaml"
+    path.write_text(yaml.safe_dump(d, sort_keys=False))
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out), "--no-progress"]) in (0, 3)
+    top = json.loads((out / "summary.json").read_text())
+    assert [e["kind"] for e in top["analyses"]] == ["modes", "optimize"]
+    folder = out / "design"
+    assert {"optimized.yaml", "design.csv", "summary.json"} <= {p.name for p in
+                                                               folder.iterdir()}
+    assert main(["check", str(folder / "optimized.yaml")]) == 0
+    page = (out / "report.html").read_text()
+    own = json.loads((folder / "summary.json").read_text())
+    assert "design variables" in page
+    for row in own["design"]:
+        assert html.escape(row["parameter"]) in page

@@ -155,7 +155,15 @@ def test_an_all_stable_chart_says_so_instead_of_a_colour_bar_over_one_value():
     fig = plot_chart(_chart(np.ones((4, 5)) + 1e-9 * np.arange(20).reshape(4, 5)))
     assert len(fig.axes) == 1                                   # no colour bar
     texts = [t.get_text() for t in fig.axes[0].texts]
-    assert texts == ["every point is stable (j = 1 within the accuracy)"]
+    assert texts == ["stable at every point: j = 1 within round-off (undamped)"]
+    # damped and stable everywhere: the margin 1 - j on its own colour scale, no offset
+    fig = plot_chart(_chart(0.99 - 0.001 * np.arange(20).reshape(4, 5)))
+    assert len(fig.axes) == 2 and not fig.axes[0].texts
+    assert fig.axes[1].get_ylabel() == "stability margin 1 - j (dimensionless)"
+    fig.canvas.draw()
+    assert fig.axes[1].yaxis.get_offset_text().get_text() == ""
+    lo, hi = fig.axes[0].collections[0].get_clim()
+    assert abs(lo - 0.01) <= 1e-12 and abs(hi - 0.029) <= 1e-12
     fig = plot_chart(_chart(np.r_[np.ones(10), 1.02 + 0.01 * np.arange(10)].reshape(4, 5)))
     assert len(fig.axes) == 2
     fig.canvas.draw()

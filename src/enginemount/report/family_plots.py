@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from enginemount.report.margins import plot_stable_chart
 from enginemount.report.plotting import figure_axes, plot_chart
 
 __all__ = ["plot_family_sweep", "plot_family_chart"]
@@ -72,7 +73,7 @@ def plot_family_chart(result, ax=None, title: str | None = None):
     where it takes one value) with the refined edges of every row marked: points of the
     transition curves."""
     if not result.unstable.any() and not result.edges():
-        return _stable_chart(result, ax, title)
+        return plot_stable_chart(result, result.x_name, result.y_name, ax, title)
     fig = plot_chart(result, ax=ax, title=title or "Instability factor (j = 1: stable), "
                                                    "refined edges marked")
     ax = ax if ax is not None else fig.axes[0]
@@ -88,28 +89,4 @@ def plot_family_chart(result, ax=None, title: str | None = None):
         ex, ey = np.array(edges).T
         ax.plot(ex, ey, "k.", ms=2.5, label="refined edges")
         ax.legend(fontsize=8, loc="upper left")
-    return fig
-
-
-def _stable_chart(result, ax, title):
-    """A chart stable at every point: its margin ``1 - j`` on a colour scale where it
-    varies (damped), else the words (undamped: ``j = 1`` within round-off)."""
-    fig, ax = figure_axes(ax, (6.6, 4.8))
-    margin = 1.0 - np.asarray(result.instability_factor, dtype=float)
-    lo, hi = float(margin.min()), float(margin.max())
-    if hi - lo <= FLAT:
-        ax.pcolormesh(result.x, result.y, np.zeros_like(margin), cmap="Greys", vmin=0, vmax=4,
-                      shading="nearest", rasterized=True)
-        text = ("stable at every point: j = 1 within round-off (undamped)" if hi <= FLAT
-                else f"stable at every point: margin 1 - j = {hi:.6g} everywhere")
-        ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center",
-                fontsize=10, bbox={"facecolor": "white", "edgecolor": "0.6"})
-    else:
-        mesh = ax.pcolormesh(result.x, result.y, margin, cmap="viridis", vmin=max(lo, 0.0),
-                             vmax=hi, shading="nearest", rasterized=True)
-        bar = fig.colorbar(mesh, ax=ax, label="stability margin 1 - j (dimensionless)")
-        bar.formatter.set_useOffset(False)
-    ax.set_xlabel(result.x_name)
-    ax.set_ylabel(result.y_name)
-    ax.set_title(title or "Stable at every point: the margin 1 - j")
     return fig

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from enginemount.report.figure import subplots
+from enginemount.report.margins import plot_stable_chart
 
 __all__ = ["plot_multipliers", "plot_multipliers_compare", "plot_sweep", "plot_chart",
            "plot_time_history", "plot_forces", "plot_orders", "plot_compare_speed",
@@ -113,19 +114,22 @@ def parameter_label(name: str, unit: str) -> str:
 
 def plot_chart(result, ax=None, title: str | None = None):
     """Instability factor j over the plane of two parameters, on a colour scale (j <= 1
-    in one colour), the unstable region outlined."""
+    in one colour), the unstable region outlined; a chart stable at every point draws its
+    margin 1 - j instead (:func:`~enginemount.report.margins.plot_stable_chart`)."""
+    x_label = parameter_label(result.x_name, result.x_unit)
+    y_label = parameter_label(result.y_name, result.y_unit)
+    if not result.unstable.any():
+        return plot_stable_chart(result, x_label, y_label, ax, title)
     fig, ax = figure_axes(ax, (6.6, 4.8))
     j = np.clip(np.asarray(result.instability_factor, dtype=float), 1.0, None)
-    lo, hi = float(np.nanmin(j)), float(np.nanmax(j))
-    if not result.unstable.any() or hi - lo <= 1e-6 * hi:
-        # one value over the plane: a colour bar over it would show only round-off
-        # ("1e-7+1"), so the figure says it in words
+    hi = float(np.nanmax(j))
+    if hi - 1.0 <= 1e-6 * hi:
+        # one value over the unstable plane: a colour bar would show only round-off
         ax.pcolormesh(result.x, result.y, np.zeros_like(j), cmap="Greys", vmin=0, vmax=4,
                       shading="nearest", rasterized=True)
-        text = ("every point is stable (j = 1 within the accuracy)"
-                if not result.unstable.any() else f"j = {hi:.6g} at every point")
-        ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center",
-                fontsize=10, bbox={"facecolor": "white", "edgecolor": "0.6"})
+        ax.text(0.5, 0.5, f"j = {hi:.6g} at every unstable point", transform=ax.transAxes,
+                ha="center", va="center", fontsize=10,
+                bbox={"facecolor": "white", "edgecolor": "0.6"})
     else:
         mesh = ax.pcolormesh(result.x, result.y, j, cmap="magma_r", vmin=1.0, vmax=hi,
                              shading="nearest", rasterized=True)
@@ -135,8 +139,8 @@ def plot_chart(result, ax=None, title: str | None = None):
         bar = fig.colorbar(mesh, ax=ax, label="instability factor j = max |b| "
                                                "(dimensionless)")
         bar.formatter.set_useOffset(False)
-    ax.set_xlabel(parameter_label(result.x_name, result.x_unit))
-    ax.set_ylabel(parameter_label(result.y_name, result.y_unit))
+    ax.set_xlabel(x_label)
+    ax.set_ylabel(y_label)
     ax.set_title(title or "Instability factor (j = 1: stable)")
     return fig
 

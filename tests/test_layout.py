@@ -85,10 +85,12 @@ ALLOWED = {
     "execution": {"monodromy", "periodic", "plant"},
     "stability": {"execution", "models", "monodromy", "periodic", "report"},
     "design": {"response", "monodromy", "periodic", "plant", "models", "execution"},
+    "uncertainty": {"execution", "design", "response", "monodromy", "periodic", "plant",
+                    "models"},
     "problem": {"plant", "models", "monodromy"},
     "report": set(),
     "analyses": {"problem", "plant", "models", "periodic", "monodromy", "native", "response",
-                 "design", "report", "execution", "stability"},
+                 "design", "report", "execution", "stability", "uncertainty"},
 }
 
 

@@ -154,24 +154,39 @@ class Checkpoint:
     def load(self, key: str, count: int) -> list | None:
         """The results of block ``key``, or None when it is missing, unreadable or does
         not hold ``count`` results (then it is computed again)."""
+        arrays = self.load_arrays(key)
+        if arrays is None:
+            return None
+        try:
+            results = unpack_results(arrays)
+        except (ValueError, KeyError, TypeError):
+            return None
+        return results if len(results) == count else None
+
+    def load_arrays(self, key: str) -> dict | None:
+        """The arrays of block ``key`` (any block: :meth:`save_arrays`), or None when it
+        is missing or unreadable."""
         try:
             with np.load(self.path(key)) as z:
-                arrays = {k: z[k] for k in z.files}
-            results = unpack_results(arrays)
+                return {k: z[k] for k in z.files}
         except FileNotFoundError:
             return None
         except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile):
             return None
-        return results if len(results) == count else None
 
     def save(self, key: str, results) -> Path:
-        """Write block ``key`` atomically: a temporary file in the folder, renamed."""
+        """Write block ``key`` of Floquet results atomically (:meth:`save_arrays`)."""
+        return self.save_arrays(key, pack_results(results))
+
+    def save_arrays(self, key: str, arrays: dict) -> Path:
+        """Write block ``key``, a dict of arrays (no pickle), atomically: a temporary
+        file in the folder, renamed."""
         self.folder.mkdir(parents=True, exist_ok=True)
         target = self.path(key)
         fd, tmp = tempfile.mkstemp(dir=self.folder, prefix=f".{key}.", suffix=".tmp")
         try:
             with os.fdopen(fd, "wb") as f:
-                np.savez(f, **pack_results(results))
+                np.savez(f, **arrays)
                 if self.fsync:
                     f.flush()
                     os.fsync(f.fileno())

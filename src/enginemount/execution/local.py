@@ -143,6 +143,13 @@ class LocalExecutor(Executor):
                 self._pool = pool
             return self._pool
 
+    def reference(self, model):
+        """The :class:`~enginemount.execution.workers.ModelRef` a chunk of ``model`` is
+        sent with: the key alone where the workers were forked holding it, else with its
+        pickle."""
+        return model_ref(model, payload=model_ref(model, payload=False).key
+                         not in self._inherited)
+
     def submit(self, fn, /, *args, **kwargs) -> Future:
         if self.processes == 0:
             if self._closed:
@@ -204,7 +211,7 @@ def run_on_local(ex: LocalExecutor, model, tasks, task, finished) -> None:
     (:meth:`LocalExecutor._terminate`); finished chunks stay finished.
     """
     pool = ex.pool_for(model)
-    ref = model_ref(model, payload=model_ref(model, payload=False).key not in ex._inherited)
+    ref = ex.reference(model)
     run_lanes(ex, pool, tasks, lambda vals: pool.submit(compute_in_worker, ref, vals, task),
               lambda vals: compute_chunk(model, vals, task), finished, prefetch=ex.prefetch,
               fetch=lambda fut: unpack_results(result_of(fut)))

@@ -41,6 +41,7 @@ from enginemount.problem.spec_floquet import (
     TimeHistorySpec,
 )
 from enginemount.problem.spec_forced import CompareSpec, ResponseOptions, ResponseSpec
+from enginemount.problem.spec_robust import RobustnessSpec, SensitivitySpec, ToleranceSpec
 from enginemount.problem.spec_static import ModesSpec, StaticSpec
 
 __all__ = ["AnalysisSpec", "Integrator", "RangeSpec", "Speeds", "SpeedGrid", "SeriesSpec",
@@ -48,10 +49,11 @@ __all__ = ["AnalysisSpec", "Integrator", "RangeSpec", "Speeds", "SpeedGrid", "Se
            "TimeHistorySpec", "ResponseOptions", "SpeedOrGrid", "ResponseSpec", "CompareSpec",
            "DesignSpec", "AxesLimitSpec", "StaticLimitSpec", "RatioSpec", "ModeWindowSpec",
            "FrequencyBoundsSpec", "OptimizeSpec", "ModesSpec", "LoadCaseSpec", "StaticSpec",
-           "Starts", "ANALYSIS_KINDS"]
+           "Starts", "RobustnessSpec", "SensitivitySpec", "ToleranceSpec", "ANALYSIS_KINDS"]
 
 #: Analysis kind (``analysis.kind``) -> its spec (which names the kind's implementation).
 ANALYSIS_KINDS = {"multipliers": MultipliersSpec, "sweep": SweepSpec, "chart": ChartSpec,
                   "time_history": TimeHistorySpec, "response": ResponseSpec,
                   "compare": CompareSpec, "optimize": OptimizeSpec, "modes": ModesSpec,
-                  "static": StaticSpec}
+                  "static": StaticSpec, "robustness": RobustnessSpec,
+                  "sensitivity": SensitivitySpec}

@@ -56,6 +56,8 @@ from enginemount.problem.schema import (
     SdofSpec,
     SymmetricMountsSpec,
 )
+from enginemount.problem.spec_robust import ToleranceSpec
+from enginemount.problem.tolerances import expand_tolerances
 from enginemount.problem.units import to_si
 
 __all__ = ["Problem", "parse_problem", "TOP_KEYS"]
@@ -63,7 +65,8 @@ __all__ = ["Problem", "parse_problem", "TOP_KEYS"]
 FORMULATION_NAMES = tuple(FORMULATIONS)
 
 TOP_KEYS = ("name", "description", "formulation", "engine", "mounts", "sdof", "gravity", "limits",
-            "geometric_stiffness", "loads", "analysis", "load_cases", "operating_point")
+            "geometric_stiffness", "loads", "analysis", "load_cases", "operating_point",
+            "tolerances")
 
 
 @dataclass(frozen=True)
@@ -100,6 +103,9 @@ class Problem:
     operating_point : str or None
         The load case whose equilibrium the mounts are linearised at (None: gravity
         alone).
+    tolerances : tuple of Tolerance
+        The problem-level ``tolerances``, one per parameter
+        (:mod:`enginemount.problem.tolerances`).
     """
 
     name: str
@@ -115,6 +121,7 @@ class Problem:
     revolutions: int = 1
     load_cases: tuple = ()
     operating_point: str | None = None
+    tolerances: tuple = ()
 
     @property
     def kind(self) -> str:
@@ -226,6 +233,15 @@ def _in_context(spec_class, analysis: dict, ctx: SpecContext, limits: LimitsSpec
     return spec
 
 
+def _tolerance_specs(data: dict) -> tuple:
+    """The rows of ``tolerances:`` checked on their own keys (expanded once the plant is
+    built, :func:`~enginemount.problem.tolerances.expand_tolerances`)."""
+    raw = data.get("tolerances", [])
+    if not isinstance(raw, list):
+        raise ProblemError("tolerances", f"must be a list of rows, got {type(raw).__name__}")
+    return tuple(_validate(ToleranceSpec, r, f"tolerances[{i}]") for i, r in enumerate(raw))
+
+
 def _require(data: dict, key: str, what: str = "") -> object:
     if key not in data:
         raise ProblemError(key, f"missing required key{what}")
@@ -283,7 +299,7 @@ def _parse_problem(data) -> Problem:
         for key in ("engine", "mounts"):
             if key in data:
                 raise ProblemError(key, "give either `sdof` or `engine` with `mounts`, not both")
-        for key in ("load_cases", "operating_point"):
+        for key in ("load_cases", "operating_point", "tolerances"):
             if key in data:
                 raise ProblemError(key, "static load cases need an engine on mounts (the "
                                         "sdof system has none)")
@@ -297,9 +313,10 @@ def _parse_problem(data) -> Problem:
     mounts = _mounts(_require(data, "mounts"))
     cases_top = load_case_specs(data, LoadCaseSpec, engine, spec)
     op_name = operating_point_name(data, cases_top)
+    rows = _tolerance_specs(data)
     spec = _in_context(spec_class, analysis,
-                       SpecContext(engine, mounts, cases_top, formulation, source=source),
-                       limits)
+                       SpecContext(engine, mounts, cases_top, formulation, source=source,
+                                   tolerances=rows), limits)
     speed = spec.nominal_speed()
     loads = _loads(data, engine)
     placeholder = speed if speed is not None else 1.0
@@ -309,5 +326,6 @@ def _parse_problem(data) -> Problem:
     allow = frozenset(f"engine.{b}" for b in ("frame", "crankshaft")
                       if getattr(engine, b).allow_nonphysical_inertia)
     check_plant(plant, allow)
+    tolerances = expand_tolerances(rows, plant, source)
     return Problem(name, formulation, spec, plant, None, allow, description, source, geometric,
-                   limits, REVOLUTIONS[engine.cycle], cases_top, op_name)
+                   limits, REVOLUTIONS[engine.cycle], cases_top, op_name, tolerances)

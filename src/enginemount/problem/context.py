@@ -41,6 +41,8 @@ class SpecContext:
     source : dict or None
         The problem mapping as read (before the units were converted), so that a
         message can give a number in the unit the user typed.
+    tolerances : tuple of ToleranceSpec
+        The problem-level ``tolerances`` (their rows as written, not yet expanded).
     """
 
     engine: object | None
@@ -49,6 +51,7 @@ class SpecContext:
     formulation: str = "consistent"
     where: str = "analysis"
     source: dict | None = None
+    tolerances: tuple = ()
 
     @property
     def cycle(self) -> str:

@@ -150,7 +150,9 @@ def _walk(node, path: str):
                 kind = node.get("type")
                 out[k] = parse_quantity(v, *(("N", "force") if kind == "force"
                                              else ("N * m", "moment")), sub)
-            elif k in ("lower", "upper", "start", "stop") and isinstance(v, str) \
+            elif k == "relative" and isinstance(v, str):
+                out[k] = parse_quantity(v, "dimensionless", "fraction (0.1 or '10 %')", sub)
+            elif k in ("lower", "upper", "start", "stop", "absolute") and isinstance(v, str) \
                     and (named := _named_parameter(node.get("parameter"), path)) is not None:
                 out[k] = _parameter_value(v, named, sub, f"{path}.parameter")
             elif k == "set" and isinstance(v, dict):
@@ -224,7 +226,8 @@ def _has_strings(node) -> bool:
         return any(_has_strings(v) for k, v in node.items()
                    if k not in ("name", "description", "label", "kind", "formulation",
                                 "parameter", "type", "method", "scheme", "objective",
-                                "integrator", "scheduler", "formulations")
+                                "integrator", "scheduler", "formulations", "distribution",
+                                "group", "outputs", "parameters")
                    and not _is_mean_gas(k, v))
     if isinstance(node, list):
         return any(_has_strings(v) for v in node)

@@ -1,0 +1,88 @@
+"""The engineer's tables of ``report.html`` for ``robustness`` and ``sensitivity``, from
+the summary: the probability of instability with its interval and where, the spread of
+the modes and static deflections, the ranking by Sobol' index, and the largest
+elasticities per output."""
+
+from __future__ import annotations
+
+import html
+
+from enginemount.report.sections import num, speed_text, table_html
+
+__all__ = ["robustness_tables", "sensitivity_tables"]
+
+
+def _pct(x) -> str:
+    return f"{num(100 * x, 3)} %"
+
+
+def _where(q: dict) -> str:
+    return html.escape(", ".join(str(q[k]) for k in ("load_case", "mount", "axis", "mode")
+                                 if k in q))
+
+
+def robustness_tables(s: dict) -> str:
+    """Probability, spread and ranking of ``kind: robustness``."""
+    if s.get("kind") != "robustness":
+        return ""
+    unit = s.get("speed_unit")
+    out = []
+    p = s.get("probability_unstable")
+    if p is not None:
+        lo, hi = p["confidence_interval"]
+        where = s.get("unstable_in_some_sample_hz") or []
+        at = (f" Unstable in some draw at {len(where)} speeds from "
+              f"{speed_text(where[0], unit)} to {speed_text(where[-1], unit)}."
+              if where else " No speed unstable in any draw.")
+        out.append(f"<h3>Stability under the tolerances</h3><p>Probability that some speed "
+                   f"is unstable: <b>{_pct(p['value'])}</b> ({num(100 * p['confidence'], 3)}"
+                   f" % confidence interval {_pct(lo)} to {_pct(hi)}; {p['count']} of "
+                   f"{p['samples']} samples).{at}</p>")
+        rows = [[speed_text(r["speed_hz"], unit), _pct(r["probability_unstable"]),
+                 num(r["j_q50"], 7), num(r["j_q95"], 7), num(r["j_max"], 7)]
+                for r in s.get("speeds", []) if r["probability_unstable"] > 0]
+        if rows:
+            out.append(table_html("speeds unstable in some draw", [
+                "speed", "probability unstable", "median j", "95 % j", "largest j"], rows))
+    spread = [[html.escape(q["output"]), _where(q), html.escape(q["unit"]), num(q["nominal"]),
+               num(q["q05"]), num(q["q50"]), num(q["q95"])]
+              for q in s.get("quantiles", [])
+              if q["output"] in ("mode_frequency", "mode_energy_fraction", "force_rms")]
+    if spread:
+        out.append("<h3>Spread of the outputs</h3>" + table_html(
+            "nominal value and 5 %, 50 %, 95 % quantiles (all outputs: "
+            "robustness_quantiles.csv)",
+            ["output", "of", "unit", "nominal", "5 %", "50 %", "95 %"], spread))
+    sob = [r for r in s.get("sobol_indices", []) if r["output"] == "max_instability_factor"]
+    sob = sob or s.get("sobol_indices", [])
+    if sob:
+        out.append("<h3>Which tolerance matters most</h3>" + table_html(
+            f"Sobol' indices of {sob[0]['output']} ({html.escape(s.get('sobol_library', ''))})",
+            ["input", "first order", "total"],
+            [[html.escape(r["input"]), num(r["first_order"], 3), num(r["total"], 3)]
+             for r in sob if r["output"] == sob[0]["output"]][:12]))
+    return "".join(out)
+
+
+def sensitivity_tables(s: dict) -> str:
+    """The five largest elasticities of each output of ``kind: sensitivity``."""
+    if s.get("kind") != "sensitivity":
+        return ""
+    unit = s.get("speed_unit")
+    groups: dict = {}
+    for r in s.get("sensitivities", []):
+        key = (r["output"], r.get("speed_hz"), r.get("of"))
+        groups.setdefault(key, []).append(r)
+    rows = []
+    for (output, speed, of), items in groups.items():
+        items = sorted((r for r in items if r.get("elasticity") is not None),
+                       key=lambda r: -abs(r["elasticity"]))[:5]
+        at = speed_text(speed, unit) if speed is not None else (of or "")
+        for r in items:
+            rows.append([html.escape(output), html.escape(at), html.escape(r["parameter"]),
+                         num(r["value"]), num(r["derivative"]), num(r["elasticity"], 3)])
+    if not rows:
+        return ""
+    return "<h3>Largest elasticities</h3>" + table_html(
+        "per output, the five parameters of largest |elasticity| (all: sensitivity.csv)",
+        ["output", "at", "parameter", "value", "derivative", "elasticity"], rows[:200])

@@ -20,7 +20,12 @@ from enginemount.problem.build import Problem
 from enginemount.response.forced import default_method
 from enginemount.response.static import load_case
 from enginemount.uncertainty.montecarlo import monte_carlo
-from enginemount.uncertainty.outputs import SampleTask, compute_samples, mode_reference
+from enginemount.uncertainty.outputs import (
+    SampleTask,
+    compute_samples,
+    mode_names,
+    mode_reference,
+)
 from enginemount.uncertainty.sampling import sample_design
 from enginemount.uncertainty.scalars import Layout, ranked
 from enginemount.uncertainty.statistics import sobol_indices
@@ -63,19 +68,9 @@ def sample_task(problem: Problem, model) -> SampleTask:
 
 def layout_of(model, task: SampleTask) -> Layout:
     """The names of the arrays' axes (modes by their nominal dominant DOF)."""
-    modes = tuple(model.dof_names[k] for k in task.dominant)
     mounts = len(model.parameters.template.mount_list())
-    return Layout(task.speeds_hz, _distinct(modes), tuple(c.name for c in task.load_cases),
-                  mounts, task.response_speeds_hz)
-
-
-def _distinct(names) -> tuple:
-    """Mode names, a second mode dominated by the same DOF numbered (``u3``, ``u3 (2)``)."""
-    out = []
-    for n in names:
-        k = sum(1 for m in out if m.split(" (")[0] == n)
-        out.append(n if k == 0 else f"{n} ({k + 1})")
-    return tuple(out)
+    return Layout(task.speeds_hz, mode_names(model.dof_names, task.dominant),
+                  tuple(c.name for c in task.load_cases), mounts, task.response_speeds_hz)
 
 
 def run(problem: Problem, model, context: RunContext) -> RobustnessResult:

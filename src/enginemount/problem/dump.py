@@ -9,7 +9,7 @@ import yaml
 
 from enginemount.problem.units import from_si, typed_unit, unit_of_parameter
 
-__all__ = ["set_parameter", "dump_problem", "typed_like"]
+__all__ = ["set_parameter", "dump_problem", "typed_like", "raw_parameter"]
 
 _AXIS = {"x": 0, "y": 1, "z": 2}
 _INERTIA = {"xx": (0, 0), "yy": (1, 1), "zz": (2, 2), "xy": (0, 1), "xz": (0, 2), "yz": (1, 2)}
@@ -65,6 +65,27 @@ def set_parameter(data: dict, name: str, value: float) -> None:
             d["gas"] = copy.deepcopy(data["engine"]["gas"])
         d = d.setdefault(s, {}) if isinstance(d, dict) else d[s]   # a key left at its default
     d[seg[-1]] = typed_like(d.get(seg[-1]) if isinstance(d, dict) else d[seg[-1]], value, si)
+
+
+def raw_parameter(data, name: str):
+    """The entry of the problem mapping ``data`` (as read) that parameter ``name`` comes
+    from, as the user wrote it (``"150 N/mm"``, a number), or None where it was left at
+    its default or is not a key of the file (the mounts of a ``symmetric`` block)."""
+    seg = _segments(name)
+    if len(seg) >= 2 and seg[-2] == "inertia" and seg[-1] in _INERTIA:
+        seg = seg[:-1] + list(_INERTIA[seg[-1]])
+    elif len(seg) >= 2 and seg[-2] in ("position", "axis", "axis_offset", "direction",
+                                       "point") and seg[-1] in _AXIS:
+        seg = seg[:-1] + [_AXIS[seg[-1]]]
+    d = data
+    for s in seg:
+        if isinstance(s, int) and isinstance(d, list) and s < len(d):
+            d = d[s]
+        elif isinstance(s, str) and isinstance(d, dict) and s in d:
+            d = d[s]
+        else:
+            return None
+    return d
 
 
 def dump_problem(data: dict, header: str = "") -> str:

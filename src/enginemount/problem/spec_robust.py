@@ -16,7 +16,8 @@ from pydantic import Field, model_validator
 
 from enginemount.errors import ProblemError
 from enginemount.problem.context import SpecContext
-from enginemount.problem.schema import Positive, Spec
+from enginemount.problem.mount_rules import is_hysteretic
+from enginemount.problem.schema import Positive, Spec, SymmetricMountsSpec
 from enginemount.problem.spec_base import AnalysisSpec, Integrator, RangeSpec, SpeedGrid, Speeds
 
 __all__ = ["ToleranceSpec", "RobustnessSpec", "SensitivitySpec", "OUTPUTS", "DISTRIBUTIONS"]
@@ -137,6 +138,21 @@ class SensitivitySpec(_UncertaintySpec):
     kind: Literal["sensitivity"]
     #: names or patterns (``mounts[*].stiffness.*``); default: every parameter
     parameters: Annotated[list[str], Field(min_length=1)] | None = None
+
+    def check_against(self, ctx: SpecContext) -> None:
+        super().check_against(ctx)
+        if "transmitted_forces" not in self.chosen_outputs(bool(ctx.load_cases)):
+            return
+        specs = [ctx.mounts.symmetric] if isinstance(ctx.mounts, SymmetricMountsSpec) \
+            else list(ctx.mounts or [])
+        for i, m in enumerate(specs):
+            if is_hysteretic(m):
+                raise ProblemError(ctx.key("outputs"), f"the derivatives of "
+                                                       f"transmitted_forces are of the "
+                                                       f"collocated response of viscous "
+                                                       f"mounts; mounts[{i}] is hysteretic "
+                                                       f"(loss factor or dynamic tables): "
+                                                       f"list the other outputs")
 
     def points(self, n_formulations: int) -> tuple[int, str]:
         return self.speed_count(), "speeds_hz"

@@ -71,8 +71,9 @@ def plot_histograms(items: list[tuple[str, str, np.ndarray]], title: str, bins: 
 def plot_sobol(indices, title: str, top: int = 12):
     """First-order and total Sobol' indices of each ranked output (one panel per output,
     at most 6), the ``top`` inputs by total index, with their confidence intervals."""
-    shown = list(indices)[:6]
-    fig, axes = subplots(len(shown), 1, figsize=(7, 0.5 + 0.32 * top * len(shown) + 0.6),
+    shown = list(indices)[:4]
+    bars = min(top, len(shown[0].inputs))
+    fig, axes = subplots(len(shown), 1, figsize=(7, 1.0 + (0.5 + 0.32 * bars) * len(shown)),
                          layout="constrained", squeeze=False)
     for ax, s in zip(axes.ravel(), shown, strict=True):
         rows = s.rows()[:top][::-1]
@@ -89,25 +90,34 @@ def plot_sobol(indices, title: str, top: int = 12):
     return fig
 
 
-def plot_tornado(rows: list[dict], title: str, top: int = 15):
-    """Elasticities ``(p / y) dy/dp`` of one output, the ``top`` largest in magnitude,
-    as horizontal bars (a tornado): a 1 % change of the parameter moves the output by
-    that many per cent."""
-    rows = [r for r in rows if r.get("elasticity") is not None
-            and np.isfinite(r["elasticity"])]
-    rows = sorted(rows, key=lambda r: abs(r["elasticity"]), reverse=True)[:top][::-1]
-    fig, ax = subplots(figsize=(7, 0.8 + 0.3 * max(len(rows), 1)), layout="constrained")
-    if not rows:
-        ax.text(0.5, 0.5, "no elasticity defined", ha="center", va="center",
-                transform=ax.transAxes)
-        ax.set_xticks([])
-        ax.set_yticks([])
-    else:
+def plot_tornado(panels: list[tuple[str, list[dict]]], title: str, top: int = 8):
+    """Elasticities ``(p / y) dy/dp`` of several outputs, one panel each (``(label,
+    rows)``), the ``top`` largest in magnitude as horizontal bars (a tornado): a 1 %
+    change of the parameter moves the output by that many per cent."""
+    n = max(len(panels), 1)
+    cols = min(3, n)
+    nrows = int(np.ceil(n / cols))
+    fig, axes = subplots(nrows, cols, figsize=(4.2 * cols, 0.6 + 0.3 * top * nrows),
+                         layout="constrained", squeeze=False)
+    for ax, (label, rows) in zip(axes.ravel(), panels, strict=False):
+        rows = [r for r in rows if r.get("elasticity") is not None
+                and np.isfinite(r["elasticity"]) and r["elasticity"] != 0]
+        rows = sorted(rows, key=lambda r: abs(r["elasticity"]), reverse=True)[:top][::-1]
+        ax.set_title(label, fontsize=8)
+        if not rows:
+            ax.text(0.5, 0.5, "no elasticity defined", ha="center", va="center",
+                    transform=ax.transAxes)
+            ax.set_xticks([])
+            ax.set_yticks([])
+            continue
         e = np.array([r["elasticity"] for r in rows])
         y = np.arange(len(rows))
         ax.barh(y, e, color=np.where(e >= 0, "C0", "C3"))
-        ax.set_yticks(y, [r["parameter"] for r in rows], fontsize=7)
+        ax.set_yticks(y, [r["parameter"] for r in rows], fontsize=6)
         ax.axvline(0, color="0.4", lw=0.8)
-        ax.set_xlabel("elasticity (p / y) dy/dp (dimensionless)")
-    ax.set_title(title, fontsize=9)
+        ax.set_xlabel("elasticity (p / y) dy/dp (dimensionless)", fontsize=7)
+        ax.tick_params(axis="x", labelsize=7)
+    for ax in axes.ravel()[len(panels):]:
+        ax.set_visible(False)
+    fig.suptitle(title, fontsize=10)
     return fig

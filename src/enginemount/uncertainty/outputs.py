@@ -31,7 +31,7 @@ from enginemount.monodromy.driver import floquet_many
 from enginemount.response.forced import forced_response
 from enginemount.response.static import static_equilibrium
 
-__all__ = ["SampleTask", "compute_samples", "mode_reference", "FAILURES"]
+__all__ = ["SampleTask", "compute_samples", "mode_reference", "mode_names", "FAILURES"]
 
 #: What a failed sample may raise (a CasADi evaluation error is a RuntimeError).
 FAILURES = (EngineMountError, ArithmeticError, ValueError, RuntimeError,
@@ -78,6 +78,17 @@ def mode_reference(model, values) -> tuple[np.ndarray, np.ndarray, tuple]:
     M, K = mean_matrices(model, values)
     lam, Phi, E = modal_energy(K, M)
     return _hz(lam), Phi, tuple(int(k) for k in np.argmax(E, axis=1))
+
+
+def mode_names(dof_names, dominant) -> tuple[str, ...]:
+    """Modes named by their dominant DOF, a second mode of the same DOF numbered
+    (``u3``, ``u3 (2)``)."""
+    out: list[str] = []
+    for k in dominant:
+        n = dof_names[k]
+        count = sum(1 for m in out if m.split(" (")[0] == n)
+        out.append(n if count == 0 else f"{n} ({count + 1})")
+    return tuple(out)
 
 
 def _hz(lam):

@@ -7,7 +7,7 @@ interval, quantiles, histograms' bins, and first-order and total Sobol' indices.
   unstable or not, a discontinuous function) their variance is not guaranteed to be
   below that of independent draws, but it is of that order, and the binomial interval
   is the one an engineer can read (with no event in ``n`` draws its upper end is about
-  ``3 / n`` at 95 %). ``docs/robustness.md`` says so.
+  ``3.7 / n`` at 95 %, two-sided). ``docs/robustness.md`` says so.
 - Quantiles are the empirical ones of the samples (:func:`numpy.quantile`, its default
   linear interpolation) at :data:`QUANTILES`.
 - Sobol' indices are SALib's (:func:`SALib.analyze.sobol.analyze`, Saltelli's and

@@ -189,6 +189,6 @@ class RobustnessResult(AnalysisResult):
             bad = int((~self.outputs["converged"][self.analysed]).sum())
             if bad:
                 out.append(f"{bad} Floquet points did not reach the accuracy "
-                           f"{self.head.get('accuracy', '')}; their j carries its error "
+                           f"{self.head.get('accuracy_requested', '')}; their j carries its error "
                            f"estimate: raise analysis.accuracy or check the samples")
         return out

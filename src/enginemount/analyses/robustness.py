@@ -92,7 +92,9 @@ def run(problem: Problem, model, context: RunContext) -> RobustnessResult:
                                   spec.seed, spec.confidence)
             if found is not None:
                 sobol.append(found)
-    return RobustnessResult(header(problem, model), layout, design.tolerances, design.inputs,
+    head = header(problem, model) | {"accuracy_requested": spec.accuracy,
+                                     "integrator": spec.integrator}
+    return RobustnessResult(head, layout, design.tolerances, design.inputs,
                             mc.values[:, design.index], mc.outputs, nominal, tuple(sobol),
                             spec.samples, spec.seed, mc.sobol_samples, spec.confidence)
 

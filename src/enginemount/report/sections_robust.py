@@ -71,8 +71,8 @@ def sensitivity_tables(s: dict) -> str:
     unit = s.get("speed_unit")
     groups: dict = {}
     for r in s.get("sensitivities", []):
-        key = (r["output"], r.get("speed_hz"), r.get("of"))
-        groups.setdefault(key, []).append(r)
+        of = ", ".join(str(r[k]) for k in ("mode", "load_case", "mount", "axis") if k in r)
+        groups.setdefault((r["output"], r.get("speed_hz"), of), []).append(r)
     rows = []
     for (output, speed, of), items in groups.items():
         items = sorted((r for r in items if r.get("elasticity") is not None),

@@ -22,7 +22,7 @@ from enginemount.uncertainty.sampling import (
     unit_points,
 )
 
-__all__ = ["MonteCarlo", "monte_carlo", "block_rows", "POINTS_PER_BLOCK"]
+__all__ = ["MonteCarlo", "monte_carlo", "block_rows", "POINTS_PER_BLOCK", "RESPONSE_POINTS"]
 
 #: Floquet points per block: a block is one batched Floquet call (256 points cost about
 #: 6 % less per point than 64, :func:`~enginemount.execution.chunks.chunk_count`), and
@@ -55,10 +55,19 @@ class MonteCarlo:
     sobol_samples: int
 
 
-def block_rows(speeds: int) -> int:
-    """Samples per block: :data:`POINTS_PER_BLOCK` Floquet points, at least one sample.
-    It does not depend on the executor, so a run resumes from another's checkpoint."""
-    return max(1, int(round(POINTS_PER_BLOCK / max(speeds, 1))))
+#: A forced response at one speed costs about this many Floquet points (0.1 s against
+#: 1.5 ms on the 6-DOF inline-4, collocation on 32 intervals).
+RESPONSE_POINTS = 70
+
+
+def block_rows(task: SampleTask) -> int:
+    """Samples per block: about :data:`POINTS_PER_BLOCK` Floquet points' worth of work
+    (a forced response counted as :data:`RESPONSE_POINTS`), at least one sample. It does
+    not depend on the executor, so a run resumes from another's checkpoint."""
+    cost = 1 + (len(task.speeds_hz) if "instability_factor" in task.outputs else 0) + (
+        RESPONSE_POINTS * len(task.response_speeds_hz)
+        if "transmitted_forces" in task.outputs else 0)
+    return max(1, int(round(POINTS_PER_BLOCK / cost)))
 
 
 def monte_carlo(model, design: SampleDesign, samples: int, seed: int,
@@ -74,7 +83,7 @@ def monte_carlo(model, design: SampleDesign, samples: int, seed: int,
     pts = unit_points(samples, D, seed)
     u = np.vstack([pts[:, :D], saltelli_rows(pts, n_s)])
     values = design.values(u)
-    size = block_rows(len(task.speeds_hz) if "instability_factor" in task.outputs else 1)
+    size = block_rows(task)
     blocks = [values[i:i + size] for i in range(0, len(values), size)]
     bar = tqdm(total=len(values), desc="samples", unit="sample",
                disable=None if context.progress is None else not context.progress,

@@ -39,6 +39,8 @@ FAMILIES = {
 
 #: Test functions (all their parameters) that take a second or more.
 SLOW = {
+    "test_any_size": {"test_constant_systems_against_the_complex_solve",
+                      "test_forced_responses_at_any_size", "test_rk4_and_hill_at_any_size"},
     "test_benchmarks": {"test_the_quick_path_runs"},
     "test_checkpoints": {"test_interrupt_stops_promptly_and_keeps_finished_blocks"},
     "test_cli": {"test_run_response_and_compare", "test_run_sweep_small"},
@@ -57,6 +59,7 @@ SLOW = {
         "test_an_optimum_that_breaks_a_static_limit_fails_verification",
         "test_threaded_speeds_give_the_same_optimum",
         "test_threaded_speeds_give_the_serial_values_and_gradients"},
+    "test_docs_general": {"test_every_block_of_the_chapter_runs_and_checks"},
     "test_error_bounds": {"test_a_python_coefficient_with_a_jump_is_found_too",
                           "test_on_a_transition_curve_the_floor_is_found_and_holds"},
     "test_executors": {"test_dask_local_cluster_matches_local_run",

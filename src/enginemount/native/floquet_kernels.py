@@ -1,4 +1,5 @@
-"""The compiled Gauss-Legendre step (``floquet_kernels.c``), loaded through ctypes.
+"""The compiled Gauss-Legendre step (``floquet_kernels.c``, and ``first_order.c`` for
+first-order systems), loaded through ctypes.
 
 A Gauss step of the 6-DOF model is one 48 x 48 stage solve with 12 right-hand sides,
 and numpy spends more on calling LAPACK for such small matrices (and on the assembly
@@ -70,9 +71,20 @@ def _stages(size: int) -> int:
 
 
 @cache
+def _first_order_library():
+    lib = load_package_library("first_order", FLAGS)
+    if lib is None:
+        return None
+    P, I = ctypes.c_void_p, ctypes.c_int
+    lib.gauss_first_segments.restype = I
+    lib.gauss_first_segments.argtypes = [I, P, P, I, I, I, P, P, I, P, P, P, P]
+    return lib
+
+
+@cache
 def segments_kernel():
-    """``segments(C, tableau, steps, h, X, dofs=None, peak=None) -> bad``, or None
-    without a compiler.
+    """``segments(C, tableau, steps, h, X, dofs=None, peak=None, first=False) -> bad``, or
+    None without a compiler.
 
     ``tableau``: the ``s``-stage method packed as ``[A, A^2, c, bA, b]`` (float64,
     ``2 s^2 + 3 s`` entries, C-contiguous); ``n`` is ``X.shape[1] // 2``. Several
@@ -84,21 +96,24 @@ def segments_kernel():
     involve the other DOFs), updating the rows ``[dofs, n + dofs]`` of each ``X[g]``.
     ``peak`` (float64, ``(G,)``, in/out): raised to the largest sum of squares of those
     rows of ``X[g]`` after any step (the running product's size).
+    ``first``: the first-order system ``M x' + D x = 0`` (``K`` not read), state ``x``:
+    ``X`` of shape ``(G, n, n)``, rows ``dofs`` updated.
     Returns 0, or the 1-based index (over all segments) of the first step with an
     exactly zero pivot.
     """
-    lib = _library()
-    if lib is None:
+    lib, first_lib = _library(), _first_order_library()
+    if lib is None or first_lib is None:
         return None
 
-    def segments(C, tableau, steps, h, X, dofs=None, peak=None):
+    def segments(C, tableau, steps, h, X, dofs=None, peak=None, first=False):
         s = _stages(tableau.size)
-        n = X.shape[-1] // 2
+        m = X.shape[-1]
+        n = m if first else m // 2
         steps = np.ascontiguousarray(steps, dtype=np.intc)
         h = np.ascontiguousarray(h, dtype=float)
         idx = np.ascontiguousarray(np.arange(n) if dofs is None else dofs, dtype=np.intc)
         _check(C, n, s)
-        if C.shape[0] != int(steps.sum()) * s or X.shape != (steps.size, 2 * n, 2 * n) \
+        if C.shape[0] != int(steps.sum()) * s or X.shape != (steps.size, m, m) \
                 or not X.flags.c_contiguous or h.shape != steps.shape \
                 or not (idx.size and idx.min() >= 0 and idx.max() < n) \
                 or not (tableau.dtype == np.float64 and tableau.flags.c_contiguous
@@ -109,10 +124,11 @@ def segments_kernel():
         elif not (peak.dtype == np.float64 and peak.shape == steps.shape):
             raise ValueError("inconsistent peak array")
         nb = idx.size
-        N, mb = s * nb, 2 * nb
-        work = np.empty(N * (N + mb) + mb * mb + mb * 2 * n)
-        return int(call_with_arrays(lib.gauss_segments, steps.size, steps, h, s, n, nb, idx,
-                                    C, C.shape[1], tableau, X, work, peak))
+        N, mb = s * nb, (1 if first else 2) * nb
+        work = np.empty(N * (N + mb) + mb * mb + mb * m)
+        fun = first_lib.gauss_first_segments if first else lib.gauss_segments
+        return int(call_with_arrays(fun, steps.size, steps, h, s, n, nb, idx, C, C.shape[1],
+                                    tableau, X, work, peak))
 
     return segments
 

@@ -2,16 +2,16 @@
 parameter vector ``p`` (its speed entry the operating speed), built once per run:
 
 - :func:`monodromy_functions`: ``X(p)`` by the design NLP's Gauss-Legendre graph
-  (:func:`~enginemount.design.blocks.monodromy_graph`, order 16) and the adjoint
+  (:func:`~enginemount.design.monodromy_block.monodromy_graph`, order 16) and the adjoint
   ``(p, G) -> d <G, X> / dp``: one reverse sweep gives the derivative of any linear
   function of ``X`` (the derivative of a multiplier's modulus is one, see
   :mod:`~enginemount.uncertainty.derivatives`) with respect to every parameter;
 - :func:`mean_matrices_function`: ``M_bar``, ``K_bar`` (the time-averaged system of
-  :func:`~enginemount.design.blocks.averaged_matrices`) and their Jacobians;
+  :func:`~enginemount.design.averaged.averaged_matrices`) and their Jacobians;
 - :func:`static_function`: every mount's static deflection per load case on the linear
   mounts (the optimiser's model of a static limit) and its Jacobian;
 - :func:`force_function`: the RMS of the dynamic total force and moment over the period
-  from the collocated periodic response (:func:`~enginemount.design.blocks.
+  from the collocated periodic response (:func:`~enginemount.design.collocation.
   collocation_graph`, the objective's response) and their gradients.
 """
 
@@ -20,8 +20,9 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from enginemount.design.blocks import averaged_matrices, collocation_graph, monodromy_graph
-from enginemount.design.terms import ground_loads_function
+from enginemount.design.averaged import averaged_matrices
+from enginemount.design.collocation import collocation_graph, ground_loads_function
+from enginemount.design.monodromy_block import monodromy_graph
 from enginemount.plant.mounts import CASADI, mount_element
 from enginemount.response.static import STANDARD_GRAVITY
 
@@ -41,7 +42,7 @@ def monodromy_functions(model, steps: int) -> tuple[ca.Function, ca.Function]:
     """``(monodromy(p) -> X, adjoint(p, G) -> d<G, X>/dp)`` with ``steps``
     Gauss-Legendre steps per revolution."""
     p, f = _symbols(model)
-    X = monodromy_graph(model.coefficients, p, f, int(steps), "gauss", GAUSS_STAGES)
+    X = monodromy_graph(model.coefficients, p, f, int(steps), f"gauss{2 * GAUSS_STAGES}")
     G = ca.MX.sym("G", *X.shape)
     mono = ca.Function("monodromy", [p], [X])
     adjoint = ca.Function("monodromy_adjoint", [p, G], [ca.gradient(ca.dot(G, X), p)])

@@ -33,8 +33,10 @@ from enginemount.design.starts import nlp_threads, starts_for
 from enginemount.errors import EXIT_NOT_CONVERGED, EXIT_OK
 from enginemount.problem.build import Problem, parse_problem
 from enginemount.problem.dump import dump_problem, set_parameter, typed_like
+from enginemount.problem.tolerances import expand_tolerances
 from enginemount.problem.units import unit_of_parameter
 from enginemount.report.tables import Table
+from enginemount.uncertainty.robust_design import RobustSettings, robust_optimum
 
 __all__ = ["OptimizeKind", "OptimizeAnalysis", "optimized_data", "run"]
 
@@ -82,6 +84,7 @@ class OptimizeAnalysis(AnalysisResult):
     model: object = field(default=None, repr=False, compare=False)
     gas: dict = field(default_factory=dict)
     dynamic: dict = field(default_factory=dict)
+    robust: object = None
 
     def dynamic_objective(self) -> tuple[float, float]:
         """The objective's dynamic part (orders > 0), which the design changes, at the
@@ -156,6 +159,7 @@ class OptimizeAnalysis(AnalysisResult):
             "local_optima": [o.summary(res.names) for o in res.local_optima],
             "search": None if res.search is None else res.search.summary(),
             "better_known_designs": [k.summary() for k in res.better_known],
+            "robust": None if self.robust is None else self.robust.summary(),
             "units": {"objective": objective_unit(self.objective),
                       "objective_part": "orders >= 0 (the static part included)"
                       if self.dynamic else "the dynamic part, orders > 0",
@@ -233,6 +237,8 @@ class OptimizeAnalysis(AnalysisResult):
                        f"{lti.objective:.6g} {unit} and max |multiplier| {j:.6f} "
                        f"under the time-varying one")
         out += search_lines(res, objective_unit(self.objective))
+        if self.robust is not None:
+            out += self.robust.lines(unit)
         for d in self.design_rows():
             out.append(f"  {d['parameter']}: {d['initial']:.6g} -> {d['final']:.6g} "
                        f"{d['unit']}")
@@ -309,6 +315,12 @@ def run(problem: Problem, model, context: RunContext) -> OptimizeAnalysis:
 
         res, final, count = relinearised(problem, model, solve(model, dp), dp, solve,
                                          model_at)
+        record = None
+        if spec.robust is not None:
+            res, record = robust_optimum(final, dp, RobustSettings.of(spec.robust),
+                                         robust_tolerances(problem), res,
+                                         StabilityTest(final, dp, spec.accuracy),
+                                         threads=threads, executor=context.executor)
     pv = model.parameters
     return OptimizeAnalysis(header(problem, final), res, dp.design,
                             tuple(pv.unit(d.parameters[0]) for d in dp.design), dp.speeds_hz,
@@ -316,7 +328,17 @@ def run(problem: Problem, model, context: RunContext) -> OptimizeAnalysis:
                             res.total_force_rms_final, spec.objective, spec.rho_max,
                             _optimized_yaml(problem, res, dp.design),
                             model=final if count else None, gas=gas_fields(model),
-                            dynamic=_dynamic_part(res, dp))
+                            dynamic=_dynamic_part(res, dp), robust=record)
+
+
+def robust_tolerances(problem: Problem) -> tuple:
+    """The tolerances of ``analysis.robust``: its own rows (expanded against the plant,
+    errors naming ``analysis.robust.tolerances``), else the top-level ones."""
+    rows = problem.analysis.robust.tolerances
+    if rows is None:
+        return problem.tolerances
+    return expand_tolerances(rows, problem.plant, problem.source,
+                             prefix="analysis.robust.tolerances")
 
 
 def _dynamic_part(res, dp: DesignProblem) -> dict:
@@ -339,6 +361,8 @@ class OptimizeKind(Kind):
 
     def check(self, problem: Problem, model) -> list[str]:
         check_design(problem, model)
+        if problem.analysis.robust is not None:
+            robust_tolerances(problem)            # exit 2 naming the key, before any solve
         check_mass_at(model, problem.analysis.speed_bounds())
         return []
 

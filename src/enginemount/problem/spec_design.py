@@ -12,9 +12,10 @@ from enginemount.problem.context import SpecContext, check_order
 from enginemount.problem.mount_rules import check_design_bounds, check_design_parameter
 from enginemount.problem.schema import Positive, Spec
 from enginemount.problem.spec_base import AnalysisSpec, LoadCaseSpec, RangeSpec, SpeedGrid, Speeds
+from enginemount.problem.spec_robust import ToleranceSpec
 
 __all__ = ["DesignSpec", "AxesLimitSpec", "StaticLimitSpec", "RatioSpec", "ModeWindowSpec",
-           "FrequencyBoundsSpec", "OptimizeSpec", "Starts"]
+           "FrequencyBoundsSpec", "RobustSpec", "OptimizeSpec", "Starts"]
 
 
 def _starts(v):
@@ -70,6 +71,32 @@ class FrequencyBoundsSpec(Spec):
     max: Positive | None = None
 
 
+class RobustSpec(Spec):
+    """``analysis.robust`` of ``kind: optimize``: the constraints hold across the
+    tolerances (scenarios and an exchange loop, :mod:`enginemount.uncertainty.
+    robust_design`; docs/robustness.md)."""
+
+    #: the rows as the top-level ``tolerances:`` (default: those)
+    tolerances: Annotated[list[ToleranceSpec], Field(min_length=1)] | None = None
+    #: the largest probability of a violation allowed (0.01: 1 %)
+    probability: Annotated[float, Field(gt=0, lt=0.5)]
+    objective: Literal["nominal", "mean"] = "nominal"
+    #: samples of the verification's Monte Carlo on the optimum
+    samples: Annotated[int, Field(ge=16, le=1_000_000)] = 1024
+    #: samples of the exchange loop's check of each robust optimum
+    exchange_samples: Annotated[int, Field(ge=8, le=100_000)] = 256
+    #: realisations added as scenarios per exchange round
+    scenarios_per_round: Annotated[int, Field(ge=1, le=20)] = 2
+    #: exchange rounds (robust NLP solves)
+    rounds: Annotated[int, Field(ge=1, le=20)] = 4
+    #: scenarios of the mean objective (objective: mean)
+    mean_samples: Annotated[int, Field(ge=2, le=256)] = 8
+    seed: Annotated[int, Field(ge=0)] = 0
+    confidence: Annotated[float, Field(gt=0, lt=1)] = 0.95
+    #: requested multiplier accuracy of the Monte Carlos' Floquet points
+    accuracy: Positive = 1e-6
+
+
 class OptimizeSpec(SpeedGrid, AnalysisSpec):
     """``kind: optimize``: the mount design of least transmitted force (Ipopt)."""
 
@@ -104,9 +131,13 @@ class OptimizeSpec(SpeedGrid, AnalysisSpec):
     accuracy: Positive = 1e-9
     workers: Annotated[int, Field(ge=1)] | None = None
     scheduler: str | None = None
+    robust: RobustSpec | None = None
 
     def check_against(self, ctx: SpecContext) -> None:
         super().check_against(ctx)
+        if self.robust is not None and self.robust.tolerances is None and not ctx.tolerances:
+            raise ProblemError(ctx.key("robust.tolerances"), "missing required key (or give "
+                                                             "the top-level tolerances)")
         count = self.speed_count()
         if self.weights is not None and len(self.weights) != count:
             raise ProblemError(ctx.key("weights"), f"must have one weight per speed "

@@ -55,6 +55,9 @@ class Tolerance:
         The random input it draws from: its group's name, or the parameter's own.
     where : str
         The key of its row (``tolerances[2]``).
+    relative : float or None
+        The row's ``relative`` (a fraction), None for an ``absolute`` row: a robust
+        optimisation scales ``h`` with the design's value (``analysis.robust``).
     """
 
     parameter: str
@@ -63,6 +66,7 @@ class Tolerance:
     distribution: str
     input: str
     where: str
+    relative: float | None = None
 
     def bounds(self) -> tuple[float, float]:
         """The range that holds the draws: +- h (``uniform``), the 3-sigma range
@@ -117,8 +121,8 @@ def _check_sign(t: Tolerance, key: str, amount: str, si: str) -> None:
                                 f"tolerance or distribution: lognormal")
 
 
-def _row_parameters(spec, i: int, names) -> list[str]:
-    where = f"tolerances[{i}].parameter"
+def _row_parameters(spec, i: int, names, prefix: str = "tolerances") -> list[str]:
+    where = f"{prefix}[{i}].parameter"
     found = []
     for j, pattern in enumerate(spec.patterns()):
         key = where if isinstance(spec.parameter, str) else f"{where}[{j}]"
@@ -135,9 +139,11 @@ def _row_parameters(spec, i: int, names) -> list[str]:
     return found
 
 
-def expand_tolerances(specs, plant, source) -> tuple[Tolerance, ...]:
+def expand_tolerances(specs, plant, source,
+                      prefix: str = "tolerances") -> tuple[Tolerance, ...]:
     """One :class:`Tolerance` per parameter the rows ``specs`` (``ToleranceSpec``) name,
-    in the order of the plant's parameters within each row; a
+    in the order of the plant's parameters within each row (``prefix``: the key of the
+    list, ``analysis.robust.tolerances`` for a robust optimisation's own); a
     :class:`~enginemount.errors.ProblemError` naming the key for a pattern that matches
     nothing, a parameter named twice, an absolute tolerance over parameters of several
     units, or a tolerance that a draw could take through zero."""
@@ -147,32 +153,32 @@ def expand_tolerances(specs, plant, source) -> tuple[Tolerance, ...]:
     groups: dict[str, str] = {}
     out = []
     for i, spec in enumerate(specs):
-        params = _row_parameters(spec, i, names)
+        params = _row_parameters(spec, i, names, prefix)
         units = {unit_of_parameter(p) for p in params}
         if spec.absolute is not None and len(units) > 1:
-            raise ProblemError(f"tolerances[{i}].absolute", f"is in one unit, but the row "
+            raise ProblemError(f"{prefix}[{i}].absolute", f"is in one unit, but the row "
                                                             f"names parameters of "
                                                             f"{len(units)} units; give "
                                                             f"relative or split the row")
         if spec.group is not None:
             first = groups.setdefault(spec.group, spec.distribution)
             if first != spec.distribution:
-                raise ProblemError(f"tolerances[{i}].group", f"the rows of group "
+                raise ProblemError(f"{prefix}[{i}].group", f"the rows of group "
                                                              f"{spec.group!r} must share one "
                                                              f"distribution ({first})")
         for p in params:
             if p in seen:
-                raise ProblemError(f"tolerances[{i}].parameter", f"{p} is given twice, by "
-                                                                 f"tolerances[{seen[p]}] "
+                raise ProblemError(f"{prefix}[{i}].parameter", f"{p} is given twice, by "
+                                                                 f"{prefix}[{seen[p]}] "
                                                                  f"too")
             seen[p] = i
             unit = unit_of_parameter(p)
             si = "" if unit is None else unit[0]
             nominal = values[p]
             h = spec.absolute if spec.absolute is not None else spec.relative * abs(nominal)
-            key = f"tolerances[{i}].{'absolute' if spec.absolute is not None else 'relative'}"
+            key = f"{prefix}[{i}].{'absolute' if spec.absolute is not None else 'relative'}"
             t = Tolerance(p, nominal, float(h), spec.distribution, spec.group or p,
-                          f"tolerances[{i}]")
+                          f"{prefix}[{i}]", spec.relative)
             amount = (shown_at(source, key, h, si) if spec.absolute is not None
                       else f"{100 * spec.relative:g} %")
             _check_sign(t, key, amount, si)

@@ -33,7 +33,7 @@ FAMILIES = {
     "sympy": {"test_consistent_sympy"},
     "optimize": {"test_optimize", "test_optimize_parallel", "test_design_nlp",
                  "test_design_verify", "test_mode_windows", "test_relinearise",
-                 "test_ipopt_memory", "test_modal_crossing"},
+                 "test_ipopt_memory", "test_modal_crossing", "test_robust_optimize"},
     "parallel": {"test_executors", "test_checkpoints", "test_optimize_parallel"},
 }
 
@@ -159,6 +159,11 @@ SLOW = {
                         "test_the_nominal_row_equals_the_modes_static_and_response_kinds",
                         "test_robustness_through_the_cli",
                         "test_the_monte_carlo_on_a_dask_cluster_equals_the_serial_run"},
+    "test_robust_optimize": {
+        "test_scenario_rows_are_the_nominal_rows_of_the_realised_design",
+        "test_the_mean_objective_is_the_mean_over_its_scenarios",
+        "test_the_robust_optimum_meets_its_probability_by_an_independent_count",
+        "test_the_summary_and_files_of_a_robust_run"},
     "test_sensitivity": {"test_the_kind_reports_rows_in_the_units_typed_and_writes_its_table",
                          "test_force_derivatives_against_richardson_differences_of_the_response"},
     "test_tolerances": {"test_the_draws_follow_scipy_stats_distributions",

@@ -271,7 +271,7 @@ def robust_optimum(model, dp: DesignProblem, settings: RobustSettings, tolerance
     taken: set = set()
     rounds = []
     while True:
-        chk = check_realisations(model, dp, dm.values(dm.to_d(x)), a_ex, b_ex, speeds,
+        chk = check_realisations(model, dp, dm.values(result.optimum), a_ex, b_ex, speeds,
                                  accuracy=settings.accuracy, design="exchange",
                                  seed=settings.seed, executor=executor)
         done = not chk.violated.any() and not (mean and run is None)
@@ -294,7 +294,7 @@ def robust_optimum(model, dp: DesignProblem, settings: RobustSettings, tolerance
         result = _verified(model, dp, run, best, nominal, stability)
         speeds = sorted(set(speeds) | set(result.added_speeds_hz))
     mean_objective = None if not mean or run is None else float(run.measure(x)[0])
-    check = check_realisations(model, dp, dm.values(dm.to_d(x)), a_v, b_v, speeds,
+    check = check_realisations(model, dp, dm.values(result.optimum), a_v, b_v, speeds,
                                accuracy=settings.accuracy, design="robust optimum",
                                seed=settings.seed + 1, executor=executor)
     nominal_check = check_realisations(model, dp, dm.values(nominal.optimum), a_v, b_v,

@@ -43,7 +43,7 @@ from enginemount.design.terms import response_block
 __all__ = ["Scenario", "perturbations", "realisations", "ScenarioNLP"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Scenario:
     """One realisation: ``values = factor * v + offset`` (per model parameter), with its
     own constraint speeds ``speeds_hz`` (where its sample was worst), ``source`` what it
@@ -94,7 +94,8 @@ def _perturbed(dmap, x, f, a, b):
 class _Terms:
     """The scenario Functions, built once: ``rows(x, f, a, b) -> (g..., dg/dx...)`` of
     the per-speed families, ``full(x, f, a, b) -> (obj, g..., dobj/dx, dg/dx...)`` with
-    the objective (``objective: mean``), and ``static(x, a, b) -> (g, dg/dx)`` of the
+    the objective (``objective: mean``), ``rows_values`` and ``full_values`` the same
+    without the gradients, and ``static(x, a, b) -> (g, dg/dx)`` of the
     speed-independent rows (scaled as the nominal NLP's, without the ratios)."""
 
     def __init__(self, model, nlp: DesignNLP, with_objective: bool):
@@ -110,13 +111,16 @@ class _Terms:
                 for g in fam.rows(at, self.keep)]
         self.rows = ca.Function("scenario_rows", [x, f, a, b],
                                 [*rows, *(ca.gradient(g, x) for g in rows)])
-        self.full = None
+        self.rows_values = ca.Function("scenario_row_values", [x, f, a, b], rows)
+        self.full = self.full_values = None
         if with_objective:
             obj = response_block(problem, nlp.harmonics).objective(problem, model, p, f,
                                                                    nlp.constant)
             self.full = ca.Function("scenario_terms", [x, f, a, b],
                                     [obj, *rows, ca.gradient(obj, x),
                                      *(ca.gradient(g, x) for g in rows)])
+            self.full_values = ca.Function("scenario_term_values", [x, f, a, b],
+                                           [obj, *rows])
         self.static, self.lower, self.upper = self._static(model, nlp, x, a, b)
 
     def _static(self, model, nlp, x, a, b):
@@ -177,14 +181,14 @@ class ScenarioNLP:
         out = self.nominal.evaluate(x, speeds, weights, gradients)
         f, g = out[0], [out[1]]
         df, dg = (out[2], [out[3]]) if gradients else (None, None)
-        objective = [s for s in self.scenarios if s.objective] if self.mean else []
         fs, dfs = [], []
         for s in self.scenarios:
-            of, og, odf, odg = self._cached(s, x, speeds, weights, s in objective)
+            mean = self.mean and s.objective
+            of, og, odf, odg = self._cached(s, x, speeds, weights, mean, gradients)
             g.append(og)
             if gradients:
                 dg.append(odg)
-            if s in objective:
+            if mean:
                 fs.append(of)
                 dfs.append(odf)
         if fs:
@@ -193,44 +197,51 @@ class ScenarioNLP:
         g = np.concatenate(g)
         return (f, g) if not gradients else (f, g, df, np.vstack(dg))
 
-    def _cached(self, s, x, speeds, weights, with_objective):
-        """:meth:`_evaluate_one`, kept for the last few ``x`` (values and gradients come
-        from one call: Ipopt asks for the Jacobian where it has the values)."""
+    def _cached(self, s, x, speeds, weights, with_objective, gradients):
+        """:meth:`_evaluate_one`, kept for the last few ``x`` (a value request takes the
+        gradients' entry where there is one)."""
         key = (id(s), np.asarray(x, float).tobytes(), np.asarray(speeds, float).tobytes(),
                np.asarray(weights, float).tobytes(), with_objective)
-        hit = self._cache.get(key)
+        hit = self._cache.get(key + (True,))
+        if hit is None and not gradients:
+            hit = self._cache.get(key + (False,))
         if hit is None:
             if len(self._cache) > 8 * max(1, len(self.scenarios)):
                 self._cache.clear()
-            hit = self._cache[key] = self._evaluate_one(s, x, speeds, weights,
-                                                        with_objective)
+            hit = self._cache[key + (gradients,)] = self._evaluate_one(
+                s, x, speeds, weights, with_objective, gradients)
         return hit
 
-    def _evaluate_one(self, s, x, speeds, weights, with_objective):
+    def _evaluate_one(self, s, x, speeds, weights, with_objective, gradients=True):
         """``(f, g, df, dg)`` of one scenario: ``f`` the weighted objective over
-        ``speeds`` where ``with_objective``."""
+        ``speeds`` where ``with_objective``; ``df``, ``dg`` None without
+        ``gradients``."""
         n, r = len(self.dmap.names), self.rows_per_speed
         w = np.asarray(weights, dtype=float)
         f, df, g, dg = 0.0, np.zeros(n), [], []
         all_speeds = np.r_[np.asarray(speeds, float), np.asarray(s.speeds_hz, float)]
+        t = self.terms
         for k, sp in enumerate(all_speeds):
             full = with_objective and k < len(speeds) and w[k] != 0
-            v = [np.array(t).ravel()
-                 for t in (self.terms.full if full else self.terms.rows)(x, sp, s.factor,
-                                                                          s.offset)]
+            fn = ((t.full if gradients else t.full_values) if full
+                  else (t.rows if gradients else t.rows_values))
+            v = fn(x, sp, s.factor, s.offset)
+            v = [np.array(e).ravel() for e in (v if isinstance(v, (list, tuple)) else [v])]
             if full:
-                f += w[k] * float(v[0])
-                df += w[k] * v[1 + r]
-                rows, grads = v[1:1 + r], v[2 + r:]
-            else:
-                rows, grads = v[:r], v[r:]
-            g += [float(t[0]) for t in rows]
-            dg += [np.asarray(t, float) for t in grads]
-        self.evaluations["gradients"] += all_speeds.size
-        if self.terms.static is not None:
-            gs, Js = self.terms.static(x, s.factor, s.offset)
+                f += w[k] * float(v[0][0])
+                v = v[1:]
+                if gradients:
+                    df += w[k] * v[r]
+                    v = v[:r] + v[r + 1:]
+            g += [float(e[0]) for e in v[:r]]
+            dg += [np.asarray(e, float) for e in v[r:]]
+        self.evaluations["gradients" if gradients else "values"] += all_speeds.size
+        if t.static is not None:
+            gs, Js = t.static(x, s.factor, s.offset)
             g += list(np.array(gs).ravel())
             dg += list(np.array(Js))
+        if not gradients:
+            return f, np.array(g), None, None
         return f, np.array(g), df, np.array(dg).reshape(len(g), n)
 
     def scenario_rows(self, count: int) -> int:

@@ -1,0 +1,224 @@
+"""Robust optimisation (issue 25 item 4): the realisations against the Monte Carlo's own
+draws, the scenario NLP's rows and gradients against the nominal NLP at the realised
+design and central differences, the robust optimum's Monte Carlo against an independent
+count by Floquet sweeps of its sampled designs, and bad input."""
+
+from __future__ import annotations
+
+import copy
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+import enginemount
+from enginemount.analyses.base import model_for
+from enginemount.cli import main
+from enginemount.design.nlp import DesignNLP
+from enginemount.design.spec import design_problem_of
+from enginemount.monodromy.driver import floquet
+from enginemount.problem import parse_problem
+from enginemount.response.static import static_equilibrium
+from enginemount.uncertainty.sampling import sample_design, unit_points
+from enginemount.uncertainty.scenarios import Scenario, ScenarioNLP, perturbations, realisations
+
+ROOT = Path(__file__).resolve().parents[1]
+PAPER = yaml.safe_load((ROOT / "problems" / "optimize-paper-engine.yaml").read_text()
+                       .replace("e6", "e+6").replace("e5", "e+5").replace("e4", "e+4"))
+
+
+def paper(robust=None, tolerances=None, **analysis):
+    """The paper engine with its two rates designed on two speeds, a coarse mesh."""
+    data = copy.deepcopy(PAPER)
+    for key in ("lti_presolve", "static_limits"):
+        data["analysis"].pop(key, None)
+    data["analysis"].update({"speeds_hz": [5.5, 5.9], "intervals": 8, "degree": 3,
+                             "max_iter": 60, "starts": 1, **analysis})
+    data["analysis"]["design"] = data["analysis"]["design"][:2]
+    data["tolerances"] = tolerances if tolerances is not None else [
+        {"parameter": "mounts.symmetric.stiffness.*", "relative": "10 %", "group": "batch"},
+        {"parameter": "mounts.symmetric.damping.*", "relative": "20 %"}]
+    if robust is not None:
+        data["analysis"]["robust"] = robust
+    return data
+
+
+def test_realisations_at_the_file_values_are_the_monte_carlos_draws():
+    """a * v0 + b equals SampleDesign.values (kind: robustness's draws) for every
+    distribution, relative and absolute."""
+    tol = [{"parameter": "mounts.symmetric.stiffness.z", "relative": 0.1},
+           {"parameter": "mounts.symmetric.stiffness.y", "relative": 0.1,
+            "distribution": "normal"},
+           {"parameter": "mounts.symmetric.stiffness.x", "relative": 0.2,
+            "distribution": "lognormal"},
+           {"parameter": "mounts.symmetric.height", "absolute": "5 mm"},
+           {"parameter": "mounts.symmetric.half_width", "absolute": "5 mm",
+            "distribution": "normal"},
+           {"parameter": "mounts.symmetric.damping.z", "absolute": 100.0,
+            "distribution": "lognormal"}]
+    p = parse_problem(paper(tolerances=tol))
+    model = model_for(p)
+    design = sample_design(model, p.tolerances)
+    u = unit_points(64, design.dimension, 5)[:, :design.dimension]
+    a, b = perturbations(design, u)
+    got = realisations(model.values(), a, b)
+    np.testing.assert_allclose(got, design.values(u), rtol=1e-13, atol=1e-15)
+
+
+@pytest.fixture(scope="module")
+def nlp_at_one_speed():
+    p = parse_problem(paper(speeds_hz=[5.5]))
+    model = model_for(p)
+    return model, DesignNLP(model, design_problem_of(p, model))
+
+
+def test_scenario_rows_are_the_nominal_rows_of_the_realised_design(nlp_at_one_speed):
+    """A scenario that scales the designed rates by a is the nominal NLP at the design
+    a * d (each variable sets one rate); its gradient agrees with central differences."""
+    model, nlp = nlp_at_one_speed
+    dm = nlp.dmap
+    idx = [model.parameters.index(n) for n in dm.names]
+    a, b = np.ones(dm.base.size), np.zeros(dm.base.size)
+    a[idx] = [1.07, 0.94]
+    snlp = ScenarioNLP(model, nlp, [Scenario(a, b, (5.7,), "test")])
+    x = dm.to_x(np.array([2.3e6, 1.9e6]))
+    speeds, weights = nlp.grid()
+    f, g, df, dg = snlp.evaluate(x, speeds, weights, True)
+    moved = nlp.evaluate(dm.to_x(dm.to_d(x) * a[idx]), np.r_[speeds, 5.7], [1.0, 0.0])[1]
+    n0 = nlp.constraint_count(1)
+    assert g.size == snlp.constraint_count(1) == n0 + 2
+    np.testing.assert_allclose(g[n0:], moved, rtol=1e-10, atol=1e-12)
+    lo, hi = snlp.bounds_g(1)
+    assert lo.size == hi.size == g.size
+    h = 1e-5
+    for k in range(len(x)):
+        e = np.zeros_like(x)
+        e[k] = h
+        fd = (snlp.evaluate(x + e, speeds, weights)[1]
+              - snlp.evaluate(x - e, speeds, weights)[1]) / (2 * h)
+        np.testing.assert_allclose(dg[:, k], fd, rtol=1e-5, atol=1e-7)
+
+
+def test_the_mean_objective_is_the_mean_over_its_scenarios(nlp_at_one_speed):
+    model, nlp = nlp_at_one_speed
+    dm = nlp.dmap
+    idx = [model.parameters.index(n) for n in dm.names]
+    scen = []
+    for s in (0.9, 1.1):
+        a = np.ones(dm.base.size)
+        a[idx] = s
+        scen.append(Scenario(a, np.zeros(dm.base.size), (), f"x{s}", True))
+    snlp = ScenarioNLP(model, nlp, scen, mean=True)
+    x = dm.to_x(np.array([2.3e6, 1.9e6]))
+    speeds, weights = nlp.grid()
+    f = snlp.evaluate(x, speeds, weights)[0]
+    each = [nlp.evaluate(dm.to_x(dm.to_d(x) * s), speeds, weights)[0] for s in (0.9, 1.1)]
+    assert f == pytest.approx(np.mean(each), rel=1e-10)
+
+
+@pytest.fixture(scope="module")
+def robust_run():
+    p = parse_problem(paper(robust={"probability": 0.1, "exchange_samples": 16,
+                                    "samples": 64, "seed": 2}))
+    return p, enginemount.run(p, workers=1, progress=False)
+
+
+def _independent_violations(model, problem, values, speeds, rho_max):
+    """A Floquet sweep of each realisation at the check's speeds (accuracy 1e-9, its own
+    error estimate), and the static equilibrium where the problem bounds it: which
+    break a constraint, and which are too close to rho_max to tell."""
+    broken, unsure = [], []
+    for v in values:
+        j = np.array([floquet(model.system(model.parameters.at(v, "speed_hz", f)),
+                              accuracy=1e-9).instability_factor for f in speeds])
+        broken.append(bool(np.any(j > rho_max + 1e-9)))
+        unsure.append(bool(np.any(np.abs(j - rho_max) < 1e-5)))
+    return np.array(broken), np.array(unsure)
+
+
+def test_the_robust_optimum_meets_its_probability_by_an_independent_count(robust_run):
+    p, r = robust_run
+    rec = r.robust
+    s = r.summary()["robust"]
+    model = model_for(p)
+    # the loop acted: the nominal optimum breaks a constraint in some realisations
+    assert rec.nominal_check.violated.sum() > 0
+    assert len(rec.rounds) >= 2 and rec.scenarios >= 1
+    for chk in (rec.check, rec.nominal_check):
+        broken, unsure = _independent_violations(model, p, chk.values, chk.speeds_hz,
+                                                 p.analysis.rho_max)
+        np.testing.assert_array_equal(broken[~unsure], chk.violated[~unsure])
+    # the realisations are the Monte Carlo's draws about the optimum's values
+    tol = [t for t in p.tolerances]
+    values = r.design_values(model)
+    design = sample_design(model, tol)
+    u = unit_points(64, design.dimension, 3)[:, :design.dimension]
+    a, b = perturbations(design, u)
+    np.testing.assert_allclose(rec.check.values, realisations(values, a, b), rtol=1e-13)
+    pv = s["probability_violation"]
+    assert pv["count"] == int(rec.check.violated.sum()) and pv["samples"] == 64
+    assert s["probability_met"] == ("met" if pv["confidence_interval"][1] <= 0.1 else
+                                    "not_demonstrated" if pv["value"] <= 0.1 else "not_met")
+    assert r.result.success == (s["probability_met"] == "met" and r.result.verification.passed)
+    # the robust design pays for its margin: its nominal objective is no lower
+    assert r.result.objective_final >= rec.nominal.objective_final * (1 - 1e-6)
+
+
+def test_static_limits_hold_across_the_realisations_when_asked():
+    """The static check of the violations module is the static equilibrium's."""
+    from enginemount.uncertainty.robust_design import check_realisations
+
+    # 20.0 mm at the nominal rates: a limit of 20 mm is broken by about half the draws
+    data = paper(static_limits=[{"load_case": "gravity", "max_deflection": {"z": 0.02}}])
+    p = parse_problem(data)
+    model = model_for(p)
+    dp = design_problem_of(p, model)
+    design = sample_design(model, p.tolerances)
+    u = unit_points(16, design.dimension, 1)[:, :design.dimension]
+    a, b = perturbations(design, u)
+    chk = check_realisations(model, dp, model.values(), a, b, [5.5], accuracy=1e-6,
+                             design="test", seed=1)
+    for v, broken in zip(chk.values, chk.broken[:, 1], strict=True):
+        vv = model.parameters.at(v, "speed_hz", 5.5)
+        from enginemount.models.averaged import mean_matrices
+
+        M, _ = mean_matrices(model, vv)
+        K = np.array(model.functions["K_mounts"](vv), dtype=float)
+        Fs = np.array(model.functions["F_static"](vv), dtype=float).ravel()
+        eq = static_equilibrium(dp.static_limits[0].case, K, Fs, M,
+                                model.parameters.describe(vv).mount_list(), on_curves=False)
+        assert broken == bool(np.any(np.abs(eq.deflection[:, 2]) > 0.02 * (1 + 1e-6)))
+    assert 0 < chk.broken[:, 1].sum() < 16
+
+
+@pytest.mark.parametrize("change, key", [
+    ({"robust": {"probability": 0.01}, "tolerances": []}, "analysis.robust.tolerances"),
+    ({"robust": {"probability": 0.99}}, "analysis.robust.probability"),
+    ({"robust": {"probability": 0.01, "objective": "worst"}}, "analysis.robust.objective"),
+    ({"robust": {"probability": 0.01, "tolerances": [
+        {"parameter": "mounts.symmetric.stifness.z", "relative": 0.1}]}},
+     "analysis.robust.tolerances[0].parameter"),
+])
+def test_bad_robust_input_is_exit_2_naming_the_key(change, key, tmp_path, capsys):
+    data = paper(robust=change["robust"], tolerances=change.get("tolerances"))
+    f = tmp_path / "bad.yaml"
+    f.write_text(yaml.safe_dump(data))
+    code = main(["run", str(f), "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert code == 2 and key in err, err
+    assert "Traceback" not in err and not (tmp_path / "out").exists()
+
+
+def test_the_summary_and_files_of_a_robust_run(robust_run, tmp_path):
+    p, r = robust_run
+    from enginemount.report.writing import write_outputs
+
+    write_outputs(r, tmp_path / "out")
+    s = json.loads((tmp_path / "out" / "summary.json").read_text())
+    rob = s["robust"]
+    for k in ("probability_violation", "probability_met", "monte_carlo",
+              "monte_carlo_nominal_optimum", "exchange_rounds", "nominal_optimum"):
+        assert k in rob
+    assert (tmp_path / "out" / "optimized.yaml").exists()

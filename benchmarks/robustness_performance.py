@@ -13,7 +13,13 @@ Sobol' indices (the Monte Carlo alone):
    process and one worker: the 2 cores of the machine), its time and its speed-up over
    the baseline;
 3. scaling: ``M`` samples (default 2,000) on a Dask ``LocalCluster`` of 1, 2 and 4
-   worker processes (one thread each), their times and speed-ups over 1 worker.
+   worker processes (one thread each), their times and speed-ups over 1 worker and over
+   the baseline. On a machine of 2 cores, 4 workers cannot run faster than 2: the line
+   measures the overhead of oversubscription, not scaling.
+
+With ``--samples`` other than 10,000 (or ``--speeds`` other than 50) part 2 also prints
+its time extrapolated to 10,000 x 50 at the measured rate (the Monte Carlo is linear in
+samples x speeds: blocks of the same size, no shared state).
 
 Every run's samples and j are compared with the baseline's on the rows they share (the
 same, bit for bit, whatever the executor). The machine's load average is printed
@@ -94,6 +100,9 @@ def main(argv=None) -> int:
           f"{goal_t:.1f} s ({goal_t / 60:.2f} min; goal 5 min), {n * s / goal_t:.0f} "
           f"points/s, {n * s / goal_t / rate:.2f} x the baseline; same samples and j as "
           f"the baseline: {same(goal, base)}")
+    if n != 10_000 or s != 50:
+        print(f"   extrapolated at this rate (linear in samples x speeds, blocks of the same "
+              f"size): 10000 samples x 50 speeds in {10_000 * 50 / (n * s / goal_t):.0f} s")
 
     try:
         from dask.distributed import LocalCluster
@@ -111,8 +120,8 @@ def main(argv=None) -> int:
             cluster.close()
         times[w] = t
         print(f"3. Dask LocalCluster, {w} worker(s): {m} samples in {t:.1f} s, "
-              f"{m * s / t:.0f} points/s, {times[dask_workers[0]] / t:.2f} x 1 worker; "
-              f"same as the baseline: {same(r, base)}")
+              f"{m * s / t:.0f} points/s, {times[dask_workers[0]] / t:.2f} x 1 worker, "
+              f"{base_t / t:.2f} x the baseline; same as the baseline: {same(r, base)}")
     print(f"after: {load()}")
     return 0
 

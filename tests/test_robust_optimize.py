@@ -222,3 +222,5 @@ def test_the_summary_and_files_of_a_robust_run(robust_run, tmp_path):
               "monte_carlo_nominal_optimum", "exchange_rounds", "nominal_optimum"):
         assert k in rob
     assert (tmp_path / "out" / "optimized.yaml").exists()
+    page = (tmp_path / "out" / "report.html").read_text()
+    assert "Robust design under the tolerances" in page and "nominal optimum" in page

@@ -19,7 +19,11 @@ import html
 import json
 
 from enginemount.report.sections import kind_tables, num
-from enginemount.report.sections_robust import robustness_tables, sensitivity_tables
+from enginemount.report.sections_robust import (
+    robust_design_tables,
+    robustness_tables,
+    sensitivity_tables,
+)
 from enginemount.report.tables import jsonable
 
 __all__ = ["render_report", "render_section", "render_page", "MAX_ROWS"]
@@ -99,7 +103,7 @@ def render_section(summary: dict, lines: list[str], warnings: list[str],
              f"model {html.escape(str(summary.get('model', '')))}, enginemount "
              f"{html.escape(str(summary.get('enginemount_version', '')))}.</p>",
              _verdict(lines, warnings), kind_tables(summary), robustness_tables(summary),
-             sensitivity_tables(summary)]
+             sensitivity_tables(summary), robust_design_tables(summary)]
     if figures_png:
         parts.append("<h3>Figures</h3>")
         for stem, png in figures_png.items():

@@ -9,7 +9,7 @@ import html
 
 from enginemount.report.sections import num, speed_text, table_html
 
-__all__ = ["robustness_tables", "sensitivity_tables"]
+__all__ = ["robustness_tables", "sensitivity_tables", "robust_design_tables"]
 
 
 def _pct(x) -> str:
@@ -61,6 +61,45 @@ def robustness_tables(s: dict) -> str:
             ["input", "first order", "total"],
             [[html.escape(r["input"]), num(r["first_order"], 3), num(r["total"], 3)]
              for r in sob if r["output"] == sob[0]["output"]][:12]))
+    return "".join(out)
+
+
+def _probability(p: dict) -> str:
+    lo, hi = p["confidence_interval"]
+    return (f"{_pct(p['value'])} ({num(100 * p['confidence'], 3)} % interval {_pct(lo)} to "
+            f"{_pct(hi)}; {p['count']} of {p['samples']})")
+
+
+def robust_design_tables(s: dict) -> str:
+    """The robust optimisation of ``kind: optimize`` (``analysis.robust``): the
+    probability of a violation of the robust and of the nominal optimum, per constraint,
+    and the exchange loop."""
+    r = s.get("robust") if s.get("kind") == "optimize" else None
+    if not r:
+        return ""
+    word = {"met": "met", "not_demonstrated": "NOT demonstrated (only the estimate is "
+            "within it: more samples)", "not_met": "NOT met"}[r["probability_met"]]
+    out = [f"<h3>Robust design under the tolerances</h3><p>Probability of a violation "
+           f"at the robust optimum: <b>{_probability(r['probability_violation'])}</b> "
+           f"against the allowed {_pct(r['probability'])}: <b>{word}</b>. Method: "
+           f"{html.escape(r['method'])}, objective {html.escape(r['objective'])}.</p>"]
+    mc, nom = r["monte_carlo"], r["monte_carlo_nominal_optimum"]
+    rows = [[html.escape(name), _probability(mc["probability_by_constraint"][name]),
+             _probability(nom["probability_by_constraint"][name])]
+            for name in mc["probability_by_constraint"]]
+    rows.append(["unstable (j > 1)", _probability(mc["probability_unstable"]),
+                 _probability(nom["probability_unstable"])])
+    rows.append(["largest j over the realisations", num(mc["max_instability_factor"], 7),
+                 num(nom["max_instability_factor"], 7)])
+    out.append(table_html("the same realisations of each design (Monte Carlo, seed "
+                          f"{mc['seed']})", ["constraint broken", "robust optimum",
+                                             "nominal optimum"], rows))
+    out.append(table_html("exchange loop (each round's check on the exchange sample)",
+                          ["round", "objective", "realisations breaking a constraint",
+                           "scenarios added"],
+                          [[str(e["round"]), num(e["objective"]),
+                            f"{e['violations']} of {e['samples']}",
+                            str(len(e["scenarios_added"]))] for e in r["exchange_rounds"]]))
     return "".join(out)
 
 

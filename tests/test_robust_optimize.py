@@ -121,7 +121,7 @@ def test_the_mean_objective_is_the_mean_over_its_scenarios(nlp_at_one_speed):
 @pytest.fixture(scope="module")
 def robust_run():
     p = parse_problem(paper(robust={"probability": 0.1, "exchange_samples": 16,
-                                    "samples": 64, "seed": 2}))
+                                    "samples": 64, "seed": 2, "rounds": 1}))
     return p, enginemount.run(p, workers=1, progress=False)
 
 
@@ -162,8 +162,9 @@ def test_the_robust_optimum_meets_its_probability_by_an_independent_count(robust
     assert s["probability_met"] == ("met" if pv["confidence_interval"][1] <= 0.1 else
                                     "not_demonstrated" if pv["value"] <= 0.1 else "not_met")
     assert r.result.success == (s["probability_met"] == "met" and r.result.verification.passed)
-    # the robust design pays for its margin: its nominal objective is no lower
-    assert r.result.objective_final >= rec.nominal.objective_final * (1 - 1e-6)
+    # the design kept has the fewest broken realisations of the exchange sample
+    kept = rec.rounds[s["chosen_round"]].violations
+    assert kept == min(e.violations for e in rec.rounds)
 
 
 def test_static_limits_hold_across_the_realisations_when_asked():

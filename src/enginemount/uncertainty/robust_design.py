@@ -16,7 +16,10 @@ over to the tolerances:
    (:class:`~enginemount.uncertainty.scenarios.ScenarioNLP`) is solved again from the
    last design, with the outer loop over speeds on the nominal design;
 4. until no realisation of the exchange sample breaks a constraint, or ``rounds`` robust
-   solves have run.
+   solves have run; the design kept is the one of the fewest broken realisations of the
+   exchange sample, then of the lowest objective, of all the loop checked (the nominal
+   optimum included: a robust solve that ended worse, Ipopt at its iteration limit, is
+   not taken).
 
 A first-order worst-case margin from the sensitivities was not chosen: near a tongue
 ``j`` is far from linear in the rates (a tongue edge is a square-root branch point) and
@@ -164,6 +167,7 @@ class RobustRecord:
     nominal_check: ViolationCheck
     nominal: object                       # the non-robust optimum (OptimizationResult)
     mean_objective: float | None = None
+    chosen_round: int = 0
 
     @property
     def estimate(self):
@@ -187,7 +191,7 @@ class RobustRecord:
                      "relative": t.relative, "half_width": t.half_width, "group": t.input}
                     for t in self.tolerances],
                 "exchange_rounds": [r.summary() for r in self.rounds],
-                "scenarios": self.scenarios,
+                "scenarios": self.scenarios, "chosen_round": self.chosen_round,
                 "mean_objective": self.mean_objective,
                 "monte_carlo": self.check.summary(c),
                 "monte_carlo_nominal_optimum": self.nominal_check.summary(c),
@@ -269,11 +273,13 @@ def robust_optimum(model, dp: DesignProblem, settings: RobustSettings, tolerance
     x, result, run, best = dm.to_x(nominal.optimum), nominal, None, None
     speeds = sorted(set(map(float, verification_speeds(dp))) | set(nominal.added_speeds_hz))
     taken: set = set()
-    rounds = []
+    rounds, seen = [], []
     while True:
         chk = check_realisations(model, dp, dm.values(result.optimum), a_ex, b_ex, speeds,
                                  accuracy=settings.accuracy, design="exchange",
                                  seed=settings.seed, executor=executor)
+        seen.append((int(chk.violated.sum()), float(result.objective_final), len(seen),
+                     result, x, run))
         done = not chk.violated.any() and not (mean and run is None)
         if done or len(rounds) >= settings.rounds:
             rounds.append(ExchangeRound(len(rounds), float(result.objective_final),
@@ -293,6 +299,10 @@ def robust_optimum(model, dp: DesignProblem, settings: RobustSettings, tolerance
         x = best.x
         result = _verified(model, dp, run, best, nominal, stability)
         speeds = sorted(set(speeds) | set(result.added_speeds_hz))
+    # the design of the fewest broken realisations of the exchange sample, then the
+    # lowest objective: a robust solve that ended worse (Ipopt at its limit) is not taken
+    kept = min((s for s in seen if s[5] is not None or not mean), key=lambda s: s[:3])
+    chosen, result, x, run = kept[2], kept[3], kept[4], kept[5]
     mean_objective = None if not mean or run is None else float(run.measure(x)[0])
     check = check_realisations(model, dp, dm.values(result.optimum), a_v, b_v, speeds,
                                accuracy=settings.accuracy, design="robust optimum",
@@ -302,7 +312,7 @@ def robust_optimum(model, dp: DesignProblem, settings: RobustSettings, tolerance
                                        design="nominal optimum", seed=settings.seed + 1,
                                        executor=executor)
     record = RobustRecord(settings, tuple(tolerances), tuple(rounds), len(scenarios), check,
-                          nominal_check, nominal, mean_objective)
+                          nominal_check, nominal, mean_objective, chosen)
     note = {"met": "; robust: the probability of a violation is met",
             "not_demonstrated": "; robust: the probability of a violation is NOT "
                                 "demonstrated (only its estimate is within it)",

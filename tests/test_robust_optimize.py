@@ -225,3 +225,23 @@ def test_the_summary_and_files_of_a_robust_run(robust_run, tmp_path):
     assert (tmp_path / "out" / "optimized.yaml").exists()
     page = (tmp_path / "out" / "report.html").read_text()
     assert "Robust design under the tolerances" in page and "nominal optimum" in page
+
+
+def test_the_check_of_realisations_is_the_same_on_local_workers():
+    """The Monte Carlo's blocks give the same arrays serially and on two local lanes."""
+    from enginemount.execution.local import LocalExecutor
+    from enginemount.uncertainty.robust_design import check_realisations
+
+    p = parse_problem(paper())
+    model = model_for(p)
+    dp = design_problem_of(p, model)
+    design = sample_design(model, p.tolerances)
+    u = unit_points(40, design.dimension, 4)[:, :design.dimension]
+    a, b = perturbations(design, u)
+    args = (model, dp, model.values(), a, b, [5.5, 5.7])
+    one = check_realisations(*args, accuracy=1e-6, design="serial", seed=4)
+    with LocalExecutor(workers=2) as ex:
+        two = check_realisations(*args, accuracy=1e-6, design="lanes", seed=4, executor=ex)
+    for name in ("j", "error", "broken", "score", "failed"):
+        np.testing.assert_array_equal(getattr(one, name), getattr(two, name))
+    assert 0 < one.violated.sum() < 40

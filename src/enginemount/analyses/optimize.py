@@ -31,6 +31,7 @@ from enginemount.design.spec import design_problem_of
 from enginemount.design.stability_test import StabilityTest
 from enginemount.design.starts import nlp_threads, starts_for
 from enginemount.errors import EXIT_NOT_CONVERGED, EXIT_OK
+from enginemount.execution.points import executor_for
 from enginemount.problem.build import Problem, parse_problem
 from enginemount.problem.dump import dump_problem, set_parameter, typed_like
 from enginemount.problem.tolerances import expand_tolerances
@@ -317,10 +318,7 @@ def run(problem: Problem, model, context: RunContext) -> OptimizeAnalysis:
                                          model_at)
         record = None
         if spec.robust is not None:
-            res, record = robust_optimum(final, dp, RobustSettings.of(spec.robust),
-                                         robust_tolerances(problem), res,
-                                         StabilityTest(final, dp, spec.accuracy),
-                                         threads=threads, executor=context.executor)
+            res, record = _robust(problem, final, dp, res, context, threads)
     pv = model.parameters
     return OptimizeAnalysis(header(problem, final), res, dp.design,
                             tuple(pv.unit(d.parameters[0]) for d in dp.design), dp.speeds_hz,
@@ -329,6 +327,24 @@ def run(problem: Problem, model, context: RunContext) -> OptimizeAnalysis:
                             _optimized_yaml(problem, res, dp.design),
                             model=final if count else None, gas=gas_fields(model),
                             dynamic=_dynamic_part(res, dp), robust=record)
+
+
+def _robust(problem: Problem, model, dp, res, context: RunContext, threads: int):
+    """:func:`~enginemount.uncertainty.robust_design.robust_optimum` from the verified
+    optimum ``res``, its Monte Carlos on the run's executor (``context.executor``, else
+    the spec's or the command line's workers or Dask scheduler, made for them)."""
+    spec = problem.analysis
+    ctx = context.defaulted(spec)
+    own = ctx.executor is None
+    ex = executor_for(ctx.workers, ctx.scheduler) if own else ctx.executor
+    try:
+        return robust_optimum(model, dp, RobustSettings.of(spec.robust),
+                              robust_tolerances(problem), res,
+                              StabilityTest(model, dp, spec.accuracy), threads=threads,
+                              executor=ex)
+    finally:
+        if own:
+            ex.shutdown()
 
 
 def robust_tolerances(problem: Problem) -> tuple:

@@ -169,18 +169,16 @@ def test_the_robust_optimum_meets_its_probability_by_an_independent_count(robust
 
 def test_static_limits_hold_across_the_realisations_when_asked():
     """The static check of the violations module is the static equilibrium's."""
-    from enginemount.uncertainty.robust_design import check_realisations
+    from enginemount.uncertainty.robust_design import Draws, check_realisations
 
     # 20.0 mm at the nominal rates: a limit of 20 mm is broken by about half the draws
     data = paper(static_limits=[{"load_case": "gravity", "max_deflection": {"z": 0.02}}])
     p = parse_problem(data)
     model = model_for(p)
     dp = design_problem_of(p, model)
-    design = sample_design(model, p.tolerances)
-    u = unit_points(16, design.dimension, 1)[:, :design.dimension]
-    a, b = perturbations(design, u)
-    chk = check_realisations(model, dp, model.values(), a, b, [5.5], accuracy=1e-6,
-                             design="test", seed=1)
+    draws = Draws.of(sample_design(model, p.tolerances), 16, 1)
+    chk = check_realisations(model, dp, model.values(), draws, [5.5], accuracy=1e-6,
+                             design="test")
     for v, broken in zip(chk.values, chk.broken[:, 1], strict=True):
         vv = model.parameters.at(v, "speed_hz", 5.5)
         from enginemount.models.averaged import mean_matrices
@@ -230,18 +228,16 @@ def test_the_summary_and_files_of_a_robust_run(robust_run, tmp_path):
 def test_the_check_of_realisations_is_the_same_on_local_workers():
     """The Monte Carlo's blocks give the same arrays serially and on two local lanes."""
     from enginemount.execution.local import LocalExecutor
-    from enginemount.uncertainty.robust_design import check_realisations
+    from enginemount.uncertainty.robust_design import Draws, check_realisations
 
     p = parse_problem(paper())
     model = model_for(p)
     dp = design_problem_of(p, model)
-    design = sample_design(model, p.tolerances)
-    u = unit_points(40, design.dimension, 4)[:, :design.dimension]
-    a, b = perturbations(design, u)
-    args = (model, dp, model.values(), a, b, [5.5, 5.7])
-    one = check_realisations(*args, accuracy=1e-6, design="serial", seed=4)
+    args = (model, dp, model.values(), Draws.of(sample_design(model, p.tolerances), 40, 4),
+            [5.5, 5.7])
+    one = check_realisations(*args, accuracy=1e-6, design="serial")
     with LocalExecutor(workers=2) as ex:
-        two = check_realisations(*args, accuracy=1e-6, design="lanes", seed=4, executor=ex)
+        two = check_realisations(*args, accuracy=1e-6, design="lanes", executor=ex)
     for name in ("j", "error", "broken", "score", "failed"):
         np.testing.assert_array_equal(getattr(one, name), getattr(two, name))
     assert 0 < one.violated.sum() < 40

@@ -57,7 +57,7 @@ from enginemount.uncertainty.scenarios import Scenario, ScenarioNLP, perturbatio
 from enginemount.uncertainty.statistics import probability
 from enginemount.uncertainty.violations import FAMILIES, ViolationTask, compute_violations
 
-__all__ = ["RobustSettings", "ViolationCheck", "ExchangeRound", "RobustRecord",
+__all__ = ["RobustSettings", "ViolationCheck", "Draws", "ExchangeRound", "RobustRecord",
            "check_realisations", "robust_optimum"]
 
 #: Realisations per block of the checks.
@@ -121,18 +121,34 @@ class ViolationCheck:
                 "first_failure": next((m for m in self.messages if m), None)}
 
 
-def check_realisations(model, problem: DesignProblem, values, a, b, speeds, *,
-                       accuracy: float, design: str, seed: int,
-                       executor=None) -> ViolationCheck:
+@dataclass(frozen=True)
+class Draws:
+    """The perturbations ``a``, ``b`` (m, n_p) of a scrambled Sobol' sample of the
+    tolerances (:func:`~enginemount.uncertainty.scenarios.perturbations`) and its seed."""
+
+    a: np.ndarray = field(repr=False)
+    b: np.ndarray = field(repr=False)
+    seed: int = 0
+
+    @classmethod
+    def of(cls, design, samples: int, seed: int) -> Draws:
+        """The first ``samples`` points of the sequence seeded by ``seed``."""
+        D = design.dimension
+        a, b = perturbations(design, unit_points(samples, D, seed)[:, :D])
+        return cls(a, b, int(seed))
+
+
+def check_realisations(model, problem: DesignProblem, values, draws: Draws, speeds, *,
+                       accuracy: float, design: str, executor=None) -> ViolationCheck:
     """The realisations ``a * values + b`` of the design ``values`` checked against the
     problem's constraints on ``speeds`` (:mod:`enginemount.uncertainty.violations`), in
     blocks of :data:`BLOCK` on ``executor`` (None: this process)."""
-    vals = realisations(values, a, b)
+    vals = realisations(values, draws.a, draws.b)
     task = ViolationTask(problem, tuple(float(f) for f in speeds), float(accuracy))
     parts = run_blocks(model, [vals[i:i + BLOCK] for i in range(0, len(vals), BLOCK)],
                        compute_violations, task, executor)
     got = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
-    return ViolationCheck(design, seed, task.speeds_hz, vals, got["j"], got["error"],
+    return ViolationCheck(design, draws.seed, task.speeds_hz, vals, got["j"], got["error"],
                           got["broken"], got["score"], got["worst_speed_hz"], got["failed"],
                           tuple(str(m) for m in got["message"]))
 
@@ -255,18 +271,14 @@ def robust_optimum(model, dp: DesignProblem, settings: RobustSettings, tolerance
     verifies (``success`` also needs the probability ``met``) and its
     :class:`RobustRecord`."""
     design = sample_design(model, tolerances)
-    D = design.dimension
-    a_ex, b_ex = perturbations(design, unit_points(settings.exchange_samples, D,
-                                                   settings.seed)[:, :D])
-    a_v, b_v = perturbations(design, unit_points(settings.samples, D,
-                                                 settings.seed + 1)[:, :D])
+    ex = Draws.of(design, settings.exchange_samples, settings.seed)
+    ver = Draws.of(design, settings.samples, settings.seed + 1)
     mean = settings.objective == "mean"
     scenarios = []
     if mean:
-        a_m, b_m = perturbations(design, unit_points(settings.mean_samples, D,
-                                                     settings.seed + 2)[:, :D])
+        m = Draws.of(design, settings.mean_samples, settings.seed + 2)
         scenarios = [Scenario(a, b, (), f"mean sample {k}", True)
-                     for k, (a, b) in enumerate(zip(a_m, b_m, strict=True))]
+                     for k, (a, b) in enumerate(zip(m.a, m.b, strict=True))]
     lean = replace(dp, starts=1, lti_presolve=False)
     snlp = ScenarioNLP(model, DesignNLP(model, lean, threads=threads), scenarios, mean)
     dm = snlp.dmap
@@ -275,9 +287,9 @@ def robust_optimum(model, dp: DesignProblem, settings: RobustSettings, tolerance
     taken: set = set()
     rounds, seen = [], []
     while True:
-        chk = check_realisations(model, dp, dm.values(result.optimum), a_ex, b_ex, speeds,
+        chk = check_realisations(model, dp, dm.values(result.optimum), ex, speeds,
                                  accuracy=settings.accuracy, design="exchange",
-                                 seed=settings.seed, executor=executor)
+                                 executor=executor)
         seen.append((int(chk.violated.sum()), float(result.objective_final), len(seen),
                      result, x, run))
         done = not chk.violated.any() and not (mean and run is None)
@@ -287,7 +299,7 @@ def robust_optimum(model, dp: DesignProblem, settings: RobustSettings, tolerance
             break
         new = _pick(chk, settings.scenarios_per_round, taken)
         taken |= set(new)
-        scenarios += [Scenario(a_ex[i], b_ex[i], () if np.isnan(chk.worst_speed_hz[i])
+        scenarios += [Scenario(ex.a[i], ex.b[i], () if np.isnan(chk.worst_speed_hz[i])
                                else (float(chk.worst_speed_hz[i]),),
                                f"exchange sample {i}") for i in new]
         rounds.append(ExchangeRound(len(rounds), float(result.objective_final),
@@ -304,12 +316,11 @@ def robust_optimum(model, dp: DesignProblem, settings: RobustSettings, tolerance
     kept = min((s for s in seen if s[5] is not None or not mean), key=lambda s: s[:3])
     chosen, result, x, run = kept[2], kept[3], kept[4], kept[5]
     mean_objective = None if not mean or run is None else float(run.measure(x)[0])
-    check = check_realisations(model, dp, dm.values(result.optimum), a_v, b_v, speeds,
+    check = check_realisations(model, dp, dm.values(result.optimum), ver, speeds,
                                accuracy=settings.accuracy, design="robust optimum",
-                               seed=settings.seed + 1, executor=executor)
-    nominal_check = check_realisations(model, dp, dm.values(nominal.optimum), a_v, b_v,
-                                       speeds, accuracy=settings.accuracy,
-                                       design="nominal optimum", seed=settings.seed + 1,
+                               executor=executor)
+    nominal_check = check_realisations(model, dp, dm.values(nominal.optimum), ver, speeds,
+                                       accuracy=settings.accuracy, design="nominal optimum",
                                        executor=executor)
     record = RobustRecord(settings, tuple(tolerances), tuple(rounds), len(scenarios), check,
                           nominal_check, nominal, mean_objective, chosen)

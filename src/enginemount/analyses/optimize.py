@@ -301,7 +301,9 @@ def run(problem: Problem, model, context: RunContext) -> OptimizeAnalysis:
     the model of ``optimized.yaml``). With ``starts`` other than 1 the first round's
     local solves run on the run's executor (:mod:`enginemount.design.starts`):
     ``context.executor``, else local processes (``workers``, default all cores) or the
-    Dask ``scheduler``, made for this run."""
+    Dask ``scheduler``, made for this run. With ``robust`` the verified optimum is taken
+    on by the exchange loop over the tolerances (:mod:`enginemount.uncertainty.
+    robust_design`), its Monte Carlos on the same kind of executor."""
     spec = problem.analysis
     dp = design_problem_of(problem, model)
     threads = nlp_threads(context, spec, dp.starts)
@@ -316,9 +318,9 @@ def run(problem: Problem, model, context: RunContext) -> OptimizeAnalysis:
 
         res, final, count = relinearised(problem, model, solve(model, dp), dp, solve,
                                          model_at)
-        record = None
-        if spec.robust is not None:
-            res, record = _robust(problem, final, dp, res, context, threads)
+    record = None
+    if spec.robust is not None:          # after the first round's workers are shut down
+        res, record = _robust(problem, final, dp, res, context, threads)
     pv = model.parameters
     return OptimizeAnalysis(header(problem, final), res, dp.design,
                             tuple(pv.unit(d.parameters[0]) for d in dp.design), dp.speeds_hz,

@@ -33,7 +33,7 @@ FAMILIES = {
     "sympy": {"test_consistent_sympy"},
     "optimize": {"test_optimize", "test_optimize_parallel", "test_design_nlp",
                  "test_design_verify", "test_mode_windows", "test_relinearise",
-                 "test_ipopt_memory", "test_modal_crossing"},
+                 "test_ipopt_memory", "test_modal_crossing", "test_robust_optimize"},
     "parallel": {"test_executors", "test_checkpoints", "test_optimize_parallel"},
 }
 
@@ -162,6 +162,22 @@ SLOW = {
                      "test_check_skips_the_pydantic_plugin_scan_unless_the_user_asks",
                      "test_run_draws_without_pyplot",
                      "test_the_figure_module_patches_nothing_of_matplotlib"},
+    "test_robustness": {"test_quantiles_and_tables_are_of_the_samples",
+                        "test_the_probability_is_a_direct_count_of_independently_recomputed_samples",
+                        "test_the_nominal_row_equals_the_modes_static_and_response_kinds",
+                        "test_robustness_through_the_cli",
+                        "test_the_monte_carlo_on_a_dask_cluster_equals_the_serial_run"},
+    "test_robust_optimize": {
+        "test_scenario_rows_are_the_nominal_rows_of_the_realised_design",
+        "test_the_mean_objective_is_the_mean_over_its_scenarios",
+        "test_the_robust_optimum_meets_its_probability_by_an_independent_count",
+        "test_the_summary_and_files_of_a_robust_run",
+        "test_realisations_at_the_file_values_are_the_monte_carlos_draws",
+        "test_the_check_of_realisations_is_the_same_on_local_workers"},
+    "test_sensitivity": {"test_the_kind_reports_rows_in_the_units_typed_and_writes_its_table",
+                         "test_force_derivatives_against_richardson_differences_of_the_response"},
+    "test_tolerances": {"test_the_draws_follow_scipy_stats_distributions",
+                        "test_a_group_is_one_draw_and_sobol_points_are_reproducible"},
     "test_unbalance": {"test_a_lanchester_balancer_removes_the_second_order_vertical_force",
                        "test_odd_values_at_the_unbalance_keys_are_exit_0_or_2_never_a_traceback"},
 }

@@ -87,11 +87,14 @@ ALLOWED = {
     "stability": {"execution", "models", "monodromy", "periodic", "report"},
     "design": {"response", "monodromy", "periodic", "plant", "models", "execution", "stability",
                "problem"},
+    "uncertainty": {"execution", "design", "response", "monodromy", "periodic", "plant",
+                    "models"},
     "problem": {"plant", "models", "monodromy"},
     "report": set(),
     "preparation": {"problem", "plant", "models", "periodic", "response"},
     "analyses": {"problem", "plant", "models", "periodic", "monodromy", "native", "response",
-                 "design", "report", "execution", "stability", "preparation"},
+                 "design", "report", "execution", "stability", "preparation",
+                 "uncertainty"},
 }
 
 

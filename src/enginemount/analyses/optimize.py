@@ -24,11 +24,14 @@ from enginemount.design.spec import design_problem_of
 from enginemount.design.stability_test import StabilityTest
 from enginemount.design.starts import nlp_threads, starts_for
 from enginemount.errors import EXIT_NOT_CONVERGED, EXIT_OK
+from enginemount.execution.points import executor_for
 from enginemount.preparation.model import check_mass_at, model_for
 from enginemount.problem.build import Problem, parse_problem
 from enginemount.problem.dump import dump_problem, set_parameter, typed_like
+from enginemount.problem.tolerances import expand_tolerances
 from enginemount.problem.units import unit_of_parameter
 from enginemount.report.tables import Table
+from enginemount.uncertainty.robust_design import RobustSettings, robust_optimum
 
 __all__ = ["OptimizeKind", "OptimizeAnalysis", "optimized_data", "run"]
 
@@ -76,6 +79,7 @@ class OptimizeAnalysis(AnalysisResult):
     model: object = field(default=None, repr=False, compare=False)
     gas: dict = field(default_factory=dict)
     dynamic: dict = field(default_factory=dict)
+    robust: object = None
 
     def dynamic_objective(self) -> tuple[float, float]:
         """The objective's dynamic part (orders > 0), which the design changes, at the
@@ -150,6 +154,7 @@ class OptimizeAnalysis(AnalysisResult):
             "local_optima": [o.summary(res.names) for o in res.local_optima],
             "search": None if res.search is None else res.search.summary(),
             "better_known_designs": [k.summary() for k in res.better_known],
+            "robust": None if self.robust is None else self.robust.summary(),
             "units": {"objective": objective_unit(self.objective),
                       "objective_part": "orders >= 0 (the static part included)"
                       if self.dynamic else "the dynamic part, orders > 0",
@@ -227,6 +232,8 @@ class OptimizeAnalysis(AnalysisResult):
                        f"{lti.objective:.6g} {unit} and max |multiplier| {j:.6f} "
                        f"under the time-varying one")
         out += search_lines(res, objective_unit(self.objective))
+        if self.robust is not None:
+            out += self.robust.lines(unit)
         for d in self.design_rows():
             out.append(f"  {d['parameter']}: {d['initial']:.6g} -> {d['final']:.6g} "
                        f"{d['unit']}")
@@ -288,7 +295,9 @@ def run(problem: Problem, model, context: RunContext) -> OptimizeAnalysis:
     the model of ``optimized.yaml``). With ``starts`` other than 1 the first round's
     local solves run on the run's executor (:mod:`enginemount.design.starts`):
     ``context.executor``, else local processes (``workers``, default all cores) or the
-    Dask ``scheduler``, made for this run."""
+    Dask ``scheduler``, made for this run. With ``robust`` the verified optimum is taken
+    on by the exchange loop over the tolerances (:mod:`enginemount.uncertainty.
+    robust_design`), its Monte Carlos on the same kind of executor."""
     spec = problem.analysis
     dp = design_problem_of(problem, model)
     threads = nlp_threads(context, spec, dp.starts)
@@ -303,6 +312,9 @@ def run(problem: Problem, model, context: RunContext) -> OptimizeAnalysis:
 
         res, final, count = relinearised(problem, model, solve(model, dp), dp, solve,
                                          model_at)
+    record = None
+    if spec.robust is not None:          # after the first round's workers are shut down
+        res, record = _robust(problem, final, dp, res, context, threads)
     pv = model.parameters
     return OptimizeAnalysis(header(problem, final), res, dp.design,
                             tuple(pv.unit(d.parameters[0]) for d in dp.design), dp.speeds_hz,
@@ -310,7 +322,35 @@ def run(problem: Problem, model, context: RunContext) -> OptimizeAnalysis:
                             res.total_force_rms_final, spec.objective, spec.rho_max,
                             _optimized_yaml(problem, res, dp.design),
                             model=final if count else None, gas=gas_fields(model),
-                            dynamic=_dynamic_part(res, dp))
+                            dynamic=_dynamic_part(res, dp), robust=record)
+
+
+def _robust(problem: Problem, model, dp, res, context: RunContext, threads: int):
+    """:func:`~enginemount.uncertainty.robust_design.robust_optimum` from the verified
+    optimum ``res``, its Monte Carlos on the run's executor (``context.executor``, else
+    the spec's or the command line's workers or Dask scheduler, made for them)."""
+    spec = problem.analysis
+    ctx = context.defaulted(spec)
+    own = ctx.executor is None
+    ex = executor_for(ctx.workers, ctx.scheduler) if own else ctx.executor
+    try:
+        return robust_optimum(model, dp, RobustSettings.of(spec.robust),
+                              robust_tolerances(problem), res,
+                              StabilityTest(model, dp, spec.accuracy), threads=threads,
+                              executor=ex)
+    finally:
+        if own:
+            ex.shutdown()
+
+
+def robust_tolerances(problem: Problem) -> tuple:
+    """The tolerances of ``analysis.robust``: its own rows (expanded against the plant,
+    errors naming ``analysis.robust.tolerances``), else the top-level ones."""
+    rows = problem.analysis.robust.tolerances
+    if rows is None:
+        return problem.tolerances
+    return expand_tolerances(rows, problem.plant, problem.source,
+                             prefix="analysis.robust.tolerances")
 
 
 def _dynamic_part(res, dp: DesignProblem) -> dict:
@@ -333,6 +373,8 @@ class OptimizeKind(Kind):
 
     def check(self, problem: Problem, model) -> list[str]:
         check_design(problem, model)
+        if problem.analysis.robust is not None:
+            robust_tolerances(problem)            # exit 2 naming the key, before any solve
         check_mass_at(model, problem.analysis.speed_bounds())
         return []
 

@@ -1,10 +1,11 @@
 """The consistent formulation against an independent multibody derivation with
 sympy.physics.mechanics (frames, rigid bodies, particles, Lagrange's method).
 
-sympy builds the exact nonlinear equations ``MM(q, t) q'' = f(q, q', t)`` from the
-bodies' kinematics; linearising about ``q = q' = q'' = 0`` gives ``M = MM(0)``,
-``D = -df/dq'``, ``K = -df/dq`` and ``F = f(0, 0, t)``, which must equal the CasADi
-model (without the mounts, which are tested against eq 22 elsewhere) to round-off.
+sympy builds the exact Lagrangian from the bodies' kinematics; Lagrange's equations of its
+second-order expansion about ``q = q' = 0`` (sympy's ``LagrangesMethod``), the linearised
+equations ``MM(t) q'' = f(q, q', t)``, give ``M = MM``, ``D = -df/dq'``, ``K = -df/dq``
+and ``F = f(0, 0, t)``, which must equal the CasADi model (without the mounts, which are
+tested against eq 22 elsewhere) to round-off.
 """
 
 import numpy as np
@@ -109,32 +110,33 @@ def sympy_linearisation(plant):
         c.set_vel(N, c.pos_from(O).dt(N))
         bodies.append(RigidBody(f"rotor{i}", c, F, r.mass, (J(F, r.inertia), c)))
 
-    LM = LagrangesMethod(Lagrangian(N, *bodies), q)
-    LM.form_lagranges_equations()
-    # q and q' as plain symbols (q' first, so that replacing q does not reach into it)
+    # Lagrange's equations of the Lagrangian's second-order Taylor expansion about
+    # q = q' = 0 are exactly the linearised equations (terms of third and higher order in
+    # q, q' give only nonlinear terms); the expansion is taken along q = e s, q' = e v in
+    # the plain symbols s, v: L(0) + e dL/de(0) + e^2/2 d2L/de2(0). Forming the equations
+    # of the full Lagrangian first and linearising them took four times as long.
     sq, sd = sp.symbols("sq0:6"), sp.symbols("sd0:6")
+    e = sp.Symbol("e")
+    L = Lagrangian(N, *bodies)
+    Le = L.xreplace({a: e * b for a, b in zip(qd, sd, strict=True)}).xreplace(
+        {a: e * b for a, b in zip(q, sq, strict=True)})
+    d1 = Le.diff(e)
+    L2 = d1.xreplace({e: 0}) + d1.diff(e).xreplace({e: 0}) / 2
+    L2 = L2.xreplace(dict(zip(sd, qd, strict=True))).xreplace(dict(zip(sq, q, strict=True)))
+    LM = LagrangesMethod(L2, q)
+    LM.form_lagranges_equations()
 
     def plain(expr):
+        # q and q' as plain symbols (q' first, so that replacing q does not reach into it)
         return expr.xreplace(dict(zip(qd, sd, strict=True))).xreplace(
             dict(zip(q, sq, strict=True)))
 
-    MM, f = plain(LM.mass_matrix), plain(LM.forcing)
+    MM, f = plain(LM.mass_matrix), plain(LM.forcing)     # f is linear in q, q'
     zero = {v: 0 for v in (*sq, *sd)}
-
-    def jacobian_at_zero(vec, variables):
-        # d vec / d v at q = q' = 0 needs vec only on the line through 0 along v: the
-        # other coordinates are set to zero first, which shrinks the expressions (the
-        # full symbolic Jacobian, then the substitution, took 4 minutes)
-        cols = []
-        for v in variables:
-            line = vec.xreplace({k: 0 for k in zero if k != v})
-            cols.append(line.diff(v).xreplace({v: 0}))
-        return sp.Matrix.hstack(*cols)
-
     ts = sp.Symbol("ts")
     out = {}
-    for name, expr in (("M", MM.xreplace(zero)), ("D", -jacobian_at_zero(f, sd)),
-                       ("K", -jacobian_at_zero(f, sq)), ("F", f.xreplace(zero))):
+    for name, expr in (("M", MM.xreplace(zero)), ("D", -f.jacobian(sd).xreplace(zero)),
+                       ("K", -f.jacobian(sq).xreplace(zero)), ("F", f.xreplace(zero))):
         out[name] = sp.lambdify(ts, expr.subs(t, ts), "numpy")
     return out
 

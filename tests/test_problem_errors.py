@@ -37,7 +37,15 @@ def mutate(data, path, value):
     return data
 
 
-DELETE = object()
+class _Delete:
+    """The marker of a key to remove; its repr names it, so that test ids are the same in
+    every process (pytest-xdist compares them)."""
+
+    def __repr__(self) -> str:
+        return "DELETE"
+
+
+DELETE = _Delete()
 
 CASES = [
     # (path, value, expected key path in the message, expected words)

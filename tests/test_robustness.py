@@ -204,3 +204,31 @@ def test_the_monte_carlo_on_a_dask_cluster_equals_the_serial_run():
     np.testing.assert_array_equal(serial.drawn, dask.drawn)
     for k in ("j", "error", "mode_hz", "mode_fraction"):
         np.testing.assert_array_equal(serial.outputs[k], dask.outputs[k])
+
+
+def test_the_response_speeds_take_units_as_the_speeds_do():
+    """``response_speeds_hz: ["1800 rpm"]`` is read as 30 Hz, as ``speeds_hz`` is."""
+    typed = small(response_speeds_hz=["1800 rpm", "3000 rpm"],
+                  speeds_hz=["495 rpm", "498 rpm"])
+    assert typed.analysis.response_speeds_hz == pytest.approx([30.0, 50.0], rel=1e-15)
+    assert typed.analysis.speeds_hz == pytest.approx([8.25, 8.3], rel=1e-15)
+
+
+def test_the_work_limit_counts_the_rows_of_the_sobol_indices():
+    """``limits.max_points`` holds for the whole run: the samples and the Saltelli rows
+    of the indices (which at most double it by default), each at every speed."""
+    data = copy.deepcopy(BUNDLED)
+    data["analysis"] = {"kind": "robustness", "speeds_hz": SPEEDS, "samples": 160}
+    p = parse_problem({**data, "limits": {"max_points": 160 * len(SPEEDS)}})
+    from enginemount.analyses.robustness import RobustnessKind, check_work
+    from enginemount.uncertainty.sampling import default_sobol, sample_design
+
+    model = model_for(p)
+    D = sample_design(model, p.tolerances).dimension
+    n_s = default_sobol(160, D)
+    assert n_s > 0
+    with pytest.raises(enginemount.ProblemError, match=r"^analysis\.samples: asks for "
+                       rf"{(160 + n_s * (D + 1)) * len(SPEEDS)} points"):
+        RobustnessKind().check(p, model)
+    check_work(parse_problem({**data, "analysis": {**data["analysis"], "sobol_samples": 0},
+                              "limits": {"max_points": 160 * len(SPEEDS)}}), model)

@@ -25,6 +25,7 @@ __all__ = ["UNITS", "QuantityError", "convert", "value_of", "values_of", "array_
 #: its unit; ``stiffness``/``damping`` are the parents of ``x``, ``y``, ``z``.
 UNITS = {
     "speed_hz": ("Hz", "speed"), "speeds_hz": ("Hz", "speed"),
+    "response_speeds_hz": ("Hz", "speed"),
     "frequency_hz": ("Hz", "frequency"),
     "mass": ("kg", "mass"), "piston_mass": ("kg", "mass"), "conrod_mass": ("kg", "mass"),
     "inertia": ("kg * m ** 2", "moment of inertia"),

@@ -93,6 +93,8 @@ def robustness_lines(r) -> list[str]:
     for s in r.sobol:
         if s.output == "max_instability_factor":
             top = s.rows()[:3]
-            out.append("  ranking by total Sobol' index of the largest j: " + ", ".join(
-                f"{x['input']} {x['total']:.2f}" for x in top))
+            out.append("  ranking by total Sobol' index of the largest j (with its "
+                       "confidence half-width; more samples narrow it): " + ", ".join(
+                           f"{x['input']} {x['total']:.2f} ± {x['total_conf']:.2f}"
+                           for x in top))
     return out

@@ -27,7 +27,7 @@ from enginemount.uncertainty.outputs import (
     mode_names,
     mode_reference,
 )
-from enginemount.uncertainty.sampling import sample_design
+from enginemount.uncertainty.sampling import default_sobol, sample_design
 from enginemount.uncertainty.scalars import Layout, ranked
 from enginemount.uncertainty.statistics import sobol_indices
 
@@ -42,6 +42,27 @@ def check_tolerances(problem: Problem, model) -> None:
             model.parameters.index(t.parameter)
         except ProblemError as exc:
             raise ProblemError(f"{t.where}.parameter", exc.message) from None
+
+
+def check_work(problem: Problem, model) -> None:
+    """The whole run within ``limits.max_points``: the Monte Carlo's samples and the
+    Saltelli rows of its Sobol' indices (``N_s (D + 1)`` for ``D`` independent draws),
+    each at every speed. The problem's own check counts the samples alone, before the
+    tolerances are expanded into ``D``."""
+    spec = problem.analysis
+    D = sample_design(model, problem.tolerances).dimension
+    n_s = default_sobol(spec.samples, D) if spec.sobol_samples is None else spec.sobol_samples
+    rows = spec.samples + n_s * (D + 1)
+    n = rows * spec.speed_count()
+    if n > problem.limits.max_points:
+        key = "samples" if spec.sobol_samples is None else "sobol_samples"
+        raise ProblemError(f"{problem.where}.{key}",
+                           f"asks for {n} points ({spec.samples} samples and "
+                           f"{n_s * (D + 1)} rows of the Sobol' indices, each at "
+                           f"{spec.speed_count()} speeds), over the limit of "
+                           f"{problem.limits.max_points} (limits.max_points); use fewer "
+                           f"samples or speeds, sobol_samples: 0, or raise "
+                           f"limits.max_points")
 
 
 def sample_task(problem: Problem, model) -> SampleTask:
@@ -105,6 +126,7 @@ class RobustnessKind(Kind):
 
     def check(self, problem: Problem, model) -> list[str]:
         check_tolerances(problem, model)
+        check_work(problem, model)
         check_mass_at(model, problem.analysis.speed_bounds())
         return []
 

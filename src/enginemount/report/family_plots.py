@@ -53,9 +53,12 @@ def plot_family_sweep(result, ax=None, title: str | None = None):
         for i, (lo, hi, peak) in enumerate(result.intervals):
             ax.axvspan(lo, hi, color="C3", alpha=0.18, lw=0,
                        label="unstable (refined)" if i == 0 else None)
-            # a tongue narrower than a pixel is still seen: its peak, at its centre
+            # the interval's peak j, whose location inside it is not kept: a bar across
+            # the interval at that height, and a marker at its centre so that a tongue
+            # narrower than a pixel is still seen
+            ax.hlines(peak - shift, lo, hi, color="C3", lw=1.0)
             ax.plot([0.5 * (lo + hi)], [peak - shift], "v", color="C3", ms=5,
-                    label="peak of each interval" if i == 0 else None)
+                    label="peak j of each interval (drawn across it)" if i == 0 else None)
         ax.axhline(0.0 if weak else 1.0, color="0.6", lw=0.8)
         ax.set_ylabel("j - 1 (dimensionless)" if weak else
                       "instability factor j = max |b| (dimensionless)")

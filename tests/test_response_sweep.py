@@ -76,7 +76,7 @@ def test_swept_response_summary_and_detail_speed(swept):
     assert s["error_estimate"] == max(p["error_estimate"] for p in s["per_speed"])
     by_speed = result.tables()["response_by_speed"]
     assert [r[0] for r in by_speed.rows] == SPEEDS
-    assert result.lines()[0].startswith("periodic response at 3 speeds, 6 to 20 Hz")
+    assert result.lines()[0].startswith("periodic response at 3 speeds, 6 Hz to 20 Hz")
 
 
 def test_swept_response_figure_has_one_panel_per_mount_and_a_line_per_dominant_order(swept):
@@ -151,3 +151,11 @@ def test_bad_swept_response_is_exit_2_naming_the_key(tmp_path, capsys, analysis,
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and where in err and words in err, err
     assert not out.exists()
+
+
+def test_the_printed_speeds_are_in_the_unit_typed(tmp_path):
+    """Speeds typed in rpm are printed in rpm (as the balance kind's are)."""
+    path = _problem(tmp_path, speeds_hz=["360 rpm", "540 rpm"])
+    result = run_problem(load_problem(path))
+    assert result.lines()[0].startswith("periodic response at 2 speeds, 360 rpm to 540 rpm")
+    assert " Hz" not in result.lines()[1]

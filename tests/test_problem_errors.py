@@ -99,6 +99,7 @@ CASES = [
     ("analysis.steps", 10.5, "analysis.steps", "integer"),
     ("analysis.accuracy", -1e-8, "analysis.accuracy", "must be > 0"),
     ("analysis.spead_hz", 5.5, "analysis.spead_hz", "unknown key"),
+    ("analysis.integrator", "rk5", "analysis.integrator", "must be 'rk4', 'hill'"),
     ("formulation", "exact", "formulation", "unknown formulation 'exact'"),
     ("name", "bad/name", "name", "folder-safe"),
     ("mounts", 3, "mounts", "must be"),

@@ -179,3 +179,16 @@ def test_the_kind_reports_rows_in_the_units_typed_and_writes_its_table(tmp_path)
     for name in ("sensitivity.csv", "tornado.png", "report.html"):
         assert (tmp_path / "out" / name).exists()
     assert "Largest elasticities" in (tmp_path / "out" / "report.html").read_text()
+
+
+def test_a_pattern_that_matches_nothing_names_the_close_parameters():
+    data = copy.deepcopy(BUNDLED)
+    data["analysis"]["parameters"] = ["mounts[0].stifness.z"]
+    problem = parse_problem(data)
+    from enginemount.analyses.sensitivity import SensitivityKind
+
+    with pytest.raises(enginemount.ProblemError,
+                       match=r"^analysis\.parameters\[0\]: 'mounts\[0\]\.stifness\.z' matches "
+                             r"no parameter \(speed_hz is the grid\); did you mean "
+                             r"mounts\[0\]\.stiffness\.z"):
+        SensitivityKind().check(problem, model_for(problem))

@@ -141,3 +141,11 @@ def test_floquet_many_is_exported():
 
     assert enginemount.floquet_many is floquet_many
     assert "floquet_many" in dir(enginemount)
+
+
+def test_an_example_in_place_of_its_system_points_to_it():
+    from enginemount.examples import spring_chain_example
+
+    with pytest.raises(TypeError, match=r"^`system` must be a PeriodicSystem, got SpringChain: "
+                                        r"its `.system` is one$"):
+        floquet(spring_chain_example(2))

@@ -61,6 +61,9 @@ BAD = [
      r"tolerances\[0\]\.relative: takes mounts\[0\]\.stiffness\.x .* to 6 sigma"),
     ([{"parameter": "mounts[0].*.z", "absolute": 1.0}],
      r"tolerances\[0\]\.absolute: is in one unit, but the row names parameters of 3 units"),
+    ([{"parameter": "mounts[0].*", "absolute": "1 mm"}],
+     r"tolerances\[0\]\.absolute: is read in the unit of the parameters the row names, but "
+     r"'mounts\[0\]\.\*' names no one quantity"),
     ([{"parameter": "mounts[1].position.y", "relative": 0.1, "distribution": "lognormal"}],
      r"tolerances\[0\]\.distribution: lognormal needs a value > 0"),
     ([{"parameter": "speed_hz", "relative": 0.1}], r"tolerances\[0\]\.parameter: speed_hz"),

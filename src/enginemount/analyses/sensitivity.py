@@ -48,8 +48,13 @@ def chosen_parameters(problem: Problem, model) -> list[str]:
     for i, pattern in enumerate(patterns):
         hits = matching(pattern, names)
         if not hits:
-            raise ProblemError(f"analysis.parameters[{i}]", f"{pattern!r} matches no "
-                                                            f"parameter (speed_hz is the grid)")
+            import difflib  # only for this message
+
+            close = difflib.get_close_matches(pattern, names, n=3)
+            hint = f"; did you mean {', '.join(close)}?" if close else ""
+            raise ProblemError(f"{problem.where}.parameters[{i}]",
+                               f"{pattern!r} matches no parameter (speed_hz is the grid)"
+                               f"{hint}")
         out += [h for h in hits if h not in out]
     return out
 

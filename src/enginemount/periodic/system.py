@@ -63,10 +63,10 @@ def check_system(system, name: str = "system"):
     """TypeError unless ``system`` is a :class:`PeriodicSystem`; returns it."""
     if isinstance(system, PeriodicSystem):
         return system
-    hint = ""
-    if callable(system):
-        hint = (": build one first, e.g. PeriodicSystem(M, D, K, period=T) or "
-                "PeriodicSystem.first_order(A, period=T)")
+    hint = (": its `.system` is one" if isinstance(getattr(system, "system", None),
+                                                   PeriodicSystem)
+            else ": build one first, e.g. PeriodicSystem(M, D, K, period=T) or "
+                 "PeriodicSystem.first_order(A, period=T)" if callable(system) else "")
     raise TypeError(f"`{name}` must be a PeriodicSystem, got {type(system).__name__}{hint}")
 
 

@@ -27,7 +27,10 @@ __all__ = ["AnalysisSpec", "Integrator", "RangeSpec", "Speeds", "SpeedGrid", "Sp
 
 
 def _integrator(v):
-    check_method(v)
+    try:
+        check_method(v)
+    except ValueError as exc:        # the Python argument's name is not the file's key
+        raise ValueError(str(exc).replace("`method` must be", "must be", 1)) from None
     return v
 
 

@@ -127,6 +127,12 @@ def _parameter_value(text: str, parameter: str, path: str, name_path: str) -> fl
     try:
         return parse_quantity(text, "dimensionless", "dimensionless number", path)
     except ProblemError:
+        if "*" in parameter:
+            raise ProblemError(path, f"is read in the unit of the parameters the row names, "
+                                     f"but {parameter!r} names no one quantity: name them "
+                                     f"so that the pattern ends at a quantity (e.g. "
+                                     f"mounts[*].stiffness.*), or give a plain number in "
+                                     f"SI, or relative") from None
         for key in (re.sub(r"\[\d+\]$", "", p) for p in parameter.split(".")):
             close = difflib.get_close_matches(key, UNITS, n=1, cutoff=0.8)
             if close and key not in UNITS:

@@ -232,3 +232,20 @@ def test_the_work_limit_counts_the_rows_of_the_sobol_indices():
         RobustnessKind().check(p, model)
     check_work(parse_problem({**data, "analysis": {**data["analysis"], "sobol_samples": 0},
                               "limits": {"max_points": 160 * len(SPEEDS)}}), model)
+
+
+def test_the_histograms_show_each_load_case_s_largest_static_deflection(run16):
+    """One panel per load case: the largest |deflection| over the mounts and axes, in mm,
+    of the same samples as the table."""
+    problem, result = run16
+    assert "static_m" in result.outputs
+    fig = result.figures()["robustness_histograms"]
+    titles = [a.get_title() for a in fig.axes if a.get_visible()]
+    cases = [t for t in titles if t.startswith("largest_static_deflection[")]
+    assert len(cases) == len(result.layout.cases) >= 1
+    ax = next(a for a in fig.axes if a.get_title() == cases[0])
+    d = np.abs(result.outputs["static_m"][result.analysed][:, 0])
+    largest_mm = 1e3 * d.reshape(len(d), -1).max(axis=1)
+    if np.ptp(largest_mm) > 1e-9 * largest_mm.max():
+        counts = sum(p.get_height() for p in ax.patches)
+        assert counts == len(largest_mm) and ax.get_xlabel() == "(mm)"

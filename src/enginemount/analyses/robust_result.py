@@ -10,7 +10,7 @@ import numpy as np
 from enginemount.analyses.base import AnalysisResult
 from enginemount.problem.units import unit_of_parameter
 from enginemount.report.tables import Table
-from enginemount.uncertainty.scalars import Layout, scalars
+from enginemount.uncertainty.scalars import Layout, ranked, scalars
 from enginemount.uncertainty.statistics import Probability, probability, quantiles
 
 __all__ = ["RobustnessResult", "unstable_of", "SOBOL_LIBRARY"]
@@ -166,6 +166,10 @@ class RobustnessResult(AnalysisResult):
         hists = [(s.label, s.unit, v[ok]) for s, v in scalars(self.outputs, self.layout,
                                                                per_speed=False)
                  if s.output != "static_deflection"]
+        # the static deflections as each load case's largest (any mount and axis), in
+        # mm: one panel per load case rather than one per mount and axis
+        hists += [(s.label, "mm", 1e3 * v[ok]) for s, v in ranked(self.outputs, self.layout)
+                  if s.output == "largest_static_deflection"]
         if hists:
             out["robustness_histograms"] = plot_histograms(hists, self.title("spread"))
         if self.sobol:

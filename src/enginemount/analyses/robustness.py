@@ -27,7 +27,7 @@ from enginemount.uncertainty.outputs import (
     mode_names,
     mode_reference,
 )
-from enginemount.uncertainty.sampling import default_sobol, sample_design
+from enginemount.uncertainty.sampling import sample_design, sobol_base
 from enginemount.uncertainty.scalars import Layout, ranked
 from enginemount.uncertainty.statistics import sobol_indices
 
@@ -51,7 +51,7 @@ def check_work(problem: Problem, model) -> None:
     tolerances are expanded into ``D``."""
     spec = problem.analysis
     D = sample_design(model, problem.tolerances).dimension
-    n_s = default_sobol(spec.samples, D) if spec.sobol_samples is None else spec.sobol_samples
+    n_s = sobol_base(spec.samples, D, spec.sobol_samples)
     rows = spec.samples + n_s * (D + 1)
     n = rows * spec.speed_count()
     if n > problem.limits.max_points:

@@ -17,12 +17,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from enginemount.analyses.base import AnalysisResult, Kind, RunContext, header
-from enginemount.errors import ProblemError
 from enginemount.models.gas import mean_gas_torque
 from enginemount.preparation.model import check_mass_at
 from enginemount.problem.build import Problem
 from enginemount.problem.dump import raw_parameter
-from enginemount.problem.tolerances import matching
+from enginemount.problem.tolerances import matching_some
 from enginemount.problem.units import from_si, typed_unit, unit_of_parameter
 from enginemount.report.tables import Table
 from enginemount.response.static import load_case
@@ -46,15 +45,8 @@ def chosen_parameters(problem: Problem, model) -> list[str]:
         return names
     out: list[str] = []
     for i, pattern in enumerate(patterns):
-        hits = matching(pattern, names)
-        if not hits:
-            import difflib  # only for this message
-
-            close = difflib.get_close_matches(pattern, names, n=3)
-            hint = f"; did you mean {', '.join(close)}?" if close else ""
-            raise ProblemError(f"{problem.where}.parameters[{i}]",
-                               f"{pattern!r} matches no parameter (speed_hz is the grid)"
-                               f"{hint}")
+        hits = matching_some(pattern, names, f"{problem.where}.parameters[{i}]",
+                             " (speed_hz is the grid)")
         out += [h for h in hits if h not in out]
     return out
 

@@ -28,7 +28,7 @@ from enginemount.errors import ProblemError
 from enginemount.plant.parameters import flatten
 from enginemount.problem.units import shown, shown_at, unit_of_parameter
 
-__all__ = ["Tolerance", "expand_tolerances", "matching", "POSITIVE_KEYS"]
+__all__ = ["Tolerance", "expand_tolerances", "matching", "matching_some", "POSITIVE_KEYS"]
 
 #: Keys of quantities that must stay > 0 (masses, rates, lengths of the crank train,
 #: the diagonal of an inertia tensor) or >= 0 (damping) whatever the draw.
@@ -91,6 +91,20 @@ def matching(pattern: str, names) -> list[str]:
     return [n for n in names if rx.fullmatch(n)]
 
 
+def matching_some(pattern: str, names, key: str, note: str = "") -> list[str]:
+    """:func:`matching`, or a :class:`ProblemError` at ``key`` where ``pattern`` matches
+    nothing, naming up to three close names (``note``: what the message adds after
+    "matches no parameter")."""
+    hits = matching(pattern, names)
+    if not hits:
+        import difflib  # only for this message
+
+        close = difflib.get_close_matches(pattern, names, n=3)
+        hint = f"; did you mean {', '.join(close)}?" if close else ""
+        raise ProblemError(key, f"{pattern!r} matches no parameter{note}{hint}")
+    return hits
+
+
 def _key(name: str) -> str:
     return name.rsplit(".", 1)[-1]
 
@@ -126,13 +140,7 @@ def _row_parameters(spec, i: int, names, prefix: str = "tolerances") -> list[str
     found = []
     for j, pattern in enumerate(spec.patterns()):
         key = where if isinstance(spec.parameter, str) else f"{where}[{j}]"
-        hits = matching(pattern, names)
-        if not hits:
-            import difflib
-
-            close = difflib.get_close_matches(pattern, names, n=3)
-            hint = f"; did you mean {', '.join(close)}?" if close else ""
-            raise ProblemError(key, f"{pattern!r} matches no parameter{hint}")
+        hits = matching_some(pattern, names, key)
         if "speed_hz" in hits:
             raise ProblemError(key, "speed_hz is the analysis' grid, not a tolerance")
         found += [h for h in hits if h not in found]

@@ -13,6 +13,15 @@ from enginemount.report.figure import subplots
 FLAT = 1e-6
 
 
+def say_on_plane(ax, result, text: str) -> None:
+    """The chart's plane in one light grey with ``text`` boxed at its centre: a value the
+    whole plane shares, said in words instead of a colour bar over it."""
+    ax.pcolormesh(result.x, result.y, np.zeros(np.shape(result.instability_factor)),
+                  cmap="Greys", vmin=0, vmax=4, shading="nearest", rasterized=True)
+    ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center", fontsize=10,
+            bbox={"facecolor": "white", "edgecolor": "0.6"})
+
+
 def plot_stable_chart(result, x_label: str, y_label: str, ax=None, title: str | None = None):
     """The figure of a chart (``result.x``, ``result.y``, ``result.instability_factor``)
     with no unstable point, its axes labelled ``x_label`` and ``y_label``."""
@@ -23,12 +32,9 @@ def plot_stable_chart(result, x_label: str, y_label: str, ax=None, title: str | 
     margin = 1.0 - np.asarray(result.instability_factor, dtype=float)
     lo, hi = float(np.nanmin(margin)), float(np.nanmax(margin))
     if hi - lo <= FLAT:
-        ax.pcolormesh(result.x, result.y, np.zeros_like(margin), cmap="Greys", vmin=0, vmax=4,
-                      shading="nearest", rasterized=True)
-        text = ("stable at every point: j = 1 within round-off (undamped)" if hi <= FLAT
-                else f"stable at every point: margin 1 - j = {hi:.6g} everywhere")
-        ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center",
-                fontsize=10, bbox={"facecolor": "white", "edgecolor": "0.6"})
+        say_on_plane(ax, result, "stable at every point: j = 1 within round-off (undamped)"
+                     if hi <= FLAT else
+                     f"stable at every point: margin 1 - j = {hi:.6g} everywhere")
     else:
         mesh = ax.pcolormesh(result.x, result.y, margin, cmap="viridis", vmin=max(lo, 0.0),
                              vmax=hi, shading="nearest", rasterized=True)

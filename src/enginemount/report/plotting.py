@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from enginemount.report.figure import subplots
-from enginemount.report.margins import plot_stable_chart
+from enginemount.report.margins import plot_stable_chart, say_on_plane
 
 __all__ = ["plot_multipliers", "plot_multipliers_compare", "plot_sweep", "plot_chart",
            "plot_time_history", "plot_forces", "plot_orders", "plot_compare_speed",
@@ -125,11 +125,7 @@ def plot_chart(result, ax=None, title: str | None = None):
     hi = float(np.nanmax(j))
     if hi - 1.0 <= 1e-6 * hi:
         # one value over the unstable plane: a colour bar would show only round-off
-        ax.pcolormesh(result.x, result.y, np.zeros_like(j), cmap="Greys", vmin=0, vmax=4,
-                      shading="nearest", rasterized=True)
-        ax.text(0.5, 0.5, f"j = {hi:.6g} at every unstable point", transform=ax.transAxes,
-                ha="center", va="center", fontsize=10,
-                bbox={"facecolor": "white", "edgecolor": "0.6"})
+        say_on_plane(ax, result, f"j = {hi:.6g} at every unstable point")
     else:
         mesh = ax.pcolormesh(result.x, result.y, j, cmap="magma_r", vmin=1.0, vmax=hi,
                              shading="nearest", rasterized=True)

@@ -17,8 +17,8 @@ from enginemount.execution.points import executor_for
 from enginemount.uncertainty.outputs import SampleTask, compute_samples
 from enginemount.uncertainty.sampling import (
     SampleDesign,
-    default_sobol,
     saltelli_rows,
+    sobol_base,
     unit_points,
 )
 
@@ -79,7 +79,7 @@ def monte_carlo(model, design: SampleDesign, samples: int, seed: int,
     (default: in this process), with its progress bar and checkpoint folder."""
     context = RunContext() if context is None else context
     D = design.dimension
-    n_s = default_sobol(samples, D) if sobol_samples is None else int(sobol_samples)
+    n_s = sobol_base(samples, D, sobol_samples)
     pts = unit_points(samples, D, seed)
     u = np.vstack([pts[:, :D], saltelli_rows(pts, n_s)])
     values = design.values(u)

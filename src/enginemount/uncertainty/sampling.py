@@ -18,7 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["SampleDesign", "sample_design", "unit_points", "saltelli_rows", "default_sobol"]
+__all__ = ["SampleDesign", "sample_design", "unit_points", "saltelli_rows", "default_sobol",
+           "sobol_base"]
 
 
 @dataclass(frozen=True)
@@ -113,3 +114,9 @@ def default_sobol(samples: int, dimension: int) -> int:
     if n < 8:
         return 0
     return min(2 ** int(np.floor(np.log2(n))), samples)
+
+
+def sobol_base(samples: int, dimension: int, sobol_samples: int | None) -> int:
+    """The base samples of the Sobol' indices of a run: ``sobol_samples`` as given, else
+    :func:`default_sobol`'s."""
+    return default_sobol(samples, dimension) if sobol_samples is None else int(sobol_samples)

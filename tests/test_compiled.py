@@ -6,7 +6,8 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from enginemount.native.build import compiled
+from enginemount.native import build
+from enginemount.native.build import BuildSettings, compiled
 
 
 def _fun():
@@ -21,6 +22,7 @@ def test_compiled_twin_rounds_like_the_vm(tmp_path, monkeypatch):
     monkeypatch.setenv("ENGINEMOUNT_CACHE", str(tmp_path))
     monkeypatch.delenv("ENGINEMOUNT_COMPILE", raising=False)
     monkeypatch.delenv("CC", raising=False)
+    monkeypatch.setattr(build, "SETTINGS", BuildSettings.from_environment())
     f = _fun()
     g = compiled(f)
     assert g is not None and g.name() == f.name()
@@ -36,7 +38,22 @@ def test_compiled_twin_rounds_like_the_vm(tmp_path, monkeypatch):
 def test_compiling_can_be_switched_off_or_be_missing(monkeypatch, tmp_path):
     monkeypatch.setenv("ENGINEMOUNT_CACHE", str(tmp_path))
     monkeypatch.setenv("ENGINEMOUNT_COMPILE", "0")
+    monkeypatch.setattr(build, "SETTINGS", BuildSettings.from_environment())
     assert compiled(_fun()) is None
     monkeypatch.setenv("ENGINEMOUNT_COMPILE", "1")
     monkeypatch.setenv("CC", "no-such-compiler-here")
+    monkeypatch.setattr(build, "SETTINGS", BuildSettings.from_environment())
     assert compiled(_fun()) is None
+
+
+def test_the_environment_is_read_once_into_frozen_settings(tmp_path):
+    env = {"ENGINEMOUNT_CACHE": str(tmp_path), "ENGINEMOUNT_COMPILE": "0",
+           "CC": "no-such-compiler-here"}
+    s = BuildSettings.from_environment(env)
+    assert (s.enabled, s.cache, s.cc, s.compiler, s.compiles) == \
+        (False, tmp_path, "no-such-compiler-here", None, False)
+    default = BuildSettings.from_environment({})
+    assert default.enabled and default.cc == "gcc"
+    assert default.cache.parts[-2:] == (".cache", "enginemount")
+    with pytest.raises(AttributeError):
+        s.enabled = True                        # frozen

@@ -135,10 +135,6 @@ def test_modules_are_small():
     assert max(big.values()) <= 400, sorted(big.items(), key=lambda kv: -kv[1])[:3]
 
 
-#: Functions allowed more than 8 parameters, each for a reason written in its docstring's
-#: place: the public constructor of a periodic system takes each coefficient and each
-#: option by name, as users' scripts call it.
-WIDE = {"enginemount.periodic.system.PeriodicSystem.__init__"}
 CONTEXT = {"self", "cls", "ctx", "context", "run"}
 
 
@@ -162,7 +158,7 @@ def test_functions_are_short_and_narrow():
             params = [x.arg for x in a.posonlyargs + a.args + a.kwonlyargs]
             if f.end_lineno - f.lineno + 1 > 80:
                 long.append(name)
-            if len([x for x in params if x not in CONTEXT]) > 8 and name not in WIDE:
+            if len([x for x in params if x not in CONTEXT]) > 8:
                 wide.append(name)
     assert not long and not wide, (long, wide)
 

@@ -9,6 +9,7 @@ import pytest
 
 from enginemount import PeriodicSystem
 from enginemount.models import ConsistentFormulation, PaperFormulation, build_model
+from enginemount.native import build
 from enginemount.periodic.sampling import CoefficientSampler
 from enginemount.periodic.system import sample_many
 from enginemount.plant.engine import table1_plant
@@ -94,6 +95,7 @@ def test_a_new_twin_is_compiled_only_after_enough_samples(tmp_path, monkeypatch)
     """With an empty compile cache, the sampler evaluates in the VM until it has done
     ``compile_after`` samples, then compiles; the values are the same bit for bit."""
     monkeypatch.setenv("ENGINEMOUNT_CACHE", str(tmp_path))
+    monkeypatch.setattr(build, "SETTINGS", build.BuildSettings.from_environment())
     # a Function of this test's own (its twin is loaded nowhere yet), big enough to compile
     t_ = ca.SX.sym("t")
     k = 3.0 + sum(ca.cos(j * t_ + 0.1 * j) / j**2 for j in range(1, 60))

@@ -67,6 +67,17 @@ def test_first_order_names_its_own_arguments():
         PeriodicSystem.first_order(-1.0)
 
 
+def test_an_unknown_option_is_named_with_the_options():
+    for build in (lambda **o: PeriodicSystem(1.0, 0.0, 1.0, 1.0, **o),
+                  lambda **o: PeriodicSystem.first_order(-1.0, period=1.0, **o)):
+        with pytest.raises(TypeError, match=r"keyword argument `break_points` \(its options: "
+                                            r"time, parameters, parameter_values, name, "
+                                            r"breakpoints\)$"):
+            build(break_points=[0.5])
+    named = PeriodicSystem(1.0, 0.0, 1.0, 1.0, name="one", breakpoints=[0.5])
+    assert (named.name, named.breakpoints) == ("one", (0.5,))
+
+
 def test_a_period_given_to_a_few_digits_is_warned():
     with pytest.warns(UserWarning, match=r"`K` is periodic with `period` = .* only to"):
         _system(K=2 + ca.cos(2 * np.pi * t), time=t, period=1 + 1e-8)

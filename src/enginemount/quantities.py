@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 import numbers
 import re
+from functools import cache
 
 __all__ = ["UNITS", "QuantityError", "convert", "value_of", "values_of", "array_of",
            "unit_of_parameter", "is_quantity", "registry", "ANGLE_WORDS"]
@@ -51,7 +52,6 @@ UNITS = {
 #: Units whose speeds count angles: converted to revolutions per second.
 ANGLE_WORDS = re.compile(r"rpm|rps|rev|turn|rad|deg|°|cycle", re.I)
 _ANGLE_WORDS = ANGLE_WORDS
-_REGISTRY = None
 
 
 class QuantityError(ValueError):
@@ -64,13 +64,11 @@ def registry():
     return _registry()
 
 
+@cache
 def _registry():
-    global _REGISTRY
-    if _REGISTRY is None:
-        import pint  # imported only when a value has a unit (0.2-0.4 s)
+    import pint  # imported only when a value has a unit (0.2-0.4 s)
 
-        _REGISTRY = pint.UnitRegistry()
-    return _REGISTRY
+    return pint.UnitRegistry()
 
 
 def is_quantity(value) -> bool:

@@ -9,6 +9,7 @@ Campbell branches of a sweep (:mod:`enginemount.stability.branches`).
 from __future__ import annotations
 
 import itertools
+from functools import cache
 
 import numpy as np
 
@@ -18,15 +19,15 @@ __all__ = ["linear_assignment"]
 #: Up to this many columns every assignment is tried at once (720 for six by six:
 #: faster than the loop below).
 _SMALL = 6
-_PERMS: dict = {}
 
 
+@cache
 def _permutations(n: int, m: int) -> np.ndarray:
-    """Every ordered choice of ``n`` of ``m`` columns, shape (m! / (m - n)!, n)."""
-    if (n, m) not in _PERMS:
-        _PERMS[n, m] = np.array(list(itertools.permutations(range(m), n)),
-                                dtype=int).reshape(-1, n)
-    return _PERMS[n, m]
+    """Every ordered choice of ``n`` of ``m`` columns, shape (m! / (m - n)!, n), made
+    once for each (read-only)."""
+    out = np.array(list(itertools.permutations(range(m), n)), dtype=int).reshape(-1, n)
+    out.flags.writeable = False
+    return out
 
 
 def linear_assignment(cost: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -50,7 +51,7 @@ def linear_assignment(cost: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     if m <= _SMALL:
         perms = _permutations(n, m)
         best = int(np.argmin(cost[np.arange(n), perms].sum(axis=1)))
-        return np.arange(n), perms[best]
+        return np.arange(n), perms[best].copy()
     u, v = np.zeros(n + 1), np.zeros(m + 1)
     owner = np.zeros(m + 1, dtype=int)          # owner[j]: row (1-based) of column j
     way = np.zeros(m + 1, dtype=int)

@@ -10,7 +10,10 @@ compiling is switched off or fails (no compiler): callers then keep the VM Funct
 for callers that enter the compiled code directly (:mod:`enginemount.native.rows`).
 
 Environment: ``ENGINEMOUNT_COMPILE=0`` switches compiling off; ``ENGINEMOUNT_CACHE``
-names the cache folder (default ``~/.cache/enginemount``); ``CC`` the compiler.
+names the cache folder (default ``~/.cache/enginemount``); ``CC`` the compiler. They are
+read once, when this module is first imported, into :data:`SETTINGS` (a frozen
+:class:`BuildSettings`): set them before importing enginemount. Worker processes import
+it again from the environment they inherit, so they read the same values.
 """
 
 from __future__ import annotations
@@ -25,8 +28,50 @@ from pathlib import Path
 
 import casadi as ca
 
-__all__ = ["compiled", "compile_twin", "Twin", "cache_dir", "build_library", "library_path",
-           "load_package_library", "address", "call_with_arrays"]
+__all__ = ["compiled", "compile_twin", "Twin", "BuildSettings", "SETTINGS", "cache_dir",
+           "build_library", "library_path", "load_package_library", "address",
+           "call_with_arrays"]
+
+
+@dataclass(frozen=True)
+class BuildSettings:
+    """How compiled twins are built: the environment of the module docstring, read once.
+
+    Attributes
+    ----------
+    enabled : bool
+        False with ``ENGINEMOUNT_COMPILE=0``: nothing is compiled and the cache is not
+        read either.
+    cache : pathlib.Path
+        The folder of the compiled libraries (``ENGINEMOUNT_CACHE``).
+    cc : str
+        The C compiler's name (``CC``, default ``gcc``).
+    compiler : str or None
+        Its path, or None where it is not found.
+    """
+
+    enabled: bool
+    cache: Path
+    cc: str
+    compiler: str | None
+
+    @classmethod
+    def from_environment(cls, environ=None) -> BuildSettings:
+        """The settings that ``environ`` (default ``os.environ``) gives."""
+        env = os.environ if environ is None else environ
+        cache, cc = env.get("ENGINEMOUNT_CACHE"), env.get("CC", "gcc")
+        return cls(enabled=env.get("ENGINEMOUNT_COMPILE", "1") != "0",
+                   cache=Path(cache) if cache else Path.home() / ".cache" / "enginemount",
+                   cc=cc, compiler=shutil.which(cc))
+
+    @property
+    def compiles(self) -> bool:
+        """Compiling is switched on and there is a compiler."""
+        return self.enabled and self.compiler is not None
+
+
+#: This process's settings, read from the environment once, at import.
+SETTINGS = BuildSettings.from_environment()
 
 
 
@@ -76,9 +121,8 @@ _TWINS: dict[str, Twin] = {}
 
 
 def cache_dir() -> Path:
-    """Folder of the compiled libraries."""
-    env = os.environ.get("ENGINEMOUNT_CACHE")
-    return Path(env) if env else Path.home() / ".cache" / "enginemount"
+    """Folder of the compiled libraries (:attr:`BuildSettings.cache`)."""
+    return SETTINGS.cache
 
 
 def _machine() -> str:
@@ -97,7 +141,7 @@ def _machine() -> str:
 def library_path(name: str, source: str, flags: tuple[str, ...] = _FLAGS) -> Path:
     """Where :func:`build_library` keeps the library of ``source``: a file of
     :func:`cache_dir` keyed by the source, compiler, flags and machine."""
-    cc = os.environ.get("CC", "gcc")
+    cc = SETTINGS.cc
     machine = _machine() if "-march=native" in flags else _arch()
     key = hashlib.sha256("\0".join((source, cc, *flags, machine,
                                     ca.__version__)).encode()).hexdigest()[:20]
@@ -111,11 +155,9 @@ def build_library(name: str, source: str, flags: tuple[str, ...] = _FLAGS) -> Pa
     the flags say ``-march=native``). Returns its path, or None when compiling is
     switched off (``ENGINEMOUNT_COMPILE=0``), there is no compiler, or it fails.
     """
-    if os.environ.get("ENGINEMOUNT_COMPILE", "1") == "0":
+    if not SETTINGS.compiles:
         return None
-    cc = os.environ.get("CC", "gcc")
-    if shutil.which(cc) is None:
-        return None
+    cc = SETTINGS.cc
     lib = library_path(name, source, flags)
     folder = lib.parent
     if lib.exists():
@@ -191,8 +233,7 @@ def compile_twin(fun: ca.Function, build: bool = True) -> Twin | None:
     None without a compiler, with compiling switched off, or when it fails.
     ``build=False``: only a twin whose library is in the cache already (or loaded in
     this process), else None without compiling."""
-    if os.environ.get("ENGINEMOUNT_COMPILE", "1") == "0" or \
-            shutil.which(os.environ.get("CC", "gcc")) is None:
+    if not SETTINGS.compiles:
         return None
     name = fun.name()
     try:

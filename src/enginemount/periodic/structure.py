@@ -8,6 +8,8 @@ block by block). The peaks per segment come from the compiled kernel when there 
 
 from __future__ import annotations
 
+from functools import cache
+
 import numpy as np
 
 from enginemount.native.floquet_kernels import peaks_kernel
@@ -31,10 +33,6 @@ def dof_groups(rows: np.ndarray, n: int) -> tuple[tuple[int, ...], ...]:
     with every DOF coupled gets one group (all of them).
     """
     return segment_groups(rows, [len(rows)], n)[0]
-
-
-#: Components by adjacency pattern (keyed by the pattern's bytes: by content).
-_GROUPS: dict[bytes, tuple] = {}
 
 
 def segment_peaks(flat: np.ndarray, rows, n: int) -> np.ndarray:
@@ -74,23 +72,25 @@ def segment_groups(flat: np.ndarray, rows, n: int,
 
 def components(nz: np.ndarray) -> tuple[tuple[int, ...], ...]:
     """Connected components of the graph with symmetric boolean adjacency ``nz``, each
-    sorted, in order of their smallest index (cached by pattern)."""
-    key = nz.tobytes()
-    groups = _GROUPS.get(key)
-    if groups is None:
-        n = nz.shape[0]
-        # label propagation with pointer jumping: each DOF takes the smallest label among
-        # its neighbours (numpy, a few passes) until no label changes; a component's
-        # label is then its smallest index
-        labels = np.arange(n)
-        while True:
-            new = np.minimum(labels, np.where(nz, labels[None, :], n).min(axis=1))
-            new = new[new]
-            if np.array_equal(new, labels):
-                break
-            labels = new
-        found: dict[int, list[int]] = {}
-        for i, lab in enumerate(labels.tolist()):
-            found.setdefault(lab, []).append(i)
-        groups = _GROUPS[key] = tuple(tuple(g) for g in found.values())
-    return groups
+    sorted, in order of their smallest index (cached by pattern: by content)."""
+    return _components(np.ascontiguousarray(nz, dtype=bool).tobytes(), nz.shape[0])
+
+
+@cache
+def _components(key: bytes, n: int) -> tuple[tuple[int, ...], ...]:
+    """:func:`components` of the ``n`` x ``n`` pattern whose bytes are ``key``."""
+    nz = np.frombuffer(key, dtype=bool).reshape(n, n)
+    # label propagation with pointer jumping: each DOF takes the smallest label among its
+    # neighbours (numpy, a few passes) until no label changes; a component's label is
+    # then its smallest index
+    labels = np.arange(n)
+    while True:
+        new = np.minimum(labels, np.where(nz, labels[None, :], n).min(axis=1))
+        new = new[new]
+        if np.array_equal(new, labels):
+            break
+        labels = new
+    found: dict[int, list[int]] = {}
+    for i, lab in enumerate(labels.tolist()):
+        found.setdefault(lab, []).append(i)
+    return tuple(tuple(g) for g in found.values())

@@ -52,9 +52,9 @@ from enginemount.periodic.coefficients import Coefficients, split_flat, state_ma
 from enginemount.periodic.grid import StepRun, check_breakpoints, step_runs
 from enginemount.periodic.samples import sample_many
 from enginemount.periodic.sampling import CoefficientSampler, sampler_for
-from enginemount.periodic.validation import check_coefficients
+from enginemount.periodic.validation import check_coefficients, system_options
 
-__all__ = ["PeriodicSystem", "sample_many", "check_system", "check_forced"]
+__all__ = ["PeriodicSystem", "sample_many", "check_system"]
 
 _KEYS = ("M", "D", "K", "F")
 
@@ -68,15 +68,6 @@ def check_system(system, name: str = "system"):
             else ": build one first, e.g. PeriodicSystem(M, D, K, period=T) or "
                  "PeriodicSystem.first_order(A, period=T)" if callable(system) else "")
     raise TypeError(f"`{name}` must be a PeriodicSystem, got {type(system).__name__}{hint}")
-
-
-def check_forced(system, name: str = "system") -> None:
-    """ValueError when ``system`` was built without forcing: its periodic response is
-    zero."""
-    if not system.forced:
-        f = "f" if system.order == 1 else "F"
-        raise ValueError(f"`{name}` has no forcing, so its periodic response is zero: give "
-                         f"the forcing as `{f}=` when building the system")
 
 
 class PeriodicSystem:
@@ -95,6 +86,14 @@ class PeriodicSystem:
     F : same kinds as above, optional
         Forcing, shape (n,). None: no forcing (its periodic response is zero and is
         refused).
+
+    Other Parameters
+    ----------------
+    **options
+        Keyword-only, with the names and defaults of
+        :data:`~enginemount.periodic.validation.SYSTEM_OPTIONS` (another name is a
+        TypeError): ``time``, ``parameters``, ``parameter_values``, ``name`` and
+        ``breakpoints``, as follows.
     time : casadi.SX or casadi.MX, optional
         The time symbol used in expression coefficients. Needed only when an
         expression has several free symbols.
@@ -120,7 +119,7 @@ class PeriodicSystem:
         matrix that is not positive definite at a check time (one line naming the
         argument).
     TypeError
-        For a complex or non-numeric coefficient.
+        For a complex or non-numeric coefficient, or an option that is not one.
 
     Examples
     --------
@@ -139,17 +138,13 @@ class PeriodicSystem:
     #: False when built without forcing.
     forced: bool = True
 
-    def __init__(self, M, D, K, period: float, F=None, *, time=None, parameters=None,
-                 parameter_values=None, name: str = "system", breakpoints=None):
-        options = {"time": time, "parameters": parameters, "name": name,
-                   "parameter_values": parameter_values, "breakpoints": breakpoints}
-        self._setup({"M": M, "D": D, "K": K, "F": F}, period, options, 2)
+    def __init__(self, M, D, K, period: float, F=None, **options):
+        self._setup({"M": M, "D": D, "K": K, "F": F}, period,
+                    system_options("PeriodicSystem", options), 2)
         check_coefficients(self, {k: k for k in _KEYS if k != "F" or F is not None})
 
     @classmethod
-    def first_order(cls, A, f=None, period=None, *, time=None, parameters=None,
-                    parameter_values=None, name: str = "system",
-                    breakpoints=None) -> PeriodicSystem:
+    def first_order(cls, A, f=None, period=None, **options) -> PeriodicSystem:
         """``x' = A(t) x + f(t)``, ``A`` of period ``period``.
 
         Parameters
@@ -158,8 +153,9 @@ class PeriodicSystem:
             The (n, n) matrix of the homogeneous system (a number for ``n = 1``).
         f : same kinds, optional
             Forcing, shape (n,). None: no forcing.
-        period, time, parameters, parameter_values, name, breakpoints
-            As for :class:`PeriodicSystem`.
+        period, **options
+            As for :class:`PeriodicSystem` (``time``, ``parameters``,
+            ``parameter_values``, ``name``, ``breakpoints``).
 
         Returns
         -------
@@ -181,9 +177,7 @@ class PeriodicSystem:
         if period is None:
             raise TypeError("`period` is required: first_order(A, f=None, period=T)")
         self = cls.__new__(cls)
-        options = {"time": time, "parameters": parameters, "name": name,
-                   "parameter_values": parameter_values, "breakpoints": breakpoints}
-        self._setup({"A": A, "F": f}, period, options, 1)
+        self._setup({"A": A, "F": f}, period, system_options("first_order", options), 1)
         check_coefficients(self, {"D": "A", **({"F": "f"} if f is not None else {})})
         return self
 

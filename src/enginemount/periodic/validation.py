@@ -16,7 +16,23 @@ from types import SimpleNamespace
 
 import numpy as np
 
-__all__ = ["check_coefficients", "PERIODIC_RTOL", "PERIODIC_WARN_RTOL", "CHECK_FRACTIONS"]
+__all__ = ["check_coefficients", "check_forced", "system_options", "SYSTEM_OPTIONS",
+           "PERIODIC_RTOL", "PERIODIC_WARN_RTOL", "CHECK_FRACTIONS"]
+
+#: The keyword-only options of a periodic system's constructors and their defaults
+#: (:class:`~enginemount.periodic.system.PeriodicSystem`, ``first_order``).
+SYSTEM_OPTIONS = {"time": None, "parameters": None, "parameter_values": None,
+                  "name": "system", "breakpoints": None}
+
+
+def system_options(where: str, options: dict) -> dict:
+    """``options`` over :data:`SYSTEM_OPTIONS`; a TypeError naming an option that is not
+    one, as Python names an unexpected keyword argument."""
+    for key in options:
+        if key not in SYSTEM_OPTIONS:
+            raise TypeError(f"{where}() got an unexpected keyword argument `{key}` (its "
+                            f"options: {', '.join(SYSTEM_OPTIONS)})")
+    return {**SYSTEM_OPTIONS, **options}
 
 #: A coefficient that differs from itself one period later by more than this (relative to
 #: its largest entry at the check times) is refused: the period is wrong.
@@ -109,3 +125,12 @@ def _check_definite(M: np.ndarray, t: np.ndarray) -> None:
             what = "a singular"
         raise ValueError(f"`M` must be positive definite: at t = {t[k]:.6g} s its smallest "
                          f"eigenvalue is {lam[k, 0]:.6g} ({what} mass matrix)")
+
+
+def check_forced(system, name: str = "system") -> None:
+    """ValueError when ``system`` was built without forcing: its periodic response is
+    zero."""
+    if not system.forced:
+        f = "f" if system.order == 1 else "F"
+        raise ValueError(f"`{name}` has no forcing, so its periodic response is zero: give "
+                         f"the forcing as `{f}=` when building the system")

@@ -32,7 +32,8 @@ import numpy as np
 from enginemount.errors import ModelError
 from enginemount.monodromy.driver import floquet
 from enginemount.periodic.checks import check_mass
-from enginemount.periodic.system import PeriodicSystem, check_forced, check_system
+from enginemount.periodic.system import PeriodicSystem, check_system
+from enginemount.periodic.validation import check_forced
 from enginemount.plant.mounts import mount_element
 from enginemount.response.periodic import PeriodicResponse, verdicts
 

@@ -32,7 +32,8 @@ from enginemount.monodromy.integrators.rk4 import step_matrices
 from enginemount.monodromy.ladder import initial_steps
 from enginemount.periodic.checks import check_mass
 from enginemount.periodic.coefficients import forcing_terms, state_matrices
-from enginemount.periodic.system import PeriodicSystem, check_forced, check_system
+from enginemount.periodic.system import PeriodicSystem, check_system
+from enginemount.periodic.validation import check_forced
 from enginemount.response.collocation import collocation_weights, lagrange_coefficients
 from enginemount.response.periodic_result import PeriodicResponse
 

@@ -88,7 +88,7 @@ ALLOWED = {
     "design": {"response", "monodromy", "periodic", "plant", "models", "execution", "stability",
                "problem"},
     "uncertainty": {"execution", "design", "response", "monodromy", "periodic", "plant",
-                    "models"},
+                    "models", "stability"},
     "problem": {"plant", "models", "monodromy"},
     "report": set(),
     "preparation": {"problem", "plant", "models", "periodic", "response"},

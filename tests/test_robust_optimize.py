@@ -125,12 +125,14 @@ def robust_run():
     return p, enginemount.run(p, workers=1, progress=False)
 
 
-def _independent_violations(model, problem, values, speeds, rho_max):
-    """A Floquet sweep of each realisation at the check's speeds (accuracy 1e-9, its own
-    error estimate), and the static equilibrium where the problem bounds it: which
-    break a constraint, and which are too close to rho_max to tell."""
+def _independent_violations(model, chk, rho_max):
+    """A Floquet analysis of each realisation, one system at a time (accuracy 1e-9), at
+    the check's speeds and at the speed between them where the check's refinement found
+    its largest j: which break the stability constraint, and which are too close to
+    rho_max to tell."""
     broken, unsure = [], []
-    for v in values:
+    for v, between in zip(chk.values, chk.speed_between_hz, strict=True):
+        speeds = [*chk.speeds_hz, *([between] if np.isfinite(between) else [])]
         j = np.array([floquet(model.system(model.parameters.at(v, "speed_hz", f)),
                               accuracy=1e-9).instability_factor for f in speeds])
         broken.append(bool(np.any(j > rho_max + 1e-9)))
@@ -147,8 +149,7 @@ def test_the_robust_optimum_meets_its_probability_by_an_independent_count(robust
     assert rec.nominal_check.violated.sum() > 0
     assert len(rec.rounds) >= 2 and rec.scenarios >= 1
     for chk in (rec.check, rec.nominal_check):
-        broken, unsure = _independent_violations(model, p, chk.values, chk.speeds_hz,
-                                                 p.analysis.rho_max)
+        broken, unsure = _independent_violations(model, chk, p.analysis.rho_max)
         np.testing.assert_array_equal(broken[~unsure], chk.violated[~unsure])
     # the realisations are the Monte Carlo's draws about the optimum's values
     tol = [t for t in p.tolerances]
@@ -225,6 +226,38 @@ def test_the_summary_and_files_of_a_robust_run(robust_run, tmp_path):
     assert "Robust design under the tolerances" in page and "nominal optimum" in page
 
 
+def test_a_tongue_between_the_check_speeds_breaks_the_realisations_it_reaches():
+    """Check speeds 5.5 and 5.9 Hz step over the paper engine's tongue near 5.6 Hz: the
+    refinement between them finds it in each realisation that a dense independent sweep
+    (0.005 Hz, one system at a time) sees above rho_max, and in no other."""
+    from enginemount.monodromy.driver import floquet_many
+    from enginemount.uncertainty.robust_design import Draws, check_realisations
+
+    p = parse_problem(paper())
+    model = model_for(p)
+    dp = design_problem_of(p, model)
+    draws = Draws.of(sample_design(model, p.tolerances), 12, 5)
+    chk = check_realisations(model, dp, model.values(), draws, [5.5, 5.9], accuracy=1e-8,
+                             design="between")
+    rho = p.analysis.rho_max
+    clean = ~np.any(chk.j > rho + chk.error + 1e-9, axis=1)   # the grid alone sees nothing
+    dense = np.linspace(5.5, 5.9, 81)
+    pv = model.parameters
+    for v, broken, f in zip(chk.values[clean], chk.violated[clean],
+                            chk.speed_between_hz[clean], strict=True):
+        j = np.array([r.instability_factor for r in floquet_many(
+            [model.system(pv.at(v, "speed_hz", x)) for x in dense], 1e-9,
+            keep_monodromy=False)])
+        if abs(j.max() - rho) > 1e-4:                         # clear either way
+            assert broken == (j.max() > rho)
+        if broken:
+            assert 5.5 < f < 5.9 and floquet(model.system(pv.at(v, "speed_hz", f)),
+                                             accuracy=1e-9).instability_factor > rho
+    caught = int(chk.violated[clean].sum())
+    assert caught > 0
+    assert chk.summary(0.95)["beyond_rho_max_between_speeds"] >= caught
+
+
 def test_the_check_of_realisations_is_the_same_on_local_workers():
     """The Monte Carlo's blocks give the same arrays serially and on two local lanes."""
     from enginemount.execution.local import LocalExecutor
@@ -238,6 +271,6 @@ def test_the_check_of_realisations_is_the_same_on_local_workers():
     one = check_realisations(*args, accuracy=1e-6, design="serial")
     with LocalExecutor(workers=2) as ex:
         two = check_realisations(*args, accuracy=1e-6, design="lanes", executor=ex)
-    for name in ("j", "error", "broken", "score", "failed"):
+    for name in ("j", "error", "broken", "score", "failed", "j_between", "speed_between_hz"):
         np.testing.assert_array_equal(getattr(one, name), getattr(two, name))
     assert 0 < one.violated.sum() < 40

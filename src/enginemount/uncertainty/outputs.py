@@ -31,7 +31,8 @@ from enginemount.monodromy.driver import floquet_many
 from enginemount.response.forced import forced_response
 from enginemount.response.static import static_equilibrium
 
-__all__ = ["SampleTask", "compute_samples", "mode_reference", "mode_names", "FAILURES"]
+__all__ = ["SampleTask", "compute_samples", "floquet_parts", "mode_reference", "mode_names",
+           "FAILURES"]
 
 #: What a failed sample may raise (a CasADi evaluation error is a RuntimeError).
 FAILURES = (EngineMountError, ArithmeticError, ValueError, RuntimeError,
@@ -130,27 +131,35 @@ def _forces(model, v, task: SampleTask) -> tuple[np.ndarray, np.ndarray]:
     return np.array(f_rms), np.array(m_rms)
 
 
-def _floquet(model, values, task: SampleTask):
-    """``(j, error, converged)`` arrays (m, s), batched; one sample at a time where the
-    batch fails (then the failed samples are NaN, with their messages)."""
+def floquet_parts(model, values, task) -> tuple[list, list]:
+    """Each sample's Floquet results at ``task.speeds_hz`` (a list per sample, None where
+    it fails) and messages (``""`` where it did not), batched; one sample at a time where
+    the batch fails. ``task``: anything with ``speeds_hz``, ``accuracy`` and ``method``."""
     m, s = len(values), len(task.speeds_hz)
     pts = [model.parameters.at(v, "speed_hz", f) for v in values for f in task.speeds_hz]
     try:
         res = floquet_many([model.system(p) for p in pts], task.accuracy,
                            method=task.method, keep_monodromy=False)
-        parts = [res[i * s:(i + 1) * s] for i in range(m)]
-        messages = [""] * m
+        return [res[i * s:(i + 1) * s] for i in range(m)], [""] * m
     except FAILURES:
         parts, messages = [], []
-        for i in range(m):
-            try:
-                parts.append(floquet_many([model.system(p) for p in pts[i * s:(i + 1) * s]],
-                                          task.accuracy, method=task.method,
-                                          keep_monodromy=False))
-                messages.append("")
-            except FAILURES as exc:
-                parts.append(None)
-                messages.append(f"Floquet: {exc}")
+    for i in range(m):
+        try:
+            parts.append(floquet_many([model.system(p) for p in pts[i * s:(i + 1) * s]],
+                                      task.accuracy, method=task.method,
+                                      keep_monodromy=False))
+            messages.append("")
+        except FAILURES as exc:
+            parts.append(None)
+            messages.append(f"Floquet: {exc}")
+    return parts, messages
+
+
+def _floquet(model, values, task: SampleTask):
+    """``(j, error, converged)`` arrays (m, s) of :func:`floquet_parts` (NaN where a
+    sample failed), and the messages."""
+    m, s = len(values), len(task.speeds_hz)
+    parts, messages = floquet_parts(model, values, task)
     j, err = np.full((m, s), np.nan), np.full((m, s), np.nan)
     conv = np.zeros((m, s), dtype=bool)
     for i, part in enumerate(parts):

@@ -88,7 +88,9 @@ class RobustSettings:
 class ViolationCheck:
     """The check of a design's realisations (:func:`check_realisations`): ``values``
     (m, n_p) the realisations, the arrays of
-    :func:`~enginemount.uncertainty.violations.compute_violations`, and the speeds."""
+    :func:`~enginemount.uncertainty.violations.compute_violations` (``j``, ``error`` at
+    the speeds; ``j_between``, ``error_between``, ``speed_between_hz`` the largest ``j``
+    found between them, its error and speed, NaN where none), and the speeds."""
 
     design: str
     seed: int
@@ -100,6 +102,9 @@ class ViolationCheck:
     score: np.ndarray = field(repr=False)
     worst_speed_hz: np.ndarray = field(repr=False)
     failed: np.ndarray = field(repr=False)
+    j_between: np.ndarray = field(repr=False)
+    error_between: np.ndarray = field(repr=False)
+    speed_between_hz: np.ndarray = field(repr=False)
     messages: tuple = field(default=(), repr=False)
 
     @property
@@ -107,7 +112,9 @@ class ViolationCheck:
         return np.any(self.broken, axis=1)
 
     def summary(self, confidence: float) -> dict:
-        unstable = np.any(self.j > 1 + np.maximum(np.nan_to_num(self.error), 1e-10), axis=1)
+        j = np.c_[self.j, self.j_between]
+        err = np.maximum(np.nan_to_num(np.c_[self.error, self.error_between]), 1e-10)
+        unstable = np.any(j > 1 + err, axis=1)
         return {"design": self.design, "samples": int(len(self.values)), "seed": self.seed,
                 "speeds_hz": list(self.speeds_hz),
                 "probability_violation": probability(self.violated, confidence).as_dict(),
@@ -116,7 +123,8 @@ class ViolationCheck:
                     for k, name in enumerate(FAMILIES)},
                 "probability_unstable": probability(unstable | self.failed,
                                                     confidence).as_dict(),
-                "max_instability_factor": float(np.nanmax(self.j)) if self.j.size else None,
+                "max_instability_factor": float(np.nanmax(j)) if self.j.size else None,
+                "beyond_rho_max_between_speeds": int(np.isfinite(self.j_between).sum()),
                 "failed_samples": int(self.failed.sum()),
                 "first_failure": next((m for m in self.messages if m), None)}
 
@@ -150,6 +158,7 @@ def check_realisations(model, problem: DesignProblem, values, draws: Draws, spee
     got = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
     return ViolationCheck(design, draws.seed, task.speeds_hz, vals, got["j"], got["error"],
                           got["broken"], got["score"], got["worst_speed_hz"], got["failed"],
+                          got["j_between"], got["error_between"], got["speed_between_hz"],
                           tuple(str(m) for m in got["message"]))
 
 

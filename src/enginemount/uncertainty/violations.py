@@ -6,8 +6,10 @@ the nominal design (:mod:`enginemount.design.verify`), each check a second code 
 the NLP's rows:
 
 - **stability**: the instability factor ``j`` by the adaptive Floquet engine at every
-  speed of the check (batched, :func:`~enginemount.uncertainty.outputs.compute_samples`)
-  breaks where ``j > rho_max + error estimate + 1e-9``
+  speed of the check (batched, :func:`~enginemount.uncertainty.outputs.floquet_parts`),
+  and between them where the sweep's refinement finds ``j > rho_max``
+  (:func:`~enginemount.uncertainty.between.between_points`, as the nominal
+  verification refines), breaks where ``j > rho_max + error estimate + 1e-9``
   (:meth:`~enginemount.design.verification.StabilityCheck.passes`);
 - **static limits**: :func:`~enginemount.design.verify.static_limit_check`;
 - **mode windows**: :func:`~enginemount.design.verify.mode_window_check`;
@@ -33,7 +35,8 @@ from enginemount.design.verify import (
     natural_frequencies,
     static_limit_check,
 )
-from enginemount.uncertainty.outputs import FAILURES, SampleTask, compute_samples
+from enginemount.uncertainty.between import between_points
+from enginemount.uncertainty.outputs import FAILURES, floquet_parts
 
 __all__ = ["ViolationTask", "compute_violations", "FAMILIES"]
 
@@ -90,26 +93,60 @@ def _design_scores(model, v, problem: DesignProblem) -> tuple[list, float]:
     return broken, score
 
 
+def _grid(parts, s: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(j, error)`` (m, s) of the grid results, NaN where a realisation failed."""
+    j, err = np.full((len(parts), s), np.nan), np.full((len(parts), s), np.nan)
+    for i, part in enumerate(parts):
+        if part is not None:
+            j[i] = [r.instability_factor for r in part]
+            err[i] = [r.error_estimate for r in part]
+    return j, err
+
+
+def _between(model, values, parts, task: ViolationTask, messages: list) -> list:
+    """:func:`between_points` of the block, one realisation at a time where the block's
+    refinement fails (a realisation whose refinement fails gets its message)."""
+    try:
+        return between_points(model, values, task.speeds_hz, parts, task)
+    except FAILURES:
+        pass
+    out = []
+    for i, v in enumerate(values):
+        try:
+            out += between_points(model, v[None], task.speeds_hz, [parts[i]], task)
+        except FAILURES as exc:
+            out.append([])
+            parts[i], messages[i] = None, f"refinement between speeds: {exc}"
+    return out
+
+
 def compute_violations(model, values: np.ndarray, task: ViolationTask) -> dict:
     """The check of the realisations ``values`` (m, n_p), as arrays whose first axis is
-    the realisation: ``j``, ``error`` (m, s); ``broken`` (m, families) bool; ``score``
-    (m,); ``worst_speed_hz`` (m,) (NaN where stable); ``failed`` (m,); ``message``."""
+    the realisation: ``j``, ``error`` (m, s) at the speeds; ``j_between``,
+    ``error_between``, ``speed_between_hz`` (m,) the largest ``j`` found between them
+    (NaN: none), its error estimate and speed;
+    ``broken`` (m, families) bool; ``score`` (m,); ``worst_speed_hz`` (m,) (NaN where
+    stable); ``failed`` (m,); ``message``."""
     values = np.atleast_2d(np.asarray(values, dtype=float))
-    m, problem = len(values), task.problem
-    out = compute_samples(model, values, SampleTask(("instability_factor",), task.speeds_hz,
-                                                    task.accuracy, task.method))
-    j, err = out["j"], out["error"]
-    rho = problem.rho_max
-    bad_j = j > rho + err + 1e-9
+    m, problem, rho = len(values), task.problem, task.problem.rho_max
+    parts, messages = floquet_parts(model, values, task)
+    extra = _between(model, values, parts, task, messages)
+    j, err = _grid(parts, len(task.speeds_hz))
+    jb, eb, fb = np.full(m, np.nan), np.full(m, np.nan), np.full(m, np.nan)
     broken = np.zeros((m, len(FAMILIES)), dtype=bool)
-    broken[:, 0] = np.any(bad_j, axis=1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        margin = (np.log(j) - np.log(rho)) / abs(np.log(rho))
-    score = np.where(broken[:, 0], np.nanmax(np.where(bad_j, margin, -np.inf), axis=1), 0.0)
-    worst = np.array([task.speeds_hz[int(np.nanargmax(r))] if b else np.nan
-                      for r, b in zip(margin, broken[:, 0], strict=True)])
-    messages = list(out["message"])
-    failed = out["failed"].copy()
+    score, worst = np.zeros(m), np.full(m, np.nan)
+    for i in range(m):
+        pts = [(f, a, e) for f, a, e in zip(task.speeds_hz, j[i], err[i], strict=True)]
+        if extra[i]:
+            k = int(np.argmax([a for _, a, _ in extra[i]]))
+            fb[i], jb[i], eb[i] = extra[i][k]
+            pts += extra[i]
+        bad = [(f, (np.log(a) - np.log(rho)) / abs(np.log(rho))) for f, a, e in pts
+               if a > rho + e + 1e-9]
+        if bad:
+            broken[i, 0] = True
+            worst[i], score[i] = max(bad, key=lambda b: b[1])
+    failed = np.array([part is None for part in parts])
     for i, v in enumerate(values):
         if failed[i]:
             continue
@@ -122,5 +159,7 @@ def compute_violations(model, values: np.ndarray, task: ViolationTask) -> dict:
         score[i] = max(score[i], s)
     broken[failed] = True
     score[failed] = np.inf
-    return {"j": j, "error": err, "broken": broken, "score": score,
-            "worst_speed_hz": worst, "failed": failed, "message": np.array(messages)}
+    return {"j": j, "error": err, "j_between": jb, "error_between": eb,
+            "speed_between_hz": fb, "broken": broken,
+            "score": score, "worst_speed_hz": worst, "failed": failed,
+            "message": np.array(messages, dtype=str)}

@@ -139,6 +139,36 @@ def test_optimized_yaml_keeps_the_units_typed():
     assert float(got.damping.x) == pytest.approx(1.5, rel=1e-12)
 
 
+def test_tables_of_speeds_typed_in_rpm_carry_them_in_rpm_beside_hz(tmp_path, capsys):
+    """A sweep typed in rpm writes speed_rpm = 60 speed_hz beside speed_hz in its CSV (and
+    the report's table); a sweep typed in Hz writes no speed_rpm column."""
+    import csv
+
+    from enginemount.cli import main
+
+    for typed, expect in ((["300 rpm", "318 rpm", "330 rpm"], True), ([5.0, 5.3, 5.5], False)):
+        d = source("table2-example2")
+        d["analysis"] = {"kind": "sweep", "speeds_hz": typed, "accuracy": 1e-6}
+        d["name"] = f"typed-{expect}"
+        path = tmp_path / f"{d['name']}.yaml"
+        path.write_text(__import__("yaml").safe_dump(d))
+        folder = tmp_path / d["name"]
+        assert main(["run", str(path), "--out", str(folder), "--no-progress"]) == 0
+        for table in folder.glob("*.csv"):
+            rows = list(csv.DictReader(table.open()))
+            if rows and "speed_hz" in rows[0]:
+                assert ("speed_rpm" in rows[0]) == expect, table.name
+                for r in rows if expect else []:
+                    assert float(r["speed_rpm"]) == pytest.approx(60 * float(r["speed_hz"]),
+                                                                  rel=1e-12)
+        if expect:
+            hz = [float(r["speed_hz"]) for r in csv.DictReader((folder / "sweep.csv").open())]
+            assert hz == pytest.approx([5.0, 5.3, 5.5], rel=1e-12)
+            assert "speed_rpm" in (folder / "report.html").read_text()
+            out = capsys.readouterr().out               # the console in rpm too
+            assert "300 rpm to 330 rpm" in out and "rpm]; peak j" in out and "] Hz" not in out
+
+
 # --- figures and docs ------------------------------------------------------------------
 
 def _chart(j):

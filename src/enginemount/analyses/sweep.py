@@ -130,11 +130,16 @@ class SweepAnalysis(AnalysisResult):
         out = [f"sweep over {res.speeds_hz.size} speeds, {shown(res.speeds_hz[0], unit, 'Hz')}"
                f" to {shown(res.speeds_hz[-1], unit, 'Hz')}: {verdict}"]
         for d in series:
-            iv = ", ".join(f"[{a:.3f}, {b:.3f}] Hz"
-                           for a, b in d["unstable_intervals_hz"]) or "none"
+            if unit is None:
+                iv = ", ".join(f"[{a:.3f}, {b:.3f}] Hz" for a, b in d["unstable_intervals_hz"])
+            else:                                    # in the unit typed (rpm)
+                iv = ", ".join(f"[{shown(a, unit, 'Hz')} to {shown(b, unit, 'Hz')}]"
+                               for a, b in d["unstable_intervals_hz"])
             pk = d["peak"]
-            pk_txt = (f"; peak j = {pk['instability_factor']:.5f} at {pk['speed_hz']:.4f} Hz"
-                      if pk else "")
+            at = (f"{pk['speed_hz']:.4f} Hz" if unit is None else
+                  shown(pk["speed_hz"], unit, "Hz")) if pk else ""
+            iv = iv or "none"
+            pk_txt = f"; peak j = {pk['instability_factor']:.5f} at {at}" if pk else ""
             out.append(f"  {d['label']}: unstable {iv}{pk_txt}")
             ref = d["refinement"]
             if ref is not None:

@@ -18,6 +18,8 @@ matplotlib.use("Agg", force=False)
 import matplotlib.backends.backend_agg  # noqa: E402,F401  (the PNG canvas)
 from matplotlib.figure import Figure  # noqa: E402
 
+from enginemount.report.tables import SPEED_FACTORS  # noqa: E402
+
 __all__ = ["Figure", "subplots", "speed_axes_in"]
 
 
@@ -28,8 +30,6 @@ def subplots(nrows: int = 1, ncols: int = 1, *, figsize=None, layout=None, **kwa
     return fig, fig.subplots(nrows, ncols, **kwargs)
 
 
-#: Speed units a figure's axis can be drawn in, as revolutions per second times a factor.
-SPEED_FACTORS = {"rpm": 60.0, "RPM": 60.0, "rev/min": 60.0, "1/min": 60.0, "Hz": 1.0}
 
 
 def speed_axes_in(fig, unit: str | None) -> None:

@@ -7,7 +7,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Table", "unit_suffix", "jsonable"]
+__all__ = ["Table", "unit_suffix", "jsonable", "with_typed_speeds", "SPEED_FACTORS"]
+
+#: Speed units a table or a figure's axis can show besides Hz, as revolutions per second
+#: times a factor.
+SPEED_FACTORS = {"rpm": 60.0, "RPM": 60.0, "rev/min": 60.0, "1/min": 60.0, "Hz": 1.0}
 
 
 def unit_suffix(unit: str) -> str:
@@ -44,3 +48,17 @@ def jsonable(obj):
         v = float(obj)
         return v if np.isfinite(v) else str(v)
     return obj
+
+
+def with_typed_speeds(table: Table, unit: str | None) -> Table:
+    """``table`` with a ``speed_rpm`` column after its ``speed_hz`` column where the user
+    typed the speeds in revolutions per minute (``unit``: a key of
+    :data:`SPEED_FACTORS` other than Hz); else ``table`` itself. The Hz column stays:
+    scripts read it."""
+    factor = SPEED_FACTORS.get(unit or "Hz")
+    if factor in (None, 1.0) or "speed_hz" not in table.columns:
+        return table
+    k = list(table.columns).index("speed_hz") + 1
+    rows = [[*row[:k], None if row[k - 1] is None else row[k - 1] * factor, *row[k:]]
+            for row in table.rows]
+    return Table((*table.columns[:k], "speed_rpm", *table.columns[k:]), rows)

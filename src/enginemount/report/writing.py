@@ -27,7 +27,7 @@ from enginemount import __version__
 from enginemount.errors import EngineMountError
 from enginemount.report.figure import speed_axes_in
 from enginemount.report.html import render_report
-from enginemount.report.tables import jsonable
+from enginemount.report.tables import jsonable, with_typed_speeds
 
 __all__ = ["write_outputs", "write_staged", "write_into", "write_manifest", "check_target",
            "OutputError", "MANIFEST", "REPORT", "OS_METADATA"]
@@ -213,7 +213,8 @@ def write_into(stage: Path, result, problem_text: str | None) -> None:
     with open(stage / "summary.json", "w") as fh:
         json.dump(jsonable(summary), fh, indent=2)
         fh.write("\n")
-    tables = result.tables()
+    tables = {stem: with_typed_speeds(t, summary.get("speed_unit"))  # + rpm where typed
+              for stem, t in result.tables().items()}
     for stem, table in tables.items():
         with open(stage / f"{stem}.csv", "w", newline="") as fh:
             w = csv.writer(fh)

@@ -1,7 +1,8 @@
 """Cylinder-pressure tables and progressive mount curves of the bundled inline-4 gas
-problems (``problems/inline4-gas-*.yaml``), from a simple documented model, so that the
-numbers in the problem files are reproducible and not written by hand. ALL VALUES ARE
-ILLUSTRATIVE (a plausible 2.0 l naturally aspirated spark-ignition engine), not measured.
+problems (``problems/inline4-gas-*.yaml``: the idle ones and the full-load study), from a
+simple documented model, so that the numbers in the problem files are reproducible and not
+written by hand. ALL VALUES ARE ILLUSTRATIVE (a plausible 2.0 l naturally aspirated
+spark-ignition engine), not measured.
 
 The pressure model (``docs/forced-response.md``, "An inline-4 with gas forces"):
 
@@ -202,7 +203,7 @@ if __name__ == "__main__":
         idle = [CASES["idle"]] * 3 + [CASES["idle_weak"]]
         full = [CASES["full_load"]] * N_CYL
         for label, cases in (("inline4-gas-idle (3 idle, 1 idle_weak)", idle),
-                             ("inline4-gas-full-load (4 full_load)", full)):
+                             ("inline4-gas-full-load-study (4 full_load)", full)):
             a, _ = table(cases[0])
             fine = np.linspace(0.0, 720.0, 720 * 200 + 1)
             w = sum(oint_p_dV(fine, np.interp(fine, a, table(c)[1], period=720.0))

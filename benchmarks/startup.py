@@ -4,9 +4,15 @@ Each command runs as a fresh process, best of ``--runs`` (default 5) wall times,
 run, alternating the commands so that a drift of the machine's speed hits all of them:
 
 - the baseline ``python -c "import numpy"``;
-- ``enginemount check problems/table2-example2.yaml``;
-- ``enginemount run problems/table2-example2.yaml --out TMP`` (plots and report
+- ``enginemount check problems/table2-example1.yaml``;
+- ``enginemount run problems/table2-example1.yaml --out TMP`` (plots and report
   included).
+
+(A single-analysis file, the multipliers of the paper's Table 2, first example. Until
+the bundled studies replaced it, the file was ``table2-example2.yaml``, the same kind on
+the same engine with one crank inertia changed, now the analysis ``table2-example2`` of
+``problems/paper-engine-study.yaml``; the numbers in docs/performance.md before that
+change are of that file.)
 
 Targets (issue 13): check at most 3x, run at most 6x the baseline. Prints both ratios.
 
@@ -49,7 +55,7 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-PROBLEM = ROOT / "problems" / "table2-example2.yaml"
+PROBLEM = ROOT / "problems" / "table2-example1.yaml"
 
 
 #: Byte-code caching as on a user's machine (some sandboxes set PYTHONDONTWRITEBYTECODE,

@@ -3,9 +3,11 @@ measured in the same run, and the cost of its refinement.
 
     python benchmarks/sweep_refinement.py [--quick]
 
-1. ``enginemount run problems/figure7.yaml --out DIR`` (400 speeds x 3 series, refined
-   between grid speeds, figures and report written), wall-clock time of the process,
-   start-up included; the fastest of three runs after a warm-up (``--quick``: one, cold).
+1. ``enginemount run figure7.yaml --out DIR``, where ``figure7.yaml`` is the analysis
+   ``figure7`` of ``problems/paper-engine-study.yaml`` as a file of its own (its view, what
+   its results folder's ``problem.yaml`` holds: 400 speeds x 3 series, refined between
+   grid speeds, figures and report written), wall-clock time of the process, start-up
+   included; the fastest of three runs after a warm-up (``--quick``: one, cold).
 2. The baseline a user would write (as in ``floquet_performance.py``): scipy solve_ivp
    (DOP853, rtol 1e-10, atol 1e-12) on the matrix ODE X' = P(t) X, one speed at a time,
    one core, at the same 1200 points (``--quick``: every 40th speed, and the whole set's
@@ -26,14 +28,17 @@ import time
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 sys.path.insert(0, os.path.dirname(__file__))
 
+from enginemount.analyses.study import view_texts
 from enginemount.examples import paper_engine_example
+from enginemount.problem import load_problem
 from floquet_performance import baseline  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
-FIGURE7 = ROOT / "problems" / "figure7.yaml"
+STUDY = ROOT / "problems" / "paper-engine-study.yaml"
 
 
 def cli_run(problem: Path, out: Path) -> float:
@@ -71,19 +76,22 @@ def main() -> None:
     quick = "--quick" in sys.argv
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
+        figure7 = tmp / "figure7.yaml"
+        figure7.write_text(view_texts(load_problem(STUDY))["figure7"])
+        data = load_problem(STUDY, "figure7").source
+        data["analysis"]["refine"] = False
         plain = tmp / "plain.yaml"
-        plain.write_text(FIGURE7.read_text().replace("  accuracy: 1.0e-6",
-                                                     "  refine: false\n  accuracy: 1.0e-6", 1))
+        plain.write_text(yaml.safe_dump(data, sort_keys=False))
         if not quick:
-            cli_run(FIGURE7, tmp / "warm")           # compile cache, page cache
+            cli_run(figure7, tmp / "warm")           # compile cache, page cache
         runs = 1 if quick else 3
-        t_cli = min(cli_run(FIGURE7, tmp / f"r{k}") for k in range(runs))
+        t_cli = min(cli_run(figure7, tmp / f"r{k}") for k in range(runs))
         t_plain = min(cli_run(plain, tmp / f"p{k}") for k in range(runs))
         summary = json.loads((tmp / "r0" / "summary.json").read_text())
     t_dop, n_dop = dop853(quick)
     print(f"Figure 7 sweep, command line (fastest of {runs}), start-up included:")
-    print(f"   enginemount run problems/figure7.yaml     {t_cli:7.2f} s")
-    print(f"   the same with refine: false               {t_plain:7.2f} s "
+    print(f"   enginemount run figure7.yaml (paper-engine-study's figure7) {t_cli:7.2f} s")
+    print(f"   the same with refine: false                                {t_plain:7.2f} s "
           f"(refinement {t_cli - t_plain:+.2f} s)")
     scaled = " (every 40th speed, c/f fit)" if quick else ""
     print(f"   DOP853 one speed at a time, 1 core{scaled}: {t_dop:7.2f} s ({n_dop} points run)")

@@ -1,11 +1,15 @@
-# A study (docs/problem-format.md, "Studies"): the inline-4 with gas forces at FULL LOAD of
-# inline4-gas-full-load.yaml and inline4-gas-full-load-compare.yaml (2.0 l, peak pressure
-# about 60 bar, the table printed by benchmarks/gas_pressure_table.py full_load) on its
-# four loss-factor mounts with progressive vertical curves, linearised at the full-load
-# load case (gravity plus the mean gas torque). In one file: modes at the operating point,
-# static load cases (with first gear: the mounts react the gearbox output torque), free
-# forces and moments by half order with the gas forces (which give no net force), the
-# forced response at 3500 rpm and the time-varying against the constant model over speed.
+# A study (docs/problem-format.md, "Studies"): the physical inline four-cylinder engine of
+# inline4-study.yaml (2.0 l, 86 mm bore and stroke) with gas forces at FULL LOAD
+# (wide-open throttle, peak pressure about 60 bar, the table printed by
+# benchmarks/gas_pressure_table.py full_load; the same table at every speed) on four
+# elastomer mounts with a hysteretic loss factor on every axis and a progressive vertical
+# curve (printed by the same script), linearised at the full-load load case (gravity plus
+# the mean gas torque). In one file: modes at the operating point, static load cases (with
+# first gear: the mounts react the gearbox output torque), free forces and moments by half
+# order with the gas forces (which give no net force), the forced response and transmitted
+# forces by half order at 3500 rpm, and the time-varying against the constant model from
+# 1000 to 6000 rpm (see docs/forced-response.md). The same engine at idle, another
+# pressure table and operating point, is inline4-gas-idle.yaml.
 # ALL VALUES ARE ILLUSTRATIVE, chosen to be plausible, not measured. Frame axes: e1 along
 # the crank, e3 up; origin at the frame's centre of mass.
 # Run: enginemount run problems/inline4-gas-full-load-study.yaml
@@ -75,13 +79,13 @@ analyses:
     kind: balance
     speed_hz: 3500 rpm
     orders: 8
-  - name: response
+  - name: response                           # transmitted forces by half order
     kind: response
     speed_hz: 3500 rpm
     orders: 8
     harmonics: 128                           # per forced period (two revolutions)
   - name: compare
     kind: compare
-    speeds_hz: {start: 1000 rpm, stop: 6000 rpm, step: 500 rpm}
+    speeds_hz: {start: 1000 rpm, stop: 6000 rpm, step: 250 rpm}
     orders: 8
     harmonics: 128

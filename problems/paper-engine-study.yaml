@@ -1,13 +1,20 @@
 # A study (docs/problem-format.md, "Studies"): the seed paper's engine of Table 2's second
-# example and Figure 7 (table2-example2.yaml, figure7.yaml), in the paper's formulation.
-# Its principal moments (300, 5667, 8500 kg m^2) break the triangle inequality: no rigid
-# body has them; they are run as given, for reproduction. In one file: the multipliers at
-# 5.5 Hz in both formulations, rigid-body modes, free forces by order and the instability
-# factor over speed for the three crank asymmetries of Figure 7 (on a coarser grid than
-# figure7.yaml, which stays the reproduction).
-# Run: enginemount run problems/paper-engine-study.yaml
+# example and Figure 7, all inputs from the paper's Table 1 with JB0_33 = 5667 kg m^2
+# (JB0_22/JB0_33 = 1.5), in the paper's formulation. Its principal moments (300, 5667,
+# 8500 kg m^2) break the triangle inequality (300 + 5667 < 8500): no rigid body has them;
+# they are run as given, for reproduction, flagged below. In one file: the paper's Table 2
+# (second example, multipliers at 5.5 Hz) alone and in both formulations
+# (docs/formulations.md), the rigid-body modes, free forces by order, and the paper's
+# Figure 7: the instability factor j over 0.025..10 Hz in steps of 0.025 Hz for the crank
+# asymmetry eps = (JB0_22 - JB0_33) / JB0_22 = 0, 1/5, 1/3 (JB0_22 = 8500 kg m^2 fixed;
+# the paper's grid starts at 0 Hz, where the period is infinite, so ours starts at the
+# first step), alone and in both formulations. Table 2's first example (JB0_33 = 8500) and
+# Figure 8 (JB0_33 = 8500 * 2/3 exactly) are other engines: table2-example1.yaml,
+# figure8.yaml.
+# Run: enginemount run problems/paper-engine-study.yaml (results/paper-engine-study/<analysis>/);
+# one analysis: enginemount run problems/paper-engine-study.yaml --only table2-example2
 name: paper-engine-study
-description: "The paper's engine (Table 2, second example): multipliers at 5.5 Hz in both formulations, modes, free forces, instability factor over speed (Figure 7's three asymmetries)"
+description: "The paper's engine (Table 1 with JB0_33 = 5667 kg m^2): Table 2's second example, alone and in both formulations, modes, free forces, Figure 7's instability factor over speed, alone and in both formulations"
 formulation: paper
 engine:
   frame:                                                   # body A
@@ -37,7 +44,11 @@ mounts:
     stiffness: {x: 2.06e6, y: 2.06e6, z: 2.06e6}           # k3, k2, k1, N/m
     damping: {x: 0, y: 0, z: 0}                            # C = 0, N s/m
 analyses:
-  - name: multipliers
+  - name: table2-example2                                  # paper Table 2, second example
+    kind: multipliers
+    speed_hz: 5.5
+    accuracy: 1.0e-9
+  - name: table2-example2-compare                          # the same, both formulations
     kind: multipliers
     formulations: [paper, consistent]
     speed_hz: 5.5
@@ -48,9 +59,18 @@ analyses:
     kind: balance
     speed_hz: 5.5
     orders: 4
-  - name: sweep
+  - name: figure7                                          # paper Figure 7
     kind: sweep
-    speeds_hz: {start: 0.1, stop: 10.0, step: 0.1}
+    speeds_hz: {start: 0.025, stop: 10.0, step: 0.025}
+    accuracy: 1.0e-6                                       # on each multiplier, absolute
+    series:
+      - {label: "eps = 0", set: {engine.crankshaft.inertia.zz: 8500}}
+      - {label: "eps = 1/5", set: {engine.crankshaft.inertia.zz: 6800}}
+      - {label: "eps = 1/3", set: {engine.crankshaft.inertia.zz: 5666.666667}}  # 8500 * 2/3
+  - name: figure7-compare                                  # the same, both formulations
+    kind: sweep
+    formulations: [paper, consistent]
+    speeds_hz: {start: 0.025, stop: 10.0, step: 0.025}
     accuracy: 1.0e-6
     series:
       - {label: "eps = 0", set: {engine.crankshaft.inertia.zz: 8500}}

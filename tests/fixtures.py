@@ -8,6 +8,7 @@ rest, each with the test module that checks it named in its docstring or comment
 
 from __future__ import annotations
 
+import copy
 import os
 import signal
 from pathlib import Path
@@ -184,3 +185,34 @@ def pressure_table(peak):
     a = np.unique(a)
     p = 1e5 + (peak - 1e5) * np.exp(-(((a + 360) % 720 - 375) / 25.0) ** 2)
     return {"crank_angle_deg": a.tolist(), "pressure_Pa": p.tolist()}
+
+
+# -- the bundled studies' analyses as files of their own (docs/problem-format.md) ---------
+
+def study_view(study: str, analysis: str, drop=()) -> dict:
+    """Analysis ``analysis`` of ``problems/<study>.yaml`` as a single-analysis mapping (its
+    view: the study's keys with ``analysis:`` set to that entry, what its results folder's
+    ``problem.yaml`` holds), a fresh copy without the top-level keys ``drop``."""
+    from enginemount.problem import load_problem
+
+    data = copy.deepcopy(load_problem(PROBLEMS / f"{study}.yaml", analysis).source)
+    for key in drop:
+        data.pop(key, None)
+    return data
+
+
+def study_file(tmp_path: Path, study: str, analysis: str, edit=None, drop=()) -> Path:
+    """:func:`study_view`, edited in place by ``edit(data)``, written to ``tmp_path``."""
+    data = study_view(study, analysis, drop)
+    if edit is not None:
+        edit(data)
+    path = tmp_path / f"{study}-{analysis}.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def inline4(analysis: str = "modes") -> dict:
+    """The physical inline-4 of ``problems/inline4-study.yaml`` (engine, mounts, no gas)
+    without the study's second-order roll torque (``loads``) and load cases: the bare
+    engine on its mounts that the tests build on (a study's analysis ``analysis``)."""
+    return study_view("inline4-study", analysis, drop=("loads", "load_cases"))

@@ -3,7 +3,6 @@ closed forms: a rigid body built from its mass, centre of mass and a rotated ine
 tensor; mounts whose stiffnesses are proportional (the elastic centre is their
 stiffness-weighted centroid); four inclined mounts in a square (the focal formula)."""
 
-import copy
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +12,7 @@ from enginemount.models.averaged import mean_matrices
 from enginemount.preparation.axes import elastic_centre, skew, torque_roll_line
 from enginemount.preparation.model import model_for
 from enginemount.problem import load_problem, parse_problem
+from fixtures import inline4
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 
@@ -52,11 +52,11 @@ def test_the_torque_roll_axis_of_a_rigid_body_built_from_its_parts():
 
 
 def test_the_engines_axis_is_the_line_that_does_not_accelerate():
-    """On inline4-modes: under a torque about e1 the free engine's accelerations
+    """On inline4-study's engine: under a torque about e1 the free engine's accelerations
     M^-1 [0; e1] = [a_O; alpha] vanish on the axis (a_O + alpha x P = 0 at its point),
     and with massless pistons the point is the frame's and crank's centre of mass,
     14.5 kg at (0, 20, -90) mm beside 125 kg at the origin."""
-    d = copy.deepcopy(load_problem(PROBLEMS / "inline4-modes.yaml").source)
+    d = inline4()
     for cyl in d["engine"]["cylinders"]:
         cyl.update(piston_mass=1e-9, conrod_mass=0.0)
     model = model_for(parse_problem(d))
@@ -82,7 +82,7 @@ def test_proportional_mounts_have_their_weighted_centroid_as_exact_elastic_centr
     want = (w[:, None] * P).sum(axis=0) / w.sum()
     np.testing.assert_allclose(centre.point_m, want, rtol=0, atol=1e-12)
     assert centre.residual_m <= 1e-12
-    d = copy.deepcopy(load_problem(PROBLEMS / "inline4-modes.yaml").source)
+    d = inline4()
     d["mounts"] = [{"position": p.tolist(), "stiffness": dict(zip("xyz", wi * np.diag(D),
                                                                   strict=True))}
                    for p, wi in zip(P[:4], w[:4], strict=True)]
@@ -120,10 +120,10 @@ def test_four_inclined_mounts_in_a_square_focus_at_the_closed_form_height(alpha_
 
 
 def test_an_inexact_elastic_centre_reports_its_residual_and_the_modes_kind_lists_both():
-    """inline4-modes' mounts are neither proportional nor symmetric in height: the point
+    """inline4-study's mounts are neither proportional nor symmetric in height: the point
     is the least-squares one and the residual a length of the layout's size; kind: modes
     writes both, and the torque-roll axis as a line."""
-    problem = load_problem(PROBLEMS / "inline4-modes.yaml")
+    problem = load_problem(PROBLEMS / "inline4-study.yaml", "modes")
     from enginemount.analyses.runner import run_problem
 
     s = run_problem(problem).summary()

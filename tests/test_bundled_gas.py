@@ -18,9 +18,11 @@ from enginemount.models.gas import mean_gas_torque
 from enginemount.problem import load_problem
 
 ROOT = Path(__file__).resolve().parents[1]
-NAMES = ["inline4-gas-idle", "inline4-gas-idle-compare", "inline4-gas-full-load",
-         "inline4-gas-full-load-compare"]
-RESPONSES = ["inline4-gas-idle", "inline4-gas-full-load"]
+NAMES = ["inline4-gas-idle", "inline4-gas-idle-compare", "inline4-gas-full-load-study"]
+#: The responses: (problem file, analysis of a study or None), as results/ holds them.
+RESPONSES = {"inline4-gas-idle": ("inline4-gas-idle", None),
+             "inline4-gas-full-load-study/response": ("inline4-gas-full-load-study",
+                                                      "response")}
 
 
 def closed_integral_p_dV(cyl, samples=200_000):
@@ -37,7 +39,7 @@ def closed_integral_p_dV(cyl, samples=200_000):
 
 
 def roll_moment_by_order(name):
-    """Committed ``orders.csv``: {order: total roll moment amplitude (N m)}."""
+    """Committed ``results/<name>/orders.csv``: {order: total roll moment amplitude (N m)}."""
     with open(ROOT / "results" / name / "orders.csv", newline="") as f:
         return {float(r["order"]): float(r["total_moment_x_N_m"]) for r in csv.DictReader(f)}
 
@@ -45,12 +47,14 @@ def roll_moment_by_order(name):
 @pytest.mark.parametrize("name", NAMES)
 def test_bundled_gas_problem_checks(name, capsys):
     assert main(["check", str(ROOT / "problems" / f"{name}.yaml")]) == 0
-    assert capsys.readouterr().out.startswith(f"ok: {name} ")
+    out = capsys.readouterr().out
+    assert out.startswith(f"ok: study {name} (" if name.endswith("-study") else f"ok: {name} ")
 
 
 @pytest.mark.parametrize("name", RESPONSES)
 def test_mean_gas_torque_is_the_closed_integral_over_4_pi(name):
-    plant = load_problem(ROOT / "problems" / f"{name}.yaml").plant
+    plant = load_problem(ROOT / "problems" / f"{RESPONSES[name][0]}.yaml",
+                         RESPONSES[name][1]).plant
     assert all(c.gas.period_deg == 720.0 for c in plant.engine.cylinders)   # four-stroke
     expected = sum(closed_integral_p_dV(c) for c in plant.engine.cylinders) / (4 * np.pi)
     summary = json.loads((ROOT / "results" / name / "summary.json").read_text())

@@ -8,13 +8,17 @@ import numpy as np
 import pytest
 
 from enginemount.cli import main
+from fixtures import study_file
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 
 
 def test_run_multipliers_writes_results(tmp_path, capsys):
-    out = tmp_path / "t2"
-    assert main(["run", str(PROBLEMS / "table2-example2.yaml"), "--out", str(out)]) == 0
+    study = tmp_path / "t2"
+    assert main(["run", str(PROBLEMS / "paper-engine-study.yaml"), "--only", "table2-example2",
+                 "--out", str(study)]) == 0
+    assert sorted(p.name for p in study.iterdir() if p.is_dir()) == ["table2-example2"]
+    out = study / "table2-example2"
     s = json.loads((out / "summary.json").read_text())
     for key in ("multipliers", "instability_factor", "stable", "speed_hz", "steps",
                 "error_estimate", "liouville_residual"):
@@ -48,11 +52,8 @@ def test_run_replaces_its_own_previous_results(tmp_path):
 
 
 def test_run_sweep_small(tmp_path):
-    text = (PROBLEMS / "figure7.yaml").read_text().replace(
-        "speeds_hz: {start: 0.025, stop: 10.0, step: 0.025}",
-        "speeds_hz: {start: 5.2, stop: 5.5, step: 0.1}")
-    f = tmp_path / "f7.yaml"
-    f.write_text(text)
+    f = study_file(tmp_path, "paper-engine-study", "figure7", lambda d: d["analysis"].update(
+        speeds_hz={"start": 5.2, "stop": 5.5, "step": 0.1}))
     out = tmp_path / "o"
     assert main(["run", str(f), "--out", str(out), "--no-progress"]) == 0
     s = json.loads((out / "summary.json").read_text())
@@ -65,7 +66,7 @@ def test_run_sweep_small(tmp_path):
 
 
 def test_check_command(capsys):
-    for name in ("table2-example1", "figure6", "figure7", "figure8"):
+    for name in ("table2-example1", "figure6", "paper-engine-study", "figure8"):
         assert main(["check", str(PROBLEMS / f"{name}.yaml")]) == 0
     assert "ok:" in capsys.readouterr().out
 
@@ -94,10 +95,8 @@ def test_run_response_and_compare(tmp_path):
     with open(out / "forces.csv") as fh:
         header = next(csv.reader(fh))
     assert header[0] == "t_s" and "mount1_z_N" in header and "total_moment_x_N_m" in header
-    text = (PROBLEMS / "single-cylinder-compare.yaml").read_text().replace(
-        "speeds_hz: {start: 5.0, stop: 60.0, step: 1.0}", "speeds_hz: [6.0, 20.0]")
-    f = tmp_path / "c.yaml"
-    f.write_text(text)
+    f = study_file(tmp_path, "single-cylinder-study", "compare",
+                   lambda d: d["analysis"].update(speeds_hz=[6.0, 20.0]))
     out = tmp_path / "cmp"
     assert main(["run", str(f), "--out", str(out)]) == 0
     s = json.loads((out / "summary.json").read_text())

@@ -25,9 +25,13 @@ from enginemount.problem import load_problem
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 #: Bases for ``check`` (all bundled problems) and for ``run`` (the quick ones).
 CHECK_BASES = sorted(p.stem for p in PROBLEMS.glob("*.yaml"))
-RUN_BASES = ["table2-example1", "table2-example2", "v-twin"]
+#: ``study/analysis``: that analysis of a study as a file of its own (its view).
+RUN_BASES = ["table2-example1", "paper-engine-study/table2-example2", "v-twin-study/sweep"]
 
 _SOURCES = {name: load_problem(PROBLEMS / f"{name}.yaml").source for name in CHECK_BASES}
+_SOURCES |= {name: load_problem(PROBLEMS / f"{name.split('/')[0]}.yaml",
+                                name.split("/")[1]).source
+             for name in RUN_BASES if "/" in name}
 
 ODD_VALUES = [None, True, "text", "1800 rpm", [], [[]], [1, [2]], {}, {"a": 1}, 0, 0.0, -1,
               1e300, -1e300, 1e-300, math.nan, math.inf, -math.inf, 10**30, "", "nan"]

@@ -20,12 +20,13 @@ from enginemount.errors import ProblemError
 from enginemount.models.gas import mean_gas_torque, pressure_expr
 from enginemount.plant.engine import GasPressure
 from enginemount.preparation.model import model_for
-from enginemount.problem import load_problem, parse_problem
+from enginemount.problem import parse_problem
 from enginemount.response.forced import constant_system, forced_response
 from enginemount.response.static import LoadCase, static_load
+from fixtures import inline4
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
-TDC_1342 = [90.0, 630.0, 270.0, 450.0]     # firing order 1-3-4-2 of inline4-modes
+TDC_1342 = [90.0, 630.0, 270.0, 450.0]     # firing order 1-3-4-2 of inline4-study
 
 
 def pressure_table(n=73, peak=50e5, at=15.0, width=30.0, base=1e4):
@@ -36,7 +37,7 @@ def pressure_table(n=73, peak=50e5, at=15.0, width=30.0, base=1e4):
 
 
 def inline4_gas(cycle="four_stroke", kind=None, **gas):
-    data = copy.deepcopy(load_problem(PROBLEMS / "inline4-modes.yaml").source)
+    data = inline4()
     data["engine"]["cycle"] = cycle
     a, p = pressure_table()
     data["engine"]["gas"] = {"bore": "86 mm", "pressure": {"crank_angle_deg": a,

@@ -14,12 +14,13 @@ from enginemount.preparation.gas_checks import imep, tdc_step_deg
 from enginemount.preparation.model import model_for
 from enginemount.preparation.plausibility import warnings_for
 from enginemount.problem import load_problem, parse_problem
+from fixtures import study_view
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 
 
 def full_load() -> dict:
-    return copy.deepcopy(load_problem(PROBLEMS / "inline4-gas-full-load.yaml").source)
+    return study_view("inline4-gas-full-load-study", "response")
 
 
 def table(d: dict) -> dict:
@@ -34,9 +35,9 @@ def gas_warnings(d: dict) -> list[str]:
 
 
 def test_the_bundled_tables_are_plausible():
-    for name in ("inline4-gas-full-load", "inline4-gas-idle"):
-        assert gas_warnings(copy.deepcopy(load_problem(PROBLEMS / f"{name}.yaml").source)) \
-            == []
+    assert gas_warnings(full_load()) == []
+    assert gas_warnings(copy.deepcopy(load_problem(PROBLEMS / "inline4-gas-idle.yaml").source)) \
+        == []
 
 
 def test_imep_is_the_cycle_work_over_the_displacement():
@@ -44,7 +45,7 @@ def test_imep_is_the_cycle_work_over_the_displacement():
     (x = r cos theta + sqrt(l^2 - r^2 sin^2 theta) after TDC), integrated by the
     trapezoid rule on a 0.01 deg grid: it agrees with the mean gas torque's IMEP to
     1e-5 (the grid's error), and T_mean = IMEP V_d / (4 pi) for the four-stroke cycle."""
-    problem = load_problem(PROBLEMS / "inline4-gas-full-load.yaml")
+    problem = load_problem(PROBLEMS / "inline4-gas-full-load-study.yaml", "response")
     model = model_for(problem)
     p_imep, volume, torque = imep(model.parameters.describe(model.values()))
     r, l, bore = 0.043, 0.145, 0.086
@@ -111,6 +112,6 @@ def test_a_coarse_table_near_firing_tdc_is_warned():
                  "+60 deg), where the pressure peaks: the straight lines between them cut the "
                  "peak and shift the mean torque and the orders; give points at most 5 deg "
                  "apart there"]
-    problem = load_problem(PROBLEMS / "inline4-gas-full-load.yaml")
+    problem = load_problem(PROBLEMS / "inline4-gas-full-load-study.yaml", "response")
     gas = problem.plant.engine.cylinders[0].gas
     assert tdc_step_deg(gas) == 5.0        # 690 to 695 deg, and 60 to 65 deg after TDC

@@ -13,14 +13,20 @@ from enginemount.cli import main
 from enginemount.monodromy.driver import floquet
 from enginemount.preparation.model import model_for
 from enginemount.problem import load_problem
+from fixtures import study_view
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 
 
 def small(name: str, tmp_path: Path, **analysis) -> Path:
-    data = load_problem(PROBLEMS / f"{name}.yaml").source
+    """Bundled problem ``name`` (``study/analysis`` for an analysis of a study) with the
+    analysis keys ``analysis`` replaced."""
+    if "/" in name:
+        data = study_view(*name.split("/"))
+    else:
+        data = load_problem(PROBLEMS / f"{name}.yaml").source
     data["analysis"].update(analysis)
-    path = tmp_path / f"{name}.yaml"
+    path = tmp_path / f"{name.replace('/', '-')}.yaml"
     path.write_text(yaml.safe_dump(data, sort_keys=False))
     return path
 
@@ -71,7 +77,7 @@ def test_time_history_through_the_cli(tmp_path):
 def test_two_formulations_keep_their_labels(tmp_path):
     """Each joined series carries the label of the formulation that computed it."""
     speeds = [5.3, 5.5]
-    f = small("figure7-compare", tmp_path, speeds_hz=speeds,
+    f = small("paper-engine-study/figure7-compare", tmp_path, speeds_hz=speeds,
               series=[{"label": "eps = 1/3",
                        "set": {"engine.crankshaft.inertia.zz": 5666.666667}}])
     out = tmp_path / "o"
@@ -113,7 +119,8 @@ def test_floquet_frequencies_unwrap_to_the_natural_frequencies():
 
 
 def test_sweep_writes_a_campbell_diagram(tmp_path):
-    f = small("figure7", tmp_path, speeds_hz={"start": 5.2, "stop": 5.5, "step": 0.1})
+    f = small("paper-engine-study/figure7", tmp_path,
+              speeds_hz={"start": 5.2, "stop": 5.5, "step": 0.1})
     out = tmp_path / "o"
     assert main(["run", str(f), "--out", str(out), "--workers", "1"]) == 0
     assert (out / "campbell.png").stat().st_size > 1000

@@ -12,12 +12,17 @@ import yaml
 from enginemount import __version__
 from enginemount.cli import main
 from enginemount.problem import load_problem
+from fixtures import study_view
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 
 
 def variant(tmp_path, name, edit):
-    data = load_problem(PROBLEMS / f"{name}.yaml").source
+    """Bundled problem ``name`` (``study/analysis`` for an analysis of a study), edited."""
+    if "/" in name:
+        data = study_view(*name.split("/"))
+    else:
+        data = load_problem(PROBLEMS / f"{name}.yaml").source
     edit(data)
     f = tmp_path / "p.yaml"
     f.write_text(yaml.safe_dump(data, sort_keys=False))
@@ -25,13 +30,13 @@ def variant(tmp_path, name, edit):
 
 
 def test_a_billion_speeds_is_refused_before_any_allocation(tmp_path, capsys):
-    f = variant(tmp_path, "figure7", lambda d: d["analysis"].update(
+    f = variant(tmp_path, "paper-engine-study/figure7", lambda d: d["analysis"].update(
         speeds_hz={"start": 1.0, "stop": 1e9, "step": 1.0}))
     assert main(["check", str(f)]) == 2
     err = capsys.readouterr().err
     assert "analysis.speeds_hz: asks for 3e+09 points" in err and "limits.max_points" in err
     # raising the budget in the problem is how to run it anyway (checked, not run here)
-    f2 = variant(tmp_path, "figure7", lambda d: (d["analysis"].update(
+    f2 = variant(tmp_path, "paper-engine-study/figure7", lambda d: (d["analysis"].update(
         speeds_hz={"start": 1.0, "stop": 3.0, "step": 1.0}), d.update(limits={"max_points": 2})))
     assert main(["check", str(f2)]) == 2
     assert "over the limit of 2" in capsys.readouterr().err
@@ -39,7 +44,7 @@ def test_a_billion_speeds_is_refused_before_any_allocation(tmp_path, capsys):
 
 def test_check_of_a_huge_grid_allocates_nothing(tmp_path):
     """check of 1e9 speeds under a raised budget stays small in memory (no grid)."""
-    f = variant(tmp_path, "figure7", lambda d: (d["analysis"].update(
+    f = variant(tmp_path, "paper-engine-study/figure7", lambda d: (d["analysis"].update(
         speeds_hz={"start": 1.0, "stop": 1e9, "step": 1.0}),
         d.update(limits={"max_points": 10**10})))
     code = ("import resource, sys; from enginemount.cli import main; rc = main(['check', "
@@ -130,7 +135,7 @@ def test_warnings_of_an_optimisation_describe_the_optimum(tmp_path, monkeypatch)
 def test_a_sweeps_own_warnings_go_to_stderr_and_the_summary(tmp_path, capsys):
     """Collision candidates left unchecked by a small refinement budget: a warning on
     standard error and in summary.warnings, its count the summary's own."""
-    f = variant(tmp_path, "figure7", lambda d: d["analysis"].update(
+    f = variant(tmp_path, "paper-engine-study/figure7", lambda d: d["analysis"].update(
         speeds_hz={"start": 4.0, "stop": 7.0, "step": 0.5}, refine_budget=1))
     out = tmp_path / "o"
     assert main(["run", str(f), "--out", str(out), "--no-progress"]) == 0
@@ -155,7 +160,7 @@ def test_each_sweep_series_has_its_own_rigid_body_modes(tmp_path):
 
     k = 2.06e6
     stiff = {f"mounts.symmetric.stiffness.{a}": 4 * k for a in "xyz"}
-    f = variant(tmp_path, "figure7", lambda d: d["analysis"].update(
+    f = variant(tmp_path, "paper-engine-study/figure7", lambda d: d["analysis"].update(
         speeds_hz={"start": 4.0, "stop": 6.0, "step": 1.0}, refine=False,
         series=[{"label": "base", "set": {}}, {"label": "stiff", "set": stiff}]))
     problem = load_problem(f)

@@ -67,8 +67,9 @@ def test_gyroscopic_modes_tend_to_the_undamped_ones_at_low_speed():
 
 
 def test_modes_through_the_cli(tmp_path):
-    out = tmp_path / "m"
-    assert main(["run", str(PROBLEMS / "inline4-modes.yaml"), "--out", str(out)]) == 0
+    out = tmp_path / "m" / "modes"
+    assert main(["run", str(PROBLEMS / "inline4-study.yaml"), "--only", "modes",
+                 "--out", str(out.parent)]) == 0
     s = json.loads((out / "summary.json").read_text())
     assert len(s["modes"]) == 6
     f = [m["frequency_hz"] for m in s["modes"]]
@@ -83,7 +84,7 @@ def test_modes_through_the_cli(tmp_path):
                                   LoadCase("torque", False, drive_torque_Nm=250.0),
                                   LoadCase("brake", False, acceleration_g=(-1.0, 0.3, 0.0))])
 def test_static_mount_forces_balance_the_load(case):
-    problem = load_problem(PROBLEMS / "inline4-static.yaml")
+    problem = load_problem(PROBLEMS / "inline4-study.yaml", "static")
     model = model_for(problem)
     v = model.values()
     M = mean_M(model, v)
@@ -111,11 +112,14 @@ def test_static_mount_forces_balance_the_load(case):
 
 
 def test_static_through_the_cli(tmp_path):
-    out = tmp_path / "s"
-    assert main(["run", str(PROBLEMS / "inline4-static.yaml"), "--out", str(out)]) == 0
+    out = tmp_path / "s" / "static"
+    assert main(["run", str(PROBLEMS / "inline4-study.yaml"), "--only", "static",
+                 "--out", str(out.parent)]) == 0
     s = json.loads((out / "summary.json").read_text())
-    assert s["name"] == "inline4-static"          # not the last load case's name
-    assert [c["name"] for c in s["load_cases"]] == ["gravity", "full load", "braking 1 g",
+    assert s["name"] == "inline4-study"           # not the last load case's name
+    assert s["analysis_name"] == "static"
+    assert [c["name"] for c in s["load_cases"]] == ["gravity", "full load",
+                                                     "first gear full load", "braking 1 g",
                                                      "cornering 0.8 g"]
     for c in s["load_cases"]:
         assert len(c["q"]) == 6 and len(c["mounts"]) == 4

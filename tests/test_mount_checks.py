@@ -2,7 +2,6 @@
 travel limits per mount and axis, checked in the static load cases and by static plus
 dynamic deflection in a forced response."""
 
-import copy
 from pathlib import Path
 
 import numpy as np
@@ -14,13 +13,14 @@ from enginemount.plant.mounts import mount_element
 from enginemount.preparation.model import model_for
 from enginemount.preparation.mount_checks import UNLOAD_FRACTION, load_case_equilibria
 from enginemount.preparation.plausibility import warnings_for
-from enginemount.problem import load_problem, parse_problem
+from enginemount.problem import parse_problem
+from fixtures import inline4
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 
 
 def static_data(torque: float) -> dict:
-    d = copy.deepcopy(load_problem(PROBLEMS / "inline4-static.yaml").source)
+    d = inline4("static")
     d["analysis"]["load_cases"] = [{"name": "gravity"},
                                    {"name": "drive", "drive_torque_Nm": torque}]
     return d
@@ -97,11 +97,11 @@ def test_bad_travel_is_one_line_naming_the_key(travel, words):
 
 
 def test_a_response_checks_static_plus_dynamic_deflection_against_the_travel():
-    """The inline-4 of inline4-modes at 5 Hz, where order 2 is near its modes: the
+    """The inline-4 of inline4-study at 5 Hz, where order 2 is near its modes: the
     deflection of mounts[0] along z over the period is the gravity sag plus T q(t),
     written out here from the response; a travel just inside its extreme is warned
     with those figures, one just outside it is not."""
-    d = copy.deepcopy(load_problem(PROBLEMS / "inline4-modes.yaml").source)
+    d = inline4()
     d["analysis"] = {"kind": "response", "speed_hz": "300 rpm", "intervals": 16}
     res = run_problem(parse_problem(d))
     r = res.response

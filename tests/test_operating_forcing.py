@@ -15,9 +15,10 @@ import pytest
 import enginemount.preparation.model as preparation
 from enginemount.models.gas import mean_gas_torque
 from enginemount.preparation.model import balanced_forcing, model_for, operating_case
-from enginemount.problem import load_problem, parse_problem
+from enginemount.problem import parse_problem
 from enginemount.response.forced import response_at
 from enginemount.response.static import LoadCase
+from fixtures import study_view
 
 ROOT = Path(__file__).resolve().parents[1]
 SPEED = 3500 / 60
@@ -25,8 +26,7 @@ OPTS = {"method": "harmonic_balance", "orders": 8, "revolutions": 2, "harmonics"
 
 
 def full_load(formulation=None, drive_torque=None, operating_point=True):
-    data = copy.deepcopy(load_problem(ROOT / "problems" / "inline4-gas-full-load.yaml")
-                         .source)
+    data = study_view("inline4-gas-full-load-study", "response")   # load_cases[0]: full load
     if formulation:
         data["formulation"] = formulation
     if formulation == "paper":                 # its closed forms lump the con-rods
@@ -67,7 +67,8 @@ def test_the_balance_is_the_frame_s_reaction_to_the_operating_point_s_drive_torq
     bare["engine"].pop("gas")
     for c in bare["engine"]["cylinders"]:
         c.pop("gas", None)
-    bare["load_cases"][0]["drive_torque_Nm"] = T          # no gas to take mean_gas from
+    for c in bare["load_cases"]:                          # no gas to take mean_gas from
+        c["drive_torque_Nm"] = T
     assert balanced_forcing(parse_problem(bare).plant, case) is None   # no gas in F(t)
 
 

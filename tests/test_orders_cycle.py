@@ -11,8 +11,9 @@ import pytest
 from enginemount.cli import main
 from enginemount.errors import ProblemError
 from enginemount.preparation.model import model_for
-from enginemount.problem import load_problem, parse_problem
+from enginemount.problem import parse_problem
 from enginemount.response.forced import constant_system, forced_response
+from fixtures import inline4
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 
@@ -38,8 +39,7 @@ def test_orders_csv_amplitudes_and_phases_rebuild_the_forces(tmp_path):
 
 
 def four_stroke(order=1.5, cycle="four_stroke"):
-    data = load_problem(PROBLEMS / "inline4-modes.yaml").source
-    data = json.loads(json.dumps(data))
+    data = inline4()
     data["engine"]["cycle"] = cycle
     data["loads"] = [{"type": "force", "amplitude": 300.0, "order": order, "phase_deg": 30,
                       "direction": [0, 0, 1], "point": [0.1, 0.05, 0.0]}]

@@ -10,6 +10,7 @@ from enginemount import ProblemError
 from enginemount.analyses.runner import check_problem
 from enginemount.cli import main
 from enginemount.problem import load_problem, parse_problem
+from fixtures import study_view
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 
@@ -278,17 +279,20 @@ def test_cli_missing_file(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("name, edit, where, words", [
-    ("figure7", lambda a: a.update(speeds_hz=[5.0, 5.5, 5.0]), "analysis.speeds_hz",
-     "lists 5 Hz twice"),
-    ("figure7", lambda a: a["series"][1].update(label=a["series"][0]["label"]),
+    ("paper-engine-study/figure7", lambda a: a.update(speeds_hz=[5.0, 5.5, 5.0]),
+     "analysis.speeds_hz", "lists 5 Hz twice"),
+    ("paper-engine-study/figure7", lambda a: a["series"][1].update(label=a["series"][0]["label"]),
      "analysis.series[1].label", "is already the label of analysis.series[0]"),
     ("figure8", lambda a: a.update(periods=3, duration_s=1.0), "analysis.periods",
      "give duration_s or periods, not both"),
 ])
 def test_contradictory_or_repeated_entries_are_refused(name, edit, where, words):
     """Entries that were accepted although they repeat or contradict each other."""
-    data = yaml.safe_load((Path(__file__).resolve().parents[1] / "problems"
-                           / f"{name}.yaml").read_text().replace("e6", "e+6"))
+    if "/" in name:                     # an analysis of a study, as a file of its own
+        data = study_view(*name.split("/"))
+    else:
+        data = yaml.safe_load((Path(__file__).resolve().parents[1] / "problems"
+                               / f"{name}.yaml").read_text().replace("e6", "e+6"))
     edit(data["analysis"])
     with pytest.raises(ProblemError) as info:
         check_problem(parse_problem(data))

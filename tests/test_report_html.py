@@ -19,8 +19,9 @@ BROWSER = shutil.which("chromium") or shutil.which("chromium-browser")
 @pytest.fixture(scope="module")
 def results(tmp_path_factory):
     out = tmp_path_factory.mktemp("r") / "t2"
-    assert main(["run", str(PROBLEMS / "table2-example2.yaml"), "--out", str(out)]) == 0
-    return out
+    assert main(["run", str(PROBLEMS / "paper-engine-study.yaml"), "--only", "table2-example2",
+                 "--out", str(out)]) == 0
+    return out / "table2-example2"            # the analysis' folder: its own report.html
 
 
 def test_report_is_self_contained(results):
@@ -71,13 +72,11 @@ BROWSER_HOSTS = ("google.com", "googleapis.com", "gvt1.com")
 @pytest.fixture(scope="module")
 def engine_report(tmp_path_factory):
     """A swept response in rpm of the inline-4 with two load cases and a travel limit."""
-    import copy
-
     import yaml
 
-    from enginemount.problem import load_problem
+    from fixtures import inline4
 
-    d = copy.deepcopy(load_problem(PROBLEMS / "inline4-modes.yaml").source)
+    d = inline4()
     d["name"] = "i4-report"
     d["mounts"][1]["travel"] = {"z": "3 mm", "x": "1 mm"}
     d["load_cases"] = [{"name": "full load", "drive_torque_Nm": 300},

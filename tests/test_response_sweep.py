@@ -18,13 +18,16 @@ from enginemount.preparation.model import model_for
 from enginemount.problem import load_problem
 from enginemount.report.plotting import dominant_orders
 from enginemount.response.forced import response_at
+from fixtures import study_view
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 SPEEDS = [6.0, 9.0, 20.0]
 
 
-def _problem(tmp_path: Path, name="single-cylinder-compare", **analysis) -> Path:
-    data = load_problem(PROBLEMS / f"{name}.yaml").source
+def _problem(tmp_path: Path, **analysis) -> Path:
+    """The single-cylinder engine of ``problems/single-cylinder-study.yaml`` with a response
+    analysis (the study's view of its analysis ``compare``, ``analysis:`` replaced)."""
+    data = study_view("single-cylinder-study", "compare")
     data["analysis"] = {"kind": "response", "intervals": 12, "degree": 3} | analysis
     path = tmp_path / "p.yaml"
     path.write_text(yaml.safe_dump(data, sort_keys=False))
@@ -98,12 +101,12 @@ def test_swept_response_figure_has_one_panel_per_mount_and_a_line_per_dominant_o
         assert a.get_ylabel().endswith("(N)")
         np.testing.assert_array_equal(a.get_lines()[0].get_xdata(), SPEEDS)
     assert panels[-1].get_xlabel() == "speed (Hz)"
-    assert "single-cylinder-compare" in fig.get_suptitle()
+    assert "single-cylinder-study" in fig.get_suptitle()
     assert "(consistent)" in fig.get_suptitle()
 
 
 def test_compare_figure_uses_the_dominant_orders_of_both_models(tmp_path):
-    data = load_problem(PROBLEMS / "single-cylinder-compare.yaml").source
+    data = study_view("single-cylinder-study", "compare")
     data["analysis"].update({"speeds_hz": [6.0, 20.0], "intervals": 12, "degree": 3})
     path = tmp_path / "c.yaml"
     path.write_text(yaml.safe_dump(data, sort_keys=False))

@@ -9,7 +9,10 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / "src"
-PROBLEM = ROOT / "problems" / "table2-example2.yaml"
+#: A single-analysis file (the multipliers of Table 2's first example): the lean path of
+#: one analysis. (A study's ``check`` imports the study report's module, and matplotlib with
+#: it: not what is tested here.)
+PROBLEM = ROOT / "problems" / "table2-example1.yaml"
 
 def _python(code: str, *args: str) -> str:
     r = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True,

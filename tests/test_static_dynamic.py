@@ -7,7 +7,6 @@ change any dynamic number (exactly so in the ``paper`` formulation, whose K is
 constant: the constant force's response is the constant ``K^-1 F0``)."""
 
 import contextlib
-import copy
 import csv
 import io
 import json
@@ -27,8 +26,9 @@ from enginemount.models import formulation as make_formulation
 from enginemount.models.base import build_model
 from enginemount.periodic.system import PeriodicSystem
 from enginemount.preparation.model import model_for
-from enginemount.problem import load_problem, parse_problem
+from enginemount.problem import parse_problem
 from enginemount.response.forced import compare, forced_response
+from fixtures import study_view
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 F0 = np.array([30.0, -20.0, 50.0, 7.0, -3.0, 4.0])      # a constant load, N and N m
@@ -38,7 +38,7 @@ def single_cylinder(formulation="paper", peak_bar=40.0, analysis=None):
     """The bundled single-cylinder engine with a two-stroke gas table (a smooth
     combustion hump: a linear table's kinks slow the collocation's convergence) and
     linear mounts: nothing holds the mean gas torque, so the mounts carry it at order 0."""
-    data = copy.deepcopy(load_problem(PROBLEMS / "single-cylinder-compare.yaml").source)
+    data = study_view("single-cylinder-study", "compare")
     data["formulation"] = formulation
     if formulation == "paper":               # its closed forms lump the con-rod
         data["engine"]["cylinders"][0]["conrod_mass"] = 0.0

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass
-from pathlib import Path
 from typing import ClassVar, Literal
 
 import numpy as np
@@ -19,10 +18,8 @@ from enginemount.errors import ProblemError
 from enginemount.problem import parse_problem
 from enginemount.problem.analysis import ANALYSIS_KINDS, AnalysisSpec
 from enginemount.problem.context import SpecContext
-from enginemount.problem.loader import read_problem_data
 from enginemount.problem.schema import Positive
-
-ROOT = Path(__file__).resolve().parents[1]
+from fixtures import study_view
 
 
 # (1) the spec: what the user may write, and its checks against the problem
@@ -58,7 +55,7 @@ def toy_registered(monkeypatch):
 
 
 def _problem(**analysis):
-    data = read_problem_data(ROOT / "problems" / "table2-example2.yaml")
+    data = study_view("paper-engine-study", "table2-example2")
     data["analysis"] = {"kind": "toy", **analysis}
     return data
 

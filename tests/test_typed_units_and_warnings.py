@@ -14,6 +14,7 @@ from enginemount.preparation.excited import excited_orders
 from enginemount.preparation.model import model_for
 from enginemount.preparation.plausibility import warnings_for
 from enginemount.problem import load_problem, parse_problem
+from fixtures import inline4, study_view
 
 ROOT = Path(__file__).resolve().parents[1]
 PROBLEMS = ROOT / "problems"
@@ -24,9 +25,10 @@ def source(name: str) -> dict:
 
 
 def inline(n: int, speed, kind: str = "response") -> dict:
-    """inline4-modes' engine with ``n`` cylinders: n = 4 (throws 0, 180, 180, 0) or
-    n = 6 (throws 0, 240, 120, 120, 240, 0, the inline-6's mirror-symmetric crank)."""
-    d = source("inline4-modes")
+    """inline4-study's engine (no loads, no load cases) with ``n`` cylinders: n = 4 (throws
+    0, 180, 180, 0) or n = 6 (throws 0, 240, 120, 120, 240, 0, the inline-6's
+    mirror-symmetric crank)."""
+    d = inline4()
     cyl = d["engine"]["cylinders"][0]
     phases = {4: [0, 180, 180, 0], 6: [0, 240, 120, 120, 240, 0]}[n]
     offsets = np.linspace(0.045 * (n - 1), -0.045 * (n - 1), n)
@@ -92,7 +94,7 @@ def test_no_isolation_is_warned_against_the_lowest_excited_order():
 # --- messages in the unit typed --------------------------------------------------------
 
 def test_a_negative_step_in_rpm_is_reported_in_rpm():
-    d = source("inline4-response-sweep")
+    d = study_view("inline4-study", "response")
     d["analysis"]["speeds_hz"] = {"start": "1000 rpm", "stop": "3000 rpm", "step": "-40 rpm"}
     with pytest.raises(ProblemError, match=r"^analysis\.speeds_hz\.step: must be > 0\.0, "
                                            r"got -40 rpm$"):

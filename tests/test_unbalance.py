@@ -2,7 +2,6 @@
 force against the exact slider-crank reference, a Lanchester balancer that removes it,
 the unbalance mass in M(t) and in the gravity load, and bad inputs."""
 
-import copy
 from pathlib import Path
 
 import numpy as np
@@ -10,7 +9,8 @@ import pytest
 
 from enginemount.errors import ProblemError
 from enginemount.preparation.model import model_for
-from enginemount.problem import load_problem, parse_problem
+from enginemount.problem import parse_problem
+from fixtures import inline4 as bare_inline4
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 SPEED_HZ = 50.0
@@ -18,7 +18,7 @@ R_U = 0.02          # unbalance radius of each balance shaft, m
 
 
 def inline4(rotors=()):
-    data = copy.deepcopy(load_problem(PROBLEMS / "inline4-modes.yaml").source)
+    data = bare_inline4()
     data["engine"]["rotors"] = list(rotors)
     data["analysis"] = {"kind": "response", "speed_hz": SPEED_HZ, "orders": 4}
     return data

@@ -1,4 +1,4 @@
-# The physical inline four-cylinder engine of inline4-static.yaml (2.0 l, 86 mm bore and
+# The physical inline four-cylinder engine of inline4-study.yaml (2.0 l, 86 mm bore and
 # stroke) with gas forces at IDLE, 800 rpm, throttled (0.35 bar intake), on four elastomer
 # mounts with a hysteretic loss factor on every axis and a progressive vertical curve.
 # ALL VALUES ARE ILLUSTRATIVE, chosen to be plausible, not measured: every body's inertia

@@ -1,8 +1,12 @@
-# A study (docs/problem-format.md, "Studies"): the small single-cylinder engine of
-# single-cylinder-compare.yaml (an asymmetric crank, soft damped mounts). In one file:
-# rigid-body modes, the static load under gravity, free forces and moments by order, and
-# the time-varying against the constant model over speed.
-# ALL VALUES ARE ILLUSTRATIVE (not from the paper).
+# A study (docs/problem-format.md, "Studies"): a small single-cylinder engine with an
+# asymmetric crank (counterweight on one side), where the time-varying parts of M and D
+# are large against the frame's inertia, on soft damped mounts. In one file: rigid-body
+# modes, the static load under gravity, free forces and moments by order, and the
+# time-varying against the constant model over speed (the constant model drops the
+# time-varying parts of M, D and K, their means over a revolution, and keeps the same
+# forcing F(t); it replaces single-cylinder-compare.yaml).
+# ALL VALUES ARE ILLUSTRATIVE (not from the paper): plausible for a 400 cm^3 industrial
+# single.
 # Run: enginemount run problems/single-cylinder-study.yaml
 name: single-cylinder-study
 description: "Illustrative single-cylinder engine: modes, static load, free forces by order, time-varying against constant model"

@@ -1,8 +1,11 @@
-# A study (docs/problem-format.md, "Studies"): the 90-degree V-twin of v-twin.yaml (con-rods,
-# an asymmetric crank, a counter-rotating balance shaft, four damped mounts). In one file:
-# rigid-body modes, the static load under gravity and full-load torque, free forces and
-# moments by order, and the instability factor over speed.
-# ALL VALUES ARE ILLUSTRATIVE (not from the paper).
+# A study (docs/problem-format.md, "Studies"): a general layout in the consistent
+# formulation, a 90-degree V-twin with con-rods, an asymmetric crank, a counter-rotating
+# balance shaft and four damped mounts at explicit positions. In one file: rigid-body
+# modes, the static load under gravity and full-load torque, free forces and moments by
+# order, and where it goes parametrically unstable: the instability factor over speed
+# (it replaces v-twin.yaml).
+# ALL VALUES ARE ILLUSTRATIVE (not from the paper): chosen to be plausible for a small
+# industrial V-twin.
 # Run: enginemount run problems/v-twin-study.yaml
 name: v-twin-study
 description: "Illustrative 90-degree V-twin: modes, static load cases, free forces by order, instability factor over speed"

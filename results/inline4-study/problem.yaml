@@ -1,7 +1,7 @@
-# A study (docs/problem-format.md, "Studies"): the physical inline four-cylinder engine of
-# inline4-static.yaml, inline4-modes.yaml and inline4-response-sweep.yaml (2.0 l passenger-car
-# size, four elastomer mounts with viscous damping) and all its everyday analyses in one
-# file: rigid-body modes, static load cases (with a first-gear case: the mounts react the
+# A study (docs/problem-format.md, "Studies"): a physical inline four-cylinder engine (2.0 l
+# passenger-car size, four elastomer mounts with viscous damping) and all its everyday
+# analyses in one file (they replace inline4-modes.yaml, inline4-static.yaml and
+# inline4-response-sweep.yaml): rigid-body modes, static load cases (with a first-gear case: the mounts react the
 # gearbox output torque), free forces and moments by order, parametric stability over
 # speed, the swept forced response and the time-varying against the constant model.
 # ALL VALUES ARE ILLUSTRATIVE, chosen to be plausible: every body's inertia satisfies the

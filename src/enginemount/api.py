@@ -1,7 +1,8 @@
 """The Python API that mirrors the command line.
 
 >>> import enginemount
->>> problem = enginemount.load_problem("problems/table2-example2.yaml")  # doctest: +SKIP
+>>> problem = enginemount.load_problem("problems/paper-engine-study.yaml",
+...                                    "table2-example2")               # doctest: +SKIP
 >>> result = enginemount.run(problem)                                     # doctest: +SKIP
 >>> result.summary()["instability_factor"]                                # doctest: +SKIP
 1.2087883...

@@ -7,7 +7,13 @@ Usage::
 
     mkdir -p /tmp/old && git archive <old-commit> results | tar -x -C /tmp/old
     python benchmarks/compare_results.py /tmp/old/results results
+    python benchmarks/compare_results.py results/figure8 /tmp/out  # one folder against one
     python benchmarks/compare_results.py --quick      # results/ against itself: all identical
+
+Every folder holding a ``summary.json`` under the first argument (the argument itself
+included, a study's analysis folders included) is compared with the folder of the same
+relative path under the second. Where there is none, it says so and exits 2: a
+comparison of nothing is not a pass.
 """
 
 from __future__ import annotations
@@ -63,26 +69,41 @@ def main(argv: list[str]) -> int:
         print(__doc__)
         return 2
     old, new = Path(argv[0]), Path(argv[1])
+    folders = result_folders(old)
+    if not folders:
+        print(f"{old}: no results folder (none holds a summary.json): nothing compared")
+        return 2
     differ = 0
-    for folder in sorted(p for p in old.iterdir() if p.is_dir()):
+    for folder in folders:
+        name = folder.relative_to(old).as_posix()
         diffs: list[str] = []
-        other = new / folder.name
-        if not other.exists():
-            print(f"{folder.name}: missing")
+        other = new / folder.relative_to(old)
+        if not (other / "summary.json").exists():
+            print(f"{name}: missing")
             differ += 1
             continue
-        for f in sorted(folder.iterdir()):
+        for f in sorted(x for x in folder.iterdir() if x.is_file()):
             g = other / f.name
-            if f.suffix == ".json":
+            if f.suffix in (".json", ".csv", ".yaml") and not g.exists():
+                diffs.append(f"{f.name} missing")
+            elif f.suffix == ".json":
                 compare(json.loads(f.read_text()), json.loads(g.read_text()), f.name, diffs)
             elif f.suffix == ".csv":
                 compare_csv(f, g, diffs)
             elif f.suffix == ".yaml" and f.read_text() != g.read_text():
                 diffs.append(f.name)
-        print(f"{folder.name}: {'identical' if not diffs else '; '.join(diffs[:4])}")
+        print(f"{name}: {'identical' if not diffs else '; '.join(diffs[:4])}")
         differ += bool(diffs)
-    print(f"{differ} folder(s) differ")
+    print(f"{len(folders)} folder(s) compared, {differ} differ")
     return 1 if differ else 0
+
+
+def result_folders(root: Path) -> list[Path]:
+    """``root`` and every folder below it that holds a ``summary.json``, sorted."""
+    if not root.is_dir():
+        return []
+    return sorted(p for p in (root, *root.rglob("*"))
+                  if p.is_dir() and (p / "summary.json").is_file())
 
 
 if __name__ == "__main__":

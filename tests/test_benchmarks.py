@@ -30,3 +30,23 @@ def test_the_quick_path_runs(script, tmp_path):
                        cwd=tmp_path, capture_output=True, text=True, env=env, timeout=600)
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
     assert r.stdout.strip()
+
+
+def test_compare_results_refuses_to_compare_nothing(tmp_path):
+    """compare_results.py given a folder without results says so and exits 2; given one
+    results folder against a copy with a changed value, it finds the change."""
+    import shutil
+
+    script = str(ROOT / "benchmarks" / "compare_results.py")
+    run = lambda *a: subprocess.run([sys.executable, script, *map(str, a)],  # noqa: E731
+                                    capture_output=True, text=True, timeout=120)
+    r = run(tmp_path, tmp_path)
+    assert r.returncode == 2 and "nothing compared" in r.stdout
+    one = ROOT / "results" / "figure8"
+    copy = tmp_path / "figure8"
+    shutil.copytree(one, copy)
+    assert run(one, copy).returncode == 0
+    summary = copy / "summary.json"
+    summary.write_text(summary.read_text().replace('"n_dof": 6', '"n_dof": 7', 1))
+    r = run(one, copy)
+    assert r.returncode == 1 and "1 differ" in r.stdout

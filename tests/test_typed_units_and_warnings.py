@@ -149,7 +149,7 @@ def test_tables_of_speeds_typed_in_rpm_carry_them_in_rpm_beside_hz(tmp_path, cap
     from enginemount.cli import main
 
     for typed, expect in ((["300 rpm", "318 rpm", "330 rpm"], True), ([5.0, 5.3, 5.5], False)):
-        d = source("table2-example2")
+        d = study_view("paper-engine-study", "table2-example2")
         d["analysis"] = {"kind": "sweep", "speeds_hz": typed, "accuracy": 1e-6}
         d["name"] = f"typed-{expect}"
         path = tmp_path / f"{d['name']}.yaml"

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from enginemount.analyses.base import AnalysisResult
-from enginemount.problem.units import unit_of_parameter
+from enginemount.problem.units import shown
 from enginemount.report.tables import Table
 from enginemount.uncertainty.scalars import Layout, ranked, scalars
 from enginemount.uncertainty.statistics import Probability, probability, quantiles
@@ -26,11 +26,6 @@ def unstable_of(j: np.ndarray, error: np.ndarray) -> np.ndarray:
     False)."""
     with np.errstate(invalid="ignore"):
         return np.asarray(j > 1 + np.maximum(np.nan_to_num(error, nan=0.0), 1e-10))
-
-
-def _unit(name: str) -> str:
-    u = unit_of_parameter(name)
-    return "1" if u is None else u[0].replace(" ", "")
 
 
 @dataclass(frozen=True)
@@ -53,6 +48,10 @@ class RobustnessResult(AnalysisResult):
     sobol : tuple of SobolIndices
     samples, seed, sobol_samples : int
     confidence : float
+    units : tuple of (str, float)
+        Per tolerance, the unit its parameter is reported in (the one typed at the
+        parameter's key, else SI) and the factor from SI to it
+        (:func:`~enginemount.problem.dump.parameter_unit`); empty: SI.
     """
 
     layout: Layout
@@ -66,6 +65,20 @@ class RobustnessResult(AnalysisResult):
     seed: int
     sobol_samples: int
     confidence: float
+    units: tuple = ()
+
+    def parameter_units(self) -> list[tuple[str, float]]:
+        """Per tolerance, its parameter's reported unit and the factor from SI to it."""
+        if self.units:
+            return list(self.units)
+        from enginemount.problem.dump import parameter_unit
+
+        return [parameter_unit({}, t.parameter) for t in self.tolerances]
+
+    def drawn_in_units(self) -> np.ndarray:
+        """:attr:`drawn` in the reported units (N, t)."""
+        c = np.array([f for _, f in self.parameter_units()], dtype=float)
+        return self.drawn * c if len(c) else self.drawn
 
     # --- the statistics -------------------------------------------------------------
 
@@ -117,10 +130,12 @@ class RobustnessResult(AnalysisResult):
                 for s, v in scalars(self.outputs, self.layout)]
 
     def tolerance_rows(self) -> list[dict]:
-        return [{"parameter": t.parameter, "unit": _unit(t.parameter), "nominal": t.nominal,
-                 "distribution": t.distribution, "tolerance": t.half_width,
-                 "low": t.bounds()[0], "high": t.bounds()[1], "input": t.input}
-                for t in self.tolerances]
+        """Per parameter, its tolerance in the unit typed at the parameter's key (else
+        SI): the nominal value, the half-width and the range of the draws."""
+        return [{"parameter": t.parameter, "unit": u, "nominal": c * t.nominal,
+                 "distribution": t.distribution, "tolerance": c * t.half_width,
+                 "low": c * t.bounds()[0], "high": c * t.bounds()[1], "input": t.input}
+                for t, (u, c) in zip(self.tolerances, self.parameter_units(), strict=True)]
 
     # --- the result's faces ---------------------------------------------------------
 
@@ -142,7 +157,8 @@ class RobustnessResult(AnalysisResult):
             out["sobol_indices"] = [r for s in self.sobol for r in s.rows()]
             out["sobol_library"] = SOBOL_LIBRARY
         out["units"] = {"speed_hz": "Hz", "nominal, mean, std, min, max, q*": "the row's unit",
-                        "tolerance, low, high": "the parameter's unit (SI)"}
+                        "tolerance, low, high": "the row's unit: the one typed at the "
+                        "parameter's key, else SI"}
         return out
 
     def tables(self) -> dict[str, Table]:
@@ -163,9 +179,8 @@ class RobustnessResult(AnalysisResult):
             out["robustness_speeds"] = plot_speed_probability(
                 self.speed_rows(), self.title("probability of instability"),
                 self.head.get("speed_unit"))
-        hists = [(s.label, s.unit, v[ok]) for s, v in scalars(self.outputs, self.layout,
-                                                               per_speed=False)
-                 if s.output != "static_deflection"]
+        hists = [(self._label(s), s.unit, v[ok]) for s, v in scalars(
+            self.outputs, self.layout, per_speed=False) if s.output != "static_deflection"]
         # the static deflections as each load case's largest (any mount and axis), in
         # mm: one panel per load case rather than one per mount and axis
         hists += [(s.label, "mm", 1e3 * v[ok]) for s, v in ranked(self.outputs, self.layout)
@@ -175,6 +190,13 @@ class RobustnessResult(AnalysisResult):
         if self.sobol:
             out["sobol_indices"] = plot_sobol(self.sobol, self.title("Sobol' indices"))
         return out
+
+    def _label(self, s) -> str:
+        """A scalar's label with its speed in the unit the user typed (``force_rms[1800
+        rpm]``); the data files keep Hz (:attr:`Scalar.label`)."""
+        if "speed_hz" not in s.where:
+            return s.label
+        return f"{s.output}[{shown(s.where['speed_hz'], self.head.get('speed_unit'), 'Hz')}]"
 
     def lines(self) -> list[str]:
         from enginemount.analyses.robust_tables import robustness_lines

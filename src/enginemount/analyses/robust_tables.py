@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from enginemount.problem.units import shown
+from enginemount.report.roundoff import quantile_rows_shown, round_off_zeroed
 from enginemount.report.tables import Table
 from enginemount.uncertainty.scalars import scalars
 from enginemount.uncertainty.statistics import QUANTILES
@@ -32,7 +33,7 @@ def robustness_tables(r) -> dict[str, Table]:
              "j_q95", "j_max"),
             [(s["speed_hz"], s["probability_unstable"], *s["confidence_interval"], s["j_q05"],
               s["j_q50"], s["j_q95"], s["j_max"]) for s in speeds])
-    rows = r.quantile_rows()
+    rows = quantile_rows_shown(r.quantile_rows())        # round-off shown as 0
     out["robustness_quantiles"] = Table(
         ("output", "of", "unit", "nominal", "mean", "std", "min", *_Q, "max", "samples"),
         [(q["output"], _where(q), q["unit"], q["nominal"], q["mean"], q["std"], q["min"],
@@ -47,23 +48,25 @@ def robustness_tables(r) -> dict[str, Table]:
 
 
 def _samples_table(r) -> Table:
-    cols = ["sample", *(f"{t.parameter}_{_u(t.parameter)}" for t in r.tolerances), "failed"]
-    data = [np.arange(1, r.samples + 1), *r.drawn.T, r.outputs["failed"].astype(int)]
+    """Every sample's drawn parameters, in the unit typed at each parameter's key (else
+    SI, named in the column), and its outputs (SI, named in the column)."""
+    cols = ["sample", *(f"{t.parameter}_{u.replace('*', '')}" for t, (u, _) in
+                        zip(r.tolerances, r.parameter_units(), strict=True)), "failed"]
+    data = [np.arange(1, r.samples + 1), *r.drawn_in_units().T,
+            r.outputs["failed"].astype(int)]
     u = r.unstable()
     if u is not None:
         cols.append("unstable")
         data.append(u.any(axis=1).astype(int))
-    for s, v in scalars(r.outputs, r.layout):
-        cols.append(f"{s.label}_{s.unit.replace(' ', '')}")
-        data.append(v)
+    found = scalars(r.outputs, r.layout)
+    if found:       # round-off shown as 0, among all the samples' values of each output
+        shown = round_off_zeroed(np.stack([v for _, v in found], axis=1),
+                                 np.array([[f"{s.output}|{s.unit}" for s, _ in found]] *
+                                          len(found[0][1])))
+        for k, (s, _) in enumerate(found):
+            cols.append(f"{s.label}_{s.unit.replace(' ', '')}")
+            data.append(shown[:, k])
     return Table(tuple(cols), [tuple(x.item() for x in row) for row in zip(*data, strict=True)])
-
-
-def _u(name: str) -> str:
-    from enginemount.problem.units import unit_of_parameter
-
-    u = unit_of_parameter(name)
-    return "1" if u is None else u[0].replace(" ", "").replace("*", "")
 
 
 def _pct(x: float) -> str:

@@ -18,6 +18,7 @@ from enginemount.errors import ProblemError
 from enginemount.models.gas import mean_gas_torque
 from enginemount.preparation.model import check_mass_at
 from enginemount.problem.build import Problem
+from enginemount.problem.dump import parameter_unit
 from enginemount.response.forced import default_method
 from enginemount.response.static import load_case
 from enginemount.uncertainty.montecarlo import monte_carlo
@@ -116,9 +117,10 @@ def run(problem: Problem, model, context: RunContext) -> RobustnessResult:
                 sobol.append(found)
     head = header(problem, model) | {"accuracy_requested": spec.accuracy,
                                      "integrator": spec.integrator}
+    units = tuple(parameter_unit(problem.source, t.parameter) for t in design.tolerances)
     return RobustnessResult(head, layout, design.tolerances, design.inputs,
                             mc.values[:, design.index], mc.outputs, nominal, tuple(sobol),
-                            spec.samples, spec.seed, mc.sobol_samples, spec.confidence)
+                            spec.samples, spec.seed, mc.sobol_samples, spec.confidence, units)
 
 
 class RobustnessKind(Kind):

@@ -20,9 +20,10 @@ from enginemount.analyses.base import AnalysisResult, Kind, RunContext, header
 from enginemount.models.gas import mean_gas_torque
 from enginemount.preparation.model import check_mass_at
 from enginemount.problem.build import Problem
-from enginemount.problem.dump import raw_parameter
+from enginemount.problem.dump import parameter_unit
 from enginemount.problem.tolerances import matching_some
-from enginemount.problem.units import from_si, typed_unit, unit_of_parameter
+from enginemount.problem.units import shown
+from enginemount.report.roundoff import sensitivity_rows_shown
 from enginemount.report.tables import Table
 from enginemount.response.static import load_case
 from enginemount.uncertainty.derivatives import (
@@ -49,20 +50,6 @@ def chosen_parameters(problem: Problem, model) -> list[str]:
                              " (speed_hz is the grid)")
         out += [h for h in hits if h not in out]
     return out
-
-
-def _typed(problem: Problem, name: str) -> tuple[str, float]:
-    """The unit a parameter is given in (the one typed at its key, else SI) and the
-    factor ``c`` with ``value_typed = c value_SI``."""
-    unit = unit_of_parameter(name)
-    si = "1" if unit is None else unit[0]
-    typed = typed_unit(raw_parameter(problem.source, name))
-    if typed is not None and unit is not None:
-        try:
-            return typed, from_si(1.0, si, typed)
-        except Exception:   # pint raises many types; SI is still right
-            pass
-    return si.replace(" ", ""), 1.0
 
 
 @dataclass(frozen=True)
@@ -120,27 +107,31 @@ class SensitivityResult(AnalysisResult):
         cols = ("parameter", "output", "speed_hz", "of", "value", "output_unit",
                 "parameter_value", "parameter_unit", "derivative", "elasticity", "note")
         rows = []
-        for r in self.rows():
+        for r in sensitivity_rows_shown(self.rows()):       # round-off shown as 0
             of = ", ".join(str(r[k]) for k in ("mode", "load_case", "mount", "axis") if k in r)
             rows.append(tuple("" if r.get(c) is None and c not in ("of",) else
                               (of if c == "of" else r[c]) for c in cols))
         return {"sensitivity": Table(cols, rows)}
 
+    def _speed(self, hz: float) -> str:
+        """A speed in the unit the user typed the speeds in (``rpm``), else Hz."""
+        return shown(hz, self.head.get("speed_unit"), "Hz")
+
     def figures(self) -> dict:
         from enginemount.report.plot_robust import plot_tornado  # matplotlib on demand
 
-        rows = self.rows()
+        rows = sensitivity_rows_shown(self.rows())      # round-off as 0, as the tables
         panels = []
         j = [d for d in self.derivatives if d.output == "instability_factor"]
         if j:
             worst = max(j, key=lambda d: d.value).where["speed_hz"]
-            panels.append((f"j at {worst:g} Hz (its largest)", [
+            panels.append((f"j at {self._speed(worst)} (its largest)", [
                 r for r in rows if r["output"] == "instability_factor"
                 and r["speed_hz"] == worst]))
         for d in self.derivatives:
             if d.output in ("mode_frequency", "force_rms"):
                 key = d.where.get("mode", d.where.get("speed_hz"))
-                at = f"{key:g} Hz" if d.output == "force_rms" else key
+                at = self._speed(key) if d.output == "force_rms" else key
                 panels.append((f"{d.output} [{at}] ({d.unit})", [
                     r for r in rows if r["output"] == d.output
                     and r.get("mode", r.get("speed_hz")) == key]))
@@ -151,7 +142,7 @@ class SensitivityResult(AnalysisResult):
                f"{len(self.parameters)} parameters"]
         for d in self.derivatives:
             if d.output == "instability_factor" and d.note:
-                out.append(f"  at {d.where['speed_hz']:g} Hz: {d.note}")
+                out.append(f"  at {self._speed(d.where['speed_hz'])}: {d.note}")
         return out
 
 
@@ -174,8 +165,9 @@ def run(problem: Problem, model, context: RunContext) -> SensitivityResult:
         found += force_derivatives(model, values, spec.response_speeds_hz, spec.intervals,
                                    spec.degree, problem.revolutions)
     index = np.array([model.parameters.index(n) for n in names], dtype=int)
+    units = tuple(parameter_unit(problem.source, n) for n in names)
     return SensitivityResult(header(problem, model), tuple(found), tuple(names), index,
-                             values[index], tuple(_typed(problem, n) for n in names))
+                             values[index], units)
 
 
 def _mode_names(model, values) -> tuple[str, ...]:

@@ -15,10 +15,15 @@ from enginemount.analyses.forced import gas_fields, gas_lines
 from enginemount.models.averaged import mean_matrices
 from enginemount.preparation.model import check_mass_at
 from enginemount.problem.build import Problem
+from enginemount.report.roundoff import round_off_zeroed
 from enginemount.report.tables import Table
 from enginemount.response.static import LoadCase, load_case, static_equilibrium
 
 __all__ = ["StaticKind", "StaticAnalysis", "load_case", "load_cases", "check", "run"]
+
+
+_COLUMNS = ("load_case", "mount", "deflection_x_m", "deflection_y_m", "deflection_z_m",
+            "force_x_N", "force_y_N", "force_z_N")
 
 
 @dataclass(frozen=True)
@@ -48,13 +53,16 @@ class StaticAnalysis(AnalysisResult):
         }
 
     def tables(self) -> dict[str, Table]:
-        rows = []
-        for e in self.equilibria:
-            for m, (d, f) in enumerate(zip(e.deflection, e.force, strict=True)):
-                rows.append((e.case.name, m + 1, *d, *f))
-        cols = ("load_case", "mount", "deflection_x_m", "deflection_y_m", "deflection_z_m",
-                "force_x_N", "force_y_N", "force_z_N")
-        return {"static": Table(cols, rows)}
+        """``static``: per load case and mount, the deflection and force, round-off shown
+        as 0 (:mod:`enginemount.report.roundoff`: among all deflections, among all
+        forces of the table)."""
+        if not self.equilibria:
+            return {"static": Table(_COLUMNS, [])}
+        d = round_off_zeroed(np.array([e.deflection for e in self.equilibria], dtype=float))
+        f = round_off_zeroed(np.array([e.force for e in self.equilibria], dtype=float))
+        rows = [(e.case.name, m + 1, *d[c, m].tolist(), *f[c, m].tolist())
+                for c, e in enumerate(self.equilibria) for m in range(d.shape[1])]
+        return {"static": Table(_COLUMNS, rows)}
 
     def figures(self) -> dict:
         from enginemount.report.plotting import plot_static  # matplotlib on demand

@@ -1,4 +1,7 @@
-"""Writing parameter values back into a problem mapping (for ``optimized.yaml``)."""
+"""Parameter values and the problem mapping as the user wrote it: writing values back
+(for ``optimized.yaml``), and reading the unit a parameter was typed in
+(:func:`parameter_unit`, the one rule by which every kind reports a parameter's value in
+the unit the user typed)."""
 
 from __future__ import annotations
 
@@ -9,7 +12,7 @@ import yaml
 
 from enginemount.problem.units import from_si, typed_unit, unit_of_parameter
 
-__all__ = ["set_parameter", "dump_problem", "typed_like", "raw_parameter"]
+__all__ = ["set_parameter", "dump_problem", "typed_like", "raw_parameter", "parameter_unit"]
 
 _AXIS = {"x": 0, "y": 1, "z": 2}
 _INERTIA = {"xx": (0, 0), "yy": (1, 1), "zz": (2, 2), "xy": (0, 1), "xz": (0, 2), "yz": (1, 2)}
@@ -86,6 +89,36 @@ def raw_parameter(data, name: str):
         else:
             return None
     return d
+
+
+def parameter_unit(data, name: str) -> tuple[str, float]:
+    """The unit parameter ``name`` is reported in, and the factor from SI to it.
+
+    The unit is the one the user typed at the parameter's key of the problem mapping
+    ``data`` (as read: ``"150 N/mm"`` gives ``N/mm``), else the parameter's SI unit
+    (``N/m``; ``1`` for a dimensionless one), written without spaces. The factor ``c``
+    gives ``value_typed = c * value_SI``: every quantity key's unit is a plain multiple
+    of its SI unit (no offset), so ``c`` also converts a tolerance's half-width, a
+    derivative (``dy/dp_typed = (dy/dp_SI) / c``) or a drawn sample. A unit pint cannot
+    read back gives SI (factor 1).
+
+    Examples
+    --------
+    >>> parameter_unit({"mounts": [{"stiffness": {"z": "150 N/mm"}}]},
+    ...                "mounts[0].stiffness.z")
+    ('N/mm', 0.001)
+    >>> parameter_unit({"mounts": [{"stiffness": {"z": 1.5e5}}]}, "mounts[0].stiffness.z")
+    ('N/m', 1.0)
+    """
+    unit = unit_of_parameter(name)
+    si = "1" if unit is None else unit[0]
+    typed = typed_unit(raw_parameter(data, name))
+    if typed is not None and unit is not None:
+        try:
+            return typed, from_si(1.0, si, typed)
+        except Exception:   # pint raises many types; SI is still right
+            pass
+    return si.replace(" ", ""), 1.0
 
 
 def dump_problem(data: dict, header: str = "") -> str:

@@ -4,13 +4,16 @@ per load case, dynamic RMS and peak per axis, top three orders), the modes with 
 decoupling, the torque-roll axis and the elastic centre, stability and its unstable
 intervals, the optimisation's before and after, the free forces and moments by order.
 Every number carries its unit; speeds
-are in the unit the user typed them (rpm or Hz)."""
+are in the unit the user typed them (rpm or Hz); round-off is shown as 0
+(:mod:`enginemount.report.roundoff`)."""
 
 from __future__ import annotations
 
 import html
 
 import numpy as np
+
+from enginemount.report.roundoff import round_off_zeroed
 
 __all__ = ["kind_tables", "table_html", "speed_text", "num"]
 
@@ -51,10 +54,12 @@ def _mounts_static(s: dict) -> str:
         return ""
     names = loads["mounts"]
     travel = loads.get("travel_m") or [None] * len(names)
+    forces = round_off_zeroed([c["force_N"] for c in loads["load_cases"]])
+    deflections = round_off_zeroed([c["deflection_m"] for c in loads["load_cases"]])
     rows = []
     for m, name in enumerate(names):
-        for c in loads["load_cases"]:
-            f, d = c["force_N"][m], c["deflection_m"][m]
+        for k, c in enumerate(loads["load_cases"]):
+            f, d = forces[k, m], deflections[k, m]
             t = travel[m]
             limits = "" if t is None else ", ".join(
                 f"{a}: {num(1e3 * x[0], 3)} to {num(1e3 * x[1], 3)}" for a, x in zip(
@@ -90,10 +95,10 @@ def _mounts_dynamic(s: dict) -> str:
     unit = s.get("speed_unit")
     names = (s.get("mount_loads") or {}).get("mounts") or [
         f"mount {m + 1}" for m in range(len(r["mount_force_rms_N"]))]
+    rms, peak = round_off_zeroed([r["mount_force_rms_N"], r["mount_force_peak_N"]])
     rows = []
     for m, name in enumerate(names):
-        rows.append([html.escape(name), *(num(x) for x in r["mount_force_rms_N"][m]),
-                     *(num(x) for x in r["mount_force_peak_N"][m]),
+        rows.append([html.escape(name), *(num(x) for x in rms[m]), *(num(x) for x in peak[m]),
                      _top_orders(r["orders"], r["mount_force_orders_N"][m])])
     cols = ["mount", "RMS x (N)", "RMS y (N)", "RMS z (N)", "peak x (N)", "peak y (N)",
             "peak z (N)", "top three orders (|f| over x, y, z)"]

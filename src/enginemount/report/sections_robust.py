@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import html
 
+from enginemount.report.roundoff import quantile_rows_shown, sensitivity_rows_shown
 from enginemount.report.sections import num, speed_text, table_html
 
 __all__ = ["robustness_tables", "sensitivity_tables", "robust_design_tables"]
@@ -16,9 +17,27 @@ def _pct(x) -> str:
     return f"{num(100 * x, 3)} %"
 
 
-def _where(q: dict) -> str:
-    return html.escape(", ".join(str(q[k]) for k in ("load_case", "mount", "axis", "mode")
-                                 if k in q))
+def _where(q: dict, unit: str | None = None) -> str:
+    """What a quantile row is of, its speed in the unit the user typed."""
+    items = [str(q[k]) for k in ("load_case", "mount", "axis", "mode") if k in q]
+    if q.get("speed_hz") is not None:
+        items.append(speed_text(q["speed_hz"], unit))
+    return html.escape(", ".join(items))
+
+
+def _tolerances(s: dict) -> str:
+    """The tolerances drawn, each in the unit typed at its parameter's key (else SI)."""
+    rows = [[html.escape(t["parameter"]), html.escape(t["unit"]), num(t["nominal"], 6),
+             html.escape(t["distribution"]), num(t["tolerance"], 4),
+             f"{num(t['low'], 6)} to {num(t['high'], 6)}", html.escape(t["input"])]
+            for t in s.get("tolerances", [])]
+    if not rows:
+        return ""
+    return "<h3>Tolerances</h3>" + table_html(
+        "each parameter's tolerance (uniform: the half-width; normal: 3 sigma; lognormal: "
+        "the 3-sigma factor minus 1, times the value) and the range of its draws, in the "
+        "unit typed at its key", ["parameter", "unit", "nominal", "distribution",
+                                  "tolerance", "range", "drawn from"], rows)
 
 
 def robustness_tables(s: dict) -> str:
@@ -44,9 +63,10 @@ def robustness_tables(s: dict) -> str:
         if rows:
             out.append(table_html("speeds unstable in some draw", [
                 "speed", "probability unstable", "median j", "95 % j", "largest j"], rows))
-    spread = [[html.escape(q["output"]), _where(q), html.escape(q["unit"]), num(q["nominal"]),
+    out.append(_tolerances(s))
+    spread = [[html.escape(q["output"]), _where(q, unit), html.escape(q["unit"]), num(q["nominal"]),
                num(q["q05"]), num(q["q50"]), num(q["q95"])]
-              for q in s.get("quantiles", [])
+              for q in quantile_rows_shown(s.get("quantiles", []))
               if q["output"] in ("mode_frequency", "mode_energy_fraction", "force_rms")]
     if spread:
         out.append("<h3>Spread of the outputs</h3>" + table_html(
@@ -109,7 +129,7 @@ def sensitivity_tables(s: dict) -> str:
         return ""
     unit = s.get("speed_unit")
     groups: dict = {}
-    for r in s.get("sensitivities", []):
+    for r in sensitivity_rows_shown(s.get("sensitivities", [])):   # round-off as 0
         of = ", ".join(str(r[k]) for k in ("mode", "load_case", "mount", "axis") if k in r)
         groups.setdefault((r["output"], r.get("speed_hz"), of), []).append(r)
     rows = []

@@ -1,0 +1,111 @@
+"""Round-off shown as 0: the display rule of the tables (CSV), the report page and the
+command line's lines.
+
+A computed value that is zero in exact arithmetic (a force or deflection zero by
+symmetry, the derivative of j with respect to a product of inertia that does not enter
+it) comes out of floating point as a few ulps of the numbers it was computed from:
+``-1.6e-14 N`` beside forces of 400 N, ``7e-17`` per kg m^2 beside derivatives of 0.1.
+Printed as such it reads as a result. The rule: a value whose magnitude is below
+:data:`ROUND_OFF` times the largest magnitude of its own quantity (:func:`round_off_zeroed`,
+``groups``: e.g. every force of a table, every derivative of one output with respect to
+parameters of one unit) is shown as ``0``. ``summary.json`` and the results in memory
+keep every value as computed: nothing is lost, only the display says 0.
+
+:data:`ROUND_OFF` is ``1e4`` times the machine epsilon, about ``2.2e-12``: the round-off
+of a sum of a few thousand terms (a six-DOF monodromy's Gauss steps, a static solve of
+sixty DOFs) stays below it, while every physical value a table shows (four to six
+significant digits) is many orders of magnitude above it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["ROUND_OFF", "round_off_zeroed", "sensitivity_rows_shown", "quantile_rows_shown"]
+
+#: Relative floor below which a value is round-off of its quantity's scale (module
+#: docstring): 1e4 machine epsilons.
+ROUND_OFF = 1e4 * float(np.finfo(float).eps)
+
+
+def round_off_zeroed(values, groups=None) -> np.ndarray:
+    """A copy of ``values`` with every finite entry below :data:`ROUND_OFF` times the
+    largest finite magnitude of its group set to 0 (NaN and infinities kept).
+
+    Parameters
+    ----------
+    values : array_like of float, any shape
+    groups : array_like of str or int, the shape of ``values``, optional
+        The quantity each entry belongs to; None: all one quantity.
+
+    Examples
+    --------
+    >>> round_off_zeroed([400.0, -1.6e-14, 3.0]).tolist()
+    [400.0, 0.0, 3.0]
+    >>> round_off_zeroed([1e-14, 1.0, 2e-15], groups=["a", "b", "a"]).tolist()
+    [1e-14, 1.0, 2e-15]
+    """
+    v = np.array(values, dtype=float)
+    flat = v.reshape(-1)
+    labels = (np.zeros(flat.size, dtype=int) if groups is None
+              else np.asarray(groups).reshape(-1))
+    if labels.size != flat.size:
+        raise ValueError(f"groups has {labels.size} entries, values {flat.size}")
+    mag = np.abs(flat)
+    finite = np.isfinite(mag)
+    for g in dict.fromkeys(labels.tolist()):
+        member = (labels == g) & finite
+        if member.any():
+            flat[member & (mag < ROUND_OFF * mag[member].max())] = 0.0
+    return v
+
+
+def _column(rows: list[dict], key: str, group) -> list:
+    """``rows[key]`` with round-off shown as 0 within each ``group(row)`` (None kept)."""
+    idx = [i for i, r in enumerate(rows) if r.get(key) is not None]
+    shown = round_off_zeroed([rows[i][key] for i in idx], [group(rows[i]) for i in idx])
+    out = [r.get(key) for r in rows]
+    for i, x in zip(idx, shown.tolist(), strict=True):
+        out[i] = x
+    return out
+
+
+def _where(r: dict) -> str:
+    return "|".join(f"{k}={r[k]}" for k in ("speed_hz", "mode", "load_case", "mount", "axis")
+                    if r.get(k) is not None)
+
+
+def sensitivity_rows_shown(rows: list[dict]) -> list[dict]:
+    """The rows of ``kind: sensitivity`` (``summary.json``'s ``sensitivities``) as the
+    tables show them: an output's ``value`` as 0 where it is round-off among the values
+    of that output (every mount, axis and load case of ``static_deflection`` together),
+    its elasticity then undefined (None: ``p / y`` of a round-off ``y`` is no number);
+    a ``derivative`` as 0 where it is round-off among the derivatives of the same output
+    (and speed, mode, mount, ...) with respect to parameters of the same unit; an
+    ``elasticity`` as 0 where it is round-off among that output's elasticities."""
+    value = _column(rows, "value", lambda r: f"{r['output']}|{r.get('output_unit')}")
+    deriv = _column(rows, "derivative",
+                    lambda r: f"{r['output']}|{_where(r)}|{r.get('parameter_unit')}")
+    el = _column(rows, "elasticity", lambda r: f"{r['output']}|{_where(r)}")
+    out = []
+    for r, v, d, e in zip(rows, value, deriv, el, strict=True):
+        zeroed = v == 0 and r.get("value") not in (0, None)
+        out.append(r | {"value": v, "derivative": d, "elasticity": None if zeroed else e})
+    return out
+
+
+#: The statistics of a quantile row of ``kind: robustness``, all in the row's unit.
+_STATS = ("nominal", "mean", "std", "min", "max")
+
+
+def quantile_rows_shown(rows: list[dict]) -> list[dict]:
+    """The quantile rows of ``kind: robustness`` as the tables show them: each statistic
+    (nominal, mean, std, min, the quantiles, max) as 0 where it is round-off among every
+    statistic of the same output (e.g. all static deflections together)."""
+    keys = [k for k in (rows[0] if rows else {}) if k in _STATS or
+            (k.startswith("q") and k[1:].isdigit())]
+    values = [[r[k] for k in keys] for r in rows]
+    groups = [[f"{r['output']}|{r['unit']}"] * len(keys) for r in rows]
+    shown = round_off_zeroed(values, groups) if rows and keys else np.zeros((0, 0))
+    return [r | dict(zip(keys, s.tolist(), strict=True)) for r, s in zip(rows, shown,
+                                                                         strict=False)]

@@ -1,0 +1,158 @@
+"""Round-off shown as 0 (issue 25): a value below ``ROUND_OFF`` times the largest of its
+own quantity is written and printed as 0 by the static table, the sensitivity table and
+the report page, while ``summary.json`` keeps the value computed. The zeros are checked
+against exact zeros of independent reasoning: forces across a plane of symmetry, and
+derivatives of the modes with respect to products of inertia that the revolution's
+average removes (the averaged mass matrix does not move when they do)."""
+
+from __future__ import annotations
+
+import copy
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import enginemount
+from enginemount.models.averaged import mean_matrices
+from enginemount.preparation.model import model_for
+from enginemount.problem import parse_problem
+from enginemount.problem.loader import read_problem_data
+from enginemount.report.roundoff import (
+    ROUND_OFF,
+    quantile_rows_shown,
+    round_off_zeroed,
+    sensitivity_rows_shown,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_the_floor_is_relative_to_each_group_and_keeps_non_numbers():
+    v = np.array([400.0, -1.6e-14, 3.0, 1e-9, np.nan, -np.inf, 0.0])
+    got = round_off_zeroed(v)
+    # the infinity is no scale: the largest finite magnitude, 400, is
+    assert got[1] == 0.0 and got[3] == 1e-9 and got[0] == 400.0 and got[2] == 3.0
+    assert np.isnan(got[4]) and got[5] == -np.inf and got[6] == 0.0
+    assert v[1] == -1.6e-14                       # a copy: the input is kept
+    # just above and just below the floor of the group's largest magnitude
+    big = 2.0
+    assert round_off_zeroed([big, 1.01 * ROUND_OFF * big])[1] != 0
+    assert round_off_zeroed([big, 0.99 * ROUND_OFF * big])[1] == 0
+    # each group its own scale: a group of small values is not round-off of another's
+    g = round_off_zeroed([[1e-14, 1.0], [2e-15, 3e-30]], groups=[["a", "b"], ["a", "b"]])
+    assert g.tolist() == [[1e-14, 1.0], [2e-15, 0.0]]
+    with pytest.raises(ValueError, match="groups"):
+        round_off_zeroed([1.0, 2.0], groups=["a"])
+
+
+@pytest.fixture(scope="module")
+def symmetric_static():
+    """The paper engine on its mounts symmetric about the x-z plane, braking at 1 g:
+    the lateral (y) mount forces are zero in exact arithmetic."""
+    data = read_problem_data(ROOT / "problems" / "paper-engine-response.yaml")
+    data.pop("tolerances", None)
+    data["analysis"] = {"kind": "static", "load_cases": [
+        {"name": "gravity"}, {"name": "brake", "acceleration_g": [1.0, 0.0, 0.0]}]}
+    return enginemount.run(parse_problem(data))
+
+
+def test_the_static_table_writes_forces_zero_by_symmetry_as_0(symmetric_static, tmp_path):
+    r = symmetric_static
+    F = np.array([e.force for e in r.equilibria])
+    D = np.array([e.deflection for e in r.equilibria])
+    rows = r.tables()["static"].rows
+    got_f = np.array([row[5:8] for row in rows]).reshape(F.shape)
+    got_d = np.array([row[2:5] for row in rows]).reshape(D.shape)
+    # exact zeros by symmetry: the y forces and deflections of every load case
+    np.testing.assert_array_equal(got_f[:, :, 1], 0.0)
+    np.testing.assert_array_equal(got_d[:, :, 1], 0.0)
+    assert np.abs(F[:, :, 1]).max() <= 1e-12 * np.abs(F).max()     # round-off, not 0 ...
+    # ... and every other entry written as computed, bit for bit
+    keep = np.abs(F) >= ROUND_OFF * np.abs(F).max()
+    np.testing.assert_array_equal(got_f[keep], F[keep])
+    np.testing.assert_array_equal(got_d[np.abs(D) >= ROUND_OFF * np.abs(D).max()],
+                                  D[np.abs(D) >= ROUND_OFF * np.abs(D).max()])
+    enginemount.write(r, tmp_path / "out")
+    with open(tmp_path / "out" / "static.csv") as fh:
+        brake = [row for row in csv.DictReader(fh) if row["load_case"] == "brake"]
+    assert {row["force_y_N"] for row in brake} == {"0.0"}
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    kept = [m["force_N"][1] for c in summary["load_cases"] if c["name"] == "brake"
+            for m in c["mounts"]]
+    assert kept == F[1, :, 1].tolist()            # the summary keeps what was computed
+
+
+def test_the_report_s_static_table_shows_the_round_off_as_0():
+    from enginemount.report.sections import kind_tables
+
+    loads = {"mounts": ["a", "b"], "load_cases": [
+        {"name": "brake", "force_N": [[-4.1e4, -6.0e-16, -1.3e4], [-4.1e4, 6.0e-16, -6.9e4]],
+         "deflection_m": [[-0.02, -3.1e-20, -0.006], [-0.02, 3.1e-20, -0.034]]}]}
+    page = kind_tables({"mount_loads": loads})
+    assert "e-16" not in page and "e-20" not in page
+    assert "<td>-4.1e+04</td><td>0</td><td>-1.3e+04</td>" in page
+
+
+def test_sensitivities_zero_by_the_revolution_s_average_are_shown_as_0(tmp_path):
+    data = read_problem_data(ROOT / "problems" / "inline4-sensitivity.yaml")
+    data["analysis"] = {"kind": "sensitivity", "speeds_hz": [8.5], "outputs": ["modes"],
+                        "parameters": ["engine.crankshaft.inertia.*"]}
+    problem = parse_problem(data)
+    # independently: the averaged mass matrix, of which the modes are, does not move
+    # with the crankshaft's products of inertia (they turn with it and average out)
+    model = model_for(problem)
+    v = model.values()
+    M0, _ = mean_matrices(model, v)
+    zero = []
+    for name in ("xx", "xy", "xz", "yz"):
+        w = v.copy()
+        w[model.parameters.index(f"engine.crankshaft.inertia.{name}")] += 0.1
+        moved = np.abs(mean_matrices(model, w)[0] - M0).max() / np.abs(M0).max()
+        if moved <= 1e-14:
+            zero.append(f"engine.crankshaft.inertia.{name}")
+        else:
+            assert name == "xx" and moved > 1e-6
+    assert zero == [f"engine.crankshaft.inertia.{n}" for n in ("xy", "xz", "yz")]
+    r = enginemount.run(problem)
+    raw = r.summary()["sensitivities"]
+    shown = sensitivity_rows_shown(raw)
+    for a, b in zip(raw, shown, strict=True):
+        if a["parameter"] in zero:
+            assert b["derivative"] == 0.0           # computed: round-off, not exactly 0
+        else:
+            assert b["derivative"] == a["derivative"] and a["derivative"] != 0
+    assert any(a["derivative"] != 0 for a in raw if a["parameter"] in zero)
+    enginemount.write(r, tmp_path / "out")
+    with open(tmp_path / "out" / "sensitivity.csv") as fh:
+        csv_rows = list(csv.DictReader(fh))
+    assert {row["derivative"] for row in csv_rows if row["parameter"] in zero} == {"0.0"}
+    page = (tmp_path / "out" / "report.html").read_text()
+    table = page[page.index("Largest elasticities"):page.index("</table>",
+                                                               page.index("Largest"))]
+    assert "e-1" not in table and "e-2" not in table and "e-3" not in table
+
+
+def test_an_output_that_is_round_off_has_no_elasticity():
+    rows = [{"parameter": "k", "output": "static_deflection", "mount": 1, "axis": a,
+             "value": y, "output_unit": "m", "parameter_unit": "N/m", "derivative": g,
+             "elasticity": 1e5 * g / y} for a, y, g in (("y", 3e-21, 1e-9), ("z", -5e-3, 2e-8))]
+    shown = sensitivity_rows_shown(rows)
+    assert shown[0]["value"] == 0.0 and shown[0]["elasticity"] is None
+    assert shown[0]["derivative"] == 1e-9         # its own scale: a derivative of y
+    assert shown[1] == rows[1]
+
+
+def test_quantile_rows_take_the_scale_of_their_output():
+    stats = ("nominal", "mean", "std", "min", "q05", "q50", "q95", "max")
+    rows = [{"output": "static_deflection", "unit": "m", "axis": "y",
+             **dict.fromkeys(stats, 4e-20), "samples": 8},
+            {"output": "static_deflection", "unit": "m", "axis": "z",
+             **dict.fromkeys(stats, -5e-3), "samples": 8},
+            {"output": "mode_energy_fraction", "unit": "1", **dict.fromkeys(stats, 1e-13),
+             "samples": 8}]
+    shown = quantile_rows_shown(copy.deepcopy(rows))
+    assert all(shown[0][k] == 0.0 for k in stats) and shown[0]["samples"] == 8
+    assert shown[1] == rows[1] and shown[2] == rows[2]

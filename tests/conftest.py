@@ -190,6 +190,10 @@ SLOW = {
         "test_the_summary_and_files_of_a_robust_run",
         "test_realisations_at_the_file_values_are_the_monte_carlos_draws",
         "test_the_check_of_realisations_is_the_same_on_local_workers"},
+    "test_robustness_units": {"test_samples_csv_names_and_writes_the_typed_units",
+                              "test_the_tolerances_are_in_the_units_typed"},
+    "test_round_off_display": {
+        "test_sensitivities_zero_by_the_revolution_s_average_are_shown_as_0"},
     "test_sensitivity": {"test_the_kind_reports_rows_in_the_units_typed_and_writes_its_table",
                          "test_force_derivatives_against_richardson_differences_of_the_response"},
     "test_tolerances": {"test_the_draws_follow_scipy_stats_distributions",

@@ -120,8 +120,12 @@ def test_the_mean_objective_is_the_mean_over_its_scenarios(nlp_at_one_speed):
 
 @pytest.fixture(scope="module")
 def robust_run():
-    p = parse_problem(paper(robust={"probability": 0.1, "exchange_samples": 16,
-                                    "samples": 64, "seed": 2, "rounds": 1}))
+    """The robust run, the rates typed in N/mm (the same values: 2060 N/mm = 2.06e6 N/m),
+    so that its summary's tolerances are in the unit typed."""
+    data = paper(robust={"probability": 0.1, "exchange_samples": 16, "samples": 64,
+                         "seed": 2, "rounds": 1})
+    data["mounts"]["symmetric"]["stiffness"] = dict.fromkeys("xyz", "2060 N/mm")
+    p = parse_problem(data)
     return p, enginemount.run(p, workers=1, progress=False)
 
 
@@ -223,6 +227,17 @@ def test_the_summary_and_files_of_a_robust_run(robust_run, tmp_path):
     assert (tmp_path / "out" / "optimized.yaml").exists()
     page = (tmp_path / "out" / "report.html").read_text()
     assert "Robust design under the tolerances" in page and "nominal optimum" in page
+    # the tolerances in the unit typed at the parameter's key: the rates in N/mm (by
+    # hand, 1 N/mm = 1000 N/m), the dampings, typed as plain numbers, in SI
+    rows = {t["parameter"]: t for t in rob["tolerances"]}
+    for t in r.robust.tolerances:
+        row = rows[t.parameter]
+        if ".stiffness." in t.parameter:
+            assert row["unit"] == "N/mm"
+            assert 1e3 * row["half_width"] == pytest.approx(t.half_width, rel=1e-12)
+        else:
+            assert row["unit"] == "N*s/m" and row["half_width"] == t.half_width
+    assert {t["unit"] for t in rob["tolerances"]} == {"N/mm", "N*s/m"}
 
 
 def test_the_check_of_realisations_is_the_same_on_local_workers():
@@ -241,3 +256,24 @@ def test_the_check_of_realisations_is_the_same_on_local_workers():
     for name in ("j", "error", "broken", "score", "failed"):
         np.testing.assert_array_equal(getattr(one, name), getattr(two, name))
     assert 0 < one.violated.sum() < 40
+
+
+def test_the_check_of_realisations_shows_a_progress_bar(capsys):
+    """As the Monte Carlo of kind: robustness: a bar over the realisations, shown when
+    the run's context asks for progress, silent when it does not."""
+    from enginemount.execution.context import RunContext
+    from enginemount.uncertainty.robust_design import Draws, check_realisations
+
+    p = parse_problem(paper())
+    model = model_for(p)
+    dp = design_problem_of(p, model)
+    args = (model, dp, model.values(), Draws.of(sample_design(model, p.tolerances), 4, 1),
+            [5.5])
+    quiet = check_realisations(*args, accuracy=1e-6, design="quiet",
+                               context=RunContext(progress=False))
+    assert "realisations" not in capsys.readouterr().err
+    shown = check_realisations(*args, accuracy=1e-6, design="shown",
+                               context=RunContext(progress=True))
+    err = capsys.readouterr().err
+    assert "realisations (shown)" in err and "/4 " in err        # of 4 realisations
+    np.testing.assert_array_equal(quiet.j, shown.j)

@@ -5,7 +5,7 @@ NLP, and an ``optimized.yaml`` to run again."""
 from __future__ import annotations
 
 import copy
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -27,7 +27,7 @@ from enginemount.errors import EXIT_NOT_CONVERGED, EXIT_OK
 from enginemount.execution.points import executor_for
 from enginemount.preparation.model import check_mass_at, model_for
 from enginemount.problem.build import Problem, parse_problem
-from enginemount.problem.dump import dump_problem, set_parameter, typed_like
+from enginemount.problem.dump import dump_problem, parameter_unit, set_parameter, typed_like
 from enginemount.problem.tolerances import expand_tolerances
 from enginemount.problem.units import unit_of_parameter
 from enginemount.report.tables import Table
@@ -333,11 +333,14 @@ def _robust(problem: Problem, model, dp, res, context: RunContext, threads: int)
     ctx = context.defaulted(spec)
     own = ctx.executor is None
     ex = executor_for(ctx.workers, ctx.scheduler) if own else ctx.executor
+    tolerances = robust_tolerances(problem)
     try:
-        return robust_optimum(model, dp, RobustSettings.of(spec.robust),
-                              robust_tolerances(problem), res,
-                              StabilityTest(model, dp, spec.accuracy), threads=threads,
-                              executor=ex)
+        res, record = robust_optimum(model, dp, RobustSettings.of(spec.robust), tolerances,
+                                     res, StabilityTest(model, dp, spec.accuracy),
+                                     threads=threads, executor=ex, context=ctx)
+        # the tolerances as typed (the one rule of kind: robustness and sensitivity)
+        return res, replace(record, units=tuple(parameter_unit(problem.source, t.parameter)
+                                                for t in tolerances))
     finally:
         if own:
             ex.shutdown()

@@ -44,6 +44,7 @@ import copy
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+from tqdm import tqdm
 
 from enginemount.design.nlp import DesignNLP
 from enginemount.design.optimizer import assemble
@@ -52,6 +53,8 @@ from enginemount.design.rounds import Run, first_round, settle
 from enginemount.design.verdict import verify_optimum
 from enginemount.design.verify import verification_speeds
 from enginemount.execution.blocks import run_blocks
+from enginemount.execution.context import RunContext
+from enginemount.quantities import unit_of_parameter
 from enginemount.uncertainty.sampling import sample_design, unit_points
 from enginemount.uncertainty.scenarios import Scenario, ScenarioNLP, perturbations, realisations
 from enginemount.uncertainty.statistics import probability
@@ -139,14 +142,24 @@ class Draws:
 
 
 def check_realisations(model, problem: DesignProblem, values, draws: Draws, speeds, *,
-                       accuracy: float, design: str, executor=None) -> ViolationCheck:
+                       accuracy: float, design: str, executor=None,
+                       context: RunContext | None = None) -> ViolationCheck:
     """The realisations ``a * values + b`` of the design ``values`` checked against the
     problem's constraints on ``speeds`` (:mod:`enginemount.uncertainty.violations`), in
-    blocks of :data:`BLOCK` on ``executor`` (None: this process)."""
+    blocks of :data:`BLOCK` on ``executor`` (None: this process), with a progress bar
+    over the realisations as the Monte Carlo of ``kind: robustness`` has (shown as
+    ``context.progress`` says: None, on a terminal; the bar of
+    :func:`~enginemount.execution.blocks.run_blocks`)."""
     vals = realisations(values, draws.a, draws.b)
     task = ViolationTask(problem, tuple(float(f) for f in speeds), float(accuracy))
-    parts = run_blocks(model, [vals[i:i + BLOCK] for i in range(0, len(vals), BLOCK)],
-                       compute_violations, task, executor)
+    progress = None if context is None else context.progress
+    bar = tqdm(total=len(vals), desc=f"realisations ({design})", unit="realisation",
+               disable=None if progress is None else not progress, leave=False)
+    try:
+        parts = run_blocks(model, [vals[i:i + BLOCK] for i in range(0, len(vals), BLOCK)],
+                           compute_violations, task, executor, bar)
+    finally:
+        bar.close()
     got = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
     return ViolationCheck(design, draws.seed, task.speeds_hz, vals, got["j"], got["error"],
                           got["broken"], got["score"], got["worst_speed_hz"], got["failed"],
@@ -184,6 +197,15 @@ class RobustRecord:
     nominal: object                       # the non-robust optimum (OptimizationResult)
     mean_objective: float | None = None
     chosen_round: int = 0
+    units: tuple = ()           # per tolerance (unit, factor from SI); empty: SI
+
+    def tolerance_rows(self) -> list[dict]:
+        """The tolerances, each ``half_width`` in :attr:`units` (the unit typed at the
+        parameter's key, given by ``kind: optimize``), else in SI."""
+        units = self.units or tuple(_si_unit(t.parameter) for t in self.tolerances)
+        return [{"parameter": t.parameter, "distribution": t.distribution,
+                 "relative": t.relative, "half_width": c * t.half_width, "unit": u,
+                 "group": t.input} for t, (u, c) in zip(self.tolerances, units, strict=True)]
 
     @property
     def estimate(self):
@@ -202,10 +224,7 @@ class RobustRecord:
         return {"method": "scenarios with an exchange loop", "objective": s.objective,
                 "probability": s.probability, "probability_met": self.met,
                 "probability_violation": self.estimate.as_dict(),
-                "confidence": c, "tolerances": [
-                    {"parameter": t.parameter, "distribution": t.distribution,
-                     "relative": t.relative, "half_width": t.half_width, "group": t.input}
-                    for t in self.tolerances],
+                "confidence": c, "tolerances": self.tolerance_rows(),
                 "exchange_rounds": [r.summary() for r in self.rounds],
                 "scenarios": self.scenarios, "chosen_round": self.chosen_round,
                 "mean_objective": self.mean_objective,
@@ -227,6 +246,11 @@ class RobustRecord:
                 f"{self.nominal.objective_final:.6g} {unit}) breaks a constraint in "
                 f"{q.value:.4g} ({q.count} of {q.samples}); {self.scenarios} scenarios, "
                 f"{len(self.rounds) - 1} exchange round(s)"]
+
+
+def _si_unit(name: str) -> tuple[str, float]:
+    u = unit_of_parameter(name)
+    return ("1" if u is None else u[0].replace(" ", "")), 1.0
 
 
 class _ScenarioRun(Run):
@@ -265,11 +289,13 @@ def _solve(model, problem, nlp, x, stability, threads):
 
 
 def robust_optimum(model, dp: DesignProblem, settings: RobustSettings, tolerances,
-                   nominal, stability, *, threads: int = 1, executor=None):
+                   nominal, stability, *, threads: int = 1, executor=None,
+                   context: RunContext | None = None):
     """The exchange loop from the verified nominal optimum ``nominal`` (module
     docstring): ``(result, record)``, the robust optimum verified as ``kind: optimize``
     verifies (``success`` also needs the probability ``met``) and its
-    :class:`RobustRecord`."""
+    :class:`RobustRecord`. Each check of realisations shows a progress bar as
+    ``context.progress`` says (:func:`check_realisations`)."""
     design = sample_design(model, tolerances)
     ex = Draws.of(design, settings.exchange_samples, settings.seed)
     ver = Draws.of(design, settings.samples, settings.seed + 1)
@@ -289,7 +315,7 @@ def robust_optimum(model, dp: DesignProblem, settings: RobustSettings, tolerance
     while True:
         chk = check_realisations(model, dp, dm.values(result.optimum), ex, speeds,
                                  accuracy=settings.accuracy, design="exchange",
-                                 executor=executor)
+                                 executor=executor, context=context)
         seen.append((int(chk.violated.sum()), float(result.objective_final), len(seen),
                      result, x, run))
         done = not chk.violated.any() and not (mean and run is None)
@@ -318,10 +344,10 @@ def robust_optimum(model, dp: DesignProblem, settings: RobustSettings, tolerance
     mean_objective = None if not mean or run is None else float(run.measure(x)[0])
     check = check_realisations(model, dp, dm.values(result.optimum), ver, speeds,
                                accuracy=settings.accuracy, design="robust optimum",
-                               executor=executor)
+                               executor=executor, context=context)
     nominal_check = check_realisations(model, dp, dm.values(nominal.optimum), ver, speeds,
                                        accuracy=settings.accuracy, design="nominal optimum",
-                                       executor=executor)
+                                       executor=executor, context=context)
     record = RobustRecord(settings, tuple(tolerances), tuple(rounds), len(scenarios), check,
                           nominal_check, nominal, mean_objective, chosen)
     note = {"met": "; robust: the probability of a violation is met",

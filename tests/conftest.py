@@ -182,7 +182,8 @@ SLOW = {
                         "test_the_probability_is_a_direct_count_of_independently_recomputed_samples",
                         "test_the_nominal_row_equals_the_modes_static_and_response_kinds",
                         "test_robustness_through_the_cli",
-                        "test_the_monte_carlo_on_a_dask_cluster_equals_the_serial_run"},
+                        "test_the_monte_carlo_on_a_dask_cluster_equals_the_serial_run",
+                        "test_an_interrupted_run_resumed_from_its_checkpoints_gives_the_same_result"},
     "test_robust_optimize": {
         "test_scenario_rows_are_the_nominal_rows_of_the_realised_design",
         "test_the_mean_objective_is_the_mean_over_its_scenarios",

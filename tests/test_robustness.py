@@ -249,3 +249,40 @@ def test_the_histograms_show_each_load_case_s_largest_static_deflection(run16):
     if np.ptp(largest_mm) > 1e-9 * largest_mm.max():
         counts = sum(p.get_height() for p in ax.patches)
         assert counts == len(largest_mm) and ax.get_xlabel() == "(mm)"
+
+
+def test_an_interrupted_run_resumed_from_its_checkpoints_gives_the_same_result(
+        tmp_path, monkeypatch):
+    """A run stopped with some blocks finished (here: half of a finished run's blocks
+    removed) and run again computes the rest and gives the same result, bit for bit, as
+    a run without checkpoints."""
+    import enginemount.uncertainty.montecarlo as mc
+
+    monkeypatch.setattr(mc, "POINTS_PER_BLOCK", 24)     # 4 samples a block
+    p = small(outputs=["instability_factor", "modes"], samples=12, sobol_samples=2)
+    plain = enginemount.run(p, workers=1, progress=False)
+    ck = tmp_path / "ck"
+    enginemount.run(p, workers=1, progress=False, checkpoint=ck)
+    blocks = sorted(ck.glob("*.npz"))
+    rows = 12 + plain.sobol_samples * (len(plain.inputs) + 1)    # and the Saltelli rows
+    assert len(blocks) == -(-rows // 4) >= 4
+    for f in blocks[::2]:
+        f.unlink()
+    import functools
+
+    computed = []
+
+    @functools.wraps(compute_samples)       # the same name: the same checkpoint keys
+    def counted(model, values, task):
+        computed.append(len(values))
+        return compute_samples(model, values, task)
+
+    monkeypatch.setattr(mc, "compute_samples", counted)
+    resumed = enginemount.run(p, workers=1, progress=False, checkpoint=ck)
+    assert len(computed) == len(blocks[::2])        # only the blocks removed
+    assert len(list(ck.glob("*.npz"))) == len(blocks)
+    for k in plain.outputs:
+        np.testing.assert_array_equal(plain.outputs[k], resumed.outputs[k])
+    np.testing.assert_array_equal(plain.drawn, resumed.drawn)
+    assert json.dumps(plain.summary(), default=str) == json.dumps(resumed.summary(),
+                                                                  default=str)

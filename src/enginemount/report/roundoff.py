@@ -1,5 +1,6 @@
 """Round-off shown as 0: the display rule of the tables (CSV), the report page and the
-command line's lines.
+figures made from them (the command line's lines print largest values, probabilities and
+frequencies, which are never round-off of their own scale).
 
 A computed value that is zero in exact arithmetic (a force or deflection zero by
 symmetry, the derivative of j with respect to a product of inertia that does not enter
@@ -11,10 +12,12 @@ Printed as such it reads as a result. The rule: a value whose magnitude is below
 parameters of one unit) is shown as ``0``. ``summary.json`` and the results in memory
 keep every value as computed: nothing is lost, only the display says 0.
 
-:data:`ROUND_OFF` is ``1e4`` times the machine epsilon, about ``2.2e-12``: the round-off
-of a sum of a few thousand terms (a six-DOF monodromy's Gauss steps, a static solve of
-sixty DOFs) stays below it, while every physical value a table shows (four to six
-significant digits) is many orders of magnitude above it.
+:data:`ROUND_OFF` is ``1e4`` times the machine epsilon, about ``2.2e-12``. Measured: the
+largest round-off in the bundled results is ``4.4e-13`` of its table's largest force (a
+mount load of ``inline4-optimize``), above ``1e3`` epsilon and below this floor; the
+derivatives of j with respect to products of inertia that do not enter it are ``1e-16``
+to ``7e-14`` of their group's largest. A value ``2e-12`` of its quantity's largest (1e-9 N
+beside 400 N) is below anything a mount engineer reads off a table.
 """
 
 from __future__ import annotations

@@ -156,3 +156,39 @@ def test_quantile_rows_take_the_scale_of_their_output():
     shown = quantile_rows_shown(copy.deepcopy(rows))
     assert all(shown[0][k] == 0.0 for k in stats) and shown[0]["samples"] == 8
     assert shown[1] == rows[1] and shown[2] == rows[2]
+
+
+def test_derivatives_of_j_zero_by_evenness_are_shown_as_0():
+    """j is even in the crankshaft's products of inertia with its axis (xy, xz) about 0:
+    central differences of the adaptive Floquet engine (accuracy 1e-13) at +-0.01 kg m^2
+    vanish to round-off while j's curvature does not; the exact derivatives, round-off
+    of j's other derivatives per kg m^2, are shown as 0, the others as computed."""
+    from enginemount.monodromy.driver import floquet
+
+    data = read_problem_data(ROOT / "problems" / "inline4-sensitivity.yaml")
+    data["analysis"] = {"kind": "sensitivity", "speeds_hz": [8.25],
+                        "outputs": ["instability_factor"],
+                        "parameters": ["engine.crankshaft.inertia.*"]}
+    problem = parse_problem(data)
+    model = model_for(problem)
+    v = model.values()
+
+    def j(name, dv):
+        w = v.copy()
+        w[model.parameters.index(f"engine.crankshaft.inertia.{name}")] += dv
+        system = model.system(model.parameters.at(w, "speed_hz", 8.25))
+        return floquet(system, accuracy=1e-13).instability_factor
+
+    h = 0.01
+    for name in ("xy", "xz"):
+        lo, mid, hi = j(name, -h), j(name, 0.0), j(name, h)
+        assert abs(hi - lo) / (2 * h) <= 1e-11                  # odd part: round-off
+        assert abs(hi - 2 * mid + lo) / h ** 2 >= 1e-4          # j does depend on it
+    rows = enginemount.run(problem).summary()["sensitivities"]
+    shown = {r["parameter"]: r["derivative"] for r in sensitivity_rows_shown(rows)}
+    raw = {r["parameter"]: r["derivative"] for r in rows}
+    for name in ("xy", "xz"):
+        assert shown[f"engine.crankshaft.inertia.{name}"] == 0.0
+    for name in ("xx", "yy", "zz"):
+        key = f"engine.crankshaft.inertia.{name}"
+        assert shown[key] == raw[key] and abs(raw[key]) > 1e-6

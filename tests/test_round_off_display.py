@@ -133,6 +133,7 @@ def test_sensitivities_zero_by_the_revolution_s_average_are_shown_as_0(tmp_path)
     table = page[page.index("Largest elasticities"):page.index("</table>",
                                                                page.index("Largest"))]
     assert "e-1" not in table and "e-2" not in table and "e-3" not in table
+    assert " Hz per kg*m**2</td>" in table          # every number with its unit
 
 
 def test_an_output_that_is_round_off_has_no_elasticity():

@@ -16,8 +16,9 @@ keep every value as computed: nothing is lost, only the display says 0.
 largest round-off in the bundled results is ``4.4e-13`` of its table's largest force (a
 mount load of ``inline4-optimize``), above ``1e3`` epsilon and below this floor; the
 derivatives of j with respect to the crankshaft's products of inertia in the bundled
-sensitivity are ``2e-16`` to ``7e-14`` of their group's largest. A value ``2e-12`` of its quantity's largest (1e-9 N
-beside 400 N) is below anything a mount engineer reads off a table.
+sensitivity are ``2e-16`` to ``7e-14`` of their group's largest. A value ``2e-12`` of its
+quantity's largest (1e-9 N beside 400 N) is below anything a mount engineer reads off a
+table.
 """
 
 from __future__ import annotations

@@ -138,10 +138,19 @@ def sensitivity_tables(s: dict) -> str:
                        key=lambda r: -abs(r["elasticity"]))[:5]
         at = speed_text(speed, unit) if speed is not None else (of or "")
         for r in items:
+            ou, pu = _unit(r.get("output_unit")), r.get("parameter_unit") or "1"
             rows.append([html.escape(output), html.escape(at), html.escape(r["parameter"]),
-                         num(r["value"]), num(r["derivative"]), num(r["elasticity"], 3)])
+                         f"{num(r['value'])} {html.escape(ou)}".strip(),
+                         html.escape(f"{num(r['derivative'])} {ou} per {pu}".replace(
+                             "  ", " ")), num(r["elasticity"], 3)])
     if not rows:
         return ""
     return "<h3>Largest elasticities</h3>" + table_html(
         "per output, the five parameters of largest |elasticity| (all: sensitivity.csv)",
-        ["output", "at", "parameter", "value", "derivative", "elasticity"], rows[:200])
+        ["output", "at", "parameter", "value", "derivative (per the parameter's unit)",
+         "elasticity (dimensionless)"], rows[:200])
+
+
+def _unit(unit) -> str:
+    """A unit as printed after a number: nothing for a dimensionless one."""
+    return "" if unit in (None, "", "1", "dimensionless") else str(unit)

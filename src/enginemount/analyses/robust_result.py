@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from enginemount.analyses.base import AnalysisResult
+from enginemount.problem.dump import parameter_unit
 from enginemount.problem.units import shown
 from enginemount.report.tables import Table
 from enginemount.uncertainty.scalars import Layout, ranked, scalars
@@ -71,8 +72,6 @@ class RobustnessResult(AnalysisResult):
         """Per tolerance, its parameter's reported unit and the factor from SI to it."""
         if self.units:
             return list(self.units)
-        from enginemount.problem.dump import parameter_unit
-
         return [parameter_unit({}, t.parameter) for t in self.tolerances]
 
     def drawn_in_units(self) -> np.ndarray:

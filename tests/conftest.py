@@ -182,7 +182,8 @@ SLOW = {
                         "test_the_probability_is_a_direct_count_of_independently_recomputed_samples",
                         "test_the_nominal_row_equals_the_modes_static_and_response_kinds",
                         "test_robustness_through_the_cli",
-                        "test_the_monte_carlo_on_a_dask_cluster_equals_the_serial_run"},
+                        "test_the_monte_carlo_on_a_dask_cluster_equals_the_serial_run",
+                        "test_an_interrupted_run_resumed_from_its_checkpoints_gives_the_same_result"},
     "test_robust_optimize": {
         "test_scenario_rows_are_the_nominal_rows_of_the_realised_design",
         "test_the_mean_objective_is_the_mean_over_its_scenarios",
@@ -190,6 +191,10 @@ SLOW = {
         "test_the_summary_and_files_of_a_robust_run",
         "test_realisations_at_the_file_values_are_the_monte_carlos_draws",
         "test_the_check_of_realisations_is_the_same_on_local_workers"},
+    "test_robustness_units": {"test_samples_csv_names_and_writes_the_typed_units",
+                              "test_the_tolerances_are_in_the_units_typed"},
+    "test_round_off_display": {
+        "test_sensitivities_zero_by_the_revolution_s_average_are_shown_as_0"},
     "test_sensitivity": {"test_the_kind_reports_rows_in_the_units_typed_and_writes_its_table",
                          "test_force_derivatives_against_richardson_differences_of_the_response"},
     "test_tolerances": {"test_the_draws_follow_scipy_stats_distributions",

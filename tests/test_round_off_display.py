@@ -193,3 +193,30 @@ def test_derivatives_of_j_zero_by_evenness_are_shown_as_0():
     for name in ("xx", "yy", "zz"):
         key = f"engine.crankshaft.inertia.{name}"
         assert shown[key] == raw[key] and abs(raw[key]) > 1e-6
+
+
+def test_force_tables_of_a_response_write_forces_zero_by_symmetry_as_0(tmp_path):
+    """The paper engine's forced response (mounts symmetric about the x-z plane, forcing
+    in that plane): its mount forces along x are zero in exact arithmetic and come out
+    as ~1e-14 N beside forces of hundreds of N. forces.csv writes them 0; every other
+    force cell is written as computed, and the times are kept."""
+    data = read_problem_data(ROOT / "problems" / "paper-engine-response.yaml")
+    data.pop("tolerances", None)
+    data["analysis"].update(intervals=16, degree=3)
+    r = enginemount.run(parse_problem(data))
+    table = r.tables()["forces"]
+    enginemount.write(r, tmp_path / "out")
+    with open(tmp_path / "out" / "forces.csv") as fh:
+        written = list(csv.reader(fh))
+    assert tuple(written[0]) == tuple(table.columns)
+    forces = [k for k, c in enumerate(table.columns) if c.endswith("_N")]
+    computed = np.array([[row[k] for k in forces] for row in table.rows])
+    got = np.array([[float(row[k]) for k in forces] for row in written[1:]])
+    floor = ROUND_OFF * np.abs(computed).max()
+    small = np.abs(computed) < floor
+    x = [i for i, k in enumerate(forces) if table.columns[k].endswith("_x_N")]
+    assert small[:, x].all() and np.abs(computed[:, x]).max() > 0   # round-off, not 0
+    np.testing.assert_array_equal(got[small], 0.0)
+    np.testing.assert_array_equal(got[~small], computed[~small])
+    t = [float(row[0]) for row in written[1:]]
+    assert t == [row[0] for row in table.rows]

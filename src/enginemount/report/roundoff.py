@@ -25,7 +25,12 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["ROUND_OFF", "round_off_zeroed", "sensitivity_rows_shown", "quantile_rows_shown"]
+__all__ = ["ROUND_OFF", "round_off_zeroed", "sensitivity_rows_shown", "quantile_rows_shown",
+           "table_shown", "PHYSICAL_SUFFIXES"]
+
+#: Column-name suffixes of the quantities whose round-off every table shows as 0, each
+#: suffix one quantity of its table (longest first: ``_N_m`` is a moment, not a length).
+PHYSICAL_SUFFIXES = ("_N_m", "_N", "_m")
 
 #: Relative floor below which a value is round-off of its quantity's scale (module
 #: docstring): 1e4 machine epsilons.
@@ -113,3 +118,30 @@ def quantile_rows_shown(rows: list[dict]) -> list[dict]:
     shown = round_off_zeroed(values, groups) if rows and keys else np.zeros((0, 0))
     return [r | dict(zip(keys, s.tolist(), strict=True)) for r, s in zip(rows, shown,
                                                                          strict=False)]
+
+
+def _suffix(name: str) -> str | None:
+    return next((x for x in PHYSICAL_SUFFIXES if name.endswith(x)), None)
+
+
+def table_shown(table):
+    """``table`` (a :class:`~enginemount.report.tables.Table`) as the files and the page
+    show it: in its force columns (``_N``), moment columns (``_N_m``) and length columns
+    (``_m``), each of the three one quantity of the table, round-off shown as 0 (a
+    force zero by symmetry beside forces of 400 N: ``-5.2e-15 N`` is written 0). Other
+    columns (speeds, times, multipliers, error estimates, phases) are kept."""
+    from enginemount.report.tables import Table
+
+    cols = [(k, _suffix(str(c))) for k, c in enumerate(table.columns)]
+    cols = [(k, g) for k, g in cols if g is not None]
+    if not cols or not table.rows:
+        return table
+    cells = [(i, k, g) for i, row in enumerate(table.rows) for k, g in cols
+             if isinstance(row[k], float)]
+    if not cells:
+        return table
+    shown = round_off_zeroed([table.rows[i][k] for i, k, _ in cells], [g for *_, g in cells])
+    rows = [list(r) for r in table.rows]
+    for (i, k, _), x in zip(cells, shown.tolist(), strict=True):
+        rows[i][k] = x
+    return Table(table.columns, rows)

@@ -27,6 +27,7 @@ from enginemount import __version__
 from enginemount.errors import EngineMountError
 from enginemount.report.figure import speed_axes_in
 from enginemount.report.html import render_report
+from enginemount.report.roundoff import table_shown
 from enginemount.report.tables import jsonable, with_typed_speeds
 
 __all__ = ["write_outputs", "write_staged", "write_into", "write_manifest", "check_target",
@@ -213,8 +214,8 @@ def write_into(stage: Path, result, problem_text: str | None) -> None:
     with open(stage / "summary.json", "w") as fh:
         json.dump(jsonable(summary), fh, indent=2)
         fh.write("\n")
-    tables = {stem: with_typed_speeds(t, summary.get("speed_unit"))  # + rpm where typed
-              for stem, t in result.tables().items()}
+    tables = {stem: table_shown(with_typed_speeds(t, summary.get("speed_unit")))
+              for stem, t in result.tables().items()}   # + rpm where typed; round-off 0
     for stem, table in tables.items():
         with open(stage / f"{stem}.csv", "w", newline="") as fh:
             w = csv.writer(fh)

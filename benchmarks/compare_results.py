@@ -1,7 +1,8 @@
 """Compare regenerated results with earlier ones: every CSV column and ``summary.json`` key
 the earlier results had must hold the same value, bit for bit, except the keys changed by
-design (wall times, unit texts, the sweeps' refined intervals). New files and new keys
-are allowed.
+design (wall times, unit texts, the sweeps' refined intervals, and a CSV cell of a
+force, moment or length that the round-off rule of ``enginemount.report.roundoff`` now
+writes 0). New files, new columns and new keys are allowed.
 
 Usage::
 
@@ -22,6 +23,8 @@ import csv
 import json
 import sys
 from pathlib import Path
+
+from enginemount.report.roundoff import PHYSICAL_SUFFIXES, ROUND_OFF
 
 SKIP = {"solver_wall_time_s", "units", "unstable_intervals_hz"}
 
@@ -49,14 +52,45 @@ def compare(a, b, path: str, out: list[str]) -> None:
         out.append(f"{path}: {a!r} != {b!r}")
 
 
+def _number(text: str) -> float | None:
+    try:
+        return float(text)
+    except ValueError:
+        return None
+
+
+def _scales(rows: list[dict]) -> dict[str, float]:
+    """The largest magnitude of each quantity of a table, as the writers' round-off rule
+    groups them (``enginemount.report.roundoff``: every column of one suffix)."""
+    out: dict[str, float] = {}
+    for row in rows:
+        for c, text in row.items():
+            g = next((x for x in PHYSICAL_SUFFIXES if c.endswith(x)), None)
+            v = _number(text) if g else None
+            if v is not None and v == v and abs(v) != float("inf"):
+                out[g] = max(out.get(g, 0.0), abs(v))
+    return out
+
+
+def _shown_as_zero(c: str, old: str, new: str, scales: dict) -> bool:
+    """A cell the round-off rule now writes 0: the old value below ``ROUND_OFF`` times
+    its quantity's largest magnitude (a change by design)."""
+    g = next((x for x in PHYSICAL_SUFFIXES if c.endswith(x)), None)
+    a, b = _number(old), _number(new)
+    return (g is not None and a is not None and b == 0.0
+            and abs(a) < ROUND_OFF * scales.get(g, 0.0))
+
+
 def compare_csv(f: Path, g: Path, out: list[str]) -> None:
     with open(f) as fa, open(g) as fb:
         ra, rb = list(csv.DictReader(fa)), list(csv.DictReader(fb))
     if len(ra) != len(rb):
         out.append(f"{f.name}: {len(ra)} rows against {len(rb)}")
         return
+    scales = _scales(ra)
     for i, (x, y) in enumerate(zip(ra, rb, strict=True)):
-        bad = [c for c in x if x[c] != y.get(c)]
+        bad = [c for c in x if x[c] != y.get(c)
+               and not _shown_as_zero(c, x[c], y.get(c) or "", scales)]
         if bad:
             out.append(f"{f.name} row {i} column {bad[0]}: {x[bad[0]]} against {y.get(bad[0])}")
             return

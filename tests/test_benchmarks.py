@@ -50,3 +50,17 @@ def test_compare_results_refuses_to_compare_nothing(tmp_path):
     summary.write_text(summary.read_text().replace('"n_dof": 6', '"n_dof": 7', 1))
     r = run(one, copy)
     assert r.returncode == 1 and "1 differ" in r.stdout
+
+
+def test_compare_results_allows_round_off_written_as_0_and_nothing_else(tmp_path):
+    script = str(ROOT / "benchmarks" / "compare_results.py")
+    old, new = tmp_path / "old", tmp_path / "new"
+    for folder, cells in ((old, ("7.1e-15", "400.0")), (new, ("0.0", "400.0"))):
+        folder.mkdir()
+        (folder / "summary.json").write_text("{}")
+        (folder / "forces.csv").write_text(f"t_s,m_x_N,m_z_N\n0.0,{cells[0]},{cells[1]}\n")
+    run = lambda: subprocess.run([sys.executable, script, str(old), str(new)],  # noqa: E731
+                                 capture_output=True, text=True, timeout=120)
+    assert run().returncode == 0                       # 7.1e-15 N beside 400 N: round-off
+    (new / "forces.csv").write_text("t_s,m_x_N,m_z_N\n0.0,0.0,0.0\n")
+    assert run().returncode == 1                       # 400 N written 0 is a change

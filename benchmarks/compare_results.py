@@ -1,6 +1,6 @@
 """Compare regenerated results with earlier ones: every CSV column and ``summary.json`` key
 the earlier results had must hold the same value, bit for bit, except the keys changed by
-design (wall times, unit texts, the sweeps' refined intervals, and a CSV cell of a
+design (wall times, `wall_time_s` and `solver_wall_time_s`, unit texts, the sweeps' refined intervals, and a CSV cell of a
 force, moment or length that the round-off rule of ``enginemount.report.roundoff`` now
 writes 0). New files, new columns and new keys are allowed.
 
@@ -26,7 +26,7 @@ from pathlib import Path
 
 from enginemount.report.roundoff import PHYSICAL_SUFFIXES, ROUND_OFF
 
-SKIP = {"solver_wall_time_s", "units", "unstable_intervals_hz"}
+SKIP = {"solver_wall_time_s", "wall_time_s", "units", "unstable_intervals_hz"}
 
 
 def compare(a, b, path: str, out: list[str]) -> None:

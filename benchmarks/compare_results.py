@@ -1,8 +1,9 @@
 """Compare regenerated results with earlier ones: every CSV column and ``summary.json`` key
 the earlier results had must hold the same value, bit for bit, except the keys changed by
-design (wall times, `wall_time_s` and `solver_wall_time_s`, unit texts, the sweeps' refined intervals, and a CSV cell of a
-force, moment or length that the round-off rule of ``enginemount.report.roundoff`` now
-writes 0). New files, new columns and new keys are allowed.
+design (the wall times ``wall_time_s`` and ``solver_wall_time_s``, unit texts, the
+sweeps' refined intervals, and a CSV cell of a force, moment or length that the round-off
+rule of ``enginemount.report.roundoff`` now writes 0). New files, new columns and new
+keys are allowed.
 
 Usage::
 

@@ -7,9 +7,10 @@ transients have decayed), at equal accuracy, in one run. Prints times and ratios
 ``--quick``: one repetition each and no brute-force integration (it checks that the
 benchmark runs, as the test suite does; it measures nothing).
 
-Problem: problems/paper-engine-response.yaml (Table 1 engine with illustrative damping
-and unbalance, consistent formulation, 10 Hz). Accuracy is measured against a fine
-collocation solution (128 x 2 intervals, degree 7) as max |x - x_ref| / max |x_ref|.
+Problem: the analysis ``response`` of problems/paper-engine-forced-study.yaml (Table 1
+engine with illustrative damping and unbalance, consistent formulation, 10 Hz). Accuracy
+is measured against a fine collocation solution (128 x 2 intervals, degree 7) as
+max |x - x_ref| / max |x_ref|.
 """
 
 from __future__ import annotations
@@ -45,7 +46,7 @@ def err(r, ref):
 def main(quick: bool = False):
     repeat = 1 if quick else 3
     problem = load_problem(Path(__file__).resolve().parents[1] / "problems"
-                           / "paper-engine-response.yaml")
+                           / "paper-engine-forced-study.yaml", "response")
     model = model_for(problem)
     s = model.system(model.values({"speed_hz": problem.analysis.speed_hz}))
     ref = periodic_response(s, "collocation", intervals=128, degree=7)

@@ -1,5 +1,5 @@
 """Cylinder-pressure tables and progressive mount curves of the bundled inline-4 gas
-problems (``problems/inline4-gas-*.yaml``: the idle ones and the full-load study), from a
+problems (``problems/inline4-gas-*.yaml``: the idle and the full-load study), from a
 simple documented model, so that the numbers in the problem files are reproducible and not
 written by hand. ALL VALUES ARE ILLUSTRATIVE (a plausible 2.0 l naturally aspirated
 spark-ignition engine), not measured.
@@ -202,7 +202,7 @@ if __name__ == "__main__":
     if not sys.argv[1:]:
         idle = [CASES["idle"]] * 3 + [CASES["idle_weak"]]
         full = [CASES["full_load"]] * N_CYL
-        for label, cases in (("inline4-gas-idle (3 idle, 1 idle_weak)", idle),
+        for label, cases in (("inline4-gas-idle-study (3 idle, 1 idle_weak)", idle),
                              ("inline4-gas-full-load-study (4 full_load)", full)):
             a, _ = table(cases[0])
             fine = np.linspace(0.0, 720.0, 720 * 200 + 1)

@@ -4,7 +4,7 @@ solve (``starts: 1``, the named baseline) in the same run.
 
     python benchmarks/global_search.py [--quick] [--workers N] [--inline4]
 
-Cases: ``optimize_vs_slsqp.problem_data`` (problems/optimize-paper-engine.yaml on 4
+Cases: ``optimize_vs_slsqp.problem_data`` (paper-engine-design-study's ``optimize`` on 4
 speeds, 5.55-5.7 Hz, an 8 x degree-3 mesh, one round): 4 variables (the bundled
 symmetric k_z, k_y, c_z, c_y), 12 (stiffness per mount and axis, damping at its start)
 and 24 (stiffness and damping per mount and axis). For each: ``starts`` 1, 4, 12 and

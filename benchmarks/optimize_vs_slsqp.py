@@ -14,7 +14,9 @@ with Ipopt alone.
 paper-engine problem got its 30 mm sag limit (the ``static_limits`` entry dropped), and
 compares each optimum with the 4-variable one.
 
-Problems: problems/optimize-paper-engine.yaml on a reduced grid (speeds 5.55-5.7 Hz in
+Problems: the analysis ``optimize`` of problems/paper-engine-design-study.yaml (until
+the bundled studies the file optimize-paper-engine.yaml; without the study's tolerances,
+which only its robust analysis reads) on a reduced grid (speeds 5.55-5.7 Hz in
 0.05 Hz steps, collocation 8 x degree 3) with
 
 * 4 variables: the bundled problem (symmetric k_z, k_y, c_z, c_y);
@@ -39,6 +41,7 @@ static rows' lower bound, the sag limit, unenforced).
 
 from __future__ import annotations
 
+import copy
 import functools
 import sys
 import time
@@ -46,7 +49,6 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-import yaml
 from scipy.optimize import minimize
 
 from enginemount.design.nlp import DesignNLP
@@ -56,7 +58,7 @@ from enginemount.design.spec import design_problem
 from enginemount.design.stability_test import StabilityTest
 from enginemount.design.verdict import verify_optimum
 from enginemount.preparation.model import model_for
-from enginemount.problem import parse_problem
+from enginemount.problem import load_problem, parse_problem
 
 ROOT = Path(__file__).resolve().parents[1]
 #: Numbers of design variables of the cases (problem_data)
@@ -66,8 +68,9 @@ CASES = (4, 12, 14, 24)
 def problem_data(n_vars: int, sag_limit: bool = True) -> dict:
     """The ``n_vars``-variable case (module docstring); without the bundled problem's
     ``static_limits`` if not ``sag_limit``."""
-    text = (ROOT / "problems" / "optimize-paper-engine.yaml").read_text()
-    data = yaml.safe_load(text.replace("e6", "e+6").replace("e5", "e+5").replace("e4", "e+4"))
+    data = copy.deepcopy(load_problem(ROOT / "problems" / "paper-engine-design-study.yaml",
+                                      "optimize").source)
+    data.pop("tolerances", None)        # the robust analysis' (of the symmetric mounts)
     data["analysis"].update({"speeds_hz": {"start": 5.55, "stop": 5.7, "step": 0.05},
                              "intervals": 8, "degree": 3, "max_iter": 200, "rounds": 1,
                              "starts": 1})       # local solves: as SLSQP's

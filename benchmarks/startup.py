@@ -4,13 +4,15 @@ Each command runs as a fresh process, best of ``--runs`` (default 5) wall times,
 run, alternating the commands so that a drift of the machine's speed hits all of them:
 
 - the baseline ``python -c "import numpy"``;
-- ``enginemount check problems/table2-example1.yaml``;
-- ``enginemount run problems/table2-example1.yaml --out TMP`` (plots and report
-  included).
+- ``enginemount check TMP/table2-example1.yaml``;
+- ``enginemount run TMP/table2-example1.yaml --out TMP`` (plots and report included).
 
-(A single-analysis file, the multipliers of the paper's Table 2, first example. Until
-the bundled studies replaced it, the file was ``table2-example2.yaml``, the same kind on
-the same engine with one crank inertia changed, now the analysis ``table2-example2`` of
+(A single-analysis file, the multipliers of the paper's Table 2, first example: the
+analysis ``table2-example1`` of ``problems/table2-example1-study.yaml`` as a file of its
+own, its view, written to the temporary folder TMP. It was the bundled file
+``table2-example1.yaml`` with the same keys until that became the study's analysis; before
+that the measured file was ``table2-example2.yaml``, the same kind on the same engine
+with one crank inertia changed, now the analysis ``table2-example2`` of
 ``problems/paper-engine-study.yaml``; the numbers in docs/performance.md before that
 change are of that file.)
 
@@ -55,7 +57,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-PROBLEM = ROOT / "problems" / "table2-example1.yaml"
+#: The study and its analysis whose view is timed (the module docstring).
+STUDY, ANALYSIS = ROOT / "problems" / "table2-example1-study.yaml", "table2-example1"
 
 
 #: Byte-code caching as on a user's machine (some sandboxes set PYTHONDONTWRITEBYTECODE,
@@ -110,6 +113,18 @@ def wall(cmd: list[str], env: dict | None = None) -> float:
     return dt
 
 
+def single_file(folder: Path) -> Path:
+    """The analysis ``ANALYSIS`` of ``STUDY`` as a file of its own (what its results
+    folder's ``problem.yaml`` holds), written to ``folder``."""
+    import yaml
+
+    from enginemount.problem import load_problem
+
+    path = folder / f"{ANALYSIS}.yaml"
+    path.write_text(yaml.safe_dump(load_problem(STUDY, ANALYSIS).source, sort_keys=False))
+    return path
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=5)
@@ -123,9 +138,10 @@ def main() -> None:
         args.runs = 1
     exe = shutil.which("enginemount") or str(Path(sys.executable).parent / "enginemount")
     out = Path(tempfile.mkdtemp()) / "t2"
+    problem = single_file(out.parent)
     cmds = {"numpy": ([sys.executable, "-c", "import numpy"], ENV),
-            "check": ([exe, "check", str(PROBLEM)], ENV),
-            "run": ([exe, "run", str(PROBLEM), "--out", str(out), "--no-progress"], ENV),
+            "check": ([exe, "check", str(problem)], ENV),
+            "run": ([exe, "run", str(problem), "--out", str(out), "--no-progress"], ENV),
             "libraries of check": ([sys.executable, "-c", LIBS_CHECK], FLOOR_ENV),
             "libraries of run": ([sys.executable, "-c",
                                   LIBS_RUN.replace("SRC", repr(str(ROOT / "src")))], FLOOR_ENV)}

@@ -118,10 +118,17 @@ def mount_list(**extra):
 
 # -- the paper engine's small design problem (tests/test_optimize.py) ----------------------
 
+def paper_design(analysis: str = "optimize") -> dict:
+    """Analysis ``analysis`` of ``problems/paper-engine-design-study.yaml`` (the paper
+    engine, eps = 1/3, lightly damped) as a file of its own, without the study's
+    ``tolerances``, which only its ``optimize-robust`` reads: the nominal ``optimize`` is
+    what ``optimize-paper-engine.yaml`` held."""
+    return study_view("paper-engine-design-study", analysis, drop=("tolerances",))
+
+
 def small_problem(n_design=2, formulation="paper", **analysis):
     """The paper engine (eps = 1/3), lightly damped, on a small grid and mesh."""
-    data = yaml.safe_load((PROBLEMS / "optimize-paper-engine.yaml").read_text()
-                          .replace("e6", "e+6").replace("e5", "e+5").replace("e4", "e+4"))
+    data = paper_design()
     data["formulation"] = formulation
     data["analysis"].update({"speeds_hz": [5.35, 5.45], "intervals": 8, "degree": 3,
                              "max_iter": 40, "starts": 1, **analysis})   # local by default

@@ -18,11 +18,9 @@ from enginemount.models.gas import mean_gas_torque
 from enginemount.problem import load_problem
 
 ROOT = Path(__file__).resolve().parents[1]
-NAMES = ["inline4-gas-idle", "inline4-gas-idle-compare", "inline4-gas-full-load-study"]
-#: The responses: (problem file, analysis of a study or None), as results/ holds them.
-RESPONSES = {"inline4-gas-idle": ("inline4-gas-idle", None),
-             "inline4-gas-full-load-study/response": ("inline4-gas-full-load-study",
-                                                      "response")}
+NAMES = ["inline4-gas-idle-study", "inline4-gas-full-load-study"]
+#: The responses: (study, analysis), as results/<study>/<analysis>/ holds them.
+RESPONSES = {f"{study}/response": (study, "response") for study in NAMES}
 
 
 def closed_integral_p_dV(cyl, samples=200_000):
@@ -48,7 +46,7 @@ def roll_moment_by_order(name):
 def test_bundled_gas_problem_checks(name, capsys):
     assert main(["check", str(ROOT / "problems" / f"{name}.yaml")]) == 0
     out = capsys.readouterr().out
-    assert out.startswith(f"ok: study {name} (" if name.endswith("-study") else f"ok: {name} ")
+    assert out.startswith(f"ok: study {name} (")
 
 
 @pytest.mark.parametrize("name", RESPONSES)
@@ -75,7 +73,7 @@ def test_roll_moment_orders_of_an_inline4_four_stroke(name):
         summary["mean_gas_torque_Nm"], rel=1e-12)
     assert m[0.0] < 1e-5 * summary["mean_gas_torque_Nm"]
     odd = max(m[k] for k in (0.5, 1.5, 2.5, 3.5))
-    if name.endswith("idle"):                # cylinders[3] burns less: half orders
+    if "-idle-" in name:                     # cylinders[3] burns less: half orders
         assert odd > 0.05 * m[2.0]
     else:                                    # four equal cylinders 180 deg apart
         assert odd < 1e-6 * m[2.0]

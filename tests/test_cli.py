@@ -36,16 +36,18 @@ def test_run_multipliers_writes_results(tmp_path, capsys):
 
 
 def test_run_replaces_its_own_previous_results(tmp_path):
+    (tmp_path / "in").mkdir()
+    problem = study_file(tmp_path / "in", "table2-example1-study", "table2-example1")
     out = tmp_path / "r"
-    assert main(["run", str(PROBLEMS / "table2-example1.yaml"), "--out", str(out)]) == 0
+    assert main(["run", str(problem), "--out", str(out)]) == 0
     # a file an earlier run wrote (in its manifest) that this run does not: replaced too
     (out / "stale.png").write_text("from an earlier run")
     m = json.loads((out / "manifest.json").read_text())
     m["files"] = sorted(m["files"] + ["stale.png"])
     (out / "manifest.json").write_text(json.dumps(m))
-    assert main(["run", str(PROBLEMS / "table2-example1.yaml"), "--out", str(out)]) == 0
+    assert main(["run", str(problem), "--out", str(out)]) == 0
     assert not (out / "stale.png").exists()
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["r"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["in", "r"]
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["tool"] == "enginemount"
     assert sorted(manifest["files"]) == sorted(p.name for p in out.iterdir())
@@ -66,12 +68,12 @@ def test_run_sweep_small(tmp_path):
 
 
 def test_check_command(capsys):
-    for name in ("table2-example1", "figure6", "paper-engine-study", "figure8"):
+    for name in ("table2-example1-study", "figure6", "paper-engine-study", "figure8"):
         assert main(["check", str(PROBLEMS / f"{name}.yaml")]) == 0
     assert "ok:" in capsys.readouterr().out
 
 
-def test_console_script_installed():
+def test_console_script_installed(tmp_path):
     import shutil
     import subprocess
     import sys
@@ -79,14 +81,16 @@ def test_console_script_installed():
     beside = Path(sys.executable).parent / "enginemount"
     exe = str(beside) if beside.exists() else shutil.which("enginemount")
     assert exe is not None, "the enginemount console script is not installed"
-    r = subprocess.run([exe, "check", str(PROBLEMS / "table2-example1.yaml")],
+    r = subprocess.run([exe, "check", str(study_file(tmp_path, "table2-example1-study",
+                                                    "table2-example1"))],
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
 
 
 def test_run_response_and_compare(tmp_path):
-    out = tmp_path / "resp"
-    assert main(["run", str(PROBLEMS / "paper-engine-response.yaml"), "--out", str(out)]) == 0
+    out = tmp_path / "resp" / "response"
+    assert main(["run", str(PROBLEMS / "paper-engine-forced-study.yaml"), "--only", "response",
+                 "--out", str(out.parent)]) == 0
     s = json.loads((out / "summary.json").read_text())
     for key in ("mount_force_rms_N", "total_force_rms_N", "total_force_orders_N",
                 "static_mount_deflection_m", "error_estimate", "method"):

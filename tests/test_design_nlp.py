@@ -5,12 +5,10 @@ analysis path, the modal constraints' Jacobian, and every NLP gradient against c
 differences."""
 
 from dataclasses import replace
-from pathlib import Path
 
 import casadi as ca
 import numpy as np
 import pytest
-import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
@@ -26,13 +24,7 @@ from enginemount.monodromy.integrators.rk4 import monodromy_rk4
 from enginemount.preparation.model import model_for
 from enginemount.problem import parse_problem
 from enginemount.response.periodic import periodic_response
-
-PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
-
-
-def _yaml(name):
-    text = (PROBLEMS / name).read_text()
-    return yaml.safe_load(text.replace("e6", "e+6").replace("e5", "e+5").replace("e4", "e+4"))
+from fixtures import paper_design
 
 
 @settings(max_examples=60, deadline=None)
@@ -70,7 +62,7 @@ def test_aggregate_gradient_against_finite_differences():
 
 @pytest.fixture(scope="module")
 def paper_model():
-    problem = parse_problem(_yaml("optimize-paper-engine.yaml"))
+    problem = parse_problem(paper_design())
     return problem, model_for(problem)
 
 
@@ -158,7 +150,7 @@ def _individual_mounts(data, damping_vars=False):
 def test_every_nlp_gradient_against_finite_differences(candidates):
     """With the frequency window on the blend and on every candidate mode
     (design/windows.py)."""
-    data = _individual_mounts(_yaml("optimize-paper-engine.yaml"))
+    data = _individual_mounts(paper_design())
     data["analysis"].update({
         "speeds_hz": [5.45, 5.6], "intervals": 6, "degree": 3,
         "design": [
@@ -210,7 +202,7 @@ def test_static_limit_rows_equal_the_static_load_case(paper_model):
     from enginemount.models.averaged import mean_matrices
     from enginemount.response.static import LoadCase, static_equilibrium
 
-    data = _individual_mounts(_yaml("optimize-paper-engine.yaml"))
+    data = _individual_mounts(paper_design())
     data["analysis"].update({
         "speeds_hz": [5.5], "design": [{"parameter": "mounts[0].stiffness.z", "lower": 5e5,
                                         "upper": 6e6, "start": 2.0e6}],
@@ -292,7 +284,7 @@ def test_four_stroke_objective_covers_two_revolutions():
 
     from enginemount.design.verify import objective_value
 
-    data = _yaml("optimize-paper-engine.yaml")
+    data = paper_design()
     data["engine"]["cycle"] = "four_stroke"
     data["loads"] = [{"type": "force", "amplitude": 2000.0, "order": 0.5,
                       "direction": [0, 0, 1], "point": [0.5, 0, 0]}]
@@ -328,7 +320,7 @@ def test_each_objective_equals_the_analysis_path(objective, orders):
 
     from enginemount.design.verify import objective_value
 
-    data = _yaml("optimize-paper-engine.yaml")
+    data = paper_design()
     sym = data["mounts"]["symmetric"]
     A2, A1, H = sym["half_length"], sym["half_width"], sym["height"]
     data["mounts"] = [{"position": [sx * A2, sy * A1, -H],

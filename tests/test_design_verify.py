@@ -3,10 +3,8 @@ deflections are those of an analytic case, and an optimum that breaks a limit is
 reported as a success."""
 
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
-import yaml
 
 from enginemount.design.messages import OBJECTIVE_RTOL, verdict_text
 from enginemount.design.nlp import DesignNLP, threads_supported
@@ -25,14 +23,13 @@ from enginemount.design.verification import (
 from enginemount.design.verify import instability_factors, ratio_check, static_limit_check
 from enginemount.preparation.model import model_for
 from enginemount.problem import parse_problem
-
-PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
+from fixtures import paper_design
 
 
 def _paper_data():
-    """The bundled paper-engine optimisation problem (PyYAML reads 2.06e6 as a string)."""
-    return yaml.safe_load((PROBLEMS / "optimize-paper-engine.yaml").read_text()
-                          .replace("e6", "e+6").replace("e5", "e+5").replace("e4", "e+4"))
+    """The bundled paper-engine optimisation problem (paper-engine-design-study's
+    ``optimize`` as a file of its own)."""
+    return paper_design()
 
 
 def _paper_problem(**analysis):

@@ -26,7 +26,8 @@ PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 #: Bases for ``check`` (all bundled problems) and for ``run`` (the quick ones).
 CHECK_BASES = sorted(p.stem for p in PROBLEMS.glob("*.yaml"))
 #: ``study/analysis``: that analysis of a study as a file of its own (its view).
-RUN_BASES = ["table2-example1", "paper-engine-study/table2-example2", "v-twin-study/sweep"]
+RUN_BASES = ["table2-example1-study/table2-example1", "paper-engine-study/table2-example2",
+             "v-twin-study/sweep"]
 
 _SOURCES = {name: load_problem(PROBLEMS / f"{name}.yaml").source for name in CHECK_BASES}
 _SOURCES |= {name: load_problem(PROBLEMS / f"{name.split('/')[0]}.yaml",

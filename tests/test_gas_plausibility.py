@@ -3,7 +3,6 @@ figure: the peak pressure (bar typed as Pa, a table 1000 times too high), the IM
 against the displacement (checked against oint p dV of the slider crank written out
 here), and the table's resolution near firing TDC."""
 
-import copy
 import re
 from pathlib import Path
 
@@ -36,8 +35,7 @@ def gas_warnings(d: dict) -> list[str]:
 
 def test_the_bundled_tables_are_plausible():
     assert gas_warnings(full_load()) == []
-    assert gas_warnings(copy.deepcopy(load_problem(PROBLEMS / "inline4-gas-idle.yaml").source)) \
-        == []
+    assert gas_warnings(study_view("inline4-gas-idle-study", "response")) == []
 
 
 def test_imep_is_the_cycle_work_over_the_displacement():

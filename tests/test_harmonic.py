@@ -77,7 +77,7 @@ def rel(a, b):
 
 
 def test_harmonic_balance_matches_collocation_on_the_time_varying_paper_engine():
-    problem = load_problem(PROBLEMS / "paper-engine-response.yaml")
+    problem = load_problem(PROBLEMS / "paper-engine-forced-study.yaml", "response")
     model = model_for(problem)
     col = response_at(model, 10.0, "collocation", 12, 1e-8, intervals=64, degree=4,
                       scheme="legendre", samples=256)

@@ -15,6 +15,9 @@ from enginemount.problem import load_problem
 from fixtures import study_view
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
+#: Analyses of bundled studies (``study/analysis``), as files of their own.
+TABLE2 = "table2-example1-study/table2-example1"        # the paper's Table 2, first example
+DESIGN = "paper-engine-design-study/optimize"            # the paper engine's mount design
 
 
 def variant(tmp_path, name, edit):
@@ -70,7 +73,7 @@ def test_long_time_history_is_refused(tmp_path, capsys):
      "floats free"),
 ])
 def test_unit_slips_warn_and_are_listed(tmp_path, capsys, edit, words):
-    f = variant(tmp_path, "table2-example1", edit)
+    f = variant(tmp_path, TABLE2, edit)
     out = tmp_path / "o"
     assert main(["run", str(f), "--out", str(out)]) == 0
     assert words in capsys.readouterr().err
@@ -81,7 +84,7 @@ def test_mounts_on_one_line_warn(tmp_path, capsys):
     def edit(d):
         d["mounts"] = [{"position": [x, 0.0, -1.0], "stiffness": {"x": 2e6, "y": 2e6, "z": 2e6}}
                        for x in (-1.0, 1.0)]
-    f = variant(tmp_path, "table2-example1", edit)
+    f = variant(tmp_path, TABLE2, edit)
     assert main(["check", str(f)]) == 0
     assert "all mounts lie on one line" in capsys.readouterr().out
 
@@ -106,7 +109,7 @@ def test_warnings_of_an_optimisation_describe_the_optimum(tmp_path, monkeypatch)
     from enginemount.analyses.base import AnalysisResult, Kind
     from enginemount.preparation.model import model_for
 
-    f = variant(tmp_path, "table2-example1", lambda d: d["mounts"]["symmetric"].update(
+    f = variant(tmp_path, TABLE2, lambda d: d["mounts"]["symmetric"].update(
         stiffness={"x": 2.06e3, "y": 2.06e3, "z": 2.06e3}))
     problem = load_problem(f)
     model = model_for(problem)
@@ -182,7 +185,7 @@ def test_a_responses_solver_warnings_go_to_stderr_and_the_summary(tmp_path, caps
         d["engine"]["crankshaft"]["allow_nonphysical_inertia"] = True
         d["mounts"]["symmetric"]["damping"] = {"x": 0.0, "y": 0.0, "z": 0.0}
         d["analysis"]["speed_hz"] = 5.36
-    f = variant(tmp_path, "paper-engine-response", edit)
+    f = variant(tmp_path, "paper-engine-forced-study/response", edit)
     out = tmp_path / "o"
     assert main(["run", str(f), "--out", str(out), "--no-progress"]) == 0
     captured = capsys.readouterr()
@@ -202,7 +205,7 @@ def test_a_found_design_that_sags_is_told_of_static_limits_not_of_units(tmp_path
     from enginemount.preparation.model import model_for
     from enginemount.preparation.plausibility import warnings_for
 
-    problem = load_problem(variant(tmp_path, "table2-example1", lambda d: None))
+    problem = load_problem(variant(tmp_path, TABLE2, lambda d: None))
     model = model_for(problem)
     v = np.array(model.values(), dtype=float)
     for a in "xyz":
@@ -212,7 +215,7 @@ def test_a_found_design_that_sags_is_told_of_static_limits_not_of_units(tmp_path
     assert len(found) == 1
     assert found[0].endswith("a static_limits entry would bound it")
     assert "N/mm" not in found[0]
-    slipped = load_problem(variant(tmp_path, "table2-example1", lambda d: d["mounts"][
+    slipped = load_problem(variant(tmp_path, TABLE2, lambda d: d["mounts"][
         "symmetric"].update(stiffness={"x": 2.06e3, "y": 2.06e3, "z": 2.06e3})))
     own = [w for w in warnings_for(slipped, model_for(slipped)) if "static deflection" in w]
     assert own[0].split(":")[0] == found[0].split(":")[0]      # the same sag, in mm
@@ -227,12 +230,12 @@ def test_an_optimisation_is_warned_of_its_start_design_not_of_the_mounts_it_repl
     def soft_start(d):
         d["analysis"]["design"][0].update(lower=1.0e3, start=2.06e3)
 
-    f = variant(tmp_path, "optimize-paper-engine", soft_start)
+    f = variant(tmp_path, DESIGN, soft_start)
     assert main(["check", str(f)]) == 0
     out = capsys.readouterr().out
     slip = [line for line in out.splitlines() if "static deflection under gravity" in line]
     assert len(slip) == 1 and slip[0].endswith("stiffness in N/mm instead of N/m?")
-    assert main(["check", str(variant(tmp_path, "optimize-paper-engine", lambda d: None))]) \
+    assert main(["check", str(variant(tmp_path, DESIGN, lambda d: None))]) \
         == 0
     assert "static deflection" not in capsys.readouterr().out
 
@@ -241,7 +244,7 @@ def test_a_rho_max_that_allows_growth_is_warned(tmp_path, capsys):
     """rho_max = 1.5 accepts multipliers that grow a free vibration by 50 % per
     revolution; 1 + 1e-6 (the documented choice for undamped mounts) is not warned."""
     for rho, warned in ((1.5, True), (1 + 1e-6, False)):
-        f = variant(tmp_path, "optimize-paper-engine",
+        f = variant(tmp_path, DESIGN,
                     lambda d, r=rho: d["analysis"].update(rho_max=r))
         assert main(["check", str(f)]) == 0
         out = [line for line in capsys.readouterr().out.splitlines() if "rho_max" in line]
@@ -256,8 +259,7 @@ def test_static_limits_that_even_the_stiffest_design_breaks_are_warned(tmp_path,
     """The paper engine (16.8 t with pistons and crank) on four mounts of at most 6e6 N/m
     sags m g / (4 k) = 6.9 mm: a 1 mm limit is infeasible, and check says so with that
     sag; the bundled 30 mm limit is not warned."""
-    eng = load_problem(PROBLEMS / "optimize-paper-engine.yaml").source[
-        "engine"]
+    eng = study_view("paper-engine-design-study", "optimize")["engine"]
     mass = eng["frame"]["mass"] + eng["crankshaft"]["mass"] + sum(
         c["piston_mass"] for c in eng["cylinders"])
     sag_mm = 1e3 * mass * 9.80665 / (4 * 6.0e6)
@@ -266,10 +268,10 @@ def test_static_limits_that_even_the_stiffest_design_breaks_are_warned(tmp_path,
         d["analysis"]["static_limits"] = [{"load_case": "gravity",
                                            "max_deflection": {"z": 0.001}}]
 
-    assert main(["check", str(variant(tmp_path, "optimize-paper-engine", tight))]) == 0
+    assert main(["check", str(variant(tmp_path, DESIGN, tight))]) == 0
     out = [line for line in capsys.readouterr().out.splitlines() if "infeasible" in line]
     assert len(out) == 1 and f"still deflects {sag_mm:.3g} mm along z" in out[0]
-    assert main(["check", str(variant(tmp_path, "optimize-paper-engine", lambda d: None))]) \
+    assert main(["check", str(variant(tmp_path, DESIGN, lambda d: None))]) \
         == 0
     assert "infeasible" not in capsys.readouterr().out
 
@@ -285,7 +287,7 @@ def test_a_kinds_warning_about_the_problem_stays_unless_the_run_proved_it_wrong(
     from enginemount.analyses.base import AnalysisResult, Kind
     from enginemount.preparation.model import model_for
 
-    problem = load_problem(variant(tmp_path, "table2-example1", lambda d: None))
+    problem = load_problem(variant(tmp_path, TABLE2, lambda d: None))
 
     @dataclass(frozen=True)
     class Ended(AnalysisResult):

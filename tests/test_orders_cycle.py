@@ -19,8 +19,9 @@ PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 
 
 def test_orders_csv_amplitudes_and_phases_rebuild_the_forces(tmp_path):
-    out = tmp_path / "r"
-    assert main(["run", str(PROBLEMS / "paper-engine-response.yaml"), "--out", str(out)]) == 0
+    out = tmp_path / "r" / "response"
+    assert main(["run", str(PROBLEMS / "paper-engine-forced-study.yaml"), "--only", "response",
+                 "--out", str(out.parent)]) == 0
     with open(out / "orders.csv") as fh:
         orders = list(csv.DictReader(fh))
     with open(out / "forces.csv") as fh:

@@ -17,8 +17,7 @@ PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 
 @pytest.fixture
 def base():
-    return yaml.safe_load((PROBLEMS / "table2-example1.yaml").read_text().replace("2.06e6",
-                                                                                  "2.06e+6"))
+    return study_view("table2-example1-study", "table2-example1")
 
 
 def mutate(data, path, value):
@@ -245,7 +244,7 @@ def test_bad_yaml(tmp_path, text, words):
 
 def test_yaml_floats_without_dot_are_numbers(tmp_path):
     """PyYAML reads 2.06e6 as a string (YAML 1.1); our loader reads it as a number."""
-    p = load_problem(PROBLEMS / "table2-example1.yaml")
+    p = load_problem(PROBLEMS / "table2-example1-study.yaml", "table2-example1")
     assert p.plant.mounts.stiffness.z == pytest.approx(2.06e6)
 
 

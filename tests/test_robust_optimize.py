@@ -23,10 +23,10 @@ from enginemount.problem import parse_problem
 from enginemount.response.static import static_equilibrium
 from enginemount.uncertainty.sampling import sample_design, unit_points
 from enginemount.uncertainty.scenarios import Scenario, ScenarioNLP, perturbations, realisations
+from fixtures import paper_design
 
 ROOT = Path(__file__).resolve().parents[1]
-PAPER = yaml.safe_load((ROOT / "problems" / "optimize-paper-engine.yaml").read_text()
-                       .replace("e6", "e+6").replace("e5", "e+5").replace("e4", "e+4"))
+PAPER = paper_design()
 
 
 def paper(robust=None, tolerances=None, **analysis):

@@ -26,6 +26,7 @@ from enginemount.report.roundoff import (
     round_off_zeroed,
     sensitivity_rows_shown,
 )
+from fixtures import study_view
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -52,7 +53,7 @@ def test_the_floor_is_relative_to_each_group_and_keeps_non_numbers():
 def symmetric_static():
     """The paper engine on its mounts symmetric about the x-z plane, braking at 1 g:
     the lateral (y) mount forces are zero in exact arithmetic."""
-    data = read_problem_data(ROOT / "problems" / "paper-engine-response.yaml")
+    data = study_view("paper-engine-forced-study", "response")
     data.pop("tolerances", None)
     data["analysis"] = {"kind": "static", "load_cases": [
         {"name": "gravity"}, {"name": "brake", "acceleration_g": [1.0, 0.0, 0.0]}]}

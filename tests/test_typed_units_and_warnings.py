@@ -14,7 +14,7 @@ from enginemount.preparation.excited import excited_orders
 from enginemount.preparation.model import model_for
 from enginemount.preparation.plausibility import warnings_for
 from enginemount.problem import load_problem, parse_problem
-from fixtures import inline4, study_view
+from fixtures import inline4, paper_design, study_view
 
 ROOT = Path(__file__).resolve().parents[1]
 PROBLEMS = ROOT / "problems"
@@ -206,7 +206,7 @@ def test_the_docs_no_longer_say_optimize_refuses_four_stroke_engines():
     text = " ".join((ROOT / "docs" / "forced-response.md").read_text().split())
     assert "refuses a four-stroke" not in text
     assert "`optimize` takes a four-stroke cycle too" in text
-    d = source("optimize-paper-engine")             # and it does: the file is accepted
+    d = paper_design()                      # and it does: the nominal design is accepted
     d["engine"]["cycle"] = "four_stroke"
     assert parse_problem(d).revolutions == 2
 

@@ -99,11 +99,10 @@ def test_parameter_units_come_from_their_keys():
 
 
 def test_wrong_dimension_through_the_cli(tmp_path, capsys):
-    from pathlib import Path
+    from fixtures import study_file
 
-    text = (Path(__file__).resolve().parents[1] / "problems" / "table2-example1.yaml").read_text()
-    f = tmp_path / "p.yaml"
-    f.write_text(text.replace("speed_hz: 5.5", 'speed_hz: "5.5 kg"', 1))
+    f = study_file(tmp_path, "table2-example1-study", "table2-example1",
+                   lambda d: d["analysis"].update(speed_hz="5.5 kg"))
     assert main(["run", str(f), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "analysis.speed_hz: expected a speed (Hz)" in err[0]

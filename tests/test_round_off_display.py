@@ -201,7 +201,7 @@ def test_force_tables_of_a_response_write_forces_zero_by_symmetry_as_0(tmp_path)
     in that plane): its mount forces along x are zero in exact arithmetic and come out
     as ~1e-14 N beside forces of hundreds of N. forces.csv writes them 0; every other
     force cell is written as computed, and the times are kept."""
-    data = read_problem_data(ROOT / "problems" / "paper-engine-response.yaml")
+    data = study_view("paper-engine-forced-study", "response")
     data.pop("tolerances", None)
     data["analysis"].update(intervals=16, degree=3)
     r = enginemount.run(parse_problem(data))

@@ -493,3 +493,31 @@ def test_a_study_s_optimisation_writes_its_optimized_yaml_and_design_table(tmp_p
     assert "design variables" in page
     for row in own["design"]:
         assert html.escape(row["parameter"]) in page
+
+
+def test_each_optimisation_of_a_study_writes_an_optimized_yaml_of_its_own_name():
+    """Two optimisations of one study write optimized.yaml files of different names
+    (``<study>-<analysis>-optimized``), so that running both never sends them to one
+    results folder; a single-analysis file keeps ``<name>-optimized``."""
+    from types import SimpleNamespace
+
+    import yaml as _yaml
+
+    from enginemount.analyses.optimize import _optimized_yaml
+    from enginemount.design.spec import design_problem
+    from enginemount.problem import load_problem
+    from fixtures import PROBLEMS
+
+    study = load_problem(PROBLEMS / "paper-engine-design-study.yaml")
+    names = set()
+    for p in study.problems:
+        if p.kind != "optimize":
+            continue
+        design = design_problem(p.analysis).design
+        res = SimpleNamespace(optimum=[v.start for v in design], message="test")
+        text = _optimized_yaml(p, res, design)
+        names.add(_yaml.safe_load(text)["name"])
+        assert f"{study.name}-{p.analysis_name}-optimized" in names
+    assert len(names) >= 2
+    single = load_problem(PROBLEMS / "inline4-optimize.yaml")
+    assert single.view_name == "inline4-optimize"

@@ -281,9 +281,9 @@ def optimized_data(problem: Problem, optimum, design) -> dict:
 
 def _optimized_yaml(problem: Problem, res, design) -> str:
     data = optimized_data(problem, res.optimum, design)
-    head = (f"# Optimised by enginemount from problem {problem.name!r}: {res.message}\n"
+    head = (f"# Optimised by enginemount from problem {problem.view_name!r}: {res.message}\n"
             f"# Re-run with: enginemount run optimized.yaml\n")
-    data["name"] = f"{problem.name}-optimized"
+    data["name"] = f"{problem.view_name}-optimized"     # one per analysis of a study
     return dump_problem(data, head)
 
 

@@ -201,7 +201,7 @@ def view_texts(study: Study) -> dict[str, str]:
     and never replaces the study's folder."""
     out = {}
     for p in study.problems:
-        name = f"{study.name}-{p.analysis_name}"
+        name = p.view_name
         head = (f"# analysis {p.analysis_name!r} of study {study.name!r} "
                 f"({p.where}), as a file of its own (results/{name}/)\n")
         view = {"name": name} | {k: v for k, v in p.source.items() if k != "name"}

@@ -136,6 +136,13 @@ class Problem:
     def kind(self) -> str:
         return self.analysis.kind
 
+    @property
+    def view_name(self) -> str:
+        """The name of this analysis as a file of its own: ``name``, or
+        ``<study>-<analysis>`` for one analysis of a study (its folder's
+        ``problem.yaml``)."""
+        return self.name if self.analysis_name is None else f"{self.name}-{self.analysis_name}"
+
 
 
 def _cylinder_length(engine: EngineSpec, i: int, key: str) -> float:

@@ -3,9 +3,9 @@ one run.
 
     python benchmarks/robustness_performance.py [--quick] [--samples N] [--dask-samples M]
 
-The engine is ``problems/inline4-robustness.yaml`` (six DOF, consistent formulation, 7
-independent inputs), the instability factor at 50 speeds per sample (accuracy 1e-6), no
-Sobol' indices (the Monte Carlo alone):
+The engine is the ``robustness`` analysis of ``problems/inline4-near-tongue-study.yaml``
+(six DOF, consistent formulation, 7 independent inputs), the instability factor at 50
+speeds per sample (accuracy 1e-6), no Sobol' indices (the Monte Carlo alone):
 
 1. the baseline: this process alone (``--workers 1``) on ``M`` samples: points per
    second of one core;
@@ -43,15 +43,14 @@ import numpy as np
 import enginemount
 from enginemount.analyses.runner import run_problem
 from enginemount.execution.context import RunContext
-from enginemount.problem import parse_problem
-from enginemount.problem.loader import read_problem_data
+from enginemount.problem import load_problem, parse_problem
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def problem(samples: int, speeds: int):
-    data = read_problem_data(ROOT / "problems" / "inline4-robustness.yaml")
-    data = copy.deepcopy(data)
+    data = copy.deepcopy(load_problem(ROOT / "problems" / "inline4-near-tongue-study.yaml",
+                                      "robustness").source)
     step = round(0.735 / max(speeds - 1, 1), 6)
     data["analysis"] = {"kind": "robustness", "samples": samples, "seed": 1,
                         "speeds_hz": [round(8.25 + step * i, 6) for i in range(speeds)],
@@ -88,7 +87,8 @@ def main(argv=None) -> int:
     if args.quick:
         n, m, s, dask_workers = 8, 8, 5, (1,)
     print(f"enginemount {enginemount.__version__}; {os.cpu_count()} cores; {load()}")
-    print(f"engine: inline4-robustness (6 DOF, consistent), {s} speeds per sample")
+    print(f"engine: inline4-near-tongue-study/robustness (6 DOF, consistent), {s} speeds "
+          f"per sample")
 
     base_t, base = timed(problem(m, s), RunContext(workers=1, progress=False))
     rate = m * s / base_t

@@ -22,13 +22,13 @@ from enginemount.execution.local import LocalExecutor
 from enginemount.monodromy.driver import floquet
 from enginemount.preparation.model import model_for
 from enginemount.problem import parse_problem
-from enginemount.problem.loader import read_problem_data
 from enginemount.uncertainty.outputs import compute_samples
 from enginemount.uncertainty.sampling import saltelli_rows, unit_points
 from enginemount.uncertainty.statistics import probability, sobol_indices
+from fixtures import study_view
 
 ROOT = Path(__file__).resolve().parents[1]
-BUNDLED = read_problem_data(ROOT / "problems" / "inline4-robustness.yaml")
+BUNDLED = study_view("inline4-near-tongue-study", "robustness")
 SPEEDS = [8.25, 8.3, 8.35, 8.5, 9.0]
 
 

@@ -16,11 +16,11 @@ import pytest
 import enginemount
 from enginemount.problem import parse_problem
 from enginemount.problem.dump import parameter_unit
-from enginemount.problem.loader import read_problem_data
 from enginemount.uncertainty.scalars import Scalar
+from fixtures import study_view
 
 ROOT = Path(__file__).resolve().parents[1]
-BUNDLED = read_problem_data(ROOT / "problems" / "inline4-robustness.yaml")
+BUNDLED = study_view("inline4-near-tongue-study", "robustness")
 
 #: SI value of one typed unit, by hand.
 TO_SI = {"N/mm": 1e3, "mm": 1e-3, "g": 1e-3}

@@ -19,7 +19,6 @@ import enginemount
 from enginemount.models.averaged import mean_matrices
 from enginemount.preparation.model import model_for
 from enginemount.problem import parse_problem
-from enginemount.problem.loader import read_problem_data
 from enginemount.report.roundoff import (
     ROUND_OFF,
     quantile_rows_shown,
@@ -98,7 +97,7 @@ def test_the_report_s_static_table_shows_the_round_off_as_0():
 
 
 def test_sensitivities_zero_by_the_revolution_s_average_are_shown_as_0(tmp_path):
-    data = read_problem_data(ROOT / "problems" / "inline4-sensitivity.yaml")
+    data = study_view("inline4-near-tongue-study", "sensitivity", drop=("tolerances",))
     data["analysis"] = {"kind": "sensitivity", "speeds_hz": [8.5], "outputs": ["modes"],
                         "parameters": ["engine.crankshaft.inertia.*"]}
     problem = parse_problem(data)
@@ -167,7 +166,7 @@ def test_derivatives_of_j_zero_by_evenness_are_shown_as_0():
     of j's other derivatives per kg m^2, are shown as 0, the others as computed."""
     from enginemount.monodromy.driver import floquet
 
-    data = read_problem_data(ROOT / "problems" / "inline4-sensitivity.yaml")
+    data = study_view("inline4-near-tongue-study", "sensitivity", drop=("tolerances",))
     data["analysis"] = {"kind": "sensitivity", "speeds_hz": [8.25],
                         "outputs": ["instability_factor"],
                         "parameters": ["engine.crankshaft.inertia.*"]}

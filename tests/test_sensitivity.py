@@ -17,7 +17,6 @@ from enginemount.models.averaged import mean_matrices
 from enginemount.monodromy.driver import floquet
 from enginemount.preparation.model import model_for
 from enginemount.problem import parse_problem
-from enginemount.problem.loader import read_problem_data
 from enginemount.response.forced import forced_response
 from enginemount.response.static import LoadCase, static_equilibrium
 from enginemount.uncertainty.derivatives import (
@@ -26,9 +25,10 @@ from enginemount.uncertainty.derivatives import (
     mode_derivatives,
     static_derivatives,
 )
+from fixtures import study_view
 
 ROOT = Path(__file__).resolve().parents[1]
-BUNDLED = read_problem_data(ROOT / "problems" / "inline4-sensitivity.yaml")
+BUNDLED = study_view("inline4-near-tongue-study", "sensitivity", drop=("tolerances",))
 NAMES = ["mounts[0].stiffness.z", "mounts[2].position.x", "mounts[1].damping.y",
          "engine.frame.mass", "engine.crankshaft.inertia.xx"]
 

@@ -5,8 +5,8 @@
 # question is how often the tongue moves into that range.
 # ALL VALUES ARE ILLUSTRATIVE. Frame axes: e1 along the crank, e3 up; origin at the
 # frame's centre of mass.
-name: inline4-sensitivity
-description: Exact derivatives and elasticities of j, the modes, the static deflections and the forces of an inline-4 run just above a tongue
+name: inline4-near-tongue-study
+description: An inline-4 run just above a tongue - the Monte Carlo of its instability with its mount rates, positions and frame mass within their tolerances, and the exact derivatives and elasticities of j, the modes, the static deflections and the forces
 formulation: consistent
 engine:
   frame:
@@ -31,8 +31,19 @@ mounts:                                      # N/m and N s/m per axis
 load_cases:
   - {name: gravity}
   - {name: full_load, drive_torque_Nm: 150.0}
-analysis:
-  kind: sensitivity
-  speeds_hz: [8.1, 8.25, 8.5, 9.0]
-  response_speeds_hz: [30.0]
-  parameters: ["mounts[*].stiffness.*", "mounts[*].position.*", "engine.frame.mass", "engine.crankshaft.inertia.*"]
+tolerances:                                  # one draw per batch of mounts (group)
+  - {parameter: ["mounts[0].stiffness.*", "mounts[1].stiffness.*"], relative: "5 %", group: front_batch}
+  - {parameter: ["mounts[2].stiffness.*", "mounts[3].stiffness.*"], relative: "5 %", group: rear_batch}
+  - {parameter: "mounts[*].position.z", absolute: "2 mm"}
+  - {parameter: engine.frame.mass, relative: "2 %", distribution: normal}
+analyses:
+  - name: robustness
+    kind: robustness
+    speeds_hz: {start: 8.25, stop: 8.985, step: 0.015}    # 50 speeds
+    samples: 512
+    seed: 1
+  - name: sensitivity
+    kind: sensitivity
+    speeds_hz: [8.1, 8.25, 8.5, 9.0]
+    response_speeds_hz: [30.0]
+    parameters: ["mounts[*].stiffness.*", "mounts[*].position.*", "engine.frame.mass", "engine.crankshaft.inertia.*"]

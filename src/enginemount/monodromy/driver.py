@@ -21,7 +21,12 @@ import numpy as np
 
 from enginemount.errors import ModelError
 from enginemount.monodromy.integrators import DEFAULT_METHOD, MAX_STEPS, integrator_for
-from enginemount.monodromy.ladder import initial_steps, initial_steps_many, step_ladder
+from enginemount.monodromy.ladder import (
+    LevelChanges,
+    initial_steps,
+    initial_steps_many,
+    step_ladder,
+)
 from enginemount.monodromy.result import FloquetResult, multiplier_orders, sort_multipliers
 from enginemount.monodromy.smoothness import find_breaks
 from enginemount.monodromy.spectra import conditioning_error, match_multipliers
@@ -178,9 +183,11 @@ def _ladders(systems, accuracy, integrator, max_steps) -> list:
     one :class:`~enginemount.monodromy.ladder.Outcome` per system."""
     fine = initial_steps_many(systems, accuracy, method=integrator)
     top = integrator.max_level(max_steps)
-    ladders = [step_ladder(accuracy, integrator, top, int(f)) for f in fine]
+    changes = LevelChanges()
+    ladders = [step_ladder(accuracy, integrator, top, int(f), changes) for f in fine]
     done: list = [None] * len(systems)
     pending = {g: next(lad) for g, lad in enumerate(ladders)}
+    last: dict = {}
     first = True
     while pending:
         idx = list(pending)
@@ -188,7 +195,10 @@ def _ladders(systems, accuracy, integrator, max_steps) -> list:
                                    [pending[g][0] for g in idx],
                                    [pending[g][1] for g in idx], check=first)
         first = False
+        known = [k for k, g in enumerate(idx) if g in last]
+        changes.record([last[idx[k]] for k in known], [levels[k] for k in known])
         for g, level in zip(idx, levels, strict=True):
+            last[g] = level
             try:
                 pending[g] = ladders[g].send(level)
             except StopIteration as stop:

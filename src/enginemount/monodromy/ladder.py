@@ -32,7 +32,7 @@ if TYPE_CHECKING:
     from enginemount.monodromy.integrators.base import Level
 
 __all__ = ["initial_steps", "initial_steps_many", "step_ladder", "ladder_factor",
-           "asymptotic", "Outcome"]
+           "asymptotic", "Outcome", "LevelChanges"]
 
 
 def spectral_radii(systems, samples: int) -> np.ndarray:
@@ -160,6 +160,49 @@ def _matrix_difference(a: Level, b: Level) -> float:
     return math.sqrt(float(d @ d))
 
 
+def _differences(prev: list, new: list) -> list[tuple[float, float]]:
+    """``(_difference(a, b), _matrix_difference(a, b))`` for each pair of levels ``a, b``
+    of ``prev, new`` (one size): the matching of the multipliers batched where each entry
+    of ``a`` has its own nearest entry of ``b`` (the rule between two levels; the others
+    by :func:`~enginemount.monodromy.spectra.match_multipliers`), the same arithmetic as
+    one pair at a time."""
+    A = np.stack([a.multipliers for a in prev])
+    B = np.stack([b.multipliers for b in new])
+    cols = np.argmin(np.abs(A[:, :, None] - B[:, None, :]), axis=2)
+    ordered = np.sort(cols, axis=1)
+    own = (ordered[:, 1:] != ordered[:, :-1]).all(axis=1)
+    d = np.abs(np.take_along_axis(B, cols, axis=1) - A).max(axis=1).tolist()
+    out = []
+    for a, b, dg, ok in zip(prev, new, d, own.tolist(), strict=True):
+        out.append((float(dg) if ok else _difference(a, b),
+                    _matrix_difference(a, b)))
+    return out
+
+
+class LevelChanges:
+    """The changes between consecutive levels of many step ladders, computed a round at a
+    time (:meth:`record`, batched) and handed to each ladder (:meth:`between`); a pair not
+    recorded is computed when asked. The driver's bookkeeping: a ladder's result does not
+    depend on whether its changes were recorded."""
+
+    def __init__(self):
+        self._known: dict[int, tuple] = {}
+
+    def record(self, prev: list, new: list) -> None:
+        """Compute the changes from ``prev[g]`` to ``new[g]`` (levels of one size)."""
+        if not prev:
+            return
+        for a, b, ch in zip(prev, new, _differences(prev, new), strict=True):
+            self._known[id(b)] = (a, ch)
+
+    def between(self, a: Level, b: Level) -> tuple[float, float]:
+        """``(largest change of the multipliers, ||X_b - X_a||_F)`` from ``a`` to ``b``."""
+        entry = self._known.pop(id(b), None)
+        if entry is not None and entry[0] is a:
+            return entry[1]
+        return _difference(a, b), _matrix_difference(a, b)
+
+
 #: The most by which the monodromies' round-off may exceed their model
 #: (:attr:`~enginemount.monodromy.integrators.base.Level.matrix_floor`) and still be
 #: taken for round-off when their differences stall: the model counts the running
@@ -175,7 +218,8 @@ def _stalled(dX: float, dX_prev: float, matrix_floor: float) -> bool:
                 and dX <= STALL_MARGIN * matrix_floor)
 
 
-def step_ladder(accuracy: float, integrator, max_steps: int, fine: int):
+def step_ladder(accuracy: float, integrator, max_steps: int, fine: int,
+                changes: LevelChanges | None = None):
     """The step ladder of one point, as a generator: yields ``(steps, want_floor)``,
     receives the :class:`~enginemount.monodromy.integrators.base.Level` of that count,
     returns an :class:`Outcome`.
@@ -196,8 +240,10 @@ def step_ladder(accuracy: float, integrator, max_steps: int, fine: int):
     tongue's edge, both stop there instead of running to the step limit). It stops as
     ``"rough"`` when the coefficients' roughness on the step grid falls at less than half
     the smooth rate (:func:`~enginemount.monodromy.smoothness.is_rough`): the order is
-    lost, and differences of levels no longer bound the error.
+    lost, and differences of levels no longer bound the error. ``changes``: where the
+    driver computed the changes between levels for many ladders at once.
     """
+    changes = LevelChanges() if changes is None else changes
     order = integrator.order
     grow = integrator.grow
     coarse, mid, skip_coarse = integrator.first_levels(fine)
@@ -219,7 +265,7 @@ def step_ladder(accuracy: float, integrator, max_steps: int, fine: int):
         if N > max_steps:    # the limit: the finest level computed is the result
             return Outcome(lv_m, err, "limit")
         lv_f = yield N, True
-        d = _difference(lv_m, lv_f)
+        d, dX = changes.between(lv_m, lv_f)
         if integrator.nodes is not None and is_rough(
                 lv_m.roughness, lv_m.steps, lv_f.roughness, lv_f.steps, integrator.stages):
             return Outcome(lv_f, max(d, lv_f.floor), "rough")
@@ -229,7 +275,6 @@ def step_ladder(accuracy: float, integrator, max_steps: int, fine: int):
                                  lv_f.multipliers, c_steps):
             ratio = 2.0      # no extrapolation: the error is bounded by the difference
         err = d / (min(max(ratio, 2.0), top) - 1.0)
-        dX = _matrix_difference(lv_m, lv_f)
         stalled = _stalled(dX, dX_prev, lv_f.matrix_floor)
         if stalled:          # the monodromies agree no better: that is their error
             err = max(err, multiplier_bound(lv_f.kappa, dX, float(np.linalg.norm(lv_f.X))))

@@ -32,7 +32,7 @@ from enginemount.native.build import compile_twin
 from enginemount.native.rows import row_sampler
 
 __all__ = ["CoefficientSampler", "sampler_for", "function_cache", "COMPILE_MIN_INSTRUCTIONS",
-           "COMPILE_AFTER_SAMPLES", "SMALL_FACTOR"]
+           "COMPILE_AFTER_SAMPLES", "SMALL_FACTOR", "EXPAND_INSTRUCTIONS"]
 
 #: Packed Functions with fewer instructions than this are compiled only after
 #: :data:`SMALL_FACTOR` times :data:`COMPILE_AFTER_SAMPLES` samples (a twin in the compile
@@ -48,6 +48,10 @@ SMALL_FACTOR = 10
 #: is compiled: at 1-13 us a sample in the VM against 0.35 us compiled, 50,000 samples
 #: cost 0.05-0.65 s, about what one compile costs.
 COMPILE_AFTER_SAMPLES = 50_000
+
+#: The most instructions of a mapped VM Function written out as one SX Function
+#: (:meth:`CoefficientSampler._expands`): 1024 samples of a Function of 64 instructions.
+EXPAND_INSTRUCTIONS = 65_536
 
 _KEYS = ("M", "D", "K", "F")
 
@@ -174,15 +178,12 @@ class CoefficientSampler:
         starts = np.flatnonzero(np.r_[True, which[1:] != which[:-1]]) if t.size else \
             np.zeros(0, dtype=int)
         ends = np.r_[starts[1:], t.size]
-        short = []
-        for lo, hi in zip(starts, ends, strict=True):
+        long = (ends - starts) >= 64
+        for lo, hi in zip(starts[long].tolist(), ends[long].tolist(), strict=True):
             g = which[lo]
-            if hi - lo >= 64:
-                self.sample_flat(t[lo:hi], P[g], C[g], out=out[lo:hi])
-            else:
-                short.append(np.arange(lo, hi))
-        if short:
-            idx = np.concatenate(short)
+            self.sample_flat(t[lo:hi], P[g], C[g], out=out[lo:hi])
+        if not long.all():
+            idx = np.flatnonzero(~np.repeat(long, ends - starts))
             out[idx] = self.sample_flat_many(t[idx], P[which[idx]], C[which[idx]])
         return out
 
@@ -203,6 +204,8 @@ class CoefficientSampler:
         entry = self._maps.get(key)
         if entry is None:
             f = self.function.map(m, [False, not per_sample], [False])
+            if self._expands(m):
+                f = f.expand()
             buf, run = f.buffer()
             t = np.zeros(m)
             p = np.zeros((m if per_sample else 1) * self.packed.size1_in(1))
@@ -215,6 +218,18 @@ class CoefficientSampler:
             entry = (f, buf, run, t, p, out)
             self._maps[key] = entry
         return entry
+
+    def _expands(self, m: int) -> bool:
+        """Whether the mapped VM Function of ``m`` samples is expanded into one SX
+        Function (its instructions written out ``m`` times): a small Function's map then
+        costs 25-55 ns a sample instead of 130-270 (the VM's per-call overhead, measured
+        on a two-DOF system of 12 instructions), the same operations in the same order
+        (bit-identical, tested). Not the compiled twin (an external Function), and not
+        past :data:`EXPAND_INSTRUCTIONS` written-out instructions (building costs about
+        0.3 us each, once per mapped size)."""
+        f = self.function
+        return (f.is_a("SXFunction")
+                and f.n_instructions() * m <= EXPAND_INSTRUCTIONS)
 
     def sample_flat_many(self, t: np.ndarray, P: np.ndarray,
                          constants: np.ndarray) -> np.ndarray:

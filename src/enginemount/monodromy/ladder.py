@@ -52,7 +52,10 @@ def spectral_radii(systems, samples: int) -> np.ndarray:
     G = len(systems)
     rows = np.arange(G * samples).reshape(G, samples)
     patterns: dict[tuple, list[int]] = {}
-    for g, groups in enumerate(segment_groups(flat, np.full(G, samples), n)):
+    found = segment_groups(flat, np.full(G, samples), n)
+    if found.count(found[0]) == G:          # one pattern for all systems
+        patterns[found[0]] = list(range(G))
+    for g, groups in enumerate(found if not patterns else ()):
         patterns.setdefault(groups, []).append(g)
     rho = np.empty(G)
     for groups, members in patterns.items():

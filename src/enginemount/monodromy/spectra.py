@@ -85,14 +85,17 @@ def block_spectra(Xs: np.ndarray, steps=None, peaks=None, with_kappa: bool = Fal
     nz = Xs != 0
     nz |= nz.transpose(0, 2, 1)
     seen: dict[bytes, tuple] = {}           # one component search per distinct pattern
-    for k, key in enumerate(np.packbits(nz.reshape(len(Xs), -1), axis=1)):
+    keys = np.packbits(nz.reshape(len(Xs), -1), axis=1)
+    if len(keys) and (keys == keys[0]).all():     # one pattern for all
+        patterns[components(nz[0])] = list(range(len(Xs)))
+    for k, key in enumerate(keys if not patterns else ()):
         kb = key.tobytes()
         blocks = seen.get(kb)
         if blocks is None:
             blocks = seen[kb] = components(nz[k])
         patterns.setdefault(blocks, []).append(k)
     for blocks, sel in patterns.items():
-        sub = Xs[sel]
+        sub = Xs if len(sel) == len(Xs) else Xs[sel]
         parts, kappa = [], np.zeros(len(sel))
         for blk in blocks:
             B = sub[:, blk][:, :, blk] if len(blocks) > 1 else sub

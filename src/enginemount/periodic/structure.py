@@ -62,6 +62,8 @@ def segment_groups(flat: np.ndarray, rows, n: int,
     nz = nz.reshape(len(peaks), 3, n, n).any(axis=1)
     nz |= nz.transpose(0, 2, 1)
     keys = np.packbits(nz.reshape(len(peaks), -1), axis=1)
+    if len(keys) and (keys == keys[0]).all():      # one pattern (most batches): one search
+        return [components(nz[0])] * len(keys)
     out, seen = [], {}
     for k, key in enumerate(keys):
         kb = key.tobytes()

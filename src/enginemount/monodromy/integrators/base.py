@@ -163,7 +163,7 @@ class Integrator:
         prods = self.products(systems, steps, check)
         Xs = np.stack([p.X for p in prods])
         want = np.asarray(want, dtype=bool)
-        counts = np.array([sum(r.count for r in sy.runs(N))
+        counts = np.array([sum(r.count for r in sy.runs(N)) if sy.breakpoints else int(N)
                            for sy, N in zip(systems, steps, strict=True)])
         peaks = np.array([p.peak for p in prods])
         b = np.empty((len(Xs), Xs.shape[1]), dtype=complex)

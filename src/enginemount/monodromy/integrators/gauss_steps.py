@@ -288,8 +288,12 @@ def _step_batch(seg, flat, batch, Xb, c, n, split_dofs, first=False):
     peaks = segment_peaks(flat, counts * s, n)
     pieces: dict[tuple, list[int]] = {}
     if split_dofs:
-        for j, groups_ in enumerate(segment_groups(flat, counts * s, n, peaks)):
-            pieces.setdefault(groups_, []).append(j)
+        found = segment_groups(flat, counts * s, n, peaks)
+        if found.count(found[0]) == len(found):     # one pattern for all pieces
+            pieces[found[0]] = list(range(len(batch)))
+        else:
+            for j, groups_ in enumerate(found):
+                pieces.setdefault(groups_, []).append(j)
     else:
         pieces[(tuple(range(n)),)] = list(range(len(batch)))
     peak2 = np.zeros(len(batch))

@@ -238,7 +238,7 @@ def _run(systems, accuracy, integrator, max_steps, keep_monodromy=True):
     traces = [o.level.trace for o in outcomes]
     integrals = integrator.trace_integrals(systems, traces)
     # the canonical order and det X of all points at once (one size here: see floquet_many)
-    b = np.stack([o.level.multipliers for o in outcomes])
+    b = np.array([o.level.multipliers for o in outcomes])
     b = np.take_along_axis(b, multiplier_orders(b), axis=1)
     dets = _determinants([o.level for o in outcomes], b)
     asked = _Asked(accuracy, integrator.name, keep_monodromy, max_steps)
@@ -254,7 +254,7 @@ def _determinants(levels, b: np.ndarray) -> np.ndarray:
     have = [g for g, lv in enumerate(levels) if lv.X is not None]
     if have:
         with np.errstate(over="ignore", invalid="ignore"):
-            out[have] = np.linalg.det(np.stack([levels[g].X for g in have]))
+            out[have] = np.linalg.det(np.array([levels[g].X for g in have]))
     return out
 
 

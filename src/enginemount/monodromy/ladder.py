@@ -25,8 +25,9 @@ from enginemount.monodromy.smoothness import is_rough
 from enginemount.monodromy.spectra import match_multipliers, multiplier_bound
 from enginemount.periodic.checks import check_samples
 from enginemount.periodic.coefficients import split_flat, state_matrices
+from enginemount.periodic.samples import sample_at
 from enginemount.periodic.structure import segment_groups
-from enginemount.periodic.system import PeriodicSystem, sample_many
+from enginemount.periodic.system import PeriodicSystem
 
 if TYPE_CHECKING:
     from enginemount.monodromy.integrators.base import Level
@@ -41,9 +42,9 @@ def spectral_radii(systems, samples: int) -> np.ndarray:
     n = systems[0].n
     # as numpy's linspace(0, T, samples, endpoint=False), for all systems at once
     T = np.array([sy.period for sy in systems])
-    t = list(np.arange(samples)[None, :] * (T[:, None] / samples))
-    flat, which = sample_many(systems, t)
-    tt = np.concatenate(t)
+    tt = (np.arange(samples)[None, :] * (T[:, None] / samples)).ravel()
+    which = np.repeat(np.arange(len(systems)), samples)
+    flat = sample_at(systems, tt, which)
     check_samples(flat, n, tt, which)   # these too: equispaced times may hit a singular M
     order = systems[0].order
     P = state_matrices(split_flat(flat, n, tt), order)
@@ -169,8 +170,8 @@ def _differences(prev: list, new: list) -> list[tuple[float, float]]:
     of ``a`` has its own nearest entry of ``b`` (the rule between two levels; the others
     by :func:`~enginemount.monodromy.spectra.match_multipliers`), the same arithmetic as
     one pair at a time."""
-    A = np.stack([a.multipliers for a in prev])
-    B = np.stack([b.multipliers for b in new])
+    A = np.array([a.multipliers for a in prev])
+    B = np.array([b.multipliers for b in new])
     cols = np.argmin(np.abs(A[:, :, None] - B[:, None, :]), axis=2)
     ordered = np.sort(cols, axis=1)
     own = (ordered[:, 1:] != ordered[:, :-1]).all(axis=1)

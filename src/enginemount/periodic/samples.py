@@ -44,11 +44,11 @@ def sample_at(systems, t: np.ndarray, which: np.ndarray) -> np.ndarray:
         sampler = first.sampler
         missing = [s for s in systems if getattr(s, "_constants", None) is None]
         if missing:
-            rows = sampler.constants_many(np.stack([s.parameter_values for s in missing]))
+            rows = sampler.constants_many(np.array([s.parameter_values for s in missing]))
             for s, row in zip(missing, rows, strict=True):
                 s._constants = row
-        return sampler.sample_rows(t, which, np.stack([s.parameter_values for s in systems]),
-                                   np.stack([s._constants for s in systems]))
+        return sampler.sample_rows(t, which, np.array([s.parameter_values for s in systems]),
+                                   np.array([s._constants for s in systems]))
     parts = []
     for g, s in enumerate(systems):
         tg = t[which == g]

@@ -161,7 +161,7 @@ class Integrator:
         (:func:`~enginemount.monodromy.spectra.block_spectra`), batched.
         """
         prods = self.products(systems, steps, check)
-        Xs = np.stack([p.X for p in prods])
+        Xs = np.array([p.X for p in prods])
         want = np.asarray(want, dtype=bool)
         counts = np.array([sum(r.count for r in sy.runs(N)) if sy.breakpoints else int(N)
                            for sy, N in zip(systems, steps, strict=True)])

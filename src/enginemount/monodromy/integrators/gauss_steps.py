@@ -351,28 +351,29 @@ def monodromy_gauss_many(systems, steps, stages: int = 8, check: bool = True,
     for members in groups.values():
         n, first = systems[members[0]].n, systems[members[0]].order == 1
         m = systems[members[0]].states
-        X = dict(zip(members, np.broadcast_to(np.eye(m), (len(members), m, m)).copy(),
-                     strict=True))
-        peak2 = {g: float(m) for g in members}
+        # running products and their peaks, one row per member (local index)
+        local = dict(zip(members, range(len(members)), strict=True))
+        X = np.broadcast_to(np.eye(m), (len(members), m, m)).copy()
+        peak2 = np.full(len(members), float(m))
         meter = RoughnessMeter(len(systems), n, c)
         items = [(g, systems[g].runs(steps[g])) for g in members]
         for batch in _batches(items, batch_steps):
             group = [systems[g] for g, _, _, _ in batch]
+            rows = np.array([local[g] for g, _, _, _ in batch])
             t, which = _node_times(batch, c)
             flat = sample_at(group, t, which)
             if check:
                 check_samples(flat, n, t, which)
-            Xb = np.stack([X[g] for g, _, _, _ in batch])
+            Xb = X[rows]
             pk, scales = _step_batch(seg, flat, batch, Xb, c, n, split_dofs, first)
             if not np.isfinite(Xb).all():
                 check_samples(flat, n, t, which)   # a non-finite value?
                 raise ModelError("Gauss-Legendre step matrices (or their product) are "
                                  "not finite")
             meter.feed(flat, [(g, cnt, first > 0) for g, _, first, cnt in batch], scales)
-            for (g, _, _, _), Xg, p in zip(batch, Xb, pk, strict=True):
-                X[g] = Xg
-                peak2[g] = max(peak2[g], float(p))
+            X[rows] = Xb                  # each member at most once per batch
+            peak2[rows] = np.maximum(peak2[rows], pk)
         rough = meter.roughness()
-        for g in members:
-            out[g] = Product(X[g], math.sqrt(peak2[g]), float(rough[g]))
+        for g, Xg, p2 in zip(members, X, np.sqrt(peak2).tolist(), strict=True):
+            out[g] = Product(Xg, p2, float(rough[g]))
     return out if details else [p.X for p in out]

@@ -77,3 +77,16 @@ def test_a_large_first_order_system_with_uncoupled_groups():
     ref = sol.y[:, -1].reshape(30, 30)
     r = floquet(system, accuracy=1e-10)
     assert np.abs(r.monodromy - ref).max() <= 1e-10 * np.abs(ref).max()
+
+
+def test_the_first_guess_radius_shortcuts_agree_with_the_general_solver():
+    """ladder._radius reads a diagonal, or uses the symmetric solver on symmetric
+    matrices: the same largest |eigenvalue| as numpy's general solver (to round-off)."""
+    from enginemount.monodromy.ladder import _radius
+
+    rng = np.random.default_rng(5)
+    A = rng.standard_normal((3, 30, 30))
+    diag = np.stack([np.diag(rng.standard_normal(30)) for _ in range(3)])
+    for B in (A, A + A.transpose(0, 2, 1), diag):
+        ref = np.abs(np.linalg.eigvals(B)).max(axis=1)
+        np.testing.assert_allclose(_radius(B), ref, rtol=1e-13, atol=0)

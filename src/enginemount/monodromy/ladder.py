@@ -83,12 +83,24 @@ def _group_radius(P: np.ndarray, grp: list, n: int, order: int, whole: bool) -> 
         rows = [n + i for i in grp]
         MK = P[:, rows][:, :, grp]
         MD = P[:, rows][:, :, rows]
-        k = np.abs(np.linalg.eigvals(MK)).max(axis=1)
-        d = np.abs(np.linalg.eigvals(MD)).max(axis=1)
+        k, d = _radius(MK), _radius(MD)
         return 0.5 * d + np.sqrt(0.25 * d * d + k)
     idx = grp + ([] if order == 1 else [n + i for i in grp])
     block = P if whole else P[:, idx][:, :, idx]
     return np.abs(np.linalg.eigvals(block)).max(axis=1)
+
+
+def _radius(A: np.ndarray) -> np.ndarray:
+    """Largest ``|eigenvalue|`` of each matrix of ``A`` (m, k, k): read off the diagonal
+    where every matrix is diagonal (``M^-1 D`` of a diagonal damping), by the symmetric
+    solver where every matrix is symmetric (``M^-1 K`` with ``M = I``: a third of the
+    general solver's time at ``k = 100``), else the general one."""
+    k = A.shape[1]
+    if not A.reshape(len(A), -1)[:, ~np.eye(k, dtype=bool).ravel()].any():
+        return np.abs(np.diagonal(A, axis1=1, axis2=2)).max(axis=1)
+    if np.array_equal(A, A.transpose(0, 2, 1)):
+        return np.abs(np.linalg.eigvalsh(A)).max(axis=1)
+    return np.abs(np.linalg.eigvals(A)).max(axis=1)
 
 
 def initial_steps(system: PeriodicSystem, accuracy: float, samples: int = 32,

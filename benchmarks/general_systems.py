@@ -102,7 +102,10 @@ def family(quick: bool):
     same = all(np.array_equal(a.multipliers, b.multipliers) for a, b in zip(many, loop,
                                                                            strict=True))
     g = len(grid)
-    print(f"1. Family of {g} two-DOF systems (a traced Python K(t, p), shared), accuracy 1e-8")
+    how = "its compiled twin (in the compile cache)" if base.sampler.rows is not None else \
+        "CasADi's virtual machine (no twin compiled yet)"
+    print(f"1. Family of {g} two-DOF systems (a traced Python K(t, p), shared), accuracy 1e-8;"
+          f" K sampled by {how}")
     print(f"   DOP853 one at a time, numpy rhs:      {td:7.3f} s ({1e3 * td / g:.2f} ms a point)"
           f"   largest true error {e_dop:.1e}")
     print(f"   DOP853, reference_adaptive.py:        {ta:7.3f} s ({1e3 * ta / g:.2f} ms a point)")

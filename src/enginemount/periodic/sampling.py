@@ -32,7 +32,8 @@ from enginemount.native.build import compile_twin
 from enginemount.native.rows import row_sampler
 
 __all__ = ["CoefficientSampler", "sampler_for", "function_cache", "COMPILE_MIN_INSTRUCTIONS",
-           "COMPILE_AFTER_SAMPLES", "SMALL_FACTOR", "EXPAND_INSTRUCTIONS"]
+           "COMPILE_AFTER_SAMPLES", "SMALL_FACTOR", "EXPAND_INSTRUCTIONS",
+           "EXPAND_MAX_FUNCTION"]
 
 #: Packed Functions with fewer instructions than this are compiled only after
 #: :data:`SMALL_FACTOR` times :data:`COMPILE_AFTER_SAMPLES` samples (a twin in the compile
@@ -52,6 +53,11 @@ COMPILE_AFTER_SAMPLES = 50_000
 #: The most instructions of a mapped VM Function written out as one SX Function
 #: (:meth:`CoefficientSampler._expands`): 1024 samples of a Function of 64 instructions.
 EXPAND_INSTRUCTIONS = 65_536
+
+#: Only Functions of at most this many instructions are written out: their VM cost is
+#: the per-sample call, not the instructions (a chain of 100 masses has 705 instructions,
+#: whose written-out map of 64 samples costs 10 ms to build, more than it saves).
+EXPAND_MAX_FUNCTION = 64
 
 _KEYS = ("M", "D", "K", "F")
 
@@ -226,10 +232,11 @@ class CoefficientSampler:
         on a two-DOF system of 12 instructions), the same operations in the same order
         (bit-identical, tested). Not the compiled twin (an external Function), and not
         past :data:`EXPAND_INSTRUCTIONS` written-out instructions (building costs about
-        0.3 us each, once per mapped size)."""
+        0.3 us each, once per mapped size), and only Functions of at most
+        :data:`EXPAND_MAX_FUNCTION` instructions."""
         f = self.function
-        return (f.is_a("SXFunction")
-                and f.n_instructions() * m <= EXPAND_INSTRUCTIONS)
+        k = f.n_instructions() if f.is_a("SXFunction") else EXPAND_MAX_FUNCTION + 1
+        return k <= EXPAND_MAX_FUNCTION and k * m <= EXPAND_INSTRUCTIONS
 
     def sample_flat_many(self, t: np.ndarray, P: np.ndarray,
                          constants: np.ndarray) -> np.ndarray:

@@ -59,6 +59,11 @@ __all__ = ["Product", "monodromy_gauss", "gauss_product", "monodromy_gauss_many"
 #: cache; larger batches were 10 % slower per step).
 BATCH_STEPS = 256
 
+#: Width of the 6-DOF model's sample rows: narrower rows (smaller systems) take
+#: proportionally more steps per call, the same bytes of samples (a two-DOF system's
+#: rows are 14 wide: 2048 steps, one call for a round of 200 points instead of four).
+_WIDE_ROWS = 114
+
 #: Nodes per vectorised chunk of the numpy step.
 _NODES_PER_CHUNK = 2048
 
@@ -321,7 +326,8 @@ def monodromy_gauss_many(systems, steps, stages: int = 8, check: bool = True,
 
     Systems that share a coefficient Function (the points of a sweep or chart) are
     sampled and stepped together, ``batch_steps`` steps per call of the compiled
-    kernel (:func:`~enginemount.native.floquet_kernels.segments_kernel`). Each system's
+    kernel (:func:`~enginemount.native.floquet_kernels.segments_kernel`; more for systems
+    smaller than 6 DOFs, in proportion to their sample rows). Each system's
     matrix is computed from its own samples by the same per-step arithmetic whatever
     else is in the batch, so it does not depend on the batch (tested). Without the
     kernel (or ``native=False``), or for numpy-backed systems, the numpy step one
@@ -357,7 +363,8 @@ def monodromy_gauss_many(systems, steps, stages: int = 8, check: bool = True,
         peak2 = np.full(len(members), float(m))
         meter = RoughnessMeter(len(systems), n, c)
         items = [(g, systems[g].runs(steps[g])) for g in members]
-        for batch in _batches(items, batch_steps):
+        per_call = batch_steps * max(1, _WIDE_ROWS // (3 * n * n + n))
+        for batch in _batches(items, per_call):
             group = [systems[g] for g, _, _, _ in batch]
             rows = np.array([local[g] for g, _, _, _ in batch])
             t, which = _node_times(batch, c)

@@ -230,7 +230,7 @@ STALL_MARGIN = 1e4
 def _stalled(dX: float, dX_prev: float, matrix_floor: float) -> bool:
     """The monodromies' differences stopped falling (by half from one pair of levels to
     the next) at a size that round-off can explain (:data:`STALL_MARGIN`)."""
-    return bool(np.isfinite(dX) and np.isfinite(dX_prev) and dX > 0.5 * dX_prev
+    return bool(math.isfinite(dX) and math.isfinite(dX_prev) and dX > 0.5 * dX_prev
                 and dX <= STALL_MARGIN * matrix_floor)
 
 
@@ -262,6 +262,7 @@ def step_ladder(accuracy: float, integrator, max_steps: int, fine: int,
     changes = LevelChanges() if changes is None else changes
     order = integrator.order
     grow = integrator.grow
+    measures, stages = integrator.nodes is not None, integrator.stages   # (properties)
     coarse, mid, skip_coarse = integrator.first_levels(fine)
     mid = min(mid, max_steps)
     skip_coarse = skip_coarse or coarse >= mid
@@ -282,8 +283,8 @@ def step_ladder(accuracy: float, integrator, max_steps: int, fine: int,
             return Outcome(lv_m, err, "limit")
         lv_f = yield N, True
         d, dX = changes.between(lv_m, lv_f)
-        if integrator.nodes is not None and is_rough(
-                lv_m.roughness, lv_m.steps, lv_f.roughness, lv_f.steps, integrator.stages):
+        if measures and is_rough(lv_m.roughness, lv_m.steps, lv_f.roughness, lv_f.steps,
+                                 stages):
             return Outcome(lv_f, max(d, lv_f.floor), "rough")
         top = (lv_f.steps / lv_m.steps) ** order
         ratio = d_prev / d if d > 0 else top

@@ -22,6 +22,7 @@ at ``t = 0 = T`` is always a step boundary and is not measured.
 
 from __future__ import annotations
 
+import math
 from functools import cache
 
 import numpy as np
@@ -162,7 +163,7 @@ def is_rough(coarse: float, coarse_steps: int, fine: float, fine_steps: int,
     """True when the roughness did not fall at least at half the smooth rate
     (``(N_f / N_c)^(s/2)``) between two step counts while above
     :data:`ROUGHNESS_FLOOR`: the coefficients jump or kink inside the steps."""
-    if not (np.isfinite(coarse) and np.isfinite(fine)) or fine <= ROUGHNESS_FLOOR:
+    if not (math.isfinite(coarse) and math.isfinite(fine)) or fine <= ROUGHNESS_FLOOR:
         return False
     if fine_steps <= coarse_steps:
         return False

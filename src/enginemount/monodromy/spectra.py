@@ -17,6 +17,7 @@ import numpy as np
 from enginemount.monodromy.assignment import linear_assignment
 from enginemount.native.floquet_kernels import trace_kernel
 from enginemount.periodic.coefficients import split_flat
+from enginemount.periodic.samples import sample_at
 from enginemount.periodic.structure import components
 from enginemount.periodic.system import PeriodicSystem, sample_many
 
@@ -248,7 +249,7 @@ def trace_integrals_of(systems, native: bool = True) -> np.ndarray:
     constant = [g for g, sy in enumerate(systems) if _constant_trace(sy)]
     if constant:
         group = [systems[g] for g in constant]
-        flat, _ = sample_many(group, [np.zeros(1)] * len(group))
+        flat = sample_at(group, np.zeros(len(group)), np.arange(len(group)))
         c = split_flat(flat, group[0].n, np.zeros(len(group)))
         tr = np.trace(np.linalg.solve(c.M, c.D), axis1=1, axis2=2)
         out[constant] = -tr * np.array([sy.period for sy in group])

@@ -205,8 +205,9 @@ class LevelChanges:
         self._known: dict[int, tuple] = {}
 
     def record(self, prev: list, new: list) -> None:
-        """Compute the changes from ``prev[g]`` to ``new[g]`` (levels of one size)."""
-        if not prev:
+        """Compute the changes from ``prev[g]`` to ``new[g]`` (levels of one size; of
+        mixed sizes nothing is recorded, and :meth:`between` computes each pair)."""
+        if not prev or len({lv.multipliers.shape for lv in (*prev, *new)}) > 1:
             return
         for a, b, ch in zip(prev, new, _differences(prev, new), strict=True):
             self._known[id(b)] = (a, ch)

@@ -56,12 +56,20 @@ def two_dof_dop853(eps, w, rtol):
     return sol.y[:, -1].reshape(4, 4)
 
 
-def _best(fn, runs: int):
+#: Processor time (s) of the fastest run of each configuration, next to the wall-clock
+#: times: on a machine shared with other jobs a short run and a long one lose different
+#: shares of the wall clock to them, their processor times much less.
+CPU: dict = {}
+
+
+def _best(fn, runs: int, key: str | None = None):
     best, out = np.inf, None
     for _ in range(runs):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         out = fn()
         best = min(best, time.perf_counter() - t0)
+        if key is not None:
+            CPU[key] = min(CPU.get(key, np.inf), time.process_time() - c0)
     return best, out
 
 
@@ -88,10 +96,11 @@ def family(quick: bool):
 
     times = {label: np.inf for label in ("many", "loop", "naive", "dop853")}
     for _ in range(2 if quick else 3):              # alternating, the fastest kept
-        tm, many = _best(lambda: floquet_many(systems, accuracy=1e-8), 1)
-        tl, loop = _best(lambda: [floquet(s, accuracy=1e-8) for s in systems], 1)
-        tn, _ = _best(naive, 1)
-        td, dop = _best(lambda: [two_dof_dop853(e, o, 1e-10) for e, o in grid], 1)
+        tm, many = _best(lambda: floquet_many(systems, accuracy=1e-8), 1, "many")
+        tl, loop = _best(lambda: [floquet(s, accuracy=1e-8) for s in systems], 1, "loop")
+        tn, _ = _best(naive, 1, "naive")
+        td, dop = _best(lambda: [two_dof_dop853(e, o, 1e-10) for e, o in grid], 1,
+                        "dop853")
         for key, value in (("many", tm), ("loop", tl), ("naive", tn), ("dop853", td)):
             times[key] = min(times[key], value)
     td = times["dop853"]
@@ -114,6 +123,10 @@ def family(quick: bool):
         tt = times[key]
         print(f"   {label:34s} {tt:7.3f} s ({1e3 * tt / g:.3f} ms a point): {td / tt:6.1f}x"
               f" the numpy-rhs DOP853, {ta / tt:6.1f}x reference_adaptive (target 50x)")
+    cd = CPU["dop853"]
+    print(f"   processor time, fastest run: DOP853 {cd:.3f} s; floquet_many {CPU['many']:.4f} s:"
+          f" {cd / CPU['many']:.1f}x; the loop {CPU['loop']:.3f} s: {cd / CPU['loop']:.1f}x;"
+          f" own systems {CPU['naive']:.3f} s: {cd / CPU['naive']:.1f}x")
     print(f"   floquet_many against the loop: {times['loop'] / times['many']:.1f}x faster a point"
           f" (target >= 1), identical multipliers: {same}; largest true error {e_ours:.1e}")
 
@@ -136,6 +149,13 @@ def chain_dop853(n, K0, K1, rtol, eps=0.3, omega=2.6):
     return sol.y[:, -1].reshape(2 * n, 2 * n)
 
 
+def cpu_ratios(n: int, every: bool) -> str:
+    """DOP853's processor time at each tolerance over ours (fastest runs)."""
+    ours = CPU[f"ours{n}{every}"]
+    return ", ".join(f"{CPU[f'dop{n}{every}{rtol}'] / ours:.1f}x"
+                     for rtol in (1e-10, 1e-12, 2.3e-14))
+
+
 def chains(quick: bool):
     floquet(chain(3, False)[0])                     # imports and kernels, not the point
     print("2. Spring chains: floquet at accuracy 1e-10 (monodromy, multipliers, error estimate)"
@@ -143,18 +163,20 @@ def chains(quick: bool):
           " / max |X_ref| against floquet at 40 steps (DOP853 cannot reach it: rtol 2.3e-14 is"
           " its tightest)")
     print("     n  modulated   floquet: first   repeat   first/repeat | DOP853 rtol 1e-10,"
-          " 1e-12, 2.3e-14 | ratio to each (target 3x) | errors: ours; DOP853 at each")
+          " 1e-12, 2.3e-14 | ratio to each (target 3x) | errors: ours; DOP853 at each |"
+          " the ratios in processor time")
     for n in ((10,) if quick else (10, 25, 50, 100)):
         for every in (False, True):
             s, K0, K1 = chain(n, every)
             t_first, r = _best(lambda s=s: floquet(s, accuracy=1e-10), 1)
-            t_rep, r = _best(lambda s=s: floquet(s, accuracy=1e-10), 3)
+            t_rep, r = _best(lambda s=s: floquet(s, accuracy=1e-10), 3, f"ours{n}{every}")
             ref = floquet(s, steps=40).monodromy
             scale = np.abs(ref).max()
             td, ed = [], []
             for rtol in (1e-10, 1e-12, 2.3e-14):
                 tt, X = _best(lambda n=n, K0=K0, K1=K1, rtol=rtol:
-                              chain_dop853(n, K0, K1, rtol), 1 if n >= 50 else 2)
+                              chain_dop853(n, K0, K1, rtol), 1 if n >= 50 else 2,
+                              f"dop{n}{every}{rtol}")
                 td.append(tt)
                 ed.append(np.abs(X - ref).max() / scale)
             e0 = np.abs(r.monodromy - ref).max() / scale
@@ -162,7 +184,8 @@ def chains(quick: bool):
             print(f"   {n:3d}  {label:9s}   {1e3 * t_first:8.1f} ms {1e3 * t_rep:7.1f} ms   "
                   f"{t_first / t_rep:4.2f} (<= 3) | {1e3 * td[0]:6.1f}, {1e3 * td[1]:6.1f}, "
                   f"{1e3 * td[2]:6.1f} ms | {td[0] / t_rep:4.1f}x, {td[1] / t_rep:4.1f}x, "
-                  f"{td[2] / t_rep:4.1f}x | {e0:.0e}; {ed[0]:.0e}, {ed[1]:.0e}, {ed[2]:.0e}")
+                  f"{td[2] / t_rep:4.1f}x | {e0:.0e}; {ed[0]:.0e}, {ed[1]:.0e}, {ed[2]:.0e}"
+                  f" | processor time: {cpu_ratios(n, every)}")
 
 
 def main(argv):

@@ -188,11 +188,15 @@ def _differences(prev: list, new: list) -> list[tuple[float, float]]:
     ordered = np.sort(cols, axis=1)
     own = (ordered[:, 1:] != ordered[:, :-1]).all(axis=1)
     d = np.abs(np.take_along_axis(B, cols, axis=1) - A).max(axis=1).tolist()
-    out = []
-    for a, b, dg, ok in zip(prev, new, d, own.tolist(), strict=True):
-        out.append((float(dg) if ok else _difference(a, b),
-                    _matrix_difference(a, b)))
-    return out
+    if all(a.X is not None for a in prev) and all(b.X is not None for b in new):
+        # the differences in one subtraction, each row's square sum as one pair's
+        rows = (np.array([b.X for b in new]) - np.array([a.X for a in prev])).reshape(
+            len(new), -1)
+        dX = [math.sqrt(float(r @ r)) for r in rows]
+    else:
+        dX = [_matrix_difference(a, b) for a, b in zip(prev, new, strict=True)]
+    return [(float(dg) if ok else _difference(a, b), x)
+            for a, b, dg, ok, x in zip(prev, new, d, own.tolist(), dX, strict=True)]
 
 
 class LevelChanges:

@@ -246,7 +246,14 @@ def trace_integrals_of(systems, native: bool = True) -> np.ndarray:
     :func:`piecewise_trace_integral` for systems with breakpoints."""
     systems = list(systems)
     out = np.zeros(len(systems))
-    constant = [g for g, sy in enumerate(systems) if _constant_trace(sy)]
+    known: dict[int, bool] = {}        # per coefficient Function (the points of a family)
+    constant = []
+    for g, sy in enumerate(systems):
+        key = id(sy.coefficients) if sy.backend == "casadi" else -1 - g
+        if key not in known:
+            known[key] = _constant_trace(sy)
+        if known[key]:
+            constant.append(g)
     if constant:
         group = [systems[g] for g in constant]
         flat = sample_at(group, np.zeros(len(group)), np.arange(len(group)))

@@ -175,8 +175,9 @@ class Integrator:
             b[want], cond[want], kappa[want] = block_spectra(
                 Xs[want], counts[want], peaks[want], with_kappa=True)
         mfloor = 4 * _U * np.sqrt(counts) * peaks
-        return [Level(int(N), X, bg, float(c), float(f), p.roughness, p.trace, float(k))
-                for N, X, bg, c, f, p, k in zip(counts, Xs, b, cond, mfloor, prods, kappa,
+        return [Level(N, X, bg, c, f, p.roughness, p.trace, k)      # (Python numbers)
+                for N, X, bg, c, f, p, k in zip(counts.tolist(), Xs, b, cond.tolist(),
+                                                mfloor.tolist(), prods, kappa.tolist(),
                                                 strict=True)]
 
     def trace_integrals(self, systems, traces) -> np.ndarray:

@@ -56,6 +56,7 @@ def kernel_tableau(stages: int) -> np.ndarray:
     return T
 
 
+@cache
 def pade_error_constant(stages: int) -> float:
     """``(s!)^2 / ((2s)! (2s+1)!)``: the local error constant of ``s``-stage Gauss."""
     s = int(stages)

@@ -160,12 +160,10 @@ class Integrator:
         :meth:`products`, then the spectra block by block
         (:func:`~enginemount.monodromy.spectra.block_spectra`), batched.
         """
-        prods = self.products(systems, steps, check)
-        Xs = np.array([p.X for p in prods])
+        Xs, peaks, rough, traces = self.product_arrays(systems, steps, check)
         want = np.asarray(want, dtype=bool)
         counts = np.array([sum(r.count for r in sy.runs(N)) if sy.breakpoints else int(N)
                            for sy, N in zip(systems, steps, strict=True)])
-        peaks = np.array([p.peak for p in prods])
         b = np.empty((len(Xs), Xs.shape[1]), dtype=complex)
         cond = np.full(len(Xs), np.nan)
         kappa = np.full(len(Xs), np.nan)
@@ -175,10 +173,17 @@ class Integrator:
             b[want], cond[want], kappa[want] = block_spectra(
                 Xs[want], counts[want], peaks[want], with_kappa=True)
         mfloor = 4 * _U * np.sqrt(counts) * peaks
-        return [Level(N, X, bg, c, f, p.roughness, p.trace, k)      # (Python numbers)
-                for N, X, bg, c, f, p, k in zip(counts.tolist(), Xs, b, cond.tolist(),
-                                                mfloor.tolist(), prods, kappa.tolist(),
-                                                strict=True)]
+        return [Level(N, X, bg, c, f, r, tr, k)      # (Python numbers)
+                for N, X, bg, c, f, r, tr, k in zip(counts.tolist(), Xs, b, cond.tolist(),
+                                                    mfloor.tolist(), rough, traces,
+                                                    kappa.tolist(), strict=True)]
+
+    def product_arrays(self, systems, steps, check: bool = True) -> tuple:
+        """:meth:`products` as ``(X (G, m, m), peak (G,), roughness, trace)`` (the last
+        two lists), for :meth:`levels`."""
+        prods = self.products(systems, steps, check)
+        return (np.array([p.X for p in prods]), np.array([p.peak for p in prods]),
+                [p.roughness for p in prods], [p.trace for p in prods])
 
     def trace_integrals(self, systems, traces) -> np.ndarray:
         """Integrals of ``tr P`` over the period, given the last level's ``traces``:

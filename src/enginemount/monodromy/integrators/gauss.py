@@ -18,10 +18,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from enginemount.monodromy.integrators import MAX_STEPS
 from enginemount.monodromy.integrators.base import Integrator, Product
 from enginemount.monodromy.integrators.gauss_steps import (
     BATCH_STEPS,
+    gauss_many_parts,
     gauss_product,
     monodromy_gauss,
     monodromy_gauss_many,
@@ -116,6 +119,13 @@ class GaussLegendre(Integrator):
                                     batch_steps=self.batch_steps,
                                     split_dofs=self.split_dofs, native=self.native,
                                     details=True)
+
+    def product_arrays(self, systems, steps, check: bool = True) -> tuple:
+        """:meth:`products` as arrays, without a :class:`Product` per system
+        (:func:`~enginemount.monodromy.integrators.gauss_steps.gauss_many_parts`)."""
+        X, peak, rough = gauss_many_parts(systems, steps, self.stages, check,
+                                          self.batch_steps, self.split_dofs, self.native)
+        return np.array(X), np.array(peak), rough, [None] * len(X)
 
     def trace_integrals(self, systems, traces):
         return trace_integrals_of(systems, native=self.native)

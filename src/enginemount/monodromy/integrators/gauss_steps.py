@@ -52,6 +52,7 @@ from enginemount.periodic.structure import segment_groups, segment_peaks
 from enginemount.periodic.system import PeriodicSystem
 
 __all__ = ["Product", "monodromy_gauss", "gauss_product", "monodromy_gauss_many",
+           "gauss_many_parts",
            "running_product", "BATCH_STEPS"]
 
 #: Steps per batched call of :func:`monodromy_gauss_many` (its sample buffer is then
@@ -339,6 +340,18 @@ def monodromy_gauss_many(systems, steps, stages: int = 8, check: bool = True,
     -------
     list of ndarray, shape (2n, 2n), or with ``details`` of :class:`Product`
     """
+    X, peak, rough = gauss_many_parts(systems, steps, stages, check, batch_steps,
+                                      split_dofs, native)
+    if not details:
+        return X
+    return [Product(x, p, r) for x, p, r in zip(X, peak, rough, strict=True)]
+
+
+def gauss_many_parts(systems, steps, stages: int = 8, check: bool = True,
+                     batch_steps: int = BATCH_STEPS, split_dofs: bool = True,
+                     native: bool = True) -> tuple[list, list, list]:
+    """:func:`monodromy_gauss_many` as lists of the monodromies, the running products'
+    largest norms and the roughness (no :class:`Product` per system for many points)."""
     systems, steps = list(systems), [int(N) for N in steps]
     if any(N < 1 for N in steps):
         raise ValueError(f"`steps` must be >= 1, got {min(steps)}")
@@ -382,5 +395,6 @@ def monodromy_gauss_many(systems, steps, stages: int = 8, check: bool = True,
             peak2[rows] = np.maximum(peak2[rows], pk)
         rough = meter.roughness()
         for g, Xg, p2 in zip(members, X, np.sqrt(peak2).tolist(), strict=True):
-            out[g] = Product(Xg, p2, float(rough[g]))
-    return out if details else [p.X for p in out]
+            out[g] = (Xg, p2, float(rough[g]))
+    parts = [o if isinstance(o, tuple) else (o.X, o.peak, o.roughness) for o in out]
+    return [p[0] for p in parts], [p[1] for p in parts], [p[2] for p in parts]

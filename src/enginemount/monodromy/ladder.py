@@ -38,7 +38,13 @@ __all__ = ["initial_steps", "initial_steps_many", "step_ladder", "ladder_factor"
 
 def spectral_radii(systems, samples: int) -> np.ndarray:
     """Largest ``|eigenvalue|`` of ``P(t)`` over ``samples`` equispaced times, per system."""
-    systems = list(systems)
+    flat, P, T = _state_samples(list(systems), samples)
+    return _radii(flat, P, systems[0].n, systems[0].order, samples, T)
+
+
+def _state_samples(systems, samples: int):
+    """The coefficient rows and state matrices of ``systems`` at ``samples`` equispaced
+    times each (the masses checked), and the periods."""
     n = systems[0].n
     # as numpy's linspace(0, T, samples, endpoint=False), for all systems at once
     T = np.array([sy.period for sy in systems])
@@ -46,11 +52,14 @@ def spectral_radii(systems, samples: int) -> np.ndarray:
     which = np.repeat(np.arange(len(systems)), samples)
     flat = sample_at(systems, tt, which)
     check_samples(flat, n, tt, which)   # these too: equispaced times may hit a singular M
-    order = systems[0].order
-    P = state_matrices(split_flat(flat, n, tt), order)
+    return flat, state_matrices(split_flat(flat, n, tt), systems[0].order), T
+
+
+def _radii(flat, P, n: int, order: int, samples: int, T) -> np.ndarray:
+    """:func:`spectral_radii` from the samples of :func:`_state_samples`."""
     # Group by group where a system's DOFs split (its own samples, as the stepping
     # does): each group's state matrix has the group's eigenvalues.
-    G = len(systems)
+    G = len(T)
     rows = np.arange(G * samples).reshape(G, samples)
     patterns: dict[tuple, list[int]] = {}
     found = segment_groups(flat, np.full(G, samples), n)
@@ -65,7 +74,28 @@ def spectral_radii(systems, samples: int) -> np.ndarray:
         for grp in groups:
             r = np.maximum(r, _group_radius(sub, list(grp), n, order, len(groups) == 1))
         rho[members] = r.reshape(len(members), samples).max(axis=1)
-    return np.maximum(rho, 1e-12 / np.array([sy.period for sy in systems]))
+    return np.maximum(rho, 1e-12 / T)
+
+
+def _radius_bounds(P: np.ndarray, n: int, order: int, samples: int) -> np.ndarray:
+    """An upper bound of each system's spectral radius over its samples, from norms: a
+    first-order ``P``'s largest row sum, and for ``P = [[0, I], [A, B]]``
+    ``d / 2 + sqrt(d^2 / 4 + k)`` with ``k = ||A||``, ``d = ||B||`` (row sums: an
+    eigenvalue ``l`` has ``l^2 x = A x + l B x``, so ``|l|^2 <= k + |l| d``). It also
+    bounds :func:`_group_radius`'s estimate for large groups (which grows with ``k`` and
+    ``d``)."""
+    if order == 1:
+        r = np.abs(P).sum(axis=2).max(axis=1)
+    else:
+        k = np.abs(P[:, n:, :n]).sum(axis=2).max(axis=1)
+        d = np.abs(P[:, n:, n:]).sum(axis=2).max(axis=1)
+        r = 0.5 * d + np.sqrt(0.25 * d * d + k)
+    return r.reshape(-1, samples).max(axis=1)
+
+
+#: Relative margin of :func:`_radius_bounds` over a computed spectral radius (whose
+#: round-off, for an ill-conditioned eigenvalue, may exceed the unit round-off).
+BOUND_MARGIN = 1e-6
 
 
 #: DOF groups of this many DOFs or more take :func:`_group_radius`'s estimate from
@@ -125,9 +155,29 @@ def initial_steps_many(systems, accuracy: float, samples: int = 32,
     (RK4 ``samples``, Gauss-Legendre 3)."""
     integrator = integrator_for(method)
     systems = list(systems)
-    rhoT = spectral_radii(systems, integrator.spectral_samples(samples)) \
-        * np.array([sy.period for sy in systems])
-    return np.array([integrator.initial_steps(x, accuracy) for x in rhoT], dtype=int)
+    samples = integrator.spectral_samples(samples)
+    flat, P, T = _state_samples(systems, samples)
+    n, order = systems[0].n, systems[0].order
+
+    def guess(rho, periods):
+        return np.array([integrator.initial_steps(x, accuracy) for x in rho * periods],
+                        dtype=int)
+
+    # The guess does not decrease with rho (the integrators' initial_steps): where a
+    # bound of rho gives the count of rho's floor, that is the count, and no eigenvalues
+    # are needed (systems with few oscillations a period).
+    floor = 1e-12 / T
+    lowest, back = np.unique(floor * T, return_inverse=True)    # (one value, or a few)
+    fine = guess(lowest, 1.0)[back.ravel()]
+    bound = _radius_bounds(P, n, order, samples) * (1.0 + BOUND_MARGIN)
+    ok = np.flatnonzero(np.isfinite(bound))
+    settled = ok[guess(np.maximum(bound[ok], floor[ok]), T[ok]) == fine[ok]]
+    rest = np.setdiff1d(np.arange(len(T)), settled)
+    if rest.size:
+        rows = (rest[:, None] * samples + np.arange(samples)[None, :]).ravel()
+        fine[rest] = guess(_radii(flat[rows], P[rows], n, order, samples, T[rest]),
+                           T[rest])
+    return fine
 
 
 def ladder_factor(order: int) -> float:

@@ -121,7 +121,10 @@ class Integrator:
         return min(samples, 3)
 
     def initial_steps(self, rho_t: float, accuracy: float) -> int:
-        """First guess of the steps from ``rho T`` for an accuracy on the multipliers."""
+        """First guess of the steps from ``rho T`` for an accuracy on the multipliers;
+        it must not decrease as ``rho_t`` grows (the first guess skips the eigenvalues
+        where a bound of ``rho`` gives the count of its floor:
+        :func:`~enginemount.monodromy.ladder.initial_steps_many`)."""
         raise NotImplementedError
 
     def first_levels(self, fine: int) -> tuple[int, int, bool]:

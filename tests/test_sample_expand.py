@@ -40,3 +40,19 @@ def test_expanded_mapped_calls_match_the_plain_ones_bit_for_bit(monkeypatch):
     for g in range(3):
         c = s.with_parameters(P[g]).evaluate(t[which == g])
         assert np.allclose(got[which == g, 8:12], c.K.reshape(-1, 4), rtol=1e-15, atol=0)
+
+
+def test_all_short_runs_are_each_systems_own_samples():
+    """A batch of many systems with a few samples each (the Gauss batches of a family)
+    is filled in place; each row is bit for bit the system's own evaluation."""
+    s = _system()
+    P = np.array([[0.4, 2.0], [0.1, 1.0], [0.7, 3.5], [0.2, 0.5]])
+    sampler = CoefficientSampler(s.coefficients, native_rows=False, compile_after=10**12)
+    C = sampler.constants_many(P)
+    which = np.repeat(np.arange(4), 24)            # runs of 24: all below 64
+    t = np.random.default_rng(2).uniform(0.0, 7.0, which.size)
+    got = sampler.sample_rows(t, which, P, C)
+    for g in range(4):
+        own = CoefficientSampler(s.coefficients, native_rows=False, compile_after=10**12)
+        ref = own.sample_flat(t[which == g], P[g], C[g])
+        assert np.array_equal(got[which == g], ref)

@@ -188,7 +188,10 @@ class CoefficientSampler:
         for lo, hi in zip(starts[long].tolist(), ends[long].tolist(), strict=True):
             g = which[lo]
             self.sample_flat(t[lo:hi], P[g], C[g], out=out[lo:hi])
-        if not long.all():
+        if not long.any():          # all short (the Gauss batches of many points): in place
+            np.take(C, which, axis=0, out=out)
+            self._mapped_into(out, t, P[which], per_sample=True)
+        elif not long.all():
             idx = np.flatnonzero(~np.repeat(long, ends - starts))
             out[idx] = self.sample_flat_many(t[idx], P[which[idx]], C[which[idx]])
         return out

@@ -21,7 +21,12 @@ import numpy as np
 
 from enginemount.errors import ModelError
 from enginemount.monodromy.integrators import DEFAULT_METHOD, MAX_STEPS, integrator_for
-from enginemount.monodromy.ladder import initial_steps, initial_steps_many, step_ladder
+from enginemount.monodromy.ladder import (
+    LevelChanges,
+    initial_steps,
+    initial_steps_many,
+    step_ladder,
+)
 from enginemount.monodromy.result import FloquetResult, multiplier_orders, sort_multipliers
 from enginemount.monodromy.smoothness import find_breaks
 from enginemount.monodromy.spectra import conditioning_error, match_multipliers
@@ -178,9 +183,11 @@ def _ladders(systems, accuracy, integrator, max_steps) -> list:
     one :class:`~enginemount.monodromy.ladder.Outcome` per system."""
     fine = initial_steps_many(systems, accuracy, method=integrator)
     top = integrator.max_level(max_steps)
-    ladders = [step_ladder(accuracy, integrator, top, int(f)) for f in fine]
+    changes = LevelChanges()
+    ladders = [step_ladder(accuracy, integrator, top, int(f), changes) for f in fine]
     done: list = [None] * len(systems)
     pending = {g: next(lad) for g, lad in enumerate(ladders)}
+    last: dict = {}
     first = True
     while pending:
         idx = list(pending)
@@ -188,7 +195,10 @@ def _ladders(systems, accuracy, integrator, max_steps) -> list:
                                    [pending[g][0] for g in idx],
                                    [pending[g][1] for g in idx], check=first)
         first = False
+        known = [k for k, g in enumerate(idx) if g in last]
+        changes.record([last[idx[k]] for k in known], [levels[k] for k in known])
         for g, level in zip(idx, levels, strict=True):
+            last[g] = level
             try:
                 pending[g] = ladders[g].send(level)
             except StopIteration as stop:
@@ -228,7 +238,7 @@ def _run(systems, accuracy, integrator, max_steps, keep_monodromy=True):
     traces = [o.level.trace for o in outcomes]
     integrals = integrator.trace_integrals(systems, traces)
     # the canonical order and det X of all points at once (one size here: see floquet_many)
-    b = np.stack([o.level.multipliers for o in outcomes])
+    b = np.array([o.level.multipliers for o in outcomes])
     b = np.take_along_axis(b, multiplier_orders(b), axis=1)
     dets = _determinants([o.level for o in outcomes], b)
     asked = _Asked(accuracy, integrator.name, keep_monodromy, max_steps)
@@ -244,7 +254,7 @@ def _determinants(levels, b: np.ndarray) -> np.ndarray:
     have = [g for g, lv in enumerate(levels) if lv.X is not None]
     if have:
         with np.errstate(over="ignore", invalid="ignore"):
-            out[have] = np.linalg.det(np.stack([levels[g].X for g in have]))
+            out[have] = np.linalg.det(np.array([levels[g].X for g in have]))
     return out
 
 

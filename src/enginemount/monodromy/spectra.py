@@ -17,6 +17,7 @@ import numpy as np
 from enginemount.monodromy.assignment import linear_assignment
 from enginemount.native.floquet_kernels import trace_kernel
 from enginemount.periodic.coefficients import split_flat
+from enginemount.periodic.samples import sample_at
 from enginemount.periodic.structure import components
 from enginemount.periodic.system import PeriodicSystem, sample_many
 
@@ -85,14 +86,17 @@ def block_spectra(Xs: np.ndarray, steps=None, peaks=None, with_kappa: bool = Fal
     nz = Xs != 0
     nz |= nz.transpose(0, 2, 1)
     seen: dict[bytes, tuple] = {}           # one component search per distinct pattern
-    for k, key in enumerate(np.packbits(nz.reshape(len(Xs), -1), axis=1)):
+    keys = np.packbits(nz.reshape(len(Xs), -1), axis=1)
+    if len(keys) and (keys == keys[0]).all():     # one pattern for all
+        patterns[components(nz[0])] = list(range(len(Xs)))
+    for k, key in enumerate(keys if not patterns else ()):
         kb = key.tobytes()
         blocks = seen.get(kb)
         if blocks is None:
             blocks = seen[kb] = components(nz[k])
         patterns.setdefault(blocks, []).append(k)
     for blocks, sel in patterns.items():
-        sub = Xs[sel]
+        sub = Xs if len(sel) == len(Xs) else Xs[sel]
         parts, kappa = [], np.zeros(len(sel))
         for blk in blocks:
             B = sub[:, blk][:, :, blk] if len(blocks) > 1 else sub
@@ -242,10 +246,17 @@ def trace_integrals_of(systems, native: bool = True) -> np.ndarray:
     :func:`piecewise_trace_integral` for systems with breakpoints."""
     systems = list(systems)
     out = np.zeros(len(systems))
-    constant = [g for g, sy in enumerate(systems) if _constant_trace(sy)]
+    known: dict[int, bool] = {}        # per coefficient Function (the points of a family)
+    constant = []
+    for g, sy in enumerate(systems):
+        key = id(sy.coefficients) if sy.backend == "casadi" else -1 - g
+        if key not in known:
+            known[key] = _constant_trace(sy)
+        if known[key]:
+            constant.append(g)
     if constant:
         group = [systems[g] for g in constant]
-        flat, _ = sample_many(group, [np.zeros(1)] * len(group))
+        flat = sample_at(group, np.zeros(len(group)), np.arange(len(group)))
         c = split_flat(flat, group[0].n, np.zeros(len(group)))
         tr = np.trace(np.linalg.solve(c.M, c.D), axis1=1, axis2=2)
         out[constant] = -tr * np.array([sy.period for sy in group])

@@ -121,7 +121,10 @@ class Integrator:
         return min(samples, 3)
 
     def initial_steps(self, rho_t: float, accuracy: float) -> int:
-        """First guess of the steps from ``rho T`` for an accuracy on the multipliers."""
+        """First guess of the steps from ``rho T`` for an accuracy on the multipliers;
+        it must not decrease as ``rho_t`` grows (the first guess skips the eigenvalues
+        where a bound of ``rho`` gives the count of its floor:
+        :func:`~enginemount.monodromy.ladder.initial_steps_many`)."""
         raise NotImplementedError
 
     def first_levels(self, fine: int) -> tuple[int, int, bool]:
@@ -160,12 +163,10 @@ class Integrator:
         :meth:`products`, then the spectra block by block
         (:func:`~enginemount.monodromy.spectra.block_spectra`), batched.
         """
-        prods = self.products(systems, steps, check)
-        Xs = np.stack([p.X for p in prods])
+        Xs, peaks, rough, traces = self.product_arrays(systems, steps, check)
         want = np.asarray(want, dtype=bool)
-        counts = np.array([sum(r.count for r in sy.runs(N))
+        counts = np.array([sum(r.count for r in sy.runs(N)) if sy.breakpoints else int(N)
                            for sy, N in zip(systems, steps, strict=True)])
-        peaks = np.array([p.peak for p in prods])
         b = np.empty((len(Xs), Xs.shape[1]), dtype=complex)
         cond = np.full(len(Xs), np.nan)
         kappa = np.full(len(Xs), np.nan)
@@ -175,9 +176,17 @@ class Integrator:
             b[want], cond[want], kappa[want] = block_spectra(
                 Xs[want], counts[want], peaks[want], with_kappa=True)
         mfloor = 4 * _U * np.sqrt(counts) * peaks
-        return [Level(int(N), X, bg, float(c), float(f), p.roughness, p.trace, float(k))
-                for N, X, bg, c, f, p, k in zip(counts, Xs, b, cond, mfloor, prods, kappa,
-                                                strict=True)]
+        return [Level(N, X, bg, c, f, r, tr, k)      # (Python numbers)
+                for N, X, bg, c, f, r, tr, k in zip(counts.tolist(), Xs, b, cond.tolist(),
+                                                    mfloor.tolist(), rough, traces,
+                                                    kappa.tolist(), strict=True)]
+
+    def product_arrays(self, systems, steps, check: bool = True) -> tuple:
+        """:meth:`products` as ``(X (G, m, m), peak (G,), roughness, trace)`` (the last
+        two lists), for :meth:`levels`."""
+        prods = self.products(systems, steps, check)
+        return (np.array([p.X for p in prods]), np.array([p.peak for p in prods]),
+                [p.roughness for p in prods], [p.trace for p in prods])
 
     def trace_integrals(self, systems, traces) -> np.ndarray:
         """Integrals of ``tr P`` over the period, given the last level's ``traces``:

@@ -52,12 +52,18 @@ from enginemount.periodic.structure import segment_groups, segment_peaks
 from enginemount.periodic.system import PeriodicSystem
 
 __all__ = ["Product", "monodromy_gauss", "gauss_product", "monodromy_gauss_many",
+           "gauss_many_parts",
            "running_product", "BATCH_STEPS"]
 
 #: Steps per batched call of :func:`monodromy_gauss_many` (its sample buffer is then
 #: 256 x 8 nodes x 114 doubles = 1.9 MB for the 6-DOF model at 8 stages: it stays in
 #: cache; larger batches were 10 % slower per step).
 BATCH_STEPS = 256
+
+#: Width of the 6-DOF model's sample rows: narrower rows (smaller systems) take
+#: proportionally more steps per call, the same bytes of samples (a two-DOF system's
+#: rows are 14 wide: 2048 steps, one call for a round of 200 points instead of four).
+_WIDE_ROWS = 114
 
 #: Nodes per vectorised chunk of the numpy step.
 _NODES_PER_CHUNK = 2048
@@ -288,8 +294,12 @@ def _step_batch(seg, flat, batch, Xb, c, n, split_dofs, first=False):
     peaks = segment_peaks(flat, counts * s, n)
     pieces: dict[tuple, list[int]] = {}
     if split_dofs:
-        for j, groups_ in enumerate(segment_groups(flat, counts * s, n, peaks)):
-            pieces.setdefault(groups_, []).append(j)
+        found = segment_groups(flat, counts * s, n, peaks)
+        if found.count(found[0]) == len(found):     # one pattern for all pieces
+            pieces[found[0]] = list(range(len(batch)))
+        else:
+            for j, groups_ in enumerate(found):
+                pieces.setdefault(groups_, []).append(j)
     else:
         pieces[(tuple(range(n)),)] = list(range(len(batch)))
     peak2 = np.zeros(len(batch))
@@ -317,7 +327,8 @@ def monodromy_gauss_many(systems, steps, stages: int = 8, check: bool = True,
 
     Systems that share a coefficient Function (the points of a sweep or chart) are
     sampled and stepped together, ``batch_steps`` steps per call of the compiled
-    kernel (:func:`~enginemount.native.floquet_kernels.segments_kernel`). Each system's
+    kernel (:func:`~enginemount.native.floquet_kernels.segments_kernel`; more for systems
+    smaller than 6 DOFs, in proportion to their sample rows). Each system's
     matrix is computed from its own samples by the same per-step arithmetic whatever
     else is in the batch, so it does not depend on the batch (tested). Without the
     kernel (or ``native=False``), or for numpy-backed systems, the numpy step one
@@ -329,6 +340,18 @@ def monodromy_gauss_many(systems, steps, stages: int = 8, check: bool = True,
     -------
     list of ndarray, shape (2n, 2n), or with ``details`` of :class:`Product`
     """
+    X, peak, rough = gauss_many_parts(systems, steps, stages, check, batch_steps,
+                                      split_dofs, native)
+    if not details:
+        return X
+    return [Product(x, p, r) for x, p, r in zip(X, peak, rough, strict=True)]
+
+
+def gauss_many_parts(systems, steps, stages: int = 8, check: bool = True,
+                     batch_steps: int = BATCH_STEPS, split_dofs: bool = True,
+                     native: bool = True) -> tuple[list, list, list]:
+    """:func:`monodromy_gauss_many` as lists of the monodromies, the running products'
+    largest norms and the roughness (no :class:`Product` per system for many points)."""
     systems, steps = list(systems), [int(N) for N in steps]
     if any(N < 1 for N in steps):
         raise ValueError(f"`steps` must be >= 1, got {min(steps)}")
@@ -347,28 +370,31 @@ def monodromy_gauss_many(systems, steps, stages: int = 8, check: bool = True,
     for members in groups.values():
         n, first = systems[members[0]].n, systems[members[0]].order == 1
         m = systems[members[0]].states
-        X = dict(zip(members, np.broadcast_to(np.eye(m), (len(members), m, m)).copy(),
-                     strict=True))
-        peak2 = {g: float(m) for g in members}
+        # running products and their peaks, one row per member (local index)
+        local = dict(zip(members, range(len(members)), strict=True))
+        X = np.broadcast_to(np.eye(m), (len(members), m, m)).copy()
+        peak2 = np.full(len(members), float(m))
         meter = RoughnessMeter(len(systems), n, c)
         items = [(g, systems[g].runs(steps[g])) for g in members]
-        for batch in _batches(items, batch_steps):
+        per_call = batch_steps * max(1, _WIDE_ROWS // (3 * n * n + n))
+        for batch in _batches(items, per_call):
             group = [systems[g] for g, _, _, _ in batch]
+            rows = np.array([local[g] for g, _, _, _ in batch])
             t, which = _node_times(batch, c)
             flat = sample_at(group, t, which)
             if check:
                 check_samples(flat, n, t, which)
-            Xb = np.stack([X[g] for g, _, _, _ in batch])
+            Xb = X[rows]
             pk, scales = _step_batch(seg, flat, batch, Xb, c, n, split_dofs, first)
             if not np.isfinite(Xb).all():
                 check_samples(flat, n, t, which)   # a non-finite value?
                 raise ModelError("Gauss-Legendre step matrices (or their product) are "
                                  "not finite")
             meter.feed(flat, [(g, cnt, first > 0) for g, _, first, cnt in batch], scales)
-            for (g, _, _, _), Xg, p in zip(batch, Xb, pk, strict=True):
-                X[g] = Xg
-                peak2[g] = max(peak2[g], float(p))
+            X[rows] = Xb                  # each member at most once per batch
+            peak2[rows] = np.maximum(peak2[rows], pk)
         rough = meter.roughness()
-        for g in members:
-            out[g] = Product(X[g], math.sqrt(peak2[g]), float(rough[g]))
-    return out if details else [p.X for p in out]
+        for g, Xg, p2 in zip(members, X, np.sqrt(peak2).tolist(), strict=True):
+            out[g] = (Xg, p2, float(rough[g]))
+    parts = [o if isinstance(o, tuple) else (o.X, o.peak, o.roughness) for o in out]
+    return [p[0] for p in parts], [p[1] for p in parts], [p[2] for p in parts]

@@ -220,3 +220,20 @@ def test_force_tables_of_a_response_write_forces_zero_by_symmetry_as_0(tmp_path)
     np.testing.assert_array_equal(got[~small], computed[~small])
     t = [float(row[0]) for row in written[1:]]
     assert t == [row[0] for row in table.rows]
+
+
+def test_table_rule_takes_forces_moments_lengths_and_zeroes_the_phase_of_a_zero():
+    """table_shown: each of _N, _N_m and _m is one quantity of the table; a rate
+    (_N_per_m) is none; the phase of an amplitude written 0 becomes 0, other phases and
+    the amplitudes above the floor are kept bit for bit."""
+    from enginemount.report.roundoff import table_shown
+    from enginemount.report.tables import Table
+
+    cols = ("speed_hz", "stiffness_z_N_per_m", "mount1_x_N", "mount1_phase_x_deg",
+            "mount1_z_N", "mount1_phase_z_deg", "moment_x_N_m", "deflection_z_m")
+    rows = [[5.0, 1e-9, 5.2e-15, -62.99, 400.0, 12.5, 7e-15, 3e-17],
+            [6.0, 2e6, 3.0, 41.0, 350.0, -8.0, 1e-3, 0.01]]
+    got = table_shown(Table(cols, rows)).rows
+    assert got[0] == [5.0, 1e-9, 0.0, 0.0, 400.0, 12.5, 7e-15, 0.0]
+    assert got[1] == rows[1]
+    assert rows[0][2] == 5.2e-15                    # the input table is kept

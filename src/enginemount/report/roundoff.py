@@ -12,13 +12,18 @@ Printed as such it reads as a result. The rule: a value whose magnitude is below
 parameters of one unit) is shown as ``0``. ``summary.json`` and the results in memory
 keep every value as computed: nothing is lost, only the display says 0.
 
-:data:`ROUND_OFF` is ``1e4`` times the machine epsilon, about ``2.2e-12``. Measured: the
-largest round-off in the bundled results is ``4.4e-13`` of its table's largest force (a
-mount load of ``inline4-optimize``), above ``1e3`` epsilon and below this floor; the
+:data:`ROUND_OFF` is ``1e4`` times the machine epsilon, about ``2.2e-12``. Measured: a
+mount load of ``inline4-optimize`` that is zero by symmetry comes out at ``4.4e-13`` of
+its table's largest force, above ``1e3`` epsilon and below this floor; the
 derivatives of j with respect to the crankshaft's products of inertia in the bundled
 sensitivity are ``2e-16`` to ``7e-14`` of their group's largest. A value ``2e-12`` of its
 quantity's largest (1e-9 N beside 400 N) is below anything a mount engineer reads off a
-table.
+table, and below the accuracy of every computation that fills one (the forced responses'
+is 1e-8 to 1e-10 relative), so that it is noise whichever side of the floor it falls:
+a smooth series of such values (the order-12 forces of the bundled single cylinder,
+1.7e-9 to 1e-8 N beside 788 N) may be written 0 at one speed and as computed at the next.
+A rule that knew each computation's own error would draw the line higher and cleaner;
+this one only removes what is certainly round-off.
 """
 
 from __future__ import annotations
@@ -121,15 +126,33 @@ def quantile_rows_shown(rows: list[dict]) -> list[dict]:
 
 
 def _suffix(name: str) -> str | None:
+    """The quantity of a column (one of :data:`PHYSICAL_SUFFIXES`), or None: a rate
+    (``_N_per_m``, ``_N_s_per_m``: a stiffness or damping swept over, not a force or a
+    length) is none of them."""
+    if "_per_" in name:
+        return None
     return next((x for x in PHYSICAL_SUFFIXES if name.endswith(x)), None)
+
+
+def _phase_of(name: str, columns: list) -> int | None:
+    """The index of the phase column of amplitude column ``name`` (``mount1_x_N`` ->
+    ``mount1_phase_x_deg``, ``free_force_x_N`` -> ``free_force_phase_x_deg``), or None."""
+    head, sep, tail = name.rpartition("_")
+    stem, _, axis = head.rpartition("_")
+    if not sep or not stem:
+        return None
+    phase = f"{stem}_phase_{axis}_deg"
+    return columns.index(phase) if phase in columns else None
 
 
 def table_shown(table):
     """``table`` (a :class:`~enginemount.report.tables.Table`) as the files and the page
     show it: in its force columns (``_N``), moment columns (``_N_m``) and length columns
     (``_m``), each of the three one quantity of the table, round-off shown as 0 (a
-    force zero by symmetry beside forces of 400 N: ``-5.2e-15 N`` is written 0). Other
-    columns (speeds, times, multipliers, error estimates, phases) are kept."""
+    force zero by symmetry beside forces of 400 N: ``-5.2e-15 N`` is written 0), and the
+    phase of an amplitude written 0 is written 0 too (a phase of nothing is no number;
+    ``kind: balance`` writes its zero amplitudes' phases 0 the same way). Other columns
+    (speeds, times, multipliers, error estimates, rates, other phases) are kept."""
     from enginemount.report.tables import Table
 
     cols = [(k, _suffix(str(c))) for k, c in enumerate(table.columns)]
@@ -142,6 +165,11 @@ def table_shown(table):
         return table
     shown = round_off_zeroed([table.rows[i][k] for i, k, _ in cells], [g for *_, g in cells])
     rows = [list(r) for r in table.rows]
+    columns = [str(c) for c in table.columns]
     for (i, k, _), x in zip(cells, shown.tolist(), strict=True):
+        if x == 0.0 and rows[i][k] != 0.0:
+            phase = _phase_of(columns[k], columns)
+            if phase is not None and isinstance(rows[i][phase], float):
+                rows[i][phase] = 0.0
         rows[i][k] = x
     return Table(table.columns, rows)

@@ -142,33 +142,44 @@ def test_optimized_yaml_keeps_the_units_typed():
 
 
 def test_tables_of_speeds_typed_in_rpm_carry_them_in_rpm_beside_hz(tmp_path, capsys):
-    """A sweep typed in rpm writes speed_rpm = 60 speed_hz beside speed_hz in its CSV (and
-    the report's table); a sweep typed in Hz writes no speed_rpm column."""
+    """A sweep typed in rpm writes a last column speed_rpm = 60 speed_hz (rad/s:
+    speed_rad_per_s = 2 pi speed_hz), every other column in its place; typed in Hz, no
+    such column."""
     import csv
 
     from enginemount.cli import main
 
-    for typed, expect in ((["300 rpm", "318 rpm", "330 rpm"], True), ([5.0, 5.3, 5.5], False)):
+    cases = ((["300 rpm", "318 rpm", "330 rpm"], "speed_rpm", 60.0),
+             (["31.41592653589793 rad/s", "33.3008821280518 rad/s", "34.55751918948773 rad/s"],
+              "speed_rad_per_s", 2 * np.pi),
+             ([5.0, 5.3, 5.5], None, None))
+    plain, headers = None, []
+    for typed, column, factor in cases:
         d = study_view("paper-engine-study", "table2-example2")
         d["analysis"] = {"kind": "sweep", "speeds_hz": typed, "accuracy": 1e-6}
-        d["name"] = f"typed-{expect}"
+        d["name"] = f"typed-{column}"
         path = tmp_path / f"{d['name']}.yaml"
         path.write_text(__import__("yaml").safe_dump(d))
         folder = tmp_path / d["name"]
         assert main(["run", str(path), "--out", str(folder), "--no-progress"]) == 0
-        for table in folder.glob("*.csv"):
-            rows = list(csv.DictReader(table.open()))
-            if rows and "speed_hz" in rows[0]:
-                assert ("speed_rpm" in rows[0]) == expect, table.name
-                for r in rows if expect else []:
-                    assert float(r["speed_rpm"]) == pytest.approx(60 * float(r["speed_hz"]),
-                                                                  rel=1e-12)
-        if expect:
-            hz = [float(r["speed_hz"]) for r in csv.DictReader((folder / "sweep.csv").open())]
-            assert hz == pytest.approx([5.0, 5.3, 5.5], rel=1e-12)
-            assert "speed_rpm" in (folder / "report.html").read_text()
-            out = capsys.readouterr().out               # the console in rpm too
-            assert "300 rpm to 330 rpm" in out and "rpm]; peak j" in out and "] Hz" not in out
+        out = capsys.readouterr().out
+        with open(folder / "sweep.csv") as fh:
+            header, *rows = list(csv.reader(fh))
+        hz = [float(r[header.index("speed_hz")]) for r in rows]
+        assert hz == pytest.approx([5.0, 5.3, 5.5], rel=1e-12)
+        if column is None:
+            plain = header
+            assert not [c for c in header if c.startswith("speed_") and c != "speed_hz"]
+            continue
+        assert header[-1] == column
+        headers.append(header[:-1])
+        got = [float(r[-1]) for r in rows]
+        assert got == pytest.approx([factor * f for f in hz], rel=1e-12)
+        assert column in (folder / "report.html").read_text()
+        if column == "speed_rpm":                     # the console in rpm too
+            assert "300 rpm to 330 rpm" in out and "rpm]; peak j" in out
+            assert "] Hz" not in out
+    assert headers == [plain, plain]                  # every other column in its place
 
 
 # --- figures and docs ------------------------------------------------------------------

@@ -34,8 +34,8 @@ def subplots(nrows: int = 1, ncols: int = 1, *, figsize=None, layout=None, **kwa
 
 def speed_axes_in(fig, unit: str | None) -> None:
     """Draw every axis labelled ``speed (Hz)`` of ``fig`` in ``unit`` (the unit the user
-    typed the speeds in: rpm) where it is one of :data:`SPEED_FACTORS`: round ticks in
-    that unit and the label ``speed (rpm)``; the data stay in Hz."""
+    typed the speeds in: rpm, rad/s) where it is one of :data:`SPEED_FACTORS`: round
+    ticks in that unit and the label ``speed (rpm)``; the data stay in Hz."""
     from matplotlib.ticker import FixedLocator, FuncFormatter, MaxNLocator
 
     factor = SPEED_FACTORS.get(unit or "Hz")

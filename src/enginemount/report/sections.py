@@ -14,10 +14,10 @@ import html
 import numpy as np
 
 from enginemount.report.roundoff import round_off_zeroed
+from enginemount.report.tables import SPEED_FACTORS
 
 __all__ = ["kind_tables", "table_html", "speed_text", "num"]
 
-_RPM = {"rpm", "RPM", "rev/min", "1/min"}
 
 
 def num(v, digits: int = 4) -> str:
@@ -29,8 +29,9 @@ def num(v, digits: int = 4) -> str:
 
 
 def speed_text(hz: float, unit: str | None) -> str:
-    """A speed in the unit the user typed: rpm, else Hz."""
-    return f"{num(60 * hz, 5)} rpm" if unit in _RPM else f"{num(hz, 5)} Hz"
+    """A speed in the unit the user typed (one of :data:`SPEED_FACTORS`), else Hz."""
+    factor = SPEED_FACTORS.get(unit or "Hz")
+    return f"{num(hz, 5)} Hz" if factor is None else f"{num(factor * hz, 5)} {unit}"
 
 
 def table_html(caption: str, columns, rows, cls: str = "") -> str:

@@ -3,15 +3,22 @@ analysis results hand to the writers (no numerics, no plotting)."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Table", "unit_suffix", "jsonable", "with_typed_speeds", "SPEED_FACTORS"]
+__all__ = ["Table", "unit_suffix", "jsonable", "with_typed_speeds", "SPEED_FACTORS",
+           "SPEED_COLUMNS"]
 
-#: Speed units a table or a figure's axis can show besides Hz, as revolutions per second
-#: times a factor.
-SPEED_FACTORS = {"rpm": 60.0, "RPM": 60.0, "rev/min": 60.0, "1/min": 60.0, "Hz": 1.0}
+#: Speed units a table, a page or a figure's axis shows a speed in, as revolutions per
+#: second (Hz) times a factor: the units a user types speeds in (speeds count
+#: revolutions: 1 Hz = 60 rpm = 2 pi rad/s).
+SPEED_FACTORS = {"rpm": 60.0, "RPM": 60.0, "rev/min": 60.0, "1/min": 60.0, "Hz": 1.0,
+                 "rps": 1.0, "rev/s": 1.0, "rad/s": 2.0 * math.pi, "deg/s": 360.0}
+
+#: The column a table adds for a speed typed in that unit (none where the factor is 1).
+SPEED_COLUMNS = {60.0: "speed_rpm", 2.0 * math.pi: "speed_rad_per_s", 360.0: "speed_deg_per_s"}
 
 
 def unit_suffix(unit: str) -> str:
@@ -51,14 +58,14 @@ def jsonable(obj):
 
 
 def with_typed_speeds(table: Table, unit: str | None) -> Table:
-    """``table`` with a ``speed_rpm`` column after its ``speed_hz`` column where the user
-    typed the speeds in revolutions per minute (``unit``: a key of
-    :data:`SPEED_FACTORS` other than Hz); else ``table`` itself. The Hz column stays:
-    scripts read it."""
+    """``table`` with its ``speed_hz`` column also in the unit the user typed the speeds
+    in (``unit``, a key of :data:`SPEED_FACTORS`), as a last column named by
+    :data:`SPEED_COLUMNS` (``speed_rpm``); else ``table`` itself. The Hz column stays
+    where it was, and so does every other column: scripts read them by name or place."""
     factor = SPEED_FACTORS.get(unit or "Hz")
-    if factor in (None, 1.0) or "speed_hz" not in table.columns:
+    name = SPEED_COLUMNS.get(factor)
+    if name is None or "speed_hz" not in table.columns or name in table.columns:
         return table
-    k = list(table.columns).index("speed_hz") + 1
-    rows = [[*row[:k], None if row[k - 1] is None else row[k - 1] * factor, *row[k:]]
-            for row in table.rows]
-    return Table((*table.columns[:k], "speed_rpm", *table.columns[k:]), rows)
+    k = list(table.columns).index("speed_hz")
+    rows = [[*row, None if row[k] is None else row[k] * factor] for row in table.rows]
+    return Table((*table.columns, name), rows)

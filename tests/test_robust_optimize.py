@@ -258,7 +258,7 @@ def test_a_tongue_between_the_check_speeds_breaks_the_realisations_it_reaches():
     clean = ~np.any(chk.j > rho + chk.error + 1e-9, axis=1)   # the grid alone sees nothing
     dense = np.linspace(5.5, 5.9, 81)
     pv = model.parameters
-    for v, broken, f in zip(chk.values[clean], chk.violated[clean],
+    for v, broken, f in zip(chk.values[clean], chk.broken[clean, 0],
                             chk.speed_between_hz[clean], strict=True):
         j = np.array([r.instability_factor for r in floquet_many(
             [model.system(pv.at(v, "speed_hz", x)) for x in dense], 1e-9,
@@ -268,9 +268,42 @@ def test_a_tongue_between_the_check_speeds_breaks_the_realisations_it_reaches():
         if broken:
             assert 5.5 < f < 5.9 and floquet(model.system(pv.at(v, "speed_hz", f)),
                                              accuracy=1e-9).instability_factor > rho
-    caught = int(chk.violated[clean].sum())
+    caught = int(chk.broken[clean, 0].sum())
     assert caught > 0
-    assert chk.summary(0.95)["beyond_rho_max_between_speeds"] >= caught
+    # every realisation the grid passes and the refinement breaks is counted between
+    # speeds; those the grid breaks too may or may not have a tongue between them
+    assert np.all(chk.beyond_between[clean] == chk.broken[clean, 0])
+    assert chk.summary(0.95)["beyond_rho_max_between_speeds"] == int(chk.beyond_between.sum())
+    assert chk.summary(0.95)["refinement_candidates_skipped"] == 0
+
+
+def test_a_refinement_that_fails_fails_its_realisation_alone(monkeypatch):
+    """Where the block's refinement between speeds raises, each realisation is refined
+    alone; the one that raises again is a failed realisation with its message, the
+    others are as computed without the failure."""
+    import enginemount.uncertainty.violations as violations
+    from enginemount.uncertainty.robust_design import Draws, check_realisations
+
+    p = parse_problem(paper())
+    model = model_for(p)
+    dp = design_problem_of(p, model)
+    args = (model, dp, model.values(), Draws.of(sample_design(model, p.tolerances), 6, 5),
+            [5.5, 5.9])
+    good = check_realisations(*args, accuracy=1e-8, design="good")
+    real, bad = violations.between_points, good.values[2]
+
+    def flaky(model, values, speeds, parts, **kw):
+        if len(values) > 1 or np.array_equal(values[0], bad):
+            raise ArithmeticError("refinement failed here")
+        return real(model, values, speeds, parts, **kw)
+
+    monkeypatch.setattr(violations, "between_points", flaky)
+    got = check_realisations(*args, accuracy=1e-8, design="flaky")
+    assert got.failed.tolist() == [False, False, True, False, False, False]
+    assert "refinement between speeds: refinement failed here" in got.messages[2]
+    keep = ~got.failed
+    for name in ("j", "j_between", "broken", "score"):
+        np.testing.assert_array_equal(getattr(got, name)[keep], getattr(good, name)[keep])
 
 
 def test_the_check_of_realisations_is_the_same_on_local_workers():
@@ -286,7 +319,8 @@ def test_the_check_of_realisations_is_the_same_on_local_workers():
     one = check_realisations(*args, accuracy=1e-6, design="serial")
     with LocalExecutor(workers=2) as ex:
         two = check_realisations(*args, accuracy=1e-6, design="lanes", executor=ex)
-    for name in ("j", "error", "broken", "score", "failed", "j_between", "speed_between_hz"):
+    for name in ("j", "error", "broken", "score", "failed", "j_between", "speed_between_hz",
+                 "beyond_between", "refine_skipped"):
         np.testing.assert_array_equal(getattr(one, name), getattr(two, name))
     assert 0 < one.violated.sum() < 40
 

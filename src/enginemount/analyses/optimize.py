@@ -95,8 +95,10 @@ class OptimizeAnalysis(AnalysisResult):
 
     def result_warnings(self) -> list[str]:
         """The final design's forced responses' own warnings (a truncation short of the
-        accuracy, a dynamic table exceeded): the summary's objective is theirs."""
-        return list(self.result.response_warnings)
+        accuracy, a dynamic table exceeded): the summary's objective is theirs; and a
+        robust check whose refinement between speeds ran out of points."""
+        robust = [] if self.robust is None else self.robust.warnings()
+        return list(self.result.response_warnings) + robust
 
     def design_values(self, model):
         """The model's parameter values with the optimum design set."""

@@ -4,29 +4,24 @@ loop's (which speeds to add) and the verification's.
 :class:`StabilityTest` ``(values) -> StabilityCheck``: the adaptive Floquet engine
 (its own step count, at ``accuracy``) on the design grid four times denser
 (:func:`~enginemount.design.verify.verification_speeds`), then, with ``refine``, the
-sweep's refinement between those speeds (:mod:`enginemount.stability.refine`: edges, and
-the parametric resonances a grid steps over) with "unstable" meaning ``j > rho_max``;
-the midpoint of every interval found between grid speeds joins the check with its own
-``j``. ``kind: optimize`` refines; :func:`~enginemount.design.optimizer.optimize_mounts`'s
-default is the dense grid alone.
+sweep's refinement between those speeds (:func:`~enginemount.design.between.between_points`:
+edges, and the parametric resonances a grid steps over) with "unstable" meaning
+``j > rho_max``; the midpoint of every interval found between grid speeds joins the check
+with its own ``j``. ``kind: optimize`` refines;
+:func:`~enginemount.design.optimizer.optimize_mounts`'s default is the dense grid alone.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from enginemount.design.between import REFINE_BUDGET, between_points
 from enginemount.design.problem import DesignProblem
 from enginemount.design.verification import StabilityCheck
 from enginemount.design.verify import instability_factors, verification_speeds
-from enginemount.models.averaged import mean_matrices, natural_frequencies
 from enginemount.monodromy.driver import floquet_many
-from enginemount.stability.refine import refine_intervals
 
 __all__ = ["StabilityTest", "REFINE_BUDGET"]
-
-#: Floquet points the refinement between the dense speeds may spend per check.
-REFINE_BUDGET = 200
-
 
 class StabilityTest:
     """The stability test of parameter values (module docstring).
@@ -67,22 +62,12 @@ class StabilityTest:
         res = self._at(values, dense)
         j = np.array([r.instability_factor for r in res])
         err = np.array([r.error_estimate for r in res])
-        if dense.size < 2:
+        found = between_points(self.model, np.asarray(values, dtype=float)[None], dense,
+                               [res], rho_max=self.problem.rho_max,
+                               accuracy=self.accuracy, budget=self.budget).points[0]
+        if not found:
             return StabilityCheck(dense, j, err)
-        v0 = self.model.parameters.at(values, "speed_hz", float(dense[0]))
-        M, K = mean_matrices(self.model, v0)
-        modes = [float(f) for f in natural_frequencies(M, K) if f > 0]
-        refined = refine_intervals(lambda speeds: self._at(values, speeds), dense,
-                                   [r.multipliers for r in res], err, modes,
-                                   threshold=self.problem.rho_max, budget=self.budget,
-                                   min_growth=0.0)
-        extra = [0.5 * (lo + hi) for lo, hi, _ in refined.intervals
-                 if not np.any((dense >= lo) & (dense <= hi))]
-        if not extra:
-            return StabilityCheck(dense, j, err)
-        more = self._at(values, extra)
-        sp = np.r_[dense, extra]
+        sp = np.r_[dense, [f for f, _, _ in found]]
         order = np.argsort(sp)
-        return StabilityCheck(sp[order],
-                              np.r_[j, [m.instability_factor for m in more]][order],
-                              np.r_[err, [m.error_estimate for m in more]][order])
+        return StabilityCheck(sp[order], np.r_[j, [x for _, x, _ in found]][order],
+                              np.r_[err, [e for _, _, e in found]][order])

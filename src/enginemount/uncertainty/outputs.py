@@ -31,8 +31,8 @@ from enginemount.monodromy.driver import floquet_many
 from enginemount.response.forced import forced_response
 from enginemount.response.static import static_equilibrium
 
-__all__ = ["SampleTask", "compute_samples", "floquet_parts", "mode_reference", "mode_names",
-           "FAILURES"]
+__all__ = ["SampleTask", "compute_samples", "floquet_parts", "grid_arrays", "mode_reference",
+           "mode_names", "FAILURES"]
 
 #: What a failed sample may raise (a CasADi evaluation error is a RuntimeError).
 FAILURES = (EngineMountError, ArithmeticError, ValueError, RuntimeError,
@@ -155,11 +155,10 @@ def floquet_parts(model, values, task) -> tuple[list, list]:
     return parts, messages
 
 
-def _floquet(model, values, task: SampleTask):
-    """``(j, error, converged)`` arrays (m, s) of :func:`floquet_parts` (NaN where a
-    sample failed), and the messages."""
-    m, s = len(values), len(task.speeds_hz)
-    parts, messages = floquet_parts(model, values, task)
+def grid_arrays(parts, s: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(j, error, converged)`` arrays (m, s) of :func:`floquet_parts`' results, NaN
+    (and not converged) where a sample failed."""
+    m = len(parts)
     j, err = np.full((m, s), np.nan), np.full((m, s), np.nan)
     conv = np.zeros((m, s), dtype=bool)
     for i, part in enumerate(parts):
@@ -167,7 +166,14 @@ def _floquet(model, values, task: SampleTask):
             j[i] = [r.instability_factor for r in part]
             err[i] = [r.error_estimate for r in part]
             conv[i] = [r.converged for r in part]
-    return j, err, conv, messages
+    return j, err, conv
+
+
+def _floquet(model, values, task: SampleTask):
+    """``(j, error, converged)`` arrays (m, s) of :func:`floquet_parts`, and the
+    messages."""
+    parts, messages = floquet_parts(model, values, task)
+    return (*grid_arrays(parts, len(task.speeds_hz)), messages)
 
 
 def _shape(key: str, model, task: SampleTask) -> tuple:

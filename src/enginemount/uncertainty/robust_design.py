@@ -46,6 +46,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from tqdm import tqdm
 
+from enginemount.design.between import REFINE_BUDGET
 from enginemount.design.nlp import DesignNLP
 from enginemount.design.optimizer import assemble
 from enginemount.design.problem import DesignProblem
@@ -108,6 +109,8 @@ class ViolationCheck:
     j_between: np.ndarray = field(repr=False)
     error_between: np.ndarray = field(repr=False)
     speed_between_hz: np.ndarray = field(repr=False)
+    beyond_between: np.ndarray = field(repr=False)
+    refine_skipped: np.ndarray = field(repr=False)
     messages: tuple = field(default=(), repr=False)
 
     @property
@@ -127,7 +130,8 @@ class ViolationCheck:
                 "probability_unstable": probability(unstable | self.failed,
                                                     confidence).as_dict(),
                 "max_instability_factor": float(np.nanmax(j)) if self.j.size else None,
-                "beyond_rho_max_between_speeds": int(np.isfinite(self.j_between).sum()),
+                "beyond_rho_max_between_speeds": int(self.beyond_between.sum()),
+                "refinement_candidates_skipped": int(self.refine_skipped.sum()),
                 "failed_samples": int(self.failed.sum()),
                 "first_failure": next((m for m in self.messages if m), None)}
 
@@ -172,6 +176,7 @@ def check_realisations(model, problem: DesignProblem, values, draws: Draws, spee
     return ViolationCheck(design, draws.seed, task.speeds_hz, vals, got["j"], got["error"],
                           got["broken"], got["score"], got["worst_speed_hz"], got["failed"],
                           got["j_between"], got["error_between"], got["speed_between_hz"],
+                          got["beyond_between"], got["refine_skipped"],
                           tuple(str(m) for m in got["message"]))
 
 
@@ -215,6 +220,17 @@ class RobustRecord:
         return [{"parameter": t.parameter, "distribution": t.distribution,
                  "relative": t.relative, "half_width": c * t.half_width, "unit": u,
                  "group": t.input} for t, (u, c) in zip(self.tolerances, units, strict=True)]
+
+    def warnings(self) -> list[str]:
+        """A check whose refinement between speeds ran out of points, in words."""
+        out = []
+        for chk in (self.check, self.nominal_check):
+            skipped = int(chk.refine_skipped.sum())
+            if skipped:
+                out.append(f"robust check of the {chk.design}: {skipped} collision candidates "
+                           f"between its speeds were left unchecked ({REFINE_BUDGET} points "
+                           f"a realisation); give the design finer speeds_hz")
+        return out
 
     @property
     def estimate(self):

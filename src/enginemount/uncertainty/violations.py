@@ -8,7 +8,7 @@ the NLP's rows:
 - **stability**: the instability factor ``j`` by the adaptive Floquet engine at every
   speed of the check (batched, :func:`~enginemount.uncertainty.outputs.floquet_parts`),
   and between them where the sweep's refinement finds ``j > rho_max``
-  (:func:`~enginemount.uncertainty.between.between_points`, as the nominal
+  (:func:`~enginemount.design.between.between_points`, as the nominal
   verification refines), breaks where ``j > rho_max + error estimate + 1e-9``
   (:meth:`~enginemount.design.verification.StabilityCheck.passes`);
 - **static limits**: :func:`~enginemount.design.verify.static_limit_check`;
@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from enginemount.design.between import Between, between_points
 from enginemount.design.problem import DesignProblem
 from enginemount.design.verify import (
     mean_mass_stiffness,
@@ -35,8 +36,7 @@ from enginemount.design.verify import (
     natural_frequencies,
     static_limit_check,
 )
-from enginemount.uncertainty.between import between_points
-from enginemount.uncertainty.outputs import FAILURES, floquet_parts
+from enginemount.uncertainty.outputs import FAILURES, floquet_parts, grid_arrays
 
 __all__ = ["ViolationTask", "compute_violations", "FAMILIES"]
 
@@ -93,46 +93,44 @@ def _design_scores(model, v, problem: DesignProblem) -> tuple[list, float]:
     return broken, score
 
 
-def _grid(parts, s: int) -> tuple[np.ndarray, np.ndarray]:
-    """``(j, error)`` (m, s) of the grid results, NaN where a realisation failed."""
-    j, err = np.full((len(parts), s), np.nan), np.full((len(parts), s), np.nan)
-    for i, part in enumerate(parts):
-        if part is not None:
-            j[i] = [r.instability_factor for r in part]
-            err[i] = [r.error_estimate for r in part]
-    return j, err
-
-
-def _between(model, values, parts, task: ViolationTask, messages: list) -> list:
+def _between(model, values, parts, task: ViolationTask, messages: list):
     """:func:`between_points` of the block, one realisation at a time where the block's
-    refinement fails (a realisation whose refinement fails gets its message)."""
+    refinement fails (a realisation whose refinement fails gets its message and no grid
+    results: it fails)."""
+    kw = {"rho_max": task.problem.rho_max, "accuracy": task.accuracy, "method": task.method}
     try:
-        return between_points(model, values, task.speeds_hz, parts, task)
+        return between_points(model, values, task.speeds_hz, parts, **kw)
     except FAILURES:
         pass
-    out = []
+    points, spent, skipped = [], [], []
     for i, v in enumerate(values):
         try:
-            out += between_points(model, v[None], task.speeds_hz, [parts[i]], task)
+            one = between_points(model, v[None], task.speeds_hz, [parts[i]], **kw)
         except FAILURES as exc:
-            out.append([])
+            one = Between([[]], (0,), (0,))
             parts[i], messages[i] = None, f"refinement between speeds: {exc}"
-    return out
+        points += one.points
+        spent += one.spent
+        skipped += one.skipped
+    return Between(points, tuple(spent), tuple(skipped))
 
 
 def compute_violations(model, values: np.ndarray, task: ViolationTask) -> dict:
     """The check of the realisations ``values`` (m, n_p), as arrays whose first axis is
     the realisation: ``j``, ``error`` (m, s) at the speeds; ``j_between``,
     ``error_between``, ``speed_between_hz`` (m,) the largest ``j`` found between them
-    (NaN: none), its error estimate and speed;
-    ``broken`` (m, families) bool; ``score`` (m,); ``worst_speed_hz`` (m,) (NaN where
-    stable); ``failed`` (m,); ``message``."""
+    (NaN: none), its error estimate and speed; ``beyond_between`` (m,) whether one of
+    those breaks ``rho_max``; ``refine_skipped`` (m,) the refinement's candidates left
+    unchecked when its budget ran out; ``broken`` (m, families) bool; ``score`` (m,);
+    ``worst_speed_hz`` (m,) (NaN where stable); ``failed`` (m,); ``message``."""
     values = np.atleast_2d(np.asarray(values, dtype=float))
     m, problem, rho = len(values), task.problem, task.problem.rho_max
     parts, messages = floquet_parts(model, values, task)
-    extra = _between(model, values, parts, task, messages)
-    j, err = _grid(parts, len(task.speeds_hz))
+    found = _between(model, values, parts, task, messages)
+    extra = found.points
+    j, err, _ = grid_arrays(parts, len(task.speeds_hz))
     jb, eb, fb = np.full(m, np.nan), np.full(m, np.nan), np.full(m, np.nan)
+    beyond = np.array([any(a > rho + e + 1e-9 for _, a, e in x) for x in extra], dtype=bool)
     broken = np.zeros((m, len(FAMILIES)), dtype=bool)
     score, worst = np.zeros(m), np.full(m, np.nan)
     for i in range(m):
@@ -160,6 +158,7 @@ def compute_violations(model, values: np.ndarray, task: ViolationTask) -> dict:
     broken[failed] = True
     score[failed] = np.inf
     return {"j": j, "error": err, "j_between": jb, "error_between": eb,
-            "speed_between_hz": fb, "broken": broken,
+            "speed_between_hz": fb, "beyond_between": beyond,
+            "refine_skipped": np.array(found.skipped, dtype=int), "broken": broken,
             "score": score, "worst_speed_hz": worst, "failed": failed,
             "message": np.array(messages, dtype=str)}

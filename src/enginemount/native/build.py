@@ -11,9 +11,10 @@ for callers that enter the compiled code directly (:mod:`enginemount.native.rows
 
 Environment: ``ENGINEMOUNT_COMPILE=0`` switches compiling off; ``ENGINEMOUNT_CACHE``
 names the cache folder (default ``~/.cache/enginemount``); ``CC`` the compiler. They are
-read once, when this module is first imported, into :data:`SETTINGS` (a frozen
-:class:`BuildSettings`): set them before importing enginemount. Worker processes import
-it again from the environment they inherit, so they read the same values.
+read once, when this module is first imported (at the first use of a compiled kernel),
+into :data:`SETTINGS` (a frozen :class:`BuildSettings`): set them before the first
+analysis. A forked worker keeps its parent's settings; a spawned one imports this module
+again and reads the environment it inherits.
 """
 
 from __future__ import annotations

@@ -52,9 +52,10 @@ from enginemount.periodic.coefficients import Coefficients, split_flat, state_ma
 from enginemount.periodic.grid import StepRun, check_breakpoints, step_runs
 from enginemount.periodic.samples import sample_many
 from enginemount.periodic.sampling import CoefficientSampler, sampler_for
-from enginemount.periodic.validation import check_coefficients, system_options
+from enginemount.periodic.validation import check_coefficients, check_forced, system_options
 
-__all__ = ["PeriodicSystem", "sample_many", "check_system"]
+# check_forced is re-exported: scripts import it from here, where it was defined
+__all__ = ["PeriodicSystem", "sample_many", "check_system", "check_forced"]
 
 _KEYS = ("M", "D", "K", "F")
 

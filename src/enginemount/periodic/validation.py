@@ -12,7 +12,7 @@ construction and checked by the model.
 from __future__ import annotations
 
 import warnings
-from types import SimpleNamespace
+from types import MappingProxyType, SimpleNamespace
 
 import numpy as np
 
@@ -21,8 +21,9 @@ __all__ = ["check_coefficients", "check_forced", "system_options", "SYSTEM_OPTIO
 
 #: The keyword-only options of a periodic system's constructors and their defaults
 #: (:class:`~enginemount.periodic.system.PeriodicSystem`, ``first_order``).
-SYSTEM_OPTIONS = {"time": None, "parameters": None, "parameter_values": None,
-                  "name": "system", "breakpoints": None}
+SYSTEM_OPTIONS = MappingProxyType({"time": None, "parameters": None,
+                                   "parameter_values": None, "name": "system",
+                                   "breakpoints": None})
 
 
 def system_options(where: str, options: dict) -> dict:

@@ -178,12 +178,14 @@ def test_derivatives_of_j_zero_by_evenness_are_shown_as_0():
         w = v.copy()
         w[model.parameters.index(f"engine.crankshaft.inertia.{name}")] += dv
         system = model.system(model.parameters.at(w, "speed_hz", 8.25))
-        return floquet(system, accuracy=1e-13).instability_factor
+        r = floquet(system, accuracy=1e-13)
+        return r.instability_factor, r.error_estimate
 
     h = 0.01
     for name in ("xy", "xz"):
-        lo, mid, hi = j(name, -h), j(name, 0.0), j(name, h)
-        assert abs(hi - lo) / (2 * h) <= 1e-11                  # odd part: round-off
+        (lo, e_lo), (mid, _), (hi, e_hi) = j(name, -h), j(name, 0.0), j(name, h)
+        # odd part: within the two evaluations' own error estimates (and round-off)
+        assert abs(hi - lo) <= e_lo + e_hi + 1e3 * np.finfo(float).eps
         assert abs(hi - 2 * mid + lo) / h ** 2 >= 1e-4          # j does depend on it
     rows = enginemount.run(problem).summary()["sensitivities"]
     shown = {r["parameter"]: r["derivative"] for r in sensitivity_rows_shown(rows)}

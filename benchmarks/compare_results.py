@@ -1,9 +1,9 @@
 """Compare regenerated results with earlier ones: every CSV column and ``summary.json`` key
 the earlier results had must hold the same value, bit for bit, except the keys changed by
 design (the wall times ``wall_time_s`` and ``solver_wall_time_s``, unit texts, the
-sweeps' refined intervals, and a CSV cell of a force, moment or length that the round-off
-rule of ``enginemount.report.roundoff`` now writes 0). New files, new columns and new
-keys are allowed.
+sweeps' refined intervals, the optimiser's count of term evaluations, and a CSV cell of
+a force, moment or length that the round-off rule of ``enginemount.report.roundoff`` now
+writes 0, with its phase). New files, new columns and new keys are allowed.
 
 Usage::
 
@@ -27,7 +27,11 @@ from pathlib import Path
 
 from enginemount.report.roundoff import PHYSICAL_SUFFIXES, ROUND_OFF
 
-SKIP = {"solver_wall_time_s", "wall_time_s", "units", "unstable_intervals_hz"}
+#: Keys changed by design: wall times (and the console lines of a study's summary, which
+#: print them), unit texts, the sweeps' refined intervals, and the optimiser's count of
+#: term evaluations (work, not a result: it moves with the multi-start's lanes).
+SKIP = {"solver_wall_time_s", "wall_time_s", "units", "unstable_intervals_hz", "lines",
+        "term_evaluations"}
 
 
 def compare(a, b, path: str, out: list[str]) -> None:
@@ -82,6 +86,18 @@ def _shown_as_zero(c: str, old: str, new: str, scales: dict) -> bool:
             and abs(a) < ROUND_OFF * scales.get(g, 0.0))
 
 
+def _phase_of_zero(c: str, new: str, row_old: dict, row_new: dict, scales: dict) -> bool:
+    """A phase column (``mount1_phase_x_deg``) written 0 because its amplitude
+    (``mount1_x_N``) is now written 0 as round-off."""
+    if "_phase_" not in c or not c.endswith("_deg") or _number(new) != 0.0:
+        return False
+    stem, _, axis = c[:-len("_deg")].partition("_phase_")
+    amp = next((f"{stem}_{axis}{x}" for x in PHYSICAL_SUFFIXES
+                if f"{stem}_{axis}{x}" in row_old), None)
+    return amp is not None and _shown_as_zero(amp, row_old[amp], row_new.get(amp) or "",
+                                              scales)
+
+
 def compare_csv(f: Path, g: Path, out: list[str]) -> None:
     with open(f) as fa, open(g) as fb:
         ra, rb = list(csv.DictReader(fa)), list(csv.DictReader(fb))
@@ -91,7 +107,8 @@ def compare_csv(f: Path, g: Path, out: list[str]) -> None:
     scales = _scales(ra)
     for i, (x, y) in enumerate(zip(ra, rb, strict=True)):
         bad = [c for c in x if x[c] != y.get(c)
-               and not _shown_as_zero(c, x[c], y.get(c) or "", scales)]
+               and not _shown_as_zero(c, x[c], y.get(c) or "", scales)
+               and not _phase_of_zero(c, y.get(c) or "", x, y, scales)]
         if bad:
             out.append(f"{f.name} row {i} column {bad[0]}: {x[bad[0]]} against {y.get(bad[0])}")
             return

@@ -9,7 +9,7 @@
 # order with the gas forces (which give no net force), the forced response and transmitted
 # forces by half order at 3500 rpm, and the time-varying against the constant model from
 # 1000 to 6000 rpm (see docs/forced-response.md). The same engine at idle, another
-# pressure table and operating point, is inline4-gas-idle.yaml.
+# pressure table and operating point, is inline4-gas-idle-study.yaml.
 # ALL VALUES ARE ILLUSTRATIVE, chosen to be plausible, not measured. Frame axes: e1 along
 # the crank, e3 up; origin at the frame's centre of mass.
 # Run: enginemount run problems/inline4-gas-full-load-study.yaml

@@ -9,7 +9,7 @@
 # asymmetry eps = (JB0_22 - JB0_33) / JB0_22 = 0, 1/5, 1/3 (JB0_22 = 8500 kg m^2 fixed;
 # the paper's grid starts at 0 Hz, where the period is infinite, so ours starts at the
 # first step), alone and in both formulations. Table 2's first example (JB0_33 = 8500) and
-# Figure 8 (JB0_33 = 8500 * 2/3 exactly) are other engines: table2-example1.yaml,
+# Figure 8 (JB0_33 = 8500 * 2/3 exactly) are other engines: table2-example1-study.yaml,
 # figure8.yaml.
 # Run: enginemount run problems/paper-engine-study.yaml (results/paper-engine-study/<analysis>/);
 # one analysis: enginemount run problems/paper-engine-study.yaml --only table2-example2

@@ -1,6 +1,6 @@
-# Optimised by enginemount from problem 'paper-engine-design-study': Ipopt: Solve_Succeeded; verified: max |multiplier| = 0.996966 <= 0.999 on 21 speeds, objective by shooting within 1.3e-10, static limits hold; robust: the probability of a violation is met
+# Optimised by enginemount from problem 'paper-engine-design-study-optimize-robust': Ipopt: Solve_Succeeded; verified: max |multiplier| = 0.996966 <= 0.999 on 21 speeds, objective by shooting within 1.3e-10, static limits hold; robust: the probability of a violation is met
 # Re-run with: enginemount run optimized.yaml
-name: paper-engine-design-study-optimized
+name: paper-engine-design-study-optimize-robust-optimized
 description: 'Paper engine (eps = 1/3), lightly damped mounts, out of parametric resonance with least
   transmitted force: stiffness and damping, stiffness per axis and positions, and robust to mount tolerances'
 formulation: consistent

@@ -1,6 +1,6 @@
-# Optimised by enginemount from problem 'paper-engine-design-study': Ipopt: Solve_Succeeded; verified: max |multiplier| = 0.998930 <= 0.999 on 21 speeds, objective by shooting within 1.3e-10, static limits hold
+# Optimised by enginemount from problem 'paper-engine-design-study-optimize': Ipopt: Solve_Succeeded; verified: max |multiplier| = 0.998930 <= 0.999 on 21 speeds, objective by shooting within 1.3e-10, static limits hold
 # Re-run with: enginemount run optimized.yaml
-name: paper-engine-design-study-optimized
+name: paper-engine-design-study-optimize-optimized
 description: 'Paper engine (eps = 1/3), lightly damped mounts, out of parametric resonance with least
   transmitted force: stiffness and damping, stiffness per axis and positions, and robust to mount tolerances'
 formulation: consistent

@@ -4,9 +4,9 @@ Markers (registered in pyproject.toml, applied here so that one table says which
 which):
 
 - ``slow``: a test that takes a second or more; ``python -m pytest -q -m "not slow" -n 2``
-  is the fast tier a developer runs between edits (1019 of the 1255 tests, 70 s on the
-  2-core VM with pytest-xdist's two workers, about 112 s in one process). The README's command
-  (``python -m pytest -q -n 2``) runs everything.
+  is the fast tier a developer runs between edits (1048 of the 1288 tests, 73 s on the
+  2-core VM with pytest-xdist's two workers; about 112 s in one process at 1019
+  tests). The README's command (``python -m pytest -q -n 2``) runs everything.
 - ``sympy``: checks against sympy.physics.mechanics (the slowest fixture of the suite).
 - ``optimize``: the mount optimisation (Ipopt) and its verification.
 - ``parallel``: process pools, Dask, checkpoints and interrupts.

@@ -246,3 +246,16 @@ def test_the_truncation_warning_only_where_a_key_changes_it():
     hb = [w for w in given.warnings if w.startswith("harmonic balance: truncation")]
     assert len(hb) == 1 and "analysis.harmonics = 4 set the truncation; give more, at " \
                             "most 128" in hb[0]
+
+
+def test_a_chart_axis_over_speed_is_named_speed_hz_once_and_gains_its_typed_column():
+    """A chart's axis column carries its unit suffix once (speed_hz, not speed_hz_hz), so
+    that a chart over speeds typed in rpm gains speed_rpm like every other table."""
+    from enginemount.analyses.chart import axis_column
+    from enginemount.report.tables import Table, with_typed_speeds
+
+    assert axis_column("speed_hz", "Hz") == "speed_hz"
+    assert axis_column("mounts.symmetric.stiffness.z", "N/m") == \
+        "mounts.symmetric.stiffness.z_N_per_m"
+    t = with_typed_speeds(Table(("speed_hz", "delta_dimless"), [[5.0, 0.1]]), "rpm")
+    assert t.columns == ("speed_hz", "delta_dimless", "speed_rpm") and t.rows[0][2] == 300.0

@@ -12,7 +12,16 @@ from enginemount.problem.build import Problem
 from enginemount.report.tables import Table, unit_suffix
 from enginemount.stability.charts import ChartOptions, ChartResult, chart, check_axes
 
-__all__ = ["ChartKind", "ChartResult", "ChartAnalysis", "chart", "check_axes", "check", "run"]
+__all__ = ["ChartKind", "ChartResult", "ChartAnalysis", "chart", "check_axes", "check", "run",
+           "axis_column"]
+
+
+def axis_column(name: str, unit: str) -> str:
+    """The CSV column of a chart axis: the parameter's name with its unit suffix, once
+    (``speed_hz`` stays ``speed_hz``; ``mounts.symmetric.stiffness.z`` in N/m becomes
+    ``mounts.symmetric.stiffness.z_N_per_m``)."""
+    suffix = unit_suffix(unit)
+    return name if name.endswith(f"_{suffix}") else f"{name}_{suffix}"
 
 
 @dataclass(frozen=True)
@@ -40,8 +49,7 @@ class ChartAnalysis(AnalysisResult):
 
     def tables(self) -> dict[str, Table]:
         res = self.chart
-        xc = f"{res.x_name}_{unit_suffix(res.x_unit)}"
-        yc = f"{res.y_name}_{unit_suffix(res.y_unit)}"
+        xc, yc = axis_column(res.x_name, res.x_unit), axis_column(res.y_name, res.y_unit)
         rows = []
         for iy, yv in enumerate(res.y):
             for ix, xv in enumerate(res.x):

@@ -25,7 +25,7 @@ import json
 import sys
 from pathlib import Path
 
-from enginemount.report.roundoff import PHYSICAL_SUFFIXES, ROUND_OFF
+from enginemount.report.roundoff import PHYSICAL_SUFFIXES, ROUND_OFF, column_quantity
 
 #: Keys changed by design: wall times (and the console lines of a study's summary, which
 #: print them), unit texts, the sweeps' refined intervals, and the optimiser's count of
@@ -70,7 +70,7 @@ def _scales(rows: list[dict]) -> dict[str, float]:
     out: dict[str, float] = {}
     for row in rows:
         for c, text in row.items():
-            g = next((x for x in PHYSICAL_SUFFIXES if c.endswith(x)), None)
+            g = column_quantity(c)
             v = _number(text) if g else None
             if v is not None and v == v and abs(v) != float("inf"):
                 out[g] = max(out.get(g, 0.0), abs(v))
@@ -80,7 +80,7 @@ def _scales(rows: list[dict]) -> dict[str, float]:
 def _shown_as_zero(c: str, old: str, new: str, scales: dict) -> bool:
     """A cell the round-off rule now writes 0: the old value below ``ROUND_OFF`` times
     its quantity's largest magnitude (a change by design)."""
-    g = next((x for x in PHYSICAL_SUFFIXES if c.endswith(x)), None)
+    g = column_quantity(c)
     a, b = _number(old), _number(new)
     return (g is not None and a is not None and b == 0.0
             and abs(a) < ROUND_OFF * scales.get(g, 0.0))

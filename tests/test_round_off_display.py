@@ -239,3 +239,20 @@ def test_table_rule_takes_forces_moments_lengths_and_zeroes_the_phase_of_a_zero(
     assert got[0] == [5.0, 1e-9, 0.0, 0.0, 400.0, 12.5, 7e-15, 0.0]
     assert got[1] == rows[1]
     assert rows[0][2] == 5.2e-15                    # the input table is kept
+
+
+def test_angles_fractions_and_negative_zeros_of_a_table():
+    """Mode shapes in rad, energy fractions and phases in deg are quantities of the rule
+    too (the trial's modes.csv printed 1.07e-16 rad, energy fractions of 3e-33 and -0.0);
+    error estimates and multipliers are not."""
+    from enginemount.report.roundoff import table_shown
+    from enginemount.report.tables import Table
+
+    cols = ("mode", "shape_phi1_rad", "shape_phi3_rad", "energy_u1_dimless",
+            "energy_phi3_dimless", "free_moment_x_phase_deg", "error_estimate_dimless")
+    rows = [[1, 1.0724643e-16, 0.8, 3.0e-33, -0.0, -1.347e-14, 1e-13],
+            [2, 0.6, -0.0, 0.99, 4.2e-54, 120.0, 2e-12]]
+    got = table_shown(Table(cols, rows)).rows
+    assert got[0] == [1, 0.0, 0.8, 0.0, 0.0, 0.0, 1e-13]
+    assert got[1] == [2, 0.6, 0.0, 0.99, 0.0, 120.0, 2e-12]
+    assert all(str(x) != "-0.0" for r in got for x in r)

@@ -173,8 +173,8 @@ def test_tables_of_speeds_typed_in_rpm_carry_them_in_rpm_beside_hz(tmp_path, cap
             continue
         assert header[-1] == column
         headers.append(header[:-1])
-        got = [float(r[-1]) for r in rows]
-        assert got == pytest.approx([factor * f for f in hz], rel=1e-12)
+        got = [float(r[-1]) for r in rows]                 # to 12 significant digits
+        assert got == pytest.approx([factor * f for f in hz], rel=1e-11)
         assert column in (folder / "report.html").read_text()
         if column == "speed_rpm":                     # the console in rpm too
             assert "300 rpm to 330 rpm" in out and "rpm]; peak j" in out
@@ -259,3 +259,31 @@ def test_a_chart_axis_over_speed_is_named_speed_hz_once_and_gains_its_typed_colu
         "mounts.symmetric.stiffness.z_N_per_m"
     t = with_typed_speeds(Table(("speed_hz", "delta_dimless"), [[5.0, 0.1]]), "rpm")
     assert t.columns == ("speed_hz", "delta_dimless", "speed_rpm") and t.rows[0][2] == 300.0
+    # a grid's Hz carry 12 decimals: 800 rpm is 13.333333333333 Hz, shown as 800 rpm; a row
+    # without a speed (a sensitivity of a mode, typed in rpm: it crashed) is left empty
+    t = with_typed_speeds(Table(("speed_hz", "x"), [[13.333333333333, 1], ["", 2],
+                                                    [None, 3]]), "rpm")
+    assert [r[-1] for r in t.rows] == [800.0, None, None]
+
+
+def test_a_sensitivity_with_speeds_typed_in_rpm_runs_and_writes_them_in_rpm(tmp_path):
+    """The trial's crash: kind: sensitivity with speeds_hz in rpm (exit 1, a TypeError in
+    the typed-speed column) now writes sensitivity.csv with speed_rpm = 60 speed_hz."""
+    import csv
+
+    import yaml as _yaml
+
+    from enginemount.cli import main
+
+    d = study_view("inline4-near-tongue-study", "sensitivity", drop=("tolerances",))
+    d["analysis"].update(speeds_hz=["495 rpm"], parameters=["engine.frame.mass"])
+    d["analysis"].pop("response_speeds_hz", None)
+    d["analysis"]["outputs"] = ["instability_factor", "modes"]
+    path = tmp_path / "sens.yaml"
+    path.write_text(_yaml.safe_dump(d))
+    assert main(["run", str(path), "--out", str(tmp_path / "out"), "--no-progress"]) == 0
+    with open(tmp_path / "out" / "sensitivity.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    j = [r for r in rows if r["output"] == "instability_factor"]
+    assert j and all(float(r["speed_rpm"]) == 495.0 for r in j)
+    assert all(float(r["speed_hz"]) == pytest.approx(8.25, rel=1e-12) for r in j)

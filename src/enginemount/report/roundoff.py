@@ -31,11 +31,16 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["ROUND_OFF", "round_off_zeroed", "sensitivity_rows_shown", "quantile_rows_shown",
-           "table_shown", "PHYSICAL_SUFFIXES"]
+           "table_shown", "column_quantity", "PHYSICAL_SUFFIXES", "FRACTION_PREFIXES"]
 
 #: Column-name suffixes of the quantities whose round-off every table shows as 0, each
-#: suffix one quantity of its table (longest first: ``_N_m`` is a moment, not a length).
-PHYSICAL_SUFFIXES = ("_N_m", "_N", "_m")
+#: suffix one quantity of its table (longest first: ``_N_m`` is a moment, not a length):
+#: forces, moments, lengths, angles in rad and in degrees (phases among them).
+PHYSICAL_SUFFIXES = ("_N_m", "_N", "_m", "_rad", "_deg")
+
+#: Column-name prefixes of dimensionless quantities of a known scale, each one quantity:
+#: the modes' kinetic-energy fractions (0 to 1).
+FRACTION_PREFIXES = ("energy_",)
 
 #: Relative floor below which a value is round-off of its quantity's scale (module
 #: docstring): 1e4 machine epsilons.
@@ -125,12 +130,16 @@ def quantile_rows_shown(rows: list[dict]) -> list[dict]:
                                                                          strict=False)]
 
 
-def _suffix(name: str) -> str | None:
-    """The quantity of a column (one of :data:`PHYSICAL_SUFFIXES`), or None: a rate
-    (``_N_per_m``, ``_N_s_per_m``: a stiffness or damping swept over, not a force or a
-    length) is none of them."""
+def column_quantity(name: str) -> str | None:
+    """The quantity of a column (one of :data:`PHYSICAL_SUFFIXES` or
+    :data:`FRACTION_PREFIXES`), or None: a rate (``_N_per_m``, ``_N_s_per_m``: a
+    stiffness or damping swept over, not a force or a length) is none of them, nor is
+    any other dimensionless column (multipliers, error estimates)."""
     if "_per_" in name:
         return None
+    prefix = next((x for x in FRACTION_PREFIXES if name.startswith(x)), None)
+    if prefix is not None:
+        return prefix
     return next((x for x in PHYSICAL_SUFFIXES if name.endswith(x)), None)
 
 
@@ -147,15 +156,17 @@ def _phase_of(name: str, columns: list) -> int | None:
 
 def table_shown(table):
     """``table`` (a :class:`~enginemount.report.tables.Table`) as the files and the page
-    show it: in its force columns (``_N``), moment columns (``_N_m``) and length columns
-    (``_m``), each of the three one quantity of the table, round-off shown as 0 (a
+    show it: in its force columns (``_N``), moment columns (``_N_m``), length columns
+    (``_m``), angle columns (``_rad``, ``_deg``) and energy fractions (``energy_``),
+    each one quantity of the table, round-off shown as 0 (a
     force zero by symmetry beside forces of 400 N: ``-5.2e-15 N`` is written 0), and the
     phase of an amplitude written 0 is written 0 too (a phase of nothing is no number;
     ``kind: balance`` writes its zero amplitudes' phases 0 the same way). Other columns
-    (speeds, times, multipliers, error estimates, rates, other phases) are kept."""
+    (speeds, times, multipliers, error estimates, rates) are kept. A negative zero of
+    these columns is written 0."""
     from enginemount.report.tables import Table
 
-    cols = [(k, _suffix(str(c))) for k, c in enumerate(table.columns)]
+    cols = [(k, column_quantity(str(c))) for k, c in enumerate(table.columns)]
     cols = [(k, g) for k, g in cols if g is not None]
     if not cols or not table.rows:
         return table
@@ -166,10 +177,12 @@ def table_shown(table):
     shown = round_off_zeroed([table.rows[i][k] for i, k, _ in cells], [g for *_, g in cells])
     rows = [list(r) for r in table.rows]
     columns = [str(c) for c in table.columns]
+    phases = []
     for (i, k, _), x in zip(cells, shown.tolist(), strict=True):
         if x == 0.0 and rows[i][k] != 0.0:
-            phase = _phase_of(columns[k], columns)
-            if phase is not None and isinstance(rows[i][phase], float):
-                rows[i][phase] = 0.0
-        rows[i][k] = x
+            phases.append((i, _phase_of(columns[k], columns)))
+        rows[i][k] = x + 0.0                           # -0.0 -> 0.0
+    for i, phase in phases:                            # after every cell: the phases too
+        if phase is not None and isinstance(rows[i][phase], float):
+            rows[i][phase] = 0.0
     return Table(table.columns, rows)

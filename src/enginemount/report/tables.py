@@ -67,5 +67,14 @@ def with_typed_speeds(table: Table, unit: str | None) -> Table:
     if name is None or "speed_hz" not in table.columns or name in table.columns:
         return table
     k = list(table.columns).index("speed_hz")
-    rows = [[*row, None if row[k] is None else row[k] * factor] for row in table.rows]
+    rows = [[*row, _typed(row[k], factor)] for row in table.rows]
     return Table((*table.columns, name), rows)
+
+
+def _typed(hz, factor: float):
+    """A speed in Hz times ``factor``, to 12 significant digits (the Hz values of a grid
+    carry 12 decimals: 13.333333333333 Hz is 800 rpm, not 799.99999999998); None for a
+    cell that is not a number (a row without a speed)."""
+    if isinstance(hz, bool) or not isinstance(hz, (int, float)):
+        return None
+    return float(f"{hz * factor:.12g}")

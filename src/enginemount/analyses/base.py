@@ -99,10 +99,15 @@ class AnalysisResult:
         """Further text files by name (``optimized.yaml``)."""
         return {}
 
+    def speed_text(self, speed_hz: float) -> str:
+        """A speed (Hz) as text in the unit the user typed the speeds in (``1800 rpm``),
+        else in Hz."""
+        return shown(speed_hz, self.head.get("speed_unit"), "Hz")
+
     def title(self, what: str, speed_hz: float | None = None,
               formulation: str | None = None) -> str:
         """A figure title naming the problem, the formulation and the speed."""
-        at = f" at {shown(speed_hz, self.head.get('speed_unit'), 'Hz')}" if speed_hz else ""
+        at = f" at {self.speed_text(speed_hz)}" if speed_hz else ""
         return f"{self.head['name']}: {what}{at} ({formulation or self.head['formulation']})"
 
     def result_warnings(self) -> list[str]:

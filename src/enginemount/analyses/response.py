@@ -22,7 +22,6 @@ from enginemount.analyses.forced import (
 )
 from enginemount.preparation.model import check_mass_at
 from enginemount.problem.build import Problem
-from enginemount.problem.units import shown
 from enginemount.report.roundoff import round_off_zeroed
 from enginemount.report.tables import Table
 from enginemount.response.forced import ResponseResult, response_at
@@ -124,7 +123,7 @@ class ResponseAnalysis(AnalysisResult):
             return self._sweep_lines()
         r = self.response
         rf, rm = r.forces.rms_total()
-        out = [f"periodic response at {self._speed(r.speed_hz)} by {r.response.method} "
+        out = [f"periodic response at {self.speed_text(r.speed_hz)} by {r.response.method} "
                f"({_resolution_text(r.response.resolution)}), error estimate "
                f"{r.response.error_estimate:.2e}",
                f"  dynamic part (orders > 0): total force RMS [x, y, z] = "
@@ -139,21 +138,18 @@ class ResponseAnalysis(AnalysisResult):
         sw, r = self.sweep, self.response
         rf = np.linalg.norm(r.forces.rms_total()[0])
         unstable = [x.speed_hz for x in sw if not x.response.stable]
-        out = [f"periodic response at {len(sw)} speeds, {self._speed(sw[0].speed_hz)} to "
-               f"{self._speed(sw[-1].speed_hz)}, by {r.response.method}, largest error "
+        out = [f"periodic response at {len(sw)} speeds, {self.speed_text(sw[0].speed_hz)} to "
+               f"{self.speed_text(sw[-1].speed_hz)}, by {r.response.method}, largest error "
                f"estimate "
                f"{max(x.response.error_estimate for x in sw):.2e}",
                f"  largest total force RMS |[x, y, z]| (dynamic part, orders > 0) = "
-               f"{rf:.4g} N at {self._speed(r.speed_hz)} (its time histories in forces.csv)",
+               f"{rf:.4g} N at {self.speed_text(r.speed_hz)} (its time histories in forces.csv)",
                _static_line(r),
                f"  homogeneous j from {min(x.floquet.instability_factor for x in sw):.6f} to "
                f"{max(x.floquet.instability_factor for x in sw):.6f}; unstable at "
-               + (", ".join(self._speed(f) for f in unstable) if unstable else "none")]
+               + (", ".join(self.speed_text(f) for f in unstable) if unstable else "none")]
         return out
 
-    def _speed(self, speed_hz: float) -> str:
-        """A speed in the unit the analysis' speeds were typed in (Hz by default)."""
-        return shown(speed_hz, self.head.get("speed_unit"), "Hz")
 
 
 def _static_line(r) -> str:

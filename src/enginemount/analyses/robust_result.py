@@ -9,7 +9,6 @@ import numpy as np
 
 from enginemount.analyses.base import AnalysisResult
 from enginemount.problem.dump import parameter_unit
-from enginemount.problem.units import shown
 from enginemount.report.tables import Table
 from enginemount.uncertainty.scalars import Layout, ranked, scalars
 from enginemount.uncertainty.statistics import Probability, probability, quantiles
@@ -195,7 +194,7 @@ class RobustnessResult(AnalysisResult):
         rpm]``); the data files keep Hz (:attr:`Scalar.label`)."""
         if "speed_hz" not in s.where:
             return s.label
-        return f"{s.output}[{shown(s.where['speed_hz'], self.head.get('speed_unit'), 'Hz')}]"
+        return f"{s.output}[{self.speed_text(s.where['speed_hz'])}]"
 
     def lines(self) -> list[str]:
         from enginemount.analyses.robust_tables import robustness_lines

@@ -22,7 +22,6 @@ from enginemount.preparation.model import check_mass_at
 from enginemount.problem.build import Problem
 from enginemount.problem.dump import parameter_unit
 from enginemount.problem.tolerances import matching_some
-from enginemount.problem.units import shown
 from enginemount.report.roundoff import sensitivity_rows_shown
 from enginemount.report.tables import Table
 from enginemount.response.static import load_case
@@ -113,9 +112,6 @@ class SensitivityResult(AnalysisResult):
                               (of if c == "of" else r[c]) for c in cols))
         return {"sensitivity": Table(cols, rows)}
 
-    def _speed(self, hz: float) -> str:
-        """A speed in the unit the user typed the speeds in (``rpm``), else Hz."""
-        return shown(hz, self.head.get("speed_unit"), "Hz")
 
     def figures(self) -> dict:
         from enginemount.report.plot_robust import plot_tornado  # matplotlib on demand
@@ -125,13 +121,13 @@ class SensitivityResult(AnalysisResult):
         j = [d for d in self.derivatives if d.output == "instability_factor"]
         if j:
             worst = max(j, key=lambda d: d.value).where["speed_hz"]
-            panels.append((f"j at {self._speed(worst)} (its largest)", [
+            panels.append((f"j at {self.speed_text(worst)} (its largest)", [
                 r for r in rows if r["output"] == "instability_factor"
                 and r["speed_hz"] == worst]))
         for d in self.derivatives:
             if d.output in ("mode_frequency", "force_rms"):
                 key = d.where.get("mode", d.where.get("speed_hz"))
-                at = self._speed(key) if d.output == "force_rms" else key
+                at = self.speed_text(key) if d.output == "force_rms" else key
                 panels.append((f"{d.output} [{at}] ({d.unit})", [
                     r for r in rows if r["output"] == d.output
                     and r.get("mode", r.get("speed_hz")) == key]))
@@ -142,7 +138,7 @@ class SensitivityResult(AnalysisResult):
                f"{len(self.parameters)} parameters"]
         for d in self.derivatives:
             if d.output == "instability_factor" and d.note:
-                out.append(f"  at {self._speed(d.where['speed_hz'])}: {d.note}")
+                out.append(f"  at {self.speed_text(d.where['speed_hz'])}: {d.note}")
         return out
 
 

@@ -13,7 +13,6 @@ from enginemount.execution.evaluate import check_overrides
 from enginemount.models.averaged import mean_matrices, natural_frequencies
 from enginemount.preparation.model import check_mass_at, formulations_of, model_for
 from enginemount.problem.build import Problem
-from enginemount.problem.units import shown
 from enginemount.report.tables import Table
 from enginemount.stability.refine import RefineOptions
 from enginemount.stability.sweeps import SweepOptions, SweepResult, join_sweeps, sweep
@@ -127,17 +126,17 @@ class SweepAnalysis(AnalysisResult):
         verdict = ("stable at every speed" if not unstable else
                    f"UNSTABLE in {sum(len(d['unstable_intervals_hz']) for d in series)} "
                    f"interval(s) ({', '.join(unstable)})")
-        out = [f"sweep over {res.speeds_hz.size} speeds, {shown(res.speeds_hz[0], unit, 'Hz')}"
-               f" to {shown(res.speeds_hz[-1], unit, 'Hz')}: {verdict}"]
+        out = [f"sweep over {res.speeds_hz.size} speeds, {self.speed_text(res.speeds_hz[0])}"
+               f" to {self.speed_text(res.speeds_hz[-1])}: {verdict}"]
         for d in series:
             if unit is None:
                 iv = ", ".join(f"[{a:.3f}, {b:.3f}] Hz" for a, b in d["unstable_intervals_hz"])
             else:                                    # in the unit typed (rpm)
-                iv = ", ".join(f"[{shown(a, unit, 'Hz')} to {shown(b, unit, 'Hz')}]"
+                iv = ", ".join(f"[{self.speed_text(a)} to {self.speed_text(b)}]"
                                for a, b in d["unstable_intervals_hz"])
             pk = d["peak"]
             at = (f"{pk['speed_hz']:.4f} Hz" if unit is None else
-                  shown(pk["speed_hz"], unit, "Hz")) if pk else ""
+                  self.speed_text(pk["speed_hz"])) if pk else ""
             iv = iv or "none"
             pk_txt = f"; peak j = {pk['instability_factor']:.5f} at {at}" if pk else ""
             out.append(f"  {d['label']}: unstable {iv}{pk_txt}")

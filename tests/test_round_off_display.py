@@ -256,3 +256,24 @@ def test_angles_fractions_and_negative_zeros_of_a_table():
     assert got[0] == [1, 0.0, 0.8, 0.0, 0.0, 0.0, 1e-13]
     assert got[1] == [2, 0.6, 0.0, 0.99, 0.0, 120.0, 2e-12]
     assert all(str(x) != "-0.0" for r in got for x in r)
+
+
+def test_the_console_line_of_a_static_part_shows_round_off_of_its_total_as_0():
+    """A response's printed static part (the trial saw ``[7.2e-13 ...] N``): a mean below
+    the round-off floor of the total's largest sample is printed 0; the means above it
+    as computed. The floor counts that scale (round_off_zeroed's ``scale``)."""
+    assert round_off_zeroed([1e-13, 3.0], scale=400.0).tolist() == [0.0, 3.0]
+    assert round_off_zeroed([1e-13, 3e-13]).tolist() == [1e-13, 3e-13]   # own scale only
+    data = study_view("paper-engine-forced-study", "response")
+    data["analysis"].update(intervals=16, degree=3)
+    r = enginemount.run(parse_problem(data))
+    mf, _ = r.response.forces.mean_total()
+    scale = np.abs(r.response.forces.total_force).max()
+    assert any(0 < abs(x) < ROUND_OFF * scale for x in mf)       # round-off, not 0
+    line = next(x for x in r.lines() if "static part" in x)
+    printed = [float(x) for x in line.split("total force mean [")[1].split("]")[0].split()]
+    for computed, shown in zip(mf, printed, strict=True):
+        if abs(computed) < ROUND_OFF * scale:
+            assert shown == 0.0
+        else:
+            assert shown == pytest.approx(computed, rel=1e-3)

@@ -151,22 +151,15 @@ class ResponseAnalysis(AnalysisResult):
         return out
 
 
-
 def _static_line(r) -> str:
     """The printed static part (order 0) of a response's total force and moment."""
     mf, mm = r.forces.mean_total()
     # round-off of the total's own scale (its largest sample) shown as 0, as in the tables
-    mf = _shown_against(mf, r.forces.total_force)
-    mm = _shown_against(mm, r.forces.total_moment)
+    mf = round_off_zeroed(mf, scale=np.abs(r.forces.total_force).max()) + 0.0
+    mm = round_off_zeroed(mm, scale=np.abs(r.forces.total_moment).max()) + 0.0
     return (f"  static part (order 0, not in the RMS): total force mean "
             f"{np.array2string(mf, precision=4)} N, moment mean "
             f"{np.array2string(mm, precision=4)} N m")
-
-
-def _shown_against(mean: np.ndarray, samples: np.ndarray) -> np.ndarray:
-    """``mean`` with its entries below the round-off floor of the largest sample as 0."""
-    both = round_off_zeroed(np.r_[np.asarray(mean).ravel(), np.abs(samples).max()])
-    return both[:-1] + 0.0
 
 
 def _by_speed_table(sweep) -> Table:

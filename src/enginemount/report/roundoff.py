@@ -47,7 +47,7 @@ FRACTION_PREFIXES = ("energy_",)
 ROUND_OFF = 1e4 * float(np.finfo(float).eps)
 
 
-def round_off_zeroed(values, groups=None) -> np.ndarray:
+def round_off_zeroed(values, groups=None, scale: float = 0.0) -> np.ndarray:
     """A copy of ``values`` with every finite entry below :data:`ROUND_OFF` times the
     largest finite magnitude of its group set to 0 (NaN and infinities kept).
 
@@ -56,6 +56,9 @@ def round_off_zeroed(values, groups=None) -> np.ndarray:
     values : array_like of float, any shape
     groups : array_like of str or int, the shape of ``values``, optional
         The quantity each entry belongs to; None: all one quantity.
+    scale : float, optional
+        A magnitude of the quantity that ``values`` do not hold (the largest sample of a
+        time history whose mean they are): each group's largest is at least this.
 
     Examples
     --------
@@ -75,7 +78,7 @@ def round_off_zeroed(values, groups=None) -> np.ndarray:
     for g in dict.fromkeys(labels.tolist()):
         member = (labels == g) & finite
         if member.any():
-            flat[member & (mag < ROUND_OFF * mag[member].max())] = 0.0
+            flat[member & (mag < ROUND_OFF * max(mag[member].max(), scale))] = 0.0
     return v
 
 

@@ -25,7 +25,7 @@ import json
 import sys
 from pathlib import Path
 
-from enginemount.report.roundoff import PHYSICAL_SUFFIXES, ROUND_OFF, column_quantity
+from enginemount.report.roundoff import ROUND_OFF, column_quantity, phase_column
 
 #: Keys changed by design: wall times (and the console lines of a study's summary, which
 #: print them), unit texts, the sweeps' refined intervals, and the optimiser's count of
@@ -89,13 +89,12 @@ def _shown_as_zero(c: str, old: str, new: str, scales: dict) -> bool:
 def _phase_of_zero(c: str, new: str, row_old: dict, row_new: dict, scales: dict) -> bool:
     """A phase column (``mount1_phase_x_deg``) written 0 because its amplitude
     (``mount1_x_N``) is now written 0 as round-off."""
-    if "_phase_" not in c or not c.endswith("_deg") or _number(new) != 0.0:
+    if _number(new) != 0.0:
         return False
-    stem, _, axis = c[:-len("_deg")].partition("_phase_")
-    amp = next((f"{stem}_{axis}{x}" for x in PHYSICAL_SUFFIXES
-                if f"{stem}_{axis}{x}" in row_old), None)
-    return amp is not None and _shown_as_zero(amp, row_old[amp], row_new.get(amp) or "",
-                                              scales)
+    cols = list(row_old)
+    return any(phase_column(amp, cols) == cols.index(c)
+               and _shown_as_zero(amp, row_old[amp], row_new.get(amp) or "", scales)
+               for amp in cols if column_quantity(amp) not in (None, "_deg"))
 
 
 def compare_csv(f: Path, g: Path, out: list[str]) -> None:

@@ -31,7 +31,8 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["ROUND_OFF", "round_off_zeroed", "sensitivity_rows_shown", "quantile_rows_shown",
-           "table_shown", "column_quantity", "PHYSICAL_SUFFIXES", "FRACTION_PREFIXES"]
+           "table_shown", "column_quantity", "phase_column", "PHYSICAL_SUFFIXES",
+           "FRACTION_PREFIXES"]
 
 #: Column-name suffixes of the quantities whose round-off every table shows as 0, each
 #: suffix one quantity of its table (longest first: ``_N_m`` is a moment, not a length):
@@ -146,7 +147,7 @@ def column_quantity(name: str) -> str | None:
     return next((x for x in PHYSICAL_SUFFIXES if name.endswith(x)), None)
 
 
-def _phase_of(name: str, columns: list) -> int | None:
+def phase_column(name: str, columns: list) -> int | None:
     """The index of the phase column of amplitude column ``name`` (``mount1_x_N`` ->
     ``mount1_phase_x_deg``, ``free_force_x_N`` -> ``free_force_phase_x_deg``), or None."""
     head, sep, tail = name.rpartition("_")
@@ -183,7 +184,7 @@ def table_shown(table):
     phases = []
     for (i, k, _), x in zip(cells, shown.tolist(), strict=True):
         if x == 0.0 and rows[i][k] != 0.0:
-            phases.append((i, _phase_of(columns[k], columns)))
+            phases.append((i, phase_column(columns[k], columns)))
         rows[i][k] = x + 0.0                           # -0.0 -> 0.0
     for i, phase in phases:                            # after every cell: the phases too
         if phase is not None and isinstance(rows[i][phase], float):

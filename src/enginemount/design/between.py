@@ -25,7 +25,7 @@ from enginemount.monodromy.driver import floquet_many
 from enginemount.monodromy.integrators import DEFAULT_METHOD
 from enginemount.stability.refine import RefineOptions, SeriesRefinement, refine_all
 
-__all__ = ["between_points", "Between", "REFINE_BUDGET"]
+__all__ = ["between_points", "floquet_at", "Between", "REFINE_BUDGET"]
 
 #: Floquet points the refinement between the grid speeds may spend per parameter vector.
 REFINE_BUDGET = 200
@@ -77,7 +77,7 @@ def between_points(model, values, speeds, parts, *, rho_max: float, accuracy: fl
     series = [_series(model, values[i], speeds, parts[i], options) for i in index]
 
     def at(points):
-        return _at(model, points, accuracy, method)
+        return floquet_at(model, points, accuracy, method)
 
     asks = []
     refined = refine_all(series, lambda a: at([(values[index[s]], f) for s, f in a]))
@@ -90,7 +90,7 @@ def between_points(model, values, speeds, parts, *, rho_max: float, accuracy: fl
     return Between(out, tuple(spent), tuple(skipped))
 
 
-def _at(model, points, accuracy: float, method: str) -> list:
+def floquet_at(model, points, accuracy: float, method: str = DEFAULT_METHOD) -> list:
     """Floquet results of ``[(values, speed_hz), ...]``, one batch."""
     if not points:
         return []

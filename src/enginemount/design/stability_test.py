@@ -15,11 +15,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from enginemount.design.between import REFINE_BUDGET, between_points
+from enginemount.design.between import REFINE_BUDGET, between_points, floquet_at
 from enginemount.design.problem import DesignProblem
 from enginemount.design.verification import StabilityCheck
 from enginemount.design.verify import instability_factors, verification_speeds
-from enginemount.monodromy.driver import floquet_many
 
 __all__ = ["StabilityTest", "REFINE_BUDGET"]
 
@@ -51,15 +50,9 @@ class StabilityTest:
             return StabilityCheck(self.dense, j, err)
         return self._refined(values)
 
-    def _at(self, values, speeds) -> list:
-        """The Floquet results of ``values`` at ``speeds``."""
-        pv = self.model.parameters
-        systems = [self.model.system(pv.at(values, "speed_hz", f)) for f in speeds]
-        return floquet_many(systems, self.accuracy, keep_monodromy=False)
-
     def _refined(self, values) -> StabilityCheck:
         dense = self.dense
-        res = self._at(values, dense)
+        res = floquet_at(self.model, [(values, f) for f in dense], self.accuracy)
         j = np.array([r.instability_factor for r in res])
         err = np.array([r.error_estimate for r in res])
         found = between_points(self.model, np.asarray(values, dtype=float)[None], dense,

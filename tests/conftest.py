@@ -4,7 +4,7 @@ Markers (registered in pyproject.toml, applied here so that one table says which
 which):
 
 - ``slow``: a test that takes a second or more; ``python -m pytest -q -m "not slow" -n 2``
-  is the fast tier a developer runs between edits (1051 of the 1291 tests, 78 s on the
+  is the fast tier a developer runs between edits (1052 of the 1292 tests, 78-86 s on the
   2-core VM with pytest-xdist's two workers; about 112 s in one process at 1019
   tests). The README's command (``python -m pytest -q -n 2``) runs everything.
 - ``sympy``: checks against sympy.physics.mechanics (the slowest fixture of the suite).
